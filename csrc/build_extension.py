@@ -1,0 +1,62 @@
+"""cffi build script (out-of-line API mode) of the compiled evaluator.
+
+``pip install .`` runs :func:`setuptools_ffibuilder` through setuptools'
+``cffi_modules`` (setup.py);
+``python -m derive`` calls :func:`make_ffibuilder` on freshly rendered sources
+in a scratch folder before it replaces anything.  The kernels are the files of
+``generated/`` (rendered from templates/) plus the hand-written headers here.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from cffi import FFI
+
+CSRC = Path(__file__).resolve().parent
+ROOT = CSRC.parent
+GENERATED = ROOT / "generated"
+MODULE = "halfcar._kernels"
+
+# -O3 lets GCC vectorise the per-point arithmetic; no -ffast-math, whose
+# reassociation and finite-math assumptions would break the NaN/inf rules.
+COMPILE_ARGS = ["-O3", "-std=c99", "-fno-math-errno"]
+
+
+def kernel_sources(generated: Path) -> list[Path]:
+    """The C files to compile, in a fixed order."""
+    return sorted(generated.glob("*.c"))
+
+
+def make_ffibuilder(generated: Path = GENERATED, relative_to: Path | None = None) -> FFI:
+    """An FFI that builds ``halfcar._kernels`` from the files in ``generated``.
+
+    Parameters
+    ----------
+    generated
+        Folder holding the rendered ``halfcar_kernels.cdef``, headers and ``*.c``.
+    relative_to
+        Give source paths relative to this folder (setuptools wants relative
+        paths when it builds a wheel); absolute paths if None.
+    """
+    ffi = FFI()
+    ffi.cdef((generated / "halfcar_kernels.cdef").read_text())
+
+    def path(p: Path) -> str:
+        return str(p.relative_to(relative_to)) if relative_to else str(p)
+
+    ffi.set_source(
+        MODULE,
+        '#include "halfcar_kernels.h"\n',
+        sources=[path(p) for p in kernel_sources(generated)],
+        include_dirs=[path(generated), path(CSRC)],
+        extra_compile_args=COMPILE_ARGS,
+        libraries=[] if sys.platform == "win32" else ["m"],
+    )
+    return ffi
+
+
+def setuptools_ffibuilder() -> FFI:
+    """The FFI of the committed ``generated/``, for setuptools ``cffi_modules``."""
+    return make_ffibuilder(GENERATED, relative_to=ROOT)

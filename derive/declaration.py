@@ -1,0 +1,139 @@
+"""The data a model is declared with.
+
+A model is plain data: names, units, descriptions, defaults and its linear
+equations of motion written as text the way ``MODEL.md`` writes them.  Nothing
+here knows SymPy; :mod:`derive.state_space` turns the text into matrices.  The
+declaration is the project's single source of truth for parameter names,
+symbols, units, defaults and descriptions: the manifest, the C kernels, the
+runtime API and the documentation are all generated from it.
+
+Equation syntax
+---------------
+Each equation is a string ``"lhs = rhs"`` in SymPy syntax.  The time derivative
+of a state ``x`` is written ``dot(x)``.  Names that may appear are the model's
+parameters, states, physical inputs and its named ``definitions`` (auxiliary
+quantities such as suspension forces, substituted before anything else).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field
+from typing import Literal
+
+Domain = Literal["positive", "real"]
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A physical parameter of a model.
+
+    Parameters
+    ----------
+    name
+        Identifier used in the Python API and in C (``m_s``).
+    symbol
+        LaTeX symbol (``m_s``, ``I_{yy}``).
+    unit
+        SI unit as text (``kg``, ``N s/m``).
+    description
+        One line saying what it is.
+    default
+        Default value in ``unit``, or ``None`` when the user must give it.
+    domain
+        ``"positive"``: values <= 0 are outside the model (result NaN).
+        ``"real"``: any finite value is admitted; stability decides the result.
+    """
+
+    name: str
+    symbol: str
+    unit: str
+    description: str
+    default: float | None = None
+    domain: Domain = "real"
+
+
+@dataclass(frozen=True)
+class State:
+    """A state variable: ``name`` as used in the equations, with its meaning."""
+
+    name: str
+    symbol: str
+    unit: str
+    description: str
+
+
+@dataclass(frozen=True)
+class PhysicalInput:
+    """An input signal entering the equations of motion (``v_in1``)."""
+
+    name: str
+    symbol: str
+    unit: str
+    description: str
+
+
+@dataclass(frozen=True)
+class InputType:
+    """A way of driving the physical inputs from one scalar white noise ``v_in``.
+
+    ``pattern`` maps each physical input to its multiple of ``v_in``; inputs not
+    named are zero.  The paper's heave input is ``{"v_in1": 1, "v_in2": 1}``.
+    """
+
+    name: str
+    description: str
+    pattern: dict[str, int]
+
+
+@dataclass(frozen=True)
+class Output:
+    """A response: a linear combination of states, written as an expression."""
+
+    name: str
+    expression: str
+    symbol: str
+    unit: str
+    description: str
+
+
+@dataclass(frozen=True)
+class Case:
+    """A named set of parameter values the source paper uses (a damping case)."""
+
+    name: str
+    description: str
+    values: dict[str, float]
+
+
+@dataclass(frozen=True)
+class Model:
+    """A linear model declared as data; see the module docstring for the syntax."""
+
+    name: str
+    title: str
+    source: str
+    order: int
+    parameters: tuple[Parameter, ...]
+    states: tuple[State, ...]
+    inputs: tuple[PhysicalInput, ...]
+    input_types: tuple[InputType, ...]
+    outputs: tuple[Output, ...]
+    equations: tuple[str, ...]
+    definitions: dict[str, str] = field(default_factory=dict)
+    cases: tuple[Case, ...] = ()
+
+    def to_dict(self) -> dict:
+        """The declaration as JSON-ready data, in declaration order."""
+        return asdict(self)
+
+    def definition_hash(self) -> str:
+        """SHA-256 of the canonical JSON of the declaration.
+
+        Any edit to the declaration (an equation, a unit, a description)
+        changes it; it is stamped into the manifest and the compiled extension
+        so that stale kernels are detected at import.
+        """
+        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()

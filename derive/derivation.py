@@ -1,0 +1,161 @@
+"""A model declaration -> everything the templates need, derived symbolically.
+
+``derive_model`` runs the generic derivation of the paper's Section 2 for any
+declared linear model: equations of motion -> state space -> transfer
+functions ``N(s)/D(s)`` -> ``a``/``b`` coefficients of ``|H|^2`` (Eq. 7) ->
+closed-form mean square (Eq. 16 at order 4, Hurwitz determinants otherwise).
+"""
+
+from __future__ import annotations
+
+import keyword
+import re
+from dataclasses import dataclass
+from functools import cached_property
+
+import sympy as sp
+
+from derive import spectral
+from derive.declaration import Model
+from derive.state_space import ModelError, StateSpace, state_space
+from derive.transfer import TransferFunctions, transfer_functions
+
+_IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+# Names the generated C uses for itself, which a parameter must not shadow.
+_C_RESERVED = {
+    "auto",
+    "break",
+    "case",
+    "char",
+    "const",
+    "continue",
+    "default",
+    "do",
+    "double",
+    "else",
+    "enum",
+    "extern",
+    "float",
+    "for",
+    "goto",
+    "if",
+    "inline",
+    "int",
+    "long",
+    "register",
+    "restrict",
+    "return",
+    "short",
+    "signed",
+    "sizeof",
+    "static",
+    "struct",
+    "switch",
+    "typedef",
+    "union",
+    "unsigned",
+    "void",
+    "volatile",
+    "while",
+    "a",
+    "b",
+    "c",
+    "p",
+    "r",
+    "S0",
+    "I",
+    "NAN",
+    "INFINITY",
+}
+
+
+@dataclass(frozen=True)
+class DerivedModel:
+    """A model with its state space and transfer functions.
+
+    Attributes
+    ----------
+    model
+        The declaration.
+    state_space
+        Symbolic ``A``, ``B`` per input type and ``C`` per output.
+    transfer
+        Denominator ``b`` and numerators ``c`` of every transfer function.
+    """
+
+    model: Model
+    state_space: StateSpace
+    transfer: TransferFunctions
+
+    @property
+    def order(self) -> int:
+        """The order ``n`` of the shared denominator."""
+        return self.model.order
+
+    @property
+    def pairs(self) -> list[tuple[str, str]]:
+        """(input type, output) pairs, input-type major: the kernels' result order."""
+        return [(t.name, y.name) for t in self.model.input_types for y in self.model.outputs]
+
+    def a(self, pair: tuple[str, str]) -> tuple[sp.Expr, ...]:
+        """``a_1..a_n`` of ``|H(jw)|^2`` for one pair, in the parameters."""
+        return spectral.a_from_c(self.transfer.c[pair])
+
+    @cached_property
+    def symbols(self) -> dict[str, sp.Symbol]:
+        """Parameter symbols by name."""
+        return {str(s): s for s in self.state_space.parameters}
+
+    def integral(self, pair: tuple[str, str]) -> sp.Expr:
+        """``integral |H(jw)|^2 dw`` over the real line, in the parameters."""
+        P, Q = spectral.integral(self.a(pair), self.transfer.b)
+        return sp.pi * P / Q
+
+
+def _check_names(model: Model) -> None:
+    groups = {
+        "parameter": [p.name for p in model.parameters],
+        "state": [s.name for s in model.states],
+        "input": [u.name for u in model.inputs],
+        "input type": [t.name for t in model.input_types],
+        "output": [y.name for y in model.outputs],
+        "case": [c.name for c in model.cases],
+    }
+    if not _IDENTIFIER.match(model.name) or keyword.iskeyword(model.name):
+        raise ModelError(model, "name", "must be an identifier")
+    for group, names in groups.items():
+        for name in names:
+            if not _IDENTIFIER.match(name) or keyword.iskeyword(name):
+                raise ModelError(model, f"{group} {name!r}", "must be an identifier")
+        duplicated = sorted({n for n in names if names.count(n) > 1})
+        if duplicated:
+            raise ModelError(model, f"{group}s", f"duplicated names {duplicated}")
+        if not names and group not in ("case",):
+            raise ModelError(model, f"{group}s", "none declared")
+    symbol_names = groups["parameter"] + groups["state"] + groups["input"]
+    clashes = sorted({n for n in symbol_names if symbol_names.count(n) > 1})
+    clashes += sorted(
+        n for n in groups["parameter"] if n in _C_RESERVED or n.startswith("cse") or n == "dot"
+    )
+    if clashes:
+        raise ModelError(model, "names", f"reserved or shared between kinds: {clashes}")
+    known = set(groups["parameter"])
+    for case in model.cases:
+        unknown = sorted(set(case.values) - known)
+        if unknown:
+            raise ModelError(model, f"case {case.name}", f"unknown parameters {unknown}")
+
+
+def derive_model(model: Model) -> DerivedModel:
+    """Derive ``model``'s state space and transfer functions.
+
+    Raises
+    ------
+    ModelError
+        Naming the model and the equation or output at fault, if the model is
+        not linear, not strictly proper, of another order than declared, or
+        badly named.
+    """
+    _check_names(model)
+    ss = state_space(model)
+    return DerivedModel(model=model, state_space=ss, transfer=transfer_functions(model, ss))

@@ -1,0 +1,7 @@
+"""The models the pipeline derives, in the order they are generated."""
+
+from derive.declaration import Model
+from derive.models.half_car_2dof import MODEL as HALF_CAR_2DOF
+from derive.models.quarter_car_1dof import MODEL as QUARTER_CAR_1DOF
+
+MODELS: tuple[Model, ...] = (HALF_CAR_2DOF, QUARTER_CAR_1DOF)

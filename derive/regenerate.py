@@ -1,0 +1,172 @@
+"""Regenerate ``generated/`` and the compiled extension, or check they are fresh.
+
+The order of work makes a failure harmless: derive every model, render every
+file in memory, compile the extension from the new files in a scratch folder,
+and only then replace files in ``generated/`` (each through a temporary file
+and an atomic rename, the manifest last) and the extension in ``halfcar/``.
+A model error, a template error or a compile error leaves ``generated/`` and
+the built extension exactly as they were.
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib.machinery
+import importlib.util
+import os
+import shutil
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from derive.derivation import derive_model
+from derive.models import MODELS
+from derive.render import render_all
+
+ROOT = Path(__file__).resolve().parent.parent
+GENERATED = ROOT / "generated"
+PACKAGE = ROOT / "halfcar"
+# The manifest is written last: a regeneration cut short leaves the old
+# manifest, which no longer matches the sources it lists, so the freshness
+# check and the import-time check both see the tree as stale.
+_LAST = "manifest.json"
+
+
+@dataclass
+class Plan:
+    """What a regeneration would change in ``generated/``."""
+
+    files: dict[str, str]
+    changed: list[str] = field(default_factory=list)
+    added: list[str] = field(default_factory=list)
+    removed: list[str] = field(default_factory=list)
+
+    @property
+    def stale(self) -> bool:
+        """True where ``generated/`` differs from what the models give."""
+        return bool(self.changed or self.added or self.removed)
+
+
+def render_tree() -> dict[str, str]:
+    """Derive every model and render every generated file, in memory."""
+    return render_all([derive_model(model) for model in MODELS])
+
+
+def plan(files: dict[str, str], generated: Path = GENERATED) -> Plan:
+    """Compare rendered ``files`` with the contents of ``generated``."""
+    result = Plan(files=files)
+    present = {p.name for p in generated.iterdir() if p.is_file()} if generated.is_dir() else set()
+    for name, text in files.items():
+        path = generated / name
+        if name not in present:
+            result.added.append(name)
+        elif path.read_bytes() != text.encode():
+            result.changed.append(name)
+    result.removed = sorted(present - set(files))
+    return result
+
+
+def unified_diff(p: Plan, generated: Path = GENERATED) -> str:
+    """The diff from ``generated/`` to what the models give."""
+    chunks = []
+    for name in sorted(p.changed + p.added + p.removed):
+        path = generated / name
+        old = path.read_text().splitlines(keepends=True) if path.exists() else []
+        new = p.files.get(name, "").splitlines(keepends=True)
+        chunks.extend(difflib.unified_diff(old, new, f"generated/{name}", f"rendered/{name}"))
+    return "".join(chunks)
+
+
+def _extension_suffix() -> str:
+    return importlib.machinery.EXTENSION_SUFFIXES[0]
+
+
+def compile_extension(files: dict[str, str], scratch: Path) -> Path:
+    """Compile ``halfcar._kernels`` from rendered ``files``; return the built module."""
+    sources = scratch / "generated"
+    sources.mkdir()
+    for name, text in files.items():
+        (sources / name).write_text(text)
+    script = ROOT / "csrc" / "build_extension.py"
+    spec = importlib.util.spec_from_file_location("_halfcar_build", script)
+    build = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(build)
+    built = build.make_ffibuilder(sources).compile(tmpdir=str(scratch / "build"), verbose=False)
+    return Path(built)
+
+
+def _stage(path: Path, data: bytes) -> Path:
+    """Write ``data`` to a temporary file beside ``path``, flushed to disk."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    with os.fdopen(fd, "wb") as handle:
+        handle.write(data)
+        handle.flush()
+        os.fsync(handle.fileno())
+    return Path(tmp)
+
+
+def apply(p: Plan, built: Path | None, generated: Path = GENERATED) -> None:
+    """Write the plan's files into ``generated`` and install the built extension.
+
+    Every new file is first staged beside its target; only when all are
+    staged are they renamed into place (atomic per file, the manifest last).
+    """
+    generated.mkdir(exist_ok=True)
+    names = sorted(p.changed + p.added, key=lambda n: (n == _LAST, n))
+    targets = [generated / name for name in names]
+    payloads = [p.files[name].encode() for name in names]
+    if built is not None:
+        targets.insert(0, PACKAGE / f"_kernels{_extension_suffix()}")
+        payloads.insert(0, built.read_bytes())
+    staged: list[Path] = []
+    try:
+        for target, data in zip(targets, payloads, strict=True):
+            staged.append(_stage(target, data))
+    except BaseException:
+        for tmp in staged:
+            tmp.unlink(missing_ok=True)
+        raise
+    for tmp, target in zip(staged, targets, strict=True):
+        os.replace(tmp, target)
+    for name in p.removed:
+        (generated / name).unlink()
+
+
+def extension_is_built() -> bool:
+    """True where an in-place extension sits in ``halfcar/``."""
+    return (PACKAGE / f"_kernels{_extension_suffix()}").exists()
+
+
+def regenerate(build: bool = True, out=sys.stdout) -> int:
+    """Re-derive, re-render, rebuild and report; the exit status of ``python -m derive``."""
+    files = render_tree()
+    p = plan(files)
+    built = None
+    if build and (p.stale or not extension_is_built()):
+        with tempfile.TemporaryDirectory(prefix="halfcar-build-") as scratch:
+            built_in_scratch = compile_extension(files, Path(scratch))
+            kept = Path(tempfile.mkdtemp(prefix="halfcar-ext-")) / built_in_scratch.name
+            shutil.copy2(built_in_scratch, kept)
+            built = kept
+    apply(p, built)
+    for label, names in (("changed", p.changed), ("added", p.added), ("removed", p.removed)):
+        for name in names:
+            print(f"{label:8s} generated/{name}", file=out)
+    if not p.stale:
+        print("generated/ is up to date", file=out)
+    if built is not None:
+        print(f"rebuilt   halfcar/_kernels{_extension_suffix()}", file=out)
+        shutil.rmtree(built.parent, ignore_errors=True)
+    return 0
+
+
+def check(out=sys.stdout) -> int:
+    """Exit status of ``python -m derive --check``: 1 with a diff where stale."""
+    p = plan(render_tree())
+    if p.stale:
+        print(unified_diff(p), file=out, end="")
+        print("generated/ is stale: run `python -m derive`", file=out)
+        return 1
+    print("generated/ is fresh", file=out)
+    return 0

@@ -1,0 +1,95 @@
+"""Render every generated file from the derived models, in memory.
+
+Nothing here touches the disk but the templates it reads: :mod:`derive.regenerate`
+decides what to write.  The Jinja environment is strict (undefined names are
+errors) and the templates emit the final formatting.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import jinja2
+
+from derive.derivation import DerivedModel
+from derive.kernel_context import model_context, order_context
+
+TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
+
+
+def environment(templates: Path = TEMPLATES) -> jinja2.Environment:
+    """The project's strict Jinja environment, with its filters."""
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(templates),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+    env.filters["pretty_json"] = lambda value: json.dumps(value, indent=2, ensure_ascii=False)
+    env.filters["c_string"] = c_string_literal
+    return env
+
+
+def c_string_literal(text: str) -> str:
+    """``text`` as one C string literal (ASCII, escapes for the rest)."""
+    out = []
+    for ch in text:
+        if ch in '\\"':
+            out.append("\\" + ch)
+        elif ch == "\n":
+            out.append("\\n")
+        elif " " <= ch <= "~":
+            out.append(ch)
+        else:
+            out.extend(f"\\{byte:03o}" for byte in ch.encode())
+    return '"' + "".join(out) + '"'
+
+
+def _sha256(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def manifest_models(derived: list[DerivedModel]) -> dict:
+    """The manifest's per-model entries: the declaration plus what was derived."""
+    entries = {}
+    for d in derived:
+        entry = d.model.to_dict()
+        entry["definition_hash"] = d.model.definition_hash()
+        entry["pairs"] = [list(pair) for pair in d.pairs]
+        entry["kernels"] = {
+            "mean_square": f"{d.model.name}_mean_square",
+            "coefficients": f"{d.model.name}_coefficients",
+        }
+        entries[d.model.name] = entry
+    return entries
+
+
+def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict[str, str]:
+    """Every file of ``generated/`` by its name there, rendered from ``derived``."""
+    env = environment(templates)
+    files: dict[str, str] = {}
+    models = [{"name": d.model.name} for d in derived]
+    header = env.get_template("kernels.h.j2")
+    files["halfcar_kernels.h"] = header.render(models=models, cdef=False)
+    files["halfcar_kernels.cdef"] = header.render(models=models, cdef=True)
+    orders = sorted({d.order for d in derived})
+    files["spectral_formulas.h"] = env.get_template("spectral_formulas.h.j2").render(
+        orders=[order_context(n) for n in orders]
+    )
+    kernel = env.get_template("model_kernel.c.j2")
+    for d in derived:
+        files[f"{d.model.name}.c"] = kernel.render(**model_context(d))
+
+    sources = {name: _sha256(text) for name, text in sorted(files.items())}
+    manifest = env.get_template("manifest.json.j2").render(
+        models=manifest_models(derived), sources=sources
+    )
+    files["manifest.json"] = manifest
+    files["manifest.c"] = env.get_template("manifest.c.j2").render(
+        manifest_lines=manifest.splitlines(keepends=True)
+    )
+    return dict(sorted(files.items()))

@@ -1,0 +1,97 @@
+"""Mean square of a strictly proper ``N(s)/D(s)`` driven by white noise.
+
+With ``N(s) = sum_j c_j s^j`` (``j < n``) and monic Hurwitz ``D(s)`` of order
+``n``, ``|N(jw)|^2 = a_1 w^(2n-2) + a_2 w^(2n-4) + ... + a_n`` (paper Eq. 7,
+with ``MODEL.md``'s sign erratum to its denominator) and
+
+    integral over w in (-inf, inf) of |N(jw)/D(jw)|^2 dw = pi * P(a, b) / Q(b).
+
+For ``n = 4`` that is paper Eq. 16.  For any ``n`` it is the ratio of two
+Hurwitz determinants: ``Q`` is the determinant of the Hurwitz matrix of ``D``
+and ``P`` the same determinant with its first row replaced by
+``(a_1, -a_2, a_3, -a_4, ...)`` (the alternating signs come from ``w^2 = -s^2``).
+Everything here works on generic symbols ``a_i``, ``b_i``; models substitute
+their own.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+
+def a_symbols(n: int) -> tuple[sp.Symbol, ...]:
+    """Generic ``a_1..a_n``."""
+    return sp.symbols(f"a1:{n + 1}", real=True)
+
+
+def b_symbols(n: int) -> tuple[sp.Symbol, ...]:
+    """Generic ``b_1..b_n``."""
+    return sp.symbols(f"b1:{n + 1}", real=True)
+
+
+def c_symbols(n: int) -> tuple[sp.Symbol, ...]:
+    """Generic numerator coefficients ``c_0..c_(n-1)``."""
+    return sp.symbols(f"c0:{n}", real=True)
+
+
+def a_from_c(c: tuple[sp.Expr, ...]) -> tuple[sp.Expr, ...]:
+    """``a_1..a_n`` of ``|N(jw)|^2`` from the numerator coefficients ``c_0..c_(n-1)``.
+
+    The coefficient of ``w^(2m)`` is ``(-1)^m sum_(i+j=2m) (-1)^j c_i c_j``;
+    for ``n = 4`` this gives ``a_1 = c_3^2``, ``a_2 = c_2^2 - 2 c_1 c_3``,
+    ``a_3 = c_1^2 - 2 c_0 c_2``, ``a_4 = c_0^2`` (paper Eq. 7 / ``MODEL.md``).
+    """
+    n = len(c)
+    a = []
+    for m in range(n - 1, -1, -1):
+        total = sum((-1) ** j * c[i] * c[j] for i in range(n) for j in range(n) if i + j == 2 * m)
+        a.append(sp.expand((-1) ** m * total))
+    return tuple(a)
+
+
+def hurwitz_matrix(b: tuple[sp.Expr, ...]) -> sp.Matrix:
+    """Hurwitz matrix of the monic ``s^n + b_1 s^(n-1) + ... + b_n``."""
+    n = len(b)
+    coefficients = (sp.Integer(1), *b)
+
+    def entry(i: int, j: int) -> sp.Expr:
+        k = 2 * (j + 1) - (i + 1)
+        return coefficients[k] if 0 <= k <= n else sp.Integer(0)
+
+    return sp.Matrix(n, n, entry)
+
+
+def hurwitz_minors(b: tuple[sp.Expr, ...]) -> tuple[sp.Expr, ...]:
+    """Leading principal minors ``Delta_1..Delta_n``; all > 0 iff ``D`` is Hurwitz."""
+    H = hurwitz_matrix(b)
+    return tuple(sp.expand(H[:k, :k].det()) for k in range(1, len(b) + 1))
+
+
+def general_integral(a: tuple[sp.Expr, ...], b: tuple[sp.Expr, ...]) -> tuple[sp.Expr, sp.Expr]:
+    """``(P, Q)`` with the integral equal to ``pi * P / Q``, for any order.
+
+    Valid where ``D`` is Hurwitz; ``Q`` is then positive.
+    """
+    H = hurwitz_matrix(b)
+    M = H.copy()
+    for j, a_j in enumerate(a):
+        M[0, j] = (-1) ** j * a_j
+    return sp.expand(M.det()), sp.expand(H.det())
+
+
+def eq16_integral(a: tuple[sp.Expr, ...], b: tuple[sp.Expr, ...]) -> tuple[sp.Expr, sp.Expr]:
+    """``(P, Q)`` of paper Eq. 16, the fourth-order case, as printed."""
+    a1, a2, a3, a4 = a
+    b1, b2, b3, b4 = b
+    P = a1 * b4 * (b2 * b3 - b1 * b4) + a2 * b3 * b4 + a3 * b1 * b4 + a4 * (b1 * b2 - b3)
+    Q = b4 * (b1 * b2 * b3 - b3**2 - b1**2 * b4)
+    return P, Q
+
+
+def integral(a: tuple[sp.Expr, ...], b: tuple[sp.Expr, ...]) -> tuple[sp.Expr, sp.Expr]:
+    """``(P, Q)`` for the model's order: paper Eq. 16 at ``n = 4``, else the general form."""
+    if len(a) != len(b):
+        raise ValueError(f"{len(a)} a-coefficients for order {len(b)}")
+    if len(b) == 4:
+        return eq16_integral(a, b)
+    return general_integral(a, b)

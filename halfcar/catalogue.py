@@ -1,0 +1,181 @@
+"""The models the compiled kernels provide, as read from their manifest."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+from halfcar.compiled import MANIFEST
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A model parameter.
+
+    Attributes
+    ----------
+    name
+        Keyword used by :func:`halfcar.mean_square` and friends.
+    symbol
+        LaTeX symbol.
+    unit
+        SI unit of the values the API takes.
+    description
+        What it is.
+    default
+        Default value in ``unit``, or None where it must be given.
+    domain
+        ``"positive"`` (values <= 0 give NaN) or ``"real"``.
+    """
+
+    name: str
+    symbol: str
+    unit: str
+    description: str
+    default: float | None
+    domain: Literal["positive", "real"]
+
+    @property
+    def required(self) -> bool:
+        """True where the caller must give a value."""
+        return self.default is None
+
+
+@dataclass(frozen=True)
+class InputType:
+    """A way the model is driven by the white-noise input velocity ``v_in``."""
+
+    name: str
+    description: str
+    pattern: dict[str, int]
+
+
+@dataclass(frozen=True)
+class Output:
+    """A response whose mean square is computed."""
+
+    name: str
+    symbol: str
+    unit: str
+    description: str
+
+
+@dataclass(frozen=True)
+class Case:
+    """A named set of parameter values from the source paper."""
+
+    name: str
+    description: str
+    values: dict[str, float]
+
+
+@dataclass(frozen=True)
+class Model:
+    """A model: its parameters, input types, outputs and order.
+
+    Attributes
+    ----------
+    name, title, source
+        Identity and provenance.
+    order
+        Order ``n`` of the transfer functions' shared denominator.
+    parameters
+        In the kernels' argument order.
+    inputs
+        Input types (the leading result axis), in order.
+    outputs
+        Outputs (the second result axis), in order.
+    cases
+        The paper's named parameter sets, e.g. its damping cases.
+    definition_hash
+        SHA-256 of the model's declaration the kernels were derived from.
+    """
+
+    name: str
+    title: str
+    source: str
+    order: int
+    parameters: tuple[Parameter, ...]
+    inputs: tuple[InputType, ...]
+    outputs: tuple[Output, ...]
+    cases: tuple[Case, ...]
+    equations: tuple[str, ...]
+    definition_hash: str
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        """Parameter names in argument order."""
+        return tuple(p.name for p in self.parameters)
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        """Input type names in result order."""
+        return tuple(t.name for t in self.inputs)
+
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        """Output names in result order."""
+        return tuple(y.name for y in self.outputs)
+
+    @property
+    def defaults(self) -> dict[str, float]:
+        """Default values of the parameters that have one, by name."""
+        return {p.name: p.default for p in self.parameters if p.default is not None}
+
+    def case(self, name: str) -> Case:
+        """The named case; ``KeyError`` listing the valid names otherwise."""
+        for case in self.cases:
+            if case.name == name:
+                return case
+        valid = ", ".join(c.name for c in self.cases) or "none"
+        raise KeyError(f"model {self.name!r} has no case {name!r}; valid cases: {valid}")
+
+
+def _build(name: str, entry: dict) -> Model:
+    return Model(
+        name=name,
+        title=entry["title"],
+        source=entry["source"],
+        order=entry["order"],
+        parameters=tuple(
+            Parameter(
+                p["name"], p["symbol"], p["unit"], p["description"], p["default"], p["domain"]
+            )
+            for p in entry["parameters"]
+        ),
+        inputs=tuple(
+            InputType(t["name"], t["description"], dict(t["pattern"])) for t in entry["input_types"]
+        ),
+        outputs=tuple(
+            Output(y["name"], y["symbol"], y["unit"], y["description"]) for y in entry["outputs"]
+        ),
+        cases=tuple(Case(c["name"], c["description"], dict(c["values"])) for c in entry["cases"]),
+        equations=tuple(entry["equations"]),
+        definition_hash=entry["definition_hash"],
+    )
+
+
+_MODELS: dict[str, Model] = {name: _build(name, e) for name, e in MANIFEST["models"].items()}
+
+
+def models() -> tuple[str, ...]:
+    """Names of the available models, in the order they were generated."""
+    return tuple(_MODELS)
+
+
+def model(name: str | Model) -> Model:
+    """The model called ``name`` (a :class:`Model` passes through).
+
+    Raises
+    ------
+    KeyError
+        If there is no such model; the message lists the valid names.
+    """
+    if isinstance(name, Model):
+        return name
+    if not isinstance(name, str):
+        raise TypeError(f"model must be a model name (str), got {type(name).__name__}")
+    try:
+        return _MODELS[name]
+    except KeyError:
+        raise KeyError(f"unknown model {name!r}; valid models: {', '.join(_MODELS)}") from None
