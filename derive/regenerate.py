@@ -78,8 +78,21 @@ def unified_diff(p: Plan, generated: Path = GENERATED) -> str:
     return "".join(chunks)
 
 
-def _extension_suffix() -> str:
-    return importlib.machinery.EXTENSION_SUFFIXES[0]
+def _extension_name() -> str:
+    """File name of the in-place extension: the one ``pip install -e .`` gives it.
+
+    cffi's modules use the stable ABI on CPython, so setuptools names them
+    ``*.abi3.so``; any other variant left in ``halfcar/`` would shadow it.
+    """
+    suffixes = importlib.machinery.EXTENSION_SUFFIXES
+    suffix = ".abi3.so" if ".abi3.so" in suffixes else suffixes[0]
+    return f"_kernels{suffix}"
+
+
+def _shadowing_extensions() -> list[Path]:
+    """Built extensions in ``halfcar/`` under another name than ours."""
+    names = {f"_kernels{suffix}" for suffix in importlib.machinery.EXTENSION_SUFFIXES}
+    return [PACKAGE / n for n in sorted(names - {_extension_name()}) if (PACKAGE / n).exists()]
 
 
 def compile_extension(files: dict[str, str], scratch: Path) -> Path:
@@ -117,7 +130,7 @@ def apply(p: Plan, built: Path | None, generated: Path = GENERATED) -> None:
     targets = [generated / name for name in names]
     payloads = [p.files[name].encode() for name in names]
     if built is not None:
-        targets.insert(0, PACKAGE / f"_kernels{_extension_suffix()}")
+        targets.insert(0, PACKAGE / _extension_name())
         payloads.insert(0, built.read_bytes())
     staged: list[Path] = []
     try:
@@ -131,11 +144,14 @@ def apply(p: Plan, built: Path | None, generated: Path = GENERATED) -> None:
         os.replace(tmp, target)
     for name in p.removed:
         (generated / name).unlink()
+    if built is not None:
+        for stale in _shadowing_extensions():
+            stale.unlink()
 
 
 def extension_is_built() -> bool:
     """True where an in-place extension sits in ``halfcar/``."""
-    return (PACKAGE / f"_kernels{_extension_suffix()}").exists()
+    return (PACKAGE / _extension_name()).exists()
 
 
 def regenerate(build: bool = True, out=sys.stdout) -> int:
@@ -156,7 +172,7 @@ def regenerate(build: bool = True, out=sys.stdout) -> int:
     if not p.stale:
         print("generated/ is up to date", file=out)
     if built is not None:
-        print(f"rebuilt   halfcar/_kernels{_extension_suffix()}", file=out)
+        print(f"rebuilt  halfcar/{_extension_name()}", file=out)
         shutil.rmtree(built.parent, ignore_errors=True)
     return 0
 

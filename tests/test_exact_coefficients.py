@@ -1,0 +1,114 @@
+"""Compiled a, b and mean squares against SymPy's exact values at rational points.
+
+The points are dyadic rationals, so the float64 the kernel receives is exactly
+the rational SymPy evaluates at.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import halfcar
+from derive import spectral
+from derive.derivation import derive_model
+from derive.models import MODELS
+
+# Parameter values near Table 2's, each an exact binary fraction.
+DYADIC = {
+    "m_s": sp.Rational(5841, 8),
+    "I_yy": sp.Rational(19681, 8),
+    "k_s1": sp.Rational(17500),
+    "k_s2": sp.Rational(35001, 2),
+    "l_f": sp.Rational(1035, 1024),
+    "l_r": sp.Rational(1847, 1024),
+    "c_on1": sp.Rational(8625, 4),
+    "c_off1": sp.Rational(785, 4),
+    "c_on2": sp.Rational(1961, 2),
+    "c_off2": sp.Rational(3921, 4),
+    "k_s": sp.Rational(17500),
+    "c_on": sp.Rational(8625, 4),
+    "c_off": sp.Rational(785, 4),
+}
+
+
+def _exact_points(model) -> list[dict[str, sp.Rational]]:
+    base = {p.name: DYADIC[p.name] for p in model.parameters}
+    scaled = {name: value * sp.Rational(3, 4) for name, value in base.items()}
+    return [base, scaled]
+
+
+@pytest.mark.parametrize("declaration", MODELS, ids=lambda m: m.name)
+def test_coefficients_equal_exact_values(declaration) -> None:
+    derived = derive_model(declaration)
+    for point in _exact_points(declaration):
+        subs = {derived.symbols[name]: value for name, value in point.items()}
+        floats = {name: float(value) for name, value in point.items()}
+        b_exact = np.array([float(e.subs(subs)) for e in derived.transfer.b])
+        for input_type, output in derived.pairs:
+            a, b = halfcar.coefficients(declaration.name, input_type, output, **floats)
+            a_exact = np.array([float(e.subs(subs)) for e in derived.a((input_type, output))])
+            scale = np.max(np.abs(a_exact))
+            np.testing.assert_allclose(a, a_exact, rtol=1e-13, atol=1e-14 * scale)
+            np.testing.assert_allclose(b, b_exact, rtol=1e-13, atol=0)
+
+
+@pytest.mark.parametrize("declaration", MODELS, ids=lambda m: m.name)
+def test_mean_squares_equal_exact_values(declaration) -> None:
+    derived = derive_model(declaration)
+    for point in _exact_points(declaration):
+        subs = {derived.symbols[name]: value for name, value in point.items()}
+        floats = {name: float(value) for name, value in point.items()}
+        computed = halfcar.mean_square(declaration.name, S0=0.5, **floats)
+        for k, pair in enumerate(derived.pairs):
+            exact = sp.Rational(1, 2) * derived.integral(pair).subs(subs)
+            i, j = divmod(k, len(declaration.outputs))
+            assert computed[i, j] == pytest.approx(float(sp.N(exact, 30)), rel=1e-13)
+
+
+def test_eq16_is_the_general_formula_at_order_4() -> None:
+    a, b = spectral.a_symbols(4), spectral.b_symbols(4)
+    P16, Q16 = spectral.eq16_integral(a, b)
+    P, Q = spectral.general_integral(a, b)
+    assert sp.simplify(P16 / Q16 - P / Q) == 0
+
+
+@pytest.mark.parametrize(
+    "n, expected",
+    [
+        # Textbook low orders: 1/|s+b1|^2 -> pi/b1, and the standard order-2 result.
+        (1, lambda a, b: sp.pi * a[0] / b[0]),
+        (2, lambda a, b: sp.pi * (a[0] * b[1] + a[1]) / (b[0] * b[1])),
+    ],
+)
+def test_general_formula_low_orders(n: int, expected) -> None:
+    a, b = spectral.a_symbols(n), spectral.b_symbols(n)
+    P, Q = spectral.general_integral(a, b)
+    assert sp.simplify(sp.pi * P / Q - expected(a, b)) == 0
+
+
+@pytest.mark.parametrize("n", [3, 5])
+def test_general_formula_against_residues(n: int) -> None:
+    # An independent route for other orders: exact residues of a stable
+    # example with known poles -1, -2, ..., -n and numerator 1 + s + ... .
+    s = sp.Symbol("s")
+    D = sp.prod([s + k for k in range(1, n + 1)])
+    N = sum(s**j for j in range(n))
+    b = tuple(sp.Poly(D, s).all_coeffs()[1:])
+    c = tuple(reversed(sp.Poly(N, s).all_coeffs()))
+    P, Q = spectral.general_integral(spectral.a_from_c(c), b)
+    # integral |H(jw)|^2 dw = 2 pi * sum of residues of H(s)H(-s) in the left half-plane.
+    F = sp.cancel(N * N.subs(s, -s) / (D * D.subs(s, -s)))
+    residues = sum(sp.residue(F, s, -k) for k in range(1, n + 1))
+    assert sp.simplify(sp.pi * P / Q - 2 * sp.pi * residues) == 0
+
+
+def test_a_from_c_matches_eq7() -> None:
+    c0, c1, c2, c3 = spectral.c_symbols(4)
+    assert spectral.a_from_c((c0, c1, c2, c3)) == (
+        c3**2,
+        sp.expand(c2**2 - 2 * c1 * c3),
+        sp.expand(c1**2 - 2 * c0 * c2),
+        c0**2,
+    )
