@@ -1,0 +1,171 @@
+"""Command line: ``halfcar rms`` and ``halfcar models``.
+
+``halfcar rms`` with no arguments evaluates Table 2's car (the model's
+defaults) under each of the paper's damping cases and prints the eight RMS
+values of each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+
+from halfcar.catalogue import Model, model, models
+from halfcar.evaluate import mean_square
+
+
+def _assignment(text: str) -> tuple[str, float]:
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    try:
+        return name.strip(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{name}: {value!r} is not a number") from None
+
+
+def _columns(m: Model, cases: list[str], overrides: dict[str, float]) -> list[tuple[str, dict]]:
+    """(label, parameters) of each column to evaluate."""
+    missing = [p.name for p in m.parameters if p.required and p.name not in overrides]
+    if not cases and missing:
+        if not m.cases:
+            raise SystemExit(f"halfcar: model {m.name!r} needs {', '.join(missing)} (--set)")
+        cases = [c.name for c in m.cases]
+    if not cases:
+        return [("given", dict(overrides))]
+    columns = []
+    for name in cases:
+        try:
+            case = m.case(name)
+        except KeyError as exc:
+            raise SystemExit(f"halfcar: {exc.args[0]}") from None
+        columns.append((name, {**case.values, **overrides}))
+    return columns
+
+
+def _format_table(m: Model, columns: list[tuple[str, dict]], S0: float, square: bool) -> str:
+    values = [mean_square(m, S0=S0, **params) for _, params in columns]
+    if not square:
+        values = [np.sqrt(v) for v in values]
+    labels = [label for label, _ in columns]
+    widths = [max(11, len(label)) for label in labels]
+    head = f"{'input':8s} {'output':18s} {'unit':10s}" + "".join(
+        f" {label:>{w}s}" for label, w in zip(labels, widths, strict=True)
+    )
+    lines = [head, "-" * len(head)]
+    for i, t in enumerate(m.inputs):
+        for j, y in enumerate(m.outputs):
+            unit = f"({y.unit})^2" if square else y.unit
+            cells = "".join(f" {v[i, j]:>{w}.6g}" for v, w in zip(values, widths, strict=True))
+            lines.append(f"{t.name:8s} {y.name:18s} {unit:10s}{cells}")
+    return "\n".join(lines)
+
+
+def _describe_parameters(m: Model, columns: list[tuple[str, dict]]) -> str:
+    units = {p.name: p.unit for p in m.parameters}
+    given = {name for _, params in columns for name in params}
+    fixed = [
+        f"{p.name} = {p.default:g} {p.unit}"
+        for p in m.parameters
+        if p.default is not None and p.name not in given
+    ]
+    lines = [f"{m.name}: {m.title}"]
+    if fixed:
+        lines.append("  defaults: " + ", ".join(fixed))
+    for label, params in columns:
+        values = ", ".join(f"{k} = {v:g} {units[k]}" for k, v in params.items())
+        lines.append(f"  {label}: {values}")
+    return "\n".join(lines)
+
+
+def _command_rms(args: argparse.Namespace) -> int:
+    m = model(args.model)
+    overrides = dict(args.set)
+    unknown = sorted(set(overrides) - set(m.parameter_names))
+    if unknown:
+        raise SystemExit(
+            f"halfcar: unknown parameter {', '.join(unknown)} for {m.name}; "
+            f"valid: {', '.join(m.parameter_names)}"
+        )
+    columns = _columns(m, args.case, overrides)
+    what = "mean square" if args.mean_square else "RMS"
+    print(_describe_parameters(m, columns))
+    print(f"S0 = {args.S0:g} (m/s)^2 per rad/s (two-sided white input velocity)\n")
+    print(f"{what} responses")
+    print(_format_table(m, columns, args.S0, args.mean_square))
+    return 0
+
+
+def _command_models(args: argparse.Namespace) -> int:
+    for name in models():
+        m = model(name)
+        print(f"{name} (order {m.order}): {m.title}")
+        print(f"  source: {m.source}")
+        for p in m.parameters:
+            default = "required" if p.default is None else f"default {p.default:g}"
+            print(f"  {p.name:8s} [{p.unit}] {p.description} ({default})")
+        print(f"  inputs:  {', '.join(m.input_names)}")
+        print(f"  outputs: {', '.join(m.output_names)}")
+        print(f"  cases:   {', '.join(c.name for c in m.cases)}")
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    """The ``halfcar`` argument parser."""
+    top = argparse.ArgumentParser(
+        prog="halfcar",
+        description="Exact mean-square ride responses of suspension models (compiled kernels).",
+    )
+    sub = top.add_subparsers(dest="command", required=True)
+    rms = sub.add_parser(
+        "rms",
+        help="print RMS responses (default: Table 2's car, each of the paper's damping cases)",
+        description="Evaluate the RMS of every (input type, output) pair. Without --case "
+        "and without the required damping in --set, every case of the model is "
+        "evaluated.",
+    )
+    rms.add_argument(
+        "--model",
+        default="half_car_2dof",
+        choices=models(),
+        help="model name (default: %(default)s)",
+    )
+    rms.add_argument(
+        "--case",
+        action="append",
+        default=[],
+        help="a named parameter set of the model (repeatable; see `halfcar models`)",
+    )
+    rms.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        type=_assignment,
+        metavar="NAME=VALUE",
+        help="set a parameter, in its SI unit (repeatable)",
+    )
+    rms.add_argument(
+        "--S0",
+        type=float,
+        default=1.0,
+        help="two-sided spectral density of the input velocity, (m/s)^2 per rad/s "
+        "(default: %(default)s)",
+    )
+    rms.add_argument("--mean-square", action="store_true", help="print mean squares instead of RMS")
+    rms.set_defaults(run=_command_rms)
+    listing = sub.add_parser("models", help="list the models, their parameters and cases")
+    listing.set_defaults(run=_command_models)
+    return top
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``halfcar`` command."""
+    args = parser().parse_args(argv)
+    return args.run(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
