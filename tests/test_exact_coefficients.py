@@ -33,18 +33,19 @@ DYADIC = {
 }
 
 
-def _exact_points(model) -> list[dict[str, sp.Rational]]:
-    base = {p.name: DYADIC[p.name] for p in model.parameters}
+def _exact_points(derived):
+    """(SymPy substitutions, float keyword arguments) of two exact points."""
+    base = {p.name: DYADIC[p.name] for p in derived.model.parameters}
     scaled = {name: value * sp.Rational(3, 4) for name, value in base.items()}
-    return [base, scaled]
+    for point in (base, scaled):
+        subs = {derived.symbols[name]: value for name, value in point.items()}
+        yield subs, {name: float(value) for name, value in point.items()}
 
 
 @pytest.mark.parametrize("declaration", MODELS, ids=lambda m: m.name)
 def test_coefficients_equal_exact_values(declaration) -> None:
     derived = derive_model(declaration)
-    for point in _exact_points(declaration):
-        subs = {derived.symbols[name]: value for name, value in point.items()}
-        floats = {name: float(value) for name, value in point.items()}
+    for subs, floats in _exact_points(derived):
         b_exact = np.array([float(e.subs(subs)) for e in derived.transfer.b])
         for input_type, output in derived.pairs:
             a, b = halfcar.coefficients(declaration.name, input_type, output, **floats)
@@ -57,9 +58,7 @@ def test_coefficients_equal_exact_values(declaration) -> None:
 @pytest.mark.parametrize("declaration", MODELS, ids=lambda m: m.name)
 def test_mean_squares_equal_exact_values(declaration) -> None:
     derived = derive_model(declaration)
-    for point in _exact_points(declaration):
-        subs = {derived.symbols[name]: value for name, value in point.items()}
-        floats = {name: float(value) for name, value in point.items()}
+    for subs, floats in _exact_points(derived):
         computed = halfcar.mean_square(declaration.name, S0=0.5, **floats)
         for k, pair in enumerate(derived.pairs):
             exact = sp.Rational(1, 2) * derived.integral(pair).subs(subs)
