@@ -14,5 +14,15 @@ np.float64(...)
 
 from halfcar.catalogue import Model, Parameter, model, models
 from halfcar.evaluate import coefficients, mean_square, rms
+from halfcar.parameterisation import paper_parameters
 
-__all__ = ["Model", "Parameter", "coefficients", "mean_square", "model", "models", "rms"]
+__all__ = [
+    "Model",
+    "Parameter",
+    "coefficients",
+    "mean_square",
+    "model",
+    "models",
+    "paper_parameters",
+    "rms",
+]

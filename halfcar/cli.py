@@ -1,4 +1,6 @@
-"""Command line: ``halfcar rms`` and ``halfcar models``.
+"""Command line: ``halfcar paper``, ``halfcar rms`` and ``halfcar models``.
+
+``halfcar paper`` reproduces the seed paper's results into a folder.
 
 ``halfcar rms`` with no arguments evaluates Table 2's car (the model's
 defaults) under each of the paper's damping cases and prints the eight RMS
@@ -10,6 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -99,6 +102,25 @@ def _command_rms(args: argparse.Namespace) -> int:
     return 0
 
 
+def _command_paper(args: argparse.Namespace) -> int:
+    try:
+        from halfcar.paper import reproduce
+        from halfcar.paper.staging import OutputError
+    except ImportError as exc:
+        raise SystemExit(
+            f"halfcar paper needs matplotlib and scipy ({exc}); "
+            "install them with: pip install 'halfcar-rms[paper]'"
+        ) from None
+    try:
+        written = reproduce(args.out, overwrite=args.overwrite)
+    except OutputError as exc:
+        raise SystemExit(f"halfcar paper: {exc}") from None
+    print(f"wrote {len(written)} files to {Path(args.out).absolute()}:")
+    for path in written:
+        print(f"  {path.name}")
+    return 0
+
+
 def _command_models(args: argparse.Namespace) -> int:
     for name in models():
         m = model(name)
@@ -156,6 +178,17 @@ def parser() -> argparse.ArgumentParser:
     )
     rms.add_argument("--mean-square", action="store_true", help="print mean squares instead of RMS")
     rms.set_defaults(run=_command_rms)
+    paper = sub.add_parser(
+        "paper",
+        help="reproduce Ihsan et al. (2009): Figs. 3-10, their data, summary.json, report.md",
+        description="Write the paper's figures (PNG), the data behind them (CSV), "
+        "summary.json and report.md into one folder, all at once.",
+    )
+    paper.add_argument(
+        "--out", default="halfcar-paper", help="folder to create (default: ./%(default)s)"
+    )
+    paper.add_argument("--overwrite", action="store_true", help="replace the folder if it exists")
+    paper.set_defaults(run=_command_paper)
     listing = sub.add_parser("models", help="list the models, their parameters and cases")
     listing.set_defaults(run=_command_models)
     return top

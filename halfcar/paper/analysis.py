@@ -1,0 +1,174 @@
+"""The numbers behind the reproduction of Ihsan et al. (2009), all from the compiled kernels.
+
+Frequency responses (paper Figs. 3-6) use the paper's damping cases, read from
+the model's declared cases; RMS sweeps (Figs. 7-10) use the paper's
+``r_k``/``zeta_s`` parameterisation (:mod:`halfcar.parameterisation`).  Root
+finding and minimisation run on the closed form itself, not on a grid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize
+
+from halfcar.catalogue import model
+from halfcar.evaluate import coefficients, rms
+from halfcar.frequency_response import magnitude
+from halfcar.parameterisation import System, paper_parameters
+
+MODEL = "half_car_2dof"
+SYSTEMS: tuple[System, ...] = ("passive", "semi_active")
+LEVELS = ("light", "typical", "heavy")
+R_K = (5.0, 10.0, 15.0, 20.0)
+ZETA_RANGE = (0.05, 1.0)
+# Where a crossover or an optimum is searched: wider than the paper's range,
+# so that one just outside it is found and reported as such.
+ZETA_SEARCH = (0.01, 10.0)
+DEFLECTIONS = ("front_deflection", "rear_deflection")
+VELOCITIES = ("heave_velocity", "pitch_velocity")
+
+
+def omega_grid(points: int = 800) -> np.ndarray:
+    """Angular frequencies of the frequency-response figures [rad/s]."""
+    return np.logspace(np.log10(0.3), 2.0, points)
+
+
+def zeta_grid(points: int = 96) -> np.ndarray:
+    """Damping ratios of the RMS figures, the paper's 0.05 to 1 [-]."""
+    return np.linspace(*ZETA_RANGE, points)
+
+
+def case_parameters(system: System, level: str) -> dict[str, float]:
+    """Damper values of the paper's ``level`` damping case (e.g. ``passive_typical``)."""
+    return dict(model(MODEL).case(f"{system}_{level}").values)
+
+
+def frequency_responses(output: str, omega: np.ndarray) -> dict[tuple[str, str, str], np.ndarray]:
+    """``|H(jw)|`` of ``output`` by (system, input, level) on Table 2's car (Figs. 3-6)."""
+    result = {}
+    for input_type in model(MODEL).input_names:
+        for system in SYSTEMS:
+            for level in LEVELS:
+                params = case_parameters(system, level)
+                result[(system, input_type, level)] = magnitude(
+                    MODEL, input_type, output, omega, **params
+                )
+    return result
+
+
+def rms_sweep(system: System, r_k=R_K, zeta_s=None) -> np.ndarray:
+    """RMS of every pair over ``r_k`` x ``zeta_s``: shape (input, output, r_k, zeta)."""
+    zeta_s = zeta_grid() if zeta_s is None else np.asarray(zeta_s, dtype=np.float64)
+    r_k = np.asarray(r_k, dtype=np.float64)[:, None]
+    return rms(MODEL, **paper_parameters(r_k, zeta_s[None, :], system))
+
+
+def _rms_at(system: System, input_type: str, output: str, r_k: float, zeta: float) -> float:
+    return float(rms(MODEL, input_type, output, **paper_parameters(r_k, zeta, system)))
+
+
+def _log_advantage(input_type: str, output: str, r_k: float, zeta: float) -> float:
+    """log(semi-active RMS / passive RMS): negative where semi-active is better."""
+    semi = _rms_at("semi_active", input_type, output, r_k, zeta)
+    passive = _rms_at("passive", input_type, output, r_k, zeta)
+    return float(np.log(semi / passive))
+
+
+def crossover_zeta(input_type: str, output: str, r_k: float) -> float | None:
+    """Damping ratio where semi-active stops beating passive, by root finding.
+
+    Returns the first sign change of ``log(RMS_semi / RMS_passive)`` from
+    negative to positive in ``ZETA_SEARCH`` (bracketed on a coarse scan, then
+    refined by Brent's method on the closed form to 1e-12), or None if
+    semi-active is better (or worse) throughout.
+    """
+    scan = np.geomspace(*ZETA_SEARCH, 41)
+    values = [_log_advantage(input_type, output, r_k, z) for z in scan]
+    for k in range(len(scan) - 1):
+        if values[k] < 0.0 <= values[k + 1]:
+            return float(
+                scipy.optimize.brentq(
+                    lambda z: _log_advantage(input_type, output, r_k, z),
+                    scan[k],
+                    scan[k + 1],
+                    xtol=1e-12,
+                    rtol=4 * np.finfo(float).eps,
+                )
+            )
+    return None
+
+
+@dataclass(frozen=True)
+class Optimum:
+    """The damping ratio minimising an RMS within the paper's range."""
+
+    zeta_s: float
+    rms: float
+    interior: bool  # False: the minimum is at an end of ZETA_RANGE
+
+    def as_dict(self) -> dict:
+        return {"zeta_s": self.zeta_s, "rms": self.rms, "interior": self.interior}
+
+
+def optimal_zeta(system: System, input_type: str, output: str, r_k: float) -> Optimum:
+    """Minimise the RMS over ``ZETA_RANGE`` (bounded Brent on the closed form)."""
+    scan = zeta_grid(64)
+    values = np.array([_rms_at(system, input_type, output, r_k, z) for z in scan])
+    k = int(np.argmin(values))
+    if k in (0, len(scan) - 1):
+        return Optimum(float(scan[k]), float(values[k]), interior=False)
+    found = scipy.optimize.minimize_scalar(
+        lambda z: _rms_at(system, input_type, output, r_k, z),
+        bounds=(scan[k - 1], scan[k + 1]),
+        method="bounded",
+        options={"xatol": 1e-10},
+    )
+    return Optimum(float(found.x), float(found.fun), interior=True)
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Natural frequencies of the two modes."""
+
+    undamped_rad_s: tuple[float, float]
+    damped_rad_s: dict[str, tuple[float, ...]]
+    damping_ratio: dict[str, tuple[float, ...]]
+
+
+def _poles(system: System, level: str) -> np.ndarray:
+    _, b = coefficients(MODEL, "heave", "heave_velocity", **case_parameters(system, level))
+    return np.roots(np.concatenate([[1.0], b]))
+
+
+def natural_frequencies() -> Modes:
+    """Undamped natural frequencies, and damped ones at the typical damping cases.
+
+    Undamped: ``D(s) = s^4 + b_2 s^2 + b_4`` when every damper is zero.  Damped:
+    the imaginary parts of the roots of ``D(s)``, with each mode's damping ratio.
+    """
+    zero = {k: 0.0 for k in ("c_on1", "c_off1", "c_on2", "c_off2")}
+    _, b = coefficients(MODEL, "heave", "heave_velocity", **zero)
+    squares = np.roots([1.0, -b[1], b[3]]).real
+    undamped = tuple(float(w) for w in np.sort(np.sqrt(squares)))
+    damped, ratios = {}, {}
+    for system in SYSTEMS:
+        poles = _poles(system, "typical")
+        upper = sorted((p for p in poles if p.imag > 0), key=lambda p: p.imag)
+        damped[system] = tuple(float(p.imag) for p in upper)
+        ratios[system] = tuple(float(-p.real / abs(p)) for p in upper)
+    return Modes(undamped, damped, ratios)
+
+
+def typical_rms_table() -> dict[str, dict[str, dict[str, float]]]:
+    """RMS of every pair for Table 2's car at the typical damping, by system."""
+    m = model(MODEL)
+    table = {}
+    for system in SYSTEMS:
+        values = rms(MODEL, **case_parameters(system, "typical"))
+        table[system] = {
+            t: {y: float(values[i, j]) for j, y in enumerate(m.output_names)}
+            for i, t in enumerate(m.input_names)
+        }
+    return table

@@ -1,0 +1,127 @@
+"""``halfcar paper``: compute, draw and write the reproduction of the paper."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from halfcar.catalogue import model
+from halfcar.paper import analysis as an
+from halfcar.paper import figures, report, tables
+from halfcar.paper.findings import Data, Finding, check_all
+from halfcar.paper.staging import staged_folder
+from halfcar.parameterisation import OFF_RATIO, ON_RATIO, TYRE_STIFFNESS
+
+
+def compute() -> Data:
+    """Every number the figures, the summary and the findings need."""
+    m = model(an.MODEL)
+    omega = an.omega_grid()
+    zeta = an.zeta_grid()
+    r_keys = [f"{r:g}" for r in an.R_K]
+    crossovers = {
+        t: {
+            y: {key: an.crossover_zeta(t, y, r) for key, r in zip(r_keys, an.R_K, strict=True)}
+            for y in an.DEFLECTIONS
+        }
+        for t in m.input_names
+    }
+    optima = {
+        system: {
+            t: {
+                y: {
+                    key: an.optimal_zeta(system, t, y, r)
+                    for key, r in zip(r_keys, an.R_K, strict=True)
+                }
+                for y in m.output_names
+            }
+            for t in m.input_names
+        }
+        for system in an.SYSTEMS
+    }
+    return Data(
+        zeta=zeta,
+        sweeps={system: an.rms_sweep(system, an.R_K, zeta) for system in an.SYSTEMS},
+        crossovers=crossovers,
+        optima=optima,
+        modes=an.natural_frequencies(),
+        omega=omega,
+        responses={
+            f.output: an.frequency_responses(f.output, omega) for f in figures.FREQUENCY_FIGURES
+        },
+    )
+
+
+def summarise(d: Data, findings: list[Finding]) -> dict:
+    """The content of ``summary.json``."""
+
+    def optima(system: str) -> dict:
+        return {
+            t: {
+                y: {r: o.as_dict() for r, o in per_output.items()}
+                for y, per_output in per_input.items()
+            }
+            for t, per_input in d.optima[system].items()
+        }
+
+    return {
+        "model": an.MODEL,
+        "conventions": {
+            "S0": "1 (m/s)^2 per rad/s, two-sided white input velocity",
+            "r_k": "k_t / k_s, the same front and rear",
+            "k_t_N_per_m": TYRE_STIFFNESS,
+            "damping": "c_s = 2 zeta_s sqrt(k_s m_i), m_i the static axle share of m_s",
+            "semi_active": {"c_on_over_c_s": ON_RATIO, "c_off_over_c_s": OFF_RATIO},
+            "zeta_s_range": list(an.ZETA_RANGE),
+            "typical_damping": {
+                "passive": an.case_parameters("passive", "typical"),
+                "semi_active": an.case_parameters("semi_active", "typical"),
+            },
+        },
+        "natural_frequencies_rad_s": {
+            "undamped": list(d.modes.undamped_rad_s),
+            "damped_typical": {s: list(v) for s, v in d.modes.damped_rad_s.items()},
+            "mode_damping_ratio_typical": {s: list(v) for s, v in d.modes.damping_ratio.items()},
+        },
+        "crossover_zeta": d.crossovers,
+        "passive_optimal_zeta": optima("passive"),
+        "semi_active_optimal_zeta": optima("semi_active"),
+        "rms_typical": an.typical_rms_table(),
+        "findings": [f.as_dict() for f in findings],
+    }
+
+
+def write(d: Data, findings: list[Finding], folder: Path) -> list[Path]:
+    """Write every file into ``folder``; return their paths in writing order."""
+    written = []
+    natural = d.modes.undamped_rad_s
+    for spec in figures.FREQUENCY_FIGURES:
+        png, csv = folder / f"fig{spec.number}.png", folder / f"fig{spec.number}.csv"
+        figures.frequency_figure(spec, d.omega, d.responses[spec.output], natural, png)
+        tables.write_frequency_csv(csv, spec.output, d.omega, d.responses[spec.output])
+        written += [png, csv]
+    for spec in figures.RMS_FIGURES:
+        png, csv = folder / f"fig{spec.number}.png", folder / f"fig{spec.number}.csv"
+        figures.rms_figure(spec, d.zeta, d.sweeps, png)
+        tables.write_rms_csv(csv, spec.x, spec.y, d.zeta, d.sweeps)
+        written += [png, csv]
+    summary = summarise(d, findings)
+    (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (folder / "report.md").write_text(report.render(summary, findings) + "\n")
+    return written + [folder / "summary.json", folder / "report.md"]
+
+
+def reproduce(out: Path | str = "halfcar-paper", overwrite: bool = False) -> list[Path]:
+    """Reproduce the paper into ``out``; return the files written there.
+
+    Raises
+    ------
+    halfcar.paper.staging.OutputError
+        If ``out`` exists (without ``overwrite``) or cannot be written.  Nothing
+        is left half-written: the files appear together or not at all.
+    """
+    target = Path(out)
+    with staged_folder(target, overwrite) as folder:
+        d = compute()
+        names = [p.name for p in write(d, check_all(d), folder)]
+    return [target / name for name in names]
