@@ -106,7 +106,9 @@ def _command_paper(args: argparse.Namespace) -> int:
     try:
         from halfcar.paper import reproduce
         from halfcar.paper.staging import OutputError
-    except ImportError as exc:
+    except ModuleNotFoundError as exc:
+        if exc.name not in ("matplotlib", "scipy"):
+            raise
         raise SystemExit(
             f"halfcar paper needs matplotlib and scipy ({exc}); "
             "install them with: pip install 'halfcar-rms[paper]'"
