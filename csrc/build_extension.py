@@ -9,6 +9,7 @@ in a scratch folder before it replaces anything.  The kernels are the files of
 
 from __future__ import annotations
 
+import platform
 import sys
 from pathlib import Path
 
@@ -19,9 +20,15 @@ ROOT = CSRC.parent
 GENERATED = ROOT / "generated"
 MODULE = "halfcar._kernels"
 
-# -O3 lets GCC vectorise the per-point arithmetic; no -ffast-math, whose
-# reassociation and finite-math assumptions would break the NaN/inf rules.
-COMPILE_ARGS = ["-O3", "-std=c99", "-fno-math-errno"]
+# -O3 vectorises the block loops.  The compiler may not contract a*b + c on
+# its own (-ffp-contract=off): the fused kernels say fma() where they mean it,
+# so every code path rounds the same way.  -fno-math-errno lets fma() be an
+# instruction.  No -ffast-math: its reassociation and finite-math assumptions
+# would break the NaN/inf rules.  On x86-64 the AVX-512 clone of each kernel
+# uses full 512-bit vectors.
+COMPILE_ARGS = ["-O3", "-std=c99", "-fno-math-errno", "-ffp-contract=off"]
+if platform.machine() in ("x86_64", "AMD64") and sys.platform != "win32":
+    COMPILE_ARGS.append("-mprefer-vector-width=512")
 
 
 def kernel_sources(generated: Path) -> list[Path]:

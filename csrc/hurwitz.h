@@ -1,11 +1,15 @@
-/* Routh-Hurwitz stability test of a monic real polynomial.
+/* Routh-Hurwitz stability test of a real polynomial, without division.
  *
- * D(s) = s^n + b[0] s^(n-1) + ... + b[n-1] is Hurwitz (every root in the open
- * left half-plane) iff the first column of its Routh array is positive.  That
- * column is Delta_k / Delta_(k-1) of the Hurwitz determinants, so this is the
- * same test as "every leading Hurwitz minor > 0" that the mean-square formula
- * (paper Eq. 16 and its general-order form) needs, with no determinant.  Zero
- * or NaN anywhere in the column means not Hurwitz.
+ * D(s) = d[0] s^n + d[1] s^(n-1) + ... + d[n] with d[0] > 0 is Hurwitz (every
+ * root in the open left half-plane) iff the first column of its Routh array
+ * is positive.  This is the fraction-free array: each new row is
+ *   R_(k+1)[j] = R_k[0] R_(k-1)[j+1] - R_(k-1)[0] R_k[j+1],
+ * the usual row times a positive factor as long as the earlier pivots are
+ * positive, so the signs of the first column are those of the Hurwitz
+ * determinants Delta_k, which the mean-square closed form needs positive.
+ * No branch either: with n a compile-time constant the loops unroll, and the
+ * test vectorises inside the block kernels.  Zero or NaN anywhere in the
+ * first column means not Hurwitz.
  */
 #ifndef HC_HURWITZ_H
 #define HC_HURWITZ_H
@@ -14,33 +18,28 @@
 
 #define HC_MAX_ORDER 16
 
-static inline int hc_is_hurwitz(int n, const double *b)
+static inline int hc_is_hurwitz(int n, const double *d)
 {
-    /* Two rows of the Routh array, from the coefficients 1, b[0], b[1], ... */
-    double upper[HC_MAX_ORDER / 2 + 2] = {0};
-    double lower[HC_MAX_ORDER / 2 + 2] = {0};
-    int width = n / 2 + 1;
-    if (n < 1 || n > HC_MAX_ORDER)
-        return 0;
+    double upper[HC_MAX_ORDER / 2 + 1];
+    double lower[HC_MAX_ORDER / 2 + 1];
+    const int width = n / 2 + 1;
+    int stable = (n >= 1) & (n <= HC_MAX_ORDER) & (d[0] > 0.0);
     for (int j = 0; j < width; j++) {
-        int even = 2 * j, odd = 2 * j + 1;
-        upper[j] = even == 0 ? 1.0 : (even <= n ? b[even - 1] : 0.0);
-        lower[j] = odd <= n ? b[odd - 1] : 0.0;
+        upper[j] = 2 * j <= n ? d[2 * j] : 0.0;
+        lower[j] = 2 * j + 1 <= n ? d[2 * j + 1] : 0.0;
     }
     for (int row = 1; row <= n; row++) {
-        if (!(lower[0] > 0.0))
-            return 0;
-        /* The next row: upper[j] - upper[0] / lower[0] * lower[j + 1]. */
-        double ratio = upper[0] / lower[0];
-        for (int j = 0; j < width - 1; j++) {
-            double next = upper[j + 1] - ratio * lower[j + 1];
+        const double pivot = lower[0], lead = upper[0];
+        stable &= pivot > 0.0;
+        for (int j = 0; j + 1 < width; j++) {
+            const double next = pivot * upper[j + 1] - lead * lower[j + 1];
             upper[j] = lower[j];
             lower[j] = next;
         }
         upper[width - 1] = lower[width - 1];
         lower[width - 1] = 0.0;
     }
-    return 1;
+    return stable;
 }
 
 #endif

@@ -1,66 +1,118 @@
-/* The loop that walks broadcast arguments by their strides.
+/* The loop that walks broadcast arguments by their strides, block by block.
  *
  * Included by each generated kernel file as a template, after it defines:
- *   HC_LOOP_NAME   name of the function to define
- *   HC_POINT       static inline void HC_POINT(const double *args, double *results)
- *   HC_N_ARGS      number of scalar arguments of one point
- *   HC_N_RESULTS   number of results of one point
+ *   HC_LOOP_NAME       name of the function to define
+ *   HC_BLOCK_FUNCTION  static void f(int64_t count, const double *const *args,
+ *                                    double *const *results): `count` points
+ *                      from contiguous arguments to contiguous results
+ *   HC_N_ARGS          number of scalar arguments of one point
+ *   HC_N_RESULTS       number of results of one point
  *
  * Arguments: args[k] points at argument k's element [0, ..., 0] and
  * arg_strides[k * ndim + d] is its byte stride along dimension d of the
- * broadcast shape (0 where it is broadcast: a scalar never is copied).  The
- * point with flat C-order index i writes result sel[s] to
- * out[s * out_stride_sel + i * out_stride_point] (strides in doubles), so the
- * caller chooses which results it wants and their layout.
+ * broadcast shape (0 where it is broadcast: no argument is ever copied to
+ * the broadcast shape).  Points are numbered by their flat C-order index;
+ * this call evaluates those in [start, stop), so callers can split a grid
+ * between threads.  The point with index i writes result sel[s] to
+ * out[s * out_stride_sel + i * out_stride_point] (strides in doubles).
+ *
+ * Along the last dimension, runs of up to HC_BLOCK points go to the block
+ * function: a contiguous argument is passed in place, any other is first
+ * gathered (or, if broadcast, filled) into a small buffer.  Results go to a
+ * buffer and are then copied out: with streaming stores when `out` is
+ * contiguous along the points and the call writes more than HC_STREAM_BYTES
+ * (result_store.h), element by element otherwise.
  *
  * Returns 0, or -1 if the arguments are inconsistent (nothing is written).
  */
 
 int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
-                 const int64_t *arg_strides, int64_t n_sel, const int64_t *sel,
-                 double *out, int64_t out_stride_sel, int64_t out_stride_point)
+                 const int64_t *arg_strides, int64_t start, int64_t stop,
+                 int64_t n_sel, const int64_t *sel, double *out,
+                 int64_t out_stride_sel, int64_t out_stride_point)
 {
     int64_t index[HC_MAX_NDIM] = {0};
-    const char *base[HC_N_ARGS];
-    int64_t inner_stride[HC_N_ARGS];
-    int64_t inner = 1, outer = 1;
+    int64_t total = 1, inner = 1;
+    double arg_buffer[HC_N_ARGS][HC_BLOCK];
+    double result_buffer[HC_N_RESULTS][HC_BLOCK];
+    double filled_with[HC_N_ARGS];
+    int filled[HC_N_ARGS] = {0};
+    int stream = out_stride_point == 1;
 
-    if (ndim < 0 || ndim > HC_MAX_NDIM || n_sel < 0)
+    if (ndim < 0 || ndim > HC_MAX_NDIM || n_sel < 0 || n_sel > HC_N_RESULTS)
         return -1;
-    for (int64_t s = 0; s < n_sel; s++)
+    for (int64_t s = 0; s < n_sel; s++) {
         if (sel[s] < 0 || sel[s] >= HC_N_RESULTS)
             return -1;
+    }
     for (int64_t d = 0; d < ndim; d++) {
         if (shape[d] < 0)
             return -1;
-        if (shape[d] == 0)
-            return 0;
-        if (d < ndim - 1)
-            outer *= shape[d];
+        total *= shape[d];
     }
+    if (start < 0 || stop > total || start > stop)
+        return -1;
+    if (start == stop)
+        return 0;
+    stream &= (double)n_sel * (double)(stop - start) * sizeof(double) >= HC_STREAM_BYTES;
     if (ndim > 0)
         inner = shape[ndim - 1];
-    for (int k = 0; k < HC_N_ARGS; k++)
-        inner_stride[k] = ndim > 0 ? arg_strides[k * ndim + ndim - 1] : 0;
+    /* Multi-index of the first point's row (all but the last dimension). */
+    for (int64_t d = ndim - 2, row = start / inner; d >= 0; d--) {
+        index[d] = row % shape[d];
+        row /= shape[d];
+    }
 
-    for (int64_t o = 0; o < outer; o++) {
+    for (int64_t flat = start, j0 = start % inner; flat < stop; j0 = 0) {
+        const char *row_base[HC_N_ARGS];
+        int64_t step[HC_N_ARGS];
+        const int64_t row_end = flat - j0 + inner < stop ? flat - j0 + inner : stop;
         for (int k = 0; k < HC_N_ARGS; k++) {
             const char *ptr = args[k];
             for (int64_t d = 0; d + 1 < ndim; d++)
                 ptr += index[d] * arg_strides[k * ndim + d];
-            base[k] = ptr;
+            row_base[k] = ptr;
+            step[k] = ndim > 0 ? arg_strides[k * ndim + ndim - 1] : 0;
         }
-        for (int64_t j = 0; j < inner; j++) {
-            double point[HC_N_ARGS];
-            double results[HC_N_RESULTS];
-            int64_t flat = o * inner + j;
+        for (int64_t j = j0; flat < row_end; ) {
+            const int64_t count = row_end - flat < HC_BLOCK ? row_end - flat : HC_BLOCK;
+            const double *in[HC_N_ARGS];
+            double *res[HC_N_RESULTS];
             for (int k = 0; k < HC_N_ARGS; k++) {
-                const double *value = (const double *)(base[k] + j * inner_stride[k]);
-                point[k] = *value;
+                const char *first = row_base[k] + j * step[k];
+                if (step[k] == (int64_t)sizeof(double)) {
+                    in[k] = (const double *)first;
+                    continue;
+                }
+                if (step[k] == 0) {
+                    /* Broadcast along the row: fill once, refill only on change. */
+                    const double value = *(const double *)first;
+                    if (!filled[k] || !(filled_with[k] == value)) {
+                        for (int64_t i = 0; i < HC_BLOCK; i++)
+                            arg_buffer[k][i] = value;
+                        filled[k] = value == value; /* NaN never matches: refill */
+                        filled_with[k] = value;
+                    }
+                } else {
+                    for (int64_t i = 0; i < count; i++)
+                        arg_buffer[k][i] = *(const double *)(first + i * step[k]);
+                    filled[k] = 0;
+                }
+                in[k] = arg_buffer[k];
             }
-            HC_POINT(point, results);
-            for (int64_t s = 0; s < n_sel; s++)
-                out[s * out_stride_sel + flat * out_stride_point] = results[sel[s]];
+            for (int r = 0; r < HC_N_RESULTS; r++)
+                res[r] = result_buffer[r];
+            HC_BLOCK_FUNCTION(count, in, res);
+            for (int64_t s = 0; s < n_sel; s++) {
+                double *target = out + s * out_stride_sel + flat * out_stride_point;
+                if (stream)
+                    hc_stream_copy(target, result_buffer[sel[s]], count);
+                else
+                    for (int64_t i = 0; i < count; i++)
+                        target[i * out_stride_point] = result_buffer[sel[s]][i];
+            }
+            flat += count;
+            j += count;
         }
         /* Advance the multi-index over all but the last dimension. */
         for (int64_t d = ndim - 2; d >= 0; d--) {
@@ -69,10 +121,12 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
             index[d] = 0;
         }
     }
+    if (stream)
+        hc_stream_fence();
     return 0;
 }
 
 #undef HC_LOOP_NAME
-#undef HC_POINT
+#undef HC_BLOCK_FUNCTION
 #undef HC_N_ARGS
 #undef HC_N_RESULTS

@@ -27,37 +27,135 @@ class KernelPrinter(C99CodePrinter):
         return super()._print_Pow(expr)
 
 
+class FusedPrinter(KernelPrinter):
+    """Like :class:`KernelPrinter`, with every product in a sum fused: ``fma(a, b, c)``.
+
+    C's ``fma`` rounds once and means exactly that on every code path, so a
+    kernel printed this way gives the same bits in its vectorised body and in
+    its scalar remainder, which compiler-contracted ``a*b + c`` does not
+    promise.  It is used only where the machine has FMA instructions.
+    """
+
+    def _print_Add(self, expr: sp.Add, order=None) -> str:
+        terms = list(expr.as_ordered_terms())
+        products = [t for t in terms if _splits(t)]
+        if not products:
+            return super()._print_Add(expr)
+        others = [t for t in terms if not _splits(t)]
+        if others:
+            accumulator = self._print(sp.Add(*others, evaluate=False)
+                                      if len(others) > 1 else others[0])
+        else:
+            accumulator = super()._print(products.pop())
+        for term in reversed(products):
+            first, rest = _split(term)
+            accumulator = f"fma({self._print(first)}, {self._print(rest)}, {accumulator})"
+        return accumulator
+
+
+def _splits(term: sp.Expr) -> bool:
+    """True for a product of at least two factors (a number counts)."""
+    return term.is_Mul and len(term.args) >= 2
+
+
+def _split(term: sp.Mul) -> tuple[sp.Expr, sp.Expr]:
+    """``term`` as ``first * rest``, a numeric coefficient folded into ``first``."""
+    coefficient, factors = term.as_coeff_mul()
+    if coefficient == 1:
+        return factors[0], sp.Mul(*factors[1:])
+    if len(factors) == 1:
+        return coefficient, factors[0]
+    return coefficient * factors[0], sp.Mul(*factors[1:])
+
+
 _PRINTER = KernelPrinter()
+_FUSED_PRINTER = FusedPrinter()
 
 
-def c_expression(expr: sp.Expr, symbols: dict[sp.Symbol, str] | None = None) -> str:
-    """C text of ``expr``, with ``symbols`` renamed (e.g. ``a1`` -> ``a[0]``)."""
+def c_expression(
+    expr: sp.Expr, symbols: dict[sp.Symbol, str] | None = None, fused: bool = False
+) -> str:
+    """C text of ``expr``, with ``symbols`` renamed (e.g. ``d0`` -> ``d[0]``).
+
+    ``fused`` prints each product-plus-term as ``fma``; see :class:`FusedPrinter`.
+    """
     if symbols:
         expr = expr.xreplace({s: sp.Symbol(name) for s, name in symbols.items()})
-    return _PRINTER.doprint(expr)
+    return (_FUSED_PRINTER if fused else _PRINTER).doprint(expr)
 
 
 @dataclass(frozen=True)
 class Assignment:
-    """``target = expression`` in C."""
+    """``target = expression`` in C, plain and with products fused (``fma``)."""
 
     target: str
-    expression: str
+    plain: str
+    fused: str
 
 
 def shared_subexpressions(
-    named: list[tuple[str, sp.Expr]], prefix: str = "cse"
-) -> tuple[list[Assignment], list[Assignment]]:
-    """One CSE pass over all ``(target, expression)`` pairs.
+    groups: list[list[tuple[str, sp.Expr]]], prefix: str = "cse"
+) -> list[list[Assignment]]:
+    """One CSE pass over every ``(target, expression)`` of every group, scheduled.
 
-    Returns the temporaries (``const double cse0 = ...``) and the final
-    assignments, both as C text, in a deterministic order.
+    Each common subexpression is placed in the first group that needs it, just
+    before its first use, and each group's targets follow their own
+    temporaries.  A kernel that evaluates the groups in order then keeps few
+    values alive at once: a temporary or a target dies as soon as the group
+    that last needs it is done, which spares the registers.
     """
-    exprs = [expr for _, expr in named]
-    temporaries, reduced = sp.cse(exprs, symbols=sp.numbered_symbols(prefix), order="canonical")
-    temps = [Assignment(str(sym), c_expression(value)) for sym, value in temporaries]
-    finals = [
-        Assignment(target, c_expression(expr))
-        for (target, _), expr in zip(named, reduced, strict=True)
-    ]
-    return temps, finals
+    named = [item for group in groups for item in group]
+    temporaries, reduced = sp.cse(
+        [expr for _, expr in named], symbols=sp.numbered_symbols(prefix), order="canonical"
+    )
+    definitions = dict(temporaries)
+    placed: set[sp.Symbol] = set()
+    scheduled: list[list[Assignment]] = []
+    position = 0
+    for group in groups:
+        statements: list[Assignment] = []
+        for target, _ in group:
+            expr = reduced[position]
+            position += 1
+            for symbol in _needed(expr, definitions, placed):
+                value = definitions[symbol]
+                statements.append(Assignment(str(symbol), c_expression(value),
+                                             c_expression(value, fused=True)))
+            statements.append(Assignment(target, c_expression(expr),
+                                         c_expression(expr, fused=True)))
+        scheduled.append(statements)
+    return scheduled
+
+
+def _needed(expr: sp.Expr, definitions: dict, placed: set) -> list[sp.Symbol]:
+    """Temporaries ``expr`` needs that are not placed yet, dependencies first; marks them."""
+    order: list[sp.Symbol] = []
+
+    def visit(e: sp.Expr) -> None:
+        for symbol in sorted(e.free_symbols & definitions.keys(), key=_cse_index):
+            if symbol not in placed:
+                placed.add(symbol)
+                visit(definitions[symbol])
+                order.append(symbol)
+
+    visit(expr)
+    return order
+
+
+def _cse_index(symbol: sp.Symbol) -> int:
+    return int(str(symbol).lstrip("abcdefghijklmnopqrstuvwxyz_"))
+
+
+def cheapest_form(expr: sp.Expr) -> sp.Expr:
+    """The form of a polynomial with the fewest operations: expanded, factored,
+    Horner, or collected by parameter; ties keep the earlier (simpler) form.
+
+    Fewer operations means fewer roundings as well as less work per point.
+    """
+    expanded = sp.expand(expr)
+    symbols = sorted(expanded.free_symbols, key=str)
+    candidates = [expanded, sp.factor(expanded)]
+    if symbols:
+        candidates.append(sp.horner(expanded, *symbols))
+        candidates.append(sp.factor_terms(sp.collect(expanded, symbols)))
+    return min(candidates, key=sp.count_ops)

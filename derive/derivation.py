@@ -69,6 +69,11 @@ _C_RESERVED = {
 }
 
 
+# Keyword arguments of the runtime API, which a parameter must not shadow.
+_PYTHON_RESERVED = {"model", "input", "output", "S0", "out", "threads", "errors", "chunks",
+                    "progress"}
+
+
 @dataclass(frozen=True)
 class DerivedModel:
     """A model with its state space and transfer functions.

@@ -1,6 +1,11 @@
 """Derived models -> the plain data the C templates render.
 
 Everything symbolic ends here: the templates receive C text and numbers only.
+
+The kernels work on the polynomial form of the transfer functions
+(``D(s) = d_0 s^n + ... + d_n``, numerators ``e_j = d_0 c_j``), so that the
+only division per point is the one of the mean-square closed form; the
+monic ``a``/``b`` of paper Eq. 7 are recovered by dividing by ``d_0``.
 """
 
 from __future__ import annotations
@@ -8,58 +13,111 @@ from __future__ import annotations
 import sympy as sp
 
 from derive import spectral
-from derive.c_code import c_expression, shared_subexpressions
+from derive.c_code import c_expression, cheapest_form, shared_subexpressions
 from derive.derivation import DerivedModel
+
+
+def _d_name(k: int) -> str:
+    return f"d{k}"
+
+
+def _e_name(pair: int, j: int) -> str:
+    return f"e{pair}_{j}"
+
+
+def _both(expr: sp.Expr, names: dict[sp.Symbol, str]) -> dict[str, str]:
+    """C text of ``expr``, plain and with products fused into ``fma``."""
+    return {"plain": c_expression(expr, names), "fused": c_expression(expr, names, fused=True)}
+
+
+def order_formulas(n: int) -> dict:
+    """C text of the order-``n`` closed form over local names ``d0..dn`` and ``w1..wn``.
+
+    ``weights[k]`` multiplies ``A_(k+1)`` (paper Eq. 16 at ``n = 4``, the
+    Hurwitz-determinant formula otherwise, multiplied through by ``d_0``);
+    the weighted sum of one pair's ``A`` is :func:`pair_formulas`.
+    """
+    weights, denominator = spectral.homogeneous_integral(n)
+    names = {s: _d_name(k) for k, s in enumerate(spectral.d_symbols(n))}
+    return {
+        "order": n,
+        "formula": "paper Eq. 16" if n == 4 else f"the Hurwitz-determinant formula of order {n}",
+        "weights": [_both(w, names) for w in weights],
+        "denominator": _both(denominator, names),
+    }
+
+
+def _q_name(i: int, j: int) -> str:
+    return f"q{i}_{j}"
+
+
+def quadratic_coefficients(n: int) -> list[dict[str, str]]:
+    """The per-point coefficients ``q_ij`` of the quadratic form, as C (from ``w1..wn``)."""
+    names = {w: str(w) for w in sp.symbols(f"w1:{n + 1}")}
+    return [{"name": _q_name(i, j), "value": c_expression(q, names)}
+            for (i, j), q in spectral.quadratic_form(n).items()]
+
+
+def pair_formulas(n: int, pair: int, numerator: tuple[sp.Expr, ...]) -> dict:
+    """C text of one pair's ``A_1..A_n = d_0^2 a`` (paper Eq. 7) from its ``e``, and of
+    ``sum_k w_k A_k``, the numerator of its mean square, as the quadratic form
+    ``sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j)`` with identically zero ``e`` left out.
+    """
+    c = spectral.c_symbols(n)
+    names = {s: _e_name(pair, j) for j, s in enumerate(c)}
+    zero = {s: 0 for s, coef in zip(c, numerator, strict=True) if coef == 0}
+    scaled_a = [sp.expand(A.xreplace(zero)) for A in spectral.a_from_c(c)]
+    form = spectral.quadratic_form(n)
+    live = [j for j in range(n) if numerator[j] != 0]
+    rows = []  # (e_i, [(q_ij, e_j), ...]) with the diagonal first
+    for i in live:
+        row = [(_q_name(i, j), _e_name(pair, j)) for j in live if j >= i and (i, j) in form]
+        if row:
+            rows.append((_e_name(pair, i), row))
+    plain = " + ".join(
+        f"{e_i}*(" + " + ".join(f"{q}*{e_j}" for q, e_j in row) + ")" for e_i, row in rows
+    )
+    fused = None
+    for e_i, row in reversed(rows):
+        inner = f"{row[0][0]}*{row[0][1]}"
+        for q, e_j in row[1:]:
+            inner = f"fma({q}, {e_j}, {inner})"
+        fused = f"{e_i}*{inner}" if fused is None else f"fma({e_i}, {inner}, {fused})"
+    return {
+        "scaled_a": [_both(A, names) for A in scaled_a],
+        "weighted_sum": {"plain": plain, "fused": fused},
+    }
 
 
 def model_context(derived: DerivedModel) -> dict:
     """Template context of one model's kernel file."""
     model, n = derived.model, derived.order
-    targets: list[tuple[str, sp.Expr]] = [
-        (f"b[{i}]", coef) for i, coef in enumerate(derived.transfer.b)
+    groups: list[list[tuple[str, sp.Expr]]] = [
+        [(_d_name(k), cheapest_form(coef)) for k, coef in enumerate(derived.transfer.d)]
     ]
     for k, pair in enumerate(derived.pairs):
-        targets += [(f"c[{k * n + j}]", coef) for j, coef in enumerate(derived.transfer.c[pair])]
-    temporaries, assignments = shared_subexpressions(targets)
-    by_target = {a.target: a.expression for a in assignments}
+        groups.append([(_e_name(k, j), cheapest_form(coef))
+                       for j, coef in enumerate(derived.transfer.e[pair])
+                       if coef != 0])
+    denominator_code, *numerator_code = shared_subexpressions(groups)
+    parameters = [
+        {"name": p.name, "unit": p.unit, "index": i, "positive": p.domain == "positive"}
+        for i, p in enumerate(model.parameters)
+    ]
     return {
         "name": model.name,
         "title": model.title,
         "source": model.source,
         "order": n,
-        "parameters": [
-            {"name": p.name, "unit": p.unit, "index": i, "positive": p.domain == "positive"}
-            for i, p in enumerate(model.parameters)
-        ],
+        "parameters": parameters,
         "n_args": len(model.parameters) + 1,
         "pairs": [
-            {
-                "index": k,
-                "input": t,
-                "output": y,
-                "c": [by_target[f"c[{k * n + j}]"] for j in range(n)],
-                "first_c": k * n,
-            }
+            {"index": k, "input": t, "output": y, "code": numerator_code[k],
+             **pair_formulas(n, k, derived.transfer.e[(t, y)])}
             for k, (t, y) in enumerate(derived.pairs)
         ],
-        "b": [by_target[f"b[{i}]"] for i in range(n)],
-        "temporaries": temporaries,
-    }
-
-
-def order_context(n: int) -> dict:
-    """Template context of the order-``n`` spectral formulas (Eq. 7 and 16)."""
-    a, b, c = spectral.a_symbols(n), spectral.b_symbols(n), spectral.c_symbols(n)
-    names = {s: f"a[{i}]" for i, s in enumerate(a)}
-    names |= {s: f"b[{i}]" for i, s in enumerate(b)}
-    names |= {s: f"c[{i}]" for i, s in enumerate(c)}
-    P, Q = spectral.integral(a, b)
-    return {
-        "order": n,
-        "formula": (
-            "paper Eq. 16" if n == 4 else "the Hurwitz-determinant formula of order " + str(n)
-        ),
-        "a_from_c": [c_expression(expr, names) for expr in spectral.a_from_c(c)],
-        "numerator": c_expression(P, names),
-        "denominator": c_expression(Q, names),
+        "d": [_d_name(k) for k in range(n + 1)],
+        "denominator_code": denominator_code,
+        "formulas": order_formulas(n),
+        "quadratic": quadratic_coefficients(n),
     }

@@ -10,6 +10,7 @@ the built extension exactly as they were.
 
 from __future__ import annotations
 
+import ctypes
 import difflib
 import importlib.machinery
 import importlib.util
@@ -149,9 +150,20 @@ def apply(p: Plan, built: Path | None, generated: Path = GENERATED) -> None:
             stale.unlink()
 
 
-def extension_is_built() -> bool:
-    """True where an in-place extension sits in ``halfcar/``."""
-    return (PACKAGE / _extension_name()).exists()
+def extension_matches(manifest: str) -> bool:
+    """True where the in-place extension in ``halfcar/`` was built from ``manifest``.
+
+    Read through ctypes, so the check never imports a stale ``halfcar``.
+    """
+    path = PACKAGE / _extension_name()
+    if not path.exists():
+        return False
+    try:
+        library = ctypes.CDLL(str(path))
+    except OSError:
+        return False
+    library.halfcar_manifest_json.restype = ctypes.c_char_p
+    return library.halfcar_manifest_json().decode() == manifest
 
 
 def regenerate(build: bool = True, out=sys.stdout) -> int:
@@ -159,7 +171,7 @@ def regenerate(build: bool = True, out=sys.stdout) -> int:
     files = render_tree()
     p = plan(files)
     built = None
-    if build and (p.stale or not extension_is_built()):
+    if build and (p.stale or not extension_matches(files["manifest.json"])):
         with tempfile.TemporaryDirectory(prefix="halfcar-build-") as scratch:
             built_in_scratch = compile_extension(files, Path(scratch))
             kept = Path(tempfile.mkdtemp(prefix="halfcar-ext-")) / built_in_scratch.name

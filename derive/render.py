@@ -14,7 +14,7 @@ from pathlib import Path
 import jinja2
 
 from derive.derivation import DerivedModel
-from derive.kernel_context import model_context, order_context
+from derive.kernel_context import model_context
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
 
@@ -76,10 +76,6 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     header = env.get_template("kernels.h.j2")
     files["halfcar_kernels.h"] = header.render(models=models, cdef=False)
     files["halfcar_kernels.cdef"] = header.render(models=models, cdef=True)
-    orders = sorted({d.order for d in derived})
-    files["spectral_formulas.h"] = env.get_template("spectral_formulas.h.j2").render(
-        orders=[order_context(n) for n in orders]
-    )
     kernel = env.get_template("model_kernel.c.j2")
     for d in derived:
         files[f"{d.model.name}.c"] = kernel.render(**model_context(d))

@@ -95,3 +95,62 @@ def integral(a: tuple[sp.Expr, ...], b: tuple[sp.Expr, ...]) -> tuple[sp.Expr, s
     if len(b) == 4:
         return eq16_integral(a, b)
     return general_integral(a, b)
+
+
+def d_symbols(n: int) -> tuple[sp.Symbol, ...]:
+    """Generic ``d_0..d_n`` of a non-monic ``D(s) = d_0 s^n + ... + d_n``."""
+    return sp.symbols(f"d0:{n + 1}", real=True)
+
+
+def scaled_a_symbols(n: int) -> tuple[sp.Symbol, ...]:
+    """Generic ``A_1..A_n = d_0^2 a_1..d_0^2 a_n``, the ``a`` of a non-monic pair."""
+    return sp.symbols(f"A1:{n + 1}", real=True)
+
+
+def homogeneous_integral(n: int) -> tuple[tuple[sp.Expr, ...], sp.Expr]:
+    """``(w, Q)`` with ``integral |N(jw)/D(jw)|^2 dw = pi * sum_k A_k w_k(d) / Q(d)``.
+
+    The same closed form as :func:`integral` (paper Eq. 16 at ``n = 4``),
+    written for ``D(s) = d_0 s^n + ... + d_n`` and ``N`` with coefficients
+    ``d_0 c``, so ``A_k = d_0^2 a_k``: every term is a polynomial and the
+    kernels never normalise by the leading coefficient.  The result is linear
+    in ``A``, so the weights ``w_k`` are shared by every transfer function of
+    a model.  Signs are chosen so that ``Q > 0`` wherever ``D`` is Hurwitz.
+    """
+    a, b = a_symbols(n), b_symbols(n)
+    d, A = d_symbols(n), scaled_a_symbols(n)
+    P, Q = integral(a, b)
+    substitution = {b[k]: d[k + 1] / d[0] for k in range(n)}
+    substitution |= {a[k]: A[k] / d[0] ** 2 for k in range(n)}
+    numerator, denominator = sp.fraction(sp.cancel((P / Q).xreplace(substitution)))
+    # (s + 1)^n is Hurwitz; orient Q to be positive there.
+    binomial = {d[k]: sp.binomial(n, k) for k in range(n + 1)}
+    sign = 1 if denominator.xreplace(binomial) > 0 else -1
+    weights = tuple(sp.factor(sign * sp.diff(numerator, A_k)) for A_k in A)
+    rest = sp.expand(numerator - sum(w * A_k for w, A_k in zip(weights, A, strict=True)) * sign)
+    if rest != 0:
+        raise ValueError(f"order {n}: the mean square is not linear in the a coefficients")
+    return weights, sp.factor(sign * denominator)
+
+
+def quadratic_form(n: int) -> dict[tuple[int, int], sp.Expr]:
+    """``sum_k w_k A_k`` as a quadratic form in ``c``: ``{(i, j): coefficient}``, ``i <= j``.
+
+    With ``A_k`` from :func:`a_from_c`, ``sum_k w_k A_k = sum_(i<=j) q_ij c_i c_j``
+    where ``q_ij`` is a signed ``w`` (doubled off the diagonal) and zero unless
+    ``i + j`` is even.  Evaluating it as ``sum_i c_i (q_ii c_i + sum_(j>i) q_ij c_j)``
+    costs ``n`` fewer products per transfer function than forming every ``A_k``.
+    """
+    c, w = c_symbols(n), sp.symbols(f"w1:{n + 1}")
+    total = sp.expand(sum(w_k * A_k for w_k, A_k in zip(w, a_from_c(c), strict=True)))
+    poly = sp.Poly(total, *c)
+    form = {}
+    for i in range(n):
+        for j in range(i, n):
+            monomial = [0] * n
+            monomial[i] += 1
+            monomial[j] += 1
+            coefficient = poly.coeff_monomial(tuple(monomial))
+            if coefficient != 0:
+                form[(i, j)] = coefficient
+    return form

@@ -19,7 +19,7 @@ from derive.state_space import ModelError, StateSpace
 
 @dataclass(frozen=True)
 class TransferFunctions:
-    """All transfer functions of a model.
+    """All transfer functions of a model, monic and in polynomial form.
 
     Attributes
     ----------
@@ -28,10 +28,18 @@ class TransferFunctions:
     c
         By ``(input type, output)``: ``c_0..c_(n-1)``, the numerator
         coefficients of ``s^0..s^(n-1)``.
+    d
+        ``d_0..d_n``: the denominator multiplied by the common denominator
+        ``d_0`` of every ``b`` and ``c``, so all are polynomials in the
+        parameters (``b_k = d_k / d_0``).
+    e
+        By pair: ``e_j = d_0 c_j``, polynomials too.
     """
 
     b: tuple[sp.Expr, ...]
     c: dict[tuple[str, str], tuple[sp.Expr, ...]]
+    d: tuple[sp.Expr, ...]
+    e: dict[tuple[str, str], tuple[sp.Expr, ...]]
 
 
 def transfer_functions(model: Model, ss: StateSpace) -> TransferFunctions:
@@ -57,4 +65,25 @@ def transfer_functions(model: Model, ss: StateSpace) -> TransferFunctions:
                     model, f"output {out.name}", f"identically zero response to input {kind.name}"
                 )
             c[(kind.name, out.name)] = tuple(numerator)
-    return TransferFunctions(b=b, c=c)
+    d, e = _polynomial_form(model, b, c)
+    return TransferFunctions(b=b, c=c, d=d, e=e)
+
+
+def _polynomial_form(model: Model, b, c) -> tuple[tuple, dict]:
+    """Multiply through by the common denominator, which must be positive.
+
+    The kernels test stability on ``d`` with ``d_0 > 0`` assumed, so ``d_0``
+    must be a product of positive-domain parameters and a positive number.
+    """
+    everything = list(b) + [coef for coefs in c.values() for coef in coefs]
+    common = sp.lcm_list([sp.fraction(sp.cancel(expr))[1] for expr in everything])
+    positive = {sp.Symbol(p.name, real=True) for p in model.parameters if p.domain == "positive"}
+    for factor in sp.Mul.make_args(sp.factor(common)):
+        base = factor.base if factor.is_Pow else factor
+        if not ((base.is_Number and base > 0) or base in positive):
+            raise ModelError(model, "denominator", f"the common denominator {common} is not "
+                             "a product of positive-domain parameters")
+    d = (sp.expand(common), *(sp.expand(sp.cancel(coef * common)) for coef in b))
+    e = {pair: tuple(sp.expand(sp.cancel(coef * common)) for coef in coefs)
+         for pair, coefs in c.items()}
+    return d, e

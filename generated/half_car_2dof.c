@@ -18,218 +18,766 @@
  *   args[8] c_on2 [N s/m]
  *   args[9] c_off2 [N s/m]
  *   args[10] S0 [two-sided spectral density of v_in per rad/s]
+ *
+ * Pairs (input type -> output), the order of the results:
+ *   0: heave -> heave_velocity
+ *   1: heave -> pitch_velocity
+ *   2: heave -> front_deflection
+ *   3: heave -> rear_deflection
+ *   4: pitch -> heave_velocity
+ *   5: pitch -> pitch_velocity
+ *   6: pitch -> front_deflection
+ *   7: pitch -> rear_deflection
+ *
+ * Each block kernel comes twice, the same mathematics written plain and with
+ * every product-plus-term fused into fma(); hc_use_fused() picks the fused
+ * one where the machine has FMA instructions (hc_common.h).
  */
 #include "halfcar_kernels.h"
 #include "hc_common.h"
 #include "hurwitz.h"
-#include "spectral_formulas.h"
+#include "result_store.h"
 
-#define HALF_CAR_2DOF_ORDER 4
-#define HALF_CAR_2DOF_N_PAIRS 8
-
-/* NaN, +-inf or a non-positive mass, inertia or length: outside the model. */
-static inline int half_car_2dof_outside_domain(const double *restrict args)
+/* Mean squares of `count` points; args[k] and results[r] are contiguous.
+ * Closed form: paper Eq. 16, multiplied through by d0 so that
+ * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
+ * NaN outside the model, +inf where D(s) is not Hurwitz. */
+HC_PLAIN_CLONES
+static void half_car_2dof_mean_square_plain(
+    int64_t count, const double *const *args, double *const *results)
 {
-    return 0
-        || !(args[0] > 0.0 && args[0] < INFINITY) /* m_s */
-        || !(args[1] > 0.0 && args[1] < INFINITY) /* I_yy */
-        || !isfinite(args[2]) /* k_s1 */
-        || !isfinite(args[3]) /* k_s2 */
-        || !(args[4] > 0.0 && args[4] < INFINITY) /* l_f */
-        || !(args[5] > 0.0 && args[5] < INFINITY) /* l_r */
-        || !isfinite(args[6]) /* c_on1 */
-        || !isfinite(args[7]) /* c_off1 */
-        || !isfinite(args[8]) /* c_on2 */
-        || !isfinite(args[9]) /* c_off2 */
-        ;
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_0 = results[0];
+    double *restrict result_1 = results[1];
+    double *restrict result_2 = results[2];
+    double *restrict result_3 = results[3];
+    double *restrict result_4 = results[4];
+    double *restrict result_5 = results[5];
+    double *restrict result_6 = results[6];
+    double *restrict result_7 = results[7];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double m_s = arg_m_s[i];
+        const double I_yy = arg_I_yy[i];
+        const double k_s1 = arg_k_s1[i];
+        const double k_s2 = arg_k_s2[i];
+        const double l_f = arg_l_f[i];
+        const double l_r = arg_l_r[i];
+        const double c_on1 = arg_c_on1[i];
+        const double c_off1 = arg_c_off1[i];
+        const double c_on2 = arg_c_on2[i];
+        const double c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        /* Inside the model: every argument finite (x * 0 is 0 unless x is
+         * NaN or +-inf), mass, inertia and lengths > 0, S0 >= 0. */
+        const double zero = m_s*0.0 + I_yy*0.0 + k_s1*0.0 + k_s2*0.0 + l_f*0.0 + l_r*0.0 + c_on1*0.0 + c_off1*0.0 + c_on2*0.0 + c_off2*0.0 + S0*0.0;
+        const int inside = (zero == 0.0)
+            & (m_s > 0.0)
+            & (I_yy > 0.0)
+            & (l_f > 0.0)
+            & (l_r > 0.0)
+            & (S0 >= 0.0)
+            ;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = I_yy*m_s;
+        const double d0 = cse0;
+        const double cse1 = c_on1 + c_on2;
+        const double cse2 = (l_f*l_f);
+        const double cse3 = cse2*m_s;
+        const double cse4 = c_on1*cse3;
+        const double cse5 = (l_r*l_r);
+        const double cse6 = cse5*m_s;
+        const double cse7 = c_on2*cse6;
+        const double cse8 = cse4 + cse7;
+        const double d1 = I_yy*cse1 + cse8;
+        const double cse9 = I_yy*(k_s1 + k_s2);
+        const double cse10 = 2*l_r;
+        const double cse11 = cse10 + l_f;
+        const double cse12 = c_on1*c_on2;
+        const double cse13 = cse12*(cse11*l_f + cse5);
+        const double d2 = cse13 + cse3*k_s1 + cse6*k_s2 + cse9;
+        const double cse14 = l_f + l_r;
+        const double cse15 = (cse14*cse14);
+        const double cse16 = c_on1*k_s2;
+        const double cse17 = c_on2*k_s1;
+        const double cse18 = cse16 + cse17;
+        const double d3 = cse15*cse18;
+        const double cse19 = cse15*k_s2;
+        const double cse20 = cse19*k_s1;
+        const double d4 = cse20;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int stable = hc_is_hurwitz(4, d);
+        const double scale = S0 * HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = cse20;
+        const double cse21 = c_off2*k_s1;
+        const double cse22 = cse21*l_f;
+        const double cse23 = cse16*l_f;
+        const double cse24 = c_off1*k_s2;
+        const double cse25 = cse17*l_r + cse24*l_r;
+        const double e0_1 = cse14*(cse22 + cse23 + cse25);
+        const double cse26 = c_off1*c_on2*cse14;
+        const double cse27 = cse26*l_r;
+        const double cse28 = c_off2*c_on1;
+        const double cse29 = cse14*cse28;
+        const double cse30 = cse29*l_f;
+        const double e0_2 = cse27 + cse30 + cse9;
+        const double cse31 = c_off1 + c_off2;
+        const double e0_3 = I_yy*cse31;
+result_0[i] = hc_mean_square(inside, stable,
+            scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3)));
+        /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
+        const double e1_1 = cse14*(c_off2*k_s1 + c_on1*k_s2 - cse17 - cse24);
+        const double cse32 = l_r*m_s;
+        const double cse33 = cse32*k_s2;
+        const double cse34 = l_f*m_s;
+        const double cse35 = cse34*k_s1;
+        const double cse36 = cse26 + cse35;
+        const double e1_2 = c_off2*c_on1*cse14 + cse33 - cse36;
+        const double cse37 = c_off1*l_f;
+        const double e1_3 = m_s*(c_off2*l_r - cse37);
+result_1[i] = hc_mean_square(inside, stable,
+            scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3)));
+        /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
+        const double cse38 = -c_on1;
+        const double cse39 = cse19*(c_off1 + cse38);
+        const double e2_0 = cse39;
+        const double cse40 = cse12*l_f + cse12*l_r;
+        const double e2_1 = cse14*(c_off1*c_on2*l_f + c_off1*c_on2*l_r - cse33 - cse40);
+        const double cse41 = c_off2*l_r;
+        const double cse42 = cse34*cse41;
+        const double cse43 = -c_on2;
+        const double cse44 = -I_yy*(cse31 + cse38 + cse43) + cse8;
+        const double e2_2 = c_off1*cse2*m_s - cse42 - cse44;
+        const double cse45 = -cse0;
+        const double e2_3 = cse45;
+result_2[i] = hc_mean_square(inside, stable,
+            scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3)));
+        /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
+        const double cse46 = cse15*k_s1*(c_off2 + cse43);
+        const double e3_0 = cse46;
+        const double e3_1 = cse14*(c_off2*c_on1*l_f + c_off2*c_on1*l_r - cse35 - cse40);
+        const double cse47 = -c_off2*cse6;
+        const double cse48 = cse32*cse37;
+        const double e3_2 = -cse44 - cse47 - cse48;
+        const double e3_3 = cse45;
+result_3[i] = hc_mean_square(inside, stable,
+            scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
+        /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
+        const double cse49 = -cse5;
+        const double cse50 = k_s1*k_s2;
+        const double e4_0 = cse50*(-cse2 - cse49);
+        const double e4_1 = cse14*(-cse22 - cse23 + cse25);
+        const double e4_2 = I_yy*(k_s1 - k_s2) + cse27 - cse30;
+        const double cse51 = c_off1 - c_off2;
+        const double e4_3 = I_yy*cse51;
+result_4[i] = hc_mean_square(inside, stable,
+            scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3)));
+        /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
+        const double e5_0 = -2*cse14*cse50;
+        const double e5_1 = -cse14*(cse18 + cse21 + cse24);
+        const double e5_2 = -cse29 - cse33 - cse36;
+        const double e5_3 = -m_s*(cse37 + cse41);
+result_5[i] = hc_mean_square(inside, stable,
+            scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3)));
+        /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
+        const double e6_0 = cse39;
+        const double cse52 = 2*I_yy;
+        const double cse53 = cse10*l_f + cse2 + cse5;
+        const double e6_1 = c_off1*c_on2*cse53 - cse12*cse53 - cse52*k_s2 + k_s2*l_r*m_s*(l_f - l_r);
+        const double e6_2 = I_yy*(c_off1 - c_off2 - cse1) + c_off1*cse3 - cse4 + cse42 - cse7;
+        const double e6_3 = cse45;
+result_6[i] = hc_mean_square(inside, stable,
+            scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3)));
+        /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
+        const double e7_0 = -cse46;
+        const double e7_1 = cse13 + cse28*(-cse11*l_f + cse49) + cse52*k_s1 + k_s1*l_f*(-cse32 + cse34);
+        const double e7_2 = I_yy*(cse1 + cse51) + cse47 - cse48 + cse8;
+        const double e7_3 = cse0;
+result_7[i] = hc_mean_square(inside, stable,
+            scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3)));
+    }
 }
 
-/* b[0..3]: D(s) = s^4 + b_1 s^3 + ... + b_4, shared by every
- * transfer function; c[4k + j]: coefficient of s^j in the numerator of
- * pair k.  One CSE pass over all of them. */
-static inline void half_car_2dof_transfer(
-    const double *restrict args, double *restrict b, double *restrict c)
+HC_FUSED_CLONES
+static void half_car_2dof_mean_square_fused(
+    int64_t count, const double *const *args, double *const *results)
 {
-    const double m_s = args[0];
-    const double I_yy = args[1];
-    const double k_s1 = args[2];
-    const double k_s2 = args[3];
-    const double l_f = args[4];
-    const double l_r = args[5];
-    const double c_on1 = args[6];
-    const double c_off1 = args[7];
-    const double c_on2 = args[8];
-    const double c_off2 = args[9];
-    const double cse0 = (l_f*l_f);
-    const double cse1 = c_on1*cse0;
-    const double cse2 = (l_r*l_r);
-    const double cse3 = c_on2*cse2;
-    const double cse4 = I_yy*c_on1 + I_yy*c_on2 + cse1*m_s + cse3*m_s;
-    const double cse5 = 1.0/m_s;
-    const double cse6 = 1.0/I_yy;
-    const double cse7 = cse5*cse6;
-    const double cse8 = cse0*k_s1;
-    const double cse9 = cse8*m_s;
-    const double cse10 = I_yy*k_s1;
-    const double cse11 = I_yy*k_s2;
-    const double cse12 = cse10 + cse11;
-    const double cse13 = c_on2*cse1;
-    const double cse14 = c_on1*cse3;
-    const double cse15 = cse2*k_s2;
-    const double cse16 = c_on2*l_r;
-    const double cse17 = 2*c_on1*cse16*l_f;
-    const double cse18 = cse13 + cse14 + cse15*m_s + cse17;
-    const double cse19 = c_on1*cse15;
-    const double cse20 = c_on2*cse8;
-    const double cse21 = c_on1*k_s2;
-    const double cse22 = cse21*l_f;
-    const double cse23 = cse22*l_r;
-    const double cse24 = 2*cse23;
-    const double cse25 = k_s1*l_f;
-    const double cse26 = c_on2*cse25;
-    const double cse27 = cse26*l_r;
-    const double cse28 = 2*cse27;
-    const double cse29 = cse1*k_s2;
-    const double cse30 = cse3*k_s1;
-    const double cse31 = cse29 + cse30;
-    const double cse32 = cse8*k_s2;
-    const double cse33 = k_s2*l_r;
-    const double cse34 = 2*cse25;
-    const double cse35 = cse7*(cse15*k_s1 + cse32 + cse33*cse34);
-    const double cse36 = c_off1*cse15;
-    const double cse37 = c_off2*cse8;
-    const double cse38 = c_off2*l_r;
-    const double cse39 = cse25*cse38;
-    const double cse40 = c_off1*l_f;
-    const double cse41 = cse40*k_s2;
-    const double cse42 = cse41*l_r;
-    const double cse43 = cse27 + cse42;
-    const double cse44 = c_off2*cse1;
-    const double cse45 = c_on1*cse38;
-    const double cse46 = cse45*l_f;
-    const double cse47 = c_off1*cse3 + cse16*cse40;
-    const double cse48 = c_off2*cse25;
-    const double cse49 = cse38*k_s1;
-    const double cse50 = cse21*l_r;
-    const double cse51 = c_off1*cse33 + cse16*k_s1 + cse26 + cse41;
-    const double cse52 = c_off2*c_on1;
-    const double cse53 = cse52*l_f;
-    const double cse54 = cse33*m_s;
-    const double cse55 = cse25*m_s;
-    const double cse56 = c_off1*cse16 + c_on2*cse40 + cse55;
-    const double cse57 = -cse29 + cse36;
-    const double cse58 = cse7*(c_off1*cse0*k_s2 - cse19 - cse24 + 2*cse42 + cse57);
-    const double cse59 = cse54*l_f;
-    const double cse60 = -c_off1*c_on2*cse0 - c_off1*c_on2*cse2 - 2*c_off1*c_on2*l_f*l_r + cse18;
-    const double cse61 = -c_off1*cse0*m_s;
-    const double cse62 = cse38*l_f*m_s;
-    const double cse63 = -I_yy*c_off1;
-    const double cse64 = I_yy*c_off2;
-    const double cse65 = cse4 - cse64;
-    const double cse66 = cse63 + cse65;
-    const double cse67 = c_off2*cse2;
-    const double cse68 = -cse20 - cse28 - cse30 + cse37 + 2*cse39 + cse67*k_s1;
-    const double cse69 = cse55*l_r;
-    const double cse70 = -cse44;
-    const double cse71 = cse13 + cse14 + cse17 - cse2*cse52 - 2*cse46 + cse70 + cse9;
-    const double cse72 = -cse67*m_s;
-    const double cse73 = cse40*l_r*m_s;
-    b[0] = cse4*cse7;
-    b[1] = cse7*(cse12 + cse18 + cse9);
-    b[2] = cse7*(cse19 + cse20 + cse24 + cse28 + cse31);
-    b[3] = cse35;
-    /* pair 0: heave input -> heave_velocity */
-    c[0] = cse35;
-    c[1] = cse7*(cse23 + cse31 + cse36 + cse37 + cse39 + cse43);
-    c[2] = cse7*(cse12 + cse44 + cse46 + cse47);
-    c[3] = cse5*(c_off1 + c_off2);
-    /* pair 1: heave input -> pitch_velocity */
-    c[4] = 0;
-    c[5] = cse7*(cse22 + cse48 + cse49 + cse50 - cse51);
-    c[6] = cse7*(cse45 + cse53 + cse54 - cse56);
-    c[7] = cse6*(cse38 - cse40);
-    /* pair 2: heave input -> front_deflection */
-    c[8] = cse58;
-    c[9] = cse7*(-cse59 - cse60);
-    c[10] = cse7*(-cse61 - cse62 - cse66);
-    c[11] = -1;
-    /* pair 3: heave input -> rear_deflection */
-    c[12] = cse68*cse7;
-    c[13] = cse7*(-cse69 - cse71);
-    c[14] = cse7*(-cse66 - cse72 - cse73);
-    c[15] = -1;
-    /* pair 4: pitch input -> heave_velocity */
-    c[16] = cse7*(cse2*k_s1*k_s2 - cse32);
-    c[17] = cse7*(-cse23 + cse30 - cse37 - cse39 + cse43 + cse57);
-    c[18] = cse7*(cse10 - cse11 - cse46 + cse47 + cse70);
-    c[19] = cse5*(c_off1 - c_off2);
-    /* pair 5: pitch input -> pitch_velocity */
-    c[20] = cse7*(-2*cse33*k_s1 - cse34*k_s2);
-    c[21] = cse7*(-cse22 - cse48 - cse49 - cse50 - cse51);
-    c[22] = cse7*(-cse45 - cse53 - cse54 - cse56);
-    c[23] = cse6*(-cse38 - cse40);
-    /* pair 6: pitch input -> front_deflection */
-    c[24] = cse58;
-    c[25] = cse7*(-2*cse11 + cse59 - cse60);
-    c[26] = cse7*(-cse4 - cse61 + cse62 - cse63 - cse64);
-    c[27] = -1;
-    /* pair 7: pitch input -> rear_deflection */
-    c[28] = -cse68*cse7;
-    c[29] = cse7*(2*cse10 - cse69 + cse71);
-    c[30] = cse7*(I_yy*c_off1 + cse65 + cse72 - cse73);
-    c[31] = 1;
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_0 = results[0];
+    double *restrict result_1 = results[1];
+    double *restrict result_2 = results[2];
+    double *restrict result_3 = results[3];
+    double *restrict result_4 = results[4];
+    double *restrict result_5 = results[5];
+    double *restrict result_6 = results[6];
+    double *restrict result_7 = results[7];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double m_s = arg_m_s[i];
+        const double I_yy = arg_I_yy[i];
+        const double k_s1 = arg_k_s1[i];
+        const double k_s2 = arg_k_s2[i];
+        const double l_f = arg_l_f[i];
+        const double l_r = arg_l_r[i];
+        const double c_on1 = arg_c_on1[i];
+        const double c_off1 = arg_c_off1[i];
+        const double c_on2 = arg_c_on2[i];
+        const double c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        /* Inside the model: every argument finite (x * 0 is 0 unless x is
+         * NaN or +-inf), mass, inertia and lengths > 0, S0 >= 0. */
+        const double zero = fma(m_s, 0.0, fma(I_yy, 0.0, fma(k_s1, 0.0, fma(k_s2, 0.0, fma(l_f, 0.0, fma(l_r, 0.0, fma(c_on1, 0.0, fma(c_off1, 0.0, fma(c_on2, 0.0, fma(c_off2, 0.0, fma(S0, 0.0, 0.0)))))))))));
+        const int inside = (zero == 0.0)
+            & (m_s > 0.0)
+            & (I_yy > 0.0)
+            & (l_f > 0.0)
+            & (l_r > 0.0)
+            & (S0 >= 0.0)
+            ;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = I_yy*m_s;
+        const double d0 = cse0;
+        const double cse1 = c_on1 + c_on2;
+        const double cse2 = (l_f*l_f);
+        const double cse3 = cse2*m_s;
+        const double cse4 = c_on1*cse3;
+        const double cse5 = (l_r*l_r);
+        const double cse6 = cse5*m_s;
+        const double cse7 = c_on2*cse6;
+        const double cse8 = cse4 + cse7;
+        const double d1 = fma(cse1, I_yy, cse8);
+        const double cse9 = I_yy*(k_s1 + k_s2);
+        const double cse10 = 2*l_r;
+        const double cse11 = cse10 + l_f;
+        const double cse12 = c_on1*c_on2;
+        const double cse13 = cse12*(fma(cse11, l_f, cse5));
+        const double d2 = fma(cse3, k_s1, fma(cse6, k_s2, cse13 + cse9));
+        const double cse14 = l_f + l_r;
+        const double cse15 = (cse14*cse14);
+        const double cse16 = c_on1*k_s2;
+        const double cse17 = c_on2*k_s1;
+        const double cse18 = cse16 + cse17;
+        const double d3 = cse15*cse18;
+        const double cse19 = cse15*k_s2;
+        const double cse20 = cse19*k_s1;
+        const double d4 = cse20;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int stable = hc_is_hurwitz(4, d);
+        const double scale = S0 * HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = cse20;
+        const double cse21 = c_off2*k_s1;
+        const double cse22 = cse21*l_f;
+        const double cse23 = cse16*l_f;
+        const double cse24 = c_off1*k_s2;
+        const double cse25 = fma(cse17, l_r, cse24*l_r);
+        const double e0_1 = cse14*(cse22 + cse23 + cse25);
+        const double cse26 = c_off1*c_on2*cse14;
+        const double cse27 = cse26*l_r;
+        const double cse28 = c_off2*c_on1;
+        const double cse29 = cse14*cse28;
+        const double cse30 = cse29*l_f;
+        const double e0_2 = cse27 + cse30 + cse9;
+        const double cse31 = c_off1 + c_off2;
+        const double e0_3 = I_yy*cse31;
+result_0[i] = hc_mean_square(inside, stable,
+            scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3)))));
+        /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
+        const double e1_1 = cse14*(fma(c_off2, k_s1, fma(c_on1, k_s2, fma(-1, cse17, -cse24))));
+        const double cse32 = l_r*m_s;
+        const double cse33 = cse32*k_s2;
+        const double cse34 = l_f*m_s;
+        const double cse35 = cse34*k_s1;
+        const double cse36 = cse26 + cse35;
+        const double e1_2 = fma(cse14, c_off2*c_on1, fma(-1, cse36, cse33));
+        const double cse37 = c_off1*l_f;
+        const double e1_3 = m_s*(fma(c_off2, l_r, -cse37));
+result_1[i] = hc_mean_square(inside, stable,
+            scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3))));
+        /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
+        const double cse38 = -c_on1;
+        const double cse39 = cse19*(c_off1 + cse38);
+        const double e2_0 = cse39;
+        const double cse40 = fma(cse12, l_f, cse12*l_r);
+        const double e2_1 = cse14*(fma(c_off1, c_on2*l_f, fma(c_off1, c_on2*l_r, fma(-1, cse33, -cse40))));
+        const double cse41 = c_off2*l_r;
+        const double cse42 = cse34*cse41;
+        const double cse43 = -c_on2;
+        const double cse44 = fma(-I_yy, cse31 + cse38 + cse43, cse8);
+        const double e2_2 = fma(cse2, c_off1*m_s, fma(-1, cse42, -cse44));
+        const double cse45 = -cse0;
+        const double e2_3 = cse45;
+result_2[i] = hc_mean_square(inside, stable,
+            scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3)))));
+        /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
+        const double cse46 = cse15*k_s1*(c_off2 + cse43);
+        const double e3_0 = cse46;
+        const double e3_1 = cse14*(fma(c_off2, c_on1*l_f, fma(c_off2, c_on1*l_r, fma(-1, cse35, -cse40))));
+        const double cse47 = -c_off2*cse6;
+        const double cse48 = cse32*cse37;
+        const double e3_2 = fma(-1, cse44, fma(-1, cse47, -cse48));
+        const double e3_3 = cse45;
+result_3[i] = hc_mean_square(inside, stable,
+            scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
+        /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
+        const double cse49 = -cse5;
+        const double cse50 = k_s1*k_s2;
+        const double e4_0 = cse50*(fma(-1, cse2, -cse49));
+        const double e4_1 = cse14*(fma(-1, cse22, fma(-1, cse23, cse25)));
+        const double e4_2 = fma(I_yy, fma(-1, k_s2, k_s1), fma(-1, cse30, cse27));
+        const double cse51 = fma(-1, c_off2, c_off1);
+        const double e4_3 = I_yy*cse51;
+result_4[i] = hc_mean_square(inside, stable,
+            scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3)))));
+        /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
+        const double e5_0 = -2*cse14*cse50;
+        const double e5_1 = -cse14*(cse18 + cse21 + cse24);
+        const double e5_2 = fma(-1, cse29, fma(-1, cse33, -cse36));
+        const double e5_3 = -m_s*(cse37 + cse41);
+result_5[i] = hc_mean_square(inside, stable,
+            scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3)))));
+        /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
+        const double e6_0 = cse39;
+        const double cse52 = 2*I_yy;
+        const double cse53 = fma(cse10, l_f, cse2 + cse5);
+        const double e6_1 = fma(cse53, c_off1*c_on2, fma(-cse12, cse53, fma(-cse52, k_s2, k_s2*l_r*m_s*(fma(-1, l_r, l_f)))));
+        const double e6_2 = fma(I_yy, fma(-1, c_off2, fma(-1, cse1, c_off1)), fma(cse3, c_off1, fma(-1, cse4, fma(-1, cse7, cse42))));
+        const double e6_3 = cse45;
+result_6[i] = hc_mean_square(inside, stable,
+            scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3)))));
+        /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
+        const double e7_0 = -cse46;
+        const double e7_1 = fma(cse28, fma(-cse11, l_f, cse49), fma(cse52, k_s1, fma(k_s1, l_f*(fma(-1, cse32, cse34)), cse13)));
+        const double e7_2 = fma(I_yy, cse1 + cse51, fma(-1, cse48, cse47 + cse8));
+        const double e7_3 = cse0;
+result_7[i] = hc_mean_square(inside, stable,
+            scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3)))));
+    }
 }
 
-/* Results: a_1..a_4 of every pair (Eq. 7), then b_1..b_4. */
-static inline void half_car_2dof_coefficients_point(
-    const double *restrict args, double *restrict results)
+static void half_car_2dof_mean_square_block(
+    int64_t count, const double *const *args, double *const *results)
 {
-    double c[HALF_CAR_2DOF_N_PAIRS * HALF_CAR_2DOF_ORDER];
-    double *b = results + HALF_CAR_2DOF_N_PAIRS * HALF_CAR_2DOF_ORDER;
-    if (half_car_2dof_outside_domain(args)) {
-        for (int k = 0; k < (HALF_CAR_2DOF_N_PAIRS + 1) * HALF_CAR_2DOF_ORDER; k++)
-            results[k] = NAN;
-        return;
-    }
-    half_car_2dof_transfer(args, b, c);
-    for (int k = 0; k < HALF_CAR_2DOF_N_PAIRS; k++)
-        hc_order4_a_from_c(c + k * HALF_CAR_2DOF_ORDER, results + k * HALF_CAR_2DOF_ORDER);
+    if (hc_use_fused())
+        half_car_2dof_mean_square_fused(count, args, results);
+    else
+        half_car_2dof_mean_square_plain(count, args, results);
 }
 
-/* Results: the mean square of every pair, S0 * integral |H(jw)|^2 dw;
- * NaN outside the domain, +inf where D(s) is not Hurwitz. */
-static inline void half_car_2dof_mean_square_point(
-    const double *restrict args, double *restrict results)
+/* a_1..a_4 of every pair (paper Eq. 7), then b_1..b_4: monic, so A / d0^2
+ * and d / d0.  NaN outside the model. */
+HC_PLAIN_CLONES
+static void half_car_2dof_coefficients_plain(
+    int64_t count, const double *const *args, double *const *results)
 {
-    double b[HALF_CAR_2DOF_ORDER], c[HALF_CAR_2DOF_N_PAIRS * HALF_CAR_2DOF_ORDER];
-    const double S0 = args[10];
-    if (half_car_2dof_outside_domain(args) || !(S0 >= 0.0 && S0 < INFINITY)) {
-        for (int k = 0; k < HALF_CAR_2DOF_N_PAIRS; k++)
-            results[k] = NAN;
-        return;
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double m_s = arg_m_s[i];
+        const double I_yy = arg_I_yy[i];
+        const double k_s1 = arg_k_s1[i];
+        const double k_s2 = arg_k_s2[i];
+        const double l_f = arg_l_f[i];
+        const double l_r = arg_l_r[i];
+        const double c_on1 = arg_c_on1[i];
+        const double c_off1 = arg_c_off1[i];
+        const double c_on2 = arg_c_on2[i];
+        const double c_off2 = arg_c_off2[i];
+        /* Inside the model: every argument finite (x * 0 is 0 unless x is
+         * NaN or +-inf), mass, inertia and lengths > 0. */
+        const double zero = m_s*0.0 + I_yy*0.0 + k_s1*0.0 + k_s2*0.0 + l_f*0.0 + l_r*0.0 + c_on1*0.0 + c_off1*0.0 + c_on2*0.0 + c_off2*0.0;
+        const int inside = (zero == 0.0)
+            & (m_s > 0.0)
+            & (I_yy > 0.0)
+            & (l_f > 0.0)
+            & (l_r > 0.0)
+            ;
+        const double cse0 = I_yy*m_s;
+        const double d0 = cse0;
+        const double cse1 = c_on1 + c_on2;
+        const double cse2 = (l_f*l_f);
+        const double cse3 = cse2*m_s;
+        const double cse4 = c_on1*cse3;
+        const double cse5 = (l_r*l_r);
+        const double cse6 = cse5*m_s;
+        const double cse7 = c_on2*cse6;
+        const double cse8 = cse4 + cse7;
+        const double d1 = I_yy*cse1 + cse8;
+        const double cse9 = I_yy*(k_s1 + k_s2);
+        const double cse10 = 2*l_r;
+        const double cse11 = cse10 + l_f;
+        const double cse12 = c_on1*c_on2;
+        const double cse13 = cse12*(cse11*l_f + cse5);
+        const double d2 = cse13 + cse3*k_s1 + cse6*k_s2 + cse9;
+        const double cse14 = l_f + l_r;
+        const double cse15 = (cse14*cse14);
+        const double cse16 = c_on1*k_s2;
+        const double cse17 = c_on2*k_s1;
+        const double cse18 = cse16 + cse17;
+        const double d3 = cse15*cse18;
+        const double cse19 = cse15*k_s2;
+        const double cse20 = cse19*k_s1;
+        const double d4 = cse20;
+const double inv_d0 = 1.0 / d0;
+        const double inv_d0_squared = inv_d0 * inv_d0;
+        /* heave -> heave_velocity */
+        const double e0_0 = cse20;
+        const double cse21 = c_off2*k_s1;
+        const double cse22 = cse21*l_f;
+        const double cse23 = cse16*l_f;
+        const double cse24 = c_off1*k_s2;
+        const double cse25 = cse17*l_r + cse24*l_r;
+        const double e0_1 = cse14*(cse22 + cse23 + cse25);
+        const double cse26 = c_off1*c_on2*cse14;
+        const double cse27 = cse26*l_r;
+        const double cse28 = c_off2*c_on1;
+        const double cse29 = cse14*cse28;
+        const double cse30 = cse29*l_f;
+        const double e0_2 = cse27 + cse30 + cse9;
+        const double cse31 = c_off1 + c_off2;
+        const double e0_3 = I_yy*cse31;
+        results[0][i] = inside ? ((e0_3*e0_3)) * inv_d0_squared : NAN;
+        results[1][i] = inside ? (-2*e0_1*e0_3 + (e0_2*e0_2)) * inv_d0_squared : NAN;
+        results[2][i] = inside ? (-2*e0_0*e0_2 + (e0_1*e0_1)) * inv_d0_squared : NAN;
+        results[3][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
+        /* heave -> pitch_velocity */
+        const double e1_1 = cse14*(c_off2*k_s1 + c_on1*k_s2 - cse17 - cse24);
+        const double cse32 = l_r*m_s;
+        const double cse33 = cse32*k_s2;
+        const double cse34 = l_f*m_s;
+        const double cse35 = cse34*k_s1;
+        const double cse36 = cse26 + cse35;
+        const double e1_2 = c_off2*c_on1*cse14 + cse33 - cse36;
+        const double cse37 = c_off1*l_f;
+        const double e1_3 = m_s*(c_off2*l_r - cse37);
+        results[4][i] = inside ? ((e1_3*e1_3)) * inv_d0_squared : NAN;
+        results[5][i] = inside ? (-2*e1_1*e1_3 + (e1_2*e1_2)) * inv_d0_squared : NAN;
+        results[6][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
+        results[7][i] = inside ? (0) * inv_d0_squared : NAN;
+        /* heave -> front_deflection */
+        const double cse38 = -c_on1;
+        const double cse39 = cse19*(c_off1 + cse38);
+        const double e2_0 = cse39;
+        const double cse40 = cse12*l_f + cse12*l_r;
+        const double e2_1 = cse14*(c_off1*c_on2*l_f + c_off1*c_on2*l_r - cse33 - cse40);
+        const double cse41 = c_off2*l_r;
+        const double cse42 = cse34*cse41;
+        const double cse43 = -c_on2;
+        const double cse44 = -I_yy*(cse31 + cse38 + cse43) + cse8;
+        const double e2_2 = c_off1*cse2*m_s - cse42 - cse44;
+        const double cse45 = -cse0;
+        const double e2_3 = cse45;
+        results[8][i] = inside ? ((e2_3*e2_3)) * inv_d0_squared : NAN;
+        results[9][i] = inside ? (-2*e2_1*e2_3 + (e2_2*e2_2)) * inv_d0_squared : NAN;
+        results[10][i] = inside ? (-2*e2_0*e2_2 + (e2_1*e2_1)) * inv_d0_squared : NAN;
+        results[11][i] = inside ? ((e2_0*e2_0)) * inv_d0_squared : NAN;
+        /* heave -> rear_deflection */
+        const double cse46 = cse15*k_s1*(c_off2 + cse43);
+        const double e3_0 = cse46;
+        const double e3_1 = cse14*(c_off2*c_on1*l_f + c_off2*c_on1*l_r - cse35 - cse40);
+        const double cse47 = -c_off2*cse6;
+        const double cse48 = cse32*cse37;
+        const double e3_2 = -cse44 - cse47 - cse48;
+        const double e3_3 = cse45;
+        results[12][i] = inside ? ((e3_3*e3_3)) * inv_d0_squared : NAN;
+        results[13][i] = inside ? (-2*e3_1*e3_3 + (e3_2*e3_2)) * inv_d0_squared : NAN;
+        results[14][i] = inside ? (-2*e3_0*e3_2 + (e3_1*e3_1)) * inv_d0_squared : NAN;
+        results[15][i] = inside ? ((e3_0*e3_0)) * inv_d0_squared : NAN;
+        /* pitch -> heave_velocity */
+        const double cse49 = -cse5;
+        const double cse50 = k_s1*k_s2;
+        const double e4_0 = cse50*(-cse2 - cse49);
+        const double e4_1 = cse14*(-cse22 - cse23 + cse25);
+        const double e4_2 = I_yy*(k_s1 - k_s2) + cse27 - cse30;
+        const double cse51 = c_off1 - c_off2;
+        const double e4_3 = I_yy*cse51;
+        results[16][i] = inside ? ((e4_3*e4_3)) * inv_d0_squared : NAN;
+        results[17][i] = inside ? (-2*e4_1*e4_3 + (e4_2*e4_2)) * inv_d0_squared : NAN;
+        results[18][i] = inside ? (-2*e4_0*e4_2 + (e4_1*e4_1)) * inv_d0_squared : NAN;
+        results[19][i] = inside ? ((e4_0*e4_0)) * inv_d0_squared : NAN;
+        /* pitch -> pitch_velocity */
+        const double e5_0 = -2*cse14*cse50;
+        const double e5_1 = -cse14*(cse18 + cse21 + cse24);
+        const double e5_2 = -cse29 - cse33 - cse36;
+        const double e5_3 = -m_s*(cse37 + cse41);
+        results[20][i] = inside ? ((e5_3*e5_3)) * inv_d0_squared : NAN;
+        results[21][i] = inside ? (-2*e5_1*e5_3 + (e5_2*e5_2)) * inv_d0_squared : NAN;
+        results[22][i] = inside ? (-2*e5_0*e5_2 + (e5_1*e5_1)) * inv_d0_squared : NAN;
+        results[23][i] = inside ? ((e5_0*e5_0)) * inv_d0_squared : NAN;
+        /* pitch -> front_deflection */
+        const double e6_0 = cse39;
+        const double cse52 = 2*I_yy;
+        const double cse53 = cse10*l_f + cse2 + cse5;
+        const double e6_1 = c_off1*c_on2*cse53 - cse12*cse53 - cse52*k_s2 + k_s2*l_r*m_s*(l_f - l_r);
+        const double e6_2 = I_yy*(c_off1 - c_off2 - cse1) + c_off1*cse3 - cse4 + cse42 - cse7;
+        const double e6_3 = cse45;
+        results[24][i] = inside ? ((e6_3*e6_3)) * inv_d0_squared : NAN;
+        results[25][i] = inside ? (-2*e6_1*e6_3 + (e6_2*e6_2)) * inv_d0_squared : NAN;
+        results[26][i] = inside ? (-2*e6_0*e6_2 + (e6_1*e6_1)) * inv_d0_squared : NAN;
+        results[27][i] = inside ? ((e6_0*e6_0)) * inv_d0_squared : NAN;
+        /* pitch -> rear_deflection */
+        const double e7_0 = -cse46;
+        const double e7_1 = cse13 + cse28*(-cse11*l_f + cse49) + cse52*k_s1 + k_s1*l_f*(-cse32 + cse34);
+        const double e7_2 = I_yy*(cse1 + cse51) + cse47 - cse48 + cse8;
+        const double e7_3 = cse0;
+        results[28][i] = inside ? ((e7_3*e7_3)) * inv_d0_squared : NAN;
+        results[29][i] = inside ? (-2*e7_1*e7_3 + (e7_2*e7_2)) * inv_d0_squared : NAN;
+        results[30][i] = inside ? (-2*e7_0*e7_2 + (e7_1*e7_1)) * inv_d0_squared : NAN;
+        results[31][i] = inside ? ((e7_0*e7_0)) * inv_d0_squared : NAN;
+        results[32][i] = inside ? d1 * inv_d0 : NAN;
+        results[33][i] = inside ? d2 * inv_d0 : NAN;
+        results[34][i] = inside ? d3 * inv_d0 : NAN;
+        results[35][i] = inside ? d4 * inv_d0 : NAN;
     }
-    half_car_2dof_transfer(args, b, c);
-    if (!hc_is_hurwitz(HALF_CAR_2DOF_ORDER, b)) {
-        for (int k = 0; k < HALF_CAR_2DOF_N_PAIRS; k++)
-            results[k] = INFINITY;
-        return;
+}
+
+HC_FUSED_CLONES
+static void half_car_2dof_coefficients_fused(
+    int64_t count, const double *const *args, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double m_s = arg_m_s[i];
+        const double I_yy = arg_I_yy[i];
+        const double k_s1 = arg_k_s1[i];
+        const double k_s2 = arg_k_s2[i];
+        const double l_f = arg_l_f[i];
+        const double l_r = arg_l_r[i];
+        const double c_on1 = arg_c_on1[i];
+        const double c_off1 = arg_c_off1[i];
+        const double c_on2 = arg_c_on2[i];
+        const double c_off2 = arg_c_off2[i];
+        /* Inside the model: every argument finite (x * 0 is 0 unless x is
+         * NaN or +-inf), mass, inertia and lengths > 0. */
+        const double zero = fma(m_s, 0.0, fma(I_yy, 0.0, fma(k_s1, 0.0, fma(k_s2, 0.0, fma(l_f, 0.0, fma(l_r, 0.0, fma(c_on1, 0.0, fma(c_off1, 0.0, fma(c_on2, 0.0, fma(c_off2, 0.0, 0.0))))))))));
+        const int inside = (zero == 0.0)
+            & (m_s > 0.0)
+            & (I_yy > 0.0)
+            & (l_f > 0.0)
+            & (l_r > 0.0)
+            ;
+        const double cse0 = I_yy*m_s;
+        const double d0 = cse0;
+        const double cse1 = c_on1 + c_on2;
+        const double cse2 = (l_f*l_f);
+        const double cse3 = cse2*m_s;
+        const double cse4 = c_on1*cse3;
+        const double cse5 = (l_r*l_r);
+        const double cse6 = cse5*m_s;
+        const double cse7 = c_on2*cse6;
+        const double cse8 = cse4 + cse7;
+        const double d1 = fma(cse1, I_yy, cse8);
+        const double cse9 = I_yy*(k_s1 + k_s2);
+        const double cse10 = 2*l_r;
+        const double cse11 = cse10 + l_f;
+        const double cse12 = c_on1*c_on2;
+        const double cse13 = cse12*(fma(cse11, l_f, cse5));
+        const double d2 = fma(cse3, k_s1, fma(cse6, k_s2, cse13 + cse9));
+        const double cse14 = l_f + l_r;
+        const double cse15 = (cse14*cse14);
+        const double cse16 = c_on1*k_s2;
+        const double cse17 = c_on2*k_s1;
+        const double cse18 = cse16 + cse17;
+        const double d3 = cse15*cse18;
+        const double cse19 = cse15*k_s2;
+        const double cse20 = cse19*k_s1;
+        const double d4 = cse20;
+const double inv_d0 = 1.0 / d0;
+        const double inv_d0_squared = inv_d0 * inv_d0;
+        /* heave -> heave_velocity */
+        const double e0_0 = cse20;
+        const double cse21 = c_off2*k_s1;
+        const double cse22 = cse21*l_f;
+        const double cse23 = cse16*l_f;
+        const double cse24 = c_off1*k_s2;
+        const double cse25 = fma(cse17, l_r, cse24*l_r);
+        const double e0_1 = cse14*(cse22 + cse23 + cse25);
+        const double cse26 = c_off1*c_on2*cse14;
+        const double cse27 = cse26*l_r;
+        const double cse28 = c_off2*c_on1;
+        const double cse29 = cse14*cse28;
+        const double cse30 = cse29*l_f;
+        const double e0_2 = cse27 + cse30 + cse9;
+        const double cse31 = c_off1 + c_off2;
+        const double e0_3 = I_yy*cse31;
+        results[0][i] = inside ? ((e0_3*e0_3)) * inv_d0_squared : NAN;
+        results[1][i] = inside ? (fma(-2*e0_1, e0_3, (e0_2*e0_2))) * inv_d0_squared : NAN;
+        results[2][i] = inside ? (fma(-2*e0_0, e0_2, (e0_1*e0_1))) * inv_d0_squared : NAN;
+        results[3][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
+        /* heave -> pitch_velocity */
+        const double e1_1 = cse14*(fma(c_off2, k_s1, fma(c_on1, k_s2, fma(-1, cse17, -cse24))));
+        const double cse32 = l_r*m_s;
+        const double cse33 = cse32*k_s2;
+        const double cse34 = l_f*m_s;
+        const double cse35 = cse34*k_s1;
+        const double cse36 = cse26 + cse35;
+        const double e1_2 = fma(cse14, c_off2*c_on1, fma(-1, cse36, cse33));
+        const double cse37 = c_off1*l_f;
+        const double e1_3 = m_s*(fma(c_off2, l_r, -cse37));
+        results[4][i] = inside ? ((e1_3*e1_3)) * inv_d0_squared : NAN;
+        results[5][i] = inside ? (fma(-2*e1_1, e1_3, (e1_2*e1_2))) * inv_d0_squared : NAN;
+        results[6][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
+        results[7][i] = inside ? (0) * inv_d0_squared : NAN;
+        /* heave -> front_deflection */
+        const double cse38 = -c_on1;
+        const double cse39 = cse19*(c_off1 + cse38);
+        const double e2_0 = cse39;
+        const double cse40 = fma(cse12, l_f, cse12*l_r);
+        const double e2_1 = cse14*(fma(c_off1, c_on2*l_f, fma(c_off1, c_on2*l_r, fma(-1, cse33, -cse40))));
+        const double cse41 = c_off2*l_r;
+        const double cse42 = cse34*cse41;
+        const double cse43 = -c_on2;
+        const double cse44 = fma(-I_yy, cse31 + cse38 + cse43, cse8);
+        const double e2_2 = fma(cse2, c_off1*m_s, fma(-1, cse42, -cse44));
+        const double cse45 = -cse0;
+        const double e2_3 = cse45;
+        results[8][i] = inside ? ((e2_3*e2_3)) * inv_d0_squared : NAN;
+        results[9][i] = inside ? (fma(-2*e2_1, e2_3, (e2_2*e2_2))) * inv_d0_squared : NAN;
+        results[10][i] = inside ? (fma(-2*e2_0, e2_2, (e2_1*e2_1))) * inv_d0_squared : NAN;
+        results[11][i] = inside ? ((e2_0*e2_0)) * inv_d0_squared : NAN;
+        /* heave -> rear_deflection */
+        const double cse46 = cse15*k_s1*(c_off2 + cse43);
+        const double e3_0 = cse46;
+        const double e3_1 = cse14*(fma(c_off2, c_on1*l_f, fma(c_off2, c_on1*l_r, fma(-1, cse35, -cse40))));
+        const double cse47 = -c_off2*cse6;
+        const double cse48 = cse32*cse37;
+        const double e3_2 = fma(-1, cse44, fma(-1, cse47, -cse48));
+        const double e3_3 = cse45;
+        results[12][i] = inside ? ((e3_3*e3_3)) * inv_d0_squared : NAN;
+        results[13][i] = inside ? (fma(-2*e3_1, e3_3, (e3_2*e3_2))) * inv_d0_squared : NAN;
+        results[14][i] = inside ? (fma(-2*e3_0, e3_2, (e3_1*e3_1))) * inv_d0_squared : NAN;
+        results[15][i] = inside ? ((e3_0*e3_0)) * inv_d0_squared : NAN;
+        /* pitch -> heave_velocity */
+        const double cse49 = -cse5;
+        const double cse50 = k_s1*k_s2;
+        const double e4_0 = cse50*(fma(-1, cse2, -cse49));
+        const double e4_1 = cse14*(fma(-1, cse22, fma(-1, cse23, cse25)));
+        const double e4_2 = fma(I_yy, fma(-1, k_s2, k_s1), fma(-1, cse30, cse27));
+        const double cse51 = fma(-1, c_off2, c_off1);
+        const double e4_3 = I_yy*cse51;
+        results[16][i] = inside ? ((e4_3*e4_3)) * inv_d0_squared : NAN;
+        results[17][i] = inside ? (fma(-2*e4_1, e4_3, (e4_2*e4_2))) * inv_d0_squared : NAN;
+        results[18][i] = inside ? (fma(-2*e4_0, e4_2, (e4_1*e4_1))) * inv_d0_squared : NAN;
+        results[19][i] = inside ? ((e4_0*e4_0)) * inv_d0_squared : NAN;
+        /* pitch -> pitch_velocity */
+        const double e5_0 = -2*cse14*cse50;
+        const double e5_1 = -cse14*(cse18 + cse21 + cse24);
+        const double e5_2 = fma(-1, cse29, fma(-1, cse33, -cse36));
+        const double e5_3 = -m_s*(cse37 + cse41);
+        results[20][i] = inside ? ((e5_3*e5_3)) * inv_d0_squared : NAN;
+        results[21][i] = inside ? (fma(-2*e5_1, e5_3, (e5_2*e5_2))) * inv_d0_squared : NAN;
+        results[22][i] = inside ? (fma(-2*e5_0, e5_2, (e5_1*e5_1))) * inv_d0_squared : NAN;
+        results[23][i] = inside ? ((e5_0*e5_0)) * inv_d0_squared : NAN;
+        /* pitch -> front_deflection */
+        const double e6_0 = cse39;
+        const double cse52 = 2*I_yy;
+        const double cse53 = fma(cse10, l_f, cse2 + cse5);
+        const double e6_1 = fma(cse53, c_off1*c_on2, fma(-cse12, cse53, fma(-cse52, k_s2, k_s2*l_r*m_s*(fma(-1, l_r, l_f)))));
+        const double e6_2 = fma(I_yy, fma(-1, c_off2, fma(-1, cse1, c_off1)), fma(cse3, c_off1, fma(-1, cse4, fma(-1, cse7, cse42))));
+        const double e6_3 = cse45;
+        results[24][i] = inside ? ((e6_3*e6_3)) * inv_d0_squared : NAN;
+        results[25][i] = inside ? (fma(-2*e6_1, e6_3, (e6_2*e6_2))) * inv_d0_squared : NAN;
+        results[26][i] = inside ? (fma(-2*e6_0, e6_2, (e6_1*e6_1))) * inv_d0_squared : NAN;
+        results[27][i] = inside ? ((e6_0*e6_0)) * inv_d0_squared : NAN;
+        /* pitch -> rear_deflection */
+        const double e7_0 = -cse46;
+        const double e7_1 = fma(cse28, fma(-cse11, l_f, cse49), fma(cse52, k_s1, fma(k_s1, l_f*(fma(-1, cse32, cse34)), cse13)));
+        const double e7_2 = fma(I_yy, cse1 + cse51, fma(-1, cse48, cse47 + cse8));
+        const double e7_3 = cse0;
+        results[28][i] = inside ? ((e7_3*e7_3)) * inv_d0_squared : NAN;
+        results[29][i] = inside ? (fma(-2*e7_1, e7_3, (e7_2*e7_2))) * inv_d0_squared : NAN;
+        results[30][i] = inside ? (fma(-2*e7_0, e7_2, (e7_1*e7_1))) * inv_d0_squared : NAN;
+        results[31][i] = inside ? ((e7_0*e7_0)) * inv_d0_squared : NAN;
+        results[32][i] = inside ? d1 * inv_d0 : NAN;
+        results[33][i] = inside ? d2 * inv_d0 : NAN;
+        results[34][i] = inside ? d3 * inv_d0 : NAN;
+        results[35][i] = inside ? d4 * inv_d0 : NAN;
     }
-    const double scale = S0 * HC_PI / hc_order4_denominator(b);
-    for (int k = 0; k < HALF_CAR_2DOF_N_PAIRS; k++) {
-        double a[HALF_CAR_2DOF_ORDER];
-        hc_order4_a_from_c(c + k * HALF_CAR_2DOF_ORDER, a);
-        results[k] = hc_mean_square_or_nan(scale * hc_order4_numerator(a, b));
-    }
+}
+
+static void half_car_2dof_coefficients_block(
+    int64_t count, const double *const *args, double *const *results)
+{
+    if (hc_use_fused())
+        half_car_2dof_coefficients_fused(count, args, results);
+    else
+        half_car_2dof_coefficients_plain(count, args, results);
 }
 
 #define HC_LOOP_NAME half_car_2dof_mean_square
-#define HC_POINT half_car_2dof_mean_square_point
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_block
 #define HC_N_ARGS 11
-#define HC_N_RESULTS HALF_CAR_2DOF_N_PAIRS
+#define HC_N_RESULTS 8
 #include "strided_loop.inc"
 
 #define HC_LOOP_NAME half_car_2dof_coefficients
-#define HC_POINT half_car_2dof_coefficients_point
+#define HC_BLOCK_FUNCTION half_car_2dof_coefficients_block
 #define HC_N_ARGS 11
-#define HC_N_RESULTS ((HALF_CAR_2DOF_N_PAIRS + 1) * HALF_CAR_2DOF_ORDER)
+#define HC_N_RESULTS 36
 #include "strided_loop.inc"

@@ -12,98 +12,236 @@
  *   args[2] c_on [N s/m]
  *   args[3] c_off [N s/m]
  *   args[4] S0 [two-sided spectral density of v_in per rad/s]
+ *
+ * Pairs (input type -> output), the order of the results:
+ *   0: heave -> heave_velocity
+ *   1: heave -> deflection
+ *
+ * Each block kernel comes twice, the same mathematics written plain and with
+ * every product-plus-term fused into fma(); hc_use_fused() picks the fused
+ * one where the machine has FMA instructions (hc_common.h).
  */
 #include "halfcar_kernels.h"
 #include "hc_common.h"
 #include "hurwitz.h"
-#include "spectral_formulas.h"
+#include "result_store.h"
 
-#define QUARTER_CAR_1DOF_ORDER 2
-#define QUARTER_CAR_1DOF_N_PAIRS 2
-
-/* NaN, +-inf or a non-positive mass, inertia or length: outside the model. */
-static inline int quarter_car_1dof_outside_domain(const double *restrict args)
+/* Mean squares of `count` points; args[k] and results[r] are contiguous.
+ * Closed form: the Hurwitz-determinant formula of order 2, multiplied through by d0 so that
+ * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
+ * NaN outside the model, +inf where D(s) is not Hurwitz. */
+HC_PLAIN_CLONES
+static void quarter_car_1dof_mean_square_plain(
+    int64_t count, const double *const *args, double *const *results)
 {
-    return 0
-        || !(args[0] > 0.0 && args[0] < INFINITY) /* m_s */
-        || !isfinite(args[1]) /* k_s */
-        || !isfinite(args[2]) /* c_on */
-        || !isfinite(args[3]) /* c_off */
-        ;
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_0 = results[0];
+    double *restrict result_1 = results[1];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double m_s = arg_m_s[i];
+        const double k_s = arg_k_s[i];
+        const double c_on = arg_c_on[i];
+        const double c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        /* Inside the model: every argument finite (x * 0 is 0 unless x is
+         * NaN or +-inf), mass, inertia and lengths > 0, S0 >= 0. */
+        const double zero = m_s*0.0 + k_s*0.0 + c_on*0.0 + c_off*0.0 + S0*0.0;
+        const int inside = (zero == 0.0)
+            & (m_s > 0.0)
+            & (S0 >= 0.0)
+            ;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double d0 = m_s;
+        const double d1 = c_on;
+        const double d2 = k_s;
+const double d[3] = { d0, d1, d2 };
+        const int stable = hc_is_hurwitz(2, d);
+        const double scale = S0 * HC_PI / (d0*d1*d2);
+        const double w1 = d2;
+        const double w2 = d0;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w2;
+        const double q1_1 = w1;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = k_s;
+        const double e0_1 = c_off;
+result_0[i] = hc_mean_square(inside, stable,
+            scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
+        /* heave -> deflection: numerator e1_j (coefficient of s^j) */
+        const double e1_0 = c_off - c_on;
+        const double e1_1 = -m_s;
+result_1[i] = hc_mean_square(inside, stable,
+            scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1)));
+    }
 }
 
-/* b[0..1]: D(s) = s^2 + b_1 s^1 + ... + b_2, shared by every
- * transfer function; c[2k + j]: coefficient of s^j in the numerator of
- * pair k.  One CSE pass over all of them. */
-static inline void quarter_car_1dof_transfer(
-    const double *restrict args, double *restrict b, double *restrict c)
+HC_FUSED_CLONES
+static void quarter_car_1dof_mean_square_fused(
+    int64_t count, const double *const *args, double *const *results)
 {
-    const double m_s = args[0];
-    const double k_s = args[1];
-    const double c_on = args[2];
-    const double c_off = args[3];
-    const double cse0 = 1.0/m_s;
-    const double cse1 = cse0*k_s;
-    b[0] = c_on*cse0;
-    b[1] = cse1;
-    /* pair 0: heave input -> heave_velocity */
-    c[0] = cse1;
-    c[1] = c_off*cse0;
-    /* pair 1: heave input -> deflection */
-    c[2] = cse0*(c_off - c_on);
-    c[3] = -1;
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_0 = results[0];
+    double *restrict result_1 = results[1];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double m_s = arg_m_s[i];
+        const double k_s = arg_k_s[i];
+        const double c_on = arg_c_on[i];
+        const double c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        /* Inside the model: every argument finite (x * 0 is 0 unless x is
+         * NaN or +-inf), mass, inertia and lengths > 0, S0 >= 0. */
+        const double zero = fma(m_s, 0.0, fma(k_s, 0.0, fma(c_on, 0.0, fma(c_off, 0.0, fma(S0, 0.0, 0.0)))));
+        const int inside = (zero == 0.0)
+            & (m_s > 0.0)
+            & (S0 >= 0.0)
+            ;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double d0 = m_s;
+        const double d1 = c_on;
+        const double d2 = k_s;
+const double d[3] = { d0, d1, d2 };
+        const int stable = hc_is_hurwitz(2, d);
+        const double scale = S0 * HC_PI / (d0*d1*d2);
+        const double w1 = d2;
+        const double w2 = d0;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w2;
+        const double q1_1 = w1;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = k_s;
+        const double e0_1 = c_off;
+result_0[i] = hc_mean_square(inside, stable,
+            scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
+        /* heave -> deflection: numerator e1_j (coefficient of s^j) */
+        const double e1_0 = fma(-1, c_on, c_off);
+        const double e1_1 = -m_s;
+result_1[i] = hc_mean_square(inside, stable,
+            scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1)));
+    }
 }
 
-/* Results: a_1..a_2 of every pair (Eq. 7), then b_1..b_2. */
-static inline void quarter_car_1dof_coefficients_point(
-    const double *restrict args, double *restrict results)
+static void quarter_car_1dof_mean_square_block(
+    int64_t count, const double *const *args, double *const *results)
 {
-    double c[QUARTER_CAR_1DOF_N_PAIRS * QUARTER_CAR_1DOF_ORDER];
-    double *b = results + QUARTER_CAR_1DOF_N_PAIRS * QUARTER_CAR_1DOF_ORDER;
-    if (quarter_car_1dof_outside_domain(args)) {
-        for (int k = 0; k < (QUARTER_CAR_1DOF_N_PAIRS + 1) * QUARTER_CAR_1DOF_ORDER; k++)
-            results[k] = NAN;
-        return;
-    }
-    quarter_car_1dof_transfer(args, b, c);
-    for (int k = 0; k < QUARTER_CAR_1DOF_N_PAIRS; k++)
-        hc_order2_a_from_c(c + k * QUARTER_CAR_1DOF_ORDER, results + k * QUARTER_CAR_1DOF_ORDER);
+    if (hc_use_fused())
+        quarter_car_1dof_mean_square_fused(count, args, results);
+    else
+        quarter_car_1dof_mean_square_plain(count, args, results);
 }
 
-/* Results: the mean square of every pair, S0 * integral |H(jw)|^2 dw;
- * NaN outside the domain, +inf where D(s) is not Hurwitz. */
-static inline void quarter_car_1dof_mean_square_point(
-    const double *restrict args, double *restrict results)
+/* a_1..a_2 of every pair (paper Eq. 7), then b_1..b_2: monic, so A / d0^2
+ * and d / d0.  NaN outside the model. */
+HC_PLAIN_CLONES
+static void quarter_car_1dof_coefficients_plain(
+    int64_t count, const double *const *args, double *const *results)
 {
-    double b[QUARTER_CAR_1DOF_ORDER], c[QUARTER_CAR_1DOF_N_PAIRS * QUARTER_CAR_1DOF_ORDER];
-    const double S0 = args[4];
-    if (quarter_car_1dof_outside_domain(args) || !(S0 >= 0.0 && S0 < INFINITY)) {
-        for (int k = 0; k < QUARTER_CAR_1DOF_N_PAIRS; k++)
-            results[k] = NAN;
-        return;
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double m_s = arg_m_s[i];
+        const double k_s = arg_k_s[i];
+        const double c_on = arg_c_on[i];
+        const double c_off = arg_c_off[i];
+        /* Inside the model: every argument finite (x * 0 is 0 unless x is
+         * NaN or +-inf), mass, inertia and lengths > 0. */
+        const double zero = m_s*0.0 + k_s*0.0 + c_on*0.0 + c_off*0.0;
+        const int inside = (zero == 0.0)
+            & (m_s > 0.0)
+            ;
+        const double d0 = m_s;
+        const double d1 = c_on;
+        const double d2 = k_s;
+const double inv_d0 = 1.0 / d0;
+        const double inv_d0_squared = inv_d0 * inv_d0;
+        /* heave -> heave_velocity */
+        const double e0_0 = k_s;
+        const double e0_1 = c_off;
+        results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
+        results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
+        /* heave -> deflection */
+        const double e1_0 = c_off - c_on;
+        const double e1_1 = -m_s;
+        results[2][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
+        results[3][i] = inside ? ((e1_0*e1_0)) * inv_d0_squared : NAN;
+        results[4][i] = inside ? d1 * inv_d0 : NAN;
+        results[5][i] = inside ? d2 * inv_d0 : NAN;
     }
-    quarter_car_1dof_transfer(args, b, c);
-    if (!hc_is_hurwitz(QUARTER_CAR_1DOF_ORDER, b)) {
-        for (int k = 0; k < QUARTER_CAR_1DOF_N_PAIRS; k++)
-            results[k] = INFINITY;
-        return;
+}
+
+HC_FUSED_CLONES
+static void quarter_car_1dof_coefficients_fused(
+    int64_t count, const double *const *args, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double m_s = arg_m_s[i];
+        const double k_s = arg_k_s[i];
+        const double c_on = arg_c_on[i];
+        const double c_off = arg_c_off[i];
+        /* Inside the model: every argument finite (x * 0 is 0 unless x is
+         * NaN or +-inf), mass, inertia and lengths > 0. */
+        const double zero = fma(m_s, 0.0, fma(k_s, 0.0, fma(c_on, 0.0, fma(c_off, 0.0, 0.0))));
+        const int inside = (zero == 0.0)
+            & (m_s > 0.0)
+            ;
+        const double d0 = m_s;
+        const double d1 = c_on;
+        const double d2 = k_s;
+const double inv_d0 = 1.0 / d0;
+        const double inv_d0_squared = inv_d0 * inv_d0;
+        /* heave -> heave_velocity */
+        const double e0_0 = k_s;
+        const double e0_1 = c_off;
+        results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
+        results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
+        /* heave -> deflection */
+        const double e1_0 = fma(-1, c_on, c_off);
+        const double e1_1 = -m_s;
+        results[2][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
+        results[3][i] = inside ? ((e1_0*e1_0)) * inv_d0_squared : NAN;
+        results[4][i] = inside ? d1 * inv_d0 : NAN;
+        results[5][i] = inside ? d2 * inv_d0 : NAN;
     }
-    const double scale = S0 * HC_PI / hc_order2_denominator(b);
-    for (int k = 0; k < QUARTER_CAR_1DOF_N_PAIRS; k++) {
-        double a[QUARTER_CAR_1DOF_ORDER];
-        hc_order2_a_from_c(c + k * QUARTER_CAR_1DOF_ORDER, a);
-        results[k] = hc_mean_square_or_nan(scale * hc_order2_numerator(a, b));
-    }
+}
+
+static void quarter_car_1dof_coefficients_block(
+    int64_t count, const double *const *args, double *const *results)
+{
+    if (hc_use_fused())
+        quarter_car_1dof_coefficients_fused(count, args, results);
+    else
+        quarter_car_1dof_coefficients_plain(count, args, results);
 }
 
 #define HC_LOOP_NAME quarter_car_1dof_mean_square
-#define HC_POINT quarter_car_1dof_mean_square_point
+#define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_block
 #define HC_N_ARGS 5
-#define HC_N_RESULTS QUARTER_CAR_1DOF_N_PAIRS
+#define HC_N_RESULTS 2
 #include "strided_loop.inc"
 
 #define HC_LOOP_NAME quarter_car_1dof_coefficients
-#define HC_POINT quarter_car_1dof_coefficients_point
+#define HC_BLOCK_FUNCTION quarter_car_1dof_coefficients_block
 #define HC_N_ARGS 5
-#define HC_N_RESULTS ((QUARTER_CAR_1DOF_N_PAIRS + 1) * QUARTER_CAR_1DOF_ORDER)
+#define HC_N_RESULTS 6
 #include "strided_loop.inc"

@@ -47,12 +47,12 @@ def test_committed_tree_is_fresh(seed: str) -> None:
 
 
 def test_template_change_makes_tree_stale(tree: Path) -> None:
-    template = tree / "templates" / "spectral_formulas.h.j2"
-    template.write_text(template.read_text().replace("one set per model order", "per order"))
+    template = tree / "templates" / "kernels.h.j2"
+    template.write_text(template.read_text().replace("entry points of", "the entry points of"))
     result = run_derive(tree, "--check")
     assert result.returncode == 1
-    assert "--- generated/spectral_formulas.h" in result.stdout
-    assert "+ * per order." in result.stdout
+    assert "--- generated/halfcar_kernels.h" in result.stdout
+    assert "+/* halfcar_kernels.h: the entry points of" in result.stdout
 
 
 def test_model_change_makes_tree_stale(tree: Path) -> None:
@@ -80,7 +80,10 @@ def test_broken_model_leaves_everything_as_it_was(tree: Path) -> None:
 
 def test_template_that_does_not_compile_leaves_everything_as_it_was(tree: Path) -> None:
     template = tree / "templates" / "model_kernel.c.j2"
-    template.write_text(template.read_text().replace("return 0\n", "return 0 +\n", 1))
+    text = template.read_text()
+    broken = text.replace("const int stable = ", "const int stable = = ", 1)
+    assert broken != text
+    template.write_text(broken)
     before = snapshot(tree / "generated")
     result = run_derive(tree)
     assert result.returncode == 1, result.stdout
@@ -90,15 +93,15 @@ def test_template_that_does_not_compile_leaves_everything_as_it_was(tree: Path) 
 
 
 def test_regeneration_writes_only_what_changed_and_builds(tree: Path) -> None:
-    template = tree / "templates" / "spectral_formulas.h.j2"
-    template.write_text(template.read_text().replace("one set per model order", "per order"))
+    template = tree / "templates" / "kernels.h.j2"
+    template.write_text(template.read_text().replace("entry points of", "the entry points of"))
     before = snapshot(tree / "generated")
     result = run_derive(tree)
     assert result.returncode == 0, result.stderr
     after = snapshot(tree / "generated")
     changed = sorted(name for name in after if after[name] != before[name])
     # The header changed, and so does the manifest that lists its hash.
-    assert changed == ["manifest.c", "manifest.json", "spectral_formulas.h"]
-    assert "changed  generated/spectral_formulas.h" in result.stdout
+    assert changed == ["halfcar_kernels.h", "manifest.c", "manifest.json"]
+    assert "changed  generated/halfcar_kernels.h" in result.stdout
     assert [p.name for p in (tree / "halfcar").iterdir()][0].startswith("_kernels")
     assert run_derive(tree, "--check").returncode == 0

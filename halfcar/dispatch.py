@@ -1,0 +1,82 @@
+"""Calling a compiled strided loop, split between threads.
+
+The flat range of points is cut into contiguous pieces, one per thread; cffi
+releases the GIL during each call, so the pieces run in parallel and write
+disjoint parts of the output.  Each point is computed by the same code
+whatever the split, so results do not depend on the number of threads.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from halfcar.compiled import ffi
+
+# Below this many points per thread, handing out work costs more than it saves.
+POINTS_PER_THREAD = 1 << 15
+
+
+def available_cores() -> int:
+    """Cores this process may run on: the default number of threads."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+@functools.lru_cache(maxsize=4)
+def _pool(workers: int) -> ThreadPoolExecutor:
+    return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="halfcar")
+
+
+def thread_count(threads: int | None, points: int) -> int:
+    """Threads to use for ``points`` points: ``threads`` (default all cores), fewer if small."""
+    if threads is None:
+        threads = available_cores()
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
+    return int(max(1, min(threads, points // POINTS_PER_THREAD)))
+
+
+def run(kernel, arrays: list[np.ndarray], shape: tuple[int, ...], selection: list[int],
+        out: np.ndarray, stride_sel: int, stride_point: int, threads: int | None) -> None:
+    """Evaluate every point of ``shape`` with ``kernel``, writing ``out``.
+
+    Parameters
+    ----------
+    kernel
+        A compiled ``<model>_mean_square`` or ``<model>_coefficients`` loop.
+    arrays
+        The point arguments as float64 arrays that broadcast to ``shape``.
+    selection
+        Which of the kernel's per-point results to write, in order.
+    out, stride_sel, stride_point
+        Result ``s`` of flat point ``i`` goes to
+        ``out.flat[s * stride_sel + i * stride_point]``.
+    threads
+        As for :func:`thread_count`.
+    """
+    views = [np.broadcast_to(a, shape) for a in arrays]
+    points = int(np.prod(shape, dtype=np.int64))
+    c_args = ffi.new("const char *[]", [ffi.cast("const char *", v.ctypes.data) for v in views])
+    c_strides = ffi.new("int64_t[]", [s for v in views for s in v.strides] or [0])
+    c_shape = ffi.new("int64_t[]", list(shape) or [0])
+    c_sel = ffi.new("int64_t[]", selection or [0])
+    c_out = ffi.cast("double *", out.ctypes.data)
+
+    def piece(start: int, stop: int) -> int:
+        return kernel(len(shape), c_shape, c_args, c_strides, start, stop, len(selection),
+                      c_sel, c_out, stride_sel, stride_point)
+
+    count = thread_count(threads, points)
+    if count == 1:
+        statuses = [piece(0, points)]
+    else:
+        bounds = np.linspace(0, points, count + 1).astype(np.int64).tolist()
+        statuses = list(_pool(count).map(piece, bounds[:-1], bounds[1:]))
+    if any(statuses):  # pragma: no cover - the arguments are validated before
+        raise RuntimeError(f"compiled kernel rejected its arguments (status {statuses})")
