@@ -43,8 +43,9 @@ class FusedPrinter(KernelPrinter):
             return super()._print_Add(expr)
         others = [t for t in terms if not _splits(t)]
         if others:
-            accumulator = self._print(sp.Add(*others, evaluate=False)
-                                      if len(others) > 1 else others[0])
+            accumulator = self._print(
+                sp.Add(*others, evaluate=False) if len(others) > 1 else others[0]
+            )
         else:
             accumulator = super()._print(products.pop())
         for term in reversed(products):
@@ -119,10 +120,12 @@ def shared_subexpressions(
             position += 1
             for symbol in _needed(expr, definitions, placed):
                 value = definitions[symbol]
-                statements.append(Assignment(str(symbol), c_expression(value),
-                                             c_expression(value, fused=True)))
-            statements.append(Assignment(target, c_expression(expr),
-                                         c_expression(expr, fused=True)))
+                statements.append(
+                    Assignment(str(symbol), c_expression(value), c_expression(value, fused=True))
+                )
+            statements.append(
+                Assignment(target, c_expression(expr), c_expression(expr, fused=True))
+            )
         scheduled.append(statements)
     return scheduled
 

@@ -70,8 +70,17 @@ _C_RESERVED = {
 
 
 # Keyword arguments of the runtime API, which a parameter must not shadow.
-_PYTHON_RESERVED = {"model", "input", "output", "S0", "out", "threads", "errors", "chunks",
-                    "progress"}
+_PYTHON_RESERVED = {
+    "model",
+    "input",
+    "output",
+    "S0",
+    "out",
+    "threads",
+    "errors",
+    "chunks",
+    "progress",
+}
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import sympy as sp
 
 from derive import spectral
-from derive.c_code import c_expression, cheapest_form, shared_subexpressions
+from derive.c_code import Assignment, c_expression, cheapest_form, shared_subexpressions
 from derive.derivation import DerivedModel
 
 
@@ -54,8 +54,10 @@ def _q_name(i: int, j: int) -> str:
 def quadratic_coefficients(n: int) -> list[dict[str, str]]:
     """The per-point coefficients ``q_ij`` of the quadratic form, as C (from ``w1..wn``)."""
     names = {w: str(w) for w in sp.symbols(f"w1:{n + 1}")}
-    return [{"name": _q_name(i, j), "value": c_expression(q, names)}
-            for (i, j), q in spectral.quadratic_form(n).items()]
+    return [
+        {"name": _q_name(i, j), "value": c_expression(q, names)}
+        for (i, j), q in spectral.quadratic_form(n).items()
+    ]
 
 
 def pair_formulas(n: int, pair: int, numerator: tuple[sp.Expr, ...]) -> dict:
@@ -89,17 +91,65 @@ def pair_formulas(n: int, pair: int, numerator: tuple[sp.Expr, ...]) -> dict:
     }
 
 
+def _u_name(physical: int, output: int, j: int) -> str:
+    return f"u{physical}_{output}_{j}"
+
+
+def _combination(derived: DerivedModel, kind_index: int, output_index: int, j: int) -> sp.Expr:
+    """The pair's ``e_j`` as its input type's combination of physical numerators."""
+    model = derived.model
+    kind, out = model.input_types[kind_index], model.outputs[output_index]
+    total = sp.Integer(0)
+    for u_index, u in enumerate(model.inputs):
+        weight = kind.pattern.get(u.name, 0)
+        if weight and derived.transfer.e_physical[(u.name, out.name)][j] != 0:
+            total += weight * sp.Symbol(_u_name(u_index, output_index, j))
+    return total
+
+
 def model_context(derived: DerivedModel) -> dict:
-    """Template context of one model's kernel file."""
+    """Template context of one model's kernel file.
+
+    The kernels go output by output: the physical numerators of an output
+    (one per physical input), then each input type's numerator as their
+    combination and its mean square, so each value is used soon after it is
+    computed.  Results keep the manifest's pair order (input-type major).
+    """
     model, n = derived.model, derived.order
     groups: list[list[tuple[str, sp.Expr]]] = [
         [(_d_name(k), cheapest_form(coef)) for k, coef in enumerate(derived.transfer.d)]
     ]
-    for k, pair in enumerate(derived.pairs):
-        groups.append([(_e_name(k, j), cheapest_form(coef))
-                       for j, coef in enumerate(derived.transfer.e[pair])
-                       if coef != 0])
-    denominator_code, *numerator_code = shared_subexpressions(groups)
+    for y, out in enumerate(model.outputs):
+        groups.append(
+            [
+                (_u_name(u, y, j), cheapest_form(coef))
+                for u, physical in enumerate(model.inputs)
+                for j, coef in enumerate(derived.transfer.e_physical[(physical.name, out.name)])
+                if coef != 0
+            ]
+        )
+    denominator_code, *physical_code = shared_subexpressions(groups)
+    outputs = []
+    for y, out in enumerate(model.outputs):
+        pairs = []
+        for t, kind in enumerate(model.input_types):
+            k = derived.pairs.index((kind.name, out.name))
+            numerator = derived.transfer.e[(kind.name, out.name)]
+            combinations = [
+                Assignment(_e_name(k, j), *_both(_combination(derived, t, y, j), {}).values())
+                for j in range(n)
+                if numerator[j] != 0
+            ]
+            pairs.append(
+                {
+                    "index": k,
+                    "input": kind.name,
+                    "output": out.name,
+                    "combinations": combinations,
+                    **pair_formulas(n, k, numerator),
+                }
+            )
+        outputs.append({"name": out.name, "code": physical_code[y], "pairs": pairs})
     parameters = [
         {"name": p.name, "unit": p.unit, "index": i, "positive": p.domain == "positive"}
         for i, p in enumerate(model.parameters)
@@ -111,12 +161,8 @@ def model_context(derived: DerivedModel) -> dict:
         "order": n,
         "parameters": parameters,
         "n_args": len(model.parameters) + 1,
-        "pairs": [
-            {"index": k, "input": t, "output": y, "code": numerator_code[k],
-             **pair_formulas(n, k, derived.transfer.e[(t, y)])}
-            for k, (t, y) in enumerate(derived.pairs)
-        ],
-        "d": [_d_name(k) for k in range(n + 1)],
+        "pairs": [{"index": k, "input": t, "output": y} for k, (t, y) in enumerate(derived.pairs)],
+        "outputs": outputs,
         "denominator_code": denominator_code,
         "formulas": order_formulas(n),
         "quadratic": quadratic_coefficients(n),

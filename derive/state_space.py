@@ -37,6 +37,9 @@ class StateSpace:
         ``n x n`` state matrix.
     B
         ``n x 1`` input column per input type, by input-type name.
+    B_physical
+        ``n x 1`` column per physical input (``v_in1``...), by name; each input
+        type's column is their combination by its pattern.
     C
         ``1 x n`` output row per output, by output name.
     """
@@ -44,6 +47,7 @@ class StateSpace:
     parameters: tuple[sp.Symbol, ...]
     A: sp.Matrix
     B: dict[str, sp.Matrix]
+    B_physical: dict[str, sp.Matrix]
     C: dict[str, sp.Matrix]
 
 
@@ -157,4 +161,5 @@ def state_space(model: Model) -> StateSpace:
             )
         C[out.name] = sp.Matrix([coeffs[: len(states)]])
     parameters = tuple(ns[p.name] for p in model.parameters)
-    return StateSpace(parameters=parameters, A=A, B=B, C=C)
+    physical = {u.name: B_phys[:, k] for k, u in enumerate(model.inputs)}
+    return StateSpace(parameters=parameters, A=A, B=B, B_physical=physical, C=C)

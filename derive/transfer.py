@@ -34,12 +34,18 @@ class TransferFunctions:
         parameters (``b_k = d_k / d_0``).
     e
         By pair: ``e_j = d_0 c_j``, polynomials too.
+    e_physical
+        By (physical input, output): the same for one physical input alone.
+        An input type's ``e`` is their combination by its pattern, which is
+        how the kernels compute it: the physical numerators are simpler, and
+        shared by every input type.
     """
 
     b: tuple[sp.Expr, ...]
     c: dict[tuple[str, str], tuple[sp.Expr, ...]]
     d: tuple[sp.Expr, ...]
     e: dict[tuple[str, str], tuple[sp.Expr, ...]]
+    e_physical: dict[tuple[str, str], tuple[sp.Expr, ...]]
 
 
 def transfer_functions(model: Model, ss: StateSpace) -> TransferFunctions:
@@ -65,25 +71,41 @@ def transfer_functions(model: Model, ss: StateSpace) -> TransferFunctions:
                     model, f"output {out.name}", f"identically zero response to input {kind.name}"
                 )
             c[(kind.name, out.name)] = tuple(numerator)
-    d, e = _polynomial_form(model, b, c)
-    return TransferFunctions(b=b, c=c, d=d, e=e)
+    c_physical = {
+        (u.name, out.name): tuple(
+            sp.cancel((ss.C[out.name] * R[n - 1 - j] * ss.B_physical[u.name])[0, 0])
+            for j in range(n)
+        )
+        for u in model.inputs
+        for out in model.outputs
+    }
+    d, e, e_physical = _polynomial_form(model, b, c, c_physical)
+    return TransferFunctions(b=b, c=c, d=d, e=e, e_physical=e_physical)
 
 
-def _polynomial_form(model: Model, b, c) -> tuple[tuple, dict]:
+def _polynomial_form(model: Model, b, c, c_physical) -> tuple[tuple, dict, dict]:
     """Multiply through by the common denominator, which must be positive.
 
     The kernels test stability on ``d`` with ``d_0 > 0`` assumed, so ``d_0``
     must be a product of positive-domain parameters and a positive number.
     """
-    everything = list(b) + [coef for coefs in c.values() for coef in coefs]
+    everything = list(b) + [coef for coefs in (*c.values(), *c_physical.values()) for coef in coefs]
     common = sp.lcm_list([sp.fraction(sp.cancel(expr))[1] for expr in everything])
     positive = {sp.Symbol(p.name, real=True) for p in model.parameters if p.domain == "positive"}
     for factor in sp.Mul.make_args(sp.factor(common)):
         base = factor.base if factor.is_Pow else factor
         if not ((base.is_Number and base > 0) or base in positive):
-            raise ModelError(model, "denominator", f"the common denominator {common} is not "
-                             "a product of positive-domain parameters")
+            raise ModelError(
+                model,
+                "denominator",
+                f"the common denominator {common} is not a product of positive-domain parameters",
+            )
     d = (sp.expand(common), *(sp.expand(sp.cancel(coef * common)) for coef in b))
-    e = {pair: tuple(sp.expand(sp.cancel(coef * common)) for coef in coefs)
-         for pair, coefs in c.items()}
-    return d, e
+
+    def scaled(numerators: dict) -> dict:
+        return {
+            key: tuple(sp.expand(sp.cancel(coef * common)) for coef in coefs)
+            for key, coefs in numerators.items()
+        }
+
+    return d, scaled(c), scaled(c_physical)

@@ -460,10 +460,10 @@ const char *halfcar_manifest_json(void)
         "    }\n"
         "  },\n"
         "  \"sources\": {\n"
-        "    \"half_car_2dof.c\": \"c587e3436d8627cc92dbfc1738981143faf8614871083782932f03aedb02cd3b\",\n"
+        "    \"half_car_2dof.c\": \"96791b08e9776d691759378f79f1fe74b3c1210a223ed9fa9f5676c27f3a9b74\",\n"
         "    \"halfcar_kernels.cdef\": \"7e1d2cde2bfe760c095a828d4da4587321c450d5093eef6fa3671579394a03e9\",\n"
         "    \"halfcar_kernels.h\": \"9ddb88da3dce2d03712c48ab95f30508dae2da07010f5738db28065e014c5db5\",\n"
-        "    \"quarter_car_1dof.c\": \"9d4c0cd4c282e3e486f7e275daa98d62b22f71ca00783d5c62d4707ef8a5c5a3\"\n"
+        "    \"quarter_car_1dof.c\": \"67b010715a14c64ba38cba92d7da6908e516755d559514f0d7d989bfab887c86\"\n"
         "  }\n"
         "}\n"
         ;

@@ -69,14 +69,20 @@ const double d[3] = { d0, d1, d2 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double u0_0_0 = k_s;
+        const double u0_0_1 = c_off;
         /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
-        const double e0_0 = k_s;
-        const double e0_1 = c_off;
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
 result_0[i] = hc_mean_square(inside, stable,
             scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
+        /* deflection: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_0 = c_off - c_on;
+        const double u0_1_1 = -m_s;
         /* heave -> deflection: numerator e1_j (coefficient of s^j) */
-        const double e1_0 = c_off - c_on;
-        const double e1_1 = -m_s;
+        const double e1_0 = u0_1_0;
+        const double e1_1 = u0_1_1;
 result_1[i] = hc_mean_square(inside, stable,
             scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1)));
     }
@@ -121,14 +127,20 @@ const double d[3] = { d0, d1, d2 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double u0_0_0 = k_s;
+        const double u0_0_1 = c_off;
         /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
-        const double e0_0 = k_s;
-        const double e0_1 = c_off;
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
 result_0[i] = hc_mean_square(inside, stable,
             scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
+        /* deflection: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_0 = fma(-1, c_on, c_off);
+        const double u0_1_1 = -m_s;
         /* heave -> deflection: numerator e1_j (coefficient of s^j) */
-        const double e1_0 = fma(-1, c_on, c_off);
-        const double e1_1 = -m_s;
+        const double e1_0 = u0_1_0;
+        const double e1_1 = u0_1_1;
 result_1[i] = hc_mean_square(inside, stable,
             scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1)));
     }
@@ -170,14 +182,18 @@ static void quarter_car_1dof_coefficients_plain(
         const double d2 = k_s;
 const double inv_d0 = 1.0 / d0;
         const double inv_d0_squared = inv_d0 * inv_d0;
+        const double u0_0_0 = k_s;
+        const double u0_0_1 = c_off;
         /* heave -> heave_velocity */
-        const double e0_0 = k_s;
-        const double e0_1 = c_off;
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
         results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
         results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
+        const double u0_1_0 = c_off - c_on;
+        const double u0_1_1 = -m_s;
         /* heave -> deflection */
-        const double e1_0 = c_off - c_on;
-        const double e1_1 = -m_s;
+        const double e1_0 = u0_1_0;
+        const double e1_1 = u0_1_1;
         results[2][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
         results[3][i] = inside ? ((e1_0*e1_0)) * inv_d0_squared : NAN;
         results[4][i] = inside ? d1 * inv_d0 : NAN;
@@ -210,14 +226,18 @@ static void quarter_car_1dof_coefficients_fused(
         const double d2 = k_s;
 const double inv_d0 = 1.0 / d0;
         const double inv_d0_squared = inv_d0 * inv_d0;
+        const double u0_0_0 = k_s;
+        const double u0_0_1 = c_off;
         /* heave -> heave_velocity */
-        const double e0_0 = k_s;
-        const double e0_1 = c_off;
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
         results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
         results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
+        const double u0_1_0 = fma(-1, c_on, c_off);
+        const double u0_1_1 = -m_s;
         /* heave -> deflection */
-        const double e1_0 = fma(-1, c_on, c_off);
-        const double e1_1 = -m_s;
+        const double e1_0 = u0_1_0;
+        const double e1_1 = u0_1_1;
         results[2][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
         results[3][i] = inside ? ((e1_0*e1_0)) * inv_d0_squared : NAN;
         results[4][i] = inside ? d1 * inv_d0 : NAN;

@@ -42,8 +42,16 @@ def thread_count(threads: int | None, points: int) -> int:
     return int(max(1, min(threads, points // POINTS_PER_THREAD)))
 
 
-def run(kernel, arrays: list[np.ndarray], shape: tuple[int, ...], selection: list[int],
-        out: np.ndarray, stride_sel: int, stride_point: int, threads: int | None) -> None:
+def run(
+    kernel,
+    arrays: list[np.ndarray],
+    shape: tuple[int, ...],
+    selection: list[int],
+    out: np.ndarray,
+    stride_sel: int,
+    stride_point: int,
+    threads: int | None,
+) -> None:
     """Evaluate every point of ``shape`` with ``kernel``, writing ``out``.
 
     Parameters
@@ -69,8 +77,19 @@ def run(kernel, arrays: list[np.ndarray], shape: tuple[int, ...], selection: lis
     c_out = ffi.cast("double *", out.ctypes.data)
 
     def piece(start: int, stop: int) -> int:
-        return kernel(len(shape), c_shape, c_args, c_strides, start, stop, len(selection),
-                      c_sel, c_out, stride_sel, stride_point)
+        return kernel(
+            len(shape),
+            c_shape,
+            c_args,
+            c_strides,
+            start,
+            stop,
+            len(selection),
+            c_sel,
+            c_out,
+            stride_sel,
+            stride_point,
+        )
 
     count = thread_count(threads, points)
     if count == 1:

@@ -1,0 +1,332 @@
+"""Throughput of the compiled evaluator against what a user would otherwise pick.
+
+Run from the repository root after ``pip install -e '.[test,bench]'``::
+
+    python benchmarks/throughput.py
+
+Every alternative evaluates all 8 mean squares of ``half_car_2dof`` on points
+of the same broadcast grid (2000 rear spring rates x 2000 semi-active damping
+levels, every other parameter a scalar); the slow ones on a subsample.  Their
+results are checked against the evaluator's, then one table prints points per
+second, the evaluator's speed-up over each, and peak memory.  It also times
+``import halfcar`` and the first call, and checks the targets of the
+performance issue.  Nothing here is a test: timings on a shared machine are
+noisy, so they are reported, never asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import subprocess
+import sys
+import time
+import tracemalloc
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
+
+import halfcar  # noqa: E402
+from halfcar.dispatch import available_cores  # noqa: E402
+
+MODEL = "half_car_2dof"
+PAIRS = [
+    (t, y)
+    for t in ("heave", "pitch")
+    for y in ("heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection")
+]
+
+
+@dataclass
+class Result:
+    name: str
+    points: int
+    seconds: float
+    peak_bytes: int | None = None
+    max_relative_difference: float | None = None
+
+    @property
+    def rate(self) -> float:
+        return self.points / self.seconds
+
+
+def grid(rows: int, columns: int) -> dict[str, np.ndarray]:
+    """The benchmark grid: rear spring [N/m] x semi-active damping level c_s [N s/m]."""
+    k = np.linspace(10e3, 40e3, rows)[:, None]
+    c = np.linspace(200.0, 5000.0, columns)
+    return {"k_s2": k, "c_on1": 2.2 * c, "c_off1": 0.2 * c, "c_on2": 2.2 * c, "c_off2": 0.2 * c}
+
+
+def full_parameters(params: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Every parameter of the model, broadcast to the grid's shape."""
+    values = dict(halfcar.model(MODEL).defaults, **params)
+    shape = np.broadcast_shapes(*(np.shape(v) for v in values.values()))
+    return {k: np.broadcast_to(np.asarray(v, dtype=float), shape) for k, v in values.items()}
+
+
+def best_of(repeats: int, run: Callable[[], object]) -> tuple[float, object]:
+    best, value = np.inf, None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        value = run()
+        best = min(best, time.perf_counter() - start)
+    return best, value
+
+
+def peak_memory(run: Callable[[], object]) -> int:
+    """Peak bytes traced (numpy allocations included) while ``run`` runs once."""
+    tracemalloc.start()
+    tracemalloc.reset_peak()
+    run()
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return peak
+
+
+def relative_difference(values: np.ndarray, reference: np.ndarray) -> float:
+    return float(np.max(np.abs(values - reference) / np.abs(reference)))
+
+
+def parallel_fill(out: np.ndarray, threads: int) -> None:
+    """Write every element of ``out`` once, split between threads (numpy releases the GIL)."""
+    pieces = np.array_split(out.reshape(-1), threads)
+    with ThreadPoolExecutor(threads) as pool:
+        list(pool.map(lambda piece: piece.fill(1.0), pieces))
+
+
+def bench_evaluator(params, shape, repeats) -> tuple[list[Result], np.ndarray]:
+    points = int(np.prod(shape))
+    cores = available_cores()
+    out = np.empty((2, 4, *shape))
+    results = []
+    seconds, reference = best_of(repeats, lambda: halfcar.mean_square(MODEL, threads=1, **params))
+    results.append(Result("halfcar, 1 thread", points, seconds))
+    seconds, _ = best_of(repeats, lambda: halfcar.mean_square(MODEL, **params))
+    memory = peak_memory(lambda: halfcar.mean_square(MODEL, **params))
+    results.append(Result(f"halfcar, {cores} threads (default)", points, seconds, memory))
+    seconds, _ = best_of(repeats, lambda: halfcar.mean_square(MODEL, out=out, **params))
+    results.append(Result(f"halfcar, {cores} threads, out= reused", points, seconds, 0))
+    seconds, _ = best_of(repeats, lambda: parallel_fill(np.empty((2, 4, *shape)), cores))
+    results.append(Result("memory-write bound: new arrays", points, seconds))
+    seconds, _ = best_of(repeats, lambda: parallel_fill(out, cores))
+    results.append(Result("memory-write bound: reused arrays", points, seconds, 0))
+    return results, reference
+
+
+def closed_forms():
+    """The 8 closed forms as SymPy expressions, and the parameter symbols in order."""
+    from derive.derivation import derive_model
+    from derive.models import HALF_CAR_2DOF
+
+    derived = derive_model(HALF_CAR_2DOF)
+    return list(derived.state_space.parameters), [derived.integral(p) for p in derived.pairs]
+
+
+def bench_lambdify(params, reference, rows) -> Result:
+    import sympy as sp
+
+    symbols, exprs = closed_forms()
+    function = sp.lambdify(symbols, exprs, modules="numpy", cse=True)
+    sliced = full_parameters({k: v[:rows] if np.ndim(v) == 2 else v for k, v in params.items()})
+    args = [sliced[str(s)] for s in symbols]
+    seconds, values = best_of(2, lambda: np.array(function(*args)))
+    memory = peak_memory(lambda: function(*args))
+    expected = reference[:, :, :rows].reshape(8, *values.shape[1:])
+    return Result(
+        "sympy.lambdify (numpy, cse)",
+        values[0].size,
+        seconds,
+        memory,
+        relative_difference(values, expected),
+    )
+
+
+def bench_ufuncify(params, reference, rows) -> Result:
+    import tempfile
+
+    from sympy.utilities.autowrap import ufuncify
+
+    symbols, exprs = closed_forms()
+    with tempfile.TemporaryDirectory() as build:
+        functions = [ufuncify(symbols, e, backend="numpy", tempdir=build) for e in exprs]
+        sliced = full_parameters({k: v[:rows] if np.ndim(v) == 2 else v for k, v in params.items()})
+        args = [np.ascontiguousarray(sliced[str(s)]) for s in symbols]
+        seconds, values = best_of(2, lambda: np.array([f(*args) for f in functions]))
+        memory = peak_memory(lambda: [f(*args) for f in functions])
+    expected = reference[:, :, :rows].reshape(8, *values.shape[1:])
+    return Result(
+        "sympy ufuncify (8 ufuncs)",
+        values[0].size,
+        seconds,
+        memory,
+        relative_difference(values, expected),
+    )
+
+
+def sample_points(params, shape, count: int, seed: int = 1):
+    """``count`` grid points: their parameter dicts and flat indices."""
+    full = full_parameters(params)
+    flat = np.random.default_rng(seed).choice(int(np.prod(shape)), count, replace=False)
+    index = np.unravel_index(flat, shape)
+    return [
+        {k: float(v[tuple(i[n] for i in index)]) for k, v in full.items()} for n in range(count)
+    ], index
+
+
+def per_point(
+    name: str, params, shape, reference, count: int, evaluate: Callable[[dict], np.ndarray]
+) -> Result:
+    points, index = sample_points(params, shape, count)
+    start = time.perf_counter()
+    values = np.array([evaluate(p) for p in points])  # (count, 2, 4)
+    seconds = time.perf_counter() - start
+    memory = peak_memory(lambda: evaluate(points[0]))
+    expected = np.moveaxis(reference[(slice(None), slice(None), *index)], -1, 0)
+    return Result(name, count, seconds, memory, relative_difference(values, expected))
+
+
+def lyapunov(p: dict) -> np.ndarray:
+    from reference_models import half_car_matrices, lyapunov_mean_squares
+
+    return np.array([lyapunov_mean_squares(*half_car_matrices(p, t)) for t in ("heave", "pitch")])
+
+
+def control_h2(p: dict) -> np.ndarray:
+    import control
+    from reference_models import half_car_matrices
+
+    values = np.empty((2, 4))
+    for i, t in enumerate(("heave", "pitch")):
+        A, B = half_car_matrices(p, t)
+        for j in range(4):
+            system = control.ss(A, B, np.eye(4)[j : j + 1], 0.0)
+            # ||H||_2^2 = (1/2 pi) integral |H|^2 dw, so E[y^2] = 2 pi S0 ||H||_2^2.
+            values[i, j] = 2.0 * np.pi * control.norm(system, p=2) ** 2
+    return values
+
+
+def quadrature(p: dict) -> np.ndarray:
+    from reference_models import half_car_matrices, quadrature_mean_square
+
+    return np.array(
+        [
+            [quadrature_mean_square(*half_car_matrices(p, t), j) for j in range(4)]
+            for t in ("heave", "pitch")
+        ]
+    )
+
+
+def startup() -> tuple[float, float]:
+    """Seconds for ``import halfcar`` and for the first call after it, in a new process."""
+    code = (
+        "import time; t0 = time.perf_counter(); import halfcar; t1 = time.perf_counter(); "
+        "halfcar.mean_square('half_car_2dof', c_on1=980, c_off1=980, c_on2=980, c_off2=980); "
+        "t2 = time.perf_counter(); print(t1 - t0, t2 - t1)"
+    )
+    runs = []
+    for _ in range(5):
+        out = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT
+        )
+        runs.append([float(x) for x in out.stdout.split()])
+    best = np.min(np.array(runs), axis=0)
+    return float(best[0]), float(best[1])
+
+
+def machine() -> str:
+    name = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                name = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return (
+        f"{name}, {available_cores()} cores, Python {platform.python_version()}, "
+        f"numpy {np.__version__}"
+    )
+
+
+def table(results: list[Result], evaluator_rate: float) -> str:
+    head = (
+        f"| {'alternative':38s} | {'points':>9s} | {'points/s':>10s} | "
+        f"{'halfcar speed-up':>16s} | {'peak MB':>8s} | {'max rel. diff':>13s} |"
+    )
+    lines = [head, "|" + "|".join("-" * (len(c)) for c in head.split("|")[1:-1]) + "|"]
+    for r in results:
+        memory = "-" if r.peak_bytes is None else f"{r.peak_bytes / 1e6:.1f}"
+        diff = "-" if r.max_relative_difference is None else f"{r.max_relative_difference:.1e}"
+        lines.append(
+            f"| {r.name:38s} | {r.points:9d} | {r.rate:10.3g} | "
+            f"{evaluator_rate / r.rate:16.3g} | {memory:>8s} | {diff:>13s} |"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--size", type=int, default=2000, help="grid side (default 2000)")
+    parser.add_argument("--repeats", type=int, default=7, help="timing repeats (best of)")
+    args = parser.parse_args(argv)
+    params = grid(args.size, args.size)
+    shape = (args.size, args.size)
+    print(f"machine: {machine()}")
+    print(f"grid: {args.size} x {args.size} points, all 8 mean squares of {MODEL}\n")
+    fast, reference = bench_evaluator(params, shape, args.repeats)
+    slow = [
+        bench_lambdify(params, reference, rows=max(1, args.size // 20)),
+        bench_ufuncify(params, reference, rows=max(1, args.size // 100)),
+        per_point("scipy solve_continuous_lyapunov", params, shape, reference, 2000, lyapunov),
+        per_point("python-control norm(p=2)", params, shape, reference, 100, control_h2),
+        per_point("scipy.integrate.quad", params, shape, reference, 3, quadrature),
+    ]
+    default = fast[1]
+    results = fast + slow
+    print(table(results, default.rate))
+    import_s, first_s = startup()
+    print(
+        f"\nimport halfcar: {import_s * 1e3:.1f} ms; first call after import: "
+        f"{first_s * 1e3:.2f} ms"
+    )
+
+    one, reused, new_bound, bound = fast[0], fast[2], fast[3], fast[4]
+    control_rate = next(r for r in slow if r.name.startswith("python-control")).rate
+    ufunc_rate = next(r for r in slow if r.name.startswith("sympy ufuncify")).rate
+    checks = [
+        (f"default threads >= 150e6 points/s: {default.rate:.3g}", default.rate >= 150e6),
+        (f"one thread >= 60e6 points/s: {one.rate:.3g}", one.rate >= 60e6),
+        (f">= 100x ufuncify: {default.rate / ufunc_rate:.3g}x", default.rate >= 100 * ufunc_rate),
+        (
+            f">= 1e5x python-control: {default.rate / control_rate:.3g}x",
+            default.rate >= 1e5 * control_rate,
+        ),
+        (
+            f"call with out= <= 1.25x writing the arrays once: "
+            f"{reused.seconds / bound.seconds:.2f}x",
+            reused.seconds <= 1.25 * bound.seconds,
+        ),
+        (
+            f"call with new arrays <= 1.25x writing new arrays once: "
+            f"{default.seconds / new_bound.seconds:.2f}x",
+            default.seconds <= 1.25 * new_bound.seconds,
+        ),
+    ]
+    agree = all(
+        r.max_relative_difference is None or r.max_relative_difference < 1e-8 for r in results
+    )
+    print("\ntargets:")
+    for text, ok in checks:
+        print(f"  [{'met' if ok else 'MISSED'}] {text}")
+    print(f"  [{'met' if agree else 'MISSED'}] every alternative agrees to 1e-8 relative")
+    return 0 if agree else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
