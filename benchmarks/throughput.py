@@ -108,17 +108,32 @@ def bench_evaluator(params, shape, repeats) -> tuple[list[Result], np.ndarray]:
     out = np.empty((2, 4, *shape))
     reference = halfcar.mean_square(MODEL, **params)
     runs = [
-        (f"halfcar, {cores} threads (default), out=", lambda: halfcar.mean_square(
-            MODEL, out=out, **params), 0),
-        ("halfcar, 1 thread, out=", lambda: halfcar.mean_square(
-            MODEL, out=out, threads=1, **params), 0),
-        (f"halfcar, {cores} threads, new array", lambda: halfcar.mean_square(MODEL, **params),
-         None),
-        ("halfcar, 1 thread, new array", lambda: halfcar.mean_square(
-            MODEL, threads=1, **params), None),
+        (
+            f"halfcar, {cores} threads (default), out=",
+            lambda: halfcar.mean_square(MODEL, out=out, **params),
+            0,
+        ),
+        (
+            "halfcar, 1 thread, out=",
+            lambda: halfcar.mean_square(MODEL, out=out, threads=1, **params),
+            0,
+        ),
+        (
+            f"halfcar, {cores} threads, new array",
+            lambda: halfcar.mean_square(MODEL, **params),
+            None,
+        ),
+        (
+            "halfcar, 1 thread, new array",
+            lambda: halfcar.mean_square(MODEL, threads=1, **params),
+            None,
+        ),
         (f"write bound: fill 8 arrays, {cores} threads", lambda: parallel_fill(out, cores), 0),
-        ("write bound: new 8 arrays, fill", lambda: parallel_fill(
-            np.empty((2, 4, *shape)), cores), None),
+        (
+            "write bound: new 8 arrays, fill",
+            lambda: parallel_fill(np.empty((2, 4, *shape)), cores),
+            None,
+        ),
     ]
     # Interleaved, so that the evaluator and the write bound share whatever the
     # other tenants of a shared machine are doing; the best of each is kept.
@@ -126,8 +141,10 @@ def bench_evaluator(params, shape, repeats) -> tuple[list[Result], np.ndarray]:
     for _ in range(repeats):
         for k, (_, run, _) in enumerate(runs):
             best[k] = min(best[k], best_of(1, run)[0])
-    results = [Result(name, points, seconds, peak_memory(run) if memory is None else memory)
-               for (name, run, memory), seconds in zip(runs, best, strict=True)]
+    results = [
+        Result(name, points, seconds, peak_memory(run) if memory is None else memory)
+        for (name, run, memory), seconds in zip(runs, best, strict=True)
+    ]
     return results, reference
 
 
@@ -276,13 +293,24 @@ def object_code() -> str:
     library = next(Path(path).glob("_kernels*.so"), None)
     if library is None or shutil.which("objdump") is None:
         return "object code: not inspected (no objdump or no built extension)"
-    listing = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(library)],
-                             capture_output=True, text=True, check=True).stdout
-    counts = {name: listing.count(register) for name, register in
-              (("AVX-512 (zmm)", "%zmm"), ("AVX2 (ymm)", "%ymm"), ("FMA", "vfmadd"))}
+    listing = subprocess.run(
+        ["objdump", "-d", "--no-show-raw-insn", str(library)],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    counts = {
+        name: listing.count(register)
+        for name, register in (("AVX-512 (zmm)", "%zmm"), ("AVX2 (ymm)", "%ymm"), ("FMA", "vfmadd"))
+    }
     flags = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
-    here = ("AVX-512" if " avx512f" in flags else "AVX2+FMA" if " avx2" in flags and " fma" in flags
-            else "baseline")
+    here = (
+        "AVX-512"
+        if " avx512f" in flags
+        else "AVX2+FMA"
+        if " avx2" in flags and " fma" in flags
+        else "baseline"
+    )
     found = ", ".join(f"{name} {count} instructions" for name, count in counts.items())
     return f"object code: {found}; this CPU runs the {here} clone"
 
@@ -325,8 +353,10 @@ def main(argv: list[str] | None = None) -> int:
     results = fast + slow
     print(table(results, default.rate))
     import_s, first_s = startup()
-    print(f"\nimport halfcar: {import_s * 1e3:.1f} ms; first call after import: "
-          f"{first_s * 1e3:.2f} ms")
+    print(
+        f"\nimport halfcar: {import_s * 1e3:.1f} ms; first call after import: "
+        f"{first_s * 1e3:.2f} ms"
+    )
 
     one, new_default, bound, new_bound = fast[1], fast[2], fast[4], fast[5]
     control_rate = next(r for r in slow if r.name.startswith("python-control")).rate
@@ -335,10 +365,14 @@ def main(argv: list[str] | None = None) -> int:
         (f"default threads >= 150e6 points/s: {default.rate:.3g}", default.rate >= 150e6),
         (f"one thread >= 60e6 points/s: {one.rate:.3g}", one.rate >= 60e6),
         (f">= 100x ufuncify: {default.rate / ufunc_rate:.3g}x", default.rate >= 100 * ufunc_rate),
-        (f">= 1e5x python-control: {default.rate / control_rate:.3g}x",
-         default.rate >= 1e5 * control_rate),
-        (f"a call <= 1.25x writing its 8 arrays once: {default.seconds / bound.seconds:.2f}x",
-         default.seconds <= 1.25 * bound.seconds),
+        (
+            f">= 1e5x python-control: {default.rate / control_rate:.3g}x",
+            default.rate >= 1e5 * control_rate,
+        ),
+        (
+            f"a call <= 1.25x writing its 8 arrays once: {default.seconds / bound.seconds:.2f}x",
+            default.seconds <= 1.25 * bound.seconds,
+        ),
     ]
     agree = all(
         r.max_relative_difference is None or r.max_relative_difference < 1e-8 for r in results
@@ -347,9 +381,11 @@ def main(argv: list[str] | None = None) -> int:
     for text, ok in checks:
         print(f"  [{'met' if ok else 'MISSED'}] {text}")
     print(f"  [{'met' if agree else 'MISSED'}] every alternative agrees to 1e-8 relative")
-    print(f"  [info] into new arrays (page faults: the kernel zeroes them first): "
-          f"{new_default.rate:.3g} points/s, {new_default.seconds / new_bound.seconds:.2f}x "
-          f"the time to fill new arrays")
+    print(
+        f"  [info] into new arrays (page faults: the kernel zeroes them first): "
+        f"{new_default.rate:.3g} points/s, {new_default.seconds / new_bound.seconds:.2f}x "
+        f"the time to fill new arrays"
+    )
     return 0 if agree else 1
 
 

@@ -19,28 +19,28 @@
  * rounds less, and because fma() means one rounding on every code path, each
  * point gets the same bits wherever it falls in a block or a thread's share.
  *
- * On x86-64 Linux with GCC the fused kernels are compiled for AVX-512 and
- * AVX2+FMA and one is picked at load time (target_clones); the fused one is
+ * On x86-64 Linux with GCC the fused kernels (and the admissibility pass of
+ * admissible.h) are compiled for AVX-512 and AVX2+FMA and one is picked at
+ * load time (target_clones); the fused one is
  * used only where the CPU has AVX2 and FMA, else the plain one, compiled for
  * baseline x86-64.  Elsewhere fused is used where the compiler says the
  * target has FMA, so that fma() is an instruction and not a library call. */
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && defined(__x86_64__) \
     && defined(__linux__)
-#define HC_FUSED_CLONES \
+#define HC_SIMD_CLONES \
     __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 static inline int hc_use_fused(void)
 {
     return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
 #else
-#define HC_FUSED_CLONES
+#define HC_SIMD_CLONES
 #if defined(__FMA__) || defined(__aarch64__) || defined(__ARM_FEATURE_FMA)
 static inline int hc_use_fused(void) { return 1; }
 #else
 static inline int hc_use_fused(void) { return 0; }
 #endif
 #endif
-#define HC_PLAIN_CLONES
 
 /* The iterations of a block loop are independent and its arrays never
  * overlap: without saying so, the compiler would need a run-time alias check
@@ -54,17 +54,18 @@ static inline int hc_use_fused(void) { return 0; }
 #define HC_INDEPENDENT_ITERATIONS
 #endif
 
-/* The mean-square result rules: NaN outside the model's domain, +inf where
- * the system is not asymptotically stable, and otherwise the value, unless
- * overflow or rounding made it negative or infinite, which gives NaN so that
- * it can never pass for a plausible number. */
-static inline double hc_mean_square(int inside, int stable, double value)
+/* The mean-square result rules: NaN outside the model's domain; +inf where
+ * the system is not asymptotically stable; otherwise the value, unless it
+ * overflowed or rounding made it negative, which gives NaN so that it can
+ * never pass for a plausible number.  The verdict is per point (fallback is
+ * what a point that is not computable gets); hc_checked applies it to each
+ * of the point's results.  Selects, not branches: they run inside the
+ * vectorised block loops. */
+static inline double hc_checked(int computable, double fallback, double value)
 {
-    /* Selects, not branches: this runs inside the vectorised block loops. */
     const int plausible = (value >= 0.0) & (value < INFINITY);
     const double checked = plausible ? value : NAN;
-    const double judged = stable ? checked : INFINITY;
-    return inside ? judged : NAN;
+    return computable ? checked : fallback;
 }
 
 #endif

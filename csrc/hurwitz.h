@@ -18,6 +18,10 @@
 
 #define HC_MAX_ORDER 16
 
+/* 1 where D(s) is Hurwitz, else 0.  The arguments' magnitudes are bounded
+ * (admissible.h), so no entry of the array overflows or underflows: d[0] is
+ * a product of positive parameters and positive, and a zero pivot is a true
+ * zero (or rounding at the stability boundary), never an underflow. */
 static inline int hc_is_hurwitz(int n, const double *d)
 {
     double upper[HC_MAX_ORDER / 2 + 1];

@@ -3,8 +3,12 @@
  * Included by each generated kernel file as a template, after it defines:
  *   HC_LOOP_NAME       name of the function to define
  *   HC_BLOCK_FUNCTION  static void f(int64_t count, const double *const *args,
+ *                                    const double *admissible,
  *                                    double *const *results): `count` points
- *                      from contiguous arguments to contiguous results
+ *                      from contiguous arguments to contiguous results, each
+ *                      NaN where admissible[i] is 0 (admissible.h)
+ *   HC_ARG_DOMAINS     int[HC_N_ARGS]: HC_REAL, HC_POSITIVE or HC_SCALE per argument
+ *   HC_MAGNITUDE_LO, HC_MAGNITUDE_HI  the model's admissible magnitudes
  *   HC_N_ARGS          number of scalar arguments of one point
  *   HC_N_RESULTS       number of results of one point
  *
@@ -35,6 +39,7 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
     int64_t total = 1, inner = 1;
     double arg_buffer[HC_N_ARGS][HC_BLOCK];
     double result_buffer[HC_N_RESULTS][HC_BLOCK];
+    double admissible[HC_BLOCK];
     double filled_with[HC_N_ARGS];
     int filled[HC_N_ARGS] = {0};
     int stream = out_stride_point == 1;
@@ -102,7 +107,9 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
             }
             for (int r = 0; r < HC_N_RESULTS; r++)
                 res[r] = result_buffer[r];
-            HC_BLOCK_FUNCTION(count, in, res);
+            hc_admissible_block(HC_N_ARGS, HC_ARG_DOMAINS, HC_MAGNITUDE_LO, HC_MAGNITUDE_HI,
+                                in, step, count, admissible);
+            HC_BLOCK_FUNCTION(count, in, admissible, res);
             for (int64_t s = 0; s < n_sel; s++) {
                 double *target = out + s * out_stride_sel + flat * out_stride_point;
                 if (stream)
@@ -130,3 +137,6 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
 #undef HC_BLOCK_FUNCTION
 #undef HC_N_ARGS
 #undef HC_N_RESULTS
+#undef HC_ARG_DOMAINS
+#undef HC_MAGNITUDE_LO
+#undef HC_MAGNITUDE_HI

@@ -15,6 +15,7 @@ import sympy as sp
 from derive import spectral
 from derive.c_code import Assignment, c_expression, cheapest_form, shared_subexpressions
 from derive.derivation import DerivedModel
+from derive.magnitude import magnitude_range
 
 
 def _d_name(k: int) -> str:
@@ -107,6 +108,12 @@ def _combination(derived: DerivedModel, kind_index: int, output_index: int, j: i
     return total
 
 
+def _magnitude(derived: DerivedModel) -> dict:
+    """The admissible magnitudes as exact C99 hexadecimal literals."""
+    bounds = magnitude_range(derived)
+    return {"degree": bounds.degree, "low": bounds.low.hex(), "high": bounds.high.hex()}
+
+
 def model_context(derived: DerivedModel) -> dict:
     """Template context of one model's kernel file.
 
@@ -166,4 +173,5 @@ def model_context(derived: DerivedModel) -> dict:
         "denominator_code": denominator_code,
         "formulas": order_formulas(n),
         "quadratic": quadratic_coefficients(n),
+        "magnitude": _magnitude(derived),
     }

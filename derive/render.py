@@ -15,6 +15,7 @@ import jinja2
 
 from derive.derivation import DerivedModel
 from derive.kernel_context import model_context
+from derive.magnitude import magnitude_range
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
 
@@ -60,6 +61,12 @@ def manifest_models(derived: list[DerivedModel]) -> dict:
         entry = d.model.to_dict()
         entry["definition_hash"] = d.model.definition_hash()
         entry["pairs"] = [list(pair) for pair in d.pairs]
+        bounds = magnitude_range(d)
+        entry["magnitude_range"] = {
+            "low": bounds.low,
+            "high": bounds.high,
+            "polynomial_degree": bounds.degree,
+        }
         entry["kernels"] = {
             "mean_square": f"{d.model.name}_mean_square",
             "coefficients": f"{d.model.name}_coefficients",

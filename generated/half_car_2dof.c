@@ -35,16 +35,22 @@
  */
 #include "halfcar_kernels.h"
 #include "hc_common.h"
+#include "admissible.h"
 #include "hurwitz.h"
 #include "result_store.h"
+
+/* Argument domains (admissible.h) and the magnitudes within which no
+ * intermediate overflows or underflows: polynomials of degree <= 20. */
+static const int half_car_2dof_domains[11] = { HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_SCALE };
+#define HALF_CAR_2DOF_MAGNITUDE_LO 0x1.0000000000000p-50
+#define HALF_CAR_2DOF_MAGNITUDE_HI 0x1.0000000000000p+50
 
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: paper Eq. 16, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
  * NaN outside the model, +inf where D(s) is not Hurwitz. */
-HC_PLAIN_CLONES
-static void half_car_2dof_mean_square_plain(
-    int64_t count, const double *const *args, double *const *results)
+static void half_car_2dof_mean_square_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
     const double *restrict arg_I_yy = args[1];
@@ -78,16 +84,7 @@ static void half_car_2dof_mean_square_plain(
         const double c_on2 = arg_c_on2[i];
         const double c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        /* Inside the model: every argument finite (x * 0 is 0 unless x is
-         * NaN or +-inf), mass, inertia and lengths > 0, S0 >= 0. */
-        const double zero = m_s*0.0 + I_yy*0.0 + k_s1*0.0 + k_s2*0.0 + l_f*0.0 + l_r*0.0 + c_on1*0.0 + c_off1*0.0 + c_on2*0.0 + c_off2*0.0 + S0*0.0;
-        const int inside = (zero == 0.0)
-            & (m_s > 0.0)
-            & (I_yy > 0.0)
-            & (l_f > 0.0)
-            & (l_r > 0.0)
-            & (S0 >= 0.0)
-            ;
+        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -113,7 +110,8 @@ static void half_car_2dof_mean_square_plain(
         const double cse15 = k_s1*k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int stable = hc_is_hurwitz(4, d);
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
         const double scale = S0 * HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
         const double w2 = d0*d3*d4;
@@ -147,14 +145,14 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_1 = u0_0_1 + u1_0_1;
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
-result_0[i] = hc_mean_square(inside, stable,
+result_0[i] = hc_checked(computable, fallback,
             scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3)));
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
         const double e4_0 = u0_0_0 - u1_0_0;
         const double e4_1 = u0_0_1 - u1_0_1;
         const double e4_2 = u0_0_2 - u1_0_2;
         const double e4_3 = u0_0_3 - u1_0_3;
-result_4[i] = hc_mean_square(inside, stable,
+result_4[i] = hc_checked(computable, fallback,
             scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3)));
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
@@ -171,14 +169,14 @@ result_4[i] = hc_mean_square(inside, stable,
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
-result_1[i] = hc_mean_square(inside, stable,
+result_1[i] = hc_checked(computable, fallback,
             scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3)));
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
         const double e5_0 = u0_1_0 - u1_1_0;
         const double e5_1 = u0_1_1 - u1_1_1;
         const double e5_2 = u0_1_2 - u1_1_2;
         const double e5_3 = u0_1_3 - u1_1_3;
-result_5[i] = hc_mean_square(inside, stable,
+result_5[i] = hc_checked(computable, fallback,
             scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3)));
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = cse12*k_s2*(c_off1 - c_on1);
@@ -196,14 +194,14 @@ result_5[i] = hc_mean_square(inside, stable,
         const double e2_1 = u0_2_1 + u1_2_1;
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
-result_2[i] = hc_mean_square(inside, stable,
+result_2[i] = hc_checked(computable, fallback,
             scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3)));
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
         const double e6_1 = u0_2_1 - u1_2_1;
         const double e6_2 = u0_2_2 - u1_2_2;
         const double e6_3 = u0_2_3;
-result_6[i] = hc_mean_square(inside, stable,
+result_6[i] = hc_checked(computable, fallback,
             scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3)));
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*k_s1;
@@ -217,21 +215,21 @@ result_6[i] = hc_mean_square(inside, stable,
         const double e3_1 = u0_3_1 + u1_3_1;
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
-result_3[i] = hc_mean_square(inside, stable,
+result_3[i] = hc_checked(computable, fallback,
             scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
         const double e7_1 = u0_3_1 - u1_3_1;
         const double e7_2 = u0_3_2 - u1_3_2;
         const double e7_3 = -u1_3_3;
-result_7[i] = hc_mean_square(inside, stable,
+result_7[i] = hc_checked(computable, fallback,
             scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3)));
     }
 }
 
-HC_FUSED_CLONES
-static void half_car_2dof_mean_square_fused(
-    int64_t count, const double *const *args, double *const *results)
+HC_SIMD_CLONES
+static void half_car_2dof_mean_square_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
     const double *restrict arg_I_yy = args[1];
@@ -265,16 +263,7 @@ static void half_car_2dof_mean_square_fused(
         const double c_on2 = arg_c_on2[i];
         const double c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        /* Inside the model: every argument finite (x * 0 is 0 unless x is
-         * NaN or +-inf), mass, inertia and lengths > 0, S0 >= 0. */
-        const double zero = fma(m_s, 0.0, fma(I_yy, 0.0, fma(k_s1, 0.0, fma(k_s2, 0.0, fma(l_f, 0.0, fma(l_r, 0.0, fma(c_on1, 0.0, fma(c_off1, 0.0, fma(c_on2, 0.0, fma(c_off2, 0.0, fma(S0, 0.0, 0.0)))))))))));
-        const int inside = (zero == 0.0)
-            & (m_s > 0.0)
-            & (I_yy > 0.0)
-            & (l_f > 0.0)
-            & (l_r > 0.0)
-            & (S0 >= 0.0)
-            ;
+        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -300,7 +289,8 @@ static void half_car_2dof_mean_square_fused(
         const double cse15 = k_s1*k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int stable = hc_is_hurwitz(4, d);
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
         const double scale = S0 * HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
         const double w2 = d0*d3*d4;
@@ -334,14 +324,14 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_1 = u0_0_1 + u1_0_1;
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
-result_0[i] = hc_mean_square(inside, stable,
+result_0[i] = hc_checked(computable, fallback,
             scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3)))));
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
         const double e4_0 = fma(-1, u1_0_0, u0_0_0);
         const double e4_1 = fma(-1, u1_0_1, u0_0_1);
         const double e4_2 = fma(-1, u1_0_2, u0_0_2);
         const double e4_3 = fma(-1, u1_0_3, u0_0_3);
-result_4[i] = hc_mean_square(inside, stable,
+result_4[i] = hc_checked(computable, fallback,
             scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3)))));
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
@@ -358,14 +348,14 @@ result_4[i] = hc_mean_square(inside, stable,
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
-result_1[i] = hc_mean_square(inside, stable,
+result_1[i] = hc_checked(computable, fallback,
             scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3))));
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
         const double e5_0 = fma(-1, u1_1_0, u0_1_0);
         const double e5_1 = fma(-1, u1_1_1, u0_1_1);
         const double e5_2 = fma(-1, u1_1_2, u0_1_2);
         const double e5_3 = fma(-1, u1_1_3, u0_1_3);
-result_5[i] = hc_mean_square(inside, stable,
+result_5[i] = hc_checked(computable, fallback,
             scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3)))));
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = cse12*k_s2*(fma(-1, c_on1, c_off1));
@@ -383,14 +373,14 @@ result_5[i] = hc_mean_square(inside, stable,
         const double e2_1 = u0_2_1 + u1_2_1;
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
-result_2[i] = hc_mean_square(inside, stable,
+result_2[i] = hc_checked(computable, fallback,
             scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3)))));
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
         const double e6_1 = fma(-1, u1_2_1, u0_2_1);
         const double e6_2 = fma(-1, u1_2_2, u0_2_2);
         const double e6_3 = u0_2_3;
-result_6[i] = hc_mean_square(inside, stable,
+result_6[i] = hc_checked(computable, fallback,
             scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3)))));
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*k_s1;
@@ -404,32 +394,31 @@ result_6[i] = hc_mean_square(inside, stable,
         const double e3_1 = u0_3_1 + u1_3_1;
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
-result_3[i] = hc_mean_square(inside, stable,
+result_3[i] = hc_checked(computable, fallback,
             scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
         const double e7_1 = fma(-1, u1_3_1, u0_3_1);
         const double e7_2 = fma(-1, u1_3_2, u0_3_2);
         const double e7_3 = -u1_3_3;
-result_7[i] = hc_mean_square(inside, stable,
+result_7[i] = hc_checked(computable, fallback,
             scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3)))));
     }
 }
 
-static void half_car_2dof_mean_square_block(
-    int64_t count, const double *const *args, double *const *results)
+static void half_car_2dof_mean_square_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
 {
     if (hc_use_fused())
-        half_car_2dof_mean_square_fused(count, args, results);
+        half_car_2dof_mean_square_fused(count, args, admissible, results);
     else
-        half_car_2dof_mean_square_plain(count, args, results);
+        half_car_2dof_mean_square_plain(count, args, admissible, results);
 }
 
 /* a_1..a_4 of every pair (paper Eq. 7), then b_1..b_4: monic, so A / d0^2
  * and d / d0.  NaN outside the model. */
-HC_PLAIN_CLONES
-static void half_car_2dof_coefficients_plain(
-    int64_t count, const double *const *args, double *const *results)
+static void half_car_2dof_coefficients_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
     const double *restrict arg_I_yy = args[1];
@@ -453,15 +442,7 @@ static void half_car_2dof_coefficients_plain(
         const double c_off1 = arg_c_off1[i];
         const double c_on2 = arg_c_on2[i];
         const double c_off2 = arg_c_off2[i];
-        /* Inside the model: every argument finite (x * 0 is 0 unless x is
-         * NaN or +-inf), mass, inertia and lengths > 0. */
-        const double zero = m_s*0.0 + I_yy*0.0 + k_s1*0.0 + k_s2*0.0 + l_f*0.0 + l_r*0.0 + c_on1*0.0 + c_off1*0.0 + c_on2*0.0 + c_off2*0.0;
-        const int inside = (zero == 0.0)
-            & (m_s > 0.0)
-            & (I_yy > 0.0)
-            & (l_f > 0.0)
-            & (l_r > 0.0)
-            ;
+        const int inside = admissible[i] != 0.0;
         const double cse0 = I_yy*m_s;
         const double d0 = cse0;
         const double cse1 = c_on1 + c_on2;
@@ -604,9 +585,9 @@ const double inv_d0 = 1.0 / d0;
     }
 }
 
-HC_FUSED_CLONES
-static void half_car_2dof_coefficients_fused(
-    int64_t count, const double *const *args, double *const *results)
+HC_SIMD_CLONES
+static void half_car_2dof_coefficients_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
     const double *restrict arg_I_yy = args[1];
@@ -630,15 +611,7 @@ static void half_car_2dof_coefficients_fused(
         const double c_off1 = arg_c_off1[i];
         const double c_on2 = arg_c_on2[i];
         const double c_off2 = arg_c_off2[i];
-        /* Inside the model: every argument finite (x * 0 is 0 unless x is
-         * NaN or +-inf), mass, inertia and lengths > 0. */
-        const double zero = fma(m_s, 0.0, fma(I_yy, 0.0, fma(k_s1, 0.0, fma(k_s2, 0.0, fma(l_f, 0.0, fma(l_r, 0.0, fma(c_on1, 0.0, fma(c_off1, 0.0, fma(c_on2, 0.0, fma(c_off2, 0.0, 0.0))))))))));
-        const int inside = (zero == 0.0)
-            & (m_s > 0.0)
-            & (I_yy > 0.0)
-            & (l_f > 0.0)
-            & (l_r > 0.0)
-            ;
+        const int inside = admissible[i] != 0.0;
         const double cse0 = I_yy*m_s;
         const double d0 = cse0;
         const double cse1 = c_on1 + c_on2;
@@ -781,23 +754,29 @@ const double inv_d0 = 1.0 / d0;
     }
 }
 
-static void half_car_2dof_coefficients_block(
-    int64_t count, const double *const *args, double *const *results)
+static void half_car_2dof_coefficients_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
 {
     if (hc_use_fused())
-        half_car_2dof_coefficients_fused(count, args, results);
+        half_car_2dof_coefficients_fused(count, args, admissible, results);
     else
-        half_car_2dof_coefficients_plain(count, args, results);
+        half_car_2dof_coefficients_plain(count, args, admissible, results);
 }
 
 #define HC_LOOP_NAME half_car_2dof_mean_square
 #define HC_BLOCK_FUNCTION half_car_2dof_mean_square_block
 #define HC_N_ARGS 11
 #define HC_N_RESULTS 8
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
 #include "strided_loop.inc"
 
 #define HC_LOOP_NAME half_car_2dof_coefficients
 #define HC_BLOCK_FUNCTION half_car_2dof_coefficients_block
 #define HC_N_ARGS 11
 #define HC_N_RESULTS 36
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
 #include "strided_loop.inc"

@@ -23,16 +23,22 @@
  */
 #include "halfcar_kernels.h"
 #include "hc_common.h"
+#include "admissible.h"
 #include "hurwitz.h"
 #include "result_store.h"
+
+/* Argument domains (admissible.h) and the magnitudes within which no
+ * intermediate overflows or underflows: polynomials of degree <= 3. */
+static const int quarter_car_1dof_domains[5] = { HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_SCALE };
+#define QUARTER_CAR_1DOF_MAGNITUDE_LO 0x1.0000000000000p-333
+#define QUARTER_CAR_1DOF_MAGNITUDE_HI 0x1.0000000000000p+333
 
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: the Hurwitz-determinant formula of order 2, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
  * NaN outside the model, +inf where D(s) is not Hurwitz. */
-HC_PLAIN_CLONES
-static void quarter_car_1dof_mean_square_plain(
-    int64_t count, const double *const *args, double *const *results)
+static void quarter_car_1dof_mean_square_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
     const double *restrict arg_k_s = args[1];
@@ -48,13 +54,7 @@ static void quarter_car_1dof_mean_square_plain(
         const double c_on = arg_c_on[i];
         const double c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        /* Inside the model: every argument finite (x * 0 is 0 unless x is
-         * NaN or +-inf), mass, inertia and lengths > 0, S0 >= 0. */
-        const double zero = m_s*0.0 + k_s*0.0 + c_on*0.0 + c_off*0.0 + S0*0.0;
-        const int inside = (zero == 0.0)
-            & (m_s > 0.0)
-            & (S0 >= 0.0)
-            ;
+        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -62,7 +62,8 @@ static void quarter_car_1dof_mean_square_plain(
         const double d1 = c_on;
         const double d2 = k_s;
 const double d[3] = { d0, d1, d2 };
-        const int stable = hc_is_hurwitz(2, d);
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
         const double scale = S0 * HC_PI / (d0*d1*d2);
         const double w1 = d2;
         const double w2 = d0;
@@ -75,7 +76,7 @@ const double d[3] = { d0, d1, d2 };
         /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
-result_0[i] = hc_mean_square(inside, stable,
+result_0[i] = hc_checked(computable, fallback,
             scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
         /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = c_off - c_on;
@@ -83,14 +84,14 @@ result_0[i] = hc_mean_square(inside, stable,
         /* heave -> deflection: numerator e1_j (coefficient of s^j) */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
-result_1[i] = hc_mean_square(inside, stable,
+result_1[i] = hc_checked(computable, fallback,
             scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1)));
     }
 }
 
-HC_FUSED_CLONES
-static void quarter_car_1dof_mean_square_fused(
-    int64_t count, const double *const *args, double *const *results)
+HC_SIMD_CLONES
+static void quarter_car_1dof_mean_square_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
     const double *restrict arg_k_s = args[1];
@@ -106,13 +107,7 @@ static void quarter_car_1dof_mean_square_fused(
         const double c_on = arg_c_on[i];
         const double c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        /* Inside the model: every argument finite (x * 0 is 0 unless x is
-         * NaN or +-inf), mass, inertia and lengths > 0, S0 >= 0. */
-        const double zero = fma(m_s, 0.0, fma(k_s, 0.0, fma(c_on, 0.0, fma(c_off, 0.0, fma(S0, 0.0, 0.0)))));
-        const int inside = (zero == 0.0)
-            & (m_s > 0.0)
-            & (S0 >= 0.0)
-            ;
+        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -120,7 +115,8 @@ static void quarter_car_1dof_mean_square_fused(
         const double d1 = c_on;
         const double d2 = k_s;
 const double d[3] = { d0, d1, d2 };
-        const int stable = hc_is_hurwitz(2, d);
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
         const double scale = S0 * HC_PI / (d0*d1*d2);
         const double w1 = d2;
         const double w2 = d0;
@@ -133,7 +129,7 @@ const double d[3] = { d0, d1, d2 };
         /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
-result_0[i] = hc_mean_square(inside, stable,
+result_0[i] = hc_checked(computable, fallback,
             scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
         /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = fma(-1, c_on, c_off);
@@ -141,25 +137,24 @@ result_0[i] = hc_mean_square(inside, stable,
         /* heave -> deflection: numerator e1_j (coefficient of s^j) */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
-result_1[i] = hc_mean_square(inside, stable,
+result_1[i] = hc_checked(computable, fallback,
             scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1)));
     }
 }
 
-static void quarter_car_1dof_mean_square_block(
-    int64_t count, const double *const *args, double *const *results)
+static void quarter_car_1dof_mean_square_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
 {
     if (hc_use_fused())
-        quarter_car_1dof_mean_square_fused(count, args, results);
+        quarter_car_1dof_mean_square_fused(count, args, admissible, results);
     else
-        quarter_car_1dof_mean_square_plain(count, args, results);
+        quarter_car_1dof_mean_square_plain(count, args, admissible, results);
 }
 
 /* a_1..a_2 of every pair (paper Eq. 7), then b_1..b_2: monic, so A / d0^2
  * and d / d0.  NaN outside the model. */
-HC_PLAIN_CLONES
-static void quarter_car_1dof_coefficients_plain(
-    int64_t count, const double *const *args, double *const *results)
+static void quarter_car_1dof_coefficients_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
     const double *restrict arg_k_s = args[1];
@@ -171,12 +166,7 @@ static void quarter_car_1dof_coefficients_plain(
         const double k_s = arg_k_s[i];
         const double c_on = arg_c_on[i];
         const double c_off = arg_c_off[i];
-        /* Inside the model: every argument finite (x * 0 is 0 unless x is
-         * NaN or +-inf), mass, inertia and lengths > 0. */
-        const double zero = m_s*0.0 + k_s*0.0 + c_on*0.0 + c_off*0.0;
-        const int inside = (zero == 0.0)
-            & (m_s > 0.0)
-            ;
+        const int inside = admissible[i] != 0.0;
         const double d0 = m_s;
         const double d1 = c_on;
         const double d2 = k_s;
@@ -201,9 +191,9 @@ const double inv_d0 = 1.0 / d0;
     }
 }
 
-HC_FUSED_CLONES
-static void quarter_car_1dof_coefficients_fused(
-    int64_t count, const double *const *args, double *const *results)
+HC_SIMD_CLONES
+static void quarter_car_1dof_coefficients_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
     const double *restrict arg_k_s = args[1];
@@ -215,12 +205,7 @@ static void quarter_car_1dof_coefficients_fused(
         const double k_s = arg_k_s[i];
         const double c_on = arg_c_on[i];
         const double c_off = arg_c_off[i];
-        /* Inside the model: every argument finite (x * 0 is 0 unless x is
-         * NaN or +-inf), mass, inertia and lengths > 0. */
-        const double zero = fma(m_s, 0.0, fma(k_s, 0.0, fma(c_on, 0.0, fma(c_off, 0.0, 0.0))));
-        const int inside = (zero == 0.0)
-            & (m_s > 0.0)
-            ;
+        const int inside = admissible[i] != 0.0;
         const double d0 = m_s;
         const double d1 = c_on;
         const double d2 = k_s;
@@ -245,23 +230,29 @@ const double inv_d0 = 1.0 / d0;
     }
 }
 
-static void quarter_car_1dof_coefficients_block(
-    int64_t count, const double *const *args, double *const *results)
+static void quarter_car_1dof_coefficients_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
 {
     if (hc_use_fused())
-        quarter_car_1dof_coefficients_fused(count, args, results);
+        quarter_car_1dof_coefficients_fused(count, args, admissible, results);
     else
-        quarter_car_1dof_coefficients_plain(count, args, results);
+        quarter_car_1dof_coefficients_plain(count, args, admissible, results);
 }
 
 #define HC_LOOP_NAME quarter_car_1dof_mean_square
 #define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_block
 #define HC_N_ARGS 5
 #define HC_N_RESULTS 2
+#define HC_ARG_DOMAINS quarter_car_1dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI
 #include "strided_loop.inc"
 
 #define HC_LOOP_NAME quarter_car_1dof_coefficients
 #define HC_BLOCK_FUNCTION quarter_car_1dof_coefficients_block
 #define HC_N_ARGS 5
 #define HC_N_RESULTS 6
+#define HC_ARG_DOMAINS quarter_car_1dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI
 #include "strided_loop.inc"

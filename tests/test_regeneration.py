@@ -81,7 +81,7 @@ def test_broken_model_leaves_everything_as_it_was(tree: Path) -> None:
 def test_template_that_does_not_compile_leaves_everything_as_it_was(tree: Path) -> None:
     template = tree / "templates" / "model_kernel.c.j2"
     text = template.read_text()
-    broken = text.replace("const int stable = ", "const int stable = = ", 1)
+    broken = text.replace("const double scale = ", "const double scale = = ", 1)
     assert broken != text
     template.write_text(broken)
     before = snapshot(tree / "generated")
