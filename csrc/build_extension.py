@@ -26,7 +26,13 @@ MODULE = "halfcar._kernels"
 # instruction.  No -ffast-math: its reassociation and finite-math assumptions
 # would break the NaN/inf rules.  On x86-64 the AVX-512 clone of each kernel
 # uses full 512-bit vectors.
-COMPILE_ARGS = ["-O3", "-std=c99", "-fno-math-errno", "-ffp-contract=off"]
+COMPILE_ARGS = [
+    "-O3",
+    "-std=c99",
+    "-fno-math-errno",
+    "-ffp-contract=off",
+    "-Werror=implicit-function-declaration",
+]
 if platform.machine() in ("x86_64", "AMD64") and sys.platform != "win32":
     COMPILE_ARGS.append("-mprefer-vector-width=512")
 

@@ -47,4 +47,18 @@ static inline void hc_stream_copy(double *dst, const double *src, int64_t count)
 static inline void hc_stream_fence(void) {}
 #endif
 
+/* counts[0] += NaN results, counts[1] += +inf results, in a loop that
+ * vectorises (integer sums reassociate freely). */
+HC_SIMD_CLONES
+static void hc_count_problems(const double *restrict result, int64_t count, int64_t *counts)
+{
+    int64_t nan = 0, inf = 0;
+    for (int64_t i = 0; i < count; i++) {
+        nan += result[i] != result[i];
+        inf += result[i] == INFINITY;
+    }
+    counts[0] += nan;
+    counts[1] += inf;
+}
+
 #endif

@@ -18,7 +18,8 @@
  * the broadcast shape).  Points are numbered by their flat C-order index;
  * this call evaluates those in [start, stop), so callers can split a grid
  * between threads.  The point with index i writes result sel[s] to
- * out[s * out_stride_sel + i * out_stride_point] (strides in doubles).
+ * out[s * out_stride_sel + i * out_stride_point] (strides in doubles), and
+ * counts[0] and counts[1] grow by the number of NaN and +inf results written.
  *
  * Along the last dimension, runs of up to HC_BLOCK points go to the block
  * function: a contiguous argument is passed in place, any other is first
@@ -33,7 +34,7 @@
 int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
                  const int64_t *arg_strides, int64_t start, int64_t stop,
                  int64_t n_sel, const int64_t *sel, double *out,
-                 int64_t out_stride_sel, int64_t out_stride_point)
+                 int64_t out_stride_sel, int64_t out_stride_point, int64_t *counts)
 {
     int64_t index[HC_MAX_NDIM] = {0};
     int64_t total = 1, inner = 1;
@@ -111,12 +112,14 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
                                 in, step, count, admissible);
             HC_BLOCK_FUNCTION(count, in, admissible, res);
             for (int64_t s = 0; s < n_sel; s++) {
+                const double *result = result_buffer[sel[s]];
                 double *target = out + s * out_stride_sel + flat * out_stride_point;
                 if (stream)
-                    hc_stream_copy(target, result_buffer[sel[s]], count);
+                    hc_stream_copy(target, result, count);
                 else
                     for (int64_t i = 0; i < count; i++)
-                        target[i * out_stride_point] = result_buffer[sel[s]][i];
+                        target[i * out_stride_point] = result[i];
+                hc_count_problems(result, count, counts);
             }
             flat += count;
             j += count;

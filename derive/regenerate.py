@@ -106,8 +106,15 @@ def compile_extension(files: dict[str, str], scratch: Path) -> Path:
     spec = importlib.util.spec_from_file_location("_halfcar_build", script)
     build = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(build)
-    built = build.make_ffibuilder(sources).compile(tmpdir=str(scratch / "build"), verbose=False)
-    return Path(built)
+    built = Path(
+        build.make_ffibuilder(sources).compile(tmpdir=str(scratch / "build"), verbose=False)
+    )
+    # Load it before anything is replaced: an unresolved symbol fails here.
+    library = ctypes.CDLL(str(built))
+    library.halfcar_manifest_json.restype = ctypes.c_char_p
+    if library.halfcar_manifest_json().decode() != files["manifest.json"]:
+        raise RuntimeError(f"the extension built in {scratch} carries another manifest")
+    return built
 
 
 def _stage(path: Path, data: bytes) -> Path:

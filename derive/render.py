@@ -18,6 +18,7 @@ from derive.kernel_context import model_context
 from derive.magnitude import magnitude_range
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
+CSRC = Path(__file__).resolve().parent.parent / "csrc"
 
 
 def environment(templates: Path = TEMPLATES) -> jinja2.Environment:
@@ -88,6 +89,10 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
         files[f"{d.model.name}.c"] = kernel.render(**model_context(d))
 
     sources = {name: _sha256(text) for name, text in sorted(files.items())}
+    # The hand-written C is compiled in too: a change there makes the
+    # manifest, and so the extension, stale.
+    for path in sorted(CSRC.glob("*.[hi]*")):
+        sources[f"csrc/{path.name}"] = _sha256(path.read_text())
     manifest = env.get_template("manifest.json.j2").render(
         models=manifest_models(derived), sources=sources
     )

@@ -112,7 +112,8 @@ static void half_car_2dof_mean_square_plain(int64_t count, const double *const *
 const double d[5] = { d0, d1, d2, d3, d4 };
         const int computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
-        const double scale = S0 * HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
         const double w2 = d0*d3*d4;
         const double w3 = d0*d1*d4;
@@ -146,14 +147,14 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
 result_0[i] = hc_checked(computable, fallback,
-            scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3)));
+            S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3))));
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
         const double e4_0 = u0_0_0 - u1_0_0;
         const double e4_1 = u0_0_1 - u1_0_1;
         const double e4_2 = u0_0_2 - u1_0_2;
         const double e4_3 = u0_0_3 - u1_0_3;
 result_4[i] = hc_checked(computable, fallback,
-            scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3)));
+            S0 * (scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3))));
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
@@ -170,14 +171,14 @@ result_4[i] = hc_checked(computable, fallback,
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
 result_1[i] = hc_checked(computable, fallback,
-            scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3)));
+            S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3))));
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
         const double e5_0 = u0_1_0 - u1_1_0;
         const double e5_1 = u0_1_1 - u1_1_1;
         const double e5_2 = u0_1_2 - u1_1_2;
         const double e5_3 = u0_1_3 - u1_1_3;
 result_5[i] = hc_checked(computable, fallback,
-            scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3)));
+            S0 * (scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3))));
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = cse12*k_s2*(c_off1 - c_on1);
         const double cse25 = -c_on1*c_on2*(-cse4 - cse9*l_f);
@@ -195,14 +196,14 @@ result_5[i] = hc_checked(computable, fallback,
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
 result_2[i] = hc_checked(computable, fallback,
-            scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3)));
+            S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3))));
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
         const double e6_1 = u0_2_1 - u1_2_1;
         const double e6_2 = u0_2_2 - u1_2_2;
         const double e6_3 = u0_2_3;
 result_6[i] = hc_checked(computable, fallback,
-            scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3)));
+            S0 * (scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3))));
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*k_s1;
         const double u0_3_2 = c_off1*cse28;
@@ -216,14 +217,14 @@ result_6[i] = hc_checked(computable, fallback,
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
 result_3[i] = hc_checked(computable, fallback,
-            scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
+            S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3))));
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
         const double e7_1 = u0_3_1 - u1_3_1;
         const double e7_2 = u0_3_2 - u1_3_2;
         const double e7_3 = -u1_3_3;
 result_7[i] = hc_checked(computable, fallback,
-            scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3)));
+            S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3))));
     }
 }
 
@@ -291,7 +292,8 @@ static void half_car_2dof_mean_square_fused(int64_t count, const double *const *
 const double d[5] = { d0, d1, d2, d3, d4 };
         const int computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
-        const double scale = S0 * HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
         const double w2 = d0*d3*d4;
         const double w3 = d0*d1*d4;
@@ -325,14 +327,14 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
 result_0[i] = hc_checked(computable, fallback,
-            scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3)))));
+            S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3))))));
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
         const double e4_0 = fma(-1, u1_0_0, u0_0_0);
         const double e4_1 = fma(-1, u1_0_1, u0_0_1);
         const double e4_2 = fma(-1, u1_0_2, u0_0_2);
         const double e4_3 = fma(-1, u1_0_3, u0_0_3);
 result_4[i] = hc_checked(computable, fallback,
-            scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3)))));
+            S0 * (scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3))))));
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
@@ -349,14 +351,14 @@ result_4[i] = hc_checked(computable, fallback,
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
 result_1[i] = hc_checked(computable, fallback,
-            scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3))));
+            S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3)))));
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
         const double e5_0 = fma(-1, u1_1_0, u0_1_0);
         const double e5_1 = fma(-1, u1_1_1, u0_1_1);
         const double e5_2 = fma(-1, u1_1_2, u0_1_2);
         const double e5_3 = fma(-1, u1_1_3, u0_1_3);
 result_5[i] = hc_checked(computable, fallback,
-            scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3)))));
+            S0 * (scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3))))));
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = cse12*k_s2*(fma(-1, c_on1, c_off1));
         const double cse25 = -c_on1*c_on2*(fma(-1, cse4, -cse9*l_f));
@@ -374,14 +376,14 @@ result_5[i] = hc_checked(computable, fallback,
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
 result_2[i] = hc_checked(computable, fallback,
-            scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3)))));
+            S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3))))));
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
         const double e6_1 = fma(-1, u1_2_1, u0_2_1);
         const double e6_2 = fma(-1, u1_2_2, u0_2_2);
         const double e6_3 = u0_2_3;
 result_6[i] = hc_checked(computable, fallback,
-            scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3)))));
+            S0 * (scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3))))));
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*k_s1;
         const double u0_3_2 = c_off1*cse28;
@@ -395,14 +397,14 @@ result_6[i] = hc_checked(computable, fallback,
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
 result_3[i] = hc_checked(computable, fallback,
-            scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
+            S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))))));
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
         const double e7_1 = fma(-1, u1_3_1, u0_3_1);
         const double e7_2 = fma(-1, u1_3_2, u0_3_2);
         const double e7_3 = -u1_3_3;
 result_7[i] = hc_checked(computable, fallback,
-            scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3)))));
+            S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3))))));
     }
 }
 

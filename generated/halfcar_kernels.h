@@ -18,16 +18,20 @@ const char *halfcar_manifest_json(void);
 
 int half_car_2dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
-    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point);
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
 int half_car_2dof_coefficients(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
-    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point);
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
 
 int quarter_car_1dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
-    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point);
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
 int quarter_car_1dof_coefficients(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
-    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point);
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
 
 #endif

@@ -64,7 +64,8 @@ static void quarter_car_1dof_mean_square_plain(int64_t count, const double *cons
 const double d[3] = { d0, d1, d2 };
         const int computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
-        const double scale = S0 * HC_PI / (d0*d1*d2);
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
         const double w2 = d0;
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
@@ -77,7 +78,7 @@ const double d[3] = { d0, d1, d2 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
 result_0[i] = hc_checked(computable, fallback,
-            scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
+            S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1))));
         /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = c_off - c_on;
         const double u0_1_1 = -m_s;
@@ -85,7 +86,7 @@ result_0[i] = hc_checked(computable, fallback,
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
 result_1[i] = hc_checked(computable, fallback,
-            scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1)));
+            S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1))));
     }
 }
 
@@ -117,7 +118,8 @@ static void quarter_car_1dof_mean_square_fused(int64_t count, const double *cons
 const double d[3] = { d0, d1, d2 };
         const int computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
-        const double scale = S0 * HC_PI / (d0*d1*d2);
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
         const double w2 = d0;
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
@@ -130,7 +132,7 @@ const double d[3] = { d0, d1, d2 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
 result_0[i] = hc_checked(computable, fallback,
-            scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
+            S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1))));
         /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = fma(-1, c_on, c_off);
         const double u0_1_1 = -m_s;
@@ -138,7 +140,7 @@ result_0[i] = hc_checked(computable, fallback,
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
 result_1[i] = hc_checked(computable, fallback,
-            scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1)));
+            S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1))));
     }
 }
 

@@ -89,6 +89,10 @@ class Model:
         The paper's named parameter sets, e.g. its damping cases.
     definition_hash
         SHA-256 of the model's declaration the kernels were derived from.
+    magnitude_range
+        ``(low, high)``: nonzero parameter magnitudes outside it give NaN,
+        since the kernels could not rule out overflow or underflow
+        (:mod:`halfcar.problems`).
     """
 
     name: str
@@ -101,6 +105,7 @@ class Model:
     cases: tuple[Case, ...]
     equations: tuple[str, ...]
     definition_hash: str
+    magnitude_range: tuple[float, float]
 
     @property
     def parameter_names(self) -> tuple[str, ...]:
@@ -152,6 +157,7 @@ def _build(name: str, entry: dict) -> Model:
         cases=tuple(Case(c["name"], c["description"], dict(c["values"])) for c in entry["cases"]),
         equations=tuple(entry["equations"]),
         definition_hash=entry["definition_hash"],
+        magnitude_range=(entry["magnitude_range"]["low"], entry["magnitude_range"]["high"]),
     )
 
 

@@ -51,7 +51,7 @@ def run(
     stride_sel: int,
     stride_point: int,
     threads: int | None,
-) -> None:
+) -> tuple[int, int]:
     """Evaluate every point of ``shape`` with ``kernel``, writing ``out``.
 
     Parameters
@@ -67,6 +67,11 @@ def run(
         ``out.flat[s * stride_sel + i * stride_point]``.
     threads
         As for :func:`thread_count`.
+
+    Returns
+    -------
+    (int, int)
+        How many of the results written are NaN and how many +inf.
     """
     views = [np.broadcast_to(a, shape) for a in arrays]
     points = int(np.prod(shape, dtype=np.int64))
@@ -76,8 +81,9 @@ def run(
     c_sel = ffi.new("int64_t[]", selection or [0])
     c_out = ffi.cast("double *", out.ctypes.data)
 
-    def piece(start: int, stop: int) -> int:
-        return kernel(
+    def piece(start: int, stop: int) -> tuple[int, int, int]:
+        counts = ffi.new("int64_t[2]")
+        status = kernel(
             len(shape),
             c_shape,
             c_args,
@@ -89,13 +95,16 @@ def run(
             c_out,
             stride_sel,
             stride_point,
+            counts,
         )
+        return status, counts[0], counts[1]
 
     count = thread_count(threads, points)
     if count == 1:
-        statuses = [piece(0, points)]
+        pieces = [piece(0, points)]
     else:
         bounds = np.linspace(0, points, count + 1).astype(np.int64).tolist()
-        statuses = list(_pool(count).map(piece, bounds[:-1], bounds[1:]))
-    if any(statuses):  # pragma: no cover - the arguments are validated before
-        raise RuntimeError(f"compiled kernel rejected its arguments (status {statuses})")
+        pieces = list(_pool(count).map(piece, bounds[:-1], bounds[1:]))
+    if any(status for status, _, _ in pieces):  # pragma: no cover - arguments are validated
+        raise RuntimeError(f"compiled kernel rejected its arguments ({pieces})")
+    return sum(p[1] for p in pieces), sum(p[2] for p in pieces)

@@ -4,14 +4,8 @@ Parameters broadcast by numpy's rules and are never copied to the broadcast
 shape: the compiled loop walks each argument by its own strides (0 along the
 broadcast dimensions).
 
-Numerical rules, per point
---------------------------
-- A parameter that is NaN or +-inf, a non-positive value of a positive
-  parameter (mass, inertia, length), or ``S0`` negative or not finite: NaN.
-- A system that is not asymptotically stable (its denominator ``D(s)`` is not
-  Hurwitz: zero or negative damping, zero stiffness, ...): ``+inf``.
-- Otherwise the mean square ``S0 * integral |H(jw)|^2 dw``, finite and >= 0;
-  an overflow that would make it infinite or negative gives NaN instead.
+NaN and +inf results follow the rules of :mod:`halfcar.problems`: NaN outside
+the model's domain, +inf where the system is not asymptotically stable.
 """
 
 from __future__ import annotations
@@ -20,7 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from halfcar import dispatch
+from halfcar import dispatch, problems
 from halfcar.arguments import (
     ArrayLike,
     as_float64,
@@ -32,10 +26,40 @@ from halfcar.arguments import (
 from halfcar.catalogue import Model
 from halfcar.catalogue import model as find_model
 from halfcar.compiled import lib
+from halfcar.problems import check_errors
 
 
 def _scalar_if_0d(result: np.ndarray) -> np.ndarray | np.float64:
     return result[()] if result.ndim == 0 else result
+
+
+def _mean_square(model, input, output, S0, out, threads, errors, params, function):
+    """The work of :func:`mean_square`, reporting problems as ``function``."""
+    check_errors(errors)
+    m = find_model(model)
+    inputs, input_axis = select("input", m.input_names, input, m.name)
+    outputs, output_axis = select("output", m.output_names, output, m.name)
+    named = resolve_parameters(m, params) + [("S0", as_float64("S0", S0))]
+    shape = broadcast_shape(named)
+    selection = [i * len(m.outputs) + j for i in inputs for j in outputs]
+    leading = ((len(inputs),) if input_axis else ()) + ((len(outputs),) if output_axis else ())
+    result = output_array(out, leading + shape)
+    points = int(np.prod(shape, dtype=np.int64))
+    kernel = getattr(lib, f"{m.name}_mean_square")
+    nan, inf = dispatch.run(
+        kernel, [a for _, a in named], shape, selection, result, points, 1, threads
+    )
+    problems.report(
+        m,
+        function,
+        errors,
+        nan,
+        inf,
+        result.size,
+        lambda: problems.first_problem(m, named, shape, result),
+        stacklevel=4,
+    )
+    return result
 
 
 def mean_square(
@@ -46,6 +70,7 @@ def mean_square(
     *,
     out: np.ndarray | None = None,
     threads: int | None = None,
+    errors: problems.Errors = "warn",
     **params: ArrayLike,
 ) -> np.ndarray:
     """Exact mean square ``E[y^2] = S0 * integral |H_y(jw)|^2 dw`` (paper Eq. 6, 16).
@@ -67,6 +92,10 @@ def mean_square(
     threads : int, optional
         Threads to split the points between; default every available core.
         The results do not depend on it.
+    errors : {"warn", "raise", "ignore"}
+        What to do about NaN and +inf results (see :mod:`halfcar.problems`):
+        one RuntimeWarning per call with the counts, a ValueError naming the
+        first offending point, or nothing.
     **params
         The model's parameters in the units of ``halfcar.model(name).parameters``
         (SI).  For ``half_car_2dof``: ``m_s`` [kg], ``I_yy`` [kg m^2], ``k_s1``,
@@ -81,29 +110,19 @@ def mean_square(
         axes of single-name selections dropped; a numpy scalar when that is
         empty.  Units: the output's unit squared (e.g. (m/s)^2).  NaN outside
         the model's domain, +inf where the system is not asymptotically
-        stable (see the module docstring).
+        stable (the rules: :mod:`halfcar.problems`).
 
     Raises
     ------
     KeyError
         Unknown model.
     ValueError
-        Unknown input or output; shapes that do not broadcast.
+        Unknown input or output; shapes that do not broadcast; a bad ``out``
+        or ``threads``; with ``errors="raise"``, a NaN or +inf result.
     TypeError
         Unknown or missing parameters; non-numeric or complex values.
     """
-    m = find_model(model)
-    inputs, input_axis = select("input", m.input_names, input, m.name)
-    outputs, output_axis = select("output", m.output_names, output, m.name)
-    named = resolve_parameters(m, params) + [("S0", as_float64("S0", S0))]
-    shape = broadcast_shape(named)
-    arrays = [a for _, a in named]
-    selection = [i * len(m.outputs) + j for i in inputs for j in outputs]
-    leading = ((len(inputs),) if input_axis else ()) + ((len(outputs),) if output_axis else ())
-    result = output_array(out, leading + shape)
-    points = int(np.prod(shape, dtype=np.int64))
-    kernel = getattr(lib, f"{m.name}_mean_square")
-    dispatch.run(kernel, arrays, shape, selection, result, points, 1, threads)
+    result = _mean_square(model, input, output, S0, out, threads, errors, params, "mean_square")
     return result if out is not None else _scalar_if_0d(result)
 
 
@@ -115,18 +134,25 @@ def rms(
     *,
     out: np.ndarray | None = None,
     threads: int | None = None,
+    errors: problems.Errors = "warn",
     **params: ArrayLike,
 ) -> np.ndarray:
     """Root mean square: ``sqrt`` of :func:`mean_square`, same arguments and rules.
 
     Units: the output's unit (e.g. m/s for ``heave_velocity``).
     """
-    result = mean_square(model, input, output, S0, out=out, threads=threads, **params)
-    return np.sqrt(result, out=result) if out is not None else np.sqrt(result)
+    result = _mean_square(model, input, output, S0, out, threads, errors, params, "rms")
+    np.sqrt(result, out=result)
+    return result if out is not None else _scalar_if_0d(result)
 
 
 def coefficients(
-    model: str | Model, input: str, output: str, **params: ArrayLike
+    model: str | Model,
+    input: str,
+    output: str,
+    *,
+    errors: problems.Errors = "warn",
+    **params: ArrayLike,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The ``a`` and ``b`` of ``|H(jw)|^2`` (paper Eq. 7) for one input type and output.
 
@@ -139,6 +165,8 @@ def coefficients(
         Model name.
     input, output
         One input type name and one output name.
+    errors : {"warn", "raise", "ignore"}
+        As for :func:`mean_square`, about NaN coefficients.
     **params
         The model's parameters, as for :func:`mean_square`.
 
@@ -150,6 +178,7 @@ def coefficients(
         per input velocity squared times s^(2k-2n).  NaN where a parameter
         is outside the model's domain.
     """
+    check_errors(errors)
     m = find_model(model)
     if not isinstance(input, str) or not isinstance(output, str):
         raise TypeError("coefficients() takes one input name and one output name")
@@ -163,5 +192,15 @@ def coefficients(
     selection = [pair * n + k for k in range(n)] + [n_pairs * n + k for k in range(n)]
     result = np.empty((*shape, 2 * n), dtype=np.float64)
     kernel = getattr(lib, f"{m.name}_coefficients")
-    dispatch.run(kernel, arrays, shape, selection, result, 1, 2 * n, threads=1)
+    nan, inf = dispatch.run(kernel, arrays, shape, selection, result, 1, 2 * n, threads=1)
+    problems.report(
+        m,
+        "coefficients",
+        errors,
+        nan,
+        inf,
+        result.size,
+        lambda: problems.first_problem(m, named, shape, np.moveaxis(result, -1, 0)),
+        stacklevel=3,
+    )
     return result[..., :n], result[..., n:]

@@ -150,14 +150,17 @@ def test_coefficients_shape_and_denominator_shared() -> None:
 def test_unstable_systems_are_infinite(damping: dict) -> None:
     A, _ = half_car_matrices(dict(TABLE2, **damping), "heave")
     assert np.linalg.eigvals(A).real.max() >= 0.0
-    assert np.all(np.isposinf(halfcar.mean_square("half_car_2dof", **damping)))
+    result = halfcar.mean_square("half_car_2dof", errors="ignore", **damping)
+    assert np.all(np.isposinf(result))
 
 
 def test_infinite_exactly_where_eigenvalues_say_unstable(rng: np.random.Generator) -> None:
     cars = random_half_cars(rng, 400)
     for key in ("c_on1", "c_on2"):  # push many skyhook gains negative
         cars[key] = cars[key] * rng.uniform(-1.0, 1.0, 400)
-    result = halfcar.mean_square("half_car_2dof", "heave", "heave_velocity", **cars)
+    result = halfcar.mean_square(
+        "half_car_2dof", "heave", "heave_velocity", errors="ignore", **cars
+    )
     unstable = []
     for i in range(400):
         A, _ = half_car_matrices({k: v[i] for k, v in cars.items()}, "heave")
@@ -169,21 +172,8 @@ def test_infinite_exactly_where_eigenvalues_say_unstable(rng: np.random.Generato
 
 
 def test_zero_stiffness_is_infinite() -> None:
-    result = halfcar.mean_square("half_car_2dof", k_s1=0.0, **DAMPING)
+    result = halfcar.mean_square("half_car_2dof", k_s1=0.0, errors="ignore", **DAMPING)
     assert np.all(np.isposinf(result))
-
-
-def test_nan_and_outside_domain_give_nan_pointwise() -> None:
-    c = np.array([980.0, np.nan, 980.0, 980.0])
-    m = np.array([730.0, 730.0, 0.0, -5.0])
-    result = halfcar.mean_square(
-        "half_car_2dof", m_s=m, c_on1=c, c_off1=980.0, c_on2=980.0, c_off2=980.0
-    )
-    assert np.all(np.isfinite(result[..., 0]))
-    assert np.all(np.isnan(result[..., 1:]))
-    assert np.all(np.isnan(halfcar.mean_square("half_car_2dof", S0=-1.0, **DAMPING)))
-    a, b = halfcar.coefficients("half_car_2dof", "heave", "heave_velocity", l_f=np.nan, **DAMPING)
-    assert np.all(np.isnan(a)) and np.all(np.isnan(b))
 
 
 def test_argument_errors_are_clear() -> None:

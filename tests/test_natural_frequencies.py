@@ -32,4 +32,5 @@ def test_from_mass_and_stiffness_matrices() -> None:
 
 
 def test_undamped_mean_square_is_infinite() -> None:
-    assert np.all(np.isposinf(halfcar.mean_square("half_car_2dof", **UNDAMPED)))
+    result = halfcar.mean_square("half_car_2dof", errors="ignore", **UNDAMPED)
+    assert np.all(np.isposinf(result))
