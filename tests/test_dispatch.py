@@ -93,3 +93,18 @@ def test_gathered_and_broadcast_arguments() -> None:
         "half_car_2dof", c_on1=column, c_off1=column, c_on2=column, c_off2=column
     )
     np.testing.assert_array_equal(as_column[..., 0], contiguous)
+
+
+def test_concurrent_calls_from_eight_threads_are_bit_identical() -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
+    params = _grid(300, 400)
+    reference = halfcar.mean_square("half_car_2dof", **params)
+
+    def call(threads: int) -> np.ndarray:
+        return halfcar.mean_square("half_car_2dof", threads=threads, **params)
+
+    with ThreadPoolExecutor(8) as pool:
+        results = list(pool.map(call, [1, 2, 3, None, 1, 2, 3, None] * 2))
+    for result in results:
+        np.testing.assert_array_equal(result, reference)

@@ -105,3 +105,112 @@ def test_regeneration_writes_only_what_changed_and_builds(tree: Path) -> None:
     assert "changed  generated/halfcar_kernels.h" in result.stdout
     assert [p.name for p in (tree / "halfcar").iterdir()][0].startswith("_kernels")
     assert run_derive(tree, "--check").returncode == 0
+
+
+@pytest.fixture
+def built_tree(tmp_path: Path) -> Path:
+    """A copy with the runtime package and its built extension, importable from there."""
+    for name in (*TREE, "halfcar"):
+        shutil.copytree(ROOT / name, tmp_path / name, ignore=shutil.ignore_patterns("__pycache__"))
+    assert list((tmp_path / "halfcar").glob("_kernels*.so")), "no built extension to copy"
+    return tmp_path
+
+
+def import_halfcar(root: Path) -> subprocess.CompletedProcess:
+    code = (
+        "import halfcar; print(halfcar.mean_square('half_car_2dof', 'heave', "
+        "'heave_velocity', c_on1=980, c_off1=980, c_on2=980, c_off2=980))"
+    )
+    return subprocess.run(
+        [sys.executable, "-c", code], cwd=root, capture_output=True, text=True, timeout=120
+    )
+
+
+def extension_bytes(root: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in (root / "halfcar").glob("_kernels*.so")}
+
+
+def change_header_template(root: Path) -> None:
+    template = root / "templates" / "kernels.h.j2"
+    text = template.read_text()
+    template.write_text(text.replace("entry points of", "the entry points of"))
+    assert template.read_text() != text
+
+
+def test_broken_model_leaves_the_built_extension_alone(built_tree: Path) -> None:
+    model = built_tree / "derive" / "models" / "half_car_2dof.py"
+    model.write_text(
+        model.read_text().replace('"m_s*dot(x1) = -F1 - F2"', '"m_s*dot(x1) = -F1" + "*x3"')
+    )
+    before, extension = snapshot(built_tree / "generated"), extension_bytes(built_tree)
+    result = run_derive(built_tree)
+    assert result.returncode == 1 and "half_car_2dof" in result.stderr
+    assert snapshot(built_tree / "generated") == before
+    assert extension_bytes(built_tree) == extension
+    assert import_halfcar(built_tree).returncode == 0
+
+
+def test_generated_newer_than_the_extension_stops_the_import(built_tree: Path) -> None:
+    change_header_template(built_tree)
+    assert run_derive(built_tree, "--no-build").returncode == 0
+    result = import_halfcar(built_tree)
+    assert result.returncode != 0
+    assert "run `python -m derive`" in result.stderr
+    assert run_derive(built_tree).returncode == 0  # rebuilding mends it
+    assert import_halfcar(built_tree).returncode == 0
+
+
+# Simulates `kill -9` before the k-th rename of a regeneration: everything a
+# regeneration writes goes through a temporary file and os.replace, so the
+# moments between renames are the only ones where the tree changes.
+KILL_BEFORE_RENAME = """
+import os, sys
+import derive.regenerate as regenerate
+limit, done, real = int(sys.argv[1]), [0], os.replace
+def replace(source, target):
+    if done[0] == limit:
+        os._exit(137)
+    done[0] += 1
+    real(source, target)
+os.replace = replace
+sys.exit(regenerate.regenerate())
+"""
+
+
+def test_a_regeneration_killed_at_any_rename_leaves_a_consistent_tree(
+    built_tree: Path, tmp_path_factory: pytest.TempPathFactory
+) -> None:
+    old = snapshot(built_tree / "generated")
+    change_header_template(built_tree)
+    reference = tmp_path_factory.mktemp("completed")
+    shutil.copytree(built_tree, reference, dirs_exist_ok=True)
+    assert run_derive(reference).returncode == 0
+    new = snapshot(reference / "generated")
+    changed = [name for name in new if new[name] != old.get(name)]
+    renames = len(changed) + 1  # and the extension
+    pristine = tmp_path_factory.mktemp("pristine")
+    shutil.copytree(built_tree, pristine, dirs_exist_ok=True)
+    for limit in range(renames):
+        shutil.rmtree(built_tree)
+        shutil.copytree(pristine, built_tree)
+        killed = subprocess.run(
+            [sys.executable, "-c", KILL_BEFORE_RENAME, str(limit)],
+            cwd=built_tree,
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        assert killed.returncode == 137, killed.stderr
+        now = snapshot(built_tree / "generated")
+        for name, data in now.items():
+            if name.startswith("."):
+                continue  # a staged temporary, never read; the next run removes it
+            assert data in (old.get(name), new.get(name)), name
+        # The manifest goes last, so an interrupted tree is stale, and says so.
+        assert run_derive(built_tree, "--check").returncode == 1
+        imported = import_halfcar(built_tree)
+        assert imported.returncode == 0 or "run `python -m derive`" in imported.stderr
+        assert run_derive(built_tree).returncode == 0
+        assert run_derive(built_tree, "--check").returncode == 0
+        assert snapshot(built_tree / "generated") == new
+        assert import_halfcar(built_tree).returncode == 0
