@@ -12,17 +12,40 @@ neither SymPy nor Jinja2.
 np.float64(...)
 """
 
+from halfcar import road
 from halfcar.catalogue import Model, Parameter, model, models
 from halfcar.evaluate import coefficients, mean_square, rms
 from halfcar.parameterisation import paper_parameters
 
+# Sweeps need xarray (and dask): imported on first use, so that `import halfcar`
+# stays fast and works without them.
+_LAZY = {"sweep": "halfcar.sweeps", "axis": "halfcar.sweeps"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        try:
+            module = importlib.import_module(_LAZY[name])
+        except ModuleNotFoundError as exc:
+            raise ImportError(
+                f"halfcar.{name} needs {exc.name}: pip install 'halfcar-rms[sweep]'"
+            ) from None
+        return getattr(module, name)
+    raise AttributeError(f"module 'halfcar' has no attribute {name!r}")
+
+
 __all__ = [
     "Model",
     "Parameter",
+    "axis",
     "coefficients",
     "mean_square",
     "model",
     "models",
     "paper_parameters",
     "rms",
+    "road",
+    "sweep",
 ]

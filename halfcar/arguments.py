@@ -33,8 +33,8 @@ def as_float64(name: str, value: object) -> np.ndarray:
     return array.astype(np.float64, copy=False)
 
 
-def resolve_parameters(m: Model, params: dict[str, object]) -> list[tuple[str, np.ndarray]]:
-    """The model's arguments in kernel order, with defaults filled in."""
+def check_names(m: Model, params: dict[str, object]) -> None:
+    """TypeError for unknown parameters (listing the valid ones) or missing required ones."""
     valid = m.parameter_names
     unknown = [name for name in params if name not in valid]
     if unknown:
@@ -48,6 +48,11 @@ def resolve_parameters(m: Model, params: dict[str, object]) -> list[tuple[str, n
             f"model {m.name!r} needs parameter{'s' if len(missing) > 1 else ''} "
             f"{', '.join(missing)} (no default)"
         )
+
+
+def resolve_parameters(m: Model, params: dict[str, object]) -> list[tuple[str, np.ndarray]]:
+    """The model's arguments in kernel order as float64 arrays, with defaults filled in."""
+    check_names(m, params)
     return [(p.name, as_float64(p.name, params.get(p.name, p.default))) for p in m.parameters]
 
 

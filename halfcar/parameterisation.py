@@ -41,15 +41,38 @@ def axle_masses(m_s, l_f, l_r) -> tuple[np.ndarray, np.ndarray]:
     l_f, l_r : array_like
         Distances from the centre of gravity to the front and rear axle [m].
     """
-    m_s, l_f, l_r = (np.asarray(x, dtype=np.float64) for x in (m_s, l_f, l_r))
+    m_s, l_f, l_r = (_number(x) for x in (m_s, l_f, l_r))
     wheelbase = l_f + l_r
     return m_s * l_r / wheelbase, m_s * l_f / wheelbase
+
+
+def _number(value):
+    """A float64 array, or an xarray object as it is (so its dimensions survive)."""
+    if hasattr(value, "dims"):  # xarray.DataArray / Variable, without importing xarray
+        return value
+    return np.asarray(value, dtype=np.float64)
+
+
+def _ratios(system, on_ratio, off_ratio):
+    """(c_on / c_s, c_off / c_s) for "passive", "semi_active", or a labelled array of them."""
+    if isinstance(system, str):
+        if system not in ("passive", "semi_active"):
+            raise ValueError(f"system must be 'passive' or 'semi_active', got {system!r}")
+        return (1.0, 1.0) if system == "passive" else (on_ratio, off_ratio)
+    names = np.asarray(system.values if hasattr(system, "values") else system)
+    unknown = sorted(set(names.ravel().tolist()) - {"passive", "semi_active"})
+    if unknown:
+        raise ValueError(f"system must be 'passive' or 'semi_active', got {unknown}")
+    passive = system == "passive"
+    on = passive * 1.0 + (1 - passive) * on_ratio
+    off = passive * 1.0 + (1 - passive) * off_ratio
+    return on, off
 
 
 def paper_parameters(
     r_k,
     zeta_s,
-    system: System = "passive",
+    system="passive",
     *,
     k_t=TYRE_STIFFNESS,
     on_ratio=ON_RATIO,
@@ -57,8 +80,12 @@ def paper_parameters(
     m_s=None,
     l_f=None,
     l_r=None,
-) -> dict[str, np.ndarray]:
+) -> dict:
     """``half_car_2dof`` parameters from the paper's stiffness and damping ratios.
+
+    Every argument broadcasts by numpy's rules, or by dimension names where it
+    is an :class:`xarray.DataArray` (then so are the results, ready for
+    :func:`halfcar.sweep`).
 
     Parameters
     ----------
@@ -66,9 +93,9 @@ def paper_parameters(
         Stiffness ratio ``k_t / k_s`` [-], the same front and rear.
     zeta_s : array_like
         Damping ratio of each corner on its axle's mass share [-].
-    system : {"passive", "semi_active"}
+    system : {"passive", "semi_active"} or array of them
         Passive ``c_on = c_off = c_s``, or semi-active ``c_on = on_ratio c_s``,
-        ``c_off = off_ratio c_s``.
+        ``c_off = off_ratio c_s``; a labelled array of the two names sweeps both.
     k_t : array_like
         Tyre stiffness [N/m]; default the paper's 175000.
     on_ratio, off_ratio : array_like
@@ -80,21 +107,19 @@ def paper_parameters(
     -------
     dict
         ``k_s1, k_s2`` [N/m], ``c_on1, c_off1, c_on2, c_off2`` [N s/m], and
-        ``m_s, l_f, l_r``, broadcast together by numpy's rules; pass it on as
-        ``halfcar.mean_square("half_car_2dof", **params)``.
+        ``m_s, l_f, l_r``; pass it on as
+        ``halfcar.mean_square("half_car_2dof", **params)`` or to ``halfcar.sweep``.
     """
-    if system not in ("passive", "semi_active"):
-        raise ValueError(f"system must be 'passive' or 'semi_active', got {system!r}")
+    on, off = _ratios(system, on_ratio, off_ratio)
     defaults = model(_HALF_CAR).defaults
-    m_s = np.asarray(defaults["m_s"] if m_s is None else m_s, dtype=np.float64)
-    l_f = np.asarray(defaults["l_f"] if l_f is None else l_f, dtype=np.float64)
-    l_r = np.asarray(defaults["l_r"] if l_r is None else l_r, dtype=np.float64)
-    k_s = np.asarray(k_t, dtype=np.float64) / np.asarray(r_k, dtype=np.float64)
-    zeta_s = np.asarray(zeta_s, dtype=np.float64)
+    m_s = _number(defaults["m_s"] if m_s is None else m_s)
+    l_f = _number(defaults["l_f"] if l_f is None else l_f)
+    l_r = _number(defaults["l_r"] if l_r is None else l_r)
+    k_s = _number(k_t) / _number(r_k)
+    zeta_s = _number(zeta_s)
     m_1, m_2 = axle_masses(m_s, l_f, l_r)
     c_1 = 2.0 * zeta_s * np.sqrt(k_s * m_1)
     c_2 = 2.0 * zeta_s * np.sqrt(k_s * m_2)
-    on, off = (1.0, 1.0) if system == "passive" else (on_ratio, off_ratio)
     return {
         "m_s": m_s,
         "l_f": l_f,
