@@ -358,7 +358,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{first_s * 1e3:.2f} ms"
     )
 
-    one, new_default, bound, new_bound = fast[1], fast[2], fast[4], fast[5]
+    one, new_default, bound, new_bound = fast[1], fast[3], fast[5], fast[6]
     control_rate = next(r for r in slow if r.name.startswith("python-control")).rate
     ufunc_rate = next(r for r in slow if r.name.startswith("sympy ufuncify")).rate
     checks = [

@@ -4,19 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from reference_models import TABLE2
 
 import halfcar
 
-# Paper Table 2 (MODEL.md), typed in here rather than read from the model,
-# so a wrong default in the declaration fails the tests.
-TABLE2 = {
-    "m_s": 730.0,
-    "I_yy": 2460.0,
-    "k_s1": 17500.0,
-    "k_s2": 17500.0,
-    "l_f": 1.011,
-    "l_r": 1.803,
-}
+__all__ = ["TABLE2", "PAPER_DAMPING", "half_car"]
 
 # The paper's damping cases (Section 2), typed in: passive c_s, and
 # semi-active c_on = 2.2 c_s, c_off = 0.2 c_s, the same front and rear.

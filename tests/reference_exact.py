@@ -15,6 +15,7 @@ from fractions import Fraction
 import mpmath
 import numpy as np
 import sympy as sp
+from reference_models import TABLE2
 
 from derive import spectral
 from derive.derivation import derive_model
@@ -90,14 +91,6 @@ def _mp_matrices(p: dict[str, float], input_type: str):
 
 # The wide domain: damping ratio 1e-3..10, mass, inertia and springs
 # 0.1x..10x Table 2, lengths 0.1x..10x, c_on/c_off 1..100.
-TABLE2 = {
-    "m_s": 730.0,
-    "I_yy": 2460.0,
-    "k_s1": 17500.0,
-    "k_s2": 17500.0,
-    "l_f": 1.011,
-    "l_r": 1.803,
-}
 SCALED = ("m_s", "I_yy", "k_s1", "k_s2", "l_f", "l_r")
 
 

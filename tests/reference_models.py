@@ -11,6 +11,17 @@ import numpy as np
 import scipy.integrate
 import scipy.linalg
 
+# Paper Table 2 (MODEL.md), typed in here rather than read from the model,
+# so a wrong default in the declaration fails the tests.
+TABLE2 = {
+    "m_s": 730.0,
+    "I_yy": 2460.0,
+    "k_s1": 17500.0,
+    "k_s2": 17500.0,
+    "l_f": 1.011,
+    "l_r": 1.803,
+}
+
 HALF_CAR_INPUT_PATTERNS = {"heave": (1.0, 1.0), "pitch": (1.0, -1.0)}
 
 

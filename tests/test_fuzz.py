@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from reference_models import TABLE2
 
 import halfcar
 
@@ -33,19 +34,7 @@ HOSTILE = [
     1e16,
     np.finfo(float).max,
 ]
-TYPICAL = {
-    "m_s": 730.0,
-    "I_yy": 2460.0,
-    "k_s1": 17500.0,
-    "k_s2": 17500.0,
-    "l_f": 1.011,
-    "l_r": 1.803,
-    "c_on1": 2000.0,
-    "c_off1": 500.0,
-    "c_on2": 2000.0,
-    "c_off2": 500.0,
-    "S0": 1.0,
-}
+TYPICAL = TABLE2 | {"c_on1": 2000.0, "c_off1": 500.0, "c_on2": 2000.0, "c_off2": 500.0, "S0": 1.0}
 
 
 def values(name: str) -> st.SearchStrategy[float]:
