@@ -13,20 +13,25 @@ import json
 from pathlib import Path
 
 _REBUILD = "run `python -m derive` (or `pip install .`) to rebuild it"
+_PACKAGE = Path(__file__).resolve().parent
 
 try:
     from halfcar._kernels import ffi, lib
 except ImportError as exc:  # pragma: no cover - exercised only on broken installs
-    raise ImportError(
-        f"halfcar: the compiled extension halfcar._kernels is missing or broken ({exc}); "
-        + _REBUILD
-    ) from exc
+    if (_PACKAGE.parent / "derive").is_dir():
+        hint = (f"this is the source tree's halfcar ({_PACKAGE}), which has no built "
+                "extension: build it here with `pip install -e .` or `python -m derive`, "
+                "or run Python from another folder to use an installed halfcar")
+    else:
+        hint = "reinstall halfcar-rms (`pip install .` from its source)"
+    raise ImportError(f"halfcar: the compiled extension halfcar._kernels is missing or "
+                      f"broken ({exc}); {hint}") from exc
 
 MANIFEST_TEXT: str = ffi.string(lib.halfcar_manifest_json()).decode()
 MANIFEST: dict = json.loads(MANIFEST_TEXT)
 
 
-_CHECKOUT = Path(__file__).resolve().parent.parent
+_CHECKOUT = _PACKAGE.parent
 
 
 def check_fresh(checkout: Path = _CHECKOUT) -> None:
