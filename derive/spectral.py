@@ -61,12 +61,6 @@ def hurwitz_matrix(b: tuple[sp.Expr, ...]) -> sp.Matrix:
     return sp.Matrix(n, n, entry)
 
 
-def hurwitz_minors(b: tuple[sp.Expr, ...]) -> tuple[sp.Expr, ...]:
-    """Leading principal minors ``Delta_1..Delta_n``; all > 0 iff ``D`` is Hurwitz."""
-    H = hurwitz_matrix(b)
-    return tuple(sp.expand(H[:k, :k].det()) for k in range(1, len(b) + 1))
-
-
 def general_integral(a: tuple[sp.Expr, ...], b: tuple[sp.Expr, ...]) -> tuple[sp.Expr, sp.Expr]:
     """``(P, Q)`` with the integral equal to ``pi * P / Q``, for any order.
 
