@@ -23,6 +23,7 @@ from halfcar import evaluate
 from halfcar.arguments import ArrayLike, as_float64, check_names, select
 from halfcar.catalogue import Model
 from halfcar.catalogue import model as find_model
+from halfcar.problems import check_errors
 
 # Eager sweeps above this many points show a progress bar when progress=None.
 AUTO_PROGRESS_POINTS = 200_000_000
@@ -147,6 +148,7 @@ def sweep(
         included) with its units; the model's name and conventions as
         attributes.
     """
+    check_errors(errors)
     m = find_model(model)
     inputs, input_axis = select("input", m.input_names, input, m.name)
     outputs, output_axis = select("output", m.output_names, output, m.name)

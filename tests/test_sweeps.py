@@ -79,6 +79,10 @@ def test_a_plain_sequence_becomes_a_dimension_named_after_it() -> None:
         halfcar.sweep("quarter_car_1dof", c_on=np.ones((2, 2)), c_off=300.0)
     with pytest.raises(TypeError, match="unknown parameter k_s1"):
         halfcar.sweep("quarter_car_1dof", k_s1=1.0, c_on=1.0, c_off=1.0)
+    with pytest.raises(ValueError, match="errors must be one of"):
+        halfcar.sweep("quarter_car_1dof", c_on=1.0, c_off=1.0, errors="loud")
+    with pytest.warns(RuntimeWarning, match="of 4 results, 4 \\+inf"):
+        halfcar.sweep("quarter_car_1dof", c_on=[0.0, -1.0], c_off=0.0)
     with pytest.raises(ValueError, match="disagree on a shared dimension"):
         halfcar.sweep(
             "quarter_car_1dof",
