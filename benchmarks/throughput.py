@@ -119,6 +119,13 @@ def bench_evaluator(params, shape, repeats) -> tuple[list[Result], np.ndarray]:
             0,
         ),
         (
+            f"halfcar, {cores} threads, out=, 1 output of 8",
+            lambda: halfcar.mean_square(
+                MODEL, "heave", "front_deflection", out=out[0, 2], **params
+            ),
+            0,
+        ),
+        (
             f"halfcar, {cores} threads, new array",
             lambda: halfcar.mean_square(MODEL, **params),
             None,
@@ -317,7 +324,7 @@ def object_code() -> str:
 
 def table(results: list[Result], evaluator_rate: float) -> str:
     head = (
-        f"| {'alternative':38s} | {'points':>9s} | {'points/s':>10s} | "
+        f"| {'alternative':42s} | {'points':>9s} | {'points/s':>10s} | "
         f"{'halfcar speed-up':>16s} | {'peak MB':>8s} | {'max rel. diff':>13s} |"
     )
     lines = [head, "|" + "|".join("-" * (len(c)) for c in head.split("|")[1:-1]) + "|"]
@@ -325,7 +332,7 @@ def table(results: list[Result], evaluator_rate: float) -> str:
         memory = "-" if r.peak_bytes is None else f"{r.peak_bytes / 1e6:.1f}"
         diff = "-" if r.max_relative_difference is None else f"{r.max_relative_difference:.1e}"
         lines.append(
-            f"| {r.name:38s} | {r.points:9d} | {r.rate:10.3g} | "
+            f"| {r.name:42s} | {r.points:9d} | {r.rate:10.3g} | "
             f"{evaluator_rate / r.rate:16.3g} | {memory:>8s} | {diff:>13s} |"
         )
     return "\n".join(lines)

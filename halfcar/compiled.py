@@ -19,13 +19,16 @@ try:
     from halfcar._kernels import ffi, lib
 except ImportError as exc:  # pragma: no cover - exercised only on broken installs
     if (_PACKAGE.parent / "derive").is_dir():
-        hint = (f"this is the source tree's halfcar ({_PACKAGE}), which has no built "
-                "extension: build it here with `pip install -e .` or `python -m derive`, "
-                "or run Python from another folder to use an installed halfcar")
+        hint = (
+            f"this is the source tree's halfcar ({_PACKAGE}), which has no built "
+            "extension: build it here with `pip install -e .` or `python -m derive`, "
+            "or run Python from another folder to use an installed halfcar"
+        )
     else:
         hint = "reinstall halfcar-rms (`pip install .` from its source)"
-    raise ImportError(f"halfcar: the compiled extension halfcar._kernels is missing or "
-                      f"broken ({exc}); {hint}") from exc
+    raise ImportError(
+        f"halfcar: the compiled extension halfcar._kernels is missing or broken ({exc}); {hint}"
+    ) from exc
 
 MANIFEST_TEXT: str = ffi.string(lib.halfcar_manifest_json()).decode()
 MANIFEST: dict = json.loads(MANIFEST_TEXT)
