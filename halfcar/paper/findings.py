@@ -163,32 +163,38 @@ def _passive_velocity_optimum(d: Data) -> Finding:
     )
 
 
-def _monotone(d: Data, system: str, outputs: tuple[str, ...], sign: float) -> tuple[int, int]:
-    idx = [_index(y) for y in outputs]
-    steps = sign * np.diff(d.sweeps[system][:, idx], axis=-1)
-    return int(np.sum(steps > 0)), steps.size
+def _falls_with_damping(key: str, source: str, claim: str, system: str, outputs: tuple[str, ...]):
+    """A check that ``outputs`` of ``system`` fall at every step up in zeta_s."""
+
+    def check(d: Data) -> Finding:
+        idx = [_index(y) for y in outputs]
+        falls = np.diff(d.sweeps[system][:, idx], axis=-1) < 0
+        good, total = int(falls.sum()), falls.size
+        return Finding(
+            key,
+            source,
+            claim,
+            f"{good} of {total} steps in zeta_s (0.05-1, every r_k and input) lower the RMS.",
+            _verdict(good, total),
+        )
+
+    return check
 
 
-def _semi_velocities_fall(d: Data) -> Finding:
-    good, total = _monotone(d, "semi_active", an.VELOCITIES, -1.0)
-    return Finding(
-        "semi_active_velocities_fall",
-        "Section 3.2, Fig. 7(b), 7(d)",
-        "Semi-active: raising damping lowers both RMS velocities throughout.",
-        f"{good} of {total} steps in zeta_s (0.05-1, every r_k and input) lower the RMS.",
-        _verdict(good, total),
-    )
-
-
-def _passive_deflections_fall(d: Data) -> Finding:
-    good, total = _monotone(d, "passive", an.DEFLECTIONS, -1.0)
-    return Finding(
-        "passive_deflections_fall",
-        "Section 3.2, Fig. 8(a), 8(c)",
-        "Passive: raising damping lowers both RMS suspension deflections.",
-        f"{good} of {total} steps in zeta_s (0.05-1, every r_k and input) lower the RMS.",
-        _verdict(good, total),
-    )
+_semi_velocities_fall = _falls_with_damping(
+    "semi_active_velocities_fall",
+    "Section 3.2, Fig. 7(b), 7(d)",
+    "Semi-active: raising damping lowers both RMS velocities throughout.",
+    "semi_active",
+    an.VELOCITIES,
+)
+_passive_deflections_fall = _falls_with_damping(
+    "passive_deflections_fall",
+    "Section 3.2, Fig. 8(a), 8(c)",
+    "Passive: raising damping lowers both RMS suspension deflections.",
+    "passive",
+    an.DEFLECTIONS,
+)
 
 
 def _semi_deflection_optimum(d: Data) -> Finding:
