@@ -15,6 +15,7 @@ import jinja2
 
 from derive.derivation import DerivedModel
 from derive.kernel_context import model_context
+from derive.latex import document
 from derive.magnitude import magnitude_range
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
@@ -33,7 +34,34 @@ def environment(templates: Path = TEMPLATES) -> jinja2.Environment:
     )
     env.filters["pretty_json"] = lambda value: json.dumps(value, indent=2, ensure_ascii=False)
     env.filters["c_string"] = c_string_literal
+    env.filters["tex"] = tex_escape
+    env.filters["tex_prose"] = tex_prose
     return env
+
+
+def tex_prose(text: str) -> str:
+    """Prose with ``$...$`` math: the math kept, the rest escaped for LaTeX."""
+    parts = text.split("$")
+    if len(parts) % 2 == 0:
+        raise ValueError(f"unbalanced $ in {text!r}")
+    return "$".join(part if k % 2 else tex_escape(part) for k, part in enumerate(parts))
+
+
+def tex_escape(text: str) -> str:
+    """Plain text safe in LaTeX (units, descriptions, titles)."""
+    table = {
+        "\\": r"\textbackslash{}",
+        "&": r"\&",
+        "%": r"\%",
+        "$": r"\$",
+        "#": r"\#",
+        "_": r"\_",
+        "{": r"\{",
+        "}": r"\}",
+        "~": r"\textasciitilde{}",
+        "^": r"\textasciicircum{}",
+    }
+    return "".join(table.get(ch, ch) for ch in text)
 
 
 def c_string_literal(text: str) -> str:
@@ -85,8 +113,22 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     files["halfcar_kernels.h"] = header.render(models=models, cdef=False)
     files["halfcar_kernels.cdef"] = header.render(models=models, cdef=True)
     kernel = env.get_template("model_kernel.c.j2")
+    documents = []
     for d in derived:
         files[f"{d.model.name}.c"] = kernel.render(**model_context(d))
+        doc = document(d)
+        tex = env.get_template("document.tex.j2").render(doc=doc)
+        markdown = env.get_template("document.md.j2").render(doc=doc)
+        files[f"{d.model.name}.tex"] = tex
+        files[f"{d.model.name}.md"] = markdown
+        documents.append(
+            {
+                "name": d.model.name,
+                "latex_lines": tex.splitlines(keepends=True),
+                "markdown_lines": markdown.splitlines(keepends=True),
+            }
+        )
+    files["documents.c"] = env.get_template("documents.c.j2").render(documents=documents)
 
     sources = {name: _sha256(text) for name, text in sorted(files.items())}
     # The hand-written C is compiled in too: a change there makes the

@@ -16,6 +16,9 @@
 /* The manifest (generated/manifest.json) these kernels were generated with. */
 const char *halfcar_manifest_json(void);
 
+/* A model's equations document: Markdown (latex = 0) or LaTeX; NULL if unknown. */
+const char *halfcar_document(const char *model, int latex);
+
 int half_car_2dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,

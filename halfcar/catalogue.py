@@ -127,6 +127,17 @@ class Model:
         """Default values of the parameters that have one, by name."""
         return {p.name: p.default for p in self.parameters if p.default is not None}
 
+    def markdown(self) -> str:
+        """The derived equations as Markdown with ``$$`` math (generated/<model>.md)."""
+        return _document(self.name, latex=False)
+
+    def latex(self) -> str:
+        """The derived equations as a standalone LaTeX document (generated/<model>.tex)."""
+        return _document(self.name, latex=True)
+
+    def _repr_markdown_(self) -> str:  # Jupyter shows the equations
+        return self.markdown()
+
     def case(self, name: str) -> Case:
         """The named case; ``KeyError`` listing the valid names otherwise."""
         for case in self.cases:
@@ -134,6 +145,15 @@ class Model:
                 return case
         valid = ", ".join(c.name for c in self.cases) or "none"
         raise KeyError(f"model {self.name!r} has no case {name!r}; valid cases: {valid}")
+
+
+def _document(name: str, latex: bool) -> str:
+    from halfcar.compiled import ffi, lib
+
+    text = lib.halfcar_document(name.encode(), int(latex))
+    if text == ffi.NULL:  # pragma: no cover - every manifest model has a document
+        raise KeyError(f"no equations document for model {name!r}")
+    return ffi.string(text).decode()
 
 
 def _build(name: str, entry: dict) -> Model:

@@ -1,4 +1,4 @@
-"""Command line: ``halfcar paper``, ``halfcar rms`` and ``halfcar models``.
+"""Command line: ``halfcar paper``, ``halfcar rms``, ``halfcar equations``, ``halfcar models``.
 
 ``halfcar paper`` reproduces the seed paper's results into a folder.
 
@@ -123,6 +123,46 @@ def _command_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+TEX_PACKAGES = "texlive-latex-base texlive-latex-recommended latexmk"
+
+
+def _command_equations(args: argparse.Namespace) -> int:
+    m = model(args.model)
+    if not args.pdf:
+        print(m.markdown(), end="")
+        return 0
+    import shutil
+    import subprocess
+    import tempfile
+
+    engine = shutil.which("latexmk") or shutil.which("pdflatex")
+    if engine is None:
+        raise SystemExit(
+            f"halfcar equations --pdf needs a LaTeX engine: apt-get install {TEX_PACKAGES}"
+        )
+    target = Path(args.out or f"{m.name}.pdf").absolute()
+    with tempfile.TemporaryDirectory(prefix="halfcar-tex-") as build:
+        source = Path(build) / f"{m.name}.tex"
+        source.write_text(m.latex())
+        command = (
+            [engine, "-pdf", "-interaction=nonstopmode", "-halt-on-error", source.name]
+            if engine.endswith("latexmk")
+            else [engine, "-interaction=nonstopmode", "-halt-on-error", source.name]
+        )
+        run = subprocess.run(command, cwd=build, capture_output=True, text=True)
+        pdf = source.with_suffix(".pdf")
+        if run.returncode != 0 or not pdf.exists():
+            log = source.with_suffix(".log")
+            tail = log.read_text(errors="replace")[-2000:] if log.exists() else run.stdout
+            raise SystemExit(f"halfcar equations: {Path(engine).name} failed:\n{tail}")
+        try:
+            shutil.copyfile(pdf, target)
+        except OSError as exc:
+            raise SystemExit(f"halfcar equations: cannot write {target}: {exc}") from None
+    print(f"wrote {target}")
+    return 0
+
+
 def _command_models(args: argparse.Namespace) -> int:
     for name in models():
         m = model(name)
@@ -191,6 +231,20 @@ def parser() -> argparse.ArgumentParser:
     )
     paper.add_argument("--overwrite", action="store_true", help="replace the folder if it exists")
     paper.set_defaults(run=_command_paper)
+    equations = sub.add_parser(
+        "equations",
+        help="print a model's derived equations (Markdown), or build them as a PDF",
+        description="The parameter table, equations of motion, state space, transfer "
+        "function coefficients and mean-square closed form of a model.",
+    )
+    equations.add_argument("model", choices=models(), help="model name")
+    equations.add_argument(
+        "--pdf",
+        action="store_true",
+        help="build a PDF with the machine's LaTeX (latexmk or pdflatex)",
+    )
+    equations.add_argument("--out", help="PDF file to write (default: ./MODEL.pdf)")
+    equations.set_defaults(run=_command_equations)
     listing = sub.add_parser("models", help="list the models, their parameters and cases")
     listing.set_defaults(run=_command_models)
     return top

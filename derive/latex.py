@@ -1,0 +1,308 @@
+"""The derived equations of a model as readable LaTeX, for the .tex and .md documents.
+
+Every displayed equation keeps the SymPy expression it was printed from, so
+the tests can parse the LaTeX back and compare.  Symbols are the model's own
+(``derive/models``); long right-hand sides are broken between terms into
+lines of bounded width, products over a common denominator are shown as
+``\\frac{1}{den} ( ... )`` so the numerator can break.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from derive import spectral
+from derive.derivation import DerivedModel
+from derive.state_space import _dot, _namespace, _parse
+
+# Visible characters per line, estimated from the LaTeX (see _visible_width):
+# conservative for an A4 page with 2 cm margins at 10 pt.
+LINE_WIDTH = 62
+
+
+@dataclass(frozen=True)
+class Equation:
+    """``lhs = rhs`` with the right-hand side in lines; ``expr`` is the rhs's SymPy form."""
+
+    lhs: str
+    lines: tuple[str, ...]
+    expr: sp.Expr
+    lhs_expr: sp.Expr | None = None
+
+    def aligned(self) -> str:
+        """The body of an ``aligned`` environment: ``lhs &= line`` then ``&\\quad line``."""
+        rows = [f"{self.lhs} &= {self.lines[0]}"]
+        rows += [f"&\\quad {line}" for line in self.lines[1:]]
+        return " \\\\\n".join(rows)
+
+
+@dataclass(frozen=True)
+class Section:
+    title: str
+    text: str
+    equations: tuple[Equation, ...] = ()
+
+
+@dataclass
+class Document:
+    name: str
+    title: str
+    source: str
+    parameters: list[dict] = field(default_factory=list)
+    sections: list[Section] = field(default_factory=list)
+    symbols: dict[sp.Symbol, str] = field(default_factory=dict)
+
+
+def _visible_width(latex: str) -> int:
+    """Rough printed width of LaTeX math: commands, braces and scripts dropped."""
+    text = re.sub(r"\\(mathrm|left|right|Big|quad|cdot|frac)", "", latex)
+    text = re.sub(r"[{}\\^]", "", text)
+    scripts = len(re.findall(r"_", latex))
+    return len(text) - scripts
+
+
+def _terms(expr: sp.Expr) -> list[sp.Expr]:
+    return list(sp.Add.make_args(expr)) if expr.is_Add else [expr]
+
+
+def _signed(terms: list[sp.Expr], names: dict) -> list[str]:
+    out = []
+    for k, term in enumerate(terms):
+        negative = term.could_extract_minus_sign()
+        body = sp.latex(-term if negative else term, symbol_names=names)
+        if term.is_Add:
+            body = f"\\left({body}\\right)"
+        sign = "-" if negative else ("+" if k else "")
+        out.append(f"{sign} {body}".strip())
+    return out
+
+
+def _pack(pieces: list[str], width: int) -> list[str]:
+    lines: list[str] = []
+    for piece in pieces:
+        if lines and _visible_width(lines[-1] + " " + piece) <= width:
+            lines[-1] += " " + piece
+        else:
+            lines.append(piece)
+    return lines
+
+
+def break_lines(expr: sp.Expr, names: dict, width: int = LINE_WIDTH) -> tuple[str, ...]:
+    """``expr`` as LaTeX lines of at most ``width`` visible characters, broken between terms."""
+    whole = sp.latex(expr, symbol_names=names)
+    if _visible_width(whole) <= width:
+        return (whole,)
+    numerator, denominator = sp.fraction(sp.together(expr))
+    if denominator != 1 and numerator.is_Add:
+        lead = f"\\frac{{1}}{{{sp.latex(denominator, symbol_names=names)}}} \\Big("
+        lines = _pack([lead, *_signed(_terms(numerator), names)], width)
+        lines[-1] += " \\Big)"
+        return tuple(lines)
+    return tuple(_pack(_signed(_terms(expr), names), width))
+
+
+def _display(expr: sp.Expr) -> sp.Expr:
+    """A readable form: each polynomial factored where that is shorter."""
+    numerator, denominator = sp.fraction(sp.cancel(expr))
+    numerator = min(
+        (
+            sp.expand(numerator),
+            sp.factor(numerator),
+            sp.factor_terms(
+                sp.collect(sp.expand(numerator), sorted(numerator.free_symbols, key=str))
+            ),
+        ),
+        key=sp.count_ops,
+    )
+    return numerator / sp.factor(denominator)
+
+
+def _symbol_names(derived: DerivedModel) -> dict[sp.Symbol, str]:
+    model = derived.model
+    ns = _namespace(model)
+    names = {ns[p.name]: p.symbol for p in model.parameters}
+    names |= {ns[s.name]: s.symbol for s in model.states}
+    names |= {ns[u.name]: u.symbol for u in model.inputs}
+    return names
+
+
+def _dots(derived: DerivedModel) -> dict:
+    """``dot(x)`` -> a symbol printed ``\\dot{x}_1``, for the equations of motion."""
+    model = derived.model
+    ns = _namespace(model)
+    replace, names = {}, {}
+    for state in model.states:
+        symbol = sp.Symbol(f"dot_{state.name}", real=True)
+        replace[_dot(ns[state.name])] = symbol
+        base, _, index = state.symbol.partition("_")
+        names[symbol] = f"\\dot{{{base}}}_{{{index.strip('{}')}}}" if index else f"\\dot{{{base}}}"
+    return {"replace": replace, "names": names}
+
+
+def document(derived: DerivedModel) -> Document:
+    """Everything the documents show for ``derived``, in the order they show it."""
+    model, n = derived.model, derived.order
+    names = _symbol_names(derived)
+    dots = _dots(derived)
+    all_names = (
+        names | dots["names"] | {sp.Symbol(k): sp.latex(sp.Symbol(k)) for k in model.definitions}
+    )
+    doc = Document(model.name, model.title, model.source, symbols=all_names)
+    doc.parameters = [
+        {
+            "symbol": p.symbol,
+            "name": p.name,
+            "description": p.description,
+            "unit": p.unit,
+            "default": "given" if p.default is None else f"{p.default:g}",
+        }
+        for p in model.parameters
+    ]
+    ns = _namespace(model)
+    equations = []
+    definitions = {}
+    for name, text in model.definitions.items():
+        value = _parse(model, name, text, {**ns, **definitions})
+        definitions[name] = value
+        equations.append(Equation(name, break_lines(value, all_names), value, sp.Symbol(name)))
+    for text in model.equations:
+        lhs_text, _, rhs_text = text.partition("=")
+        scope = {**ns, **{k: sp.Symbol(k) for k in model.definitions}}
+        lhs = _parse(model, "equation", lhs_text, scope).xreplace(dots["replace"])
+        rhs = _parse(model, "equation", rhs_text, scope).xreplace(dots["replace"])
+        equations.append(
+            Equation(sp.latex(lhs, symbol_names=all_names), break_lines(rhs, all_names), rhs, lhs)
+        )
+    doc.sections.append(
+        Section(
+            "Equations of motion",
+            f"As declared in derive/models/{model.name}.py, after {model.source}.",
+            tuple(equations),
+        )
+    )
+
+    ss = derived.state_space
+    entries = []
+    for i in range(n):
+        for j in range(n):
+            value = ss.A[i, j]
+            if value != 0:
+                entries.append(
+                    Equation(f"A_{{{i + 1}{j + 1}}}", break_lines(_display(value), names), value)
+                )
+    doc.sections.append(
+        Section(
+            "State matrix",
+            "The nonzero entries of $A$ in $\\dot{x} = A x + B v_{\\mathrm{in}}$, "
+            "states "
+            + ", ".join(f"${s.symbol}$ ({s.description}, {s.unit})" for s in model.states)
+            + ".",
+            tuple(entries),
+        )
+    )
+    inputs = []
+    for kind in model.input_types:
+        for i in range(n):
+            value = ss.B[kind.name][i, 0]
+            if value != 0:
+                inputs.append(
+                    Equation(
+                        f"B^{{\\mathrm{{{kind.name}}}}}_{{{i + 1}}}",
+                        break_lines(_display(value), names),
+                        value,
+                    )
+                )
+    outputs = []
+    for out in model.outputs:
+        row = ss.C[out.name]
+        value = sum(
+            row[0, j] * ss_state
+            for j, ss_state in enumerate(sp.Symbol(s.name, real=True) for s in model.states)
+        )
+        outputs.append(
+            Equation(
+                f"y_{{\\text{{{out.name.replace('_', ' ')}}}}}",
+                (sp.latex(value, symbol_names=names),),
+                value,
+            )
+        )
+    doc.sections.append(
+        Section(
+            "Inputs and outputs",
+            "$B$ for each input type ("
+            + "; ".join(f"{t.name}: {t.description}" for t in model.input_types)
+            + "), and each output $y = C x$.",
+            tuple(inputs + outputs),
+        )
+    )
+
+    denominator = [
+        Equation(f"b_{{{k + 1}}}", break_lines(_display(b), names), b)
+        for k, b in enumerate(derived.transfer.b)
+    ]
+    doc.sections.append(
+        Section(
+            "Denominator",
+            f"Every transfer function shares $D(s) = \\det(sI - A) = s^{n} + "
+            f"b_1 s^{n - 1} + \\dots + b_{n}$.",
+            tuple(denominator),
+        )
+    )
+    for t, y in derived.pairs:
+        coefficients = [
+            Equation(f"c_{{{j}}}", break_lines(_display(c), names), c)
+            for j, c in enumerate(derived.transfer.c[(t, y)])
+        ]
+        doc.sections.append(
+            Section(
+                f"Numerator: {t} input, {y.replace('_', ' ')}",
+                f"$N(s) = c_0 + c_1 s + \\dots + c_{n - 1} s^{n - 1}$ of "
+                f"{y.replace('_', ' ')} per input velocity $v_{{\\mathrm{{in}}}}$, over $D(s)$.",
+                tuple(coefficients),
+            )
+        )
+
+    c = spectral.c_symbols(n)
+    a_eqs = [
+        Equation(f"a_{{{k + 1}}}", (sp.latex(a),), a) for k, a in enumerate(spectral.a_from_c(c))
+    ]
+    doc.sections.append(
+        Section(
+            "Coefficients of |H|^2",
+            f"$|H(j\\omega)|^2 = (a_1 \\omega^{{{2 * n - 2}}} + \\dots + a_{n}) / "
+            "|D(j\\omega)|^2$ (paper Eq. 7). Its denominator is $(\\omega^4 - b_2 \\omega^2 + "
+            "b_4)^2 + (b_1 \\omega^3 - b_3 \\omega)^2$: the paper prints $+ b_3 \\omega$, a "
+            "typo (MODEL.md)."
+            if n == 4
+            else f"$|H(j\\omega)|^2 = (a_1 \\omega^{{{2 * n - 2}}} + \\dots + a_{n}) / "
+            "|D(j\\omega)|^2$, as paper Eq. 7 for order 4.",
+            tuple(a_eqs),
+        )
+    )
+    a, b = spectral.a_symbols(n), spectral.b_symbols(n)
+    P, Q = spectral.integral(a, b)
+    closed = sp.pi * P / Q
+    doc.sections.append(
+        Section(
+            "Mean square",
+            "$E[y^2] = S_0$ times this integral, $S_0$ the two-sided density of the input "
+            "velocity per rad/s; valid where $D$ is Hurwitz (else infinite). "
+            + (
+                "This is paper Eq. 16, as printed."
+                if n == 4
+                else f"The general Hurwitz-determinant formula at order {n} (paper Eq. 16 is its "
+                "order-4 case)."
+            ),
+            (
+                Equation(
+                    "\\int_{-\\infty}^{\\infty} |H(j\\omega)|^2 \\, d\\omega",
+                    break_lines(closed, {}),
+                    closed,
+                ),
+            ),
+        )
+    )
+    return doc
