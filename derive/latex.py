@@ -16,7 +16,7 @@ import sympy as sp
 
 from derive import spectral
 from derive.derivation import DerivedModel
-from derive.state_space import _dot, _namespace, _parse
+from derive.state_space import DOT, definitions, namespace, parse
 
 # Visible characters per line, estimated from the LaTeX (see _visible_width):
 # conservative for an A4 page with 2 cm margins at 10 pt.
@@ -122,7 +122,7 @@ def _display(expr: sp.Expr) -> sp.Expr:
 
 def _symbol_names(derived: DerivedModel) -> dict[sp.Symbol, str]:
     model = derived.model
-    ns = _namespace(model)
+    ns = namespace(model)
     names = {ns[p.name]: p.symbol for p in model.parameters}
     names |= {ns[s.name]: s.symbol for s in model.states}
     names |= {ns[u.name]: u.symbol for u in model.inputs}
@@ -132,11 +132,11 @@ def _symbol_names(derived: DerivedModel) -> dict[sp.Symbol, str]:
 def _dots(derived: DerivedModel) -> dict:
     """``dot(x)`` -> a symbol printed ``\\dot{x}_1``, for the equations of motion."""
     model = derived.model
-    ns = _namespace(model)
+    ns = namespace(model)
     replace, names = {}, {}
     for state in model.states:
         symbol = sp.Symbol(f"dot_{state.name}", real=True)
-        replace[_dot(ns[state.name])] = symbol
+        replace[DOT(ns[state.name])] = symbol
         base, _, index = state.symbol.partition("_")
         names[symbol] = f"\\dot{{{base}}}_{{{index.strip('{}')}}}" if index else f"\\dot{{{base}}}"
     return {"replace": replace, "names": names}
@@ -161,18 +161,16 @@ def document(derived: DerivedModel) -> Document:
         }
         for p in model.parameters
     ]
-    ns = _namespace(model)
-    equations = []
-    definitions = {}
-    for name, text in model.definitions.items():
-        value = _parse(model, name, text, {**ns, **definitions})
-        definitions[name] = value
-        equations.append(Equation(name, break_lines(value, all_names), value, sp.Symbol(name)))
+    ns = namespace(model)
+    equations = [
+        Equation(name, break_lines(value, all_names), value, sp.Symbol(name))
+        for name, value in definitions(model, ns).items()
+    ]
     for text in model.equations:
         lhs_text, _, rhs_text = text.partition("=")
         scope = {**ns, **{k: sp.Symbol(k) for k in model.definitions}}
-        lhs = _parse(model, "equation", lhs_text, scope).xreplace(dots["replace"])
-        rhs = _parse(model, "equation", rhs_text, scope).xreplace(dots["replace"])
+        lhs = parse(model, "equation", lhs_text, scope).xreplace(dots["replace"])
+        rhs = parse(model, "equation", rhs_text, scope).xreplace(dots["replace"])
         equations.append(
             Equation(sp.latex(lhs, symbol_names=all_names), break_lines(rhs, all_names), rhs, lhs)
         )

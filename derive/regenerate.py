@@ -110,11 +110,17 @@ def compile_extension(files: dict[str, str], scratch: Path) -> Path:
         build.make_ffibuilder(sources).compile(tmpdir=str(scratch / "build"), verbose=False)
     )
     # Load it before anything is replaced: an unresolved symbol fails here.
-    library = ctypes.CDLL(str(built))
-    library.halfcar_manifest_json.restype = ctypes.c_char_p
-    if library.halfcar_manifest_json().decode() != files["manifest.json"]:
+    if compiled_manifest(built) != files["manifest.json"]:
         raise RuntimeError(f"the extension built in {scratch} carries another manifest")
     return built
+
+
+def compiled_manifest(path: Path) -> str:
+    """The manifest compiled into the extension at ``path``, read through ctypes
+    (all symbols resolved at load, and no stale ``halfcar`` ever imported)."""
+    library = ctypes.CDLL(str(path))
+    library.halfcar_manifest_json.restype = ctypes.c_char_p
+    return library.halfcar_manifest_json().decode()
 
 
 def _stage(path: Path, data: bytes) -> Path:
@@ -158,19 +164,12 @@ def apply(p: Plan, built: Path | None, generated: Path = GENERATED) -> None:
 
 
 def extension_matches(manifest: str) -> bool:
-    """True where the in-place extension in ``halfcar/`` was built from ``manifest``.
-
-    Read through ctypes, so the check never imports a stale ``halfcar``.
-    """
+    """True where the in-place extension in ``halfcar/`` was built from ``manifest``."""
     path = PACKAGE / _extension_name()
-    if not path.exists():
-        return False
     try:
-        library = ctypes.CDLL(str(path))
-    except OSError:
+        return path.exists() and compiled_manifest(path) == manifest
+    except OSError:  # not loadable: rebuild it
         return False
-    library.halfcar_manifest_json.restype = ctypes.c_char_p
-    return library.halfcar_manifest_json().decode() == manifest
 
 
 def regenerate(build: bool = True, out=sys.stdout) -> int:

@@ -51,18 +51,28 @@ class StateSpace:
     C: dict[str, sp.Matrix]
 
 
-_dot = sp.Function("dot")
+DOT = sp.Function("dot")
 
 
-def _namespace(model: Model) -> dict[str, sp.Basic]:
+def namespace(model: Model) -> dict[str, sp.Basic]:
+    """The names an equation of ``model`` may use: its symbols, and ``dot``."""
     names = [p.name for p in model.parameters] + [s.name for s in model.states]
     names += [u.name for u in model.inputs]
-    namespace: dict[str, sp.Basic] = {n: sp.Symbol(n, real=True) for n in names}
-    namespace["dot"] = _dot
-    return namespace
+    symbols: dict[str, sp.Basic] = {n: sp.Symbol(n, real=True) for n in names}
+    symbols["dot"] = DOT
+    return symbols
 
 
-def _parse(model: Model, what: str, text: str, namespace: dict) -> sp.Expr:
+def definitions(model: Model, ns: dict[str, sp.Basic]) -> dict[str, sp.Expr]:
+    """``model``'s named definitions parsed in order, each able to use the earlier ones."""
+    parsed: dict[str, sp.Expr] = {}
+    for name, text in model.definitions.items():
+        parsed[name] = parse(model, f"definition {name}", text, {**ns, **parsed})
+    return parsed
+
+
+def parse(model: Model, what: str, text: str, namespace: dict) -> sp.Expr:
+    """``text`` as a SymPy expression in ``namespace``; ModelError naming ``what`` if not."""
     try:
         expr = parse_expr(text, local_dict=dict(namespace), evaluate=True)
     except (SyntaxError, TypeError, ValueError, sp.SympifyError) as exc:
@@ -103,10 +113,10 @@ def state_space(model: Model) -> StateSpace:
         the derivatives cannot be solved for, or an output is not strictly
         proper.
     """
-    ns = _namespace(model)
+    ns = namespace(model)
     states = [ns[s.name] for s in model.states]
     inputs = [ns[u.name] for u in model.inputs]
-    dots = [_dot(x) for x in states]
+    dots = [DOT(x) for x in states]
     if model.order != len(states):
         raise ModelError(
             model, "order", f"declared {model.order}, but the equations have {len(states)} states"
@@ -116,18 +126,15 @@ def state_space(model: Model) -> StateSpace:
             model, "equations", f"{len(model.equations)} equations for {len(states)} states"
         )
 
-    definitions = {}
-    for name, text in model.definitions.items():
-        value = _parse(model, f"definition {name}", text, {**ns, **definitions})
-        definitions[name] = value
+    defined = definitions(model, ns)
     rows_m, rows_k, rows_l = [], [], []
     for i, text in enumerate(model.equations):
         what = f"equation {i + 1}"
         lhs, sep, rhs = text.partition("=")
         if not sep or "=" in rhs:
             raise ModelError(model, what, f"expected one '=' in {text!r}")
-        scope = {**ns, **definitions}
-        residual = _parse(model, what, lhs, scope) - _parse(model, what, rhs, scope)
+        scope = {**ns, **defined}
+        residual = parse(model, what, lhs, scope) - parse(model, what, rhs, scope)
         coeffs = _linear_coefficients(model, what, residual, dots + states + inputs)
         n = len(states)
         rows_m.append(coeffs[:n])
@@ -151,7 +158,7 @@ def state_space(model: Model) -> StateSpace:
     C = {}
     for out in model.outputs:
         what = f"output {out.name}"
-        expr = _parse(model, what, out.expression, ns)
+        expr = parse(model, what, out.expression, ns)
         coeffs = _linear_coefficients(model, what, expr, states + inputs)
         if any(c != 0 for c in coeffs[len(states) :]):
             raise ModelError(
