@@ -42,6 +42,21 @@ def thread_count(threads: int | None, points: int) -> int:
     return int(max(1, min(threads, points // POINTS_PER_THREAD)))
 
 
+def readable_inputs(arrays: list[np.ndarray], out: np.ndarray) -> list[np.ndarray]:
+    """``arrays`` made safe for the compiled loop to read while it writes ``out``.
+
+    The loop reads each argument as ``double *``: an array not aligned to 8
+    bytes (``np.frombuffer(..., offset=4)``) would be undefined behaviour, so
+    it is copied.  An argument that may share memory with ``out`` is copied
+    too, so that the result is as if every input were read before any output
+    was written (numpy's rule for ufuncs).  Copies are of the arguments as
+    given, never of their broadcast shape.
+    """
+    return [
+        a.copy() if not a.flags.aligned or np.may_share_memory(a, out) else a for a in arrays
+    ]
+
+
 def run(
     kernel,
     arrays: list[np.ndarray],
@@ -64,7 +79,9 @@ def run(
         Which of the kernel's per-point results to write, in order.
     out, stride_sel, stride_point
         Result ``s`` of flat point ``i`` goes to
-        ``out.flat[s * stride_sel + i * stride_point]``.
+        ``out.flat[s * stride_sel + i * stride_point]``.  An ``out`` that is
+        not aligned to 8 bytes is filled through an aligned temporary (the
+        kernels store whole, aligned doubles).
     threads
         As for :func:`thread_count`.
 
@@ -73,6 +90,12 @@ def run(
     (int, int)
         How many of the results written are NaN and how many +inf.
     """
+    arrays = readable_inputs(arrays, out)
+    if not out.flags.aligned:
+        aligned = np.empty_like(out)
+        counts = run(kernel, arrays, shape, selection, aligned, stride_sel, stride_point, threads)
+        out[...] = aligned
+        return counts
     views = [np.broadcast_to(a, shape) for a in arrays]
     points = int(np.prod(shape, dtype=np.int64))
     c_args = ffi.new("const char *[]", [ffi.cast("const char *", v.ctypes.data) for v in views])

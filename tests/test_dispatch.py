@@ -108,3 +108,65 @@ def test_concurrent_calls_from_eight_threads_are_bit_identical() -> None:
         results = list(pool.map(call, [1, 2, 3, None, 1, 2, 3, None] * 2))
     for result in results:
         np.testing.assert_array_equal(result, reference)
+
+
+def _unaligned(shape: tuple[int, ...], offset: int = 4) -> np.ndarray:
+    """A writeable, C-contiguous float64 array whose data is not 8-byte aligned."""
+    count = int(np.prod(shape))
+    buffer = bytearray(count * 8 + offset)
+    array = np.frombuffer(buffer, dtype=np.float64, count=count, offset=offset).reshape(shape)
+    assert not array.flags.aligned and array.flags.c_contiguous and array.flags.writeable
+    return array
+
+
+@pytest.mark.parametrize("offset", [1, 4])
+def test_unaligned_out_and_inputs_give_the_same_numbers(offset: int) -> None:
+    # 2 x 4 x 400 x 700 doubles = 18 MB, above the streaming-store threshold
+    # on one thread: the case that used to end the process with SIGSEGV.
+    params = _grid(400, 700)
+    expected = halfcar.mean_square("half_car_2dof", **params)
+    out = _unaligned(expected.shape, offset)
+    assert halfcar.mean_square("half_car_2dof", out=out, threads=1, **params) is out
+    np.testing.assert_array_equal(out, expected)
+    unaligned_params = {}
+    for name, value in params.items():
+        copy = _unaligned(value.shape, offset)
+        copy[...] = value
+        unaligned_params[name] = copy
+    np.testing.assert_array_equal(
+        halfcar.mean_square("half_car_2dof", **unaligned_params), expected
+    )
+    single = _unaligned(expected.shape[2:], offset)
+    halfcar.rms("half_car_2dof", "heave", "rear_deflection", out=single, **unaligned_params)
+    np.testing.assert_array_equal(single, np.sqrt(expected[0, 3]))
+
+
+def test_out_overlapping_an_input_reads_the_inputs_first() -> None:
+    # numpy's rule: as if every input had been copied before anything is written.
+    # Here a broadcast parameter is row 0 of `out`: row 0 is written first, so
+    # reading it in place would feed its results to rows 1 and 2.
+    c = np.linspace(200.0, 5000.0, 1000)
+    k = np.array([[1.0e4], [2.0e4], [3.0e4]])
+    damping = dict.fromkeys(("c_on1", "c_off1", "c_on2", "c_off2"), c)
+    expected = halfcar.mean_square(
+        "half_car_2dof", "heave", "front_deflection", k_s1=k, **damping
+    )
+    out = np.empty((3, c.size))
+    out[0] = c
+    shared = dict.fromkeys(damping, out[0])
+    halfcar.mean_square("half_car_2dof", "heave", "front_deflection", k_s1=k, out=out, **shared)
+    np.testing.assert_array_equal(out, expected)
+    # The same with the input a reversed view, and the spring rate a column of out.
+    out = np.empty((3, c.size))
+    out[:, 0] = k[:, 0]
+    out[1] = c[::-1]
+    reversed_view = out[1, ::-1]
+    halfcar.mean_square(
+        "half_car_2dof",
+        "heave",
+        "front_deflection",
+        k_s1=out[:, :1],
+        out=out,
+        **dict.fromkeys(damping, reversed_view),
+    )
+    np.testing.assert_array_equal(out[[0, 2]], expected[[0, 2]])
