@@ -288,29 +288,75 @@ def _evaluate_block(*blocks, names, model_name, definition_hash, input_names, ou
         )
 
 
-def _dataset(m, values, input_names, output_names, arguments, dims) -> xr.Dataset:
-    units = {y.name: y.unit for y in m.outputs}
+def _dimension_coordinate(dim: str, arguments: dict[str, xr.DataArray]) -> tuple | None:
+    """The coordinate of swept dimension ``dim``, or None where no argument labels it.
+
+    A coordinate an argument brings wins; otherwise the parameter named like
+    the dimension, if it runs along exactly that dimension, labels it (the
+    case of a plain 1-D sequence).  An ``xr.DataArray(values, dims="c")``
+    brings no coordinate, and neither does its dimension here: xarray's own
+    convention for unlabelled dimensions.
+    """
+    for array in arguments.values():
+        if dim in array.coords and array.coords[dim].dims == (dim,):
+            coord = array.coords[dim]
+            return (dim, coord.values, coord.attrs)
+    own = arguments.get(dim)
+    if own is not None and own.dims == (dim,):
+        return (dim, own.values, own.attrs)
+    return None
+
+
+def _coordinates(input_names, output_names, units, arguments, dims) -> dict[str, tuple]:
     coords = {
         "input": ("input", input_names),
         "output": ("output", output_names),
-        "output_unit": ("output", [units[y] for y in output_names]),
+        "output_unit": ("output", units),
     }
+    for dim in dims:
+        coordinate = _dimension_coordinate(dim, arguments)
+        if coordinate is not None:
+            coords[dim] = coordinate
     for name, array in arguments.items():
         if name in dims:
-            coords[name] = (
-                name,
-                array.coords[name].values if name in array.coords else array.values,
-                array.attrs,
-            )
-        elif array.dims and all(d in dims for d in array.dims):
-            coords[name] = (array.dims, array.values, array.attrs)
-        else:
-            coords[name] = ((), array.values, array.attrs)
-    for dim in dims:
-        if dim not in coords:
-            source = next(a for a in arguments.values() if dim in a.coords)
-            coord = source.coords[dim]
-            coords[dim] = (dim, coord.values, coord.attrs)
+            if array.dims != (name,):
+                raise ValueError(
+                    f"{name!r} names a swept dimension, but parameter {name} itself does not "
+                    f"run along it alone (its dims: {array.dims}); give that dimension "
+                    "another name"
+                )
+            continue
+        coords[name] = (array.dims, array.values, array.attrs)
+    return coords
+
+
+def output_units(outputs: list[str], units: list[str], square: bool = False) -> str:
+    """The ``units`` attribute of results for ``outputs``, whose units are ``units``.
+
+    The output's unit where every selected output has the same one.  An
+    xarray attribute cannot vary along the ``output`` dimension (the
+    ``output_unit`` coordinate holds the units one by one), so otherwise it
+    names each unit with its outputs, e.g. ``"m/s (heave_velocity), m
+    (front_deflection, rear_deflection)"``: a plot label that cannot be misread.
+    """
+
+    def shown(unit: str) -> str:
+        if not square:
+            return unit
+        return f"({unit})^2" if any(c in unit for c in " /*") else f"{unit}^2"
+
+    by_unit: dict[str, list[str]] = {}
+    for output, unit in zip(outputs, units, strict=True):
+        by_unit.setdefault(unit, []).append(output)
+    if len(by_unit) == 1:
+        return shown(units[0])
+    return ", ".join(f"{shown(unit)} ({', '.join(names)})" for unit, names in by_unit.items())
+
+
+def _dataset(m, values, input_names, output_names, arguments, dims) -> xr.Dataset:
+    unit_of = {y.name: y.unit for y in m.outputs}
+    units = [unit_of[y] for y in output_names]
+    coords = _coordinates(input_names, output_names, units, arguments, dims)
     mean_square = xr.DataArray(
         values,
         dims=("input", "output", *dims),
@@ -318,13 +364,15 @@ def _dataset(m, values, input_names, output_names, arguments, dims) -> xr.Datase
         name="mean_square",
         attrs={
             "long_name": "mean square response, S0 * integral |H(jw)|^2 dw",
-            "units": "square of output_unit",
+            "units": output_units(output_names, units, square=True),
         },
     )
     rms = (
         np.sqrt(mean_square)
         .rename("rms")
-        .assign_attrs(long_name="root mean square response", units="output_unit")
+        .assign_attrs(
+            long_name="root mean square response", units=output_units(output_names, units)
+        )
     )
     return xr.Dataset(
         {"mean_square": mean_square, "rms": rms},

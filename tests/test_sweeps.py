@@ -45,6 +45,71 @@ def test_values_equal_mean_square_on_the_same_points() -> None:
     np.testing.assert_array_equal(ds.rms.values, np.sqrt(expected))
 
 
+def test_dataarray_with_dims_but_no_coordinates() -> None:
+    # xr.DataArray(values, dims="c") is the commonest way to write a swept
+    # parameter; its dimension stays unlabelled, as xarray leaves it.
+    values = np.linspace(300.0, 3000.0, 6)
+    c = xr.DataArray(values, dims="c")
+    k = xr.DataArray([1.5e4, 2.5e4], dims="k")
+    expected = halfcar.mean_square(
+        "half_car_2dof",
+        k_s2=k.values[:, None],
+        c_on1=values,
+        c_off1=values,
+        c_on2=values,
+        c_off2=values,
+    )
+    for chunks in (None, {"c": 4}):
+        ds = halfcar.sweep(
+            "half_car_2dof", chunks=chunks, k_s2=k, c_on1=c, c_off1=c, c_on2=c, c_off2=c
+        )
+        assert ds.mean_square.dims == ("input", "output", "k", "c")
+        assert "c" not in ds.indexes and "k" not in ds.indexes
+        np.testing.assert_array_equal(ds.c_on1.values, values)
+        np.testing.assert_array_equal(ds.mean_square.values, expected)
+    # Unlabelled on one argument and labelled on another: the label is used.
+    labelled = halfcar.sweep(
+        "half_car_2dof", c_on1=c, c_off1=halfcar.axis("c", values), c_on2=c, c_off2=c
+    )
+    np.testing.assert_array_equal(labelled.c.values, values)
+    with pytest.raises(ValueError, match="conflicting dimension sizes"):
+        halfcar.sweep("half_car_2dof", c_on1=c, c_off1=c[:4], c_on2=c, c_off2=c)
+    with pytest.raises(ValueError, match="names a swept dimension"):
+        halfcar.sweep(
+            "half_car_2dof",
+            c_on1=xr.DataArray(values, dims="c_off1"),
+            c_off1=100.0,
+            c_on2=c,
+            c_off2=c,
+        )
+
+
+def test_units_attribute_is_each_outputs_own() -> None:
+    c = halfcar.axis("c", np.linspace(300.0, 3000.0, 4))
+    damping = dict(c_on1=c, c_off1=c, c_on2=c, c_off2=c)
+    units = {y.name: y.unit for y in halfcar.model("half_car_2dof").outputs}
+    for name, unit in units.items():
+        one = halfcar.sweep("half_car_2dof", output=name, **damping)
+        assert one.rms.attrs["units"] == unit == str(one.output_unit.values)
+    deflections = halfcar.sweep(
+        "half_car_2dof", output=["front_deflection", "rear_deflection"], **damping
+    )
+    assert deflections.rms.attrs["units"] == "m"
+    assert deflections.mean_square.attrs["units"] == "m^2"
+    every = halfcar.sweep("half_car_2dof", **damping)
+    label = every.rms.attrs["units"]
+    assert "output_unit" not in label
+    for name, unit in units.items():
+        assert f"{unit} (" in label and name in label
+    assert "(m/s)^2 (heave_velocity)" in every.mean_square.attrs["units"]
+    # What xarray's .plot() puts on the axis.
+    from xarray.plot.utils import label_from_attrs
+
+    assert label_from_attrs(
+        halfcar.sweep("half_car_2dof", output="pitch_velocity", **damping).rms
+    ).endswith("[rad/s]")
+
+
 def test_dims_coords_and_units() -> None:
     ds = halfcar.sweep("half_car_2dof", **paper_sweep_parameters())
     assert ds.mean_square.dims == PAPER_DIMS and ds.rms.shape == (2, 4, 4, 2, 96)
