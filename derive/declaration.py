@@ -1,7 +1,7 @@
 """The data a model is declared with.
 
 A model is plain data: names, units, descriptions, defaults and its linear
-equations of motion written as text the way ``MODEL.md`` writes them.  Nothing
+equations of motion written as text the way ``docs/model.md`` writes them.  Nothing
 here knows SymPy; :mod:`derive.state_space` turns the text into matrices.  The
 declaration is the project's single source of truth for parameter names,
 symbols, units, defaults and descriptions: the manifest, the C kernels, the

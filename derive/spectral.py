@@ -2,7 +2,7 @@
 
 With ``N(s) = sum_j c_j s^j`` (``j < n``) and monic Hurwitz ``D(s)`` of order
 ``n``, ``|N(jw)|^2 = a_1 w^(2n-2) + a_2 w^(2n-4) + ... + a_n`` (paper Eq. 7,
-with ``MODEL.md``'s sign erratum to its denominator) and
+with the sign erratum of ``docs/model.md`` to its denominator) and
 
     integral over w in (-inf, inf) of |N(jw)/D(jw)|^2 dw = pi * P(a, b) / Q(b).
 
@@ -39,7 +39,7 @@ def a_from_c(c: tuple[sp.Expr, ...]) -> tuple[sp.Expr, ...]:
 
     The coefficient of ``w^(2m)`` is ``(-1)^m sum_(i+j=2m) (-1)^j c_i c_j``;
     for ``n = 4`` this gives ``a_1 = c_3^2``, ``a_2 = c_2^2 - 2 c_1 c_3``,
-    ``a_3 = c_1^2 - 2 c_0 c_2``, ``a_4 = c_0^2`` (paper Eq. 7 / ``MODEL.md``).
+    ``a_3 = c_1^2 - 2 c_0 c_2``, ``a_4 = c_0^2`` (paper Eq. 7 / ``docs/model.md``).
     """
     n = len(c)
     a = []

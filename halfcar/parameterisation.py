@@ -3,7 +3,7 @@
 Ihsan et al. (2009), Section 2, sweep the suspension by a stiffness ratio
 ``r_k`` against a tyre stiffness ``k_t`` and a damping ratio ``zeta_s``, with
 semi-active dampers set from the passive ``c_s`` by fixed ratios.  The paper
-leaves the conventions open; ``MODEL.md`` pins them and they are arguments here:
+leaves the conventions open; ``docs/model.md`` pins them and they are arguments here:
 
 - ``r_k = k_t / k_s``, the same front and rear, so a larger ``r_k`` is a
   softer spring: ``k_s1 = k_s2 = k_t / r_k``.
@@ -22,7 +22,7 @@ import numpy as np
 
 from halfcar.catalogue import model
 
-# Paper Section 2 and MODEL.md: tyre stiffness and the semi-active ratios.
+# Paper Section 2 and docs/model.md: tyre stiffness and the semi-active ratios.
 TYRE_STIFFNESS = 175000.0  # N/m
 ON_RATIO = 2.2
 OFF_RATIO = 0.2

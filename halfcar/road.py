@@ -6,7 +6,7 @@ Driven at speed ``V``, the vertical input velocity of such a road is white in
 time: its one-sided density per Hz is ``(2 pi)^2 n0^2 G_d(n0) V``, so the
 two-sided density per rad/s the evaluator takes as ``S0`` is
 
-    S0 = pi n0^2 G_d(n0) V            (MODEL.md)
+    S0 = pi n0^2 G_d(n0) V            (docs/model.md)
 
 in (m/s)^2 per rad/s.  The class values are the geometric means of the
 standard's class bounds: A = 16e-6 m^3, each class 4 times the one before.

@@ -4,7 +4,7 @@
 closed form) in exact rational arithmetic at the float64 parameter values,
 so it measures what the kernels lose to rounding alone.  ``mp_lyapunov`` is an
 independent route at 50 digits: the Lyapunov equation of the state matrices
-typed in from MODEL.md (as in reference_models), solved by mpmath.
+typed in from docs/model.md (as in reference_models), solved by mpmath.
 """
 
 from __future__ import annotations
@@ -71,7 +71,7 @@ def mp_lyapunov(values: dict[str, float], input_type: str, digits: int = 50) -> 
 
 
 def _mp_matrices(p: dict[str, float], input_type: str):
-    """MODEL.md's state matrices at ``digits`` digits (as reference_models types them)."""
+    """docs/model.md's state matrices at ``digits`` digits (as reference_models types them)."""
     mp = {k: mpmath.mpf(v) for k, v in p.items()}
     m, inertia, k1, k2 = mp["m_s"], mp["I_yy"], mp["k_s1"], mp["k_s2"]
     lf, lr = mp["l_f"], mp["l_r"]

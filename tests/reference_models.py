@@ -1,4 +1,4 @@
-"""Independent numerical references, written by hand from MODEL.md.
+"""Independent numerical references, written by hand from docs/model.md.
 
 Nothing here uses the derivation or the a/b coefficients: the state matrices
 are typed in from the equations of motion, and the mean square is computed
@@ -11,7 +11,7 @@ import numpy as np
 import scipy.integrate
 import scipy.linalg
 
-# Paper Table 2 (MODEL.md), typed in here rather than read from the model,
+# Paper Table 2 (docs/model.md), typed in here rather than read from the model,
 # so a wrong default in the declaration fails the tests.
 TABLE2 = {
     "m_s": 730.0,

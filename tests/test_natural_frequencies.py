@@ -1,4 +1,4 @@
-"""Undamped natural frequencies of Table 2's car: 5.0604 and 7.2618 rad/s (MODEL.md)."""
+"""Undamped natural frequencies of Table 2's car: 5.0604 and 7.2618 rad/s (docs/model.md)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """Half-car 2-DOF model with linearised semi-active (skyhook) dampers.
 
 Ihsan et al. (2009), Fig. 1, Eq. 1-4 and Table 2, as restated and corrected in
-``MODEL.md``: paper Eq. 2 writes ``kr1`` for the rear stiffness, which is
+``docs/model.md``: paper Eq. 2 writes ``kr1`` for the rear stiffness, which is
 ``k_s2``.  Passive suspension is the special case ``c_on = c_off``.
 """
 
@@ -118,7 +118,7 @@ MODEL = Model(
         Output("rear_deflection", "x4", "x_4", "m", "rear suspension deflection"),
     ),
     definitions={
-        # Suspension forces on the body, positive down (MODEL.md; paper Eq. 1-2):
+        # Suspension forces on the body, positive down (docs/model.md; paper Eq. 1-2):
         # spring, skyhook part on the corner's absolute velocity, and the
         # passive part's direct feed of the input velocity.
         "F1": "k_s1*x3 + c_on1*(x1 - l_f*x2) - c_off1*v_in1",
