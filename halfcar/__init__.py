@@ -12,7 +12,7 @@ neither SymPy nor Jinja2.
 np.float64(...)
 """
 
-from halfcar import road
+from halfcar import frequency_response, road
 from halfcar.catalogue import Model, Parameter, model, models
 from halfcar.evaluate import coefficients, mean_square, rms
 from halfcar.parameterisation import paper_parameters
@@ -29,8 +29,10 @@ def __getattr__(name: str):
         try:
             module = importlib.import_module(_LAZY[name])
         except ModuleNotFoundError as exc:
+            from halfcar.extras import install_hint
+
             raise ImportError(
-                f"halfcar.{name} needs {exc.name}: pip install 'halfcar-rms[sweep]'"
+                f"halfcar.{name} needs {exc.name}, which is not installed: " + install_hint("sweep")
             ) from None
         return getattr(module, name)
     raise AttributeError(f"module 'halfcar' has no attribute {name!r}")
@@ -41,6 +43,7 @@ __all__ = [
     "Parameter",
     "axis",
     "coefficients",
+    "frequency_response",
     "mean_square",
     "model",
     "models",

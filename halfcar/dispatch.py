@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import functools
 import os
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -29,7 +28,11 @@ def available_cores() -> int:
 
 
 @functools.lru_cache(maxsize=4)
-def _pool(workers: int) -> ThreadPoolExecutor:
+def _pool(workers: int):
+    # Imported here: concurrent.futures (and logging with it) is a few ms of
+    # `import halfcar` that single-threaded calls never need.
+    from concurrent.futures import ThreadPoolExecutor
+
     return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="halfcar")
 
 
@@ -52,9 +55,7 @@ def readable_inputs(arrays: list[np.ndarray], out: np.ndarray) -> list[np.ndarra
     was written (numpy's rule for ufuncs).  Copies are of the arguments as
     given, never of their broadcast shape.
     """
-    return [
-        a.copy() if not a.flags.aligned or np.may_share_memory(a, out) else a for a in arrays
-    ]
+    return [a.copy() if not a.flags.aligned or np.may_share_memory(a, out) else a for a in arrays]
 
 
 def run(

@@ -7,8 +7,9 @@ unit-carrying dimensions.  Eager sweeps compute in place in one array; with
 compiled evaluator, so reductions over huge grids stream through memory and
 run unchanged on a ``dask.distributed`` cluster.
 
-Needs xarray (and dask for ``chunks=``, tqdm for progress):
-``pip install 'halfcar-rms[sweep]'``.
+Needs xarray (and dask for ``chunks=``, tqdm for progress): the ``sweep``
+extra, ``pip install '.[sweep]'`` from a checkout (``halfcar.extras`` names
+the packages); ``distributed`` as well for clusters (the ``cluster`` extra).
 """
 
 from __future__ import annotations
