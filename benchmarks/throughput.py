@@ -258,21 +258,31 @@ def quadrature(p: dict) -> np.ndarray:
     )
 
 
-def startup() -> tuple[float, float]:
-    """Seconds for ``import halfcar`` and for the first call after it, in a new process."""
+def startup(runs: int = 9) -> tuple[float, float, float]:
+    """Median seconds, each in a new process, for ``import numpy`` alone, for
+    ``import halfcar`` (numpy included), and for the first call after it.
+
+    Medians, not minima: a user's import is a typical one.  numpy's own import
+    is most of halfcar's, so it is measured beside it in the same run.
+    """
     code = (
         "import time; t0 = time.perf_counter(); import halfcar; t1 = time.perf_counter(); "
         "halfcar.mean_square('half_car_2dof', c_on1=980, c_off1=980, c_on2=980, c_off2=980); "
         "t2 = time.perf_counter(); print(t1 - t0, t2 - t1)"
     )
-    runs = []
-    for _ in range(5):
-        out = subprocess.run(
-            [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT
-        )
-        runs.append([float(x) for x in out.stdout.split()])
-    best = np.min(np.array(runs), axis=0)
-    return float(best[0]), float(best[1])
+    numpy_only = (
+        "import time; t0 = time.perf_counter(); import numpy; print(time.perf_counter() - t0)"
+    )
+    halfcar_runs, numpy_runs = [], []
+    for _ in range(runs):
+        for source, into in ((code, halfcar_runs), (numpy_only, numpy_runs)):
+            out = subprocess.run(
+                [sys.executable, "-c", source], capture_output=True, text=True, check=True, cwd=ROOT
+            )
+            into.append([float(x) for x in out.stdout.split()])
+    numpy_s = float(np.median(np.array(numpy_runs)[:, 0]))
+    import_s, first_s = np.median(np.array(halfcar_runs), axis=0)
+    return numpy_s, float(import_s), float(first_s)
 
 
 def machine() -> str:
@@ -359,9 +369,10 @@ def main(argv: list[str] | None = None) -> int:
     default = fast[0]
     results = fast + slow
     print(table(results, default.rate))
-    import_s, first_s = startup()
+    numpy_s, import_s, first_s = startup()
     print(
-        f"\nimport halfcar: {import_s * 1e3:.1f} ms; first call after import: "
+        f"\nimport halfcar (median of 9 new processes): {import_s * 1e3:.1f} ms, of which "
+        f"import numpy alone takes {numpy_s * 1e3:.1f} ms; first call after import: "
         f"{first_s * 1e3:.2f} ms"
     )
 
