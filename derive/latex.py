@@ -5,6 +5,12 @@ the tests can parse the LaTeX back and compare.  Symbols are the model's own
 (``derive/models``); long right-hand sides are broken between terms into
 lines of bounded width, products over a common denominator are shown as
 ``\\frac{1}{den} ( ... )`` so the numerator can break.
+
+Headings and paragraphs are prose in the form :mod:`derive.prose` renders:
+math in ``$...$``, code in backquotes.  A declaration's plain-text
+descriptions name symbols by their identifiers (``v_in1``, ``c_s``); here
+those become the symbols' math (``$v_{\\mathrm{in}1}$``), so a document names
+each quantity one way.
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ from derive.state_space import DOT, definitions, namespace, parse
 # Visible characters per line, estimated from the LaTeX (see _visible_width):
 # conservative for an A4 page with 2 cm margins at 10 pt.
 LINE_WIDTH = 62
+OMEGA = "\\omega"
 
 
 @dataclass(frozen=True)
@@ -41,6 +48,8 @@ class Equation:
 
 @dataclass(frozen=True)
 class Section:
+    """A heading, a paragraph (both prose) and the equations under them."""
+
     title: str
     text: str
     equations: tuple[Equation, ...] = ()
@@ -48,12 +57,20 @@ class Section:
 
 @dataclass
 class Document:
+    """What both documents show, headings and paragraphs as prose (:mod:`derive.prose`)."""
+
     name: str
     title: str
     source: str
     parameters: list[dict] = field(default_factory=list)
     sections: list[Section] = field(default_factory=list)
     symbols: dict[sp.Symbol, str] = field(default_factory=dict)
+    parameters_heading: str = "Parameters"
+    parameter_columns: tuple[str, ...] = ("Symbol", "Meaning", "Unit", "Default")
+
+    def headings(self) -> list[str]:
+        """Every heading the documents print, in order: the title first."""
+        return [self.title, self.parameters_heading, *(s.title for s in self.sections)]
 
 
 def _visible_width(latex: str) -> int:
@@ -142,6 +159,66 @@ def _dots(derived: DerivedModel) -> dict:
     return {"replace": replace, "names": names}
 
 
+# An identifier in a declaration's text that names a symbol: one letter, an
+# underscore, a subscript (``c_s``, ``v_in1``).
+_IDENTIFIER = r"[A-Za-z]_[A-Za-z0-9]+"
+
+
+def _identifier_math(name: str) -> str:
+    """``v_in1`` -> ``v_{\\mathrm{in}1}``: a word in a subscript upright, as the models write it."""
+    base, _, subscript = name.partition("_")
+    letters, digits = re.fullmatch(r"([A-Za-z]*)(\w*)", subscript).groups()
+    if len(letters) > 1:
+        letters = f"\\mathrm{{{letters}}}"
+    return f"{base}_{{{letters}{digits}}}"
+
+
+def describe(text: str, symbols: dict[str, str]) -> str:
+    """A declaration's plain ``text`` as prose: identifiers, and relations between them, as math.
+
+    ``symbols`` maps the model's names to their LaTeX; an identifier it does
+    not declare (``c_s``, ``v_in``) is written as :func:`_identifier_math` gives.
+    A run such as ``v_in1 = v_in, v_in2 = -v_in`` becomes one formula per
+    relation: ``$v_{\\mathrm{in}1} = v_{\\mathrm{in}}$, $v_{\\mathrm{in}2} = -v_{\\mathrm{in}}$``.
+    """
+    # Declared names that look like identifiers (a digit or an underscore), so
+    # that a one-letter name never captures an ordinary word.
+    declared = sorted((n for n in symbols if re.search(r"[\d_]", n)), key=len, reverse=True)
+    identifier = "|".join([*map(re.escape, declared), _IDENTIFIER])
+    identifier = rf"(?<![\w.])(?:{identifier})(?!\w)"
+    operand = rf"(?:-\s*)?(?:{identifier}|\d+(?:\.\d+)?)"
+    relation = re.compile(rf"{identifier}(?:\s*[-=+*/<>]\s*{operand})*")
+
+    def as_math(match: re.Match) -> str:
+        body = re.sub(
+            identifier,
+            lambda m: symbols.get(m.group()) or _identifier_math(m.group()),
+            match.group(),
+        )
+        return "$" + body.replace("*", " ") + "$"
+
+    return relation.sub(as_math, text)
+
+
+def unit_prose(unit: str) -> str:
+    """A unit as upright math, ``kg m^2`` -> ``$\\mathrm{kg\\ m^{2}}$``; anything else as text."""
+    if not re.fullmatch(r"[A-Za-z]+(\^-?\d+)?([ /][A-Za-z]+(\^-?\d+)?)*", unit):
+        return unit
+    body = re.sub(r"\^(-?\d+)", r"^{\1}", unit)
+    # A control space, not \, (GitHub's Markdown drops the backslash of \,).
+    return f"$\\mathrm{{{body.replace(' ', chr(92) + ' ')}}}$"
+
+
+def _power(variable: str, k: int) -> str:
+    return "" if k == 0 else variable if k == 1 else f"{variable}^{{{k}}}"
+
+
+def _polynomial(terms: list[str]) -> str:
+    """``t_1 + t_2 + \\dots + t_n``, every term shown where there are three or fewer."""
+    shown = terms if len(terms) <= 3 else [*terms[:2], "\\dots", terms[-1]]
+    return " + ".join(term.strip() for term in shown)
+
+
 def document(derived: DerivedModel) -> Document:
     """Everything the documents show for ``derived``, in the order they show it."""
     model, n = derived.model, derived.order
@@ -150,20 +227,25 @@ def document(derived: DerivedModel) -> Document:
     all_names = (
         names | dots["names"] | {sp.Symbol(k): sp.latex(sp.Symbol(k)) for k in model.definitions}
     )
-    doc = Document(model.name, model.title, model.source, symbols=all_names)
+    by_name = {str(symbol): shown for symbol, shown in all_names.items()}
+
+    def prose(text: str) -> str:
+        return describe(text, by_name)
+
+    doc = Document(model.name, prose(model.title), prose(model.source), symbols=all_names)
     doc.parameters = [
         {
             "symbol": p.symbol,
             "name": p.name,
-            "description": p.description,
-            "unit": p.unit,
+            "description": prose(p.description),
+            "unit": unit_prose(p.unit),
             "default": "given" if p.default is None else f"{p.default:g}",
         }
         for p in model.parameters
     ]
     ns = namespace(model)
     equations = [
-        Equation(name, break_lines(value, all_names), value, sp.Symbol(name))
+        Equation(all_names[sp.Symbol(name)], break_lines(value, all_names), value, sp.Symbol(name))
         for name, value in definitions(model, ns).items()
     ]
     for text in model.equations:
@@ -177,7 +259,7 @@ def document(derived: DerivedModel) -> Document:
     doc.sections.append(
         Section(
             "Equations of motion",
-            f"As declared in derive/models/{model.name}.py, after {model.source}.",
+            f"As declared in `derive/models/{model.name}.py`, after {doc.source}.",
             tuple(equations),
         )
     )
@@ -196,7 +278,9 @@ def document(derived: DerivedModel) -> Document:
             "State matrix",
             "The nonzero entries of $A$ in $\\dot{x} = A x + B v_{\\mathrm{in}}$, "
             "states "
-            + ", ".join(f"${s.symbol}$ ({s.description}, {s.unit})" for s in model.states)
+            + ", ".join(
+                f"${s.symbol}$ ({prose(s.description)}, {unit_prose(s.unit)})" for s in model.states
+            )
             + ".",
             tuple(entries),
         )
@@ -231,7 +315,7 @@ def document(derived: DerivedModel) -> Document:
         Section(
             "Inputs and outputs",
             "$B$ for each input type ("
-            + "; ".join(f"{t.name}: {t.description}" for t in model.input_types)
+            + "; ".join(f"{t.name}: {prose(t.description)}" for t in model.input_types)
             + "), and each output $y = C x$.",
             tuple(inputs + outputs),
         )
@@ -241,14 +325,17 @@ def document(derived: DerivedModel) -> Document:
         Equation(f"b_{{{k + 1}}}", break_lines(_display(b), names), b)
         for k, b in enumerate(derived.transfer.b)
     ]
+    characteristic = _polynomial(
+        [_power("s", n)] + [f"b_{{{k}}} {_power('s', n - k)}" for k in range(1, n + 1)]
+    )
     doc.sections.append(
         Section(
             "Denominator",
-            f"Every transfer function shares $D(s) = \\det(sI - A) = s^{n} + "
-            f"b_1 s^{n - 1} + \\dots + b_{n}$.",
+            f"Every transfer function shares $D(s) = \\det(sI - A) = {characteristic}$.",
             tuple(denominator),
         )
     )
+    numerator = _polynomial([f"c_{{{j}}} {_power('s', j)}" for j in range(n)])
     for t, y in derived.pairs:
         coefficients = [
             Equation(f"c_{{{j}}}", break_lines(_display(c), names), c)
@@ -257,8 +344,8 @@ def document(derived: DerivedModel) -> Document:
         doc.sections.append(
             Section(
                 f"Numerator: {t} input, {y.replace('_', ' ')}",
-                f"$N(s) = c_0 + c_1 s + \\dots + c_{n - 1} s^{n - 1}$ of "
-                f"{y.replace('_', ' ')} per input velocity $v_{{\\mathrm{{in}}}}$, over $D(s)$.",
+                f"$N(s) = {numerator}$ of {y.replace('_', ' ')} per input velocity "
+                "$v_{\\mathrm{in}}$, over $D(s)$.",
                 tuple(coefficients),
             )
         )
@@ -267,16 +354,19 @@ def document(derived: DerivedModel) -> Document:
     a_eqs = [
         Equation(f"a_{{{k + 1}}}", (sp.latex(a),), a) for k, a in enumerate(spectral.a_from_c(c))
     ]
+    spectrum = (
+        "$|H(j\\omega)|^2 = ("
+        + _polynomial([f"a_{{{k}}} {_power(OMEGA, 2 * (n - k))}" for k in range(1, n + 1)])
+        + ") / |D(j\\omega)|^2$"
+    )
     doc.sections.append(
         Section(
-            "Coefficients of |H|^2",
-            f"$|H(j\\omega)|^2 = (a_1 \\omega^{{{2 * n - 2}}} + \\dots + a_{n}) / "
-            "|D(j\\omega)|^2$ (paper Eq. 7). Its denominator is $(\\omega^4 - b_2 \\omega^2 + "
+            "Coefficients of $|H(j\\omega)|^2$",
+            f"{spectrum} (paper Eq. 7). Its denominator is $(\\omega^4 - b_2 \\omega^2 + "
             "b_4)^2 + (b_1 \\omega^3 - b_3 \\omega)^2$: the paper prints $+ b_3 \\omega$, a "
             "typo (MODEL.md)."
             if n == 4
-            else f"$|H(j\\omega)|^2 = (a_1 \\omega^{{{2 * n - 2}}} + \\dots + a_{n}) / "
-            "|D(j\\omega)|^2$, as paper Eq. 7 for order 4.",
+            else f"{spectrum}, as paper Eq. 7 for order 4.",
             tuple(a_eqs),
         )
     )
@@ -296,7 +386,8 @@ def document(derived: DerivedModel) -> Document:
             ),
             (
                 Equation(
-                    "\\int_{-\\infty}^{\\infty} |H(j\\omega)|^2 \\, d\\omega",
+                    # A control space, not \\, (GitHub's Markdown drops the backslash of \\,).
+                    "\\int_{-\\infty}^{\\infty} |H(j\\omega)|^2 \\ d\\omega",
                     break_lines(closed, {}),
                     closed,
                 ),

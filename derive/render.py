@@ -17,6 +17,7 @@ from derive.derivation import DerivedModel
 from derive.kernel_context import model_context
 from derive.latex import document
 from derive.magnitude import magnitude_range
+from derive.prose import markdown_prose, tex_code, tex_prose
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
 CSRC = Path(__file__).resolve().parent.parent / "csrc"
@@ -34,34 +35,10 @@ def environment(templates: Path = TEMPLATES) -> jinja2.Environment:
     )
     env.filters["pretty_json"] = lambda value: json.dumps(value, indent=2, ensure_ascii=False)
     env.filters["c_string"] = c_string_literal
-    env.filters["tex"] = tex_escape
     env.filters["tex_prose"] = tex_prose
+    env.filters["tex_code"] = tex_code
+    env.filters["markdown_prose"] = markdown_prose
     return env
-
-
-def tex_prose(text: str) -> str:
-    """Prose with ``$...$`` math: the math kept, the rest escaped for LaTeX."""
-    parts = text.split("$")
-    if len(parts) % 2 == 0:
-        raise ValueError(f"unbalanced $ in {text!r}")
-    return "$".join(part if k % 2 else tex_escape(part) for k, part in enumerate(parts))
-
-
-def tex_escape(text: str) -> str:
-    """Plain text safe in LaTeX (units, descriptions, titles)."""
-    table = {
-        "\\": r"\textbackslash{}",
-        "&": r"\&",
-        "%": r"\%",
-        "$": r"\$",
-        "#": r"\#",
-        "_": r"\_",
-        "{": r"\{",
-        "}": r"\}",
-        "~": r"\textasciitilde{}",
-        "^": r"\textasciicircum{}",
-    }
-    return "".join(table.get(ch, ch) for ch in text)
 
 
 def c_string_literal(text: str) -> str:
