@@ -364,7 +364,7 @@ def document(derived: DerivedModel) -> Document:
             "Coefficients of $|H(j\\omega)|^2$",
             f"{spectrum} (paper Eq. 7). Its denominator is $(\\omega^4 - b_2 \\omega^2 + "
             "b_4)^2 + (b_1 \\omega^3 - b_3 \\omega)^2$: the paper prints $+ b_3 \\omega$, a "
-            "typo (MODEL.md)."
+            "typo (errata in `docs/model.md`)."
             if n == 4
             else f"{spectrum}, as paper Eq. 7 for order 4.",
             tuple(a_eqs),
