@@ -194,8 +194,10 @@ def model(name: str | Model) -> Model:
 
     Raises
     ------
-    KeyError
+    ValueError
         If there is no such model; the message lists the valid names.
+    TypeError
+        If ``name`` is neither a str nor a :class:`Model`.
     """
     if isinstance(name, Model):
         return name
@@ -204,4 +206,4 @@ def model(name: str | Model) -> Model:
     try:
         return _MODELS[name]
     except KeyError:
-        raise KeyError(f"unknown model {name!r}; valid models: {', '.join(_MODELS)}") from None
+        raise ValueError(f"unknown model {name!r}; valid models: {', '.join(_MODELS)}") from None

@@ -114,10 +114,8 @@ def mean_square(
 
     Raises
     ------
-    KeyError
-        Unknown model.
     ValueError
-        Unknown input or output; shapes that do not broadcast; a bad ``out``
+        Unknown model, input or output; shapes that do not broadcast; a bad ``out``
         or ``threads``; with ``errors="raise"``, a NaN or +inf result.
     TypeError
         Unknown or missing parameters; non-numeric or complex values.

@@ -25,15 +25,19 @@ Per call
 ``errors="warn"`` (default) issues one :class:`RuntimeWarning` per call with
 the counts; ``errors="raise"`` raises :class:`ValueError` naming the first
 offending point, its parameters and why; ``errors="ignore"`` says nothing.
+:func:`causes` gives every reason for one point, which ``halfcar rms`` prints
+one line each before exiting 1.
 """
 
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
+from halfcar.arguments import ArrayLike
 from halfcar.catalogue import Model
 
 Errors = Literal["warn", "raise", "ignore"]
@@ -46,22 +50,93 @@ def check_errors(errors: str) -> None:
         raise ValueError(f"errors must be one of {', '.join(map(repr, ERRORS))}, got {errors!r}")
 
 
-def _why(m: Model, values: dict[str, float], result: float) -> str:
+S0_UNIT = "(m/s)^2 per rad/s"
+"""Unit of ``S0``, the two-sided spectral density of the input velocity."""
+
+
+@dataclass(frozen=True)
+class Cause:
+    """One reason a point's results are NaN or +inf, by the rules above.
+
+    Attributes
+    ----------
+    kind
+        ``"domain"`` (NaN, a value outside the model's domain),
+        ``"unstable"`` (+inf, not asymptotically stable) or ``"overflow"``
+        (NaN, not representable).
+    parameters
+        The parameters (``"S0"`` included) the rule is about: the one value
+        outside the domain, or for ``"unstable"`` those that are <= 0
+        (possibly none: a destabilising damping law); empty for ``"overflow"``.
+    rule
+        What is wrong, e.g. ``"must be > 0"``.
+    """
+
+    kind: Literal["domain", "unstable", "overflow"]
+    parameters: tuple[str, ...]
+    rule: str
+
+    @property
+    def result(self) -> str:
+        """``"NaN"`` or ``"+inf"``: what the cause gives."""
+        return "+inf" if self.kind == "unstable" else "NaN"
+
+
+def _domain_rule(m: Model, name: str, x: float, domain: str) -> str | None:
     low, high = m.magnitude_range
+    if not np.isfinite(x):
+        return "is not finite"
+    if domain == "positive" and not x > 0:
+        return "must be > 0"
+    if x != 0 and not low <= abs(x) <= high:
+        return f"is outside the admissible magnitudes [{low:.3g}, {high:.3g}]"
+    return None
+
+
+def causes(m: Model, values: dict[str, float], results: ArrayLike) -> list[Cause]:
+    """Every reason the ``results`` of one point are NaN or +inf; empty if all are finite.
+
+    Parameters
+    ----------
+    m
+        The model.
+    values
+        The point's value of every parameter, in its unit, and ``S0``
+        (default 1) in :data:`S0_UNIT`.
+    results
+        The point's results (any number of outputs).
+    """
+    results = np.asarray(results, dtype=np.float64)
+    if np.all(np.isfinite(results)):
+        return []
+    found = []
     for p in m.parameters:
-        x = values[p.name]
-        if not np.isfinite(x):
-            return f"{p.name} = {x} is not finite"
-        if p.domain == "positive" and not x > 0:
-            return f"{p.name} = {x!r} must be > 0"
-        if x != 0 and not low <= abs(x) <= high:
-            return f"{p.name} = {x!r} is outside the admissible magnitudes [{low:.3g}, {high:.3g}]"
+        rule = _domain_rule(m, p.name, values[p.name], p.domain)
+        if rule is not None:
+            found.append(Cause("domain", (p.name,), rule))
     S0 = values.get("S0", 1.0)
     if not (np.isfinite(S0) and S0 >= 0):
-        return f"S0 = {S0!r} must be finite and >= 0"
-    if result == np.inf:
-        return "the system is not asymptotically stable (D(s) is not Hurwitz)"
-    return "the mean square overflows the double range"
+        found.append(Cause("domain", ("S0",), "must be finite and >= 0"))
+    if found:
+        return found
+    if np.any(results == np.inf):
+        nonpositive = tuple(p.name for p in m.parameters if values[p.name] <= 0)
+        found.append(
+            Cause("unstable", nonpositive, "not asymptotically stable (D(s) is not Hurwitz)")
+        )
+    if np.any(np.isnan(results)):
+        found.append(Cause("overflow", (), "the mean square overflows the double range"))
+    return found
+
+
+def _why(m: Model, values: dict[str, float], result: float) -> str:
+    cause = causes(m, values, result)[0]
+    if cause.kind == "domain":
+        (name,) = cause.parameters
+        return f"{name} = {values.get(name, 1.0)!r} {cause.rule}"
+    if cause.kind == "unstable":
+        return f"the system is {cause.rule}"
+    return cause.rule
 
 
 def first_problem(
