@@ -5,6 +5,12 @@
 ``halfcar rms`` with no arguments evaluates Table 2's car (the model's
 defaults) under each of the paper's damping cases and prints the eight RMS
 values of each.
+
+Exit status: 0 on success; 1 when a result is NaN or +inf (each cause
+explained on stderr in one line, by the rules of :mod:`halfcar.problems`;
+``--errors ignore`` prints the table and exits 0) or an output is refused;
+2 for a usage error (unknown model, case or parameter, bad syntax), as
+argparse does.
 """
 
 from __future__ import annotations
@@ -13,11 +19,49 @@ import argparse
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 
+from halfcar import problems
 from halfcar.catalogue import Model, model, models
 from halfcar.evaluate import mean_square
+from halfcar.staging import MARKER
+
+USAGE_ERROR = 2
+"""Exit status of a usage error, as argparse's."""
+RESULT_ERROR = 1
+"""Exit status when a result is NaN or +inf, or an output is refused."""
+
+
+def _usage_error(command: str, message: str) -> NoReturn:
+    """Say what is wrong in one line and exit with :data:`USAGE_ERROR`."""
+    print(f"halfcar {command}: error: {message}", file=sys.stderr)
+    raise SystemExit(USAGE_ERROR)
+
+
+def _find_model(command: str, name: str) -> Model:
+    try:
+        return model(name)
+    except ValueError as exc:
+        _usage_error(command, str(exc))
+
+
+class _Version(argparse.Action):
+    """``--version``: the installed distribution's version, looked up only when asked."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs) -> None:
+        super().__init__(option_strings, dest, nargs=0, help="print the version and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None) -> NoReturn:
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            text = version("halfcar-rms")
+        except PackageNotFoundError:  # pragma: no cover - running from an uninstalled tree
+            text = "unknown (halfcar-rms is not installed)"
+        print(f"halfcar {text}")
+        parser.exit()
 
 
 def _assignment(text: str) -> tuple[str, float]:
@@ -35,7 +79,7 @@ def _columns(m: Model, cases: list[str], overrides: dict[str, float]) -> list[tu
     missing = [p.name for p in m.parameters if p.required and p.name not in overrides]
     if not cases and missing:
         if not m.cases:
-            raise SystemExit(f"halfcar: model {m.name!r} needs {', '.join(missing)} (--set)")
+            _usage_error("rms", f"model {m.name!r} needs {', '.join(missing)} (--set)")
         cases = [c.name for c in m.cases]
     if not cases:
         return [("given", dict(overrides))]
@@ -44,13 +88,52 @@ def _columns(m: Model, cases: list[str], overrides: dict[str, float]) -> list[tu
         try:
             case = m.case(name)
         except KeyError as exc:
-            raise SystemExit(f"halfcar: {exc.args[0]}") from None
+            _usage_error("rms", exc.args[0])
         columns.append((name, {**case.values, **overrides}))
     return columns
 
 
-def _format_table(m: Model, columns: list[tuple[str, dict]], S0: float, square: bool) -> str:
-    values = [mean_square(m, S0=S0, **params) for _, params in columns]
+def _evaluate(m: Model, columns: list[tuple[str, dict]], S0: float) -> list[np.ndarray]:
+    """Mean squares (input, output) of each column; NaN and +inf are explained separately."""
+    return [mean_square(m, S0=S0, errors="ignore", **params) for _, params in columns]
+
+
+def _quantity(m: Model, name: str, value: float) -> str:
+    units = {p.name: p.unit for p in m.parameters} | {"S0": problems.S0_UNIT}
+    return f"{name} = {value:g} {units[name]}"
+
+
+def _cause_line(m: Model, cause: problems.Cause, values: dict[str, float]) -> str:
+    """The parameters of ``cause`` with their values and units, its rule and its result."""
+    named = ", ".join(_quantity(m, name, values[name]) for name in cause.parameters)
+    if cause.kind == "unstable" and not named:
+        return f"{cause.rule}, with no parameter <= 0 (the damping law destabilises it); +inf"
+    return f"{named}: {cause.rule}; {cause.result}" if named else f"{cause.rule}; {cause.result}"
+
+
+def _where(labels: list[str], total: int) -> str:
+    if total > 3 and len(labels) == total:
+        return f"all {total} cases"
+    return ("case " if len(labels) == 1 else "cases ") + ", ".join(labels)
+
+
+def explain(
+    m: Model, columns: list[tuple[str, dict]], S0: float, results: list[np.ndarray]
+) -> list[str]:
+    """One line per cause of a NaN or +inf result over all columns, saying where it occurs.
+
+    E.g. ``m_s = -730 kg: must be > 0; NaN in all 6 cases``.  The rules are
+    :func:`halfcar.problems.causes`.
+    """
+    found: dict[str, list[str]] = {}
+    for (label, params), result in zip(columns, results, strict=True):
+        values = {**m.defaults, **params, "S0": S0}
+        for cause in problems.causes(m, values, result):
+            found.setdefault(_cause_line(m, cause, values), []).append(label)
+    return [f"{line} in {_where(labels, len(columns))}" for line, labels in found.items()]
+
+
+def _format_table(m: Model, columns: list[tuple[str, dict]], values: list, square: bool) -> str:
     if not square:
         values = [np.sqrt(v) for v in values]
     labels = [label for label, _ in columns]
@@ -85,27 +168,37 @@ def _describe_parameters(m: Model, columns: list[tuple[str, dict]]) -> str:
 
 
 def _command_rms(args: argparse.Namespace) -> int:
-    m = model(args.model)
+    m = _find_model("rms", args.model)
     overrides = dict(args.set)
     unknown = sorted(set(overrides) - set(m.parameter_names))
     if unknown:
-        raise SystemExit(
-            f"halfcar: unknown parameter {', '.join(unknown)} for {m.name}; "
-            f"valid: {', '.join(m.parameter_names)}"
+        _usage_error(
+            "rms",
+            f"unknown parameter {', '.join(unknown)} for {m.name}; "
+            f"valid: {', '.join(m.parameter_names)}",
         )
     columns = _columns(m, args.case, overrides)
+    results = _evaluate(m, columns, args.S0)
+    problems_found = [] if args.errors == "ignore" else explain(m, columns, args.S0, results)
+    if problems_found and args.errors == "raise":
+        for line in problems_found:
+            print(f"halfcar rms: {line}", file=sys.stderr)
+        return RESULT_ERROR
     what = "mean square" if args.mean_square else "RMS"
     print(_describe_parameters(m, columns))
-    print(f"S0 = {args.S0:g} (m/s)^2 per rad/s (two-sided white input velocity)\n")
+    print(f"S0 = {args.S0:g} {problems.S0_UNIT} (two-sided white input velocity)\n")
     print(f"{what} responses")
-    print(_format_table(m, columns, args.S0, args.mean_square))
-    return 0
+    print(_format_table(m, columns, results, args.mean_square))
+    sys.stdout.flush()  # the table before the explanations, when both go to a terminal
+    for line in problems_found:
+        print(f"halfcar rms: {line}", file=sys.stderr)
+    return RESULT_ERROR if problems_found else 0
 
 
 def _command_paper(args: argparse.Namespace) -> int:
     try:
         from halfcar.paper import reproduce
-        from halfcar.paper.staging import OutputError
+        from halfcar.staging import OutputError
     except ModuleNotFoundError as exc:
         if exc.name not in ("matplotlib", "scipy"):
             raise
@@ -124,26 +217,49 @@ def _command_paper(args: argparse.Namespace) -> int:
 
 
 TEX_PACKAGES = "texlive-latex-base texlive-latex-recommended latexmk"
+EQUATIONS_WRITER = "halfcar equations"
+PDF_MARK = b"/HalfcarWriter (halfcar equations)"
+"""Entry of the PDF's information dictionary by which ``--overwrite`` knows its own files."""
+
+
+def _pdf_is_ours(path: Path) -> bool:
+    """True if ``path`` is a PDF that ``halfcar equations`` wrote (it carries :data:`PDF_MARK`)."""
+    data = path.read_bytes()
+    return data.startswith(b"%PDF-") and PDF_MARK in data
+
+
+def _marked_latex(m: Model) -> str:
+    """The model's document, marking the PDF as ours (pdfTeX's information dictionary)."""
+    mark = PDF_MARK.decode()
+    return f"\\ifdefined\\pdfinfo\\pdfinfo{{{mark}}}\\fi\n{m.latex()}"
 
 
 def _command_equations(args: argparse.Namespace) -> int:
-    m = model(args.model)
+    m = _find_model("equations", args.model)
     if not args.pdf:
+        if args.out is not None or args.overwrite:
+            _usage_error("equations", "--out and --overwrite need --pdf (Markdown goes to stdout)")
         print(m.markdown(), end="")
         return 0
     import shutil
     import subprocess
     import tempfile
 
+    from halfcar.staging import OutputError, check_file_target, write_file
+
+    target = Path(args.out or f"{m.name}.pdf")
+    try:  # refuse before the (slow) LaTeX run; write_file checks again
+        check_file_target(target, _pdf_is_ours, EQUATIONS_WRITER, args.overwrite)
+    except OutputError as exc:
+        raise SystemExit(f"halfcar equations: {exc}") from None
     engine = shutil.which("latexmk") or shutil.which("pdflatex")
     if engine is None:
         raise SystemExit(
             f"halfcar equations --pdf needs a LaTeX engine: apt-get install {TEX_PACKAGES}"
         )
-    target = Path(args.out or f"{m.name}.pdf").absolute()
     with tempfile.TemporaryDirectory(prefix="halfcar-tex-") as build:
         source = Path(build) / f"{m.name}.tex"
-        source.write_text(m.latex())
+        source.write_text(_marked_latex(m))
         command = (
             [engine, "-pdf", "-interaction=nonstopmode", "-halt-on-error", source.name]
             if engine.endswith("latexmk")
@@ -156,10 +272,12 @@ def _command_equations(args: argparse.Namespace) -> int:
             tail = log.read_text(errors="replace")[-2000:] if log.exists() else run.stdout
             raise SystemExit(f"halfcar equations: {Path(engine).name} failed:\n{tail}")
         try:
-            shutil.copyfile(pdf, target)
-        except OSError as exc:
-            raise SystemExit(f"halfcar equations: cannot write {target}: {exc}") from None
-    print(f"wrote {target}")
+            written = write_file(
+                target, pdf.read_bytes(), _pdf_is_ours, EQUATIONS_WRITER, args.overwrite
+            )
+        except OutputError as exc:
+            raise SystemExit(f"halfcar equations: {exc}") from None
+    print(f"wrote {written}")
     return 0
 
 
@@ -183,6 +301,7 @@ def parser() -> argparse.ArgumentParser:
         prog="halfcar",
         description="Exact mean-square ride responses of suspension models (compiled kernels).",
     )
+    top.add_argument("--version", action=_Version)
     sub = top.add_subparsers(dest="command", required=True)
     rms = sub.add_parser(
         "rms",
@@ -194,8 +313,7 @@ def parser() -> argparse.ArgumentParser:
     rms.add_argument(
         "--model",
         default="half_car_2dof",
-        choices=models(),
-        help="model name (default: %(default)s)",
+        help=f"model name, one of {', '.join(models())} (default: %(default)s)",
     )
     rms.add_argument(
         "--case",
@@ -219,17 +337,31 @@ def parser() -> argparse.ArgumentParser:
         "(default: %(default)s)",
     )
     rms.add_argument("--mean-square", action="store_true", help="print mean squares instead of RMS")
+    rms.add_argument(
+        "--errors",
+        choices=problems.ERRORS,
+        default="warn",
+        help="about NaN and +inf results (see halfcar.problems): 'warn' prints the table, "
+        "then one line per cause on stderr, and exits 1; 'raise' prints only those lines "
+        "and exits 1; 'ignore' prints the table and exits 0 (default: %(default)s)",
+    )
     rms.set_defaults(run=_command_rms)
     paper = sub.add_parser(
         "paper",
         help="reproduce Ihsan et al. (2009): Figs. 3-10, their data, summary.json, report.md",
         description="Write the paper's figures (PNG), the data behind them (CSV), "
-        "summary.json and report.md into one folder, all at once.",
+        "summary.json and report.md into one folder, all at once, with a record of them "
+        f"({MARKER}). The folder's parent must exist.",
     )
     paper.add_argument(
         "--out", default="halfcar-paper", help="folder to create (default: ./%(default)s)"
     )
-    paper.add_argument("--overwrite", action="store_true", help="replace the folder if it exists")
+    paper.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the folder if halfcar paper wrote it; a folder holding anything else "
+        "(or changed since), the current or home folder and their ancestors are refused",
+    )
     paper.set_defaults(run=_command_paper)
     equations = sub.add_parser(
         "equations",
@@ -237,13 +369,20 @@ def parser() -> argparse.ArgumentParser:
         description="The parameter table, equations of motion, state space, transfer "
         "function coefficients and mean-square closed form of a model.",
     )
-    equations.add_argument("model", choices=models(), help="model name")
+    equations.add_argument("model", help=f"model name, one of {', '.join(models())}")
     equations.add_argument(
         "--pdf",
         action="store_true",
         help="build a PDF with the machine's LaTeX (latexmk or pdflatex)",
     )
-    equations.add_argument("--out", help="PDF file to write (default: ./MODEL.pdf)")
+    equations.add_argument(
+        "--out", help="PDF file to write (default: ./MODEL.pdf); its folder must exist"
+    )
+    equations.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the PDF if halfcar equations wrote it (any other file is refused)",
+    )
     equations.set_defaults(run=_command_equations)
     listing = sub.add_parser("models", help="list the models, their parameters and cases")
     listing.set_defaults(run=_command_models)

@@ -1,13 +1,20 @@
-"""`halfcar rms` prints the eight RMS values of Table 2's car per damping case."""
+"""`halfcar rms` prints the eight RMS values of Table 2's car per damping case, and says why not."""
 
 from __future__ import annotations
 
+import warnings
+from itertools import pairwise
+from pathlib import Path
+
 import numpy as np
 import pytest
+import tomllib
 from conftest import PAPER_DAMPING, half_car
 from reference_models import half_car_matrices, lyapunov_mean_squares
 
-from halfcar.cli import main
+import halfcar
+from halfcar import problems
+from halfcar.cli import explain, main
 
 
 def _table(text: str) -> dict[tuple[str, str], list[float]]:
@@ -50,11 +57,168 @@ def test_set_and_case_override(capsys: pytest.CaptureFixture) -> None:
     )
 
 
+def usage_error(argv: list[str], capsys: pytest.CaptureFixture) -> str:
+    """Run ``argv``, expect exit status 2 (as argparse's), return the last line of stderr."""
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    return captured.err.strip().splitlines()[-1]
+
+
 def test_bad_arguments_exit_with_a_message(capsys: pytest.CaptureFixture) -> None:
-    with pytest.raises(SystemExit, match="no case 'medium'"):
-        main(["rms", "--case", "medium"])
-    with pytest.raises(SystemExit, match="unknown parameter k_s3"):
-        main(["rms", "--set", "k_s3=1"])
-    with pytest.raises(SystemExit):
-        main(["rms", "--set", "k_s1"])
-    assert "expected NAME=VALUE" in capsys.readouterr().err
+    assert "no case 'medium'; valid cases: passive_light" in usage_error(
+        ["rms", "--case", "medium"], capsys
+    )
+    assert "unknown parameter k_s3" in usage_error(["rms", "--set", "k_s3=1"], capsys)
+    assert "expected NAME=VALUE" in usage_error(["rms", "--set", "k_s1"], capsys)
+    assert "invalid choice: 'loud'" in usage_error(["rms", "--errors", "loud"], capsys)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["rms", "--model", "full_car"], ["equations", "full_car"], ["equations", "full_car", "--pdf"]],
+)
+def test_an_unknown_model_is_one_line_and_exit_2(
+    argv: list[str], capsys: pytest.CaptureFixture
+) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert err.startswith(f"halfcar {argv[0]}: error: unknown model 'full_car'")
+    assert "valid models: half_car_2dof, quarter_car_1dof" in err
+
+
+def test_an_unknown_model_is_a_value_error_in_the_api() -> None:
+    with pytest.raises(ValueError, match="unknown model 'nope'; valid models: half_car_2dof"):
+        halfcar.model("nope")
+    with pytest.raises(ValueError, match="unknown model 'nope'; valid models: half_car_2dof"):
+        halfcar.mean_square("nope", c_on1=1.0, c_off1=1.0, c_on2=1.0, c_off2=1.0)
+
+
+def test_version_is_the_packages(capsys: pytest.CaptureFixture) -> None:
+    pyproject = tomllib.loads(
+        (Path(__file__).resolve().parent.parent / "pyproject.toml").read_text()
+    )
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out == f"halfcar {pyproject['project']['version']}\n"
+
+
+def run(argv: list[str], capsys: pytest.CaptureFixture) -> tuple[int, str, list[str]]:
+    """Exit status, stdout and stderr lines of ``argv``; any Python warning fails the test."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        code = main(argv)
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err.splitlines()
+
+
+ALL_SIX = "in all 6 cases"
+
+
+@pytest.mark.parametrize(
+    "given, lines",
+    [
+        (["--set", "m_s=-730"], [f"m_s = -730 kg: must be > 0; NaN {ALL_SIX}"]),
+        (["--S0", "-1"], [f"S0 = -1 (m/s)^2 per rad/s: must be finite and >= 0; NaN {ALL_SIX}"]),
+        (
+            ["--set", "m_s=-730", "--S0", "-1"],
+            [
+                f"m_s = -730 kg: must be > 0; NaN {ALL_SIX}",
+                f"S0 = -1 (m/s)^2 per rad/s: must be finite and >= 0; NaN {ALL_SIX}",
+            ],
+        ),
+        (["--set", "l_f=nan"], [f"l_f = nan m: is not finite; NaN {ALL_SIX}"]),
+        (["--S0", "inf"], [f"S0 = inf (m/s)^2 per rad/s: must be finite and >= 0; NaN {ALL_SIX}"]),
+        (["--set", "I_yy=-0"], [f"I_yy = -0 kg m^2: must be > 0; NaN {ALL_SIX}"]),
+        (
+            ["--set", "k_s2=1e300", "--case", "passive_light"],
+            [
+                "k_s2 = 1e+300 N/m: is outside the admissible magnitudes [{low:.3g}, {high:.3g}]; "
+                "NaN in case passive_light"
+            ],
+        ),
+        (
+            ["--set", "k_s1=-5", "--case", "passive_light", "--case", "semi_active_heavy"],
+            [
+                "k_s1 = -5 N/m: not asymptotically stable (D(s) is not Hurwitz); "
+                "+inf in cases passive_light, semi_active_heavy"
+            ],
+        ),
+        (
+            [f"--set={name}=0" for name in ("c_on1", "c_off1", "c_on2", "c_off2")],
+            [
+                "c_on1 = 0 N s/m, c_off1 = 0 N s/m, c_on2 = 0 N s/m, c_off2 = 0 N s/m: "
+                "not asymptotically stable (D(s) is not Hurwitz); +inf in case given"
+            ],
+        ),
+    ],
+)
+def test_nan_and_inf_are_explained_once_per_cause_and_exit_1(
+    given: list[str], lines: list[str], capsys: pytest.CaptureFixture
+) -> None:
+    low, high = halfcar.model("half_car_2dof").magnitude_range
+    code, out, err = run(["rms", *given], capsys)
+    assert code == 1
+    assert err == [f"halfcar rms: {line.format(low=low, high=high)}" for line in lines]
+    assert "nan" in out or "inf" in out  # the table is still printed (--errors warn)
+
+
+def test_overflow_is_named_in_the_cases_it_happens(capsys: pytest.CaptureFixture) -> None:
+    """An S0 that makes some cases' mean squares exceed the double range and not others."""
+    largest = {
+        case: max(
+            lyapunov_mean_squares(*half_car_matrices(half_car(case), t)).max()
+            for t in ("heave", "pitch")
+        )
+        for case in PAPER_DAMPING
+    }
+    ordered = sorted(largest.values())
+    low, high = max(pairwise(ordered), key=lambda pair: pair[1] / pair[0])
+    assert high / low > 1.5  # a wide margin either side of the threshold
+    S0 = np.finfo(np.float64).max / np.sqrt(low * high)
+    overflowing = [case for case in PAPER_DAMPING if largest[case] > np.finfo(float).max / S0]
+    assert 0 < len(overflowing) < len(PAPER_DAMPING)
+    code, out, err = run(["rms", "--S0", repr(float(S0))], capsys)
+    assert code == 1
+    assert err == [
+        "halfcar rms: the mean square overflows the double range; NaN in cases "
+        + ", ".join(overflowing)
+    ]
+
+
+def test_errors_ignore_prints_the_table_and_exits_0(capsys: pytest.CaptureFixture) -> None:
+    code, out, err = run(["rms", "--set", "m_s=-730", "--errors", "ignore"], capsys)
+    assert code == 0 and err == []
+    rows = _table(out)
+    assert len(rows) == 8 and all(np.isnan(v).all() for v in rows.values())
+
+
+def test_errors_raise_prints_only_the_causes(capsys: pytest.CaptureFixture) -> None:
+    code, out, err = run(["rms", "--set", "m_s=-730", "--errors", "raise"], capsys)
+    assert code == 1 and out == ""
+    assert err == [f"halfcar rms: m_s = -730 kg: must be > 0; NaN {ALL_SIX}"]
+
+
+@pytest.mark.parametrize("errors", ["warn", "raise", "ignore"])
+def test_finite_results_exit_0_quietly(errors: str, capsys: pytest.CaptureFixture) -> None:
+    code, out, err = run(["rms", "--errors", errors], capsys)
+    assert code == 0 and err == [] and len(_table(out)) == 8
+
+
+def test_a_cause_without_a_nonpositive_parameter_says_so() -> None:
+    """The rule for +inf names the parameters <= 0, and says when there are none."""
+    m = halfcar.model("half_car_2dof")
+    values = {**m.defaults, "c_on1": 10.0, "c_off1": 900.0, "c_on2": 10.0, "c_off2": 900.0}
+    (cause,) = problems.causes(m, values, [np.inf])
+    assert (cause.kind, cause.parameters, cause.result) == ("unstable", (), "+inf")
+    line = explain(m, [("given", values)], 1.0, [np.array([np.inf])])
+    assert line == [
+        "not asymptotically stable (D(s) is not Hurwitz), with no parameter <= 0 "
+        "(the damping law destabilises it); +inf in case given"
+    ]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +15,7 @@ from reference_models import half_car_matrices, lyapunov_mean_squares
 from halfcar.cli import main
 from halfcar.paper import figures as paper_figures
 from halfcar.paper import reproduce
+from halfcar.staging import MARKER
 
 FIGURES = range(3, 11)
 OUTPUTS = ("heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection")
@@ -51,7 +53,7 @@ def test_every_file_is_written_and_non_trivial(run: Path) -> None:
     expected = sorted(
         [f"fig{n}.png" for n in FIGURES]
         + [f"fig{n}.csv" for n in FIGURES]
-        + ["summary.json", "report.md"]
+        + ["summary.json", "report.md", MARKER]
     )
     assert names == expected
     for n in FIGURES:
@@ -164,14 +166,20 @@ def test_existing_folder_is_refused_and_left_alone(run: Path) -> None:
     assert {p.name: p.read_bytes() for p in run.iterdir()} == before
 
 
-def test_overwrite_replaces_and_is_deterministic(run: Path, tmp_path: Path) -> None:
+def test_overwrite_replaces_a_folder_it_wrote_and_is_deterministic(
+    run: Path, tmp_path: Path
+) -> None:
+    """A copy of a run (files and record) is recognised and replaced; anything else is refused
+    (tests/test_output_folders.py)."""
     out = tmp_path / "again"
-    out.mkdir()
-    (out / "stale.txt").write_text("old")
+    shutil.copytree(run, out)
+    inode = out.stat().st_ino
     reproduce(out, overwrite=True)
-    assert not (out / "stale.txt").exists()
+    assert out.stat().st_ino != inode  # a new folder took its place
+    assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in run.iterdir())
     for p in run.iterdir():
         assert (out / p.name).read_bytes() == p.read_bytes(), p.name
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["again"]  # no staging left beside it
 
 
 def test_unwritable_target_gives_a_clear_message(tmp_path: Path) -> None:

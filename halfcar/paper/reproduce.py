@@ -9,8 +9,11 @@ from halfcar.catalogue import model
 from halfcar.paper import analysis as an
 from halfcar.paper import figures, report, tables
 from halfcar.paper.findings import Data, Finding, check_all
-from halfcar.paper.staging import staged_folder
 from halfcar.parameterisation import OFF_RATIO, ON_RATIO, TYRE_STIFFNESS
+from halfcar.staging import staged_folder
+
+WRITER = "halfcar paper"
+"""The command named in the output folder's marker and in refusals."""
 
 
 def compute() -> Data:
@@ -112,16 +115,22 @@ def write(d: Data, findings: list[Finding], folder: Path) -> list[Path]:
 
 
 def reproduce(out: Path | str = "halfcar-paper", overwrite: bool = False) -> list[Path]:
-    """Reproduce the paper into ``out``; return the files written there.
+    """Reproduce the paper into the folder ``out``; return the files written there.
+
+    ``out`` gets :data:`halfcar.staging.MARKER` too, the record that
+    lets a later ``overwrite`` replace it (and nothing else).
 
     Raises
     ------
-    halfcar.paper.staging.OutputError
-        If ``out`` exists (without ``overwrite``) or cannot be written.  Nothing
-        is left half-written: the files appear together or not at all.
+    halfcar.staging.OutputError
+        If ``out`` exists (without ``overwrite``), holds anything this command
+        did not write, is the current or home folder or one of their ancestors,
+        its parent folder is missing, or it cannot be written (the rules:
+        :mod:`halfcar.staging`).  Nothing is changed then, and nothing is
+        left half-written: the files appear together or not at all.
     """
     target = Path(out)
-    with staged_folder(target, overwrite) as folder:
+    with staged_folder(target, WRITER, overwrite) as folder:
         d = compute()
         names = [p.name for p in write(d, check_all(d), folder)]
     return [target / name for name in names]
