@@ -125,8 +125,10 @@ def _read_marker(folder: Path, writer: str) -> dict[str, str] | None:
         record = json.loads(marker.read_text())
     except (OSError, UnicodeDecodeError, ValueError):
         return None
-    files = record.get("files") if isinstance(record, dict) else None
-    if record.get("written_by") != writer or not isinstance(files, dict):
+    if not isinstance(record, dict) or record.get("written_by") != writer:
+        return None
+    files = record.get("files")
+    if not isinstance(files, dict):
         return None
     if not all(isinstance(k, str) and isinstance(v, str) for k, v in files.items()):
         return None

@@ -122,7 +122,9 @@ def test_a_folder_holding_files_halfcar_did_not_write_is_refused(
     assert snapshot(tmp_path) == before
 
 
-@pytest.mark.parametrize("change", ["extra file", "edited file", "link", "subfolder", "marker"])
+@pytest.mark.parametrize(
+    "change", ["extra file", "edited file", "link", "subfolder", "marker", "bad marker"]
+)
 def test_a_halfcar_folder_with_anything_of_someone_else_is_refused(
     work: Path, tmp_path: Path, change: str, capsys: pytest.CaptureFixture
 ) -> None:
@@ -134,6 +136,7 @@ def test_a_halfcar_folder_with_anything_of_someone_else_is_refused(
         "link": "holds report.md, which is not a file halfcar paper wrote",
         "subfolder": "holds sub, which halfcar paper did not write",
         "marker": "holds fig3.csv, which halfcar paper did not write",
+        "bad marker": "holds fig3.csv, which halfcar paper did not write",
     }[change]
     if change == "extra file":
         (out / "my-notes.md").write_text("mine")
@@ -145,9 +148,11 @@ def test_a_halfcar_folder_with_anything_of_someone_else_is_refused(
     elif change == "subfolder":
         (out / "sub").mkdir()
         (out / "sub" / "x").write_text("mine")
-    else:  # a marker written by another command does not make the files ours
+    elif change == "marker":  # a marker written by another command does not make the files ours
         record = json.loads((out / MARKER).read_text())
         (out / MARKER).write_text(json.dumps({**record, "written_by": "someone"}))
+    else:  # nor does one that is not a record at all
+        (out / MARKER).write_text(json.dumps(["halfcar paper"]))
     before = snapshot(tmp_path)
     message = refused(["paper", "--out", str(out), "--overwrite"], capsys)
     assert expected in message and "not replaced" in message
