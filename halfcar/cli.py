@@ -200,11 +200,12 @@ def _command_paper(args: argparse.Namespace) -> int:
         from halfcar.paper import reproduce
         from halfcar.staging import OutputError
     except ModuleNotFoundError as exc:
-        if exc.name not in ("matplotlib", "scipy"):
+        from halfcar.extras import install_hint, needs
+
+        if not needs("paper", exc.name):
             raise
         raise SystemExit(
-            f"halfcar paper needs matplotlib and scipy ({exc}); "
-            "install them with: pip install 'halfcar-rms[paper]'"
+            f"halfcar paper needs {exc.name}, which is not installed: {install_hint('paper')}"
         ) from None
     try:
         written = reproduce(args.out, overwrite=args.overwrite)

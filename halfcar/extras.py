@@ -51,6 +51,13 @@ def _expand(extra: str, by_extra: dict[str, list[str]], seen: set[str]) -> list[
     return result
 
 
+def needs(extra: str, missing: str | None) -> bool:
+    """Whether the missing module ``missing`` is one that ``extra`` would install."""
+    top = (missing or "").partition(".")[0].lower()
+    names = {re.split(r"[\s\[<>=!~;]", r, maxsplit=1)[0].lower() for r in requirements(extra)}
+    return bool(top) and top in names
+
+
 def install_hint(extra: str) -> str:
     """``pip install ...`` for the packages of ``extra``, and the extra from a checkout."""
     from_checkout = f"or, from a checkout of {DISTRIBUTION}: pip install '.[{extra}]'"

@@ -124,6 +124,14 @@ def test_the_isolated_interpreter_hides_what_the_extras_do_not_bring(tmp_path: P
     assert base.returncode == 0, base.stderr
     hint = run_isolated("import halfcar; halfcar.sweep", site, tmp_path)
     assert "pip install" in hint.stderr and "'xarray>=" in hint.stderr
+    # The install hints name packages the index has, read from the metadata.
+    paper = run_isolated(
+        "import sys; from halfcar.cli import main; sys.exit(main(['paper', '--out', 'p']))",
+        site,
+        tmp_path,
+    )
+    assert paper.returncode != 0 and "Traceback" not in paper.stderr
+    assert "pip install 'matplotlib>=" in paper.stderr and "'.[paper]'" in paper.stderr
 
 
 @pytest.mark.parametrize(
