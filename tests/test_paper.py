@@ -3,18 +3,21 @@
 from __future__ import annotations
 
 import csv
+import importlib
 import json
+import re
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import TABLE2
+from conftest import PAPER_DAMPING, TABLE2
 from reference_models import half_car_matrices, lyapunov_mean_squares
 
 from halfcar.cli import main
 from halfcar.paper import figures as paper_figures
-from halfcar.paper import reproduce
+from halfcar.paper import findings, reproduce
 from halfcar.staging import MARKER
 
 FIGURES = range(3, 11)
@@ -143,8 +146,9 @@ def test_paper_findings_hold_on_independent_numbers(summary: dict) -> None:
     assert verdicts["passive_deflections_fall"] == "confirmed"
     assert np.all(np.diff(semi[..., :2], axis=1) < 0)
     assert verdicts["semi_active_velocities_fall"] == "confirmed"
-    # The r_k wording of the paper is contradicted by its own trends.
-    assert verdicts["r_k_words_contradict_numbers"] == "contradicted"
+    # The paper calls r_k = 5 soft, but it has the higher velocities and the lower
+    # deflections of the two ends (above), as the stiffer spring does.
+    assert verdicts["r_k_soft_and_stiff"] == "contradicted"
 
 
 def test_typical_rms_table(summary: dict) -> None:
@@ -214,3 +218,215 @@ def test_readme_crossover_table_is_this_runs(summary: dict) -> None:
         t, y, values = cells[0], cells[1], [float(v) for v in cells[2:]]
         expected = [summary["crossover_zeta"][t][y][r] for r in ("5", "10", "15", "20")]
         np.testing.assert_allclose(values, expected, atol=5e-5)
+
+
+# --- Each finding's verdict follows the data: fed data where the claim does not
+# hold (or holds throughout), the verdict changes.
+
+reproduction = importlib.import_module("halfcar.paper.reproduce")
+
+
+@pytest.fixture(scope="module")
+def data():
+    return reproduction.compute()
+
+
+def _levels_as(d, values: tuple[float, float, float]):
+    """|H| at the natural frequencies set to light/typical/heavy = ``values`` everywhere."""
+    level = dict(zip(("light", "typical", "heavy"), values, strict=True))
+    return replace(
+        d,
+        resonances={
+            y: {key: np.full_like(v, level[key[2]]) for key, v in per_y.items()}
+            for y, per_y in d.resonances.items()
+        },
+    )
+
+
+def _optima_interior(d, interior: bool):
+    return replace(
+        d,
+        optima={
+            s: {
+                t: {
+                    y: {r: replace(o, interior=interior) for r, o in per_y.items()}
+                    for y, per_y in per_t.items()
+                }
+                for t, per_t in per_s.items()
+            }
+            for s, per_s in d.optima.items()
+        },
+    )
+
+
+def _semi_sweep_times(d, factor: float):
+    """Semi-active RMS = ``factor`` x passive RMS everywhere."""
+    return replace(
+        d, sweeps={"passive": d.sweeps["passive"], "semi_active": factor * d.sweeps["passive"]}
+    )
+
+
+def _flipped(d, axis: int):
+    """The sweeps with their r_k (axis 2) or zeta_s (axis 3) order reversed."""
+    return replace(d, sweeps={s: np.flip(v, axis=axis) for s, v in d.sweeps.items()})
+
+
+def _semi_response_times(d, factor: float):
+    """Semi-active |H| = ``factor`` x passive |H| of the same input and level."""
+    return replace(
+        d,
+        responses={
+            y: {
+                key: factor * per_y[("passive", *key[1:])] if key[0] == "semi_active" else v
+                for key, v in per_y.items()
+            }
+            for y, per_y in d.responses.items()
+        },
+    )
+
+
+def _semi_light_heavy_swapped(d):
+    """Semi-active light and heavy responses swapped: the low-frequency plateau falls."""
+    swap = {"light": "heavy", "typical": "typical", "heavy": "light"}
+    return replace(
+        d,
+        responses={
+            y: {
+                key: per_y[(key[0], key[1], swap[key[2]])] if key[0] == "semi_active" else v
+                for key, v in per_y.items()
+            }
+            for y, per_y in d.responses.items()
+        },
+    )
+
+
+def _no_crossovers(d):
+    return replace(
+        d,
+        crossovers={
+            t: {y: dict.fromkeys(per_y) for y, per_y in per_t.items()}
+            for t, per_t in d.crossovers.items()
+        },
+    )
+
+
+def _natural(d, undamped: tuple[float, float]):
+    return replace(d, modes=replace(d.modes, undamped_rad_s=undamped))
+
+
+# key: (this run's verdict, [(fabricated data, its verdict), ...])
+FABRICATED = {
+    "natural_frequencies": (
+        "confirmed",
+        [
+            (lambda d: _natural(d, (5.06, 7.50)), "partly confirmed"),
+            (lambda d: _natural(d, (5.20, 7.50)), "contradicted"),
+        ],
+    ),
+    "damping_lowers_resonance": (
+        "partly confirmed",
+        [
+            (lambda d: _levels_as(d, (3.0, 2.0, 1.0)), "confirmed"),
+            (lambda d: _levels_as(d, (1.0, 2.0, 3.0)), "contradicted"),
+        ],
+    ),
+    "semi_active_lower_peaks": (
+        "partly confirmed",
+        [
+            (lambda d: _semi_response_times(d, 0.5), "confirmed"),
+            (lambda d: _semi_response_times(d, 2.0), "contradicted"),
+        ],
+    ),
+    "deflection_frequency_limits": (
+        "confirmed",
+        [(_semi_light_heavy_swapped, "partly confirmed")],
+    ),
+    "semi_active_lowers_velocities": (
+        "confirmed",
+        [(lambda d: _semi_sweep_times(d, 1.5), "contradicted")],
+    ),
+    "deflection_limiting_damping": ("confirmed", [(_no_crossovers, "contradicted")]),
+    "softer_spring_trend": ("confirmed", [(lambda d: _flipped(d, 2), "contradicted")]),
+    "r_k_soft_and_stiff": ("contradicted", [(lambda d: _flipped(d, 2), "confirmed")]),
+    "passive_velocity_optimum": (
+        "partly confirmed",
+        [
+            (lambda d: _optima_interior(d, True), "confirmed"),
+            (lambda d: _optima_interior(d, False), "contradicted"),
+        ],
+    ),
+    "semi_active_velocities_fall": ("confirmed", [(lambda d: _flipped(d, 3), "contradicted")]),
+    "passive_deflections_fall": ("confirmed", [(lambda d: _flipped(d, 3), "contradicted")]),
+    "semi_active_deflection_optimum": (
+        "confirmed",
+        [(lambda d: _optima_interior(d, False), "contradicted")],
+    ),
+}
+
+
+def test_every_finding_has_a_fabricated_case(data) -> None:
+    assert [f.key for f in findings.check_all(data)] == list(FABRICATED)
+
+
+@pytest.mark.parametrize("key", list(FABRICATED))
+def test_each_verdict_changes_with_the_data(data, key: str) -> None:
+    check = dict(zip(FABRICATED, findings.CHECKS, strict=True))[key]
+    verdict, cases = FABRICATED[key]
+    real = check(data)
+    assert (real.key, real.verdict) == (key, verdict)
+    for fabricate, expected in cases:
+        made = check(fabricate(data))
+        assert made.verdict == expected
+        assert made.evidence != real.evidence  # the numbers quoted are the data's
+
+
+def test_r_k_finding_quotes_the_parameterisation(data) -> None:
+    evidence = next(f for f in findings.check_all(data) if f.key == "r_k_soft_and_stiff").evidence
+    # MODEL.md's r_k = k_t / k_s with k_t = 175000 N/m, typed in.
+    assert f"k_s = {175000 / 5:.0f} N/m" in evidence and f"{175000 / 20:.0f} N/m" in evidence
+
+
+# --- report.md: Table 2 and the typical damping as the model declares them.
+
+
+def test_report_states_the_models_car_and_damping(run: Path, summary: dict) -> None:
+    report = (run / "report.md").read_text()
+    for name, value in TABLE2.items():
+        assert f"{name} = {value:g} " in report
+    c_on, c_off = PAPER_DAMPING["semi_active_typical"]
+    assert f"c_on1 = c_on2 = {c_on:g}, c_off1 = c_off2 = {c_off:g} N s/m" in report
+    c_s, _ = PAPER_DAMPING["passive_typical"]
+    assert f"c_on1 = c_off1 = c_on2 = c_off2 = {c_s:g} N s/m" in report
+
+
+def test_report_text_follows_the_summary(summary: dict) -> None:
+    from halfcar.paper import report
+
+    changed = json.loads(json.dumps(summary))
+    changed["conventions"]["typical_damping"]["passive"] = dict.fromkeys(
+        ("c_on1", "c_off1", "c_on2", "c_off2"), 1234.5
+    )
+    found = [findings.Finding(**f) for f in summary["findings"]]
+    text = report.render(changed, found)
+    assert "c_on1 = c_off1 = c_on2 = c_off2 = 1234.5 N s/m" in text
+    assert f"{PAPER_DAMPING['passive_typical'][0]:g} N s/m" not in text
+
+
+def test_readme_counts_of_findings_are_this_runs(summary: dict) -> None:
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    words = "zero one two three four five six seven eight nine ten eleven twelve".split()
+    text = " ".join(readme.split())
+    found = re.search(
+        r"Of the paper's (\w+) findings checked in `report.md`, (\w+) are confirmed, "
+        r"(\w+) holds? with exceptions.*?and (\w+) (?:is|are) contradicted",
+        text,
+    )
+    assert found, "README's sentence counting the findings"
+    total, confirmed, partly, contradicted = (words.index(w) for w in found.groups())
+    verdicts = [f["verdict"] for f in summary["findings"]]
+    assert (total, confirmed, partly, contradicted) == (
+        len(verdicts),
+        verdicts.count("confirmed"),
+        verdicts.count("partly confirmed"),
+        verdicts.count("contradicted"),
+    )

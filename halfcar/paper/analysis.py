@@ -8,6 +8,7 @@ finding and minimisation run on the closed form itself, not on a grid.
 
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,18 +17,41 @@ import scipy.optimize
 from halfcar.catalogue import model
 from halfcar.evaluate import coefficients, rms
 from halfcar.frequency_response import magnitude
-from halfcar.parameterisation import System, paper_parameters
+from halfcar.parameterisation import TYRE_STIFFNESS, System, paper_parameters
 
 MODEL = "half_car_2dof"
 SYSTEMS: tuple[System, ...] = ("passive", "semi_active")
 LEVELS = ("light", "typical", "heavy")
+# The paper's sweep (Figs. 7-10): stiffness ratios and the damping-ratio range.
 R_K = (5.0, 10.0, 15.0, 20.0)
 ZETA_RANGE = (0.05, 1.0)
+# Input spectral density of every result here: the evaluator's default [(m/s)^2 per rad/s].
+S0 = inspect.signature(rms).parameters["S0"].default
+# Table 2's car expressed as a stiffness ratio (k_t / k_s, 10 for the paper's
+# numbers), and the swept r_k closest to it: single values are quoted there.
+TABLE2_R_K = TYRE_STIFFNESS / model(MODEL).defaults["k_s1"]
+QUOTED_R_K = min(R_K, key=lambda r: abs(r - TABLE2_R_K))
 # Where a crossover or an optimum is searched: wider than the paper's range,
 # so that one just outside it is found and reported as such.
 ZETA_SEARCH = (0.01, 10.0)
 DEFLECTIONS = ("front_deflection", "rear_deflection")
 VELOCITIES = ("heave_velocity", "pitch_velocity")
+
+
+def r_k_key(r_k: float) -> str:
+    """The key of ``r_k`` in the per-r_k results (``summary.json``): ``"10"`` for 10.0."""
+    return f"{r_k:g}"
+
+
+def spring_rate(r_k: float) -> float:
+    """Suspension stiffness ``k_s`` [N/m] that ``paper_parameters`` gives for ``r_k``."""
+    return float(paper_parameters(r_k, 0.0)["k_s1"])
+
+
+def response_unit(output: str) -> str:
+    """Unit of ``|output / v_in|``, the input being a velocity in m/s."""
+    unit = next(y.unit for y in model(MODEL).outputs if y.name == output)
+    return {"m/s": "-", "rad/s": "rad/m", "m": "s"}[unit]
 
 
 def omega_grid(points: int = 800) -> np.ndarray:
@@ -58,6 +82,12 @@ def frequency_responses(output: str, omega: np.ndarray) -> dict[tuple[str, str, 
     return result
 
 
+def resonance_responses(modes: Modes) -> dict[str, dict[tuple[str, str, str], np.ndarray]]:
+    """``|H|`` of every output at the undamped natural frequencies, keyed as above."""
+    omega = np.asarray(modes.undamped_rad_s, dtype=np.float64)
+    return {y: frequency_responses(y, omega) for y in model(MODEL).output_names}
+
+
 def rms_sweep(system: System, r_k=R_K, zeta_s=None) -> np.ndarray:
     """RMS of every pair over ``r_k`` x ``zeta_s``: shape (input, output, r_k, zeta)."""
     zeta_s = zeta_grid() if zeta_s is None else np.asarray(zeta_s, dtype=np.float64)
@@ -65,15 +95,22 @@ def rms_sweep(system: System, r_k=R_K, zeta_s=None) -> np.ndarray:
     return rms(MODEL, **paper_parameters(r_k, zeta_s[None, :], system))
 
 
-def _rms_at(system: System, input_type: str, output: str, r_k: float, zeta: float) -> float:
-    return float(rms(MODEL, input_type, output, **paper_parameters(r_k, zeta, system)))
+def rms_at(system: System, r_k, zeta) -> np.ndarray:
+    """RMS of every pair at matching ``r_k``, ``zeta`` arrays: shape (input, output, ...)."""
+    return rms(MODEL, **paper_parameters(np.asarray(r_k, float), np.asarray(zeta, float), system))
 
 
-def _log_advantage(input_type: str, output: str, r_k: float, zeta: float) -> float:
+def _rms_at(system: System, input_type: str, output: str, r_k: float, zeta):
+    """RMS of one pair at ``zeta`` (a float, or an array: one evaluator call for all)."""
+    values = rms(MODEL, input_type, output, **paper_parameters(r_k, zeta, system))
+    return float(values) if np.ndim(values) == 0 else values
+
+
+def _log_advantage(input_type: str, output: str, r_k: float, zeta):
     """log(semi-active RMS / passive RMS): negative where semi-active is better."""
     semi = _rms_at("semi_active", input_type, output, r_k, zeta)
     passive = _rms_at("passive", input_type, output, r_k, zeta)
-    return float(np.log(semi / passive))
+    return np.log(semi / passive)
 
 
 def crossover_zeta(input_type: str, output: str, r_k: float) -> float | None:
@@ -85,12 +122,12 @@ def crossover_zeta(input_type: str, output: str, r_k: float) -> float | None:
     semi-active is better (or worse) throughout.
     """
     scan = np.geomspace(*ZETA_SEARCH, 41)
-    values = [_log_advantage(input_type, output, r_k, z) for z in scan]
+    values = _log_advantage(input_type, output, r_k, scan)
     for k in range(len(scan) - 1):
         if values[k] < 0.0 <= values[k + 1]:
             return float(
                 scipy.optimize.brentq(
-                    lambda z: _log_advantage(input_type, output, r_k, z),
+                    lambda z: float(_log_advantage(input_type, output, r_k, z)),
                     scan[k],
                     scan[k + 1],
                     xtol=1e-12,
@@ -115,7 +152,7 @@ class Optimum:
 def optimal_zeta(system: System, input_type: str, output: str, r_k: float) -> Optimum:
     """Minimise the RMS over ``ZETA_RANGE`` (bounded Brent on the closed form)."""
     scan = zeta_grid(64)
-    values = np.array([_rms_at(system, input_type, output, r_k, z) for z in scan])
+    values = _rms_at(system, input_type, output, r_k, scan)
     k = int(np.argmin(values))
     if k in (0, len(scan) - 1):
         return Optimum(float(scan[k]), float(values[k]), interior=False)
@@ -148,7 +185,7 @@ def natural_frequencies() -> Modes:
     Undamped: ``D(s) = s^4 + b_2 s^2 + b_4`` when every damper is zero.  Damped:
     the imaginary parts of the roots of ``D(s)``, with each mode's damping ratio.
     """
-    zero = {k: 0.0 for k in ("c_on1", "c_off1", "c_on2", "c_off2")}
+    zero = {k: 0.0 for k in case_parameters("passive", "typical")}  # every damper
     _, b = coefficients(MODEL, "heave", "heave_velocity", **zero)
     squares = np.roots([1.0, -b[1], b[3]]).real
     undamped = tuple(float(w) for w in np.sort(np.sqrt(squares)))

@@ -14,10 +14,18 @@ from typing import Literal
 import numpy as np
 
 from halfcar.catalogue import model
-from halfcar.frequency_response import magnitude
 from halfcar.paper import analysis as an
 
 Verdict = Literal["confirmed", "partly confirmed", "contradicted"]
+
+# The paper's printed natural frequencies (Section 2) [rad/s], to two decimals:
+# agreement within their last digit confirms them.
+PAPER_NATURAL_FREQUENCIES = (5.06, 7.27)
+PRINTED_DIGIT = 0.01
+# Deflection |H| "converge" above the natural frequencies where they lie within
+# this fraction of each other, and are "flat" below them within FLAT.
+CONVERGED = 0.05
+FLAT = 0.02
 
 
 @dataclass(frozen=True)
@@ -57,10 +65,24 @@ class Data:
     modes: an.Modes
     omega: np.ndarray
     responses: dict[str, dict[tuple[str, str, str], np.ndarray]]  # output -> ...
+    # output -> (system, input, level) -> |H| at modes.undamped_rad_s
+    resonances: dict[str, dict[tuple[str, str, str], np.ndarray]]
 
 
 def _index(name: str) -> int:
     return model(an.MODEL).output_names.index(name)
+
+
+def _zeta_span(d: Data) -> str:
+    return f"zeta_s {d.zeta[0]:g}-{d.zeta[-1]:g}"
+
+
+def _r_k_list() -> str:
+    return ", ".join(f"{r:g}" for r in an.R_K)
+
+
+def _quoted() -> str:
+    return f"r_k = {an.QUOTED_R_K:g}"
 
 
 def _velocities_lower(d: Data) -> Finding:
@@ -70,8 +92,8 @@ def _velocities_lower(d: Data) -> Finding:
         "semi_active_lowers_velocities",
         "Section 3.2, Figs. 7, 9, 10; conclusion",
         "Semi-active control lowers the RMS body heave and pitch velocities at every damping.",
-        f"Semi-active/passive RMS ratio of heave and pitch velocity over zeta_s 0.05-1, "
-        f"r_k 5-20, both inputs: {ratio.min():.3f} to {ratio.max():.3f}.",
+        f"Semi-active/passive RMS ratio of heave and pitch velocity over {_zeta_span(d)}, "
+        f"r_k = {_r_k_list()}, both inputs: {ratio.min():.3f} to {ratio.max():.3f}.",
         _verdict(int(np.sum(ratio < 1.0)), ratio.size),
     )
 
@@ -86,7 +108,7 @@ def _deflection_limit(d: Data) -> Finding:
             good += sum(an.ZETA_RANGE[0] < z < an.ZETA_RANGE[1] for z in found)
             if found:
                 spread = max(spread, max(found) - min(found))
-            z = per_r_k["10"]
+            z = per_r_k[an.r_k_key(an.QUOTED_R_K)]
             parts.append(f"{t}/{y} {z:.4f}" if z is not None else f"{t}/{y} none")
     note = (
         f" Each is the same for every r_k (spread {spread:.1e}): with c_s = 2 zeta_s "
@@ -100,7 +122,7 @@ def _deflection_limit(d: Data) -> Finding:
         "For the suspension deflections, semi-active is better than passive at low-to-mid "
         "damping and worse beyond a limiting damping.",
         f"Limiting damping ratio, where the semi-active RMS equals the passive one, by root "
-        f"finding (r_k = 10): {'; '.join(parts)}.{note}",
+        f"finding ({_quoted()}): {'; '.join(parts)}.{note}",
         _verdict(good, total),
     )
 
@@ -120,27 +142,54 @@ def _softer_spring(d: Data) -> Finding:
         "Section 3.2, Figs. 7-10",
         "A larger r_k (a softer spring, r_k = k_t/k_s) lowers the RMS velocities and raises "
         "the RMS deflections, passive and semi-active.",
-        f"Across r_k = 5, 10, 15, 20 at each of {d.zeta.size} damping ratios, both inputs and "
+        f"Across r_k = {_r_k_list()} at each of {d.zeta.size} damping ratios, both inputs and "
         f"both systems: {total - violations} of {total} steps go the stated way.",
         _verdict(total - violations, total),
     )
 
 
 def _r_k_words(d: Data) -> Finding:
-    k_soft, k_stiff = 175000.0 / 5.0, 175000.0 / 20.0
+    """Whether the r_k the paper calls soft behaves as the softer spring in the sweep.
+
+    At the same damping ratio a softer spring gives lower body velocities and
+    larger suspension deflections (the trend of :func:`_softer_spring`), so the
+    verdict counts the cases where the paper's "soft" r_k does that against its
+    "stiff" one.
+    """
+    soft, stiff = 0, -1  # the sweep's first and last r_k: the paper's soft and stiff
+    v = [_index(y) for y in an.VELOCITIES]
+    x = [_index(y) for y in an.DEFLECTIONS]
+    agree, total = 0, 0
+    for sweep in d.sweeps.values():
+        lower_velocity = sweep[:, v, soft] < sweep[:, v, stiff]
+        larger_deflection = sweep[:, x, soft] > sweep[:, x, stiff]
+        agree += int(lower_velocity.sum() + larger_deflection.sum())
+        total += lower_velocity.size + larger_deflection.size
+    r_soft, r_stiff = an.R_K[soft], an.R_K[stiff]
+    verdict = _verdict(agree, total)
+    if verdict == "contradicted":
+        conclusion = (
+            f"so the numbers make r_k = {r_soft:g} the stiff spring and the paper's words "
+            "contradict its own trends."
+        )
+    else:
+        conclusion = f"so the numbers make r_k = {r_soft:g} the softer spring in those cases."
     return Finding(
-        "r_k_words_contradict_numbers",
+        "r_k_soft_and_stiff",
         "Section 2, last paragraph",
-        "The paper calls r_k = 5 a soft spring and r_k = 20 a stiff one.",
-        f"With r_k = k_t/k_s (the convention every reported trend fits), r_k = 5 is "
-        f"k_s = {k_soft:.0f} N/m, the stiffest spring of the sweep, and r_k = 20 is "
-        f"{k_stiff:.0f} N/m, the softest. The paper's words contradict its own trends.",
-        "contradicted",
+        f"The paper calls r_k = {r_soft:g} a soft spring and r_k = {r_stiff:g} a stiff one.",
+        f"With r_k = k_t/k_s, r_k = {r_soft:g} is k_s = {an.spring_rate(r_soft):.0f} N/m and "
+        f"r_k = {r_stiff:g} is {an.spring_rate(r_stiff):.0f} N/m. In the sweep "
+        f"r_k = {r_soft:g} gives the lower RMS velocities and the larger RMS deflections, as "
+        f"a softer spring does, in {agree} of {total} (system, input, output, zeta_s) cases "
+        f"against r_k = {r_stiff:g}; {conclusion}",
+        verdict,
     )
 
 
 def _optimum_list(d: Data, system: str, outputs: tuple[str, ...]) -> list[tuple[str, an.Optimum]]:
-    return [(f"{t}/{y}", d.optima[system][t][y]["10"]) for t in d.optima[system] for y in outputs]
+    key = an.r_k_key(an.QUOTED_R_K)
+    return [(f"{t}/{y}", d.optima[system][t][y][key]) for t in d.optima[system] for y in outputs]
 
 
 def _describe(items: list[tuple[str, an.Optimum]]) -> str:
@@ -157,7 +206,8 @@ def _passive_velocity_optimum(d: Data) -> Finding:
         "Section 3.2, Fig. 7(a), 7(c)",
         "Passive: raising damping from low to mid lowers both RMS velocities; raising it "
         "further raises them again, so each has an optimum damping.",
-        f"Damping ratio minimising each passive RMS velocity in 0.05-1 (r_k = 10): "
+        f"Damping ratio minimising each passive RMS velocity in "
+        f"{an.ZETA_RANGE[0]:g}-{an.ZETA_RANGE[1]:g} ({_quoted()}): "
         f"{_describe(items)}.",
         _verdict(sum(o.interior for _, o in items), len(items)),
     )
@@ -174,7 +224,8 @@ def _falls_with_damping(key: str, source: str, claim: str, system: str, outputs:
             key,
             source,
             claim,
-            f"{good} of {total} steps in zeta_s (0.05-1, every r_k and input) lower the RMS.",
+            f"{good} of {total} steps in zeta_s ({d.zeta[0]:g}-{d.zeta[-1]:g}, every r_k and "
+            "input) lower the RMS.",
             _verdict(good, total),
         )
 
@@ -204,45 +255,38 @@ def _semi_deflection_optimum(d: Data) -> Finding:
         "Section 3.2, Fig. 8(b), 8(d)",
         "Semi-active: raising damping from low to mid lowers the RMS deflections, beyond "
         "that they rise.",
-        f"Damping ratio minimising each semi-active RMS deflection (r_k = 10): {_describe(items)}.",
+        f"Damping ratio minimising each semi-active RMS deflection ({_quoted()}): "
+        f"{_describe(items)}.",
         _verdict(sum(o.interior for _, o in items), len(items)),
     )
 
 
 def _natural_frequencies(d: Data) -> Finding:
-    w1, w2 = d.modes.undamped_rad_s
-    # The paper prints two decimals; agreement within its last digit confirms it.
-    good = int(abs(w1 - 5.06) <= 0.01) + int(abs(w2 - 7.27) <= 0.01)
+    computed, printed = d.modes.undamped_rad_s, PAPER_NATURAL_FREQUENCIES
+    good = sum(abs(w - p) <= PRINTED_DIGIT for w, p in zip(computed, printed, strict=True))
+    rounding = "; ".join(
+        f"{w:.4f} rounds to {w:.2f}, the paper prints {p:.2f}"
+        for w, p in zip(computed, printed, strict=True)
+    )
     damped = ", ".join(f"{s} {a:.3f} and {b:.3f}" for s, (a, b) in d.modes.damped_rad_s.items())
     return Finding(
         "natural_frequencies",
         "Section 2",
-        "The natural frequencies are 5.06 and 7.27 rad/s for both passive and semi-active.",
-        f"Undamped: {w1:.4f} and {w2:.4f} rad/s, the same for both systems since damping "
-        f"does not enter them ({w2:.4f} rounds to {w2:.2f}, the paper prints 7.27). "
-        f"Damped, at the typical "
-        f"damping: {damped} rad/s, so the two systems differ once damping is counted.",
-        _verdict(good, 2),
+        f"The natural frequencies are {printed[0]:.2f} and {printed[1]:.2f} rad/s for both "
+        "passive and semi-active.",
+        f"Undamped: {computed[0]:.4f} and {computed[1]:.4f} rad/s, the same for both systems "
+        f"since damping does not enter them ({rounding}). Damped, at the typical damping: "
+        f"{damped} rad/s, so the two systems differ once damping is counted.",
+        _verdict(good, len(printed)),
     )
 
 
 def _damping_lowers_resonance(d: Data) -> Finding:
     good, total, misses = 0, 0, []
-    for y in model(an.MODEL).output_names:
+    for y, at_modes in d.resonances.items():
         for t in model(an.MODEL).input_names:
             for system in an.SYSTEMS:
-                values = np.array(
-                    [
-                        magnitude(
-                            an.MODEL,
-                            t,
-                            y,
-                            d.modes.undamped_rad_s,
-                            **an.case_parameters(system, level),
-                        )
-                        for level in an.LEVELS
-                    ]
-                )
+                values = np.array([at_modes[(system, t, level)] for level in an.LEVELS])
                 falls = np.diff(values, axis=0) < 0
                 good += int(falls.sum())
                 total += falls.size
@@ -252,67 +296,78 @@ def _damping_lowers_resonance(d: Data) -> Finding:
         "damping_lowers_resonance",
         "Section 3.1, Figs. 3-6",
         "Raising the damping lowers the response at the natural frequencies.",
-        f"|H| at the two undamped natural frequencies falls from light to typical to heavy "
-        f"damping in {good} of {total} steps"
+        f"|H| at the two undamped natural frequencies falls from "
+        f"{' to '.join(an.LEVELS)} damping in {good} of {total} steps"
         + (f"; it rises in: {', '.join(misses)}." if misses else "."),
         _verdict(good, total),
     )
 
 
 def _semi_active_peaks(d: Data) -> Finding:
-    lower, total, misses = 0, 0, []
+    lower, total, misses, plateaus = 0, 0, [], 0
     for y, responses in d.responses.items():
         for t in model(an.MODEL).input_names:
             for level in an.LEVELS:
-                semi = responses[("semi_active", t, level)].max()
+                semi = responses[("semi_active", t, level)]
                 passive = responses[("passive", t, level)].max()
                 total += 1
-                if semi < passive:
+                if semi.max() < passive:
                     lower += 1
                 else:
-                    misses.append(f"{t}/{y} {level} ({semi:.3f} vs {passive:.3f})")
+                    misses.append(f"{t}/{y} {level} ({semi.max():.3f} vs {passive:.3f})")
+                    plateaus += int(np.argmax(semi) == 0)
+    if not misses:
+        exceptions = "."
+    else:
+        exceptions = f"; not in: {'; '.join(misses)}."
+        if plateaus:
+            exceptions += (
+                f" In {plateaus} of these {len(misses)} the semi-active maximum is at the "
+                f"lowest frequency, {d.omega[0]:g} rad/s: a low-frequency plateau, not a "
+                "resonance."
+            )
     return Finding(
         "semi_active_lower_peaks",
         "Section 3.1",
         "In all cases the peak response is lower with semi-active control, for heave and "
         "pitch input.",
-        f"Peak |H| over 0.3-100 rad/s is lower with semi-active in {lower} of {total} "
-        f"(output, input, damping) cases"
-        + (
-            f"; not in: {'; '.join(misses)}. There the semi-active peak is the "
-            f"low-frequency plateau of the deflection, not a resonance."
-            if misses
-            else "."
-        ),
+        f"Peak |H| over {d.omega[0]:g}-{d.omega[-1]:g} rad/s is lower with semi-active in "
+        f"{lower} of {total} (output, input, damping) cases{exceptions}",
         _verdict(lower, total),
     )
 
 
 def _deflection_low_frequency(d: Data) -> Finding:
-    plateaus, passive_low = [], []
+    """Deflection |H| at the grid ends: converging above; passive flat, semi-active rising below."""
+    plateaus, passive_low, labels = [], [], []
     for y in an.DEFLECTIONS:
         for t in model(an.MODEL).input_names:
-            semi = [d.responses[y][("semi_active", t, lv)][0] for lv in an.LEVELS]
-            passive = [d.responses[y][("passive", t, lv)][0] for lv in an.LEVELS]
-            plateaus.append(semi)
-            passive_low.append(passive)
+            plateaus.append([d.responses[y][("semi_active", t, lv)][0] for lv in an.LEVELS])
+            passive_low.append([d.responses[y][("passive", t, lv)][0] for lv in an.LEVELS])
+            labels.append(f"{t} input, {y}")
     rising = all(np.all(np.diff(p) > 0) for p in plateaus)
-    passive_flat = all(max(p) - min(p) < 0.02 * max(p) for p in passive_low)
+    passive_spread = max((max(p) - min(p)) / max(p) for p in passive_low)
     high = [d.responses[y][key][-1] for y in an.DEFLECTIONS for key in d.responses[y]]
     converge = (max(high) - min(high)) / max(high)
-    low_w = d.omega[0]
+    unit = an.response_unit(an.DEFLECTIONS[0])
+    levels = "/".join(an.LEVELS)
+    semi_text = "; ".join(
+        f"{label} {'/'.join(f'{v:.3f}' for v in p)}"
+        for label, p in zip(labels, plateaus, strict=True)
+    )
+    checks = (rising, passive_spread < FLAT, converge < CONVERGED)
     return Finding(
         "deflection_frequency_limits",
         "Section 3.1, Figs. 5-6",
         "Above the natural frequencies the deflection responses converge for every damping; "
         "below them the passive ones converge while the semi-active ones approach a constant "
         "that grows with damping.",
-        f"At {d.omega[-1]:.0f} rad/s every deflection |H| lies within {converge:.1%} of each "
-        f"other. At {low_w:.1f} rad/s passive |H| is {min(map(min, passive_low)):.4f}-"
-        f"{max(map(max, passive_low)):.4f} s whatever the damping, and semi-active |H| is "
-        f"light/typical/heavy {plateaus[0][0]:.3f}/{plateaus[0][1]:.3f}/{plateaus[0][2]:.3f} s "
-        f"(heave input, front).",
-        _verdict(int(rising) + int(passive_flat) + int(converge < 0.05), 3),
+        f"At {d.omega[-1]:g} rad/s every deflection |H| lies within {converge:.1%} of each "
+        f"other. At {d.omega[0]:g} rad/s passive |H| is {min(map(min, passive_low)):.4f}-"
+        f"{max(map(max, passive_low)):.4f} {unit} (within {passive_spread:.1%} for each "
+        f"output and input) whatever the damping, and semi-active |H| ({levels}, {unit}) is "
+        f"{semi_text}.",
+        _verdict(sum(checks), len(checks)),
     )
 
 

@@ -42,12 +42,12 @@ def _crossover_table(summary: dict) -> list[str]:
 
 def _optimum_table(summary: dict) -> list[str]:
     lines = [
-        "| input | output | optimal zeta_s (r_k = 10) | RMS there |",
+        f"| input | output | optimal zeta_s (r_k = {an.QUOTED_R_K:g}) | RMS there |",
         "| --- | --- | --- | --- |",
     ]
     for t, per_input in summary["passive_optimal_zeta"].items():
         for y, per_output in per_input.items():
-            o = per_output["10"]
+            o = per_output[an.r_k_key(an.QUOTED_R_K)]
             where = f"{o['zeta_s']:.4f}" if o["interior"] else f"{o['zeta_s']:g} (range end)"
             lines.append(f"| {t} | {y} | {where} | {o['rms']:.4g} |")
     return lines
@@ -67,9 +67,27 @@ def _typical_table(summary: dict) -> list[str]:
     return lines
 
 
+def _car_text() -> str:
+    """Table 2's car as the model declares it: ``m_s = 730 kg, ...``."""
+    m = model(an.MODEL)
+    return ", ".join(
+        f"{p.name} = {p.default:g} {p.unit}" for p in m.parameters if p.default is not None
+    )
+
+
+def _damping_text(values: dict[str, float], unit: str) -> str:
+    """Damper values with equal ones joined: ``c_on1 = c_on2 = 2156, c_off1 = ... N s/m``."""
+    groups: dict[float, list[str]] = {}
+    for name, value in values.items():
+        groups.setdefault(value, []).append(name)
+    return ", ".join(f"{' = '.join(names)} = {v:g}" for v, names in groups.items()) + f" {unit}"
+
+
 def render(summary: dict, findings: list[Finding]) -> str:
     """The report as Markdown text."""
     modes = summary["natural_frequencies_rad_s"]
+    typical = summary["conventions"]["typical_damping"]
+    damper_unit = next(p.unit for p in model(an.MODEL).parameters if p.name in typical["passive"])
     counts = {
         v: sum(f.verdict == v for f in findings)
         for v in ("confirmed", "partly confirmed", "contradicted")
@@ -83,8 +101,8 @@ def render(summary: dict, findings: list[Finding]) -> str:
         "closed-form kernels of `halfcar` (`half_car_2dof`), with the paper's Eq. 2 and "
         "Eq. 7 typos corrected.",
         "",
-        "Conventions: Table 2's car (730 kg, 2460 kg m^2, 17500 N/m, l_f = 1.011 m, "
-        "l_r = 1.803 m); white input velocity of two-sided density S0 = 1 (m/s)^2 per rad/s; "
+        f"Conventions: Table 2's car ({_car_text()}); white input velocity of two-sided "
+        f"density S0 = {an.S0:g} (m/s)^2 per rad/s; "
         f"tyre stiffness k_t = {TYRE_STIFFNESS:g} N/m and r_k = k_t / k_s, the same front "
         "and rear; c_s = 2 zeta_s sqrt(k_s m_i) per corner with m_i the static axle share "
         f"of the sprung mass; semi-active c_on = {ON_RATIO:g} c_s, c_off = {OFF_RATIO:g} c_s.",
@@ -116,9 +134,10 @@ def render(summary: dict, findings: list[Finding]) -> str:
         "",
         *_optimum_table(summary),
         "",
-        "## RMS at the typical damping (Table 2's car, r_k = 10)",
+        f"## RMS at the typical damping (Table 2's car, r_k = {an.TABLE2_R_K:g})",
         "",
-        "Passive c_s = 980 N s/m; semi-active c_on = 2156, c_off = 196 N s/m.",
+        f"Passive {_damping_text(typical['passive'], damper_unit)}; semi-active "
+        f"{_damping_text(typical['semi_active'], damper_unit)}.",
         "",
         *_typical_table(summary),
         "",

@@ -42,16 +42,18 @@ def compute() -> Data:
         }
         for system in an.SYSTEMS
     }
+    modes = an.natural_frequencies()
     return Data(
         zeta=zeta,
         sweeps={system: an.rms_sweep(system, an.R_K, zeta) for system in an.SYSTEMS},
         crossovers=crossovers,
         optima=optima,
-        modes=an.natural_frequencies(),
+        modes=modes,
         omega=omega,
         responses={
             f.output: an.frequency_responses(f.output, omega) for f in figures.FREQUENCY_FIGURES
         },
+        resonances=an.resonance_responses(modes),
     )
 
 
@@ -70,7 +72,7 @@ def summarise(d: Data, findings: list[Finding]) -> dict:
     return {
         "model": an.MODEL,
         "conventions": {
-            "S0": "1 (m/s)^2 per rad/s, two-sided white input velocity",
+            "S0": f"{an.S0:g} (m/s)^2 per rad/s, two-sided white input velocity",
             "r_k": "k_t / k_s, the same front and rear",
             "k_t_N_per_m": TYRE_STIFFNESS,
             "damping": "c_s = 2 zeta_s sqrt(k_s m_i), m_i the static axle share of m_s",
