@@ -9,10 +9,12 @@ import re
 import shutil
 from dataclasses import replace
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
 from conftest import PAPER_DAMPING, TABLE2
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from reference_models import half_car_matrices, lyapunov_mean_squares
 
 from halfcar.cli import main
@@ -54,14 +56,15 @@ def reference_rms(r_k: float, zeta: float, semi_active: bool) -> np.ndarray:
 def test_every_file_is_written_and_non_trivial(run: Path) -> None:
     names = sorted(p.name for p in run.iterdir())
     expected = sorted(
-        [f"fig{n}.png" for n in FIGURES]
-        + [f"fig{n}.csv" for n in FIGURES]
+        [f"fig{n}.{suffix}" for n in FIGURES for suffix in ("png", "svg", "csv")]
         + ["summary.json", "report.md", MARKER]
     )
     assert names == expected
     for n in FIGURES:
         png = (run / f"fig{n}.png").read_bytes()
         assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 30_000
+        svg = ElementTree.parse(run / f"fig{n}.svg").getroot()
+        assert svg.tag == "{http://www.w3.org/2000/svg}svg" and len(svg.findall(".//*")) > 1000
         with (run / f"fig{n}.csv").open() as handle:
             rows = list(csv.reader(handle))
         assert len(rows) > 700
@@ -218,6 +221,50 @@ def test_readme_crossover_table_is_this_runs(summary: dict) -> None:
         t, y, values = cells[0], cells[1], [float(v) for v in cells[2:]]
         expected = [summary["crossover_zeta"][t][y][r] for r in ("5", "10", "15", "20")]
         np.testing.assert_allclose(values, expected, atol=5e-5)
+
+
+# --- The CSVs: units in every heading, the damping cases' values in every row.
+
+
+def _csv(path: Path) -> tuple[list[str], list[dict[str, str]]]:
+    with path.open() as handle:
+        reader = csv.DictReader(handle)
+        return list(reader.fieldnames or []), list(reader)
+
+
+@pytest.mark.parametrize(("number", "unit"), [(3, "-"), (4, "rad/m"), (5, "s"), (6, "s")])
+def test_frequency_csv_gives_units_and_damper_values(run: Path, number: int, unit: str) -> None:
+    header, rows = _csv(run / f"fig{number}.csv")
+    dampers = ["c_on1 [N s/m]", "c_off1 [N s/m]", "c_on2 [N s/m]", "c_off2 [N s/m]"]
+    assert header == [
+        "output",
+        "system",
+        "input",
+        "damping",
+        *dampers,
+        "omega [rad/s]",
+        f"magnitude [{unit}]",
+    ]
+    seen = set()
+    for row in rows:
+        c_on, c_off = PAPER_DAMPING[f"{row['system']}_{row['damping']}"]
+        assert [float(row[d]) for d in dampers] == [c_on, c_off, c_on, c_off]
+        seen.add((row["system"], row["damping"]))
+    assert len(seen) == len(PAPER_DAMPING)
+
+
+def test_rms_csv_gives_units_and_the_springs_and_dampers(run: Path) -> None:
+    header, rows = _csv(run / "fig8.csv")
+    assert header[:4] == ["system", "input", "r_k [-]", "zeta_s [-]"]
+    assert header[-2:] == ["rms front_deflection [m]", "rms rear_deflection [m]"]
+    assert "k_s1 [N/m]" in header and "c_off2 [N s/m]" in header
+    row = next(r for r in rows if r["system"] == "semi_active" and r["r_k [-]"] == "20")
+    k_s = 175000.0 / 20  # MODEL.md's r_k = k_t / k_s, typed in
+    m2 = TABLE2["m_s"] * TABLE2["l_f"] / (TABLE2["l_f"] + TABLE2["l_r"])
+    c2 = 2 * float(row["zeta_s [-]"]) * np.sqrt(k_s * m2)
+    np.testing.assert_allclose(float(row["k_s2 [N/m]"]), k_s, rtol=1e-11)
+    np.testing.assert_allclose(float(row["c_on2 [N s/m]"]), 2.2 * c2, rtol=1e-11)
+    np.testing.assert_allclose(float(row["c_off2 [N s/m]"]), 0.2 * c2, rtol=1e-11)
 
 
 # --- Each finding's verdict follows the data: fed data where the claim does not
@@ -386,6 +433,72 @@ def test_r_k_finding_quotes_the_parameterisation(data) -> None:
     assert f"k_s = {175000 / 5:.0f} N/m" in evidence and f"{175000 / 20:.0f} N/m" in evidence
 
 
+# --- The figures: legends clear of every panel, Fig. 8's limiting damping marked.
+
+
+def _figures(d) -> dict[int, object]:
+    marks = paper_figures.limit_marks(d.crossovers)
+    drawn = {
+        spec.number: paper_figures.frequency_plot(
+            spec, d.omega, d.responses[spec.output], d.modes.undamped_rad_s
+        )
+        for spec in paper_figures.FREQUENCY_FIGURES
+    }
+    for spec in paper_figures.RMS_FIGURES:
+        drawn[spec.number] = paper_figures.rms_plot(spec, d.zeta, d.sweeps, marks)
+    return drawn
+
+
+@pytest.fixture(scope="module")
+def drawn(data) -> dict[int, object]:
+    return _figures(data)
+
+
+def test_legends_cover_no_panel_and_stay_inside_the_figure(drawn) -> None:
+    for number, fig in drawn.items():
+        renderer = FigureCanvasAgg(fig).get_renderer()
+        fig.draw_without_rendering()
+        page = fig.bbox
+        panels = [ax.get_tightbbox(renderer) for ax in fig.axes]  # titles and labels included
+        legends = [leg.get_window_extent(renderer) for leg in fig.legends]
+        legends += [
+            ax.get_legend().get_window_extent(renderer) for ax in fig.axes if ax.get_legend()
+        ]
+        assert legends, number
+        for box in legends:
+            assert not any(box.overlaps(panel) for panel in panels), number
+            assert page.x0 <= box.x0 and box.x1 <= page.x1, number
+            assert page.y0 <= box.y0 and box.y1 <= page.y1, number
+
+
+def _limit_points(ax, marker: str) -> np.ndarray:
+    return np.array(
+        [
+            (line.get_xdata()[0], line.get_ydata()[0])
+            for line in ax.lines
+            if line.get_marker() == marker
+        ]
+    )
+
+
+def test_fig8_marks_the_limiting_damping_ratio_on_every_curve(drawn, summary: dict) -> None:
+    """Each curve's marker sits at the RMS of a Lyapunov solve at that input's crossover zeta."""
+    panels = dict(zip(paper_figures.PANELS, drawn[8].axes, strict=True))
+    for (system, t), ax in panels.items():
+        i = ("heave", "pitch").index(t)
+        for y, marker in (("front_deflection", "D"), ("rear_deflection", "s")):
+            points = _limit_points(ax, marker)
+            assert points.shape == (4, 2), (system, t, y)
+            for point, r_k in zip(points, (5.0, 10.0, 15.0, 20.0), strict=True):
+                zeta = summary["crossover_zeta"][t][y][f"{r_k:g}"]
+                reference = reference_rms(r_k, zeta, system == "semi_active")[i]
+                np.testing.assert_allclose(point, reference[2:], rtol=1e-9)
+    # Figs. 9-10 have the front deflection on one axis: its limit only.
+    for number in (9, 10):
+        for ax in drawn[number].axes:
+            assert len(_limit_points(ax, "D")) == 8 and len(_limit_points(ax, "s")) == 0
+
+
 # --- report.md: Table 2 and the typical damping as the model declares them.
 
 
@@ -397,6 +510,8 @@ def test_report_states_the_models_car_and_damping(run: Path, summary: dict) -> N
     assert f"c_on1 = c_on2 = {c_on:g}, c_off1 = c_off2 = {c_off:g} N s/m" in report
     c_s, _ = PAPER_DAMPING["passive_typical"]
     assert f"c_on1 = c_off1 = c_on2 = c_off2 = {c_s:g} N s/m" in report
+    for n in FIGURES:
+        assert f"`fig{n}.svg`" in report
 
 
 def test_report_text_follows_the_summary(summary: dict) -> None:

@@ -1,20 +1,31 @@
 """The paper's Figs. 3-10, drawn with matplotlib from the computed data.
 
 Figures are built on :class:`matplotlib.figure.Figure` directly (no pyplot
-state, no GUI backend) and saved without a software stamp, so the same data
-gives the same PNG bytes.
+state, no GUI backend: Agg for PNG, matplotlib's SVG writer for SVG) and saved
+without a software stamp or date, and with a fixed SVG id salt, so the same
+data gives the same bytes.  The panels sit at fixed places in inches rather
+than by a layout engine: every text on them has a known size, and a layout
+engine would measure them again on every save.  Legends sit outside the
+panels, so no curve hides behind one.
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import sys
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.ticker import LogLocator
 
 from halfcar.catalogue import model
 from halfcar.paper import analysis as an
+from halfcar.paper.findings import Data
 
 PANELS = (
     ("passive", "heave"),
@@ -23,10 +34,15 @@ PANELS = (
     ("semi_active", "pitch"),
 )
 SYSTEM_LABEL = {"passive": "passive", "semi_active": "semi-active"}
-# |output / v_in| units for the frequency-response axes.
-RATIO_UNIT = {"m/s": "-", "rad/s": "rad/m", "m": "s"}
+SYSTEM_STYLE = {"passive": "-", "semi_active": "--"}
 LEVEL_COLOURS = {"light": "tab:blue", "typical": "tab:orange", "heavy": "tab:green"}
 R_K_COLOURS = dict(zip(an.R_K, ("tab:blue", "tab:orange", "tab:green", "tab:red"), strict=True))
+# Marker of the point where a curve reaches an output's limiting damping ratio.
+LIMIT_MARKERS = {"front_deflection": "D", "rear_deflection": "s"}
+FORMATS = ("png", "svg")
+DPI = 110
+# Rendering runs in this many processes where the platform can fork.
+PROCESSES = 2
 
 
 @dataclass(frozen=True)
@@ -57,32 +73,100 @@ RMS_FIGURES = (
 )
 
 
+@dataclass(frozen=True)
+class Layout:
+    """Figure size and the margins and gaps around a grid of panels [in]."""
+
+    width: float
+    height: float
+    left: float
+    right: float
+    top: float
+    bottom: float
+    column_gap: float
+    row_gap: float
+
+    def panels(self, fig: Figure, rows: int, cols: int, **kwargs) -> np.ndarray:
+        """A ``rows`` x ``cols`` array of axes placed by these margins."""
+        panel_w = (self.width - self.left - self.right - (cols - 1) * self.column_gap) / cols
+        panel_h = (self.height - self.top - self.bottom - (rows - 1) * self.row_gap) / rows
+        grid = fig.add_gridspec(
+            rows,
+            cols,
+            left=self.left / self.width,
+            right=1 - self.right / self.width,
+            bottom=self.bottom / self.height,
+            top=1 - self.top / self.height,
+            wspace=self.column_gap / panel_w,
+            hspace=self.row_gap / panel_h,
+        )
+        return grid.subplots(squeeze=False, **kwargs)
+
+    def below(self, inches: float) -> float:
+        """Figure fraction ``inches`` above the figure's bottom edge."""
+        return inches / self.height
+
+
+FREQUENCY_LAYOUT = Layout(11, 9.0, 0.85, 0.3, 0.65, 1.5, 0.9, 0.4)
+RMS_LAYOUT = Layout(11, 9.6, 0.85, 0.3, 1.15, 1.65, 0.9, 0.75)
+COMBINED_LAYOUT = Layout(12, 6.6, 0.85, 0.3, 1.15, 1.4, 0.9, 0.0)
+LEGEND_ROW = 0.27  # height of one legend line [in]
+
+
 def _output(name: str):
     return next(y for y in model(an.MODEL).outputs if y.name == name)
 
 
+def _same_front_and_rear(values: dict[str, float]) -> bool:
+    return values["c_on1"] == values["c_on2"] and values["c_off1"] == values["c_off2"]
+
+
 def _case_label(system: str, level: str) -> str:
-    values = an.case_parameters(system, level)
-    if system == "passive":
-        return f"{level}: c_s = {values['c_on1']:g} N s/m"
-    return f"{level}: c_on = {values['c_on1']:g}, c_off = {values['c_off1']:g} N s/m"
+    """``light: c_s = 196 N s/m``, from the model's case (per axle where they differ)."""
+    v = an.case_parameters(system, level)
+    # label suffix -> parameter suffix: one label for both axles where they agree
+    axles = {"": "1"} if _same_front_and_rear(v) else {"1": "1", "2": "2"}
+    passive = all(v[f"c_on{k}"] == v[f"c_off{k}"] for k in axles.values())
+    parts = [
+        f"c_s{a} = {v[f'c_on{k}']:g}"
+        if passive
+        else f"c_on{a} = {v[f'c_on{k}']:g}, c_off{a} = {v[f'c_off{k}']:g}"
+        for a, k in axles.items()
+    ]
+    return f"{level}: {', '.join(parts)} N s/m"
 
 
-def _save(fig: Figure, path: Path) -> None:
-    fig.savefig(path, dpi=110, metadata={"Software": None})
+def _legend_title(system: str) -> str:
+    same = all(_same_front_and_rear(an.case_parameters(system, lv)) for lv in an.LEVELS)
+    return f"{SYSTEM_LABEL[system]} damping" + (", the same front and rear" if same else "")
 
 
-def frequency_figure(
+def save(fig: Figure, path: Path) -> list[Path]:
+    """Write ``fig`` as ``path`` with each of :data:`FORMATS` as suffix; return the paths."""
+    written = []
+    with matplotlib.rc_context({"svg.hashsalt": "halfcar-paper"}):
+        for suffix in FORMATS:
+            target = path.with_suffix(f".{suffix}")
+            metadata = {"Software": None} if suffix == "png" else {"Date": None, "Creator": None}
+            fig.savefig(target, dpi=DPI, metadata=metadata)
+            written.append(target)
+    return written
+
+
+def frequency_plot(
     spec: FrequencyFigure,
     omega: np.ndarray,
     responses: dict[tuple[str, str, str], np.ndarray],
     natural: tuple[float, ...],
-    path: Path,
-) -> None:
-    """One of Figs. 3-6: |H| of one output, four panels, three damping cases each."""
+) -> Figure:
+    """One of Figs. 3-6: |H| of one output, four panels, three damping cases each.
+
+    Each column's damping cases are named once, in a legend under it.
+    """
     out = _output(spec.output)
-    fig = Figure(figsize=(11, 8), layout="constrained")
-    axes = fig.subplots(2, 2, sharex=True)
+    layout = FREQUENCY_LAYOUT
+    fig = Figure(figsize=(layout.width, layout.height))
+    axes = layout.panels(fig, 2, 2, sharex=True)
     for letter, ax, (system, input_type) in zip("abcd", axes.flat, PANELS, strict=True):
         for level in an.LEVELS:
             ax.loglog(
@@ -94,22 +178,87 @@ def frequency_figure(
         for w in natural:
             ax.axvline(w, color="0.6", linestyle=":", linewidth=1)
         ax.set_title(f"({letter}) {SYSTEM_LABEL[system]}, {input_type} input")
-        ax.set_ylabel(f"|{out.symbol.replace('_', '')} / v_in| [{RATIO_UNIT[out.unit]}]")
+        ax.set_ylabel(f"|{out.symbol.replace('_', '')} / v_in| [{an.response_unit(out.name)}]")
+        # Minor grid at 2 and 5 times each power of ten: enough to read a log
+        # scale by, and a third of the ticks (matplotlib makes each at a cost).
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8, loc="lower left" if out.unit != "m" else "upper right")
-    for ax in axes[1]:
-        ax.set_xlabel("angular frequency ω [rad/s]  (dotted: undamped natural frequencies)")
+    for column, ax in enumerate(axes[1]):
+        ax.set_xlabel("angular frequency ω [rad/s] (dotted: undamped natural frequencies)")
+        box = ax.get_position()
+        fig.legend(
+            *ax.get_legend_handles_labels(),
+            loc="upper center",
+            bbox_to_anchor=((box.x0 + box.x1) / 2, layout.below(layout.bottom - 0.5)),
+            fontsize=9,
+            title=_legend_title(PANELS[column][0]),
+            title_fontsize=9,
+            frameon=False,
+        )
     fig.suptitle(
         f"Fig. {spec.number}: transmissibility of {out.description} "
         f"({out.symbol.replace('_', '')}) per input velocity, Table 2's car"
     )
-    _save(fig, path)
+    return fig
 
 
-def _curve(ax, x: np.ndarray, y: np.ndarray, colour: str, style: str, label: str) -> None:
-    ax.plot(x, y, color=colour, linestyle=style, label=label)
+def frequency_figure(
+    spec: FrequencyFigure,
+    omega: np.ndarray,
+    responses: dict[tuple[str, str, str], np.ndarray],
+    natural: tuple[float, ...],
+    path: Path,
+) -> list[Path]:
+    """Draw :func:`frequency_plot` as ``path`` in every format; return the files."""
+    return save(frequency_plot(spec, omega, responses, natural), path)
+
+
+@dataclass(frozen=True)
+class LimitMarks:
+    """Where the curves of Figs. 7-10 reach a deflection's limiting damping ratio.
+
+    ``zeta[input][output]`` holds the limiting ``zeta_s`` per r_k (NaN where
+    there is none); ``rms[system][input][output]`` the RMS of every output
+    there, shape (output, r_k).
+    """
+
+    zeta: dict[str, dict[str, np.ndarray]]
+    rms: dict[str, dict[str, dict[str, np.ndarray]]]
+
+
+def limit_marks(crossovers: dict[str, dict[str, dict[str, float | None]]]) -> LimitMarks:
+    """The RMS of both systems at each limiting damping ratio, from the evaluator."""
+    keys = [an.r_k_key(r) for r in an.R_K]
+    zeta = {
+        t: {
+            y: np.array([np.nan if per_r_k[k] is None else per_r_k[k] for k in keys])
+            for y, per_r_k in per_input.items()
+        }
+        for t, per_input in crossovers.items()
+    }
+    inputs = model(an.MODEL).input_names
+    rms = {
+        system: {
+            t: {
+                y: an.rms_at(system, an.R_K, np.nan_to_num(z, nan=an.ZETA_RANGE[0]))[
+                    inputs.index(t)
+                ]
+                for y, z in per_input.items()
+            }
+            for t, per_input in zeta.items()
+        }
+        for system in an.SYSTEMS
+    }
+    return LimitMarks(zeta, rms)
+
+
+def _curve(ax, x: np.ndarray, y: np.ndarray, colour: str, style: str) -> None:
+    ax.plot(x, y, color=colour, linestyle=style)
     ax.plot(x[0], y[0], marker="o", markerfacecolor="white", color=colour)
-    k = len(x) // 3  # an arrowhead a third of the way along: the direction of rising zeta_s
+    # An arrowhead two thirds of the way along (clear of the limit markers, which
+    # sit lower): the direction of rising zeta_s.
+    k = 2 * len(x) // 3
     ax.annotate(
         "",
         xy=(x[k + 1], y[k + 1]),
@@ -118,51 +267,196 @@ def _curve(ax, x: np.ndarray, y: np.ndarray, colour: str, style: str, label: str
     )
 
 
-def rms_figure(
-    spec: RmsFigure, zeta: np.ndarray, sweeps: dict[str, np.ndarray], path: Path
-) -> None:
-    """One of Figs. 7-10: one RMS against another as zeta_s runs, one curve per r_k."""
+def _limit_text(zeta: np.ndarray) -> str:
+    """One limiting zeta_s, or its range where it differs between the r_k."""
+    found = zeta[np.isfinite(zeta)]
+    if found.size == 0:
+        return "none"
+    low, high = found.min(), found.max()
+    return f"{low:.4f}" if high - low < 5e-5 else f"{low:.4f}-{high:.4f}"
+
+
+def _limited_outputs(spec: RmsFigure) -> tuple[str, ...]:
+    """The figure's axes that are deflections: their limiting damping ratio is marked."""
+    return tuple(y for y in (spec.x, spec.y) if y in an.DEFLECTIONS)
+
+
+def _mark_limits(ax, spec: RmsFigure, system: str, input_type: str, marks: LimitMarks) -> None:
+    m = model(an.MODEL)
+    xi, yi = m.output_names.index(spec.x), m.output_names.index(spec.y)
+    for y in _limited_outputs(spec):
+        at = marks.rms[system][input_type][y]
+        for r, r_k in enumerate(an.R_K):
+            if np.isfinite(marks.zeta[input_type][y][r]):
+                ax.plot(
+                    at[xi, r],
+                    at[yi, r],
+                    marker=LIMIT_MARKERS[y],
+                    markersize=7,
+                    color=R_K_COLOURS[r_k],
+                    markeredgecolor="black",
+                    zorder=3,
+                )
+
+
+def _legend_rows(spec: RmsFigure, marks: LimitMarks) -> list[list[tuple[Line2D, str]]]:
+    """The legend of Figs. 7-10, one list per line: r_k, line styles, each limit marker."""
+    r_k_row = [
+        (
+            Line2D([], [], color=R_K_COLOURS[r_k]),
+            f"r_k = {r_k:g} (k_s = {an.spring_rate(r_k):.0f} N/m)",
+        )
+        for r_k in an.R_K
+    ]
+    style_row = [
+        (Line2D([], [], color="black", linestyle=style), SYSTEM_LABEL[system])
+        for system, style in SYSTEM_STYLE.items()
+    ]
+    limit_rows = []
+    for y in _limited_outputs(spec):
+        values = ", ".join(
+            f"{_limit_text(marks.zeta[t][y])} ({t} input)" for t in model(an.MODEL).input_names
+        )
+        marker = Line2D(
+            [], [], linestyle="", marker=LIMIT_MARKERS[y], color="0.7", markeredgecolor="black"
+        )
+        label = f"{y.replace('_', ' ')}: semi-active = passive at zeta_s = {values}"
+        limit_rows.append([(marker, label)])
+    return [r_k_row, style_row, *limit_rows]
+
+
+def _legend(fig: Figure, rows: list[list[tuple[Line2D, str]]], layout: Layout) -> None:
+    """Each row centred under the panels, the first ROW_HEIGHT under the axis labels."""
+    for k, row in enumerate(rows):
+        handles, labels = zip(*row, strict=True)
+        fig.legend(
+            handles,
+            labels,
+            loc="upper center",
+            bbox_to_anchor=(0.5, layout.below(layout.bottom - 0.55 - k * LEGEND_ROW)),
+            ncol=len(row),
+            fontsize=9,
+            frameon=False,
+            borderpad=0.2,
+        )
+
+
+def rms_plot(
+    spec: RmsFigure, zeta: np.ndarray, sweeps: dict[str, np.ndarray], marks: LimitMarks
+) -> Figure:
+    """One of Figs. 7-10: one RMS against another as zeta_s runs, one curve per r_k.
+
+    Where an axis is a suspension deflection, each curve carries a marker at
+    that deflection's limiting damping ratio (semi-active RMS = passive RMS;
+    beyond it semi-active is the worse).
+    """
     m = model(an.MODEL)
     xi, yi = m.output_names.index(spec.x), m.output_names.index(spec.y)
     ox, oy = _output(spec.x), _output(spec.y)
     if spec.combined:
-        fig = Figure(figsize=(12, 5.2), layout="constrained")
+        layout = COMBINED_LAYOUT
+        fig = Figure(figsize=(layout.width, layout.height))
         panels = [
-            (ax, [("passive", t), ("semi_active", t)], t)
-            for ax, t in zip(fig.subplots(1, 2), ("heave", "pitch"), strict=True)
+            (ax, [("passive", t), ("semi_active", t)], f"{t} input")
+            for ax, t in zip(layout.panels(fig, 1, 2).flat, m.input_names, strict=True)
         ]
     else:
-        fig = Figure(figsize=(11, 8.5), layout="constrained")
+        layout = RMS_LAYOUT
+        fig = Figure(figsize=(layout.width, layout.height))
         panels = [
-            (ax, [(s, t)], f"{SYSTEM_LABEL[s]}, {t}")
-            for ax, (s, t) in zip(fig.subplots(2, 2).flat, PANELS, strict=True)
+            (ax, [(s, t)], f"{SYSTEM_LABEL[s]}, {t} input")
+            for ax, (s, t) in zip(layout.panels(fig, 2, 2).flat, PANELS, strict=True)
         ]
     for letter, (ax, curves, title) in zip("abcd", panels, strict=False):
-        i = m.input_names.index(curves[0][1])
+        input_type = curves[0][1]
+        i = m.input_names.index(input_type)
         for system, _ in curves:
-            style = "-" if system == "passive" else "--"
             for r, r_k in enumerate(an.R_K):
-                label = f"r_k = {r_k:g}" + (f", {SYSTEM_LABEL[system]}" if spec.combined else "")
                 _curve(
                     ax,
                     sweeps[system][i, xi, r],
                     sweeps[system][i, yi, r],
                     R_K_COLOURS[r_k],
-                    style,
-                    label,
+                    SYSTEM_STYLE[system],
                 )
-        ax.set_title(
-            f"({letter}) {title} input"
-            if not spec.combined
-            else f"({letter}) {title} input, passive (solid) and semi-active (dashed)"
-        )
+            _mark_limits(ax, spec, system, input_type, marks)
+        ax.set_title(f"({letter}) {title}")
         ax.set_xlabel(f"RMS {ox.description} [{ox.unit}]")
         ax.set_ylabel(f"RMS {oy.description} [{oy.unit}]")
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8, ncol=2 if spec.combined else 1)
+    _legend(fig, _legend_rows(spec, marks), layout)
     fig.suptitle(
         f"Fig. {spec.number}: RMS {oy.description} against RMS {ox.description}\n"
         f"zeta_s from {zeta[0]:g} (open circle) to {zeta[-1]:g}, arrows point to rising "
-        f"zeta_s; Table 2's car with k_s = k_t / r_k; S0 = 1 (m/s)^2 per rad/s",
+        f"zeta_s; Table 2's car with k_s = k_t / r_k; S0 = {an.S0:g} (m/s)^2 per rad/s"
+        + (
+            "\nfilled markers: the limiting damping ratio, beyond which semi-active is the worse"
+            if _limited_outputs(spec)
+            else ""
+        ),
     )
-    _save(fig, path)
+    return fig
+
+
+def rms_figure(
+    spec: RmsFigure,
+    zeta: np.ndarray,
+    sweeps: dict[str, np.ndarray],
+    marks: LimitMarks,
+    path: Path,
+) -> list[Path]:
+    """Draw :func:`rms_plot` as ``path`` in every format; return the files."""
+    return save(rms_plot(spec, zeta, sweeps, marks), path)
+
+
+def _jobs(d: Data, folder: Path) -> list[tuple[str, tuple]]:
+    """(figure function's name, its arguments) for every figure."""
+    marks = limit_marks(d.crossovers)
+    natural = d.modes.undamped_rad_s
+    jobs = [
+        (
+            "frequency_figure",
+            (spec, d.omega, d.responses[spec.output], natural, folder / f"fig{spec.number}"),
+        )
+        for spec in FREQUENCY_FIGURES
+    ]
+    jobs += [
+        ("rms_figure", (spec, d.zeta, d.sweeps, marks, folder / f"fig{spec.number}"))
+        for spec in RMS_FIGURES
+    ]
+    return jobs
+
+
+def _run(job: tuple[str, tuple]) -> list[Path]:
+    # By name, in this module as it is in the process that runs it (a forked
+    # child sees what its parent had, a replaced function included).
+    name, args = job
+    return globals()[name](*args)
+
+
+def _can_fork() -> bool:
+    """True on Linux while this process runs no other Python thread.
+
+    A forked child gets a copy of every lock as it was; with no other thread
+    none can be held.  macOS and Windows draw in this process: fork is not safe
+    with macOS's system libraries, and Windows has none.
+    """
+    return sys.platform.startswith("linux") and threading.active_count() == 1
+
+
+def draw_all(d: Data, folder: Path, processes: int | None = None) -> list[Path]:
+    """Draw Figs. 3-10 into ``folder`` as PNG and SVG; return the paths, by figure.
+
+    Every number comes from ``d`` or is computed here, in the calling
+    process; only the drawing is spread over ``processes`` (default
+    :data:`PROCESSES`) forked processes where that is safe (:func:`_can_fork`;
+    1: all in this one).  The bytes written are the same either way.
+    """
+    jobs = _jobs(d, folder)
+    processes = PROCESSES if processes is None else processes
+    if processes > 1 and _can_fork():
+        with multiprocessing.get_context("fork").Pool(processes) as pool:
+            results = pool.map(_run, jobs, chunksize=1)
+    else:
+        results = [_run(job) for job in jobs]
+    return [path for paths in results for path in paths]

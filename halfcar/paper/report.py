@@ -152,7 +152,7 @@ def render(summary: dict, findings: list[Finding]) -> str:
             "",
             f"![Fig. {spec.number}](fig{spec.number}.png)",
             "",
-            f"Data: `fig{spec.number}.csv`.",
+            f"Vector version: `fig{spec.number}.svg`. Data: `fig{spec.number}.csv`.",
             "",
         ]
     for spec in RMS_FIGURES:
@@ -161,7 +161,7 @@ def render(summary: dict, findings: list[Finding]) -> str:
             "",
             f"![Fig. {spec.number}](fig{spec.number}.png)",
             "",
-            f"Data: `fig{spec.number}.csv`.",
+            f"Vector version: `fig{spec.number}.svg`. Data: `fig{spec.number}.csv`.",
             "",
         ]
     return "\n".join(lines)

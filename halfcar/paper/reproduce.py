@@ -98,18 +98,15 @@ def summarise(d: Data, findings: list[Finding]) -> dict:
 
 def write(d: Data, findings: list[Finding], folder: Path) -> list[Path]:
     """Write every file into ``folder``; return their paths in writing order."""
-    written = []
-    natural = d.modes.undamped_rad_s
+    written = figures.draw_all(d, folder)  # PNG and SVG of every figure
     for spec in figures.FREQUENCY_FIGURES:
-        png, csv = folder / f"fig{spec.number}.png", folder / f"fig{spec.number}.csv"
-        figures.frequency_figure(spec, d.omega, d.responses[spec.output], natural, png)
+        csv = folder / f"fig{spec.number}.csv"
         tables.write_frequency_csv(csv, spec.output, d.omega, d.responses[spec.output])
-        written += [png, csv]
+        written.append(csv)
     for spec in figures.RMS_FIGURES:
-        png, csv = folder / f"fig{spec.number}.png", folder / f"fig{spec.number}.csv"
-        figures.rms_figure(spec, d.zeta, d.sweeps, png)
+        csv = folder / f"fig{spec.number}.csv"
         tables.write_rms_csv(csv, spec.x, spec.y, d.zeta, d.sweeps)
-        written += [png, csv]
+        written.append(csv)
     summary = summarise(d, findings)
     (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     (folder / "report.md").write_text(report.render(summary, findings) + "\n")
