@@ -217,24 +217,6 @@ def _command_paper(args: argparse.Namespace) -> int:
     return 0
 
 
-TEX_PACKAGES = "texlive-latex-base texlive-latex-recommended latexmk"
-EQUATIONS_WRITER = "halfcar equations"
-PDF_MARK = b"/HalfcarWriter (halfcar equations)"
-"""Entry of the PDF's information dictionary by which ``--overwrite`` knows its own files."""
-
-
-def _pdf_is_ours(path: Path) -> bool:
-    """True if ``path`` is a PDF that ``halfcar equations`` wrote (it carries :data:`PDF_MARK`)."""
-    data = path.read_bytes()
-    return data.startswith(b"%PDF-") and PDF_MARK in data
-
-
-def _marked_latex(m: Model) -> str:
-    """The model's document, marking the PDF as ours (pdfTeX's information dictionary)."""
-    mark = PDF_MARK.decode()
-    return f"\\ifdefined\\pdfinfo\\pdfinfo{{{mark}}}\\fi\n{m.latex()}"
-
-
 def _command_equations(args: argparse.Namespace) -> int:
     m = _find_model("equations", args.model)
     if not args.pdf:
@@ -242,42 +224,16 @@ def _command_equations(args: argparse.Namespace) -> int:
             _usage_error("equations", "--out and --overwrite need --pdf (Markdown goes to stdout)")
         print(m.markdown(), end="")
         return 0
-    import shutil
-    import subprocess
-    import tempfile
-
+    from halfcar import equations_pdf
     from halfcar.staging import OutputError, check_file_target, write_file
 
     target = Path(args.out or f"{m.name}.pdf")
+    owned, writer = equations_pdf.is_sealed, equations_pdf.WRITER
     try:  # refuse before the (slow) LaTeX run; write_file checks again
-        check_file_target(target, _pdf_is_ours, EQUATIONS_WRITER, args.overwrite)
-    except OutputError as exc:
+        check_file_target(target, owned, writer, args.overwrite)
+        written = write_file(target, equations_pdf.build(m), owned, writer, args.overwrite)
+    except (OutputError, equations_pdf.PdfError) as exc:
         raise SystemExit(f"halfcar equations: {exc}") from None
-    engine = shutil.which("latexmk") or shutil.which("pdflatex")
-    if engine is None:
-        raise SystemExit(
-            f"halfcar equations --pdf needs a LaTeX engine: apt-get install {TEX_PACKAGES}"
-        )
-    with tempfile.TemporaryDirectory(prefix="halfcar-tex-") as build:
-        source = Path(build) / f"{m.name}.tex"
-        source.write_text(_marked_latex(m))
-        command = (
-            [engine, "-pdf", "-interaction=nonstopmode", "-halt-on-error", source.name]
-            if engine.endswith("latexmk")
-            else [engine, "-interaction=nonstopmode", "-halt-on-error", source.name]
-        )
-        run = subprocess.run(command, cwd=build, capture_output=True, text=True)
-        pdf = source.with_suffix(".pdf")
-        if run.returncode != 0 or not pdf.exists():
-            log = source.with_suffix(".log")
-            tail = log.read_text(errors="replace")[-2000:] if log.exists() else run.stdout
-            raise SystemExit(f"halfcar equations: {Path(engine).name} failed:\n{tail}")
-        try:
-            written = write_file(
-                target, pdf.read_bytes(), _pdf_is_ours, EQUATIONS_WRITER, args.overwrite
-            )
-        except OutputError as exc:
-            raise SystemExit(f"halfcar equations: {exc}") from None
     print(f"wrote {written}")
     return 0
 

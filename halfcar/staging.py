@@ -130,9 +130,21 @@ def _read_marker(folder: Path, writer: str) -> dict[str, str] | None:
     files = record.get("files")
     if not isinstance(files, dict):
         return None
-    if not all(isinstance(k, str) and isinstance(v, str) for k, v in files.items()):
-        return None
+    if not all(_is_entry_name(k) and isinstance(v, str) for k, v in files.items()):
+        return None  # a record naming paths outside the folder is nobody's
     return files
+
+
+def _is_entry_name(name: object) -> bool:
+    """True for the name of an entry directly inside a folder (no path, not . or ..)."""
+    return (
+        isinstance(name, str)
+        and name not in ("", ".", "..")
+        and "/" not in name
+        and os.sep not in name
+        and (os.altsep is None or os.altsep not in name)
+        and "\0" not in name
+    )
 
 
 def foreign_entry(folder: Path, writer: str) -> str | None:
@@ -207,10 +219,13 @@ def _write_marker(folder: Path, writer: str) -> None:
 def _remove_retired(old: Path, writer: str) -> list[str]:
     """Delete what ``writer`` wrote in the renamed-aside folder ``old``; return what is left."""
     listed = _read_marker(old, writer) or {}
-    for name, digest in listed.items():
+    # Only entries that are in the folder itself: a record is never trusted
+    # to name what may be deleted.
+    for name in sorted(os.listdir(old)):
         path = old / name
-        if name != MARKER and _is_regular_file(path) and _sha256(path) == digest:
-            path.unlink()
+        if name != MARKER and name in listed and _is_regular_file(path):
+            if _sha256(path) == listed[name]:
+                path.unlink()
     if _is_regular_file(old / MARKER):
         (old / MARKER).unlink()
     left = sorted(os.listdir(old))

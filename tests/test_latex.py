@@ -315,12 +315,14 @@ def test_markdown_and_latex_carry_the_same_equations(declaration) -> None:
 def test_equations_command(
     capsys: pytest.CaptureFixture, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    monkeypatch.chdir(tmp_path)  # the default PDF goes to the current folder
     assert main(["equations", "half_car_2dof"]) == 0
     assert capsys.readouterr().out == (GENERATED / "half_car_2dof.md").read_text()
     monkeypatch.setattr(shutil, "which", lambda name: None)
     with pytest.raises(SystemExit, match="apt-get install texlive-latex-base"):
         main(["equations", "half_car_2dof", "--pdf"])
     monkeypatch.undo()
+    monkeypatch.chdir(tmp_path)
     _need_engine()
     out = tmp_path / "car.pdf"
     assert main(["equations", "quarter_car_1dof", "--pdf", "--out", str(out)]) == 0

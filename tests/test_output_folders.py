@@ -282,6 +282,29 @@ def test_the_retired_folder_loses_only_what_halfcar_wrote(
     assert f"kept in {kept[0].parent}" in str(exc.value)
 
 
+@pytest.mark.parametrize(
+    "name", ["../victim.txt", "{victim}", "sub/../../victim.txt", "..", ".", ""]
+)
+def test_a_record_naming_paths_outside_its_folder_deletes_nothing(
+    tmp_path: Path, name: str
+) -> None:
+    """A record is never trusted to say what may be deleted: only entries of the folder."""
+    victim = tmp_path / "victim.txt"
+    victim.write_text("a user's file")
+    out = tmp_path / "out"
+    write_own(out, {"a.csv": "1\n"})
+    record = json.loads((out / MARKER).read_text())
+    record["files"][name.format(victim=victim)] = hashlib.sha256(b"a user's file").hexdigest()
+    (out / MARKER).write_text(json.dumps(record))
+    before = snapshot(tmp_path)
+    with pytest.raises(OutputError, match="did not write"):
+        write_own(out, {"a.csv": "2\n"})
+    assert snapshot(tmp_path) == before
+    # Even past the checks, retiring the folder deletes only what is in it.
+    staging._remove_retired(out, PAPER)
+    assert victim.read_text() == "a user's file"
+
+
 # --- halfcar equations --pdf --out FILE ------------------------------------------------
 
 
@@ -340,3 +363,28 @@ def test_equations_replaces_its_own_pdf_only_with_overwrite(
     assert second.startswith(b"%PDF-") and second != first
     # Nothing else was left beside it (no staged temporary file).
     assert sorted(p.name for p in work.iterdir()) == ["car.pdf", "link.pdf", "thesis.tex"]
+    # Once a user changed it (an annotation saved incrementally), it is theirs.
+    annotated = second + b"\n% a reader's annotation\n%%EOF\n"
+    (work / "car.pdf").write_bytes(annotated)
+    message = refused(
+        ["equations", "half_car_2dof", "--pdf", "--out", "car.pdf", "--overwrite"], capsys
+    )
+    assert "did not write it, so it is not replaced" in message
+    assert (work / "car.pdf").read_bytes() == annotated
+
+
+def test_the_pdf_seal_detects_any_change(tmp_path: Path) -> None:
+    from halfcar import equations_pdf
+
+    mark = b"/HalfcarWriter (halfcar equations sha256:" + b"0" * 64 + b")"
+    sealed = equations_pdf._seal(b"%PDF-1.5\n1 0 obj << " + mark + b" >> endobj\n%%EOF\n")
+    path = tmp_path / "a.pdf"
+    path.write_bytes(sealed)
+    assert equations_pdf.is_sealed(path)
+    for i in (0, 12, len(sealed) // 2, len(sealed) - 2):
+        changed = bytearray(sealed)
+        changed[i] ^= 0x01
+        path.write_bytes(bytes(changed))
+        assert not equations_pdf.is_sealed(path), i
+    path.write_bytes(sealed.replace(b"%%EOF", b"%%EOF\n%%EOF"))
+    assert not equations_pdf.is_sealed(path)
