@@ -29,8 +29,10 @@ def __getattr__(name: str):
         try:
             module = importlib.import_module(_LAZY[name])
         except ModuleNotFoundError as exc:
-            from halfcar.extras import install_hint
+            from halfcar.extras import install_hint, needs
 
+            if not needs("sweep", exc.name):
+                raise
             raise ImportError(
                 f"halfcar.{name} needs {exc.name}, which is not installed: " + install_hint("sweep")
             ) from None
