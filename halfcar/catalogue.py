@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from halfcar.compiled import MANIFEST
+from halfcar.units import S0_UNIT
 
 
 @dataclass(frozen=True)
@@ -121,6 +122,12 @@ class Model:
     def output_names(self) -> tuple[str, ...]:
         """Output names in result order."""
         return tuple(y.name for y in self.outputs)
+
+    @property
+    def units(self) -> dict[str, str]:
+        """The SI unit of every parameter, every output and ``S0``, by name."""
+        named = {p.name: p.unit for p in self.parameters} | {y.name: y.unit for y in self.outputs}
+        return named | {"S0": S0_UNIT}
 
     @property
     def defaults(self) -> dict[str, float]:

@@ -27,6 +27,7 @@ from halfcar import problems
 from halfcar.catalogue import Model, model, models
 from halfcar.evaluate import mean_square
 from halfcar.staging import MARKER
+from halfcar.units import squared
 
 USAGE_ERROR = 2
 """Exit status of a usage error, as argparse's."""
@@ -47,21 +48,14 @@ def _find_model(command: str, name: str) -> Model:
         _usage_error(command, str(exc))
 
 
-class _Version(argparse.Action):
-    """``--version``: the installed distribution's version, looked up only when asked."""
+def _version() -> str:
+    """The installed distribution's version."""
+    from importlib.metadata import PackageNotFoundError, version
 
-    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs) -> None:
-        super().__init__(option_strings, dest, nargs=0, help="print the version and exit")
-
-    def __call__(self, parser, namespace, values, option_string=None) -> NoReturn:
-        from importlib.metadata import PackageNotFoundError, version
-
-        try:
-            text = version("halfcar-rms")
-        except PackageNotFoundError:  # pragma: no cover - running from an uninstalled tree
-            text = "unknown (halfcar-rms is not installed)"
-        print(f"halfcar {text}")
-        parser.exit()
+    try:
+        return version("halfcar-rms")
+    except PackageNotFoundError:  # pragma: no cover - running from an uninstalled tree
+        return "unknown (halfcar-rms is not installed)"
 
 
 def _assignment(text: str) -> tuple[str, float]:
@@ -99,8 +93,7 @@ def _evaluate(m: Model, columns: list[tuple[str, dict]], S0: float) -> list[np.n
 
 
 def _quantity(m: Model, name: str, value: float) -> str:
-    units = {p.name: p.unit for p in m.parameters} | {"S0": problems.S0_UNIT}
-    return f"{name} = {value:g} {units[name]}"
+    return f"{name} = {value:g} {m.units[name]}"
 
 
 def _cause_line(m: Model, cause: problems.Cause, values: dict[str, float]) -> str:
@@ -144,14 +137,13 @@ def _format_table(m: Model, columns: list[tuple[str, dict]], values: list, squar
     lines = [head, "-" * len(head)]
     for i, t in enumerate(m.inputs):
         for j, y in enumerate(m.outputs):
-            unit = f"({y.unit})^2" if square else y.unit
+            unit = squared(y.unit) if square else y.unit
             cells = "".join(f" {v[i, j]:>{w}.6g}" for v, w in zip(values, widths, strict=True))
             lines.append(f"{t.name:8s} {y.name:18s} {unit:10s}{cells}")
     return "\n".join(lines)
 
 
 def _describe_parameters(m: Model, columns: list[tuple[str, dict]]) -> str:
-    units = {p.name: p.unit for p in m.parameters}
     given = {name for _, params in columns for name in params}
     fixed = [
         f"{p.name} = {p.default:g} {p.unit}"
@@ -162,7 +154,7 @@ def _describe_parameters(m: Model, columns: list[tuple[str, dict]]) -> str:
     if fixed:
         lines.append("  defaults: " + ", ".join(fixed))
     for label, params in columns:
-        values = ", ".join(f"{k} = {v:g} {units[k]}" for k, v in params.items())
+        values = ", ".join(_quantity(m, k, v) for k, v in params.items())
         lines.append(f"  {label}: {values}")
     return "\n".join(lines)
 
@@ -186,7 +178,7 @@ def _command_rms(args: argparse.Namespace) -> int:
         return RESULT_ERROR
     what = "mean square" if args.mean_square else "RMS"
     print(_describe_parameters(m, columns))
-    print(f"S0 = {args.S0:g} {problems.S0_UNIT} (two-sided white input velocity)\n")
+    print(f"{_quantity(m, 'S0', args.S0)} (two-sided white input velocity)\n")
     print(f"{what} responses")
     print(_format_table(m, columns, results, args.mean_square))
     sys.stdout.flush()  # the table before the explanations, when both go to a terminal
@@ -258,7 +250,7 @@ def parser() -> argparse.ArgumentParser:
         prog="halfcar",
         description="Exact mean-square ride responses of suspension models (compiled kernels).",
     )
-    top.add_argument("--version", action=_Version)
+    top.add_argument("--version", action="version", version=f"halfcar {_version()}")
     sub = top.add_subparsers(dest="command", required=True)
     rms = sub.add_parser(
         "rms",

@@ -50,10 +50,6 @@ def check_errors(errors: str) -> None:
         raise ValueError(f"errors must be one of {', '.join(map(repr, ERRORS))}, got {errors!r}")
 
 
-S0_UNIT = "(m/s)^2 per rad/s"
-"""Unit of ``S0``, the two-sided spectral density of the input velocity."""
-
-
 @dataclass(frozen=True)
 class Cause:
     """One reason a point's results are NaN or +inf, by the rules above.
@@ -102,7 +98,7 @@ def causes(m: Model, values: dict[str, float], results: ArrayLike) -> list[Cause
         The model.
     values
         The point's value of every parameter, in its unit, and ``S0``
-        (default 1) in :data:`S0_UNIT`.
+        (default 1) in :data:`halfcar.units.S0_UNIT`.
     results
         The point's results (any number of outputs).
     """

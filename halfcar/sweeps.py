@@ -25,6 +25,7 @@ from halfcar.arguments import ArrayLike, as_float64, check_names, select
 from halfcar.catalogue import Model
 from halfcar.catalogue import model as find_model
 from halfcar.problems import check_errors
+from halfcar.units import S0_UNIT, squared
 
 # Eager sweeps above this many points show a progress bar when progress=None.
 AUTO_PROGRESS_POINTS = 200_000_000
@@ -68,7 +69,7 @@ def _as_labelled(name: str, value: object, unit: str) -> xr.DataArray:
 
 def _labelled_arguments(m: Model, S0: object, params: dict) -> dict[str, xr.DataArray]:
     check_names(m, params)
-    units = {p.name: p.unit for p in m.parameters} | {"S0": "(m/s)^2 per rad/s"}
+    units = m.units
     given = {p.name: params.get(p.name, p.default) for p in m.parameters} | {"S0": S0}
     labelled = {name: _as_labelled(name, value, units[name]) for name, value in given.items()}
     try:
@@ -342,9 +343,7 @@ def output_units(outputs: list[str], units: list[str], square: bool = False) -> 
     """
 
     def shown(unit: str) -> str:
-        if not square:
-            return unit
-        return f"({unit})^2" if any(c in unit for c in " /*") else f"{unit}^2"
+        return squared(unit) if square else unit
 
     by_unit: dict[str, list[str]] = {}
     for output, unit in zip(outputs, units, strict=True):
@@ -381,7 +380,7 @@ def _dataset(m, values, input_names, output_names, arguments, dims) -> xr.Datase
             "model": m.name,
             "title": m.title,
             "source": m.source,
-            "S0": "two-sided density of the white input velocity, (m/s)^2 per rad/s",
+            "S0": f"two-sided density of the white input velocity, {S0_UNIT}",
             "conventions": "halfcar.problems: NaN outside the model's domain, "
             "+inf where not asymptotically stable",
         },
