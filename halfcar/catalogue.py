@@ -146,12 +146,12 @@ class Model:
         return self.markdown()
 
     def case(self, name: str) -> Case:
-        """The named case; ``KeyError`` listing the valid names otherwise."""
+        """The named case; ``ValueError`` listing the valid names otherwise."""
         for case in self.cases:
             if case.name == name:
                 return case
         valid = ", ".join(c.name for c in self.cases) or "none"
-        raise KeyError(f"model {self.name!r} has no case {name!r}; valid cases: {valid}")
+        raise ValueError(f"model {self.name!r} has no case {name!r}; valid cases: {valid}")
 
 
 def _document(name: str, latex: bool) -> str:

@@ -81,8 +81,8 @@ def _columns(m: Model, cases: list[str], overrides: dict[str, float]) -> list[tu
     for name in cases:
         try:
             case = m.case(name)
-        except KeyError as exc:
-            _usage_error("rms", exc.args[0])
+        except ValueError as exc:
+            _usage_error("rms", str(exc))
         columns.append((name, {**case.values, **overrides}))
     return columns
 

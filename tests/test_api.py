@@ -179,6 +179,8 @@ def test_zero_stiffness_is_infinite() -> None:
 def test_argument_errors_are_clear() -> None:
     with pytest.raises(ValueError, match="unknown model 'full_car'.*half_car_2dof"):
         halfcar.mean_square("full_car", **DAMPING)
+    with pytest.raises(ValueError, match="no case 'sporty'; valid cases: passive_light"):
+        halfcar.model("half_car_2dof").case("sporty")
     with pytest.raises(TypeError, match="unknown parameter k_s3.*valid parameters: m_s"):
         halfcar.mean_square("half_car_2dof", k_s3=1.0, **DAMPING)
     with pytest.raises(TypeError, match="needs parameter c_off2"):
