@@ -148,25 +148,27 @@ def test_out_overlapping_an_input_reads_the_inputs_first() -> None:
     c = np.linspace(200.0, 5000.0, 1000)
     k = np.array([[1.0e4], [2.0e4], [3.0e4]])
     damping = dict.fromkeys(("c_on1", "c_off1", "c_on2", "c_off2"), c)
-    expected = halfcar.mean_square(
-        "half_car_2dof", "heave", "front_deflection", k_s1=k, **damping
-    )
+    expected = halfcar.mean_square("half_car_2dof", "heave", "front_deflection", k_s1=k, **damping)
     out = np.empty((3, c.size))
     out[0] = c
     shared = dict.fromkeys(damping, out[0])
     halfcar.mean_square("half_car_2dof", "heave", "front_deflection", k_s1=k, out=out, **shared)
     np.testing.assert_array_equal(out, expected)
-    # The same with the input a reversed view, and the spring rate a column of out.
+    # The damping a reversed view of row 1 and the spring rate column 0 of
+    # out, sharing out[1, 0] (so k[1] is the last damping value): every
+    # element read is also written, and every row is checked.
+    k = np.array([[1.0e4], [c[-1]], [3.0e4]])
+    damping = dict.fromkeys(damping, c)
+    expected = halfcar.mean_square("half_car_2dof", "heave", "front_deflection", k_s1=k, **damping)
     out = np.empty((3, c.size))
-    out[:, 0] = k[:, 0]
     out[1] = c[::-1]
-    reversed_view = out[1, ::-1]
+    out[:, 0] = k[:, 0]
     halfcar.mean_square(
         "half_car_2dof",
         "heave",
         "front_deflection",
         k_s1=out[:, :1],
         out=out,
-        **dict.fromkeys(damping, reversed_view),
+        **dict.fromkeys(damping, out[1, ::-1]),
     )
-    np.testing.assert_array_equal(out[[0, 2]], expected[[0, 2]])
+    np.testing.assert_array_equal(out, expected)
