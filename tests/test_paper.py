@@ -433,6 +433,64 @@ def test_r_k_finding_quotes_the_parameterisation(data) -> None:
     assert f"k_s = {175000 / 5:.0f} N/m" in evidence and f"{175000 / 20:.0f} N/m" in evidence
 
 
+# --- One source of truth: every unit printed is the model's, the RMS one evaluator call.
+
+
+def test_every_unit_printed_is_the_models(data, summary: dict, tmp_path: Path, monkeypatch) -> None:
+    """Declared differently in the model, the units change in every file that prints them."""
+    import halfcar.catalogue
+    from halfcar.paper import analysis, report, tables
+
+    real = analysis.model(analysis.MODEL)
+    fake = replace(
+        real, parameters=tuple(replace(p, unit=f"new {p.unit}") for p in real.parameters)
+    )
+    monkeypatch.setattr(analysis, "model", lambda name: fake)
+    monkeypatch.setattr(halfcar.catalogue, "S0_UNIT", "new S0 unit")
+    found = [findings.Finding(**f) for f in summary["findings"]]
+    text = report.render(summary, found)
+    assert "S0 = 1 new S0 unit;" in text and "m_s = 730 new kg" in text
+    assert "c_on1 = c_off1 = c_on2 = c_off2 = 980 new N s/m" in text
+    summarised = reproduction.summarise(data, found)
+    assert summarised["conventions"]["S0"].startswith("1 new S0 unit,")
+    fig = paper_figures.rms_plot(
+        paper_figures.RMS_FIGURES[0],
+        data.zeta,
+        data.sweeps,
+        paper_figures.limit_marks(data.crossovers),
+    )
+    assert "S0 = 1 new S0 unit" in fig.get_suptitle()
+    fig = paper_figures.frequency_plot(
+        paper_figures.FREQUENCY_FIGURES[0],
+        data.omega,
+        data.responses["heave_velocity"],
+        data.modes.undamped_rad_s,
+    )
+    assert "light: c_s = 196 new N s/m" in [t.get_text() for t in fig.legends[0].get_texts()]
+    tables.write_rms_csv(
+        tmp_path / "rms.csv", "heave_velocity", "pitch_velocity", data.zeta, data.sweeps
+    )
+    assert "k_s1 [new N/m]" in _csv(tmp_path / "rms.csv")[0]
+    freq = tmp_path / "frequency.csv"
+    tables.write_frequency_csv(freq, "heave_velocity", data.omega, data.responses["heave_velocity"])
+    assert "c_off2 [new N s/m]" in _csv(freq)[0]
+
+
+def test_paper_rms_matches_a_lyapunov_solve() -> None:
+    """One function for every RMS of the paper's parameterisation: all pairs, or one, any shape."""
+    from halfcar.paper import analysis
+
+    r_k, zeta = np.array([[5.0], [20.0]]), np.array([0.1, 0.4, 0.9])
+    every = analysis.paper_rms("semi_active", r_k, zeta)
+    assert every.shape == (2, 4, 2, 3)
+    for a, b in np.ndindex(2, 3):
+        reference = reference_rms(r_k[a, 0], zeta[b], True)
+        np.testing.assert_allclose(every[..., a, b], reference, rtol=1e-9)
+    one = analysis.paper_rms("passive", 10.0, 0.3, "pitch", "rear_deflection")
+    assert one.shape == ()
+    np.testing.assert_allclose(one, reference_rms(10.0, 0.3, False)[1, 3], rtol=1e-9)
+
+
 # --- The figures: legends clear of every panel, Fig. 8's limiting damping marked.
 
 

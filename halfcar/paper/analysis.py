@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize
 
-from halfcar.catalogue import model
+from halfcar.arguments import ArrayLike
+from halfcar.catalogue import Output, model
 from halfcar.evaluate import coefficients, rms
 from halfcar.frequency_response import magnitude
 from halfcar.parameterisation import TYRE_STIFFNESS, System, paper_parameters
@@ -25,8 +26,12 @@ LEVELS = ("light", "typical", "heavy")
 # The paper's sweep (Figs. 7-10): stiffness ratios and the damping-ratio range.
 R_K = (5.0, 10.0, 15.0, 20.0)
 ZETA_RANGE = (0.05, 1.0)
-# Input spectral density of every result here: the evaluator's default [(m/s)^2 per rad/s].
-S0 = inspect.signature(rms).parameters["S0"].default
+# Input spectral density of every result here: the evaluator's default, read
+# here only [unit("S0"), halfcar.units.S0_UNIT].
+S0: float = inspect.signature(rms).parameters["S0"].default
+# The dampers: the parameters without a Table 2 default, which every damping
+# case sets (c_on1, c_off1, c_on2, c_off2; 1 front, 2 rear).
+DAMPERS = tuple(p.name for p in model(MODEL).parameters if p.required)
 # Table 2's car expressed as a stiffness ratio (k_t / k_s, 10 for the paper's
 # numbers), and the swept r_k closest to it: single values are quoted there.
 TABLE2_R_K = TYRE_STIFFNESS / model(MODEL).defaults["k_s1"]
@@ -36,6 +41,8 @@ QUOTED_R_K = min(R_K, key=lambda r: abs(r - TABLE2_R_K))
 ZETA_SEARCH = (0.01, 10.0)
 DEFLECTIONS = ("front_deflection", "rear_deflection")
 VELOCITIES = ("heave_velocity", "pitch_velocity")
+# Unit of |y / v_in| by the unit of the output y, the input v_in being in m/s.
+_PER_INPUT_VELOCITY = {"m/s": "-", "rad/s": "rad/m", "m": "s"}
 
 
 def r_k_key(r_k: float) -> str:
@@ -44,14 +51,26 @@ def r_k_key(r_k: float) -> str:
 
 
 def spring_rate(r_k: float) -> float:
-    """Suspension stiffness ``k_s`` [N/m] that ``paper_parameters`` gives for ``r_k``."""
+    """Suspension stiffness ``k_s`` [N/m] that ``paper_parameters`` gives for ``r_k`` [-]."""
     return float(paper_parameters(r_k, 0.0)["k_s1"])
 
 
+def declared_output(name: str) -> Output:
+    """The model's declaration of output ``name``: its symbol and description."""
+    return next(y for y in model(MODEL).outputs if y.name == name)
+
+
+def unit(name: str) -> str:
+    """The unit the model declares for parameter or output ``name`` (or ``"S0"``): ``"N s/m"``.
+
+    Every unit the reproduction prints comes from here (or :func:`response_unit`).
+    """
+    return model(MODEL).units[name]
+
+
 def response_unit(output: str) -> str:
-    """Unit of ``|output / v_in|``, the input being a velocity in m/s."""
-    unit = next(y.unit for y in model(MODEL).outputs if y.name == output)
-    return {"m/s": "-", "rad/s": "rad/m", "m": "s"}[unit]
+    """Unit of ``|output / v_in|``, the input being a velocity in m/s: ``"s"`` for a deflection."""
+    return _PER_INPUT_VELOCITY[unit(output)]
 
 
 def omega_grid(points: int = 800) -> np.ndarray:
@@ -88,33 +107,49 @@ def resonance_responses(modes: Modes) -> dict[str, dict[tuple[str, str, str], np
     return {y: frequency_responses(y, omega) for y in model(MODEL).output_names}
 
 
-def rms_sweep(system: System, r_k=R_K, zeta_s=None) -> np.ndarray:
-    """RMS of every pair over ``r_k`` x ``zeta_s``: shape (input, output, r_k, zeta)."""
-    zeta_s = zeta_grid() if zeta_s is None else np.asarray(zeta_s, dtype=np.float64)
-    r_k = np.asarray(r_k, dtype=np.float64)[:, None]
-    return rms(MODEL, **paper_parameters(r_k, zeta_s[None, :], system))
+def paper_rms(
+    system: System,
+    r_k: ArrayLike,
+    zeta_s: ArrayLike,
+    input_type: str | None = None,
+    output: str | None = None,
+) -> np.ndarray:
+    """RMS responses of Table 2's car in the paper's ``r_k``, ``zeta_s`` parameterisation.
+
+    One evaluator call for every point: the sweeps of Figs. 7-10, and the
+    scans and the root finding and minimisation below.
+
+    Parameters
+    ----------
+    system : {"passive", "semi_active"}
+        Damper setting from ``c_s`` (:func:`halfcar.paper_parameters`).
+    r_k : array_like
+        Stiffness ratio ``k_t / k_s`` [-].
+    zeta_s : array_like
+        Damping ratio [-]; broadcast against ``r_k`` by numpy's rules.
+    input_type, output : str, optional
+        One input and one output; None (default): every one, as a leading axis.
+
+    Returns
+    -------
+    numpy.ndarray
+        RMS in each output's unit (m/s, rad/s or m) for S0 = :data:`S0`
+        (m/s)^2 per rad/s, shape ``(input, output, *broadcast)`` without the
+        axes of the named input and output (0-d for one pair at one point).
+    """
+    params = paper_parameters(r_k, zeta_s, system)
+    return np.asarray(rms(MODEL, input_type, output, S0=S0, **params))
 
 
-def rms_at(system: System, r_k, zeta) -> np.ndarray:
-    """RMS of every pair at matching ``r_k``, ``zeta`` arrays: shape (input, output, ...)."""
-    return rms(MODEL, **paper_parameters(np.asarray(r_k, float), np.asarray(zeta, float), system))
-
-
-def _rms_at(system: System, input_type: str, output: str, r_k: float, zeta):
-    """RMS of one pair at ``zeta`` (a float, or an array: one evaluator call for all)."""
-    values = rms(MODEL, input_type, output, **paper_parameters(r_k, zeta, system))
-    return float(values) if np.ndim(values) == 0 else values
-
-
-def _log_advantage(input_type: str, output: str, r_k: float, zeta):
+def _log_advantage(input_type: str, output: str, r_k: float, zeta: ArrayLike) -> np.ndarray:
     """log(semi-active RMS / passive RMS): negative where semi-active is better."""
-    semi = _rms_at("semi_active", input_type, output, r_k, zeta)
-    passive = _rms_at("passive", input_type, output, r_k, zeta)
+    semi = paper_rms("semi_active", r_k, zeta, input_type, output)
+    passive = paper_rms("passive", r_k, zeta, input_type, output)
     return np.log(semi / passive)
 
 
 def crossover_zeta(input_type: str, output: str, r_k: float) -> float | None:
-    """Damping ratio where semi-active stops beating passive, by root finding.
+    """Damping ratio [-] where semi-active stops beating passive at ``r_k`` [-], by root finding.
 
     Returns the first sign change of ``log(RMS_semi / RMS_passive)`` from
     negative to positive in ``ZETA_SEARCH`` (bracketed on a coarse scan, then
@@ -139,25 +174,25 @@ def crossover_zeta(input_type: str, output: str, r_k: float) -> float | None:
 
 @dataclass(frozen=True)
 class Optimum:
-    """The damping ratio minimising an RMS within the paper's range."""
+    """The damping ratio [-] minimising an RMS [the output's unit] within the paper's range."""
 
     zeta_s: float
     rms: float
     interior: bool  # False: the minimum is at an end of ZETA_RANGE
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, float | bool]:
         return {"zeta_s": self.zeta_s, "rms": self.rms, "interior": self.interior}
 
 
 def optimal_zeta(system: System, input_type: str, output: str, r_k: float) -> Optimum:
-    """Minimise the RMS over ``ZETA_RANGE`` (bounded Brent on the closed form)."""
+    """Minimise one pair's RMS at ``r_k`` [-] over ``ZETA_RANGE`` (bounded Brent, closed form)."""
     scan = zeta_grid(64)
-    values = _rms_at(system, input_type, output, r_k, scan)
+    values = paper_rms(system, r_k, scan, input_type, output)
     k = int(np.argmin(values))
     if k in (0, len(scan) - 1):
         return Optimum(float(scan[k]), float(values[k]), interior=False)
     found = scipy.optimize.minimize_scalar(
-        lambda z: _rms_at(system, input_type, output, r_k, z),
+        lambda z: float(paper_rms(system, r_k, z, input_type, output)),
         bounds=(scan[k - 1], scan[k + 1]),
         method="bounded",
         options={"xatol": 1e-10},
@@ -167,7 +202,7 @@ def optimal_zeta(system: System, input_type: str, output: str, r_k: float) -> Op
 
 @dataclass(frozen=True)
 class Modes:
-    """Natural frequencies of the two modes."""
+    """Natural frequencies of the two modes [rad/s], and their damping ratios [-]."""
 
     undamped_rad_s: tuple[float, float]
     damped_rad_s: dict[str, tuple[float, ...]]
@@ -175,6 +210,7 @@ class Modes:
 
 
 def _poles(system: System, level: str) -> np.ndarray:
+    """Roots of the denominator ``D(s)`` of the ``level`` case [rad/s]."""
     _, b = coefficients(MODEL, "heave", "heave_velocity", **case_parameters(system, level))
     return np.roots(np.concatenate([[1.0], b]))
 
@@ -185,8 +221,7 @@ def natural_frequencies() -> Modes:
     Undamped: ``D(s) = s^4 + b_2 s^2 + b_4`` when every damper is zero.  Damped:
     the imaginary parts of the roots of ``D(s)``, with each mode's damping ratio.
     """
-    zero = {k: 0.0 for k in case_parameters("passive", "typical")}  # every damper
-    _, b = coefficients(MODEL, "heave", "heave_velocity", **zero)
+    _, b = coefficients(MODEL, "heave", "heave_velocity", **dict.fromkeys(DAMPERS, 0.0))
     squares = np.roots([1.0, -b[1], b[3]]).real
     undamped = tuple(float(w) for w in np.sort(np.sqrt(squares)))
     damped, ratios = {}, {}
@@ -199,7 +234,7 @@ def natural_frequencies() -> Modes:
 
 
 def typical_rms_table() -> dict[str, dict[str, dict[str, float]]]:
-    """RMS of every pair for Table 2's car at the typical damping, by system."""
+    """RMS of every pair [the output's unit] for Table 2's car at the typical damping, by system."""
     m = model(MODEL)
     table = {}
     for system in SYSTEMS:

@@ -113,27 +113,38 @@ COMBINED_LAYOUT = Layout(12, 6.6, 0.85, 0.3, 1.15, 1.4, 0.9, 0.0)
 LEGEND_ROW = 0.27  # height of one legend line [in]
 
 
-def _output(name: str):
-    return next(y for y in model(an.MODEL).outputs if y.name == name)
+def _by_axle(values: dict[str, float]) -> dict[str, dict[str, float]]:
+    """Damper values by axle, then by name without the axle: ``{"1": {"c_on": 2156, ...}}``.
+
+    The dampers are the model's (:data:`analysis.DAMPERS`), each name ending in
+    its axle's number.
+    """
+    axles: dict[str, dict[str, float]] = {}
+    for name in an.DAMPERS:
+        axles.setdefault(name[-1], {})[name[:-1]] = values[name]
+    return axles
 
 
 def _same_front_and_rear(values: dict[str, float]) -> bool:
-    return values["c_on1"] == values["c_on2"] and values["c_off1"] == values["c_off2"]
+    front, *others = _by_axle(values).values()
+    return all(axle == front for axle in others)
 
 
 def _case_label(system: str, level: str) -> str:
     """``light: c_s = 196 N s/m``, from the model's case (per axle where they differ)."""
-    v = an.case_parameters(system, level)
-    # label suffix -> parameter suffix: one label for both axles where they agree
-    axles = {"": "1"} if _same_front_and_rear(v) else {"1": "1", "2": "2"}
-    passive = all(v[f"c_on{k}"] == v[f"c_off{k}"] for k in axles.values())
+    values = an.case_parameters(system, level)
+    axles = _by_axle(values)
+    if _same_front_and_rear(values):  # one label for every axle
+        axles = {"": next(iter(axles.values()))}
+    passive = all(len(set(v.values())) == 1 for v in axles.values())  # c_on = c_off = c_s
     parts = [
-        f"c_s{a} = {v[f'c_on{k}']:g}"
+        f"c_s{a} = {next(iter(v.values())):g}"
         if passive
-        else f"c_on{a} = {v[f'c_on{k}']:g}, c_off{a} = {v[f'c_off{k}']:g}"
-        for a, k in axles.items()
+        else ", ".join(f"{kind}{a} = {x:g}" for kind, x in v.items())
+        for a, v in axles.items()
     ]
-    return f"{level}: {', '.join(parts)} N s/m"
+    (unit,) = {an.unit(name) for name in values}
+    return f"{level}: {', '.join(parts)} {unit}"
 
 
 def _legend_title(system: str) -> str:
@@ -163,7 +174,7 @@ def frequency_plot(
 
     Each column's damping cases are named once, in a legend under it.
     """
-    out = _output(spec.output)
+    out = an.declared_output(spec.output)
     layout = FREQUENCY_LAYOUT
     fig = Figure(figsize=(layout.width, layout.height))
     axes = layout.panels(fig, 2, 2, sharex=True)
@@ -237,13 +248,10 @@ def limit_marks(crossovers: dict[str, dict[str, dict[str, float | None]]]) -> Li
         }
         for t, per_input in crossovers.items()
     }
-    inputs = model(an.MODEL).input_names
     rms = {
         system: {
             t: {
-                y: an.rms_at(system, an.R_K, np.nan_to_num(z, nan=an.ZETA_RANGE[0]))[
-                    inputs.index(t)
-                ]
+                y: an.paper_rms(system, an.R_K, np.nan_to_num(z, nan=an.ZETA_RANGE[0]), t)
                 for y, z in per_input.items()
             }
             for t, per_input in zeta.items()
@@ -352,7 +360,7 @@ def rms_plot(
     """
     m = model(an.MODEL)
     xi, yi = m.output_names.index(spec.x), m.output_names.index(spec.y)
-    ox, oy = _output(spec.x), _output(spec.y)
+    ox, oy = an.declared_output(spec.x), an.declared_output(spec.y)
     if spec.combined:
         layout = COMBINED_LAYOUT
         fig = Figure(figsize=(layout.width, layout.height))
@@ -381,14 +389,14 @@ def rms_plot(
                 )
             _mark_limits(ax, spec, system, input_type, marks)
         ax.set_title(f"({letter}) {title}")
-        ax.set_xlabel(f"RMS {ox.description} [{ox.unit}]")
-        ax.set_ylabel(f"RMS {oy.description} [{oy.unit}]")
+        ax.set_xlabel(f"RMS {ox.description} [{an.unit(spec.x)}]")
+        ax.set_ylabel(f"RMS {oy.description} [{an.unit(spec.y)}]")
         ax.grid(True, alpha=0.3)
     _legend(fig, _legend_rows(spec, marks), layout)
     fig.suptitle(
         f"Fig. {spec.number}: RMS {oy.description} against RMS {ox.description}\n"
         f"zeta_s from {zeta[0]:g} (open circle) to {zeta[-1]:g}, arrows point to rising "
-        f"zeta_s; Table 2's car with k_s = k_t / r_k; S0 = {an.S0:g} (m/s)^2 per rad/s"
+        f"zeta_s; Table 2's car with k_s = k_t / r_k; S0 = {an.S0:g} {an.unit('S0')}"
         + (
             "\nfilled markers: the limiting damping ratio, beyond which semi-active is the worse"
             if _limited_outputs(spec)

@@ -8,6 +8,7 @@ says so; nothing is tuned to agree.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Literal
 
@@ -43,7 +44,7 @@ class Finding:
         """True where the numbers confirm the claim without exception."""
         return self.verdict == "confirmed"
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, str]:
         return asdict(self)
 
 
@@ -213,7 +214,9 @@ def _passive_velocity_optimum(d: Data) -> Finding:
     )
 
 
-def _falls_with_damping(key: str, source: str, claim: str, system: str, outputs: tuple[str, ...]):
+def _falls_with_damping(
+    key: str, source: str, claim: str, system: str, outputs: tuple[str, ...]
+) -> Callable[[Data], Finding]:
     """A check that ``outputs`` of ``system`` fall at every step up in zeta_s."""
 
     def check(d: Data) -> Finding:

@@ -63,20 +63,21 @@ def _typical_table(summary: dict) -> list[str]:
     for t in m.input_names:
         for y in m.outputs:
             p, s = table["passive"][t][y.name], table["semi_active"][t][y.name]
-            lines.append(f"| {t} | {y.name} | {y.unit} | {p:.4g} | {s:.4g} | {s / p:.3f} |")
+            lines.append(
+                f"| {t} | {y.name} | {an.unit(y.name)} | {p:.4g} | {s:.4g} | {s / p:.3f} |"
+            )
     return lines
 
 
 def _car_text() -> str:
     """Table 2's car as the model declares it: ``m_s = 730 kg, ...``."""
     m = model(an.MODEL)
-    return ", ".join(
-        f"{p.name} = {p.default:g} {p.unit}" for p in m.parameters if p.default is not None
-    )
+    return ", ".join(f"{name} = {value:g} {an.unit(name)}" for name, value in m.defaults.items())
 
 
-def _damping_text(values: dict[str, float], unit: str) -> str:
+def _damping_text(values: dict[str, float]) -> str:
     """Damper values with equal ones joined: ``c_on1 = c_on2 = 2156, c_off1 = ... N s/m``."""
+    (unit,) = {an.unit(name) for name in values}  # every damper's, N s/m
     groups: dict[float, list[str]] = {}
     for name, value in values.items():
         groups.setdefault(value, []).append(name)
@@ -87,7 +88,6 @@ def render(summary: dict, findings: list[Finding]) -> str:
     """The report as Markdown text."""
     modes = summary["natural_frequencies_rad_s"]
     typical = summary["conventions"]["typical_damping"]
-    damper_unit = next(p.unit for p in model(an.MODEL).parameters if p.name in typical["passive"])
     counts = {
         v: sum(f.verdict == v for f in findings)
         for v in ("confirmed", "partly confirmed", "contradicted")
@@ -102,7 +102,7 @@ def render(summary: dict, findings: list[Finding]) -> str:
         "Eq. 7 typos corrected.",
         "",
         f"Conventions: Table 2's car ({_car_text()}); white input velocity of two-sided "
-        f"density S0 = {an.S0:g} (m/s)^2 per rad/s; "
+        f"density S0 = {an.S0:g} {an.unit('S0')}; "
         f"tyre stiffness k_t = {TYRE_STIFFNESS:g} N/m and r_k = k_t / k_s, the same front "
         "and rear; c_s = 2 zeta_s sqrt(k_s m_i) per corner with m_i the static axle share "
         f"of the sprung mass; semi-active c_on = {ON_RATIO:g} c_s, c_off = {OFF_RATIO:g} c_s.",
@@ -136,17 +136,16 @@ def render(summary: dict, findings: list[Finding]) -> str:
         "",
         f"## RMS at the typical damping (Table 2's car, r_k = {an.TABLE2_R_K:g})",
         "",
-        f"Passive {_damping_text(typical['passive'], damper_unit)}; semi-active "
-        f"{_damping_text(typical['semi_active'], damper_unit)}.",
+        f"Passive {_damping_text(typical['passive'])}; semi-active "
+        f"{_damping_text(typical['semi_active'])}.",
         "",
         *_typical_table(summary),
         "",
         "## Figures",
         "",
     ]
-    m = model(an.MODEL)
     for spec in FREQUENCY_FIGURES:
-        out = next(y for y in m.outputs if y.name == spec.output)
+        out = an.declared_output(spec.output)
         lines += [
             f"### Fig. {spec.number}: frequency response of {out.description}",
             "",

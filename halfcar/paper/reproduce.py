@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
+
 from halfcar.catalogue import model
 from halfcar.paper import analysis as an
 from halfcar.paper import figures, report, tables
@@ -21,7 +23,7 @@ def compute() -> Data:
     m = model(an.MODEL)
     omega = an.omega_grid()
     zeta = an.zeta_grid()
-    r_keys = [f"{r:g}" for r in an.R_K]
+    r_keys = [an.r_k_key(r) for r in an.R_K]
     crossovers = {
         t: {
             y: {key: an.crossover_zeta(t, y, r) for key, r in zip(r_keys, an.R_K, strict=True)}
@@ -43,9 +45,10 @@ def compute() -> Data:
         for system in an.SYSTEMS
     }
     modes = an.natural_frequencies()
+    r_k = np.asarray(an.R_K)[:, None]  # the sweeps' (r_k, zeta) grid
     return Data(
         zeta=zeta,
-        sweeps={system: an.rms_sweep(system, an.R_K, zeta) for system in an.SYSTEMS},
+        sweeps={system: an.paper_rms(system, r_k, zeta[None, :]) for system in an.SYSTEMS},
         crossovers=crossovers,
         optima=optima,
         modes=modes,
@@ -57,7 +60,7 @@ def compute() -> Data:
     )
 
 
-def summarise(d: Data, findings: list[Finding]) -> dict:
+def summarise(d: Data, findings: list[Finding]) -> dict[str, object]:
     """The content of ``summary.json``."""
 
     def optima(system: str) -> dict:
@@ -72,7 +75,7 @@ def summarise(d: Data, findings: list[Finding]) -> dict:
     return {
         "model": an.MODEL,
         "conventions": {
-            "S0": f"{an.S0:g} (m/s)^2 per rad/s, two-sided white input velocity",
+            "S0": f"{an.S0:g} {an.unit('S0')}, two-sided white input velocity",
             "r_k": "k_t / k_s, the same front and rear",
             "k_t_N_per_m": TYRE_STIFFNESS,
             "damping": "c_s = 2 zeta_s sqrt(k_s m_i), m_i the static axle share of m_s",

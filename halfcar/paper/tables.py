@@ -21,12 +21,6 @@ def _number(x: float) -> str:
     return f"{x:.12g}"
 
 
-def _unit(name: str) -> str:
-    """The unit the model declares for parameter or output ``name``."""
-    m = model(an.MODEL)
-    return next(p.unit for p in (*m.parameters, *m.outputs) if p.name == name)
-
-
 def _heading(name: str, unit: str) -> str:
     return f"{name} [{unit}]"
 
@@ -40,17 +34,16 @@ def write_frequency_csv(
     of the case [N s/m], omega [rad/s] and the magnitude ``|output / v_in|``
     in its unit.
     """
-    dampers = list(dict.fromkeys(n for s, _, lv in responses for n in an.case_parameters(s, lv)))
     with path.open("w", newline="") as handle:
         writer = csv.writer(handle, lineterminator="\n")
         writer.writerow(
             ["output", "system", "input", "damping"]
-            + [_heading(name, _unit(name)) for name in dampers]
+            + [_heading(name, an.unit(name)) for name in an.DAMPERS]
             + [_heading("omega", "rad/s"), _heading("magnitude", an.response_unit(output))]
         )
         for (system, input_type, level), values in responses.items():
             case = an.case_parameters(system, level)
-            fixed = [output, system, input_type, level] + [_number(case[n]) for n in dampers]
+            fixed = [output, system, input_type, level] + [_number(case[n]) for n in an.DAMPERS]
             for w, h in zip(omega, values, strict=True):
                 writer.writerow(fixed + [_number(w), _number(h)])
 
@@ -66,22 +59,25 @@ def write_rms_csv(
     """
     m = model(an.MODEL)
     xi, yi = m.output_names.index(x), m.output_names.index(y)
-    springs_dampers = ["k_s1", "k_s2", "c_on1", "c_off1", "c_on2", "c_off2"]
+    r_k_column = np.asarray(an.R_K)[:, None]
+    settings = {system: paper_parameters(r_k_column, zeta[None, :], system) for system in sweeps}
+    # The parameters set from (r_k, zeta_s), the springs and dampers; the car's
+    # others are Table 2's whatever the point.
+    swept = [name for name, value in settings["passive"].items() if np.ndim(value) > 0]
     with path.open("w", newline="") as handle:
         writer = csv.writer(handle, lineterminator="\n")
         writer.writerow(
             ["system", "input", _heading("r_k", "-"), _heading("zeta_s", "-")]
-            + [_heading(name, _unit(name)) for name in springs_dampers]
-            + [_heading(f"rms {x}", _unit(x)), _heading(f"rms {y}", _unit(y))]
+            + [_heading(name, an.unit(name)) for name in swept]
+            + [_heading(f"rms {x}", an.unit(x)), _heading(f"rms {y}", an.unit(y))]
         )
         for system, sweep in sweeps.items():
-            params = paper_parameters(np.asarray(an.R_K)[:, None], zeta[None, :], system)
-            settings = np.broadcast_arrays(*(params[name] for name in springs_dampers))
+            values = np.broadcast_arrays(*(settings[system][name] for name in swept))
             for i, input_type in enumerate(m.input_names):
                 for r, r_k in enumerate(an.R_K):
                     for k, z in enumerate(zeta):
                         writer.writerow(
                             [system, input_type, _number(r_k), _number(z)]
-                            + [_number(s[r, k]) for s in settings]
+                            + [_number(v[r, k]) for v in values]
                             + [_number(sweep[i, xi, r, k]), _number(sweep[i, yi, r, k])]
                         )
