@@ -21,6 +21,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from derive import build_cache
 from derive.derivation import derive_model
 from derive.models import MODELS
 from derive.render import render_all
@@ -28,6 +29,7 @@ from derive.render import render_all
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
 PACKAGE = ROOT / "halfcar"
+CSRC = ROOT / "csrc"
 # The manifest is written last: a regeneration cut short leaves the old
 # manifest, which no longer matches the sources it lists, so the freshness
 # check and the import-time check both see the tree as stale.
@@ -96,14 +98,24 @@ def _shadowing_extensions() -> list[Path]:
     return [PACKAGE / n for n in sorted(names - {_extension_name()}) if (PACKAGE / n).exists()]
 
 
-def compile_extension(files: dict[str, str], scratch: Path) -> Path:
-    """Compile ``halfcar._kernels`` from rendered ``files``; return the built module."""
+def compile_extension(files: dict[str, str], scratch: Path) -> tuple[Path, bool]:
+    """Compile ``halfcar._kernels`` from rendered ``files``: the built module, and
+    whether it came from :mod:`derive.build_cache` (a build of the very same
+    inputs) rather than the compiler.  Either way it is loaded and checked here.
+    """
+    build_key = build_cache.key(files, sorted(p for p in CSRC.iterdir() if p.is_file()))
+    built = build_cache.fetch(build_key, scratch)
+    if built is not None:
+        try:
+            if compiled_manifest(built) == files["manifest.json"]:
+                return built, True
+        except OSError:  # a damaged cache entry: build anew
+            pass
     sources = scratch / "generated"
     sources.mkdir()
     for name, text in files.items():
         (sources / name).write_text(text)
-    script = ROOT / "csrc" / "build_extension.py"
-    spec = importlib.util.spec_from_file_location("_halfcar_build", script)
+    spec = importlib.util.spec_from_file_location("_halfcar_build", CSRC / "build_extension.py")
     build = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(build)
     built = Path(
@@ -112,7 +124,8 @@ def compile_extension(files: dict[str, str], scratch: Path) -> Path:
     # Load it before anything is replaced: an unresolved symbol fails here.
     if compiled_manifest(built) != files["manifest.json"]:
         raise RuntimeError(f"the extension built in {scratch} carries another manifest")
-    return built
+    build_cache.store(build_key, built)
+    return built, False
 
 
 def compiled_manifest(path: Path) -> str:
@@ -176,10 +189,10 @@ def regenerate(build: bool = True, out=sys.stdout) -> int:
     """Re-derive, re-render, rebuild and report; the exit status of ``python -m derive``."""
     files = render_tree()
     p = plan(files)
-    built = None
+    built, cached = None, False
     if build and (p.stale or not extension_matches(files["manifest.json"])):
         with tempfile.TemporaryDirectory(prefix="halfcar-build-") as scratch:
-            built_in_scratch = compile_extension(files, Path(scratch))
+            built_in_scratch, cached = compile_extension(files, Path(scratch))
             kept = Path(tempfile.mkdtemp(prefix="halfcar-ext-")) / built_in_scratch.name
             shutil.copy2(built_in_scratch, kept)
             built = kept
@@ -190,7 +203,8 @@ def regenerate(build: bool = True, out=sys.stdout) -> int:
     if not p.stale:
         print("generated/ is up to date", file=out)
     if built is not None:
-        print(f"rebuilt  halfcar/{_extension_name()}", file=out)
+        source = " (the same build, from the build cache)" if cached else ""
+        print(f"rebuilt  halfcar/{_extension_name()}{source}", file=out)
         shutil.rmtree(built.parent, ignore_errors=True)
     return 0
 

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 from reference_models import TABLE2
@@ -28,6 +31,24 @@ def half_car(case: str, **overrides: float) -> dict[str, float]:
     params = dict(TABLE2, c_on1=c_on, c_off1=c_off, c_on2=c_on, c_off2=c_off)
     params.update(overrides)
     return params
+
+
+@pytest.fixture(scope="session", autouse=True)
+def build_cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One build cache for the session (derive.build_cache), never the user's own.
+
+    The regeneration tests build the same extension many times over in copies
+    of the tree; each distinct build is compiled once.  Set in the environment,
+    so `python -m derive` in a subprocess uses it too.
+    """
+    folder = tmp_path_factory.mktemp("build-cache")
+    previous = os.environ.get("HALFCAR_BUILD_CACHE")
+    os.environ["HALFCAR_BUILD_CACHE"] = str(folder)
+    yield folder
+    if previous is None:
+        del os.environ["HALFCAR_BUILD_CACHE"]
+    else:
+        os.environ["HALFCAR_BUILD_CACHE"] = previous
 
 
 @pytest.fixture

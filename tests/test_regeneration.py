@@ -160,6 +160,29 @@ def test_generated_newer_than_the_extension_stops_the_import(built_tree: Path) -
     assert import_halfcar(built_tree).returncode == 0
 
 
+def test_a_cached_build_is_checked_and_a_damaged_one_rebuilt(
+    built_tree: Path, build_cache: Path
+) -> None:
+    template = built_tree / "templates" / "kernels.h.j2"  # a build no other test makes
+    template.write_text(template.read_text().replace("entry points of", "entry points, of"))
+    first = run_derive(built_tree)
+    assert first.returncode == 0 and "from the build cache" not in first.stdout, first.stderr
+    extension = extension_bytes(built_tree)
+    for path in extension_bytes(built_tree):
+        (built_tree / "halfcar" / path).unlink()
+    again = run_derive(built_tree)  # the same inputs: the same build, not compiled again
+    assert again.returncode == 0 and "from the build cache" in again.stdout
+    assert extension_bytes(built_tree) == extension
+    assert import_halfcar(built_tree).returncode == 0
+    for entry in build_cache.glob("*.halfcar-build"):
+        entry.write_bytes(b"not a shared object")
+    for path in extension_bytes(built_tree):
+        (built_tree / "halfcar" / path).unlink()
+    mended = run_derive(built_tree)
+    assert mended.returncode == 0 and "from the build cache" not in mended.stdout
+    assert import_halfcar(built_tree).returncode == 0
+
+
 # Simulates `kill -9` before the k-th rename of a regeneration: everything a
 # regeneration writes goes through a temporary file and os.replace, so the
 # moments between renames are the only ones where the tree changes.
