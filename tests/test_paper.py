@@ -7,6 +7,8 @@ import importlib
 import json
 import re
 import shutil
+import subprocess
+import sys
 from dataclasses import replace
 from pathlib import Path
 from xml.etree import ElementTree
@@ -199,10 +201,15 @@ def test_unwritable_target_gives_a_clear_message(tmp_path: Path) -> None:
 
 
 def test_failure_midway_leaves_nothing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    def broken(*args, **kwargs):
-        raise RuntimeError("disk full")
+    """Figs. 3-6 are saved (as stand-ins, in a forked process where one is used), Fig. 7 fails."""
 
-    monkeypatch.setattr(paper_figures, "rms_figure", broken)
+    def disk_full_at_fig7(fig, path: Path) -> list[Path]:
+        if path.name == "fig7":
+            raise RuntimeError("disk full")
+        path.with_suffix(".png").write_bytes(b"half a figure")
+        return [path.with_suffix(".png")]
+
+    monkeypatch.setattr(paper_figures, "save", disk_full_at_fig7)
     with pytest.raises(RuntimeError, match="disk full"):
         reproduce(tmp_path / "out")
     assert list(tmp_path.iterdir()) == []
@@ -457,7 +464,7 @@ def test_every_unit_printed_is_the_models(data, summary: dict, tmp_path: Path, m
         paper_figures.RMS_FIGURES[0],
         data.zeta,
         data.sweeps,
-        paper_figures.limit_marks(data.crossovers),
+        data.limits,
     )
     assert "S0 = 1 new S0 unit" in fig.get_suptitle()
     fig = paper_figures.frequency_plot(
@@ -495,7 +502,6 @@ def test_paper_rms_matches_a_lyapunov_solve() -> None:
 
 
 def _figures(d) -> dict[int, object]:
-    marks = paper_figures.limit_marks(d.crossovers)
     drawn = {
         spec.number: paper_figures.frequency_plot(
             spec, d.omega, d.responses[spec.output], d.modes.undamped_rad_s
@@ -503,7 +509,7 @@ def _figures(d) -> dict[int, object]:
         for spec in paper_figures.FREQUENCY_FIGURES
     }
     for spec in paper_figures.RMS_FIGURES:
-        drawn[spec.number] = paper_figures.rms_plot(spec, d.zeta, d.sweeps, marks)
+        drawn[spec.number] = paper_figures.rms_plot(spec, d.zeta, d.sweeps, d.limits)
     return drawn
 
 
@@ -527,6 +533,67 @@ def test_legends_cover_no_panel_and_stay_inside_the_figure(drawn) -> None:
             assert not any(box.overlaps(panel) for panel in panels), number
             assert page.x0 <= box.x0 and box.x1 <= page.x1, number
             assert page.y0 <= box.y0 and box.y1 <= page.y1, number
+
+
+def test_figures_only_draw(data, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every number of Figs. 3-10 comes from the computed data: drawing evaluates nothing."""
+    from halfcar.paper import analysis
+
+    def no_evaluation(*args, **kwargs):
+        raise AssertionError("a figure called the evaluator")
+
+    for name in ("rms", "coefficients", "magnitude"):
+        monkeypatch.setattr(analysis, name, no_evaluation)
+    for plot, args, _ in paper_figures.jobs(data, tmp_path):
+        plot(*args)
+
+
+# Draws Figs. 4 and 10 (the cheapest of each kind) in this process and in two
+# forked ones, each forked drawing leaving a file named by its process id, and
+# compares the files' bytes.
+FORKED_AND_SERIAL = """
+import importlib, os, sys
+from pathlib import Path
+
+from halfcar.paper import figures
+
+def in_a_process(plot, *args):
+    (out / f"pid-{os.getpid()}").touch()
+    return plot(*args)
+
+out = Path(sys.argv[1])
+assert figures._can_fork(), "a fresh process on Linux runs one thread"
+data = importlib.import_module("halfcar.paper.reproduce").compute()
+serial, forked = (
+    [job for job in figures.jobs(data, out / name) if job[2].name in ("fig4", "fig10")]
+    for name in ("serial", "forked")
+)
+for folder in ("serial", "forked"):
+    (out / folder).mkdir()
+assert len(serial) == 2
+written = figures.draw(serial, processes=1)
+assert not list(out.glob("pid-*"))
+forked = [(in_a_process, (plot, *args), path) for plot, args, path in forked]
+figures.draw(forked, processes=2)
+pids = {int(p.name[4:]) for p in out.glob("pid-*")}
+assert pids and os.getpid() not in pids, pids
+for path in written:
+    assert path.read_bytes() == (out / "forked" / path.name).read_bytes(), path.name
+print(len(written))
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="figures fork on Linux only")
+def test_forked_figures_have_the_serial_bytes(tmp_path: Path) -> None:
+    """In a new process (this one may run other threads, and then draws alone)."""
+    done = subprocess.run(
+        [sys.executable, "-c", FORKED_AND_SERIAL, str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == [str(2 * len(paper_figures.FORMATS))]
 
 
 def _limit_points(ax, marker: str) -> np.ndarray:

@@ -173,6 +173,47 @@ def crossover_zeta(input_type: str, output: str, r_k: float) -> float | None:
 
 
 @dataclass(frozen=True)
+class LimitMarks:
+    """Where the curves of Figs. 7-10 reach a deflection's limiting damping ratio.
+
+    ``zeta[input][output]`` holds the limiting ``zeta_s`` [-] per r_k of
+    :data:`R_K` (NaN where there is none); ``rms[system][input][output]`` the
+    RMS of every output there [each output's unit], shape (output, r_k).
+    """
+
+    zeta: dict[str, dict[str, np.ndarray]]
+    rms: dict[str, dict[str, dict[str, np.ndarray]]]
+
+
+def limit_marks(crossovers: dict[str, dict[str, dict[str, float | None]]]) -> LimitMarks:
+    """The RMS of both systems at each limiting damping ratio of ``crossovers``.
+
+    ``crossovers[input][output][r_k_key(r_k)]`` is :func:`crossover_zeta`'s
+    result; where it is None the RMS is evaluated at ``ZETA_RANGE[0]`` instead,
+    and the NaN in ``zeta`` says not to use it.
+    """
+    keys = [r_k_key(r) for r in R_K]
+    zeta = {
+        t: {
+            y: np.array([np.nan if per_r_k[k] is None else per_r_k[k] for k in keys])
+            for y, per_r_k in per_input.items()
+        }
+        for t, per_input in crossovers.items()
+    }
+    rms_there = {
+        system: {
+            t: {
+                y: paper_rms(system, R_K, np.nan_to_num(z, nan=ZETA_RANGE[0]), input_type=t)
+                for y, z in per_input.items()
+            }
+            for t, per_input in zeta.items()
+        }
+        for system in SYSTEMS
+    }
+    return LimitMarks(zeta, rms_there)
+
+
+@dataclass(frozen=True)
 class Optimum:
     """The damping ratio [-] minimising an RMS [the output's unit] within the paper's range."""
 

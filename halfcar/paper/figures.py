@@ -14,6 +14,7 @@ from __future__ import annotations
 import multiprocessing
 import sys
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +25,7 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import LogLocator
 
 from halfcar.catalogue import model
+from halfcar.dispatch import available_cores
 from halfcar.paper import analysis as an
 from halfcar.paper.findings import Data
 
@@ -41,8 +43,6 @@ R_K_COLOURS = dict(zip(an.R_K, ("tab:blue", "tab:orange", "tab:green", "tab:red"
 LIMIT_MARKERS = {"front_deflection": "D", "rear_deflection": "s"}
 FORMATS = ("png", "svg")
 DPI = 110
-# Rendering runs in this many processes where the platform can fork.
-PROCESSES = 2
 
 
 @dataclass(frozen=True)
@@ -214,53 +214,6 @@ def frequency_plot(
     return fig
 
 
-def frequency_figure(
-    spec: FrequencyFigure,
-    omega: np.ndarray,
-    responses: dict[tuple[str, str, str], np.ndarray],
-    natural: tuple[float, ...],
-    path: Path,
-) -> list[Path]:
-    """Draw :func:`frequency_plot` as ``path`` in every format; return the files."""
-    return save(frequency_plot(spec, omega, responses, natural), path)
-
-
-@dataclass(frozen=True)
-class LimitMarks:
-    """Where the curves of Figs. 7-10 reach a deflection's limiting damping ratio.
-
-    ``zeta[input][output]`` holds the limiting ``zeta_s`` per r_k (NaN where
-    there is none); ``rms[system][input][output]`` the RMS of every output
-    there, shape (output, r_k).
-    """
-
-    zeta: dict[str, dict[str, np.ndarray]]
-    rms: dict[str, dict[str, dict[str, np.ndarray]]]
-
-
-def limit_marks(crossovers: dict[str, dict[str, dict[str, float | None]]]) -> LimitMarks:
-    """The RMS of both systems at each limiting damping ratio, from the evaluator."""
-    keys = [an.r_k_key(r) for r in an.R_K]
-    zeta = {
-        t: {
-            y: np.array([np.nan if per_r_k[k] is None else per_r_k[k] for k in keys])
-            for y, per_r_k in per_input.items()
-        }
-        for t, per_input in crossovers.items()
-    }
-    rms = {
-        system: {
-            t: {
-                y: an.paper_rms(system, an.R_K, np.nan_to_num(z, nan=an.ZETA_RANGE[0]), t)
-                for y, z in per_input.items()
-            }
-            for t, per_input in zeta.items()
-        }
-        for system in an.SYSTEMS
-    }
-    return LimitMarks(zeta, rms)
-
-
 def _curve(ax, x: np.ndarray, y: np.ndarray, colour: str, style: str) -> None:
     ax.plot(x, y, color=colour, linestyle=style)
     ax.plot(x[0], y[0], marker="o", markerfacecolor="white", color=colour)
@@ -289,7 +242,7 @@ def _limited_outputs(spec: RmsFigure) -> tuple[str, ...]:
     return tuple(y for y in (spec.x, spec.y) if y in an.DEFLECTIONS)
 
 
-def _mark_limits(ax, spec: RmsFigure, system: str, input_type: str, marks: LimitMarks) -> None:
+def _mark_limits(ax, spec: RmsFigure, system: str, input_type: str, marks: an.LimitMarks) -> None:
     m = model(an.MODEL)
     xi, yi = m.output_names.index(spec.x), m.output_names.index(spec.y)
     for y in _limited_outputs(spec):
@@ -307,7 +260,7 @@ def _mark_limits(ax, spec: RmsFigure, system: str, input_type: str, marks: Limit
                 )
 
 
-def _legend_rows(spec: RmsFigure, marks: LimitMarks) -> list[list[tuple[Line2D, str]]]:
+def _legend_rows(spec: RmsFigure, marks: an.LimitMarks) -> list[list[tuple[Line2D, str]]]:
     """The legend of Figs. 7-10, one list per line: r_k, line styles, each limit marker."""
     r_k_row = [
         (
@@ -350,7 +303,7 @@ def _legend(fig: Figure, rows: list[list[tuple[Line2D, str]]], layout: Layout) -
 
 
 def rms_plot(
-    spec: RmsFigure, zeta: np.ndarray, sweeps: dict[str, np.ndarray], marks: LimitMarks
+    spec: RmsFigure, zeta: np.ndarray, sweeps: dict[str, np.ndarray], marks: an.LimitMarks
 ) -> Figure:
     """One of Figs. 7-10: one RMS against another as zeta_s runs, one curve per r_k.
 
@@ -406,40 +359,31 @@ def rms_plot(
     return fig
 
 
-def rms_figure(
-    spec: RmsFigure,
-    zeta: np.ndarray,
-    sweeps: dict[str, np.ndarray],
-    marks: LimitMarks,
-    path: Path,
-) -> list[Path]:
-    """Draw :func:`rms_plot` as ``path`` in every format; return the files."""
-    return save(rms_plot(spec, zeta, sweeps, marks), path)
+# A figure to draw: the function that builds it, its arguments, and the path
+# to save it as (without suffix).
+Job = tuple[Callable[..., Figure], tuple, Path]
 
 
-def _jobs(d: Data, folder: Path) -> list[tuple[str, tuple]]:
-    """(figure function's name, its arguments) for every figure."""
-    marks = limit_marks(d.crossovers)
-    natural = d.modes.undamped_rad_s
-    jobs = [
+def jobs(d: Data, folder: Path) -> list[Job]:
+    """Figs. 3-10 from ``d``, to be saved in ``folder`` as ``fig<number>``."""
+    frequency = [
         (
-            "frequency_figure",
-            (spec, d.omega, d.responses[spec.output], natural, folder / f"fig{spec.number}"),
+            frequency_plot,
+            (spec, d.omega, d.responses[spec.output], d.modes.undamped_rad_s),
+            folder / f"fig{spec.number}",
         )
         for spec in FREQUENCY_FIGURES
     ]
-    jobs += [
-        ("rms_figure", (spec, d.zeta, d.sweeps, marks, folder / f"fig{spec.number}"))
+    rms = [
+        (rms_plot, (spec, d.zeta, d.sweeps, d.limits), folder / f"fig{spec.number}")
         for spec in RMS_FIGURES
     ]
-    return jobs
+    return frequency + rms
 
 
-def _run(job: tuple[str, tuple]) -> list[Path]:
-    # By name, in this module as it is in the process that runs it (a forked
-    # child sees what its parent had, a replaced function included).
-    name, args = job
-    return globals()[name](*args)
+def _draw(job: Job) -> list[Path]:
+    plot, args, path = job
+    return save(plot(*args), path)
 
 
 def _can_fork() -> bool:
@@ -452,19 +396,26 @@ def _can_fork() -> bool:
     return sys.platform.startswith("linux") and threading.active_count() == 1
 
 
-def draw_all(d: Data, folder: Path, processes: int | None = None) -> list[Path]:
-    """Draw Figs. 3-10 into ``folder`` as PNG and SVG; return the paths, by figure.
+def draw(figures: list[Job], processes: int | None = None) -> list[Path]:
+    """Draw and save ``figures``; return the paths written, in order.
 
-    Every number comes from ``d`` or is computed here, in the calling
-    process; only the drawing is spread over ``processes`` (default
-    :data:`PROCESSES`) forked processes where that is safe (:func:`_can_fork`;
-    1: all in this one).  The bytes written are the same either way.
+    The drawing is spread over ``processes`` (default: every core this process
+    may use) forked processes where that is safe (:func:`_can_fork`), else done
+    here; tests/test_paper.py checks that the bytes are the same either way.
+    An exception in a forked process is raised here.
     """
-    jobs = _jobs(d, folder)
-    processes = PROCESSES if processes is None else processes
-    if processes > 1 and _can_fork():
-        with multiprocessing.get_context("fork").Pool(processes) as pool:
-            results = pool.map(_run, jobs, chunksize=1)
+    processes = available_cores() if processes is None else processes
+    if processes > 1 and len(figures) > 1 and _can_fork():
+        with multiprocessing.get_context("fork").Pool(min(processes, len(figures))) as pool:
+            results = pool.map(_draw, figures, chunksize=1)
     else:
-        results = [_run(job) for job in jobs]
+        results = [_draw(job) for job in figures]
     return [path for paths in results for path in paths]
+
+
+def draw_all(d: Data, folder: Path, processes: int | None = None) -> list[Path]:
+    """Draw Figs. 3-10 of ``d`` into ``folder`` as PNG and SVG; return the paths, by figure.
+
+    Every number comes from ``d``: the figures only draw (see :func:`draw`).
+    """
+    return draw(jobs(d, folder), processes)

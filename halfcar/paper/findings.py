@@ -68,6 +68,7 @@ class Data:
     responses: dict[str, dict[tuple[str, str, str], np.ndarray]]  # output -> ...
     # output -> (system, input, level) -> |H| at modes.undamped_rad_s
     resonances: dict[str, dict[tuple[str, str, str], np.ndarray]]
+    limits: an.LimitMarks  # the RMS at each limiting damping ratio (Figs. 7-10's markers)
 
 
 def _index(name: str) -> int:

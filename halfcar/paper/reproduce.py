@@ -57,6 +57,7 @@ def compute() -> Data:
             f.output: an.frequency_responses(f.output, omega) for f in figures.FREQUENCY_FIGURES
         },
         resonances=an.resonance_responses(modes),
+        limits=an.limit_marks(crossovers),
     )
 
 
