@@ -320,9 +320,12 @@ def _semi_sweep_times(d, factor: float):
     )
 
 
-def _flipped(d, axis: int):
-    """The sweeps with their r_k (axis 2) or zeta_s (axis 3) order reversed."""
-    return replace(d, sweeps={s: np.flip(v, axis=axis) for s, v in d.sweeps.items()})
+def _flipped(d, axis: int, *systems: str):
+    """The sweeps of ``systems`` (default all) with r_k (axis 2) or zeta_s (axis 3) reversed."""
+    flip = systems or tuple(d.sweeps)
+    return replace(
+        d, sweeps={s: np.flip(v, axis=axis) if s in flip else v for s, v in d.sweeps.items()}
+    )
 
 
 def _semi_response_times(d, factor: float):
@@ -401,7 +404,13 @@ FABRICATED = {
     ),
     "deflection_limiting_damping": ("confirmed", [(_no_crossovers, "contradicted")]),
     "softer_spring_trend": ("confirmed", [(lambda d: _flipped(d, 2), "contradicted")]),
-    "r_k_soft_and_stiff": ("contradicted", [(lambda d: _flipped(d, 2), "confirmed")]),
+    "r_k_soft_and_stiff": (
+        "contradicted",
+        [
+            (lambda d: _flipped(d, 2), "confirmed"),
+            (lambda d: _flipped(d, 2, "semi_active"), "partly confirmed"),
+        ],
+    ),
     "passive_velocity_optimum": (
         "partly confirmed",
         [
@@ -438,6 +447,25 @@ def test_r_k_finding_quotes_the_parameterisation(data) -> None:
     evidence = next(f for f in findings.check_all(data) if f.key == "r_k_soft_and_stiff").evidence
     # MODEL.md's r_k = k_t / k_s with k_t = 175000 N/m, typed in.
     assert f"k_s = {175000 / 5:.0f} N/m" in evidence and f"{175000 / 20:.0f} N/m" in evidence
+    # What r_k = 5 does in every (system, input, output, zeta_s) case, as the
+    # independent numbers of test_paper_findings_hold_on_independent_numbers show.
+    cases = 2 * 2 * len(OUTPUTS) * data.zeta.size
+    assert (
+        "r_k = 5 has the higher RMS velocities and the smaller RMS deflections in all "
+        f"{cases} (system, input, output, zeta_s) cases against r_k = 20, as the stiffer "
+        "spring does" in evidence
+    )
+
+
+def test_r_k_finding_names_the_papers_words_whatever_the_sweeps_order(data, monkeypatch) -> None:
+    """The paper's soft r_k is 5 and its stiff one 20, not the sweep's first and last."""
+    from halfcar.paper import analysis
+
+    expected = findings._r_k_words(data)
+    monkeypatch.setattr(analysis, "R_K", tuple(reversed(analysis.R_K)))
+    finding = findings._r_k_words(_flipped(data, 2))  # the same sweep, r_k from 20 down to 5
+    assert finding.claim == "The paper calls r_k = 5 a soft spring and r_k = 20 a stiff one."
+    assert (finding.evidence, finding.verdict) == (expected.evidence, "contradicted")
 
 
 # --- One source of truth: every unit printed is the model's, the RMS one evaluator call.

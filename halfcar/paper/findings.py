@@ -27,6 +27,10 @@ PRINTED_DIGIT = 0.01
 # this fraction of each other, and are "flat" below them within FLAT.
 CONVERGED = 0.05
 FLAT = 0.02
+# Section 2, last paragraph: the stiffness ratios the paper calls a soft and a
+# stiff spring (judged against the sweep by _r_k_words).
+PAPER_SOFT_R_K = 5.0
+PAPER_STIFF_R_K = 20.0
 
 
 @dataclass(frozen=True)
@@ -156,36 +160,43 @@ def _r_k_words(d: Data) -> Finding:
     At the same damping ratio a softer spring gives lower body velocities and
     larger suspension deflections (the trend of :func:`_softer_spring`), so the
     verdict counts the cases where the paper's "soft" r_k does that against its
-    "stiff" one.
+    "stiff" one, and the evidence says what it does instead.
     """
-    soft, stiff = 0, -1  # the sweep's first and last r_k: the paper's soft and stiff
+    soft, stiff = an.R_K.index(PAPER_SOFT_R_K), an.R_K.index(PAPER_STIFF_R_K)
     v = [_index(y) for y in an.VELOCITIES]
     x = [_index(y) for y in an.DEFLECTIONS]
-    agree, total = 0, 0
+    as_softer, as_stiffer, total = 0, 0, 0
     for sweep in d.sweeps.values():
-        lower_velocity = sweep[:, v, soft] < sweep[:, v, stiff]
-        larger_deflection = sweep[:, x, soft] > sweep[:, x, stiff]
-        agree += int(lower_velocity.sum() + larger_deflection.sum())
-        total += lower_velocity.size + larger_deflection.size
-    r_soft, r_stiff = an.R_K[soft], an.R_K[stiff]
-    verdict = _verdict(agree, total)
-    if verdict == "contradicted":
-        conclusion = (
-            f"so the numbers make r_k = {r_soft:g} the stiff spring and the paper's words "
-            "contradict its own trends."
+        velocity = sweep[:, v, soft] - sweep[:, v, stiff]  # soft minus stiff, per case
+        deflection = sweep[:, x, soft] - sweep[:, x, stiff]
+        as_softer += int(np.sum(velocity < 0) + np.sum(deflection > 0))
+        as_stiffer += int(np.sum(velocity > 0) + np.sum(deflection < 0))
+        total += velocity.size + deflection.size
+    cases = f"(system, input, output, zeta_s) cases against r_k = {PAPER_STIFF_R_K:g}"
+    lower = "the lower RMS velocities and the larger RMS deflections"
+    if as_stiffer == total:
+        behaviour = (
+            f"has the higher RMS velocities and the smaller RMS deflections in all {total} "
+            f"{cases}, as the stiffer spring does; so the numbers make r_k = "
+            f"{PAPER_SOFT_R_K:g} the stiff spring and the paper's words contradict its own trends."
         )
+    elif as_softer == total:
+        behaviour = f"has {lower} in all {total} {cases}, as the softer spring does."
     else:
-        conclusion = f"so the numbers make r_k = {r_soft:g} the softer spring in those cases."
+        behaviour = (
+            f"has {lower}, as the softer spring does, in {as_softer} of {total} {cases}, "
+            f"and the opposite in {as_stiffer}."
+        )
     return Finding(
         "r_k_soft_and_stiff",
         "Section 2, last paragraph",
-        f"The paper calls r_k = {r_soft:g} a soft spring and r_k = {r_stiff:g} a stiff one.",
-        f"With r_k = k_t/k_s, r_k = {r_soft:g} is k_s = {an.spring_rate(r_soft):.0f} N/m and "
-        f"r_k = {r_stiff:g} is {an.spring_rate(r_stiff):.0f} N/m. In the sweep "
-        f"r_k = {r_soft:g} gives the lower RMS velocities and the larger RMS deflections, as "
-        f"a softer spring does, in {agree} of {total} (system, input, output, zeta_s) cases "
-        f"against r_k = {r_stiff:g}; {conclusion}",
-        verdict,
+        f"The paper calls r_k = {PAPER_SOFT_R_K:g} a soft spring and r_k = "
+        f"{PAPER_STIFF_R_K:g} a stiff one.",
+        f"With r_k = k_t/k_s, r_k = {PAPER_SOFT_R_K:g} is k_s = "
+        f"{an.spring_rate(PAPER_SOFT_R_K):.0f} N/m and r_k = {PAPER_STIFF_R_K:g} is "
+        f"{an.spring_rate(PAPER_STIFF_R_K):.0f} N/m. In the sweep r_k = {PAPER_SOFT_R_K:g} "
+        f"{behaviour}",
+        _verdict(as_softer, total),
     )
 
 
