@@ -16,7 +16,10 @@ argparse does.
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
@@ -338,10 +341,39 @@ def parser() -> argparse.ArgumentParser:
     return top
 
 
+INTERRUPTED = 130  # the shell's status for a command ended by SIGINT
+
+
+_MAIN_PROCESS = os.getpid()
+
+
+def _terminate_cleanly(signum: int, frame: object) -> None:
+    # SIGTERM ends the process without unwinding; raising instead removes the
+    # staged outputs on the way out, as after Ctrl-C.  Worker processes forked
+    # from this one (the figures) end quietly.
+    if os.getpid() != _MAIN_PROCESS:
+        raise SystemExit(1)
+    raise SystemExit(f"halfcar: stopped by signal {signum}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``halfcar`` command."""
     args = parser().parse_args(argv)
-    return args.run(args)
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate_cleanly) if in_main_thread else None
+    try:
+        return args.run(args)
+    except KeyboardInterrupt:
+        print("halfcar: interrupted", file=sys.stderr)
+        return INTERRUPTED
+    except BrokenPipeError:
+        # The reader went away (`halfcar rms | head -1`): stop quietly, and keep
+        # Python from reporting the same error again when it flushes stdout.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
+import sys
+import time
 import warnings
 from itertools import pairwise
 from pathlib import Path
@@ -222,3 +227,43 @@ def test_a_cause_without_a_nonpositive_parameter_says_so() -> None:
         "not asymptotically stable (D(s) is not Hurwitz), with no parameter <= 0 "
         "(the damping law destabilises it); +inf in case given"
     ]
+
+
+def _halfcar(*args: str, **popen) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "halfcar", *args], stderr=subprocess.PIPE, text=True, **popen
+    )
+
+
+def test_a_reader_that_goes_away_is_no_traceback() -> None:
+    # `halfcar rms | head -1`: the pipe closes before the table is written.
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    process = _halfcar("rms", "--mean-square", stdout=write_end)
+    os.close(write_end)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode != 0 and "Traceback" not in err, err
+
+
+def test_sigterm_during_paper_leaves_no_partial_output(tmp_path: Path) -> None:
+    process = _halfcar("paper", "--out", "p", cwd=tmp_path, stdout=subprocess.DEVNULL)
+    # Once the staging folder exists, the figures take seconds more to draw.
+    deadline = time.monotonic() + 120
+    while not list(tmp_path.glob(".p.*")) and process.poll() is None:
+        assert time.monotonic() < deadline, "no staging folder appeared"
+        time.sleep(0.02)
+    assert process.poll() is None, "halfcar paper finished before it could be stopped"
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode != 0, err
+    assert "Traceback" not in err and err.count("stopped by signal") <= 1, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_ctrl_c_is_one_line_and_exit_130(monkeypatch: pytest.MonkeyPatch, capsys) -> None:
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("halfcar.cli.mean_square", interrupted)
+    assert main(["rms"]) == 130
+    assert capsys.readouterr().err.strip() == "halfcar: interrupted"
