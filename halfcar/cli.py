@@ -81,7 +81,7 @@ def _columns(m: Model, cases: list[str], overrides: dict[str, float]) -> list[tu
     if not cases:
         return [("given", dict(overrides))]
     columns = []
-    for name in cases:
+    for name in dict.fromkeys(cases):  # a case given twice is one column
         try:
             case = m.case(name)
         except ValueError as exc:
@@ -222,6 +222,8 @@ def _command_equations(args: argparse.Namespace) -> int:
     from halfcar import equations_pdf
     from halfcar.staging import OutputError, check_file_target, write_file
 
+    if args.out is not None and (not args.out or args.out.endswith(("/", os.sep))):
+        _usage_error("equations", f"--out {args.out!r} is not a file name (give e.g. car.pdf)")
     target = Path(args.out or f"{m.name}.pdf")
     owned, writer = equations_pdf.is_sealed, equations_pdf.WRITER
     try:  # refuse before the (slow) LaTeX run; write_file checks again
@@ -301,7 +303,7 @@ def parser() -> argparse.ArgumentParser:
     paper = sub.add_parser(
         "paper",
         help="reproduce Ihsan et al. (2009): Figs. 3-10, their data, summary.json, report.md",
-        description="Write the paper's figures (PNG), the data behind them (CSV), "
+        description="Write the paper's figures (PNG and SVG), the data behind them (CSV), "
         "summary.json and report.md into one folder, all at once, with a record of them "
         f"({MARKER}). The folder's parent must exist.",
     )

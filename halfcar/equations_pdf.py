@@ -46,8 +46,14 @@ def _seal(data: bytes) -> bytes:
     return data[:start] + digest + data[end:]
 
 
+MAX_BYTES = 64 << 20
+"""A file larger than this is not one of ours (they are a few hundred kB): never read whole."""
+
+
 def is_sealed(path: Path) -> bool:
     """True if ``path`` is a PDF ``halfcar equations`` wrote, unchanged since."""
+    if path.stat().st_size > MAX_BYTES:
+        return False
     data = path.read_bytes()
     marks = list(_SEAL.finditer(data))
     if not data.startswith(b"%PDF-") or len(marks) != 1:

@@ -388,3 +388,23 @@ def test_the_pdf_seal_detects_any_change(tmp_path: Path) -> None:
         assert not equations_pdf.is_sealed(path), i
     path.write_bytes(sealed.replace(b"%%EOF", b"%%EOF\n%%EOF"))
     assert not equations_pdf.is_sealed(path)
+
+
+@pytest.mark.parametrize("out", ["", "newdir/", "sub/dir/"])
+def test_equations_out_must_name_a_file(
+    work: Path, tmp_path: Path, out: str, capsys: pytest.CaptureFixture
+) -> None:
+    before = snapshot(tmp_path)
+    message = refused(["equations", "quarter_car_1dof", "--pdf", "--out", out], capsys)
+    assert "is not a file name" in message
+    assert snapshot(tmp_path) == before
+
+
+def test_a_huge_file_is_refused_without_reading_it(tmp_path: Path) -> None:
+    from halfcar import equations_pdf
+
+    big = tmp_path / "big.pdf"
+    with big.open("wb") as handle:  # sparse: no disk, and never read whole
+        handle.write(b"%PDF-1.5\n")
+        handle.truncate(equations_pdf.MAX_BYTES + 1)
+    assert not equations_pdf.is_sealed(big)
