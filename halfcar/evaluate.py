@@ -39,7 +39,8 @@ def _mean_square(model, input, output, S0, out, threads, errors, params, functio
     m = find_model(model)
     inputs, input_axis = select("input", m.input_names, input, m.name)
     outputs, output_axis = select("output", m.output_names, output, m.name)
-    named = resolve_parameters(m, params) + [("S0", as_float64("S0", S0))]
+    # + 0.0 makes S0 = -0 the +0 it means, so no mean square or RMS is -0.
+    named = resolve_parameters(m, params) + [("S0", as_float64("S0", S0) + 0.0)]
     shape = broadcast_shape(named)
     selection = [i * len(m.outputs) + j for i in inputs for j in outputs]
     leading = ((len(inputs),) if input_axis else ()) + ((len(outputs),) if output_axis else ())

@@ -33,6 +33,24 @@ AUTO_PROGRESS_POINTS = 200_000_000
 _STEP_POINTS = 4_000_000
 
 
+# Dimensions of every sweep's result: a swept dimension may not take their names.
+RESULT_DIMS = ("input", "output", "output_unit")
+
+
+def _optional(module: str):
+    """``module``, or an ImportError saying which packages the sweep extra brings."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        from halfcar.extras import install_hint
+
+        raise ImportError(
+            f"this sweep needs {exc.name}, which is not installed: {install_hint('sweep')}"
+        ) from None
+
+
 def axis(name: str, values: ArrayLike, units: str | None = None) -> xr.DataArray:
     """A 1-D sweep axis: ``values`` along dimension ``name``, which is also its coordinate.
 
@@ -72,6 +90,13 @@ def _labelled_arguments(m: Model, S0: object, params: dict) -> dict[str, xr.Data
     units = m.units
     given = {p.name: params.get(p.name, p.default) for p in m.parameters} | {"S0": S0}
     labelled = {name: _as_labelled(name, value, units[name]) for name, value in given.items()}
+    for name, array in labelled.items():
+        taken = sorted(set(array.dims) & set(RESULT_DIMS))
+        if taken:
+            raise ValueError(
+                f"{name} runs along {', '.join(map(repr, taken))}, a dimension of every "
+                f"sweep's result ({', '.join(RESULT_DIMS)}); give it another name"
+            )
     try:
         aligned = xr.align(*labelled.values(), join="exact")
     except ValueError as exc:
@@ -159,7 +184,7 @@ def sweep(
     shape = tuple(sizes[d] for d in dims)
     input_names = [m.input_names[i] for i in inputs]
     output_names = [m.output_names[j] for j in outputs]
-    if chunks is None:
+    if chunks is None or 0 in shape:  # nothing to stream in an empty sweep
         values = _eager(m, input_names, output_names, arguments, dims, shape, progress, errors)
     else:
         values = _lazy(m, input_names, output_names, arguments, dims, shape, chunks)
@@ -179,7 +204,7 @@ def _eager(m, input_names, output_names, arguments, dims, shape, progress, error
     if not dims or not show:
         _evaluate_into(m, input_names, output_names, arrays, result, slice(None))
     else:
-        from tqdm.auto import tqdm
+        tqdm = _optional("tqdm.auto").tqdm
 
         rows = max(1, _STEP_POINTS // max(1, points // shape[0]))
         with tqdm(total=points, unit="pt", unit_scale=True, desc=f"sweep {m.name}") as bar:
@@ -230,7 +255,7 @@ def _report_once(m, errors, result, arrays, dims, shape) -> None:
 
 
 def _chunk_sizes(chunks, dims: list[str], shape: tuple[int, ...]) -> tuple:
-    import dask.array as da
+    da = _optional("dask.array")
 
     if isinstance(chunks, dict):
         unknown = sorted(set(chunks) - set(dims))
@@ -245,7 +270,7 @@ def _chunk_sizes(chunks, dims: list[str], shape: tuple[int, ...]) -> tuple:
 
 
 def _lazy(m, input_names, output_names, arguments, dims, shape, chunks):
-    import dask.array as da
+    da = _optional("dask.array")
 
     sizes = _chunk_sizes(chunks, dims, shape)
     arrays = []
@@ -293,19 +318,14 @@ def _evaluate_block(*blocks, names, model_name, definition_hash, input_names, ou
 def _dimension_coordinate(dim: str, arguments: dict[str, xr.DataArray]) -> tuple | None:
     """The coordinate of swept dimension ``dim``, or None where no argument labels it.
 
-    A coordinate an argument brings wins; otherwise the parameter named like
-    the dimension, if it runs along exactly that dimension, labels it (the
-    case of a plain 1-D sequence).  An ``xr.DataArray(values, dims="c")``
-    brings no coordinate, and neither does its dimension here: xarray's own
-    convention for unlabelled dimensions.
+    A plain 1-D sequence became an :func:`axis`, labelled by its values.  An
+    ``xr.DataArray(values, dims="c")`` brings no coordinate, and its dimension
+    stays unlabelled here too: xarray's own convention.
     """
     for array in arguments.values():
         if dim in array.coords and array.coords[dim].dims == (dim,):
             coord = array.coords[dim]
             return (dim, coord.values, coord.attrs)
-    own = arguments.get(dim)
-    if own is not None and own.dims == (dim,):
-        return (dim, own.values, own.attrs)
     return None
 
 
@@ -332,25 +352,24 @@ def _coordinates(input_names, output_names, units, arguments, dims) -> dict[str,
     return coords
 
 
-def output_units(outputs: list[str], units: list[str], square: bool = False) -> str:
-    """The ``units`` attribute of results for ``outputs``, whose units are ``units``.
+def output_units(units: list[str], square: bool = False) -> str:
+    """The ``units`` attribute of results for outputs whose units are ``units``.
 
     The output's unit where every selected output has the same one.  An
-    xarray attribute cannot vary along the ``output`` dimension (the
-    ``output_unit`` coordinate holds the units one by one), so otherwise it
-    names each unit with its outputs, e.g. ``"m/s (heave_velocity), m
-    (front_deflection, rear_deflection)"``: a plot label that cannot be misread.
+    xarray attribute cannot vary along the ``output`` dimension, so otherwise
+    it lists the units and points to the ``output_unit`` coordinate, which
+    holds them one by one: ``"m/s, rad/s or m (by output: output_unit)"``, a
+    plot label short enough to read and that cannot be misread.  Select the
+    outputs in :func:`sweep` itself to have their one unit.
     """
 
     def shown(unit: str) -> str:
         return squared(unit) if square else unit
 
-    by_unit: dict[str, list[str]] = {}
-    for output, unit in zip(outputs, units, strict=True):
-        by_unit.setdefault(unit, []).append(output)
-    if len(by_unit) == 1:
-        return shown(units[0])
-    return ", ".join(f"{shown(unit)} ({', '.join(names)})" for unit, names in by_unit.items())
+    distinct = [shown(unit) for unit in dict.fromkeys(units)]
+    if len(distinct) == 1:
+        return distinct[0]
+    return f"{', '.join(distinct[:-1])} or {distinct[-1]} (by output: output_unit)"
 
 
 def _dataset(m, values, input_names, output_names, arguments, dims) -> xr.Dataset:
@@ -364,15 +383,13 @@ def _dataset(m, values, input_names, output_names, arguments, dims) -> xr.Datase
         name="mean_square",
         attrs={
             "long_name": "mean square response, S0 * integral |H(jw)|^2 dw",
-            "units": output_units(output_names, units, square=True),
+            "units": output_units(units, square=True),
         },
     )
     rms = (
         np.sqrt(mean_square)
         .rename("rms")
-        .assign_attrs(
-            long_name="root mean square response", units=output_units(output_names, units)
-        )
+        .assign_attrs(long_name="root mean square response", units=output_units(units))
     )
     return xr.Dataset(
         {"mean_square": mean_square, "rms": rms},

@@ -61,6 +61,9 @@ def test_exact_zeros_are_admissible() -> None:
     assert np.all(np.isposinf(_one(c_on1=0.0, c_off1=0.0, c_on2=0.0, c_off2=0.0)))
     assert np.all(np.isposinf(_one(c_on1=-0.0, c_off1=-0.0, c_on2=-0.0, c_off2=-0.0)))
     assert np.all(_one(S0=0.0) == 0.0)
+    # -0 is the +0 it means: no mean square or RMS is -0.
+    assert not np.any(np.signbit(_one(S0=-0.0)))
+    assert not np.any(np.signbit(halfcar.rms("half_car_2dof", S0=np.array([-0.0, 0.0]), **DAMPING)))
 
 
 def test_a_result_beyond_the_double_range_is_nan() -> None:

@@ -55,10 +55,13 @@ def _requirements_of(name: str, extras: set[str]) -> list[Requirement]:
     return wanted
 
 
-def distributions(extras: tuple[str, ...]) -> dict[str, metadata.Distribution]:
-    """``halfcar-rms`` with ``extras`` and everything it needs, as installed here."""
+def distributions(
+    extras: tuple[str, ...], also: tuple[str, ...] = ()
+) -> dict[str, metadata.Distribution]:
+    """``halfcar-rms`` with ``extras`` (and the distributions ``also``) and
+    everything they need, as installed here."""
     found: dict[str, metadata.Distribution] = {}
-    pending = [(DISTRIBUTION, set(extras))]
+    pending = [(DISTRIBUTION, set(extras))] + [(name, set()) for name in also]
     seen: set[tuple[str, frozenset]] = set()
     while pending:
         name, wanted = pending.pop()
@@ -75,10 +78,10 @@ def distributions(extras: tuple[str, ...]) -> dict[str, metadata.Distribution]:
     return found
 
 
-def environment(folder: Path, extras: tuple[str, ...]) -> Path:
+def environment(folder: Path, extras: tuple[str, ...], also: tuple[str, ...] = ()) -> Path:
     """A folder of links to the files of exactly these distributions."""
     folder.mkdir()
-    for dist in distributions(extras).values():
+    for dist in distributions(extras, also).values():
         for file in dist.files or []:
             top = file.parts[0]
             if top == ".." or (folder / top).exists() or top.endswith(".pth"):
@@ -132,6 +135,14 @@ def test_the_isolated_interpreter_hides_what_the_extras_do_not_bring(tmp_path: P
     )
     assert paper.returncode != 0 and "Traceback" not in paper.stderr
     assert "pip install 'matplotlib>=" in paper.stderr and "'.[paper]'" in paper.stderr
+    # xarray without dask or tqdm: the lazy and the long sweeps say what to install.
+    partial = environment(tmp_path / "xarray-only", (), also=("xarray",))
+    for call in ("chunks=2", "progress=True"):
+        code = (
+            f"import halfcar; halfcar.sweep('quarter_car_1dof', c_on=[1.0, 2.0], c_off=1.0, {call})"
+        )
+        hint = run_isolated(code, partial, tmp_path)
+        assert "Traceback" in hint.stderr and "'dask[array]>=" in hint.stderr, hint.stderr
 
 
 @pytest.mark.parametrize(

@@ -74,6 +74,33 @@ def test_dataarray_with_dims_but_no_coordinates() -> None:
     np.testing.assert_array_equal(labelled.c.values, values)
     with pytest.raises(ValueError, match="conflicting dimension sizes"):
         halfcar.sweep("half_car_2dof", c_on1=c, c_off1=c[:4], c_on2=c, c_off2=c)
+    # A DataArray named like its parameter still brings no coordinate.
+    own = halfcar.sweep(
+        "half_car_2dof",
+        c_on1=xr.DataArray(values, dims="c_on1"),
+        c_off1=200.0,
+        c_on2=200.0,
+        c_off2=200.0,
+    )
+    assert "c_on1" not in own.indexes and own.c_on1.dims == ("c_on1",)
+    for reserved in ("input", "output", "output_unit"):
+        with pytest.raises(ValueError, match="a dimension of every sweep's result"):
+            halfcar.sweep(
+                "half_car_2dof",
+                c_on1=xr.DataArray(values, dims=reserved),
+                c_off1=200.0,
+                c_on2=200.0,
+                c_off2=200.0,
+            )
+    empty = halfcar.sweep(
+        "half_car_2dof",
+        chunks=2,
+        c_on1=halfcar.axis("c", []),
+        c_off1=200.0,
+        c_on2=200.0,
+        c_off2=200.0,
+    )
+    assert empty.rms.shape == (2, 4, 0)
     with pytest.raises(ValueError, match="names a swept dimension"):
         halfcar.sweep(
             "half_car_2dof",
@@ -97,11 +124,11 @@ def test_units_attribute_is_each_outputs_own() -> None:
     assert deflections.rms.attrs["units"] == "m"
     assert deflections.mean_square.attrs["units"] == "m^2"
     every = halfcar.sweep("half_car_2dof", **damping)
-    label = every.rms.attrs["units"]
-    assert "output_unit" not in label
-    for name, unit in units.items():
-        assert f"{unit} (" in label and name in label
-    assert "(m/s)^2 (heave_velocity)" in every.mean_square.attrs["units"]
+    assert every.rms.attrs["units"] == "m/s, rad/s or m (by output: output_unit)"
+    assert every.mean_square.attrs["units"] == "(m/s)^2, (rad/s)^2 or m^2 (by output: output_unit)"
+    assert [str(u) for u in every.rms.sel(output="pitch_velocity").output_unit.values.flat] == [
+        "rad/s"
+    ]
     # What xarray's .plot() puts on the axis.
     from xarray.plot.utils import label_from_attrs
 
