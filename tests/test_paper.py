@@ -28,10 +28,22 @@ FIGURES = range(3, 11)
 OUTPUTS = ("heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection")
 
 
+reproduction = importlib.import_module("halfcar.paper.reproduce")  # the function shadows it
+
+
 @pytest.fixture(scope="module")
-def run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def data() -> findings.Data:
+    """Every number of the reproduction, computed once for the tests here."""
+    return reproduction.compute()
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory: pytest.TempPathFactory, data: findings.Data) -> Path:
+    """``halfcar paper`` written once, from ``data``."""
     out = tmp_path_factory.mktemp("paper") / "halfcar-paper"
-    assert main(["paper", "--out", str(out)]) == 0
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(reproduction, "compute", lambda: data)
+        assert main(["paper", "--out", str(out)]) == 0
     return out
 
 
@@ -41,7 +53,7 @@ def summary(run: Path) -> dict:
 
 
 def reference_rms(r_k: float, zeta: float, semi_active: bool) -> np.ndarray:
-    """(input, output) RMS from a Lyapunov solve, with MODEL.md's parameterisation typed in."""
+    """(input, output) RMS from a Lyapunov solve, with docs/model.md's parameterisation typed in."""
     k_s = 175000.0 / r_k
     m1 = TABLE2["m_s"] * TABLE2["l_r"] / (TABLE2["l_f"] + TABLE2["l_r"])
     m2 = TABLE2["m_s"] * TABLE2["l_f"] / (TABLE2["l_f"] + TABLE2["l_r"])
@@ -179,7 +191,8 @@ def test_overwrite_replaces_a_folder_it_wrote_and_is_deterministic(
     run: Path, tmp_path: Path
 ) -> None:
     """A copy of a run (files and record) is recognised and replaced; anything else is refused
-    (tests/test_output_folders.py)."""
+    (tests/test_output_folders.py).  The second run computes its numbers afresh (a fifth of
+    a second): the same bytes then show the numbers, not only the drawing, are repeatable."""
     out = tmp_path / "again"
     shutil.copytree(run, out)
     inode = out.stat().st_ino
@@ -191,6 +204,14 @@ def test_overwrite_replaces_a_folder_it_wrote_and_is_deterministic(
     assert sorted(p.name for p in tmp_path.iterdir()) == ["again"]  # no staging left beside it
 
 
+def test_help_names_every_format_of_the_figures(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        main(["paper", "--help"])
+    assert exit_.value.code == 0
+    formats = " and ".join(suffix.upper() for suffix in paper_figures.FORMATS)
+    assert f"figures ({formats})" in " ".join(capsys.readouterr().out.split())
+
+
 def test_unwritable_target_gives_a_clear_message(tmp_path: Path) -> None:
     blocker = tmp_path / "a-file"
     blocker.write_text("")
@@ -200,7 +221,9 @@ def test_unwritable_target_gives_a_clear_message(tmp_path: Path) -> None:
         main(["paper", "--out", str(blocker)])
 
 
-def test_failure_midway_leaves_nothing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_failure_midway_leaves_nothing(
+    data: findings.Data, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """Figs. 3-6 are saved (as stand-ins, in a forked process where one is used), Fig. 7 fails."""
 
     def disk_full_at_fig7(fig, path: Path) -> list[Path]:
@@ -209,6 +232,7 @@ def test_failure_midway_leaves_nothing(tmp_path: Path, monkeypatch: pytest.Monke
         path.with_suffix(".png").write_bytes(b"half a figure")
         return [path.with_suffix(".png")]
 
+    monkeypatch.setattr(reproduction, "compute", lambda: data)
     monkeypatch.setattr(paper_figures, "save", disk_full_at_fig7)
     with pytest.raises(RuntimeError, match="disk full"):
         reproduce(tmp_path / "out")
@@ -266,7 +290,7 @@ def test_rms_csv_gives_units_and_the_springs_and_dampers(run: Path) -> None:
     assert header[-2:] == ["rms front_deflection [m]", "rms rear_deflection [m]"]
     assert "k_s1 [N/m]" in header and "c_off2 [N s/m]" in header
     row = next(r for r in rows if r["system"] == "semi_active" and r["r_k [-]"] == "20")
-    k_s = 175000.0 / 20  # MODEL.md's r_k = k_t / k_s, typed in
+    k_s = 175000.0 / 20  # docs/model.md's r_k = k_t / k_s, typed in
     m2 = TABLE2["m_s"] * TABLE2["l_f"] / (TABLE2["l_f"] + TABLE2["l_r"])
     c2 = 2 * float(row["zeta_s [-]"]) * np.sqrt(k_s * m2)
     np.testing.assert_allclose(float(row["k_s2 [N/m]"]), k_s, rtol=1e-11)
@@ -276,13 +300,6 @@ def test_rms_csv_gives_units_and_the_springs_and_dampers(run: Path) -> None:
 
 # --- Each finding's verdict follows the data: fed data where the claim does not
 # hold (or holds throughout), the verdict changes.
-
-reproduction = importlib.import_module("halfcar.paper.reproduce")
-
-
-@pytest.fixture(scope="module")
-def data():
-    return reproduction.compute()
 
 
 def _levels_as(d, values: tuple[float, float, float]):
@@ -445,7 +462,7 @@ def test_each_verdict_changes_with_the_data(data, key: str) -> None:
 
 def test_r_k_finding_quotes_the_parameterisation(data) -> None:
     evidence = next(f for f in findings.check_all(data) if f.key == "r_k_soft_and_stiff").evidence
-    # MODEL.md's r_k = k_t / k_s with k_t = 175000 N/m, typed in.
+    # docs/model.md's r_k = k_t / k_s with k_t = 175000 N/m, typed in.
     assert f"k_s = {175000 / 5:.0f} N/m" in evidence and f"{175000 / 20:.0f} N/m" in evidence
     # What r_k = 5 does in every (system, input, output, zeta_s) case, as the
     # independent numbers of test_paper_findings_hold_on_independent_numbers show.
