@@ -512,6 +512,8 @@ def test_every_unit_printed_is_the_models(data, summary: dict, tmp_path: Path, m
         data.limits,
     )
     assert "S0 = 1 new S0 unit" in fig.get_suptitle()
+    assert "r_k = 5 (k_s = 35000 new N/m)" in [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "r_k = 5 is k_s = 35000 new N/m" in findings._r_k_words(data).evidence
     fig = paper_figures.frequency_plot(
         paper_figures.FREQUENCY_FIGURES[0],
         data.omega,

@@ -265,7 +265,7 @@ def _legend_rows(spec: RmsFigure, marks: an.LimitMarks) -> list[list[tuple[Line2
     r_k_row = [
         (
             Line2D([], [], color=R_K_COLOURS[r_k]),
-            f"r_k = {r_k:g} (k_s = {an.spring_rate(r_k):.0f} N/m)",
+            f"r_k = {r_k:g} (k_s = {an.spring_rate(r_k):.0f} {an.unit('k_s1')})",
         )
         for r_k in an.R_K
     ]

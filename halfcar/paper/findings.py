@@ -173,6 +173,7 @@ def _r_k_words(d: Data) -> Finding:
         as_stiffer += int(np.sum(velocity > 0) + np.sum(deflection < 0))
         total += velocity.size + deflection.size
     cases = f"(system, input, output, zeta_s) cases against r_k = {PAPER_STIFF_R_K:g}"
+    spring_unit = an.unit("k_s1")
     lower = "the lower RMS velocities and the larger RMS deflections"
     if as_stiffer == total:
         behaviour = (
@@ -193,9 +194,9 @@ def _r_k_words(d: Data) -> Finding:
         f"The paper calls r_k = {PAPER_SOFT_R_K:g} a soft spring and r_k = "
         f"{PAPER_STIFF_R_K:g} a stiff one.",
         f"With r_k = k_t/k_s, r_k = {PAPER_SOFT_R_K:g} is k_s = "
-        f"{an.spring_rate(PAPER_SOFT_R_K):.0f} N/m and r_k = {PAPER_STIFF_R_K:g} is "
-        f"{an.spring_rate(PAPER_STIFF_R_K):.0f} N/m. In the sweep r_k = {PAPER_SOFT_R_K:g} "
-        f"{behaviour}",
+        f"{an.spring_rate(PAPER_SOFT_R_K):.0f} {spring_unit} and r_k = {PAPER_STIFF_R_K:g} is "
+        f"{an.spring_rate(PAPER_STIFF_R_K):.0f} {spring_unit}. In the sweep r_k = "
+        f"{PAPER_SOFT_R_K:g} {behaviour}",
         _verdict(as_softer, total),
     )
 
