@@ -116,8 +116,9 @@ def paper_rms(
 ) -> np.ndarray:
     """RMS responses of Table 2's car in the paper's ``r_k``, ``zeta_s`` parameterisation.
 
-    One evaluator call for every point: the sweeps of Figs. 7-10, and the
-    scans and the root finding and minimisation below.
+    Every RMS of the sweeps here comes from this one evaluator call: the data
+    of Figs. 7-10, the scans, and each step of the root finding and
+    minimisation below.
 
     Parameters
     ----------
