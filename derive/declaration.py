@@ -99,6 +99,40 @@ class Output:
 
 
 @dataclass(frozen=True)
+class Damper:
+    """A semi-active damper: the coefficients it switches between and where it acts.
+
+    One declaration serves both damper laws of the source paper.  The linear
+    (linearised skyhook) law the equations are written with,
+    ``F = ... + c_on v_corner - c_off (v_corner - v_12)``, and the on-off law
+    of paper Eq. 5, ``F = ... + c v_12`` with ``c = c_on`` where
+    ``v_corner v_12 >= 0`` and ``c = c_off`` otherwise.  The pipeline checks
+    the equations against this declaration: the force's derivative in
+    ``c_on`` must be a column times ``v_corner`` and in ``c_off`` the same
+    column times ``-(v_corner - v_12)``.
+
+    Attributes
+    ----------
+    name
+        Identifier (``front``).
+    c_on, c_off
+        Names of the parameters of its on-state and off-state damping.
+    corner_velocity
+        The absolute vertical velocity of the body where the damper acts, as
+        an expression in the states (``x1 - l_f*x2``); ``v_1`` of Eq. 5.
+    deflection
+        The damper's deflection as an expression in the states (``x3``): its
+        time derivative is the relative velocity ``v_12`` across it.
+    """
+
+    name: str
+    c_on: str
+    c_off: str
+    corner_velocity: str
+    deflection: str
+
+
+@dataclass(frozen=True)
 class Case:
     """A named set of parameter values the source paper uses (a damping case)."""
 
@@ -123,6 +157,7 @@ class Model:
     equations: tuple[str, ...]
     definitions: dict[str, str] = field(default_factory=dict)
     cases: tuple[Case, ...] = ()
+    dampers: tuple[Damper, ...] = ()
 
     def to_dict(self) -> dict:
         """The declaration as JSON-ready data, in declaration order."""

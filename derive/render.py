@@ -17,6 +17,7 @@ from derive.derivation import DerivedModel
 from derive.kernel_context import model_context
 from derive.latex import document
 from derive.magnitude import magnitude_range
+from derive.simulation_context import simulation_context, simulation_manifest
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
 CSRC = Path(__file__).resolve().parent.parent / "csrc"
@@ -100,6 +101,7 @@ def manifest_models(derived: list[DerivedModel]) -> dict:
             "mean_square": f"{d.model.name}_mean_square",
             "coefficients": f"{d.model.name}_coefficients",
         }
+        entry["simulation"] = simulation_manifest(d)
         entries[d.model.name] = entry
     return entries
 
@@ -116,6 +118,9 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     documents = []
     for d in derived:
         files[f"{d.model.name}.c"] = kernel.render(**model_context(d))
+        files[f"{d.model.name}_state_space.c"] = env.get_template("state_space.c.j2").render(
+            **simulation_context(d)
+        )
         doc = document(d)
         tex = env.get_template("document.tex.j2").render(doc=doc)
         markdown = env.get_template("document.md.j2").render(doc=doc)
@@ -133,7 +138,7 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     sources = {name: _sha256(text) for name, text in sorted(files.items())}
     # The hand-written C is compiled in too: a change there makes the
     # manifest, and so the extension, stale.
-    for path in sorted(CSRC.glob("*.[hi]*")):
+    for path in sorted(CSRC.glob("*.[chi]*")):
         sources[f"csrc/{path.name}"] = _sha256(path.read_text())
     manifest = env.get_template("manifest.json.j2").render(
         models=manifest_models(derived), sources=sources

@@ -19,6 +19,15 @@ const char *halfcar_manifest_json(void);
 /* A model's equations document: Markdown (latex = 0) or LaTeX; NULL if unknown. */
 const char *halfcar_document(const char *model, int latex);
 
+/* The time-domain simulator (csrc/simulate.c): sums of squared outputs of
+ * realisations first .. first + count - 1 of a switched, exactly discretised
+ * linear system; see there for the arrays.  0 on success, 1 on bad sizes. */
+int halfcar_simulate(int64_t n, int64_t n_noise, int64_t n_out, int64_t n_dampers,
+    const double *phi, const double *noise, const double *out_rows, const double *initial,
+    const double *corner, const double *deflection, const double *relative,
+    const int32_t *increment, int64_t burn_in, int64_t steps, uint64_t seed, int64_t first,
+    int64_t count, double *sums, double *on_steps, double *history);
+
 int half_car_2dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
@@ -27,6 +36,8 @@ int half_car_2dof_coefficients(int64_t ndim, const int64_t *shape, const char *c
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts);
+void half_car_2dof_state_space(const double *params, double *A, double *B, double *C,
+    double *corner, double *deflection, double *relative, double *relative_input);
 
 int quarter_car_1dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
@@ -36,5 +47,7 @@ int quarter_car_1dof_coefficients(int64_t ndim, const int64_t *shape, const char
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts);
+void quarter_car_1dof_state_space(const double *params, double *A, double *B, double *C,
+    double *corner, double *deflection, double *relative, double *relative_input);
 
 #endif

@@ -7,6 +7,7 @@ Ihsan et al. (2009), Fig. 1, Eq. 1-4 and Table 2, as restated and corrected in
 
 from derive.declaration import (
     Case,
+    Damper,
     InputType,
     Model,
     Output,
@@ -131,4 +132,10 @@ MODEL = Model(
         "dot(x4) = x1 + l_r*x2 - v_in2",  # paper Eq. 4
     ),
     cases=_damping_cases(),
+    # The switching dampers of paper Eq. 5: v_1 is the body corner's velocity,
+    # v_12 the rate of the suspension deflection (paper Eq. 3-4).
+    dampers=(
+        Damper("front", "c_on1", "c_off1", corner_velocity="x1 - l_f*x2", deflection="x3"),
+        Damper("rear", "c_on2", "c_off2", corner_velocity="x1 + l_r*x2", deflection="x4"),
+    ),
 )

@@ -9,6 +9,7 @@ The default mass is the front axle's static share of Table 2's sprung mass,
 
 from derive.declaration import (
     Case,
+    Damper,
     InputType,
     Model,
     Output,
@@ -62,4 +63,5 @@ MODEL = Model(
         )
         for case in _HALF_CAR.cases
     ),
+    dampers=(Damper("corner", "c_on", "c_off", corner_velocity="x1", deflection="x2"),),
 )
