@@ -20,22 +20,20 @@
  * Random numbers: xoshiro256++ (Blackman and Vigna), seeded by splitmix64
  * from the seed; realisation r uses the generator jumped r times (2^128
  * draws apart), so its draws do not depend on how realisations are split
- * between threads.  Normals by the Box-Muller transform, in pairs.
+ * between threads.  Normals by the ziggurat method.
  */
 #include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "halfcar_kernels.h"
 
 #define HC_SIM_MAX_ORDER 64
 #define HC_SIM_MAX_DAMPERS 16
-#define HC_TWO_PI 6.283185307179586476925286766559
 
 typedef struct {
     uint64_t s[4];
-    double spare;
-    int has_spare;
 } hc_rng;
 
 static inline uint64_t hc_rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
@@ -89,24 +87,71 @@ static void hc_seed(hc_rng *g, uint64_t seed)
 {
     uint64_t x = seed;
     for (int i = 0; i < 4; i++) g->s[i] = hc_splitmix64(&x);
-    g->has_spare = 0;
-    g->spare = 0.0;
 }
 
-/* Uniform on (0, 1]: never 0, so the logarithm below is finite. */
+/* Uniform on (0, 1]: never 0, so the logarithms below are finite. */
 static inline double hc_uniform(hc_rng *g) { return ((hc_next(g) >> 11) + 1) * 0x1.0p-53; }
 
-static inline double hc_normal(hc_rng *g)
+/* Normals by the ziggurat method of Marsaglia and Tsang (J. Stat. Softw. 5(8),
+ * 2000), 128 layers; the layer and the value come from different bits of one
+ * 64-bit draw (Doornik, 2005, on the original's correlation between them). */
+#define HC_ZIGGURAT_R 3.442619855899
+#define HC_ZIGGURAT_V 9.91256303526217e-3
+
+typedef struct {
+    uint32_t k[128];
+    double w[128];
+    double f[128];
+} hc_ziggurat;
+
+static void hc_ziggurat_tables(hc_ziggurat *z)
 {
-    if (g->has_spare) {
-        g->has_spare = 0;
-        return g->spare;
+    const double m1 = 2147483648.0;
+    double dn = HC_ZIGGURAT_R, tn = dn;
+    const double q = HC_ZIGGURAT_V / exp(-0.5 * dn * dn);
+    z->k[0] = (uint32_t)((dn / q) * m1);
+    z->k[1] = 0;
+    z->w[0] = q / m1;
+    z->w[127] = dn / m1;
+    z->f[0] = 1.0;
+    z->f[127] = exp(-0.5 * dn * dn);
+    for (int i = 126; i >= 1; i--) {
+        dn = sqrt(-2.0 * log(HC_ZIGGURAT_V / dn + exp(-0.5 * dn * dn)));
+        z->k[i + 1] = (uint32_t)((dn / tn) * m1);
+        tn = dn;
+        z->f[i] = exp(-0.5 * dn * dn);
+        z->w[i] = dn / m1;
     }
-    const double radius = sqrt(-2.0 * log(hc_uniform(g)));
-    const double angle = HC_TWO_PI * hc_uniform(g);
-    g->spare = radius * sin(angle);
-    g->has_spare = 1;
-    return radius * cos(angle);
+}
+
+static double hc_normal_slow(hc_rng *g, const hc_ziggurat *z, int32_t value, int layer)
+{
+    for (;;) {
+        const double x = value * z->w[layer];
+        if (layer == 0) { /* the tail beyond R, exactly (Marsaglia 1964) */
+            double t, y;
+            do {
+                t = -log(hc_uniform(g)) / HC_ZIGGURAT_R;
+                y = -log(hc_uniform(g));
+            } while (y + y < t * t);
+            return value > 0 ? HC_ZIGGURAT_R + t : -HC_ZIGGURAT_R - t;
+        }
+        if (z->f[layer] + hc_uniform(g) * (z->f[layer - 1] - z->f[layer]) < exp(-0.5 * x * x))
+            return x;
+        const uint64_t u = hc_next(g);
+        layer = (int)(u & 127);
+        value = (int32_t)(uint32_t)(u >> 32);
+        if ((uint32_t)llabs((long long)value) < z->k[layer]) return value * z->w[layer];
+    }
+}
+
+static inline double hc_normal(hc_rng *g, const hc_ziggurat *z)
+{
+    const uint64_t u = hc_next(g);
+    const int layer = (int)(u & 127);
+    const int32_t value = (int32_t)(uint32_t)(u >> 32);
+    if ((uint32_t)llabs((long long)value) < z->k[layer]) return value * z->w[layer];
+    return hc_normal_slow(g, z, value, layer);
 }
 
 static inline double hc_dot(int64_t n, const double *row, const double *x)
@@ -135,6 +180,8 @@ int halfcar_simulate(int64_t n, int64_t n_noise, int64_t n_out, int64_t n_damper
         return 1;
     double x[HC_SIM_MAX_ORDER], next[HC_SIM_MAX_ORDER], z[HC_SIM_MAX_ORDER];
     double previous[HC_SIM_MAX_DAMPERS];
+    hc_ziggurat zig;
+    hc_ziggurat_tables(&zig);
     hc_rng base;
     hc_seed(&base, seed);
     for (int64_t r = 0; r < first; r++) hc_jump(&base);
@@ -148,7 +195,7 @@ int halfcar_simulate(int64_t n, int64_t n_noise, int64_t n_out, int64_t n_damper
         for (int64_t i = 0; i < n_out; i++) sum[i] = 0.0;
         for (int64_t j = 0; j < n_dampers; j++) on[j] = 0.0;
 
-        for (int64_t i = 0; i < n; i++) z[i] = hc_normal(&g);
+        for (int64_t i = 0; i < n; i++) z[i] = hc_normal(&g, &zig);
         hc_multiply(n, n, initial, z, x);
         /* No step taken yet: the first increment is zero, which Eq. 5 counts as on. */
         for (int64_t j = 0; j < n_dampers; j++) previous[j] = hc_dot(n, deflection + j * n, x);
@@ -176,7 +223,7 @@ int halfcar_simulate(int64_t n, int64_t n_noise, int64_t n_out, int64_t n_damper
                 }
                 for (int64_t j = 0; j < n_dampers; j++) on[j] += (double)((mode >> j) & 1);
             }
-            for (int64_t i = 0; i < n_noise; i++) z[i] = hc_normal(&g);
+            for (int64_t i = 0; i < n_noise; i++) z[i] = hc_normal(&g, &zig);
             const double *P = phi + mode * n * n;
             const double *L = noise + mode * n * n_noise;
             for (int64_t i = 0; i < n; i++)

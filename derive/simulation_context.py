@@ -167,7 +167,9 @@ def simulation_context(derived: DerivedModel) -> dict:
     ):
         arrays.append((name, [e for r in rows for e in _entries(getattr(r, attribute))]))
     prefixed = {s: sp.Symbol(C_PREFIX + str(s)) for s in ss.parameters}
-    flat = [(name, k, sp.cancel(e).xreplace(prefixed)) for name, es in arrays for k, e in enumerate(es)]
+    flat = [
+        (name, k, sp.cancel(e).xreplace(prefixed)) for name, es in arrays for k, e in enumerate(es)
+    ]
     live = [(name, k, e) for name, k, e in flat if e != 0]
     temporaries, reduced = sp.cse(
         [e for _, _, e in live], symbols=sp.numbered_symbols("t"), order="canonical"

@@ -545,7 +545,7 @@ const char *halfcar_manifest_json(void)
         "    \"csrc/hc_common.h\": \"e83d13c56ac4456cb3b339aa564ac12bc5e98cbf2ea49db67f18f818f6feefb6\",\n"
         "    \"csrc/hurwitz.h\": \"411457d9fcbf01cd56e819c0cce53c7906ec3ba491de2c241ffde22ebcfbd4e1\",\n"
         "    \"csrc/result_store.h\": \"4f55d752e7d91496f3243ec684f16752afe2c50af72f2a8d71782418eb9c917d\",\n"
-        "    \"csrc/simulate.c\": \"6e02edc9f8a1ae343f16e45e87fd681d1b1b52bb81224ae8646e98529f02b678\",\n"
+        "    \"csrc/simulate.c\": \"4b9c839baa4f1d4b0599bc5b654202e7d33266c7537f14d4fb45aa1c1dba616d\",\n"
         "    \"csrc/strided_loop.inc\": \"0f9ddb265bbf5d2e4095c84b5bbc8d90878a8707ab16ccb96efd98f9ab2d0877\"\n"
         "  }\n"
         "}\n"
