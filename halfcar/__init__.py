@@ -17,9 +17,10 @@ from halfcar.catalogue import Model, Parameter, model, models
 from halfcar.evaluate import coefficients, mean_square, rms
 from halfcar.parameterisation import paper_parameters
 
-# Sweeps need xarray (and dask): imported on first use, so that `import halfcar`
-# stays fast and works without them.
-_LAZY = {"sweep": "halfcar.sweeps", "axis": "halfcar.sweeps"}
+# Sweeps need xarray (and dask), simulation scipy and xarray: imported on first
+# use, so that `import halfcar` stays fast and works without them.
+_LAZY = {"sweep": "halfcar.sweeps", "axis": "halfcar.sweeps", "simulate": "halfcar.simulation"}
+_EXTRA = {"halfcar.sweeps": "sweep", "halfcar.simulation": "simulate"}
 
 
 def __getattr__(name: str):
@@ -32,7 +33,8 @@ def __getattr__(name: str):
             from halfcar.extras import install_hint
 
             raise ImportError(
-                f"halfcar.{name} needs {exc.name}, which is not installed: " + install_hint("sweep")
+                f"halfcar.{name} needs {exc.name}, which is not installed: "
+                + install_hint(_EXTRA[_LAZY[name]])
             ) from None
         return getattr(module, name)
     raise AttributeError(f"module 'halfcar' has no attribute {name!r}")
@@ -50,5 +52,6 @@ __all__ = [
     "paper_parameters",
     "rms",
     "road",
+    "simulate",
     "sweep",
 ]

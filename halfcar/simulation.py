@@ -180,9 +180,7 @@ def _point(m: Model, params: dict, law: str) -> np.ndarray:
 
 def modes(m: Model, input: str, law: str, S0: float, dt: float, values: np.ndarray) -> Modes:
     """The exact discretisation of every damper mode at the parameter point ``values``."""
-    W = dz.intensity(S0)
     linear = state_space(m, values)
-    b_linear = _input_column(m, linear["B"], input)
     if law == "linear":
         points, dampers = [values], []
     else:
@@ -198,44 +196,85 @@ def modes(m: Model, input: str, law: str, S0: float, dt: float, values: np.ndarr
                 chosen = values[on_index] if mode >> j & 1 else values[off_index]
                 point[on_index] = point[off_index] = chosen
             points.append(point)
-    phis, factors, rows, constants = [], [], [], []
+    systems = []
     for point in points:
         mats = state_space(m, point)
-        if not dz.is_hurwitz(mats["A"]):
-            what = (
-                "the model" if law == "linear" else "a damper mode (each damper at c_on or c_off)"
-            )
+        systems.append((mats["A"], _input_column(m, mats["B"], input), mats["C"]))
+    d = len(dampers)
+    return discretise(
+        systems,
+        dz.intensity(S0),
+        dt,
+        start=(linear["A"], _input_column(m, linear["B"], input)),
+        corner=linear["corner"][:d],
+        deflection=linear["deflection"][:d],
+        relative=linear["relative"][:d],
+        increment=[bool(damper["relative_velocity_feeds_input"]) for damper in dampers],
+    )
+
+
+def discretise(
+    systems: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+    W: float,
+    dt: float,
+    start: tuple[np.ndarray, np.ndarray],
+    corner: np.ndarray,
+    deflection: np.ndarray,
+    relative: np.ndarray,
+    increment: list[bool],
+) -> Modes:
+    """:class:`Modes` from each mode's ``(A, b, C)`` (mode bit ``j``: damper ``j`` on).
+
+    Parameters
+    ----------
+    systems
+        ``2^d`` triples: state matrix, input column, output rows.
+    W
+        Intensity of the white input, ``2 pi S0``.
+    dt
+        Step [s].
+    start
+        ``(A, b)`` whose stationary covariance the realisations start from
+        (the linear law); at rest where it is not asymptotically stable.
+    corner, deflection, relative, increment
+        The switching dampers' rows (``d x n``) and rules, as in :class:`Modes`.
+
+    Raises
+    ------
+    ValueError
+        If a mode is not asymptotically stable.
+    """
+    n = systems[0][0].shape[0]
+    phis, factors, rows, constants = [], [], [], []
+    for A, b, C in systems:
+        if not dz.is_hurwitz(A):
+            what = "the model" if len(systems) == 1 else "a damper mode (each at c_on or c_off)"
             raise ValueError(
                 f"{what} is not asymptotically stable at these parameters: no stationary "
                 "response (the closed form's mean square is +inf)"
             )
-        phi, Q = dz.van_loan(mats["A"], _input_column(m, mats["B"], input), W, dt)
+        phi, Q = dz.van_loan(A, b, W, dt)
         phis.append(phi)
         factors.append(dz.covariance_factor(Q))
-        rows.append(mats["C"])
-        constants.append(dz.slowest_time_constant(mats["A"]))
+        rows.append(C)
+        constants.append(dz.slowest_time_constant(A))
     rank = max(f.shape[1] for f in factors)
-    noise = np.zeros((len(points), m.order, rank))
+    noise = np.zeros((len(systems), n, rank))
     for k, f in enumerate(factors):
         noise[k, :, : f.shape[1]] = f
-    if dz.is_hurwitz(linear["A"]):
-        initial = dz.covariance_factor(dz.stationary_covariance(linear["A"], b_linear, W))
-    else:  # on-off only: start at rest and let the burn-in settle it
-        initial = np.zeros((m.order, 0))
-    padded = np.zeros((m.order, m.order))
-    padded[:, : initial.shape[1]] = initial
-    d = len(dampers)
-    # Structural: v_12 holds an input wherever the deflection's rate does.
-    feeds = np.any(linear["relative_input"][:d] != 0, axis=1)
+    initial = np.zeros((n, n))
+    if dz.is_hurwitz(start[0]):
+        factor = dz.covariance_factor(dz.stationary_covariance(*start, W))
+        initial[:, : factor.shape[1]] = factor
     return Modes(
-        phi=np.ascontiguousarray(phis),
+        phi=np.ascontiguousarray(phis, dtype=np.float64),
         noise=noise,
-        out_rows=np.ascontiguousarray(rows),
-        initial=padded,
-        corner=np.ascontiguousarray(linear["corner"][:d]),
-        deflection=np.ascontiguousarray(linear["deflection"][:d]),
-        relative=np.ascontiguousarray(linear["relative"][:d]),
-        increment=feeds.astype(np.int32),
+        out_rows=np.ascontiguousarray(rows, dtype=np.float64),
+        initial=initial,
+        corner=np.ascontiguousarray(corner, dtype=np.float64).reshape(-1, n),
+        deflection=np.ascontiguousarray(deflection, dtype=np.float64).reshape(-1, n),
+        relative=np.ascontiguousarray(relative, dtype=np.float64).reshape(-1, n),
+        increment=np.asarray(increment, dtype=np.int32).reshape(-1),
         time_constant=max(constants),
     )
 
@@ -445,7 +484,15 @@ def simulate(
     TypeError
         Unknown or missing parameters, as for :func:`halfcar.mean_square`.
     """
-    import xarray as xr
+    try:
+        import xarray as xr
+    except ModuleNotFoundError as exc:
+        from halfcar.extras import install_hint
+
+        raise ImportError(
+            f"halfcar.simulate needs {exc.name}, which is not installed: "
+            + install_hint("simulate")
+        ) from None
 
     s = setup(
         model, input, S0=S0, duration=duration, dt=dt, law=law, burn_in=burn_in, params=params
