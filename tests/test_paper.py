@@ -51,7 +51,7 @@ def test_every_file_is_written_and_non_trivial(run: Path) -> None:
     expected = sorted(
         [f"fig{n}.png" for n in FIGURES]
         + [f"fig{n}.csv" for n in FIGURES]
-        + ["summary.json", "report.md"]
+        + ["summary.json", "report.md", "linearisation.png", "linearisation.csv"]
     )
     assert names == expected
     for n in FIGURES:

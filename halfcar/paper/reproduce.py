@@ -7,7 +7,7 @@ from pathlib import Path
 
 from halfcar.catalogue import model
 from halfcar.paper import analysis as an
-from halfcar.paper import figures, report, tables
+from halfcar.paper import figures, linearisation, report, tables
 from halfcar.paper.findings import Data, Finding, check_all
 from halfcar.paper.staging import staged_folder
 from halfcar.parameterisation import OFF_RATIO, ON_RATIO, TYRE_STIFFNESS
@@ -106,8 +106,14 @@ def write(d: Data, findings: list[Finding], folder: Path) -> list[Path]:
         tables.write_rms_csv(csv, spec.x, spec.y, d.zeta, d.sweeps)
         written += [png, csv]
     summary = summarise(d, findings)
+    # The on-off damper simulated against the linearisation (issue 15).
+    summary["linearisation"], simulated = linearisation.write(folder)
+    written += simulated
     (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    (folder / "report.md").write_text(report.render(summary, findings) + "\n")
+    text = (
+        report.render(summary, findings) + "\n\n" + linearisation.section(summary["linearisation"])
+    )
+    (folder / "report.md").write_text(text + "\n")
     return written + [folder / "summary.json", folder / "report.md"]
 
 
