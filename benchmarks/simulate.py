@@ -4,6 +4,8 @@ Run from the repository root after ``pip install -e '.[test,bench]'``::
 
     python benchmarks/simulate.py            # the speed target, both laws
     python benchmarks/simulate.py --dt-study # also the on-off RMS against dt
+    python benchmarks/simulate.py --every-model --realisations 100 --duration 10
+                                             # on-off / linear of every model with dampers
 
 The target (issue 15): 1000 realisations of 300 s at dt = 1 ms for
 ``half_car_2dof`` (3e8 state updates) in under 60 s on 2 cores.  Each run is
@@ -95,6 +97,48 @@ def dt_study(realisations: int, duration: float) -> None:
         print(f"  {dt * 1e3:5.2f}   {cells}   on {on}")
 
 
+def every_model(realisations: int, duration: float) -> None:
+    """On-off / linear RMS at each model's semi-active typical case, for dt 0.25, 1 and 4 ms."""
+    from halfcar.simulation import _entry
+
+    print("\non-off / linear RMS at each model's semi_active_typical case (+- one s.e.):")
+    for name in halfcar.models():
+        m = halfcar.model(name)
+        dampers = _entry(m)["simulation"]["dampers"]
+        if not dampers:
+            continue
+        rule = (
+            "v_12 from the deflection increment"
+            if any(d["relative_velocity_feeds_input"] for d in dampers)
+            else "v_12 a state difference"
+        )
+        case = m.case("semi_active_typical").values
+        print(f"  {name} (order {m.order}, {rule})")
+        for input_type in m.input_names:
+            linear = halfcar.rms(name, input_type, **case)
+            for dt in (0.25e-3, 1e-3, 4e-3):
+                ds = halfcar.simulate(
+                    name,
+                    input_type,
+                    duration=duration,
+                    dt=dt,
+                    realisations=realisations,
+                    seed=7,
+                    law="on_off",
+                    **case,
+                )
+                cells = ", ".join(
+                    f"{y} {r:.3f}+-{e:.3f}"
+                    for y, r, e in zip(
+                        m.output_names,
+                        ds.rms.values / linear,
+                        ds.rms_se.values / linear,
+                        strict=True,
+                    )
+                )
+                print(f"    {input_type:6s} dt {dt * 1e3:4.2f} ms: {cells}")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--realisations", type=int, default=1000)
@@ -102,11 +146,16 @@ def main() -> int:
     parser.add_argument("--dt", type=float, default=1e-3, help="s")
     parser.add_argument("--threads", type=int, default=None)
     parser.add_argument("--dt-study", action="store_true")
+    parser.add_argument(
+        "--every-model", action="store_true", help="on-off / linear for every model with dampers"
+    )
     args = parser.parse_args()
     print(f"{platform.processor() or platform.machine()}, Python {platform.python_version()}")
     met = speed(args.realisations, args.duration, args.dt, args.threads)
     if args.dt_study:
         dt_study(realisations=200, duration=100.0)
+    if args.every_model:
+        every_model(realisations=32, duration=100.0)
     return 0 if met else 1
 
 
