@@ -332,7 +332,10 @@ def run(
             _pointer(history[first:stop]) if history is not None else ffi.NULL,
         )
 
-    count = max(1, min(threads or available_cores(), realisations))
+    if threads is None:
+        threads = available_cores()
+    threads = _count("threads", threads)
+    count = min(threads, realisations)
     bounds = np.linspace(0, realisations, count + 1).astype(np.int64).tolist()
     if count == 1:
         statuses = [piece(0, realisations)]
@@ -499,6 +502,8 @@ def simulate(
     )
     realisations = _count("realisations", realisations)
     seed = _count("seed", seed, low=0)
+    if threads is not None:
+        _count("threads", threads)
     if seed >= 1 << 64:
         raise ValueError(f"seed must be below 2^64, got {seed}")
     n_out = len(s.model.outputs)
@@ -527,7 +532,8 @@ def summary(mean_square: np.ndarray) -> dict[str, np.ndarray]:
         se = np.full_like(mean, np.nan)
     rms = np.sqrt(mean)
     with np.errstate(divide="ignore", invalid="ignore"):
-        rms_se = se / (2.0 * rms)
+        # An output that is identically zero (S0 = 0) has no spread: 0, not 0/0.
+        rms_se = np.where(se == 0, 0.0, se / (2.0 * rms))
     return {"mean_square": mean, "mean_square_se": se, "rms": rms, "rms_se": rms_se}
 
 

@@ -340,6 +340,8 @@ def test_dataset_layout_units_and_histories() -> None:
         ({"c_off1": -1.0, "law": "on_off"}, ValueError, "must be >= 0"),
         ({"c_off1": 0.0, "c_off2": 0.0, "law": "on_off"}, ValueError, "not asymptotically"),
         ({"k_s9": 1.0}, TypeError, "unknown parameter"),
+        ({"threads": 0}, ValueError, "threads must be"),
+        ({"seed": 1.5}, ValueError, "seed must be"),
         ({"realisations": 10**4, "duration": 100.0, "histories": True}, ValueError, "GiB"),
     ],
 )
@@ -350,6 +352,13 @@ def test_bad_arguments_are_clear_errors(change: dict, error: type, match: str) -
     arguments.update(change)
     with pytest.raises(error, match=match):
         halfcar.simulate(**arguments)
+
+
+def test_no_input_gives_zero_responses() -> None:
+    ds = halfcar.simulate(
+        "half_car_2dof", "heave", S0=0.0, duration=1.0, realisations=3, seed=1, **SEMI_ACTIVE
+    )
+    assert np.all(ds.mean_square == 0) and np.all(ds.rms_se == 0)
 
 
 def test_missing_damper_coefficients_are_named() -> None:
