@@ -14,8 +14,19 @@ from derive.simulation_context import damper_rows
 from derive.state_space import ModelError
 
 
-def _with(damper: Damper, model=QUARTER_CAR_1DOF):
-    return derive_model(replace(model, dampers=(damper,)))
+@pytest.fixture(scope="module")
+def quarter_car():
+    return derive_model(QUARTER_CAR_1DOF)
+
+
+@pytest.fixture(scope="module")
+def half_car():
+    return derive_model(HALF_CAR_2DOF)
+
+
+def _with(derived, *dampers: Damper):
+    """``derived`` with other damper declarations (they do not change the state space)."""
+    return replace(derived, model=replace(derived.model, dampers=dampers))
 
 
 @pytest.mark.parametrize(
@@ -34,20 +45,21 @@ def _with(damper: Damper, model=QUARTER_CAR_1DOF):
         (Damper("corner", "c_on", "c_off", "x1", "y9"), "unknown names"),
     ],
 )
-def test_a_damper_the_equations_do_not_use_is_refused(damper: Damper, match: str) -> None:
+def test_a_damper_the_equations_do_not_use_is_refused(
+    quarter_car, damper: Damper, match: str
+) -> None:
     with pytest.raises(ModelError, match=rf"'quarter_car_1dof', damper corner.*{match}"):
-        damper_rows(_with(damper))
+        damper_rows(_with(quarter_car, damper))
 
 
-def test_duplicated_damper_names_are_refused() -> None:
+def test_duplicated_damper_names_are_refused(half_car) -> None:
     front, rear = HALF_CAR_2DOF.dampers
-    derived = derive_model(replace(HALF_CAR_2DOF, dampers=(front, replace(rear, name="front"))))
     with pytest.raises(ModelError, match="duplicated names"):
-        damper_rows(derived)
+        damper_rows(_with(half_car, front, replace(rear, name="front")))
 
 
-def test_the_half_cars_rows_follow_paper_eq_3_4() -> None:
-    rows = damper_rows(derive_model(HALF_CAR_2DOF))
+def test_the_half_cars_rows_follow_paper_eq_3_4(half_car) -> None:
+    rows = damper_rows(half_car)
     l_f, l_r = sp.Symbol("l_f", real=True), sp.Symbol("l_r", real=True)
     assert [r.damper.name for r in rows] == ["front", "rear"]
     assert rows[0].relative == sp.Matrix([[1, -l_f, 0, 0]])
