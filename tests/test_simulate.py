@@ -92,6 +92,25 @@ def test_linear_law_agrees_with_the_closed_form_within_its_statistical_error() -
     assert np.abs(z).max() < 5.0
 
 
+@pytest.mark.parametrize("name", halfcar.models())
+def test_every_model_declares_dampers_and_simulates_both_laws(name: str) -> None:
+    # Every model, whatever its order: dampers declared (so the on-off law
+    # applies), the linear law within its statistical error of the closed
+    # form at the paper's typical semi-active case, the on-off law finite.
+    m = halfcar.model(name)
+    assert sim._entry(m)["simulation"]["dampers"], f"{name} declares no dampers"
+    case = m.case("semi_active_typical").values
+    for input in m.input_names:
+        common = dict(duration=20.0, dt=2e-3, realisations=24, seed=4, **case)
+        linear = halfcar.simulate(name, input, **common)
+        exact = halfcar.mean_square(name, input, **case)
+        z = (linear.mean_square.values - exact) / linear.mean_square_se.values
+        assert np.all(np.abs(z) < 4.5), (input, z)
+        on_off = halfcar.simulate(name, input, law="on_off", **common)
+        assert np.all(np.isfinite(on_off.rms) & (on_off.rms > 0))
+        assert np.all((on_off.on_fraction > 0.2) & (on_off.on_fraction < 0.8))
+
+
 def test_a_generic_order_eight_system_matches_its_lyapunov_solution() -> None:
     # Nothing in the simulator knows the order: a random stable 8-state
     # system, discretised and run directly, against the Lyapunov equation.
