@@ -25,7 +25,7 @@ from halfcar.arguments import ArrayLike, as_float64, check_names, select
 from halfcar.catalogue import Model
 from halfcar.catalogue import model as find_model
 from halfcar.problems import check_errors
-from halfcar.units import S0_UNIT, squared
+from halfcar.units import S0_UNIT, output_units
 
 # Eager sweeps above this many points show a progress bar when progress=None.
 AUTO_PROGRESS_POINTS = 200_000_000
@@ -350,26 +350,6 @@ def _coordinates(input_names, output_names, units, arguments, dims) -> dict[str,
             continue
         coords[name] = (array.dims, array.values, array.attrs)
     return coords
-
-
-def output_units(units: list[str], square: bool = False) -> str:
-    """The ``units`` attribute of results for outputs whose units are ``units``.
-
-    The output's unit where every selected output has the same one.  An
-    xarray attribute cannot vary along the ``output`` dimension, so otherwise
-    it lists the units and points to the ``output_unit`` coordinate, which
-    holds them one by one: ``"m/s, rad/s or m (by output: output_unit)"``, a
-    plot label short enough to read and that cannot be misread.  Select the
-    outputs in :func:`sweep` itself to have their one unit.
-    """
-
-    def shown(unit: str) -> str:
-        return squared(unit) if square else unit
-
-    distinct = [shown(unit) for unit in dict.fromkeys(units)]
-    if len(distinct) == 1:
-        return distinct[0]
-    return f"{', '.join(distinct[:-1])} or {distinct[-1]} (by output: output_unit)"
 
 
 def _dataset(m, values, input_names, output_names, arguments, dims) -> xr.Dataset:

@@ -72,6 +72,7 @@ def test_every_file_is_written_and_non_trivial(run: Path) -> None:
     expected = sorted(
         [f"fig{n}.{suffix}" for n in FIGURES for suffix in ("png", "svg", "csv")]
         + ["summary.json", "report.md", MARKER]
+        + [f"linearisation.{suffix}" for suffix in ("png", "svg", "csv")]
     )
     assert names == expected
     for n in FIGURES:
