@@ -8,9 +8,10 @@ again (a change undone, an interrupted run repeated, the tests' copies of the
 tree) takes the file instead.  It is still loaded and its manifest checked
 before anything is replaced, exactly as a fresh build is.
 
-The cache is ``$HALFCAR_BUILD_CACHE`` or ``~/.cache/halfcar-rms/build`` (under
-``$XDG_CACHE_HOME`` where set); ``HALFCAR_BUILD_CACHE=off`` turns it off.  It
-holds the :data:`KEEP` newest builds; only files it wrote are ever removed.
+The cache is ``$HALFCAR_CACHE/build`` or ``~/.cache/halfcar-rms/build`` (under
+``$XDG_CACHE_HOME`` where set); ``HALFCAR_CACHE=off`` turns it off
+(:func:`derive.step_cache.folder`).  It holds the :data:`KEEP` most recently
+used builds; only files it wrote are ever removed.
 """
 
 from __future__ import annotations
@@ -25,17 +26,10 @@ import sysconfig
 import tempfile
 from pathlib import Path
 
+from derive.step_cache import folder, prune
+
 KEEP = 8
 _SUFFIX = ".halfcar-build"
-
-
-def folder() -> Path | None:
-    """Where builds are kept, or None when the cache is off."""
-    chosen = os.environ.get("HALFCAR_BUILD_CACHE")
-    if chosen is not None:
-        return None if chosen.strip().lower() in ("", "0", "off", "no") else Path(chosen)
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "halfcar-rms" / "build"
 
 
 def _compiler() -> str:
@@ -66,7 +60,7 @@ def key(files: dict[str, str], sources: list[Path]) -> str:
 
 def fetch(build_key: str, into: Path) -> Path | None:
     """A copy in ``into`` of the build filed under ``build_key``, or None."""
-    where = folder()
+    where = folder("build")
     if where is None:
         return None
     kept = where / f"{build_key}{_SUFFIX}"
@@ -82,7 +76,7 @@ def fetch(build_key: str, into: Path) -> Path | None:
 
 def store(build_key: str, built: Path) -> None:
     """File ``built`` under ``build_key``, atomically; skipped where the cache cannot be written."""
-    where = folder()
+    where = folder("build")
     if where is None:
         return
     try:
@@ -91,13 +85,6 @@ def store(build_key: str, built: Path) -> None:
         with os.fdopen(fd, "wb") as handle:
             handle.write(built.read_bytes())
         os.replace(tmp, where / f"{build_key}{_SUFFIX}")
-        _prune(where)
+        prune(where, _SUFFIX, KEEP)
     except OSError:
         return
-
-
-def _prune(where: Path) -> None:
-    """Remove all but the :data:`KEEP` most recently used builds (only files named by us)."""
-    builds = sorted(where.glob(f"*{_SUFFIX}"), key=lambda p: p.stat().st_mtime, reverse=True)
-    for old in builds[KEEP:]:
-        old.unlink(missing_ok=True)

@@ -25,6 +25,7 @@ from derive import build_cache
 from derive.derivation import derive_model
 from derive.models import MODELS
 from derive.render import render_all
+from derive.step_cache import cached
 
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
@@ -53,7 +54,7 @@ class Plan:
 
 def render_tree() -> dict[str, str]:
     """Derive every model and render every generated file, in memory."""
-    return render_all([derive_model(model) for model in MODELS])
+    return render_all([cached("derivation", m, lambda m=m: derive_model(m)) for m in MODELS])
 
 
 def plan(files: dict[str, str], generated: Path = GENERATED) -> Plan:

@@ -19,6 +19,7 @@ from derive.latex import document
 from derive.magnitude import magnitude_range
 from derive.prose import markdown_prose, tex_code, tex_prose
 from derive.simulation_context import simulation_context, simulation_manifest
+from derive.step_cache import cached
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
 CSRC = Path(__file__).resolve().parent.parent / "csrc"
@@ -68,7 +69,7 @@ def manifest_models(derived: list[DerivedModel]) -> dict:
         entry = d.model.to_dict()
         entry["definition_hash"] = d.model.definition_hash()
         entry["pairs"] = [list(pair) for pair in d.pairs]
-        bounds = magnitude_range(d)
+        bounds = cached("magnitude range", d.model, lambda d=d: magnitude_range(d))
         entry["magnitude_range"] = {
             "low": bounds.low,
             "high": bounds.high,
@@ -94,11 +95,13 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     kernel = env.get_template("model_kernel.c.j2")
     documents = []
     for d in derived:
-        files[f"{d.model.name}.c"] = kernel.render(**model_context(d))
+        # What the templates are given is SymPy work on the model alone: cached.
+        context = cached("kernel context", d.model, lambda d=d: model_context(d))
+        files[f"{d.model.name}.c"] = kernel.render(**context)
         files[f"{d.model.name}_state_space.c"] = env.get_template("state_space.c.j2").render(
-            **simulation_context(d)
+            **cached("simulation context", d.model, lambda d=d: simulation_context(d))
         )
-        doc = document(d)
+        doc = cached("document", d.model, lambda d=d: document(d))
         tex = env.get_template("document.tex.j2").render(doc=doc)
         markdown = env.get_template("document.md.j2").render(doc=doc)
         files[f"{d.model.name}.tex"] = tex

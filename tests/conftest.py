@@ -34,21 +34,22 @@ def half_car(case: str, **overrides: float) -> dict[str, float]:
 
 
 @pytest.fixture(scope="session", autouse=True)
-def build_cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """One build cache for the session (derive.build_cache), never the user's own.
+def derive_caches(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One cache folder for the session (derive.step_cache, derive.build_cache), never the
+    user's own.
 
-    The regeneration tests build the same extension many times over in copies
-    of the tree; each distinct build is compiled once.  Set in the environment,
-    so `python -m derive` in a subprocess uses it too.
+    The regeneration tests derive and build the same things many times over in
+    copies of the tree; each distinct derivation step and build is done once.
+    Set in the environment, so `python -m derive` in a subprocess uses it too.
     """
-    folder = tmp_path_factory.mktemp("build-cache")
-    previous = os.environ.get("HALFCAR_BUILD_CACHE")
-    os.environ["HALFCAR_BUILD_CACHE"] = str(folder)
+    folder = tmp_path_factory.mktemp("halfcar-cache")
+    previous = os.environ.get("HALFCAR_CACHE")
+    os.environ["HALFCAR_CACHE"] = str(folder)
     yield folder
     if previous is None:
-        del os.environ["HALFCAR_BUILD_CACHE"]
+        del os.environ["HALFCAR_CACHE"]
     else:
-        os.environ["HALFCAR_BUILD_CACHE"] = previous
+        os.environ["HALFCAR_CACHE"] = previous
 
 
 @pytest.fixture

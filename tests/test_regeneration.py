@@ -14,8 +14,12 @@ ROOT = Path(__file__).resolve().parent.parent
 TREE = ("derive", "templates", "generated", "csrc")
 
 
-def run_derive(root: Path, *args: str, seed: str = "0") -> subprocess.CompletedProcess:
+def run_derive(
+    root: Path, *args: str, seed: str = "0", cache: bool = True
+) -> subprocess.CompletedProcess:
     env = dict(os.environ, PYTHONHASHSEED=seed)
+    if not cache:
+        env["HALFCAR_CACHE"] = "off"
     return subprocess.run(
         [sys.executable, "-m", "derive", *args],
         cwd=root,
@@ -41,8 +45,9 @@ def snapshot(folder: Path) -> dict[str, bytes]:
 
 @pytest.mark.parametrize("seed", ["0", "12345"])
 def test_committed_tree_is_fresh(seed: str) -> None:
-    # Two hash seeds: the rendering must not depend on Python's hash randomisation.
-    result = run_derive(ROOT, "--check", seed=seed)
+    # Two hash seeds: the derivation and the rendering must not depend on
+    # Python's hash randomisation, so neither is taken from the cache.
+    result = run_derive(ROOT, "--check", seed=seed, cache=False)
     assert result.returncode == 0, result.stdout + result.stderr
 
 
@@ -161,7 +166,7 @@ def test_generated_newer_than_the_extension_stops_the_import(built_tree: Path) -
 
 
 def test_a_cached_build_is_checked_and_a_damaged_one_rebuilt(
-    built_tree: Path, build_cache: Path
+    built_tree: Path, derive_caches: Path
 ) -> None:
     template = built_tree / "templates" / "kernels.h.j2"  # a build no other test makes
     template.write_text(template.read_text().replace("entry points of", "entry points, of"))
@@ -174,13 +179,35 @@ def test_a_cached_build_is_checked_and_a_damaged_one_rebuilt(
     assert again.returncode == 0 and "from the build cache" in again.stdout
     assert extension_bytes(built_tree) == extension
     assert import_halfcar(built_tree).returncode == 0
-    for entry in build_cache.glob("*.halfcar-build"):
+    for entry in (derive_caches / "build").glob("*.halfcar-build"):
         entry.write_bytes(b"not a shared object")
     for path in extension_bytes(built_tree):
         (built_tree / "halfcar" / path).unlink()
     mended = run_derive(built_tree)
     assert mended.returncode == 0 and "from the build cache" not in mended.stdout
     assert import_halfcar(built_tree).returncode == 0
+
+
+def test_cached_derivation_steps_render_what_a_fresh_derivation_does(
+    derive_caches: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import derive.regenerate as regenerate
+
+    monkeypatch.setenv("HALFCAR_CACHE", "off")
+    fresh = regenerate.render_tree()
+    monkeypatch.setenv("HALFCAR_CACHE", str(derive_caches))
+    regenerate.render_tree()  # fills the cache where the session has not yet
+    entries = sorted((derive_caches / "derive").glob("*.halfcar-step"))
+    assert len(entries) >= 5 * len(regenerate.MODELS)
+    assert regenerate.render_tree() == fresh
+    saved = {entry: entry.read_bytes() for entry in entries}
+    try:
+        for entry in entries:
+            entry.write_bytes(b"damaged")
+        assert regenerate.render_tree() == fresh  # computed anew
+    finally:
+        for entry, data in saved.items():
+            entry.write_bytes(data)
 
 
 # Simulates `kill -9` before the k-th rename of a regeneration: everything a
