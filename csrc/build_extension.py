@@ -38,8 +38,8 @@ if platform.machine() in ("x86_64", "AMD64") and sys.platform != "win32":
 
 
 def kernel_sources(generated: Path) -> list[Path]:
-    """The C files to compile, in a fixed order."""
-    return sorted(generated.glob("*.c"))
+    """The C files to compile, in a fixed order: the generated ones, then csrc's."""
+    return sorted(generated.glob("*.c")) + sorted(CSRC.glob("*.c"))
 
 
 def make_ffibuilder(generated: Path = GENERATED, relative_to: Path | None = None) -> FFI:

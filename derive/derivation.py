@@ -3,7 +3,8 @@
 ``derive_model`` runs the generic derivation of the paper's Section 2 for any
 declared linear model: equations of motion -> state space -> transfer
 functions ``N(s)/D(s)`` -> ``a``/``b`` coefficients of ``|H|^2`` (Eq. 7) ->
-closed-form mean square (Eq. 16 at order 4, Hurwitz determinants otherwise).
+closed-form mean square (Eq. 16 at order 4; Astrom's recursion in the kernels
+above it, which needs only ``b`` and the numerators).
 """
 
 from __future__ import annotations
@@ -21,56 +22,14 @@ from derive.state_space import ModelError, StateSpace, state_space
 from derive.transfer import TransferFunctions, transfer_functions
 
 _IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-# Names the generated C uses for itself, which a parameter must not shadow.
-_C_RESERVED = {
-    "auto",
-    "break",
-    "case",
-    "char",
-    "const",
-    "continue",
-    "default",
-    "do",
-    "double",
-    "else",
-    "enum",
-    "extern",
-    "float",
-    "for",
-    "goto",
-    "if",
-    "inline",
-    "int",
-    "long",
-    "register",
-    "restrict",
-    "return",
-    "short",
-    "signed",
-    "sizeof",
-    "static",
-    "struct",
-    "switch",
-    "typedef",
-    "union",
-    "unsigned",
-    "void",
-    "volatile",
-    "while",
-    "a",
-    "b",
-    "c",
-    "p",
-    "r",
-    "S0",
-    "I",
-    "NAN",
-    "INFINITY",
-}
+# The generated C names every parameter with this prefix (and nothing else
+# it declares starts so), so a parameter named like a local of a template
+# (``d``, ``i``, ``scale``, ``w1``) or a C keyword cannot collide with it.
+C_PARAMETER_PREFIX = "p_"
 
-
-# Keyword arguments of the runtime API, which a parameter must not shadow.
-_PYTHON_RESERVED = {
+# Keyword arguments of the runtime API (halfcar.mean_square, rms, sweep,
+# coefficients), which a parameter passed as **params must not shadow.
+API_KEYWORDS = (
     "model",
     "input",
     "output",
@@ -80,7 +39,7 @@ _PYTHON_RESERVED = {
     "errors",
     "chunks",
     "progress",
-}
+)
 
 
 @dataclass(frozen=True)
@@ -120,8 +79,18 @@ class DerivedModel:
         """Parameter symbols by name."""
         return {str(s): s for s in self.state_space.parameters}
 
+    @property
+    def closed_form(self) -> bool:
+        """True where the kernels evaluate the closed form (order <= 4), else Astrom's recursion."""
+        return spectral.closed_form(self.order)
+
     def integral(self, pair: tuple[str, str]) -> sp.Expr:
-        """``integral |H(jw)|^2 dw`` over the real line, in the parameters."""
+        """``integral |H(jw)|^2 dw`` over the real line, in the parameters.
+
+        The closed form, for orders up to 4 only: above, it is not formed.
+        """
+        if not self.closed_form:
+            raise ValueError(f"order {self.order}: no closed form is derived above order 4")
         P, Q = spectral.integral(self.a(pair), self.transfer.b)
         return sp.pi * P / Q
 
@@ -146,11 +115,17 @@ def _check_names(model: Model) -> None:
             raise ModelError(model, f"{group}s", f"duplicated names {duplicated}")
         if not names and group not in ("case",):
             raise ModelError(model, f"{group}s", "none declared")
+    for name in groups["parameter"]:
+        if name in API_KEYWORDS:
+            raise ModelError(
+                model,
+                f"parameter {name!r}",
+                f"collides with the keyword argument {name}= of halfcar.mean_square, rms, "
+                "coefficients and sweep, so it could never be passed; rename it",
+            )
     symbol_names = groups["parameter"] + groups["state"] + groups["input"]
     clashes = sorted({n for n in symbol_names if symbol_names.count(n) > 1})
-    clashes += sorted(
-        n for n in groups["parameter"] if n in _C_RESERVED or n.startswith("cse") or n == "dot"
-    )
+    clashes += sorted(n for n in symbol_names + list(model.definitions) if n == "dot")
     if clashes:
         raise ModelError(model, "names", f"reserved or shared between kinds: {clashes}")
     known = set(groups["parameter"])

@@ -1,6 +1,8 @@
 """Derived models -> the plain data the C templates render.
 
 Everything symbolic ends here: the templates receive C text and numbers only.
+Parameters appear in C as ``p_<name>`` (:data:`C_PARAMETER_PREFIX`), so no
+parameter name can collide with the templates' own locals.
 
 The kernels work on the polynomial form of the transfer functions
 (``D(s) = d_0 s^n + ... + d_n``, numerators ``e_j = d_0 c_j``), so that the
@@ -14,7 +16,7 @@ import sympy as sp
 
 from derive import spectral
 from derive.c_code import Assignment, c_expression, cheapest_form, shared_subexpressions
-from derive.derivation import DerivedModel
+from derive.derivation import C_PARAMETER_PREFIX, DerivedModel
 from derive.magnitude import magnitude_range
 
 
@@ -61,15 +63,19 @@ def quadratic_coefficients(n: int) -> list[dict[str, str]]:
     ]
 
 
+def scaled_a_formulas(n: int, pair: int, numerator: tuple[sp.Expr, ...]) -> list[dict[str, str]]:
+    """C text of one pair's ``A_1..A_n = d_0^2 a`` (paper Eq. 7) from its ``e``."""
+    c = spectral.c_symbols(n)
+    names = {s: _e_name(pair, j) for j, s in enumerate(c)}
+    zero = {s: 0 for s, coef in zip(c, numerator, strict=True) if coef == 0}
+    return [_both(sp.expand(A.xreplace(zero)), names) for A in spectral.a_from_c(c)]
+
+
 def pair_formulas(n: int, pair: int, numerator: tuple[sp.Expr, ...]) -> dict:
     """C text of one pair's ``A_1..A_n = d_0^2 a`` (paper Eq. 7) from its ``e``, and of
     ``sum_k w_k A_k``, the numerator of its mean square, as the quadratic form
     ``sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j)`` with identically zero ``e`` left out.
     """
-    c = spectral.c_symbols(n)
-    names = {s: _e_name(pair, j) for j, s in enumerate(c)}
-    zero = {s: 0 for s, coef in zip(c, numerator, strict=True) if coef == 0}
-    scaled_a = [sp.expand(A.xreplace(zero)) for A in spectral.a_from_c(c)]
     form = spectral.quadratic_form(n)
     live = [j for j in range(n) if numerator[j] != 0]
     rows = []  # (e_i, [(q_ij, e_j), ...]) with the diagonal first
@@ -87,7 +93,7 @@ def pair_formulas(n: int, pair: int, numerator: tuple[sp.Expr, ...]) -> dict:
             inner = f"fma({q}, {e_j}, {inner})"
         fused = f"{e_i}*{inner}" if fused is None else f"fma({e_i}, {inner}, {fused})"
     return {
-        "scaled_a": [_both(A, names) for A in scaled_a],
+        "scaled_a": scaled_a_formulas(n, pair, numerator),
         "weighted_sum": {"plain": plain, "fused": fused},
     }
 
@@ -114,6 +120,11 @@ def _magnitude(derived: DerivedModel) -> dict:
     return {"degree": bounds.degree, "low": bounds.low.hex(), "high": bounds.high.hex()}
 
 
+def _prefixed(derived: DerivedModel) -> dict[sp.Symbol, sp.Symbol]:
+    """Each parameter symbol -> the symbol of its C name, ``p_<name>``."""
+    return {s: sp.Symbol(C_PARAMETER_PREFIX + str(s)) for s in derived.state_space.parameters}
+
+
 def model_context(derived: DerivedModel) -> dict:
     """Template context of one model's kernel file.
 
@@ -121,15 +132,19 @@ def model_context(derived: DerivedModel) -> dict:
     (one per physical input), then each input type's numerator as their
     combination and its mean square, so each value is used soon after it is
     computed.  Results keep the manifest's pair order (input-type major).
+    Orders up to 4 evaluate the closed form (paper Eq. 16); above, every
+    pair's numerator goes to Astrom's recursion (``csrc/astrom.h``) over the
+    Routh table of the shared denominator, built once per point.
     """
     model, n = derived.model, derived.order
+    prefixed = _prefixed(derived)
     groups: list[list[tuple[str, sp.Expr]]] = [
-        [(_d_name(k), cheapest_form(coef)) for k, coef in enumerate(derived.transfer.d)]
+        [(_d_name(k), cheapest_form(coef).xreplace(prefixed)) for k, coef in enumerate(derived.transfer.d)]
     ]
     for y, out in enumerate(model.outputs):
         groups.append(
             [
-                (_u_name(u, y, j), cheapest_form(coef))
+                (_u_name(u, y, j), cheapest_form(coef).xreplace(prefixed))
                 for u, physical in enumerate(model.inputs)
                 for j, coef in enumerate(derived.transfer.e_physical[(physical.name, out.name)])
                 if coef != 0
@@ -147,31 +162,43 @@ def model_context(derived: DerivedModel) -> dict:
                 for j in range(n)
                 if numerator[j] != 0
             ]
-            pairs.append(
-                {
-                    "index": k,
-                    "input": kind.name,
-                    "output": out.name,
-                    "combinations": combinations,
-                    **pair_formulas(n, k, numerator),
-                }
-            )
+            pair = {
+                "index": k,
+                "input": kind.name,
+                "output": out.name,
+                "combinations": combinations,
+                "numerator": [_e_name(k, j) if numerator[j] != 0 else "0.0" for j in range(n)],
+            }
+            if derived.closed_form:
+                pair |= pair_formulas(n, k, numerator)
+            else:
+                pair["scaled_a"] = scaled_a_formulas(n, k, numerator)
+            pairs.append(pair)
         outputs.append({"name": out.name, "code": physical_code[y], "pairs": pairs})
     parameters = [
-        {"name": p.name, "unit": p.unit, "index": i, "positive": p.domain == "positive"}
+        {
+            "name": p.name,
+            "c_name": C_PARAMETER_PREFIX + p.name,
+            "unit": p.unit,
+            "index": i,
+            "positive": p.domain == "positive",
+        }
         for i, p in enumerate(model.parameters)
     ]
-    return {
+    context = {
         "name": model.name,
         "title": model.title,
         "source": model.source,
         "order": n,
+        "closed_form": derived.closed_form,
         "parameters": parameters,
         "n_args": len(model.parameters) + 1,
         "pairs": [{"index": k, "input": t, "output": y} for k, (t, y) in enumerate(derived.pairs)],
         "outputs": outputs,
         "denominator_code": denominator_code,
-        "formulas": order_formulas(n),
-        "quadratic": quadratic_coefficients(n),
         "magnitude": _magnitude(derived),
     }
+    if derived.closed_form:
+        context["formulas"] = order_formulas(n)
+        context["quadratic"] = quadratic_coefficients(n)
+    return context

@@ -280,27 +280,65 @@ def document(derived: DerivedModel) -> Document:
             tuple(a_eqs),
         )
     )
+    doc.sections.append(_mean_square_section(n))
+    return doc
+
+
+# Astrom's recursion as the kernels run it (csrc/astrom.h), for orders above 4.
+_ASTROM_STEPS = (
+    "Start from $A_n(s) = D(s) = s^{n} + b_1 s^{n-1} + \\dots + b_{n}$ and "
+    "$B_n(s) = N(s) = c_{n-1} s^{n-1} + \\dots + c_0$. At level $k = n, n-1, \\dots, 1$, "
+    "with $A_k(s) = \\alpha^{(k)}_0 s^k + \\alpha^{(k)}_1 s^{k-1} + \\dots + \\alpha^{(k)}_k$ and "
+    "$B_k(s) = \\beta^{(k)}_0 s^{k-1} + \\dots + \\beta^{(k)}_{k-1}$: "
+    "(1) the Routh pivot $\\alpha^{(k)}_1$ must be positive, else $D$ is not Hurwitz "
+    "and the mean square is infinite; "
+    "(2) $r_k = \\alpha^{(k)}_0 / \\alpha^{(k)}_1$ and $q_k = \\beta^{(k)}_0 / \\alpha^{(k)}_1$; "
+    "(3) the next row of the Routh table, "
+    "$\\alpha^{(k-1)}_i = \\alpha^{(k)}_{i+1}$ for even $i$ and "
+    "$\\alpha^{(k-1)}_i = \\alpha^{(k)}_{i+1} - r_k \\alpha^{(k)}_{i+2}$ for odd $i$; "
+    "(4) the numerator without its part along the odd part of $A_k$, "
+    "$\\beta^{(k-1)}_i = \\beta^{(k)}_{i+1}$ for even $i$ and "
+    "$\\beta^{(k-1)}_i = \\beta^{(k)}_{i+1} - q_k \\alpha^{(k)}_{i+2}$ for odd $i$. "
+    "Then the integral is $\\pi \\sum_{k=1}^{n} q_k^2 / r_k$, a sum of positive terms. "
+    "The table of $D$ is built once per point and shared by every numerator, "
+    "$O(n^2)$ operations in all. Before it, $s$ is rescaled by a power of two near "
+    "$b_n^{1/n}$ and both polynomials by a power of two near their leading coefficient "
+    "(exact in binary arithmetic), so no entry overflows or underflows whatever the units."
+)
+
+
+def _mean_square_section(n: int) -> Section:
+    """Paper Eq. 16 at order 4 (the closed form), Astrom's recursion above."""
+    text = (
+        "$E[y^2] = S_0$ times this integral, $S_0$ the two-sided density of the input "
+        "velocity per rad/s; valid where $D$ is Hurwitz (else infinite). "
+    )
+    if not spectral.closed_form(n):
+        return Section(
+            "Mean square",
+            text
+            + f"At order {n} the kernels run Astrom's recursion (Astrom 1970, ch. 5) on the "
+            "coefficients above, rather than a closed form of the Hurwitz-determinant kind "
+            "(paper Eq. 16 is its order-4 case). "
+            + _ASTROM_STEPS.replace("{n}", str(n)).replace("{n-1}", str(n - 1)),
+        )
     a, b = spectral.a_symbols(n), spectral.b_symbols(n)
     P, Q = spectral.integral(a, b)
     closed = sp.pi * P / Q
-    doc.sections.append(
-        Section(
-            "Mean square",
-            "$E[y^2] = S_0$ times this integral, $S_0$ the two-sided density of the input "
-            "velocity per rad/s; valid where $D$ is Hurwitz (else infinite). "
-            + (
-                "This is paper Eq. 16, as printed."
-                if n == 4
-                else f"The general Hurwitz-determinant formula at order {n} (paper Eq. 16 is its "
-                "order-4 case)."
+    return Section(
+        "Mean square",
+        text
+        + (
+            "This is paper Eq. 16, as printed."
+            if n == 4
+            else f"The general Hurwitz-determinant formula at order {n} (paper Eq. 16 is its "
+            "order-4 case)."
+        ),
+        (
+            Equation(
+                "\\int_{-\\infty}^{\\infty} |H(j\\omega)|^2 \\, d\\omega",
+                break_lines(closed, {}),
+                closed,
             ),
-            (
-                Equation(
-                    "\\int_{-\\infty}^{\\infty} |H(j\\omega)|^2 \\, d\\omega",
-                    break_lines(closed, {}),
-                    closed,
-                ),
-            ),
-        )
+        ),
     )
-    return doc

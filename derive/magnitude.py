@@ -1,12 +1,21 @@
 """The parameter magnitudes a model's kernels evaluate without overflow or underflow.
 
-Every quantity the kernels form is a polynomial in the parameters of total
-degree at most ``D``: the denominator ``d``, the numerators, the closed form's
-weights and denominator, and the fraction-free Routh pivots.  If every
-nonzero parameter magnitude lies in ``[2^(-1000/D), 2^(1000/D)]``, every
-monomial lies in ``[2^-1000, 2^1000]``, well inside the double range, so no
-intermediate overflows or underflows.  Outside it the kernels give NaN
-rather than a number they cannot vouch for.
+Closed-form kernels (order <= 4): every quantity they form is a polynomial
+in the parameters of total degree at most ``D``: the denominator ``d``, the
+numerators, the closed form's weights and denominator, and the fraction-free
+Routh pivots.  If every nonzero parameter magnitude lies in
+``[2^(-1000/D), 2^(1000/D)]``, every monomial lies in ``[2^-1000, 2^1000]``,
+well inside the double range, so no intermediate overflows or underflows.
+
+Astrom kernels (higher orders): the only polynomials are ``d`` and the
+numerators ``e``, of degree ``D``; the recursion works on them rescaled by
+exact powers of two (``csrc/astrom.h``), so it needs every ``d`` and ``e``
+within ``2^-330 .. 2^330`` for every scale factor to be a normal double:
+monomials within ``2^(+-ASTROM_EXPONENT)``, a margin left for the sums.
+The range then no longer shrinks with the order, only with ``D``.
+
+Outside the range the kernels give NaN rather than a number they cannot
+vouch for.
 """
 
 from __future__ import annotations
@@ -20,6 +29,8 @@ from derive.derivation import DerivedModel
 
 # Monomials stay within 2^-EXPONENT .. 2^EXPONENT; doubles reach 2^1023.
 EXPONENT = 1000
+# The same for the d and e of Astrom kernels (see csrc/astrom.h).
+ASTROM_EXPONENT = 300
 
 
 @dataclass(frozen=True)
@@ -58,6 +69,11 @@ def magnitude_range(derived: DerivedModel) -> MagnitudeRange:
     e_degree = max(
         _degree(coef, symbols) for coefs in derived.transfer.e_physical.values() for coef in coefs
     )
+
+    if not spectral.closed_form(n):
+        degree = max(*d_degree, e_degree)
+        high = 2.0 ** (ASTROM_EXPONENT // degree)
+        return MagnitudeRange(degree=degree, low=1.0 / high, high=high)
 
     def in_parameters(expr_in_d: sp.Expr) -> int:
         """Degree in the parameters of a polynomial in ``d``, from the degrees of each ``d_k``."""

@@ -133,7 +133,7 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     sources = {name: _sha256(text) for name, text in sorted(files.items())}
     # The hand-written C is compiled in too: a change there makes the
     # manifest, and so the extension, stale.
-    for path in sorted(CSRC.glob("*.[hi]*")):
+    for path in sorted(CSRC.glob("*.[chi]*")):
         sources[f"csrc/{path.name}"] = _sha256(path.read_text())
     manifest = env.get_template("manifest.json.j2").render(
         models=manifest_models(derived), sources=sources

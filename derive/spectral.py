@@ -6,8 +6,11 @@ with ``MODEL.md``'s sign erratum to its denominator) and
 
     integral over w in (-inf, inf) of |N(jw)/D(jw)|^2 dw = pi * P(a, b) / Q(b).
 
-For ``n = 4`` that is paper Eq. 16.  For any ``n`` it is the ratio of two
-Hurwitz determinants: ``Q`` is the determinant of the Hurwitz matrix of ``D``
+For ``n = 4`` that is paper Eq. 16, which the kernels of order <= 4 evaluate
+as a closed form (:data:`CLOSED_FORM_MAX_ORDER`).  Beyond that the kernels run
+Astrom's recursion (``csrc/astrom.h``, :func:`astrom_integral` here), O(n^2)
+per point with divisions, and nothing of order n is formed symbolically.  For
+any ``n`` the integral is also the ratio of two Hurwitz determinants: ``Q`` is the determinant of the Hurwitz matrix of ``D``
 and ``P`` the same determinant with its first row replaced by
 ``(a_1, -a_2, a_3, -a_4, ...)`` (the alternating signs come from ``w^2 = -s^2``).
 Everything here works on generic symbols ``a_i``, ``b_i``; models substitute
@@ -17,6 +20,40 @@ their own.
 from __future__ import annotations
 
 import sympy as sp
+
+# Orders whose kernels evaluate a closed form (paper Eq. 16 at 4); above it,
+# the closed form grows too fast to derive, print or evaluate accurately.
+CLOSED_FORM_MAX_ORDER = 4
+
+
+def closed_form(n: int) -> bool:
+    """True where order ``n``'s kernels evaluate the closed form, else Astrom's recursion."""
+    return n <= CLOSED_FORM_MAX_ORDER
+
+
+def astrom_integral(d: list, e: list):
+    """``integral |N(jw)/D(jw)|^2 dw`` by Astrom's recursion, the algorithm of ``csrc/astrom.h``.
+
+    ``d`` holds ``d_0..d_n`` of ``D(s) = d_0 s^n + ... + d_n`` and ``e`` the
+    coefficients ``e_0..e_(n-1)`` of ``s^0..s^(n-1)`` in ``N``.  Works on any
+    field (floats, ``Fraction``, ``mpmath``, SymPy); returns ``pi`` (SymPy's)
+    times the sum, or raises ``ValueError`` where a pivot is not positive
+    (``D`` not Hurwitz) when the signs are decidable.
+    """
+    n = len(d) - 1
+    a = list(d)  # A_k: a[i] multiplies s^(k - i)
+    b = [e[n - 1 - i] for i in range(n)]  # B_k: b[i] multiplies s^(k - 1 - i)
+    total = 0
+    for k in range(n, 0, -1):
+        if a[1] <= 0:
+            raise ValueError("not Hurwitz: a Routh pivot is not positive")
+        alpha, beta = a[0] / a[1], b[0] / a[1]
+        total += beta * beta / alpha
+        padded = [*a, 0]
+        b = [b[i + 1] - beta * padded[i + 2] if i % 2 else b[i + 1] for i in range(k - 1)]
+        a = [padded[i + 1] if i % 2 == 0 else padded[i + 1] - alpha * padded[i + 2]
+             for i in range(k)]
+    return sp.pi * total
 
 
 def a_symbols(n: int) -> tuple[sp.Symbol, ...]:

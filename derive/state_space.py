@@ -4,7 +4,9 @@ The equations are parsed with the model's own names, checked to be linear
 (no products of states or inputs, no constant terms, no other functions of
 them), and solved for the state derivatives.  Each input type then selects a
 column ``B @ pattern`` and each output a row ``C`` (with feedthrough ``D``,
-which must be zero for a strictly proper transfer function).
+which must be zero for a strictly proper transfer function).  An output may
+use the definitions and ``dot(state)`` (an acceleration): the derivative is
+replaced by its row of ``A x + B u``.
 """
 
 from __future__ import annotations
@@ -126,6 +128,7 @@ def state_space(model: Model) -> StateSpace:
             model, "equations", f"{len(model.equations)} equations for {len(states)} states"
         )
 
+    n = len(states)
     defined = definitions(model, ns)
     rows_m, rows_k, rows_l = [], [], []
     for i, text in enumerate(model.equations):
@@ -136,7 +139,6 @@ def state_space(model: Model) -> StateSpace:
         scope = {**ns, **defined}
         residual = parse(model, what, lhs, scope) - parse(model, what, rhs, scope)
         coeffs = _linear_coefficients(model, what, residual, dots + states + inputs)
-        n = len(states)
         rows_m.append(coeffs[:n])
         rows_k.append([-c for c in coeffs[n : 2 * n]])
         rows_l.append([-c for c in coeffs[2 * n :]])
@@ -155,18 +157,26 @@ def state_space(model: Model) -> StateSpace:
         pattern = sp.Matrix([kind.pattern.get(u.name, 0) for u in model.inputs])
         B[kind.name] = B_phys * pattern
 
+    derivatives = {
+        DOT(x): sum(A[i, j] * states[j] for j in range(n))
+        + sum(B_phys[i, k] * inputs[k] for k in range(len(inputs)))
+        for i, x in enumerate(states)
+    }
     C = {}
     for out in model.outputs:
         what = f"output {out.name}"
-        expr = parse(model, what, out.expression, ns)
+        expr = parse(model, what, out.expression, {**ns, **defined}).xreplace(derivatives)
         coeffs = _linear_coefficients(model, what, expr, states + inputs)
-        if any(c != 0 for c in coeffs[len(states) :]):
+        fed = [u.name for u, coef in zip(model.inputs, coeffs[n:], strict=True) if coef != 0]
+        if fed:
             raise ModelError(
                 model,
                 what,
-                "not strictly proper: it depends directly on an input (feedthrough D != 0)",
+                f"feed-through from the input {', '.join(fed)} (D != 0): under white-noise "
+                "input velocity |H(jw)|^2 tends to a nonzero constant as w grows, so its mean "
+                "square is infinite (not strictly proper)",
             )
-        C[out.name] = sp.Matrix([coeffs[: len(states)]])
+        C[out.name] = sp.Matrix([coeffs[:n]])
     parameters = tuple(ns[p.name] for p in model.parameters)
     physical = {u.name: B_phys[:, k] for k, u in enumerate(model.inputs)}
     return StateSpace(parameters=parameters, A=A, B=B, B_physical=physical, C=C)

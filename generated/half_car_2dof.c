@@ -37,6 +37,7 @@
 #include "hc_common.h"
 #include "admissible.h"
 #include "hurwitz.h"
+#include "astrom.h"
 #include "result_store.h"
 
 /* Argument domains (admissible.h) and the magnitudes within which no
@@ -73,41 +74,41 @@ static void half_car_2dof_mean_square_plain(int64_t count, const double *const *
     double *restrict result_7 = results[7];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
-        const double m_s = arg_m_s[i];
-        const double I_yy = arg_I_yy[i];
-        const double k_s1 = arg_k_s1[i];
-        const double k_s2 = arg_k_s2[i];
-        const double l_f = arg_l_f[i];
-        const double l_r = arg_l_r[i];
-        const double c_on1 = arg_c_on1[i];
-        const double c_off1 = arg_c_off1[i];
-        const double c_on2 = arg_c_on2[i];
-        const double c_off2 = arg_c_off2[i];
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
-        const double cse0 = I_yy*m_s;
+        const double cse0 = p_I_yy*p_m_s;
         const double d0 = cse0;
-        const double cse1 = c_on1 + c_on2;
-        const double cse2 = (l_f*l_f)*m_s;
-        const double cse3 = c_on1*cse2;
-        const double cse4 = (l_r*l_r);
-        const double cse5 = cse4*m_s;
-        const double cse6 = c_on2*cse5;
-        const double d1 = I_yy*cse1 + cse3 + cse6;
-        const double cse7 = cse2*k_s1;
-        const double cse8 = cse5*k_s2;
-        const double cse9 = l_f + 2*l_r;
-        const double cse10 = cse4 + cse9*l_f;
-        const double d2 = I_yy*(k_s1 + k_s2) + c_on1*c_on2*cse10 + cse7 + cse8;
-        const double cse11 = l_f + l_r;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = cse2*p_c_on1;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = cse5*p_c_on2;
+        const double d1 = cse1*p_I_yy + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = cse10*p_c_on1*p_c_on2 + cse7 + cse8 + p_I_yy*(p_k_s1 + p_k_s2);
+        const double cse11 = p_l_f + p_l_r;
         const double cse12 = (cse11*cse11);
-        const double cse13 = c_on1*k_s2;
-        const double cse14 = c_on2*k_s1;
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
         const double d3 = cse12*(cse13 + cse14);
-        const double cse15 = k_s1*k_s2;
+        const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const int computable = inside & hc_is_hurwitz(4, d);
@@ -127,103 +128,103 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q3_3 = w1;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
-        const double u0_0_0 = cse16*l_r;
-        const double cse17 = cse11*(c_off1*k_s2 + cse14);
-        const double u0_0_1 = cse17*l_r;
-        const double cse18 = I_yy*k_s1;
-        const double cse19 = c_off1*c_on2*cse11;
-        const double u0_0_2 = cse18 + cse19*l_r;
-        const double u0_0_3 = I_yy*c_off1;
-        const double u1_0_0 = cse16*l_f;
-        const double cse20 = cse11*(c_off2*k_s1 + cse13);
-        const double u1_0_1 = cse20*l_f;
-        const double cse21 = I_yy*k_s2;
-        const double cse22 = c_off2*c_on1*cse11;
-        const double u1_0_2 = cse21 + cse22*l_f;
-        const double u1_0_3 = I_yy*c_off2;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(cse14 + p_c_off1*p_k_s2);
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = cse11*p_c_off1*p_c_on2;
+        const double u0_0_2 = cse18 + cse19*p_l_r;
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(cse13 + p_c_off2*p_k_s1);
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = cse11*p_c_off2*p_c_on1;
+        const double u1_0_2 = cse21 + cse22*p_l_f;
+        const double u1_0_3 = p_I_yy*p_c_off2;
         /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0 + u1_0_0;
         const double e0_1 = u0_0_1 + u1_0_1;
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
-result_0[i] = hc_checked(computable, fallback,
+        result_0[i] = hc_checked(computable, fallback,
             S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3))));
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
         const double e4_0 = u0_0_0 - u1_0_0;
         const double e4_1 = u0_0_1 - u1_0_1;
         const double e4_2 = u0_0_2 - u1_0_2;
         const double e4_3 = u0_0_3 - u1_0_3;
-result_4[i] = hc_checked(computable, fallback,
+        result_4[i] = hc_checked(computable, fallback,
             S0 * (scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3))));
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
-        const double cse23 = l_f*m_s;
-        const double u0_1_2 = -cse19 - cse23*k_s1;
-        const double u0_1_3 = -c_off1*cse23;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = -cse19 - cse23*p_k_s1;
+        const double u0_1_3 = -cse23*p_c_off1;
         const double u1_1_0 = cse16;
         const double u1_1_1 = cse20;
-        const double cse24 = l_r*m_s;
-        const double u1_1_2 = cse22 + cse24*k_s2;
-        const double u1_1_3 = c_off2*cse24;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = cse22 + cse24*p_k_s2;
+        const double u1_1_3 = cse24*p_c_off2;
         /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
-result_1[i] = hc_checked(computable, fallback,
+        result_1[i] = hc_checked(computable, fallback,
             S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3))));
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
         const double e5_0 = u0_1_0 - u1_1_0;
         const double e5_1 = u0_1_1 - u1_1_1;
         const double e5_2 = u0_1_2 - u1_1_2;
         const double e5_3 = u0_1_3 - u1_1_3;
-result_5[i] = hc_checked(computable, fallback,
+        result_5[i] = hc_checked(computable, fallback,
             S0 * (scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3))));
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
-        const double u0_2_0 = cse12*k_s2*(c_off1 - c_on1);
-        const double cse25 = -c_on1*c_on2*(-cse4 - cse9*l_f);
-        const double u0_2_1 = c_off1*c_on2*cse10 - cse21 - cse25 - cse8;
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double u0_2_1 = cse10*p_c_off1*p_c_on2 - cse21 - cse25 - cse8;
         const double cse26 = -cse3 - cse6;
-        const double u0_2_2 = I_yy*(c_off1 - cse1) + c_off1*cse2 + cse26;
+        const double u0_2_2 = cse2*p_c_off1 + cse26 + p_I_yy*(-cse1 + p_c_off1);
         const double cse27 = -cse0;
         const double u0_2_3 = cse27;
-        const double cse28 = I_yy - cse23*l_r;
-        const double u1_2_1 = cse28*k_s2;
-        const double u1_2_2 = c_off2*cse28;
+        const double cse28 = -cse23*p_l_r + p_I_yy;
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = cse28*p_c_off2;
         /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1 + u1_2_1;
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
-result_2[i] = hc_checked(computable, fallback,
+        result_2[i] = hc_checked(computable, fallback,
             S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3))));
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
         const double e6_1 = u0_2_1 - u1_2_1;
         const double e6_2 = u0_2_2 - u1_2_2;
         const double e6_3 = u0_2_3;
-result_6[i] = hc_checked(computable, fallback,
+        result_6[i] = hc_checked(computable, fallback,
             S0 * (scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3))));
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
-        const double u0_3_1 = cse28*k_s1;
-        const double u0_3_2 = c_off1*cse28;
-        const double u1_3_0 = cse12*k_s1*(c_off2 - c_on2);
-        const double u1_3_1 = c_off2*c_on1*cse10 - cse18 - cse25 - cse7;
-        const double u1_3_2 = I_yy*(c_off2 - cse1) + c_off2*cse5 + cse26;
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = cse28*p_c_off1;
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = cse10*p_c_off2*p_c_on1 - cse18 - cse25 - cse7;
+        const double u1_3_2 = cse26 + cse5*p_c_off2 + p_I_yy*(-cse1 + p_c_off2);
         const double u1_3_3 = cse27;
         /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
         const double e3_0 = u1_3_0;
         const double e3_1 = u0_3_1 + u1_3_1;
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
-result_3[i] = hc_checked(computable, fallback,
+        result_3[i] = hc_checked(computable, fallback,
             S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3))));
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
         const double e7_1 = u0_3_1 - u1_3_1;
         const double e7_2 = u0_3_2 - u1_3_2;
         const double e7_3 = -u1_3_3;
-result_7[i] = hc_checked(computable, fallback,
+        result_7[i] = hc_checked(computable, fallback,
             S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3))));
     }
 }
@@ -253,41 +254,41 @@ static void half_car_2dof_mean_square_fused(int64_t count, const double *const *
     double *restrict result_7 = results[7];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
-        const double m_s = arg_m_s[i];
-        const double I_yy = arg_I_yy[i];
-        const double k_s1 = arg_k_s1[i];
-        const double k_s2 = arg_k_s2[i];
-        const double l_f = arg_l_f[i];
-        const double l_r = arg_l_r[i];
-        const double c_on1 = arg_c_on1[i];
-        const double c_off1 = arg_c_off1[i];
-        const double c_on2 = arg_c_on2[i];
-        const double c_off2 = arg_c_off2[i];
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
-        const double cse0 = I_yy*m_s;
+        const double cse0 = p_I_yy*p_m_s;
         const double d0 = cse0;
-        const double cse1 = c_on1 + c_on2;
-        const double cse2 = (l_f*l_f)*m_s;
-        const double cse3 = c_on1*cse2;
-        const double cse4 = (l_r*l_r);
-        const double cse5 = cse4*m_s;
-        const double cse6 = c_on2*cse5;
-        const double d1 = fma(cse1, I_yy, cse3 + cse6);
-        const double cse7 = cse2*k_s1;
-        const double cse8 = cse5*k_s2;
-        const double cse9 = fma(2, l_r, l_f);
-        const double cse10 = fma(cse9, l_f, cse4);
-        const double d2 = fma(I_yy, k_s1 + k_s2, fma(cse10, c_on1*c_on2, cse7 + cse8));
-        const double cse11 = l_f + l_r;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = cse2*p_c_on1;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = cse5*p_c_on2;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(cse10, p_c_on1*p_c_on2, fma(p_I_yy, p_k_s1 + p_k_s2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
         const double cse12 = (cse11*cse11);
-        const double cse13 = c_on1*k_s2;
-        const double cse14 = c_on2*k_s1;
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
         const double d3 = cse12*(cse13 + cse14);
-        const double cse15 = k_s1*k_s2;
+        const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const int computable = inside & hc_is_hurwitz(4, d);
@@ -307,103 +308,103 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q3_3 = w1;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
-        const double u0_0_0 = cse16*l_r;
-        const double cse17 = cse11*(fma(c_off1, k_s2, cse14));
-        const double u0_0_1 = cse17*l_r;
-        const double cse18 = I_yy*k_s1;
-        const double cse19 = c_off1*c_on2*cse11;
-        const double u0_0_2 = fma(cse19, l_r, cse18);
-        const double u0_0_3 = I_yy*c_off1;
-        const double u1_0_0 = cse16*l_f;
-        const double cse20 = cse11*(fma(c_off2, k_s1, cse13));
-        const double u1_0_1 = cse20*l_f;
-        const double cse21 = I_yy*k_s2;
-        const double cse22 = c_off2*c_on1*cse11;
-        const double u1_0_2 = fma(cse22, l_f, cse21);
-        const double u1_0_3 = I_yy*c_off2;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = cse11*p_c_off1*p_c_on2;
+        const double u0_0_2 = fma(cse19, p_l_r, cse18);
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = cse11*p_c_off2*p_c_on1;
+        const double u1_0_2 = fma(cse22, p_l_f, cse21);
+        const double u1_0_3 = p_I_yy*p_c_off2;
         /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0 + u1_0_0;
         const double e0_1 = u0_0_1 + u1_0_1;
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
-result_0[i] = hc_checked(computable, fallback,
+        result_0[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3))))));
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
         const double e4_0 = fma(-1, u1_0_0, u0_0_0);
         const double e4_1 = fma(-1, u1_0_1, u0_0_1);
         const double e4_2 = fma(-1, u1_0_2, u0_0_2);
         const double e4_3 = fma(-1, u1_0_3, u0_0_3);
-result_4[i] = hc_checked(computable, fallback,
+        result_4[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3))))));
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
-        const double cse23 = l_f*m_s;
-        const double u0_1_2 = fma(-1, cse19, -cse23*k_s1);
-        const double u0_1_3 = -c_off1*cse23;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
+        const double u0_1_3 = -cse23*p_c_off1;
         const double u1_1_0 = cse16;
         const double u1_1_1 = cse20;
-        const double cse24 = l_r*m_s;
-        const double u1_1_2 = fma(cse24, k_s2, cse22);
-        const double u1_1_3 = c_off2*cse24;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = fma(cse24, p_k_s2, cse22);
+        const double u1_1_3 = cse24*p_c_off2;
         /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
-result_1[i] = hc_checked(computable, fallback,
+        result_1[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3)))));
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
         const double e5_0 = fma(-1, u1_1_0, u0_1_0);
         const double e5_1 = fma(-1, u1_1_1, u0_1_1);
         const double e5_2 = fma(-1, u1_1_2, u0_1_2);
         const double e5_3 = fma(-1, u1_1_3, u0_1_3);
-result_5[i] = hc_checked(computable, fallback,
+        result_5[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3))))));
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
-        const double u0_2_0 = cse12*k_s2*(fma(-1, c_on1, c_off1));
-        const double cse25 = -c_on1*c_on2*(fma(-1, cse4, -cse9*l_f));
-        const double u0_2_1 = fma(cse10, c_off1*c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
+        const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
+        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
         const double cse26 = fma(-1, cse3, -cse6);
-        const double u0_2_2 = fma(I_yy, fma(-1, cse1, c_off1), fma(cse2, c_off1, cse26));
+        const double u0_2_2 = fma(cse2, p_c_off1, fma(p_I_yy, fma(-1, cse1, p_c_off1), cse26));
         const double cse27 = -cse0;
         const double u0_2_3 = cse27;
-        const double cse28 = fma(-cse23, l_r, I_yy);
-        const double u1_2_1 = cse28*k_s2;
-        const double u1_2_2 = c_off2*cse28;
+        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = cse28*p_c_off2;
         /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1 + u1_2_1;
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
-result_2[i] = hc_checked(computable, fallback,
+        result_2[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3))))));
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
         const double e6_1 = fma(-1, u1_2_1, u0_2_1);
         const double e6_2 = fma(-1, u1_2_2, u0_2_2);
         const double e6_3 = u0_2_3;
-result_6[i] = hc_checked(computable, fallback,
+        result_6[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3))))));
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
-        const double u0_3_1 = cse28*k_s1;
-        const double u0_3_2 = c_off1*cse28;
-        const double u1_3_0 = cse12*k_s1*(fma(-1, c_on2, c_off2));
-        const double u1_3_1 = fma(cse10, c_off2*c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
-        const double u1_3_2 = fma(I_yy, fma(-1, cse1, c_off2), fma(cse5, c_off2, cse26));
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = cse28*p_c_off1;
+        const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
+        const double u1_3_2 = fma(cse5, p_c_off2, fma(p_I_yy, fma(-1, cse1, p_c_off2), cse26));
         const double u1_3_3 = cse27;
         /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
         const double e3_0 = u1_3_0;
         const double e3_1 = u0_3_1 + u1_3_1;
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
-result_3[i] = hc_checked(computable, fallback,
+        result_3[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))))));
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
         const double e7_1 = fma(-1, u1_3_1, u0_3_1);
         const double e7_2 = fma(-1, u1_3_2, u0_3_2);
         const double e7_3 = -u1_3_3;
-result_7[i] = hc_checked(computable, fallback,
+        result_7[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3))))));
     }
 }
@@ -434,55 +435,55 @@ static void half_car_2dof_coefficients_plain(int64_t count, const double *const 
     const double *restrict arg_c_off2 = args[9];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
-        const double m_s = arg_m_s[i];
-        const double I_yy = arg_I_yy[i];
-        const double k_s1 = arg_k_s1[i];
-        const double k_s2 = arg_k_s2[i];
-        const double l_f = arg_l_f[i];
-        const double l_r = arg_l_r[i];
-        const double c_on1 = arg_c_on1[i];
-        const double c_off1 = arg_c_off1[i];
-        const double c_on2 = arg_c_on2[i];
-        const double c_off2 = arg_c_off2[i];
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
         const int inside = admissible[i] != 0.0;
-        const double cse0 = I_yy*m_s;
+        const double cse0 = p_I_yy*p_m_s;
         const double d0 = cse0;
-        const double cse1 = c_on1 + c_on2;
-        const double cse2 = (l_f*l_f)*m_s;
-        const double cse3 = c_on1*cse2;
-        const double cse4 = (l_r*l_r);
-        const double cse5 = cse4*m_s;
-        const double cse6 = c_on2*cse5;
-        const double d1 = I_yy*cse1 + cse3 + cse6;
-        const double cse7 = cse2*k_s1;
-        const double cse8 = cse5*k_s2;
-        const double cse9 = l_f + 2*l_r;
-        const double cse10 = cse4 + cse9*l_f;
-        const double d2 = I_yy*(k_s1 + k_s2) + c_on1*c_on2*cse10 + cse7 + cse8;
-        const double cse11 = l_f + l_r;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = cse2*p_c_on1;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = cse5*p_c_on2;
+        const double d1 = cse1*p_I_yy + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = cse10*p_c_on1*p_c_on2 + cse7 + cse8 + p_I_yy*(p_k_s1 + p_k_s2);
+        const double cse11 = p_l_f + p_l_r;
         const double cse12 = (cse11*cse11);
-        const double cse13 = c_on1*k_s2;
-        const double cse14 = c_on2*k_s1;
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
         const double d3 = cse12*(cse13 + cse14);
-        const double cse15 = k_s1*k_s2;
+        const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double inv_d0 = 1.0 / d0;
         const double inv_d0_squared = inv_d0 * inv_d0;
         const double cse16 = cse11*cse15;
-        const double u0_0_0 = cse16*l_r;
-        const double cse17 = cse11*(c_off1*k_s2 + cse14);
-        const double u0_0_1 = cse17*l_r;
-        const double cse18 = I_yy*k_s1;
-        const double cse19 = c_off1*c_on2*cse11;
-        const double u0_0_2 = cse18 + cse19*l_r;
-        const double u0_0_3 = I_yy*c_off1;
-        const double u1_0_0 = cse16*l_f;
-        const double cse20 = cse11*(c_off2*k_s1 + cse13);
-        const double u1_0_1 = cse20*l_f;
-        const double cse21 = I_yy*k_s2;
-        const double cse22 = c_off2*c_on1*cse11;
-        const double u1_0_2 = cse21 + cse22*l_f;
-        const double u1_0_3 = I_yy*c_off2;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(cse14 + p_c_off1*p_k_s2);
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = cse11*p_c_off1*p_c_on2;
+        const double u0_0_2 = cse18 + cse19*p_l_r;
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(cse13 + p_c_off2*p_k_s1);
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = cse11*p_c_off2*p_c_on1;
+        const double u1_0_2 = cse21 + cse22*p_l_f;
+        const double u1_0_3 = p_I_yy*p_c_off2;
         /* heave -> heave_velocity */
         const double e0_0 = u0_0_0 + u1_0_0;
         const double e0_1 = u0_0_1 + u1_0_1;
@@ -503,14 +504,14 @@ const double inv_d0 = 1.0 / d0;
         results[19][i] = inside ? ((e4_0*e4_0)) * inv_d0_squared : NAN;
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
-        const double cse23 = l_f*m_s;
-        const double u0_1_2 = -cse19 - cse23*k_s1;
-        const double u0_1_3 = -c_off1*cse23;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = -cse19 - cse23*p_k_s1;
+        const double u0_1_3 = -cse23*p_c_off1;
         const double u1_1_0 = cse16;
         const double u1_1_1 = cse20;
-        const double cse24 = l_r*m_s;
-        const double u1_1_2 = cse22 + cse24*k_s2;
-        const double u1_1_3 = c_off2*cse24;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = cse22 + cse24*p_k_s2;
+        const double u1_1_3 = cse24*p_c_off2;
         /* heave -> pitch_velocity */
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
@@ -528,16 +529,16 @@ const double inv_d0 = 1.0 / d0;
         results[21][i] = inside ? (-2*e5_1*e5_3 + (e5_2*e5_2)) * inv_d0_squared : NAN;
         results[22][i] = inside ? (-2*e5_0*e5_2 + (e5_1*e5_1)) * inv_d0_squared : NAN;
         results[23][i] = inside ? ((e5_0*e5_0)) * inv_d0_squared : NAN;
-        const double u0_2_0 = cse12*k_s2*(c_off1 - c_on1);
-        const double cse25 = -c_on1*c_on2*(-cse4 - cse9*l_f);
-        const double u0_2_1 = c_off1*c_on2*cse10 - cse21 - cse25 - cse8;
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double u0_2_1 = cse10*p_c_off1*p_c_on2 - cse21 - cse25 - cse8;
         const double cse26 = -cse3 - cse6;
-        const double u0_2_2 = I_yy*(c_off1 - cse1) + c_off1*cse2 + cse26;
+        const double u0_2_2 = cse2*p_c_off1 + cse26 + p_I_yy*(-cse1 + p_c_off1);
         const double cse27 = -cse0;
         const double u0_2_3 = cse27;
-        const double cse28 = I_yy - cse23*l_r;
-        const double u1_2_1 = cse28*k_s2;
-        const double u1_2_2 = c_off2*cse28;
+        const double cse28 = -cse23*p_l_r + p_I_yy;
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = cse28*p_c_off2;
         /* heave -> front_deflection */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1 + u1_2_1;
@@ -556,11 +557,11 @@ const double inv_d0 = 1.0 / d0;
         results[25][i] = inside ? (-2*e6_1*e6_3 + (e6_2*e6_2)) * inv_d0_squared : NAN;
         results[26][i] = inside ? (-2*e6_0*e6_2 + (e6_1*e6_1)) * inv_d0_squared : NAN;
         results[27][i] = inside ? ((e6_0*e6_0)) * inv_d0_squared : NAN;
-        const double u0_3_1 = cse28*k_s1;
-        const double u0_3_2 = c_off1*cse28;
-        const double u1_3_0 = cse12*k_s1*(c_off2 - c_on2);
-        const double u1_3_1 = c_off2*c_on1*cse10 - cse18 - cse25 - cse7;
-        const double u1_3_2 = I_yy*(c_off2 - cse1) + c_off2*cse5 + cse26;
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = cse28*p_c_off1;
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = cse10*p_c_off2*p_c_on1 - cse18 - cse25 - cse7;
+        const double u1_3_2 = cse26 + cse5*p_c_off2 + p_I_yy*(-cse1 + p_c_off2);
         const double u1_3_3 = cse27;
         /* heave -> rear_deflection */
         const double e3_0 = u1_3_0;
@@ -603,55 +604,55 @@ static void half_car_2dof_coefficients_fused(int64_t count, const double *const 
     const double *restrict arg_c_off2 = args[9];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
-        const double m_s = arg_m_s[i];
-        const double I_yy = arg_I_yy[i];
-        const double k_s1 = arg_k_s1[i];
-        const double k_s2 = arg_k_s2[i];
-        const double l_f = arg_l_f[i];
-        const double l_r = arg_l_r[i];
-        const double c_on1 = arg_c_on1[i];
-        const double c_off1 = arg_c_off1[i];
-        const double c_on2 = arg_c_on2[i];
-        const double c_off2 = arg_c_off2[i];
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
         const int inside = admissible[i] != 0.0;
-        const double cse0 = I_yy*m_s;
+        const double cse0 = p_I_yy*p_m_s;
         const double d0 = cse0;
-        const double cse1 = c_on1 + c_on2;
-        const double cse2 = (l_f*l_f)*m_s;
-        const double cse3 = c_on1*cse2;
-        const double cse4 = (l_r*l_r);
-        const double cse5 = cse4*m_s;
-        const double cse6 = c_on2*cse5;
-        const double d1 = fma(cse1, I_yy, cse3 + cse6);
-        const double cse7 = cse2*k_s1;
-        const double cse8 = cse5*k_s2;
-        const double cse9 = fma(2, l_r, l_f);
-        const double cse10 = fma(cse9, l_f, cse4);
-        const double d2 = fma(I_yy, k_s1 + k_s2, fma(cse10, c_on1*c_on2, cse7 + cse8));
-        const double cse11 = l_f + l_r;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = cse2*p_c_on1;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = cse5*p_c_on2;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(cse10, p_c_on1*p_c_on2, fma(p_I_yy, p_k_s1 + p_k_s2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
         const double cse12 = (cse11*cse11);
-        const double cse13 = c_on1*k_s2;
-        const double cse14 = c_on2*k_s1;
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
         const double d3 = cse12*(cse13 + cse14);
-        const double cse15 = k_s1*k_s2;
+        const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double inv_d0 = 1.0 / d0;
         const double inv_d0_squared = inv_d0 * inv_d0;
         const double cse16 = cse11*cse15;
-        const double u0_0_0 = cse16*l_r;
-        const double cse17 = cse11*(fma(c_off1, k_s2, cse14));
-        const double u0_0_1 = cse17*l_r;
-        const double cse18 = I_yy*k_s1;
-        const double cse19 = c_off1*c_on2*cse11;
-        const double u0_0_2 = fma(cse19, l_r, cse18);
-        const double u0_0_3 = I_yy*c_off1;
-        const double u1_0_0 = cse16*l_f;
-        const double cse20 = cse11*(fma(c_off2, k_s1, cse13));
-        const double u1_0_1 = cse20*l_f;
-        const double cse21 = I_yy*k_s2;
-        const double cse22 = c_off2*c_on1*cse11;
-        const double u1_0_2 = fma(cse22, l_f, cse21);
-        const double u1_0_3 = I_yy*c_off2;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = cse11*p_c_off1*p_c_on2;
+        const double u0_0_2 = fma(cse19, p_l_r, cse18);
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = cse11*p_c_off2*p_c_on1;
+        const double u1_0_2 = fma(cse22, p_l_f, cse21);
+        const double u1_0_3 = p_I_yy*p_c_off2;
         /* heave -> heave_velocity */
         const double e0_0 = u0_0_0 + u1_0_0;
         const double e0_1 = u0_0_1 + u1_0_1;
@@ -672,14 +673,14 @@ const double inv_d0 = 1.0 / d0;
         results[19][i] = inside ? ((e4_0*e4_0)) * inv_d0_squared : NAN;
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
-        const double cse23 = l_f*m_s;
-        const double u0_1_2 = fma(-1, cse19, -cse23*k_s1);
-        const double u0_1_3 = -c_off1*cse23;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
+        const double u0_1_3 = -cse23*p_c_off1;
         const double u1_1_0 = cse16;
         const double u1_1_1 = cse20;
-        const double cse24 = l_r*m_s;
-        const double u1_1_2 = fma(cse24, k_s2, cse22);
-        const double u1_1_3 = c_off2*cse24;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = fma(cse24, p_k_s2, cse22);
+        const double u1_1_3 = cse24*p_c_off2;
         /* heave -> pitch_velocity */
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
@@ -697,16 +698,16 @@ const double inv_d0 = 1.0 / d0;
         results[21][i] = inside ? (fma(-2*e5_1, e5_3, (e5_2*e5_2))) * inv_d0_squared : NAN;
         results[22][i] = inside ? (fma(-2*e5_0, e5_2, (e5_1*e5_1))) * inv_d0_squared : NAN;
         results[23][i] = inside ? ((e5_0*e5_0)) * inv_d0_squared : NAN;
-        const double u0_2_0 = cse12*k_s2*(fma(-1, c_on1, c_off1));
-        const double cse25 = -c_on1*c_on2*(fma(-1, cse4, -cse9*l_f));
-        const double u0_2_1 = fma(cse10, c_off1*c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
+        const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
+        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
         const double cse26 = fma(-1, cse3, -cse6);
-        const double u0_2_2 = fma(I_yy, fma(-1, cse1, c_off1), fma(cse2, c_off1, cse26));
+        const double u0_2_2 = fma(cse2, p_c_off1, fma(p_I_yy, fma(-1, cse1, p_c_off1), cse26));
         const double cse27 = -cse0;
         const double u0_2_3 = cse27;
-        const double cse28 = fma(-cse23, l_r, I_yy);
-        const double u1_2_1 = cse28*k_s2;
-        const double u1_2_2 = c_off2*cse28;
+        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = cse28*p_c_off2;
         /* heave -> front_deflection */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1 + u1_2_1;
@@ -725,11 +726,11 @@ const double inv_d0 = 1.0 / d0;
         results[25][i] = inside ? (fma(-2*e6_1, e6_3, (e6_2*e6_2))) * inv_d0_squared : NAN;
         results[26][i] = inside ? (fma(-2*e6_0, e6_2, (e6_1*e6_1))) * inv_d0_squared : NAN;
         results[27][i] = inside ? ((e6_0*e6_0)) * inv_d0_squared : NAN;
-        const double u0_3_1 = cse28*k_s1;
-        const double u0_3_2 = c_off1*cse28;
-        const double u1_3_0 = cse12*k_s1*(fma(-1, c_on2, c_off2));
-        const double u1_3_1 = fma(cse10, c_off2*c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
-        const double u1_3_2 = fma(I_yy, fma(-1, cse1, c_off2), fma(cse5, c_off2, cse26));
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = cse28*p_c_off1;
+        const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
+        const double u1_3_2 = fma(cse5, p_c_off2, fma(p_I_yy, fma(-1, cse1, p_c_off2), cse26));
         const double u1_3_3 = cse27;
         /* heave -> rear_deflection */
         const double e3_0 = u1_3_0;

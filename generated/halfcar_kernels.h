@@ -19,6 +19,11 @@ const char *halfcar_manifest_json(void);
 /* A model's equations document: Markdown (latex = 0) or LaTeX; NULL if unknown. */
 const char *halfcar_document(const char *model, int latex);
 
+/* integral |N(jw)/D(jw)|^2 dw by Astrom's recursion (csrc/astrom.h), for
+ * D(s) = d[0] s^n + ... + d[n] and N(s) = e[0] + ... + e[n-1] s^(n-1):
+ * +inf where D is not Hurwitz, NaN where n is outside 1..32. */
+double halfcar_integral(int64_t n, const double *d, const double *e);
+
 int half_car_2dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
@@ -33,6 +38,24 @@ int quarter_car_1dof_mean_square(int64_t ndim, const int64_t *shape, const char 
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts);
 int quarter_car_1dof_coefficients(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
+
+int quarter_car_2dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
+int quarter_car_2dof_coefficients(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
+
+int half_car_4dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
+int half_car_4dof_coefficients(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts);

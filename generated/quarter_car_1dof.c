@@ -25,6 +25,7 @@
 #include "hc_common.h"
 #include "admissible.h"
 #include "hurwitz.h"
+#include "astrom.h"
 #include "result_store.h"
 
 /* Argument domains (admissible.h) and the magnitudes within which no
@@ -49,18 +50,18 @@ static void quarter_car_1dof_mean_square_plain(int64_t count, const double *cons
     double *restrict result_1 = results[1];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
-        const double m_s = arg_m_s[i];
-        const double k_s = arg_k_s[i];
-        const double c_on = arg_c_on[i];
-        const double c_off = arg_c_off[i];
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
-        const double d0 = m_s;
-        const double d1 = c_on;
-        const double d2 = k_s;
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const int computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
@@ -72,20 +73,20 @@ const double d[3] = { d0, d1, d2 };
         const double q0_0 = w2;
         const double q1_1 = w1;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
-        const double u0_0_0 = k_s;
-        const double u0_0_1 = c_off;
+        const double u0_0_0 = p_k_s;
+        const double u0_0_1 = p_c_off;
         /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
-result_0[i] = hc_checked(computable, fallback,
+        result_0[i] = hc_checked(computable, fallback,
             S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1))));
         /* deflection: numerators u<input>_1_<j> of each physical input */
-        const double u0_1_0 = c_off - c_on;
-        const double u0_1_1 = -m_s;
+        const double u0_1_0 = p_c_off - p_c_on;
+        const double u0_1_1 = -p_m_s;
         /* heave -> deflection: numerator e1_j (coefficient of s^j) */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
-result_1[i] = hc_checked(computable, fallback,
+        result_1[i] = hc_checked(computable, fallback,
             S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1))));
     }
 }
@@ -103,18 +104,18 @@ static void quarter_car_1dof_mean_square_fused(int64_t count, const double *cons
     double *restrict result_1 = results[1];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
-        const double m_s = arg_m_s[i];
-        const double k_s = arg_k_s[i];
-        const double c_on = arg_c_on[i];
-        const double c_off = arg_c_off[i];
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
-        const double d0 = m_s;
-        const double d1 = c_on;
-        const double d2 = k_s;
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const int computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
@@ -126,20 +127,20 @@ const double d[3] = { d0, d1, d2 };
         const double q0_0 = w2;
         const double q1_1 = w1;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
-        const double u0_0_0 = k_s;
-        const double u0_0_1 = c_off;
+        const double u0_0_0 = p_k_s;
+        const double u0_0_1 = p_c_off;
         /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
-result_0[i] = hc_checked(computable, fallback,
+        result_0[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1))));
         /* deflection: numerators u<input>_1_<j> of each physical input */
-        const double u0_1_0 = fma(-1, c_on, c_off);
-        const double u0_1_1 = -m_s;
+        const double u0_1_0 = fma(-1, p_c_on, p_c_off);
+        const double u0_1_1 = -p_m_s;
         /* heave -> deflection: numerator e1_j (coefficient of s^j) */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
-result_1[i] = hc_checked(computable, fallback,
+        result_1[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1))));
     }
 }
@@ -164,25 +165,25 @@ static void quarter_car_1dof_coefficients_plain(int64_t count, const double *con
     const double *restrict arg_c_off = args[3];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
-        const double m_s = arg_m_s[i];
-        const double k_s = arg_k_s[i];
-        const double c_on = arg_c_on[i];
-        const double c_off = arg_c_off[i];
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
         const int inside = admissible[i] != 0.0;
-        const double d0 = m_s;
-        const double d1 = c_on;
-        const double d2 = k_s;
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
 const double inv_d0 = 1.0 / d0;
         const double inv_d0_squared = inv_d0 * inv_d0;
-        const double u0_0_0 = k_s;
-        const double u0_0_1 = c_off;
+        const double u0_0_0 = p_k_s;
+        const double u0_0_1 = p_c_off;
         /* heave -> heave_velocity */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
         results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
-        const double u0_1_0 = c_off - c_on;
-        const double u0_1_1 = -m_s;
+        const double u0_1_0 = p_c_off - p_c_on;
+        const double u0_1_1 = -p_m_s;
         /* heave -> deflection */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
@@ -203,25 +204,25 @@ static void quarter_car_1dof_coefficients_fused(int64_t count, const double *con
     const double *restrict arg_c_off = args[3];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
-        const double m_s = arg_m_s[i];
-        const double k_s = arg_k_s[i];
-        const double c_on = arg_c_on[i];
-        const double c_off = arg_c_off[i];
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
         const int inside = admissible[i] != 0.0;
-        const double d0 = m_s;
-        const double d1 = c_on;
-        const double d2 = k_s;
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
 const double inv_d0 = 1.0 / d0;
         const double inv_d0_squared = inv_d0 * inv_d0;
-        const double u0_0_0 = k_s;
-        const double u0_0_1 = c_off;
+        const double u0_0_0 = p_k_s;
+        const double u0_0_1 = p_c_off;
         /* heave -> heave_velocity */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
         results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
-        const double u0_1_0 = fma(-1, c_on, c_off);
-        const double u0_1_1 = -m_s;
+        const double u0_1_0 = fma(-1, p_c_on, p_c_off);
+        const double u0_1_1 = -p_m_s;
         /* heave -> deflection */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;

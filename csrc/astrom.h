@@ -1,0 +1,168 @@
+/* Mean square of a strictly proper N(s)/D(s) under white noise, any order,
+ * by Astrom's recursion (Astrom, Introduction to Stochastic Control Theory,
+ * 1970, ch. 5): the Routh table of D with divisions, O(n^2).
+ *
+ *   integral over w of |N(jw)/D(jw)|^2 dw = pi * sum_k beta_k^2 / alpha_k
+ *
+ * with D(s) = d[0] s^n + ... + d[n] and N(s) = e[0] + e[1] s + ... + e[n-1] s^(n-1).
+ * Level k (k = n .. 1) holds A_k(s) = a_0 s^k + a_1 s^(k-1) + ... + a_k and
+ * B_k(s) = b_0 s^(k-1) + ... + b_(k-1); A_n = D, B_n = N.  Then
+ *   alpha_k = a_0 / a_1,  beta_k = b_0 / a_1,
+ *   A_(k-1): a'_i = a_(i+1) (i even),  a_(i+1) - alpha_k a_(i+2) (i odd)
+ *   B_(k-1): b'_i = b_(i+1) (i even),  b_(i+1) - beta_k a_(i+2) (i odd)
+ * (a Routh row step on A, and the part of B along A's odd part removed).
+ * D is Hurwitz exactly when every a_1 (the Routh pivots) is positive, given
+ * a_0 > 0; the sum is of positive terms, so nothing cancels in it.  The
+ * table of D is shared by every numerator: hc_routh_prepare builds it once
+ * per point, hc_routh_integral runs the B recursion of one numerator.
+ *
+ * Scaling: before the recursion D and N are rescaled, s = 2^m sigma with
+ * 2^m near (d[n]/d[0])^(1/n), and both divided by a power of two near d[0],
+ * so D's leading and trailing coefficients are near 1.  Powers of two are
+ * exact: the recursion then rounds exactly as it would unscaled, but no
+ * entry overflows or underflows whatever the units (a 10 t truck on stiff
+ * tyres, a 1:10 model).  The kernels' admissible magnitudes (admissible.h)
+ * keep every d and e inside 2^-330 .. 2^330, so every scale factor below is
+ * a normal double.
+ *
+ * n is a compile-time constant at every call: the loops unroll completely,
+ * the arrays become registers, and the block loops around the calls
+ * vectorise.  No branches: selects only.
+ */
+#ifndef HC_ASTROM_H
+#define HC_ASTROM_H
+
+#include <stdint.h>
+#include <string.h>
+
+#include "hc_common.h"
+
+/* The largest order the recursion takes (the ISO 2631 weightings add 8). */
+#define HC_ASTROM_MAX_ORDER 32
+
+#if defined(__GNUC__)
+#define HC_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define HC_ALWAYS_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__)
+#define HC_UNROLL _Pragma("GCC unroll 64")
+#elif defined(__clang__)
+#define HC_UNROLL _Pragma("clang loop unroll(full)")
+#else
+#define HC_UNROLL
+#endif
+
+/* What hc_routh_prepare found. */
+#define HC_ROUTH_STABLE 1   /* D Hurwitz: every pivot positive */
+#define HC_ROUTH_UNSTABLE 0 /* a pivot <= 0: not asymptotically stable */
+#define HC_ROUTH_BROKEN (-1) /* a pivot not a number: no verdict possible */
+
+typedef struct {
+    double time_scale;                        /* 2^m: the result's factor */
+    double weight[HC_ASTROM_MAX_ORDER];       /* 1 / alpha_k = a_1 / a_0, level n - k */
+    double inverse[HC_ASTROM_MAX_ORDER];      /* 1 / a_1, level n - k */
+    double odd[HC_ASTROM_MAX_ORDER][HC_ASTROM_MAX_ORDER / 2 + 1]; /* a_1, a_3, ... */
+    double numerator_scale[HC_ASTROM_MAX_ORDER]; /* factor of e[j] */
+} hc_routh;
+
+HC_ALWAYS_INLINE double hc_from_bits(uint64_t u)
+{
+    double x;
+    memcpy(&x, &u, sizeof x);
+    return x;
+}
+
+HC_ALWAYS_INLINE uint64_t hc_to_bits(double x)
+{
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+/* The unbiased binary exponent of a normal x, as a double (bit operations
+ * and one subtraction, which vectorise where a conversion would not). */
+HC_ALWAYS_INLINE double hc_binary_exponent(double x)
+{
+    const uint64_t biased = (hc_to_bits(x) >> 52) & 0x7ff;
+    return hc_from_bits(UINT64_C(0x4330000000000000) | biased) - (4503599627370496.0 + 1023.0);
+}
+
+/* 2^k for an integral double k in [-1022, 1023]. */
+HC_ALWAYS_INLINE double hc_power_of_two(double k)
+{
+    const double magic = 6755399441055744.0; /* 2^52 + 2^51: k + magic holds k in its low bits */
+    const uint64_t integer = hc_to_bits(k + magic) - hc_to_bits(magic);
+    return hc_from_bits((integer + 1023) << 52);
+}
+
+/* Build D's Routh table into r; HC_ROUTH_STABLE, _UNSTABLE or _BROKEN. */
+HC_ALWAYS_INLINE int hc_routh_prepare(const int n, const double *d, hc_routh *r)
+{
+    double a[HC_ASTROM_MAX_ORDER + 1] = {0.0};
+    const int leading = d[0] > 0.0, trailing = d[n] > 0.0;
+    const double first = hc_binary_exponent(leading ? d[0] : 1.0);
+    const double last = trailing ? hc_binary_exponent(d[n]) : first;
+    const double m = floor((last - first) / n + 0.5);
+    const double down = hc_power_of_two(-m), up = hc_power_of_two(m);
+    int stable = leading & trailing, broken = 0;
+    double factor = hc_power_of_two(-first);
+    HC_UNROLL
+    for (int k = 0; k <= n; k++) {
+        a[k] = d[k] * factor; /* d_k 2^(-first - m k) */
+        factor *= down;
+    }
+    factor = hc_power_of_two(-first) * hc_power_of_two(-m * n);
+    HC_UNROLL
+    for (int j = 0; j < n; j++) {
+        r->numerator_scale[j] = factor; /* 2^(-first + m (j - n)) */
+        factor *= up;
+    }
+    r->time_scale = up;
+    HC_UNROLL
+    for (int k = n; k >= 1; k--) {
+        const int level = n - k;
+        const double pivot = a[1];
+        const int number = fabs(pivot) < INFINITY;
+        broken |= stable & !number;
+        stable &= (pivot > 0.0) & number;
+        const double inverse = 1.0 / pivot, alpha = a[0] * inverse;
+        r->inverse[level] = inverse;
+        r->weight[level] = pivot / a[0];
+        HC_UNROLL
+        for (int t = 0; 2 * t + 1 <= k; t++)
+            r->odd[level][t] = a[2 * t + 1];
+        HC_UNROLL
+        for (int i = 0; i < k; i++) {
+            double next = 0.0;
+            if (i + 2 <= k)
+                next = a[i + 2];
+            a[i] = (i % 2 == 0) ? a[i + 1] : a[i + 1] - alpha * next;
+        }
+    }
+    return broken ? HC_ROUTH_BROKEN : stable;
+}
+
+/* pi * sum_k beta_k^2 / alpha_k for N with coefficients e[0..n-1] (of s^0..s^(n-1)),
+ * over the table r of hc_routh_prepare: integral |N(jw)/D(jw)|^2 dw where
+ * D is Hurwitz. */
+HC_ALWAYS_INLINE double hc_routh_integral(const int n, const hc_routh *r, const double *e)
+{
+    double b[HC_ASTROM_MAX_ORDER] = {0.0};
+    double total = 0.0;
+    HC_UNROLL
+    for (int i = 0; i < n; i++)
+        b[i] = e[n - 1 - i] * r->numerator_scale[n - 1 - i];
+    HC_UNROLL
+    for (int k = n; k >= 1; k--) {
+        const int level = n - k;
+        const double beta = b[0] * r->inverse[level];
+        total += beta * beta * r->weight[level];
+        HC_UNROLL
+        for (int i = 0; i + 1 < k; i++)
+            b[i] = (i % 2 == 1) ? b[i + 1] - beta * r->odd[level][(i + 1) / 2] : b[i + 1];
+    }
+    return HC_PI * r->time_scale * total;
+}
+
+#endif

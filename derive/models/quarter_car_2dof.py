@@ -1,0 +1,86 @@
+"""Quarter-car 2-DOF model: body and wheel on a suspension and a tyre, linear skyhook damper.
+
+As ``MODELS-RIDE.md`` fixes it: states body velocity, suspension deflection,
+wheel velocity and tyre deflection, driven by the road's vertical velocity
+under the tyre.  The damper law is the half car's (``MODEL.md``): ``c_off``
+on the relative velocity plus ``c_on - c_off`` on the body's absolute
+velocity; passive is ``c_on = c_off``.  The default body mass is the front
+axle's share of Table 2's sprung mass, ``730 kg * l_r / (l_f + l_r)``; the
+tyre stiffness is the seed's ``k_t`` behind its ``r_k``.
+"""
+
+from derive.declaration import (
+    Case,
+    InputType,
+    Model,
+    Output,
+    Parameter,
+    PhysicalInput,
+    State,
+)
+from derive.models.half_car_2dof import MODEL as _HALF_CAR
+
+MODEL = Model(
+    name="quarter_car_2dof",
+    title="Quarter-car 2-DOF model on a tyre, linearised semi-active suspension",
+    source="MODELS-RIDE.md: the corner of Ihsan et al. (2009)'s half car with a wheel and a tyre",
+    order=4,
+    parameters=(
+        Parameter(
+            "m_s",
+            "m_s",
+            "kg",
+            "sprung mass on the corner (default: front axle share of Table 2)",
+            467.73,
+            "positive",
+        ),
+        Parameter("m_u", "m_u", "kg", "unsprung (wheel) mass", 40.0, "positive"),
+        Parameter("k_s", "k_s", "N/m", "suspension stiffness", 17500.0),
+        Parameter("k_t", "k_t", "N/m", "tyre stiffness", 175000.0),
+        Parameter("c_on", r"c_{\mathrm{on}}", "N s/m", "skyhook on-state damping (passive: c_s)"),
+        Parameter(
+            "c_off", r"c_{\mathrm{off}}", "N s/m", "off-state (relative) damping (passive: c_s)"
+        ),
+    ),
+    states=(
+        State("x1", "x_1", "m/s", "sprung mass vertical velocity"),
+        State("x2", "x_2", "m", "suspension deflection"),
+        State("x3", "x_3", "m/s", "unsprung (wheel) vertical velocity"),
+        State("x4", "x_4", "m", "tyre deflection"),
+    ),
+    inputs=(
+        PhysicalInput("v_in", r"v_{\mathrm{in}}", "m/s", "road vertical velocity under the tyre"),
+    ),
+    input_types=(InputType("road", "the road's vertical velocity under the tyre", {"v_in": 1}),),
+    outputs=(
+        Output("body_velocity", "x1", "x_1", "m/s", "sprung mass vertical velocity"),
+        Output(
+            "body_acceleration",
+            "dot(x1)",
+            r"\dot{x}_1",
+            "m/s^2",
+            "sprung mass vertical acceleration",
+        ),
+        Output("suspension_deflection", "x2", "x_2", "m", "suspension deflection"),
+        Output("tyre_load", "k_t*x4", "F_t", "N", "dynamic tyre force"),
+    ),
+    definitions={
+        # Suspension force on the body, positive down (MODELS-RIDE.md).
+        "F": "k_s*x2 + c_on*x1 - c_off*x3",
+    },
+    equations=(
+        "m_s*dot(x1) = -F",
+        "dot(x2) = x1 - x3",
+        "m_u*dot(x3) = F - k_t*x4",
+        "dot(x4) = x3 - v_in",
+    ),
+    # The half car's damping cases, front values, for the single corner.
+    cases=tuple(
+        Case(
+            case.name,
+            case.description,
+            {"c_on": case.values["c_on1"], "c_off": case.values["c_off1"]},
+        )
+        for case in _HALF_CAR.cases
+    ),
+)
