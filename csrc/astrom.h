@@ -23,7 +23,7 @@
  * entry overflows or underflows whatever the units (a 10 t truck on stiff
  * tyres, a 1:10 model).  The kernels' admissible magnitudes (admissible.h)
  * keep every d and e inside 2^-330 .. 2^330, so every scale factor below is
- * a normal double.
+ * a normal double (|first| <= 330, |m k| <= 660 + n).
  *
  * n is a compile-time constant at every call: the loops unroll completely,
  * the arrays become registers, and the block loops around the calls
@@ -88,6 +88,14 @@ HC_ALWAYS_INLINE double hc_binary_exponent(double x)
     return hc_from_bits(UINT64_C(0x4330000000000000) | biased) - (4503599627370496.0 + 1023.0);
 }
 
+/* x rounded to an integer (|x| < 2^51, round-to-nearest mode): additions
+ * only, since floor() does not vectorise here. */
+HC_ALWAYS_INLINE double hc_round(double x)
+{
+    const double magic = 6755399441055744.0; /* 2^52 + 2^51 */
+    return (x + magic) - magic;
+}
+
 /* 2^k for an integral double k in [-1022, 1023]. */
 HC_ALWAYS_INLINE double hc_power_of_two(double k)
 {
@@ -100,10 +108,14 @@ HC_ALWAYS_INLINE double hc_power_of_two(double k)
 HC_ALWAYS_INLINE int hc_routh_prepare(const int n, const double *d, hc_routh *r)
 {
     double a[HC_ASTROM_MAX_ORDER + 1] = {0.0};
+    /* No selects between doubles here: they would become branches on a
+     * comparison that "could trap", which stops the vectoriser.  Where d[0]
+     * or d[n] is not positive the scale factors may be garbage, but then the
+     * verdict is "not Hurwitz" whatever the table holds. */
     const int leading = d[0] > 0.0, trailing = d[n] > 0.0;
-    const double first = hc_binary_exponent(leading ? d[0] : 1.0);
-    const double last = trailing ? hc_binary_exponent(d[n]) : first;
-    const double m = floor((last - first) / n + 0.5);
+    const double first = hc_binary_exponent(d[0]);
+    const double last = hc_binary_exponent(d[n]);
+    const double m = hc_round((last - first) / n);
     const double down = hc_power_of_two(-m), up = hc_power_of_two(m);
     int stable = leading & trailing, broken = 0;
     double factor = hc_power_of_two(-first);
@@ -140,7 +152,7 @@ HC_ALWAYS_INLINE int hc_routh_prepare(const int n, const double *d, hc_routh *r)
             a[i] = (i % 2 == 0) ? a[i + 1] : a[i + 1] - alpha * next;
         }
     }
-    return broken ? HC_ROUTH_BROKEN : stable;
+    return stable - broken; /* broken clears stable: 1, 0 or -1, with no branch */
 }
 
 /* pi * sum_k beta_k^2 / alpha_k for N with coefficients e[0..n-1] (of s^0..s^(n-1)),

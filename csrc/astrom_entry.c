@@ -7,14 +7,25 @@
 
 double halfcar_integral(int64_t n, const double *d, const double *e);
 
+/* The kernels' bound on every coefficient (magnitude.py, ASTROM_EXPONENT). */
+static int hc_representable(double x)
+{
+    const double a = fabs(x);
+    return x == 0.0 || (a >= 0x1p-330 && a <= 0x1p330);
+}
+
 /* integral |N(jw)/D(jw)|^2 dw; +inf where D is not Hurwitz, NaN where n is
- * out of range or a pivot is not a number. */
+ * out of range, a coefficient is outside 2^-330 .. 2^330 (and not 0), or a
+ * pivot is not a number. */
 double halfcar_integral(int64_t n, const double *d, const double *e)
 {
     hc_routh r;
     int status;
     if (n < 1 || n > HC_ASTROM_MAX_ORDER)
         return NAN;
+    for (int64_t k = 0; k <= n; k++)
+        if (!hc_representable(d[k]) || (k < n && !hc_representable(e[k])))
+            return NAN;
     status = hc_routh_prepare((int)n, d, &r);
     if (status == HC_ROUTH_BROKEN)
         return NAN;

@@ -221,7 +221,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         hc_routh routh;
         const int status = hc_routh_prepare(8, d, &routh);
         const int computable = inside & (status == HC_ROUTH_STABLE);
-        const double fallback = inside & (status != HC_ROUTH_BROKEN) ? INFINITY : NAN;
+        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse90 = cse86*p_l_r;
         const double cse91 = cse89*cse90;
@@ -749,7 +749,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         hc_routh routh;
         const int status = hc_routh_prepare(8, d, &routh);
         const int computable = inside & (status == HC_ROUTH_STABLE);
-        const double fallback = inside & (status != HC_ROUTH_BROKEN) ? INFINITY : NAN;
+        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse90 = cse86*p_l_r;
         const double cse91 = cse89*cse90;
