@@ -7,8 +7,20 @@ import pytest
 from reference_models import TABLE2
 
 import halfcar
+from derive.declaration import Model
+from derive.derivation import DerivedModel, derive_model
 
-__all__ = ["TABLE2", "PAPER_DAMPING", "half_car"]
+__all__ = ["TABLE2", "PAPER_DAMPING", "derived_model", "half_car"]
+
+_DERIVED: dict[str, DerivedModel] = {}
+
+
+def derived_model(declaration: Model) -> DerivedModel:
+    """``derive_model(declaration)``, derived once per test session (order 8 takes seconds)."""
+    key = declaration.definition_hash()
+    if key not in _DERIVED:
+        _DERIVED[key] = derive_model(declaration)
+    return _DERIVED[key]
 
 # The paper's damping cases (Section 2), typed in: passive c_s, and
 # semi-active c_on = 2.2 c_s, c_off = 0.2 c_s, the same front and rear.

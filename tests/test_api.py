@@ -9,15 +9,46 @@ import numpy as np
 import pytest
 from conftest import TABLE2, half_car
 from reference_models import half_car_matrices, random_half_cars
+from reference_ride import (
+    HALF_CAR_4DOF,
+    HALF_CAR_4DOF_OUTPUTS,
+    QUARTER_CAR_2DOF,
+    QUARTER_CAR_2DOF_OUTPUTS,
+)
 
 import halfcar
+from derive.models import MODELS
 
 TYPICAL = half_car("passive_typical")
 DAMPING = {k: TYPICAL[k] for k in ("c_on1", "c_off1", "c_on2", "c_off2")}
 
 
+def test_every_declared_model_is_compiled_in_order() -> None:
+    assert halfcar.models() == tuple(declaration.name for declaration in MODELS)
+    assert {"half_car_2dof", "quarter_car_1dof", "quarter_car_2dof", "half_car_4dof"} <= set(
+        halfcar.models()
+    )
+
+
+def test_ride_models_metadata() -> None:
+    # MODELS-RIDE.md, typed in: orders, inputs, outputs and defaults.
+    quarter = halfcar.model("quarter_car_2dof")
+    assert quarter.order == 4 and quarter.input_names == ("road",)
+    assert quarter.output_names == QUARTER_CAR_2DOF_OUTPUTS
+    assert quarter.defaults == QUARTER_CAR_2DOF
+    half = halfcar.model("half_car_4dof")
+    assert half.order == 8 and half.input_names == ("heave", "pitch")
+    assert half.output_names == HALF_CAR_4DOF_OUTPUTS
+    assert half.defaults == HALF_CAR_4DOF
+    units = {y.name: y.unit for y in half.outputs}
+    assert units["heave_acceleration"] == "m/s^2" and units["front_tyre_load"] == "N"
+    for m in (quarter, half):
+        assert [p.name for p in m.parameters if p.required] == [
+            n for n in m.parameter_names if n.startswith("c_")
+        ]
+
+
 def test_models_and_metadata(half_car_model: halfcar.Model) -> None:
-    assert halfcar.models() == ("half_car_2dof", "quarter_car_1dof")
     m = half_car_model
     assert m.order == 4
     assert m.parameter_names == (

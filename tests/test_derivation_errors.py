@@ -8,7 +8,7 @@ import pytest
 
 from derive.declaration import Output
 from derive.derivation import derive_model
-from derive.models import HALF_CAR_2DOF, QUARTER_CAR_1DOF
+from derive.models import HALF_CAR_2DOF, QUARTER_CAR_1DOF, QUARTER_CAR_2DOF
 from derive.state_space import ModelError
 
 
@@ -36,10 +36,35 @@ def test_output_with_feedthrough_is_not_strictly_proper() -> None:
     )
     with pytest.raises(
         ModelError,
-        match=r"'quarter_car_1dof', output relative_velocity: "
-        r"not strictly proper",
+        match=r"'quarter_car_1dof', output relative_velocity: feed-through from the input "
+        r"v_in .*mean square is infinite",
     ):
         derive_model(replace(QUARTER_CAR_1DOF, outputs=outputs))
+
+
+def test_acceleration_with_feedthrough_is_refused() -> None:
+    # The seed's dampers feed v_in straight into the body force (MODEL.md):
+    # its body acceleration under white velocity input has no finite mean square.
+    outputs = HALF_CAR_2DOF.outputs + (
+        Output("heave_acceleration", "dot(x1)", r"\dot{x}_1", "m/s^2", "acceleration"),
+    )
+    with pytest.raises(
+        ModelError,
+        match=r"'half_car_2dof', output heave_acceleration: feed-through from the input "
+        r"v_in1, v_in2 .*\|H\(jw\)\|\^2 tends to a nonzero constant.*infinite",
+    ):
+        derive_model(replace(HALF_CAR_2DOF, outputs=outputs))
+
+
+def test_acceleration_without_feedthrough_is_its_state_row() -> None:
+    outputs = QUARTER_CAR_1DOF.outputs + (
+        Output("relative_deflection_rate", "dot(x2)", "r", "m/s", "dx2/dt = x1 - v_in"),
+    )
+    with pytest.raises(ModelError, match="relative_deflection_rate: feed-through"):
+        derive_model(replace(QUARTER_CAR_1DOF, outputs=outputs))
+    derived = derive_model(QUARTER_CAR_2DOF)
+    ss = derived.state_space
+    assert ss.C["body_acceleration"] == ss.A[0, :]
 
 
 def test_declared_order_differs_from_the_equations() -> None:
@@ -59,9 +84,19 @@ def test_equations_that_cannot_be_solved_for_derivatives() -> None:
         derive_model(replace(QUARTER_CAR_1DOF, equations=equations))
 
 
-def test_parameter_named_like_a_c_keyword() -> None:
+@pytest.mark.parametrize("keyword", ["out", "threads", "errors", "input", "output", "model", "S0"])
+def test_parameter_named_like_an_api_keyword(keyword: str) -> None:
     parameters = tuple(
-        replace(p, name="double") if p.name == "k_s" else p for p in QUARTER_CAR_1DOF.parameters
+        replace(p, name=keyword) if p.name == "k_s" else p for p in QUARTER_CAR_1DOF.parameters
     )
-    with pytest.raises(ModelError, match="reserved"):
-        derive_model(replace(QUARTER_CAR_1DOF, parameters=parameters))
+    equations = tuple(e.replace("k_s", keyword) for e in QUARTER_CAR_1DOF.equations)
+    definitions = {k: v.replace("k_s", keyword) for k, v in QUARTER_CAR_1DOF.definitions.items()}
+    model = replace(
+        QUARTER_CAR_1DOF, parameters=parameters, equations=equations, definitions=definitions
+    )
+    with pytest.raises(
+        ModelError,
+        match=rf"parameter '{keyword}': collides with the keyword argument {keyword}= of "
+        r"halfcar.mean_square",
+    ):
+        derive_model(model)

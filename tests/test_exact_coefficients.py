@@ -12,7 +12,7 @@ import sympy as sp
 
 import halfcar
 from derive import spectral
-from derive.derivation import derive_model
+from conftest import derived_model
 from derive.models import MODELS
 
 # Parameter values near Table 2's, each an exact binary fraction.
@@ -30,6 +30,12 @@ DYADIC = {
     "k_s": sp.Rational(17500),
     "c_on": sp.Rational(8625, 4),
     "c_off": sp.Rational(785, 4),
+    "m_u": sp.Rational(321, 8),
+    "k_t": sp.Rational(175001),
+    "m_u1": sp.Rational(321, 8),
+    "m_u2": sp.Rational(645, 16),
+    "k_t1": sp.Rational(175001),
+    "k_t2": sp.Rational(349999, 2),
 }
 
 
@@ -44,7 +50,7 @@ def _exact_points(derived):
 
 @pytest.mark.parametrize("declaration", MODELS, ids=lambda m: m.name)
 def test_coefficients_equal_exact_values(declaration) -> None:
-    derived = derive_model(declaration)
+    derived = derived_model(declaration)
     for subs, floats in _exact_points(derived):
         b_exact = np.array([float(e.subs(subs)) for e in derived.transfer.b])
         for input_type, output in derived.pairs:
@@ -55,13 +61,21 @@ def test_coefficients_equal_exact_values(declaration) -> None:
             np.testing.assert_allclose(b, b_exact, rtol=1e-13, atol=0)
 
 
+def _exact_integral(derived, pair, subs) -> sp.Expr:
+    """The closed form (order <= 4), or Astrom's recursion in exact rational arithmetic."""
+    if derived.closed_form:
+        return derived.integral(pair).subs(subs)
+    d = [coef.subs(subs) for coef in derived.transfer.d]
+    return spectral.astrom_integral(d, [coef.subs(subs) for coef in derived.transfer.e[pair]])
+
+
 @pytest.mark.parametrize("declaration", MODELS, ids=lambda m: m.name)
 def test_mean_squares_equal_exact_values(declaration) -> None:
-    derived = derive_model(declaration)
+    derived = derived_model(declaration)
     for subs, floats in _exact_points(derived):
         computed = halfcar.mean_square(declaration.name, S0=0.5, **floats)
         for k, pair in enumerate(derived.pairs):
-            exact = sp.Rational(1, 2) * derived.integral(pair).subs(subs)
+            exact = sp.Rational(1, 2) * _exact_integral(derived, pair, subs)
             i, j = divmod(k, len(declaration.outputs))
             assert computed[i, j] == pytest.approx(float(sp.N(exact, 30)), rel=1e-13)
 
