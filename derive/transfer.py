@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import sympy as sp
+from sympy.polys.matrices import DomainMatrix
 
 from derive.declaration import Model
 from derive.state_space import ModelError, StateSpace
@@ -49,38 +50,63 @@ class TransferFunctions:
 
 
 def transfer_functions(model: Model, ss: StateSpace) -> TransferFunctions:
-    """Derive ``b`` and every numerator ``c`` of ``model`` from its state space."""
+    """Derive ``b`` and every numerator ``c`` of ``model`` from its state space.
+
+    The arithmetic runs in SymPy's field of rational functions of the
+    parameters (``DomainMatrix`` over ``QQ(parameters)``), whose sparse
+    polynomials keep every entry cancelled as it goes: an order-8 model takes
+    about a second, where general expressions and ``cancel`` took a minute.
+    """
     n = ss.A.shape[0]
-    s = sp.Symbol("s")
-    poly = ss.A.charpoly(s)
-    if poly.degree() != model.order:
+    field = sp.QQ.frac_field(*ss.parameters)
+
+    def in_field(matrix: sp.Matrix) -> DomainMatrix:
+        return DomainMatrix.from_Matrix(matrix).convert_to(field)
+
+    A = in_field(ss.A)
+    poly = A.charpoly()
+    if len(poly) - 1 != model.order:
         raise ModelError(
-            model, "order", f"declared {model.order}, but det(sI - A) has degree {poly.degree()}"
+            model, "order", f"declared {model.order}, but det(sI - A) has degree {len(poly) - 1}"
         )
-    b = tuple(sp.cancel(coef) for coef in poly.all_coeffs()[1:])
-    R = [sp.eye(n)]
+    b = list(poly[1:])
+    identity = DomainMatrix.eye(n, field)
+    R = [identity]
     for k in range(1, n):
-        R.append((ss.A * R[-1] + b[k - 1] * sp.eye(n)).applyfunc(sp.expand))
+        R.append(A * R[-1] + identity * b[k - 1])
+    outputs = {out.name: in_field(ss.C[out.name]) for out in model.outputs}
+    c_physical = {}
+    for u in model.inputs:
+        column = in_field(ss.B_physical[u.name])
+        responses = [R[n - 1 - j] * column for j in range(n)]
+        for out in model.outputs:
+            row = outputs[out.name]
+            c_physical[(u.name, out.name)] = [(row * r)[0, 0].element for r in responses]
     c = {}
     for kind in model.input_types:
         for out in model.outputs:
-            Cy, Bt = ss.C[out.name], ss.B[kind.name]
-            numerator = [sp.cancel((Cy * R[n - 1 - j] * Bt)[0, 0]) for j in range(n)]
-            if all(coef == 0 for coef in numerator):
+            numerator = [field.zero] * n
+            for u_name, weight in kind.pattern.items():
+                for j in range(n):
+                    numerator[j] += c_physical[(u_name, out.name)][j] * weight
+            if all(not coef for coef in numerator):
                 raise ModelError(
                     model, f"output {out.name}", f"identically zero response to input {kind.name}"
                 )
-            c[(kind.name, out.name)] = tuple(numerator)
-    c_physical = {
-        (u.name, out.name): tuple(
-            sp.cancel((ss.C[out.name] * R[n - 1 - j] * ss.B_physical[u.name])[0, 0])
-            for j in range(n)
-        )
-        for u in model.inputs
-        for out in model.outputs
-    }
+            c[(kind.name, out.name)] = numerator
     d, e, e_physical = _polynomial_form(model, b, c, c_physical)
-    return TransferFunctions(b=b, c=c, d=d, e=e, e_physical=e_physical)
+    return TransferFunctions(
+        b=tuple(_expr(coef) for coef in b),
+        c={key: tuple(_expr(coef) for coef in coefs) for key, coefs in c.items()},
+        d=d,
+        e=e,
+        e_physical=e_physical,
+    )
+
+
+def _expr(element) -> sp.Expr:
+    """A rational function of the parameters as a SymPy expression, numerator over denominator."""
+    return element.numer.as_expr() / element.denom.as_expr()
 
 
 def _polynomial_form(model: Model, b, c, c_physical) -> tuple[tuple, dict, dict]:
@@ -90,22 +116,27 @@ def _polynomial_form(model: Model, b, c, c_physical) -> tuple[tuple, dict, dict]
     must be a product of positive-domain parameters and a positive number.
     """
     everything = list(b) + [coef for coefs in (*c.values(), *c_physical.values()) for coef in coefs]
-    common = sp.lcm_list([sp.fraction(sp.cancel(expr))[1] for expr in everything])
+    common = everything[0].denom
+    for coef in everything[1:]:
+        common = common.lcm(coef.denom)
+    common_expr = common.as_expr()
     positive = {sp.Symbol(p.name, real=True) for p in model.parameters if p.domain == "positive"}
-    for factor in sp.Mul.make_args(sp.factor(common)):
+    for factor in sp.Mul.make_args(sp.factor(common_expr)):
         base = factor.base if factor.is_Pow else factor
         if not ((base.is_Number and base > 0) or base in positive):
             raise ModelError(
                 model,
                 "denominator",
-                f"the common denominator {common} is not a product of positive-domain parameters",
+                f"the common denominator {common_expr} is not a product of "
+                "positive-domain parameters",
             )
-    d = (sp.expand(common), *(sp.expand(sp.cancel(coef * common)) for coef in b))
 
-    def scaled(numerators: dict) -> dict:
-        return {
-            key: tuple(sp.expand(sp.cancel(coef * common)) for coef in coefs)
-            for key, coefs in numerators.items()
-        }
+    def scaled(coef) -> sp.Expr:
+        return (coef.numer * common.exquo(coef.denom)).as_expr()
 
-    return d, scaled(c), scaled(c_physical)
+    d = (common_expr, *(scaled(coef) for coef in b))
+
+    def scaled_all(numerators: dict) -> dict:
+        return {key: tuple(scaled(coef) for coef in coefs) for key, coefs in numerators.items()}
+
+    return d, scaled_all(c), scaled_all(c_physical)
