@@ -68,16 +68,41 @@ def _terms(expr: sp.Expr) -> list[sp.Expr]:
     return list(sp.Add.make_args(expr)) if expr.is_Add else [expr]
 
 
-def _signed(terms: list[sp.Expr], names: dict) -> list[str]:
+def _signed(terms: list[sp.Expr], names: dict, width: int = LINE_WIDTH) -> list[str]:
+    """Each term as a signed piece; a term too wide for a line is opened up (:func:`_opened`)."""
     out = []
     for k, term in enumerate(terms):
         negative = term.could_extract_minus_sign()
-        body = sp.latex(-term if negative else term, symbol_names=names)
+        positive = -term if negative else term
+        sign = "-" if negative else ("+" if k else "")
+        body = sp.latex(positive, symbol_names=names)
         if term.is_Add:
             body = f"\\left({body}\\right)"
-        sign = "-" if negative else ("+" if k else "")
+        if _visible_width(body) > width and positive.is_Mul:
+            opened = _opened(positive, names, width)
+            if opened:
+                opened[0] = f"{sign} {opened[0]}".strip()
+                out.extend(opened)
+                continue
         out.append(f"{sign} {body}".strip())
     return out
+
+
+def _opened(product: sp.Mul, names: dict, width: int) -> list[str] | None:
+    """A wide product ``factors * (sum)`` as pieces ``factors \\Big(``, the sum's terms,
+    ``\\Big)``, so the sum can break across lines (``\\left`` cannot); None if no sum."""
+    sums = [f for f in product.args if f.is_Add]
+    if not sums:
+        return None
+    widest = max(sums, key=lambda f: len(sp.latex(f, symbol_names=names)))
+    rest = sp.Mul(*[f for f in product.args if f is not widest])
+    lead = "" if rest == 1 else sp.latex(rest, symbol_names=names)
+    if rest.is_Add:
+        lead = f"\\left({lead}\\right)"
+    pieces = _signed(_terms(widest), names, width)
+    pieces[0] = f"{lead} \\Big( {pieces[0]}".strip()
+    pieces[-1] += " \\Big)"
+    return pieces
 
 
 def _pack(pieces: list[str], width: int) -> list[str]:
@@ -223,7 +248,7 @@ def document(derived: DerivedModel) -> Document:
         outputs.append(
             Equation(
                 f"y_{{\\text{{{out.name.replace('_', ' ')}}}}}",
-                (sp.latex(value, symbol_names=names),),
+                break_lines(value, names),
                 value,
             )
         )
