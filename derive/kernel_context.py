@@ -139,7 +139,10 @@ def model_context(derived: DerivedModel) -> dict:
     model, n = derived.model, derived.order
     prefixed = _prefixed(derived)
     groups: list[list[tuple[str, sp.Expr]]] = [
-        [(_d_name(k), cheapest_form(coef).xreplace(prefixed)) for k, coef in enumerate(derived.transfer.d)]
+        [
+            (_d_name(k), cheapest_form(coef).xreplace(prefixed))
+            for k, coef in enumerate(derived.transfer.d)
+        ]
     ]
     for y, out in enumerate(model.outputs):
         groups.append(

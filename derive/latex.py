@@ -341,8 +341,7 @@ def _mean_square_section(n: int) -> Section:
     if not spectral.closed_form(n):
         return Section(
             "Mean square",
-            text
-            + f"At order {n} the kernels run Astrom's recursion (Astrom 1970, ch. 5) on the "
+            text + f"At order {n} the kernels run Astrom's recursion (Astrom 1970, ch. 5) on the "
             "coefficients above, rather than a closed form of the Hurwitz-determinant kind "
             "(paper Eq. 16 is its order-4 case). "
             + _ASTROM_STEPS.replace("{n}", str(n)).replace("{n-1}", str(n - 1)),

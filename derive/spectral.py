@@ -10,8 +10,9 @@ For ``n = 4`` that is paper Eq. 16, which the kernels of order <= 4 evaluate
 as a closed form (:data:`CLOSED_FORM_MAX_ORDER`).  Beyond that the kernels run
 Astrom's recursion (``csrc/astrom.h``, :func:`astrom_integral` here), O(n^2)
 per point with divisions, and nothing of order n is formed symbolically.  For
-any ``n`` the integral is also the ratio of two Hurwitz determinants: ``Q`` is the determinant of the Hurwitz matrix of ``D``
-and ``P`` the same determinant with its first row replaced by
+any ``n`` the integral is also the ratio of two Hurwitz determinants: ``Q`` is
+the determinant of the Hurwitz matrix of ``D`` and ``P`` the same determinant
+with its first row replaced by
 ``(a_1, -a_2, a_3, -a_4, ...)`` (the alternating signs come from ``w^2 = -s^2``).
 Everything here works on generic symbols ``a_i``, ``b_i``; models substitute
 their own.
@@ -51,8 +52,9 @@ def astrom_integral(d: list, e: list):
         total += beta * beta / alpha
         padded = [*a, 0]
         b = [b[i + 1] - beta * padded[i + 2] if i % 2 else b[i + 1] for i in range(k - 1)]
-        a = [padded[i + 1] if i % 2 == 0 else padded[i + 1] - alpha * padded[i + 2]
-             for i in range(k)]
+        a = [
+            padded[i + 1] if i % 2 == 0 else padded[i + 1] - alpha * padded[i + 2] for i in range(k)
+        ]
     return sp.pi * total
 
 

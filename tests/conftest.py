@@ -22,6 +22,7 @@ def derived_model(declaration: Model) -> DerivedModel:
         _DERIVED[key] = derive_model(declaration)
     return _DERIVED[key]
 
+
 # The paper's damping cases (Section 2), typed in: passive c_s, and
 # semi-active c_on = 2.2 c_s, c_off = 0.2 c_s, the same front and rear.
 PAPER_DAMPING = {

@@ -9,10 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import sympy as sp
+from conftest import derived_model
 
 import halfcar
 from derive import spectral
-from conftest import derived_model
 from derive.models import MODELS
 
 # Parameter values near Table 2's, each an exact binary fraction.

@@ -8,7 +8,7 @@ tyre.  Damper law as in ``MODEL.md`` (linear skyhook; passive is
 ``c_on = c_off``).  With rigid, massless wheels it tends to ``half_car_2dof``.
 """
 
-from derive.declaration import InputType, Model, Output, Parameter, PhysicalInput, State
+from derive.declaration import Model, Output, Parameter, PhysicalInput, State
 from derive.models.half_car_2dof import MODEL as _HALF_CAR
 
 _BODY = {p.name: p for p in _HALF_CAR.parameters}
