@@ -12,6 +12,8 @@ monic ``a``/``b`` of paper Eq. 7 are recovered by dividing by ``d_0``.
 
 from __future__ import annotations
 
+import re
+
 import sympy as sp
 
 from derive import spectral
@@ -120,6 +122,20 @@ def _magnitude(derived: DerivedModel) -> dict:
     return {"degree": bounds.degree, "low": bounds.low.hex(), "high": bounds.high.hex()}
 
 
+def result_layout(derived: DerivedModel) -> dict:
+    """Where each kernel puts each result of a point: the contract the runtime reads.
+
+    ``mean_square``: result ``k`` is the mean square of pair ``pairs[k]``.
+    ``coefficients``: ``a_1..a_n`` of pair ``k`` start at result ``a[k]``,
+    ``b_1..b_n`` at result ``b`` (templates/model_kernel.c.j2 writes them so).
+    """
+    n, pairs = derived.order, derived.pairs
+    return {
+        "mean_square": [list(pair) for pair in pairs],
+        "coefficients": {"a": [k * n for k in range(len(pairs))], "b": len(pairs) * n, "n": n},
+    }
+
+
 def _prefixed(derived: DerivedModel) -> dict[sp.Symbol, sp.Symbol]:
     """Each parameter symbol -> the symbol of its C name, ``p_<name>``."""
     return {s: sp.Symbol(C_PARAMETER_PREFIX + str(s)) for s in derived.state_space.parameters}
@@ -200,8 +216,14 @@ def model_context(derived: DerivedModel) -> dict:
         "outputs": outputs,
         "denominator_code": denominator_code,
         "magnitude": _magnitude(derived),
+        "layout": result_layout(derived),
     }
     if derived.closed_form:
         context["formulas"] = order_formulas(n)
-        context["quadratic"] = quadratic_coefficients(n)
+        # Only the q_ij some pair's numerator uses (an e_j identically zero in
+        # every pair leaves its q unused, which the compiler would warn of).
+        used = " ".join(p["weighted_sum"]["plain"] for out in outputs for p in out["pairs"])
+        context["quadratic"] = [
+            q for q in quadratic_coefficients(n) if re.search(rf"\b{q['name']}\b", used)
+        ]
     return context

@@ -14,7 +14,7 @@ from pathlib import Path
 import jinja2
 
 from derive.derivation import DerivedModel
-from derive.kernel_context import model_context
+from derive.kernel_context import model_context, result_layout
 from derive.latex import document
 from derive.magnitude import magnitude_range
 
@@ -100,6 +100,8 @@ def manifest_models(derived: list[DerivedModel]) -> dict:
             "mean_square": f"{d.model.name}_mean_square",
             "coefficients": f"{d.model.name}_coefficients",
         }
+        entry["route"] = "closed form (paper Eq. 16)" if d.closed_form else "Astrom's recursion"
+        entry["layout"] = result_layout(d)
         entries[d.model.name] = entry
     return entries
 

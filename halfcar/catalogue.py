@@ -93,6 +93,10 @@ class Model:
         ``(low, high)``: nonzero parameter magnitudes outside it give NaN,
         since the kernels could not rule out overflow or underflow
         (:mod:`halfcar.problems`).
+    kernels, pairs, coefficient_layout
+        The manifest's contract with the compiled kernels: their names, the
+        (input type, output) of each mean-square result, and where the
+        coefficient kernel writes each pair's ``a`` and the shared ``b``.
     """
 
     name: str
@@ -106,6 +110,13 @@ class Model:
     equations: tuple[str, ...]
     definition_hash: str
     magnitude_range: tuple[float, float]
+    kernels: dict[str, str]
+    pairs: tuple[tuple[str, str], ...]
+    coefficient_layout: dict
+
+    def pair_index(self, input_name: str, output_name: str) -> int:
+        """The kernels' result index of (input type, output), from the manifest's layout."""
+        return self.pairs.index((input_name, output_name))
 
     @property
     def parameter_names(self) -> tuple[str, ...]:
@@ -178,6 +189,9 @@ def _build(name: str, entry: dict) -> Model:
         equations=tuple(entry["equations"]),
         definition_hash=entry["definition_hash"],
         magnitude_range=(entry["magnitude_range"]["low"], entry["magnitude_range"]["high"]),
+        kernels=dict(entry["kernels"]),
+        pairs=tuple((t, y) for t, y in entry["layout"]["mean_square"]),
+        coefficient_layout=dict(entry["layout"]["coefficients"]),
     )
 
 

@@ -41,11 +41,13 @@ def _mean_square(model, input, output, S0, out, threads, errors, params, functio
     outputs, output_axis = select("output", m.output_names, output, m.name)
     named = resolve_parameters(m, params) + [("S0", as_float64("S0", S0))]
     shape = broadcast_shape(named)
-    selection = [i * len(m.outputs) + j for i in inputs for j in outputs]
+    selection = [
+        m.pair_index(m.input_names[i], m.output_names[j]) for i in inputs for j in outputs
+    ]
     leading = ((len(inputs),) if input_axis else ()) + ((len(outputs),) if output_axis else ())
     result = output_array(out, leading + shape)
     points = int(np.prod(shape, dtype=np.int64))
-    kernel = getattr(lib, f"{m.name}_mean_square")
+    kernel = getattr(lib, m.kernels["mean_square"])
     nan, inf = dispatch.run(
         kernel, [a for _, a in named], shape, selection, result, points, 1, threads
     )
@@ -187,11 +189,11 @@ def coefficients(
     named = resolve_parameters(m, params)
     shape = broadcast_shape(named)
     arrays = [a for _, a in named] + [np.float64(1.0)]
-    n, pair = m.order, i * len(m.outputs) + j
-    n_pairs = len(m.inputs) * len(m.outputs)
-    selection = [pair * n + k for k in range(n)] + [n_pairs * n + k for k in range(n)]
+    layout = m.coefficient_layout
+    n, pair = layout["n"], m.pair_index(m.input_names[i], m.output_names[j])
+    selection = [layout["a"][pair] + k for k in range(n)] + [layout["b"] + k for k in range(n)]
     result = np.empty((*shape, 2 * n), dtype=np.float64)
-    kernel = getattr(lib, f"{m.name}_coefficients")
+    kernel = getattr(lib, m.kernels["coefficients"])
     nan, inf = dispatch.run(kernel, arrays, shape, selection, result, 1, 2 * n, threads=1)
     problems.report(
         m,

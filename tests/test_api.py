@@ -226,3 +226,15 @@ def test_argument_errors_are_clear() -> None:
         halfcar.mean_square("half_car_2dof", m_s=[730.0, None], **DAMPING)
     with pytest.raises(ValueError, match=r"do not broadcast: k_s1 \(3,\), k_s2 \(4,\)"):
         halfcar.mean_square("half_car_2dof", k_s1=np.ones(3), k_s2=np.ones(4), **DAMPING)
+
+
+def test_the_runtime_reads_kernels_and_layout_from_the_manifest() -> None:
+    from halfcar.compiled import lib
+
+    for name in halfcar.models():
+        m = halfcar.model(name)
+        assert all(hasattr(lib, kernel) for kernel in m.kernels.values())
+        pairs = [(t, y) for t in m.input_names for y in m.output_names]
+        assert sorted(m.pairs) == sorted(pairs) and len(set(m.pairs)) == len(pairs)
+        layout = m.coefficient_layout
+        assert layout["n"] == m.order and len(layout["a"]) == len(pairs)
