@@ -322,6 +322,82 @@ def object_code() -> str:
     return f"object code: {found}; this CPU runs the {here} clone"
 
 
+RIDE_MODEL = "half_car_4dof"
+
+
+def ride_lyapunov(p: dict) -> np.ndarray:
+    """All 16 mean squares of the half car on tyres at one point, by two scipy Lyapunov
+    solves of the state matrices typed in from MODELS-RIDE.md (tests/reference_ride.py)."""
+    import scipy.linalg
+    from reference_ride import half_car_4dof
+
+    values = np.empty((2, 8))
+    for i, t in enumerate(("heave", "pitch")):
+        A, B, rows = (np.array(m, dtype=float) for m in half_car_4dof(p, t, number=float))
+        B = B[:, None]
+        C = rows
+        P = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
+        values[i] = 2.0 * np.pi * np.einsum("ij,jk,ik->i", C, P, C)
+    return values
+
+
+def bench_ride(size: int, repeats: int) -> tuple[list[Result], list[tuple[str, bool]]]:
+    """half_car_4dof, all 16 mean squares on the same kind of grid, 2 and 1 threads into a
+    reused out=, against scipy's Lyapunov solver per point, in one run."""
+    params = grid(size, size)
+    shape = (size, size)
+    points, cores = size * size, available_cores()
+    out = np.empty((2, 8, *shape))
+    runs = [
+        (f"{RIDE_MODEL}, {cores} threads, out=", {"out": out}),
+        (f"{RIDE_MODEL}, 1 thread, out=", {"out": out, "threads": 1}),
+    ]
+    best = [np.inf] * len(runs)
+    for _ in range(repeats):
+        for k, (_, kwargs) in enumerate(runs):
+            seconds, _ = best_of(
+                1, lambda kw=kwargs: halfcar.mean_square(RIDE_MODEL, **kw, **params)
+            )
+            best[k] = min(best[k], seconds)
+    reference = halfcar.mean_square(RIDE_MODEL, **params)
+    results = [Result(name, points, t, 0) for (name, _), t in zip(runs, best, strict=True)]
+    defaults = halfcar.model(RIDE_MODEL).defaults
+    rng = np.random.default_rng(1)
+    flat = rng.choice(points, 400, replace=False)
+    rows, columns = np.unravel_index(flat, shape)
+    samples = [
+        {
+            **defaults,
+            **{k: float(np.broadcast_to(v, shape)[r, c]) for k, v in params.items()},
+        }
+        for r, c in zip(rows, columns, strict=True)
+    ]
+    start = time.perf_counter()
+    values = np.array([ride_lyapunov(p) for p in samples])
+    seconds = time.perf_counter() - start
+    expected = np.moveaxis(reference[:, :, rows, columns], -1, 0)
+    lyap = Result(
+        f"{RIDE_MODEL}: scipy solve_continuous_lyapunov",
+        len(samples),
+        seconds,
+        None,
+        relative_difference(values, expected),
+    )
+    results.append(lyap)
+    default = results[0]
+    checks = [
+        (
+            f"{RIDE_MODEL}, {cores} threads >= 2.5e7 points/s: {default.rate:.3g}",
+            default.rate >= 2.5e7,
+        ),
+        (
+            f"{RIDE_MODEL} >= 1e4x scipy Lyapunov: {default.rate / lyap.rate:.3g}x",
+            default.rate >= 1e4 * lyap.rate,
+        ),
+    ]
+    return results, checks
+
+
 def table(results: list[Result], evaluator_rate: float) -> str:
     head = (
         f"| {'alternative':42s} | {'points':>9s} | {'points/s':>10s} | "
@@ -342,7 +418,18 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--size", type=int, default=2000, help="grid side (default 2000)")
     parser.add_argument("--repeats", type=int, default=15, help="timing repeats (best of)")
+    parser.add_argument(
+        "--ride-only", action="store_true", help=f"only the {RIDE_MODEL} rows (order 8)"
+    )
     args = parser.parse_args(argv)
+    ride, ride_checks = bench_ride(min(args.size, 1000), max(3, args.repeats // 3))
+    if args.ride_only:
+        print(f"machine: {machine()}")
+        print(f"grid: {min(args.size, 1000)} squared points, all 16 mean squares of {RIDE_MODEL}")
+        print(table(ride, ride[0].rate))
+        for text, ok in ride_checks:
+            print(f"  [{'met' if ok else 'MISSED'}] {text}")
+        return 0
     params = grid(args.size, args.size)
     shape = (args.size, args.size)
     print(f"machine: {machine()}")
@@ -359,6 +446,8 @@ def main(argv: list[str] | None = None) -> int:
     default = fast[0]
     results = fast + slow
     print(table(results, default.rate))
+    print(f"\nThe half car on tyres, order 8, all 16 mean squares ({RIDE_MODEL}):")
+    print(table(ride, ride[0].rate))
     import_s, first_s = startup()
     print(
         f"\nimport halfcar: {import_s * 1e3:.1f} ms; first call after import: "
@@ -381,8 +470,10 @@ def main(argv: list[str] | None = None) -> int:
             default.seconds <= 1.25 * bound.seconds,
         ),
     ]
+    checks += ride_checks
     agree = all(
-        r.max_relative_difference is None or r.max_relative_difference < 1e-8 for r in results
+        r.max_relative_difference is None or r.max_relative_difference < 1e-8
+        for r in results + ride
     )
     print("\ntargets:")
     for text, ok in checks:

@@ -53,6 +53,13 @@
 #define HC_UNROLL
 #endif
 
+/* a*b + c: one rounding (fma) in the fused kernels, two in the plain ones;
+ * `fused` is a compile-time constant at every call (hc_common.h). */
+HC_ALWAYS_INLINE double hc_multiply_add(int fused, double a, double b, double c)
+{
+    return fused ? fma(a, b, c) : a * b + c;
+}
+
 /* What hc_routh_prepare found. */
 #define HC_ROUTH_STABLE 1   /* D Hurwitz: every pivot positive */
 #define HC_ROUTH_UNSTABLE 0 /* a pivot <= 0: not asymptotically stable */
@@ -104,8 +111,9 @@ HC_ALWAYS_INLINE double hc_power_of_two(double k)
     return hc_from_bits((integer + 1023) << 52);
 }
 
-/* Build D's Routh table into r; HC_ROUTH_STABLE, _UNSTABLE or _BROKEN. */
-HC_ALWAYS_INLINE int hc_routh_prepare(const int n, const double *d, hc_routh *r)
+/* Build D's Routh table into r; HC_ROUTH_STABLE, _UNSTABLE or _BROKEN.
+ * fused: products-plus-terms as fma() (the fused kernels), else plain. */
+HC_ALWAYS_INLINE int hc_routh_prepare(const int n, const int fused, const double *d, hc_routh *r)
 {
     double a[HC_ASTROM_MAX_ORDER + 1] = {0.0};
     /* No selects between doubles here: they would become branches on a
@@ -149,7 +157,7 @@ HC_ALWAYS_INLINE int hc_routh_prepare(const int n, const double *d, hc_routh *r)
             double next = 0.0;
             if (i + 2 <= k)
                 next = a[i + 2];
-            a[i] = (i % 2 == 0) ? a[i + 1] : a[i + 1] - alpha * next;
+            a[i] = (i % 2 == 0) ? a[i + 1] : hc_multiply_add(fused, -alpha, next, a[i + 1]);
         }
     }
     return stable - broken; /* broken clears stable: 1, 0 or -1, with no branch */
@@ -158,7 +166,8 @@ HC_ALWAYS_INLINE int hc_routh_prepare(const int n, const double *d, hc_routh *r)
 /* pi * sum_k beta_k^2 / alpha_k for N with coefficients e[0..n-1] (of s^0..s^(n-1)),
  * over the table r of hc_routh_prepare: integral |N(jw)/D(jw)|^2 dw where
  * D is Hurwitz. */
-HC_ALWAYS_INLINE double hc_routh_integral(const int n, const hc_routh *r, const double *e)
+HC_ALWAYS_INLINE double hc_routh_integral(const int n, const int fused, const hc_routh *r,
+                                           const double *e)
 {
     double b[HC_ASTROM_MAX_ORDER] = {0.0};
     double total = 0.0;
@@ -169,10 +178,11 @@ HC_ALWAYS_INLINE double hc_routh_integral(const int n, const hc_routh *r, const 
     for (int k = n; k >= 1; k--) {
         const int level = n - k;
         const double beta = b[0] * r->inverse[level];
-        total += beta * beta * r->weight[level];
+        total = hc_multiply_add(fused, beta, beta * r->weight[level], total);
         HC_UNROLL
         for (int i = 0; i + 1 < k; i++)
-            b[i] = (i % 2 == 1) ? b[i + 1] - beta * r->odd[level][(i + 1) / 2] : b[i + 1];
+            b[i] = (i % 2 == 1) ? hc_multiply_add(fused, -beta, r->odd[level][(i + 1) / 2], b[i + 1])
+                                : b[i + 1];
     }
     return HC_PI * r->time_scale * total;
 }

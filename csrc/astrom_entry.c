@@ -1,5 +1,6 @@
 /* The recursion of astrom.h for one polynomial pair, exported for tests and
- * checks: the same code the kernels inline, at a run-time order. */
+ * checks: the same code the kernels inline (as the plain kernels run it,
+ * without fma), at a run-time order. */
 #include "astrom.h"
 
 #include <math.h>
@@ -26,10 +27,10 @@ double halfcar_integral(int64_t n, const double *d, const double *e)
     for (int64_t k = 0; k <= n; k++)
         if (!hc_representable(d[k]) || (k < n && !hc_representable(e[k])))
             return NAN;
-    status = hc_routh_prepare((int)n, d, &r);
+    status = hc_routh_prepare((int)n, 0, d, &r);
     if (status == HC_ROUTH_BROKEN)
         return NAN;
     if (status == HC_ROUTH_UNSTABLE)
         return INFINITY;
-    return hc_routh_integral((int)n, &r, e);
+    return hc_routh_integral((int)n, 0, &r, e);
 }

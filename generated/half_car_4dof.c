@@ -219,7 +219,7 @@ static void half_car_4dof_mean_square_plain(int64_t count, const double *const *
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair (csrc/astrom.h). */
         hc_routh routh;
-        const int status = hc_routh_prepare(8, d, &routh);
+        const int status = hc_routh_prepare(8, 0, d, &routh);
         const int computable = inside & (status == HC_ROUTH_STABLE);
         const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
@@ -279,7 +279,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator0[8] = { e0_0, e0_1, e0_2, e0_3, e0_4, e0_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_0[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator0));
+            S0 * hc_routh_integral(8, 0, &routh, numerator0));
         /* pitch -> heave_velocity: numerator e8_j (coefficient of s^j) */
         const double e8_0 = u0_0_0 - u1_0_0;
         const double e8_1 = u0_0_1 - u1_0_1;
@@ -290,7 +290,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator8[8] = { e8_0, e8_1, e8_2, e8_3, e8_4, e8_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_8[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator8));
+            S0 * hc_routh_integral(8, 0, &routh, numerator8));
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse124 = cse86*cse89;
         const double cse125 = -cse124;
@@ -339,7 +339,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator1[8] = { 0.0, e1_1, e1_2, e1_3, e1_4, e1_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_1[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator1));
+            S0 * hc_routh_integral(8, 0, &routh, numerator1));
         /* pitch -> pitch_velocity: numerator e9_j (coefficient of s^j) */
         const double e9_0 = u0_1_0 - u1_1_0;
         const double e9_1 = u0_1_1 - u1_1_1;
@@ -350,7 +350,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator9[8] = { e9_0, e9_1, e9_2, e9_3, e9_4, e9_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_9[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator9));
+            S0 * hc_routh_integral(8, 0, &routh, numerator9));
         /* heave_acceleration: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = cse91;
         const double u0_2_2 = cse95;
@@ -374,7 +374,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator2[8] = { 0.0, e2_1, e2_2, e2_3, e2_4, e2_5, e2_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_2[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator2));
+            S0 * hc_routh_integral(8, 0, &routh, numerator2));
         /* pitch -> heave_acceleration: numerator e10_j (coefficient of s^j) */
         const double e10_1 = u0_2_1 - u1_2_1;
         const double e10_2 = u0_2_2 - u1_2_2;
@@ -385,7 +385,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator10[8] = { 0.0, e10_1, e10_2, e10_3, e10_4, e10_5, e10_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_10[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator10));
+            S0 * hc_routh_integral(8, 0, &routh, numerator10));
         /* pitch_acceleration: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse125;
         const double u0_3_2 = cse126;
@@ -408,7 +408,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator3[8] = { 0.0, 0.0, e3_2, e3_3, e3_4, e3_5, e3_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_3[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator3));
+            S0 * hc_routh_integral(8, 0, &routh, numerator3));
         /* pitch -> pitch_acceleration: numerator e11_j (coefficient of s^j) */
         const double e11_1 = u0_3_1 - u1_3_1;
         const double e11_2 = u0_3_2 - u1_3_2;
@@ -419,7 +419,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator11[8] = { 0.0, e11_1, e11_2, e11_3, e11_4, e11_5, e11_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_11[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator11));
+            S0 * hc_routh_integral(8, 0, &routh, numerator11));
         /* front_deflection: numerators u<input>_4_<j> of each physical input */
         const double u0_4_0 = cse83*cse87*(p_c_off1 - p_c_on1);
         const double cse150 = cse23*p_l_f + cse3 + cse6;
@@ -451,7 +451,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator4[8] = { e4_0, e4_1, e4_2, e4_3, e4_4, e4_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_4[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator4));
+            S0 * hc_routh_integral(8, 0, &routh, numerator4));
         /* pitch -> front_deflection: numerator e12_j (coefficient of s^j) */
         const double e12_0 = u0_4_0;
         const double e12_1 = u0_4_1 - u1_4_1;
@@ -462,7 +462,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator12[8] = { e12_0, e12_1, e12_2, e12_3, e12_4, e12_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_12[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator12));
+            S0 * hc_routh_integral(8, 0, &routh, numerator12));
         /* rear_deflection: numerators u<input>_5_<j> of each physical input */
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
@@ -492,7 +492,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator5[8] = { e5_0, e5_1, e5_2, e5_3, e5_4, e5_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_5[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator5));
+            S0 * hc_routh_integral(8, 0, &routh, numerator5));
         /* pitch -> rear_deflection: numerator e13_j (coefficient of s^j) */
         const double e13_0 = -u1_5_0;
         const double e13_1 = u0_5_1 - u1_5_1;
@@ -503,7 +503,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator13[8] = { e13_0, e13_1, e13_2, e13_3, e13_4, e13_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_13[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator13));
+            S0 * hc_routh_integral(8, 0, &routh, numerator13));
         /* front_tyre_load: numerators u<input>_6_<j> of each physical input */
         const double cse168 = cse157 + cse23*cse59 + cse3*p_m_u1 + cse58;
         const double u0_6_1 = -cse89*(cse168 + p_I_yy);
@@ -536,7 +536,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator6[8] = { 0.0, e6_1, e6_2, e6_3, e6_4, e6_5, e6_6, e6_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_6[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator6));
+            S0 * hc_routh_integral(8, 0, &routh, numerator6));
         /* pitch -> front_tyre_load: numerator e14_j (coefficient of s^j) */
         const double e14_1 = u0_6_1 - u1_6_1;
         const double e14_2 = u0_6_2 - u1_6_2;
@@ -548,7 +548,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator14[8] = { 0.0, e14_1, e14_2, e14_3, e14_4, e14_5, e14_6, e14_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_14[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator14));
+            S0 * hc_routh_integral(8, 0, &routh, numerator14));
         /* rear_tyre_load: numerators u<input>_7_<j> of each physical input */
         const double u0_7_1 = cse177;
         const double u0_7_2 = cse160*cse92;
@@ -573,7 +573,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator7[8] = { 0.0, e7_1, e7_2, e7_3, e7_4, e7_5, e7_6, e7_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_7[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator7));
+            S0 * hc_routh_integral(8, 0, &routh, numerator7));
         /* pitch -> rear_tyre_load: numerator e15_j (coefficient of s^j) */
         const double e15_1 = u0_7_1 - u1_7_1;
         const double e15_2 = u0_7_2 - u1_7_2;
@@ -585,7 +585,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator15[8] = { 0.0, e15_1, e15_2, e15_3, e15_4, e15_5, e15_6, e15_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_15[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator15));
+            S0 * hc_routh_integral(8, 0, &routh, numerator15));
     }
 }
 
@@ -747,7 +747,7 @@ static void half_car_4dof_mean_square_fused(int64_t count, const double *const *
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair (csrc/astrom.h). */
         hc_routh routh;
-        const int status = hc_routh_prepare(8, d, &routh);
+        const int status = hc_routh_prepare(8, 1, d, &routh);
         const int computable = inside & (status == HC_ROUTH_STABLE);
         const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
@@ -807,7 +807,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator0[8] = { e0_0, e0_1, e0_2, e0_3, e0_4, e0_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_0[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator0));
+            S0 * hc_routh_integral(8, 1, &routh, numerator0));
         /* pitch -> heave_velocity: numerator e8_j (coefficient of s^j) */
         const double e8_0 = fma(-1, u1_0_0, u0_0_0);
         const double e8_1 = fma(-1, u1_0_1, u0_0_1);
@@ -818,7 +818,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator8[8] = { e8_0, e8_1, e8_2, e8_3, e8_4, e8_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_8[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator8));
+            S0 * hc_routh_integral(8, 1, &routh, numerator8));
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse124 = cse86*cse89;
         const double cse125 = -cse124;
@@ -867,7 +867,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator1[8] = { 0.0, e1_1, e1_2, e1_3, e1_4, e1_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_1[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator1));
+            S0 * hc_routh_integral(8, 1, &routh, numerator1));
         /* pitch -> pitch_velocity: numerator e9_j (coefficient of s^j) */
         const double e9_0 = fma(-1, u1_1_0, u0_1_0);
         const double e9_1 = fma(-1, u1_1_1, u0_1_1);
@@ -878,7 +878,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator9[8] = { e9_0, e9_1, e9_2, e9_3, e9_4, e9_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_9[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator9));
+            S0 * hc_routh_integral(8, 1, &routh, numerator9));
         /* heave_acceleration: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = cse91;
         const double u0_2_2 = cse95;
@@ -902,7 +902,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator2[8] = { 0.0, e2_1, e2_2, e2_3, e2_4, e2_5, e2_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_2[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator2));
+            S0 * hc_routh_integral(8, 1, &routh, numerator2));
         /* pitch -> heave_acceleration: numerator e10_j (coefficient of s^j) */
         const double e10_1 = fma(-1, u1_2_1, u0_2_1);
         const double e10_2 = fma(-1, u1_2_2, u0_2_2);
@@ -913,7 +913,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator10[8] = { 0.0, e10_1, e10_2, e10_3, e10_4, e10_5, e10_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_10[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator10));
+            S0 * hc_routh_integral(8, 1, &routh, numerator10));
         /* pitch_acceleration: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse125;
         const double u0_3_2 = cse126;
@@ -936,7 +936,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator3[8] = { 0.0, 0.0, e3_2, e3_3, e3_4, e3_5, e3_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_3[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator3));
+            S0 * hc_routh_integral(8, 1, &routh, numerator3));
         /* pitch -> pitch_acceleration: numerator e11_j (coefficient of s^j) */
         const double e11_1 = fma(-1, u1_3_1, u0_3_1);
         const double e11_2 = fma(-1, u1_3_2, u0_3_2);
@@ -947,7 +947,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator11[8] = { 0.0, e11_1, e11_2, e11_3, e11_4, e11_5, e11_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_11[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator11));
+            S0 * hc_routh_integral(8, 1, &routh, numerator11));
         /* front_deflection: numerators u<input>_4_<j> of each physical input */
         const double u0_4_0 = cse83*cse87*(fma(-1, p_c_on1, p_c_off1));
         const double cse150 = fma(cse23, p_l_f, cse3 + cse6);
@@ -979,7 +979,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator4[8] = { e4_0, e4_1, e4_2, e4_3, e4_4, e4_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_4[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator4));
+            S0 * hc_routh_integral(8, 1, &routh, numerator4));
         /* pitch -> front_deflection: numerator e12_j (coefficient of s^j) */
         const double e12_0 = u0_4_0;
         const double e12_1 = fma(-1, u1_4_1, u0_4_1);
@@ -990,7 +990,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator12[8] = { e12_0, e12_1, e12_2, e12_3, e12_4, e12_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_12[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator12));
+            S0 * hc_routh_integral(8, 1, &routh, numerator12));
         /* rear_deflection: numerators u<input>_5_<j> of each physical input */
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
@@ -1020,7 +1020,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator5[8] = { e5_0, e5_1, e5_2, e5_3, e5_4, e5_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_5[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator5));
+            S0 * hc_routh_integral(8, 1, &routh, numerator5));
         /* pitch -> rear_deflection: numerator e13_j (coefficient of s^j) */
         const double e13_0 = -u1_5_0;
         const double e13_1 = fma(-1, u1_5_1, u0_5_1);
@@ -1031,7 +1031,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator13[8] = { e13_0, e13_1, e13_2, e13_3, e13_4, e13_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_13[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator13));
+            S0 * hc_routh_integral(8, 1, &routh, numerator13));
         /* front_tyre_load: numerators u<input>_6_<j> of each physical input */
         const double cse168 = fma(cse23, cse59, fma(cse3, p_m_u1, cse157 + cse58));
         const double u0_6_1 = -cse89*(cse168 + p_I_yy);
@@ -1064,7 +1064,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator6[8] = { 0.0, e6_1, e6_2, e6_3, e6_4, e6_5, e6_6, e6_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_6[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator6));
+            S0 * hc_routh_integral(8, 1, &routh, numerator6));
         /* pitch -> front_tyre_load: numerator e14_j (coefficient of s^j) */
         const double e14_1 = fma(-1, u1_6_1, u0_6_1);
         const double e14_2 = fma(-1, u1_6_2, u0_6_2);
@@ -1076,7 +1076,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator14[8] = { 0.0, e14_1, e14_2, e14_3, e14_4, e14_5, e14_6, e14_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_14[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator14));
+            S0 * hc_routh_integral(8, 1, &routh, numerator14));
         /* rear_tyre_load: numerators u<input>_7_<j> of each physical input */
         const double u0_7_1 = cse177;
         const double u0_7_2 = cse160*cse92;
@@ -1101,7 +1101,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator7[8] = { 0.0, e7_1, e7_2, e7_3, e7_4, e7_5, e7_6, e7_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_7[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator7));
+            S0 * hc_routh_integral(8, 1, &routh, numerator7));
         /* pitch -> rear_tyre_load: numerator e15_j (coefficient of s^j) */
         const double e15_1 = fma(-1, u1_7_1, u0_7_1);
         const double e15_2 = fma(-1, u1_7_2, u0_7_2);
@@ -1113,7 +1113,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator15[8] = { 0.0, e15_1, e15_2, e15_3, e15_4, e15_5, e15_6, e15_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_15[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, &routh, numerator15));
+            S0 * hc_routh_integral(8, 1, &routh, numerator15));
     }
 }
 

@@ -48,54 +48,55 @@ HALF_CAR_4DOF_OUTPUTS = (
 INPUT_PATTERNS = {"heave": (1, 1), "pitch": (1, -1), "road": (1,)}
 
 
-def quarter_car_2dof(p: dict, input_type: str = "road"):
-    """A, B and the output rows C of the quarter car on a tyre (states x1..x4)."""
-    q = {k: mpmath.mpf(v) for k, v in p.items()}
+def quarter_car_2dof(p: dict, input_type: str = "road", number=mpmath.mpf):
+    """A (rows), B and the output rows C of the quarter car on a tyre (states x1..x4), in
+    ``number`` (``mpmath.mpf`` for the references, ``float`` for a numpy solve)."""
+    q = {k: number(v) for k, v in p.items()}
     ms, mu, ks, kt, con, coff = q["m_s"], q["m_u"], q["k_s"], q["k_t"], q["c_on"], q["c_off"]
     dF = [con, ks, -coff, 0]  # F = k_s x2 + c_on x1 - c_off x3
-    A = mpmath.matrix(4, 4)
+    A = [[number(0)] * 4 for _ in range(4)]
     for j in range(4):
-        A[0, j] = -dF[j] / ms
-        A[2, j] = dF[j] / mu
-    A[2, 3] -= kt / mu
-    A[1, 0], A[1, 2] = 1, -1
-    A[3, 2] = 1
+        A[0][j] = -dF[j] / ms
+        A[2][j] = dF[j] / mu
+    A[2][3] -= kt / mu
+    A[1][0], A[1][2] = 1, -1
+    A[3][2] = 1
     B = [0, 0, 0, -1]
     rows = {
         "body_velocity": [1, 0, 0, 0],
-        "body_acceleration": [A[0, j] for j in range(4)],
+        "body_acceleration": list(A[0]),
         "suspension_deflection": [0, 1, 0, 0],
         "tyre_load": [0, 0, 0, kt],
     }
     return A, B, [rows[name] for name in QUARTER_CAR_2DOF_OUTPUTS]
 
 
-def half_car_4dof(p: dict, input_type: str):
-    """A, B and the output rows C of the half car on tyres (states x1..x8)."""
-    q = {k: mpmath.mpf(v) for k, v in p.items()}
+def half_car_4dof(p: dict, input_type: str, number=mpmath.mpf):
+    """A (rows), B and the output rows C of the half car on tyres (states x1..x8), in ``number``."""
+    q = {k: number(v) for k, v in p.items()}
     ms, inertia, lf, lr = q["m_s"], q["I_yy"], q["l_f"], q["l_r"]
     # F1 = k_s1 x3 + c_on1 (x1 - l_f x2) - c_off1 x5; F2 = k_s2 x4 + c_on2 (x1 + l_r x2) - c_off2 x6
     dF1 = [q["c_on1"], -lf * q["c_on1"], q["k_s1"], 0, -q["c_off1"], 0, 0, 0]
     dF2 = [q["c_on2"], lr * q["c_on2"], 0, q["k_s2"], 0, -q["c_off2"], 0, 0]
-    A = mpmath.matrix(8, 8)
+    A = [[number(0)] * 8 for _ in range(8)]
     for j in range(8):
-        A[0, j] = -(dF1[j] + dF2[j]) / ms
-        A[1, j] = (lf * dF1[j] - lr * dF2[j]) / inertia
-        A[4, j] = dF1[j] / q["m_u1"]
-        A[5, j] = dF2[j] / q["m_u2"]
-    A[4, 6] -= q["k_t1"] / q["m_u1"]
-    A[5, 7] -= q["k_t2"] / q["m_u2"]
-    A[2, 0], A[2, 1], A[2, 4] = 1, -lf, -1
-    A[3, 0], A[3, 1], A[3, 5] = 1, lr, -1
-    A[6, 4], A[7, 5] = 1, 1
+        A[0][j] = -(dF1[j] + dF2[j]) / ms
+        A[1][j] = (lf * dF1[j] - lr * dF2[j]) / inertia
+        A[4][j] = dF1[j] / q["m_u1"]
+        A[5][j] = dF2[j] / q["m_u2"]
+    A[4][6] -= q["k_t1"] / q["m_u1"]
+    A[5][7] -= q["k_t2"] / q["m_u2"]
+    A[2][0], A[2][1], A[2][4] = 1, -lf, -1
+    A[3][0], A[3][1], A[3][5] = 1, lr, -1
+    A[6][4], A[7][5] = 1, 1
     v1, v2 = INPUT_PATTERNS[input_type]
     B = [0, 0, 0, 0, 0, 0, -v1, -v2]
     unit = [[1 if i == j else 0 for j in range(8)] for i in range(8)]
     rows = {
         "heave_velocity": unit[0],
         "pitch_velocity": unit[1],
-        "heave_acceleration": [A[0, j] for j in range(8)],
-        "pitch_acceleration": [A[1, j] for j in range(8)],
+        "heave_acceleration": list(A[0]),
+        "pitch_acceleration": list(A[1]),
         "front_deflection": unit[2],
         "rear_deflection": unit[3],
         "front_tyre_load": [q["k_t1"] if j == 6 else 0 for j in range(8)],
@@ -144,6 +145,7 @@ def mean_squares(model: str, car: dict, digits: int = DIGITS) -> np.ndarray:
         result = []
         for input_type in input_types:
             A, B, rows = matrices(car, input_type)
+            A = mpmath.matrix(A)
             if max(np.linalg.eigvals(np.array(A.tolist(), dtype=float)).real) >= 0:
                 result.append([np.inf] * len(rows))
                 continue
