@@ -17,7 +17,22 @@ _MAX_EXPANDED_POWER = 6
 
 
 class KernelPrinter(C99CodePrinter):
-    """C99 printer with small integer powers written as products."""
+    """C99 printer with small integer powers written as products.
+
+    ``renames`` maps symbol names to the C names printed for them (the
+    parameters' ``p_`` prefix).  Renaming at the leaves, rather than
+    substituting symbols beforehand, keeps SymPy's ordering of terms and
+    factors, and so the kernels' order of operations, that of the model's
+    own names.
+    """
+
+    def __init__(self, settings=None, renames: dict[str, str] | None = None):
+        super().__init__(settings)
+        self.renames = renames or {}
+
+    def _print_Symbol(self, expr: sp.Symbol) -> str:
+        name = self.renames.get(expr.name)
+        return name if name is not None else super()._print_Symbol(expr)
 
     def _print_Pow(self, expr: sp.Pow) -> str:
         exp = expr.exp
@@ -69,20 +84,21 @@ def _split(term: sp.Mul) -> tuple[sp.Expr, sp.Expr]:
     return coefficient * factors[0], sp.Mul(*factors[1:])
 
 
-_PRINTER = KernelPrinter()
-_FUSED_PRINTER = FusedPrinter()
-
-
 def c_expression(
-    expr: sp.Expr, symbols: dict[sp.Symbol, str] | None = None, fused: bool = False
+    expr: sp.Expr,
+    symbols: dict[sp.Symbol, str] | None = None,
+    fused: bool = False,
+    renames: dict[str, str] | None = None,
 ) -> str:
     """C text of ``expr``, with ``symbols`` renamed (e.g. ``d0`` -> ``d[0]``).
 
     ``fused`` prints each product-plus-term as ``fma``; see :class:`FusedPrinter`.
+    ``renames`` renames symbols at print time only (see :class:`KernelPrinter`).
     """
     if symbols:
         expr = expr.xreplace({s: sp.Symbol(name) for s, name in symbols.items()})
-    return (_FUSED_PRINTER if fused else _PRINTER).doprint(expr)
+    printer = (FusedPrinter if fused else KernelPrinter)(renames=renames)
+    return printer.doprint(expr)
 
 
 @dataclass(frozen=True)
@@ -95,7 +111,9 @@ class Assignment:
 
 
 def shared_subexpressions(
-    groups: list[list[tuple[str, sp.Expr]]], prefix: str = "cse"
+    groups: list[list[tuple[str, sp.Expr]]],
+    prefix: str = "cse",
+    renames: dict[str, str] | None = None,
 ) -> list[list[Assignment]]:
     """One CSE pass over every ``(target, expression)`` of every group, scheduled.
 
@@ -121,10 +139,18 @@ def shared_subexpressions(
             for symbol in _needed(expr, definitions, placed):
                 value = definitions[symbol]
                 statements.append(
-                    Assignment(str(symbol), c_expression(value), c_expression(value, fused=True))
+                    Assignment(
+                        str(symbol),
+                        c_expression(value, renames=renames),
+                        c_expression(value, fused=True, renames=renames),
+                    )
                 )
             statements.append(
-                Assignment(target, c_expression(expr), c_expression(expr, fused=True))
+                Assignment(
+                    target,
+                    c_expression(expr, renames=renames),
+                    c_expression(expr, fused=True, renames=renames),
+                )
             )
         scheduled.append(statements)
     return scheduled

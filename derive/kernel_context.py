@@ -136,9 +136,9 @@ def result_layout(derived: DerivedModel) -> dict:
     }
 
 
-def _prefixed(derived: DerivedModel) -> dict[sp.Symbol, sp.Symbol]:
-    """Each parameter symbol -> the symbol of its C name, ``p_<name>``."""
-    return {s: sp.Symbol(C_PARAMETER_PREFIX + str(s)) for s in derived.state_space.parameters}
+def _c_names(derived: DerivedModel) -> dict[str, str]:
+    """Each parameter's name -> its C name, ``p_<name>``."""
+    return {str(s): C_PARAMETER_PREFIX + str(s) for s in derived.state_space.parameters}
 
 
 def model_context(derived: DerivedModel) -> dict:
@@ -153,23 +153,19 @@ def model_context(derived: DerivedModel) -> dict:
     Routh table of the shared denominator, built once per point.
     """
     model, n = derived.model, derived.order
-    prefixed = _prefixed(derived)
     groups: list[list[tuple[str, sp.Expr]]] = [
-        [
-            (_d_name(k), cheapest_form(coef).xreplace(prefixed))
-            for k, coef in enumerate(derived.transfer.d)
-        ]
+        [(_d_name(k), cheapest_form(coef)) for k, coef in enumerate(derived.transfer.d)]
     ]
     for y, out in enumerate(model.outputs):
         groups.append(
             [
-                (_u_name(u, y, j), cheapest_form(coef).xreplace(prefixed))
+                (_u_name(u, y, j), cheapest_form(coef))
                 for u, physical in enumerate(model.inputs)
                 for j, coef in enumerate(derived.transfer.e_physical[(physical.name, out.name)])
                 if coef != 0
             ]
         )
-    denominator_code, *physical_code = shared_subexpressions(groups)
+    denominator_code, *physical_code = shared_subexpressions(groups, renames=_c_names(derived))
     outputs = []
     for y, out in enumerate(model.outputs):
         pairs = []
