@@ -311,8 +311,10 @@ def document(derived: DerivedModel) -> Document:
 
 # Astrom's recursion as the kernels run it (csrc/astrom.h), for orders above 4.
 _ASTROM_STEPS = (
-    "Start from $A_n(s) = D(s) = s^{n} + b_1 s^{n-1} + \\dots + b_{n}$ and "
-    "$B_n(s) = N(s) = c_{n-1} s^{n-1} + \\dots + c_0$. At level $k = n, n-1, \\dots, 1$, "
+    "Start from $A_{n}(s) = D(s) = s^{n} + b_1 s^{n-1} + \\dots + b_{n}$ and "
+    "$B_{n}(s) = N(s) = c_{n-1} s^{n-1} + \\dots + c_0$ (the kernels use both multiplied "
+    "by the common denominator $d_0$ of the coefficients, which leaves the ratio as it is). "
+    "At level $k = {n}, {n-1}, \\dots, 1$, "
     "with $A_k(s) = \\alpha^{(k)}_0 s^k + \\alpha^{(k)}_1 s^{k-1} + \\dots + \\alpha^{(k)}_k$ and "
     "$B_k(s) = \\beta^{(k)}_0 s^{k-1} + \\dots + \\beta^{(k)}_{k-1}$: "
     "(1) the Routh pivot $\\alpha^{(k)}_1$ must be positive, else $D$ is not Hurwitz "
@@ -327,7 +329,7 @@ _ASTROM_STEPS = (
     "Then the integral is $\\pi \\sum_{k=1}^{n} q_k^2 / r_k$, a sum of positive terms. "
     "The table of $D$ is built once per point and shared by every numerator, "
     "$O(n^2)$ operations in all. Before it, $s$ is rescaled by a power of two near "
-    "$b_n^{1/n}$ and both polynomials by a power of two near their leading coefficient "
+    "$b_{n}^{1/{n}}$ and both polynomials by a power of two near their leading coefficient "
     "(exact in binary arithmetic), so no entry overflows or underflows whatever the units."
 )
 
