@@ -67,7 +67,7 @@ HC_ALWAYS_INLINE double hc_multiply_add(int fused, double a, double b, double c)
 
 typedef struct {
     double time_scale;                        /* 2^m: the result's factor */
-    double weight[HC_ASTROM_MAX_ORDER];       /* 1 / alpha_k = a_1 / a_0, level n - k */
+    double weight[HC_ASTROM_MAX_ORDER];       /* 1 / (a_0 a_1), level n - k */
     double inverse[HC_ASTROM_MAX_ORDER];      /* 1 / a_1, level n - k */
     double odd[HC_ASTROM_MAX_ORDER][HC_ASTROM_MAX_ORDER / 2 + 1]; /* a_1, a_3, ... */
     double numerator_scale[HC_ASTROM_MAX_ORDER]; /* factor of e[j] */
@@ -139,6 +139,8 @@ HC_ALWAYS_INLINE int hc_routh_prepare(const int n, const int fused, const double
         factor *= up;
     }
     r->time_scale = up;
+    /* a_0 of level k - 1 is a_1 of level k: one division per level. */
+    double inverse_above = 1.0 / a[0];
     HC_UNROLL
     for (int k = n; k >= 1; k--) {
         const int level = n - k;
@@ -148,7 +150,8 @@ HC_ALWAYS_INLINE int hc_routh_prepare(const int n, const int fused, const double
         stable &= (pivot > 0.0) & number;
         const double inverse = 1.0 / pivot, alpha = a[0] * inverse;
         r->inverse[level] = inverse;
-        r->weight[level] = pivot / a[0];
+        r->weight[level] = inverse * inverse_above; /* 1 / (a_0 a_1) */
+        inverse_above = inverse;
         HC_UNROLL
         for (int t = 0; 2 * t + 1 <= k; t++)
             r->odd[level][t] = a[2 * t + 1];
@@ -177,12 +180,20 @@ HC_ALWAYS_INLINE double hc_routh_integral(const int n, const int fused, const hc
     HC_UNROLL
     for (int k = n; k >= 1; k--) {
         const int level = n - k;
-        const double beta = b[0] * r->inverse[level];
-        total = hc_multiply_add(fused, beta, beta * r->weight[level], total);
-        HC_UNROLL
-        for (int i = 0; i + 1 < k; i++)
-            b[i] = (i % 2 == 1) ? hc_multiply_add(fused, -beta, r->odd[level][(i + 1) / 2], b[i + 1])
-                                : b[i + 1];
+        /* beta_k^2 / alpha_k = b_0^2 / (a_0 a_1) */
+        total = hc_multiply_add(fused, b[0], b[0] * r->weight[level], total);
+        if (k >= 3) { /* a compile-time constant: levels 2 and 1 update nothing */
+            const double beta = b[0] * r->inverse[level];
+            HC_UNROLL
+            for (int i = 0; i + 1 < k; i++)
+                b[i] = (i % 2 == 1)
+                           ? hc_multiply_add(fused, -beta, r->odd[level][(i + 1) / 2], b[i + 1])
+                           : b[i + 1];
+        } else {
+            HC_UNROLL
+            for (int i = 0; i + 1 < k; i++)
+                b[i] = b[i + 1];
+        }
     }
     return HC_PI * r->time_scale * total;
 }

@@ -1308,7 +1308,7 @@ const char *halfcar_manifest_json(void)
         "    \"quarter_car_2dof.md\": \"d57432ab8ada55938f6a3c9d32ffc85dd0703d225ac2f8ecce7ee6d5fe3d6bf1\",\n"
         "    \"quarter_car_2dof.tex\": \"4728c00601253af40676225f217fdee60b31aaeb4d6ea50829d95230c92d8053\",\n"
         "    \"csrc/admissible.h\": \"04b07e3f75709cdf9698c10fc92bf0d33c5b86a932c72fee087fc4e814ce1ca3\",\n"
-        "    \"csrc/astrom.h\": \"1273b9de613f651b62ee4311cf2460ddd11032ac2e1e3479233975c2bec372ba\",\n"
+        "    \"csrc/astrom.h\": \"11c04e39ded609df59bfe8a6ccb107d885da0c9c500d57057264eb88f1ed74a8\",\n"
         "    \"csrc/astrom_entry.c\": \"bc512cd3bfe2a7d6cd9e6681504ab833f6d199aa05636eaa3b85cec30c259a79\",\n"
         "    \"csrc/hc_common.h\": \"e83d13c56ac4456cb3b339aa564ac12bc5e98cbf2ea49db67f18f818f6feefb6\",\n"
         "    \"csrc/hurwitz.h\": \"411457d9fcbf01cd56e819c0cce53c7906ec3ba491de2c241ffde22ebcfbd4e1\",\n"
