@@ -16,9 +16,7 @@ _BODY = {p.name: p for p in _HALF_CAR.parameters}
 MODEL = Model(
     name="half_car_4dof",
     title="Half-car 4-DOF model on tyres, linearised semi-active suspension",
-    source=(
-        "MODELS-RIDE.md: Ihsan et al. (2009)'s half car (Fig. 1, Table 2) with wheels and tyres"
-    ),
+    source="the future work of Ihsan et al. (2009): its half car (Fig. 1, Table 2) on tyres",
     order=8,
     parameters=(
         *(_BODY[name] for name in ("m_s", "I_yy", "k_s1", "k_s2", "l_f", "l_r")),

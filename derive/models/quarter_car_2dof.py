@@ -23,7 +23,7 @@ from derive.models.half_car_2dof import MODEL as _HALF_CAR
 MODEL = Model(
     name="quarter_car_2dof",
     title="Quarter-car 2-DOF model on a tyre, linearised semi-active suspension",
-    source="MODELS-RIDE.md: the corner of Ihsan et al. (2009)'s half car with a wheel and a tyre",
+    source="a corner of Ihsan et al. (2009)'s half car (Table 2 front axle) on a tyre",
     order=4,
     parameters=(
         Parameter(
