@@ -193,7 +193,7 @@ def test_general_routine_verdicts() -> None:
     d = [1.0]
     for k in poles:  # D(s) = prod (s + k), highest power first, exact in doubles
         d = [a + k * b for a, b in zip([*d, 0.0], [0.0, *d], strict=True)]
-    assert integral(d, [1.0] + [0.0] * 23) == pytest.approx(exact, rel=1e-9)
+    assert integral(d, [1.0] + [0.0] * 23) == pytest.approx(exact, rel=1e-12)
 
 
 GCC = shutil.which("gcc")
