@@ -85,16 +85,41 @@ def _terms(expr: sp.Expr) -> list[sp.Expr]:
     return list(sp.Add.make_args(expr)) if expr.is_Add else [expr]
 
 
-def _signed(terms: list[sp.Expr], names: dict) -> list[str]:
+def _signed(terms: list[sp.Expr], names: dict, width: int = LINE_WIDTH) -> list[str]:
+    """Each term as a signed piece; a term too wide for a line is opened up (:func:`_opened`)."""
     out = []
     for k, term in enumerate(terms):
         negative = term.could_extract_minus_sign()
-        body = sp.latex(-term if negative else term, symbol_names=names)
+        positive = -term if negative else term
+        sign = "-" if negative else ("+" if k else "")
+        body = sp.latex(positive, symbol_names=names)
         if term.is_Add:
             body = f"\\left({body}\\right)"
-        sign = "-" if negative else ("+" if k else "")
+        if _visible_width(body) > width and positive.is_Mul:
+            opened = _opened(positive, names, width)
+            if opened:
+                opened[0] = f"{sign} {opened[0]}".strip()
+                out.extend(opened)
+                continue
         out.append(f"{sign} {body}".strip())
     return out
+
+
+def _opened(product: sp.Mul, names: dict, width: int) -> list[str] | None:
+    """A wide product ``factors * (sum)`` as pieces ``factors \\Big(``, the sum's terms,
+    ``\\Big)``, so the sum can break across lines (``\\left`` cannot); None if no sum."""
+    sums = [f for f in product.args if f.is_Add]
+    if not sums:
+        return None
+    widest = max(sums, key=lambda f: len(sp.latex(f, symbol_names=names)))
+    rest = sp.Mul(*[f for f in product.args if f is not widest])
+    lead = "" if rest == 1 else sp.latex(rest, symbol_names=names)
+    if rest.is_Add:
+        lead = f"\\left({lead}\\right)"
+    pieces = _signed(_terms(widest), names, width)
+    pieces[0] = f"{lead} \\Big( {pieces[0]}".strip()
+    pieces[-1] += " \\Big)"
+    return pieces
 
 
 def _pack(pieces: list[str], width: int) -> list[str]:
@@ -307,7 +332,7 @@ def document(derived: DerivedModel) -> Document:
         outputs.append(
             Equation(
                 f"y_{{\\text{{{out.name.replace('_', ' ')}}}}}",
-                (sp.latex(value, symbol_names=names),),
+                break_lines(value, names),
                 value,
             )
         )
@@ -370,28 +395,67 @@ def document(derived: DerivedModel) -> Document:
             tuple(a_eqs),
         )
     )
+    doc.sections.append(_mean_square_section(n))
+    return doc
+
+
+# Astrom's recursion as the kernels run it (csrc/astrom.h), for orders above 4.
+_ASTROM_STEPS = (
+    "Start from $A_{n}(s) = D(s) = s^{n} + b_1 s^{n-1} + \\dots + b_{n}$ and "
+    "$B_{n}(s) = N(s) = c_{n-1} s^{n-1} + \\dots + c_0$ (the kernels use both multiplied "
+    "by the common denominator $d_0$ of the coefficients, which leaves the ratio as it is). "
+    "At level $k = {n}, {n-1}, \\dots, 1$, "
+    "with $A_k(s) = \\alpha^{(k)}_0 s^k + \\alpha^{(k)}_1 s^{k-1} + \\dots + \\alpha^{(k)}_k$ and "
+    "$B_k(s) = \\beta^{(k)}_0 s^{k-1} + \\dots + \\beta^{(k)}_{k-1}$: "
+    "(1) the Routh pivot $\\alpha^{(k)}_1$ must be positive, else $D$ is not Hurwitz "
+    "and the mean square is infinite; "
+    "(2) $r_k = \\alpha^{(k)}_0 / \\alpha^{(k)}_1$ and $q_k = \\beta^{(k)}_0 / \\alpha^{(k)}_1$; "
+    "(3) the next row of the Routh table, "
+    "$\\alpha^{(k-1)}_i = \\alpha^{(k)}_{i+1}$ for even $i$ and "
+    "$\\alpha^{(k-1)}_i = \\alpha^{(k)}_{i+1} - r_k \\alpha^{(k)}_{i+2}$ for odd $i$; "
+    "(4) the numerator without its part along the odd part of $A_k$, "
+    "$\\beta^{(k-1)}_i = \\beta^{(k)}_{i+1}$ for even $i$ and "
+    "$\\beta^{(k-1)}_i = \\beta^{(k)}_{i+1} - q_k \\alpha^{(k)}_{i+2}$ for odd $i$. "
+    "Then the integral is $\\pi \\sum_{k=1}^{n} q_k^2 / r_k$, a sum of positive terms. "
+    "The table of $D$ is built once per point and shared by every numerator, "
+    "$O(n^2)$ operations in all. Before it, $s$ is rescaled by a power of two near "
+    "$b_{n}^{1/{n}}$ and both polynomials by a power of two near their leading coefficient "
+    "(exact in binary arithmetic), so no entry overflows or underflows whatever the units."
+)
+
+
+def _mean_square_section(n: int) -> Section:
+    """Paper Eq. 16 at order 4 (the closed form), Astrom's recursion above."""
+    text = (
+        "$E[y^2] = S_0$ times this integral, $S_0$ the two-sided density of the input "
+        "velocity per rad/s; valid where $D$ is Hurwitz (else infinite). "
+    )
+    if not spectral.closed_form(n):
+        return Section(
+            "Mean square",
+            text + f"At order {n} the kernels run Astrom's recursion (Astrom 1970, ch. 5) on the "
+            "coefficients above, rather than a closed form of the Hurwitz-determinant kind "
+            "(paper Eq. 16 is its order-4 case). "
+            + _ASTROM_STEPS.replace("{n}", str(n)).replace("{n-1}", str(n - 1)),
+        )
     a, b = spectral.a_symbols(n), spectral.b_symbols(n)
     P, Q = spectral.integral(a, b)
     closed = sp.pi * P / Q
-    doc.sections.append(
-        Section(
-            "Mean square",
-            "$E[y^2] = S_0$ times this integral, $S_0$ the two-sided density of the input "
-            "velocity per rad/s; valid where $D$ is Hurwitz (else infinite). "
-            + (
-                "This is paper Eq. 16, as printed."
-                if n == 4
-                else f"The general Hurwitz-determinant formula at order {n} (paper Eq. 16 is its "
-                "order-4 case)."
+    return Section(
+        "Mean square",
+        text
+        + (
+            "This is paper Eq. 16, as printed."
+            if n == 4
+            else f"The general Hurwitz-determinant formula at order {n} (paper Eq. 16 is its "
+            "order-4 case)."
+        ),
+        (
+            Equation(
+                # A control space, not \\, (GitHub's Markdown drops the backslash of \\,).
+                "\\int_{-\\infty}^{\\infty} |H(j\\omega)|^2 \\ d\\omega",
+                break_lines(closed, {}),
+                closed,
             ),
-            (
-                Equation(
-                    # A control space, not \\, (GitHub's Markdown drops the backslash of \\,).
-                    "\\int_{-\\infty}^{\\infty} |H(j\\omega)|^2 \\ d\\omega",
-                    break_lines(closed, {}),
-                    closed,
-                ),
-            ),
-        )
+        ),
     )
-    return doc

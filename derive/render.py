@@ -14,7 +14,7 @@ from pathlib import Path
 import jinja2
 
 from derive.derivation import DerivedModel
-from derive.kernel_context import model_context
+from derive.kernel_context import model_context, result_layout
 from derive.latex import document
 from derive.magnitude import magnitude_range
 from derive.prose import markdown_prose, tex_code, tex_prose
@@ -80,6 +80,8 @@ def manifest_models(derived: list[DerivedModel]) -> dict:
             "coefficients": f"{d.model.name}_coefficients",
         }
         entry["simulation"] = simulation_manifest(d)
+        entry["route"] = "closed form (paper Eq. 16)" if d.closed_form else "Astrom's recursion"
+        entry["layout"] = result_layout(d)
         entries[d.model.name] = entry
     return entries
 

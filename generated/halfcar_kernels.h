@@ -28,6 +28,11 @@ int halfcar_simulate(int64_t n, int64_t n_noise, int64_t n_out, int64_t n_damper
     const int32_t *increment, int64_t burn_in, int64_t steps, uint64_t seed, int64_t first,
     int64_t count, double *sums, double *on_steps, double *history);
 
+/* integral |N(jw)/D(jw)|^2 dw by Astrom's recursion (csrc/astrom.h), for
+ * D(s) = d[0] s^n + ... + d[n] and N(s) = e[0] + ... + e[n-1] s^(n-1):
+ * +inf where D is not Hurwitz, NaN where n is outside 1..32. */
+double halfcar_integral(int64_t n, const double *d, const double *e);
+
 int half_car_2dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
@@ -48,6 +53,28 @@ int quarter_car_1dof_coefficients(int64_t ndim, const int64_t *shape, const char
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts);
 void quarter_car_1dof_state_space(const double *params, double *A, double *B, double *C,
+    double *corner, double *deflection, double *relative, double *relative_input);
+
+int quarter_car_2dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
+int quarter_car_2dof_coefficients(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
+void quarter_car_2dof_state_space(const double *params, double *A, double *B, double *C,
+    double *corner, double *deflection, double *relative, double *relative_input);
+
+int half_car_4dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
+int half_car_4dof_coefficients(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
+void half_car_4dof_state_space(const double *params, double *A, double *B, double *C,
     double *corner, double *deflection, double *relative, double *relative_input);
 
 #endif

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import pytest
 import sympy as sp
+from conftest import derived_model
 
 import halfcar
-from derive import spectral
-from derive.derivation import derive_model
+from derive import spectral, step_cache
 from derive.latex import Document, document
 from derive.models import MODELS
 from derive.prose import markdown_prose, spans, tex_prose
@@ -43,8 +43,10 @@ MANGLED = {
 
 @functools.cache
 def _document(name: str) -> Document:
-    """The document of a model, derived once for the tests that read it."""
-    return document(derive_model(next(m for m in MODELS if m.name == name)))
+    """The document of a model, built once for the tests that read it (and shared with
+    the regeneration tests through the session's step cache, as `python -m derive` does)."""
+    declaration = next(m for m in MODELS if m.name == name)
+    return step_cache.cached("document", declaration, lambda: document(derived_model(declaration)))
 
 
 def _need_engine() -> None:

@@ -43,11 +43,12 @@ def snapshot(folder: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file()}
 
 
-@pytest.mark.parametrize("seed", ["0", "12345"])
-def test_committed_tree_is_fresh(seed: str) -> None:
-    # Two hash seeds: the derivation and the rendering must not depend on
-    # Python's hash randomisation, so neither is taken from the cache.
-    result = run_derive(ROOT, "--check", seed=seed, cache=False)
+@pytest.mark.parametrize("seed, cache", [("0", True), ("12345", False)])
+def test_committed_tree_is_fresh(seed: str, cache: bool) -> None:
+    # Uncached under another hash seed: the derivation and the rendering do not
+    # depend on Python's hash randomisation.  Cached: what the step cache gives
+    # renders the committed files too.
+    result = run_derive(ROOT, "--check", seed=seed, cache=cache)
     assert result.returncode == 0, result.stdout + result.stderr
 
 
@@ -61,8 +62,12 @@ def test_template_change_makes_tree_stale(tree: Path) -> None:
 
 
 def test_model_change_makes_tree_stale(tree: Path) -> None:
-    model = tree / "derive" / "models" / "half_car_2dof.py"
-    model.write_text(model.read_text().replace('"pitch moment of inertia"', '"pitch inertia"'))
+    # The quarter car: no other model takes its declaration, so one cheap model
+    # is derived anew.
+    model = tree / "derive" / "models" / "quarter_car_1dof.py"
+    text = model.read_text()
+    model.write_text(text.replace('"m/s", "input velocity"', '"m/s", "road input velocity"'))
+    assert model.read_text() != text
     result = run_derive(tree, "--check")
     assert result.returncode == 1
     assert "--- generated/manifest.json" in result.stdout
@@ -168,10 +173,8 @@ def test_generated_newer_than_the_extension_stops_the_import(built_tree: Path) -
 def test_a_cached_build_is_checked_and_a_damaged_one_rebuilt(
     built_tree: Path, derive_caches: Path
 ) -> None:
-    template = built_tree / "templates" / "kernels.h.j2"  # a build no other test makes
-    template.write_text(template.read_text().replace("entry points of", "entry points, of"))
-    first = run_derive(built_tree)
-    assert first.returncode == 0 and "from the build cache" not in first.stdout, first.stderr
+    change_header_template(built_tree)  # as other tests do: built once a session
+    assert run_derive(built_tree).returncode == 0
     extension = extension_bytes(built_tree)
     for path in extension_bytes(built_tree):
         (built_tree / "halfcar" / path).unlink()
@@ -188,26 +191,34 @@ def test_a_cached_build_is_checked_and_a_damaged_one_rebuilt(
     assert import_halfcar(built_tree).returncode == 0
 
 
-def test_cached_derivation_steps_render_what_a_fresh_derivation_does(
-    derive_caches: Path, monkeypatch: pytest.MonkeyPatch
+def test_a_step_is_computed_once_and_anew_when_its_model_code_or_entry_changes(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import derive.regenerate as regenerate
+    from derive import step_cache
+    from derive.models import MODELS
 
+    monkeypatch.setenv("HALFCAR_CACHE", str(tmp_path))
+    calls = []
+
+    def compute(value: object) -> object:
+        calls.append(value)
+        return {"result": value}
+
+    first, second = MODELS[0], MODELS[1]
+    assert step_cache.cached("step", first, lambda: compute(1)) == {"result": 1}
+    assert step_cache.cached("step", first, lambda: compute(2)) == {"result": 1}
+    assert step_cache.cached("other step", first, lambda: compute(3)) == {"result": 3}
+    assert step_cache.cached("step", second, lambda: compute(4)) == {"result": 4}
+    assert calls == [1, 3, 4]
+    for entry in (tmp_path / "derive").glob("*.halfcar-step"):
+        entry.write_bytes(b"damaged")
+    assert step_cache.cached("step", first, lambda: compute(5)) == {"result": 5}
+    # Another derive/ code: another key.
+    monkeypatch.setattr(step_cache, "_code_fingerprint", lambda: "edited derive/")
+    assert step_cache.cached("step", first, lambda: compute(6)) == {"result": 6}
     monkeypatch.setenv("HALFCAR_CACHE", "off")
-    fresh = regenerate.render_tree()
-    monkeypatch.setenv("HALFCAR_CACHE", str(derive_caches))
-    regenerate.render_tree()  # fills the cache where the session has not yet
-    entries = sorted((derive_caches / "derive").glob("*.halfcar-step"))
-    assert len(entries) >= 5 * len(regenerate.MODELS)
-    assert regenerate.render_tree() == fresh
-    saved = {entry: entry.read_bytes() for entry in entries}
-    try:
-        for entry in entries:
-            entry.write_bytes(b"damaged")
-        assert regenerate.render_tree() == fresh  # computed anew
-    finally:
-        for entry, data in saved.items():
-            entry.write_bytes(data)
+    assert step_cache.cached("step", first, lambda: compute(7)) == {"result": 7}
+    assert calls == [1, 3, 4, 5, 6, 7]
 
 
 # Simulates `kill -9` before the k-th rename of a regeneration: everything a
