@@ -7,8 +7,6 @@ import importlib
 import json
 import re
 import shutil
-import subprocess
-import sys
 from dataclasses import replace
 from pathlib import Path
 from xml.etree import ElementTree
@@ -225,7 +223,7 @@ def test_unwritable_target_gives_a_clear_message(tmp_path: Path) -> None:
 def test_failure_midway_leaves_nothing(
     data: findings.Data, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """Figs. 3-6 are saved (as stand-ins, in a forked process where one is used), Fig. 7 fails."""
+    """Figs. 3-6 are saved (as stand-ins), Fig. 7 fails."""
 
     def disk_full_at_fig7(fig, path: Path) -> list[Path]:
         if path.name == "fig7":
@@ -594,54 +592,6 @@ def test_figures_only_draw(data, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
         monkeypatch.setattr(analysis, name, no_evaluation)
     for plot, args, _ in paper_figures.jobs(data, tmp_path):
         plot(*args)
-
-
-# Draws Figs. 4 and 10 (the cheapest of each kind) in this process and in two
-# forked ones, each forked drawing leaving a file named by its process id, and
-# compares the files' bytes.
-FORKED_AND_SERIAL = """
-import importlib, os, sys
-from pathlib import Path
-
-from halfcar.paper import figures
-
-def in_a_process(plot, *args):
-    (out / f"pid-{os.getpid()}").touch()
-    return plot(*args)
-
-out = Path(sys.argv[1])
-assert figures._can_fork(), "a fresh process on Linux runs one thread"
-data = importlib.import_module("halfcar.paper.reproduce").compute()
-serial, forked = (
-    [job for job in figures.jobs(data, out / name) if job[2].name in ("fig4", "fig10")]
-    for name in ("serial", "forked")
-)
-for folder in ("serial", "forked"):
-    (out / folder).mkdir()
-assert len(serial) == 2
-written = figures.draw(serial, processes=1)
-assert not list(out.glob("pid-*"))
-forked = [(in_a_process, (plot, *args), path) for plot, args, path in forked]
-figures.draw(forked, processes=2)
-pids = {int(p.name[4:]) for p in out.glob("pid-*")}
-assert pids and os.getpid() not in pids, pids
-for path in written:
-    assert path.read_bytes() == (out / "forked" / path.name).read_bytes(), path.name
-print(len(written))
-"""
-
-
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="figures fork on Linux only")
-def test_forked_figures_have_the_serial_bytes(tmp_path: Path) -> None:
-    """In a new process (this one may run other threads, and then draws alone)."""
-    done = subprocess.run(
-        [sys.executable, "-c", FORKED_AND_SERIAL, str(tmp_path)],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == [str(2 * len(paper_figures.FORMATS))]
 
 
 def _limit_points(ax, marker: str) -> np.ndarray:

@@ -11,9 +11,6 @@ panels, so no curve hides behind one.
 
 from __future__ import annotations
 
-import multiprocessing
-import sys
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,7 +22,6 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import LogLocator
 
 from halfcar.catalogue import model
-from halfcar.dispatch import available_cores
 from halfcar.paper import analysis as an
 from halfcar.paper.findings import Data
 
@@ -386,36 +382,20 @@ def _draw(job: Job) -> list[Path]:
     return save(plot(*args), path)
 
 
-def _can_fork() -> bool:
-    """True on Linux while this process runs no other Python thread.
+def draw(figures: list[Job]) -> list[Path]:
+    """Draw and save ``figures`` in this process; return the paths written, in order.
 
-    A forked child gets a copy of every lock as it was; with no other thread
-    none can be held.  macOS and Windows draw in this process: fork is not safe
-    with macOS's system libraries, and Windows has none.
+    Serially, on purpose: drawing in forked processes saved about 2 s, but a
+    fork taken while a native thread pool (OpenBLAS, used by numpy and scipy
+    before the figures) holds a lock can leave the child waiting for ever, and
+    a reproduction that may hang is worse than a slower one.
     """
-    return sys.platform.startswith("linux") and threading.active_count() == 1
+    return [path for job in figures for path in _draw(job)]
 
 
-def draw(figures: list[Job], processes: int | None = None) -> list[Path]:
-    """Draw and save ``figures``; return the paths written, in order.
-
-    The drawing is spread over ``processes`` (default: every core this process
-    may use) forked processes where that is safe (:func:`_can_fork`), else done
-    here; tests/test_paper.py checks that the bytes are the same either way.
-    An exception in a forked process is raised here.
-    """
-    processes = available_cores() if processes is None else processes
-    if processes > 1 and len(figures) > 1 and _can_fork():
-        with multiprocessing.get_context("fork").Pool(min(processes, len(figures))) as pool:
-            results = pool.map(_draw, figures, chunksize=1)
-    else:
-        results = [_draw(job) for job in figures]
-    return [path for paths in results for path in paths]
-
-
-def draw_all(d: Data, folder: Path, processes: int | None = None) -> list[Path]:
+def draw_all(d: Data, folder: Path) -> list[Path]:
     """Draw Figs. 3-10 of ``d`` into ``folder`` as PNG and SVG; return the paths, by figure.
 
     Every number comes from ``d``: the figures only draw (see :func:`draw`).
     """
-    return draw(jobs(d, folder), processes)
+    return draw(jobs(d, folder))
