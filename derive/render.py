@@ -8,11 +8,14 @@ errors) and the templates emit the final formatting.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
+from dataclasses import fields
 from pathlib import Path
 
 import jinja2
 
+from derive import declaration
 from derive.derivation import DerivedModel
 from derive.kernel_context import model_context, result_layout
 from derive.latex import document
@@ -86,6 +89,27 @@ def manifest_models(derived: list[DerivedModel]) -> dict:
     return entries
 
 
+# The declaration's classes the runtime describes its models with.
+RUNTIME_CLASSES = (
+    declaration.Parameter,
+    declaration.InputType,
+    declaration.Output,
+    declaration.Case,
+)
+
+
+def declaration_schema() -> dict:
+    """Field names and docstring of each of :data:`RUNTIME_CLASSES`, by class name.
+
+    The runtime builds its classes from these (``halfcar.catalogue``), so that
+    they are declared once, in :mod:`derive.declaration`.
+    """
+    return {
+        cls.__name__: {"doc": inspect.getdoc(cls), "fields": [f.name for f in fields(cls)]}
+        for cls in RUNTIME_CLASSES
+    }
+
+
 def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict[str, str]:
     """Every file of ``generated/`` by its name there, rendered from ``derived``."""
     env = environment(templates)
@@ -123,7 +147,7 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     for path in sorted(CSRC.glob("*.[chi]*")):
         sources[f"csrc/{path.name}"] = _sha256(path.read_text())
     manifest = env.get_template("manifest.json.j2").render(
-        models=manifest_models(derived), sources=sources
+        models=manifest_models(derived), schema=declaration_schema(), sources=sources
     )
     files["manifest.json"] = manifest
     files["manifest.c"] = env.get_template("manifest.c.j2").render(

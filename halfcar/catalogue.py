@@ -1,73 +1,40 @@
-"""The models the compiled kernels provide, as read from their manifest."""
+"""The models the compiled kernels provide, as read from their manifest.
+
+The classes that describe a model's parts (Parameter, InputType, Output, Case)
+are the declaration's own (derive/declaration.py): their fields and docstrings
+come from the manifest's ``schema``, so the runtime re-declares none of them.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Literal
+from dataclasses import dataclass, make_dataclass
 
 from halfcar.compiled import MANIFEST
 from halfcar.units import S0_UNIT
 
 
-@dataclass(frozen=True)
-class Parameter:
-    """A model parameter.
+def _declared(kind: str, **members: object) -> type:
+    """The runtime class of the declaration's class ``kind`` (derive/declaration.py).
 
-    Attributes
-    ----------
-    name
-        Keyword used by :func:`halfcar.mean_square` and friends.
-    symbol
-        LaTeX symbol.
-    unit
-        SI unit of the values the API takes.
-    description
-        What it is.
-    default
-        Default value in ``unit``, or None where it must be given.
-    domain
-        ``"positive"`` (values <= 0 give NaN) or ``"real"``.
+    Its fields and docstring are the declaration's, read from the manifest, so
+    they are written once; ``members`` adds what only the runtime needs.
     """
-
-    name: str
-    symbol: str
-    unit: str
-    description: str
-    default: float | None
-    domain: Literal["positive", "real"]
-
-    @property
-    def required(self) -> bool:
-        """True where the caller must give a value."""
-        return self.default is None
+    spec = MANIFEST["schema"][kind]
+    cls = make_dataclass(kind, spec["fields"], frozen=True, namespace=members)
+    cls.__module__ = __name__
+    cls.__doc__ = spec["doc"]
+    return cls
 
 
-@dataclass(frozen=True)
-class InputType:
-    """A way the model is driven by the white-noise input velocity ``v_in``."""
-
-    name: str
-    description: str
-    pattern: dict[str, int]
+def _required(self) -> bool:
+    """True where the caller must give a value."""
+    return self.default is None
 
 
-@dataclass(frozen=True)
-class Output:
-    """A response whose mean square is computed."""
-
-    name: str
-    symbol: str
-    unit: str
-    description: str
-
-
-@dataclass(frozen=True)
-class Case:
-    """A named set of parameter values from the source paper."""
-
-    name: str
-    description: str
-    values: dict[str, float]
+Parameter = _declared("Parameter", required=property(_required))
+InputType = _declared("InputType")
+Output = _declared("Output")
+Case = _declared("Case")
 
 
 @dataclass(frozen=True)
@@ -180,19 +147,12 @@ def _build(name: str, entry: dict) -> Model:
         title=entry["title"],
         source=entry["source"],
         order=entry["order"],
-        parameters=tuple(
-            Parameter(
-                p["name"], p["symbol"], p["unit"], p["description"], p["default"], p["domain"]
-            )
-            for p in entry["parameters"]
-        ),
+        parameters=tuple(Parameter(**p) for p in entry["parameters"]),
         inputs=tuple(
-            InputType(t["name"], t["description"], dict(t["pattern"])) for t in entry["input_types"]
+            InputType(**{**t, "pattern": dict(t["pattern"])}) for t in entry["input_types"]
         ),
-        outputs=tuple(
-            Output(y["name"], y["symbol"], y["unit"], y["description"]) for y in entry["outputs"]
-        ),
-        cases=tuple(Case(c["name"], c["description"], dict(c["values"])) for c in entry["cases"]),
+        outputs=tuple(Output(**y) for y in entry["outputs"]),
+        cases=tuple(Case(**{**c, "values": dict(c["values"])}) for c in entry["cases"]),
         equations=tuple(entry["equations"]),
         definition_hash=entry["definition_hash"],
         magnitude_range=(entry["magnitude_range"]["low"], entry["magnitude_range"]["high"]),

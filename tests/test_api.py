@@ -240,3 +240,21 @@ def test_the_runtime_reads_kernels_and_layout_from_the_manifest() -> None:
         assert sorted(m.pairs) == sorted(pairs) and len(set(m.pairs)) == len(pairs)
         layout = m.coefficient_layout
         assert layout["n"] == m.order and len(layout["a"]) == len(pairs)
+
+
+def test_the_runtime_describes_models_with_the_declarations_classes() -> None:
+    # Declared once, in derive/declaration.py: the runtime's classes take their
+    # fields and docstrings from the manifest.
+    import dataclasses
+    import inspect
+
+    from derive.render import RUNTIME_CLASSES
+    from halfcar import catalogue
+
+    for declared in RUNTIME_CLASSES:
+        runtime = getattr(catalogue, declared.__name__)
+        names = [f.name for f in dataclasses.fields(runtime)]
+        assert names == [f.name for f in dataclasses.fields(declared)]
+        assert runtime.__doc__ == inspect.getdoc(declared)
+    parameter = halfcar.model("half_car_2dof").parameters[0]
+    assert parameter.required is False and dataclasses.asdict(parameter)["unit"] == "kg"
