@@ -9,6 +9,7 @@ textbook passive-deflection result, the rigid-wheel limit, a truck and a
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 from dataclasses import replace
@@ -220,7 +221,9 @@ def _order_5_with_awkward_names():
     )
 
 
-@pytest.mark.skipif(GCC is None, reason="needs gcc")
+@pytest.mark.skipif(
+    GCC is None and not os.environ.get("CI"), reason="needs gcc (CI has it: the install compiles)"
+)
 @pytest.mark.parametrize(
     "declaration, names",
     [

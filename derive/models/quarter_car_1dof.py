@@ -19,6 +19,15 @@ from derive.declaration import (
 )
 from derive.models.half_car_2dof import MODEL as _HALF_CAR
 
+# The half car's damping cases, front values, for a single corner (the
+# quarter cars' c_on, c_off).
+CORNER_CASES = tuple(
+    Case(
+        case.name, case.description, {"c_on": case.values["c_on1"], "c_off": case.values["c_off1"]}
+    )
+    for case in _HALF_CAR.cases
+)
+
 MODEL = Model(
     name="quarter_car_1dof",
     title="Quarter-car 1-DOF model, linearised semi-active suspension",
@@ -54,14 +63,6 @@ MODEL = Model(
         "m_s*dot(x1) = -F",
         "dot(x2) = x1 - v_in",
     ),
-    # The half car's damping cases, front values, for the single corner.
-    cases=tuple(
-        Case(
-            case.name,
-            case.description,
-            {"c_on": case.values["c_on1"], "c_off": case.values["c_off1"]},
-        )
-        for case in _HALF_CAR.cases
-    ),
+    cases=CORNER_CASES,
     dampers=(Damper("corner", "c_on", "c_off", corner_velocity="x1", deflection="x2"),),
 )

@@ -10,7 +10,6 @@ tyre stiffness is the seed's ``k_t`` behind its ``r_k``.
 """
 
 from derive.declaration import (
-    Case,
     Damper,
     InputType,
     Model,
@@ -19,7 +18,7 @@ from derive.declaration import (
     PhysicalInput,
     State,
 )
-from derive.models.half_car_2dof import MODEL as _HALF_CAR
+from derive.models.quarter_car_1dof import CORNER_CASES
 
 MODEL = Model(
     name="quarter_car_2dof",
@@ -75,15 +74,7 @@ MODEL = Model(
         "m_u*dot(x3) = F - k_t*x4",
         "dot(x4) = x3 - v_in",
     ),
-    # The half car's damping cases, front values, for the single corner.
-    cases=tuple(
-        Case(
-            case.name,
-            case.description,
-            {"c_on": case.values["c_on1"], "c_off": case.values["c_off1"]},
-        )
-        for case in _HALF_CAR.cases
-    ),
+    cases=CORNER_CASES,
     # The switching damper of paper Eq. 5 on the corner: v_12 = x1 - x3 is the
     # deflection's rate, a difference of states here (the wheel is a mass).
     dampers=(Damper("corner", "c_on", "c_off", corner_velocity="x1", deflection="x2"),),
