@@ -88,6 +88,28 @@ class InputType:
 
 
 @dataclass(frozen=True)
+class DelayedInput:
+    """A road under the axles: the physical inputs see one white profile at different times.
+
+    ``pattern`` maps each physical input to its multiple of the road velocity
+    ``w``, as for :class:`InputType`; ``delay`` maps a physical input to the
+    time in s by which it lags (an expression of the model's parameters and
+    of ``parameters``), the others lag by nothing: ``v_in2(t) = w(t - tau)``
+    with ``tau = (l_f + l_r)/speed`` for a half car's rear axle.  The mean
+    square is not rational in the parameters: it takes the state matrix's
+    exponential over ``tau`` (``docs/model.md``, "The wheelbase delay").
+    ``parameters`` are those of the input alone (``speed``), given only when
+    this input is evaluated.
+    """
+
+    name: str
+    description: str
+    pattern: dict[str, int]
+    delay: dict[str, str]
+    parameters: tuple[Parameter, ...] = ()
+
+
+@dataclass(frozen=True)
 class Output:
     """A response: a linear combination of states, written as an expression."""
 
@@ -158,6 +180,7 @@ class Model:
     definitions: dict[str, str] = field(default_factory=dict)
     cases: tuple[Case, ...] = ()
     dampers: tuple[Damper, ...] = ()
+    delayed_inputs: tuple[DelayedInput, ...] = ()
 
     def to_dict(self) -> dict:
         """The declaration as JSON-ready data, in declaration order."""

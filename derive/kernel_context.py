@@ -116,7 +116,7 @@ def _combination(derived: DerivedModel, kind_index: int, output_index: int, j: i
     return total
 
 
-def _magnitude(derived: DerivedModel) -> dict:
+def magnitude_literals(derived: DerivedModel) -> dict:
     """The admissible magnitudes as exact C99 hexadecimal literals."""
     bounds = magnitude_range(derived)
     return {"degree": bounds.degree, "low": bounds.low.hex(), "high": bounds.high.hex()}
@@ -211,7 +211,7 @@ def model_context(derived: DerivedModel) -> dict:
         "pairs": [{"index": k, "input": t, "output": y} for k, (t, y) in enumerate(derived.pairs)],
         "outputs": outputs,
         "denominator_code": denominator_code,
-        "magnitude": _magnitude(derived),
+        "magnitude": magnitude_literals(derived),
         "layout": result_layout(derived),
     }
     if derived.closed_form:

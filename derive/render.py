@@ -21,6 +21,7 @@ from derive.kernel_context import model_context, result_layout
 from derive.latex import document
 from derive.magnitude import magnitude_range
 from derive.prose import markdown_prose, tex_code, tex_prose
+from derive.road_context import road_context, road_manifest
 from derive.simulation_context import simulation_context, simulation_manifest
 from derive.step_cache import cached
 
@@ -84,6 +85,7 @@ def manifest_models(derived: list[DerivedModel]) -> dict:
         }
         entry["simulation"] = simulation_manifest(d)
         entry["route"] = "closed form (paper Eq. 16)" if d.closed_form else "Astrom's recursion"
+        entry["delayed"] = {road.name: road_manifest(d, road) for road in d.model.delayed_inputs}
         entry["layout"] = result_layout(d)
         entries[d.model.name] = entry
     return entries
@@ -93,6 +95,7 @@ def manifest_models(derived: list[DerivedModel]) -> dict:
 RUNTIME_CLASSES = (
     declaration.Parameter,
     declaration.InputType,
+    declaration.DelayedInput,
     declaration.Output,
     declaration.Case,
 )
@@ -114,7 +117,10 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     """Every file of ``generated/`` by its name there, rendered from ``derived``."""
     env = environment(templates)
     files: dict[str, str] = {}
-    models = [{"name": d.model.name} for d in derived]
+    models = [
+        {"name": d.model.name, "delayed": [road.name for road in d.model.delayed_inputs]}
+        for d in derived
+    ]
     header = env.get_template("kernels.h.j2")
     files["halfcar_kernels.h"] = header.render(models=models, cdef=False)
     files["halfcar_kernels.cdef"] = header.render(models=models, cdef=True)
@@ -127,6 +133,10 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
         files[f"{d.model.name}_state_space.c"] = env.get_template("state_space.c.j2").render(
             **cached("simulation context", d.model, lambda d=d: simulation_context(d))
         )
+        for road in d.model.delayed_inputs:
+            files[f"{d.model.name}_{road.name}.c"] = env.get_template("road_kernel.c.j2").render(
+                **cached(f"{road.name} context", d.model, lambda d=d, r=road: road_context(d, r))
+            )
         doc = cached("document", d.model, lambda d=d: document(d))
         tex = env.get_template("document.tex.j2").render(doc=doc)
         markdown = env.get_template("document.md.j2").render(doc=doc)

@@ -40,6 +40,12 @@ class TransferFunctions:
         An input type's ``e`` is their combination by its pattern, which is
         how the kernels compute it: the physical numerators are simpler, and
         shared by every input type.
+    e_state
+        By (physical input, state): the numerator of the transfer function
+        from that input to the state, over the same ``d`` (a rational
+        function of the parameters where the common denominator of the
+        outputs does not cancel the state's).  The wheelbase delay's cross
+        term needs the states' cross spectra (:mod:`derive.road_context`).
     """
 
     b: tuple[sp.Expr, ...]
@@ -47,6 +53,7 @@ class TransferFunctions:
     d: tuple[sp.Expr, ...]
     e: dict[tuple[str, str], tuple[sp.Expr, ...]]
     e_physical: dict[tuple[str, str], tuple[sp.Expr, ...]]
+    e_state: dict[tuple[str, str], tuple[sp.Expr, ...]]
 
 
 def transfer_functions(model: Model, ss: StateSpace) -> TransferFunctions:
@@ -76,9 +83,12 @@ def transfer_functions(model: Model, ss: StateSpace) -> TransferFunctions:
         R.append(A * R[-1] + identity * b[k - 1])
     outputs = {out.name: in_field(ss.C[out.name]) for out in model.outputs}
     c_physical = {}
+    c_state = {}
     for u in model.inputs:
         column = in_field(ss.B_physical[u.name])
         responses = [R[n - 1 - j] * column for j in range(n)]
+        for i, x in enumerate(model.states):
+            c_state[(u.name, x.name)] = [r[i, 0].element for r in responses]
         for out in model.outputs:
             row = outputs[out.name]
             c_physical[(u.name, out.name)] = [(row * r)[0, 0].element for r in responses]
@@ -95,12 +105,18 @@ def transfer_functions(model: Model, ss: StateSpace) -> TransferFunctions:
                 )
             c[(kind.name, out.name)] = numerator
     d, e, e_physical = _polynomial_form(model, b, c, c_physical)
+    common = field.from_sympy(d[0])
+    e_state = {
+        key: tuple(sp.cancel(_expr(coef * common)) for coef in coefs)
+        for key, coefs in c_state.items()
+    }
     return TransferFunctions(
         b=tuple(_expr(coef) for coef in b),
         c={key: tuple(_expr(coef) for coef in coefs) for key, coefs in c.items()},
         d=d,
         e=e,
         e_physical=e_physical,
+        e_state=e_state,
     )
 
 

@@ -6,7 +6,9 @@
  * Each model has two loops over a broadcast grid of points (see
  * csrc/strided_loop.inc for the argument convention): <model>_mean_square
  * (results: one mean square per (input type, output) pair) and
- * <model>_coefficients (results: a_1..a_n per pair, then b_1..b_n).
+ * <model>_coefficients (results: a_1..a_n per pair, then b_1..b_n); a model
+ * with a delayed input (a road under both axles) has <model>_<input>_mean_square
+ * too (results: one mean square per output).
  */
 #ifndef HALFCAR_KERNELS_H
 #define HALFCAR_KERNELS_H
@@ -43,6 +45,10 @@ int half_car_2dof_coefficients(int64_t ndim, const int64_t *shape, const char *c
     int64_t *counts);
 void half_car_2dof_state_space(const double *params, double *A, double *B, double *C,
     double *corner, double *deflection, double *relative, double *relative_input);
+int half_car_2dof_road_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
 
 int quarter_car_1dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
@@ -76,5 +82,9 @@ int half_car_4dof_coefficients(int64_t ndim, const int64_t *shape, const char *c
     int64_t *counts);
 void half_car_4dof_state_space(const double *params, double *A, double *B, double *C,
     double *corner, double *deflection, double *relative, double *relative_input);
+int half_car_4dof_road_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts);
 
 #endif

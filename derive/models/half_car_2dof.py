@@ -8,6 +8,7 @@ Ihsan et al. (2009), Fig. 1, Eq. 1-4 and Table 2, as restated and corrected in
 from derive.declaration import (
     Case,
     Damper,
+    DelayedInput,
     InputType,
     Model,
     Output,
@@ -44,6 +45,16 @@ def _damping_cases() -> tuple[Case, ...]:
         )
     return tuple(cases)
 
+
+# A real road (MODELS-RIDE.md, "The wheelbase delay"): the rear axle meets the
+# profile the front met a wheelbase earlier.
+ROAD = DelayedInput(
+    "road",
+    "one road under both axles: v_in1 = w(t), v_in2 = w(t - tau), tau = (l_f + l_r)/speed",
+    {"v_in1": 1, "v_in2": 1},
+    {"v_in2": "(l_f + l_r)/speed"},
+    (Parameter("speed", "V", "m/s", "driving speed (the road input's)", None, "positive"),),
+)
 
 MODEL = Model(
     name="half_car_2dof",
@@ -138,4 +149,5 @@ MODEL = Model(
         Damper("front", "c_on1", "c_off1", corner_velocity="x1 - l_f*x2", deflection="x3"),
         Damper("rear", "c_on2", "c_off2", corner_velocity="x1 + l_r*x2", deflection="x4"),
     ),
+    delayed_inputs=(ROAD,),
 )

@@ -10,6 +10,7 @@ tyre.  Damper law as in ``MODEL.md`` (linear skyhook; passive is
 
 from derive.declaration import Damper, Model, Output, Parameter, PhysicalInput, State
 from derive.models.half_car_2dof import MODEL as _HALF_CAR
+from derive.models.half_car_2dof import ROAD
 
 _BODY = {p.name: p for p in _HALF_CAR.parameters}
 
@@ -81,4 +82,6 @@ MODEL = Model(
         Damper("front", "c_on1", "c_off1", corner_velocity="x1 - l_f*x2", deflection="x3"),
         Damper("rear", "c_on2", "c_off2", corner_velocity="x1 + l_r*x2", deflection="x4"),
     ),
+    # The same road under the tyres (v_in1, v_in2 are the road's velocity there).
+    delayed_inputs=(ROAD,),
 )
