@@ -44,40 +44,6 @@
 #define HC_ALWAYS_INLINE static inline __attribute__((always_inline))
 #else
 #define HC_ALWAYS_INLINE static inline
-/* The bilinear form behind hc_routh_integral: level k's b_0 of numerator e
- * into p[n - k] (k = n .. 1), so that for two numerators N1, N2 over the same
- * D, integral Re(N1(jw) conj(N2(jw))) / |D(jw)|^2 dw
- *   = pi * time_scale * sum_level p1[level] p2[level] weight[level]
- * (the recursion is linear in the numerator and the integral is its
- * quadratic form; the imaginary part of the integrand is odd in w).  The
- * wheelbase delay's cross spectra of the states come from it
- * (wheelbase_delay.h). */
-HC_ALWAYS_INLINE void hc_routh_projections(const int n, const int fused, const hc_routh *r,
-                                           const double *e, double *p)
-{
-    double b[HC_ASTROM_MAX_ORDER] = {0.0};
-    HC_UNROLL
-    for (int i = 0; i < n; i++)
-        b[i] = e[n - 1 - i] * r->numerator_scale[n - 1 - i];
-    HC_UNROLL
-    for (int k = n; k >= 1; k--) {
-        const int level = n - k;
-        p[level] = b[0];
-        if (k >= 3) {
-            const double beta = b[0] * r->inverse[level];
-            HC_UNROLL
-            for (int i = 0; i + 1 < k; i++)
-                b[i] = (i % 2 == 1)
-                           ? hc_multiply_add(fused, -beta, r->odd[level][(i + 1) / 2], b[i + 1])
-                           : b[i + 1];
-        } else {
-            HC_UNROLL
-            for (int i = 0; i + 1 < k; i++)
-                b[i] = b[i + 1];
-        }
-    }
-}
-
 #endif
 #if defined(__GNUC__) && !defined(__clang__)
 #define HC_UNROLL _Pragma("GCC unroll 64")
@@ -85,40 +51,6 @@ HC_ALWAYS_INLINE void hc_routh_projections(const int n, const int fused, const h
 #define HC_UNROLL _Pragma("clang loop unroll(full)")
 #else
 #define HC_UNROLL
-/* The bilinear form behind hc_routh_integral: level k's b_0 of numerator e
- * into p[n - k] (k = n .. 1), so that for two numerators N1, N2 over the same
- * D, integral Re(N1(jw) conj(N2(jw))) / |D(jw)|^2 dw
- *   = pi * time_scale * sum_level p1[level] p2[level] weight[level]
- * (the recursion is linear in the numerator and the integral is its
- * quadratic form; the imaginary part of the integrand is odd in w).  The
- * wheelbase delay's cross spectra of the states come from it
- * (wheelbase_delay.h). */
-HC_ALWAYS_INLINE void hc_routh_projections(const int n, const int fused, const hc_routh *r,
-                                           const double *e, double *p)
-{
-    double b[HC_ASTROM_MAX_ORDER] = {0.0};
-    HC_UNROLL
-    for (int i = 0; i < n; i++)
-        b[i] = e[n - 1 - i] * r->numerator_scale[n - 1 - i];
-    HC_UNROLL
-    for (int k = n; k >= 1; k--) {
-        const int level = n - k;
-        p[level] = b[0];
-        if (k >= 3) {
-            const double beta = b[0] * r->inverse[level];
-            HC_UNROLL
-            for (int i = 0; i + 1 < k; i++)
-                b[i] = (i % 2 == 1)
-                           ? hc_multiply_add(fused, -beta, r->odd[level][(i + 1) / 2], b[i + 1])
-                           : b[i + 1];
-        } else {
-            HC_UNROLL
-            for (int i = 0; i + 1 < k; i++)
-                b[i] = b[i + 1];
-        }
-    }
-}
-
 #endif
 
 /* a*b + c: one rounding (fma) in the fused kernels, two in the plain ones;

@@ -1571,7 +1571,7 @@ const char *halfcar_manifest_json(void)
         "    \"quarter_car_2dof.tex\": \"6d1647bfe91cb80abbe0aa3b05882232b18137843b25d1f681a641559df7b73e\",\n"
         "    \"quarter_car_2dof_state_space.c\": \"080620b8d40c7a79193f3b12efa42953d00b548d2ce94042720ab86c124571ba\",\n"
         "    \"csrc/admissible.h\": \"04b07e3f75709cdf9698c10fc92bf0d33c5b86a932c72fee087fc4e814ce1ca3\",\n"
-        "    \"csrc/astrom.h\": \"88b44fc0c92d37060ec5ea0c78c7cf6f783641eedc50bb3e50bf0e62330d8140\",\n"
+        "    \"csrc/astrom.h\": \"91362ed7cd98612f9cdcfa8866b021937c43f7e5a03853645f6f324a50c6a0cf\",\n"
         "    \"csrc/astrom_entry.c\": \"bc512cd3bfe2a7d6cd9e6681504ab833f6d199aa05636eaa3b85cec30c259a79\",\n"
         "    \"csrc/expm.h\": \"c95d238332a20d3e55dc838ae222d07f498f2b6ba44125804fa35c3c74f9840a\",\n"
         "    \"csrc/hc_common.h\": \"e83d13c56ac4456cb3b339aa564ac12bc5e98cbf2ea49db67f18f818f6feefb6\",\n"
