@@ -14,8 +14,8 @@
  *   args[4] S0 [two-sided spectral density of v_in per rad/s]
  *
  * Pairs (input type -> output), the order of the results:
- *   0: heave -> heave_velocity
- *   1: heave -> deflection
+ *   0: road -> heave_velocity
+ *   1: road -> deflection
  *
  * Each block kernel comes twice, the same mathematics written plain and with
  * every product-plus-term fused into fma(); hc_use_fused() picks the fused
@@ -75,7 +75,7 @@ const double d[3] = { d0, d1, d2 };
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
-        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        /* road -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         result_0[i] = hc_checked(computable, fallback,
@@ -83,7 +83,7 @@ const double d[3] = { d0, d1, d2 };
         /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
-        /* heave -> deflection: numerator e1_j (coefficient of s^j) */
+        /* road -> deflection: numerator e1_j (coefficient of s^j) */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
         result_1[i] = hc_checked(computable, fallback,
@@ -129,7 +129,7 @@ const double d[3] = { d0, d1, d2 };
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
-        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        /* road -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         result_0[i] = hc_checked(computable, fallback,
@@ -137,7 +137,7 @@ const double d[3] = { d0, d1, d2 };
         /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = fma(-1, p_c_on, p_c_off);
         const double u0_1_1 = -p_m_s;
-        /* heave -> deflection: numerator e1_j (coefficient of s^j) */
+        /* road -> deflection: numerator e1_j (coefficient of s^j) */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
         result_1[i] = hc_checked(computable, fallback,
@@ -177,14 +177,14 @@ const double inv_d0 = 1.0 / d0;
         const double inv_d0_squared = inv_d0 * inv_d0;
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
-        /* heave -> heave_velocity */
+        /* road -> heave_velocity */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
         results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
         const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
-        /* heave -> deflection */
+        /* road -> deflection */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
         results[2][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
@@ -216,14 +216,14 @@ const double inv_d0 = 1.0 / d0;
         const double inv_d0_squared = inv_d0 * inv_d0;
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
-        /* heave -> heave_velocity */
+        /* road -> heave_velocity */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
         results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
         const double u0_1_0 = fma(-1, p_c_on, p_c_off);
         const double u0_1_1 = -p_m_s;
-        /* heave -> deflection */
+        /* road -> deflection */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
         results[2][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;

@@ -7,7 +7,7 @@ come from the manifest's ``schema``, so the runtime re-declares none of them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, make_dataclass
+from dataclasses import dataclass, field, make_dataclass
 
 from halfcar.compiled import MANIFEST
 from halfcar.units import S0_UNIT
@@ -33,6 +33,7 @@ def _required(self) -> bool:
 
 Parameter = _declared("Parameter", required=property(_required))
 InputType = _declared("InputType")
+DelayedInput = _declared("DelayedInput")
 Output = _declared("Output")
 Case = _declared("Case")
 
@@ -51,6 +52,11 @@ class Model:
         In the kernels' argument order.
     inputs
         Input types (the leading result axis), in order.
+    delayed_inputs
+        Inputs under which the physical inputs see one road at different
+        times (``road`` of the half cars: the rear axle a wheelbase behind the
+        front), with parameters of their own (``speed``).  Selected by name
+        only: ``input=None`` means :attr:`inputs`.
     outputs
         Outputs (the second result axis), in order.
     cases
@@ -61,10 +67,11 @@ class Model:
         ``(low, high)``: nonzero parameter magnitudes outside it give NaN,
         since the kernels could not rule out overflow or underflow
         (:mod:`halfcar.problems`).
-    kernels, pairs, coefficient_layout
+    kernels, pairs, coefficient_layout, delayed_kernels
         The manifest's contract with the compiled kernels: their names, the
-        (input type, output) of each mean-square result, and where the
-        coefficient kernel writes each pair's ``a`` and the shared ``b``.
+        (input type, output) of each mean-square result, where the
+        coefficient kernel writes each pair's ``a`` and the shared ``b``, and
+        per delayed input its kernel and the output of each of its results.
     """
 
     name: str
@@ -81,6 +88,8 @@ class Model:
     kernels: dict[str, str]
     pairs: tuple[tuple[str, str], ...]
     coefficient_layout: dict
+    delayed_inputs: tuple[DelayedInput, ...] = ()
+    delayed_kernels: dict = field(default_factory=dict)
 
     def pair_index(self, input_name: str, output_name: str) -> int:
         """The kernels' result index of (input type, output), from the manifest's layout."""
@@ -97,15 +106,25 @@ class Model:
         return tuple(t.name for t in self.inputs)
 
     @property
+    def delayed_names(self) -> tuple[str, ...]:
+        """Delayed input names (``road`` of the half cars), selectable after :attr:`input_names`."""
+        return tuple(d.name for d in self.delayed_inputs)
+
+    def delayed(self, name: str) -> DelayedInput | None:
+        """The delayed input called ``name``, or None if ``name`` is not one."""
+        return next((d for d in self.delayed_inputs if d.name == name), None)
+
+    @property
     def output_names(self) -> tuple[str, ...]:
         """Output names in result order."""
         return tuple(y.name for y in self.outputs)
 
     @property
     def units(self) -> dict[str, str]:
-        """The SI unit of every parameter, every output and ``S0``, by name."""
+        """The SI unit of every parameter (a delayed input's too), every output and ``S0``."""
         named = {p.name: p.unit for p in self.parameters} | {y.name: y.unit for y in self.outputs}
-        return named | {"S0": S0_UNIT}
+        own = {p.name: p.unit for d in self.delayed_inputs for p in d.parameters}
+        return named | own | {"S0": S0_UNIT}
 
     @property
     def defaults(self) -> dict[str, float]:
@@ -159,6 +178,18 @@ def _build(name: str, entry: dict) -> Model:
         kernels=dict(entry["kernels"]),
         pairs=tuple((t, y) for t, y in entry["layout"]["mean_square"]),
         coefficient_layout=dict(entry["layout"]["coefficients"]),
+        delayed_inputs=tuple(
+            DelayedInput(
+                **{
+                    **d,
+                    "pattern": dict(d["pattern"]),
+                    "delay": dict(d["delay"]),
+                    "parameters": tuple(Parameter(**p) for p in d["parameters"]),
+                }
+            )
+            for d in entry.get("delayed_inputs", ())
+        ),
+        delayed_kernels={name: dict(k) for name, k in entry.get("delayed", {}).items()},
     )
 
 

@@ -33,25 +33,92 @@ def _scalar_if_0d(result: np.ndarray) -> np.ndarray | np.float64:
     return result[()] if result.ndim == 0 else result
 
 
+def _select_inputs(m: Model, input) -> tuple[list[str], bool]:
+    """The selected input names (input types and delayed inputs) and whether they form an axis.
+
+    None selects the input types; a delayed input (``road``) is selected by name.
+    """
+    if input is None:
+        return list(m.input_names), True
+    indices, axis = select("input", m.input_names + m.delayed_names, input, m.name)
+    names = m.input_names + m.delayed_names
+    return [names[i] for i in indices], axis
+
+
+def _own_parameters(m: Model, chosen: list[str], params: dict) -> dict[str, np.ndarray]:
+    """The selected delayed inputs' own parameters (``speed``), taken out of ``params``."""
+    own = {}
+    for d in m.delayed_inputs:
+        for p in d.parameters:
+            if p.name not in params:
+                if d.name in chosen and p.default is None:
+                    raise TypeError(
+                        f"the {d.name} input of model {m.name!r} needs {p.name} [{p.unit}] "
+                        f"({p.description})"
+                    )
+                continue
+            value = params.pop(p.name)
+            if d.name not in chosen:
+                raise TypeError(
+                    f"{p.name} is a parameter of the {d.name} input of model {m.name!r} "
+                    f"only; select input={d.name!r} to use it"
+                )
+            own[p.name] = as_float64(p.name, value)
+    return own
+
+
+def _runs(m: Model, chosen: list[str]) -> list[tuple[int, int]]:
+    """Maximal runs ``[start, stop)`` of the selection that one kernel call fills.
+
+    Consecutive input types share the model's kernel; each delayed input has
+    a kernel of its own, so it is a run by itself.
+    """
+    runs: list[tuple[int, int]] = []
+    for k, name in enumerate(chosen):
+        ordinary = m.delayed(name) is None
+        if runs and ordinary and m.delayed(chosen[runs[-1][0]]) is None:
+            runs[-1] = (runs[-1][0], k + 1)
+        else:
+            runs.append((k, k + 1))
+    return runs
+
+
 def _mean_square(model, input, output, S0, out, threads, errors, params, function):
     """The work of :func:`mean_square`, reporting problems as ``function``."""
     check_errors(errors)
     m = find_model(model)
-    inputs, input_axis = select("input", m.input_names, input, m.name)
+    chosen, input_axis = _select_inputs(m, input)
     outputs, output_axis = select("output", m.output_names, output, m.name)
+    params = dict(params)
+    own = _own_parameters(m, chosen, params)
     # + 0.0 makes S0 = -0 the +0 it means, so no mean square or RMS is -0.
-    named = resolve_parameters(m, params) + [("S0", as_float64("S0", S0) + 0.0)]
+    S0_argument = [("S0", as_float64("S0", S0) + 0.0)]
+    model_arguments = resolve_parameters(m, params)
+    named = model_arguments + list(own.items()) + S0_argument
     shape = broadcast_shape(named)
-    selection = [
-        m.pair_index(m.input_names[i], m.output_names[j]) for i in inputs for j in outputs
-    ]
-    leading = ((len(inputs),) if input_axis else ()) + ((len(outputs),) if output_axis else ())
+    leading = ((len(chosen),) if input_axis else ()) + ((len(outputs),) if output_axis else ())
     result = output_array(out, leading + shape)
     points = int(np.prod(shape, dtype=np.int64))
-    kernel = getattr(lib, m.kernels["mean_square"])
-    nan, inf = dispatch.run(
-        kernel, [a for _, a in named], shape, selection, result, points, 1, threads
-    )
+    rows = result.reshape(len(chosen), len(outputs), points)
+    nan = inf = 0
+    for start, stop in _runs(m, chosen):
+        road = m.delayed(chosen[start])
+        if road is None:
+            kernel = getattr(lib, m.kernels["mean_square"])
+            arguments = model_arguments + S0_argument
+            selection = [
+                m.pair_index(name, m.output_names[j]) for name in chosen[start:stop] for j in outputs
+            ]
+        else:
+            entry = m.delayed_kernels[road.name]
+            kernel = getattr(lib, entry["kernel"])
+            mine = [(p.name, own[p.name]) for p in road.parameters]
+            arguments = model_arguments + mine + S0_argument
+            selection = [entry["outputs"].index(m.output_names[j]) for j in outputs]
+        counts = dispatch.run(
+            kernel, [a for _, a in arguments], shape, selection, rows[start:stop], points, 1, threads
+        )
+        nan, inf = nan + counts[0], inf + counts[1]
     problems.report(
         m,
         function,
@@ -104,7 +171,8 @@ def mean_square(
         (SI).  For ``half_car_2dof``: ``m_s`` [kg], ``I_yy`` [kg m^2], ``k_s1``,
         ``k_s2`` [N/m], ``l_f``, ``l_r`` [m] default to the paper's Table 2;
         ``c_on1, c_off1, c_on2, c_off2`` [N s/m] must be given (passive:
-        ``c_on = c_off = c_s``).
+        ``c_on = c_off = c_s``).  ``speed`` [m/s], the ``road`` input's own
+        parameter, only with that input: <= 0 or not finite gives NaN.
 
     Returns
     -------
@@ -183,6 +251,13 @@ def coefficients(
     m = find_model(model)
     if not isinstance(input, str) or not isinstance(output, str):
         raise TypeError("coefficients() takes one input name and one output name")
+    if m.delayed(input) is not None:
+        raise ValueError(
+            f"the {input} input of model {m.name!r} delays the rear axle by tau = "
+            "(l_f + l_r)/speed: its |H(jw)|^2 holds e^(-jw tau), which is not a ratio of "
+            "polynomials in w, so it has no a, b; its mean square comes from "
+            f"halfcar.mean_square(..., input={input!r}, speed=...)"
+        )
     (i,), _ = select("input", m.input_names, input, m.name)
     (j,), _ = select("output", m.output_names, output, m.name)
     named = resolve_parameters(m, params)

@@ -12,6 +12,8 @@ NaN, outside the model's domain:
     (``halfcar.model(name).magnitude_range``, about 1e-15 to 1e15 for
     ``half_car_2dof``), where the kernels cannot guarantee that no
     intermediate product overflows or underflows; ``S0`` < 0, NaN or inf.
+    A delayed input's own parameter is held to the same rules: the ``road``
+    input's ``speed`` <= 0 or not finite gives NaN.
 +inf, not asymptotically stable:
     the denominator ``D(s)`` is not Hurwitz: zero or negative damping, zero
     stiffness, or a semi-active law that destabilises the body.
@@ -106,7 +108,9 @@ def causes(m: Model, values: dict[str, float], results: ArrayLike) -> list[Cause
     if np.all(np.isfinite(results)):
         return []
     found = []
-    for p in m.parameters:
+    # A delayed input's own parameters (``speed`` of ``road``) where given.
+    own = [p for d in m.delayed_inputs for p in d.parameters if p.name in values]
+    for p in (*m.parameters, *own):
         rule = _domain_rule(m, p.name, values[p.name], p.domain)
         if rule is not None:
             found.append(Cause("domain", (p.name,), rule))

@@ -49,7 +49,7 @@ def half_car_matrices(p: dict, input_type: str) -> tuple[np.ndarray, np.ndarray]
     return A, B[:, None]
 
 
-def quarter_car_matrices(p: dict, input_type: str = "heave") -> tuple[np.ndarray, np.ndarray]:
+def quarter_car_matrices(p: dict, input_type: str = "road") -> tuple[np.ndarray, np.ndarray]:
     """A (2x2) and B (2x1) of the quarter car, states (x1, x2)."""
     m, k, con, coff = p["m_s"], p["k_s"], p["c_on"], p["c_off"]
     A = np.array([[-con / m, -k / m], [1.0, 0.0]])

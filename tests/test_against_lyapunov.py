@@ -39,7 +39,7 @@ def test_random_quarter_cars_match_lyapunov(rng: np.random.Generator) -> None:
         "c_on": rng.uniform(50.0, 10000.0, size),
         "c_off": rng.uniform(10.0, 5000.0, size),
     }
-    computed = halfcar.mean_square("quarter_car_1dof", "heave", **params)
+    computed = halfcar.mean_square("quarter_car_1dof", "road", **params)
     reference = np.empty_like(computed)
     for i in range(size):
         A, B = quarter_car_matrices({k: v[i] for k, v in params.items()})

@@ -44,7 +44,7 @@ def test_random_cars_match_quadrature(rng: np.random.Generator) -> None:
 def test_quarter_car_matches_quadrature(c_on: float, c_off: float) -> None:
     params = {"m_s": 467.7, "k_s": 17500.0, "c_on": c_on, "c_off": c_off}
     A, B = quarter_car_matrices(params)
-    computed = halfcar.mean_square("quarter_car_1dof", "heave", S0=0.25, **params)
+    computed = halfcar.mean_square("quarter_car_1dof", "road", S0=0.25, **params)
     for state in range(2):
         reference = quadrature_mean_square(A, B, state, S0=0.25)
         assert computed[state] == pytest.approx(reference, rel=1e-9)

@@ -53,7 +53,9 @@ MODEL = Model(
         State("x2", "x_2", "m", "suspension deflection"),
     ),
     inputs=(PhysicalInput("v_in", r"v_{\mathrm{in}}", "m/s", "input velocity"),),
-    input_types=(InputType("heave", "the corner's input velocity v_in", {"v_in": 1}),),
+    input_types=(
+        InputType("road", "the road's vertical velocity under the corner, v_in", {"v_in": 1}),
+    ),
     outputs=(
         Output("heave_velocity", "x1", "x_1", "m/s", "sprung mass vertical velocity"),
         Output("deflection", "x2", "x_2", "m", "suspension deflection"),
