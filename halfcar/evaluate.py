@@ -106,18 +106,16 @@ def _mean_square(model, input, output, S0, out, threads, errors, params, functio
         if road is None:
             kernel = getattr(lib, m.kernels["mean_square"])
             arguments = model_arguments + S0_argument
-            selection = [
-                m.pair_index(name, m.output_names[j]) for name in chosen[start:stop] for j in outputs
-            ]
+            names = chosen[start:stop]
+            selection = [m.pair_index(name, m.output_names[j]) for name in names for j in outputs]
         else:
             entry = m.delayed_kernels[road.name]
             kernel = getattr(lib, entry["kernel"])
             mine = [(p.name, own[p.name]) for p in road.parameters]
             arguments = model_arguments + mine + S0_argument
             selection = [entry["outputs"].index(m.output_names[j]) for j in outputs]
-        counts = dispatch.run(
-            kernel, [a for _, a in arguments], shape, selection, rows[start:stop], points, 1, threads
-        )
+        arrays, target = [a for _, a in arguments], rows[start:stop]
+        counts = dispatch.run(kernel, arrays, shape, selection, target, points, 1, threads)
         nan, inf = nan + counts[0], inf + counts[1]
     problems.report(
         m,
