@@ -36,6 +36,15 @@
 
 typedef double hc_lanes[HC_LANES];
 
+/* take ? a : b on the bits: a select between doubles the compiler keeps a
+ * blend (a ?: on doubles becomes a branch on a comparison that "could trap",
+ * which stops the vectoriser, as in astrom.h). */
+HC_ALWAYS_INLINE double hc_pick(int take, double a, double b)
+{
+    const uint64_t mask = (uint64_t)0 - (uint64_t)(take != 0);
+    return hc_from_bits((hc_to_bits(a) & mask) | (hc_to_bits(b) & ~mask));
+}
+
 /* c = a b (c must not be a or b). */
 HC_ALWAYS_INLINE void hc_mat_mul(const int n, const int fused, hc_lanes *restrict c,
                                  const hc_lanes *a, const hc_lanes *b)
@@ -60,14 +69,14 @@ HC_ALWAYS_INLINE void hc_mat_sum(const int n, const int fused, hc_lanes *restric
                                  double x2, const hc_lanes *a2, double x4, const hc_lanes *a4,
                                  double x6, const hc_lanes *a6)
 {
+    for (int k = 0; k < n * n; k++)
+        for (int l = 0; l < HC_LANES; l++) {
+            const double v = hc_multiply_add(fused, x6, a6[k][l], x4 * a4[k][l]);
+            r[k][l] = hc_multiply_add(fused, x2, a2[k][l], v);
+        }
     for (int i = 0; i < n; i++)
-        for (int j = 0; j < n; j++)
-            for (int l = 0; l < HC_LANES; l++) {
-                const int k = i * n + j;
-                double v = hc_multiply_add(fused, x6, a6[k][l], x4 * a4[k][l]);
-                v = hc_multiply_add(fused, x2, a2[k][l], v);
-                r[k][l] = i == j ? v + x0 : v;
-            }
+        for (int l = 0; l < HC_LANES; l++)
+            r[i * n + i][l] += x0;
 }
 
 /* Solve q x = p for x, in place (p becomes x; q is destroyed): LU with
@@ -85,8 +94,8 @@ HC_ALWAYS_INLINE void hc_mat_solve(const int n, const int fused, hc_lanes *restr
             for (int l = 0; l < HC_LANES; l++) {
                 const double v = fabs(q[i * n + k][l]);
                 const int take = v > best[l];
-                best[l] = take ? v : best[l];
-                row[l] = take ? i : row[l];
+                best[l] = hc_pick(take, v, best[l]);
+                row[l] = hc_pick(take, (double)i, row[l]);
             }
         for (int i = k + 1; i < n; i++)
             for (int j = 0; j < n; j++)
@@ -94,10 +103,10 @@ HC_ALWAYS_INLINE void hc_mat_solve(const int n, const int fused, hc_lanes *restr
                     const int swap = row[l] == i;
                     const double qk = q[k * n + j][l], qi = q[i * n + j][l];
                     const double pk = p[k * n + j][l], pi = p[i * n + j][l];
-                    q[k * n + j][l] = swap ? qi : qk;
-                    q[i * n + j][l] = swap ? qk : qi;
-                    p[k * n + j][l] = swap ? pi : pk;
-                    p[i * n + j][l] = swap ? pk : pi;
+                    q[k * n + j][l] = hc_pick(swap, qi, qk);
+                    q[i * n + j][l] = hc_pick(swap, qk, qi);
+                    p[k * n + j][l] = hc_pick(swap, pi, pk);
+                    p[i * n + j][l] = hc_pick(swap, pk, pi);
                 }
         hc_lanes inverse;
         for (int l = 0; l < HC_LANES; l++)
@@ -126,6 +135,55 @@ HC_ALWAYS_INLINE void hc_mat_solve(const int n, const int fused, hc_lanes *restr
                     v = hc_multiply_add(fused, -q[k * n + m][l], p[m * n + j][l], v);
                 p[k * n + j][l] = v * q[k * n + k][l];
             }
+}
+
+/* Balance a in place by a diagonal similarity of powers of two (Parlett and
+ * Reinsch, "Balancing a matrix for calculation of eigenvalues and
+ * eigenvectors", Numer. Math. 13 (1969) 293-304, radix 2, without the
+ * permutations): a becomes D^-1 a D, with D = diag(2^exponent[i]) per lane.
+ * Powers of two scale exactly, so expm(a) = D expm(D^-1 a D) D^-1 holds
+ * bit for bit in the scaled entries, and the smaller norm takes fewer
+ * squarings: a half car's tyre rows (k_t / m_u ~ 4e3 against 1) balance to
+ * their geometric mean.  Each index i gets 2^k, k near log2(r_i / c_i) / 2
+ * (r_i, c_i its row and column sums off the diagonal), in HC_BALANCE_SWEEPS
+ * sweeps; |k| <= 64 per step, so no entry leaves the double range. */
+#define HC_BALANCE_SWEEPS 3
+HC_ALWAYS_INLINE void hc_balance(const int n, hc_lanes *a, hc_lanes *exponent)
+{
+    for (int i = 0; i < n; i++)
+        for (int l = 0; l < HC_LANES; l++)
+            exponent[i][l] = 0.0;
+    for (int sweep = 0; sweep < HC_BALANCE_SWEEPS; sweep++)
+        for (int i = 0; i < n; i++) {
+            hc_lanes column, row, up, down;
+            for (int l = 0; l < HC_LANES; l++)
+                column[l] = row[l] = 0.0;
+            for (int j = 0; j < n; j++)
+                for (int l = 0; l < HC_LANES; l++) {
+                    column[l] += fabs(a[j * n + i][l]);
+                    row[l] += fabs(a[i * n + j][l]);
+                }
+            for (int l = 0; l < HC_LANES; l++) {
+                /* Off the diagonal (k only steers the balance: rounding here is harmless). */
+                column[l] -= fabs(a[i * n + i][l]);
+                row[l] -= fabs(a[i * n + i][l]);
+                const int both = (column[l] > 0.0) & (row[l] > 0.0) & (row[l] < INFINITY)
+                                 & (column[l] < INFINITY);
+                const double half = hc_binary_exponent(row[l]) - hc_binary_exponent(column[l]);
+                double k = hc_round(0.5 * half);
+                k = hc_pick(k < 64.0, k, 64.0);
+                k = hc_pick(k > -64.0, k, -64.0);
+                k = hc_pick(both, k, 0.0);
+                exponent[i][l] += k;
+                up[l] = hc_power_of_two(k);
+                down[l] = hc_power_of_two(-k);
+            }
+            for (int j = 0; j < n; j++)
+                for (int l = 0; l < HC_LANES; l++) {
+                    a[j * n + i][l] *= up[l];   /* column i times 2^k */
+                    a[i * n + j][l] *= down[l]; /* row i over 2^k (a_ii unchanged) */
+                }
+        }
 }
 
 /* Workspace of hc_expm, in matrices of order n. */
@@ -159,14 +217,14 @@ HC_ALWAYS_INLINE void hc_expm(const int n, const int fused, const hc_lanes *a, c
             for (int l = 0; l < HC_LANES; l++)
                 column[l] += fabs(a[i * n + j][l]);
         for (int l = 0; l < HC_LANES; l++)
-            norm[l] = column[l] > norm[l] ? column[l] : norm[l];
+            norm[l] = hc_pick(column[l] > norm[l], column[l], norm[l]);
     }
     for (int l = 0; l < HC_LANES; l++) {
         const double ratio = norm[l] * fabs(t[l]) / theta;
         /* floor(log2 ratio) + 1 for ratio >= 1, so that ratio 2^-s < 1. */
-        double s = ratio >= 1.0 ? hc_binary_exponent(ratio) + 1.0 : 0.0;
-        s = s < HC_EXPM_MAX_SQUARINGS ? s : HC_EXPM_MAX_SQUARINGS;
-        s = use[l] != 0.0 ? s : 0.0;
+        double s = hc_pick(ratio >= 1.0, hc_binary_exponent(ratio) + 1.0, 0.0);
+        s = hc_pick(s < HC_EXPM_MAX_SQUARINGS, s, HC_EXPM_MAX_SQUARINGS);
+        s = hc_pick(use[l] != 0.0, s, 0.0);
         squarings[l] = s;
         factor[l] = t[l] * hc_power_of_two(-s);
         most = s > most ? s : most;
@@ -201,7 +259,7 @@ HC_ALWAYS_INLINE void hc_expm(const int n, const int fused, const hc_lanes *a, c
         hc_mat_mul(n, fused, x, e, e);
         for (int k = 0; k < n * n; k++)
             for (int l = 0; l < HC_LANES; l++)
-                e[k][l] = step < squarings[l] ? x[k][l] : e[k][l];
+                e[k][l] = hc_pick(step < squarings[l], x[k][l], e[k][l]);
     }
 }
 

@@ -13,7 +13,9 @@
  * which the kernels take from the same Routh table as every mean square
  * (hc_routh_projections), so the Sylvester equation is never solved as such.
  * What is left per point is one matrix exponential (expm.h), shared by all
- * outputs: M = expm(A tau) Y, and c M c^T per output.
+ * outputs: M = expm(A tau) Y, and c M c^T per output.  A is balanced first
+ * (hc_balance: a diagonal similarity D of powers of two, exact), which cuts
+ * the squarings of a car on tyres by about five.
  *
  * Layout as in expm.h: HC_LANES points at a time, lanes innermost.
  */
@@ -23,7 +25,7 @@
 #include "expm.h"
 
 /* Workspace of hc_delay_cross, in matrices of order n. */
-#define HC_DELAY_WORK (HC_EXPM_WORK + 2)
+#define HC_DELAY_WORK (HC_EXPM_WORK + 4)
 
 /* cross[y][l] = c_y expm(a tau) Y c_y^T for the n_out rows c (c[y * n + j]),
  * per lane; lanes whose `use` is 0 get garbage at no extra cost. */
@@ -32,22 +34,40 @@ HC_ALWAYS_INLINE void hc_delay_cross(const int n, const int n_out, const int fus
                                      const hc_lanes *y, const hc_lanes *c, hc_lanes *cross,
                                      hc_lanes *restrict work)
 {
-    hc_lanes *e = work, *m = work + n * n, *rest = work + 2 * n * n;
-    hc_expm(n, fused, a, tau, use, e, rest);
-    hc_mat_mul(n, fused, m, e, y);
+    hc_lanes *e = work, *m = work + n * n, *balanced = work + 2 * n * n;
+    hc_lanes *scaled = work + 3 * n * n, *rest = work + 4 * n * n;
+    hc_lanes exponent[HC_EXPM_MAX_ORDER], scale[HC_EXPM_MAX_ORDER];
+    /* c expm(A tau) Y c^T = (c D) expm(D^-1 A D tau) (D^-1 Y D^-1) (c D)^T, exactly. */
+    for (int k = 0; k < n * n; k++)
+        for (int l = 0; l < HC_LANES; l++)
+            balanced[k][l] = a[k][l];
+    hc_balance(n, balanced, exponent);
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++)
+            for (int l = 0; l < HC_LANES; l++)
+                scaled[i * n + j][l] =
+                    y[i * n + j][l] * hc_power_of_two(-(exponent[i][l] + exponent[j][l]));
+    hc_expm(n, fused, balanced, tau, use, e, rest);
+    hc_mat_mul(n, fused, m, e, scaled);
+    for (int j = 0; j < n; j++)
+        for (int l = 0; l < HC_LANES; l++)
+            scale[j][l] = hc_power_of_two(exponent[j][l]);
     for (int k = 0; k < n_out; k++) {
-        hc_lanes total;
+        hc_lanes total, cd[HC_EXPM_MAX_ORDER];
+        for (int j = 0; j < n; j++)
+            for (int l = 0; l < HC_LANES; l++)
+                cd[j][l] = c[k * n + j][l] * scale[j][l];
         for (int l = 0; l < HC_LANES; l++)
             total[l] = 0.0;
         for (int i = 0; i < n; i++) {
-            hc_lanes row;
+            hc_lanes row_sum;
             for (int l = 0; l < HC_LANES; l++)
-                row[l] = 0.0;
+                row_sum[l] = 0.0;
             for (int j = 0; j < n; j++)
                 for (int l = 0; l < HC_LANES; l++)
-                    row[l] = hc_multiply_add(fused, m[i * n + j][l], c[k * n + j][l], row[l]);
+                    row_sum[l] = hc_multiply_add(fused, m[i * n + j][l], cd[j][l], row_sum[l]);
             for (int l = 0; l < HC_LANES; l++)
-                total[l] = hc_multiply_add(fused, c[k * n + i][l], row[l], total[l]);
+                total[l] = hc_multiply_add(fused, cd[i][l], row_sum[l], total[l]);
         }
         for (int l = 0; l < HC_LANES; l++)
             cross[k][l] = total[l];

@@ -703,12 +703,17 @@ static void half_car_4dof_road_plain(int64_t count, const double *const *args,
                 hc_routh_projections(8, 0, &routh, rear, rear_projection[7]);
             }
             const double unit = HC_PI * routh.time_scale;
+            /* Unrolled, so that the loop over the lanes around it vectorises. */
+            HC_UNROLL
             for (int i = 0; i < 8; i++) {
                 double weighted[8];
+                HC_UNROLL
                 for (int k = 0; k < 8; k++)
                     weighted[k] = front_projection[i][k] * routh.weight[k];
+                HC_UNROLL
                 for (int j = 0; j < 8; j++) {
                     double total = weighted[0] * rear_projection[j][0];
+                    HC_UNROLL
                     for (int k = 1; k < 8; k++)
                         total = hc_multiply_add(0, weighted[k], rear_projection[j][k], total);
                     y[i * 8 + j][l] = unit * total;
@@ -1523,12 +1528,17 @@ static void half_car_4dof_road_fused(int64_t count, const double *const *args,
                 hc_routh_projections(8, 1, &routh, rear, rear_projection[7]);
             }
             const double unit = HC_PI * routh.time_scale;
+            /* Unrolled, so that the loop over the lanes around it vectorises. */
+            HC_UNROLL
             for (int i = 0; i < 8; i++) {
                 double weighted[8];
+                HC_UNROLL
                 for (int k = 0; k < 8; k++)
                     weighted[k] = front_projection[i][k] * routh.weight[k];
+                HC_UNROLL
                 for (int j = 0; j < 8; j++) {
                     double total = weighted[0] * rear_projection[j][0];
+                    HC_UNROLL
                     for (int k = 1; k < 8; k++)
                         total = hc_multiply_add(1, weighted[k], rear_projection[j][k], total);
                     y[i * 8 + j][l] = unit * total;
