@@ -1,6 +1,9 @@
-"""Command line: ``halfcar paper``, ``halfcar rms``, ``halfcar equations``, ``halfcar models``.
+"""Command line: ``halfcar paper``, ``rms``, ``ride``, ``equations``, ``models``.
 
 ``halfcar paper`` reproduces the seed paper's results into a folder.
+
+``halfcar ride MODEL --road C --speed 20`` reports comfort, road holding and
+suspension travel on an ISO 8608 road under the road input (:mod:`halfcar.ride`).
 
 ``halfcar rms`` with no arguments evaluates Table 2's car (the model's
 defaults) under each of the paper's damping cases and prints the eight RMS
@@ -249,6 +252,115 @@ def _command_models(args: argparse.Namespace) -> int:
     return 0
 
 
+def _ride_columns(m: Model, args: argparse.Namespace) -> list[tuple[str, dict]]:
+    """The cars ``halfcar ride`` compares: each --case, else passive and semi-active at --zeta."""
+    from halfcar import ride
+
+    overrides = dict(args.set)
+    unknown = sorted(set(overrides) - set(m.parameter_names))
+    if unknown:
+        _usage_error(
+            "ride",
+            f"unknown parameter {', '.join(unknown)} for {m.name}; "
+            f"valid: {', '.join(m.parameter_names)} (the speed is --speed)",
+        )
+    if args.case:
+        if args.zeta is not None:
+            _usage_error("ride", "give --case or --zeta, not both")
+        columns = []
+        for name in dict.fromkeys(args.case):
+            try:
+                case = m.case(name)
+            except ValueError as exc:
+                _usage_error("ride", str(exc))
+            columns.append((name, {**case.values, **overrides}))
+        return columns
+    zeta = RIDE_ZETA if args.zeta is None else args.zeta
+    if not (np.isfinite(zeta) and zeta > 0):
+        _usage_error("ride", f"--zeta must be a damping ratio > 0, got {zeta:g}")
+    return [
+        (ride.SYSTEM_LABELS[system], {**ride.damping(m, zeta, system, overrides), **overrides})
+        for system in ride.SYSTEMS
+    ]
+
+
+RIDE_ZETA = 0.3
+"""``halfcar ride``'s damping ratio without --case or --zeta (a passenger car's)."""
+
+
+def _ride_problems(m: Model, report) -> list[str]:
+    """One line per cause of a NaN or +inf number of the report, with the speeds it occurs at."""
+    found: dict[str, list[str]] = {}
+    for column in report.columns:
+        for k, speed in enumerate(report.speeds):
+            results = column.raw[:, k]
+            if np.all(np.isfinite(results)):
+                continue
+            values = {**m.defaults, **column.parameters, "S0": float(report.S0[k])}
+            if "road" in m.delayed_names:
+                values["speed"] = float(speed)
+            for cause in problems.causes(m, values, results):
+                line = _cause_line(m, cause, values)
+                found.setdefault(line, []).append(f"{column.label} at {speed:g} m/s")
+    return [f"{line} ({', '.join(where)})" for line, where in found.items()]
+
+
+def _command_ride(args: argparse.Namespace) -> int:
+    import json
+
+    from halfcar import ride
+    from halfcar.road import class_roughness
+
+    m = _find_model("ride", args.model)
+    try:
+        speeds = ride.speeds_from(args.speed)
+        class_roughness(args.road)
+        ride.road_input(m)
+    except ValueError as exc:
+        _usage_error("ride", str(exc))
+    if args.travel is not None and not (np.isfinite(args.travel) and args.travel > 0):
+        _usage_error("ride", f"--travel must be a length > 0 in m, got {args.travel:g}")
+    columns = _ride_columns(m, args)
+    report = ride.evaluate(m, args.road, speeds, columns, args.travel)
+    found = _ride_problems(m, report)
+    if args.json:
+        print(json.dumps(ride.to_json(report), indent=2))
+    else:
+        print(ride.text(report))
+    sys.stdout.flush()
+    for line in found:
+        print(f"halfcar ride: {line}", file=sys.stderr)
+    if found:
+        return RESULT_ERROR
+    if args.plot is not None:
+        return _ride_plots(report, columns, dict(args.set), args)
+    return 0
+
+
+def _ride_plots(report, columns: list[tuple[str, dict]], overrides: dict, args) -> int:
+    try:
+        from halfcar import ride_figures
+        from halfcar.staging import OutputError, staged_folder
+    except ModuleNotFoundError as exc:
+        from halfcar.extras import install_hint, needs
+
+        if not needs("paper", exc.name):
+            raise
+        raise SystemExit(
+            f"halfcar ride --plot needs {exc.name}, which is not installed: {install_hint('paper')}"
+        ) from None
+    target = Path(args.plot)
+    try:
+        with staged_folder(target, "halfcar ride", args.overwrite) as folder:
+            names = [p.name for p in ride_figures.write(report, columns, overrides, folder)]
+    except OutputError as exc:
+        raise SystemExit(f"halfcar ride: {exc}") from None
+    print(f"wrote {len(names)} files to {target.absolute()}:", file=sys.stderr)
+    for name in names:
+        print(f"  {name}", file=sys.stderr)
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     """The ``halfcar`` argument parser."""
     top = argparse.ArgumentParser(
@@ -338,6 +450,62 @@ def parser() -> argparse.ArgumentParser:
         help="replace the PDF if halfcar equations wrote it (any other file is refused)",
     )
     equations.set_defaults(run=_command_equations)
+    ride = sub.add_parser(
+        "ride",
+        help="comfort, road holding and suspension travel on an ISO 8608 road at a speed",
+        description="A car under its road input (the half cars' rear axle a wheelbase behind "
+        "the front, exactly) on an ISO 8608 road: ISO 2631-1 weighted a_w with Annex C's "
+        "comfort band, RMS dynamic over static tyre load per axle, RMS suspension deflection "
+        "per axle (3 sigma against --travel). Without --case, passive and semi-active "
+        "damping at --zeta are compared.",
+    )
+    ride.add_argument("model", help=f"model name, one of {', '.join(models())}")
+    ride.add_argument(
+        "--road", required=True, metavar="CLASS", help="ISO 8608 road class, A (best) to H"
+    )
+    ride.add_argument(
+        "--speed",
+        required=True,
+        metavar="V|START:STOP:COUNT",
+        help="driving speed in m/s, or COUNT speeds from START to STOP",
+    )
+    ride.add_argument(
+        "--case",
+        action="append",
+        default=[],
+        help="a named parameter set of the model instead of --zeta (repeatable)",
+    )
+    ride.add_argument(
+        "--zeta",
+        type=float,
+        help="damping ratio of each axle on its share of the sprung mass, c_s = 2 zeta "
+        "sqrt(k_s m_i); passive c_on = c_off = c_s, semi-active 2.2 c_s and 0.2 c_s "
+        f"(default: {RIDE_ZETA:g})",
+    )
+    ride.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        type=_assignment,
+        metavar="NAME=VALUE",
+        help="set a parameter, in its SI unit (repeatable)",
+    )
+    ride.add_argument(
+        "--travel", type=float, metavar="LIMIT", help="suspension travel limit in m (3 sigma)"
+    )
+    ride.add_argument("--json", action="store_true", help="print the numbers as JSON")
+    ride.add_argument(
+        "--plot",
+        metavar="DIR",
+        help="write comfort and road holding against speed and the trade-off carpet "
+        "(PNG and SVG) into a new folder",
+    )
+    ride.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the --plot folder if halfcar ride wrote it (anything else is refused)",
+    )
+    ride.set_defaults(run=_command_ride)
     listing = sub.add_parser("models", help="list the models, their parameters and cases")
     listing.set_defaults(run=_command_models)
     return top

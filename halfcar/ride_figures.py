@@ -1,0 +1,231 @@
+"""``halfcar ride --plot DIR``: comfort and road holding against speed, and the trade-off carpet.
+
+Drawn as :mod:`halfcar.paper.figures` draws: on a bare
+:class:`matplotlib.figure.Figure` (no pyplot state), saved as PNG and SVG
+without a date or software stamp, with a fixed SVG id salt, so the same
+numbers give the same bytes.
+
+- ``comfort_vs_speed``: the Wk-weighted heave ``a_w`` over ISO 2631-1
+  Annex C's comfort bands, and the We-weighted pitch ``a_w``;
+- ``road_holding_vs_speed`` (models with tyres): RMS dynamic over static tyre
+  load per axle, with the 1/3 line (a Gaussian load then leaves the tyre
+  unloaded about 0.13 % of the time);
+- ``tradeoff_carpet``: comfort against road holding (the worse axle) at the
+  chosen speed, over the damping ratio and the spring rate, for passive and
+  semi-active damping, the points whose 3 sigma travel passes the travel
+  limit marked.  Without tyres, road holding is replaced by the travel.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+
+from halfcar import ride
+from halfcar.catalogue import Model
+from halfcar.comfort import BANDS
+
+FORMATS = ("png", "svg")
+DPI = 110
+STYLES = {"passive": "-", "semi_active": "--"}
+COLOURS = {"passive": "tab:blue", "semi_active": "tab:red"}
+AXLE_COLOURS = {"front": "tab:green", "rear": "tab:purple", "axle": "tab:green"}
+BAND_COLOURS = ("#e8f5e9", "#f1f8e9", "#fffde7", "#fff3e0", "#fbe9e7", "#fce4ec")
+# The carpet's grid: damping ratios and spring-rate factors on the car's springs.
+CARPET_ZETA = np.geomspace(0.05, 1.2, 24)
+CARPET_SPRINGS = (0.5, 0.71, 1.0, 1.41, 2.0)
+# Speeds drawn when the report has one: this range, the chosen speed marked.
+DEFAULT_SPEEDS = np.linspace(5.0, 40.0, 36)
+
+
+def save(fig: Figure, path: Path) -> list[Path]:
+    """Write ``fig`` as ``path`` with each of :data:`FORMATS` as suffix; return the paths."""
+    written = []
+    with matplotlib.rc_context({"svg.hashsalt": "halfcar-ride"}):
+        for suffix in FORMATS:
+            target = path.with_suffix(f".{suffix}")
+            metadata = {"Software": None} if suffix == "png" else {"Date": None, "Creator": None}
+            fig.savefig(target, dpi=DPI, metadata=metadata)
+            written.append(target)
+    return written
+
+
+def _title(report: ride.Report, what: str) -> str:
+    return f"{report.model.name} on an ISO 8608 class {report.road_class} road: {what}"
+
+
+def _column_style(label: str) -> dict:
+    system = "semi_active" if "semi" in label else "passive"
+    return {"linestyle": STYLES[system], "color": COLOURS[system]}
+
+
+def _speed_report(report: ride.Report, columns: list[tuple[str, dict]]) -> ride.Report:
+    """The report over a range of speeds: its own if it has several, else DEFAULT_SPEEDS."""
+    if len(report.speeds) > 1:
+        return report
+    speeds = np.union1d(DEFAULT_SPEEDS, report.speeds)
+    return ride.evaluate(report.model, report.road_class, speeds, columns, report.travel_limit)
+
+
+def comfort_figure(report: ride.Report, chosen: np.ndarray) -> Figure:
+    """a_w (Wk heave, We pitch) against speed, the heave panel over Annex C's bands."""
+    panels = [
+        (k, name) for k, name in (("heave", report.roles.heave), ("pitch", report.roles.pitch))
+    ]
+    panels = [(k, name) for k, name in panels if name is not None]
+    fig = Figure(figsize=(6.0 * len(panels), 4.6))
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    for ax, (kind, name) in zip(axes, panels, strict=True):
+        top = 0.0
+        for column in report.columns:
+            values = column.heave_a_w if kind == "heave" else column.pitch_a_w
+            ax.plot(report.speeds, values, label=column.label, **_column_style(column.label))
+            top = max(top, float(np.nanmax(values)))
+            marked = np.isin(report.speeds, chosen)
+            ax.plot(report.speeds[marked], values[marked], "o", **_column_style(column.label))
+        ax.set_ylim(0.0, 1.15 * top if top > 0 else 1.0)
+        if kind == "heave":
+            _comfort_bands(ax)
+            ax.set_ylabel("Wk-weighted heave a_w [m/s$^2$]")
+        else:
+            ax.set_ylabel("We-weighted pitch a_w [rad/s$^2$]")
+        ax.set_xlabel("speed [m/s]")
+        ax.set_title(name, fontsize=10)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper left", fontsize=9)
+    fig.suptitle(_title(report, "ride comfort (ISO 2631-1)"), fontsize=11)
+    fig.subplots_adjust(left=0.08, right=0.97, bottom=0.12, top=0.86, wspace=0.25)
+    return fig
+
+
+def _comfort_bands(ax) -> None:
+    """Annex C's bands as shades, each named at its lower edge (they overlap in the standard)."""
+    low_lim, high_lim = ax.get_ylim()
+    for (low, high, words), colour in zip(BANDS, BAND_COLOURS, strict=True):
+        if low >= high_lim:
+            continue
+        ax.axhspan(low, min(high, high_lim), color=colour, zorder=0, linewidth=0)
+        ax.axhline(low, color="grey", linewidth=0.5, zorder=0)
+        ax.text(
+            0.99,
+            low,
+            f" {words} (from {low:g})",
+            transform=ax.get_yaxis_transform(),
+            ha="right",
+            va="bottom",
+            fontsize=7,
+            color="dimgrey",
+        )
+    ax.set_ylim(low_lim, high_lim)
+
+
+def road_holding_figure(report: ride.Report, chosen: np.ndarray) -> Figure:
+    """RMS dynamic over static tyre load per axle against speed."""
+    fig = Figure(figsize=(7.5, 4.8))
+    ax = fig.subplots()
+    for column in report.columns:
+        style = _column_style(column.label)
+        for axle, values in column.road_holding.items():
+            ax.plot(
+                report.speeds,
+                values,
+                linestyle=style["linestyle"],
+                color=AXLE_COLOURS[axle],
+                label=f"{column.label}, {axle}",
+            )
+            marked = np.isin(report.speeds, chosen)
+            ax.plot(report.speeds[marked], values[marked], "o", color=AXLE_COLOURS[axle])
+    ax.axhline(1.0 / 3.0, color="black", linewidth=0.8, linestyle=":")
+    ax.text(
+        report.speeds[0],
+        1.0 / 3.0,
+        " 1/3: the tyre unloaded ~0.13 % of the time",
+        va="bottom",
+        fontsize=8,
+    )
+    ax.set_xlabel("speed [m/s]")
+    ax.set_ylabel("RMS dynamic tyre load / static load [-]")
+    ax.set_ylim(bottom=0.0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    fig.suptitle(_title(report, "road holding"), fontsize=11)
+    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.11, top=0.9)
+    return fig
+
+
+def carpet_figure(m: Model, report: ride.Report, speed: float, overrides: dict) -> Figure:
+    """Comfort against road holding over damping ratio x spring rate, passive and semi-active."""
+    r = report.roles
+    springs = [name for name in m.parameter_names if name.startswith("k_s")]
+    base = {**m.defaults, **overrides}
+    scale = np.asarray(CARPET_SPRINGS)[None, :]
+    zeta = CARPET_ZETA[:, None]
+    fig = Figure(figsize=(8.0, 6.2))
+    ax = fig.subplots()
+    tyres = bool(r.tyre_loads)
+    exceeded = None
+    for system in ride.SYSTEMS:
+        params = {**overrides, **{k: base[k] * scale for k in springs}}
+        params |= ride.damping(m, zeta, system, params)
+        label = ride.SYSTEM_LABELS[system]
+        grid = ride.evaluate(m, report.road_class, speed, [(label, params)], report.travel_limit)
+        column = grid.columns[0]
+        y = column.heave_a_w  # (damping ratios, spring factors)
+        travel = np.max(np.stack(list(column.travel.values())), axis=0)
+        x = np.max(np.stack(list(column.road_holding.values())), axis=0) if tyres else travel
+        colour = COLOURS[system]
+        for k, factor in enumerate(CARPET_SPRINGS):  # constant spring rate
+            width = 2.0 if factor == 1.0 else 1.0
+            named = f"{label}, springs x {factor:g}" if factor in (0.5, 1.0, 2.0) else None
+            style = {"color": colour, "linewidth": width, "linestyle": STYLES[system]}
+            ax.plot(x[:, k], y[:, k], label=named, **style)
+        for i in range(0, len(CARPET_ZETA), 4):  # constant damping ratio
+            ax.plot(x[i, :], y[i, :], color=colour, linewidth=0.6, alpha=0.6)
+            ax.annotate(f"ζ={CARPET_ZETA[i]:.2g}", (x[i, -1], y[i, -1]), fontsize=6, color=colour)
+        if report.travel_limit is not None:
+            bad = 3.0 * travel > report.travel_limit
+            exceeded = ax.scatter(
+                x[bad],
+                y[bad],
+                s=14,
+                facecolors="none",
+                edgecolors="black",
+                linewidths=0.6,
+                zorder=3,
+            )
+    if exceeded is not None:
+        exceeded.set_label(f"3σ travel > {report.travel_limit:g} m")
+    ax.set_xlabel(
+        "RMS dynamic / static tyre load, worse axle [-]"
+        if tyres
+        else "RMS suspension deflection, worse axle [m]"
+    )
+    ax.set_ylabel("Wk-weighted heave a_w [m/s$^2$]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper right")
+    limit = f", travel limit {report.travel_limit:g} m" if report.travel_limit else ""
+    fig.suptitle(
+        _title(report, f"trade-off at {speed:g} m/s over damping ratio 0.05-1.2{limit}"),
+        fontsize=10,
+    )
+    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.1, top=0.92)
+    return fig
+
+
+def write(
+    report: ride.Report, columns: list[tuple[str, dict]], overrides: dict, folder: Path
+) -> list[Path]:
+    """Every figure of the report into ``folder``; the paths written."""
+    chosen = report.speeds
+    over_speed = _speed_report(report, columns)
+    written = save(comfort_figure(over_speed, chosen), folder / "comfort_vs_speed")
+    if report.roles.tyre_loads:
+        written += save(road_holding_figure(over_speed, chosen), folder / "road_holding_vs_speed")
+    speed = float(np.median(report.speeds))
+    written += save(
+        carpet_figure(report.model, report, speed, overrides), folder / "tradeoff_carpet"
+    )
+    return written
