@@ -89,13 +89,22 @@ class InputType:
 
 @dataclass(frozen=True)
 class Output:
-    """A response: a linear combination of states, written as an expression."""
+    """A response: a linear combination of states, written as an expression.
+
+    ``weighting`` names the ISO 2631-1 frequency weighting applied to the
+    response (``Wk``, ``Wd``, ``We``, ``Wf``), or is ``None`` for the raw
+    response.  A weighted output's transfer function is the weighting's times
+    the raw one's; as every weighting is strictly proper, the raw response may
+    then have feed-through from the input (paper Eq. 1-2's accelerations).
+    ``derive.weightings.weighted`` declares one from its raw output.
+    """
 
     name: str
     expression: str
     symbol: str
     unit: str
     description: str
+    weighting: str | None = None
 
 
 @dataclass(frozen=True)

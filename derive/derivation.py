@@ -20,6 +20,7 @@ from derive import spectral
 from derive.declaration import Model
 from derive.state_space import ModelError, StateSpace, state_space
 from derive.transfer import TransferFunctions, transfer_functions
+from derive.weightings import WEIGHTINGS, Weighting
 
 _IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 # The generated C names every parameter with this prefix (and nothing else
@@ -71,8 +72,21 @@ class DerivedModel:
         return [(t.name, y.name) for t in self.model.input_types for y in self.model.outputs]
 
     def a(self, pair: tuple[str, str]) -> tuple[sp.Expr, ...]:
-        """``a_1..a_n`` of ``|H(jw)|^2`` for one pair, in the parameters."""
+        """``a_1..a_n`` of ``|H(jw)|^2`` for one unweighted pair, in the parameters."""
+        if self.weighting(pair[1]) is not None:
+            raise ValueError(f"{pair[1]} is weighted: its |H|^2 is not over D(s) alone")
         return spectral.a_from_c(self.transfer.c[pair])
+
+    def weighting(self, output: str) -> Weighting | None:
+        """The ISO 2631-1 weighting of ``output``, or None for a raw output."""
+        name = next(y.weighting for y in self.model.outputs if y.name == output)
+        return None if name is None else WEIGHTINGS[name]
+
+    @property
+    def weightings(self) -> list[Weighting]:
+        """The weightings the model's outputs use, in order of first use."""
+        names = dict.fromkeys(y.weighting for y in self.model.outputs if y.weighting)
+        return [WEIGHTINGS[name] for name in names]
 
     @cached_property
     def symbols(self) -> dict[str, sp.Symbol]:
@@ -128,6 +142,13 @@ def _check_names(model: Model) -> None:
     clashes += sorted(n for n in symbol_names + list(model.definitions) if n == "dot")
     if clashes:
         raise ModelError(model, "names", f"reserved or shared between kinds: {clashes}")
+    for out in model.outputs:
+        if out.weighting is not None and out.weighting not in WEIGHTINGS:
+            raise ModelError(
+                model,
+                f"output {out.name!r}",
+                f"unknown weighting {out.weighting!r}; ISO 2631-1 gives {', '.join(WEIGHTINGS)}",
+            )
     known = set(groups["parameter"])
     for case in model.cases:
         unknown = sorted(set(case.values) - known)

@@ -128,12 +128,84 @@ def result_layout(derived: DerivedModel) -> dict:
     ``mean_square``: result ``k`` is the mean square of pair ``pairs[k]``.
     ``coefficients``: ``a_1..a_n`` of pair ``k`` start at result ``a[k]``,
     ``b_1..b_n`` at result ``b`` (templates/model_kernel.c.j2 writes them so).
+    A weighted pair has no ``a`` over ``D(s)`` (``a[k]`` is None): its
+    ``|H|^2`` has the weighting's denominator too.
     """
     n, pairs = derived.order, derived.pairs
+    starts: list[int | None] = []
+    for _, output in pairs:
+        weighted = derived.weighting(output) is not None
+        starts.append(None if weighted else n * sum(s is not None for s in starts))
+    unweighted = sum(s is not None for s in starts)
     return {
         "mean_square": [list(pair) for pair in pairs],
-        "coefficients": {"a": [k * n for k in range(len(pairs))], "b": len(pairs) * n, "n": n},
+        "coefficients": {"a": starts, "b": unweighted * n, "n": n, "results": (unweighted + 1) * n},
     }
+
+
+def _hex(value: sp.Expr) -> str:
+    """A SymPy number as the exact C99 hexadecimal literal of its nearest double."""
+    return float(sp.N(value, 40)).hex()
+
+
+def _linear_combination(terms: list[tuple[sp.Expr, str]]) -> dict[str, str]:
+    """C text of ``sum constant * local``, plain and fused; a constant of 1 is not written."""
+    plain = " + ".join(name if c == 1 else f"{_hex(c)}*{name}" for c, name in terms)
+    fused = None
+    for c, name in terms:
+        if fused is None:
+            fused = name if c == 1 else f"{_hex(c)}*{name}"
+        else:
+            fused = f"fma({_hex(c)}, {name}, {fused})" if c != 1 else f"({fused} + {name})"
+    return {"plain": plain or "0.0", "fused": fused or "0.0"}
+
+
+def _product(left: list[tuple[sp.Expr, ...]], right: list[str | None], size: int) -> list:
+    """Coefficients ``0..size-1`` of a polynomial product, numbers ``left`` times locals
+    ``right`` (None where identically zero), both ascending in ``s``."""
+    coefficients = []
+    for k in range(size):
+        terms = [
+            (left[i], right[k - i])
+            for i in range(len(left))
+            if 0 <= k - i < len(right) and right[k - i] is not None and left[i] != 0
+        ]
+        coefficients.append(_linear_combination(terms))
+    return coefficients
+
+
+def weighting_contexts(derived: DerivedModel) -> list[dict]:
+    """Per weighting: the C name of ``D(s) W_den(s)``'s coefficients and their C text.
+
+    ``D`` is held descending (``d0`` multiplies ``s^n``), as the kernels and
+    Astrom's recursion take it; the weighting's polynomials are ascending.
+    """
+    n = derived.order
+    contexts = []
+    for w in derived.weightings:
+        _, denominator = w.polynomials()
+        order = n + w.order
+        ascending_d = [_d_name(n - j) for j in range(n + 1)]
+        product = _product(list(denominator), ascending_d, order + 1)
+        contexts.append(
+            {
+                "name": w.name,
+                "tag": w.name.lower(),
+                "order": order,
+                "weighting_order": w.order,
+                # descending, for hc_routh_prepare
+                "denominator": list(reversed(product)),
+            }
+        )
+    return contexts
+
+
+def _weighted_numerator(derived: DerivedModel, output: str, pair: int, live: list[bool]) -> list:
+    """The C text of ``W_num(s) (N(s) + D det(sI - A))``, ascending, padded to its order."""
+    w = derived.weighting(output)
+    numerator, _ = w.polynomials()
+    right = [_e_name(pair, j) if alive else None for j, alive in enumerate(live)]
+    return _product(list(numerator), right, derived.order + w.order)
 
 
 def _c_names(derived: DerivedModel) -> dict[str, str]:
@@ -174,7 +246,7 @@ def model_context(derived: DerivedModel) -> dict:
             numerator = derived.transfer.e[(kind.name, out.name)]
             combinations = [
                 Assignment(_e_name(k, j), *_both(_combination(derived, t, y, j), {}).values())
-                for j in range(n)
+                for j in range(len(numerator))
                 if numerator[j] != 0
             ]
             pair = {
@@ -184,12 +256,26 @@ def model_context(derived: DerivedModel) -> dict:
                 "combinations": combinations,
                 "numerator": [_e_name(k, j) if numerator[j] != 0 else "0.0" for j in range(n)],
             }
-            if derived.closed_form:
+            if out.weighting is not None:
+                live = [coef != 0 for coef in numerator]
+                pair["weighted"] = {
+                    "order": n + derived.weighting(out.name).order,
+                    "numerator": _weighted_numerator(derived, out.name, k, live),
+                }
+            elif derived.closed_form:
                 pair |= pair_formulas(n, k, numerator)
             else:
                 pair["scaled_a"] = scaled_a_formulas(n, k, numerator)
             pairs.append(pair)
-        outputs.append({"name": out.name, "code": physical_code[y], "pairs": pairs})
+        outputs.append(
+            {
+                "name": out.name,
+                "weighting": out.weighting,
+                "tag": out.weighting.lower() if out.weighting else None,
+                "code": physical_code[y],
+                "pairs": pairs,
+            }
+        )
     parameters = [
         {
             "name": p.name,
@@ -213,12 +299,15 @@ def model_context(derived: DerivedModel) -> dict:
         "denominator_code": denominator_code,
         "magnitude": _magnitude(derived),
         "layout": result_layout(derived),
+        "weightings": weighting_contexts(derived),
     }
     if derived.closed_form:
         context["formulas"] = order_formulas(n)
         # Only the q_ij some pair's numerator uses (an e_j identically zero in
         # every pair leaves its q unused, which the compiler would warn of).
-        used = " ".join(p["weighted_sum"]["plain"] for out in outputs for p in out["pairs"])
+        used = " ".join(
+            p["weighted_sum"]["plain"] for out in outputs for p in out["pairs"] if "weighted_sum" in p
+        )
         context["quadratic"] = [
             q for q in quadratic_coefficients(n) if re.search(rf"\b{q['name']}\b", used)
         ]

@@ -12,7 +12,9 @@ numerators ``e``, of degree ``D``; the recursion works on them rescaled by
 exact powers of two (``csrc/astrom.h``), so it needs every ``d`` and ``e``
 within ``2^-330 .. 2^330`` for every scale factor to be a normal double:
 monomials within ``2^(+-ASTROM_EXPONENT)``, a margin left for the sums.
-The range then no longer shrinks with the order, only with ``D``.
+The range then no longer shrinks with the order, only with ``D``.  Weighted
+outputs (ISO 2631-1) run the recursion on the vehicle's polynomials times the
+weighting's numbers, whose binary exponents are taken off that margin.
 
 Outside the range the kernels give NaN rather than a number they cannot
 vouch for.
@@ -20,6 +22,7 @@ vouch for.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import sympy as sp
@@ -62,18 +65,44 @@ def routh_pivots(n: int) -> list[sp.Expr]:
     return pivots
 
 
+def weighting_exponent(derived: DerivedModel) -> int:
+    """The largest ``|log2|`` of a nonzero coefficient of the weightings' polynomials.
+
+    A weighted output's polynomials are the vehicle's times these numbers,
+    so its ``d`` and ``e`` may lie this many binary orders beyond the
+    vehicle's own.
+    """
+    exponents = [0]
+    for w in derived.weightings:
+        for polynomial in w.polynomials():
+            exponents += [abs(math.log2(abs(float(c)))) for c in polynomial if c != 0]
+    return math.ceil(max(exponents))
+
+
 def magnitude_range(derived: DerivedModel) -> MagnitudeRange:
-    """The admissible parameter magnitudes of ``derived``'s kernels."""
+    """The admissible parameter magnitudes of ``derived``'s kernels.
+
+    The narrower of the two routes' ranges where both are used: the closed
+    form for the raw outputs and Astrom's recursion for the weighted ones.
+    """
     n, symbols = derived.order, derived.state_space.parameters
     d_degree = [_degree(coef, symbols) for coef in derived.transfer.d]
-    e_degree = max(
-        _degree(coef, symbols) for coefs in derived.transfer.e_physical.values() for coef in coefs
-    )
+    raw_e, weighted_e = [0], [0]
+    for (_, output), coefs in derived.transfer.e_physical.items():
+        bucket = raw_e if derived.weighting(output) is None else weighted_e
+        bucket.extend(_degree(coef, symbols) for coef in coefs)
+    e_degree = max(raw_e)
 
+    ranges = []
+    if derived.weightings:
+        degree = max(*d_degree, max(weighted_e))
+        high = 2.0 ** ((ASTROM_EXPONENT - weighting_exponent(derived)) // degree)
+        ranges.append(MagnitudeRange(degree=degree, low=1.0 / high, high=high))
     if not spectral.closed_form(n):
         degree = max(*d_degree, e_degree)
         high = 2.0 ** (ASTROM_EXPONENT // degree)
-        return MagnitudeRange(degree=degree, low=1.0 / high, high=high)
+        ranges.append(MagnitudeRange(degree=degree, low=1.0 / high, high=high))
+        return min(ranges, key=lambda r: r.high)
 
     def in_parameters(expr_in_d: sp.Expr) -> int:
         """Degree in the parameters of a polynomial in ``d``, from the degrees of each ``d_k``."""
@@ -90,4 +119,5 @@ def magnitude_range(derived: DerivedModel) -> MagnitudeRange:
         max(in_parameters(p) for p in routh_pivots(n)),
     )
     high = 2.0 ** (EXPONENT // degree)
-    return MagnitudeRange(degree=degree, low=1.0 / high, high=high)
+    ranges.append(MagnitudeRange(degree=degree, low=1.0 / high, high=high))
+    return min(ranges, key=lambda r: r.high)

@@ -4,7 +4,8 @@ The equations are parsed with the model's own names, checked to be linear
 (no products of states or inputs, no constant terms, no other functions of
 them), and solved for the state derivatives.  Each input type then selects a
 column ``B @ pattern`` and each output a row ``C`` (with feedthrough ``D``,
-which must be zero for a strictly proper transfer function).  An output may
+which must be zero for a strictly proper transfer function unless a strictly
+proper frequency weighting follows).  An output may
 use the definitions and ``dot(state)`` (an acceleration): the derivative is
 replaced by its row of ``A x + B u``.
 """
@@ -44,6 +45,9 @@ class StateSpace:
         type's column is their combination by its pattern.
     C
         ``1 x n`` output row per output, by output name.
+    D
+        ``1 x inputs`` feed-through row per output, over the physical inputs:
+        zero except for weighted outputs (``y = C x + D u``).
     """
 
     parameters: tuple[sp.Symbol, ...]
@@ -51,6 +55,7 @@ class StateSpace:
     B: dict[str, sp.Matrix]
     B_physical: dict[str, sp.Matrix]
     C: dict[str, sp.Matrix]
+    D: dict[str, sp.Matrix]
 
 
 DOT = sp.Function("dot")
@@ -162,21 +167,23 @@ def state_space(model: Model) -> StateSpace:
         + sum(B_phys[i, k] * inputs[k] for k in range(len(inputs)))
         for i, x in enumerate(states)
     }
-    C = {}
+    C, D = {}, {}
     for out in model.outputs:
         what = f"output {out.name}"
         expr = parse(model, what, out.expression, {**ns, **defined}).xreplace(derivatives)
         coeffs = _linear_coefficients(model, what, expr, states + inputs)
         fed = [u.name for u, coef in zip(model.inputs, coeffs[n:], strict=True) if coef != 0]
-        if fed:
+        if fed and out.weighting is None:
             raise ModelError(
                 model,
                 what,
                 f"feed-through from the input {', '.join(fed)} (D != 0): under white-noise "
                 "input velocity |H(jw)|^2 tends to a nonzero constant as w grows, so its mean "
-                "square is infinite (not strictly proper)",
+                "square is infinite (not strictly proper); only a weighted version of it "
+                "(derive.weightings.weighted) has a finite one",
             )
         C[out.name] = sp.Matrix([coeffs[:n]])
+        D[out.name] = sp.Matrix([coeffs[n:]])
     parameters = tuple(ns[p.name] for p in model.parameters)
     physical = {u.name: B_phys[:, k] for k, u in enumerate(model.inputs)}
-    return StateSpace(parameters=parameters, A=A, B=B, B_physical=physical, C=C)
+    return StateSpace(parameters=parameters, A=A, B=B, B_physical=physical, C=C, D=D)

@@ -28,7 +28,9 @@ class TransferFunctions:
         ``b_1..b_n`` of the monic denominator (paper Eq. 7).
     c
         By ``(input type, output)``: ``c_0..c_(n-1)``, the numerator
-        coefficients of ``s^0..s^(n-1)``.
+        coefficients of ``s^0..s^(n-1)``; for a weighted output
+        ``c_0..c_n``, of the raw response ``N(s) + D det(sI - A)``, which
+        may have feed-through ``D`` (:func:`_with_feed_through`).
     d
         ``d_0..d_n``: the denominator multiplied by the common denominator
         ``d_0`` of every ``b`` and ``c``, so all are polynomials in the
@@ -76,18 +78,22 @@ def transfer_functions(model: Model, ss: StateSpace) -> TransferFunctions:
         R.append(A * R[-1] + identity * b[k - 1])
     outputs = {out.name: in_field(ss.C[out.name]) for out in model.outputs}
     c_physical = {}
-    for u in model.inputs:
+    for k, u in enumerate(model.inputs):
         column = in_field(ss.B_physical[u.name])
         responses = [R[n - 1 - j] * column for j in range(n)]
         for out in model.outputs:
             row = outputs[out.name]
-            c_physical[(u.name, out.name)] = [(row * r)[0, 0].element for r in responses]
+            numerator = [(row * r)[0, 0].element for r in responses]
+            if out.weighting is not None:
+                numerator = _with_feed_through(numerator, b, field.from_sympy(ss.D[out.name][0, k]))
+            c_physical[(u.name, out.name)] = numerator
     c = {}
     for kind in model.input_types:
         for out in model.outputs:
-            numerator = [field.zero] * n
+            size = len(c_physical[(model.inputs[0].name, out.name)])
+            numerator = [field.zero] * size
             for u_name, weight in kind.pattern.items():
-                for j in range(n):
+                for j in range(size):
                     numerator[j] += c_physical[(u_name, out.name)][j] * weight
             if all(not coef for coef in numerator):
                 raise ModelError(
@@ -102,6 +108,18 @@ def transfer_functions(model: Model, ss: StateSpace) -> TransferFunctions:
         e=e,
         e_physical=e_physical,
     )
+
+
+def _with_feed_through(numerator: list, b: list, feed: object) -> list:
+    """``N(s) + D det(sI - A)``: the numerator of ``C (sI - A)^-1 B + D``, n + 1 coefficients.
+
+    Weighted outputs keep ``s^n``'s coefficient (``D``), which is zero unless
+    the response feeds the input through; the weighting then makes the whole
+    strictly proper.
+    """
+    n = len(numerator)
+    monic = [*reversed(b), 1]  # coefficients of s^0 .. s^n of det(sI - A)
+    return [*(numerator[j] + feed * monic[j] for j in range(n)), feed * monic[n]]
 
 
 def _expr(element) -> sp.Expr:

@@ -24,10 +24,16 @@
  *   1: heave -> pitch_velocity
  *   2: heave -> front_deflection
  *   3: heave -> rear_deflection
- *   4: pitch -> heave_velocity
- *   5: pitch -> pitch_velocity
- *   6: pitch -> front_deflection
- *   7: pitch -> rear_deflection
+ *   4: heave -> heave_acceleration_wk
+ *   5: heave -> heave_acceleration_wf
+ *   6: heave -> pitch_acceleration_we
+ *   7: pitch -> heave_velocity
+ *   8: pitch -> pitch_velocity
+ *   9: pitch -> front_deflection
+ *   10: pitch -> rear_deflection
+ *   11: pitch -> heave_acceleration_wk
+ *   12: pitch -> heave_acceleration_wf
+ *   13: pitch -> pitch_acceleration_we
  *
  * Each block kernel comes twice, the same mathematics written plain and with
  * every product-plus-term fused into fma(); hc_use_fused() picks the fused
@@ -49,6 +55,9 @@ static const int half_car_2dof_domains[11] = { HC_POSITIVE, HC_POSITIVE, HC_REAL
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: paper Eq. 16, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
+ * ISO 2631-1 weighted outputs (Wk, Wf, We): Astrom's recursion on
+ * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
+ * the vehicle's times the weighting's numbers.
  * NaN outside the model, +inf where D(s) is not Hurwitz. */
 static void half_car_2dof_mean_square_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
@@ -72,6 +81,12 @@ static void half_car_2dof_mean_square_plain(int64_t count, const double *const *
     double *restrict result_5 = results[5];
     double *restrict result_6 = results[6];
     double *restrict result_7 = results[7];
+    double *restrict result_8 = results[8];
+    double *restrict result_9 = results[9];
+    double *restrict result_10 = results[10];
+    double *restrict result_11 = results[11];
+    double *restrict result_12 = results[12];
+    double *restrict result_13 = results[13];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -126,22 +141,91 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wk[13] = {
+            d0,
+            0x1.03fb5f0d90d1ep+10*d0 + d1,
+            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
+            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2 + d3,
+            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2 + 0x1.03fb5f0d90d1ep+10*d3 + d4,
+            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2 + 0x1.07543f3438cd0p+19*d3 + 0x1.03fb5f0d90d1ep+10*d4,
+            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2 + 0x1.06ce79ab66d0cp+26*d3 + 0x1.07543f3438cd0p+19*d4,
+            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2 + 0x1.f0ef0f83bcfdcp+31*d3 + 0x1.06ce79ab66d0cp+26*d4,
+            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2 + 0x1.61b059bd88274p+36*d3 + 0x1.f0ef0f83bcfdcp+31*d4,
+            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2 + 0x1.43a64dae5747fp+40*d3 + 0x1.61b059bd88274p+36*d4,
+            0x1.8cb00c0dfda1ep+42*d2 + 0x1.f9abb2a166811p+41*d3 + 0x1.43a64dae5747fp+40*d4,
+            0x1.8cb00c0dfda1ep+42*d3 + 0x1.f9abb2a166811p+41*d4,
+            0x1.8cb00c0dfda1ep+42*d4
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(12, 0, d_wk, &routh_wk);
+        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wf[13] = {
+            d0,
+            0x1.1d773013d64c8p+3*d0 + d1,
+            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
+            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2 + d3,
+            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2 + 0x1.1d773013d64c8p+3*d3 + d4,
+            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2 + 0x1.45688019e6c78p+5*d3 + 0x1.1d773013d64c8p+3*d4,
+            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2 + 0x1.79324d1756e16p+6*d3 + 0x1.45688019e6c78p+5*d4,
+            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2 + 0x1.18024b9f6bcc7p+7*d3 + 0x1.79324d1756e16p+6*d4,
+            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2 + 0x1.ed5a86f08b50fp+6*d3 + 0x1.18024b9f6bcc7p+7*d4,
+            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2 + 0x1.171843d16d8d9p+6*d3 + 0x1.ed5a86f08b50fp+6*d4,
+            0x1.ed9dec27037ccp+1*d2 + 0x1.6c11f69e46d94p+4*d3 + 0x1.171843d16d8d9p+6*d4,
+            0x1.ed9dec27037ccp+1*d3 + 0x1.6c11f69e46d94p+4*d4,
+            0x1.ed9dec27037ccp+1*d4
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(12, 0, d_wf, &routh_wf);
+        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
+         * 10, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_we[11] = {
+            d0,
+            0x1.c30d568e744ddp+9*d0 + d1,
+            0x1.8d596f835cf9ap+18*d0 + 0x1.c30d568e744ddp+9*d1 + d2,
+            0x1.4a604bdec8f60p+22*d0 + 0x1.8d596f835cf9ap+18*d1 + 0x1.c30d568e744ddp+9*d2 + d3,
+            0x1.ec29d9edfa68bp+24*d0 + 0x1.4a604bdec8f60p+22*d1 + 0x1.8d596f835cf9ap+18*d2 + 0x1.c30d568e744ddp+9*d3 + d4,
+            0x1.3308d0510adc4p+26*d0 + 0x1.ec29d9edfa68bp+24*d1 + 0x1.4a604bdec8f60p+22*d2 + 0x1.8d596f835cf9ap+18*d3 + 0x1.c30d568e744ddp+9*d4,
+            0x1.778aeb5b03de9p+26*d0 + 0x1.3308d0510adc4p+26*d1 + 0x1.ec29d9edfa68bp+24*d2 + 0x1.4a604bdec8f60p+22*d3 + 0x1.8d596f835cf9ap+18*d4,
+            0x1.778aeb5b03de9p+26*d1 + 0x1.3308d0510adc4p+26*d2 + 0x1.ec29d9edfa68bp+24*d3 + 0x1.4a604bdec8f60p+22*d4,
+            0x1.778aeb5b03de9p+26*d2 + 0x1.3308d0510adc4p+26*d3 + 0x1.ec29d9edfa68bp+24*d4,
+            0x1.778aeb5b03de9p+26*d3 + 0x1.3308d0510adc4p+26*d4,
+            0x1.778aeb5b03de9p+26*d4
+        };
+        hc_routh routh_we;
+        const int status_we = hc_routh_prepare(10, 0, d_we, &routh_we);
+        const int computable_we = inside & (status_we == HC_ROUTH_STABLE);
+        const double fallback_we = (inside & (status_we != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
-        const double u0_0_0 = cse16*p_l_r;
-        const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
-        const double u0_0_1 = cse17*p_l_r;
-        const double cse18 = p_I_yy*p_k_s1;
-        const double cse19 = p_c_off1*p_c_on2*cse11;
-        const double u0_0_2 = cse18 + cse19*p_l_r;
-        const double u0_0_3 = p_I_yy*p_c_off1;
-        const double u1_0_0 = cse16*p_l_f;
-        const double cse20 = cse11*(p_c_off2*p_k_s1 + cse13);
-        const double u1_0_1 = cse20*p_l_f;
-        const double cse21 = p_I_yy*p_k_s2;
-        const double cse22 = p_c_off2*p_c_on1*cse11;
-        const double u1_0_2 = cse21 + cse22*p_l_f;
-        const double u1_0_3 = p_I_yy*p_c_off2;
+        const double cse17 = cse16*p_l_r;
+        const double u0_0_0 = cse17;
+        const double cse18 = cse11*(p_c_off1*p_k_s2 + cse14);
+        const double cse19 = cse18*p_l_r;
+        const double u0_0_1 = cse19;
+        const double cse20 = p_I_yy*p_k_s1;
+        const double cse21 = p_c_off1*p_c_on2*cse11;
+        const double cse22 = cse20 + cse21*p_l_r;
+        const double u0_0_2 = cse22;
+        const double cse23 = p_I_yy*p_c_off1;
+        const double u0_0_3 = cse23;
+        const double cse24 = cse16*p_l_f;
+        const double u1_0_0 = cse24;
+        const double cse25 = cse11*(p_c_off2*p_k_s1 + cse13);
+        const double cse26 = cse25*p_l_f;
+        const double u1_0_1 = cse26;
+        const double cse27 = p_I_yy*p_k_s2;
+        const double cse28 = p_c_off2*p_c_on1*cse11;
+        const double cse29 = cse27 + cse28*p_l_f;
+        const double u1_0_2 = cse29;
+        const double cse30 = p_I_yy*p_c_off2;
+        const double u1_0_3 = cse30;
         /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0 + u1_0_0;
         const double e0_1 = u0_0_1 + u1_0_1;
@@ -149,48 +233,54 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_3 = u0_0_3 + u1_0_3;
         result_0[i] = hc_checked(computable, fallback,
             S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3))));
-        /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
-        const double e4_0 = u0_0_0 - u1_0_0;
-        const double e4_1 = u0_0_1 - u1_0_1;
-        const double e4_2 = u0_0_2 - u1_0_2;
-        const double e4_3 = u0_0_3 - u1_0_3;
-        result_4[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3))));
+        /* pitch -> heave_velocity: numerator e7_j (coefficient of s^j) */
+        const double e7_0 = u0_0_0 - u1_0_0;
+        const double e7_1 = u0_0_1 - u1_0_1;
+        const double e7_2 = u0_0_2 - u1_0_2;
+        const double e7_3 = u0_0_3 - u1_0_3;
+        result_7[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3))));
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
-        const double u0_1_0 = -cse16;
-        const double u0_1_1 = -cse17;
-        const double cse23 = p_l_f*p_m_s;
-        const double u0_1_2 = -cse19 - cse23*p_k_s1;
-        const double u0_1_3 = -p_c_off1*cse23;
+        const double cse31 = -cse16;
+        const double u0_1_0 = cse31;
+        const double cse32 = -cse18;
+        const double u0_1_1 = cse32;
+        const double cse33 = p_l_f*p_m_s;
+        const double cse34 = -cse21 - cse33*p_k_s1;
+        const double u0_1_2 = cse34;
+        const double cse35 = -p_c_off1*cse33;
+        const double u0_1_3 = cse35;
         const double u1_1_0 = cse16;
-        const double u1_1_1 = cse20;
-        const double cse24 = p_l_r*p_m_s;
-        const double u1_1_2 = cse22 + cse24*p_k_s2;
-        const double u1_1_3 = p_c_off2*cse24;
+        const double u1_1_1 = cse25;
+        const double cse36 = p_l_r*p_m_s;
+        const double cse37 = cse28 + cse36*p_k_s2;
+        const double u1_1_2 = cse37;
+        const double cse38 = p_c_off2*cse36;
+        const double u1_1_3 = cse38;
         /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
         result_1[i] = hc_checked(computable, fallback,
             S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3))));
-        /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
-        const double e5_0 = u0_1_0 - u1_1_0;
-        const double e5_1 = u0_1_1 - u1_1_1;
-        const double e5_2 = u0_1_2 - u1_1_2;
-        const double e5_3 = u0_1_3 - u1_1_3;
-        result_5[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3))));
+        /* pitch -> pitch_velocity: numerator e8_j (coefficient of s^j) */
+        const double e8_0 = u0_1_0 - u1_1_0;
+        const double e8_1 = u0_1_1 - u1_1_1;
+        const double e8_2 = u0_1_2 - u1_1_2;
+        const double e8_3 = u0_1_3 - u1_1_3;
+        result_8[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e8_0*(q0_0*e8_0 + q0_2*e8_2) + e8_1*(q1_1*e8_1 + q1_3*e8_3) + e8_2*(q2_2*e8_2) + e8_3*(q3_3*e8_3))));
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
-        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
-        const double u0_2_1 = p_c_off1*p_c_on2*cse10 - cse21 - cse25 - cse8;
-        const double cse26 = -cse3 - cse6;
-        const double u0_2_2 = p_I_yy*(p_c_off1 - cse1) + p_c_off1*cse2 + cse26;
-        const double cse27 = -cse0;
-        const double u0_2_3 = cse27;
-        const double cse28 = p_I_yy - cse23*p_l_r;
-        const double u1_2_1 = cse28*p_k_s2;
-        const double u1_2_2 = p_c_off2*cse28;
+        const double cse39 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double u0_2_1 = p_c_off1*p_c_on2*cse10 - cse27 - cse39 - cse8;
+        const double cse40 = -cse3 - cse6;
+        const double u0_2_2 = p_I_yy*(p_c_off1 - cse1) + p_c_off1*cse2 + cse40;
+        const double cse41 = -cse0;
+        const double u0_2_3 = cse41;
+        const double cse42 = p_I_yy - cse33*p_l_r;
+        const double u1_2_1 = cse42*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse42;
         /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1 + u1_2_1;
@@ -198,20 +288,20 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_3 = u0_2_3;
         result_2[i] = hc_checked(computable, fallback,
             S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3))));
-        /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
-        const double e6_0 = u0_2_0;
-        const double e6_1 = u0_2_1 - u1_2_1;
-        const double e6_2 = u0_2_2 - u1_2_2;
-        const double e6_3 = u0_2_3;
-        result_6[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3))));
+        /* pitch -> front_deflection: numerator e9_j (coefficient of s^j) */
+        const double e9_0 = u0_2_0;
+        const double e9_1 = u0_2_1 - u1_2_1;
+        const double e9_2 = u0_2_2 - u1_2_2;
+        const double e9_3 = u0_2_3;
+        result_9[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e9_0*(q0_0*e9_0 + q0_2*e9_2) + e9_1*(q1_1*e9_1 + q1_3*e9_3) + e9_2*(q2_2*e9_2) + e9_3*(q3_3*e9_3))));
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
-        const double u0_3_1 = cse28*p_k_s1;
-        const double u0_3_2 = p_c_off1*cse28;
+        const double u0_3_1 = cse42*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse42;
         const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
-        const double u1_3_1 = p_c_off2*p_c_on1*cse10 - cse18 - cse25 - cse7;
-        const double u1_3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5 + cse26;
-        const double u1_3_3 = cse27;
+        const double u1_3_1 = p_c_off2*p_c_on1*cse10 - cse20 - cse39 - cse7;
+        const double u1_3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5 + cse40;
+        const double u1_3_3 = cse41;
         /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
         const double e3_0 = u1_3_0;
         const double e3_1 = u0_3_1 + u1_3_1;
@@ -219,13 +309,167 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_3 = u1_3_3;
         result_3[i] = hc_checked(computable, fallback,
             S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3))));
-        /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
-        const double e7_0 = -u1_3_0;
-        const double e7_1 = u0_3_1 - u1_3_1;
-        const double e7_2 = u0_3_2 - u1_3_2;
-        const double e7_3 = -u1_3_3;
-        result_7[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3))));
+        /* pitch -> rear_deflection: numerator e10_j (coefficient of s^j) */
+        const double e10_0 = -u1_3_0;
+        const double e10_1 = u0_3_1 - u1_3_1;
+        const double e10_2 = u0_3_2 - u1_3_2;
+        const double e10_3 = -u1_3_3;
+        result_10[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e10_0*(q0_0*e10_0 + q0_2*e10_2) + e10_1*(q1_1*e10_1 + q1_3*e10_3) + e10_2*(q2_2*e10_2) + e10_3*(q3_3*e10_3))));
+        /* heave_acceleration_wk: numerators u<input>_4_<j> of each physical input */
+        const double u0_4_1 = cse17;
+        const double u0_4_2 = cse19;
+        const double u0_4_3 = cse22;
+        const double u0_4_4 = cse23;
+        const double u1_4_1 = cse24;
+        const double u1_4_2 = cse26;
+        const double u1_4_3 = cse29;
+        const double u1_4_4 = cse30;
+        /* heave -> heave_acceleration_wk: numerator e4_j (coefficient of s^j) */
+        const double e4_1 = u0_4_1 + u1_4_1;
+        const double e4_2 = u0_4_2 + u1_4_2;
+        const double e4_3 = u0_4_3 + u1_4_3;
+        const double e4_4 = u0_4_4 + u1_4_4;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator4[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e4_1,
+            0x1.f6eaacef2d404p+38*e4_2 + 0x1.5c21855bb185ap+35*e4_1,
+            0x1.f6eaacef2d404p+38*e4_3 + 0x1.5c21855bb185ap+35*e4_2 + 0x1.5ec95b99c4c50p+31*e4_1,
+            0x1.f6eaacef2d404p+38*e4_4 + 0x1.5c21855bb185ap+35*e4_3 + 0x1.5ec95b99c4c50p+31*e4_2 + 0x1.d91e44ae28210p+24*e4_1,
+            0x1.5c21855bb185ap+35*e4_4 + 0x1.5ec95b99c4c50p+31*e4_3 + 0x1.d91e44ae28210p+24*e4_2,
+            0x1.5ec95b99c4c50p+31*e4_4 + 0x1.d91e44ae28210p+24*e4_3,
+            0x1.d91e44ae28210p+24*e4_4,
+            0.0,
+            0.0
+        };
+        result_4[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(12, 0, &routh_wk, numerator4));
+        /* pitch -> heave_acceleration_wk: numerator e11_j (coefficient of s^j) */
+        const double e11_1 = u0_4_1 - u1_4_1;
+        const double e11_2 = u0_4_2 - u1_4_2;
+        const double e11_3 = u0_4_3 - u1_4_3;
+        const double e11_4 = u0_4_4 - u1_4_4;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator11[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e11_1,
+            0x1.f6eaacef2d404p+38*e11_2 + 0x1.5c21855bb185ap+35*e11_1,
+            0x1.f6eaacef2d404p+38*e11_3 + 0x1.5c21855bb185ap+35*e11_2 + 0x1.5ec95b99c4c50p+31*e11_1,
+            0x1.f6eaacef2d404p+38*e11_4 + 0x1.5c21855bb185ap+35*e11_3 + 0x1.5ec95b99c4c50p+31*e11_2 + 0x1.d91e44ae28210p+24*e11_1,
+            0x1.5c21855bb185ap+35*e11_4 + 0x1.5ec95b99c4c50p+31*e11_3 + 0x1.d91e44ae28210p+24*e11_2,
+            0x1.5ec95b99c4c50p+31*e11_4 + 0x1.d91e44ae28210p+24*e11_3,
+            0x1.d91e44ae28210p+24*e11_4,
+            0.0,
+            0.0
+        };
+        result_11[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(12, 0, &routh_wk, numerator11));
+        /* heave_acceleration_wf: numerators u<input>_5_<j> of each physical input */
+        const double u0_5_1 = cse17;
+        const double u0_5_2 = cse19;
+        const double u0_5_3 = cse22;
+        const double u0_5_4 = cse23;
+        const double u1_5_1 = cse24;
+        const double u1_5_2 = cse26;
+        const double u1_5_3 = cse29;
+        const double u1_5_4 = cse30;
+        /* heave -> heave_acceleration_wf: numerator e5_j (coefficient of s^j) */
+        const double e5_1 = u0_5_1 + u1_5_1;
+        const double e5_2 = u0_5_2 + u1_5_2;
+        const double e5_3 = u0_5_3 + u1_5_3;
+        const double e5_4 = u0_5_4 + u1_5_4;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator5[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e5_1,
+            0x1.7d934b825f957p+2*e5_2 + 0x1.2fa5e570aada9p+4*e5_1,
+            0x1.7d934b825f957p+2*e5_3 + 0x1.2fa5e570aada9p+4*e5_2 + 0x1.354b18b6b52b4p+5*e5_1,
+            0x1.7d934b825f957p+2*e5_4 + 0x1.2fa5e570aada9p+4*e5_3 + 0x1.354b18b6b52b4p+5*e5_2,
+            0x1.2fa5e570aada9p+4*e5_4 + 0x1.354b18b6b52b4p+5*e5_3,
+            0x1.354b18b6b52b4p+5*e5_4,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_5[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(12, 0, &routh_wf, numerator5));
+        /* pitch -> heave_acceleration_wf: numerator e12_j (coefficient of s^j) */
+        const double e12_1 = u0_5_1 - u1_5_1;
+        const double e12_2 = u0_5_2 - u1_5_2;
+        const double e12_3 = u0_5_3 - u1_5_3;
+        const double e12_4 = u0_5_4 - u1_5_4;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator12[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e12_1,
+            0x1.7d934b825f957p+2*e12_2 + 0x1.2fa5e570aada9p+4*e12_1,
+            0x1.7d934b825f957p+2*e12_3 + 0x1.2fa5e570aada9p+4*e12_2 + 0x1.354b18b6b52b4p+5*e12_1,
+            0x1.7d934b825f957p+2*e12_4 + 0x1.2fa5e570aada9p+4*e12_3 + 0x1.354b18b6b52b4p+5*e12_2,
+            0x1.2fa5e570aada9p+4*e12_4 + 0x1.354b18b6b52b4p+5*e12_3,
+            0x1.354b18b6b52b4p+5*e12_4,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_12[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(12, 0, &routh_wf, numerator12));
+        /* pitch_acceleration_we: numerators u<input>_6_<j> of each physical input */
+        const double u0_6_1 = cse31;
+        const double u0_6_2 = cse32;
+        const double u0_6_3 = cse34;
+        const double u0_6_4 = cse35;
+        const double u1_6_1 = cse16;
+        const double u1_6_2 = cse25;
+        const double u1_6_3 = cse37;
+        const double u1_6_4 = cse38;
+        /* heave -> pitch_acceleration_we: numerator e6_j (coefficient of s^j) */
+        const double e6_2 = u0_6_2 + u1_6_2;
+        const double e6_3 = u0_6_3 + u1_6_3;
+        const double e6_4 = u0_6_4 + u1_6_4;
+        /* We(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator6[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0x1.dba15d2181672p+23*e6_2,
+            0x1.dba15d2181672p+23*e6_3 + 0x1.2ecbb1134ce1fp+21*e6_2,
+            0x1.dba15d2181672p+23*e6_4 + 0x1.2ecbb1134ce1fp+21*e6_3,
+            0x1.2ecbb1134ce1fp+21*e6_4,
+            0.0,
+            0.0
+        };
+        result_6[i] = hc_checked(computable_we, fallback_we,
+            S0 * hc_routh_integral(10, 0, &routh_we, numerator6));
+        /* pitch -> pitch_acceleration_we: numerator e13_j (coefficient of s^j) */
+        const double e13_1 = u0_6_1 - u1_6_1;
+        const double e13_2 = u0_6_2 - u1_6_2;
+        const double e13_3 = u0_6_3 - u1_6_3;
+        const double e13_4 = u0_6_4 - u1_6_4;
+        /* We(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator13[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.dba15d2181672p+23*e13_1,
+            0x1.dba15d2181672p+23*e13_2 + 0x1.2ecbb1134ce1fp+21*e13_1,
+            0x1.dba15d2181672p+23*e13_3 + 0x1.2ecbb1134ce1fp+21*e13_2,
+            0x1.dba15d2181672p+23*e13_4 + 0x1.2ecbb1134ce1fp+21*e13_3,
+            0x1.2ecbb1134ce1fp+21*e13_4,
+            0.0,
+            0.0
+        };
+        result_13[i] = hc_checked(computable_we, fallback_we,
+            S0 * hc_routh_integral(10, 0, &routh_we, numerator13));
     }
 }
 
@@ -252,6 +496,12 @@ static void half_car_2dof_mean_square_fused(int64_t count, const double *const *
     double *restrict result_5 = results[5];
     double *restrict result_6 = results[6];
     double *restrict result_7 = results[7];
+    double *restrict result_8 = results[8];
+    double *restrict result_9 = results[9];
+    double *restrict result_10 = results[10];
+    double *restrict result_11 = results[11];
+    double *restrict result_12 = results[12];
+    double *restrict result_13 = results[13];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -306,22 +556,91 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wk[13] = {
+            d0,
+            (0x1.03fb5f0d90d1ep+10*d0 + d1),
+            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
+            (fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)) + d3),
+            (fma(0x1.03fb5f0d90d1ep+10, d3, fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0))) + d4),
+            fma(0x1.03fb5f0d90d1ep+10, d4, fma(0x1.07543f3438cd0p+19, d3, fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)))),
+            fma(0x1.07543f3438cd0p+19, d4, fma(0x1.06ce79ab66d0cp+26, d3, fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0)))),
+            fma(0x1.06ce79ab66d0cp+26, d4, fma(0x1.f0ef0f83bcfdcp+31, d3, fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)))),
+            fma(0x1.f0ef0f83bcfdcp+31, d4, fma(0x1.61b059bd88274p+36, d3, fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0)))),
+            fma(0x1.61b059bd88274p+36, d4, fma(0x1.43a64dae5747fp+40, d3, fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1))),
+            fma(0x1.43a64dae5747fp+40, d4, fma(0x1.f9abb2a166811p+41, d3, 0x1.8cb00c0dfda1ep+42*d2)),
+            fma(0x1.f9abb2a166811p+41, d4, 0x1.8cb00c0dfda1ep+42*d3),
+            0x1.8cb00c0dfda1ep+42*d4
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(12, 1, d_wk, &routh_wk);
+        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wf[13] = {
+            d0,
+            (0x1.1d773013d64c8p+3*d0 + d1),
+            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
+            (fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)) + d3),
+            (fma(0x1.1d773013d64c8p+3, d3, fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0))) + d4),
+            fma(0x1.1d773013d64c8p+3, d4, fma(0x1.45688019e6c78p+5, d3, fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)))),
+            fma(0x1.45688019e6c78p+5, d4, fma(0x1.79324d1756e16p+6, d3, fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0)))),
+            fma(0x1.79324d1756e16p+6, d4, fma(0x1.18024b9f6bcc7p+7, d3, fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)))),
+            fma(0x1.18024b9f6bcc7p+7, d4, fma(0x1.ed5a86f08b50fp+6, d3, fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0)))),
+            fma(0x1.ed5a86f08b50fp+6, d4, fma(0x1.171843d16d8d9p+6, d3, fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1))),
+            fma(0x1.171843d16d8d9p+6, d4, fma(0x1.6c11f69e46d94p+4, d3, 0x1.ed9dec27037ccp+1*d2)),
+            fma(0x1.6c11f69e46d94p+4, d4, 0x1.ed9dec27037ccp+1*d3),
+            0x1.ed9dec27037ccp+1*d4
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(12, 1, d_wf, &routh_wf);
+        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
+         * 10, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_we[11] = {
+            d0,
+            (0x1.c30d568e744ddp+9*d0 + d1),
+            (fma(0x1.c30d568e744ddp+9, d1, 0x1.8d596f835cf9ap+18*d0) + d2),
+            (fma(0x1.c30d568e744ddp+9, d2, fma(0x1.8d596f835cf9ap+18, d1, 0x1.4a604bdec8f60p+22*d0)) + d3),
+            (fma(0x1.c30d568e744ddp+9, d3, fma(0x1.8d596f835cf9ap+18, d2, fma(0x1.4a604bdec8f60p+22, d1, 0x1.ec29d9edfa68bp+24*d0))) + d4),
+            fma(0x1.c30d568e744ddp+9, d4, fma(0x1.8d596f835cf9ap+18, d3, fma(0x1.4a604bdec8f60p+22, d2, fma(0x1.ec29d9edfa68bp+24, d1, 0x1.3308d0510adc4p+26*d0)))),
+            fma(0x1.8d596f835cf9ap+18, d4, fma(0x1.4a604bdec8f60p+22, d3, fma(0x1.ec29d9edfa68bp+24, d2, fma(0x1.3308d0510adc4p+26, d1, 0x1.778aeb5b03de9p+26*d0)))),
+            fma(0x1.4a604bdec8f60p+22, d4, fma(0x1.ec29d9edfa68bp+24, d3, fma(0x1.3308d0510adc4p+26, d2, 0x1.778aeb5b03de9p+26*d1))),
+            fma(0x1.ec29d9edfa68bp+24, d4, fma(0x1.3308d0510adc4p+26, d3, 0x1.778aeb5b03de9p+26*d2)),
+            fma(0x1.3308d0510adc4p+26, d4, 0x1.778aeb5b03de9p+26*d3),
+            0x1.778aeb5b03de9p+26*d4
+        };
+        hc_routh routh_we;
+        const int status_we = hc_routh_prepare(10, 1, d_we, &routh_we);
+        const int computable_we = inside & (status_we == HC_ROUTH_STABLE);
+        const double fallback_we = (inside & (status_we != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
-        const double u0_0_0 = cse16*p_l_r;
-        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
-        const double u0_0_1 = cse17*p_l_r;
-        const double cse18 = p_I_yy*p_k_s1;
-        const double cse19 = p_c_off1*p_c_on2*cse11;
-        const double u0_0_2 = fma(cse19, p_l_r, cse18);
-        const double u0_0_3 = p_I_yy*p_c_off1;
-        const double u1_0_0 = cse16*p_l_f;
-        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
-        const double u1_0_1 = cse20*p_l_f;
-        const double cse21 = p_I_yy*p_k_s2;
-        const double cse22 = p_c_off2*p_c_on1*cse11;
-        const double u1_0_2 = fma(cse22, p_l_f, cse21);
-        const double u1_0_3 = p_I_yy*p_c_off2;
+        const double cse17 = cse16*p_l_r;
+        const double u0_0_0 = cse17;
+        const double cse18 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double cse19 = cse18*p_l_r;
+        const double u0_0_1 = cse19;
+        const double cse20 = p_I_yy*p_k_s1;
+        const double cse21 = p_c_off1*p_c_on2*cse11;
+        const double cse22 = fma(cse21, p_l_r, cse20);
+        const double u0_0_2 = cse22;
+        const double cse23 = p_I_yy*p_c_off1;
+        const double u0_0_3 = cse23;
+        const double cse24 = cse16*p_l_f;
+        const double u1_0_0 = cse24;
+        const double cse25 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double cse26 = cse25*p_l_f;
+        const double u1_0_1 = cse26;
+        const double cse27 = p_I_yy*p_k_s2;
+        const double cse28 = p_c_off2*p_c_on1*cse11;
+        const double cse29 = fma(cse28, p_l_f, cse27);
+        const double u1_0_2 = cse29;
+        const double cse30 = p_I_yy*p_c_off2;
+        const double u1_0_3 = cse30;
         /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0 + u1_0_0;
         const double e0_1 = u0_0_1 + u1_0_1;
@@ -329,48 +648,54 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_3 = u0_0_3 + u1_0_3;
         result_0[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3))))));
-        /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
-        const double e4_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e4_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e4_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e4_3 = fma(-1, u1_0_3, u0_0_3);
-        result_4[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3))))));
+        /* pitch -> heave_velocity: numerator e7_j (coefficient of s^j) */
+        const double e7_0 = fma(-1, u1_0_0, u0_0_0);
+        const double e7_1 = fma(-1, u1_0_1, u0_0_1);
+        const double e7_2 = fma(-1, u1_0_2, u0_0_2);
+        const double e7_3 = fma(-1, u1_0_3, u0_0_3);
+        result_7[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3))))));
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
-        const double u0_1_0 = -cse16;
-        const double u0_1_1 = -cse17;
-        const double cse23 = p_l_f*p_m_s;
-        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
-        const double u0_1_3 = -p_c_off1*cse23;
+        const double cse31 = -cse16;
+        const double u0_1_0 = cse31;
+        const double cse32 = -cse18;
+        const double u0_1_1 = cse32;
+        const double cse33 = p_l_f*p_m_s;
+        const double cse34 = fma(-1, cse21, -cse33*p_k_s1);
+        const double u0_1_2 = cse34;
+        const double cse35 = -p_c_off1*cse33;
+        const double u0_1_3 = cse35;
         const double u1_1_0 = cse16;
-        const double u1_1_1 = cse20;
-        const double cse24 = p_l_r*p_m_s;
-        const double u1_1_2 = fma(cse24, p_k_s2, cse22);
-        const double u1_1_3 = p_c_off2*cse24;
+        const double u1_1_1 = cse25;
+        const double cse36 = p_l_r*p_m_s;
+        const double cse37 = fma(cse36, p_k_s2, cse28);
+        const double u1_1_2 = cse37;
+        const double cse38 = p_c_off2*cse36;
+        const double u1_1_3 = cse38;
         /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
         result_1[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3)))));
-        /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
-        const double e5_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e5_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e5_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e5_3 = fma(-1, u1_1_3, u0_1_3);
-        result_5[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3))))));
+        /* pitch -> pitch_velocity: numerator e8_j (coefficient of s^j) */
+        const double e8_0 = fma(-1, u1_1_0, u0_1_0);
+        const double e8_1 = fma(-1, u1_1_1, u0_1_1);
+        const double e8_2 = fma(-1, u1_1_2, u0_1_2);
+        const double e8_3 = fma(-1, u1_1_3, u0_1_3);
+        result_8[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e8_0, fma(q0_2, e8_2, q0_0*e8_0), fma(e8_1, fma(q1_3, e8_3, q1_1*e8_1), fma(e8_2, q2_2*e8_2, e8_3*q3_3*e8_3))))));
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
-        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
-        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
-        const double cse26 = fma(-1, cse3, -cse6);
-        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse26));
-        const double cse27 = -cse0;
-        const double u0_2_3 = cse27;
-        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
-        const double u1_2_1 = cse28*p_k_s2;
-        const double u1_2_2 = p_c_off2*cse28;
+        const double cse39 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse27, fma(-1, cse39, -cse8)));
+        const double cse40 = fma(-1, cse3, -cse6);
+        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse40));
+        const double cse41 = -cse0;
+        const double u0_2_3 = cse41;
+        const double cse42 = fma(-cse33, p_l_r, p_I_yy);
+        const double u1_2_1 = cse42*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse42;
         /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1 + u1_2_1;
@@ -378,20 +703,20 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_3 = u0_2_3;
         result_2[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3))))));
-        /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
-        const double e6_0 = u0_2_0;
-        const double e6_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e6_2 = fma(-1, u1_2_2, u0_2_2);
-        const double e6_3 = u0_2_3;
-        result_6[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3))))));
+        /* pitch -> front_deflection: numerator e9_j (coefficient of s^j) */
+        const double e9_0 = u0_2_0;
+        const double e9_1 = fma(-1, u1_2_1, u0_2_1);
+        const double e9_2 = fma(-1, u1_2_2, u0_2_2);
+        const double e9_3 = u0_2_3;
+        result_9[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e9_0, fma(q0_2, e9_2, q0_0*e9_0), fma(e9_1, fma(q1_3, e9_3, q1_1*e9_1), fma(e9_2, q2_2*e9_2, e9_3*q3_3*e9_3))))));
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
-        const double u0_3_1 = cse28*p_k_s1;
-        const double u0_3_2 = p_c_off1*cse28;
+        const double u0_3_1 = cse42*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse42;
         const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
-        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
-        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse26));
-        const double u1_3_3 = cse27;
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse20, fma(-1, cse39, -cse7)));
+        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse40));
+        const double u1_3_3 = cse41;
         /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
         const double e3_0 = u1_3_0;
         const double e3_1 = u0_3_1 + u1_3_1;
@@ -399,13 +724,167 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_3 = u1_3_3;
         result_3[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))))));
-        /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
-        const double e7_0 = -u1_3_0;
-        const double e7_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e7_2 = fma(-1, u1_3_2, u0_3_2);
-        const double e7_3 = -u1_3_3;
-        result_7[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3))))));
+        /* pitch -> rear_deflection: numerator e10_j (coefficient of s^j) */
+        const double e10_0 = -u1_3_0;
+        const double e10_1 = fma(-1, u1_3_1, u0_3_1);
+        const double e10_2 = fma(-1, u1_3_2, u0_3_2);
+        const double e10_3 = -u1_3_3;
+        result_10[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e10_0, fma(q0_2, e10_2, q0_0*e10_0), fma(e10_1, fma(q1_3, e10_3, q1_1*e10_1), fma(e10_2, q2_2*e10_2, e10_3*q3_3*e10_3))))));
+        /* heave_acceleration_wk: numerators u<input>_4_<j> of each physical input */
+        const double u0_4_1 = cse17;
+        const double u0_4_2 = cse19;
+        const double u0_4_3 = cse22;
+        const double u0_4_4 = cse23;
+        const double u1_4_1 = cse24;
+        const double u1_4_2 = cse26;
+        const double u1_4_3 = cse29;
+        const double u1_4_4 = cse30;
+        /* heave -> heave_acceleration_wk: numerator e4_j (coefficient of s^j) */
+        const double e4_1 = u0_4_1 + u1_4_1;
+        const double e4_2 = u0_4_2 + u1_4_2;
+        const double e4_3 = u0_4_3 + u1_4_3;
+        const double e4_4 = u0_4_4 + u1_4_4;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator4[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e4_1,
+            fma(0x1.5c21855bb185ap+35, e4_1, 0x1.f6eaacef2d404p+38*e4_2),
+            fma(0x1.5ec95b99c4c50p+31, e4_1, fma(0x1.5c21855bb185ap+35, e4_2, 0x1.f6eaacef2d404p+38*e4_3)),
+            fma(0x1.d91e44ae28210p+24, e4_1, fma(0x1.5ec95b99c4c50p+31, e4_2, fma(0x1.5c21855bb185ap+35, e4_3, 0x1.f6eaacef2d404p+38*e4_4))),
+            fma(0x1.d91e44ae28210p+24, e4_2, fma(0x1.5ec95b99c4c50p+31, e4_3, 0x1.5c21855bb185ap+35*e4_4)),
+            fma(0x1.d91e44ae28210p+24, e4_3, 0x1.5ec95b99c4c50p+31*e4_4),
+            0x1.d91e44ae28210p+24*e4_4,
+            0.0,
+            0.0
+        };
+        result_4[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(12, 1, &routh_wk, numerator4));
+        /* pitch -> heave_acceleration_wk: numerator e11_j (coefficient of s^j) */
+        const double e11_1 = fma(-1, u1_4_1, u0_4_1);
+        const double e11_2 = fma(-1, u1_4_2, u0_4_2);
+        const double e11_3 = fma(-1, u1_4_3, u0_4_3);
+        const double e11_4 = fma(-1, u1_4_4, u0_4_4);
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator11[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e11_1,
+            fma(0x1.5c21855bb185ap+35, e11_1, 0x1.f6eaacef2d404p+38*e11_2),
+            fma(0x1.5ec95b99c4c50p+31, e11_1, fma(0x1.5c21855bb185ap+35, e11_2, 0x1.f6eaacef2d404p+38*e11_3)),
+            fma(0x1.d91e44ae28210p+24, e11_1, fma(0x1.5ec95b99c4c50p+31, e11_2, fma(0x1.5c21855bb185ap+35, e11_3, 0x1.f6eaacef2d404p+38*e11_4))),
+            fma(0x1.d91e44ae28210p+24, e11_2, fma(0x1.5ec95b99c4c50p+31, e11_3, 0x1.5c21855bb185ap+35*e11_4)),
+            fma(0x1.d91e44ae28210p+24, e11_3, 0x1.5ec95b99c4c50p+31*e11_4),
+            0x1.d91e44ae28210p+24*e11_4,
+            0.0,
+            0.0
+        };
+        result_11[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(12, 1, &routh_wk, numerator11));
+        /* heave_acceleration_wf: numerators u<input>_5_<j> of each physical input */
+        const double u0_5_1 = cse17;
+        const double u0_5_2 = cse19;
+        const double u0_5_3 = cse22;
+        const double u0_5_4 = cse23;
+        const double u1_5_1 = cse24;
+        const double u1_5_2 = cse26;
+        const double u1_5_3 = cse29;
+        const double u1_5_4 = cse30;
+        /* heave -> heave_acceleration_wf: numerator e5_j (coefficient of s^j) */
+        const double e5_1 = u0_5_1 + u1_5_1;
+        const double e5_2 = u0_5_2 + u1_5_2;
+        const double e5_3 = u0_5_3 + u1_5_3;
+        const double e5_4 = u0_5_4 + u1_5_4;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator5[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e5_1,
+            fma(0x1.2fa5e570aada9p+4, e5_1, 0x1.7d934b825f957p+2*e5_2),
+            fma(0x1.354b18b6b52b4p+5, e5_1, fma(0x1.2fa5e570aada9p+4, e5_2, 0x1.7d934b825f957p+2*e5_3)),
+            fma(0x1.354b18b6b52b4p+5, e5_2, fma(0x1.2fa5e570aada9p+4, e5_3, 0x1.7d934b825f957p+2*e5_4)),
+            fma(0x1.354b18b6b52b4p+5, e5_3, 0x1.2fa5e570aada9p+4*e5_4),
+            0x1.354b18b6b52b4p+5*e5_4,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_5[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(12, 1, &routh_wf, numerator5));
+        /* pitch -> heave_acceleration_wf: numerator e12_j (coefficient of s^j) */
+        const double e12_1 = fma(-1, u1_5_1, u0_5_1);
+        const double e12_2 = fma(-1, u1_5_2, u0_5_2);
+        const double e12_3 = fma(-1, u1_5_3, u0_5_3);
+        const double e12_4 = fma(-1, u1_5_4, u0_5_4);
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator12[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e12_1,
+            fma(0x1.2fa5e570aada9p+4, e12_1, 0x1.7d934b825f957p+2*e12_2),
+            fma(0x1.354b18b6b52b4p+5, e12_1, fma(0x1.2fa5e570aada9p+4, e12_2, 0x1.7d934b825f957p+2*e12_3)),
+            fma(0x1.354b18b6b52b4p+5, e12_2, fma(0x1.2fa5e570aada9p+4, e12_3, 0x1.7d934b825f957p+2*e12_4)),
+            fma(0x1.354b18b6b52b4p+5, e12_3, 0x1.2fa5e570aada9p+4*e12_4),
+            0x1.354b18b6b52b4p+5*e12_4,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_12[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(12, 1, &routh_wf, numerator12));
+        /* pitch_acceleration_we: numerators u<input>_6_<j> of each physical input */
+        const double u0_6_1 = cse31;
+        const double u0_6_2 = cse32;
+        const double u0_6_3 = cse34;
+        const double u0_6_4 = cse35;
+        const double u1_6_1 = cse16;
+        const double u1_6_2 = cse25;
+        const double u1_6_3 = cse37;
+        const double u1_6_4 = cse38;
+        /* heave -> pitch_acceleration_we: numerator e6_j (coefficient of s^j) */
+        const double e6_2 = u0_6_2 + u1_6_2;
+        const double e6_3 = u0_6_3 + u1_6_3;
+        const double e6_4 = u0_6_4 + u1_6_4;
+        /* We(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator6[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0x1.dba15d2181672p+23*e6_2,
+            fma(0x1.2ecbb1134ce1fp+21, e6_2, 0x1.dba15d2181672p+23*e6_3),
+            fma(0x1.2ecbb1134ce1fp+21, e6_3, 0x1.dba15d2181672p+23*e6_4),
+            0x1.2ecbb1134ce1fp+21*e6_4,
+            0.0,
+            0.0
+        };
+        result_6[i] = hc_checked(computable_we, fallback_we,
+            S0 * hc_routh_integral(10, 1, &routh_we, numerator6));
+        /* pitch -> pitch_acceleration_we: numerator e13_j (coefficient of s^j) */
+        const double e13_1 = fma(-1, u1_6_1, u0_6_1);
+        const double e13_2 = fma(-1, u1_6_2, u0_6_2);
+        const double e13_3 = fma(-1, u1_6_3, u0_6_3);
+        const double e13_4 = fma(-1, u1_6_4, u0_6_4);
+        /* We(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator13[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.dba15d2181672p+23*e13_1,
+            fma(0x1.2ecbb1134ce1fp+21, e13_1, 0x1.dba15d2181672p+23*e13_2),
+            fma(0x1.2ecbb1134ce1fp+21, e13_2, 0x1.dba15d2181672p+23*e13_3),
+            fma(0x1.2ecbb1134ce1fp+21, e13_3, 0x1.dba15d2181672p+23*e13_4),
+            0x1.2ecbb1134ce1fp+21*e13_4,
+            0.0,
+            0.0
+        };
+        result_13[i] = hc_checked(computable_we, fallback_we,
+            S0 * hc_routh_integral(10, 1, &routh_we, numerator13));
     }
 }
 
@@ -418,8 +897,8 @@ static void half_car_2dof_mean_square_block(int64_t count, const double *const *
         half_car_2dof_mean_square_plain(count, args, admissible, results);
 }
 
-/* a_1..a_4 of every pair (paper Eq. 7), then b_1..b_4: monic, so A / d0^2
- * and d / d0.  NaN outside the model. */
+/* a_1..a_4 of every unweighted pair (paper Eq. 7), then b_1..b_4: monic, so
+ * A / d0^2 and d / d0.  NaN outside the model. */
 static void half_car_2dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
@@ -470,20 +949,28 @@ static void half_car_2dof_coefficients_plain(int64_t count, const double *const 
 const double inv_d0 = 1.0 / d0;
         const double inv_d0_squared = inv_d0 * inv_d0;
         const double cse16 = cse11*cse15;
-        const double u0_0_0 = cse16*p_l_r;
-        const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
-        const double u0_0_1 = cse17*p_l_r;
-        const double cse18 = p_I_yy*p_k_s1;
-        const double cse19 = p_c_off1*p_c_on2*cse11;
-        const double u0_0_2 = cse18 + cse19*p_l_r;
-        const double u0_0_3 = p_I_yy*p_c_off1;
-        const double u1_0_0 = cse16*p_l_f;
-        const double cse20 = cse11*(p_c_off2*p_k_s1 + cse13);
-        const double u1_0_1 = cse20*p_l_f;
-        const double cse21 = p_I_yy*p_k_s2;
-        const double cse22 = p_c_off2*p_c_on1*cse11;
-        const double u1_0_2 = cse21 + cse22*p_l_f;
-        const double u1_0_3 = p_I_yy*p_c_off2;
+        const double cse17 = cse16*p_l_r;
+        const double u0_0_0 = cse17;
+        const double cse18 = cse11*(p_c_off1*p_k_s2 + cse14);
+        const double cse19 = cse18*p_l_r;
+        const double u0_0_1 = cse19;
+        const double cse20 = p_I_yy*p_k_s1;
+        const double cse21 = p_c_off1*p_c_on2*cse11;
+        const double cse22 = cse20 + cse21*p_l_r;
+        const double u0_0_2 = cse22;
+        const double cse23 = p_I_yy*p_c_off1;
+        const double u0_0_3 = cse23;
+        const double cse24 = cse16*p_l_f;
+        const double u1_0_0 = cse24;
+        const double cse25 = cse11*(p_c_off2*p_k_s1 + cse13);
+        const double cse26 = cse25*p_l_f;
+        const double u1_0_1 = cse26;
+        const double cse27 = p_I_yy*p_k_s2;
+        const double cse28 = p_c_off2*p_c_on1*cse11;
+        const double cse29 = cse27 + cse28*p_l_f;
+        const double u1_0_2 = cse29;
+        const double cse30 = p_I_yy*p_c_off2;
+        const double u1_0_3 = cse30;
         /* heave -> heave_velocity */
         const double e0_0 = u0_0_0 + u1_0_0;
         const double e0_1 = u0_0_1 + u1_0_1;
@@ -494,24 +981,30 @@ const double inv_d0 = 1.0 / d0;
         results[2][i] = inside ? (-2*e0_0*e0_2 + (e0_1*e0_1)) * inv_d0_squared : NAN;
         results[3][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
         /* pitch -> heave_velocity */
-        const double e4_0 = u0_0_0 - u1_0_0;
-        const double e4_1 = u0_0_1 - u1_0_1;
-        const double e4_2 = u0_0_2 - u1_0_2;
-        const double e4_3 = u0_0_3 - u1_0_3;
-        results[16][i] = inside ? ((e4_3*e4_3)) * inv_d0_squared : NAN;
-        results[17][i] = inside ? (-2*e4_1*e4_3 + (e4_2*e4_2)) * inv_d0_squared : NAN;
-        results[18][i] = inside ? (-2*e4_0*e4_2 + (e4_1*e4_1)) * inv_d0_squared : NAN;
-        results[19][i] = inside ? ((e4_0*e4_0)) * inv_d0_squared : NAN;
-        const double u0_1_0 = -cse16;
-        const double u0_1_1 = -cse17;
-        const double cse23 = p_l_f*p_m_s;
-        const double u0_1_2 = -cse19 - cse23*p_k_s1;
-        const double u0_1_3 = -p_c_off1*cse23;
+        const double e7_0 = u0_0_0 - u1_0_0;
+        const double e7_1 = u0_0_1 - u1_0_1;
+        const double e7_2 = u0_0_2 - u1_0_2;
+        const double e7_3 = u0_0_3 - u1_0_3;
+        results[16][i] = inside ? ((e7_3*e7_3)) * inv_d0_squared : NAN;
+        results[17][i] = inside ? (-2*e7_1*e7_3 + (e7_2*e7_2)) * inv_d0_squared : NAN;
+        results[18][i] = inside ? (-2*e7_0*e7_2 + (e7_1*e7_1)) * inv_d0_squared : NAN;
+        results[19][i] = inside ? ((e7_0*e7_0)) * inv_d0_squared : NAN;
+        const double cse31 = -cse16;
+        const double u0_1_0 = cse31;
+        const double cse32 = -cse18;
+        const double u0_1_1 = cse32;
+        const double cse33 = p_l_f*p_m_s;
+        const double cse34 = -cse21 - cse33*p_k_s1;
+        const double u0_1_2 = cse34;
+        const double cse35 = -p_c_off1*cse33;
+        const double u0_1_3 = cse35;
         const double u1_1_0 = cse16;
-        const double u1_1_1 = cse20;
-        const double cse24 = p_l_r*p_m_s;
-        const double u1_1_2 = cse22 + cse24*p_k_s2;
-        const double u1_1_3 = p_c_off2*cse24;
+        const double u1_1_1 = cse25;
+        const double cse36 = p_l_r*p_m_s;
+        const double cse37 = cse28 + cse36*p_k_s2;
+        const double u1_1_2 = cse37;
+        const double cse38 = p_c_off2*cse36;
+        const double u1_1_3 = cse38;
         /* heave -> pitch_velocity */
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
@@ -521,24 +1014,24 @@ const double inv_d0 = 1.0 / d0;
         results[6][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
         results[7][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> pitch_velocity */
-        const double e5_0 = u0_1_0 - u1_1_0;
-        const double e5_1 = u0_1_1 - u1_1_1;
-        const double e5_2 = u0_1_2 - u1_1_2;
-        const double e5_3 = u0_1_3 - u1_1_3;
-        results[20][i] = inside ? ((e5_3*e5_3)) * inv_d0_squared : NAN;
-        results[21][i] = inside ? (-2*e5_1*e5_3 + (e5_2*e5_2)) * inv_d0_squared : NAN;
-        results[22][i] = inside ? (-2*e5_0*e5_2 + (e5_1*e5_1)) * inv_d0_squared : NAN;
-        results[23][i] = inside ? ((e5_0*e5_0)) * inv_d0_squared : NAN;
+        const double e8_0 = u0_1_0 - u1_1_0;
+        const double e8_1 = u0_1_1 - u1_1_1;
+        const double e8_2 = u0_1_2 - u1_1_2;
+        const double e8_3 = u0_1_3 - u1_1_3;
+        results[20][i] = inside ? ((e8_3*e8_3)) * inv_d0_squared : NAN;
+        results[21][i] = inside ? (-2*e8_1*e8_3 + (e8_2*e8_2)) * inv_d0_squared : NAN;
+        results[22][i] = inside ? (-2*e8_0*e8_2 + (e8_1*e8_1)) * inv_d0_squared : NAN;
+        results[23][i] = inside ? ((e8_0*e8_0)) * inv_d0_squared : NAN;
         const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
-        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
-        const double u0_2_1 = p_c_off1*p_c_on2*cse10 - cse21 - cse25 - cse8;
-        const double cse26 = -cse3 - cse6;
-        const double u0_2_2 = p_I_yy*(p_c_off1 - cse1) + p_c_off1*cse2 + cse26;
-        const double cse27 = -cse0;
-        const double u0_2_3 = cse27;
-        const double cse28 = p_I_yy - cse23*p_l_r;
-        const double u1_2_1 = cse28*p_k_s2;
-        const double u1_2_2 = p_c_off2*cse28;
+        const double cse39 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double u0_2_1 = p_c_off1*p_c_on2*cse10 - cse27 - cse39 - cse8;
+        const double cse40 = -cse3 - cse6;
+        const double u0_2_2 = p_I_yy*(p_c_off1 - cse1) + p_c_off1*cse2 + cse40;
+        const double cse41 = -cse0;
+        const double u0_2_3 = cse41;
+        const double cse42 = p_I_yy - cse33*p_l_r;
+        const double u1_2_1 = cse42*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse42;
         /* heave -> front_deflection */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1 + u1_2_1;
@@ -549,20 +1042,20 @@ const double inv_d0 = 1.0 / d0;
         results[10][i] = inside ? (-2*e2_0*e2_2 + (e2_1*e2_1)) * inv_d0_squared : NAN;
         results[11][i] = inside ? ((e2_0*e2_0)) * inv_d0_squared : NAN;
         /* pitch -> front_deflection */
-        const double e6_0 = u0_2_0;
-        const double e6_1 = u0_2_1 - u1_2_1;
-        const double e6_2 = u0_2_2 - u1_2_2;
-        const double e6_3 = u0_2_3;
-        results[24][i] = inside ? ((e6_3*e6_3)) * inv_d0_squared : NAN;
-        results[25][i] = inside ? (-2*e6_1*e6_3 + (e6_2*e6_2)) * inv_d0_squared : NAN;
-        results[26][i] = inside ? (-2*e6_0*e6_2 + (e6_1*e6_1)) * inv_d0_squared : NAN;
-        results[27][i] = inside ? ((e6_0*e6_0)) * inv_d0_squared : NAN;
-        const double u0_3_1 = cse28*p_k_s1;
-        const double u0_3_2 = p_c_off1*cse28;
+        const double e9_0 = u0_2_0;
+        const double e9_1 = u0_2_1 - u1_2_1;
+        const double e9_2 = u0_2_2 - u1_2_2;
+        const double e9_3 = u0_2_3;
+        results[24][i] = inside ? ((e9_3*e9_3)) * inv_d0_squared : NAN;
+        results[25][i] = inside ? (-2*e9_1*e9_3 + (e9_2*e9_2)) * inv_d0_squared : NAN;
+        results[26][i] = inside ? (-2*e9_0*e9_2 + (e9_1*e9_1)) * inv_d0_squared : NAN;
+        results[27][i] = inside ? ((e9_0*e9_0)) * inv_d0_squared : NAN;
+        const double u0_3_1 = cse42*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse42;
         const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
-        const double u1_3_1 = p_c_off2*p_c_on1*cse10 - cse18 - cse25 - cse7;
-        const double u1_3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5 + cse26;
-        const double u1_3_3 = cse27;
+        const double u1_3_1 = p_c_off2*p_c_on1*cse10 - cse20 - cse39 - cse7;
+        const double u1_3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5 + cse40;
+        const double u1_3_3 = cse41;
         /* heave -> rear_deflection */
         const double e3_0 = u1_3_0;
         const double e3_1 = u0_3_1 + u1_3_1;
@@ -573,14 +1066,14 @@ const double inv_d0 = 1.0 / d0;
         results[14][i] = inside ? (-2*e3_0*e3_2 + (e3_1*e3_1)) * inv_d0_squared : NAN;
         results[15][i] = inside ? ((e3_0*e3_0)) * inv_d0_squared : NAN;
         /* pitch -> rear_deflection */
-        const double e7_0 = -u1_3_0;
-        const double e7_1 = u0_3_1 - u1_3_1;
-        const double e7_2 = u0_3_2 - u1_3_2;
-        const double e7_3 = -u1_3_3;
-        results[28][i] = inside ? ((e7_3*e7_3)) * inv_d0_squared : NAN;
-        results[29][i] = inside ? (-2*e7_1*e7_3 + (e7_2*e7_2)) * inv_d0_squared : NAN;
-        results[30][i] = inside ? (-2*e7_0*e7_2 + (e7_1*e7_1)) * inv_d0_squared : NAN;
-        results[31][i] = inside ? ((e7_0*e7_0)) * inv_d0_squared : NAN;
+        const double e10_0 = -u1_3_0;
+        const double e10_1 = u0_3_1 - u1_3_1;
+        const double e10_2 = u0_3_2 - u1_3_2;
+        const double e10_3 = -u1_3_3;
+        results[28][i] = inside ? ((e10_3*e10_3)) * inv_d0_squared : NAN;
+        results[29][i] = inside ? (-2*e10_1*e10_3 + (e10_2*e10_2)) * inv_d0_squared : NAN;
+        results[30][i] = inside ? (-2*e10_0*e10_2 + (e10_1*e10_1)) * inv_d0_squared : NAN;
+        results[31][i] = inside ? ((e10_0*e10_0)) * inv_d0_squared : NAN;
         results[32][i] = inside ? d1 * inv_d0 : NAN;
         results[33][i] = inside ? d2 * inv_d0 : NAN;
         results[34][i] = inside ? d3 * inv_d0 : NAN;
@@ -639,20 +1132,28 @@ static void half_car_2dof_coefficients_fused(int64_t count, const double *const 
 const double inv_d0 = 1.0 / d0;
         const double inv_d0_squared = inv_d0 * inv_d0;
         const double cse16 = cse11*cse15;
-        const double u0_0_0 = cse16*p_l_r;
-        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
-        const double u0_0_1 = cse17*p_l_r;
-        const double cse18 = p_I_yy*p_k_s1;
-        const double cse19 = p_c_off1*p_c_on2*cse11;
-        const double u0_0_2 = fma(cse19, p_l_r, cse18);
-        const double u0_0_3 = p_I_yy*p_c_off1;
-        const double u1_0_0 = cse16*p_l_f;
-        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
-        const double u1_0_1 = cse20*p_l_f;
-        const double cse21 = p_I_yy*p_k_s2;
-        const double cse22 = p_c_off2*p_c_on1*cse11;
-        const double u1_0_2 = fma(cse22, p_l_f, cse21);
-        const double u1_0_3 = p_I_yy*p_c_off2;
+        const double cse17 = cse16*p_l_r;
+        const double u0_0_0 = cse17;
+        const double cse18 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double cse19 = cse18*p_l_r;
+        const double u0_0_1 = cse19;
+        const double cse20 = p_I_yy*p_k_s1;
+        const double cse21 = p_c_off1*p_c_on2*cse11;
+        const double cse22 = fma(cse21, p_l_r, cse20);
+        const double u0_0_2 = cse22;
+        const double cse23 = p_I_yy*p_c_off1;
+        const double u0_0_3 = cse23;
+        const double cse24 = cse16*p_l_f;
+        const double u1_0_0 = cse24;
+        const double cse25 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double cse26 = cse25*p_l_f;
+        const double u1_0_1 = cse26;
+        const double cse27 = p_I_yy*p_k_s2;
+        const double cse28 = p_c_off2*p_c_on1*cse11;
+        const double cse29 = fma(cse28, p_l_f, cse27);
+        const double u1_0_2 = cse29;
+        const double cse30 = p_I_yy*p_c_off2;
+        const double u1_0_3 = cse30;
         /* heave -> heave_velocity */
         const double e0_0 = u0_0_0 + u1_0_0;
         const double e0_1 = u0_0_1 + u1_0_1;
@@ -663,24 +1164,30 @@ const double inv_d0 = 1.0 / d0;
         results[2][i] = inside ? (fma(-2*e0_0, e0_2, (e0_1*e0_1))) * inv_d0_squared : NAN;
         results[3][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
         /* pitch -> heave_velocity */
-        const double e4_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e4_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e4_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e4_3 = fma(-1, u1_0_3, u0_0_3);
-        results[16][i] = inside ? ((e4_3*e4_3)) * inv_d0_squared : NAN;
-        results[17][i] = inside ? (fma(-2*e4_1, e4_3, (e4_2*e4_2))) * inv_d0_squared : NAN;
-        results[18][i] = inside ? (fma(-2*e4_0, e4_2, (e4_1*e4_1))) * inv_d0_squared : NAN;
-        results[19][i] = inside ? ((e4_0*e4_0)) * inv_d0_squared : NAN;
-        const double u0_1_0 = -cse16;
-        const double u0_1_1 = -cse17;
-        const double cse23 = p_l_f*p_m_s;
-        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
-        const double u0_1_3 = -p_c_off1*cse23;
+        const double e7_0 = fma(-1, u1_0_0, u0_0_0);
+        const double e7_1 = fma(-1, u1_0_1, u0_0_1);
+        const double e7_2 = fma(-1, u1_0_2, u0_0_2);
+        const double e7_3 = fma(-1, u1_0_3, u0_0_3);
+        results[16][i] = inside ? ((e7_3*e7_3)) * inv_d0_squared : NAN;
+        results[17][i] = inside ? (fma(-2*e7_1, e7_3, (e7_2*e7_2))) * inv_d0_squared : NAN;
+        results[18][i] = inside ? (fma(-2*e7_0, e7_2, (e7_1*e7_1))) * inv_d0_squared : NAN;
+        results[19][i] = inside ? ((e7_0*e7_0)) * inv_d0_squared : NAN;
+        const double cse31 = -cse16;
+        const double u0_1_0 = cse31;
+        const double cse32 = -cse18;
+        const double u0_1_1 = cse32;
+        const double cse33 = p_l_f*p_m_s;
+        const double cse34 = fma(-1, cse21, -cse33*p_k_s1);
+        const double u0_1_2 = cse34;
+        const double cse35 = -p_c_off1*cse33;
+        const double u0_1_3 = cse35;
         const double u1_1_0 = cse16;
-        const double u1_1_1 = cse20;
-        const double cse24 = p_l_r*p_m_s;
-        const double u1_1_2 = fma(cse24, p_k_s2, cse22);
-        const double u1_1_3 = p_c_off2*cse24;
+        const double u1_1_1 = cse25;
+        const double cse36 = p_l_r*p_m_s;
+        const double cse37 = fma(cse36, p_k_s2, cse28);
+        const double u1_1_2 = cse37;
+        const double cse38 = p_c_off2*cse36;
+        const double u1_1_3 = cse38;
         /* heave -> pitch_velocity */
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
@@ -690,24 +1197,24 @@ const double inv_d0 = 1.0 / d0;
         results[6][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
         results[7][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> pitch_velocity */
-        const double e5_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e5_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e5_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e5_3 = fma(-1, u1_1_3, u0_1_3);
-        results[20][i] = inside ? ((e5_3*e5_3)) * inv_d0_squared : NAN;
-        results[21][i] = inside ? (fma(-2*e5_1, e5_3, (e5_2*e5_2))) * inv_d0_squared : NAN;
-        results[22][i] = inside ? (fma(-2*e5_0, e5_2, (e5_1*e5_1))) * inv_d0_squared : NAN;
-        results[23][i] = inside ? ((e5_0*e5_0)) * inv_d0_squared : NAN;
+        const double e8_0 = fma(-1, u1_1_0, u0_1_0);
+        const double e8_1 = fma(-1, u1_1_1, u0_1_1);
+        const double e8_2 = fma(-1, u1_1_2, u0_1_2);
+        const double e8_3 = fma(-1, u1_1_3, u0_1_3);
+        results[20][i] = inside ? ((e8_3*e8_3)) * inv_d0_squared : NAN;
+        results[21][i] = inside ? (fma(-2*e8_1, e8_3, (e8_2*e8_2))) * inv_d0_squared : NAN;
+        results[22][i] = inside ? (fma(-2*e8_0, e8_2, (e8_1*e8_1))) * inv_d0_squared : NAN;
+        results[23][i] = inside ? ((e8_0*e8_0)) * inv_d0_squared : NAN;
         const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
-        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
-        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
-        const double cse26 = fma(-1, cse3, -cse6);
-        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse26));
-        const double cse27 = -cse0;
-        const double u0_2_3 = cse27;
-        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
-        const double u1_2_1 = cse28*p_k_s2;
-        const double u1_2_2 = p_c_off2*cse28;
+        const double cse39 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse27, fma(-1, cse39, -cse8)));
+        const double cse40 = fma(-1, cse3, -cse6);
+        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse40));
+        const double cse41 = -cse0;
+        const double u0_2_3 = cse41;
+        const double cse42 = fma(-cse33, p_l_r, p_I_yy);
+        const double u1_2_1 = cse42*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse42;
         /* heave -> front_deflection */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1 + u1_2_1;
@@ -718,20 +1225,20 @@ const double inv_d0 = 1.0 / d0;
         results[10][i] = inside ? (fma(-2*e2_0, e2_2, (e2_1*e2_1))) * inv_d0_squared : NAN;
         results[11][i] = inside ? ((e2_0*e2_0)) * inv_d0_squared : NAN;
         /* pitch -> front_deflection */
-        const double e6_0 = u0_2_0;
-        const double e6_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e6_2 = fma(-1, u1_2_2, u0_2_2);
-        const double e6_3 = u0_2_3;
-        results[24][i] = inside ? ((e6_3*e6_3)) * inv_d0_squared : NAN;
-        results[25][i] = inside ? (fma(-2*e6_1, e6_3, (e6_2*e6_2))) * inv_d0_squared : NAN;
-        results[26][i] = inside ? (fma(-2*e6_0, e6_2, (e6_1*e6_1))) * inv_d0_squared : NAN;
-        results[27][i] = inside ? ((e6_0*e6_0)) * inv_d0_squared : NAN;
-        const double u0_3_1 = cse28*p_k_s1;
-        const double u0_3_2 = p_c_off1*cse28;
+        const double e9_0 = u0_2_0;
+        const double e9_1 = fma(-1, u1_2_1, u0_2_1);
+        const double e9_2 = fma(-1, u1_2_2, u0_2_2);
+        const double e9_3 = u0_2_3;
+        results[24][i] = inside ? ((e9_3*e9_3)) * inv_d0_squared : NAN;
+        results[25][i] = inside ? (fma(-2*e9_1, e9_3, (e9_2*e9_2))) * inv_d0_squared : NAN;
+        results[26][i] = inside ? (fma(-2*e9_0, e9_2, (e9_1*e9_1))) * inv_d0_squared : NAN;
+        results[27][i] = inside ? ((e9_0*e9_0)) * inv_d0_squared : NAN;
+        const double u0_3_1 = cse42*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse42;
         const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
-        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
-        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse26));
-        const double u1_3_3 = cse27;
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse20, fma(-1, cse39, -cse7)));
+        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse40));
+        const double u1_3_3 = cse41;
         /* heave -> rear_deflection */
         const double e3_0 = u1_3_0;
         const double e3_1 = u0_3_1 + u1_3_1;
@@ -742,14 +1249,14 @@ const double inv_d0 = 1.0 / d0;
         results[14][i] = inside ? (fma(-2*e3_0, e3_2, (e3_1*e3_1))) * inv_d0_squared : NAN;
         results[15][i] = inside ? ((e3_0*e3_0)) * inv_d0_squared : NAN;
         /* pitch -> rear_deflection */
-        const double e7_0 = -u1_3_0;
-        const double e7_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e7_2 = fma(-1, u1_3_2, u0_3_2);
-        const double e7_3 = -u1_3_3;
-        results[28][i] = inside ? ((e7_3*e7_3)) * inv_d0_squared : NAN;
-        results[29][i] = inside ? (fma(-2*e7_1, e7_3, (e7_2*e7_2))) * inv_d0_squared : NAN;
-        results[30][i] = inside ? (fma(-2*e7_0, e7_2, (e7_1*e7_1))) * inv_d0_squared : NAN;
-        results[31][i] = inside ? ((e7_0*e7_0)) * inv_d0_squared : NAN;
+        const double e10_0 = -u1_3_0;
+        const double e10_1 = fma(-1, u1_3_1, u0_3_1);
+        const double e10_2 = fma(-1, u1_3_2, u0_3_2);
+        const double e10_3 = -u1_3_3;
+        results[28][i] = inside ? ((e10_3*e10_3)) * inv_d0_squared : NAN;
+        results[29][i] = inside ? (fma(-2*e10_1, e10_3, (e10_2*e10_2))) * inv_d0_squared : NAN;
+        results[30][i] = inside ? (fma(-2*e10_0, e10_2, (e10_1*e10_1))) * inv_d0_squared : NAN;
+        results[31][i] = inside ? ((e10_0*e10_0)) * inv_d0_squared : NAN;
         results[32][i] = inside ? d1 * inv_d0 : NAN;
         results[33][i] = inside ? d2 * inv_d0 : NAN;
         results[34][i] = inside ? d3 * inv_d0 : NAN;
@@ -769,7 +1276,7 @@ static void half_car_2dof_coefficients_block(int64_t count, const double *const 
 #define HC_LOOP_NAME half_car_2dof_mean_square
 #define HC_BLOCK_FUNCTION half_car_2dof_mean_square_block
 #define HC_N_ARGS 11
-#define HC_N_RESULTS 8
+#define HC_N_RESULTS 14
 #define HC_ARG_DOMAINS half_car_2dof_domains
 #define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI

@@ -32,14 +32,20 @@
  *   5: heave -> rear_deflection
  *   6: heave -> front_tyre_load
  *   7: heave -> rear_tyre_load
- *   8: pitch -> heave_velocity
- *   9: pitch -> pitch_velocity
- *   10: pitch -> heave_acceleration
- *   11: pitch -> pitch_acceleration
- *   12: pitch -> front_deflection
- *   13: pitch -> rear_deflection
- *   14: pitch -> front_tyre_load
- *   15: pitch -> rear_tyre_load
+ *   8: heave -> heave_acceleration_wk
+ *   9: heave -> heave_acceleration_wf
+ *   10: heave -> pitch_acceleration_we
+ *   11: pitch -> heave_velocity
+ *   12: pitch -> pitch_velocity
+ *   13: pitch -> heave_acceleration
+ *   14: pitch -> pitch_acceleration
+ *   15: pitch -> front_deflection
+ *   16: pitch -> rear_deflection
+ *   17: pitch -> front_tyre_load
+ *   18: pitch -> rear_tyre_load
+ *   19: pitch -> heave_acceleration_wk
+ *   20: pitch -> heave_acceleration_wf
+ *   21: pitch -> pitch_acceleration_we
  *
  * Each block kernel comes twice, the same mathematics written plain and with
  * every product-plus-term fused into fma(); hc_use_fused() picks the fused
@@ -53,7 +59,7 @@
 #include "result_store.h"
 
 /* Argument domains (admissible.h) and the magnitudes within which no
- * intermediate overflows or underflows: polynomials of degree <= 7. */
+ * intermediate overflows or underflows: polynomials of degree <= 6. */
 static const int half_car_4dof_domains[15] = { HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_POSITIVE, HC_POSITIVE, HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_SCALE };
 #define HALF_CAR_4DOF_MAGNITUDE_LO 0x1.0000000000000p-42
 #define HALF_CAR_4DOF_MAGNITUDE_HI 0x1.0000000000000p+42
@@ -61,6 +67,9 @@ static const int half_car_4dof_domains[15] = { HC_POSITIVE, HC_POSITIVE, HC_REAL
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Astrom's recursion (csrc/astrom.h) on D(s) = d0 s^8 + ... + d8 and each
  * pair's N(s) = e_0 + ... + e_7 s^7: S0 pi sum_k beta_k^2 / alpha_k.
+ * ISO 2631-1 weighted outputs (Wk, Wf, We): Astrom's recursion on
+ * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
+ * the vehicle's times the weighting's numbers.
  * NaN outside the model, +inf where D(s) is not Hurwitz. */
 static void half_car_4dof_mean_square_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
@@ -96,6 +105,12 @@ static void half_car_4dof_mean_square_plain(int64_t count, const double *const *
     double *restrict result_13 = results[13];
     double *restrict result_14 = results[14];
     double *restrict result_15 = results[15];
+    double *restrict result_16 = results[16];
+    double *restrict result_17 = results[17];
+    double *restrict result_18 = results[18];
+    double *restrict result_19 = results[19];
+    double *restrict result_20 = results[20];
+    double *restrict result_21 = results[21];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -222,6 +237,79 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const int status = hc_routh_prepare(8, 0, d, &routh);
         const int computable = inside & (status == HC_ROUTH_STABLE);
         const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 16, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wk[17] = {
+            d0,
+            0x1.03fb5f0d90d1ep+10*d0 + d1,
+            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
+            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2 + d3,
+            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2 + 0x1.03fb5f0d90d1ep+10*d3 + d4,
+            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2 + 0x1.07543f3438cd0p+19*d3 + 0x1.03fb5f0d90d1ep+10*d4 + d5,
+            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2 + 0x1.06ce79ab66d0cp+26*d3 + 0x1.07543f3438cd0p+19*d4 + 0x1.03fb5f0d90d1ep+10*d5 + d6,
+            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2 + 0x1.f0ef0f83bcfdcp+31*d3 + 0x1.06ce79ab66d0cp+26*d4 + 0x1.07543f3438cd0p+19*d5 + 0x1.03fb5f0d90d1ep+10*d6 + d7,
+            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2 + 0x1.61b059bd88274p+36*d3 + 0x1.f0ef0f83bcfdcp+31*d4 + 0x1.06ce79ab66d0cp+26*d5 + 0x1.07543f3438cd0p+19*d6 + 0x1.03fb5f0d90d1ep+10*d7 + d8,
+            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2 + 0x1.43a64dae5747fp+40*d3 + 0x1.61b059bd88274p+36*d4 + 0x1.f0ef0f83bcfdcp+31*d5 + 0x1.06ce79ab66d0cp+26*d6 + 0x1.07543f3438cd0p+19*d7 + 0x1.03fb5f0d90d1ep+10*d8,
+            0x1.8cb00c0dfda1ep+42*d2 + 0x1.f9abb2a166811p+41*d3 + 0x1.43a64dae5747fp+40*d4 + 0x1.61b059bd88274p+36*d5 + 0x1.f0ef0f83bcfdcp+31*d6 + 0x1.06ce79ab66d0cp+26*d7 + 0x1.07543f3438cd0p+19*d8,
+            0x1.8cb00c0dfda1ep+42*d3 + 0x1.f9abb2a166811p+41*d4 + 0x1.43a64dae5747fp+40*d5 + 0x1.61b059bd88274p+36*d6 + 0x1.f0ef0f83bcfdcp+31*d7 + 0x1.06ce79ab66d0cp+26*d8,
+            0x1.8cb00c0dfda1ep+42*d4 + 0x1.f9abb2a166811p+41*d5 + 0x1.43a64dae5747fp+40*d6 + 0x1.61b059bd88274p+36*d7 + 0x1.f0ef0f83bcfdcp+31*d8,
+            0x1.8cb00c0dfda1ep+42*d5 + 0x1.f9abb2a166811p+41*d6 + 0x1.43a64dae5747fp+40*d7 + 0x1.61b059bd88274p+36*d8,
+            0x1.8cb00c0dfda1ep+42*d6 + 0x1.f9abb2a166811p+41*d7 + 0x1.43a64dae5747fp+40*d8,
+            0x1.8cb00c0dfda1ep+42*d7 + 0x1.f9abb2a166811p+41*d8,
+            0x1.8cb00c0dfda1ep+42*d8
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(16, 0, d_wk, &routh_wk);
+        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 16, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wf[17] = {
+            d0,
+            0x1.1d773013d64c8p+3*d0 + d1,
+            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
+            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2 + d3,
+            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2 + 0x1.1d773013d64c8p+3*d3 + d4,
+            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2 + 0x1.45688019e6c78p+5*d3 + 0x1.1d773013d64c8p+3*d4 + d5,
+            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2 + 0x1.79324d1756e16p+6*d3 + 0x1.45688019e6c78p+5*d4 + 0x1.1d773013d64c8p+3*d5 + d6,
+            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2 + 0x1.18024b9f6bcc7p+7*d3 + 0x1.79324d1756e16p+6*d4 + 0x1.45688019e6c78p+5*d5 + 0x1.1d773013d64c8p+3*d6 + d7,
+            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2 + 0x1.ed5a86f08b50fp+6*d3 + 0x1.18024b9f6bcc7p+7*d4 + 0x1.79324d1756e16p+6*d5 + 0x1.45688019e6c78p+5*d6 + 0x1.1d773013d64c8p+3*d7 + d8,
+            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2 + 0x1.171843d16d8d9p+6*d3 + 0x1.ed5a86f08b50fp+6*d4 + 0x1.18024b9f6bcc7p+7*d5 + 0x1.79324d1756e16p+6*d6 + 0x1.45688019e6c78p+5*d7 + 0x1.1d773013d64c8p+3*d8,
+            0x1.ed9dec27037ccp+1*d2 + 0x1.6c11f69e46d94p+4*d3 + 0x1.171843d16d8d9p+6*d4 + 0x1.ed5a86f08b50fp+6*d5 + 0x1.18024b9f6bcc7p+7*d6 + 0x1.79324d1756e16p+6*d7 + 0x1.45688019e6c78p+5*d8,
+            0x1.ed9dec27037ccp+1*d3 + 0x1.6c11f69e46d94p+4*d4 + 0x1.171843d16d8d9p+6*d5 + 0x1.ed5a86f08b50fp+6*d6 + 0x1.18024b9f6bcc7p+7*d7 + 0x1.79324d1756e16p+6*d8,
+            0x1.ed9dec27037ccp+1*d4 + 0x1.6c11f69e46d94p+4*d5 + 0x1.171843d16d8d9p+6*d6 + 0x1.ed5a86f08b50fp+6*d7 + 0x1.18024b9f6bcc7p+7*d8,
+            0x1.ed9dec27037ccp+1*d5 + 0x1.6c11f69e46d94p+4*d6 + 0x1.171843d16d8d9p+6*d7 + 0x1.ed5a86f08b50fp+6*d8,
+            0x1.ed9dec27037ccp+1*d6 + 0x1.6c11f69e46d94p+4*d7 + 0x1.171843d16d8d9p+6*d8,
+            0x1.ed9dec27037ccp+1*d7 + 0x1.6c11f69e46d94p+4*d8,
+            0x1.ed9dec27037ccp+1*d8
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(16, 0, d_wf, &routh_wf);
+        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
+         * 14, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_we[15] = {
+            d0,
+            0x1.c30d568e744ddp+9*d0 + d1,
+            0x1.8d596f835cf9ap+18*d0 + 0x1.c30d568e744ddp+9*d1 + d2,
+            0x1.4a604bdec8f60p+22*d0 + 0x1.8d596f835cf9ap+18*d1 + 0x1.c30d568e744ddp+9*d2 + d3,
+            0x1.ec29d9edfa68bp+24*d0 + 0x1.4a604bdec8f60p+22*d1 + 0x1.8d596f835cf9ap+18*d2 + 0x1.c30d568e744ddp+9*d3 + d4,
+            0x1.3308d0510adc4p+26*d0 + 0x1.ec29d9edfa68bp+24*d1 + 0x1.4a604bdec8f60p+22*d2 + 0x1.8d596f835cf9ap+18*d3 + 0x1.c30d568e744ddp+9*d4 + d5,
+            0x1.778aeb5b03de9p+26*d0 + 0x1.3308d0510adc4p+26*d1 + 0x1.ec29d9edfa68bp+24*d2 + 0x1.4a604bdec8f60p+22*d3 + 0x1.8d596f835cf9ap+18*d4 + 0x1.c30d568e744ddp+9*d5 + d6,
+            0x1.778aeb5b03de9p+26*d1 + 0x1.3308d0510adc4p+26*d2 + 0x1.ec29d9edfa68bp+24*d3 + 0x1.4a604bdec8f60p+22*d4 + 0x1.8d596f835cf9ap+18*d5 + 0x1.c30d568e744ddp+9*d6 + d7,
+            0x1.778aeb5b03de9p+26*d2 + 0x1.3308d0510adc4p+26*d3 + 0x1.ec29d9edfa68bp+24*d4 + 0x1.4a604bdec8f60p+22*d5 + 0x1.8d596f835cf9ap+18*d6 + 0x1.c30d568e744ddp+9*d7 + d8,
+            0x1.778aeb5b03de9p+26*d3 + 0x1.3308d0510adc4p+26*d4 + 0x1.ec29d9edfa68bp+24*d5 + 0x1.4a604bdec8f60p+22*d6 + 0x1.8d596f835cf9ap+18*d7 + 0x1.c30d568e744ddp+9*d8,
+            0x1.778aeb5b03de9p+26*d4 + 0x1.3308d0510adc4p+26*d5 + 0x1.ec29d9edfa68bp+24*d6 + 0x1.4a604bdec8f60p+22*d7 + 0x1.8d596f835cf9ap+18*d8,
+            0x1.778aeb5b03de9p+26*d5 + 0x1.3308d0510adc4p+26*d6 + 0x1.ec29d9edfa68bp+24*d7 + 0x1.4a604bdec8f60p+22*d8,
+            0x1.778aeb5b03de9p+26*d6 + 0x1.3308d0510adc4p+26*d7 + 0x1.ec29d9edfa68bp+24*d8,
+            0x1.778aeb5b03de9p+26*d7 + 0x1.3308d0510adc4p+26*d8,
+            0x1.778aeb5b03de9p+26*d8
+        };
+        hc_routh routh_we;
+        const int status_we = hc_routh_prepare(14, 0, d_we, &routh_we);
+        const int computable_we = inside & (status_we == HC_ROUTH_STABLE);
+        const double fallback_we = (inside & (status_we != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse90 = cse86*p_l_r;
         const double cse91 = cse89*cse90;
@@ -280,17 +368,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_0[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 0, &routh, numerator0));
-        /* pitch -> heave_velocity: numerator e8_j (coefficient of s^j) */
-        const double e8_0 = u0_0_0 - u1_0_0;
-        const double e8_1 = u0_0_1 - u1_0_1;
-        const double e8_2 = u0_0_2 - u1_0_2;
-        const double e8_3 = u0_0_3 - u1_0_3;
-        const double e8_4 = u0_0_4 - u1_0_4;
-        const double e8_5 = u0_0_5 - u1_0_5;
-        const double numerator8[8] = { e8_0, e8_1, e8_2, e8_3, e8_4, e8_5, 0.0, 0.0 };
+        /* pitch -> heave_velocity: numerator e11_j (coefficient of s^j) */
+        const double e11_0 = u0_0_0 - u1_0_0;
+        const double e11_1 = u0_0_1 - u1_0_1;
+        const double e11_2 = u0_0_2 - u1_0_2;
+        const double e11_3 = u0_0_3 - u1_0_3;
+        const double e11_4 = u0_0_4 - u1_0_4;
+        const double e11_5 = u0_0_5 - u1_0_5;
+        const double numerator11[8] = { e11_0, e11_1, e11_2, e11_3, e11_4, e11_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_8[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator8));
+        result_11[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 0, &routh, numerator11));
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse124 = cse86*cse89;
         const double cse125 = -cse124;
@@ -340,17 +428,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_1[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 0, &routh, numerator1));
-        /* pitch -> pitch_velocity: numerator e9_j (coefficient of s^j) */
-        const double e9_0 = u0_1_0 - u1_1_0;
-        const double e9_1 = u0_1_1 - u1_1_1;
-        const double e9_2 = u0_1_2 - u1_1_2;
-        const double e9_3 = u0_1_3 - u1_1_3;
-        const double e9_4 = u0_1_4 - u1_1_4;
-        const double e9_5 = u0_1_5 - u1_1_5;
-        const double numerator9[8] = { e9_0, e9_1, e9_2, e9_3, e9_4, e9_5, 0.0, 0.0 };
+        /* pitch -> pitch_velocity: numerator e12_j (coefficient of s^j) */
+        const double e12_0 = u0_1_0 - u1_1_0;
+        const double e12_1 = u0_1_1 - u1_1_1;
+        const double e12_2 = u0_1_2 - u1_1_2;
+        const double e12_3 = u0_1_3 - u1_1_3;
+        const double e12_4 = u0_1_4 - u1_1_4;
+        const double e12_5 = u0_1_5 - u1_1_5;
+        const double numerator12[8] = { e12_0, e12_1, e12_2, e12_3, e12_4, e12_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_9[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator9));
+        result_12[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 0, &routh, numerator12));
         /* heave_acceleration: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = cse91;
         const double u0_2_2 = cse95;
@@ -375,17 +463,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_2[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 0, &routh, numerator2));
-        /* pitch -> heave_acceleration: numerator e10_j (coefficient of s^j) */
-        const double e10_1 = u0_2_1 - u1_2_1;
-        const double e10_2 = u0_2_2 - u1_2_2;
-        const double e10_3 = u0_2_3 - u1_2_3;
-        const double e10_4 = u0_2_4 - u1_2_4;
-        const double e10_5 = u0_2_5 - u1_2_5;
-        const double e10_6 = u0_2_6 - u1_2_6;
-        const double numerator10[8] = { 0.0, e10_1, e10_2, e10_3, e10_4, e10_5, e10_6, 0.0 };
+        /* pitch -> heave_acceleration: numerator e13_j (coefficient of s^j) */
+        const double e13_1 = u0_2_1 - u1_2_1;
+        const double e13_2 = u0_2_2 - u1_2_2;
+        const double e13_3 = u0_2_3 - u1_2_3;
+        const double e13_4 = u0_2_4 - u1_2_4;
+        const double e13_5 = u0_2_5 - u1_2_5;
+        const double e13_6 = u0_2_6 - u1_2_6;
+        const double numerator13[8] = { 0.0, e13_1, e13_2, e13_3, e13_4, e13_5, e13_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_10[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator10));
+        result_13[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 0, &routh, numerator13));
         /* pitch_acceleration: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse125;
         const double u0_3_2 = cse126;
@@ -409,17 +497,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_3[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 0, &routh, numerator3));
-        /* pitch -> pitch_acceleration: numerator e11_j (coefficient of s^j) */
-        const double e11_1 = u0_3_1 - u1_3_1;
-        const double e11_2 = u0_3_2 - u1_3_2;
-        const double e11_3 = u0_3_3 - u1_3_3;
-        const double e11_4 = u0_3_4 - u1_3_4;
-        const double e11_5 = u0_3_5 - u1_3_5;
-        const double e11_6 = u0_3_6 - u1_3_6;
-        const double numerator11[8] = { 0.0, e11_1, e11_2, e11_3, e11_4, e11_5, e11_6, 0.0 };
+        /* pitch -> pitch_acceleration: numerator e14_j (coefficient of s^j) */
+        const double e14_1 = u0_3_1 - u1_3_1;
+        const double e14_2 = u0_3_2 - u1_3_2;
+        const double e14_3 = u0_3_3 - u1_3_3;
+        const double e14_4 = u0_3_4 - u1_3_4;
+        const double e14_5 = u0_3_5 - u1_3_5;
+        const double e14_6 = u0_3_6 - u1_3_6;
+        const double numerator14[8] = { 0.0, e14_1, e14_2, e14_3, e14_4, e14_5, e14_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_11[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator11));
+        result_14[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 0, &routh, numerator14));
         /* front_deflection: numerators u<input>_4_<j> of each physical input */
         const double u0_4_0 = cse83*cse87*(p_c_off1 - p_c_on1);
         const double cse150 = cse23*p_l_f + cse3 + cse6;
@@ -452,17 +540,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_4[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 0, &routh, numerator4));
-        /* pitch -> front_deflection: numerator e12_j (coefficient of s^j) */
-        const double e12_0 = u0_4_0;
-        const double e12_1 = u0_4_1 - u1_4_1;
-        const double e12_2 = u0_4_2 - u1_4_2;
-        const double e12_3 = u0_4_3 - u1_4_3;
-        const double e12_4 = u0_4_4 - u1_4_4;
-        const double e12_5 = u0_4_5;
-        const double numerator12[8] = { e12_0, e12_1, e12_2, e12_3, e12_4, e12_5, 0.0, 0.0 };
+        /* pitch -> front_deflection: numerator e15_j (coefficient of s^j) */
+        const double e15_0 = u0_4_0;
+        const double e15_1 = u0_4_1 - u1_4_1;
+        const double e15_2 = u0_4_2 - u1_4_2;
+        const double e15_3 = u0_4_3 - u1_4_3;
+        const double e15_4 = u0_4_4 - u1_4_4;
+        const double e15_5 = u0_4_5;
+        const double numerator15[8] = { e15_0, e15_1, e15_2, e15_3, e15_4, e15_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_12[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator12));
+        result_15[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 0, &routh, numerator15));
         /* rear_deflection: numerators u<input>_5_<j> of each physical input */
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
@@ -493,17 +581,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_5[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 0, &routh, numerator5));
-        /* pitch -> rear_deflection: numerator e13_j (coefficient of s^j) */
-        const double e13_0 = -u1_5_0;
-        const double e13_1 = u0_5_1 - u1_5_1;
-        const double e13_2 = u0_5_2 - u1_5_2;
-        const double e13_3 = u0_5_3 - u1_5_3;
-        const double e13_4 = u0_5_4 - u1_5_4;
-        const double e13_5 = -u1_5_5;
-        const double numerator13[8] = { e13_0, e13_1, e13_2, e13_3, e13_4, e13_5, 0.0, 0.0 };
+        /* pitch -> rear_deflection: numerator e16_j (coefficient of s^j) */
+        const double e16_0 = -u1_5_0;
+        const double e16_1 = u0_5_1 - u1_5_1;
+        const double e16_2 = u0_5_2 - u1_5_2;
+        const double e16_3 = u0_5_3 - u1_5_3;
+        const double e16_4 = u0_5_4 - u1_5_4;
+        const double e16_5 = -u1_5_5;
+        const double numerator16[8] = { e16_0, e16_1, e16_2, e16_3, e16_4, e16_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_13[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator13));
+        result_16[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 0, &routh, numerator16));
         /* front_tyre_load: numerators u<input>_6_<j> of each physical input */
         const double cse168 = cse157 + cse23*cse59 + cse3*p_m_u1 + cse58;
         const double u0_6_1 = -cse89*(p_I_yy + cse168);
@@ -537,18 +625,18 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_6[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 0, &routh, numerator6));
-        /* pitch -> front_tyre_load: numerator e14_j (coefficient of s^j) */
-        const double e14_1 = u0_6_1 - u1_6_1;
-        const double e14_2 = u0_6_2 - u1_6_2;
-        const double e14_3 = u0_6_3 - u1_6_3;
-        const double e14_4 = u0_6_4;
-        const double e14_5 = u0_6_5;
-        const double e14_6 = u0_6_6;
-        const double e14_7 = u0_6_7;
-        const double numerator14[8] = { 0.0, e14_1, e14_2, e14_3, e14_4, e14_5, e14_6, e14_7 };
+        /* pitch -> front_tyre_load: numerator e17_j (coefficient of s^j) */
+        const double e17_1 = u0_6_1 - u1_6_1;
+        const double e17_2 = u0_6_2 - u1_6_2;
+        const double e17_3 = u0_6_3 - u1_6_3;
+        const double e17_4 = u0_6_4;
+        const double e17_5 = u0_6_5;
+        const double e17_6 = u0_6_6;
+        const double e17_7 = u0_6_7;
+        const double numerator17[8] = { 0.0, e17_1, e17_2, e17_3, e17_4, e17_5, e17_6, e17_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_14[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator14));
+        result_17[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 0, &routh, numerator17));
         /* rear_tyre_load: numerators u<input>_7_<j> of each physical input */
         const double u0_7_1 = cse177;
         const double u0_7_2 = cse160*cse92;
@@ -574,18 +662,220 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_7[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 0, &routh, numerator7));
-        /* pitch -> rear_tyre_load: numerator e15_j (coefficient of s^j) */
-        const double e15_1 = u0_7_1 - u1_7_1;
-        const double e15_2 = u0_7_2 - u1_7_2;
-        const double e15_3 = u0_7_3 - u1_7_3;
-        const double e15_4 = -u1_7_4;
-        const double e15_5 = -u1_7_5;
-        const double e15_6 = -u1_7_6;
-        const double e15_7 = -u1_7_7;
-        const double numerator15[8] = { 0.0, e15_1, e15_2, e15_3, e15_4, e15_5, e15_6, e15_7 };
+        /* pitch -> rear_tyre_load: numerator e18_j (coefficient of s^j) */
+        const double e18_1 = u0_7_1 - u1_7_1;
+        const double e18_2 = u0_7_2 - u1_7_2;
+        const double e18_3 = u0_7_3 - u1_7_3;
+        const double e18_4 = -u1_7_4;
+        const double e18_5 = -u1_7_5;
+        const double e18_6 = -u1_7_6;
+        const double e18_7 = -u1_7_7;
+        const double numerator18[8] = { 0.0, e18_1, e18_2, e18_3, e18_4, e18_5, e18_6, e18_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_15[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator15));
+        result_18[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 0, &routh, numerator18));
+        /* heave_acceleration_wk: numerators u<input>_8_<j> of each physical input */
+        const double u0_8_1 = cse91;
+        const double u0_8_2 = cse95;
+        const double u0_8_3 = cse97;
+        const double u0_8_4 = cse102;
+        const double u0_8_5 = cse105;
+        const double u0_8_6 = cse107;
+        const double u1_8_1 = cse109;
+        const double u1_8_2 = cse112;
+        const double u1_8_3 = cse115;
+        const double u1_8_4 = cse119;
+        const double u1_8_5 = cse121;
+        const double u1_8_6 = cse123;
+        /* heave -> heave_acceleration_wk: numerator e8_j (coefficient of s^j) */
+        const double e8_1 = u0_8_1 + u1_8_1;
+        const double e8_2 = u0_8_2 + u1_8_2;
+        const double e8_3 = u0_8_3 + u1_8_3;
+        const double e8_4 = u0_8_4 + u1_8_4;
+        const double e8_5 = u0_8_5 + u1_8_5;
+        const double e8_6 = u0_8_6 + u1_8_6;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator8[16] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e8_1,
+            0x1.f6eaacef2d404p+38*e8_2 + 0x1.5c21855bb185ap+35*e8_1,
+            0x1.f6eaacef2d404p+38*e8_3 + 0x1.5c21855bb185ap+35*e8_2 + 0x1.5ec95b99c4c50p+31*e8_1,
+            0x1.f6eaacef2d404p+38*e8_4 + 0x1.5c21855bb185ap+35*e8_3 + 0x1.5ec95b99c4c50p+31*e8_2 + 0x1.d91e44ae28210p+24*e8_1,
+            0x1.f6eaacef2d404p+38*e8_5 + 0x1.5c21855bb185ap+35*e8_4 + 0x1.5ec95b99c4c50p+31*e8_3 + 0x1.d91e44ae28210p+24*e8_2,
+            0x1.f6eaacef2d404p+38*e8_6 + 0x1.5c21855bb185ap+35*e8_5 + 0x1.5ec95b99c4c50p+31*e8_4 + 0x1.d91e44ae28210p+24*e8_3,
+            0x1.5c21855bb185ap+35*e8_6 + 0x1.5ec95b99c4c50p+31*e8_5 + 0x1.d91e44ae28210p+24*e8_4,
+            0x1.5ec95b99c4c50p+31*e8_6 + 0x1.d91e44ae28210p+24*e8_5,
+            0x1.d91e44ae28210p+24*e8_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_8[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(16, 0, &routh_wk, numerator8));
+        /* pitch -> heave_acceleration_wk: numerator e19_j (coefficient of s^j) */
+        const double e19_1 = u0_8_1 - u1_8_1;
+        const double e19_2 = u0_8_2 - u1_8_2;
+        const double e19_3 = u0_8_3 - u1_8_3;
+        const double e19_4 = u0_8_4 - u1_8_4;
+        const double e19_5 = u0_8_5 - u1_8_5;
+        const double e19_6 = u0_8_6 - u1_8_6;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator19[16] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e19_1,
+            0x1.f6eaacef2d404p+38*e19_2 + 0x1.5c21855bb185ap+35*e19_1,
+            0x1.f6eaacef2d404p+38*e19_3 + 0x1.5c21855bb185ap+35*e19_2 + 0x1.5ec95b99c4c50p+31*e19_1,
+            0x1.f6eaacef2d404p+38*e19_4 + 0x1.5c21855bb185ap+35*e19_3 + 0x1.5ec95b99c4c50p+31*e19_2 + 0x1.d91e44ae28210p+24*e19_1,
+            0x1.f6eaacef2d404p+38*e19_5 + 0x1.5c21855bb185ap+35*e19_4 + 0x1.5ec95b99c4c50p+31*e19_3 + 0x1.d91e44ae28210p+24*e19_2,
+            0x1.f6eaacef2d404p+38*e19_6 + 0x1.5c21855bb185ap+35*e19_5 + 0x1.5ec95b99c4c50p+31*e19_4 + 0x1.d91e44ae28210p+24*e19_3,
+            0x1.5c21855bb185ap+35*e19_6 + 0x1.5ec95b99c4c50p+31*e19_5 + 0x1.d91e44ae28210p+24*e19_4,
+            0x1.5ec95b99c4c50p+31*e19_6 + 0x1.d91e44ae28210p+24*e19_5,
+            0x1.d91e44ae28210p+24*e19_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_19[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(16, 0, &routh_wk, numerator19));
+        /* heave_acceleration_wf: numerators u<input>_9_<j> of each physical input */
+        const double u0_9_1 = cse91;
+        const double u0_9_2 = cse95;
+        const double u0_9_3 = cse97;
+        const double u0_9_4 = cse102;
+        const double u0_9_5 = cse105;
+        const double u0_9_6 = cse107;
+        const double u1_9_1 = cse109;
+        const double u1_9_2 = cse112;
+        const double u1_9_3 = cse115;
+        const double u1_9_4 = cse119;
+        const double u1_9_5 = cse121;
+        const double u1_9_6 = cse123;
+        /* heave -> heave_acceleration_wf: numerator e9_j (coefficient of s^j) */
+        const double e9_1 = u0_9_1 + u1_9_1;
+        const double e9_2 = u0_9_2 + u1_9_2;
+        const double e9_3 = u0_9_3 + u1_9_3;
+        const double e9_4 = u0_9_4 + u1_9_4;
+        const double e9_5 = u0_9_5 + u1_9_5;
+        const double e9_6 = u0_9_6 + u1_9_6;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator9[16] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e9_1,
+            0x1.7d934b825f957p+2*e9_2 + 0x1.2fa5e570aada9p+4*e9_1,
+            0x1.7d934b825f957p+2*e9_3 + 0x1.2fa5e570aada9p+4*e9_2 + 0x1.354b18b6b52b4p+5*e9_1,
+            0x1.7d934b825f957p+2*e9_4 + 0x1.2fa5e570aada9p+4*e9_3 + 0x1.354b18b6b52b4p+5*e9_2,
+            0x1.7d934b825f957p+2*e9_5 + 0x1.2fa5e570aada9p+4*e9_4 + 0x1.354b18b6b52b4p+5*e9_3,
+            0x1.7d934b825f957p+2*e9_6 + 0x1.2fa5e570aada9p+4*e9_5 + 0x1.354b18b6b52b4p+5*e9_4,
+            0x1.2fa5e570aada9p+4*e9_6 + 0x1.354b18b6b52b4p+5*e9_5,
+            0x1.354b18b6b52b4p+5*e9_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_9[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(16, 0, &routh_wf, numerator9));
+        /* pitch -> heave_acceleration_wf: numerator e20_j (coefficient of s^j) */
+        const double e20_1 = u0_9_1 - u1_9_1;
+        const double e20_2 = u0_9_2 - u1_9_2;
+        const double e20_3 = u0_9_3 - u1_9_3;
+        const double e20_4 = u0_9_4 - u1_9_4;
+        const double e20_5 = u0_9_5 - u1_9_5;
+        const double e20_6 = u0_9_6 - u1_9_6;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator20[16] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e20_1,
+            0x1.7d934b825f957p+2*e20_2 + 0x1.2fa5e570aada9p+4*e20_1,
+            0x1.7d934b825f957p+2*e20_3 + 0x1.2fa5e570aada9p+4*e20_2 + 0x1.354b18b6b52b4p+5*e20_1,
+            0x1.7d934b825f957p+2*e20_4 + 0x1.2fa5e570aada9p+4*e20_3 + 0x1.354b18b6b52b4p+5*e20_2,
+            0x1.7d934b825f957p+2*e20_5 + 0x1.2fa5e570aada9p+4*e20_4 + 0x1.354b18b6b52b4p+5*e20_3,
+            0x1.7d934b825f957p+2*e20_6 + 0x1.2fa5e570aada9p+4*e20_5 + 0x1.354b18b6b52b4p+5*e20_4,
+            0x1.2fa5e570aada9p+4*e20_6 + 0x1.354b18b6b52b4p+5*e20_5,
+            0x1.354b18b6b52b4p+5*e20_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_20[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(16, 0, &routh_wf, numerator20));
+        /* pitch_acceleration_we: numerators u<input>_10_<j> of each physical input */
+        const double u0_10_1 = cse125;
+        const double u0_10_2 = cse126;
+        const double u0_10_3 = cse130;
+        const double u0_10_4 = cse135;
+        const double u0_10_5 = cse138;
+        const double u0_10_6 = cse139;
+        const double u1_10_1 = cse124;
+        const double u1_10_2 = cse111;
+        const double u1_10_3 = cse143;
+        const double u1_10_4 = cse145;
+        const double u1_10_5 = cse148;
+        const double u1_10_6 = cse149;
+        /* heave -> pitch_acceleration_we: numerator e10_j (coefficient of s^j) */
+        const double e10_2 = u0_10_2 + u1_10_2;
+        const double e10_3 = u0_10_3 + u1_10_3;
+        const double e10_4 = u0_10_4 + u1_10_4;
+        const double e10_5 = u0_10_5 + u1_10_5;
+        const double e10_6 = u0_10_6 + u1_10_6;
+        /* We(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator10[14] = {
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0x1.dba15d2181672p+23*e10_2,
+            0x1.dba15d2181672p+23*e10_3 + 0x1.2ecbb1134ce1fp+21*e10_2,
+            0x1.dba15d2181672p+23*e10_4 + 0x1.2ecbb1134ce1fp+21*e10_3,
+            0x1.dba15d2181672p+23*e10_5 + 0x1.2ecbb1134ce1fp+21*e10_4,
+            0x1.dba15d2181672p+23*e10_6 + 0x1.2ecbb1134ce1fp+21*e10_5,
+            0x1.2ecbb1134ce1fp+21*e10_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_10[i] = hc_checked(computable_we, fallback_we,
+            S0 * hc_routh_integral(14, 0, &routh_we, numerator10));
+        /* pitch -> pitch_acceleration_we: numerator e21_j (coefficient of s^j) */
+        const double e21_1 = u0_10_1 - u1_10_1;
+        const double e21_2 = u0_10_2 - u1_10_2;
+        const double e21_3 = u0_10_3 - u1_10_3;
+        const double e21_4 = u0_10_4 - u1_10_4;
+        const double e21_5 = u0_10_5 - u1_10_5;
+        const double e21_6 = u0_10_6 - u1_10_6;
+        /* We(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator21[14] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.dba15d2181672p+23*e21_1,
+            0x1.dba15d2181672p+23*e21_2 + 0x1.2ecbb1134ce1fp+21*e21_1,
+            0x1.dba15d2181672p+23*e21_3 + 0x1.2ecbb1134ce1fp+21*e21_2,
+            0x1.dba15d2181672p+23*e21_4 + 0x1.2ecbb1134ce1fp+21*e21_3,
+            0x1.dba15d2181672p+23*e21_5 + 0x1.2ecbb1134ce1fp+21*e21_4,
+            0x1.dba15d2181672p+23*e21_6 + 0x1.2ecbb1134ce1fp+21*e21_5,
+            0x1.2ecbb1134ce1fp+21*e21_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_21[i] = hc_checked(computable_we, fallback_we,
+            S0 * hc_routh_integral(14, 0, &routh_we, numerator21));
     }
 }
 
@@ -624,6 +914,12 @@ static void half_car_4dof_mean_square_fused(int64_t count, const double *const *
     double *restrict result_13 = results[13];
     double *restrict result_14 = results[14];
     double *restrict result_15 = results[15];
+    double *restrict result_16 = results[16];
+    double *restrict result_17 = results[17];
+    double *restrict result_18 = results[18];
+    double *restrict result_19 = results[19];
+    double *restrict result_20 = results[20];
+    double *restrict result_21 = results[21];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -750,6 +1046,79 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const int status = hc_routh_prepare(8, 1, d, &routh);
         const int computable = inside & (status == HC_ROUTH_STABLE);
         const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 16, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wk[17] = {
+            d0,
+            (0x1.03fb5f0d90d1ep+10*d0 + d1),
+            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
+            (fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)) + d3),
+            (fma(0x1.03fb5f0d90d1ep+10, d3, fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0))) + d4),
+            (fma(0x1.03fb5f0d90d1ep+10, d4, fma(0x1.07543f3438cd0p+19, d3, fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)))) + d5),
+            (fma(0x1.03fb5f0d90d1ep+10, d5, fma(0x1.07543f3438cd0p+19, d4, fma(0x1.06ce79ab66d0cp+26, d3, fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0))))) + d6),
+            (fma(0x1.03fb5f0d90d1ep+10, d6, fma(0x1.07543f3438cd0p+19, d5, fma(0x1.06ce79ab66d0cp+26, d4, fma(0x1.f0ef0f83bcfdcp+31, d3, fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)))))) + d7),
+            (fma(0x1.03fb5f0d90d1ep+10, d7, fma(0x1.07543f3438cd0p+19, d6, fma(0x1.06ce79ab66d0cp+26, d5, fma(0x1.f0ef0f83bcfdcp+31, d4, fma(0x1.61b059bd88274p+36, d3, fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0))))))) + d8),
+            fma(0x1.03fb5f0d90d1ep+10, d8, fma(0x1.07543f3438cd0p+19, d7, fma(0x1.06ce79ab66d0cp+26, d6, fma(0x1.f0ef0f83bcfdcp+31, d5, fma(0x1.61b059bd88274p+36, d4, fma(0x1.43a64dae5747fp+40, d3, fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1))))))),
+            fma(0x1.07543f3438cd0p+19, d8, fma(0x1.06ce79ab66d0cp+26, d7, fma(0x1.f0ef0f83bcfdcp+31, d6, fma(0x1.61b059bd88274p+36, d5, fma(0x1.43a64dae5747fp+40, d4, fma(0x1.f9abb2a166811p+41, d3, 0x1.8cb00c0dfda1ep+42*d2)))))),
+            fma(0x1.06ce79ab66d0cp+26, d8, fma(0x1.f0ef0f83bcfdcp+31, d7, fma(0x1.61b059bd88274p+36, d6, fma(0x1.43a64dae5747fp+40, d5, fma(0x1.f9abb2a166811p+41, d4, 0x1.8cb00c0dfda1ep+42*d3))))),
+            fma(0x1.f0ef0f83bcfdcp+31, d8, fma(0x1.61b059bd88274p+36, d7, fma(0x1.43a64dae5747fp+40, d6, fma(0x1.f9abb2a166811p+41, d5, 0x1.8cb00c0dfda1ep+42*d4)))),
+            fma(0x1.61b059bd88274p+36, d8, fma(0x1.43a64dae5747fp+40, d7, fma(0x1.f9abb2a166811p+41, d6, 0x1.8cb00c0dfda1ep+42*d5))),
+            fma(0x1.43a64dae5747fp+40, d8, fma(0x1.f9abb2a166811p+41, d7, 0x1.8cb00c0dfda1ep+42*d6)),
+            fma(0x1.f9abb2a166811p+41, d8, 0x1.8cb00c0dfda1ep+42*d7),
+            0x1.8cb00c0dfda1ep+42*d8
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(16, 1, d_wk, &routh_wk);
+        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 16, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wf[17] = {
+            d0,
+            (0x1.1d773013d64c8p+3*d0 + d1),
+            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
+            (fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)) + d3),
+            (fma(0x1.1d773013d64c8p+3, d3, fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0))) + d4),
+            (fma(0x1.1d773013d64c8p+3, d4, fma(0x1.45688019e6c78p+5, d3, fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)))) + d5),
+            (fma(0x1.1d773013d64c8p+3, d5, fma(0x1.45688019e6c78p+5, d4, fma(0x1.79324d1756e16p+6, d3, fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0))))) + d6),
+            (fma(0x1.1d773013d64c8p+3, d6, fma(0x1.45688019e6c78p+5, d5, fma(0x1.79324d1756e16p+6, d4, fma(0x1.18024b9f6bcc7p+7, d3, fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)))))) + d7),
+            (fma(0x1.1d773013d64c8p+3, d7, fma(0x1.45688019e6c78p+5, d6, fma(0x1.79324d1756e16p+6, d5, fma(0x1.18024b9f6bcc7p+7, d4, fma(0x1.ed5a86f08b50fp+6, d3, fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0))))))) + d8),
+            fma(0x1.1d773013d64c8p+3, d8, fma(0x1.45688019e6c78p+5, d7, fma(0x1.79324d1756e16p+6, d6, fma(0x1.18024b9f6bcc7p+7, d5, fma(0x1.ed5a86f08b50fp+6, d4, fma(0x1.171843d16d8d9p+6, d3, fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1))))))),
+            fma(0x1.45688019e6c78p+5, d8, fma(0x1.79324d1756e16p+6, d7, fma(0x1.18024b9f6bcc7p+7, d6, fma(0x1.ed5a86f08b50fp+6, d5, fma(0x1.171843d16d8d9p+6, d4, fma(0x1.6c11f69e46d94p+4, d3, 0x1.ed9dec27037ccp+1*d2)))))),
+            fma(0x1.79324d1756e16p+6, d8, fma(0x1.18024b9f6bcc7p+7, d7, fma(0x1.ed5a86f08b50fp+6, d6, fma(0x1.171843d16d8d9p+6, d5, fma(0x1.6c11f69e46d94p+4, d4, 0x1.ed9dec27037ccp+1*d3))))),
+            fma(0x1.18024b9f6bcc7p+7, d8, fma(0x1.ed5a86f08b50fp+6, d7, fma(0x1.171843d16d8d9p+6, d6, fma(0x1.6c11f69e46d94p+4, d5, 0x1.ed9dec27037ccp+1*d4)))),
+            fma(0x1.ed5a86f08b50fp+6, d8, fma(0x1.171843d16d8d9p+6, d7, fma(0x1.6c11f69e46d94p+4, d6, 0x1.ed9dec27037ccp+1*d5))),
+            fma(0x1.171843d16d8d9p+6, d8, fma(0x1.6c11f69e46d94p+4, d7, 0x1.ed9dec27037ccp+1*d6)),
+            fma(0x1.6c11f69e46d94p+4, d8, 0x1.ed9dec27037ccp+1*d7),
+            0x1.ed9dec27037ccp+1*d8
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(16, 1, d_wf, &routh_wf);
+        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
+         * 14, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_we[15] = {
+            d0,
+            (0x1.c30d568e744ddp+9*d0 + d1),
+            (fma(0x1.c30d568e744ddp+9, d1, 0x1.8d596f835cf9ap+18*d0) + d2),
+            (fma(0x1.c30d568e744ddp+9, d2, fma(0x1.8d596f835cf9ap+18, d1, 0x1.4a604bdec8f60p+22*d0)) + d3),
+            (fma(0x1.c30d568e744ddp+9, d3, fma(0x1.8d596f835cf9ap+18, d2, fma(0x1.4a604bdec8f60p+22, d1, 0x1.ec29d9edfa68bp+24*d0))) + d4),
+            (fma(0x1.c30d568e744ddp+9, d4, fma(0x1.8d596f835cf9ap+18, d3, fma(0x1.4a604bdec8f60p+22, d2, fma(0x1.ec29d9edfa68bp+24, d1, 0x1.3308d0510adc4p+26*d0)))) + d5),
+            (fma(0x1.c30d568e744ddp+9, d5, fma(0x1.8d596f835cf9ap+18, d4, fma(0x1.4a604bdec8f60p+22, d3, fma(0x1.ec29d9edfa68bp+24, d2, fma(0x1.3308d0510adc4p+26, d1, 0x1.778aeb5b03de9p+26*d0))))) + d6),
+            (fma(0x1.c30d568e744ddp+9, d6, fma(0x1.8d596f835cf9ap+18, d5, fma(0x1.4a604bdec8f60p+22, d4, fma(0x1.ec29d9edfa68bp+24, d3, fma(0x1.3308d0510adc4p+26, d2, 0x1.778aeb5b03de9p+26*d1))))) + d7),
+            (fma(0x1.c30d568e744ddp+9, d7, fma(0x1.8d596f835cf9ap+18, d6, fma(0x1.4a604bdec8f60p+22, d5, fma(0x1.ec29d9edfa68bp+24, d4, fma(0x1.3308d0510adc4p+26, d3, 0x1.778aeb5b03de9p+26*d2))))) + d8),
+            fma(0x1.c30d568e744ddp+9, d8, fma(0x1.8d596f835cf9ap+18, d7, fma(0x1.4a604bdec8f60p+22, d6, fma(0x1.ec29d9edfa68bp+24, d5, fma(0x1.3308d0510adc4p+26, d4, 0x1.778aeb5b03de9p+26*d3))))),
+            fma(0x1.8d596f835cf9ap+18, d8, fma(0x1.4a604bdec8f60p+22, d7, fma(0x1.ec29d9edfa68bp+24, d6, fma(0x1.3308d0510adc4p+26, d5, 0x1.778aeb5b03de9p+26*d4)))),
+            fma(0x1.4a604bdec8f60p+22, d8, fma(0x1.ec29d9edfa68bp+24, d7, fma(0x1.3308d0510adc4p+26, d6, 0x1.778aeb5b03de9p+26*d5))),
+            fma(0x1.ec29d9edfa68bp+24, d8, fma(0x1.3308d0510adc4p+26, d7, 0x1.778aeb5b03de9p+26*d6)),
+            fma(0x1.3308d0510adc4p+26, d8, 0x1.778aeb5b03de9p+26*d7),
+            0x1.778aeb5b03de9p+26*d8
+        };
+        hc_routh routh_we;
+        const int status_we = hc_routh_prepare(14, 1, d_we, &routh_we);
+        const int computable_we = inside & (status_we == HC_ROUTH_STABLE);
+        const double fallback_we = (inside & (status_we != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse90 = cse86*p_l_r;
         const double cse91 = cse89*cse90;
@@ -808,17 +1177,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_0[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 1, &routh, numerator0));
-        /* pitch -> heave_velocity: numerator e8_j (coefficient of s^j) */
-        const double e8_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e8_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e8_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e8_3 = fma(-1, u1_0_3, u0_0_3);
-        const double e8_4 = fma(-1, u1_0_4, u0_0_4);
-        const double e8_5 = fma(-1, u1_0_5, u0_0_5);
-        const double numerator8[8] = { e8_0, e8_1, e8_2, e8_3, e8_4, e8_5, 0.0, 0.0 };
+        /* pitch -> heave_velocity: numerator e11_j (coefficient of s^j) */
+        const double e11_0 = fma(-1, u1_0_0, u0_0_0);
+        const double e11_1 = fma(-1, u1_0_1, u0_0_1);
+        const double e11_2 = fma(-1, u1_0_2, u0_0_2);
+        const double e11_3 = fma(-1, u1_0_3, u0_0_3);
+        const double e11_4 = fma(-1, u1_0_4, u0_0_4);
+        const double e11_5 = fma(-1, u1_0_5, u0_0_5);
+        const double numerator11[8] = { e11_0, e11_1, e11_2, e11_3, e11_4, e11_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_8[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator8));
+        result_11[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 1, &routh, numerator11));
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse124 = cse86*cse89;
         const double cse125 = -cse124;
@@ -868,17 +1237,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_1[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 1, &routh, numerator1));
-        /* pitch -> pitch_velocity: numerator e9_j (coefficient of s^j) */
-        const double e9_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e9_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e9_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e9_3 = fma(-1, u1_1_3, u0_1_3);
-        const double e9_4 = fma(-1, u1_1_4, u0_1_4);
-        const double e9_5 = fma(-1, u1_1_5, u0_1_5);
-        const double numerator9[8] = { e9_0, e9_1, e9_2, e9_3, e9_4, e9_5, 0.0, 0.0 };
+        /* pitch -> pitch_velocity: numerator e12_j (coefficient of s^j) */
+        const double e12_0 = fma(-1, u1_1_0, u0_1_0);
+        const double e12_1 = fma(-1, u1_1_1, u0_1_1);
+        const double e12_2 = fma(-1, u1_1_2, u0_1_2);
+        const double e12_3 = fma(-1, u1_1_3, u0_1_3);
+        const double e12_4 = fma(-1, u1_1_4, u0_1_4);
+        const double e12_5 = fma(-1, u1_1_5, u0_1_5);
+        const double numerator12[8] = { e12_0, e12_1, e12_2, e12_3, e12_4, e12_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_9[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator9));
+        result_12[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 1, &routh, numerator12));
         /* heave_acceleration: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = cse91;
         const double u0_2_2 = cse95;
@@ -903,17 +1272,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_2[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 1, &routh, numerator2));
-        /* pitch -> heave_acceleration: numerator e10_j (coefficient of s^j) */
-        const double e10_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e10_2 = fma(-1, u1_2_2, u0_2_2);
-        const double e10_3 = fma(-1, u1_2_3, u0_2_3);
-        const double e10_4 = fma(-1, u1_2_4, u0_2_4);
-        const double e10_5 = fma(-1, u1_2_5, u0_2_5);
-        const double e10_6 = fma(-1, u1_2_6, u0_2_6);
-        const double numerator10[8] = { 0.0, e10_1, e10_2, e10_3, e10_4, e10_5, e10_6, 0.0 };
+        /* pitch -> heave_acceleration: numerator e13_j (coefficient of s^j) */
+        const double e13_1 = fma(-1, u1_2_1, u0_2_1);
+        const double e13_2 = fma(-1, u1_2_2, u0_2_2);
+        const double e13_3 = fma(-1, u1_2_3, u0_2_3);
+        const double e13_4 = fma(-1, u1_2_4, u0_2_4);
+        const double e13_5 = fma(-1, u1_2_5, u0_2_5);
+        const double e13_6 = fma(-1, u1_2_6, u0_2_6);
+        const double numerator13[8] = { 0.0, e13_1, e13_2, e13_3, e13_4, e13_5, e13_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_10[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator10));
+        result_13[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 1, &routh, numerator13));
         /* pitch_acceleration: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse125;
         const double u0_3_2 = cse126;
@@ -937,17 +1306,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_3[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 1, &routh, numerator3));
-        /* pitch -> pitch_acceleration: numerator e11_j (coefficient of s^j) */
-        const double e11_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e11_2 = fma(-1, u1_3_2, u0_3_2);
-        const double e11_3 = fma(-1, u1_3_3, u0_3_3);
-        const double e11_4 = fma(-1, u1_3_4, u0_3_4);
-        const double e11_5 = fma(-1, u1_3_5, u0_3_5);
-        const double e11_6 = fma(-1, u1_3_6, u0_3_6);
-        const double numerator11[8] = { 0.0, e11_1, e11_2, e11_3, e11_4, e11_5, e11_6, 0.0 };
+        /* pitch -> pitch_acceleration: numerator e14_j (coefficient of s^j) */
+        const double e14_1 = fma(-1, u1_3_1, u0_3_1);
+        const double e14_2 = fma(-1, u1_3_2, u0_3_2);
+        const double e14_3 = fma(-1, u1_3_3, u0_3_3);
+        const double e14_4 = fma(-1, u1_3_4, u0_3_4);
+        const double e14_5 = fma(-1, u1_3_5, u0_3_5);
+        const double e14_6 = fma(-1, u1_3_6, u0_3_6);
+        const double numerator14[8] = { 0.0, e14_1, e14_2, e14_3, e14_4, e14_5, e14_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_11[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator11));
+        result_14[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 1, &routh, numerator14));
         /* front_deflection: numerators u<input>_4_<j> of each physical input */
         const double u0_4_0 = cse83*cse87*(fma(-1, p_c_on1, p_c_off1));
         const double cse150 = fma(cse23, p_l_f, cse3 + cse6);
@@ -980,17 +1349,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_4[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 1, &routh, numerator4));
-        /* pitch -> front_deflection: numerator e12_j (coefficient of s^j) */
-        const double e12_0 = u0_4_0;
-        const double e12_1 = fma(-1, u1_4_1, u0_4_1);
-        const double e12_2 = fma(-1, u1_4_2, u0_4_2);
-        const double e12_3 = fma(-1, u1_4_3, u0_4_3);
-        const double e12_4 = fma(-1, u1_4_4, u0_4_4);
-        const double e12_5 = u0_4_5;
-        const double numerator12[8] = { e12_0, e12_1, e12_2, e12_3, e12_4, e12_5, 0.0, 0.0 };
+        /* pitch -> front_deflection: numerator e15_j (coefficient of s^j) */
+        const double e15_0 = u0_4_0;
+        const double e15_1 = fma(-1, u1_4_1, u0_4_1);
+        const double e15_2 = fma(-1, u1_4_2, u0_4_2);
+        const double e15_3 = fma(-1, u1_4_3, u0_4_3);
+        const double e15_4 = fma(-1, u1_4_4, u0_4_4);
+        const double e15_5 = u0_4_5;
+        const double numerator15[8] = { e15_0, e15_1, e15_2, e15_3, e15_4, e15_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_12[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator12));
+        result_15[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 1, &routh, numerator15));
         /* rear_deflection: numerators u<input>_5_<j> of each physical input */
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
@@ -1021,17 +1390,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_5[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 1, &routh, numerator5));
-        /* pitch -> rear_deflection: numerator e13_j (coefficient of s^j) */
-        const double e13_0 = -u1_5_0;
-        const double e13_1 = fma(-1, u1_5_1, u0_5_1);
-        const double e13_2 = fma(-1, u1_5_2, u0_5_2);
-        const double e13_3 = fma(-1, u1_5_3, u0_5_3);
-        const double e13_4 = fma(-1, u1_5_4, u0_5_4);
-        const double e13_5 = -u1_5_5;
-        const double numerator13[8] = { e13_0, e13_1, e13_2, e13_3, e13_4, e13_5, 0.0, 0.0 };
+        /* pitch -> rear_deflection: numerator e16_j (coefficient of s^j) */
+        const double e16_0 = -u1_5_0;
+        const double e16_1 = fma(-1, u1_5_1, u0_5_1);
+        const double e16_2 = fma(-1, u1_5_2, u0_5_2);
+        const double e16_3 = fma(-1, u1_5_3, u0_5_3);
+        const double e16_4 = fma(-1, u1_5_4, u0_5_4);
+        const double e16_5 = -u1_5_5;
+        const double numerator16[8] = { e16_0, e16_1, e16_2, e16_3, e16_4, e16_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_13[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator13));
+        result_16[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 1, &routh, numerator16));
         /* front_tyre_load: numerators u<input>_6_<j> of each physical input */
         const double cse168 = fma(cse23, cse59, fma(cse3, p_m_u1, cse157 + cse58));
         const double u0_6_1 = -cse89*(p_I_yy + cse168);
@@ -1065,18 +1434,18 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_6[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 1, &routh, numerator6));
-        /* pitch -> front_tyre_load: numerator e14_j (coefficient of s^j) */
-        const double e14_1 = fma(-1, u1_6_1, u0_6_1);
-        const double e14_2 = fma(-1, u1_6_2, u0_6_2);
-        const double e14_3 = fma(-1, u1_6_3, u0_6_3);
-        const double e14_4 = u0_6_4;
-        const double e14_5 = u0_6_5;
-        const double e14_6 = u0_6_6;
-        const double e14_7 = u0_6_7;
-        const double numerator14[8] = { 0.0, e14_1, e14_2, e14_3, e14_4, e14_5, e14_6, e14_7 };
+        /* pitch -> front_tyre_load: numerator e17_j (coefficient of s^j) */
+        const double e17_1 = fma(-1, u1_6_1, u0_6_1);
+        const double e17_2 = fma(-1, u1_6_2, u0_6_2);
+        const double e17_3 = fma(-1, u1_6_3, u0_6_3);
+        const double e17_4 = u0_6_4;
+        const double e17_5 = u0_6_5;
+        const double e17_6 = u0_6_6;
+        const double e17_7 = u0_6_7;
+        const double numerator17[8] = { 0.0, e17_1, e17_2, e17_3, e17_4, e17_5, e17_6, e17_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_14[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator14));
+        result_17[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 1, &routh, numerator17));
         /* rear_tyre_load: numerators u<input>_7_<j> of each physical input */
         const double u0_7_1 = cse177;
         const double u0_7_2 = cse160*cse92;
@@ -1102,18 +1471,220 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_7[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 1, &routh, numerator7));
-        /* pitch -> rear_tyre_load: numerator e15_j (coefficient of s^j) */
-        const double e15_1 = fma(-1, u1_7_1, u0_7_1);
-        const double e15_2 = fma(-1, u1_7_2, u0_7_2);
-        const double e15_3 = fma(-1, u1_7_3, u0_7_3);
-        const double e15_4 = -u1_7_4;
-        const double e15_5 = -u1_7_5;
-        const double e15_6 = -u1_7_6;
-        const double e15_7 = -u1_7_7;
-        const double numerator15[8] = { 0.0, e15_1, e15_2, e15_3, e15_4, e15_5, e15_6, e15_7 };
+        /* pitch -> rear_tyre_load: numerator e18_j (coefficient of s^j) */
+        const double e18_1 = fma(-1, u1_7_1, u0_7_1);
+        const double e18_2 = fma(-1, u1_7_2, u0_7_2);
+        const double e18_3 = fma(-1, u1_7_3, u0_7_3);
+        const double e18_4 = -u1_7_4;
+        const double e18_5 = -u1_7_5;
+        const double e18_6 = -u1_7_6;
+        const double e18_7 = -u1_7_7;
+        const double numerator18[8] = { 0.0, e18_1, e18_2, e18_3, e18_4, e18_5, e18_6, e18_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_15[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator15));
+        result_18[i] = hc_checked(computable, fallback,
+            S0 * hc_routh_integral(8, 1, &routh, numerator18));
+        /* heave_acceleration_wk: numerators u<input>_8_<j> of each physical input */
+        const double u0_8_1 = cse91;
+        const double u0_8_2 = cse95;
+        const double u0_8_3 = cse97;
+        const double u0_8_4 = cse102;
+        const double u0_8_5 = cse105;
+        const double u0_8_6 = cse107;
+        const double u1_8_1 = cse109;
+        const double u1_8_2 = cse112;
+        const double u1_8_3 = cse115;
+        const double u1_8_4 = cse119;
+        const double u1_8_5 = cse121;
+        const double u1_8_6 = cse123;
+        /* heave -> heave_acceleration_wk: numerator e8_j (coefficient of s^j) */
+        const double e8_1 = u0_8_1 + u1_8_1;
+        const double e8_2 = u0_8_2 + u1_8_2;
+        const double e8_3 = u0_8_3 + u1_8_3;
+        const double e8_4 = u0_8_4 + u1_8_4;
+        const double e8_5 = u0_8_5 + u1_8_5;
+        const double e8_6 = u0_8_6 + u1_8_6;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator8[16] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e8_1,
+            fma(0x1.5c21855bb185ap+35, e8_1, 0x1.f6eaacef2d404p+38*e8_2),
+            fma(0x1.5ec95b99c4c50p+31, e8_1, fma(0x1.5c21855bb185ap+35, e8_2, 0x1.f6eaacef2d404p+38*e8_3)),
+            fma(0x1.d91e44ae28210p+24, e8_1, fma(0x1.5ec95b99c4c50p+31, e8_2, fma(0x1.5c21855bb185ap+35, e8_3, 0x1.f6eaacef2d404p+38*e8_4))),
+            fma(0x1.d91e44ae28210p+24, e8_2, fma(0x1.5ec95b99c4c50p+31, e8_3, fma(0x1.5c21855bb185ap+35, e8_4, 0x1.f6eaacef2d404p+38*e8_5))),
+            fma(0x1.d91e44ae28210p+24, e8_3, fma(0x1.5ec95b99c4c50p+31, e8_4, fma(0x1.5c21855bb185ap+35, e8_5, 0x1.f6eaacef2d404p+38*e8_6))),
+            fma(0x1.d91e44ae28210p+24, e8_4, fma(0x1.5ec95b99c4c50p+31, e8_5, 0x1.5c21855bb185ap+35*e8_6)),
+            fma(0x1.d91e44ae28210p+24, e8_5, 0x1.5ec95b99c4c50p+31*e8_6),
+            0x1.d91e44ae28210p+24*e8_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_8[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(16, 1, &routh_wk, numerator8));
+        /* pitch -> heave_acceleration_wk: numerator e19_j (coefficient of s^j) */
+        const double e19_1 = fma(-1, u1_8_1, u0_8_1);
+        const double e19_2 = fma(-1, u1_8_2, u0_8_2);
+        const double e19_3 = fma(-1, u1_8_3, u0_8_3);
+        const double e19_4 = fma(-1, u1_8_4, u0_8_4);
+        const double e19_5 = fma(-1, u1_8_5, u0_8_5);
+        const double e19_6 = fma(-1, u1_8_6, u0_8_6);
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator19[16] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e19_1,
+            fma(0x1.5c21855bb185ap+35, e19_1, 0x1.f6eaacef2d404p+38*e19_2),
+            fma(0x1.5ec95b99c4c50p+31, e19_1, fma(0x1.5c21855bb185ap+35, e19_2, 0x1.f6eaacef2d404p+38*e19_3)),
+            fma(0x1.d91e44ae28210p+24, e19_1, fma(0x1.5ec95b99c4c50p+31, e19_2, fma(0x1.5c21855bb185ap+35, e19_3, 0x1.f6eaacef2d404p+38*e19_4))),
+            fma(0x1.d91e44ae28210p+24, e19_2, fma(0x1.5ec95b99c4c50p+31, e19_3, fma(0x1.5c21855bb185ap+35, e19_4, 0x1.f6eaacef2d404p+38*e19_5))),
+            fma(0x1.d91e44ae28210p+24, e19_3, fma(0x1.5ec95b99c4c50p+31, e19_4, fma(0x1.5c21855bb185ap+35, e19_5, 0x1.f6eaacef2d404p+38*e19_6))),
+            fma(0x1.d91e44ae28210p+24, e19_4, fma(0x1.5ec95b99c4c50p+31, e19_5, 0x1.5c21855bb185ap+35*e19_6)),
+            fma(0x1.d91e44ae28210p+24, e19_5, 0x1.5ec95b99c4c50p+31*e19_6),
+            0x1.d91e44ae28210p+24*e19_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_19[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(16, 1, &routh_wk, numerator19));
+        /* heave_acceleration_wf: numerators u<input>_9_<j> of each physical input */
+        const double u0_9_1 = cse91;
+        const double u0_9_2 = cse95;
+        const double u0_9_3 = cse97;
+        const double u0_9_4 = cse102;
+        const double u0_9_5 = cse105;
+        const double u0_9_6 = cse107;
+        const double u1_9_1 = cse109;
+        const double u1_9_2 = cse112;
+        const double u1_9_3 = cse115;
+        const double u1_9_4 = cse119;
+        const double u1_9_5 = cse121;
+        const double u1_9_6 = cse123;
+        /* heave -> heave_acceleration_wf: numerator e9_j (coefficient of s^j) */
+        const double e9_1 = u0_9_1 + u1_9_1;
+        const double e9_2 = u0_9_2 + u1_9_2;
+        const double e9_3 = u0_9_3 + u1_9_3;
+        const double e9_4 = u0_9_4 + u1_9_4;
+        const double e9_5 = u0_9_5 + u1_9_5;
+        const double e9_6 = u0_9_6 + u1_9_6;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator9[16] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e9_1,
+            fma(0x1.2fa5e570aada9p+4, e9_1, 0x1.7d934b825f957p+2*e9_2),
+            fma(0x1.354b18b6b52b4p+5, e9_1, fma(0x1.2fa5e570aada9p+4, e9_2, 0x1.7d934b825f957p+2*e9_3)),
+            fma(0x1.354b18b6b52b4p+5, e9_2, fma(0x1.2fa5e570aada9p+4, e9_3, 0x1.7d934b825f957p+2*e9_4)),
+            fma(0x1.354b18b6b52b4p+5, e9_3, fma(0x1.2fa5e570aada9p+4, e9_4, 0x1.7d934b825f957p+2*e9_5)),
+            fma(0x1.354b18b6b52b4p+5, e9_4, fma(0x1.2fa5e570aada9p+4, e9_5, 0x1.7d934b825f957p+2*e9_6)),
+            fma(0x1.354b18b6b52b4p+5, e9_5, 0x1.2fa5e570aada9p+4*e9_6),
+            0x1.354b18b6b52b4p+5*e9_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_9[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(16, 1, &routh_wf, numerator9));
+        /* pitch -> heave_acceleration_wf: numerator e20_j (coefficient of s^j) */
+        const double e20_1 = fma(-1, u1_9_1, u0_9_1);
+        const double e20_2 = fma(-1, u1_9_2, u0_9_2);
+        const double e20_3 = fma(-1, u1_9_3, u0_9_3);
+        const double e20_4 = fma(-1, u1_9_4, u0_9_4);
+        const double e20_5 = fma(-1, u1_9_5, u0_9_5);
+        const double e20_6 = fma(-1, u1_9_6, u0_9_6);
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator20[16] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e20_1,
+            fma(0x1.2fa5e570aada9p+4, e20_1, 0x1.7d934b825f957p+2*e20_2),
+            fma(0x1.354b18b6b52b4p+5, e20_1, fma(0x1.2fa5e570aada9p+4, e20_2, 0x1.7d934b825f957p+2*e20_3)),
+            fma(0x1.354b18b6b52b4p+5, e20_2, fma(0x1.2fa5e570aada9p+4, e20_3, 0x1.7d934b825f957p+2*e20_4)),
+            fma(0x1.354b18b6b52b4p+5, e20_3, fma(0x1.2fa5e570aada9p+4, e20_4, 0x1.7d934b825f957p+2*e20_5)),
+            fma(0x1.354b18b6b52b4p+5, e20_4, fma(0x1.2fa5e570aada9p+4, e20_5, 0x1.7d934b825f957p+2*e20_6)),
+            fma(0x1.354b18b6b52b4p+5, e20_5, 0x1.2fa5e570aada9p+4*e20_6),
+            0x1.354b18b6b52b4p+5*e20_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_20[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(16, 1, &routh_wf, numerator20));
+        /* pitch_acceleration_we: numerators u<input>_10_<j> of each physical input */
+        const double u0_10_1 = cse125;
+        const double u0_10_2 = cse126;
+        const double u0_10_3 = cse130;
+        const double u0_10_4 = cse135;
+        const double u0_10_5 = cse138;
+        const double u0_10_6 = cse139;
+        const double u1_10_1 = cse124;
+        const double u1_10_2 = cse111;
+        const double u1_10_3 = cse143;
+        const double u1_10_4 = cse145;
+        const double u1_10_5 = cse148;
+        const double u1_10_6 = cse149;
+        /* heave -> pitch_acceleration_we: numerator e10_j (coefficient of s^j) */
+        const double e10_2 = u0_10_2 + u1_10_2;
+        const double e10_3 = u0_10_3 + u1_10_3;
+        const double e10_4 = u0_10_4 + u1_10_4;
+        const double e10_5 = u0_10_5 + u1_10_5;
+        const double e10_6 = u0_10_6 + u1_10_6;
+        /* We(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator10[14] = {
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0x1.dba15d2181672p+23*e10_2,
+            fma(0x1.2ecbb1134ce1fp+21, e10_2, 0x1.dba15d2181672p+23*e10_3),
+            fma(0x1.2ecbb1134ce1fp+21, e10_3, 0x1.dba15d2181672p+23*e10_4),
+            fma(0x1.2ecbb1134ce1fp+21, e10_4, 0x1.dba15d2181672p+23*e10_5),
+            fma(0x1.2ecbb1134ce1fp+21, e10_5, 0x1.dba15d2181672p+23*e10_6),
+            0x1.2ecbb1134ce1fp+21*e10_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_10[i] = hc_checked(computable_we, fallback_we,
+            S0 * hc_routh_integral(14, 1, &routh_we, numerator10));
+        /* pitch -> pitch_acceleration_we: numerator e21_j (coefficient of s^j) */
+        const double e21_1 = fma(-1, u1_10_1, u0_10_1);
+        const double e21_2 = fma(-1, u1_10_2, u0_10_2);
+        const double e21_3 = fma(-1, u1_10_3, u0_10_3);
+        const double e21_4 = fma(-1, u1_10_4, u0_10_4);
+        const double e21_5 = fma(-1, u1_10_5, u0_10_5);
+        const double e21_6 = fma(-1, u1_10_6, u0_10_6);
+        /* We(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator21[14] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.dba15d2181672p+23*e21_1,
+            fma(0x1.2ecbb1134ce1fp+21, e21_1, 0x1.dba15d2181672p+23*e21_2),
+            fma(0x1.2ecbb1134ce1fp+21, e21_2, 0x1.dba15d2181672p+23*e21_3),
+            fma(0x1.2ecbb1134ce1fp+21, e21_3, 0x1.dba15d2181672p+23*e21_4),
+            fma(0x1.2ecbb1134ce1fp+21, e21_4, 0x1.dba15d2181672p+23*e21_5),
+            fma(0x1.2ecbb1134ce1fp+21, e21_5, 0x1.dba15d2181672p+23*e21_6),
+            0x1.2ecbb1134ce1fp+21*e21_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_21[i] = hc_checked(computable_we, fallback_we,
+            S0 * hc_routh_integral(14, 1, &routh_we, numerator21));
     }
 }
 
@@ -1126,8 +1697,8 @@ static void half_car_4dof_mean_square_block(int64_t count, const double *const *
         half_car_4dof_mean_square_plain(count, args, admissible, results);
 }
 
-/* a_1..a_8 of every pair (paper Eq. 7), then b_1..b_8: monic, so A / d0^2
- * and d / d0.  NaN outside the model. */
+/* a_1..a_8 of every unweighted pair (paper Eq. 7), then b_1..b_8: monic, so
+ * A / d0^2 and d / d0.  NaN outside the model. */
 static void half_car_4dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
@@ -1325,20 +1896,20 @@ const double inv_d0 = 1.0 / d0;
         results[6][i] = inside ? (-2*e0_0*e0_2 + (e0_1*e0_1)) * inv_d0_squared : NAN;
         results[7][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
         /* pitch -> heave_velocity */
-        const double e8_0 = u0_0_0 - u1_0_0;
-        const double e8_1 = u0_0_1 - u1_0_1;
-        const double e8_2 = u0_0_2 - u1_0_2;
-        const double e8_3 = u0_0_3 - u1_0_3;
-        const double e8_4 = u0_0_4 - u1_0_4;
-        const double e8_5 = u0_0_5 - u1_0_5;
+        const double e11_0 = u0_0_0 - u1_0_0;
+        const double e11_1 = u0_0_1 - u1_0_1;
+        const double e11_2 = u0_0_2 - u1_0_2;
+        const double e11_3 = u0_0_3 - u1_0_3;
+        const double e11_4 = u0_0_4 - u1_0_4;
+        const double e11_5 = u0_0_5 - u1_0_5;
         results[64][i] = inside ? (0) * inv_d0_squared : NAN;
         results[65][i] = inside ? (0) * inv_d0_squared : NAN;
-        results[66][i] = inside ? ((e8_5*e8_5)) * inv_d0_squared : NAN;
-        results[67][i] = inside ? (-2*e8_3*e8_5 + (e8_4*e8_4)) * inv_d0_squared : NAN;
-        results[68][i] = inside ? (2*e8_1*e8_5 - 2*e8_2*e8_4 + (e8_3*e8_3)) * inv_d0_squared : NAN;
-        results[69][i] = inside ? (2*e8_0*e8_4 - 2*e8_1*e8_3 + (e8_2*e8_2)) * inv_d0_squared : NAN;
-        results[70][i] = inside ? (-2*e8_0*e8_2 + (e8_1*e8_1)) * inv_d0_squared : NAN;
-        results[71][i] = inside ? ((e8_0*e8_0)) * inv_d0_squared : NAN;
+        results[66][i] = inside ? ((e11_5*e11_5)) * inv_d0_squared : NAN;
+        results[67][i] = inside ? (-2*e11_3*e11_5 + (e11_4*e11_4)) * inv_d0_squared : NAN;
+        results[68][i] = inside ? (2*e11_1*e11_5 - 2*e11_2*e11_4 + (e11_3*e11_3)) * inv_d0_squared : NAN;
+        results[69][i] = inside ? (2*e11_0*e11_4 - 2*e11_1*e11_3 + (e11_2*e11_2)) * inv_d0_squared : NAN;
+        results[70][i] = inside ? (-2*e11_0*e11_2 + (e11_1*e11_1)) * inv_d0_squared : NAN;
+        results[71][i] = inside ? ((e11_0*e11_0)) * inv_d0_squared : NAN;
         const double cse124 = cse86*cse89;
         const double cse125 = -cse124;
         const double u0_1_0 = cse125;
@@ -1392,20 +1963,20 @@ const double inv_d0 = 1.0 / d0;
         results[14][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
         results[15][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> pitch_velocity */
-        const double e9_0 = u0_1_0 - u1_1_0;
-        const double e9_1 = u0_1_1 - u1_1_1;
-        const double e9_2 = u0_1_2 - u1_1_2;
-        const double e9_3 = u0_1_3 - u1_1_3;
-        const double e9_4 = u0_1_4 - u1_1_4;
-        const double e9_5 = u0_1_5 - u1_1_5;
+        const double e12_0 = u0_1_0 - u1_1_0;
+        const double e12_1 = u0_1_1 - u1_1_1;
+        const double e12_2 = u0_1_2 - u1_1_2;
+        const double e12_3 = u0_1_3 - u1_1_3;
+        const double e12_4 = u0_1_4 - u1_1_4;
+        const double e12_5 = u0_1_5 - u1_1_5;
         results[72][i] = inside ? (0) * inv_d0_squared : NAN;
         results[73][i] = inside ? (0) * inv_d0_squared : NAN;
-        results[74][i] = inside ? ((e9_5*e9_5)) * inv_d0_squared : NAN;
-        results[75][i] = inside ? (-2*e9_3*e9_5 + (e9_4*e9_4)) * inv_d0_squared : NAN;
-        results[76][i] = inside ? (2*e9_1*e9_5 - 2*e9_2*e9_4 + (e9_3*e9_3)) * inv_d0_squared : NAN;
-        results[77][i] = inside ? (2*e9_0*e9_4 - 2*e9_1*e9_3 + (e9_2*e9_2)) * inv_d0_squared : NAN;
-        results[78][i] = inside ? (-2*e9_0*e9_2 + (e9_1*e9_1)) * inv_d0_squared : NAN;
-        results[79][i] = inside ? ((e9_0*e9_0)) * inv_d0_squared : NAN;
+        results[74][i] = inside ? ((e12_5*e12_5)) * inv_d0_squared : NAN;
+        results[75][i] = inside ? (-2*e12_3*e12_5 + (e12_4*e12_4)) * inv_d0_squared : NAN;
+        results[76][i] = inside ? (2*e12_1*e12_5 - 2*e12_2*e12_4 + (e12_3*e12_3)) * inv_d0_squared : NAN;
+        results[77][i] = inside ? (2*e12_0*e12_4 - 2*e12_1*e12_3 + (e12_2*e12_2)) * inv_d0_squared : NAN;
+        results[78][i] = inside ? (-2*e12_0*e12_2 + (e12_1*e12_1)) * inv_d0_squared : NAN;
+        results[79][i] = inside ? ((e12_0*e12_0)) * inv_d0_squared : NAN;
         const double u0_2_1 = cse91;
         const double u0_2_2 = cse95;
         const double u0_2_3 = cse97;
@@ -1434,19 +2005,19 @@ const double inv_d0 = 1.0 / d0;
         results[22][i] = inside ? ((e2_1*e2_1)) * inv_d0_squared : NAN;
         results[23][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> heave_acceleration */
-        const double e10_1 = u0_2_1 - u1_2_1;
-        const double e10_2 = u0_2_2 - u1_2_2;
-        const double e10_3 = u0_2_3 - u1_2_3;
-        const double e10_4 = u0_2_4 - u1_2_4;
-        const double e10_5 = u0_2_5 - u1_2_5;
-        const double e10_6 = u0_2_6 - u1_2_6;
+        const double e13_1 = u0_2_1 - u1_2_1;
+        const double e13_2 = u0_2_2 - u1_2_2;
+        const double e13_3 = u0_2_3 - u1_2_3;
+        const double e13_4 = u0_2_4 - u1_2_4;
+        const double e13_5 = u0_2_5 - u1_2_5;
+        const double e13_6 = u0_2_6 - u1_2_6;
         results[80][i] = inside ? (0) * inv_d0_squared : NAN;
-        results[81][i] = inside ? ((e10_6*e10_6)) * inv_d0_squared : NAN;
-        results[82][i] = inside ? (-2*e10_4*e10_6 + (e10_5*e10_5)) * inv_d0_squared : NAN;
-        results[83][i] = inside ? (2*e10_2*e10_6 - 2*e10_3*e10_5 + (e10_4*e10_4)) * inv_d0_squared : NAN;
-        results[84][i] = inside ? (2*e10_1*e10_5 - 2*e10_2*e10_4 + (e10_3*e10_3)) * inv_d0_squared : NAN;
-        results[85][i] = inside ? (-2*e10_1*e10_3 + (e10_2*e10_2)) * inv_d0_squared : NAN;
-        results[86][i] = inside ? ((e10_1*e10_1)) * inv_d0_squared : NAN;
+        results[81][i] = inside ? ((e13_6*e13_6)) * inv_d0_squared : NAN;
+        results[82][i] = inside ? (-2*e13_4*e13_6 + (e13_5*e13_5)) * inv_d0_squared : NAN;
+        results[83][i] = inside ? (2*e13_2*e13_6 - 2*e13_3*e13_5 + (e13_4*e13_4)) * inv_d0_squared : NAN;
+        results[84][i] = inside ? (2*e13_1*e13_5 - 2*e13_2*e13_4 + (e13_3*e13_3)) * inv_d0_squared : NAN;
+        results[85][i] = inside ? (-2*e13_1*e13_3 + (e13_2*e13_2)) * inv_d0_squared : NAN;
+        results[86][i] = inside ? ((e13_1*e13_1)) * inv_d0_squared : NAN;
         results[87][i] = inside ? (0) * inv_d0_squared : NAN;
         const double u0_3_1 = cse125;
         const double u0_3_2 = cse126;
@@ -1475,19 +2046,19 @@ const double inv_d0 = 1.0 / d0;
         results[30][i] = inside ? (0) * inv_d0_squared : NAN;
         results[31][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> pitch_acceleration */
-        const double e11_1 = u0_3_1 - u1_3_1;
-        const double e11_2 = u0_3_2 - u1_3_2;
-        const double e11_3 = u0_3_3 - u1_3_3;
-        const double e11_4 = u0_3_4 - u1_3_4;
-        const double e11_5 = u0_3_5 - u1_3_5;
-        const double e11_6 = u0_3_6 - u1_3_6;
+        const double e14_1 = u0_3_1 - u1_3_1;
+        const double e14_2 = u0_3_2 - u1_3_2;
+        const double e14_3 = u0_3_3 - u1_3_3;
+        const double e14_4 = u0_3_4 - u1_3_4;
+        const double e14_5 = u0_3_5 - u1_3_5;
+        const double e14_6 = u0_3_6 - u1_3_6;
         results[88][i] = inside ? (0) * inv_d0_squared : NAN;
-        results[89][i] = inside ? ((e11_6*e11_6)) * inv_d0_squared : NAN;
-        results[90][i] = inside ? (-2*e11_4*e11_6 + (e11_5*e11_5)) * inv_d0_squared : NAN;
-        results[91][i] = inside ? (2*e11_2*e11_6 - 2*e11_3*e11_5 + (e11_4*e11_4)) * inv_d0_squared : NAN;
-        results[92][i] = inside ? (2*e11_1*e11_5 - 2*e11_2*e11_4 + (e11_3*e11_3)) * inv_d0_squared : NAN;
-        results[93][i] = inside ? (-2*e11_1*e11_3 + (e11_2*e11_2)) * inv_d0_squared : NAN;
-        results[94][i] = inside ? ((e11_1*e11_1)) * inv_d0_squared : NAN;
+        results[89][i] = inside ? ((e14_6*e14_6)) * inv_d0_squared : NAN;
+        results[90][i] = inside ? (-2*e14_4*e14_6 + (e14_5*e14_5)) * inv_d0_squared : NAN;
+        results[91][i] = inside ? (2*e14_2*e14_6 - 2*e14_3*e14_5 + (e14_4*e14_4)) * inv_d0_squared : NAN;
+        results[92][i] = inside ? (2*e14_1*e14_5 - 2*e14_2*e14_4 + (e14_3*e14_3)) * inv_d0_squared : NAN;
+        results[93][i] = inside ? (-2*e14_1*e14_3 + (e14_2*e14_2)) * inv_d0_squared : NAN;
+        results[94][i] = inside ? ((e14_1*e14_1)) * inv_d0_squared : NAN;
         results[95][i] = inside ? (0) * inv_d0_squared : NAN;
         const double u0_4_0 = cse83*cse87*(p_c_off1 - p_c_on1);
         const double cse150 = cse23*p_l_f + cse3 + cse6;
@@ -1525,20 +2096,20 @@ const double inv_d0 = 1.0 / d0;
         results[38][i] = inside ? (-2*e4_0*e4_2 + (e4_1*e4_1)) * inv_d0_squared : NAN;
         results[39][i] = inside ? ((e4_0*e4_0)) * inv_d0_squared : NAN;
         /* pitch -> front_deflection */
-        const double e12_0 = u0_4_0;
-        const double e12_1 = u0_4_1 - u1_4_1;
-        const double e12_2 = u0_4_2 - u1_4_2;
-        const double e12_3 = u0_4_3 - u1_4_3;
-        const double e12_4 = u0_4_4 - u1_4_4;
-        const double e12_5 = u0_4_5;
+        const double e15_0 = u0_4_0;
+        const double e15_1 = u0_4_1 - u1_4_1;
+        const double e15_2 = u0_4_2 - u1_4_2;
+        const double e15_3 = u0_4_3 - u1_4_3;
+        const double e15_4 = u0_4_4 - u1_4_4;
+        const double e15_5 = u0_4_5;
         results[96][i] = inside ? (0) * inv_d0_squared : NAN;
         results[97][i] = inside ? (0) * inv_d0_squared : NAN;
-        results[98][i] = inside ? ((e12_5*e12_5)) * inv_d0_squared : NAN;
-        results[99][i] = inside ? (-2*e12_3*e12_5 + (e12_4*e12_4)) * inv_d0_squared : NAN;
-        results[100][i] = inside ? (2*e12_1*e12_5 - 2*e12_2*e12_4 + (e12_3*e12_3)) * inv_d0_squared : NAN;
-        results[101][i] = inside ? (2*e12_0*e12_4 - 2*e12_1*e12_3 + (e12_2*e12_2)) * inv_d0_squared : NAN;
-        results[102][i] = inside ? (-2*e12_0*e12_2 + (e12_1*e12_1)) * inv_d0_squared : NAN;
-        results[103][i] = inside ? ((e12_0*e12_0)) * inv_d0_squared : NAN;
+        results[98][i] = inside ? ((e15_5*e15_5)) * inv_d0_squared : NAN;
+        results[99][i] = inside ? (-2*e15_3*e15_5 + (e15_4*e15_4)) * inv_d0_squared : NAN;
+        results[100][i] = inside ? (2*e15_1*e15_5 - 2*e15_2*e15_4 + (e15_3*e15_3)) * inv_d0_squared : NAN;
+        results[101][i] = inside ? (2*e15_0*e15_4 - 2*e15_1*e15_3 + (e15_2*e15_2)) * inv_d0_squared : NAN;
+        results[102][i] = inside ? (-2*e15_0*e15_2 + (e15_1*e15_1)) * inv_d0_squared : NAN;
+        results[103][i] = inside ? ((e15_0*e15_0)) * inv_d0_squared : NAN;
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
         const double cse161 = cse158*p_k_t1;
@@ -1573,20 +2144,20 @@ const double inv_d0 = 1.0 / d0;
         results[46][i] = inside ? (-2*e5_0*e5_2 + (e5_1*e5_1)) * inv_d0_squared : NAN;
         results[47][i] = inside ? ((e5_0*e5_0)) * inv_d0_squared : NAN;
         /* pitch -> rear_deflection */
-        const double e13_0 = -u1_5_0;
-        const double e13_1 = u0_5_1 - u1_5_1;
-        const double e13_2 = u0_5_2 - u1_5_2;
-        const double e13_3 = u0_5_3 - u1_5_3;
-        const double e13_4 = u0_5_4 - u1_5_4;
-        const double e13_5 = -u1_5_5;
+        const double e16_0 = -u1_5_0;
+        const double e16_1 = u0_5_1 - u1_5_1;
+        const double e16_2 = u0_5_2 - u1_5_2;
+        const double e16_3 = u0_5_3 - u1_5_3;
+        const double e16_4 = u0_5_4 - u1_5_4;
+        const double e16_5 = -u1_5_5;
         results[104][i] = inside ? (0) * inv_d0_squared : NAN;
         results[105][i] = inside ? (0) * inv_d0_squared : NAN;
-        results[106][i] = inside ? ((e13_5*e13_5)) * inv_d0_squared : NAN;
-        results[107][i] = inside ? (-2*e13_3*e13_5 + (e13_4*e13_4)) * inv_d0_squared : NAN;
-        results[108][i] = inside ? (2*e13_1*e13_5 - 2*e13_2*e13_4 + (e13_3*e13_3)) * inv_d0_squared : NAN;
-        results[109][i] = inside ? (2*e13_0*e13_4 - 2*e13_1*e13_3 + (e13_2*e13_2)) * inv_d0_squared : NAN;
-        results[110][i] = inside ? (-2*e13_0*e13_2 + (e13_1*e13_1)) * inv_d0_squared : NAN;
-        results[111][i] = inside ? ((e13_0*e13_0)) * inv_d0_squared : NAN;
+        results[106][i] = inside ? ((e16_5*e16_5)) * inv_d0_squared : NAN;
+        results[107][i] = inside ? (-2*e16_3*e16_5 + (e16_4*e16_4)) * inv_d0_squared : NAN;
+        results[108][i] = inside ? (2*e16_1*e16_5 - 2*e16_2*e16_4 + (e16_3*e16_3)) * inv_d0_squared : NAN;
+        results[109][i] = inside ? (2*e16_0*e16_4 - 2*e16_1*e16_3 + (e16_2*e16_2)) * inv_d0_squared : NAN;
+        results[110][i] = inside ? (-2*e16_0*e16_2 + (e16_1*e16_1)) * inv_d0_squared : NAN;
+        results[111][i] = inside ? ((e16_0*e16_0)) * inv_d0_squared : NAN;
         const double cse168 = cse157 + cse23*cse59 + cse3*p_m_u1 + cse58;
         const double u0_6_1 = -cse89*(p_I_yy + cse168);
         const double u0_6_2 = -cse72*(p_I_yy*cse92 + cse117*cse150 + cse157*cse48 + cse168*cse85);
@@ -1624,20 +2195,20 @@ const double inv_d0 = 1.0 / d0;
         results[54][i] = inside ? ((e6_1*e6_1)) * inv_d0_squared : NAN;
         results[55][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> front_tyre_load */
-        const double e14_1 = u0_6_1 - u1_6_1;
-        const double e14_2 = u0_6_2 - u1_6_2;
-        const double e14_3 = u0_6_3 - u1_6_3;
-        const double e14_4 = u0_6_4;
-        const double e14_5 = u0_6_5;
-        const double e14_6 = u0_6_6;
-        const double e14_7 = u0_6_7;
-        results[112][i] = inside ? ((e14_7*e14_7)) * inv_d0_squared : NAN;
-        results[113][i] = inside ? (-2*e14_5*e14_7 + (e14_6*e14_6)) * inv_d0_squared : NAN;
-        results[114][i] = inside ? (2*e14_3*e14_7 - 2*e14_4*e14_6 + (e14_5*e14_5)) * inv_d0_squared : NAN;
-        results[115][i] = inside ? (-2*e14_1*e14_7 + 2*e14_2*e14_6 - 2*e14_3*e14_5 + (e14_4*e14_4)) * inv_d0_squared : NAN;
-        results[116][i] = inside ? (2*e14_1*e14_5 - 2*e14_2*e14_4 + (e14_3*e14_3)) * inv_d0_squared : NAN;
-        results[117][i] = inside ? (-2*e14_1*e14_3 + (e14_2*e14_2)) * inv_d0_squared : NAN;
-        results[118][i] = inside ? ((e14_1*e14_1)) * inv_d0_squared : NAN;
+        const double e17_1 = u0_6_1 - u1_6_1;
+        const double e17_2 = u0_6_2 - u1_6_2;
+        const double e17_3 = u0_6_3 - u1_6_3;
+        const double e17_4 = u0_6_4;
+        const double e17_5 = u0_6_5;
+        const double e17_6 = u0_6_6;
+        const double e17_7 = u0_6_7;
+        results[112][i] = inside ? ((e17_7*e17_7)) * inv_d0_squared : NAN;
+        results[113][i] = inside ? (-2*e17_5*e17_7 + (e17_6*e17_6)) * inv_d0_squared : NAN;
+        results[114][i] = inside ? (2*e17_3*e17_7 - 2*e17_4*e17_6 + (e17_5*e17_5)) * inv_d0_squared : NAN;
+        results[115][i] = inside ? (-2*e17_1*e17_7 + 2*e17_2*e17_6 - 2*e17_3*e17_5 + (e17_4*e17_4)) * inv_d0_squared : NAN;
+        results[116][i] = inside ? (2*e17_1*e17_5 - 2*e17_2*e17_4 + (e17_3*e17_3)) * inv_d0_squared : NAN;
+        results[117][i] = inside ? (-2*e17_1*e17_3 + (e17_2*e17_2)) * inv_d0_squared : NAN;
+        results[118][i] = inside ? ((e17_1*e17_1)) * inv_d0_squared : NAN;
         results[119][i] = inside ? (0) * inv_d0_squared : NAN;
         const double u0_7_1 = cse177;
         const double u0_7_2 = cse160*cse92;
@@ -1668,20 +2239,20 @@ const double inv_d0 = 1.0 / d0;
         results[62][i] = inside ? ((e7_1*e7_1)) * inv_d0_squared : NAN;
         results[63][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> rear_tyre_load */
-        const double e15_1 = u0_7_1 - u1_7_1;
-        const double e15_2 = u0_7_2 - u1_7_2;
-        const double e15_3 = u0_7_3 - u1_7_3;
-        const double e15_4 = -u1_7_4;
-        const double e15_5 = -u1_7_5;
-        const double e15_6 = -u1_7_6;
-        const double e15_7 = -u1_7_7;
-        results[120][i] = inside ? ((e15_7*e15_7)) * inv_d0_squared : NAN;
-        results[121][i] = inside ? (-2*e15_5*e15_7 + (e15_6*e15_6)) * inv_d0_squared : NAN;
-        results[122][i] = inside ? (2*e15_3*e15_7 - 2*e15_4*e15_6 + (e15_5*e15_5)) * inv_d0_squared : NAN;
-        results[123][i] = inside ? (-2*e15_1*e15_7 + 2*e15_2*e15_6 - 2*e15_3*e15_5 + (e15_4*e15_4)) * inv_d0_squared : NAN;
-        results[124][i] = inside ? (2*e15_1*e15_5 - 2*e15_2*e15_4 + (e15_3*e15_3)) * inv_d0_squared : NAN;
-        results[125][i] = inside ? (-2*e15_1*e15_3 + (e15_2*e15_2)) * inv_d0_squared : NAN;
-        results[126][i] = inside ? ((e15_1*e15_1)) * inv_d0_squared : NAN;
+        const double e18_1 = u0_7_1 - u1_7_1;
+        const double e18_2 = u0_7_2 - u1_7_2;
+        const double e18_3 = u0_7_3 - u1_7_3;
+        const double e18_4 = -u1_7_4;
+        const double e18_5 = -u1_7_5;
+        const double e18_6 = -u1_7_6;
+        const double e18_7 = -u1_7_7;
+        results[120][i] = inside ? ((e18_7*e18_7)) * inv_d0_squared : NAN;
+        results[121][i] = inside ? (-2*e18_5*e18_7 + (e18_6*e18_6)) * inv_d0_squared : NAN;
+        results[122][i] = inside ? (2*e18_3*e18_7 - 2*e18_4*e18_6 + (e18_5*e18_5)) * inv_d0_squared : NAN;
+        results[123][i] = inside ? (-2*e18_1*e18_7 + 2*e18_2*e18_6 - 2*e18_3*e18_5 + (e18_4*e18_4)) * inv_d0_squared : NAN;
+        results[124][i] = inside ? (2*e18_1*e18_5 - 2*e18_2*e18_4 + (e18_3*e18_3)) * inv_d0_squared : NAN;
+        results[125][i] = inside ? (-2*e18_1*e18_3 + (e18_2*e18_2)) * inv_d0_squared : NAN;
+        results[126][i] = inside ? ((e18_1*e18_1)) * inv_d0_squared : NAN;
         results[127][i] = inside ? (0) * inv_d0_squared : NAN;
         results[128][i] = inside ? d1 * inv_d0 : NAN;
         results[129][i] = inside ? d2 * inv_d0 : NAN;
@@ -1892,20 +2463,20 @@ const double inv_d0 = 1.0 / d0;
         results[6][i] = inside ? (fma(-2*e0_0, e0_2, (e0_1*e0_1))) * inv_d0_squared : NAN;
         results[7][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
         /* pitch -> heave_velocity */
-        const double e8_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e8_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e8_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e8_3 = fma(-1, u1_0_3, u0_0_3);
-        const double e8_4 = fma(-1, u1_0_4, u0_0_4);
-        const double e8_5 = fma(-1, u1_0_5, u0_0_5);
+        const double e11_0 = fma(-1, u1_0_0, u0_0_0);
+        const double e11_1 = fma(-1, u1_0_1, u0_0_1);
+        const double e11_2 = fma(-1, u1_0_2, u0_0_2);
+        const double e11_3 = fma(-1, u1_0_3, u0_0_3);
+        const double e11_4 = fma(-1, u1_0_4, u0_0_4);
+        const double e11_5 = fma(-1, u1_0_5, u0_0_5);
         results[64][i] = inside ? (0) * inv_d0_squared : NAN;
         results[65][i] = inside ? (0) * inv_d0_squared : NAN;
-        results[66][i] = inside ? ((e8_5*e8_5)) * inv_d0_squared : NAN;
-        results[67][i] = inside ? (fma(-2*e8_3, e8_5, (e8_4*e8_4))) * inv_d0_squared : NAN;
-        results[68][i] = inside ? (fma(2*e8_1, e8_5, fma(-2*e8_2, e8_4, (e8_3*e8_3)))) * inv_d0_squared : NAN;
-        results[69][i] = inside ? (fma(2*e8_0, e8_4, fma(-2*e8_1, e8_3, (e8_2*e8_2)))) * inv_d0_squared : NAN;
-        results[70][i] = inside ? (fma(-2*e8_0, e8_2, (e8_1*e8_1))) * inv_d0_squared : NAN;
-        results[71][i] = inside ? ((e8_0*e8_0)) * inv_d0_squared : NAN;
+        results[66][i] = inside ? ((e11_5*e11_5)) * inv_d0_squared : NAN;
+        results[67][i] = inside ? (fma(-2*e11_3, e11_5, (e11_4*e11_4))) * inv_d0_squared : NAN;
+        results[68][i] = inside ? (fma(2*e11_1, e11_5, fma(-2*e11_2, e11_4, (e11_3*e11_3)))) * inv_d0_squared : NAN;
+        results[69][i] = inside ? (fma(2*e11_0, e11_4, fma(-2*e11_1, e11_3, (e11_2*e11_2)))) * inv_d0_squared : NAN;
+        results[70][i] = inside ? (fma(-2*e11_0, e11_2, (e11_1*e11_1))) * inv_d0_squared : NAN;
+        results[71][i] = inside ? ((e11_0*e11_0)) * inv_d0_squared : NAN;
         const double cse124 = cse86*cse89;
         const double cse125 = -cse124;
         const double u0_1_0 = cse125;
@@ -1959,20 +2530,20 @@ const double inv_d0 = 1.0 / d0;
         results[14][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
         results[15][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> pitch_velocity */
-        const double e9_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e9_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e9_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e9_3 = fma(-1, u1_1_3, u0_1_3);
-        const double e9_4 = fma(-1, u1_1_4, u0_1_4);
-        const double e9_5 = fma(-1, u1_1_5, u0_1_5);
+        const double e12_0 = fma(-1, u1_1_0, u0_1_0);
+        const double e12_1 = fma(-1, u1_1_1, u0_1_1);
+        const double e12_2 = fma(-1, u1_1_2, u0_1_2);
+        const double e12_3 = fma(-1, u1_1_3, u0_1_3);
+        const double e12_4 = fma(-1, u1_1_4, u0_1_4);
+        const double e12_5 = fma(-1, u1_1_5, u0_1_5);
         results[72][i] = inside ? (0) * inv_d0_squared : NAN;
         results[73][i] = inside ? (0) * inv_d0_squared : NAN;
-        results[74][i] = inside ? ((e9_5*e9_5)) * inv_d0_squared : NAN;
-        results[75][i] = inside ? (fma(-2*e9_3, e9_5, (e9_4*e9_4))) * inv_d0_squared : NAN;
-        results[76][i] = inside ? (fma(2*e9_1, e9_5, fma(-2*e9_2, e9_4, (e9_3*e9_3)))) * inv_d0_squared : NAN;
-        results[77][i] = inside ? (fma(2*e9_0, e9_4, fma(-2*e9_1, e9_3, (e9_2*e9_2)))) * inv_d0_squared : NAN;
-        results[78][i] = inside ? (fma(-2*e9_0, e9_2, (e9_1*e9_1))) * inv_d0_squared : NAN;
-        results[79][i] = inside ? ((e9_0*e9_0)) * inv_d0_squared : NAN;
+        results[74][i] = inside ? ((e12_5*e12_5)) * inv_d0_squared : NAN;
+        results[75][i] = inside ? (fma(-2*e12_3, e12_5, (e12_4*e12_4))) * inv_d0_squared : NAN;
+        results[76][i] = inside ? (fma(2*e12_1, e12_5, fma(-2*e12_2, e12_4, (e12_3*e12_3)))) * inv_d0_squared : NAN;
+        results[77][i] = inside ? (fma(2*e12_0, e12_4, fma(-2*e12_1, e12_3, (e12_2*e12_2)))) * inv_d0_squared : NAN;
+        results[78][i] = inside ? (fma(-2*e12_0, e12_2, (e12_1*e12_1))) * inv_d0_squared : NAN;
+        results[79][i] = inside ? ((e12_0*e12_0)) * inv_d0_squared : NAN;
         const double u0_2_1 = cse91;
         const double u0_2_2 = cse95;
         const double u0_2_3 = cse97;
@@ -2001,19 +2572,19 @@ const double inv_d0 = 1.0 / d0;
         results[22][i] = inside ? ((e2_1*e2_1)) * inv_d0_squared : NAN;
         results[23][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> heave_acceleration */
-        const double e10_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e10_2 = fma(-1, u1_2_2, u0_2_2);
-        const double e10_3 = fma(-1, u1_2_3, u0_2_3);
-        const double e10_4 = fma(-1, u1_2_4, u0_2_4);
-        const double e10_5 = fma(-1, u1_2_5, u0_2_5);
-        const double e10_6 = fma(-1, u1_2_6, u0_2_6);
+        const double e13_1 = fma(-1, u1_2_1, u0_2_1);
+        const double e13_2 = fma(-1, u1_2_2, u0_2_2);
+        const double e13_3 = fma(-1, u1_2_3, u0_2_3);
+        const double e13_4 = fma(-1, u1_2_4, u0_2_4);
+        const double e13_5 = fma(-1, u1_2_5, u0_2_5);
+        const double e13_6 = fma(-1, u1_2_6, u0_2_6);
         results[80][i] = inside ? (0) * inv_d0_squared : NAN;
-        results[81][i] = inside ? ((e10_6*e10_6)) * inv_d0_squared : NAN;
-        results[82][i] = inside ? (fma(-2*e10_4, e10_6, (e10_5*e10_5))) * inv_d0_squared : NAN;
-        results[83][i] = inside ? (fma(2*e10_2, e10_6, fma(-2*e10_3, e10_5, (e10_4*e10_4)))) * inv_d0_squared : NAN;
-        results[84][i] = inside ? (fma(2*e10_1, e10_5, fma(-2*e10_2, e10_4, (e10_3*e10_3)))) * inv_d0_squared : NAN;
-        results[85][i] = inside ? (fma(-2*e10_1, e10_3, (e10_2*e10_2))) * inv_d0_squared : NAN;
-        results[86][i] = inside ? ((e10_1*e10_1)) * inv_d0_squared : NAN;
+        results[81][i] = inside ? ((e13_6*e13_6)) * inv_d0_squared : NAN;
+        results[82][i] = inside ? (fma(-2*e13_4, e13_6, (e13_5*e13_5))) * inv_d0_squared : NAN;
+        results[83][i] = inside ? (fma(2*e13_2, e13_6, fma(-2*e13_3, e13_5, (e13_4*e13_4)))) * inv_d0_squared : NAN;
+        results[84][i] = inside ? (fma(2*e13_1, e13_5, fma(-2*e13_2, e13_4, (e13_3*e13_3)))) * inv_d0_squared : NAN;
+        results[85][i] = inside ? (fma(-2*e13_1, e13_3, (e13_2*e13_2))) * inv_d0_squared : NAN;
+        results[86][i] = inside ? ((e13_1*e13_1)) * inv_d0_squared : NAN;
         results[87][i] = inside ? (0) * inv_d0_squared : NAN;
         const double u0_3_1 = cse125;
         const double u0_3_2 = cse126;
@@ -2042,19 +2613,19 @@ const double inv_d0 = 1.0 / d0;
         results[30][i] = inside ? (0) * inv_d0_squared : NAN;
         results[31][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> pitch_acceleration */
-        const double e11_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e11_2 = fma(-1, u1_3_2, u0_3_2);
-        const double e11_3 = fma(-1, u1_3_3, u0_3_3);
-        const double e11_4 = fma(-1, u1_3_4, u0_3_4);
-        const double e11_5 = fma(-1, u1_3_5, u0_3_5);
-        const double e11_6 = fma(-1, u1_3_6, u0_3_6);
+        const double e14_1 = fma(-1, u1_3_1, u0_3_1);
+        const double e14_2 = fma(-1, u1_3_2, u0_3_2);
+        const double e14_3 = fma(-1, u1_3_3, u0_3_3);
+        const double e14_4 = fma(-1, u1_3_4, u0_3_4);
+        const double e14_5 = fma(-1, u1_3_5, u0_3_5);
+        const double e14_6 = fma(-1, u1_3_6, u0_3_6);
         results[88][i] = inside ? (0) * inv_d0_squared : NAN;
-        results[89][i] = inside ? ((e11_6*e11_6)) * inv_d0_squared : NAN;
-        results[90][i] = inside ? (fma(-2*e11_4, e11_6, (e11_5*e11_5))) * inv_d0_squared : NAN;
-        results[91][i] = inside ? (fma(2*e11_2, e11_6, fma(-2*e11_3, e11_5, (e11_4*e11_4)))) * inv_d0_squared : NAN;
-        results[92][i] = inside ? (fma(2*e11_1, e11_5, fma(-2*e11_2, e11_4, (e11_3*e11_3)))) * inv_d0_squared : NAN;
-        results[93][i] = inside ? (fma(-2*e11_1, e11_3, (e11_2*e11_2))) * inv_d0_squared : NAN;
-        results[94][i] = inside ? ((e11_1*e11_1)) * inv_d0_squared : NAN;
+        results[89][i] = inside ? ((e14_6*e14_6)) * inv_d0_squared : NAN;
+        results[90][i] = inside ? (fma(-2*e14_4, e14_6, (e14_5*e14_5))) * inv_d0_squared : NAN;
+        results[91][i] = inside ? (fma(2*e14_2, e14_6, fma(-2*e14_3, e14_5, (e14_4*e14_4)))) * inv_d0_squared : NAN;
+        results[92][i] = inside ? (fma(2*e14_1, e14_5, fma(-2*e14_2, e14_4, (e14_3*e14_3)))) * inv_d0_squared : NAN;
+        results[93][i] = inside ? (fma(-2*e14_1, e14_3, (e14_2*e14_2))) * inv_d0_squared : NAN;
+        results[94][i] = inside ? ((e14_1*e14_1)) * inv_d0_squared : NAN;
         results[95][i] = inside ? (0) * inv_d0_squared : NAN;
         const double u0_4_0 = cse83*cse87*(fma(-1, p_c_on1, p_c_off1));
         const double cse150 = fma(cse23, p_l_f, cse3 + cse6);
@@ -2092,20 +2663,20 @@ const double inv_d0 = 1.0 / d0;
         results[38][i] = inside ? (fma(-2*e4_0, e4_2, (e4_1*e4_1))) * inv_d0_squared : NAN;
         results[39][i] = inside ? ((e4_0*e4_0)) * inv_d0_squared : NAN;
         /* pitch -> front_deflection */
-        const double e12_0 = u0_4_0;
-        const double e12_1 = fma(-1, u1_4_1, u0_4_1);
-        const double e12_2 = fma(-1, u1_4_2, u0_4_2);
-        const double e12_3 = fma(-1, u1_4_3, u0_4_3);
-        const double e12_4 = fma(-1, u1_4_4, u0_4_4);
-        const double e12_5 = u0_4_5;
+        const double e15_0 = u0_4_0;
+        const double e15_1 = fma(-1, u1_4_1, u0_4_1);
+        const double e15_2 = fma(-1, u1_4_2, u0_4_2);
+        const double e15_3 = fma(-1, u1_4_3, u0_4_3);
+        const double e15_4 = fma(-1, u1_4_4, u0_4_4);
+        const double e15_5 = u0_4_5;
         results[96][i] = inside ? (0) * inv_d0_squared : NAN;
         results[97][i] = inside ? (0) * inv_d0_squared : NAN;
-        results[98][i] = inside ? ((e12_5*e12_5)) * inv_d0_squared : NAN;
-        results[99][i] = inside ? (fma(-2*e12_3, e12_5, (e12_4*e12_4))) * inv_d0_squared : NAN;
-        results[100][i] = inside ? (fma(2*e12_1, e12_5, fma(-2*e12_2, e12_4, (e12_3*e12_3)))) * inv_d0_squared : NAN;
-        results[101][i] = inside ? (fma(2*e12_0, e12_4, fma(-2*e12_1, e12_3, (e12_2*e12_2)))) * inv_d0_squared : NAN;
-        results[102][i] = inside ? (fma(-2*e12_0, e12_2, (e12_1*e12_1))) * inv_d0_squared : NAN;
-        results[103][i] = inside ? ((e12_0*e12_0)) * inv_d0_squared : NAN;
+        results[98][i] = inside ? ((e15_5*e15_5)) * inv_d0_squared : NAN;
+        results[99][i] = inside ? (fma(-2*e15_3, e15_5, (e15_4*e15_4))) * inv_d0_squared : NAN;
+        results[100][i] = inside ? (fma(2*e15_1, e15_5, fma(-2*e15_2, e15_4, (e15_3*e15_3)))) * inv_d0_squared : NAN;
+        results[101][i] = inside ? (fma(2*e15_0, e15_4, fma(-2*e15_1, e15_3, (e15_2*e15_2)))) * inv_d0_squared : NAN;
+        results[102][i] = inside ? (fma(-2*e15_0, e15_2, (e15_1*e15_1))) * inv_d0_squared : NAN;
+        results[103][i] = inside ? ((e15_0*e15_0)) * inv_d0_squared : NAN;
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
         const double cse161 = cse158*p_k_t1;
@@ -2140,20 +2711,20 @@ const double inv_d0 = 1.0 / d0;
         results[46][i] = inside ? (fma(-2*e5_0, e5_2, (e5_1*e5_1))) * inv_d0_squared : NAN;
         results[47][i] = inside ? ((e5_0*e5_0)) * inv_d0_squared : NAN;
         /* pitch -> rear_deflection */
-        const double e13_0 = -u1_5_0;
-        const double e13_1 = fma(-1, u1_5_1, u0_5_1);
-        const double e13_2 = fma(-1, u1_5_2, u0_5_2);
-        const double e13_3 = fma(-1, u1_5_3, u0_5_3);
-        const double e13_4 = fma(-1, u1_5_4, u0_5_4);
-        const double e13_5 = -u1_5_5;
+        const double e16_0 = -u1_5_0;
+        const double e16_1 = fma(-1, u1_5_1, u0_5_1);
+        const double e16_2 = fma(-1, u1_5_2, u0_5_2);
+        const double e16_3 = fma(-1, u1_5_3, u0_5_3);
+        const double e16_4 = fma(-1, u1_5_4, u0_5_4);
+        const double e16_5 = -u1_5_5;
         results[104][i] = inside ? (0) * inv_d0_squared : NAN;
         results[105][i] = inside ? (0) * inv_d0_squared : NAN;
-        results[106][i] = inside ? ((e13_5*e13_5)) * inv_d0_squared : NAN;
-        results[107][i] = inside ? (fma(-2*e13_3, e13_5, (e13_4*e13_4))) * inv_d0_squared : NAN;
-        results[108][i] = inside ? (fma(2*e13_1, e13_5, fma(-2*e13_2, e13_4, (e13_3*e13_3)))) * inv_d0_squared : NAN;
-        results[109][i] = inside ? (fma(2*e13_0, e13_4, fma(-2*e13_1, e13_3, (e13_2*e13_2)))) * inv_d0_squared : NAN;
-        results[110][i] = inside ? (fma(-2*e13_0, e13_2, (e13_1*e13_1))) * inv_d0_squared : NAN;
-        results[111][i] = inside ? ((e13_0*e13_0)) * inv_d0_squared : NAN;
+        results[106][i] = inside ? ((e16_5*e16_5)) * inv_d0_squared : NAN;
+        results[107][i] = inside ? (fma(-2*e16_3, e16_5, (e16_4*e16_4))) * inv_d0_squared : NAN;
+        results[108][i] = inside ? (fma(2*e16_1, e16_5, fma(-2*e16_2, e16_4, (e16_3*e16_3)))) * inv_d0_squared : NAN;
+        results[109][i] = inside ? (fma(2*e16_0, e16_4, fma(-2*e16_1, e16_3, (e16_2*e16_2)))) * inv_d0_squared : NAN;
+        results[110][i] = inside ? (fma(-2*e16_0, e16_2, (e16_1*e16_1))) * inv_d0_squared : NAN;
+        results[111][i] = inside ? ((e16_0*e16_0)) * inv_d0_squared : NAN;
         const double cse168 = fma(cse23, cse59, fma(cse3, p_m_u1, cse157 + cse58));
         const double u0_6_1 = -cse89*(p_I_yy + cse168);
         const double u0_6_2 = -cse72*(fma(cse92, p_I_yy, fma(cse117, cse150, fma(cse157, cse48, cse168*cse85))));
@@ -2191,20 +2762,20 @@ const double inv_d0 = 1.0 / d0;
         results[54][i] = inside ? ((e6_1*e6_1)) * inv_d0_squared : NAN;
         results[55][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> front_tyre_load */
-        const double e14_1 = fma(-1, u1_6_1, u0_6_1);
-        const double e14_2 = fma(-1, u1_6_2, u0_6_2);
-        const double e14_3 = fma(-1, u1_6_3, u0_6_3);
-        const double e14_4 = u0_6_4;
-        const double e14_5 = u0_6_5;
-        const double e14_6 = u0_6_6;
-        const double e14_7 = u0_6_7;
-        results[112][i] = inside ? ((e14_7*e14_7)) * inv_d0_squared : NAN;
-        results[113][i] = inside ? (fma(-2*e14_5, e14_7, (e14_6*e14_6))) * inv_d0_squared : NAN;
-        results[114][i] = inside ? (fma(2*e14_3, e14_7, fma(-2*e14_4, e14_6, (e14_5*e14_5)))) * inv_d0_squared : NAN;
-        results[115][i] = inside ? (fma(-2*e14_1, e14_7, fma(2*e14_2, e14_6, fma(-2*e14_3, e14_5, (e14_4*e14_4))))) * inv_d0_squared : NAN;
-        results[116][i] = inside ? (fma(2*e14_1, e14_5, fma(-2*e14_2, e14_4, (e14_3*e14_3)))) * inv_d0_squared : NAN;
-        results[117][i] = inside ? (fma(-2*e14_1, e14_3, (e14_2*e14_2))) * inv_d0_squared : NAN;
-        results[118][i] = inside ? ((e14_1*e14_1)) * inv_d0_squared : NAN;
+        const double e17_1 = fma(-1, u1_6_1, u0_6_1);
+        const double e17_2 = fma(-1, u1_6_2, u0_6_2);
+        const double e17_3 = fma(-1, u1_6_3, u0_6_3);
+        const double e17_4 = u0_6_4;
+        const double e17_5 = u0_6_5;
+        const double e17_6 = u0_6_6;
+        const double e17_7 = u0_6_7;
+        results[112][i] = inside ? ((e17_7*e17_7)) * inv_d0_squared : NAN;
+        results[113][i] = inside ? (fma(-2*e17_5, e17_7, (e17_6*e17_6))) * inv_d0_squared : NAN;
+        results[114][i] = inside ? (fma(2*e17_3, e17_7, fma(-2*e17_4, e17_6, (e17_5*e17_5)))) * inv_d0_squared : NAN;
+        results[115][i] = inside ? (fma(-2*e17_1, e17_7, fma(2*e17_2, e17_6, fma(-2*e17_3, e17_5, (e17_4*e17_4))))) * inv_d0_squared : NAN;
+        results[116][i] = inside ? (fma(2*e17_1, e17_5, fma(-2*e17_2, e17_4, (e17_3*e17_3)))) * inv_d0_squared : NAN;
+        results[117][i] = inside ? (fma(-2*e17_1, e17_3, (e17_2*e17_2))) * inv_d0_squared : NAN;
+        results[118][i] = inside ? ((e17_1*e17_1)) * inv_d0_squared : NAN;
         results[119][i] = inside ? (0) * inv_d0_squared : NAN;
         const double u0_7_1 = cse177;
         const double u0_7_2 = cse160*cse92;
@@ -2235,20 +2806,20 @@ const double inv_d0 = 1.0 / d0;
         results[62][i] = inside ? ((e7_1*e7_1)) * inv_d0_squared : NAN;
         results[63][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> rear_tyre_load */
-        const double e15_1 = fma(-1, u1_7_1, u0_7_1);
-        const double e15_2 = fma(-1, u1_7_2, u0_7_2);
-        const double e15_3 = fma(-1, u1_7_3, u0_7_3);
-        const double e15_4 = -u1_7_4;
-        const double e15_5 = -u1_7_5;
-        const double e15_6 = -u1_7_6;
-        const double e15_7 = -u1_7_7;
-        results[120][i] = inside ? ((e15_7*e15_7)) * inv_d0_squared : NAN;
-        results[121][i] = inside ? (fma(-2*e15_5, e15_7, (e15_6*e15_6))) * inv_d0_squared : NAN;
-        results[122][i] = inside ? (fma(2*e15_3, e15_7, fma(-2*e15_4, e15_6, (e15_5*e15_5)))) * inv_d0_squared : NAN;
-        results[123][i] = inside ? (fma(-2*e15_1, e15_7, fma(2*e15_2, e15_6, fma(-2*e15_3, e15_5, (e15_4*e15_4))))) * inv_d0_squared : NAN;
-        results[124][i] = inside ? (fma(2*e15_1, e15_5, fma(-2*e15_2, e15_4, (e15_3*e15_3)))) * inv_d0_squared : NAN;
-        results[125][i] = inside ? (fma(-2*e15_1, e15_3, (e15_2*e15_2))) * inv_d0_squared : NAN;
-        results[126][i] = inside ? ((e15_1*e15_1)) * inv_d0_squared : NAN;
+        const double e18_1 = fma(-1, u1_7_1, u0_7_1);
+        const double e18_2 = fma(-1, u1_7_2, u0_7_2);
+        const double e18_3 = fma(-1, u1_7_3, u0_7_3);
+        const double e18_4 = -u1_7_4;
+        const double e18_5 = -u1_7_5;
+        const double e18_6 = -u1_7_6;
+        const double e18_7 = -u1_7_7;
+        results[120][i] = inside ? ((e18_7*e18_7)) * inv_d0_squared : NAN;
+        results[121][i] = inside ? (fma(-2*e18_5, e18_7, (e18_6*e18_6))) * inv_d0_squared : NAN;
+        results[122][i] = inside ? (fma(2*e18_3, e18_7, fma(-2*e18_4, e18_6, (e18_5*e18_5)))) * inv_d0_squared : NAN;
+        results[123][i] = inside ? (fma(-2*e18_1, e18_7, fma(2*e18_2, e18_6, fma(-2*e18_3, e18_5, (e18_4*e18_4))))) * inv_d0_squared : NAN;
+        results[124][i] = inside ? (fma(2*e18_1, e18_5, fma(-2*e18_2, e18_4, (e18_3*e18_3)))) * inv_d0_squared : NAN;
+        results[125][i] = inside ? (fma(-2*e18_1, e18_3, (e18_2*e18_2))) * inv_d0_squared : NAN;
+        results[126][i] = inside ? ((e18_1*e18_1)) * inv_d0_squared : NAN;
         results[127][i] = inside ? (0) * inv_d0_squared : NAN;
         results[128][i] = inside ? d1 * inv_d0 : NAN;
         results[129][i] = inside ? d2 * inv_d0 : NAN;
@@ -2273,7 +2844,7 @@ static void half_car_4dof_coefficients_block(int64_t count, const double *const 
 #define HC_LOOP_NAME half_car_4dof_mean_square
 #define HC_BLOCK_FUNCTION half_car_4dof_mean_square_block
 #define HC_N_ARGS 15
-#define HC_N_RESULTS 16
+#define HC_N_RESULTS 22
 #define HC_ARG_DOMAINS half_car_4dof_domains
 #define HC_MAGNITUDE_LO HALF_CAR_4DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI HALF_CAR_4DOF_MAGNITUDE_HI

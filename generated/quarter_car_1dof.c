@@ -16,6 +16,8 @@
  * Pairs (input type -> output), the order of the results:
  *   0: heave -> heave_velocity
  *   1: heave -> deflection
+ *   2: heave -> heave_acceleration_wk
+ *   3: heave -> heave_acceleration_wf
  *
  * Each block kernel comes twice, the same mathematics written plain and with
  * every product-plus-term fused into fma(); hc_use_fused() picks the fused
@@ -29,14 +31,17 @@
 #include "result_store.h"
 
 /* Argument domains (admissible.h) and the magnitudes within which no
- * intermediate overflows or underflows: polynomials of degree <= 3. */
+ * intermediate overflows or underflows: polynomials of degree <= 1. */
 static const int quarter_car_1dof_domains[5] = { HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_SCALE };
-#define QUARTER_CAR_1DOF_MAGNITUDE_LO 0x1.0000000000000p-333
-#define QUARTER_CAR_1DOF_MAGNITUDE_HI 0x1.0000000000000p+333
+#define QUARTER_CAR_1DOF_MAGNITUDE_LO 0x1.0000000000000p-257
+#define QUARTER_CAR_1DOF_MAGNITUDE_HI 0x1.0000000000000p+257
 
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: the Hurwitz-determinant formula of order 2, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
+ * ISO 2631-1 weighted outputs (Wk, Wf): Astrom's recursion on
+ * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
+ * the vehicle's times the weighting's numbers.
  * NaN outside the model, +inf where D(s) is not Hurwitz. */
 static void quarter_car_1dof_mean_square_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
@@ -48,6 +53,8 @@ static void quarter_car_1dof_mean_square_plain(int64_t count, const double *cons
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
     double *restrict result_1 = results[1];
+    double *restrict result_2 = results[2];
+    double *restrict result_3 = results[3];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -72,6 +79,44 @@ const double d[3] = { d0, d1, d2 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wk[11] = {
+            d0,
+            0x1.03fb5f0d90d1ep+10*d0 + d1,
+            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
+            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2,
+            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2,
+            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2,
+            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2,
+            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2,
+            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2,
+            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2,
+            0x1.8cb00c0dfda1ep+42*d2
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(10, 0, d_wk, &routh_wk);
+        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wf[11] = {
+            d0,
+            0x1.1d773013d64c8p+3*d0 + d1,
+            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
+            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2,
+            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2,
+            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2,
+            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2,
+            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2,
+            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2,
+            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2,
+            0x1.ed9dec27037ccp+1*d2
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(10, 0, d_wf, &routh_wf);
+        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
@@ -88,6 +133,48 @@ const double d[3] = { d0, d1, d2 };
         const double e1_1 = u0_1_1;
         result_1[i] = hc_checked(computable, fallback,
             S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1))));
+        /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_1 = p_k_s;
+        const double u0_2_2 = p_c_off;
+        /* heave -> heave_acceleration_wk: numerator e2_j (coefficient of s^j) */
+        const double e2_1 = u0_2_1;
+        const double e2_2 = u0_2_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator2[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e2_1,
+            0x1.f6eaacef2d404p+38*e2_2 + 0x1.5c21855bb185ap+35*e2_1,
+            0x1.5c21855bb185ap+35*e2_2 + 0x1.5ec95b99c4c50p+31*e2_1,
+            0x1.5ec95b99c4c50p+31*e2_2 + 0x1.d91e44ae28210p+24*e2_1,
+            0x1.d91e44ae28210p+24*e2_2,
+            0.0,
+            0.0
+        };
+        result_2[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(10, 0, &routh_wk, numerator2));
+        /* heave_acceleration_wf: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = p_k_s;
+        const double u0_3_2 = p_c_off;
+        /* heave -> heave_acceleration_wf: numerator e3_j (coefficient of s^j) */
+        const double e3_1 = u0_3_1;
+        const double e3_2 = u0_3_2;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator3[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e3_1,
+            0x1.7d934b825f957p+2*e3_2 + 0x1.2fa5e570aada9p+4*e3_1,
+            0x1.2fa5e570aada9p+4*e3_2 + 0x1.354b18b6b52b4p+5*e3_1,
+            0x1.354b18b6b52b4p+5*e3_2,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_3[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(10, 0, &routh_wf, numerator3));
     }
 }
 
@@ -102,6 +189,8 @@ static void quarter_car_1dof_mean_square_fused(int64_t count, const double *cons
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
     double *restrict result_1 = results[1];
+    double *restrict result_2 = results[2];
+    double *restrict result_3 = results[3];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -126,6 +215,44 @@ const double d[3] = { d0, d1, d2 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wk[11] = {
+            d0,
+            (0x1.03fb5f0d90d1ep+10*d0 + d1),
+            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
+            fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)),
+            fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0)),
+            fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)),
+            fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0)),
+            fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)),
+            fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0)),
+            fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1),
+            0x1.8cb00c0dfda1ep+42*d2
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(10, 1, d_wk, &routh_wk);
+        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wf[11] = {
+            d0,
+            (0x1.1d773013d64c8p+3*d0 + d1),
+            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
+            fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)),
+            fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0)),
+            fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)),
+            fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0)),
+            fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)),
+            fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0)),
+            fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1),
+            0x1.ed9dec27037ccp+1*d2
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(10, 1, d_wf, &routh_wf);
+        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
@@ -142,6 +269,48 @@ const double d[3] = { d0, d1, d2 };
         const double e1_1 = u0_1_1;
         result_1[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1))));
+        /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_1 = p_k_s;
+        const double u0_2_2 = p_c_off;
+        /* heave -> heave_acceleration_wk: numerator e2_j (coefficient of s^j) */
+        const double e2_1 = u0_2_1;
+        const double e2_2 = u0_2_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator2[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e2_1,
+            fma(0x1.5c21855bb185ap+35, e2_1, 0x1.f6eaacef2d404p+38*e2_2),
+            fma(0x1.5ec95b99c4c50p+31, e2_1, 0x1.5c21855bb185ap+35*e2_2),
+            fma(0x1.d91e44ae28210p+24, e2_1, 0x1.5ec95b99c4c50p+31*e2_2),
+            0x1.d91e44ae28210p+24*e2_2,
+            0.0,
+            0.0
+        };
+        result_2[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(10, 1, &routh_wk, numerator2));
+        /* heave_acceleration_wf: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = p_k_s;
+        const double u0_3_2 = p_c_off;
+        /* heave -> heave_acceleration_wf: numerator e3_j (coefficient of s^j) */
+        const double e3_1 = u0_3_1;
+        const double e3_2 = u0_3_2;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator3[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e3_1,
+            fma(0x1.2fa5e570aada9p+4, e3_1, 0x1.7d934b825f957p+2*e3_2),
+            fma(0x1.354b18b6b52b4p+5, e3_1, 0x1.2fa5e570aada9p+4*e3_2),
+            0x1.354b18b6b52b4p+5*e3_2,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_3[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(10, 1, &routh_wf, numerator3));
     }
 }
 
@@ -154,8 +323,8 @@ static void quarter_car_1dof_mean_square_block(int64_t count, const double *cons
         quarter_car_1dof_mean_square_plain(count, args, admissible, results);
 }
 
-/* a_1..a_2 of every pair (paper Eq. 7), then b_1..b_2: monic, so A / d0^2
- * and d / d0.  NaN outside the model. */
+/* a_1..a_2 of every unweighted pair (paper Eq. 7), then b_1..b_2: monic, so
+ * A / d0^2 and d / d0.  NaN outside the model. */
 static void quarter_car_1dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
@@ -245,7 +414,7 @@ static void quarter_car_1dof_coefficients_block(int64_t count, const double *con
 #define HC_LOOP_NAME quarter_car_1dof_mean_square
 #define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_block
 #define HC_N_ARGS 5
-#define HC_N_RESULTS 2
+#define HC_N_RESULTS 4
 #define HC_ARG_DOMAINS quarter_car_1dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI

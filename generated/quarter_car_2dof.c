@@ -20,6 +20,8 @@
  *   1: road -> body_acceleration
  *   2: road -> suspension_deflection
  *   3: road -> tyre_load
+ *   4: road -> body_acceleration_wk
+ *   5: road -> body_acceleration_wf
  *
  * Each block kernel comes twice, the same mathematics written plain and with
  * every product-plus-term fused into fma(); hc_use_fused() picks the fused
@@ -41,6 +43,9 @@ static const int quarter_car_2dof_domains[7] = { HC_POSITIVE, HC_POSITIVE, HC_RE
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: paper Eq. 16, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
+ * ISO 2631-1 weighted outputs (Wk, Wf): Astrom's recursion on
+ * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
+ * the vehicle's times the weighting's numbers.
  * NaN outside the model, +inf where D(s) is not Hurwitz. */
 static void quarter_car_2dof_mean_square_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
@@ -56,6 +61,8 @@ static void quarter_car_2dof_mean_square_plain(int64_t count, const double *cons
     double *restrict result_1 = results[1];
     double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
+    double *restrict result_4 = results[4];
+    double *restrict result_5 = results[5];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -94,6 +101,48 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wk[13] = {
+            d0,
+            0x1.03fb5f0d90d1ep+10*d0 + d1,
+            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
+            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2 + d3,
+            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2 + 0x1.03fb5f0d90d1ep+10*d3 + d4,
+            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2 + 0x1.07543f3438cd0p+19*d3 + 0x1.03fb5f0d90d1ep+10*d4,
+            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2 + 0x1.06ce79ab66d0cp+26*d3 + 0x1.07543f3438cd0p+19*d4,
+            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2 + 0x1.f0ef0f83bcfdcp+31*d3 + 0x1.06ce79ab66d0cp+26*d4,
+            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2 + 0x1.61b059bd88274p+36*d3 + 0x1.f0ef0f83bcfdcp+31*d4,
+            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2 + 0x1.43a64dae5747fp+40*d3 + 0x1.61b059bd88274p+36*d4,
+            0x1.8cb00c0dfda1ep+42*d2 + 0x1.f9abb2a166811p+41*d3 + 0x1.43a64dae5747fp+40*d4,
+            0x1.8cb00c0dfda1ep+42*d3 + 0x1.f9abb2a166811p+41*d4,
+            0x1.8cb00c0dfda1ep+42*d4
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(12, 0, d_wk, &routh_wk);
+        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wf[13] = {
+            d0,
+            0x1.1d773013d64c8p+3*d0 + d1,
+            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
+            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2 + d3,
+            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2 + 0x1.1d773013d64c8p+3*d3 + d4,
+            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2 + 0x1.45688019e6c78p+5*d3 + 0x1.1d773013d64c8p+3*d4,
+            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2 + 0x1.79324d1756e16p+6*d3 + 0x1.45688019e6c78p+5*d4,
+            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2 + 0x1.18024b9f6bcc7p+7*d3 + 0x1.79324d1756e16p+6*d4,
+            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2 + 0x1.ed5a86f08b50fp+6*d3 + 0x1.18024b9f6bcc7p+7*d4,
+            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2 + 0x1.171843d16d8d9p+6*d3 + 0x1.ed5a86f08b50fp+6*d4,
+            0x1.ed9dec27037ccp+1*d2 + 0x1.6c11f69e46d94p+4*d3 + 0x1.171843d16d8d9p+6*d4,
+            0x1.ed9dec27037ccp+1*d3 + 0x1.6c11f69e46d94p+4*d4,
+            0x1.ed9dec27037ccp+1*d4
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(12, 0, d_wf, &routh_wf);
+        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = cse4;
         const double cse5 = p_c_off*p_k_t;
@@ -129,6 +178,52 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_3 = u0_3_3;
         result_3[i] = hc_checked(computable, fallback,
             S0 * (scale * (e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3))));
+        /* body_acceleration_wk: numerators u<input>_4_<j> of each physical input */
+        const double u0_4_1 = cse4;
+        const double u0_4_2 = cse5;
+        /* road -> body_acceleration_wk: numerator e4_j (coefficient of s^j) */
+        const double e4_1 = u0_4_1;
+        const double e4_2 = u0_4_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator4[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e4_1,
+            0x1.f6eaacef2d404p+38*e4_2 + 0x1.5c21855bb185ap+35*e4_1,
+            0x1.5c21855bb185ap+35*e4_2 + 0x1.5ec95b99c4c50p+31*e4_1,
+            0x1.5ec95b99c4c50p+31*e4_2 + 0x1.d91e44ae28210p+24*e4_1,
+            0x1.d91e44ae28210p+24*e4_2,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_4[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(12, 0, &routh_wk, numerator4));
+        /* body_acceleration_wf: numerators u<input>_5_<j> of each physical input */
+        const double u0_5_1 = cse4;
+        const double u0_5_2 = cse5;
+        /* road -> body_acceleration_wf: numerator e5_j (coefficient of s^j) */
+        const double e5_1 = u0_5_1;
+        const double e5_2 = u0_5_2;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator5[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e5_1,
+            0x1.7d934b825f957p+2*e5_2 + 0x1.2fa5e570aada9p+4*e5_1,
+            0x1.2fa5e570aada9p+4*e5_2 + 0x1.354b18b6b52b4p+5*e5_1,
+            0x1.354b18b6b52b4p+5*e5_2,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_5[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(12, 0, &routh_wf, numerator5));
     }
 }
 
@@ -147,6 +242,8 @@ static void quarter_car_2dof_mean_square_fused(int64_t count, const double *cons
     double *restrict result_1 = results[1];
     double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
+    double *restrict result_4 = results[4];
+    double *restrict result_5 = results[5];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -185,6 +282,48 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wk[13] = {
+            d0,
+            (0x1.03fb5f0d90d1ep+10*d0 + d1),
+            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
+            (fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)) + d3),
+            (fma(0x1.03fb5f0d90d1ep+10, d3, fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0))) + d4),
+            fma(0x1.03fb5f0d90d1ep+10, d4, fma(0x1.07543f3438cd0p+19, d3, fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)))),
+            fma(0x1.07543f3438cd0p+19, d4, fma(0x1.06ce79ab66d0cp+26, d3, fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0)))),
+            fma(0x1.06ce79ab66d0cp+26, d4, fma(0x1.f0ef0f83bcfdcp+31, d3, fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)))),
+            fma(0x1.f0ef0f83bcfdcp+31, d4, fma(0x1.61b059bd88274p+36, d3, fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0)))),
+            fma(0x1.61b059bd88274p+36, d4, fma(0x1.43a64dae5747fp+40, d3, fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1))),
+            fma(0x1.43a64dae5747fp+40, d4, fma(0x1.f9abb2a166811p+41, d3, 0x1.8cb00c0dfda1ep+42*d2)),
+            fma(0x1.f9abb2a166811p+41, d4, 0x1.8cb00c0dfda1ep+42*d3),
+            0x1.8cb00c0dfda1ep+42*d4
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(12, 1, d_wk, &routh_wk);
+        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table; Hurwitz exactly where D is. */
+        const double d_wf[13] = {
+            d0,
+            (0x1.1d773013d64c8p+3*d0 + d1),
+            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
+            (fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)) + d3),
+            (fma(0x1.1d773013d64c8p+3, d3, fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0))) + d4),
+            fma(0x1.1d773013d64c8p+3, d4, fma(0x1.45688019e6c78p+5, d3, fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)))),
+            fma(0x1.45688019e6c78p+5, d4, fma(0x1.79324d1756e16p+6, d3, fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0)))),
+            fma(0x1.79324d1756e16p+6, d4, fma(0x1.18024b9f6bcc7p+7, d3, fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)))),
+            fma(0x1.18024b9f6bcc7p+7, d4, fma(0x1.ed5a86f08b50fp+6, d3, fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0)))),
+            fma(0x1.ed5a86f08b50fp+6, d4, fma(0x1.171843d16d8d9p+6, d3, fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1))),
+            fma(0x1.171843d16d8d9p+6, d4, fma(0x1.6c11f69e46d94p+4, d3, 0x1.ed9dec27037ccp+1*d2)),
+            fma(0x1.6c11f69e46d94p+4, d4, 0x1.ed9dec27037ccp+1*d3),
+            0x1.ed9dec27037ccp+1*d4
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(12, 1, d_wf, &routh_wf);
+        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = cse4;
         const double cse5 = p_c_off*p_k_t;
@@ -220,6 +359,52 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_3 = u0_3_3;
         result_3[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
+        /* body_acceleration_wk: numerators u<input>_4_<j> of each physical input */
+        const double u0_4_1 = cse4;
+        const double u0_4_2 = cse5;
+        /* road -> body_acceleration_wk: numerator e4_j (coefficient of s^j) */
+        const double e4_1 = u0_4_1;
+        const double e4_2 = u0_4_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator4[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e4_1,
+            fma(0x1.5c21855bb185ap+35, e4_1, 0x1.f6eaacef2d404p+38*e4_2),
+            fma(0x1.5ec95b99c4c50p+31, e4_1, 0x1.5c21855bb185ap+35*e4_2),
+            fma(0x1.d91e44ae28210p+24, e4_1, 0x1.5ec95b99c4c50p+31*e4_2),
+            0x1.d91e44ae28210p+24*e4_2,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_4[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(12, 1, &routh_wk, numerator4));
+        /* body_acceleration_wf: numerators u<input>_5_<j> of each physical input */
+        const double u0_5_1 = cse4;
+        const double u0_5_2 = cse5;
+        /* road -> body_acceleration_wf: numerator e5_j (coefficient of s^j) */
+        const double e5_1 = u0_5_1;
+        const double e5_2 = u0_5_2;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator5[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e5_1,
+            fma(0x1.2fa5e570aada9p+4, e5_1, 0x1.7d934b825f957p+2*e5_2),
+            fma(0x1.354b18b6b52b4p+5, e5_1, 0x1.2fa5e570aada9p+4*e5_2),
+            0x1.354b18b6b52b4p+5*e5_2,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_5[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(12, 1, &routh_wf, numerator5));
     }
 }
 
@@ -232,8 +417,8 @@ static void quarter_car_2dof_mean_square_block(int64_t count, const double *cons
         quarter_car_2dof_mean_square_plain(count, args, admissible, results);
 }
 
-/* a_1..a_4 of every pair (paper Eq. 7), then b_1..b_4: monic, so A / d0^2
- * and d / d0.  NaN outside the model. */
+/* a_1..a_4 of every unweighted pair (paper Eq. 7), then b_1..b_4: monic, so
+ * A / d0^2 and d / d0.  NaN outside the model. */
 static void quarter_car_2dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
@@ -399,7 +584,7 @@ static void quarter_car_2dof_coefficients_block(int64_t count, const double *con
 #define HC_LOOP_NAME quarter_car_2dof_mean_square
 #define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_block
 #define HC_N_ARGS 7
-#define HC_N_RESULTS 4
+#define HC_N_RESULTS 6
 #define HC_ARG_DOMAINS quarter_car_2dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI

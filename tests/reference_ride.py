@@ -111,15 +111,18 @@ MODELS = {
 }
 
 
-def lyapunov(A, B) -> mpmath.matrix:
-    """P with A P + P A^T + B B^T = 0, from its n(n+1)/2 unknowns P_ij, i <= j."""
+def lyapunov(A, B, rhs=None) -> mpmath.matrix:
+    """P with A P + P A^T + Q = 0, from its n(n+1)/2 unknowns P_ij, i <= j.
+
+    ``Q = B B^T`` for a column ``B``, or the symmetric ``rhs`` where given.
+    """
     n = A.rows
     index = {}
     for i in range(n):
         for j in range(i, n):
             index[(i, j)] = len(index)
     K = mpmath.zeros(len(index), len(index))
-    rhs = mpmath.matrix(len(index), 1)
+    constant = mpmath.matrix(len(index), 1)
     for (i, j), row in index.items():
         for k in range(n):
             # (A P)_ij = sum_k A_ik P_kj ; (P A^T)_ij = sum_k P_ik A_jk
@@ -127,8 +130,8 @@ def lyapunov(A, B) -> mpmath.matrix:
                 K[row, index[(min(k, j), max(k, j))]] += A[i, k]
             if A[j, k]:
                 K[row, index[(min(i, k), max(i, k))]] += A[j, k]
-        rhs[row] = -mpmath.mpf(B[i]) * B[j]
-    solution = mpmath.lu_solve(K, rhs)
+        constant[row] = -(mpmath.mpf(B[i]) * B[j] if rhs is None else rhs[i, j])
+    solution = mpmath.lu_solve(K, constant)
     P = mpmath.matrix(n, n)
     for (i, j), row in index.items():
         P[i, j] = P[j, i] = solution[row]

@@ -15,6 +15,16 @@ from derive.declaration import (
     PhysicalInput,
     State,
 )
+from derive.weightings import weighted
+
+# The body's accelerations, declared once for every half car: as outputs of
+# their own where the model gives them a finite mean square, and weighted.
+HEAVE_ACCELERATION = Output(
+    "heave_acceleration", "dot(x1)", r"\dot{x}_1", "m/s^2", "sprung mass vertical acceleration"
+)
+PITCH_ACCELERATION = Output(
+    "pitch_acceleration", "dot(x2)", r"\dot{x}_2", "rad/s^2", "pitch angular acceleration"
+)
 
 # The paper's frequency-response damping cases (Section 2): passive c_s and
 # semi-active c_on = 2.2 c_s, c_off = 0.2 c_s, the same front and rear.
@@ -117,6 +127,11 @@ MODEL = Model(
         Output("pitch_velocity", "x2", "x_2", "rad/s", "pitch angular velocity"),
         Output("front_deflection", "x3", "x_3", "m", "front suspension deflection"),
         Output("rear_deflection", "x4", "x_4", "m", "rear suspension deflection"),
+        # The raw accelerations feed v_in through the dampers (paper Eq. 1-2),
+        # so only their ISO 2631-1 weighted versions have a finite mean square.
+        weighted(HEAVE_ACCELERATION, "Wk"),
+        weighted(HEAVE_ACCELERATION, "Wf"),
+        weighted(PITCH_ACCELERATION, "We"),
     ),
     definitions={
         # Suspension forces on the body, positive down (docs/model.md; paper Eq. 1-2):

@@ -9,7 +9,9 @@ tyre.  Damper law as in ``MODEL.md`` (linear skyhook; passive is
 """
 
 from derive.declaration import Damper, Model, Output, Parameter, PhysicalInput, State
+from derive.models.half_car_2dof import HEAVE_ACCELERATION, PITCH_ACCELERATION
 from derive.models.half_car_2dof import MODEL as _HALF_CAR
+from derive.weightings import weighted
 
 _BODY = {p.name: p for p in _HALF_CAR.parameters}
 
@@ -44,20 +46,15 @@ MODEL = Model(
     outputs=(
         Output("heave_velocity", "x1", "x_1", "m/s", "sprung mass vertical velocity"),
         Output("pitch_velocity", "x2", "x_2", "rad/s", "pitch angular velocity"),
-        Output(
-            "heave_acceleration",
-            "dot(x1)",
-            r"\dot{x}_1",
-            "m/s^2",
-            "sprung mass vertical acceleration",
-        ),
-        Output(
-            "pitch_acceleration", "dot(x2)", r"\dot{x}_2", "rad/s^2", "pitch angular acceleration"
-        ),
+        HEAVE_ACCELERATION,
+        PITCH_ACCELERATION,
         Output("front_deflection", "x3", "x_3", "m", "front suspension deflection"),
         Output("rear_deflection", "x4", "x_4", "m", "rear suspension deflection"),
         Output("front_tyre_load", "k_t1*x7", "F_{t1}", "N", "front dynamic tyre force"),
         Output("rear_tyre_load", "k_t2*x8", "F_{t2}", "N", "rear dynamic tyre force"),
+        weighted(HEAVE_ACCELERATION, "Wk"),
+        weighted(HEAVE_ACCELERATION, "Wf"),
+        weighted(PITCH_ACCELERATION, "We"),
     ),
     definitions={
         # Suspension forces on the body, positive down (MODELS-RIDE.md).

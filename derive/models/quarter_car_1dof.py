@@ -17,7 +17,9 @@ from derive.declaration import (
     PhysicalInput,
     State,
 )
+from derive.models.half_car_2dof import HEAVE_ACCELERATION
 from derive.models.half_car_2dof import MODEL as _HALF_CAR
+from derive.weightings import weighted
 
 # The half car's damping cases, front values, for a single corner (the
 # quarter cars' c_on, c_off).
@@ -57,6 +59,9 @@ MODEL = Model(
     outputs=(
         Output("heave_velocity", "x1", "x_1", "m/s", "sprung mass vertical velocity"),
         Output("deflection", "x2", "x_2", "m", "suspension deflection"),
+        # Fed through by the damper, as on the half car: weighted only.
+        weighted(HEAVE_ACCELERATION, "Wk"),
+        weighted(HEAVE_ACCELERATION, "Wf"),
     ),
     definitions={"F": "k_s*x2 + c_on*x1 - c_off*v_in"},
     equations=(

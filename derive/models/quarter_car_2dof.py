@@ -19,6 +19,11 @@ from derive.declaration import (
     State,
 )
 from derive.models.quarter_car_1dof import CORNER_CASES
+from derive.weightings import weighted
+
+BODY_ACCELERATION = Output(
+    "body_acceleration", "dot(x1)", r"\dot{x}_1", "m/s^2", "sprung mass vertical acceleration"
+)
 
 MODEL = Model(
     name="quarter_car_2dof",
@@ -54,15 +59,11 @@ MODEL = Model(
     input_types=(InputType("road", "the road's vertical velocity under the tyre", {"v_in": 1}),),
     outputs=(
         Output("body_velocity", "x1", "x_1", "m/s", "sprung mass vertical velocity"),
-        Output(
-            "body_acceleration",
-            "dot(x1)",
-            r"\dot{x}_1",
-            "m/s^2",
-            "sprung mass vertical acceleration",
-        ),
+        BODY_ACCELERATION,
         Output("suspension_deflection", "x2", "x_2", "m", "suspension deflection"),
         Output("tyre_load", "k_t*x4", "F_t", "N", "dynamic tyre force"),
+        weighted(BODY_ACCELERATION, "Wk"),
+        weighted(BODY_ACCELERATION, "Wf"),
     ),
     definitions={
         # Suspension force on the body, positive down (MODELS-RIDE.md).
