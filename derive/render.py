@@ -10,10 +10,11 @@ from __future__ import annotations
 import hashlib
 import inspect
 import json
-from dataclasses import fields
+from dataclasses import asdict, fields
 from pathlib import Path
 
 import jinja2
+import sympy as sp
 
 from derive import declaration
 from derive.derivation import DerivedModel
@@ -23,6 +24,7 @@ from derive.magnitude import magnitude_range
 from derive.prose import markdown_prose, tex_code, tex_prose
 from derive.simulation_context import simulation_context, simulation_manifest
 from derive.step_cache import cached
+from derive.weightings import WEIGHTINGS
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
 CSRC = Path(__file__).resolve().parent.parent / "csrc"
@@ -110,6 +112,20 @@ def declaration_schema() -> dict:
     }
 
 
+def weightings_manifest() -> dict:
+    """The ISO 2631-1 table and each weighting's polynomials (ascending in ``s``), for the runtime."""
+    entries = {}
+    for w in WEIGHTINGS.values():
+        numerator, denominator = w.polynomials()
+        entries[w.name] = {
+            "use": w.use,
+            "table": {k: v for k, v in asdict(w).items() if k not in ("name", "use")},
+            "numerator": [float(sp.N(c, 30)) for c in numerator],
+            "denominator": [float(sp.N(c, 30)) for c in denominator],
+        }
+    return entries
+
+
 def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict[str, str]:
     """Every file of ``generated/`` by its name there, rendered from ``derived``."""
     env = environment(templates)
@@ -147,7 +163,10 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     for path in sorted(CSRC.glob("*.[chi]*")):
         sources[f"csrc/{path.name}"] = _sha256(path.read_text())
     manifest = env.get_template("manifest.json.j2").render(
-        models=manifest_models(derived), schema=declaration_schema(), sources=sources
+        models=manifest_models(derived),
+        schema=declaration_schema(),
+        weightings=weightings_manifest(),
+        sources=sources,
     )
     files["manifest.json"] = manifest
     files["manifest.c"] = env.get_template("manifest.c.j2").render(

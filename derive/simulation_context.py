@@ -148,12 +148,21 @@ def _entries(matrix: sp.Matrix) -> list[sp.Expr]:
     return [matrix[i, j] for i in range(matrix.rows) for j in range(matrix.cols)]
 
 
+def simulated_outputs(derived: DerivedModel) -> list[str]:
+    """The outputs the simulator computes, rows ``y = C x``: the raw ones.
+
+    A weighted output (ISO 2631-1) is the raw response through a filter with
+    states of its own, which the simulator does not carry.
+    """
+    return [y.name for y in derived.model.outputs if y.weighting is None]
+
+
 def simulation_context(derived: DerivedModel) -> dict:
     """Template context of ``<model>_state_space.c``: C statements filling each array."""
     model, ss = derived.model, derived.state_space
     rows = damper_rows(derived)
     B = sp.Matrix.hstack(*ss.B_physical.values())
-    C = sp.Matrix.vstack(*ss.C.values())
+    C = sp.Matrix.vstack(*(ss.C[name] for name in simulated_outputs(derived)))
     arrays: list[tuple[str, list[sp.Expr]]] = [
         ("A", _entries(ss.A)),
         ("B", _entries(B)),
@@ -200,7 +209,8 @@ def simulation_manifest(derived: DerivedModel) -> dict:
     return {
         "state_space": f"{model.name}_state_space",
         "n_inputs": len(model.inputs),
-        "n_outputs": len(model.outputs),
+        "n_outputs": len(simulated_outputs(derived)),
+        "outputs": simulated_outputs(derived),
         "dampers": [
             {
                 "name": r.damper.name,

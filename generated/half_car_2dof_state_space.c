@@ -6,7 +6,7 @@
  *
  * Half-car 2-DOF model, linearised semi-active suspension
  * dx/dt = A x + B u, y = C x; A is 4 x 4, B is 4 x 2 (one column
- * per physical input), C is 7 x 4 (one row per output), all row major.
+ * per physical input), C is 4 x 4 (one row per output), all row major.
  * Per damper (paper Eq. 5), rows over the states: corner (v_1 = corner x),
  * deflection, relative (v_12 = relative x + relative_input u, the
  * deflection's rate), and relative_input over the physical inputs.
@@ -28,67 +28,47 @@ void half_car_2dof_state_space(const double *params, double *A, double *B, doubl
     const double p_c_off2 = params[9]; /* c_off2 */
     for (int k = 0; k < 16; k++) A[k] = 0.0;
     for (int k = 0; k < 8; k++) B[k] = 0.0;
-    for (int k = 0; k < 28; k++) C[k] = 0.0;
+    for (int k = 0; k < 16; k++) C[k] = 0.0;
     for (int k = 0; k < 8; k++) corner[k] = 0.0;
     for (int k = 0; k < 8; k++) deflection[k] = 0.0;
     for (int k = 0; k < 8; k++) relative[k] = 0.0;
     for (int k = 0; k < 4; k++) relative_input[k] = 0.0;
     const double t0 = 1.0/p_m_s;
-    const double t1 = t0*(-p_c_on1 - p_c_on2);
-    const double t2 = p_c_on1*p_l_f - p_c_on2*p_l_r;
-    const double t3 = t0*t2;
-    const double t4 = -p_k_s1*t0;
-    const double t5 = -p_k_s2*t0;
-    const double t6 = 1.0/p_I_yy;
-    const double t7 = t2*t6;
-    const double t8 = t6*(-p_c_on1*(p_l_f*p_l_f) - p_c_on2*(p_l_r*p_l_r));
-    const double t9 = p_l_f*t6;
-    const double t10 = p_k_s1*t9;
-    const double t11 = p_l_r*t6;
-    const double t12 = -p_k_s2*t11;
-    const double t13 = -p_l_f;
-    A[0] = t1;
-    A[1] = t3;
-    A[2] = t4;
-    A[3] = t5;
-    A[4] = t7;
-    A[5] = t8;
-    A[6] = t10;
-    A[7] = t12;
+    const double t1 = p_c_on1*p_l_f - p_c_on2*p_l_r;
+    const double t2 = 1.0/p_I_yy;
+    const double t3 = p_l_f*t2;
+    const double t4 = p_l_r*t2;
+    const double t5 = -p_l_f;
+    A[0] = t0*(-p_c_on1 - p_c_on2);
+    A[1] = t0*t1;
+    A[2] = -p_k_s1*t0;
+    A[3] = -p_k_s2*t0;
+    A[4] = t1*t2;
+    A[5] = t2*(-p_c_on1*(p_l_f*p_l_f) - p_c_on2*(p_l_r*p_l_r));
+    A[6] = p_k_s1*t3;
+    A[7] = -p_k_s2*t4;
     A[8] = 1;
-    A[9] = t13;
+    A[9] = t5;
     A[12] = 1;
     A[13] = p_l_r;
     B[0] = p_c_off1*t0;
     B[1] = p_c_off2*t0;
-    B[2] = -p_c_off1*t9;
-    B[3] = p_c_off2*t11;
+    B[2] = -p_c_off1*t3;
+    B[3] = p_c_off2*t4;
     B[4] = -1;
     B[7] = -1;
     C[0] = 1;
     C[5] = 1;
     C[10] = 1;
     C[15] = 1;
-    C[16] = t1;
-    C[17] = t3;
-    C[18] = t4;
-    C[19] = t5;
-    C[20] = t1;
-    C[21] = t3;
-    C[22] = t4;
-    C[23] = t5;
-    C[24] = t7;
-    C[25] = t8;
-    C[26] = t10;
-    C[27] = t12;
     corner[0] = 1;
-    corner[1] = t13;
+    corner[1] = t5;
     corner[4] = 1;
     corner[5] = p_l_r;
     deflection[2] = 1;
     deflection[7] = 1;
     relative[0] = 1;
-    relative[1] = t13;
+    relative[1] = t5;
     relative[4] = 1;
     relative[5] = p_l_r;
     relative_input[0] = -1;

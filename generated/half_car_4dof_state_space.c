@@ -6,7 +6,7 @@
  *
  * Half-car 4-DOF model on tyres, linearised semi-active suspension
  * dx/dt = A x + B u, y = C x; A is 8 x 8, B is 8 x 2 (one column
- * per physical input), C is 11 x 8 (one row per output), all row major.
+ * per physical input), C is 8 x 8 (one row per output), all row major.
  * Per damper (paper Eq. 5), rows over the states: corner (v_1 = corner x),
  * deflection, relative (v_12 = relative x + relative_input u, the
  * deflection's rate), and relative_input over the physical inputs.
@@ -32,7 +32,7 @@ void half_car_4dof_state_space(const double *params, double *A, double *B, doubl
     const double p_c_off2 = params[13]; /* c_off2 */
     for (int k = 0; k < 64; k++) A[k] = 0.0;
     for (int k = 0; k < 16; k++) B[k] = 0.0;
-    for (int k = 0; k < 88; k++) C[k] = 0.0;
+    for (int k = 0; k < 64; k++) C[k] = 0.0;
     for (int k = 0; k < 16; k++) corner[k] = 0.0;
     for (int k = 0; k < 16; k++) deflection[k] = 0.0;
     for (int k = 0; k < 16; k++) relative[k] = 0.0;
@@ -109,24 +109,6 @@ void half_car_4dof_state_space(const double *params, double *A, double *B, doubl
     C[43] = 1;
     C[54] = p_k_t1;
     C[63] = p_k_t2;
-    C[64] = t1;
-    C[65] = t5;
-    C[66] = t6;
-    C[67] = t7;
-    C[68] = t8;
-    C[69] = t9;
-    C[72] = t1;
-    C[73] = t5;
-    C[74] = t6;
-    C[75] = t7;
-    C[76] = t8;
-    C[77] = t9;
-    C[80] = t11;
-    C[81] = t12;
-    C[82] = t14;
-    C[83] = t16;
-    C[84] = t17;
-    C[85] = t18;
     corner[0] = 1;
     corner[1] = t19;
     corner[8] = 1;

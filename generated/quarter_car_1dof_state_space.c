@@ -6,7 +6,7 @@
  *
  * Quarter-car 1-DOF model, linearised semi-active suspension
  * dx/dt = A x + B u, y = C x; A is 2 x 2, B is 2 x 1 (one column
- * per physical input), C is 4 x 2 (one row per output), all row major.
+ * per physical input), C is 2 x 2 (one row per output), all row major.
  * Per damper (paper Eq. 5), rows over the states: corner (v_1 = corner x),
  * deflection, relative (v_12 = relative x + relative_input u, the
  * deflection's rate), and relative_input over the physical inputs.
@@ -22,25 +22,19 @@ void quarter_car_1dof_state_space(const double *params, double *A, double *B, do
     const double p_c_off = params[3]; /* c_off */
     for (int k = 0; k < 4; k++) A[k] = 0.0;
     for (int k = 0; k < 2; k++) B[k] = 0.0;
-    for (int k = 0; k < 8; k++) C[k] = 0.0;
+    for (int k = 0; k < 4; k++) C[k] = 0.0;
     for (int k = 0; k < 2; k++) corner[k] = 0.0;
     for (int k = 0; k < 2; k++) deflection[k] = 0.0;
     for (int k = 0; k < 2; k++) relative[k] = 0.0;
     for (int k = 0; k < 1; k++) relative_input[k] = 0.0;
     const double t0 = 1.0/p_m_s;
-    const double t1 = -p_c_on*t0;
-    const double t2 = -p_k_s*t0;
-    A[0] = t1;
-    A[1] = t2;
+    A[0] = -p_c_on*t0;
+    A[1] = -p_k_s*t0;
     A[2] = 1;
     B[0] = p_c_off*t0;
     B[1] = -1;
     C[0] = 1;
     C[3] = 1;
-    C[4] = t1;
-    C[5] = t2;
-    C[6] = t1;
-    C[7] = t2;
     corner[0] = 1;
     deflection[1] = 1;
     relative[0] = 1;

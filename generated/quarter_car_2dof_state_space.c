@@ -6,7 +6,7 @@
  *
  * Quarter-car 2-DOF model on a tyre, linearised semi-active suspension
  * dx/dt = A x + B u, y = C x; A is 4 x 4, B is 4 x 1 (one column
- * per physical input), C is 6 x 4 (one row per output), all row major.
+ * per physical input), C is 4 x 4 (one row per output), all row major.
  * Per damper (paper Eq. 5), rows over the states: corner (v_1 = corner x),
  * deflection, relative (v_12 = relative x + relative_input u, the
  * deflection's rate), and relative_input over the physical inputs.
@@ -24,7 +24,7 @@ void quarter_car_2dof_state_space(const double *params, double *A, double *B, do
     const double p_c_off = params[5]; /* c_off */
     for (int k = 0; k < 16; k++) A[k] = 0.0;
     for (int k = 0; k < 4; k++) B[k] = 0.0;
-    for (int k = 0; k < 24; k++) C[k] = 0.0;
+    for (int k = 0; k < 16; k++) C[k] = 0.0;
     for (int k = 0; k < 4; k++) corner[k] = 0.0;
     for (int k = 0; k < 4; k++) deflection[k] = 0.0;
     for (int k = 0; k < 4; k++) relative[k] = 0.0;
@@ -51,12 +51,6 @@ void quarter_car_2dof_state_space(const double *params, double *A, double *B, do
     C[6] = t3;
     C[9] = 1;
     C[15] = p_k_t;
-    C[16] = t1;
-    C[17] = t2;
-    C[18] = t3;
-    C[20] = t1;
-    C[21] = t2;
-    C[22] = t3;
     corner[0] = 1;
     deflection[1] = 1;
     relative[0] = 1;

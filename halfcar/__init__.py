@@ -12,7 +12,7 @@ neither SymPy nor Jinja2.
 np.float64(...)
 """
 
-from halfcar import frequency_response, road
+from halfcar import comfort, frequency_response, road
 from halfcar.catalogue import Model, Parameter, model, models
 from halfcar.evaluate import coefficients, mean_square, rms
 from halfcar.parameterisation import paper_parameters
@@ -47,6 +47,7 @@ __all__ = [
     "Parameter",
     "axis",
     "coefficients",
+    "comfort",
     "frequency_response",
     "mean_square",
     "model",

@@ -165,7 +165,8 @@ def coefficients(
     model
         Model name.
     input, output
-        One input type name and one output name.
+        One input type name and one output name, unweighted (an ISO 2631-1
+        weighted output has the weighting's poles too: ValueError).
     errors : {"warn", "raise", "ignore"}
         As for :func:`mean_square`, about NaN coefficients.
     **params
@@ -185,6 +186,14 @@ def coefficients(
         raise TypeError("coefficients() takes one input name and one output name")
     (i,), _ = select("input", m.input_names, input, m.name)
     (j,), _ = select("output", m.output_names, output, m.name)
+    weighted = m.outputs[j].weighting
+    if weighted is not None:
+        raise ValueError(
+            f"{m.output_names[j]} of model {m.name!r} is ISO 2631-1 {weighted}-weighted: its "
+            f"|H|^2 is over D(s) times the weighting's denominator, not D(s) alone, so it has "
+            f"no a, b of order {m.order}; its mean square comes from halfcar.mean_square, and "
+            f"|W(j 2 pi f)| from halfcar.comfort.weighting({weighted!r}).magnitude"
+        )
     named = resolve_parameters(m, params)
     shape = broadcast_shape(named)
     arrays = [a for _, a in named] + [np.float64(1.0)]

@@ -115,6 +115,16 @@ def _entry(m: Model) -> dict:
     return MANIFEST["models"][m.name]
 
 
+def simulated_outputs(m: Model) -> list[str]:
+    """The outputs the simulation gives: every unweighted one (``C`` rows of the states).
+
+    ISO 2631-1 weighted outputs are not simulated: their filters have states
+    the simulator does not carry; their exact mean squares come from
+    :func:`halfcar.mean_square`.
+    """
+    return list(_entry(m)["simulation"]["outputs"])
+
+
 def state_space(m: Model, values: np.ndarray) -> dict[str, np.ndarray]:
     """The model's matrices at one parameter point (``values`` in argument order).
 
@@ -507,7 +517,7 @@ def simulate(
         _count("threads", threads)
     if seed >= 1 << 64:
         raise ValueError(f"seed must be below 2^64, got {seed}")
-    n_out = len(s.model.outputs)
+    n_out = len(simulated_outputs(s.model))
     if histories and realisations * s.steps * n_out * 8 > MAX_HISTORY_BYTES:
         raise ValueError(
             f"histories of {realisations} x {s.steps} steps x {n_out} outputs need "
@@ -541,8 +551,9 @@ def summary(mean_square: np.ndarray) -> dict[str, np.ndarray]:
 def dataset(s: Setup, seed: int, result: Realisations, xr):
     """The labelled result of :func:`simulate`."""
     m = s.model
-    outputs = list(m.output_names)
-    units = [y.unit for y in m.outputs]
+    outputs = simulated_outputs(m)
+    unit_of = {y.name: y.unit for y in m.outputs}
+    units = [unit_of[name] for name in outputs]
     variables = {}
     for name, values in summary(result.mean_square).items():
         unit = output_units(units, square=name.startswith("mean_square"))

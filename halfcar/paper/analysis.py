@@ -104,7 +104,9 @@ def frequency_responses(output: str, omega: np.ndarray) -> dict[tuple[str, str, 
 def resonance_responses(modes: Modes) -> dict[str, dict[tuple[str, str, str], np.ndarray]]:
     """``|H|`` of every output at the undamped natural frequencies, keyed as above."""
     omega = np.asarray(modes.undamped_rad_s, dtype=np.float64)
-    return {y: frequency_responses(y, omega) for y in model(MODEL).output_names}
+    # The seed's outputs: a weighted one's |H| is not over D(s) alone.
+    raw = [y.name for y in model(MODEL).outputs if y.weighting is None]
+    return {y: frequency_responses(y, omega) for y in raw}
 
 
 def paper_rms(

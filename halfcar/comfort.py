@@ -1,0 +1,122 @@
+"""ISO 2631-1 ride comfort: the frequency weightings and the comfort reactions.
+
+The weighted outputs of every model (``heave_acceleration_wk``,
+``pitch_acceleration_we``, ...) give the frequency-weighted RMS acceleration
+``a_w`` of ISO 2631-1 exactly, through :func:`halfcar.rms`.  This module
+reads the weightings the kernels were built with from their manifest (the
+one table is ``derive/weightings.py``) and turns an overall ``a_w`` into the
+standard's words for it (Annex C).
+
+>>> from halfcar.comfort import reaction
+>>> reaction(0.2)
+'not uncomfortable'
+>>> reaction(0.55)
+'a little uncomfortable to fairly uncomfortable'
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from halfcar.compiled import MANIFEST
+
+#: ISO 2631-1 Annex C: the likely reaction to an overall weighted RMS
+#: acceleration ``a_w`` [m/s^2] of public transport.  The bands overlap in
+#: the standard: ``(lowest, highest, words)``, the ends open at 0 and inf.
+BANDS: tuple[tuple[float, float, str], ...] = (
+    (0.0, 0.315, "not uncomfortable"),
+    (0.315, 0.63, "a little uncomfortable"),
+    (0.5, 1.0, "fairly uncomfortable"),
+    (0.8, 1.6, "uncomfortable"),
+    (1.25, 2.5, "very uncomfortable"),
+    (2.0, math.inf, "extremely uncomfortable"),
+)
+
+
+def reaction(a_w: float) -> str:
+    """The ISO 2631-1 comfort reaction (Annex C) to a weighted RMS acceleration.
+
+    Parameters
+    ----------
+    a_w : float
+        Overall frequency-weighted RMS acceleration [m/s^2]: the RMS of a
+        ``*_wk`` output for vertical vibration.  +inf (an unstable car) is
+        "extremely uncomfortable".
+
+    Returns
+    -------
+    str
+        The band's words; where the standard's bands overlap, the lowest and
+        highest band the value lies in, joined by "to" (0.55 m/s^2 is "a
+        little uncomfortable to fairly uncomfortable").
+
+    Raises
+    ------
+    ValueError
+        Where ``a_w`` is NaN or negative: no band holds it.
+    """
+    value = float(a_w)
+    if math.isnan(value) or value < 0:
+        raise ValueError(f"a_w must be a non-negative number of m/s^2, got {a_w!r}")
+    words = [name for low, high, name in BANDS if _inside(value, low, high)]
+    return words[0] if len(words) == 1 else f"{words[0]} to {words[-1]}"
+
+
+def _inside(value: float, low: float, high: float) -> bool:
+    """Closed at the top, open at the bottom, except the first band, which holds 0."""
+    return (low < value or low == 0.0) and value <= high
+
+
+@dataclass(frozen=True)
+class Weighting:
+    """One ISO 2631-1 frequency weighting, as the kernels apply it.
+
+    Attributes
+    ----------
+    name
+        ``Wk``, ``Wd``, ``We`` or ``Wf``.
+    use
+        What the standard applies it to.
+    table
+        Its corner frequencies [Hz] and quality factors (``f1``..``Q6``;
+        ``None`` where the standard gives none, ``f3`` of Wf infinite).
+    numerator, denominator
+        Coefficients of ``s^0, s^1, ...`` of ``W(s)`` [s in rad/s], the
+        denominator monic.
+    """
+
+    name: str
+    use: str
+    table: dict
+    numerator: tuple[float, ...]
+    denominator: tuple[float, ...]
+
+    def magnitude(self, frequency: np.typing.ArrayLike) -> np.ndarray:
+        """``|W(j 2 pi f)|`` (dimensionless) at ``frequency`` [Hz], elementwise."""
+        s = 2j * np.pi * np.asarray(frequency, dtype=np.float64)
+        num = np.polynomial.polynomial.polyval(s, self.numerator)
+        den = np.polynomial.polynomial.polyval(s, self.denominator)
+        return np.abs(num / den)
+
+
+WEIGHTINGS: dict[str, Weighting] = {
+    name: Weighting(
+        name=name,
+        use=entry["use"],
+        table=dict(entry["table"]),
+        numerator=tuple(entry["numerator"]),
+        denominator=tuple(entry["denominator"]),
+    )
+    for name, entry in MANIFEST["weightings"].items()
+}
+
+
+def weighting(name: str) -> Weighting:
+    """The weighting called ``name`` (``Wk``, ``Wd``, ``We``, ``Wf``)."""
+    try:
+        return WEIGHTINGS[name]
+    except KeyError:
+        raise ValueError(f"unknown ISO 2631-1 weighting {name!r}; known: {', '.join(WEIGHTINGS)}") from None
