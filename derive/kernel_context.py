@@ -306,7 +306,10 @@ def model_context(derived: DerivedModel) -> dict:
         # Only the q_ij some pair's numerator uses (an e_j identically zero in
         # every pair leaves its q unused, which the compiler would warn of).
         used = " ".join(
-            p["weighted_sum"]["plain"] for out in outputs for p in out["pairs"] if "weighted_sum" in p
+            p["weighted_sum"]["plain"]
+            for out in outputs
+            for p in out["pairs"]
+            if "weighted_sum" in p
         )
         context["quadratic"] = [
             q for q in quadratic_coefficients(n) if re.search(rf"\b{q['name']}\b", used)

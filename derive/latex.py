@@ -323,28 +323,32 @@ def document(derived: DerivedModel) -> Document:
                     )
                 )
     outputs = []
-    for out in model.outputs:
-        row = ss.C[out.name]
-        value = sum(
-            row[0, j] * ss_state
-            for j, ss_state in enumerate(sp.Symbol(s.name, real=True) for s in model.states)
-        )
+    for label, out in _responses(model).items():
+        states = [sp.Symbol(s.name, real=True) for s in model.states]
+        physical = [sp.Symbol(u.name, real=True) for u in model.inputs]
+        value = sum(ss.C[out.name][0, j] * x for j, x in enumerate(states))
+        value += sum(ss.D[out.name][0, k] * u for k, u in enumerate(physical))
         outputs.append(
-            Equation(
-                f"y_{{\\text{{{out.name.replace('_', ' ')}}}}}",
-                break_lines(value, names),
-                value,
-            )
+            Equation(f"y_{{\\text{{{label.replace('_', ' ')}}}}}", break_lines(value, names), value)
         )
+    fed = any(ss.D[y.name] != sp.zeros(1, len(model.inputs)) for y in model.outputs)
     doc.sections.append(
         Section(
             "Inputs and outputs",
             "$B$ for each input type ("
             + "; ".join(f"{t.name}: {prose(t.description)}" for t in model.input_types)
-            + "), and each output $y = C x$.",
+            + "), and each output $y = C x$"
+            + (
+                " (plus $D v_{\\mathrm{in}}$ where the input feeds through, which only a "
+                "weighting below makes finite)."
+                if fed
+                else "."
+            ),
             tuple(inputs + outputs),
         )
     )
+    if derived.weightings:
+        doc.sections.append(_weightings_section(derived, prose))
 
     denominator = [
         Equation(f"b_{{{k + 1}}}", break_lines(_display(b), names), b)
@@ -361,19 +365,31 @@ def document(derived: DerivedModel) -> Document:
         )
     )
     numerator = _polynomial([f"c_{{{j}}} {_power('s', j)}" for j in range(n)])
+    raw_numerator = _polynomial([f"c_{{{j}}} {_power('s', j)}" for j in range(n + 1)])
+    responses = {out.name: label for label, out in _responses(model).items()}
     for t, y in derived.pairs:
+        w = derived.weighting(y)
+        if w is not None and responses.get(y) is None:
+            continue  # the same raw response as another weighted output, shown there
         coefficients = [
             Equation(f"c_{{{j}}}", break_lines(_display(c), names), c)
             for j, c in enumerate(derived.transfer.c[(t, y)])
         ]
-        doc.sections.append(
-            Section(
-                f"Numerator: {t} input, {y.replace('_', ' ')}",
+        if w is None:
+            title = f"Numerator: {t} input, {y.replace('_', ' ')}"
+            text = (
                 f"$N(s) = {numerator}$ of {y.replace('_', ' ')} per input velocity "
-                "$v_{\\mathrm{in}}$, over $D(s)$.",
-                tuple(coefficients),
+                "$v_{\\mathrm{in}}$, over $D(s)$."
             )
-        )
+        else:
+            label = responses[y].replace("_", " ")
+            title = f"Numerator: {t} input, {label} (weighted)"
+            text = (
+                f"$N(s) + D \\det(sI - A) = {raw_numerator}$ of the raw {label} per input "
+                "velocity $v_{\\mathrm{in}}$, over $D(s)$; its weighted outputs are the "
+                "weighting's $W(s)$ times this."
+            )
+        doc.sections.append(Section(title, text, tuple(coefficients)))
 
     c = spectral.c_symbols(n)
     a_eqs = [
@@ -395,8 +411,82 @@ def document(derived: DerivedModel) -> Document:
             tuple(a_eqs),
         )
     )
-    doc.sections.append(_mean_square_section(n))
+    doc.sections.append(_mean_square_section(n, weighted=bool(derived.weightings)))
     return doc
+
+
+def _responses(model) -> dict:
+    """The distinct responses the outputs are made of, by label: a raw output's own name,
+    a weighted output's name without its weighting (``heave_acceleration``), first one kept."""
+    responses = {}
+    for out in model.outputs:
+        label = out.name if out.weighting is None else out.name.rsplit("_", 1)[0]
+        responses.setdefault(label, out)
+    return responses
+
+
+_FACTOR_TEXT = {
+    "Hh": "band limit, high pass",
+    "Hl": "band limit, low pass",
+    "Ht": "acceleration-velocity transition",
+    "Hs": "upward step",
+}
+
+
+def _factor_equations() -> tuple[Equation, ...]:
+    """The four factor shapes of ISO 2631-1 Annex A, in generic symbols."""
+    s = sp.Symbol("s")
+    w = {k: sp.Symbol(f"omega_{k}") for k in range(1, 7)}
+    q = {k: sp.Symbol(f"Q_{k}") for k in (4, 5, 6)}
+    shapes = {
+        "h": s**2 / (s**2 + sp.sqrt(2) * w[1] * s + w[1] ** 2),
+        "l": w[2] ** 2 / (s**2 + sp.sqrt(2) * w[2] * s + w[2] ** 2),
+        "t": (1 + s / w[3]) / (1 + s / (q[4] * w[4]) + s**2 / w[4] ** 2),
+        "s": (s**2 + s * w[5] / q[5] + w[5] ** 2) / (s**2 + s * w[6] / q[6] + w[6] ** 2),
+    }
+    return tuple(Equation(f"H_{{{k}}}(s)", (sp.latex(expr),), expr) for k, expr in shapes.items())
+
+
+def _weightings_section(derived: DerivedModel, prose) -> Section:
+    """Which outputs are weighted and by what; the weightings' factors and numbers."""
+    model = derived.model
+    uses = "; ".join(
+        f"`{y.name}`: {y.name.rsplit('_', 1)[0].replace('_', ' ')} by "
+        f"${y.weighting[0]}_{{{y.weighting[1:]}}}$"
+        for y in model.outputs
+        if y.weighting
+    )
+    rows = []
+    for w in derived.weightings:
+        values = [
+            f"$f_{{{key[1]}}}$ = {getattr(w, key)} Hz"
+            if key.startswith("f")
+            else f"$Q_{{{key[1]}}}$ = {getattr(w, key)}"
+            for key in ("f1", "f2", "f3", "f4", "Q4", "f5", "Q5", "f6", "Q6")
+            if getattr(w, key) is not None
+        ]
+        step = "" if w.f5 is not None else ", no upward step"
+        transition = ", $f_{3}$ infinite (numerator 1 in $H_{t}$)" if w.f3 is None else ""
+        rows.append(
+            f"${w.name[0]}_{{{w.name[1:]}}}$ ({prose(w.use)}): "
+            + ", ".join(values)
+            + transition
+            + step
+            + f"; order {w.order}"
+        )
+    text = (
+        "ISO 2631-1 (Annex A) weights accelerations by $W(s) = H_{h}(s) H_{l}(s) H_{t}(s) "
+        "H_{s}(s)$, with $\\omega_i = 2 \\pi f_i$ and $s$ in rad/s; the weighted RMS is the "
+        "standard's $a_w$, in the unit of the acceleration. Outputs: "
+        + uses
+        + ". "
+        + " ".join(f"{row}." for row in rows)
+        + " A weighted output's transfer function is $W(s)$ times the raw response's, "
+        "$W(s) (N(s) + D \\det(sI - A)) / \\det(sI - A)$: every weighting has relative degree "
+        "3 or more, so it is strictly proper even where the raw response feeds the input "
+        "through, and its polynomials are the vehicle's times the weighting's numbers."
+    )
+    return Section("ISO 2631-1 frequency weightings", text, _factor_equations())
 
 
 # Astrom's recursion as the kernels run it (csrc/astrom.h), for orders above 4.
@@ -424,12 +514,19 @@ _ASTROM_STEPS = (
 )
 
 
-def _mean_square_section(n: int) -> Section:
-    """Paper Eq. 16 at order 4 (the closed form), Astrom's recursion above."""
+def _mean_square_section(n: int, weighted: bool = False) -> Section:
+    """Paper Eq. 16 at order 4 (the closed form), Astrom's recursion above and for the
+    weighted outputs."""
     text = (
         "$E[y^2] = S_0$ times this integral, $S_0$ the two-sided density of the input "
         "velocity per rad/s; valid where $D$ is Hurwitz (else infinite). "
     )
+    if weighted:
+        text += (
+            "A weighted output's integral is the same one over $D(s) W_{\\mathrm{den}}(s)$ "
+            "and $W_{\\mathrm{num}}(s) (N(s) + D \\det(sI - A))$, of order $n$ plus the "
+            "weighting's, by Astrom's recursion (below) whatever the order of the model. "
+        )
     if not spectral.closed_form(n):
         return Section(
             "Mean square",
@@ -441,15 +538,23 @@ def _mean_square_section(n: int) -> Section:
     a, b = spectral.a_symbols(n), spectral.b_symbols(n)
     P, Q = spectral.integral(a, b)
     closed = sp.pi * P / Q
+    astrom = (
+        " Astrom's recursion (Astrom 1970, ch. 5), for the weighted outputs: "
+        + _ASTROM_STEPS.replace("{n}", "n").replace("{n-1}", "n-1")
+        if weighted
+        else ""
+    )
     return Section(
         "Mean square",
         text
         + (
-            "This is paper Eq. 16, as printed."
+            ("For the raw outputs this is" if weighted else "This is")
+            + " paper Eq. 16, as printed."
             if n == 4
             else f"The general Hurwitz-determinant formula at order {n} (paper Eq. 16 is its "
             "order-4 case)."
-        ),
+        )
+        + astrom,
         (
             Equation(
                 # A control space, not \\, (GitHub's Markdown drops the backslash of \\,).

@@ -113,7 +113,7 @@ def declaration_schema() -> dict:
 
 
 def weightings_manifest() -> dict:
-    """The ISO 2631-1 table and each weighting's polynomials (ascending in ``s``), for the runtime."""
+    """The ISO 2631-1 table and each weighting's polynomials (ascending in ``s``), for halfcar."""
     entries = {}
     for w in WEIGHTINGS.values():
         numerator, denominator = w.polynomials()

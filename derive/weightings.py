@@ -65,7 +65,9 @@ class Weighting:
     def factors(self) -> dict[str, sp.Expr]:
         """The filter's factors ``Hh``, ``Hl``, ``Ht`` (and ``Hs``) as exact functions of ``s``."""
         w = {key: 2 * sp.pi * sp.Rational(value) for key, value in self._frequencies().items()}
-        q = {key: sp.Rational(getattr(self, key)) for key in ("Q4", "Q5", "Q6") if getattr(self, key)}
+        q = {
+            key: sp.Rational(getattr(self, key)) for key in ("Q4", "Q5", "Q6") if getattr(self, key)
+        }
         root2 = sp.sqrt(2)
         w1, w2, w4 = w["f1"], w["f2"], w["f4"]
         transition = 1 + S / w["f3"] if "f3" in w else sp.Integer(1)

@@ -119,4 +119,6 @@ def weighting(name: str) -> Weighting:
     try:
         return WEIGHTINGS[name]
     except KeyError:
-        raise ValueError(f"unknown ISO 2631-1 weighting {name!r}; known: {', '.join(WEIGHTINGS)}") from None
+        raise ValueError(
+            f"unknown ISO 2631-1 weighting {name!r}; known: {', '.join(WEIGHTINGS)}"
+        ) from None

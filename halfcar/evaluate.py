@@ -42,9 +42,7 @@ def _mean_square(model, input, output, S0, out, threads, errors, params, functio
     # + 0.0 makes S0 = -0 the +0 it means, so no mean square or RMS is -0.
     named = resolve_parameters(m, params) + [("S0", as_float64("S0", S0) + 0.0)]
     shape = broadcast_shape(named)
-    selection = [
-        m.pair_index(m.input_names[i], m.output_names[j]) for i in inputs for j in outputs
-    ]
+    selection = [m.pair_index(m.input_names[i], m.output_names[j]) for i in inputs for j in outputs]
     leading = ((len(inputs),) if input_axis else ()) + ((len(outputs),) if output_axis else ())
     result = output_array(out, leading + shape)
     points = int(np.prod(shape, dtype=np.int64))
