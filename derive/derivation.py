@@ -71,6 +71,11 @@ class DerivedModel:
         """(input type, output) pairs, input-type major: the kernels' result order."""
         return [(t.name, y.name) for t in self.model.input_types for y in self.model.outputs]
 
+    @property
+    def unweighted_pairs(self) -> list[tuple[str, str]]:
+        """The pairs whose ``|H|^2`` is over ``D(s)`` alone (no ISO 2631-1 weighting), in order."""
+        return [pair for pair in self.pairs if self.weighting(pair[1]) is None]
+
     def a(self, pair: tuple[str, str]) -> tuple[sp.Expr, ...]:
         """``a_1..a_n`` of ``|H(jw)|^2`` for one unweighted pair, in the parameters."""
         if self.weighting(pair[1]) is not None:

@@ -35,6 +35,10 @@ def derived_model(declaration: Model) -> DerivedModel:
 
 # The paper's damping cases (Section 2), typed in: passive c_s, and
 # semi-active c_on = 2.2 c_s, c_off = 0.2 c_s, the same front and rear.
+# The seed's four outputs of half_car_2dof (the paper's Section 2), before the
+# ISO 2631-1 weighted ones the model also declares.
+SEED_OUTPUTS = ["heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection"]
+
 PAPER_DAMPING = {
     "passive_light": (196.0, 196.0),
     "passive_typical": (980.0, 980.0),

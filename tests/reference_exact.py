@@ -23,7 +23,7 @@ from derive.models import HALF_CAR_2DOF
 
 
 class ExactHalfCar:
-    """Exact ``mean square / pi`` (S0 = 1) of every pair of ``half_car_2dof``."""
+    """Exact ``mean square / pi`` (S0 = 1) of every unweighted pair of ``half_car_2dof``."""
 
     def __init__(self) -> None:
         derived = derive_model(HALF_CAR_2DOF)
@@ -31,7 +31,7 @@ class ExactHalfCar:
         symbols = derived.state_space.parameters
         self._d = sp.lambdify(symbols, list(derived.transfer.d), modules=[{}])
         self._e = sp.lambdify(
-            symbols, [list(derived.transfer.e[p]) for p in derived.pairs], modules=[{}]
+            symbols, [list(derived.transfer.e[p]) for p in derived.unweighted_pairs], modules=[{}]
         )
         weights, denominator = spectral.homogeneous_integral(4)
         d = spectral.d_symbols(4)

@@ -35,6 +35,9 @@ QUARTER_CAR_2DOF_OUTPUTS = (
     "suspension_deflection",
     "tyre_load",
 )
+# The ISO 2631-1 weighted outputs each model adds after its raw ones (issue 11).
+QUARTER_CAR_2DOF_WEIGHTED = ("body_acceleration_wk", "body_acceleration_wf")
+HALF_CAR_WEIGHTED = ("heave_acceleration_wk", "heave_acceleration_wf", "pitch_acceleration_we")
 HALF_CAR_4DOF_OUTPUTS = (
     "heave_velocity",
     "pitch_velocity",

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import SEED_OUTPUTS
 from reference_exact import ExactHalfCar, corners, mp_lyapunov, relative_errors, wide_domain
 
 import halfcar
@@ -29,19 +30,23 @@ def _worst(errors: np.ndarray, cars: dict) -> str:
 
 def test_random_cars_over_the_wide_domain(exact: ExactHalfCar) -> None:
     cars = wide_domain(np.random.default_rng(7).uniform(-1.0, 1.0, (1500, 10)))
-    errors = relative_errors(halfcar.mean_square("half_car_2dof", **cars), cars, exact)
+    errors = relative_errors(
+        halfcar.mean_square("half_car_2dof", None, SEED_OUTPUTS, **cars), cars, exact
+    )
     assert errors.max() <= TOLERANCE, _worst(errors, cars)
 
 
 def test_every_corner_of_the_wide_domain(exact: ExactHalfCar) -> None:
     cars = wide_domain(corners())
-    errors = relative_errors(halfcar.mean_square("half_car_2dof", **cars), cars, exact)
+    errors = relative_errors(
+        halfcar.mean_square("half_car_2dof", None, SEED_OUTPUTS, **cars), cars, exact
+    )
     assert errors.max() <= TOLERANCE, _worst(errors, cars)
 
 
 def test_independent_50_digit_lyapunov_solve() -> None:
     cars = wide_domain(np.random.default_rng(11).uniform(-1.0, 1.0, (40, 10)))
-    computed = halfcar.mean_square("half_car_2dof", **cars)
+    computed = halfcar.mean_square("half_car_2dof", None, SEED_OUTPUTS, **cars)
     for i in range(40):
         car = {k: float(v[i]) for k, v in cars.items()}
         for t, input_type in enumerate(("heave", "pitch")):
@@ -65,5 +70,7 @@ def test_conditioning_near_the_stability_boundary(exact: ExactHalfCar) -> None:
             ]
         )
     )
-    errors = relative_errors(halfcar.mean_square("half_car_2dof", **cars), cars, exact)
+    errors = relative_errors(
+        halfcar.mean_square("half_car_2dof", None, SEED_OUTPUTS, **cars), cars, exact
+    )
     assert errors.max() <= TOLERANCE, _worst(errors, cars)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from conftest import SEED_OUTPUTS
 from reference_models import (
     half_car_matrices,
     lyapunov_mean_squares,
@@ -18,7 +19,7 @@ N_CARS = 3000
 def test_random_half_cars_match_lyapunov(rng: np.random.Generator) -> None:
     cars = random_half_cars(rng, N_CARS)
     S0 = rng.uniform(0.1, 10.0, N_CARS)
-    computed = halfcar.mean_square("half_car_2dof", S0=S0, **cars)
+    computed = halfcar.mean_square("half_car_2dof", None, SEED_OUTPUTS, S0=S0, **cars)
     assert computed.shape == (2, 4, N_CARS)
     reference = np.empty_like(computed)
     for i in range(N_CARS):
@@ -39,7 +40,9 @@ def test_random_quarter_cars_match_lyapunov(rng: np.random.Generator) -> None:
         "c_on": rng.uniform(50.0, 10000.0, size),
         "c_off": rng.uniform(10.0, 5000.0, size),
     }
-    computed = halfcar.mean_square("quarter_car_1dof", "heave", **params)
+    computed = halfcar.mean_square(
+        "quarter_car_1dof", "heave", ["heave_velocity", "deflection"], **params
+    )
     reference = np.empty_like(computed)
     for i in range(size):
         A, B = quarter_car_matrices({k: v[i] for k, v in params.items()})

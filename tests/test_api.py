@@ -12,8 +12,10 @@ from reference_models import half_car_matrices, random_half_cars
 from reference_ride import (
     HALF_CAR_4DOF,
     HALF_CAR_4DOF_OUTPUTS,
+    HALF_CAR_WEIGHTED,
     QUARTER_CAR_2DOF,
     QUARTER_CAR_2DOF_OUTPUTS,
+    QUARTER_CAR_2DOF_WEIGHTED,
 )
 
 import halfcar
@@ -34,14 +36,20 @@ def test_ride_models_metadata() -> None:
     # MODELS-RIDE.md, typed in: orders, inputs, outputs and defaults.
     quarter = halfcar.model("quarter_car_2dof")
     assert quarter.order == 4 and quarter.input_names == ("road",)
-    assert quarter.output_names == QUARTER_CAR_2DOF_OUTPUTS
+    assert quarter.output_names == QUARTER_CAR_2DOF_OUTPUTS + QUARTER_CAR_2DOF_WEIGHTED
     assert quarter.defaults == QUARTER_CAR_2DOF
     half = halfcar.model("half_car_4dof")
     assert half.order == 8 and half.input_names == ("heave", "pitch")
-    assert half.output_names == HALF_CAR_4DOF_OUTPUTS
+    assert half.output_names == HALF_CAR_4DOF_OUTPUTS + HALF_CAR_WEIGHTED
     assert half.defaults == HALF_CAR_4DOF
     units = {y.name: y.unit for y in half.outputs}
     assert units["heave_acceleration"] == "m/s^2" and units["front_tyre_load"] == "N"
+    # a_w is in the unweighted acceleration's unit (ISO 2631-1).
+    assert units["heave_acceleration_wk"] == "m/s^2" == units["heave_acceleration_wf"]
+    assert units["pitch_acceleration_we"] == "rad/s^2"
+    weightings = {y.name: y.weighting for y in half.outputs}
+    assert [weightings[y] for y in HALF_CAR_WEIGHTED] == ["Wk", "Wf", "We"]
+    assert all(weightings[y] is None for y in HALF_CAR_4DOF_OUTPUTS)
     for m in (quarter, half):
         assert [p.name for p in m.parameters if p.required] == [
             n for n in m.parameter_names if n.startswith("c_")
@@ -69,6 +77,7 @@ def test_models_and_metadata(half_car_model: halfcar.Model) -> None:
         "pitch_velocity",
         "front_deflection",
         "rear_deflection",
+        *HALF_CAR_WEIGHTED,
     )
     assert m.defaults == TABLE2
     units = {p.name: p.unit for p in m.parameters}
@@ -85,8 +94,8 @@ def test_import_loads_neither_sympy_nor_jinja2() -> None:
 
 
 def test_default_shape_is_inputs_by_outputs() -> None:
-    assert halfcar.mean_square("half_car_2dof", **DAMPING).shape == (2, 4)
-    assert halfcar.mean_square("quarter_car_1dof", c_on=1.0e3, c_off=1.0e3).shape == (1, 2)
+    assert halfcar.mean_square("half_car_2dof", **DAMPING).shape == (2, 7)
+    assert halfcar.mean_square("quarter_car_1dof", c_on=1.0e3, c_off=1.0e3).shape == (1, 4)
 
 
 def test_selection_by_name_drops_the_axis_and_by_list_keeps_it() -> None:
@@ -109,7 +118,7 @@ def test_broadcasting_follows_numpy() -> None:
     grid = halfcar.mean_square(
         "half_car_2dof", k_s1=k, k_s2=k, c_on1=c, c_off1=c, c_on2=c, c_off2=c
     )
-    assert grid.shape == (2, 4, 3, 5)
+    assert grid.shape == (2, 7, 3, 5)
     point = halfcar.mean_square(
         "half_car_2dof", k_s1=k[2], k_s2=k[2], c_on1=980.0, c_off1=980.0, c_on2=980.0, c_off2=980.0
     )
@@ -137,7 +146,7 @@ def test_odd_arrays_give_the_same_numbers() -> None:
     np.testing.assert_array_equal(_front_damping_sweep(np.repeat(base, 2)[::2]), expected)
     fortran = np.asfortranarray(base.reshape(3, 4))
     assert not fortran.flags.c_contiguous
-    np.testing.assert_array_equal(_front_damping_sweep(fortran), expected.reshape(2, 4, 3, 4))
+    np.testing.assert_array_equal(_front_damping_sweep(fortran), expected.reshape(2, 7, 3, 4))
     integers = np.arange(300, 4000, 300)
     np.testing.assert_array_equal(
         _front_damping_sweep(integers), _front_damping_sweep(integers.astype(np.float64))
@@ -146,14 +155,14 @@ def test_odd_arrays_give_the_same_numbers() -> None:
     np.testing.assert_array_equal(
         _front_damping_sweep(singles), _front_damping_sweep(singles.astype(np.float64))
     )
-    assert _front_damping_sweep(np.float64(980.0)).shape == (2, 4)
+    assert _front_damping_sweep(np.float64(980.0)).shape == (2, 7)
 
 
 def test_empty_input_gives_empty_result() -> None:
     empty = halfcar.mean_square(
         "half_car_2dof", c_on1=np.array([]), c_off1=980.0, c_on2=980.0, c_off2=980.0
     )
-    assert empty.shape == (2, 4, 0)
+    assert empty.shape == (2, 7, 0)
 
 
 def test_coefficients_shape_and_denominator_shared() -> None:

@@ -39,7 +39,7 @@ def test_each_point_matches_its_own_evaluation(rng: np.random.Generator) -> None
 def test_out_is_filled_and_returned() -> None:
     params = _grid(40, 50)
     expected = halfcar.mean_square("half_car_2dof", **params)
-    out = np.full((2, 4, 40, 50), -1.0)
+    out = np.full((2, 7, 40, 50), -1.0)
     assert halfcar.mean_square("half_car_2dof", out=out, **params) is out
     np.testing.assert_array_equal(out, expected)
     single = np.empty((40, 50))
@@ -50,9 +50,9 @@ def test_out_is_filled_and_returned() -> None:
 @pytest.mark.parametrize(
     "out, error",
     [
-        (np.empty((2, 4, 40, 49)), ValueError),
-        (np.empty((2, 4, 40, 50), dtype=np.float32), ValueError),
-        (np.empty((2, 4, 50, 40)).transpose(0, 1, 3, 2), ValueError),
+        (np.empty((2, 7, 40, 49)), ValueError),
+        (np.empty((2, 7, 40, 50), dtype=np.float32), ValueError),
+        (np.empty((2, 7, 50, 40)).transpose(0, 1, 3, 2), ValueError),
         ([[0.0]], TypeError),
     ],
 )

@@ -53,7 +53,7 @@ def test_coefficients_equal_exact_values(declaration) -> None:
     derived = derived_model(declaration)
     for subs, floats in _exact_points(derived):
         b_exact = np.array([float(e.xreplace(subs)) for e in derived.transfer.b])
-        for input_type, output in derived.pairs:
+        for input_type, output in derived.unweighted_pairs:
             a, b = halfcar.coefficients(declaration.name, input_type, output, **floats)
             a_exact = np.array([float(e.xreplace(subs)) for e in derived.a((input_type, output))])
             scale = np.max(np.abs(a_exact))
@@ -74,9 +74,13 @@ def test_mean_squares_equal_exact_values(declaration) -> None:
     derived = derived_model(declaration)
     for subs, floats in _exact_points(derived):
         computed = halfcar.mean_square(declaration.name, S0=0.5, **floats)
-        for k, pair in enumerate(derived.pairs):
+        outputs = [y.name for y in declaration.outputs]
+        inputs = [t.name for t in declaration.input_types]
+        # The weighted pairs' filters have pi in their coefficients: they are
+        # checked against a 50-digit reference in test_weighted.py instead.
+        for pair in derived.unweighted_pairs:
             exact = sp.Rational(1, 2) * _exact_integral(derived, pair, subs)
-            i, j = divmod(k, len(declaration.outputs))
+            i, j = inputs.index(pair[0]), outputs.index(pair[1])
             assert computed[i, j] == pytest.approx(float(sp.N(exact, 30)), rel=1e-13)
 
 

@@ -114,7 +114,7 @@ def test_any_input_gives_an_honest_answer(kwargs: dict, threads: int) -> None:
         halfcar.mean_square("half_car_2dof", errors="ignore", threads=threads, **kwargs)
     )
     shape = np.broadcast_shapes(*(np.shape(v) for v in kwargs.values()))
-    assert result.shape == (2, 4, *shape)
+    assert result.shape == (2, 7, *shape)
     assert result.dtype == np.float64
     finite = np.isfinite(result)
     assert np.all(result[finite] >= 0)

@@ -85,7 +85,7 @@ def test_one_bad_point_poisons_nothing_else() -> None:
     good = np.ones(1000, bool)
     good[[3, 500]] = False
     np.testing.assert_array_equal(
-        result[..., good], np.broadcast_to(_one()[..., None], (2, 4, 998))
+        result[..., good], np.broadcast_to(_one()[..., None], (2, 7, 998))
     )
     assert np.all(np.isnan(result[..., 3])) and np.all(np.isposinf(result[..., 500]))
 
@@ -96,7 +96,7 @@ def test_warn_once_per_call_with_the_counts() -> None:
         halfcar.mean_square("half_car_2dof", c_on1=c, c_off1=c, c_on2=c, c_off2=c)
     assert len(caught) == 1
     message = str(caught[0].message)
-    assert "of 24 results, 8 NaN" in message and "8 +inf" in message
+    assert "of 42 results, 14 NaN" in message and "14 +inf" in message
     assert caught[0].filename == __file__  # points at the caller
 
 

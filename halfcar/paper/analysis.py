@@ -40,6 +40,9 @@ QUOTED_R_K = min(R_K, key=lambda r: abs(r - TABLE2_R_K))
 # so that one just outside it is found and reported as such.
 ZETA_SEARCH = (0.01, 10.0)
 DEFLECTIONS = ("front_deflection", "rear_deflection")
+# The seed's four outputs, in the model's order; the ISO 2631-1 weighted ones
+# the model also declares are beyond the paper (halfcar.comfort).
+SEED_OUTPUTS = ("heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection")
 VELOCITIES = ("heave_velocity", "pitch_velocity")
 # Unit of |y / v_in| by the unit of the output y, the input v_in being in m/s.
 _PER_INPUT_VELOCITY = {"m/s": "-", "rad/s": "rad/m", "m": "s"}
@@ -104,9 +107,7 @@ def frequency_responses(output: str, omega: np.ndarray) -> dict[tuple[str, str, 
 def resonance_responses(modes: Modes) -> dict[str, dict[tuple[str, str, str], np.ndarray]]:
     """``|H|`` of every output at the undamped natural frequencies, keyed as above."""
     omega = np.asarray(modes.undamped_rad_s, dtype=np.float64)
-    # The seed's outputs: a weighted one's |H| is not over D(s) alone.
-    raw = [y.name for y in model(MODEL).outputs if y.weighting is None]
-    return {y: frequency_responses(y, omega) for y in raw}
+    return {y: frequency_responses(y, omega) for y in SEED_OUTPUTS}
 
 
 def paper_rms(
@@ -131,7 +132,8 @@ def paper_rms(
     zeta_s : array_like
         Damping ratio [-]; broadcast against ``r_k`` by numpy's rules.
     input_type, output : str, optional
-        One input and one output; None (default): every one, as a leading axis.
+        One input and one output; None (default): every input, and the
+        seed's outputs (:data:`SEED_OUTPUTS`), as leading axes.
 
     Returns
     -------
@@ -141,7 +143,8 @@ def paper_rms(
         axes of the named input and output (0-d for one pair at one point).
     """
     params = paper_parameters(r_k, zeta_s, system)
-    return np.asarray(rms(MODEL, input_type, output, S0=S0, **params))
+    outputs = list(SEED_OUTPUTS) if output is None else output
+    return np.asarray(rms(MODEL, input_type, outputs, S0=S0, **params))
 
 
 def _log_advantage(input_type: str, output: str, r_k: float, zeta: ArrayLike) -> np.ndarray:
@@ -278,13 +281,13 @@ def natural_frequencies() -> Modes:
 
 
 def typical_rms_table() -> dict[str, dict[str, dict[str, float]]]:
-    """RMS of every pair [the output's unit] for Table 2's car at the typical damping, by system."""
+    """RMS of every seed pair [the output's unit] for Table 2's car at the typical damping."""
     m = model(MODEL)
     table = {}
     for system in SYSTEMS:
-        values = rms(MODEL, **case_parameters(system, "typical"))
+        values = rms(MODEL, None, list(SEED_OUTPUTS), **case_parameters(system, "typical"))
         table[system] = {
-            t: {y: float(values[i, j]) for j, y in enumerate(m.output_names)}
+            t: {y: float(values[i, j]) for j, y in enumerate(SEED_OUTPUTS)}
             for i, t in enumerate(m.input_names)
         }
     return table

@@ -239,8 +239,7 @@ def _limited_outputs(spec: RmsFigure) -> tuple[str, ...]:
 
 
 def _mark_limits(ax, spec: RmsFigure, system: str, input_type: str, marks: an.LimitMarks) -> None:
-    m = model(an.MODEL)
-    xi, yi = m.output_names.index(spec.x), m.output_names.index(spec.y)
+    xi, yi = an.SEED_OUTPUTS.index(spec.x), an.SEED_OUTPUTS.index(spec.y)
     for y in _limited_outputs(spec):
         at = marks.rms[system][input_type][y]
         for r, r_k in enumerate(an.R_K):
@@ -308,7 +307,7 @@ def rms_plot(
     beyond it semi-active is the worse).
     """
     m = model(an.MODEL)
-    xi, yi = m.output_names.index(spec.x), m.output_names.index(spec.y)
+    xi, yi = an.SEED_OUTPUTS.index(spec.x), an.SEED_OUTPUTS.index(spec.y)
     ox, oy = an.declared_output(spec.x), an.declared_output(spec.y)
     if spec.combined:
         layout = COMBINED_LAYOUT

@@ -76,7 +76,7 @@ class Data:
 
 
 def _index(name: str) -> int:
-    return model(an.MODEL).output_names.index(name)
+    return an.SEED_OUTPUTS.index(name)
 
 
 def _zeta_span(d: Data) -> str:

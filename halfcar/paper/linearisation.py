@@ -123,8 +123,20 @@ def sweep(input_type: str, threads: int | None = None) -> Sweep:
     return Sweep(
         on_off=np.stack([c[0] for c in columns], axis=1),
         on_off_se=np.stack([c[1] for c in columns], axis=1),
-        linear=rms(an.MODEL, input_type, S0=S0, **paper_parameters(R_K, zeta, "semi_active")),
-        passive=rms(an.MODEL, input_type, S0=S0, **paper_parameters(R_K, zeta, "passive")),
+        linear=rms(
+            an.MODEL,
+            input_type,
+            list(an.SEED_OUTPUTS),
+            S0=S0,
+            **paper_parameters(R_K, zeta, "semi_active"),
+        ),
+        passive=rms(
+            an.MODEL,
+            input_type,
+            list(an.SEED_OUTPUTS),
+            S0=S0,
+            **paper_parameters(R_K, zeta, "passive"),
+        ),
         on_fraction=np.stack([c[2] for c in columns], axis=1),
         durations=tuple(durations),
     )
@@ -133,7 +145,9 @@ def sweep(input_type: str, threads: int | None = None) -> Sweep:
 def _linear_mean_square(input_type: str, on: float, off: float) -> np.ndarray:
     """(output, zeta) mean squares of the linear law with ``c_on = on c_s``, ``c_off = off c_s``."""
     params = paper_parameters(R_K, np.asarray(ZETA), "semi_active", on_ratio=on, off_ratio=off)
-    return mean_square(an.MODEL, input_type, S0=S0, errors="ignore", **params)
+    return mean_square(
+        an.MODEL, input_type, list(an.SEED_OUTPUTS), S0=S0, errors="ignore", **params
+    )
 
 
 def equivalent_pair(sweeps: dict[str, Sweep], pairs: list[tuple[str, int]]) -> dict:
@@ -212,7 +226,7 @@ def on_off_crossover(s: Sweep, output: int) -> dict:
 def compute(threads: int | None = None) -> tuple[dict[str, Sweep], dict]:
     """Every simulation and the ``linearisation`` entry of ``summary.json``."""
     m = model(an.MODEL)
-    outputs = list(m.output_names)
+    outputs = list(an.SEED_OUTPUTS)
     sweeps = {t: sweep(t, threads) for t in m.input_names}
     every = [(t, y) for t in m.input_names for y in range(len(outputs))]
     summary = {
@@ -285,7 +299,7 @@ def figure(sweeps: dict[str, Sweep], path: Path) -> list[Path]:
     for ax, t in zip(np.atleast_1d(axes), m.input_names, strict=True):
         ax.axhspan(1 - TOLERANCE, 1 + TOLERANCE, color="0.9", label="within 10 %")
         ax.axhline(1.0, color="0.4", linewidth=0.8)
-        for i, (y, colour) in enumerate(zip(m.output_names, COLOURS, strict=False)):
+        for i, (y, colour) in enumerate(zip(an.SEED_OUTPUTS, COLOURS, strict=False)):
             ax.errorbar(
                 zeta,
                 sweeps[t].ratio[i],
@@ -324,7 +338,7 @@ def table(sweeps: dict[str, Sweep], path: Path) -> None:
         )
         for t in m.input_names:
             s = sweeps[t]
-            for i, y in enumerate(m.output_names):
+            for i, y in enumerate(an.SEED_OUTPUTS):
                 for k, zeta in enumerate(ZETA):
                     writer.writerow(
                         [t, y, f"{zeta:g}"]
@@ -381,7 +395,7 @@ def section(summary: dict) -> str:
     ]
     middle = len(ZETA) // 2 - 1
     for t in m.input_names:
-        for y in m.output_names:
+        for y in an.SEED_OUTPUTS:
             r, e = ratio[t][y], se[t][y]
             pair = summary["equivalent_linear_pair"][t][y]
             cells = [f"{r[k]:.3f} +- {e[k]:.3f}" for k in (0, middle, -1)]

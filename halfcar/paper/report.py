@@ -61,11 +61,9 @@ def _typical_table(summary: dict) -> list[str]:
     ]
     table = summary["rms_typical"]
     for t in m.input_names:
-        for y in m.outputs:
-            p, s = table["passive"][t][y.name], table["semi_active"][t][y.name]
-            lines.append(
-                f"| {t} | {y.name} | {an.unit(y.name)} | {p:.4g} | {s:.4g} | {s / p:.3f} |"
-            )
+        for y in an.SEED_OUTPUTS:
+            p, s = table["passive"][t][y], table["semi_active"][t][y]
+            lines.append(f"| {t} | {y} | {an.unit(y)} | {p:.4g} | {s:.4g} | {s / p:.3f} |")
     return lines
 
 

@@ -38,7 +38,7 @@ def compute() -> Data:
                     key: an.optimal_zeta(system, t, y, r)
                     for key, r in zip(r_keys, an.R_K, strict=True)
                 }
-                for y in m.output_names
+                for y in an.SEED_OUTPUTS
             }
             for t in m.input_names
         }

@@ -58,7 +58,7 @@ def write_rms_csv(
     RMS of ``x`` and ``y`` in the outputs' units.
     """
     m = model(an.MODEL)
-    xi, yi = m.output_names.index(x), m.output_names.index(y)
+    xi, yi = an.SEED_OUTPUTS.index(x), an.SEED_OUTPUTS.index(y)
     r_k_column = np.asarray(an.R_K)[:, None]
     settings = {system: paper_parameters(r_k_column, zeta[None, :], system) for system in sweeps}
     # The parameters set from (r_k, zeta_s), the springs and dampers; the car's
