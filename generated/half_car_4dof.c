@@ -238,7 +238,12 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const int computable = inside & (status == HC_ROUTH_STABLE);
         const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 16, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 16, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_wk[17] = {
             d0,
             0x1.03fb5f0d90d1ep+10*d0 + d1,
@@ -260,10 +265,15 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         };
         hc_routh routh_wk;
         const int status_wk = hc_routh_prepare(16, 0, d_wk, &routh_wk);
-        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
-        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = computable ? NAN : fallback;
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 16, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 16, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_wf[17] = {
             d0,
             0x1.1d773013d64c8p+3*d0 + d1,
@@ -285,10 +295,15 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         };
         hc_routh routh_wf;
         const int status_wf = hc_routh_prepare(16, 0, d_wf, &routh_wf);
-        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
-        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = computable ? NAN : fallback;
         /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
-         * 14, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 14, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_we[15] = {
             d0,
             0x1.c30d568e744ddp+9*d0 + d1,
@@ -308,8 +323,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         };
         hc_routh routh_we;
         const int status_we = hc_routh_prepare(14, 0, d_we, &routh_we);
-        const int computable_we = inside & (status_we == HC_ROUTH_STABLE);
-        const double fallback_we = (inside & (status_we != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
+        const double fallback_we = computable ? NAN : fallback;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse90 = cse86*p_l_r;
         const double cse91 = cse89*cse90;
@@ -1047,7 +1062,12 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const int computable = inside & (status == HC_ROUTH_STABLE);
         const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 16, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 16, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_wk[17] = {
             d0,
             (0x1.03fb5f0d90d1ep+10*d0 + d1),
@@ -1069,10 +1089,15 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         };
         hc_routh routh_wk;
         const int status_wk = hc_routh_prepare(16, 1, d_wk, &routh_wk);
-        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
-        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = computable ? NAN : fallback;
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 16, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 16, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_wf[17] = {
             d0,
             (0x1.1d773013d64c8p+3*d0 + d1),
@@ -1094,10 +1119,15 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         };
         hc_routh routh_wf;
         const int status_wf = hc_routh_prepare(16, 1, d_wf, &routh_wf);
-        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
-        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = computable ? NAN : fallback;
         /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
-         * 14, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 14, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_we[15] = {
             d0,
             (0x1.c30d568e744ddp+9*d0 + d1),
@@ -1117,8 +1147,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         };
         hc_routh routh_we;
         const int status_we = hc_routh_prepare(14, 1, d_we, &routh_we);
-        const int computable_we = inside & (status_we == HC_ROUTH_STABLE);
-        const double fallback_we = (inside & (status_we != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
+        const double fallback_we = computable ? NAN : fallback;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse90 = cse86*p_l_r;
         const double cse91 = cse89*cse90;

@@ -80,7 +80,12 @@ const double d[3] = { d0, d1, d2 };
         const double q0_0 = w2;
         const double q1_1 = w1;
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 10, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_wk[11] = {
             d0,
             0x1.03fb5f0d90d1ep+10*d0 + d1,
@@ -96,10 +101,15 @@ const double d[3] = { d0, d1, d2 };
         };
         hc_routh routh_wk;
         const int status_wk = hc_routh_prepare(10, 0, d_wk, &routh_wk);
-        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
-        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = computable ? NAN : fallback;
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 10, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_wf[11] = {
             d0,
             0x1.1d773013d64c8p+3*d0 + d1,
@@ -115,8 +125,8 @@ const double d[3] = { d0, d1, d2 };
         };
         hc_routh routh_wf;
         const int status_wf = hc_routh_prepare(10, 0, d_wf, &routh_wf);
-        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
-        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = computable ? NAN : fallback;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
@@ -216,7 +226,12 @@ const double d[3] = { d0, d1, d2 };
         const double q0_0 = w2;
         const double q1_1 = w1;
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 10, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_wk[11] = {
             d0,
             (0x1.03fb5f0d90d1ep+10*d0 + d1),
@@ -232,10 +247,15 @@ const double d[3] = { d0, d1, d2 };
         };
         hc_routh routh_wk;
         const int status_wk = hc_routh_prepare(10, 1, d_wk, &routh_wk);
-        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
-        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = computable ? NAN : fallback;
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 10, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_wf[11] = {
             d0,
             (0x1.1d773013d64c8p+3*d0 + d1),
@@ -251,8 +271,8 @@ const double d[3] = { d0, d1, d2 };
         };
         hc_routh routh_wf;
         const int status_wf = hc_routh_prepare(10, 1, d_wf, &routh_wf);
-        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
-        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = computable ? NAN : fallback;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;

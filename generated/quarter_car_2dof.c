@@ -102,7 +102,12 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q2_2 = w2;
         const double q3_3 = w1;
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_wk[13] = {
             d0,
             0x1.03fb5f0d90d1ep+10*d0 + d1,
@@ -120,10 +125,15 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         };
         hc_routh routh_wk;
         const int status_wk = hc_routh_prepare(12, 0, d_wk, &routh_wk);
-        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
-        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = computable ? NAN : fallback;
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_wf[13] = {
             d0,
             0x1.1d773013d64c8p+3*d0 + d1,
@@ -141,8 +151,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         };
         hc_routh routh_wf;
         const int status_wf = hc_routh_prepare(12, 0, d_wf, &routh_wf);
-        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
-        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = computable ? NAN : fallback;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = cse4;
         const double cse5 = p_c_off*p_k_t;
@@ -283,7 +293,12 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q2_2 = w2;
         const double q3_3 = w1;
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_wk[13] = {
             d0,
             (0x1.03fb5f0d90d1ep+10*d0 + d1),
@@ -301,10 +316,15 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         };
         hc_routh routh_wk;
         const int status_wk = hc_routh_prepare(12, 1, d_wk, &routh_wk);
-        const int computable_wk = inside & (status_wk == HC_ROUTH_STABLE);
-        const double fallback_wk = (inside & (status_wk != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = computable ? NAN : fallback;
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table; Hurwitz exactly where D is. */
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
         const double d_wf[13] = {
             d0,
             (0x1.1d773013d64c8p+3*d0 + d1),
@@ -322,8 +342,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         };
         hc_routh routh_wf;
         const int status_wf = hc_routh_prepare(12, 1, d_wf, &routh_wf);
-        const int computable_wf = inside & (status_wf == HC_ROUTH_STABLE);
-        const double fallback_wf = (inside & (status_wf != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = computable ? NAN : fallback;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = cse4;
         const double cse5 = p_c_off*p_k_t;

@@ -39,6 +39,12 @@ def derived_model(declaration: Model) -> DerivedModel:
 # ISO 2631-1 weighted ones the model also declares.
 SEED_OUTPUTS = ["heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection"]
 
+
+def raw_outputs(model: str) -> list[str]:
+    """The outputs of ``model`` no ISO 2631-1 weighting follows, in the model's order."""
+    return [y.name for y in halfcar.model(model).outputs if y.weighting is None]
+
+
 PAPER_DAMPING = {
     "passive_light": (196.0, 196.0),
     "passive_typical": (980.0, 980.0),

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import sympy as sp
-from conftest import TABLE2, derived_model
+from conftest import TABLE2, derived_model, raw_outputs
 from reference_ride import HALF_CAR_4DOF, mean_squares, random_cars
 
 import halfcar
@@ -47,7 +47,7 @@ def _relative(computed: np.ndarray, reference: np.ndarray) -> np.ndarray:
 def test_random_cars_over_the_wide_domain_match_50_digits(model: str, size: int) -> None:
     cars = random_cars(model, np.random.default_rng(2026), size)
     S0 = np.random.default_rng(1).uniform(0.1, 10.0, size)
-    computed = halfcar.mean_square(model, S0=S0, **cars)
+    computed = halfcar.mean_square(model, None, raw_outputs(model), S0=S0, **cars)
     errors = _relative(computed, S0 * _reference(model, cars))
     worst = np.unravel_index(np.argmax(errors), errors.shape)
     assert errors.max() <= TOLERANCE[model], f"worst {errors[worst]:.3g} at {worst}"
@@ -75,8 +75,8 @@ def test_passive_quarter_car_deflection_is_the_textbook_result() -> None:
 
 def test_rigid_massless_wheels_tend_to_the_seed_half_car() -> None:
     damping = {"c_on1": 2156.0, "c_off1": 196.0, "c_on2": 980.0, "c_off2": 980.0}
-    seed = halfcar.mean_square("half_car_2dof", **TABLE2, **damping)
-    shared = ["heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection"]
+    shared = raw_outputs("half_car_2dof")
+    seed = halfcar.mean_square("half_car_2dof", None, shared, **TABLE2, **damping)
     gaps = []
     for scale in (1e-1, 1e-3, 1e-5):
         wheels = {"m_u1": 40.0 * scale, "m_u2": 40.0 * scale}
@@ -120,7 +120,9 @@ SCALE_MODEL = {
 
 @pytest.mark.parametrize("car", [TRUCK, SCALE_MODEL], ids=["truck", "scale_model"])
 def test_a_truck_and_a_scale_model_are_finite_and_right(car: dict) -> None:
-    computed = halfcar.mean_square("half_car_4dof", errors="raise", **car)
+    computed = halfcar.mean_square(
+        "half_car_4dof", None, raw_outputs("half_car_4dof"), errors="raise", **car
+    )
     reference = mean_squares("half_car_4dof", car)
     assert np.all(np.isfinite(computed))
     np.testing.assert_allclose(computed, reference, rtol=1e-11, atol=0)
@@ -133,7 +135,9 @@ def test_a_truck_and_a_scale_model_are_finite_and_right(car: dict) -> None:
         "c_off": car["c_off1"],
     }
     np.testing.assert_allclose(
-        halfcar.mean_square("quarter_car_2dof", errors="raise", **quarter),
+        halfcar.mean_square(
+            "quarter_car_2dof", None, raw_outputs("quarter_car_2dof"), errors="raise", **quarter
+        ),
         mean_squares("quarter_car_2dof", quarter),
         rtol=1e-12,
         atol=0,
@@ -169,10 +173,11 @@ def test_general_routine_equals_eq16_at_order_4(declaration) -> None:
         from reference_models import random_half_cars
 
         cars = random_half_cars(np.random.default_rng(8), 20)
-    eq16 = halfcar.mean_square(model, **cars).reshape(len(derived.pairs), -1)
+    pairs = derived.unweighted_pairs
+    eq16 = halfcar.mean_square(model, None, raw_outputs(model), **cars).reshape(len(pairs), -1)
     for i in range(20):
         d, e = _float_coefficients(derived, {k: float(v[i]) for k, v in cars.items()})
-        for k, pair in enumerate(derived.pairs):
+        for k, pair in enumerate(pairs):
             general = lib.halfcar_integral(4, ffi.new("double[]", d), ffi.new("double[]", e[pair]))
             assert general == pytest.approx(eq16[k, i], rel=1e-12, abs=0)
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import sympy as sp
+from conftest import raw_outputs
 from scipy import integrate, linalg, stats
 
 import halfcar
@@ -64,7 +65,7 @@ def _z_scores(model: str, car: dict, seed: int, realisations: int, duration: flo
             seed=seed,
             **car,
         )
-        exact = halfcar.mean_square(model, input, S0=0.3, **car)
+        exact = halfcar.mean_square(model, input, raw_outputs(model), S0=0.3, **car)
         scores.append((ds.mean_square.values - exact) / ds.mean_square_se.values)
     return np.concatenate(scores)
 
@@ -103,7 +104,7 @@ def test_every_model_declares_dampers_and_simulates_both_laws(name: str) -> None
     for input in m.input_names:
         common = dict(duration=20.0, dt=2e-3, realisations=24, seed=4, **case)
         linear = halfcar.simulate(name, input, **common)
-        exact = halfcar.mean_square(name, input, **case)
+        exact = halfcar.mean_square(name, input, raw_outputs(name), **case)
         z = (linear.mean_square.values - exact) / linear.mean_square_se.values
         assert np.all(np.abs(z) < 4.5), (input, z)
         on_off = halfcar.simulate(name, input, law="on_off", **common)
@@ -140,7 +141,9 @@ def test_state_space_function_is_the_symbolic_derivation() -> None:
     subs = {s: values[str(s)] for s in ss.parameters}
     A = np.array(ss.A.subs(subs), dtype=float)
     B = np.array(sp.Matrix.hstack(*ss.B_physical.values()).subs(subs), dtype=float)
-    C = np.array(sp.Matrix.vstack(*ss.C.values()).subs(subs), dtype=float)
+    # The simulator carries the raw outputs' rows; a weighted one's filter has
+    # states it does not simulate.
+    C = np.array(sp.Matrix.vstack(*(ss.C[y] for y in raw_outputs(m.name))).subs(subs), dtype=float)
     np.testing.assert_allclose(numeric["A"], A, rtol=1e-14, atol=1e-14)
     np.testing.assert_allclose(numeric["B"], B, rtol=1e-14, atol=1e-14)
     np.testing.assert_allclose(numeric["C"], C, rtol=1e-14, atol=1e-14)
@@ -322,7 +325,7 @@ def test_dataset_layout_units_and_histories() -> None:
         histories=True,
         **SEMI_ACTIVE,
     )
-    assert list(ds.output.values) == list(halfcar.model("half_car_2dof").output_names)
+    assert list(ds.output.values) == raw_outputs("half_car_2dof")
     assert ds.history.shape == (3, 50, 4)
     np.testing.assert_allclose(ds.time.values[[0, -1]], [0.2, 0.69])
     np.testing.assert_allclose(

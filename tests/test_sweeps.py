@@ -100,7 +100,7 @@ def test_dataarray_with_dims_but_no_coordinates() -> None:
         c_on2=200.0,
         c_off2=200.0,
     )
-    assert empty.rms.shape == (2, 4, 0)
+    assert empty.rms.shape == (2, 7, 0)
     with pytest.raises(ValueError, match="names a swept dimension"):
         halfcar.sweep(
             "half_car_2dof",
@@ -124,8 +124,19 @@ def test_units_attribute_is_each_outputs_own() -> None:
     assert deflections.rms.attrs["units"] == "m"
     assert deflections.mean_square.attrs["units"] == "m^2"
     every = halfcar.sweep("half_car_2dof", **damping)
-    assert every.rms.attrs["units"] == "m/s, rad/s or m (by output: output_unit)"
-    assert every.mean_square.attrs["units"] == "(m/s)^2, (rad/s)^2 or m^2 (by output: output_unit)"
+    assert every.rms.attrs["units"] == "m/s, rad/s, m, m/s^2 or rad/s^2 (by output: output_unit)"
+    assert every.mean_square.attrs["units"] == (
+        "(m/s)^2, (rad/s)^2, m^2, (m/s^2)^2 or (rad/s^2)^2 (by output: output_unit)"
+    )
+    # a_w, the ISO 2631-1 weighted RMS, is in the acceleration's own unit.
+    assert (
+        halfcar.sweep("half_car_2dof", output="heave_acceleration_wk", **damping).rms.attrs["units"]
+        == "m/s^2"
+    )
+    assert (
+        halfcar.sweep("half_car_2dof", output="pitch_acceleration_we", **damping).rms.attrs["units"]
+        == "rad/s^2"
+    )
     assert [str(u) for u in every.rms.sel(output="pitch_velocity").output_unit.values.flat] == [
         "rad/s"
     ]
@@ -139,9 +150,9 @@ def test_units_attribute_is_each_outputs_own() -> None:
 
 def test_dims_coords_and_units() -> None:
     ds = halfcar.sweep("half_car_2dof", **paper_sweep_parameters())
-    assert ds.mean_square.dims == PAPER_DIMS and ds.rms.shape == (2, 4, 4, 2, 96)
+    assert ds.mean_square.dims == PAPER_DIMS and ds.rms.shape == (2, 7, 4, 2, 96)
     assert list(ds.input.values) == ["heave", "pitch"]
-    assert list(ds.output_unit.values) == ["m/s", "rad/s", "m", "m"]
+    assert list(ds.output_unit.values) == ["m/s", "rad/s", "m", "m", "m/s^2", "m/s^2", "rad/s^2"]
     assert ds.attrs["model"] == "half_car_2dof"
     assert set(ds.c_on1.dims) == {"system", "zeta_s", "r_k"}  # tied to three axes
     assert ds.c_on1.attrs["units"] == "N s/m" and ds.k_s1.attrs["units"] == "N/m"
@@ -173,7 +184,7 @@ def test_a_plain_sequence_becomes_a_dimension_named_after_it() -> None:
         halfcar.sweep("quarter_car_1dof", k_s1=1.0, c_on=1.0, c_off=1.0)
     with pytest.raises(ValueError, match="errors must be one of"):
         halfcar.sweep("quarter_car_1dof", c_on=1.0, c_off=1.0, errors="loud")
-    with pytest.warns(RuntimeWarning, match="of 4 results, 4 \\+inf"):
+    with pytest.warns(RuntimeWarning, match="of 8 results, 8 \\+inf"):
         halfcar.sweep("quarter_car_1dof", c_on=[0.0, -1.0], c_off=0.0)
     with pytest.raises(ValueError, match="disagree on a shared dimension"):
         halfcar.sweep(
