@@ -3,8 +3,9 @@
 ``halfcar paper`` reproduces the seed paper's results into a folder.
 
 ``halfcar rms`` with no arguments evaluates Table 2's car (the model's
-defaults) under each of the paper's damping cases and prints the eight RMS
-values of each.
+defaults) under each of the paper's damping cases and prints the RMS of
+every pair of each, then the ISO 2631-1 comfort reaction to each Wk-weighted
+``a_w``.  ``--road C --speed 20`` sets ``S0`` from an ISO 8608 road.
 
 Exit status: 0 on success; 1 when a result is NaN or +inf (each cause
 explained on stderr in one line, by the rules of :mod:`halfcar.problems`;
@@ -28,7 +29,9 @@ import numpy as np
 
 from halfcar import problems
 from halfcar.catalogue import Model, model, models
+from halfcar.comfort import reaction
 from halfcar.evaluate import mean_square
+from halfcar.road import CLASSES, iso8608
 from halfcar.staging import MARKER
 from halfcar.units import squared
 
@@ -134,7 +137,8 @@ def _format_table(m: Model, columns: list[tuple[str, dict]], values: list, squar
         values = [np.sqrt(v) for v in values]
     labels = [label for label, _ in columns]
     widths = [max(11, len(label)) for label in labels]
-    head = f"{'input':8s} {'output':18s} {'unit':10s}" + "".join(
+    width = max(18, *(len(y.name) for y in m.outputs))
+    head = f"{'input':8s} {'output':{width}s} {'unit':10s}" + "".join(
         f" {label:>{w}s}" for label, w in zip(labels, widths, strict=True)
     )
     lines = [head, "-" * len(head)]
@@ -142,8 +146,26 @@ def _format_table(m: Model, columns: list[tuple[str, dict]], values: list, squar
         for j, y in enumerate(m.outputs):
             unit = squared(y.unit) if square else y.unit
             cells = "".join(f" {v[i, j]:>{w}.6g}" for v, w in zip(values, widths, strict=True))
-            lines.append(f"{t.name:8s} {y.name:18s} {unit:10s}{cells}")
+            lines.append(f"{t.name:8s} {y.name:{width}s} {unit:10s}{cells}")
     return "\n".join(lines)
+
+
+def _comfort_lines(m: Model, columns: list[tuple[str, dict]], values: list) -> list[str]:
+    """ISO 2631-1 Annex C's words for each Wk-weighted RMS (vertical ``a_w`` in m/s^2).
+
+    Annex C's bands are for vertical comfort, so only Wk outputs get them;
+    We (rotational) and Wf (motion sickness) have no such words.
+    """
+    lines = []
+    for i, t in enumerate(m.inputs):
+        for j, y in enumerate(m.outputs):
+            if y.weighting != "Wk":
+                continue
+            for (label, _), v in zip(columns, values, strict=True):
+                a_w = float(np.sqrt(v[i, j]))
+                words = "no verdict (NaN)" if np.isnan(a_w) else reaction(a_w)
+                lines.append(f"{t.name:8s} {y.name:24s} {label:>20s} {a_w:11.4g} {y.unit}  {words}")
+    return lines
 
 
 def _describe_parameters(m: Model, columns: list[tuple[str, dict]]) -> str:
@@ -173,21 +195,42 @@ def _command_rms(args: argparse.Namespace) -> int:
             f"valid: {', '.join(m.parameter_names)}",
         )
     columns = _columns(m, args.case, overrides)
-    results = _evaluate(m, columns, args.S0)
-    problems_found = [] if args.errors == "ignore" else explain(m, columns, args.S0, results)
+    S0, source = _input_density(args)
+    results = _evaluate(m, columns, S0)
+    problems_found = [] if args.errors == "ignore" else explain(m, columns, S0, results)
     if problems_found and args.errors == "raise":
         for line in problems_found:
             print(f"halfcar rms: {line}", file=sys.stderr)
         return RESULT_ERROR
     what = "mean square" if args.mean_square else "RMS"
     print(_describe_parameters(m, columns))
-    print(f"{_quantity(m, 'S0', args.S0)} (two-sided white input velocity)\n")
+    print(f"{_quantity(m, 'S0', S0)} (two-sided white input velocity{source})\n")
     print(f"{what} responses")
     print(_format_table(m, columns, results, args.mean_square))
+    comfort = _comfort_lines(m, columns, results)
+    if comfort:
+        print("\nISO 2631-1 comfort (Annex C) of each Wk-weighted RMS a_w")
+        print("\n".join(comfort))
     sys.stdout.flush()  # the table before the explanations, when both go to a terminal
     for line in problems_found:
         print(f"halfcar rms: {line}", file=sys.stderr)
     return RESULT_ERROR if problems_found else 0
+
+
+def _input_density(args: argparse.Namespace) -> tuple[float, str]:
+    """``S0`` [(m/s)^2 per rad/s] from ``--S0``, or from ``--road`` and ``--speed``."""
+    if args.road is None:
+        if args.speed is not None:
+            _usage_error("rms", "--speed needs --road (an ISO 8608 class)")
+        return (1.0 if args.S0 is None else args.S0), ""
+    if args.S0 is not None:
+        _usage_error("rms", "give --S0 or --road, not both")
+    speed = 20.0 if args.speed is None else args.speed
+    try:
+        S0 = float(iso8608(args.road, speed))
+    except ValueError as exc:
+        _usage_error("rms", str(exc))
+    return S0, f": ISO 8608 class {args.road.upper()} road at {speed:g} m/s"
 
 
 def _command_paper(args: argparse.Namespace) -> int:
@@ -286,9 +329,20 @@ def parser() -> argparse.ArgumentParser:
     rms.add_argument(
         "--S0",
         type=float,
-        default=1.0,
+        default=None,
         help="two-sided spectral density of the input velocity, (m/s)^2 per rad/s "
-        "(default: %(default)s)",
+        "(default: 1, the paper's unit input)",
+    )
+    rms.add_argument(
+        "--road",
+        metavar="CLASS",
+        help=f"set S0 from an ISO 8608 road class, one of {', '.join(CLASSES)} "
+        "(halfcar.road.iso8608), at --speed",
+    )
+    rms.add_argument(
+        "--speed",
+        type=float,
+        help="driving speed in m/s, with --road (default: 20)",
     )
     rms.add_argument("--mean-square", action="store_true", help="print mean squares instead of RMS")
     rms.add_argument(

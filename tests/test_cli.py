@@ -1,4 +1,5 @@
-"""`halfcar rms` prints the eight RMS values of Table 2's car per damping case, and says why not."""
+"""`halfcar rms` prints the RMS of Table 2's car per damping case, with the ISO 2631-1 comfort
+of its Wk-weighted a_w, and says why not."""
 
 from __future__ import annotations
 
@@ -14,37 +15,102 @@ from pathlib import Path
 import numpy as np
 import pytest
 import tomllib
-from conftest import PAPER_DAMPING, half_car
+from conftest import PAPER_DAMPING, SEED_OUTPUTS, half_car
 from reference_models import half_car_matrices, lyapunov_mean_squares
+from reference_weighted import weighted_mean_square
 
 import halfcar
 from halfcar import problems
 from halfcar.cli import explain, main
 
+# half_car_2dof's weighted outputs: (name, the acceleration it weights, weighting).
+WEIGHTED = [
+    ("heave_acceleration_wk", "heave_acceleration", "Wk"),
+    ("heave_acceleration_wf", "heave_acceleration", "Wf"),
+    ("pitch_acceleration_we", "pitch_acceleration", "We"),
+]
+
 
 def _table(text: str) -> dict[tuple[str, str], list[float]]:
+    """The printed RMS (or mean square) table: (input, output) -> one value per case."""
     rows = {}
-    for line in text.splitlines():
+    block = text.split(" responses\n", 1)[1].split("\n\n", 1)[0]
+    for line in block.splitlines():
         parts = line.split()
         if len(parts) > 3 and parts[0] in ("heave", "pitch"):
             rows[(parts[0], parts[1])] = [float(x) for x in parts[3:]]
     return rows
 
 
-def test_default_run_prints_every_case(capsys: pytest.CaptureFixture) -> None:
+def _comfort(text: str) -> dict[tuple[str, str, str], tuple[float, str]]:
+    """The printed comfort lines: (input, output, case) -> (a_w, words)."""
+    block = text.split("Wk-weighted RMS a_w\n", 1)[1]
+    lines = {}
+    for line in block.splitlines():
+        t, y, case, a_w, unit, *words = line.split()
+        assert unit == "m/s^2"
+        lines[(t, y, case)] = (float(a_w), " ".join(words))
+    return lines
+
+
+@pytest.fixture(scope="module")
+def weighted_reference() -> dict[tuple[str, str, str], float]:
+    """50-digit mean squares (S0 = 1) of the weighted outputs, by (case, input, output)."""
+    return {
+        (case, t, y): float(weighted_mean_square("half_car_2dof", half_car(case), t, base, w))
+        for case in PAPER_DAMPING
+        for t in ("heave", "pitch")
+        for y, base, w in WEIGHTED
+    }
+
+
+def test_default_run_prints_every_case(
+    capsys: pytest.CaptureFixture, weighted_reference: dict
+) -> None:
+    from halfcar.comfort import reaction
+
     assert main(["rms"]) == 0
     out = capsys.readouterr().out
     header = next(line for line in out.splitlines() if line.startswith("input"))
     cases = header.split()[3:]
     assert cases == list(PAPER_DAMPING)
     rows = _table(out)
-    assert len(rows) == 8
+    assert len(rows) == 2 * (4 + len(WEIGHTED))
+    comfort = _comfort(out)
+    assert len(comfort) == 2 * len(cases)  # Wk only: Annex C's bands are vertical
     for k, case in enumerate(cases):
         for input_type in ("heave", "pitch"):
             A, B = half_car_matrices(half_car(case), input_type)
             reference = np.sqrt(lyapunov_mean_squares(A, B))
-            printed = [rows[key][k] for key in rows if key[0] == input_type]
+            printed = [rows[(input_type, y)][k] for y in SEED_OUTPUTS]
             np.testing.assert_allclose(printed, reference, rtol=1e-5)  # 6 printed digits
+            for y, _, _ in WEIGHTED:
+                a_w = np.sqrt(weighted_reference[(case, input_type, y)])
+                assert rows[(input_type, y)][k] == pytest.approx(a_w, rel=1e-5)
+            a_w = np.sqrt(weighted_reference[(case, input_type, "heave_acceleration_wk")])
+            printed_a_w, words = comfort[(input_type, "heave_acceleration_wk", case)]
+            assert printed_a_w == pytest.approx(a_w, rel=1e-3) and words == reaction(a_w)
+
+
+def test_road_and_speed_set_S0_from_iso_8608(capsys: pytest.CaptureFixture) -> None:
+    # Class C: G_d(n0) = 256e-6 m^3, S0 = pi n0^2 G_d V at n0 = 0.1 cycle/m.
+    code, out, err = run(
+        ["rms", "--case", "passive_typical", "--road", "c", "--speed", "25"], capsys
+    )
+    assert code == 0 and err == []
+    assert "ISO 8608 class C road at 25 m/s" in out
+    S0 = np.pi * 0.01 * 256e-6 * 25.0
+    A, B = half_car_matrices(half_car("passive_typical"), "heave")
+    reference = np.sqrt(lyapunov_mean_squares(A, B, S0=S0))
+    printed = [_table(out)[("heave", y)][0] for y in SEED_OUTPUTS]
+    np.testing.assert_allclose(printed, reference, rtol=1e-5)
+    for argv, message in (
+        (["rms", "--road", "C", "--S0", "1"], "give --S0 or --road, not both"),
+        (["rms", "--speed", "20"], "--speed needs --road"),
+        (["rms", "--road", "Z"], "ISO 8608 road class must be one of A, B, C"),
+        (["rms", "--road", "C", "--speed", "-1"], "speed must be finite and >= 0"),
+    ):
+        assert message in usage_error(argv, capsys)
 
 
 def test_set_and_case_override(capsys: pytest.CaptureFixture) -> None:
@@ -174,12 +240,17 @@ def test_nan_and_inf_are_explained_once_per_cause_and_exit_1(
     assert "nan" in out or "inf" in out  # the table is still printed (--errors warn)
 
 
-def test_overflow_is_named_in_the_cases_it_happens(capsys: pytest.CaptureFixture) -> None:
+def test_overflow_is_named_in_the_cases_it_happens(
+    capsys: pytest.CaptureFixture, weighted_reference: dict
+) -> None:
     """An S0 that makes some cases' mean squares exceed the double range and not others."""
     largest = {
         case: max(
-            lyapunov_mean_squares(*half_car_matrices(half_car(case), t)).max()
-            for t in ("heave", "pitch")
+            *(
+                lyapunov_mean_squares(*half_car_matrices(half_car(case), t)).max()
+                for t in ("heave", "pitch")
+            ),
+            *(v for (c, _, _), v in weighted_reference.items() if c == case),
         )
         for case in PAPER_DAMPING
     }
@@ -192,7 +263,8 @@ def test_overflow_is_named_in_the_cases_it_happens(capsys: pytest.CaptureFixture
     code, out, err = run(["rms", "--S0", repr(float(S0))], capsys)
     assert code == 1
     assert err == [
-        "halfcar rms: the mean square overflows the double range; NaN in cases "
+        "halfcar rms: the mean square overflows the double range; NaN in "
+        + ("case " if len(overflowing) == 1 else "cases ")
         + ", ".join(overflowing)
     ]
 
@@ -201,7 +273,7 @@ def test_errors_ignore_prints_the_table_and_exits_0(capsys: pytest.CaptureFixtur
     code, out, err = run(["rms", "--set", "m_s=-730", "--errors", "ignore"], capsys)
     assert code == 0 and err == []
     rows = _table(out)
-    assert len(rows) == 8 and all(np.isnan(v).all() for v in rows.values())
+    assert len(rows) == 14 and all(np.isnan(v).all() for v in rows.values())
 
 
 def test_errors_raise_prints_only_the_causes(capsys: pytest.CaptureFixture) -> None:
@@ -213,7 +285,7 @@ def test_errors_raise_prints_only_the_causes(capsys: pytest.CaptureFixture) -> N
 @pytest.mark.parametrize("errors", ["warn", "raise", "ignore"])
 def test_finite_results_exit_0_quietly(errors: str, capsys: pytest.CaptureFixture) -> None:
     code, out, err = run(["rms", "--errors", errors], capsys)
-    assert code == 0 and err == [] and len(_table(out)) == 8
+    assert code == 0 and err == [] and len(_table(out)) == 14
 
 
 def test_a_cause_without_a_nonpositive_parameter_says_so() -> None:

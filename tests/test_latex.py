@@ -287,6 +287,13 @@ def test_every_emitted_expression_parses_back_to_its_sympy_expression(declaratio
         for s in (*spectral.a_symbols(n), *spectral.b_symbols(n), *spectral.c_symbols(n))
     }
     symbols = {**doc.symbols, **generic}
+    # Symbols of the document's own (the weightings' omega_i, Q_i, s) print as SymPy does.
+    for section in doc.sections:
+        for eq in section.equations:
+            # (s itself stays: a one-letter placeholder would rewrite \\sqrt.)
+            symbols |= {
+                x: sp.latex(x) for x in eq.expr.free_symbols - symbols.keys() if x.name != "s"
+            }
     checked = 0
     for section in doc.sections:
         for eq in section.equations:
