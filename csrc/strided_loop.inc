@@ -1,12 +1,20 @@
+#ifndef HC_RESULT_GROUP
+#define HC_RESULT_GROUP(r) 1u
+#endif
+
 /* The loop that walks broadcast arguments by their strides, block by block.
  *
  * Included by each generated kernel file as a template, after it defines:
  *   HC_LOOP_NAME       name of the function to define
  *   HC_BLOCK_FUNCTION  static void f(int64_t count, const double *const *args,
  *                                    const double *admissible,
- *                                    double *const *results): `count` points
- *                      from contiguous arguments to contiguous results, each
- *                      NaN where admissible[i] is 0 (admissible.h)
+ *                                    double *const *results, unsigned groups):
+ *                      `count` points from contiguous arguments to contiguous
+ *                      results, each NaN where admissible[i] is 0
+ *                      (admissible.h); only the results of the groups in the
+ *                      mask `groups` need be written
+ *   HC_RESULT_GROUP(r) optional: the mask bit of result r's group (default 1u,
+ *                      one group); a call computes the groups it selects
  *   HC_ARG_DOMAINS     int[HC_N_ARGS]: HC_REAL, HC_POSITIVE or HC_SCALE per argument
  *   HC_MAGNITUDE_LO, HC_MAGNITUDE_HI  the model's admissible magnitudes
  *   HC_N_ARGS          number of scalar arguments of one point
@@ -44,6 +52,7 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
     double filled_with[HC_N_ARGS];
     int filled[HC_N_ARGS] = {0};
     int stream = out_stride_point == 1;
+    unsigned groups = 0;
 
     if (ndim < 0 || ndim > HC_MAX_NDIM || n_sel < 0 || n_sel > HC_N_RESULTS)
         return -1;
@@ -60,6 +69,8 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
         return -1;
     if (start == stop)
         return 0;
+    for (int64_t s = 0; s < n_sel; s++)
+        groups |= HC_RESULT_GROUP(sel[s]);
     stream &= (double)n_sel * (double)(stop - start) * sizeof(double) >= HC_STREAM_BYTES;
     if (ndim > 0)
         inner = shape[ndim - 1];
@@ -110,7 +121,7 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
                 res[r] = result_buffer[r];
             hc_admissible_block(HC_N_ARGS, HC_ARG_DOMAINS, HC_MAGNITUDE_LO, HC_MAGNITUDE_HI,
                                 in, step, count, admissible);
-            HC_BLOCK_FUNCTION(count, in, admissible, res);
+            HC_BLOCK_FUNCTION(count, in, admissible, res, groups);
             for (int64_t s = 0; s < n_sel; s++) {
                 const double *result = result_buffer[sel[s]];
                 double *target = out + s * out_stride_sel + flat * out_stride_point;
@@ -136,6 +147,7 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
     return 0;
 }
 
+#undef HC_RESULT_GROUP
 #undef HC_LOOP_NAME
 #undef HC_BLOCK_FUNCTION
 #undef HC_N_ARGS

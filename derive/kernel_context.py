@@ -213,6 +213,57 @@ def _c_names(derived: DerivedModel) -> dict[str, str]:
     return {str(s): C_PARAMETER_PREFIX + str(s) for s in derived.state_space.parameters}
 
 
+def kernel_groups(derived: DerivedModel, outputs: list[dict]) -> list[dict]:
+    """The mean-square kernel's groups: the raw outputs, then one per weighting.
+
+    A call computes only the groups its selected pairs are in (the strided
+    loop's group mask, csrc/strided_loop.inc): a weighted output's Routh
+    table is of order n + 8 for Wk, and the seed's raw outputs must not pay
+    for it.  Each group has its own CSE pass over the denominator and its
+    outputs' numerators, so its code stands alone.  Group ``k`` has mask bit
+    ``1 << k``; the raw group comes first even where it is empty (the
+    coefficient kernel uses its denominator code).
+    """
+    model = derived.model
+    weightings = {w["name"]: w for w in weighting_contexts(derived)}
+    members = [(None, [y for y, out in enumerate(model.outputs) if out.weighting is None])]
+    members += [
+        (name, [y for y, out in enumerate(model.outputs) if out.weighting == name])
+        for name in weightings
+    ]
+    groups = []
+    for bit, (name, ys) in enumerate(members):
+        denominator_code, *codes = shared_subexpressions(
+            [_denominator_assignments(derived), *(_numerator_assignments(derived, y) for y in ys)],
+            renames=_c_names(derived),
+        )
+        groups.append(
+            {
+                "tag": "raw" if name is None else weightings[name]["tag"],
+                "mask": 1 << bit,
+                "weighting": None if name is None else weightings[name],
+                "denominator_code": denominator_code,
+                "outputs": [outputs[y] | {"code": code} for y, code in zip(ys, codes, strict=True)],
+            }
+        )
+    return groups
+
+
+def _denominator_assignments(derived: DerivedModel) -> list[tuple[str, sp.Expr]]:
+    return [(_d_name(k), cheapest_form(coef)) for k, coef in enumerate(derived.transfer.d)]
+
+
+def _numerator_assignments(derived: DerivedModel, y: int) -> list[tuple[str, sp.Expr]]:
+    """The physical numerators ``u<input>_<y>_<j>`` of output ``y`` (those not identically 0)."""
+    out = derived.model.outputs[y]
+    return [
+        (_u_name(u, y, j), cheapest_form(coef))
+        for u, physical in enumerate(derived.model.inputs)
+        for j, coef in enumerate(derived.transfer.e_physical[(physical.name, out.name)])
+        if coef != 0
+    ]
+
+
 def model_context(derived: DerivedModel) -> dict:
     """Template context of one model's kernel file.
 
@@ -225,19 +276,6 @@ def model_context(derived: DerivedModel) -> dict:
     Routh table of the shared denominator, built once per point.
     """
     model, n = derived.model, derived.order
-    groups: list[list[tuple[str, sp.Expr]]] = [
-        [(_d_name(k), cheapest_form(coef)) for k, coef in enumerate(derived.transfer.d)]
-    ]
-    for y, out in enumerate(model.outputs):
-        groups.append(
-            [
-                (_u_name(u, y, j), cheapest_form(coef))
-                for u, physical in enumerate(model.inputs)
-                for j, coef in enumerate(derived.transfer.e_physical[(physical.name, out.name)])
-                if coef != 0
-            ]
-        )
-    denominator_code, *physical_code = shared_subexpressions(groups, renames=_c_names(derived))
     outputs = []
     for y, out in enumerate(model.outputs):
         pairs = []
@@ -270,9 +308,9 @@ def model_context(derived: DerivedModel) -> dict:
         outputs.append(
             {
                 "name": out.name,
+                "index": y,
                 "weighting": out.weighting,
                 "tag": out.weighting.lower() if out.weighting else None,
-                "code": physical_code[y],
                 "pairs": pairs,
             }
         )
@@ -295,11 +333,9 @@ def model_context(derived: DerivedModel) -> dict:
         "parameters": parameters,
         "n_args": len(model.parameters) + 1,
         "pairs": [{"index": k, "input": t, "output": y} for k, (t, y) in enumerate(derived.pairs)],
-        "outputs": outputs,
-        "denominator_code": denominator_code,
+        "groups": kernel_groups(derived, outputs),
         "magnitude": _magnitude(derived),
         "layout": result_layout(derived),
-        "weightings": weighting_contexts(derived),
     }
     if derived.closed_form:
         context["formulas"] = order_formulas(n)

@@ -58,8 +58,12 @@ static const int half_car_2dof_domains[11] = { HC_POSITIVE, HC_POSITIVE, HC_REAL
  * ISO 2631-1 weighted outputs (Wk, Wf, We): Astrom's recursion on
  * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
  * the vehicle's times the weighting's numbers.
- * NaN outside the model, +inf where D(s) is not Hurwitz. */
-static void half_car_2dof_mean_square_plain(int64_t count, const double *const *args,
+ * NaN outside the model, +inf where D(s) is not Hurwitz.
+ *
+ * One block function per group of pairs (the raw outputs, then one per
+ * weighting), each with its own CSE pass: a call computes only the groups
+ * its selection needs (`groups`, a mask of 1 << group). */
+static void half_car_2dof_mean_square_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -74,19 +78,13 @@ static void half_car_2dof_mean_square_plain(int64_t count, const double *const *
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_0 = results[0];
-    double *restrict result_1 = results[1];
-    double *restrict result_2 = results[2];
-    double *restrict result_3 = results[3];
-    double *restrict result_4 = results[4];
-    double *restrict result_5 = results[5];
-    double *restrict result_6 = results[6];
     double *restrict result_7 = results[7];
+    double *restrict result_1 = results[1];
     double *restrict result_8 = results[8];
+    double *restrict result_2 = results[2];
     double *restrict result_9 = results[9];
+    double *restrict result_3 = results[3];
     double *restrict result_10 = results[10];
-    double *restrict result_11 = results[11];
-    double *restrict result_12 = results[12];
-    double *restrict result_13 = results[13];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -102,8 +100,8 @@ static void half_car_2dof_mean_square_plain(int64_t count, const double *const *
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_I_yy*p_m_s;
         const double d0 = cse0;
         const double cse1 = p_c_on1 + p_c_on2;
@@ -128,7 +126,7 @@ static void half_car_2dof_mean_square_plain(int64_t count, const double *const *
 const double d[5] = { d0, d1, d2, d3, d4 };
         const int computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
-        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
         const double w2 = d0*d3*d4;
@@ -141,6 +139,338 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double u0_0_2 = cse18 + cse19*p_l_r;
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(p_c_off2*p_k_s1 + cse13);
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        const double u1_0_2 = cse21 + cse22*p_l_f;
+        const double u1_0_3 = p_I_yy*p_c_off2;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0 + u1_0_0;
+        const double e0_1 = u0_0_1 + u1_0_1;
+        const double e0_2 = u0_0_2 + u1_0_2;
+        const double e0_3 = u0_0_3 + u1_0_3;
+        result_0[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3))));
+        /* pitch -> heave_velocity: numerator e7_j (coefficient of s^j) */
+        const double e7_0 = u0_0_0 - u1_0_0;
+        const double e7_1 = u0_0_1 - u1_0_1;
+        const double e7_2 = u0_0_2 - u1_0_2;
+        const double e7_3 = u0_0_3 - u1_0_3;
+        result_7[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3))));
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_0 = -cse16;
+        const double u0_1_1 = -cse17;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = -cse19 - cse23*p_k_s1;
+        const double u0_1_3 = -p_c_off1*cse23;
+        const double u1_1_0 = cse16;
+        const double u1_1_1 = cse20;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = cse22 + cse24*p_k_s2;
+        const double u1_1_3 = p_c_off2*cse24;
+        /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
+        const double e1_1 = u0_1_1 + u1_1_1;
+        const double e1_2 = u0_1_2 + u1_1_2;
+        const double e1_3 = u0_1_3 + u1_1_3;
+        result_1[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3))));
+        /* pitch -> pitch_velocity: numerator e8_j (coefficient of s^j) */
+        const double e8_0 = u0_1_0 - u1_1_0;
+        const double e8_1 = u0_1_1 - u1_1_1;
+        const double e8_2 = u0_1_2 - u1_1_2;
+        const double e8_3 = u0_1_3 - u1_1_3;
+        result_8[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e8_0*(q0_0*e8_0 + q0_2*e8_2) + e8_1*(q1_1*e8_1 + q1_3*e8_3) + e8_2*(q2_2*e8_2) + e8_3*(q3_3*e8_3))));
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double u0_2_1 = p_c_off1*p_c_on2*cse10 - cse21 - cse25 - cse8;
+        const double cse26 = -cse3 - cse6;
+        const double u0_2_2 = p_I_yy*(p_c_off1 - cse1) + p_c_off1*cse2 + cse26;
+        const double cse27 = -cse0;
+        const double u0_2_3 = cse27;
+        const double cse28 = p_I_yy - cse23*p_l_r;
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse28;
+        /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
+        const double e2_0 = u0_2_0;
+        const double e2_1 = u0_2_1 + u1_2_1;
+        const double e2_2 = u0_2_2 + u1_2_2;
+        const double e2_3 = u0_2_3;
+        result_2[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3))));
+        /* pitch -> front_deflection: numerator e9_j (coefficient of s^j) */
+        const double e9_0 = u0_2_0;
+        const double e9_1 = u0_2_1 - u1_2_1;
+        const double e9_2 = u0_2_2 - u1_2_2;
+        const double e9_3 = u0_2_3;
+        result_9[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e9_0*(q0_0*e9_0 + q0_2*e9_2) + e9_1*(q1_1*e9_1 + q1_3*e9_3) + e9_2*(q2_2*e9_2) + e9_3*(q3_3*e9_3))));
+        /* rear_deflection: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse28;
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = p_c_off2*p_c_on1*cse10 - cse18 - cse25 - cse7;
+        const double u1_3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5 + cse26;
+        const double u1_3_3 = cse27;
+        /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
+        const double e3_0 = u1_3_0;
+        const double e3_1 = u0_3_1 + u1_3_1;
+        const double e3_2 = u0_3_2 + u1_3_2;
+        const double e3_3 = u1_3_3;
+        result_3[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3))));
+        /* pitch -> rear_deflection: numerator e10_j (coefficient of s^j) */
+        const double e10_0 = -u1_3_0;
+        const double e10_1 = u0_3_1 - u1_3_1;
+        const double e10_2 = u0_3_2 - u1_3_2;
+        const double e10_3 = -u1_3_3;
+        result_10[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e10_0*(q0_0*e10_0 + q0_2*e10_2) + e10_1*(q1_1*e10_1 + q1_3*e10_3) + e10_2*(q2_2*e10_2) + e10_3*(q3_3*e10_3))));
+    }
+}
+
+HC_SIMD_CLONES
+static void half_car_2dof_mean_square_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_0 = results[0];
+    double *restrict result_7 = results[7];
+    double *restrict result_1 = results[1];
+    double *restrict result_8 = results[8];
+    double *restrict result_2 = results[2];
+    double *restrict result_9 = results[9];
+    double *restrict result_3 = results[3];
+    double *restrict result_10 = results[10];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double u0_0_2 = fma(cse19, p_l_r, cse18);
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        const double u1_0_2 = fma(cse22, p_l_f, cse21);
+        const double u1_0_3 = p_I_yy*p_c_off2;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0 + u1_0_0;
+        const double e0_1 = u0_0_1 + u1_0_1;
+        const double e0_2 = u0_0_2 + u1_0_2;
+        const double e0_3 = u0_0_3 + u1_0_3;
+        result_0[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3))))));
+        /* pitch -> heave_velocity: numerator e7_j (coefficient of s^j) */
+        const double e7_0 = fma(-1, u1_0_0, u0_0_0);
+        const double e7_1 = fma(-1, u1_0_1, u0_0_1);
+        const double e7_2 = fma(-1, u1_0_2, u0_0_2);
+        const double e7_3 = fma(-1, u1_0_3, u0_0_3);
+        result_7[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3))))));
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_0 = -cse16;
+        const double u0_1_1 = -cse17;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
+        const double u0_1_3 = -p_c_off1*cse23;
+        const double u1_1_0 = cse16;
+        const double u1_1_1 = cse20;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = fma(cse24, p_k_s2, cse22);
+        const double u1_1_3 = p_c_off2*cse24;
+        /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
+        const double e1_1 = u0_1_1 + u1_1_1;
+        const double e1_2 = u0_1_2 + u1_1_2;
+        const double e1_3 = u0_1_3 + u1_1_3;
+        result_1[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3)))));
+        /* pitch -> pitch_velocity: numerator e8_j (coefficient of s^j) */
+        const double e8_0 = fma(-1, u1_1_0, u0_1_0);
+        const double e8_1 = fma(-1, u1_1_1, u0_1_1);
+        const double e8_2 = fma(-1, u1_1_2, u0_1_2);
+        const double e8_3 = fma(-1, u1_1_3, u0_1_3);
+        result_8[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e8_0, fma(q0_2, e8_2, q0_0*e8_0), fma(e8_1, fma(q1_3, e8_3, q1_1*e8_1), fma(e8_2, q2_2*e8_2, e8_3*q3_3*e8_3))))));
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
+        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
+        const double cse26 = fma(-1, cse3, -cse6);
+        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse26));
+        const double cse27 = -cse0;
+        const double u0_2_3 = cse27;
+        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse28;
+        /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
+        const double e2_0 = u0_2_0;
+        const double e2_1 = u0_2_1 + u1_2_1;
+        const double e2_2 = u0_2_2 + u1_2_2;
+        const double e2_3 = u0_2_3;
+        result_2[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3))))));
+        /* pitch -> front_deflection: numerator e9_j (coefficient of s^j) */
+        const double e9_0 = u0_2_0;
+        const double e9_1 = fma(-1, u1_2_1, u0_2_1);
+        const double e9_2 = fma(-1, u1_2_2, u0_2_2);
+        const double e9_3 = u0_2_3;
+        result_9[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e9_0, fma(q0_2, e9_2, q0_0*e9_0), fma(e9_1, fma(q1_3, e9_3, q1_1*e9_1), fma(e9_2, q2_2*e9_2, e9_3*q3_3*e9_3))))));
+        /* rear_deflection: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse28;
+        const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
+        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse26));
+        const double u1_3_3 = cse27;
+        /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
+        const double e3_0 = u1_3_0;
+        const double e3_1 = u0_3_1 + u1_3_1;
+        const double e3_2 = u0_3_2 + u1_3_2;
+        const double e3_3 = u1_3_3;
+        result_3[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))))));
+        /* pitch -> rear_deflection: numerator e10_j (coefficient of s^j) */
+        const double e10_0 = -u1_3_0;
+        const double e10_1 = fma(-1, u1_3_1, u0_3_1);
+        const double e10_2 = fma(-1, u1_3_2, u0_3_2);
+        const double e10_3 = -u1_3_3;
+        result_10[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e10_0, fma(q0_2, e10_2, q0_0*e10_0), fma(e10_1, fma(q1_3, e10_3, q1_1*e10_1), fma(e10_2, q2_2*e10_2, e10_3*q3_3*e10_3))))));
+    }
+}
+
+static void half_car_2dof_mean_square_wk_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_4 = results[4];
+    double *restrict result_11 = results[11];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_I_yy*p_m_s;
+        const double cse0 = (p_l_f*p_l_f)*p_m_s;
+        const double cse1 = (p_l_r*p_l_r);
+        const double cse2 = cse1*p_m_s;
+        const double d1 = p_I_yy*(p_c_on1 + p_c_on2) + p_c_on1*cse0 + p_c_on2*cse2;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*(cse1 + p_l_f*(p_l_f + 2*p_l_r)) + cse0*p_k_s1 + cse2*p_k_s2;
+        const double cse3 = p_l_f + p_l_r;
+        const double cse4 = (cse3*cse3);
+        const double cse5 = p_c_on1*p_k_s2;
+        const double cse6 = p_c_on2*p_k_s1;
+        const double d3 = cse4*(cse5 + cse6);
+        const double cse7 = p_k_s1*p_k_s2;
+        const double d4 = cse4*cse7;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
          * 12, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -167,179 +497,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const int status_wk = hc_routh_prepare(12, 0, d_wk, &routh_wk);
         const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
         const double fallback_wk = computable ? NAN : fallback;
-        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_wf[13] = {
-            d0,
-            0x1.1d773013d64c8p+3*d0 + d1,
-            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
-            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2 + d3,
-            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2 + 0x1.1d773013d64c8p+3*d3 + d4,
-            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2 + 0x1.45688019e6c78p+5*d3 + 0x1.1d773013d64c8p+3*d4,
-            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2 + 0x1.79324d1756e16p+6*d3 + 0x1.45688019e6c78p+5*d4,
-            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2 + 0x1.18024b9f6bcc7p+7*d3 + 0x1.79324d1756e16p+6*d4,
-            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2 + 0x1.ed5a86f08b50fp+6*d3 + 0x1.18024b9f6bcc7p+7*d4,
-            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2 + 0x1.171843d16d8d9p+6*d3 + 0x1.ed5a86f08b50fp+6*d4,
-            0x1.ed9dec27037ccp+1*d2 + 0x1.6c11f69e46d94p+4*d3 + 0x1.171843d16d8d9p+6*d4,
-            0x1.ed9dec27037ccp+1*d3 + 0x1.6c11f69e46d94p+4*d4,
-            0x1.ed9dec27037ccp+1*d4
-        };
-        hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(12, 0, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
-        const double fallback_wf = computable ? NAN : fallback;
-        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
-         * 10, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_we[11] = {
-            d0,
-            0x1.c30d568e744ddp+9*d0 + d1,
-            0x1.8d596f835cf9ap+18*d0 + 0x1.c30d568e744ddp+9*d1 + d2,
-            0x1.4a604bdec8f60p+22*d0 + 0x1.8d596f835cf9ap+18*d1 + 0x1.c30d568e744ddp+9*d2 + d3,
-            0x1.ec29d9edfa68bp+24*d0 + 0x1.4a604bdec8f60p+22*d1 + 0x1.8d596f835cf9ap+18*d2 + 0x1.c30d568e744ddp+9*d3 + d4,
-            0x1.3308d0510adc4p+26*d0 + 0x1.ec29d9edfa68bp+24*d1 + 0x1.4a604bdec8f60p+22*d2 + 0x1.8d596f835cf9ap+18*d3 + 0x1.c30d568e744ddp+9*d4,
-            0x1.778aeb5b03de9p+26*d0 + 0x1.3308d0510adc4p+26*d1 + 0x1.ec29d9edfa68bp+24*d2 + 0x1.4a604bdec8f60p+22*d3 + 0x1.8d596f835cf9ap+18*d4,
-            0x1.778aeb5b03de9p+26*d1 + 0x1.3308d0510adc4p+26*d2 + 0x1.ec29d9edfa68bp+24*d3 + 0x1.4a604bdec8f60p+22*d4,
-            0x1.778aeb5b03de9p+26*d2 + 0x1.3308d0510adc4p+26*d3 + 0x1.ec29d9edfa68bp+24*d4,
-            0x1.778aeb5b03de9p+26*d3 + 0x1.3308d0510adc4p+26*d4,
-            0x1.778aeb5b03de9p+26*d4
-        };
-        hc_routh routh_we;
-        const int status_we = hc_routh_prepare(10, 0, d_we, &routh_we);
-        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
-        const double fallback_we = computable ? NAN : fallback;
-        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
-        const double cse16 = cse11*cse15;
-        const double cse17 = cse16*p_l_r;
-        const double u0_0_0 = cse17;
-        const double cse18 = cse11*(p_c_off1*p_k_s2 + cse14);
-        const double cse19 = cse18*p_l_r;
-        const double u0_0_1 = cse19;
-        const double cse20 = p_I_yy*p_k_s1;
-        const double cse21 = p_c_off1*p_c_on2*cse11;
-        const double cse22 = cse20 + cse21*p_l_r;
-        const double u0_0_2 = cse22;
-        const double cse23 = p_I_yy*p_c_off1;
-        const double u0_0_3 = cse23;
-        const double cse24 = cse16*p_l_f;
-        const double u1_0_0 = cse24;
-        const double cse25 = cse11*(p_c_off2*p_k_s1 + cse13);
-        const double cse26 = cse25*p_l_f;
-        const double u1_0_1 = cse26;
-        const double cse27 = p_I_yy*p_k_s2;
-        const double cse28 = p_c_off2*p_c_on1*cse11;
-        const double cse29 = cse27 + cse28*p_l_f;
-        const double u1_0_2 = cse29;
-        const double cse30 = p_I_yy*p_c_off2;
-        const double u1_0_3 = cse30;
-        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
-        const double e0_0 = u0_0_0 + u1_0_0;
-        const double e0_1 = u0_0_1 + u1_0_1;
-        const double e0_2 = u0_0_2 + u1_0_2;
-        const double e0_3 = u0_0_3 + u1_0_3;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3))));
-        /* pitch -> heave_velocity: numerator e7_j (coefficient of s^j) */
-        const double e7_0 = u0_0_0 - u1_0_0;
-        const double e7_1 = u0_0_1 - u1_0_1;
-        const double e7_2 = u0_0_2 - u1_0_2;
-        const double e7_3 = u0_0_3 - u1_0_3;
-        result_7[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3))));
-        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
-        const double cse31 = -cse16;
-        const double u0_1_0 = cse31;
-        const double cse32 = -cse18;
-        const double u0_1_1 = cse32;
-        const double cse33 = p_l_f*p_m_s;
-        const double cse34 = -cse21 - cse33*p_k_s1;
-        const double u0_1_2 = cse34;
-        const double cse35 = -p_c_off1*cse33;
-        const double u0_1_3 = cse35;
-        const double u1_1_0 = cse16;
-        const double u1_1_1 = cse25;
-        const double cse36 = p_l_r*p_m_s;
-        const double cse37 = cse28 + cse36*p_k_s2;
-        const double u1_1_2 = cse37;
-        const double cse38 = p_c_off2*cse36;
-        const double u1_1_3 = cse38;
-        /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
-        const double e1_1 = u0_1_1 + u1_1_1;
-        const double e1_2 = u0_1_2 + u1_1_2;
-        const double e1_3 = u0_1_3 + u1_1_3;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3))));
-        /* pitch -> pitch_velocity: numerator e8_j (coefficient of s^j) */
-        const double e8_0 = u0_1_0 - u1_1_0;
-        const double e8_1 = u0_1_1 - u1_1_1;
-        const double e8_2 = u0_1_2 - u1_1_2;
-        const double e8_3 = u0_1_3 - u1_1_3;
-        result_8[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e8_0*(q0_0*e8_0 + q0_2*e8_2) + e8_1*(q1_1*e8_1 + q1_3*e8_3) + e8_2*(q2_2*e8_2) + e8_3*(q3_3*e8_3))));
-        /* front_deflection: numerators u<input>_2_<j> of each physical input */
-        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
-        const double cse39 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
-        const double u0_2_1 = p_c_off1*p_c_on2*cse10 - cse27 - cse39 - cse8;
-        const double cse40 = -cse3 - cse6;
-        const double u0_2_2 = p_I_yy*(p_c_off1 - cse1) + p_c_off1*cse2 + cse40;
-        const double cse41 = -cse0;
-        const double u0_2_3 = cse41;
-        const double cse42 = p_I_yy - cse33*p_l_r;
-        const double u1_2_1 = cse42*p_k_s2;
-        const double u1_2_2 = p_c_off2*cse42;
-        /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
-        const double e2_0 = u0_2_0;
-        const double e2_1 = u0_2_1 + u1_2_1;
-        const double e2_2 = u0_2_2 + u1_2_2;
-        const double e2_3 = u0_2_3;
-        result_2[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3))));
-        /* pitch -> front_deflection: numerator e9_j (coefficient of s^j) */
-        const double e9_0 = u0_2_0;
-        const double e9_1 = u0_2_1 - u1_2_1;
-        const double e9_2 = u0_2_2 - u1_2_2;
-        const double e9_3 = u0_2_3;
-        result_9[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e9_0*(q0_0*e9_0 + q0_2*e9_2) + e9_1*(q1_1*e9_1 + q1_3*e9_3) + e9_2*(q2_2*e9_2) + e9_3*(q3_3*e9_3))));
-        /* rear_deflection: numerators u<input>_3_<j> of each physical input */
-        const double u0_3_1 = cse42*p_k_s1;
-        const double u0_3_2 = p_c_off1*cse42;
-        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
-        const double u1_3_1 = p_c_off2*p_c_on1*cse10 - cse20 - cse39 - cse7;
-        const double u1_3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5 + cse40;
-        const double u1_3_3 = cse41;
-        /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
-        const double e3_0 = u1_3_0;
-        const double e3_1 = u0_3_1 + u1_3_1;
-        const double e3_2 = u0_3_2 + u1_3_2;
-        const double e3_3 = u1_3_3;
-        result_3[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3))));
-        /* pitch -> rear_deflection: numerator e10_j (coefficient of s^j) */
-        const double e10_0 = -u1_3_0;
-        const double e10_1 = u0_3_1 - u1_3_1;
-        const double e10_2 = u0_3_2 - u1_3_2;
-        const double e10_3 = -u1_3_3;
-        result_10[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e10_0*(q0_0*e10_0 + q0_2*e10_2) + e10_1*(q1_1*e10_1 + q1_3*e10_3) + e10_2*(q2_2*e10_2) + e10_3*(q3_3*e10_3))));
         /* heave_acceleration_wk: numerators u<input>_4_<j> of each physical input */
-        const double u0_4_1 = cse17;
-        const double u0_4_2 = cse19;
-        const double u0_4_3 = cse22;
-        const double u0_4_4 = cse23;
-        const double u1_4_1 = cse24;
-        const double u1_4_2 = cse26;
-        const double u1_4_3 = cse29;
-        const double u1_4_4 = cse30;
+        const double cse8 = cse3*p_l_r;
+        const double u0_4_1 = cse7*cse8;
+        const double u0_4_2 = cse8*(p_c_off1*p_k_s2 + cse6);
+        const double u0_4_3 = p_I_yy*p_k_s1 + p_c_off1*p_c_on2*cse8;
+        const double u0_4_4 = p_I_yy*p_c_off1;
+        const double cse9 = cse3*p_l_f;
+        const double u1_4_1 = cse7*cse9;
+        const double u1_4_2 = cse9*(p_c_off2*p_k_s1 + cse5);
+        const double u1_4_3 = p_I_yy*p_k_s2 + p_c_off2*p_c_on1*cse9;
+        const double u1_4_4 = p_I_yy*p_c_off2;
         /* heave -> heave_acceleration_wk: numerator e4_j (coefficient of s^j) */
         const double e4_1 = u0_4_1 + u1_4_1;
         const double e4_2 = u0_4_2 + u1_4_2;
@@ -384,112 +552,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         };
         result_11[i] = hc_checked(computable_wk, fallback_wk,
             S0 * hc_routh_integral(12, 0, &routh_wk, numerator11));
-        /* heave_acceleration_wf: numerators u<input>_5_<j> of each physical input */
-        const double u0_5_1 = cse17;
-        const double u0_5_2 = cse19;
-        const double u0_5_3 = cse22;
-        const double u0_5_4 = cse23;
-        const double u1_5_1 = cse24;
-        const double u1_5_2 = cse26;
-        const double u1_5_3 = cse29;
-        const double u1_5_4 = cse30;
-        /* heave -> heave_acceleration_wf: numerator e5_j (coefficient of s^j) */
-        const double e5_1 = u0_5_1 + u1_5_1;
-        const double e5_2 = u0_5_2 + u1_5_2;
-        const double e5_3 = u0_5_3 + u1_5_3;
-        const double e5_4 = u0_5_4 + u1_5_4;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator5[12] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e5_1,
-            0x1.7d934b825f957p+2*e5_2 + 0x1.2fa5e570aada9p+4*e5_1,
-            0x1.7d934b825f957p+2*e5_3 + 0x1.2fa5e570aada9p+4*e5_2 + 0x1.354b18b6b52b4p+5*e5_1,
-            0x1.7d934b825f957p+2*e5_4 + 0x1.2fa5e570aada9p+4*e5_3 + 0x1.354b18b6b52b4p+5*e5_2,
-            0x1.2fa5e570aada9p+4*e5_4 + 0x1.354b18b6b52b4p+5*e5_3,
-            0x1.354b18b6b52b4p+5*e5_4,
-            0.0,
-            0.0,
-            0.0
-        };
-        result_5[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(12, 0, &routh_wf, numerator5));
-        /* pitch -> heave_acceleration_wf: numerator e12_j (coefficient of s^j) */
-        const double e12_1 = u0_5_1 - u1_5_1;
-        const double e12_2 = u0_5_2 - u1_5_2;
-        const double e12_3 = u0_5_3 - u1_5_3;
-        const double e12_4 = u0_5_4 - u1_5_4;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator12[12] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e12_1,
-            0x1.7d934b825f957p+2*e12_2 + 0x1.2fa5e570aada9p+4*e12_1,
-            0x1.7d934b825f957p+2*e12_3 + 0x1.2fa5e570aada9p+4*e12_2 + 0x1.354b18b6b52b4p+5*e12_1,
-            0x1.7d934b825f957p+2*e12_4 + 0x1.2fa5e570aada9p+4*e12_3 + 0x1.354b18b6b52b4p+5*e12_2,
-            0x1.2fa5e570aada9p+4*e12_4 + 0x1.354b18b6b52b4p+5*e12_3,
-            0x1.354b18b6b52b4p+5*e12_4,
-            0.0,
-            0.0,
-            0.0
-        };
-        result_12[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(12, 0, &routh_wf, numerator12));
-        /* pitch_acceleration_we: numerators u<input>_6_<j> of each physical input */
-        const double u0_6_1 = cse31;
-        const double u0_6_2 = cse32;
-        const double u0_6_3 = cse34;
-        const double u0_6_4 = cse35;
-        const double u1_6_1 = cse16;
-        const double u1_6_2 = cse25;
-        const double u1_6_3 = cse37;
-        const double u1_6_4 = cse38;
-        /* heave -> pitch_acceleration_we: numerator e6_j (coefficient of s^j) */
-        const double e6_2 = u0_6_2 + u1_6_2;
-        const double e6_3 = u0_6_3 + u1_6_3;
-        const double e6_4 = u0_6_4 + u1_6_4;
-        /* We(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator6[10] = {
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0x1.dba15d2181672p+23*e6_2,
-            0x1.dba15d2181672p+23*e6_3 + 0x1.2ecbb1134ce1fp+21*e6_2,
-            0x1.dba15d2181672p+23*e6_4 + 0x1.2ecbb1134ce1fp+21*e6_3,
-            0x1.2ecbb1134ce1fp+21*e6_4,
-            0.0,
-            0.0
-        };
-        result_6[i] = hc_checked(computable_we, fallback_we,
-            S0 * hc_routh_integral(10, 0, &routh_we, numerator6));
-        /* pitch -> pitch_acceleration_we: numerator e13_j (coefficient of s^j) */
-        const double e13_1 = u0_6_1 - u1_6_1;
-        const double e13_2 = u0_6_2 - u1_6_2;
-        const double e13_3 = u0_6_3 - u1_6_3;
-        const double e13_4 = u0_6_4 - u1_6_4;
-        /* We(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator13[10] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.dba15d2181672p+23*e13_1,
-            0x1.dba15d2181672p+23*e13_2 + 0x1.2ecbb1134ce1fp+21*e13_1,
-            0x1.dba15d2181672p+23*e13_3 + 0x1.2ecbb1134ce1fp+21*e13_2,
-            0x1.dba15d2181672p+23*e13_4 + 0x1.2ecbb1134ce1fp+21*e13_3,
-            0x1.2ecbb1134ce1fp+21*e13_4,
-            0.0,
-            0.0
-        };
-        result_13[i] = hc_checked(computable_we, fallback_we,
-            S0 * hc_routh_integral(10, 0, &routh_we, numerator13));
     }
 }
 
 HC_SIMD_CLONES
-static void half_car_2dof_mean_square_fused(int64_t count, const double *const *args,
+static void half_car_2dof_mean_square_wk_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -503,20 +570,8 @@ static void half_car_2dof_mean_square_fused(int64_t count, const double *const *
     const double *restrict arg_c_on2 = args[8];
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
-    double *restrict result_0 = results[0];
-    double *restrict result_1 = results[1];
-    double *restrict result_2 = results[2];
-    double *restrict result_3 = results[3];
     double *restrict result_4 = results[4];
-    double *restrict result_5 = results[5];
-    double *restrict result_6 = results[6];
-    double *restrict result_7 = results[7];
-    double *restrict result_8 = results[8];
-    double *restrict result_9 = results[9];
-    double *restrict result_10 = results[10];
     double *restrict result_11 = results[11];
-    double *restrict result_12 = results[12];
-    double *restrict result_13 = results[13];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -532,45 +587,24 @@ static void half_car_2dof_mean_square_fused(int64_t count, const double *const *
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
-        const double cse0 = p_I_yy*p_m_s;
-        const double d0 = cse0;
-        const double cse1 = p_c_on1 + p_c_on2;
-        const double cse2 = (p_l_f*p_l_f)*p_m_s;
-        const double cse3 = p_c_on1*cse2;
-        const double cse4 = (p_l_r*p_l_r);
-        const double cse5 = cse4*p_m_s;
-        const double cse6 = p_c_on2*cse5;
-        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
-        const double cse7 = cse2*p_k_s1;
-        const double cse8 = cse5*p_k_s2;
-        const double cse9 = fma(2, p_l_r, p_l_f);
-        const double cse10 = fma(cse9, p_l_f, cse4);
-        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
-        const double cse11 = p_l_f + p_l_r;
-        const double cse12 = (cse11*cse11);
-        const double cse13 = p_c_on1*p_k_s2;
-        const double cse14 = p_c_on2*p_k_s1;
-        const double d3 = cse12*(cse13 + cse14);
-        const double cse15 = p_k_s1*p_k_s2;
-        const double d4 = cse12*cse15;
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_I_yy*p_m_s;
+        const double cse0 = (p_l_f*p_l_f)*p_m_s;
+        const double cse1 = (p_l_r*p_l_r);
+        const double cse2 = cse1*p_m_s;
+        const double d1 = fma(p_I_yy, p_c_on1 + p_c_on2, fma(cse0, p_c_on1, p_c_on2*cse2));
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(p_c_on1, p_c_on2*(fma(p_l_f, fma(2, p_l_r, p_l_f), cse1)), fma(cse0, p_k_s1, cse2*p_k_s2)));
+        const double cse3 = p_l_f + p_l_r;
+        const double cse4 = (cse3*cse3);
+        const double cse5 = p_c_on1*p_k_s2;
+        const double cse6 = p_c_on2*p_k_s1;
+        const double d3 = cse4*(cse5 + cse6);
+        const double cse7 = p_k_s1*p_k_s2;
+        const double d4 = cse4*cse7;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const int computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
-        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
-        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
-        const double w1 = -d4*(fma(d1, d4, -d2*d3));
-        const double w2 = d0*d3*d4;
-        const double w3 = d0*d1*d4;
-        const double w4 = -d0*(fma(d0, d3, -d1*d2));
-        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
-        const double q0_0 = w4;
-        const double q0_2 = -2*w3;
-        const double q1_1 = w3;
-        const double q1_3 = -2*w2;
-        const double q2_2 = w2;
-        const double q3_3 = w1;
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
          * 12, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -597,179 +631,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const int status_wk = hc_routh_prepare(12, 1, d_wk, &routh_wk);
         const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
         const double fallback_wk = computable ? NAN : fallback;
-        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_wf[13] = {
-            d0,
-            (0x1.1d773013d64c8p+3*d0 + d1),
-            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
-            (fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)) + d3),
-            (fma(0x1.1d773013d64c8p+3, d3, fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0))) + d4),
-            fma(0x1.1d773013d64c8p+3, d4, fma(0x1.45688019e6c78p+5, d3, fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)))),
-            fma(0x1.45688019e6c78p+5, d4, fma(0x1.79324d1756e16p+6, d3, fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0)))),
-            fma(0x1.79324d1756e16p+6, d4, fma(0x1.18024b9f6bcc7p+7, d3, fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)))),
-            fma(0x1.18024b9f6bcc7p+7, d4, fma(0x1.ed5a86f08b50fp+6, d3, fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0)))),
-            fma(0x1.ed5a86f08b50fp+6, d4, fma(0x1.171843d16d8d9p+6, d3, fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1))),
-            fma(0x1.171843d16d8d9p+6, d4, fma(0x1.6c11f69e46d94p+4, d3, 0x1.ed9dec27037ccp+1*d2)),
-            fma(0x1.6c11f69e46d94p+4, d4, 0x1.ed9dec27037ccp+1*d3),
-            0x1.ed9dec27037ccp+1*d4
-        };
-        hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(12, 1, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
-        const double fallback_wf = computable ? NAN : fallback;
-        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
-         * 10, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_we[11] = {
-            d0,
-            (0x1.c30d568e744ddp+9*d0 + d1),
-            (fma(0x1.c30d568e744ddp+9, d1, 0x1.8d596f835cf9ap+18*d0) + d2),
-            (fma(0x1.c30d568e744ddp+9, d2, fma(0x1.8d596f835cf9ap+18, d1, 0x1.4a604bdec8f60p+22*d0)) + d3),
-            (fma(0x1.c30d568e744ddp+9, d3, fma(0x1.8d596f835cf9ap+18, d2, fma(0x1.4a604bdec8f60p+22, d1, 0x1.ec29d9edfa68bp+24*d0))) + d4),
-            fma(0x1.c30d568e744ddp+9, d4, fma(0x1.8d596f835cf9ap+18, d3, fma(0x1.4a604bdec8f60p+22, d2, fma(0x1.ec29d9edfa68bp+24, d1, 0x1.3308d0510adc4p+26*d0)))),
-            fma(0x1.8d596f835cf9ap+18, d4, fma(0x1.4a604bdec8f60p+22, d3, fma(0x1.ec29d9edfa68bp+24, d2, fma(0x1.3308d0510adc4p+26, d1, 0x1.778aeb5b03de9p+26*d0)))),
-            fma(0x1.4a604bdec8f60p+22, d4, fma(0x1.ec29d9edfa68bp+24, d3, fma(0x1.3308d0510adc4p+26, d2, 0x1.778aeb5b03de9p+26*d1))),
-            fma(0x1.ec29d9edfa68bp+24, d4, fma(0x1.3308d0510adc4p+26, d3, 0x1.778aeb5b03de9p+26*d2)),
-            fma(0x1.3308d0510adc4p+26, d4, 0x1.778aeb5b03de9p+26*d3),
-            0x1.778aeb5b03de9p+26*d4
-        };
-        hc_routh routh_we;
-        const int status_we = hc_routh_prepare(10, 1, d_we, &routh_we);
-        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
-        const double fallback_we = computable ? NAN : fallback;
-        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
-        const double cse16 = cse11*cse15;
-        const double cse17 = cse16*p_l_r;
-        const double u0_0_0 = cse17;
-        const double cse18 = cse11*(fma(p_c_off1, p_k_s2, cse14));
-        const double cse19 = cse18*p_l_r;
-        const double u0_0_1 = cse19;
-        const double cse20 = p_I_yy*p_k_s1;
-        const double cse21 = p_c_off1*p_c_on2*cse11;
-        const double cse22 = fma(cse21, p_l_r, cse20);
-        const double u0_0_2 = cse22;
-        const double cse23 = p_I_yy*p_c_off1;
-        const double u0_0_3 = cse23;
-        const double cse24 = cse16*p_l_f;
-        const double u1_0_0 = cse24;
-        const double cse25 = cse11*(fma(p_c_off2, p_k_s1, cse13));
-        const double cse26 = cse25*p_l_f;
-        const double u1_0_1 = cse26;
-        const double cse27 = p_I_yy*p_k_s2;
-        const double cse28 = p_c_off2*p_c_on1*cse11;
-        const double cse29 = fma(cse28, p_l_f, cse27);
-        const double u1_0_2 = cse29;
-        const double cse30 = p_I_yy*p_c_off2;
-        const double u1_0_3 = cse30;
-        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
-        const double e0_0 = u0_0_0 + u1_0_0;
-        const double e0_1 = u0_0_1 + u1_0_1;
-        const double e0_2 = u0_0_2 + u1_0_2;
-        const double e0_3 = u0_0_3 + u1_0_3;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3))))));
-        /* pitch -> heave_velocity: numerator e7_j (coefficient of s^j) */
-        const double e7_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e7_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e7_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e7_3 = fma(-1, u1_0_3, u0_0_3);
-        result_7[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3))))));
-        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
-        const double cse31 = -cse16;
-        const double u0_1_0 = cse31;
-        const double cse32 = -cse18;
-        const double u0_1_1 = cse32;
-        const double cse33 = p_l_f*p_m_s;
-        const double cse34 = fma(-1, cse21, -cse33*p_k_s1);
-        const double u0_1_2 = cse34;
-        const double cse35 = -p_c_off1*cse33;
-        const double u0_1_3 = cse35;
-        const double u1_1_0 = cse16;
-        const double u1_1_1 = cse25;
-        const double cse36 = p_l_r*p_m_s;
-        const double cse37 = fma(cse36, p_k_s2, cse28);
-        const double u1_1_2 = cse37;
-        const double cse38 = p_c_off2*cse36;
-        const double u1_1_3 = cse38;
-        /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
-        const double e1_1 = u0_1_1 + u1_1_1;
-        const double e1_2 = u0_1_2 + u1_1_2;
-        const double e1_3 = u0_1_3 + u1_1_3;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3)))));
-        /* pitch -> pitch_velocity: numerator e8_j (coefficient of s^j) */
-        const double e8_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e8_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e8_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e8_3 = fma(-1, u1_1_3, u0_1_3);
-        result_8[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e8_0, fma(q0_2, e8_2, q0_0*e8_0), fma(e8_1, fma(q1_3, e8_3, q1_1*e8_1), fma(e8_2, q2_2*e8_2, e8_3*q3_3*e8_3))))));
-        /* front_deflection: numerators u<input>_2_<j> of each physical input */
-        const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
-        const double cse39 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
-        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse27, fma(-1, cse39, -cse8)));
-        const double cse40 = fma(-1, cse3, -cse6);
-        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse40));
-        const double cse41 = -cse0;
-        const double u0_2_3 = cse41;
-        const double cse42 = fma(-cse33, p_l_r, p_I_yy);
-        const double u1_2_1 = cse42*p_k_s2;
-        const double u1_2_2 = p_c_off2*cse42;
-        /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
-        const double e2_0 = u0_2_0;
-        const double e2_1 = u0_2_1 + u1_2_1;
-        const double e2_2 = u0_2_2 + u1_2_2;
-        const double e2_3 = u0_2_3;
-        result_2[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3))))));
-        /* pitch -> front_deflection: numerator e9_j (coefficient of s^j) */
-        const double e9_0 = u0_2_0;
-        const double e9_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e9_2 = fma(-1, u1_2_2, u0_2_2);
-        const double e9_3 = u0_2_3;
-        result_9[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e9_0, fma(q0_2, e9_2, q0_0*e9_0), fma(e9_1, fma(q1_3, e9_3, q1_1*e9_1), fma(e9_2, q2_2*e9_2, e9_3*q3_3*e9_3))))));
-        /* rear_deflection: numerators u<input>_3_<j> of each physical input */
-        const double u0_3_1 = cse42*p_k_s1;
-        const double u0_3_2 = p_c_off1*cse42;
-        const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
-        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse20, fma(-1, cse39, -cse7)));
-        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse40));
-        const double u1_3_3 = cse41;
-        /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
-        const double e3_0 = u1_3_0;
-        const double e3_1 = u0_3_1 + u1_3_1;
-        const double e3_2 = u0_3_2 + u1_3_2;
-        const double e3_3 = u1_3_3;
-        result_3[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))))));
-        /* pitch -> rear_deflection: numerator e10_j (coefficient of s^j) */
-        const double e10_0 = -u1_3_0;
-        const double e10_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e10_2 = fma(-1, u1_3_2, u0_3_2);
-        const double e10_3 = -u1_3_3;
-        result_10[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e10_0, fma(q0_2, e10_2, q0_0*e10_0), fma(e10_1, fma(q1_3, e10_3, q1_1*e10_1), fma(e10_2, q2_2*e10_2, e10_3*q3_3*e10_3))))));
         /* heave_acceleration_wk: numerators u<input>_4_<j> of each physical input */
-        const double u0_4_1 = cse17;
-        const double u0_4_2 = cse19;
-        const double u0_4_3 = cse22;
-        const double u0_4_4 = cse23;
-        const double u1_4_1 = cse24;
-        const double u1_4_2 = cse26;
-        const double u1_4_3 = cse29;
-        const double u1_4_4 = cse30;
+        const double cse8 = cse3*p_l_r;
+        const double u0_4_1 = cse7*cse8;
+        const double u0_4_2 = cse8*(fma(p_c_off1, p_k_s2, cse6));
+        const double u0_4_3 = fma(p_I_yy, p_k_s1, p_c_off1*p_c_on2*cse8);
+        const double u0_4_4 = p_I_yy*p_c_off1;
+        const double cse9 = cse3*p_l_f;
+        const double u1_4_1 = cse7*cse9;
+        const double u1_4_2 = cse9*(fma(p_c_off2, p_k_s1, cse5));
+        const double u1_4_3 = fma(p_I_yy, p_k_s2, p_c_off2*p_c_on1*cse9);
+        const double u1_4_4 = p_I_yy*p_c_off2;
         /* heave -> heave_acceleration_wk: numerator e4_j (coefficient of s^j) */
         const double e4_1 = u0_4_1 + u1_4_1;
         const double e4_2 = u0_4_2 + u1_4_2;
@@ -814,15 +686,229 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         };
         result_11[i] = hc_checked(computable_wk, fallback_wk,
             S0 * hc_routh_integral(12, 1, &routh_wk, numerator11));
+    }
+}
+
+static void half_car_2dof_mean_square_wf_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_5 = results[5];
+    double *restrict result_12 = results[12];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_I_yy*p_m_s;
+        const double cse0 = (p_l_f*p_l_f)*p_m_s;
+        const double cse1 = (p_l_r*p_l_r);
+        const double cse2 = cse1*p_m_s;
+        const double d1 = p_I_yy*(p_c_on1 + p_c_on2) + p_c_on1*cse0 + p_c_on2*cse2;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*(cse1 + p_l_f*(p_l_f + 2*p_l_r)) + cse0*p_k_s1 + cse2*p_k_s2;
+        const double cse3 = p_l_f + p_l_r;
+        const double cse4 = (cse3*cse3);
+        const double cse5 = p_c_on1*p_k_s2;
+        const double cse6 = p_c_on2*p_k_s1;
+        const double d3 = cse4*(cse5 + cse6);
+        const double cse7 = p_k_s1*p_k_s2;
+        const double d4 = cse4*cse7;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_wf[13] = {
+            d0,
+            0x1.1d773013d64c8p+3*d0 + d1,
+            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
+            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2 + d3,
+            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2 + 0x1.1d773013d64c8p+3*d3 + d4,
+            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2 + 0x1.45688019e6c78p+5*d3 + 0x1.1d773013d64c8p+3*d4,
+            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2 + 0x1.79324d1756e16p+6*d3 + 0x1.45688019e6c78p+5*d4,
+            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2 + 0x1.18024b9f6bcc7p+7*d3 + 0x1.79324d1756e16p+6*d4,
+            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2 + 0x1.ed5a86f08b50fp+6*d3 + 0x1.18024b9f6bcc7p+7*d4,
+            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2 + 0x1.171843d16d8d9p+6*d3 + 0x1.ed5a86f08b50fp+6*d4,
+            0x1.ed9dec27037ccp+1*d2 + 0x1.6c11f69e46d94p+4*d3 + 0x1.171843d16d8d9p+6*d4,
+            0x1.ed9dec27037ccp+1*d3 + 0x1.6c11f69e46d94p+4*d4,
+            0x1.ed9dec27037ccp+1*d4
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(12, 0, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = computable ? NAN : fallback;
         /* heave_acceleration_wf: numerators u<input>_5_<j> of each physical input */
-        const double u0_5_1 = cse17;
-        const double u0_5_2 = cse19;
-        const double u0_5_3 = cse22;
-        const double u0_5_4 = cse23;
-        const double u1_5_1 = cse24;
-        const double u1_5_2 = cse26;
-        const double u1_5_3 = cse29;
-        const double u1_5_4 = cse30;
+        const double cse8 = cse3*p_l_r;
+        const double u0_5_1 = cse7*cse8;
+        const double u0_5_2 = cse8*(p_c_off1*p_k_s2 + cse6);
+        const double u0_5_3 = p_I_yy*p_k_s1 + p_c_off1*p_c_on2*cse8;
+        const double u0_5_4 = p_I_yy*p_c_off1;
+        const double cse9 = cse3*p_l_f;
+        const double u1_5_1 = cse7*cse9;
+        const double u1_5_2 = cse9*(p_c_off2*p_k_s1 + cse5);
+        const double u1_5_3 = p_I_yy*p_k_s2 + p_c_off2*p_c_on1*cse9;
+        const double u1_5_4 = p_I_yy*p_c_off2;
+        /* heave -> heave_acceleration_wf: numerator e5_j (coefficient of s^j) */
+        const double e5_1 = u0_5_1 + u1_5_1;
+        const double e5_2 = u0_5_2 + u1_5_2;
+        const double e5_3 = u0_5_3 + u1_5_3;
+        const double e5_4 = u0_5_4 + u1_5_4;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator5[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e5_1,
+            0x1.7d934b825f957p+2*e5_2 + 0x1.2fa5e570aada9p+4*e5_1,
+            0x1.7d934b825f957p+2*e5_3 + 0x1.2fa5e570aada9p+4*e5_2 + 0x1.354b18b6b52b4p+5*e5_1,
+            0x1.7d934b825f957p+2*e5_4 + 0x1.2fa5e570aada9p+4*e5_3 + 0x1.354b18b6b52b4p+5*e5_2,
+            0x1.2fa5e570aada9p+4*e5_4 + 0x1.354b18b6b52b4p+5*e5_3,
+            0x1.354b18b6b52b4p+5*e5_4,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_5[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(12, 0, &routh_wf, numerator5));
+        /* pitch -> heave_acceleration_wf: numerator e12_j (coefficient of s^j) */
+        const double e12_1 = u0_5_1 - u1_5_1;
+        const double e12_2 = u0_5_2 - u1_5_2;
+        const double e12_3 = u0_5_3 - u1_5_3;
+        const double e12_4 = u0_5_4 - u1_5_4;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator12[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e12_1,
+            0x1.7d934b825f957p+2*e12_2 + 0x1.2fa5e570aada9p+4*e12_1,
+            0x1.7d934b825f957p+2*e12_3 + 0x1.2fa5e570aada9p+4*e12_2 + 0x1.354b18b6b52b4p+5*e12_1,
+            0x1.7d934b825f957p+2*e12_4 + 0x1.2fa5e570aada9p+4*e12_3 + 0x1.354b18b6b52b4p+5*e12_2,
+            0x1.2fa5e570aada9p+4*e12_4 + 0x1.354b18b6b52b4p+5*e12_3,
+            0x1.354b18b6b52b4p+5*e12_4,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_12[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(12, 0, &routh_wf, numerator12));
+    }
+}
+
+HC_SIMD_CLONES
+static void half_car_2dof_mean_square_wf_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_5 = results[5];
+    double *restrict result_12 = results[12];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_I_yy*p_m_s;
+        const double cse0 = (p_l_f*p_l_f)*p_m_s;
+        const double cse1 = (p_l_r*p_l_r);
+        const double cse2 = cse1*p_m_s;
+        const double d1 = fma(p_I_yy, p_c_on1 + p_c_on2, fma(cse0, p_c_on1, p_c_on2*cse2));
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(p_c_on1, p_c_on2*(fma(p_l_f, fma(2, p_l_r, p_l_f), cse1)), fma(cse0, p_k_s1, cse2*p_k_s2)));
+        const double cse3 = p_l_f + p_l_r;
+        const double cse4 = (cse3*cse3);
+        const double cse5 = p_c_on1*p_k_s2;
+        const double cse6 = p_c_on2*p_k_s1;
+        const double d3 = cse4*(cse5 + cse6);
+        const double cse7 = p_k_s1*p_k_s2;
+        const double d4 = cse4*cse7;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_wf[13] = {
+            d0,
+            (0x1.1d773013d64c8p+3*d0 + d1),
+            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
+            (fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)) + d3),
+            (fma(0x1.1d773013d64c8p+3, d3, fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0))) + d4),
+            fma(0x1.1d773013d64c8p+3, d4, fma(0x1.45688019e6c78p+5, d3, fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)))),
+            fma(0x1.45688019e6c78p+5, d4, fma(0x1.79324d1756e16p+6, d3, fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0)))),
+            fma(0x1.79324d1756e16p+6, d4, fma(0x1.18024b9f6bcc7p+7, d3, fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)))),
+            fma(0x1.18024b9f6bcc7p+7, d4, fma(0x1.ed5a86f08b50fp+6, d3, fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0)))),
+            fma(0x1.ed5a86f08b50fp+6, d4, fma(0x1.171843d16d8d9p+6, d3, fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1))),
+            fma(0x1.171843d16d8d9p+6, d4, fma(0x1.6c11f69e46d94p+4, d3, 0x1.ed9dec27037ccp+1*d2)),
+            fma(0x1.6c11f69e46d94p+4, d4, 0x1.ed9dec27037ccp+1*d3),
+            0x1.ed9dec27037ccp+1*d4
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(12, 1, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = computable ? NAN : fallback;
+        /* heave_acceleration_wf: numerators u<input>_5_<j> of each physical input */
+        const double cse8 = cse3*p_l_r;
+        const double u0_5_1 = cse7*cse8;
+        const double u0_5_2 = cse8*(fma(p_c_off1, p_k_s2, cse6));
+        const double u0_5_3 = fma(p_I_yy, p_k_s1, p_c_off1*p_c_on2*cse8);
+        const double u0_5_4 = p_I_yy*p_c_off1;
+        const double cse9 = cse3*p_l_f;
+        const double u1_5_1 = cse7*cse9;
+        const double u1_5_2 = cse9*(fma(p_c_off2, p_k_s1, cse5));
+        const double u1_5_3 = fma(p_I_yy, p_k_s2, p_c_off2*p_c_on1*cse9);
+        const double u1_5_4 = p_I_yy*p_c_off2;
         /* heave -> heave_acceleration_wf: numerator e5_j (coefficient of s^j) */
         const double e5_1 = u0_5_1 + u1_5_1;
         const double e5_2 = u0_5_2 + u1_5_2;
@@ -867,15 +953,222 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         };
         result_12[i] = hc_checked(computable_wf, fallback_wf,
             S0 * hc_routh_integral(12, 1, &routh_wf, numerator12));
+    }
+}
+
+static void half_car_2dof_mean_square_we_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_6 = results[6];
+    double *restrict result_13 = results[13];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_I_yy*p_m_s;
+        const double cse0 = (p_l_f*p_l_f)*p_m_s;
+        const double cse1 = (p_l_r*p_l_r);
+        const double cse2 = cse1*p_m_s;
+        const double d1 = p_I_yy*(p_c_on1 + p_c_on2) + p_c_on1*cse0 + p_c_on2*cse2;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*(cse1 + p_l_f*(p_l_f + 2*p_l_r)) + cse0*p_k_s1 + cse2*p_k_s2;
+        const double cse3 = p_l_f + p_l_r;
+        const double cse4 = (cse3*cse3);
+        const double cse5 = p_c_on1*p_k_s2;
+        const double cse6 = p_c_on2*p_k_s1;
+        const double d3 = cse4*(cse5 + cse6);
+        const double cse7 = p_k_s1*p_k_s2;
+        const double d4 = cse4*cse7;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_we[11] = {
+            d0,
+            0x1.c30d568e744ddp+9*d0 + d1,
+            0x1.8d596f835cf9ap+18*d0 + 0x1.c30d568e744ddp+9*d1 + d2,
+            0x1.4a604bdec8f60p+22*d0 + 0x1.8d596f835cf9ap+18*d1 + 0x1.c30d568e744ddp+9*d2 + d3,
+            0x1.ec29d9edfa68bp+24*d0 + 0x1.4a604bdec8f60p+22*d1 + 0x1.8d596f835cf9ap+18*d2 + 0x1.c30d568e744ddp+9*d3 + d4,
+            0x1.3308d0510adc4p+26*d0 + 0x1.ec29d9edfa68bp+24*d1 + 0x1.4a604bdec8f60p+22*d2 + 0x1.8d596f835cf9ap+18*d3 + 0x1.c30d568e744ddp+9*d4,
+            0x1.778aeb5b03de9p+26*d0 + 0x1.3308d0510adc4p+26*d1 + 0x1.ec29d9edfa68bp+24*d2 + 0x1.4a604bdec8f60p+22*d3 + 0x1.8d596f835cf9ap+18*d4,
+            0x1.778aeb5b03de9p+26*d1 + 0x1.3308d0510adc4p+26*d2 + 0x1.ec29d9edfa68bp+24*d3 + 0x1.4a604bdec8f60p+22*d4,
+            0x1.778aeb5b03de9p+26*d2 + 0x1.3308d0510adc4p+26*d3 + 0x1.ec29d9edfa68bp+24*d4,
+            0x1.778aeb5b03de9p+26*d3 + 0x1.3308d0510adc4p+26*d4,
+            0x1.778aeb5b03de9p+26*d4
+        };
+        hc_routh routh_we;
+        const int status_we = hc_routh_prepare(10, 0, d_we, &routh_we);
+        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
+        const double fallback_we = computable ? NAN : fallback;
         /* pitch_acceleration_we: numerators u<input>_6_<j> of each physical input */
-        const double u0_6_1 = cse31;
-        const double u0_6_2 = cse32;
-        const double u0_6_3 = cse34;
-        const double u0_6_4 = cse35;
-        const double u1_6_1 = cse16;
-        const double u1_6_2 = cse25;
-        const double u1_6_3 = cse37;
-        const double u1_6_4 = cse38;
+        const double cse8 = cse3*cse7;
+        const double u0_6_1 = -cse8;
+        const double u0_6_2 = -cse3*(p_c_off1*p_k_s2 + cse6);
+        const double cse9 = p_l_f*p_m_s;
+        const double u0_6_3 = -p_c_off1*p_c_on2*cse3 - cse9*p_k_s1;
+        const double u0_6_4 = -p_c_off1*cse9;
+        const double u1_6_1 = cse8;
+        const double u1_6_2 = cse3*(p_c_off2*p_k_s1 + cse5);
+        const double cse10 = p_l_r*p_m_s;
+        const double u1_6_3 = p_c_off2*p_c_on1*cse3 + cse10*p_k_s2;
+        const double u1_6_4 = p_c_off2*cse10;
+        /* heave -> pitch_acceleration_we: numerator e6_j (coefficient of s^j) */
+        const double e6_2 = u0_6_2 + u1_6_2;
+        const double e6_3 = u0_6_3 + u1_6_3;
+        const double e6_4 = u0_6_4 + u1_6_4;
+        /* We(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator6[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0x1.dba15d2181672p+23*e6_2,
+            0x1.dba15d2181672p+23*e6_3 + 0x1.2ecbb1134ce1fp+21*e6_2,
+            0x1.dba15d2181672p+23*e6_4 + 0x1.2ecbb1134ce1fp+21*e6_3,
+            0x1.2ecbb1134ce1fp+21*e6_4,
+            0.0,
+            0.0
+        };
+        result_6[i] = hc_checked(computable_we, fallback_we,
+            S0 * hc_routh_integral(10, 0, &routh_we, numerator6));
+        /* pitch -> pitch_acceleration_we: numerator e13_j (coefficient of s^j) */
+        const double e13_1 = u0_6_1 - u1_6_1;
+        const double e13_2 = u0_6_2 - u1_6_2;
+        const double e13_3 = u0_6_3 - u1_6_3;
+        const double e13_4 = u0_6_4 - u1_6_4;
+        /* We(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator13[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.dba15d2181672p+23*e13_1,
+            0x1.dba15d2181672p+23*e13_2 + 0x1.2ecbb1134ce1fp+21*e13_1,
+            0x1.dba15d2181672p+23*e13_3 + 0x1.2ecbb1134ce1fp+21*e13_2,
+            0x1.dba15d2181672p+23*e13_4 + 0x1.2ecbb1134ce1fp+21*e13_3,
+            0x1.2ecbb1134ce1fp+21*e13_4,
+            0.0,
+            0.0
+        };
+        result_13[i] = hc_checked(computable_we, fallback_we,
+            S0 * hc_routh_integral(10, 0, &routh_we, numerator13));
+    }
+}
+
+HC_SIMD_CLONES
+static void half_car_2dof_mean_square_we_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_6 = results[6];
+    double *restrict result_13 = results[13];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_I_yy*p_m_s;
+        const double cse0 = (p_l_f*p_l_f)*p_m_s;
+        const double cse1 = (p_l_r*p_l_r);
+        const double cse2 = cse1*p_m_s;
+        const double d1 = fma(p_I_yy, p_c_on1 + p_c_on2, fma(cse0, p_c_on1, p_c_on2*cse2));
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(p_c_on1, p_c_on2*(fma(p_l_f, fma(2, p_l_r, p_l_f), cse1)), fma(cse0, p_k_s1, cse2*p_k_s2)));
+        const double cse3 = p_l_f + p_l_r;
+        const double cse4 = (cse3*cse3);
+        const double cse5 = p_c_on1*p_k_s2;
+        const double cse6 = p_c_on2*p_k_s1;
+        const double d3 = cse4*(cse5 + cse6);
+        const double cse7 = p_k_s1*p_k_s2;
+        const double d4 = cse4*cse7;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_we[11] = {
+            d0,
+            (0x1.c30d568e744ddp+9*d0 + d1),
+            (fma(0x1.c30d568e744ddp+9, d1, 0x1.8d596f835cf9ap+18*d0) + d2),
+            (fma(0x1.c30d568e744ddp+9, d2, fma(0x1.8d596f835cf9ap+18, d1, 0x1.4a604bdec8f60p+22*d0)) + d3),
+            (fma(0x1.c30d568e744ddp+9, d3, fma(0x1.8d596f835cf9ap+18, d2, fma(0x1.4a604bdec8f60p+22, d1, 0x1.ec29d9edfa68bp+24*d0))) + d4),
+            fma(0x1.c30d568e744ddp+9, d4, fma(0x1.8d596f835cf9ap+18, d3, fma(0x1.4a604bdec8f60p+22, d2, fma(0x1.ec29d9edfa68bp+24, d1, 0x1.3308d0510adc4p+26*d0)))),
+            fma(0x1.8d596f835cf9ap+18, d4, fma(0x1.4a604bdec8f60p+22, d3, fma(0x1.ec29d9edfa68bp+24, d2, fma(0x1.3308d0510adc4p+26, d1, 0x1.778aeb5b03de9p+26*d0)))),
+            fma(0x1.4a604bdec8f60p+22, d4, fma(0x1.ec29d9edfa68bp+24, d3, fma(0x1.3308d0510adc4p+26, d2, 0x1.778aeb5b03de9p+26*d1))),
+            fma(0x1.ec29d9edfa68bp+24, d4, fma(0x1.3308d0510adc4p+26, d3, 0x1.778aeb5b03de9p+26*d2)),
+            fma(0x1.3308d0510adc4p+26, d4, 0x1.778aeb5b03de9p+26*d3),
+            0x1.778aeb5b03de9p+26*d4
+        };
+        hc_routh routh_we;
+        const int status_we = hc_routh_prepare(10, 1, d_we, &routh_we);
+        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
+        const double fallback_we = computable ? NAN : fallback;
+        /* pitch_acceleration_we: numerators u<input>_6_<j> of each physical input */
+        const double cse8 = cse3*cse7;
+        const double u0_6_1 = -cse8;
+        const double u0_6_2 = -cse3*(fma(p_c_off1, p_k_s2, cse6));
+        const double cse9 = p_l_f*p_m_s;
+        const double u0_6_3 = fma(-cse3, p_c_off1*p_c_on2, -cse9*p_k_s1);
+        const double u0_6_4 = -p_c_off1*cse9;
+        const double u1_6_1 = cse8;
+        const double u1_6_2 = cse3*(fma(p_c_off2, p_k_s1, cse5));
+        const double cse10 = p_l_r*p_m_s;
+        const double u1_6_3 = fma(cse3, p_c_off2*p_c_on1, cse10*p_k_s2);
+        const double u1_6_4 = p_c_off2*cse10;
         /* heave -> pitch_acceleration_we: numerator e6_j (coefficient of s^j) */
         const double e6_2 = u0_6_2 + u1_6_2;
         const double e6_3 = u0_6_3 + u1_6_3;
@@ -918,13 +1211,52 @@ const double d[5] = { d0, d1, d2, d3, d4 };
     }
 }
 
+/* The group (mask bit) of each result, for the strided loop. */
+static const unsigned half_car_2dof_result_groups[14] = {
+1u, /* heave -> heave_velocity */
+1u, /* heave -> pitch_velocity */
+1u, /* heave -> front_deflection */
+1u, /* heave -> rear_deflection */
+2u, /* heave -> heave_acceleration_wk */
+4u, /* heave -> heave_acceleration_wf */
+8u, /* heave -> pitch_acceleration_we */
+1u, /* pitch -> heave_velocity */
+1u, /* pitch -> pitch_velocity */
+1u, /* pitch -> front_deflection */
+1u, /* pitch -> rear_deflection */
+2u, /* pitch -> heave_acceleration_wk */
+4u, /* pitch -> heave_acceleration_wf */
+8u /* pitch -> pitch_acceleration_we */
+};
+
 static void half_car_2dof_mean_square_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
-    if (hc_use_fused())
-        half_car_2dof_mean_square_fused(count, args, admissible, results);
-    else
-        half_car_2dof_mean_square_plain(count, args, admissible, results);
+    const int fused = hc_use_fused();
+    if (groups & 1u) {
+        if (fused)
+            half_car_2dof_mean_square_raw_fused(count, args, admissible, results);
+        else
+            half_car_2dof_mean_square_raw_plain(count, args, admissible, results);
+    }
+    if (groups & 2u) {
+        if (fused)
+            half_car_2dof_mean_square_wk_fused(count, args, admissible, results);
+        else
+            half_car_2dof_mean_square_wk_plain(count, args, admissible, results);
+    }
+    if (groups & 4u) {
+        if (fused)
+            half_car_2dof_mean_square_wf_fused(count, args, admissible, results);
+        else
+            half_car_2dof_mean_square_wf_plain(count, args, admissible, results);
+    }
+    if (groups & 8u) {
+        if (fused)
+            half_car_2dof_mean_square_we_fused(count, args, admissible, results);
+        else
+            half_car_2dof_mean_square_we_plain(count, args, admissible, results);
+    }
 }
 
 /* a_1..a_4 of every unweighted pair (paper Eq. 7), then b_1..b_4: monic, so
@@ -979,28 +1311,20 @@ static void half_car_2dof_coefficients_plain(int64_t count, const double *const 
 const double inv_d0 = 1.0 / d0;
         const double inv_d0_squared = inv_d0 * inv_d0;
         const double cse16 = cse11*cse15;
-        const double cse17 = cse16*p_l_r;
-        const double u0_0_0 = cse17;
-        const double cse18 = cse11*(p_c_off1*p_k_s2 + cse14);
-        const double cse19 = cse18*p_l_r;
-        const double u0_0_1 = cse19;
-        const double cse20 = p_I_yy*p_k_s1;
-        const double cse21 = p_c_off1*p_c_on2*cse11;
-        const double cse22 = cse20 + cse21*p_l_r;
-        const double u0_0_2 = cse22;
-        const double cse23 = p_I_yy*p_c_off1;
-        const double u0_0_3 = cse23;
-        const double cse24 = cse16*p_l_f;
-        const double u1_0_0 = cse24;
-        const double cse25 = cse11*(p_c_off2*p_k_s1 + cse13);
-        const double cse26 = cse25*p_l_f;
-        const double u1_0_1 = cse26;
-        const double cse27 = p_I_yy*p_k_s2;
-        const double cse28 = p_c_off2*p_c_on1*cse11;
-        const double cse29 = cse27 + cse28*p_l_f;
-        const double u1_0_2 = cse29;
-        const double cse30 = p_I_yy*p_c_off2;
-        const double u1_0_3 = cse30;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double u0_0_2 = cse18 + cse19*p_l_r;
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(p_c_off2*p_k_s1 + cse13);
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        const double u1_0_2 = cse21 + cse22*p_l_f;
+        const double u1_0_3 = p_I_yy*p_c_off2;
         /* heave -> heave_velocity */
         const double e0_0 = u0_0_0 + u1_0_0;
         const double e0_1 = u0_0_1 + u1_0_1;
@@ -1019,22 +1343,16 @@ const double inv_d0 = 1.0 / d0;
         results[17][i] = inside ? (-2*e7_1*e7_3 + (e7_2*e7_2)) * inv_d0_squared : NAN;
         results[18][i] = inside ? (-2*e7_0*e7_2 + (e7_1*e7_1)) * inv_d0_squared : NAN;
         results[19][i] = inside ? ((e7_0*e7_0)) * inv_d0_squared : NAN;
-        const double cse31 = -cse16;
-        const double u0_1_0 = cse31;
-        const double cse32 = -cse18;
-        const double u0_1_1 = cse32;
-        const double cse33 = p_l_f*p_m_s;
-        const double cse34 = -cse21 - cse33*p_k_s1;
-        const double u0_1_2 = cse34;
-        const double cse35 = -p_c_off1*cse33;
-        const double u0_1_3 = cse35;
+        const double u0_1_0 = -cse16;
+        const double u0_1_1 = -cse17;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = -cse19 - cse23*p_k_s1;
+        const double u0_1_3 = -p_c_off1*cse23;
         const double u1_1_0 = cse16;
-        const double u1_1_1 = cse25;
-        const double cse36 = p_l_r*p_m_s;
-        const double cse37 = cse28 + cse36*p_k_s2;
-        const double u1_1_2 = cse37;
-        const double cse38 = p_c_off2*cse36;
-        const double u1_1_3 = cse38;
+        const double u1_1_1 = cse20;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = cse22 + cse24*p_k_s2;
+        const double u1_1_3 = p_c_off2*cse24;
         /* heave -> pitch_velocity */
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
@@ -1053,15 +1371,15 @@ const double inv_d0 = 1.0 / d0;
         results[22][i] = inside ? (-2*e8_0*e8_2 + (e8_1*e8_1)) * inv_d0_squared : NAN;
         results[23][i] = inside ? ((e8_0*e8_0)) * inv_d0_squared : NAN;
         const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
-        const double cse39 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
-        const double u0_2_1 = p_c_off1*p_c_on2*cse10 - cse27 - cse39 - cse8;
-        const double cse40 = -cse3 - cse6;
-        const double u0_2_2 = p_I_yy*(p_c_off1 - cse1) + p_c_off1*cse2 + cse40;
-        const double cse41 = -cse0;
-        const double u0_2_3 = cse41;
-        const double cse42 = p_I_yy - cse33*p_l_r;
-        const double u1_2_1 = cse42*p_k_s2;
-        const double u1_2_2 = p_c_off2*cse42;
+        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double u0_2_1 = p_c_off1*p_c_on2*cse10 - cse21 - cse25 - cse8;
+        const double cse26 = -cse3 - cse6;
+        const double u0_2_2 = p_I_yy*(p_c_off1 - cse1) + p_c_off1*cse2 + cse26;
+        const double cse27 = -cse0;
+        const double u0_2_3 = cse27;
+        const double cse28 = p_I_yy - cse23*p_l_r;
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse28;
         /* heave -> front_deflection */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1 + u1_2_1;
@@ -1080,12 +1398,12 @@ const double inv_d0 = 1.0 / d0;
         results[25][i] = inside ? (-2*e9_1*e9_3 + (e9_2*e9_2)) * inv_d0_squared : NAN;
         results[26][i] = inside ? (-2*e9_0*e9_2 + (e9_1*e9_1)) * inv_d0_squared : NAN;
         results[27][i] = inside ? ((e9_0*e9_0)) * inv_d0_squared : NAN;
-        const double u0_3_1 = cse42*p_k_s1;
-        const double u0_3_2 = p_c_off1*cse42;
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse28;
         const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
-        const double u1_3_1 = p_c_off2*p_c_on1*cse10 - cse20 - cse39 - cse7;
-        const double u1_3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5 + cse40;
-        const double u1_3_3 = cse41;
+        const double u1_3_1 = p_c_off2*p_c_on1*cse10 - cse18 - cse25 - cse7;
+        const double u1_3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5 + cse26;
+        const double u1_3_3 = cse27;
         /* heave -> rear_deflection */
         const double e3_0 = u1_3_0;
         const double e3_1 = u0_3_1 + u1_3_1;
@@ -1162,28 +1480,20 @@ static void half_car_2dof_coefficients_fused(int64_t count, const double *const 
 const double inv_d0 = 1.0 / d0;
         const double inv_d0_squared = inv_d0 * inv_d0;
         const double cse16 = cse11*cse15;
-        const double cse17 = cse16*p_l_r;
-        const double u0_0_0 = cse17;
-        const double cse18 = cse11*(fma(p_c_off1, p_k_s2, cse14));
-        const double cse19 = cse18*p_l_r;
-        const double u0_0_1 = cse19;
-        const double cse20 = p_I_yy*p_k_s1;
-        const double cse21 = p_c_off1*p_c_on2*cse11;
-        const double cse22 = fma(cse21, p_l_r, cse20);
-        const double u0_0_2 = cse22;
-        const double cse23 = p_I_yy*p_c_off1;
-        const double u0_0_3 = cse23;
-        const double cse24 = cse16*p_l_f;
-        const double u1_0_0 = cse24;
-        const double cse25 = cse11*(fma(p_c_off2, p_k_s1, cse13));
-        const double cse26 = cse25*p_l_f;
-        const double u1_0_1 = cse26;
-        const double cse27 = p_I_yy*p_k_s2;
-        const double cse28 = p_c_off2*p_c_on1*cse11;
-        const double cse29 = fma(cse28, p_l_f, cse27);
-        const double u1_0_2 = cse29;
-        const double cse30 = p_I_yy*p_c_off2;
-        const double u1_0_3 = cse30;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double u0_0_2 = fma(cse19, p_l_r, cse18);
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        const double u1_0_2 = fma(cse22, p_l_f, cse21);
+        const double u1_0_3 = p_I_yy*p_c_off2;
         /* heave -> heave_velocity */
         const double e0_0 = u0_0_0 + u1_0_0;
         const double e0_1 = u0_0_1 + u1_0_1;
@@ -1202,22 +1512,16 @@ const double inv_d0 = 1.0 / d0;
         results[17][i] = inside ? (fma(-2*e7_1, e7_3, (e7_2*e7_2))) * inv_d0_squared : NAN;
         results[18][i] = inside ? (fma(-2*e7_0, e7_2, (e7_1*e7_1))) * inv_d0_squared : NAN;
         results[19][i] = inside ? ((e7_0*e7_0)) * inv_d0_squared : NAN;
-        const double cse31 = -cse16;
-        const double u0_1_0 = cse31;
-        const double cse32 = -cse18;
-        const double u0_1_1 = cse32;
-        const double cse33 = p_l_f*p_m_s;
-        const double cse34 = fma(-1, cse21, -cse33*p_k_s1);
-        const double u0_1_2 = cse34;
-        const double cse35 = -p_c_off1*cse33;
-        const double u0_1_3 = cse35;
+        const double u0_1_0 = -cse16;
+        const double u0_1_1 = -cse17;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
+        const double u0_1_3 = -p_c_off1*cse23;
         const double u1_1_0 = cse16;
-        const double u1_1_1 = cse25;
-        const double cse36 = p_l_r*p_m_s;
-        const double cse37 = fma(cse36, p_k_s2, cse28);
-        const double u1_1_2 = cse37;
-        const double cse38 = p_c_off2*cse36;
-        const double u1_1_3 = cse38;
+        const double u1_1_1 = cse20;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = fma(cse24, p_k_s2, cse22);
+        const double u1_1_3 = p_c_off2*cse24;
         /* heave -> pitch_velocity */
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
@@ -1236,15 +1540,15 @@ const double inv_d0 = 1.0 / d0;
         results[22][i] = inside ? (fma(-2*e8_0, e8_2, (e8_1*e8_1))) * inv_d0_squared : NAN;
         results[23][i] = inside ? ((e8_0*e8_0)) * inv_d0_squared : NAN;
         const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
-        const double cse39 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
-        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse27, fma(-1, cse39, -cse8)));
-        const double cse40 = fma(-1, cse3, -cse6);
-        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse40));
-        const double cse41 = -cse0;
-        const double u0_2_3 = cse41;
-        const double cse42 = fma(-cse33, p_l_r, p_I_yy);
-        const double u1_2_1 = cse42*p_k_s2;
-        const double u1_2_2 = p_c_off2*cse42;
+        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
+        const double cse26 = fma(-1, cse3, -cse6);
+        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse26));
+        const double cse27 = -cse0;
+        const double u0_2_3 = cse27;
+        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse28;
         /* heave -> front_deflection */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1 + u1_2_1;
@@ -1263,12 +1567,12 @@ const double inv_d0 = 1.0 / d0;
         results[25][i] = inside ? (fma(-2*e9_1, e9_3, (e9_2*e9_2))) * inv_d0_squared : NAN;
         results[26][i] = inside ? (fma(-2*e9_0, e9_2, (e9_1*e9_1))) * inv_d0_squared : NAN;
         results[27][i] = inside ? ((e9_0*e9_0)) * inv_d0_squared : NAN;
-        const double u0_3_1 = cse42*p_k_s1;
-        const double u0_3_2 = p_c_off1*cse42;
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse28;
         const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
-        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse20, fma(-1, cse39, -cse7)));
-        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse40));
-        const double u1_3_3 = cse41;
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
+        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse26));
+        const double u1_3_3 = cse27;
         /* heave -> rear_deflection */
         const double e3_0 = u1_3_0;
         const double e3_1 = u0_3_1 + u1_3_1;
@@ -1295,8 +1599,9 @@ const double inv_d0 = 1.0 / d0;
 }
 
 static void half_car_2dof_coefficients_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
+    (void)groups; /* one group: every unweighted pair's a, then b */
     if (hc_use_fused())
         half_car_2dof_coefficients_fused(count, args, admissible, results);
     else
@@ -1307,6 +1612,7 @@ static void half_car_2dof_coefficients_block(int64_t count, const double *const 
 #define HC_BLOCK_FUNCTION half_car_2dof_mean_square_block
 #define HC_N_ARGS 11
 #define HC_N_RESULTS 14
+#define HC_RESULT_GROUP(r) half_car_2dof_result_groups[r]
 #define HC_ARG_DOMAINS half_car_2dof_domains
 #define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI

@@ -70,8 +70,12 @@ static const int half_car_4dof_domains[15] = { HC_POSITIVE, HC_POSITIVE, HC_REAL
  * ISO 2631-1 weighted outputs (Wk, Wf, We): Astrom's recursion on
  * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
  * the vehicle's times the weighting's numbers.
- * NaN outside the model, +inf where D(s) is not Hurwitz. */
-static void half_car_4dof_mean_square_plain(int64_t count, const double *const *args,
+ * NaN outside the model, +inf where D(s) is not Hurwitz.
+ *
+ * One block function per group of pairs (the raw outputs, then one per
+ * weighting), each with its own CSE pass: a call computes only the groups
+ * its selection needs (`groups`, a mask of 1 << group). */
+static void half_car_4dof_mean_square_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -90,27 +94,21 @@ static void half_car_4dof_mean_square_plain(int64_t count, const double *const *
     const double *restrict arg_c_off2 = args[13];
     const double *restrict arg_S0 = args[14];
     double *restrict result_0 = results[0];
-    double *restrict result_1 = results[1];
-    double *restrict result_2 = results[2];
-    double *restrict result_3 = results[3];
-    double *restrict result_4 = results[4];
-    double *restrict result_5 = results[5];
-    double *restrict result_6 = results[6];
-    double *restrict result_7 = results[7];
-    double *restrict result_8 = results[8];
-    double *restrict result_9 = results[9];
-    double *restrict result_10 = results[10];
     double *restrict result_11 = results[11];
+    double *restrict result_1 = results[1];
     double *restrict result_12 = results[12];
+    double *restrict result_2 = results[2];
     double *restrict result_13 = results[13];
+    double *restrict result_3 = results[3];
     double *restrict result_14 = results[14];
+    double *restrict result_4 = results[4];
     double *restrict result_15 = results[15];
+    double *restrict result_5 = results[5];
     double *restrict result_16 = results[16];
+    double *restrict result_6 = results[6];
     double *restrict result_17 = results[17];
+    double *restrict result_7 = results[7];
     double *restrict result_18 = results[18];
-    double *restrict result_19 = results[19];
-    double *restrict result_20 = results[20];
-    double *restrict result_21 = results[21];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -130,8 +128,8 @@ static void half_car_4dof_mean_square_plain(int64_t count, const double *const *
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u2;
         const double cse1 = p_I_yy*p_m_u1;
         const double d0 = cse0*cse1;
@@ -232,99 +230,12 @@ static void half_car_4dof_mean_square_plain(int64_t count, const double *const *
         const double cse89 = cse71*cse74;
         const double d8 = cse87*cse89;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
-        /* The Routh table of D, shared by every pair (csrc/astrom.h). */
+        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
+         * a weighted group needs only its verdict. */
         hc_routh routh;
         const int status = hc_routh_prepare(8, 0, d, &routh);
         const int computable = inside & (status == HC_ROUTH_STABLE);
         const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
-        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 16, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_wk[17] = {
-            d0,
-            0x1.03fb5f0d90d1ep+10*d0 + d1,
-            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
-            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2 + d3,
-            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2 + 0x1.03fb5f0d90d1ep+10*d3 + d4,
-            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2 + 0x1.07543f3438cd0p+19*d3 + 0x1.03fb5f0d90d1ep+10*d4 + d5,
-            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2 + 0x1.06ce79ab66d0cp+26*d3 + 0x1.07543f3438cd0p+19*d4 + 0x1.03fb5f0d90d1ep+10*d5 + d6,
-            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2 + 0x1.f0ef0f83bcfdcp+31*d3 + 0x1.06ce79ab66d0cp+26*d4 + 0x1.07543f3438cd0p+19*d5 + 0x1.03fb5f0d90d1ep+10*d6 + d7,
-            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2 + 0x1.61b059bd88274p+36*d3 + 0x1.f0ef0f83bcfdcp+31*d4 + 0x1.06ce79ab66d0cp+26*d5 + 0x1.07543f3438cd0p+19*d6 + 0x1.03fb5f0d90d1ep+10*d7 + d8,
-            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2 + 0x1.43a64dae5747fp+40*d3 + 0x1.61b059bd88274p+36*d4 + 0x1.f0ef0f83bcfdcp+31*d5 + 0x1.06ce79ab66d0cp+26*d6 + 0x1.07543f3438cd0p+19*d7 + 0x1.03fb5f0d90d1ep+10*d8,
-            0x1.8cb00c0dfda1ep+42*d2 + 0x1.f9abb2a166811p+41*d3 + 0x1.43a64dae5747fp+40*d4 + 0x1.61b059bd88274p+36*d5 + 0x1.f0ef0f83bcfdcp+31*d6 + 0x1.06ce79ab66d0cp+26*d7 + 0x1.07543f3438cd0p+19*d8,
-            0x1.8cb00c0dfda1ep+42*d3 + 0x1.f9abb2a166811p+41*d4 + 0x1.43a64dae5747fp+40*d5 + 0x1.61b059bd88274p+36*d6 + 0x1.f0ef0f83bcfdcp+31*d7 + 0x1.06ce79ab66d0cp+26*d8,
-            0x1.8cb00c0dfda1ep+42*d4 + 0x1.f9abb2a166811p+41*d5 + 0x1.43a64dae5747fp+40*d6 + 0x1.61b059bd88274p+36*d7 + 0x1.f0ef0f83bcfdcp+31*d8,
-            0x1.8cb00c0dfda1ep+42*d5 + 0x1.f9abb2a166811p+41*d6 + 0x1.43a64dae5747fp+40*d7 + 0x1.61b059bd88274p+36*d8,
-            0x1.8cb00c0dfda1ep+42*d6 + 0x1.f9abb2a166811p+41*d7 + 0x1.43a64dae5747fp+40*d8,
-            0x1.8cb00c0dfda1ep+42*d7 + 0x1.f9abb2a166811p+41*d8,
-            0x1.8cb00c0dfda1ep+42*d8
-        };
-        hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(16, 0, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
-        const double fallback_wk = computable ? NAN : fallback;
-        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 16, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_wf[17] = {
-            d0,
-            0x1.1d773013d64c8p+3*d0 + d1,
-            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
-            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2 + d3,
-            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2 + 0x1.1d773013d64c8p+3*d3 + d4,
-            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2 + 0x1.45688019e6c78p+5*d3 + 0x1.1d773013d64c8p+3*d4 + d5,
-            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2 + 0x1.79324d1756e16p+6*d3 + 0x1.45688019e6c78p+5*d4 + 0x1.1d773013d64c8p+3*d5 + d6,
-            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2 + 0x1.18024b9f6bcc7p+7*d3 + 0x1.79324d1756e16p+6*d4 + 0x1.45688019e6c78p+5*d5 + 0x1.1d773013d64c8p+3*d6 + d7,
-            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2 + 0x1.ed5a86f08b50fp+6*d3 + 0x1.18024b9f6bcc7p+7*d4 + 0x1.79324d1756e16p+6*d5 + 0x1.45688019e6c78p+5*d6 + 0x1.1d773013d64c8p+3*d7 + d8,
-            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2 + 0x1.171843d16d8d9p+6*d3 + 0x1.ed5a86f08b50fp+6*d4 + 0x1.18024b9f6bcc7p+7*d5 + 0x1.79324d1756e16p+6*d6 + 0x1.45688019e6c78p+5*d7 + 0x1.1d773013d64c8p+3*d8,
-            0x1.ed9dec27037ccp+1*d2 + 0x1.6c11f69e46d94p+4*d3 + 0x1.171843d16d8d9p+6*d4 + 0x1.ed5a86f08b50fp+6*d5 + 0x1.18024b9f6bcc7p+7*d6 + 0x1.79324d1756e16p+6*d7 + 0x1.45688019e6c78p+5*d8,
-            0x1.ed9dec27037ccp+1*d3 + 0x1.6c11f69e46d94p+4*d4 + 0x1.171843d16d8d9p+6*d5 + 0x1.ed5a86f08b50fp+6*d6 + 0x1.18024b9f6bcc7p+7*d7 + 0x1.79324d1756e16p+6*d8,
-            0x1.ed9dec27037ccp+1*d4 + 0x1.6c11f69e46d94p+4*d5 + 0x1.171843d16d8d9p+6*d6 + 0x1.ed5a86f08b50fp+6*d7 + 0x1.18024b9f6bcc7p+7*d8,
-            0x1.ed9dec27037ccp+1*d5 + 0x1.6c11f69e46d94p+4*d6 + 0x1.171843d16d8d9p+6*d7 + 0x1.ed5a86f08b50fp+6*d8,
-            0x1.ed9dec27037ccp+1*d6 + 0x1.6c11f69e46d94p+4*d7 + 0x1.171843d16d8d9p+6*d8,
-            0x1.ed9dec27037ccp+1*d7 + 0x1.6c11f69e46d94p+4*d8,
-            0x1.ed9dec27037ccp+1*d8
-        };
-        hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(16, 0, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
-        const double fallback_wf = computable ? NAN : fallback;
-        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
-         * 14, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_we[15] = {
-            d0,
-            0x1.c30d568e744ddp+9*d0 + d1,
-            0x1.8d596f835cf9ap+18*d0 + 0x1.c30d568e744ddp+9*d1 + d2,
-            0x1.4a604bdec8f60p+22*d0 + 0x1.8d596f835cf9ap+18*d1 + 0x1.c30d568e744ddp+9*d2 + d3,
-            0x1.ec29d9edfa68bp+24*d0 + 0x1.4a604bdec8f60p+22*d1 + 0x1.8d596f835cf9ap+18*d2 + 0x1.c30d568e744ddp+9*d3 + d4,
-            0x1.3308d0510adc4p+26*d0 + 0x1.ec29d9edfa68bp+24*d1 + 0x1.4a604bdec8f60p+22*d2 + 0x1.8d596f835cf9ap+18*d3 + 0x1.c30d568e744ddp+9*d4 + d5,
-            0x1.778aeb5b03de9p+26*d0 + 0x1.3308d0510adc4p+26*d1 + 0x1.ec29d9edfa68bp+24*d2 + 0x1.4a604bdec8f60p+22*d3 + 0x1.8d596f835cf9ap+18*d4 + 0x1.c30d568e744ddp+9*d5 + d6,
-            0x1.778aeb5b03de9p+26*d1 + 0x1.3308d0510adc4p+26*d2 + 0x1.ec29d9edfa68bp+24*d3 + 0x1.4a604bdec8f60p+22*d4 + 0x1.8d596f835cf9ap+18*d5 + 0x1.c30d568e744ddp+9*d6 + d7,
-            0x1.778aeb5b03de9p+26*d2 + 0x1.3308d0510adc4p+26*d3 + 0x1.ec29d9edfa68bp+24*d4 + 0x1.4a604bdec8f60p+22*d5 + 0x1.8d596f835cf9ap+18*d6 + 0x1.c30d568e744ddp+9*d7 + d8,
-            0x1.778aeb5b03de9p+26*d3 + 0x1.3308d0510adc4p+26*d4 + 0x1.ec29d9edfa68bp+24*d5 + 0x1.4a604bdec8f60p+22*d6 + 0x1.8d596f835cf9ap+18*d7 + 0x1.c30d568e744ddp+9*d8,
-            0x1.778aeb5b03de9p+26*d4 + 0x1.3308d0510adc4p+26*d5 + 0x1.ec29d9edfa68bp+24*d6 + 0x1.4a604bdec8f60p+22*d7 + 0x1.8d596f835cf9ap+18*d8,
-            0x1.778aeb5b03de9p+26*d5 + 0x1.3308d0510adc4p+26*d6 + 0x1.ec29d9edfa68bp+24*d7 + 0x1.4a604bdec8f60p+22*d8,
-            0x1.778aeb5b03de9p+26*d6 + 0x1.3308d0510adc4p+26*d7 + 0x1.ec29d9edfa68bp+24*d8,
-            0x1.778aeb5b03de9p+26*d7 + 0x1.3308d0510adc4p+26*d8,
-            0x1.778aeb5b03de9p+26*d8
-        };
-        hc_routh routh_we;
-        const int status_we = hc_routh_prepare(14, 0, d_we, &routh_we);
-        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
-        const double fallback_we = computable ? NAN : fallback;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse90 = cse86*p_l_r;
         const double cse91 = cse89*cse90;
@@ -689,213 +600,11 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_18[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 0, &routh, numerator18));
-        /* heave_acceleration_wk: numerators u<input>_8_<j> of each physical input */
-        const double u0_8_1 = cse91;
-        const double u0_8_2 = cse95;
-        const double u0_8_3 = cse97;
-        const double u0_8_4 = cse102;
-        const double u0_8_5 = cse105;
-        const double u0_8_6 = cse107;
-        const double u1_8_1 = cse109;
-        const double u1_8_2 = cse112;
-        const double u1_8_3 = cse115;
-        const double u1_8_4 = cse119;
-        const double u1_8_5 = cse121;
-        const double u1_8_6 = cse123;
-        /* heave -> heave_acceleration_wk: numerator e8_j (coefficient of s^j) */
-        const double e8_1 = u0_8_1 + u1_8_1;
-        const double e8_2 = u0_8_2 + u1_8_2;
-        const double e8_3 = u0_8_3 + u1_8_3;
-        const double e8_4 = u0_8_4 + u1_8_4;
-        const double e8_5 = u0_8_5 + u1_8_5;
-        const double e8_6 = u0_8_6 + u1_8_6;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator8[16] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e8_1,
-            0x1.f6eaacef2d404p+38*e8_2 + 0x1.5c21855bb185ap+35*e8_1,
-            0x1.f6eaacef2d404p+38*e8_3 + 0x1.5c21855bb185ap+35*e8_2 + 0x1.5ec95b99c4c50p+31*e8_1,
-            0x1.f6eaacef2d404p+38*e8_4 + 0x1.5c21855bb185ap+35*e8_3 + 0x1.5ec95b99c4c50p+31*e8_2 + 0x1.d91e44ae28210p+24*e8_1,
-            0x1.f6eaacef2d404p+38*e8_5 + 0x1.5c21855bb185ap+35*e8_4 + 0x1.5ec95b99c4c50p+31*e8_3 + 0x1.d91e44ae28210p+24*e8_2,
-            0x1.f6eaacef2d404p+38*e8_6 + 0x1.5c21855bb185ap+35*e8_5 + 0x1.5ec95b99c4c50p+31*e8_4 + 0x1.d91e44ae28210p+24*e8_3,
-            0x1.5c21855bb185ap+35*e8_6 + 0x1.5ec95b99c4c50p+31*e8_5 + 0x1.d91e44ae28210p+24*e8_4,
-            0x1.5ec95b99c4c50p+31*e8_6 + 0x1.d91e44ae28210p+24*e8_5,
-            0x1.d91e44ae28210p+24*e8_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        result_8[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(16, 0, &routh_wk, numerator8));
-        /* pitch -> heave_acceleration_wk: numerator e19_j (coefficient of s^j) */
-        const double e19_1 = u0_8_1 - u1_8_1;
-        const double e19_2 = u0_8_2 - u1_8_2;
-        const double e19_3 = u0_8_3 - u1_8_3;
-        const double e19_4 = u0_8_4 - u1_8_4;
-        const double e19_5 = u0_8_5 - u1_8_5;
-        const double e19_6 = u0_8_6 - u1_8_6;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator19[16] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e19_1,
-            0x1.f6eaacef2d404p+38*e19_2 + 0x1.5c21855bb185ap+35*e19_1,
-            0x1.f6eaacef2d404p+38*e19_3 + 0x1.5c21855bb185ap+35*e19_2 + 0x1.5ec95b99c4c50p+31*e19_1,
-            0x1.f6eaacef2d404p+38*e19_4 + 0x1.5c21855bb185ap+35*e19_3 + 0x1.5ec95b99c4c50p+31*e19_2 + 0x1.d91e44ae28210p+24*e19_1,
-            0x1.f6eaacef2d404p+38*e19_5 + 0x1.5c21855bb185ap+35*e19_4 + 0x1.5ec95b99c4c50p+31*e19_3 + 0x1.d91e44ae28210p+24*e19_2,
-            0x1.f6eaacef2d404p+38*e19_6 + 0x1.5c21855bb185ap+35*e19_5 + 0x1.5ec95b99c4c50p+31*e19_4 + 0x1.d91e44ae28210p+24*e19_3,
-            0x1.5c21855bb185ap+35*e19_6 + 0x1.5ec95b99c4c50p+31*e19_5 + 0x1.d91e44ae28210p+24*e19_4,
-            0x1.5ec95b99c4c50p+31*e19_6 + 0x1.d91e44ae28210p+24*e19_5,
-            0x1.d91e44ae28210p+24*e19_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        result_19[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(16, 0, &routh_wk, numerator19));
-        /* heave_acceleration_wf: numerators u<input>_9_<j> of each physical input */
-        const double u0_9_1 = cse91;
-        const double u0_9_2 = cse95;
-        const double u0_9_3 = cse97;
-        const double u0_9_4 = cse102;
-        const double u0_9_5 = cse105;
-        const double u0_9_6 = cse107;
-        const double u1_9_1 = cse109;
-        const double u1_9_2 = cse112;
-        const double u1_9_3 = cse115;
-        const double u1_9_4 = cse119;
-        const double u1_9_5 = cse121;
-        const double u1_9_6 = cse123;
-        /* heave -> heave_acceleration_wf: numerator e9_j (coefficient of s^j) */
-        const double e9_1 = u0_9_1 + u1_9_1;
-        const double e9_2 = u0_9_2 + u1_9_2;
-        const double e9_3 = u0_9_3 + u1_9_3;
-        const double e9_4 = u0_9_4 + u1_9_4;
-        const double e9_5 = u0_9_5 + u1_9_5;
-        const double e9_6 = u0_9_6 + u1_9_6;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator9[16] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e9_1,
-            0x1.7d934b825f957p+2*e9_2 + 0x1.2fa5e570aada9p+4*e9_1,
-            0x1.7d934b825f957p+2*e9_3 + 0x1.2fa5e570aada9p+4*e9_2 + 0x1.354b18b6b52b4p+5*e9_1,
-            0x1.7d934b825f957p+2*e9_4 + 0x1.2fa5e570aada9p+4*e9_3 + 0x1.354b18b6b52b4p+5*e9_2,
-            0x1.7d934b825f957p+2*e9_5 + 0x1.2fa5e570aada9p+4*e9_4 + 0x1.354b18b6b52b4p+5*e9_3,
-            0x1.7d934b825f957p+2*e9_6 + 0x1.2fa5e570aada9p+4*e9_5 + 0x1.354b18b6b52b4p+5*e9_4,
-            0x1.2fa5e570aada9p+4*e9_6 + 0x1.354b18b6b52b4p+5*e9_5,
-            0x1.354b18b6b52b4p+5*e9_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        result_9[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(16, 0, &routh_wf, numerator9));
-        /* pitch -> heave_acceleration_wf: numerator e20_j (coefficient of s^j) */
-        const double e20_1 = u0_9_1 - u1_9_1;
-        const double e20_2 = u0_9_2 - u1_9_2;
-        const double e20_3 = u0_9_3 - u1_9_3;
-        const double e20_4 = u0_9_4 - u1_9_4;
-        const double e20_5 = u0_9_5 - u1_9_5;
-        const double e20_6 = u0_9_6 - u1_9_6;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator20[16] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e20_1,
-            0x1.7d934b825f957p+2*e20_2 + 0x1.2fa5e570aada9p+4*e20_1,
-            0x1.7d934b825f957p+2*e20_3 + 0x1.2fa5e570aada9p+4*e20_2 + 0x1.354b18b6b52b4p+5*e20_1,
-            0x1.7d934b825f957p+2*e20_4 + 0x1.2fa5e570aada9p+4*e20_3 + 0x1.354b18b6b52b4p+5*e20_2,
-            0x1.7d934b825f957p+2*e20_5 + 0x1.2fa5e570aada9p+4*e20_4 + 0x1.354b18b6b52b4p+5*e20_3,
-            0x1.7d934b825f957p+2*e20_6 + 0x1.2fa5e570aada9p+4*e20_5 + 0x1.354b18b6b52b4p+5*e20_4,
-            0x1.2fa5e570aada9p+4*e20_6 + 0x1.354b18b6b52b4p+5*e20_5,
-            0x1.354b18b6b52b4p+5*e20_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        result_20[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(16, 0, &routh_wf, numerator20));
-        /* pitch_acceleration_we: numerators u<input>_10_<j> of each physical input */
-        const double u0_10_1 = cse125;
-        const double u0_10_2 = cse126;
-        const double u0_10_3 = cse130;
-        const double u0_10_4 = cse135;
-        const double u0_10_5 = cse138;
-        const double u0_10_6 = cse139;
-        const double u1_10_1 = cse124;
-        const double u1_10_2 = cse111;
-        const double u1_10_3 = cse143;
-        const double u1_10_4 = cse145;
-        const double u1_10_5 = cse148;
-        const double u1_10_6 = cse149;
-        /* heave -> pitch_acceleration_we: numerator e10_j (coefficient of s^j) */
-        const double e10_2 = u0_10_2 + u1_10_2;
-        const double e10_3 = u0_10_3 + u1_10_3;
-        const double e10_4 = u0_10_4 + u1_10_4;
-        const double e10_5 = u0_10_5 + u1_10_5;
-        const double e10_6 = u0_10_6 + u1_10_6;
-        /* We(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator10[14] = {
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0x1.dba15d2181672p+23*e10_2,
-            0x1.dba15d2181672p+23*e10_3 + 0x1.2ecbb1134ce1fp+21*e10_2,
-            0x1.dba15d2181672p+23*e10_4 + 0x1.2ecbb1134ce1fp+21*e10_3,
-            0x1.dba15d2181672p+23*e10_5 + 0x1.2ecbb1134ce1fp+21*e10_4,
-            0x1.dba15d2181672p+23*e10_6 + 0x1.2ecbb1134ce1fp+21*e10_5,
-            0x1.2ecbb1134ce1fp+21*e10_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        result_10[i] = hc_checked(computable_we, fallback_we,
-            S0 * hc_routh_integral(14, 0, &routh_we, numerator10));
-        /* pitch -> pitch_acceleration_we: numerator e21_j (coefficient of s^j) */
-        const double e21_1 = u0_10_1 - u1_10_1;
-        const double e21_2 = u0_10_2 - u1_10_2;
-        const double e21_3 = u0_10_3 - u1_10_3;
-        const double e21_4 = u0_10_4 - u1_10_4;
-        const double e21_5 = u0_10_5 - u1_10_5;
-        const double e21_6 = u0_10_6 - u1_10_6;
-        /* We(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator21[14] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.dba15d2181672p+23*e21_1,
-            0x1.dba15d2181672p+23*e21_2 + 0x1.2ecbb1134ce1fp+21*e21_1,
-            0x1.dba15d2181672p+23*e21_3 + 0x1.2ecbb1134ce1fp+21*e21_2,
-            0x1.dba15d2181672p+23*e21_4 + 0x1.2ecbb1134ce1fp+21*e21_3,
-            0x1.dba15d2181672p+23*e21_5 + 0x1.2ecbb1134ce1fp+21*e21_4,
-            0x1.dba15d2181672p+23*e21_6 + 0x1.2ecbb1134ce1fp+21*e21_5,
-            0x1.2ecbb1134ce1fp+21*e21_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        result_21[i] = hc_checked(computable_we, fallback_we,
-            S0 * hc_routh_integral(14, 0, &routh_we, numerator21));
     }
 }
 
 HC_SIMD_CLONES
-static void half_car_4dof_mean_square_fused(int64_t count, const double *const *args,
+static void half_car_4dof_mean_square_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -914,27 +623,21 @@ static void half_car_4dof_mean_square_fused(int64_t count, const double *const *
     const double *restrict arg_c_off2 = args[13];
     const double *restrict arg_S0 = args[14];
     double *restrict result_0 = results[0];
-    double *restrict result_1 = results[1];
-    double *restrict result_2 = results[2];
-    double *restrict result_3 = results[3];
-    double *restrict result_4 = results[4];
-    double *restrict result_5 = results[5];
-    double *restrict result_6 = results[6];
-    double *restrict result_7 = results[7];
-    double *restrict result_8 = results[8];
-    double *restrict result_9 = results[9];
-    double *restrict result_10 = results[10];
     double *restrict result_11 = results[11];
+    double *restrict result_1 = results[1];
     double *restrict result_12 = results[12];
+    double *restrict result_2 = results[2];
     double *restrict result_13 = results[13];
+    double *restrict result_3 = results[3];
     double *restrict result_14 = results[14];
+    double *restrict result_4 = results[4];
     double *restrict result_15 = results[15];
+    double *restrict result_5 = results[5];
     double *restrict result_16 = results[16];
+    double *restrict result_6 = results[6];
     double *restrict result_17 = results[17];
+    double *restrict result_7 = results[7];
     double *restrict result_18 = results[18];
-    double *restrict result_19 = results[19];
-    double *restrict result_20 = results[20];
-    double *restrict result_21 = results[21];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -954,8 +657,8 @@ static void half_car_4dof_mean_square_fused(int64_t count, const double *const *
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u2;
         const double cse1 = p_I_yy*p_m_u1;
         const double d0 = cse0*cse1;
@@ -1056,99 +759,12 @@ static void half_car_4dof_mean_square_fused(int64_t count, const double *const *
         const double cse89 = cse71*cse74;
         const double d8 = cse87*cse89;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
-        /* The Routh table of D, shared by every pair (csrc/astrom.h). */
+        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
+         * a weighted group needs only its verdict. */
         hc_routh routh;
         const int status = hc_routh_prepare(8, 1, d, &routh);
         const int computable = inside & (status == HC_ROUTH_STABLE);
         const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
-        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 16, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_wk[17] = {
-            d0,
-            (0x1.03fb5f0d90d1ep+10*d0 + d1),
-            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
-            (fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)) + d3),
-            (fma(0x1.03fb5f0d90d1ep+10, d3, fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0))) + d4),
-            (fma(0x1.03fb5f0d90d1ep+10, d4, fma(0x1.07543f3438cd0p+19, d3, fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)))) + d5),
-            (fma(0x1.03fb5f0d90d1ep+10, d5, fma(0x1.07543f3438cd0p+19, d4, fma(0x1.06ce79ab66d0cp+26, d3, fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0))))) + d6),
-            (fma(0x1.03fb5f0d90d1ep+10, d6, fma(0x1.07543f3438cd0p+19, d5, fma(0x1.06ce79ab66d0cp+26, d4, fma(0x1.f0ef0f83bcfdcp+31, d3, fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)))))) + d7),
-            (fma(0x1.03fb5f0d90d1ep+10, d7, fma(0x1.07543f3438cd0p+19, d6, fma(0x1.06ce79ab66d0cp+26, d5, fma(0x1.f0ef0f83bcfdcp+31, d4, fma(0x1.61b059bd88274p+36, d3, fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0))))))) + d8),
-            fma(0x1.03fb5f0d90d1ep+10, d8, fma(0x1.07543f3438cd0p+19, d7, fma(0x1.06ce79ab66d0cp+26, d6, fma(0x1.f0ef0f83bcfdcp+31, d5, fma(0x1.61b059bd88274p+36, d4, fma(0x1.43a64dae5747fp+40, d3, fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1))))))),
-            fma(0x1.07543f3438cd0p+19, d8, fma(0x1.06ce79ab66d0cp+26, d7, fma(0x1.f0ef0f83bcfdcp+31, d6, fma(0x1.61b059bd88274p+36, d5, fma(0x1.43a64dae5747fp+40, d4, fma(0x1.f9abb2a166811p+41, d3, 0x1.8cb00c0dfda1ep+42*d2)))))),
-            fma(0x1.06ce79ab66d0cp+26, d8, fma(0x1.f0ef0f83bcfdcp+31, d7, fma(0x1.61b059bd88274p+36, d6, fma(0x1.43a64dae5747fp+40, d5, fma(0x1.f9abb2a166811p+41, d4, 0x1.8cb00c0dfda1ep+42*d3))))),
-            fma(0x1.f0ef0f83bcfdcp+31, d8, fma(0x1.61b059bd88274p+36, d7, fma(0x1.43a64dae5747fp+40, d6, fma(0x1.f9abb2a166811p+41, d5, 0x1.8cb00c0dfda1ep+42*d4)))),
-            fma(0x1.61b059bd88274p+36, d8, fma(0x1.43a64dae5747fp+40, d7, fma(0x1.f9abb2a166811p+41, d6, 0x1.8cb00c0dfda1ep+42*d5))),
-            fma(0x1.43a64dae5747fp+40, d8, fma(0x1.f9abb2a166811p+41, d7, 0x1.8cb00c0dfda1ep+42*d6)),
-            fma(0x1.f9abb2a166811p+41, d8, 0x1.8cb00c0dfda1ep+42*d7),
-            0x1.8cb00c0dfda1ep+42*d8
-        };
-        hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(16, 1, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
-        const double fallback_wk = computable ? NAN : fallback;
-        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 16, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_wf[17] = {
-            d0,
-            (0x1.1d773013d64c8p+3*d0 + d1),
-            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
-            (fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)) + d3),
-            (fma(0x1.1d773013d64c8p+3, d3, fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0))) + d4),
-            (fma(0x1.1d773013d64c8p+3, d4, fma(0x1.45688019e6c78p+5, d3, fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)))) + d5),
-            (fma(0x1.1d773013d64c8p+3, d5, fma(0x1.45688019e6c78p+5, d4, fma(0x1.79324d1756e16p+6, d3, fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0))))) + d6),
-            (fma(0x1.1d773013d64c8p+3, d6, fma(0x1.45688019e6c78p+5, d5, fma(0x1.79324d1756e16p+6, d4, fma(0x1.18024b9f6bcc7p+7, d3, fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)))))) + d7),
-            (fma(0x1.1d773013d64c8p+3, d7, fma(0x1.45688019e6c78p+5, d6, fma(0x1.79324d1756e16p+6, d5, fma(0x1.18024b9f6bcc7p+7, d4, fma(0x1.ed5a86f08b50fp+6, d3, fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0))))))) + d8),
-            fma(0x1.1d773013d64c8p+3, d8, fma(0x1.45688019e6c78p+5, d7, fma(0x1.79324d1756e16p+6, d6, fma(0x1.18024b9f6bcc7p+7, d5, fma(0x1.ed5a86f08b50fp+6, d4, fma(0x1.171843d16d8d9p+6, d3, fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1))))))),
-            fma(0x1.45688019e6c78p+5, d8, fma(0x1.79324d1756e16p+6, d7, fma(0x1.18024b9f6bcc7p+7, d6, fma(0x1.ed5a86f08b50fp+6, d5, fma(0x1.171843d16d8d9p+6, d4, fma(0x1.6c11f69e46d94p+4, d3, 0x1.ed9dec27037ccp+1*d2)))))),
-            fma(0x1.79324d1756e16p+6, d8, fma(0x1.18024b9f6bcc7p+7, d7, fma(0x1.ed5a86f08b50fp+6, d6, fma(0x1.171843d16d8d9p+6, d5, fma(0x1.6c11f69e46d94p+4, d4, 0x1.ed9dec27037ccp+1*d3))))),
-            fma(0x1.18024b9f6bcc7p+7, d8, fma(0x1.ed5a86f08b50fp+6, d7, fma(0x1.171843d16d8d9p+6, d6, fma(0x1.6c11f69e46d94p+4, d5, 0x1.ed9dec27037ccp+1*d4)))),
-            fma(0x1.ed5a86f08b50fp+6, d8, fma(0x1.171843d16d8d9p+6, d7, fma(0x1.6c11f69e46d94p+4, d6, 0x1.ed9dec27037ccp+1*d5))),
-            fma(0x1.171843d16d8d9p+6, d8, fma(0x1.6c11f69e46d94p+4, d7, 0x1.ed9dec27037ccp+1*d6)),
-            fma(0x1.6c11f69e46d94p+4, d8, 0x1.ed9dec27037ccp+1*d7),
-            0x1.ed9dec27037ccp+1*d8
-        };
-        hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(16, 1, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
-        const double fallback_wf = computable ? NAN : fallback;
-        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
-         * 14, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_we[15] = {
-            d0,
-            (0x1.c30d568e744ddp+9*d0 + d1),
-            (fma(0x1.c30d568e744ddp+9, d1, 0x1.8d596f835cf9ap+18*d0) + d2),
-            (fma(0x1.c30d568e744ddp+9, d2, fma(0x1.8d596f835cf9ap+18, d1, 0x1.4a604bdec8f60p+22*d0)) + d3),
-            (fma(0x1.c30d568e744ddp+9, d3, fma(0x1.8d596f835cf9ap+18, d2, fma(0x1.4a604bdec8f60p+22, d1, 0x1.ec29d9edfa68bp+24*d0))) + d4),
-            (fma(0x1.c30d568e744ddp+9, d4, fma(0x1.8d596f835cf9ap+18, d3, fma(0x1.4a604bdec8f60p+22, d2, fma(0x1.ec29d9edfa68bp+24, d1, 0x1.3308d0510adc4p+26*d0)))) + d5),
-            (fma(0x1.c30d568e744ddp+9, d5, fma(0x1.8d596f835cf9ap+18, d4, fma(0x1.4a604bdec8f60p+22, d3, fma(0x1.ec29d9edfa68bp+24, d2, fma(0x1.3308d0510adc4p+26, d1, 0x1.778aeb5b03de9p+26*d0))))) + d6),
-            (fma(0x1.c30d568e744ddp+9, d6, fma(0x1.8d596f835cf9ap+18, d5, fma(0x1.4a604bdec8f60p+22, d4, fma(0x1.ec29d9edfa68bp+24, d3, fma(0x1.3308d0510adc4p+26, d2, 0x1.778aeb5b03de9p+26*d1))))) + d7),
-            (fma(0x1.c30d568e744ddp+9, d7, fma(0x1.8d596f835cf9ap+18, d6, fma(0x1.4a604bdec8f60p+22, d5, fma(0x1.ec29d9edfa68bp+24, d4, fma(0x1.3308d0510adc4p+26, d3, 0x1.778aeb5b03de9p+26*d2))))) + d8),
-            fma(0x1.c30d568e744ddp+9, d8, fma(0x1.8d596f835cf9ap+18, d7, fma(0x1.4a604bdec8f60p+22, d6, fma(0x1.ec29d9edfa68bp+24, d5, fma(0x1.3308d0510adc4p+26, d4, 0x1.778aeb5b03de9p+26*d3))))),
-            fma(0x1.8d596f835cf9ap+18, d8, fma(0x1.4a604bdec8f60p+22, d7, fma(0x1.ec29d9edfa68bp+24, d6, fma(0x1.3308d0510adc4p+26, d5, 0x1.778aeb5b03de9p+26*d4)))),
-            fma(0x1.4a604bdec8f60p+22, d8, fma(0x1.ec29d9edfa68bp+24, d7, fma(0x1.3308d0510adc4p+26, d6, 0x1.778aeb5b03de9p+26*d5))),
-            fma(0x1.ec29d9edfa68bp+24, d8, fma(0x1.3308d0510adc4p+26, d7, 0x1.778aeb5b03de9p+26*d6)),
-            fma(0x1.3308d0510adc4p+26, d8, 0x1.778aeb5b03de9p+26*d7),
-            0x1.778aeb5b03de9p+26*d8
-        };
-        hc_routh routh_we;
-        const int status_we = hc_routh_prepare(14, 1, d_we, &routh_we);
-        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
-        const double fallback_we = computable ? NAN : fallback;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse90 = cse86*p_l_r;
         const double cse91 = cse89*cse90;
@@ -1513,19 +1129,405 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         result_18[i] = hc_checked(computable, fallback,
             S0 * hc_routh_integral(8, 1, &routh, numerator18));
+    }
+}
+
+static void half_car_4dof_mean_square_wk_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_m_u1 = args[6];
+    const double *restrict arg_m_u2 = args[7];
+    const double *restrict arg_k_t1 = args[8];
+    const double *restrict arg_k_t2 = args[9];
+    const double *restrict arg_c_on1 = args[10];
+    const double *restrict arg_c_off1 = args[11];
+    const double *restrict arg_c_on2 = args[12];
+    const double *restrict arg_c_off2 = args[13];
+    const double *restrict arg_S0 = args[14];
+    double *restrict result_8 = results[8];
+    double *restrict result_19 = results[19];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_m_u1 = arg_m_u1[i];
+        const double p_m_u2 = arg_m_u2[i];
+        const double p_k_t1 = arg_k_t1[i];
+        const double p_k_t2 = arg_k_t2[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u2;
+        const double cse1 = cse0*p_m_u1;
+        const double d0 = p_I_yy*cse1;
+        const double cse2 = (p_l_f*p_l_f);
+        const double cse3 = p_c_on1*p_m_u1;
+        const double cse4 = p_m_s*p_m_u1;
+        const double cse6 = p_c_on2*p_m_u2;
+        const double cse5 = (p_l_r*p_l_r);
+        const double cse7 = cse5*cse6;
+        const double cse8 = p_c_off2*p_m_s;
+        const double cse9 = cse8*p_m_u1;
+        const double cse10 = p_m_u1*p_m_u2;
+        const double d1 = p_I_yy*(p_c_off1*cse0 + p_c_on1*cse10 + cse6*p_m_u1 + cse9) + cse0*cse2*cse3 + cse4*cse7;
+        const double cse11 = cse2*cse9;
+        const double cse12 = cse2*p_k_s1;
+        const double cse13 = p_k_s2*p_m_u1;
+        const double cse14 = cse0*cse5;
+        const double cse15 = cse10*cse5;
+        const double cse16 = 2*p_l_r;
+        const double cse17 = cse10*cse16;
+        const double cse18 = p_l_f*(cse10*p_l_f + cse17);
+        const double cse19 = p_c_on1*p_c_on2;
+        const double cse20 = cse0*p_k_t1;
+        const double cse21 = cse4*p_k_t2;
+        const double cse22 = cse0 + cse10;
+        const double cse23 = cse10 + cse4;
+        const double d2 = p_I_yy*(p_c_off1*(cse6 + cse8) + p_c_off2*cse3 + cse20 + cse21 + cse22*p_k_s1 + cse23*p_k_s2) + p_c_off1*cse7*p_m_s + p_c_on1*cse11 + cse1*cse12 + cse13*cse14 + cse19*(cse15 + cse18);
+        const double cse24 = p_c_off1*p_k_s2;
+        const double cse25 = p_l_f*(cse17 + cse23*p_l_f);
+        const double cse26 = cse2*cse20 + cse2*cse21;
+        const double cse27 = cse22*cse5;
+        const double cse28 = cse20*cse5 + cse21*cse5;
+        const double cse29 = p_k_t2*p_m_s;
+        const double cse30 = p_m_s + p_m_u2;
+        const double cse31 = p_m_s + p_m_u1;
+        const double cse32 = p_k_t2*p_m_u1;
+        const double cse33 = p_k_t1*p_m_u2;
+        const double cse34 = cse32 + cse33;
+        const double cse35 = p_k_s1*p_m_u2;
+        const double d3 = p_I_yy*(p_c_off1*(cse29 + cse30*p_k_s2) + p_c_off2*(cse31*p_k_s1 + p_k_t1*p_m_s) + p_c_on1*(cse13 + cse34) + p_c_on2*(cse34 + cse35)) + p_c_on1*(cse26 + p_k_s2*(cse15 + cse25)) + p_c_on2*(cse28 + p_k_s1*(cse18 + cse27)) + cse11*p_k_s1 + cse14*cse24;
+        const double cse36 = cse29*cse5;
+        const double cse37 = cse8*p_k_t1;
+        const double cse38 = cse5*p_m_u2;
+        const double cse39 = cse16*p_m_u2;
+        const double cse40 = p_k_t1*(cse38 + p_l_f*(cse39 + p_l_f*p_m_u2));
+        const double cse41 = p_l_f*p_m_u1;
+        const double cse42 = p_l_f*(cse16*p_m_u1 + cse41);
+        const double cse43 = p_k_t2*(cse42 + cse5*p_m_u1);
+        const double cse44 = p_c_off1*p_k_t2;
+        const double cse45 = p_c_on2*cse44;
+        const double cse46 = p_c_off2*p_k_t1;
+        const double cse47 = p_c_on1*cse46;
+        const double cse48 = cse29*p_k_t1;
+        const double d4 = p_I_yy*(cse45 + cse47 + cse48 + p_k_s1*(cse31*p_k_t2 + cse33 + p_k_s2*(cse30 + p_m_u1)) + p_k_s2*(cse30*p_k_t1 + cse32)) + p_c_off1*p_c_on2*cse36 + p_c_on1*cse2*cse37 + cse19*(cse40 + cse43) + cse28*p_k_s2 + p_k_s1*(cse26 + p_k_s2*(cse25 + cse27));
+        const double cse49 = p_c_off2*p_k_s1;
+        const double cse50 = p_k_s2*p_k_t1;
+        const double cse51 = p_k_t1*p_k_t2;
+        const double cse52 = p_k_s1*p_k_t2;
+        const double cse53 = cse2*cse48;
+        const double cse54 = p_k_t1*(cse38 + p_l_f*(cse30*p_l_f + cse39));
+        const double cse55 = p_k_t2*(cse31*cse5 + cse42);
+        const double d5 = p_I_yy*(p_c_on1*(cse50 + cse51) + p_c_on2*(cse51 + cse52) + cse24*p_k_t2 + cse49*p_k_t1) + p_c_on1*(cse53 + p_k_s2*(cse43 + cse54)) + p_c_on2*(cse48*cse5 + p_k_s1*(cse40 + cse55)) + cse12*cse37 + cse24*cse36;
+        const double d6 = p_I_yy*(cse50*p_k_t2 + p_k_s1*(cse51 + p_k_s2*(p_k_t1 + p_k_t2))) + cse19*cse51*(cse5 + p_l_f*(cse16 + p_l_f)) + cse36*cse50 + p_k_s1*(cse53 + p_k_s2*(cse54 + cse55));
+        const double cse56 = p_l_f + p_l_r;
+        const double cse57 = (cse56*cse56);
+        const double cse58 = p_c_on1*p_k_s2;
+        const double cse59 = p_c_on2*p_k_s1;
+        const double d7 = cse51*cse57*(cse58 + cse59);
+        const double cse60 = cse50*cse52;
+        const double d8 = cse57*cse60;
+const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
+        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
+         * a weighted group needs only its verdict. */
+        hc_routh routh;
+        const int status = hc_routh_prepare(8, 0, d, &routh);
+        const int computable = inside & (status == HC_ROUTH_STABLE);
+        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 16, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_wk[17] = {
+            d0,
+            0x1.03fb5f0d90d1ep+10*d0 + d1,
+            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
+            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2 + d3,
+            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2 + 0x1.03fb5f0d90d1ep+10*d3 + d4,
+            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2 + 0x1.07543f3438cd0p+19*d3 + 0x1.03fb5f0d90d1ep+10*d4 + d5,
+            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2 + 0x1.06ce79ab66d0cp+26*d3 + 0x1.07543f3438cd0p+19*d4 + 0x1.03fb5f0d90d1ep+10*d5 + d6,
+            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2 + 0x1.f0ef0f83bcfdcp+31*d3 + 0x1.06ce79ab66d0cp+26*d4 + 0x1.07543f3438cd0p+19*d5 + 0x1.03fb5f0d90d1ep+10*d6 + d7,
+            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2 + 0x1.61b059bd88274p+36*d3 + 0x1.f0ef0f83bcfdcp+31*d4 + 0x1.06ce79ab66d0cp+26*d5 + 0x1.07543f3438cd0p+19*d6 + 0x1.03fb5f0d90d1ep+10*d7 + d8,
+            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2 + 0x1.43a64dae5747fp+40*d3 + 0x1.61b059bd88274p+36*d4 + 0x1.f0ef0f83bcfdcp+31*d5 + 0x1.06ce79ab66d0cp+26*d6 + 0x1.07543f3438cd0p+19*d7 + 0x1.03fb5f0d90d1ep+10*d8,
+            0x1.8cb00c0dfda1ep+42*d2 + 0x1.f9abb2a166811p+41*d3 + 0x1.43a64dae5747fp+40*d4 + 0x1.61b059bd88274p+36*d5 + 0x1.f0ef0f83bcfdcp+31*d6 + 0x1.06ce79ab66d0cp+26*d7 + 0x1.07543f3438cd0p+19*d8,
+            0x1.8cb00c0dfda1ep+42*d3 + 0x1.f9abb2a166811p+41*d4 + 0x1.43a64dae5747fp+40*d5 + 0x1.61b059bd88274p+36*d6 + 0x1.f0ef0f83bcfdcp+31*d7 + 0x1.06ce79ab66d0cp+26*d8,
+            0x1.8cb00c0dfda1ep+42*d4 + 0x1.f9abb2a166811p+41*d5 + 0x1.43a64dae5747fp+40*d6 + 0x1.61b059bd88274p+36*d7 + 0x1.f0ef0f83bcfdcp+31*d8,
+            0x1.8cb00c0dfda1ep+42*d5 + 0x1.f9abb2a166811p+41*d6 + 0x1.43a64dae5747fp+40*d7 + 0x1.61b059bd88274p+36*d8,
+            0x1.8cb00c0dfda1ep+42*d6 + 0x1.f9abb2a166811p+41*d7 + 0x1.43a64dae5747fp+40*d8,
+            0x1.8cb00c0dfda1ep+42*d7 + 0x1.f9abb2a166811p+41*d8,
+            0x1.8cb00c0dfda1ep+42*d8
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(16, 0, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = computable ? NAN : fallback;
         /* heave_acceleration_wk: numerators u<input>_8_<j> of each physical input */
-        const double u0_8_1 = cse91;
-        const double u0_8_2 = cse95;
-        const double u0_8_3 = cse97;
-        const double u0_8_4 = cse102;
-        const double u0_8_5 = cse105;
-        const double u0_8_6 = cse107;
-        const double u1_8_1 = cse109;
-        const double u1_8_2 = cse112;
-        const double u1_8_3 = cse115;
-        const double u1_8_4 = cse119;
-        const double u1_8_5 = cse121;
-        const double u1_8_6 = cse123;
+        const double cse61 = cse56*p_l_r;
+        const double u0_8_1 = cse60*cse61;
+        const double u0_8_2 = cse51*cse61*(cse24 + cse59);
+        const double u0_8_3 = p_k_t1*(p_I_yy*p_k_s1*(p_k_s2 + p_k_t2) + cse35*cse61*p_k_s2 + cse45*cse61);
+        const double cse62 = cse6*cse61;
+        const double cse63 = cse24 + cse49;
+        const double u0_8_4 = p_k_t1*(p_I_yy*(cse44 + cse63) + cse24*cse61*p_m_u2 + cse62*p_k_s1);
+        const double cse64 = p_c_off1*p_c_off2;
+        const double u0_8_5 = p_k_t1*(p_I_yy*(cse35 + cse64) + p_c_off1*cse62);
+        const double u0_8_6 = p_I_yy*p_c_off1*cse33;
+        const double cse65 = cse56*p_l_f;
+        const double u1_8_1 = cse60*cse65;
+        const double u1_8_2 = cse51*cse65*(cse49 + cse58);
+        const double cse66 = cse13*cse65;
+        const double u1_8_3 = p_k_t2*(p_I_yy*p_k_s2*(p_k_s1 + p_k_t1) + cse47*cse65 + cse66*p_k_s1);
+        const double cse67 = cse41*cse56;
+        const double u1_8_4 = p_k_t2*(p_I_yy*(cse46 + cse63) + p_c_on1*cse66 + cse49*cse67);
+        const double u1_8_5 = p_k_t2*(p_I_yy*(cse13 + cse64) + p_c_off2*p_c_on1*cse67);
+        const double u1_8_6 = p_I_yy*p_c_off2*cse32;
+        /* heave -> heave_acceleration_wk: numerator e8_j (coefficient of s^j) */
+        const double e8_1 = u0_8_1 + u1_8_1;
+        const double e8_2 = u0_8_2 + u1_8_2;
+        const double e8_3 = u0_8_3 + u1_8_3;
+        const double e8_4 = u0_8_4 + u1_8_4;
+        const double e8_5 = u0_8_5 + u1_8_5;
+        const double e8_6 = u0_8_6 + u1_8_6;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator8[16] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e8_1,
+            0x1.f6eaacef2d404p+38*e8_2 + 0x1.5c21855bb185ap+35*e8_1,
+            0x1.f6eaacef2d404p+38*e8_3 + 0x1.5c21855bb185ap+35*e8_2 + 0x1.5ec95b99c4c50p+31*e8_1,
+            0x1.f6eaacef2d404p+38*e8_4 + 0x1.5c21855bb185ap+35*e8_3 + 0x1.5ec95b99c4c50p+31*e8_2 + 0x1.d91e44ae28210p+24*e8_1,
+            0x1.f6eaacef2d404p+38*e8_5 + 0x1.5c21855bb185ap+35*e8_4 + 0x1.5ec95b99c4c50p+31*e8_3 + 0x1.d91e44ae28210p+24*e8_2,
+            0x1.f6eaacef2d404p+38*e8_6 + 0x1.5c21855bb185ap+35*e8_5 + 0x1.5ec95b99c4c50p+31*e8_4 + 0x1.d91e44ae28210p+24*e8_3,
+            0x1.5c21855bb185ap+35*e8_6 + 0x1.5ec95b99c4c50p+31*e8_5 + 0x1.d91e44ae28210p+24*e8_4,
+            0x1.5ec95b99c4c50p+31*e8_6 + 0x1.d91e44ae28210p+24*e8_5,
+            0x1.d91e44ae28210p+24*e8_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_8[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(16, 0, &routh_wk, numerator8));
+        /* pitch -> heave_acceleration_wk: numerator e19_j (coefficient of s^j) */
+        const double e19_1 = u0_8_1 - u1_8_1;
+        const double e19_2 = u0_8_2 - u1_8_2;
+        const double e19_3 = u0_8_3 - u1_8_3;
+        const double e19_4 = u0_8_4 - u1_8_4;
+        const double e19_5 = u0_8_5 - u1_8_5;
+        const double e19_6 = u0_8_6 - u1_8_6;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator19[16] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e19_1,
+            0x1.f6eaacef2d404p+38*e19_2 + 0x1.5c21855bb185ap+35*e19_1,
+            0x1.f6eaacef2d404p+38*e19_3 + 0x1.5c21855bb185ap+35*e19_2 + 0x1.5ec95b99c4c50p+31*e19_1,
+            0x1.f6eaacef2d404p+38*e19_4 + 0x1.5c21855bb185ap+35*e19_3 + 0x1.5ec95b99c4c50p+31*e19_2 + 0x1.d91e44ae28210p+24*e19_1,
+            0x1.f6eaacef2d404p+38*e19_5 + 0x1.5c21855bb185ap+35*e19_4 + 0x1.5ec95b99c4c50p+31*e19_3 + 0x1.d91e44ae28210p+24*e19_2,
+            0x1.f6eaacef2d404p+38*e19_6 + 0x1.5c21855bb185ap+35*e19_5 + 0x1.5ec95b99c4c50p+31*e19_4 + 0x1.d91e44ae28210p+24*e19_3,
+            0x1.5c21855bb185ap+35*e19_6 + 0x1.5ec95b99c4c50p+31*e19_5 + 0x1.d91e44ae28210p+24*e19_4,
+            0x1.5ec95b99c4c50p+31*e19_6 + 0x1.d91e44ae28210p+24*e19_5,
+            0x1.d91e44ae28210p+24*e19_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_19[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(16, 0, &routh_wk, numerator19));
+    }
+}
+
+HC_SIMD_CLONES
+static void half_car_4dof_mean_square_wk_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_m_u1 = args[6];
+    const double *restrict arg_m_u2 = args[7];
+    const double *restrict arg_k_t1 = args[8];
+    const double *restrict arg_k_t2 = args[9];
+    const double *restrict arg_c_on1 = args[10];
+    const double *restrict arg_c_off1 = args[11];
+    const double *restrict arg_c_on2 = args[12];
+    const double *restrict arg_c_off2 = args[13];
+    const double *restrict arg_S0 = args[14];
+    double *restrict result_8 = results[8];
+    double *restrict result_19 = results[19];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_m_u1 = arg_m_u1[i];
+        const double p_m_u2 = arg_m_u2[i];
+        const double p_k_t1 = arg_k_t1[i];
+        const double p_k_t2 = arg_k_t2[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u2;
+        const double cse1 = cse0*p_m_u1;
+        const double d0 = p_I_yy*cse1;
+        const double cse2 = (p_l_f*p_l_f);
+        const double cse3 = p_c_on1*p_m_u1;
+        const double cse4 = p_m_s*p_m_u1;
+        const double cse6 = p_c_on2*p_m_u2;
+        const double cse5 = (p_l_r*p_l_r);
+        const double cse7 = cse5*cse6;
+        const double cse8 = p_c_off2*p_m_s;
+        const double cse9 = cse8*p_m_u1;
+        const double cse10 = p_m_u1*p_m_u2;
+        const double d1 = fma(p_I_yy, fma(cse0, p_c_off1, fma(cse10, p_c_on1, fma(cse6, p_m_u1, cse9))), fma(cse0, cse2*cse3, cse4*cse7));
+        const double cse11 = cse2*cse9;
+        const double cse12 = cse2*p_k_s1;
+        const double cse13 = p_k_s2*p_m_u1;
+        const double cse14 = cse0*cse5;
+        const double cse15 = cse10*cse5;
+        const double cse16 = 2*p_l_r;
+        const double cse17 = cse10*cse16;
+        const double cse18 = p_l_f*(fma(cse10, p_l_f, cse17));
+        const double cse19 = p_c_on1*p_c_on2;
+        const double cse20 = cse0*p_k_t1;
+        const double cse21 = cse4*p_k_t2;
+        const double cse22 = cse0 + cse10;
+        const double cse23 = cse10 + cse4;
+        const double d2 = fma(p_I_yy, fma(p_c_off1, cse6 + cse8, fma(cse3, p_c_off2, fma(cse22, p_k_s1, fma(cse23, p_k_s2, cse20 + cse21)))), fma(cse7, p_c_off1*p_m_s, fma(cse11, p_c_on1, fma(cse1, cse12, fma(cse13, cse14, cse19*(cse15 + cse18))))));
+        const double cse24 = p_c_off1*p_k_s2;
+        const double cse25 = p_l_f*(fma(cse23, p_l_f, cse17));
+        const double cse26 = fma(cse2, cse20, cse2*cse21);
+        const double cse27 = cse22*cse5;
+        const double cse28 = fma(cse20, cse5, cse21*cse5);
+        const double cse29 = p_k_t2*p_m_s;
+        const double cse30 = p_m_s + p_m_u2;
+        const double cse31 = p_m_s + p_m_u1;
+        const double cse32 = p_k_t2*p_m_u1;
+        const double cse33 = p_k_t1*p_m_u2;
+        const double cse34 = cse32 + cse33;
+        const double cse35 = p_k_s1*p_m_u2;
+        const double d3 = fma(p_I_yy, fma(p_c_off1, fma(cse30, p_k_s2, cse29), fma(p_c_off2, fma(cse31, p_k_s1, p_k_t1*p_m_s), fma(p_c_on1, cse13 + cse34, p_c_on2*(cse34 + cse35)))), fma(p_c_on1, fma(p_k_s2, cse15 + cse25, cse26), fma(p_c_on2, fma(p_k_s1, cse18 + cse27, cse28), fma(cse11, p_k_s1, cse14*cse24))));
+        const double cse36 = cse29*cse5;
+        const double cse37 = cse8*p_k_t1;
+        const double cse38 = cse5*p_m_u2;
+        const double cse39 = cse16*p_m_u2;
+        const double cse40 = p_k_t1*(fma(p_l_f, fma(p_l_f, p_m_u2, cse39), cse38));
+        const double cse41 = p_l_f*p_m_u1;
+        const double cse42 = p_l_f*(fma(cse16, p_m_u1, cse41));
+        const double cse43 = p_k_t2*(fma(cse5, p_m_u1, cse42));
+        const double cse44 = p_c_off1*p_k_t2;
+        const double cse45 = p_c_on2*cse44;
+        const double cse46 = p_c_off2*p_k_t1;
+        const double cse47 = p_c_on1*cse46;
+        const double cse48 = cse29*p_k_t1;
+        const double d4 = fma(p_I_yy, fma(p_k_s1, fma(cse31, p_k_t2, fma(p_k_s2, cse30 + p_m_u1, cse33)), fma(p_k_s2, fma(cse30, p_k_t1, cse32), cse45 + cse47 + cse48)), fma(cse36, p_c_off1*p_c_on2, fma(cse2, p_c_on1*cse37, fma(cse19, cse40 + cse43, fma(cse28, p_k_s2, p_k_s1*(fma(p_k_s2, cse25 + cse27, cse26)))))));
+        const double cse49 = p_c_off2*p_k_s1;
+        const double cse50 = p_k_s2*p_k_t1;
+        const double cse51 = p_k_t1*p_k_t2;
+        const double cse52 = p_k_s1*p_k_t2;
+        const double cse53 = cse2*cse48;
+        const double cse54 = p_k_t1*(fma(p_l_f, fma(cse30, p_l_f, cse39), cse38));
+        const double cse55 = p_k_t2*(fma(cse31, cse5, cse42));
+        const double d5 = fma(p_I_yy, fma(p_c_on1, cse50 + cse51, fma(p_c_on2, cse51 + cse52, fma(cse24, p_k_t2, cse49*p_k_t1))), fma(p_c_on1, fma(p_k_s2, cse43 + cse54, cse53), fma(p_c_on2, fma(cse48, cse5, p_k_s1*(cse40 + cse55)), fma(cse12, cse37, cse24*cse36))));
+        const double d6 = fma(p_I_yy, fma(cse50, p_k_t2, p_k_s1*(fma(p_k_s2, p_k_t1 + p_k_t2, cse51))), fma(cse19, cse51*(fma(p_l_f, cse16 + p_l_f, cse5)), fma(cse36, cse50, p_k_s1*(fma(p_k_s2, cse54 + cse55, cse53)))));
+        const double cse56 = p_l_f + p_l_r;
+        const double cse57 = (cse56*cse56);
+        const double cse58 = p_c_on1*p_k_s2;
+        const double cse59 = p_c_on2*p_k_s1;
+        const double d7 = cse51*cse57*(cse58 + cse59);
+        const double cse60 = cse50*cse52;
+        const double d8 = cse57*cse60;
+const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
+        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
+         * a weighted group needs only its verdict. */
+        hc_routh routh;
+        const int status = hc_routh_prepare(8, 1, d, &routh);
+        const int computable = inside & (status == HC_ROUTH_STABLE);
+        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 16, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_wk[17] = {
+            d0,
+            (0x1.03fb5f0d90d1ep+10*d0 + d1),
+            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
+            (fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)) + d3),
+            (fma(0x1.03fb5f0d90d1ep+10, d3, fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0))) + d4),
+            (fma(0x1.03fb5f0d90d1ep+10, d4, fma(0x1.07543f3438cd0p+19, d3, fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)))) + d5),
+            (fma(0x1.03fb5f0d90d1ep+10, d5, fma(0x1.07543f3438cd0p+19, d4, fma(0x1.06ce79ab66d0cp+26, d3, fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0))))) + d6),
+            (fma(0x1.03fb5f0d90d1ep+10, d6, fma(0x1.07543f3438cd0p+19, d5, fma(0x1.06ce79ab66d0cp+26, d4, fma(0x1.f0ef0f83bcfdcp+31, d3, fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)))))) + d7),
+            (fma(0x1.03fb5f0d90d1ep+10, d7, fma(0x1.07543f3438cd0p+19, d6, fma(0x1.06ce79ab66d0cp+26, d5, fma(0x1.f0ef0f83bcfdcp+31, d4, fma(0x1.61b059bd88274p+36, d3, fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0))))))) + d8),
+            fma(0x1.03fb5f0d90d1ep+10, d8, fma(0x1.07543f3438cd0p+19, d7, fma(0x1.06ce79ab66d0cp+26, d6, fma(0x1.f0ef0f83bcfdcp+31, d5, fma(0x1.61b059bd88274p+36, d4, fma(0x1.43a64dae5747fp+40, d3, fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1))))))),
+            fma(0x1.07543f3438cd0p+19, d8, fma(0x1.06ce79ab66d0cp+26, d7, fma(0x1.f0ef0f83bcfdcp+31, d6, fma(0x1.61b059bd88274p+36, d5, fma(0x1.43a64dae5747fp+40, d4, fma(0x1.f9abb2a166811p+41, d3, 0x1.8cb00c0dfda1ep+42*d2)))))),
+            fma(0x1.06ce79ab66d0cp+26, d8, fma(0x1.f0ef0f83bcfdcp+31, d7, fma(0x1.61b059bd88274p+36, d6, fma(0x1.43a64dae5747fp+40, d5, fma(0x1.f9abb2a166811p+41, d4, 0x1.8cb00c0dfda1ep+42*d3))))),
+            fma(0x1.f0ef0f83bcfdcp+31, d8, fma(0x1.61b059bd88274p+36, d7, fma(0x1.43a64dae5747fp+40, d6, fma(0x1.f9abb2a166811p+41, d5, 0x1.8cb00c0dfda1ep+42*d4)))),
+            fma(0x1.61b059bd88274p+36, d8, fma(0x1.43a64dae5747fp+40, d7, fma(0x1.f9abb2a166811p+41, d6, 0x1.8cb00c0dfda1ep+42*d5))),
+            fma(0x1.43a64dae5747fp+40, d8, fma(0x1.f9abb2a166811p+41, d7, 0x1.8cb00c0dfda1ep+42*d6)),
+            fma(0x1.f9abb2a166811p+41, d8, 0x1.8cb00c0dfda1ep+42*d7),
+            0x1.8cb00c0dfda1ep+42*d8
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(16, 1, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = computable ? NAN : fallback;
+        /* heave_acceleration_wk: numerators u<input>_8_<j> of each physical input */
+        const double cse61 = cse56*p_l_r;
+        const double u0_8_1 = cse60*cse61;
+        const double u0_8_2 = cse51*cse61*(cse24 + cse59);
+        const double u0_8_3 = p_k_t1*(fma(p_I_yy, p_k_s1*(p_k_s2 + p_k_t2), fma(cse35, cse61*p_k_s2, cse45*cse61)));
+        const double cse62 = cse6*cse61;
+        const double cse63 = cse24 + cse49;
+        const double u0_8_4 = p_k_t1*(fma(p_I_yy, cse44 + cse63, fma(cse24, cse61*p_m_u2, cse62*p_k_s1)));
+        const double cse64 = p_c_off1*p_c_off2;
+        const double u0_8_5 = p_k_t1*(fma(p_I_yy, cse35 + cse64, p_c_off1*cse62));
+        const double u0_8_6 = p_I_yy*p_c_off1*cse33;
+        const double cse65 = cse56*p_l_f;
+        const double u1_8_1 = cse60*cse65;
+        const double u1_8_2 = cse51*cse65*(cse49 + cse58);
+        const double cse66 = cse13*cse65;
+        const double u1_8_3 = p_k_t2*(fma(p_I_yy, p_k_s2*(p_k_s1 + p_k_t1), fma(cse47, cse65, cse66*p_k_s1)));
+        const double cse67 = cse41*cse56;
+        const double u1_8_4 = p_k_t2*(fma(p_I_yy, cse46 + cse63, fma(cse66, p_c_on1, cse49*cse67)));
+        const double u1_8_5 = p_k_t2*(fma(p_I_yy, cse13 + cse64, p_c_off2*p_c_on1*cse67));
+        const double u1_8_6 = p_I_yy*p_c_off2*cse32;
         /* heave -> heave_acceleration_wk: numerator e8_j (coefficient of s^j) */
         const double e8_1 = u0_8_1 + u1_8_1;
         const double e8_2 = u0_8_2 + u1_8_2;
@@ -1582,19 +1584,405 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         };
         result_19[i] = hc_checked(computable_wk, fallback_wk,
             S0 * hc_routh_integral(16, 1, &routh_wk, numerator19));
+    }
+}
+
+static void half_car_4dof_mean_square_wf_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_m_u1 = args[6];
+    const double *restrict arg_m_u2 = args[7];
+    const double *restrict arg_k_t1 = args[8];
+    const double *restrict arg_k_t2 = args[9];
+    const double *restrict arg_c_on1 = args[10];
+    const double *restrict arg_c_off1 = args[11];
+    const double *restrict arg_c_on2 = args[12];
+    const double *restrict arg_c_off2 = args[13];
+    const double *restrict arg_S0 = args[14];
+    double *restrict result_9 = results[9];
+    double *restrict result_20 = results[20];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_m_u1 = arg_m_u1[i];
+        const double p_m_u2 = arg_m_u2[i];
+        const double p_k_t1 = arg_k_t1[i];
+        const double p_k_t2 = arg_k_t2[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u2;
+        const double cse1 = cse0*p_m_u1;
+        const double d0 = p_I_yy*cse1;
+        const double cse2 = (p_l_f*p_l_f);
+        const double cse3 = p_c_on1*p_m_u1;
+        const double cse4 = p_m_s*p_m_u1;
+        const double cse6 = p_c_on2*p_m_u2;
+        const double cse5 = (p_l_r*p_l_r);
+        const double cse7 = cse5*cse6;
+        const double cse8 = p_c_off2*p_m_s;
+        const double cse9 = cse8*p_m_u1;
+        const double cse10 = p_m_u1*p_m_u2;
+        const double d1 = p_I_yy*(p_c_off1*cse0 + p_c_on1*cse10 + cse6*p_m_u1 + cse9) + cse0*cse2*cse3 + cse4*cse7;
+        const double cse11 = cse2*cse9;
+        const double cse12 = cse2*p_k_s1;
+        const double cse13 = p_k_s2*p_m_u1;
+        const double cse14 = cse0*cse5;
+        const double cse15 = cse10*cse5;
+        const double cse16 = 2*p_l_r;
+        const double cse17 = cse10*cse16;
+        const double cse18 = p_l_f*(cse10*p_l_f + cse17);
+        const double cse19 = p_c_on1*p_c_on2;
+        const double cse20 = cse0*p_k_t1;
+        const double cse21 = cse4*p_k_t2;
+        const double cse22 = cse0 + cse10;
+        const double cse23 = cse10 + cse4;
+        const double d2 = p_I_yy*(p_c_off1*(cse6 + cse8) + p_c_off2*cse3 + cse20 + cse21 + cse22*p_k_s1 + cse23*p_k_s2) + p_c_off1*cse7*p_m_s + p_c_on1*cse11 + cse1*cse12 + cse13*cse14 + cse19*(cse15 + cse18);
+        const double cse24 = p_c_off1*p_k_s2;
+        const double cse25 = p_l_f*(cse17 + cse23*p_l_f);
+        const double cse26 = cse2*cse20 + cse2*cse21;
+        const double cse27 = cse22*cse5;
+        const double cse28 = cse20*cse5 + cse21*cse5;
+        const double cse29 = p_k_t2*p_m_s;
+        const double cse30 = p_m_s + p_m_u2;
+        const double cse31 = p_m_s + p_m_u1;
+        const double cse32 = p_k_t2*p_m_u1;
+        const double cse33 = p_k_t1*p_m_u2;
+        const double cse34 = cse32 + cse33;
+        const double cse35 = p_k_s1*p_m_u2;
+        const double d3 = p_I_yy*(p_c_off1*(cse29 + cse30*p_k_s2) + p_c_off2*(cse31*p_k_s1 + p_k_t1*p_m_s) + p_c_on1*(cse13 + cse34) + p_c_on2*(cse34 + cse35)) + p_c_on1*(cse26 + p_k_s2*(cse15 + cse25)) + p_c_on2*(cse28 + p_k_s1*(cse18 + cse27)) + cse11*p_k_s1 + cse14*cse24;
+        const double cse36 = cse29*cse5;
+        const double cse37 = cse8*p_k_t1;
+        const double cse38 = cse5*p_m_u2;
+        const double cse39 = cse16*p_m_u2;
+        const double cse40 = p_k_t1*(cse38 + p_l_f*(cse39 + p_l_f*p_m_u2));
+        const double cse41 = p_l_f*p_m_u1;
+        const double cse42 = p_l_f*(cse16*p_m_u1 + cse41);
+        const double cse43 = p_k_t2*(cse42 + cse5*p_m_u1);
+        const double cse44 = p_c_off1*p_k_t2;
+        const double cse45 = p_c_on2*cse44;
+        const double cse46 = p_c_off2*p_k_t1;
+        const double cse47 = p_c_on1*cse46;
+        const double cse48 = cse29*p_k_t1;
+        const double d4 = p_I_yy*(cse45 + cse47 + cse48 + p_k_s1*(cse31*p_k_t2 + cse33 + p_k_s2*(cse30 + p_m_u1)) + p_k_s2*(cse30*p_k_t1 + cse32)) + p_c_off1*p_c_on2*cse36 + p_c_on1*cse2*cse37 + cse19*(cse40 + cse43) + cse28*p_k_s2 + p_k_s1*(cse26 + p_k_s2*(cse25 + cse27));
+        const double cse49 = p_c_off2*p_k_s1;
+        const double cse50 = p_k_s2*p_k_t1;
+        const double cse51 = p_k_t1*p_k_t2;
+        const double cse52 = p_k_s1*p_k_t2;
+        const double cse53 = cse2*cse48;
+        const double cse54 = p_k_t1*(cse38 + p_l_f*(cse30*p_l_f + cse39));
+        const double cse55 = p_k_t2*(cse31*cse5 + cse42);
+        const double d5 = p_I_yy*(p_c_on1*(cse50 + cse51) + p_c_on2*(cse51 + cse52) + cse24*p_k_t2 + cse49*p_k_t1) + p_c_on1*(cse53 + p_k_s2*(cse43 + cse54)) + p_c_on2*(cse48*cse5 + p_k_s1*(cse40 + cse55)) + cse12*cse37 + cse24*cse36;
+        const double d6 = p_I_yy*(cse50*p_k_t2 + p_k_s1*(cse51 + p_k_s2*(p_k_t1 + p_k_t2))) + cse19*cse51*(cse5 + p_l_f*(cse16 + p_l_f)) + cse36*cse50 + p_k_s1*(cse53 + p_k_s2*(cse54 + cse55));
+        const double cse56 = p_l_f + p_l_r;
+        const double cse57 = (cse56*cse56);
+        const double cse58 = p_c_on1*p_k_s2;
+        const double cse59 = p_c_on2*p_k_s1;
+        const double d7 = cse51*cse57*(cse58 + cse59);
+        const double cse60 = cse50*cse52;
+        const double d8 = cse57*cse60;
+const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
+        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
+         * a weighted group needs only its verdict. */
+        hc_routh routh;
+        const int status = hc_routh_prepare(8, 0, d, &routh);
+        const int computable = inside & (status == HC_ROUTH_STABLE);
+        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 16, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_wf[17] = {
+            d0,
+            0x1.1d773013d64c8p+3*d0 + d1,
+            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
+            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2 + d3,
+            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2 + 0x1.1d773013d64c8p+3*d3 + d4,
+            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2 + 0x1.45688019e6c78p+5*d3 + 0x1.1d773013d64c8p+3*d4 + d5,
+            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2 + 0x1.79324d1756e16p+6*d3 + 0x1.45688019e6c78p+5*d4 + 0x1.1d773013d64c8p+3*d5 + d6,
+            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2 + 0x1.18024b9f6bcc7p+7*d3 + 0x1.79324d1756e16p+6*d4 + 0x1.45688019e6c78p+5*d5 + 0x1.1d773013d64c8p+3*d6 + d7,
+            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2 + 0x1.ed5a86f08b50fp+6*d3 + 0x1.18024b9f6bcc7p+7*d4 + 0x1.79324d1756e16p+6*d5 + 0x1.45688019e6c78p+5*d6 + 0x1.1d773013d64c8p+3*d7 + d8,
+            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2 + 0x1.171843d16d8d9p+6*d3 + 0x1.ed5a86f08b50fp+6*d4 + 0x1.18024b9f6bcc7p+7*d5 + 0x1.79324d1756e16p+6*d6 + 0x1.45688019e6c78p+5*d7 + 0x1.1d773013d64c8p+3*d8,
+            0x1.ed9dec27037ccp+1*d2 + 0x1.6c11f69e46d94p+4*d3 + 0x1.171843d16d8d9p+6*d4 + 0x1.ed5a86f08b50fp+6*d5 + 0x1.18024b9f6bcc7p+7*d6 + 0x1.79324d1756e16p+6*d7 + 0x1.45688019e6c78p+5*d8,
+            0x1.ed9dec27037ccp+1*d3 + 0x1.6c11f69e46d94p+4*d4 + 0x1.171843d16d8d9p+6*d5 + 0x1.ed5a86f08b50fp+6*d6 + 0x1.18024b9f6bcc7p+7*d7 + 0x1.79324d1756e16p+6*d8,
+            0x1.ed9dec27037ccp+1*d4 + 0x1.6c11f69e46d94p+4*d5 + 0x1.171843d16d8d9p+6*d6 + 0x1.ed5a86f08b50fp+6*d7 + 0x1.18024b9f6bcc7p+7*d8,
+            0x1.ed9dec27037ccp+1*d5 + 0x1.6c11f69e46d94p+4*d6 + 0x1.171843d16d8d9p+6*d7 + 0x1.ed5a86f08b50fp+6*d8,
+            0x1.ed9dec27037ccp+1*d6 + 0x1.6c11f69e46d94p+4*d7 + 0x1.171843d16d8d9p+6*d8,
+            0x1.ed9dec27037ccp+1*d7 + 0x1.6c11f69e46d94p+4*d8,
+            0x1.ed9dec27037ccp+1*d8
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(16, 0, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = computable ? NAN : fallback;
         /* heave_acceleration_wf: numerators u<input>_9_<j> of each physical input */
-        const double u0_9_1 = cse91;
-        const double u0_9_2 = cse95;
-        const double u0_9_3 = cse97;
-        const double u0_9_4 = cse102;
-        const double u0_9_5 = cse105;
-        const double u0_9_6 = cse107;
-        const double u1_9_1 = cse109;
-        const double u1_9_2 = cse112;
-        const double u1_9_3 = cse115;
-        const double u1_9_4 = cse119;
-        const double u1_9_5 = cse121;
-        const double u1_9_6 = cse123;
+        const double cse61 = cse56*p_l_r;
+        const double u0_9_1 = cse60*cse61;
+        const double u0_9_2 = cse51*cse61*(cse24 + cse59);
+        const double u0_9_3 = p_k_t1*(p_I_yy*p_k_s1*(p_k_s2 + p_k_t2) + cse35*cse61*p_k_s2 + cse45*cse61);
+        const double cse62 = cse6*cse61;
+        const double cse63 = cse24 + cse49;
+        const double u0_9_4 = p_k_t1*(p_I_yy*(cse44 + cse63) + cse24*cse61*p_m_u2 + cse62*p_k_s1);
+        const double cse64 = p_c_off1*p_c_off2;
+        const double u0_9_5 = p_k_t1*(p_I_yy*(cse35 + cse64) + p_c_off1*cse62);
+        const double u0_9_6 = p_I_yy*p_c_off1*cse33;
+        const double cse65 = cse56*p_l_f;
+        const double u1_9_1 = cse60*cse65;
+        const double u1_9_2 = cse51*cse65*(cse49 + cse58);
+        const double cse66 = cse13*cse65;
+        const double u1_9_3 = p_k_t2*(p_I_yy*p_k_s2*(p_k_s1 + p_k_t1) + cse47*cse65 + cse66*p_k_s1);
+        const double cse67 = cse41*cse56;
+        const double u1_9_4 = p_k_t2*(p_I_yy*(cse46 + cse63) + p_c_on1*cse66 + cse49*cse67);
+        const double u1_9_5 = p_k_t2*(p_I_yy*(cse13 + cse64) + p_c_off2*p_c_on1*cse67);
+        const double u1_9_6 = p_I_yy*p_c_off2*cse32;
+        /* heave -> heave_acceleration_wf: numerator e9_j (coefficient of s^j) */
+        const double e9_1 = u0_9_1 + u1_9_1;
+        const double e9_2 = u0_9_2 + u1_9_2;
+        const double e9_3 = u0_9_3 + u1_9_3;
+        const double e9_4 = u0_9_4 + u1_9_4;
+        const double e9_5 = u0_9_5 + u1_9_5;
+        const double e9_6 = u0_9_6 + u1_9_6;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator9[16] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e9_1,
+            0x1.7d934b825f957p+2*e9_2 + 0x1.2fa5e570aada9p+4*e9_1,
+            0x1.7d934b825f957p+2*e9_3 + 0x1.2fa5e570aada9p+4*e9_2 + 0x1.354b18b6b52b4p+5*e9_1,
+            0x1.7d934b825f957p+2*e9_4 + 0x1.2fa5e570aada9p+4*e9_3 + 0x1.354b18b6b52b4p+5*e9_2,
+            0x1.7d934b825f957p+2*e9_5 + 0x1.2fa5e570aada9p+4*e9_4 + 0x1.354b18b6b52b4p+5*e9_3,
+            0x1.7d934b825f957p+2*e9_6 + 0x1.2fa5e570aada9p+4*e9_5 + 0x1.354b18b6b52b4p+5*e9_4,
+            0x1.2fa5e570aada9p+4*e9_6 + 0x1.354b18b6b52b4p+5*e9_5,
+            0x1.354b18b6b52b4p+5*e9_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_9[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(16, 0, &routh_wf, numerator9));
+        /* pitch -> heave_acceleration_wf: numerator e20_j (coefficient of s^j) */
+        const double e20_1 = u0_9_1 - u1_9_1;
+        const double e20_2 = u0_9_2 - u1_9_2;
+        const double e20_3 = u0_9_3 - u1_9_3;
+        const double e20_4 = u0_9_4 - u1_9_4;
+        const double e20_5 = u0_9_5 - u1_9_5;
+        const double e20_6 = u0_9_6 - u1_9_6;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator20[16] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e20_1,
+            0x1.7d934b825f957p+2*e20_2 + 0x1.2fa5e570aada9p+4*e20_1,
+            0x1.7d934b825f957p+2*e20_3 + 0x1.2fa5e570aada9p+4*e20_2 + 0x1.354b18b6b52b4p+5*e20_1,
+            0x1.7d934b825f957p+2*e20_4 + 0x1.2fa5e570aada9p+4*e20_3 + 0x1.354b18b6b52b4p+5*e20_2,
+            0x1.7d934b825f957p+2*e20_5 + 0x1.2fa5e570aada9p+4*e20_4 + 0x1.354b18b6b52b4p+5*e20_3,
+            0x1.7d934b825f957p+2*e20_6 + 0x1.2fa5e570aada9p+4*e20_5 + 0x1.354b18b6b52b4p+5*e20_4,
+            0x1.2fa5e570aada9p+4*e20_6 + 0x1.354b18b6b52b4p+5*e20_5,
+            0x1.354b18b6b52b4p+5*e20_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_20[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(16, 0, &routh_wf, numerator20));
+    }
+}
+
+HC_SIMD_CLONES
+static void half_car_4dof_mean_square_wf_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_m_u1 = args[6];
+    const double *restrict arg_m_u2 = args[7];
+    const double *restrict arg_k_t1 = args[8];
+    const double *restrict arg_k_t2 = args[9];
+    const double *restrict arg_c_on1 = args[10];
+    const double *restrict arg_c_off1 = args[11];
+    const double *restrict arg_c_on2 = args[12];
+    const double *restrict arg_c_off2 = args[13];
+    const double *restrict arg_S0 = args[14];
+    double *restrict result_9 = results[9];
+    double *restrict result_20 = results[20];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_m_u1 = arg_m_u1[i];
+        const double p_m_u2 = arg_m_u2[i];
+        const double p_k_t1 = arg_k_t1[i];
+        const double p_k_t2 = arg_k_t2[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u2;
+        const double cse1 = cse0*p_m_u1;
+        const double d0 = p_I_yy*cse1;
+        const double cse2 = (p_l_f*p_l_f);
+        const double cse3 = p_c_on1*p_m_u1;
+        const double cse4 = p_m_s*p_m_u1;
+        const double cse6 = p_c_on2*p_m_u2;
+        const double cse5 = (p_l_r*p_l_r);
+        const double cse7 = cse5*cse6;
+        const double cse8 = p_c_off2*p_m_s;
+        const double cse9 = cse8*p_m_u1;
+        const double cse10 = p_m_u1*p_m_u2;
+        const double d1 = fma(p_I_yy, fma(cse0, p_c_off1, fma(cse10, p_c_on1, fma(cse6, p_m_u1, cse9))), fma(cse0, cse2*cse3, cse4*cse7));
+        const double cse11 = cse2*cse9;
+        const double cse12 = cse2*p_k_s1;
+        const double cse13 = p_k_s2*p_m_u1;
+        const double cse14 = cse0*cse5;
+        const double cse15 = cse10*cse5;
+        const double cse16 = 2*p_l_r;
+        const double cse17 = cse10*cse16;
+        const double cse18 = p_l_f*(fma(cse10, p_l_f, cse17));
+        const double cse19 = p_c_on1*p_c_on2;
+        const double cse20 = cse0*p_k_t1;
+        const double cse21 = cse4*p_k_t2;
+        const double cse22 = cse0 + cse10;
+        const double cse23 = cse10 + cse4;
+        const double d2 = fma(p_I_yy, fma(p_c_off1, cse6 + cse8, fma(cse3, p_c_off2, fma(cse22, p_k_s1, fma(cse23, p_k_s2, cse20 + cse21)))), fma(cse7, p_c_off1*p_m_s, fma(cse11, p_c_on1, fma(cse1, cse12, fma(cse13, cse14, cse19*(cse15 + cse18))))));
+        const double cse24 = p_c_off1*p_k_s2;
+        const double cse25 = p_l_f*(fma(cse23, p_l_f, cse17));
+        const double cse26 = fma(cse2, cse20, cse2*cse21);
+        const double cse27 = cse22*cse5;
+        const double cse28 = fma(cse20, cse5, cse21*cse5);
+        const double cse29 = p_k_t2*p_m_s;
+        const double cse30 = p_m_s + p_m_u2;
+        const double cse31 = p_m_s + p_m_u1;
+        const double cse32 = p_k_t2*p_m_u1;
+        const double cse33 = p_k_t1*p_m_u2;
+        const double cse34 = cse32 + cse33;
+        const double cse35 = p_k_s1*p_m_u2;
+        const double d3 = fma(p_I_yy, fma(p_c_off1, fma(cse30, p_k_s2, cse29), fma(p_c_off2, fma(cse31, p_k_s1, p_k_t1*p_m_s), fma(p_c_on1, cse13 + cse34, p_c_on2*(cse34 + cse35)))), fma(p_c_on1, fma(p_k_s2, cse15 + cse25, cse26), fma(p_c_on2, fma(p_k_s1, cse18 + cse27, cse28), fma(cse11, p_k_s1, cse14*cse24))));
+        const double cse36 = cse29*cse5;
+        const double cse37 = cse8*p_k_t1;
+        const double cse38 = cse5*p_m_u2;
+        const double cse39 = cse16*p_m_u2;
+        const double cse40 = p_k_t1*(fma(p_l_f, fma(p_l_f, p_m_u2, cse39), cse38));
+        const double cse41 = p_l_f*p_m_u1;
+        const double cse42 = p_l_f*(fma(cse16, p_m_u1, cse41));
+        const double cse43 = p_k_t2*(fma(cse5, p_m_u1, cse42));
+        const double cse44 = p_c_off1*p_k_t2;
+        const double cse45 = p_c_on2*cse44;
+        const double cse46 = p_c_off2*p_k_t1;
+        const double cse47 = p_c_on1*cse46;
+        const double cse48 = cse29*p_k_t1;
+        const double d4 = fma(p_I_yy, fma(p_k_s1, fma(cse31, p_k_t2, fma(p_k_s2, cse30 + p_m_u1, cse33)), fma(p_k_s2, fma(cse30, p_k_t1, cse32), cse45 + cse47 + cse48)), fma(cse36, p_c_off1*p_c_on2, fma(cse2, p_c_on1*cse37, fma(cse19, cse40 + cse43, fma(cse28, p_k_s2, p_k_s1*(fma(p_k_s2, cse25 + cse27, cse26)))))));
+        const double cse49 = p_c_off2*p_k_s1;
+        const double cse50 = p_k_s2*p_k_t1;
+        const double cse51 = p_k_t1*p_k_t2;
+        const double cse52 = p_k_s1*p_k_t2;
+        const double cse53 = cse2*cse48;
+        const double cse54 = p_k_t1*(fma(p_l_f, fma(cse30, p_l_f, cse39), cse38));
+        const double cse55 = p_k_t2*(fma(cse31, cse5, cse42));
+        const double d5 = fma(p_I_yy, fma(p_c_on1, cse50 + cse51, fma(p_c_on2, cse51 + cse52, fma(cse24, p_k_t2, cse49*p_k_t1))), fma(p_c_on1, fma(p_k_s2, cse43 + cse54, cse53), fma(p_c_on2, fma(cse48, cse5, p_k_s1*(cse40 + cse55)), fma(cse12, cse37, cse24*cse36))));
+        const double d6 = fma(p_I_yy, fma(cse50, p_k_t2, p_k_s1*(fma(p_k_s2, p_k_t1 + p_k_t2, cse51))), fma(cse19, cse51*(fma(p_l_f, cse16 + p_l_f, cse5)), fma(cse36, cse50, p_k_s1*(fma(p_k_s2, cse54 + cse55, cse53)))));
+        const double cse56 = p_l_f + p_l_r;
+        const double cse57 = (cse56*cse56);
+        const double cse58 = p_c_on1*p_k_s2;
+        const double cse59 = p_c_on2*p_k_s1;
+        const double d7 = cse51*cse57*(cse58 + cse59);
+        const double cse60 = cse50*cse52;
+        const double d8 = cse57*cse60;
+const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
+        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
+         * a weighted group needs only its verdict. */
+        hc_routh routh;
+        const int status = hc_routh_prepare(8, 1, d, &routh);
+        const int computable = inside & (status == HC_ROUTH_STABLE);
+        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 16, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_wf[17] = {
+            d0,
+            (0x1.1d773013d64c8p+3*d0 + d1),
+            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
+            (fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)) + d3),
+            (fma(0x1.1d773013d64c8p+3, d3, fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0))) + d4),
+            (fma(0x1.1d773013d64c8p+3, d4, fma(0x1.45688019e6c78p+5, d3, fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)))) + d5),
+            (fma(0x1.1d773013d64c8p+3, d5, fma(0x1.45688019e6c78p+5, d4, fma(0x1.79324d1756e16p+6, d3, fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0))))) + d6),
+            (fma(0x1.1d773013d64c8p+3, d6, fma(0x1.45688019e6c78p+5, d5, fma(0x1.79324d1756e16p+6, d4, fma(0x1.18024b9f6bcc7p+7, d3, fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)))))) + d7),
+            (fma(0x1.1d773013d64c8p+3, d7, fma(0x1.45688019e6c78p+5, d6, fma(0x1.79324d1756e16p+6, d5, fma(0x1.18024b9f6bcc7p+7, d4, fma(0x1.ed5a86f08b50fp+6, d3, fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0))))))) + d8),
+            fma(0x1.1d773013d64c8p+3, d8, fma(0x1.45688019e6c78p+5, d7, fma(0x1.79324d1756e16p+6, d6, fma(0x1.18024b9f6bcc7p+7, d5, fma(0x1.ed5a86f08b50fp+6, d4, fma(0x1.171843d16d8d9p+6, d3, fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1))))))),
+            fma(0x1.45688019e6c78p+5, d8, fma(0x1.79324d1756e16p+6, d7, fma(0x1.18024b9f6bcc7p+7, d6, fma(0x1.ed5a86f08b50fp+6, d5, fma(0x1.171843d16d8d9p+6, d4, fma(0x1.6c11f69e46d94p+4, d3, 0x1.ed9dec27037ccp+1*d2)))))),
+            fma(0x1.79324d1756e16p+6, d8, fma(0x1.18024b9f6bcc7p+7, d7, fma(0x1.ed5a86f08b50fp+6, d6, fma(0x1.171843d16d8d9p+6, d5, fma(0x1.6c11f69e46d94p+4, d4, 0x1.ed9dec27037ccp+1*d3))))),
+            fma(0x1.18024b9f6bcc7p+7, d8, fma(0x1.ed5a86f08b50fp+6, d7, fma(0x1.171843d16d8d9p+6, d6, fma(0x1.6c11f69e46d94p+4, d5, 0x1.ed9dec27037ccp+1*d4)))),
+            fma(0x1.ed5a86f08b50fp+6, d8, fma(0x1.171843d16d8d9p+6, d7, fma(0x1.6c11f69e46d94p+4, d6, 0x1.ed9dec27037ccp+1*d5))),
+            fma(0x1.171843d16d8d9p+6, d8, fma(0x1.6c11f69e46d94p+4, d7, 0x1.ed9dec27037ccp+1*d6)),
+            fma(0x1.6c11f69e46d94p+4, d8, 0x1.ed9dec27037ccp+1*d7),
+            0x1.ed9dec27037ccp+1*d8
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(16, 1, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = computable ? NAN : fallback;
+        /* heave_acceleration_wf: numerators u<input>_9_<j> of each physical input */
+        const double cse61 = cse56*p_l_r;
+        const double u0_9_1 = cse60*cse61;
+        const double u0_9_2 = cse51*cse61*(cse24 + cse59);
+        const double u0_9_3 = p_k_t1*(fma(p_I_yy, p_k_s1*(p_k_s2 + p_k_t2), fma(cse35, cse61*p_k_s2, cse45*cse61)));
+        const double cse62 = cse6*cse61;
+        const double cse63 = cse24 + cse49;
+        const double u0_9_4 = p_k_t1*(fma(p_I_yy, cse44 + cse63, fma(cse24, cse61*p_m_u2, cse62*p_k_s1)));
+        const double cse64 = p_c_off1*p_c_off2;
+        const double u0_9_5 = p_k_t1*(fma(p_I_yy, cse35 + cse64, p_c_off1*cse62));
+        const double u0_9_6 = p_I_yy*p_c_off1*cse33;
+        const double cse65 = cse56*p_l_f;
+        const double u1_9_1 = cse60*cse65;
+        const double u1_9_2 = cse51*cse65*(cse49 + cse58);
+        const double cse66 = cse13*cse65;
+        const double u1_9_3 = p_k_t2*(fma(p_I_yy, p_k_s2*(p_k_s1 + p_k_t1), fma(cse47, cse65, cse66*p_k_s1)));
+        const double cse67 = cse41*cse56;
+        const double u1_9_4 = p_k_t2*(fma(p_I_yy, cse46 + cse63, fma(cse66, p_c_on1, cse49*cse67)));
+        const double u1_9_5 = p_k_t2*(fma(p_I_yy, cse13 + cse64, p_c_off2*p_c_on1*cse67));
+        const double u1_9_6 = p_I_yy*p_c_off2*cse32;
         /* heave -> heave_acceleration_wf: numerator e9_j (coefficient of s^j) */
         const double e9_1 = u0_9_1 + u1_9_1;
         const double e9_2 = u0_9_2 + u1_9_2;
@@ -1651,19 +2039,400 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         };
         result_20[i] = hc_checked(computable_wf, fallback_wf,
             S0 * hc_routh_integral(16, 1, &routh_wf, numerator20));
+    }
+}
+
+static void half_car_4dof_mean_square_we_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_m_u1 = args[6];
+    const double *restrict arg_m_u2 = args[7];
+    const double *restrict arg_k_t1 = args[8];
+    const double *restrict arg_k_t2 = args[9];
+    const double *restrict arg_c_on1 = args[10];
+    const double *restrict arg_c_off1 = args[11];
+    const double *restrict arg_c_on2 = args[12];
+    const double *restrict arg_c_off2 = args[13];
+    const double *restrict arg_S0 = args[14];
+    double *restrict result_10 = results[10];
+    double *restrict result_21 = results[21];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_m_u1 = arg_m_u1[i];
+        const double p_m_u2 = arg_m_u2[i];
+        const double p_k_t1 = arg_k_t1[i];
+        const double p_k_t2 = arg_k_t2[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u2;
+        const double cse1 = cse0*p_m_u1;
+        const double d0 = p_I_yy*cse1;
+        const double cse2 = (p_l_f*p_l_f);
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = p_m_s*p_m_u1;
+        const double cse6 = p_c_on2*p_m_u2;
+        const double cse5 = (p_l_r*p_l_r);
+        const double cse7 = cse5*cse6;
+        const double cse8 = p_c_off1*cse0;
+        const double cse9 = p_c_off2*p_m_s;
+        const double cse10 = cse9*p_m_u1;
+        const double cse11 = p_m_u1*p_m_u2;
+        const double d1 = p_I_yy*(p_c_on1*cse11 + cse10 + cse6*p_m_u1 + cse8) + cse1*cse3 + cse4*cse7;
+        const double cse12 = cse2*p_k_s1;
+        const double cse13 = p_k_s2*p_m_u1;
+        const double cse14 = cse0*cse5;
+        const double cse15 = cse11*cse5;
+        const double cse16 = 2*p_l_r;
+        const double cse17 = cse11*cse16;
+        const double cse18 = p_l_f*(cse11*p_l_f + cse17);
+        const double cse19 = p_c_on1*p_c_on2;
+        const double cse20 = p_c_off2*p_c_on1;
+        const double cse21 = cse20*p_m_u1;
+        const double cse22 = cse0*p_k_t1;
+        const double cse23 = cse4*p_k_t2;
+        const double cse24 = cse0 + cse11;
+        const double cse25 = cse11 + cse4;
+        const double d2 = p_I_yy*(p_c_off1*(cse6 + cse9) + cse21 + cse22 + cse23 + cse24*p_k_s1 + cse25*p_k_s2) + p_c_off1*cse7*p_m_s + cse1*cse12 + cse10*cse3 + cse13*cse14 + cse19*(cse15 + cse18);
+        const double cse26 = p_c_off1*p_k_s2;
+        const double cse27 = p_l_f*(cse17 + cse25*p_l_f);
+        const double cse28 = cse2*cse22 + cse2*cse23;
+        const double cse29 = cse24*cse5;
+        const double cse30 = cse22*cse5 + cse23*cse5;
+        const double cse31 = p_k_t2*p_m_s;
+        const double cse32 = p_m_s + p_m_u2;
+        const double cse33 = p_k_t1*p_m_s;
+        const double cse34 = p_m_s + p_m_u1;
+        const double cse35 = p_k_t2*p_m_u1;
+        const double cse36 = p_k_t1*p_m_u2;
+        const double cse37 = cse35 + cse36;
+        const double d3 = p_I_yy*(p_c_off1*(cse31 + cse32*p_k_s2) + p_c_off2*(cse33 + cse34*p_k_s1) + p_c_on1*(cse13 + cse37) + p_c_on2*(cse37 + p_k_s1*p_m_u2)) + p_c_on1*(cse28 + p_k_s2*(cse15 + cse27)) + p_c_on2*(cse30 + p_k_s1*(cse18 + cse29)) + cse10*cse12 + cse14*cse26;
+        const double cse38 = p_c_off1*p_c_on2;
+        const double cse39 = cse31*cse5;
+        const double cse40 = cse9*p_k_t1;
+        const double cse41 = cse5*p_m_u2;
+        const double cse42 = p_l_f*p_m_u2;
+        const double cse43 = cse16*p_m_u2;
+        const double cse44 = p_k_t1*(cse41 + p_l_f*(cse42 + cse43));
+        const double cse45 = p_l_f*p_m_u1;
+        const double cse46 = p_l_f*(cse16*p_m_u1 + cse45);
+        const double cse47 = p_k_t2*(cse46 + cse5*p_m_u1);
+        const double cse48 = cse20*p_k_t1;
+        const double cse49 = cse31*p_k_t1;
+        const double d4 = p_I_yy*(cse38*p_k_t2 + cse48 + cse49 + p_k_s1*(cse34*p_k_t2 + cse36 + p_k_s2*(cse32 + p_m_u1)) + p_k_s2*(cse32*p_k_t1 + cse35)) + cse19*(cse44 + cse47) + cse3*cse40 + cse30*p_k_s2 + cse38*cse39 + p_k_s1*(cse28 + p_k_s2*(cse27 + cse29));
+        const double cse50 = p_c_off2*p_k_s1;
+        const double cse51 = p_k_s2*p_k_t1;
+        const double cse52 = p_k_t1*p_k_t2;
+        const double cse53 = p_k_s1*p_k_t2;
+        const double cse54 = cse2*cse49;
+        const double cse55 = p_k_t1*(cse41 + p_l_f*(cse32*p_l_f + cse43));
+        const double cse56 = p_k_t2*(cse34*cse5 + cse46);
+        const double d5 = p_I_yy*(p_c_on1*(cse51 + cse52) + p_c_on2*(cse52 + cse53) + cse26*p_k_t2 + cse50*p_k_t1) + p_c_on1*(cse54 + p_k_s2*(cse47 + cse55)) + p_c_on2*(cse49*cse5 + p_k_s1*(cse44 + cse56)) + cse12*cse40 + cse26*cse39;
+        const double d6 = p_I_yy*(cse51*p_k_t2 + p_k_s1*(cse52 + p_k_s2*(p_k_t1 + p_k_t2))) + cse19*cse52*(cse5 + p_l_f*(cse16 + p_l_f)) + cse39*cse51 + p_k_s1*(cse54 + p_k_s2*(cse55 + cse56));
+        const double cse57 = p_l_f + p_l_r;
+        const double cse58 = (cse57*cse57);
+        const double cse59 = p_c_on1*p_k_s2;
+        const double cse60 = p_c_on2*p_k_s1;
+        const double d7 = cse52*cse58*(cse59 + cse60);
+        const double cse61 = cse51*cse53;
+        const double d8 = cse58*cse61;
+const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
+        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
+         * a weighted group needs only its verdict. */
+        hc_routh routh;
+        const int status = hc_routh_prepare(8, 0, d, &routh);
+        const int computable = inside & (status == HC_ROUTH_STABLE);
+        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
+         * 14, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_we[15] = {
+            d0,
+            0x1.c30d568e744ddp+9*d0 + d1,
+            0x1.8d596f835cf9ap+18*d0 + 0x1.c30d568e744ddp+9*d1 + d2,
+            0x1.4a604bdec8f60p+22*d0 + 0x1.8d596f835cf9ap+18*d1 + 0x1.c30d568e744ddp+9*d2 + d3,
+            0x1.ec29d9edfa68bp+24*d0 + 0x1.4a604bdec8f60p+22*d1 + 0x1.8d596f835cf9ap+18*d2 + 0x1.c30d568e744ddp+9*d3 + d4,
+            0x1.3308d0510adc4p+26*d0 + 0x1.ec29d9edfa68bp+24*d1 + 0x1.4a604bdec8f60p+22*d2 + 0x1.8d596f835cf9ap+18*d3 + 0x1.c30d568e744ddp+9*d4 + d5,
+            0x1.778aeb5b03de9p+26*d0 + 0x1.3308d0510adc4p+26*d1 + 0x1.ec29d9edfa68bp+24*d2 + 0x1.4a604bdec8f60p+22*d3 + 0x1.8d596f835cf9ap+18*d4 + 0x1.c30d568e744ddp+9*d5 + d6,
+            0x1.778aeb5b03de9p+26*d1 + 0x1.3308d0510adc4p+26*d2 + 0x1.ec29d9edfa68bp+24*d3 + 0x1.4a604bdec8f60p+22*d4 + 0x1.8d596f835cf9ap+18*d5 + 0x1.c30d568e744ddp+9*d6 + d7,
+            0x1.778aeb5b03de9p+26*d2 + 0x1.3308d0510adc4p+26*d3 + 0x1.ec29d9edfa68bp+24*d4 + 0x1.4a604bdec8f60p+22*d5 + 0x1.8d596f835cf9ap+18*d6 + 0x1.c30d568e744ddp+9*d7 + d8,
+            0x1.778aeb5b03de9p+26*d3 + 0x1.3308d0510adc4p+26*d4 + 0x1.ec29d9edfa68bp+24*d5 + 0x1.4a604bdec8f60p+22*d6 + 0x1.8d596f835cf9ap+18*d7 + 0x1.c30d568e744ddp+9*d8,
+            0x1.778aeb5b03de9p+26*d4 + 0x1.3308d0510adc4p+26*d5 + 0x1.ec29d9edfa68bp+24*d6 + 0x1.4a604bdec8f60p+22*d7 + 0x1.8d596f835cf9ap+18*d8,
+            0x1.778aeb5b03de9p+26*d5 + 0x1.3308d0510adc4p+26*d6 + 0x1.ec29d9edfa68bp+24*d7 + 0x1.4a604bdec8f60p+22*d8,
+            0x1.778aeb5b03de9p+26*d6 + 0x1.3308d0510adc4p+26*d7 + 0x1.ec29d9edfa68bp+24*d8,
+            0x1.778aeb5b03de9p+26*d7 + 0x1.3308d0510adc4p+26*d8,
+            0x1.778aeb5b03de9p+26*d8
+        };
+        hc_routh routh_we;
+        const int status_we = hc_routh_prepare(14, 0, d_we, &routh_we);
+        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
+        const double fallback_we = computable ? NAN : fallback;
         /* pitch_acceleration_we: numerators u<input>_10_<j> of each physical input */
-        const double u0_10_1 = cse125;
-        const double u0_10_2 = cse126;
-        const double u0_10_3 = cse130;
-        const double u0_10_4 = cse135;
-        const double u0_10_5 = cse138;
-        const double u0_10_6 = cse139;
-        const double u1_10_1 = cse124;
-        const double u1_10_2 = cse111;
-        const double u1_10_3 = cse143;
-        const double u1_10_4 = cse145;
-        const double u1_10_5 = cse148;
-        const double u1_10_6 = cse149;
+        const double cse62 = cse57*cse61;
+        const double u0_10_1 = -cse62;
+        const double cse63 = cse52*cse57;
+        const double u0_10_2 = -cse63*(cse26 + cse60);
+        const double cse64 = p_l_r*p_m_u2;
+        const double u0_10_3 = -cse38*cse52*cse57 + p_k_s1*(-cse49*p_l_f + cse51*(-cse32*p_l_f - cse64));
+        const double cse65 = cse9*p_l_f;
+        const double u0_10_4 = -p_k_t1*(p_c_off1*(cse31*p_l_f + cse42*p_k_s2 + cse64*p_k_s2 + p_k_s2*p_l_f*p_m_s) + cse57*cse6*p_k_s1 + cse65*p_k_s1);
+        const double u0_10_5 = -p_k_t1*(p_c_off1*(cse6*p_l_f + cse6*p_l_r + cse65) + cse0*p_k_s1*p_l_f);
+        const double u0_10_6 = -cse8*p_k_t1*p_l_f;
+        const double u1_10_1 = cse62;
+        const double u1_10_2 = cse63*(cse50 + cse59);
+        const double cse66 = cse33*p_l_r;
+        const double cse67 = p_l_r*p_m_s;
+        const double cse68 = p_l_r*p_m_u1;
+        const double u1_10_3 = p_k_t2*(cse48*cse57 + cse66*p_k_s2 + p_k_s1*p_k_s2*(cse45 + cse67 + cse68));
+        const double u1_10_4 = p_k_t2*(p_c_off2*(cse45*p_k_s1 + cse66 + cse67*p_k_s1 + cse68*p_k_s1) + p_c_on1*cse13*cse57 + cse26*cse67);
+        const double cse69 = cse9*p_l_r;
+        const double u1_10_5 = p_k_t2*(p_c_off1*cse69 + cse21*cse57 + cse4*p_k_s2*p_l_r);
+        const double u1_10_6 = cse35*cse69;
+        /* heave -> pitch_acceleration_we: numerator e10_j (coefficient of s^j) */
+        const double e10_2 = u0_10_2 + u1_10_2;
+        const double e10_3 = u0_10_3 + u1_10_3;
+        const double e10_4 = u0_10_4 + u1_10_4;
+        const double e10_5 = u0_10_5 + u1_10_5;
+        const double e10_6 = u0_10_6 + u1_10_6;
+        /* We(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator10[14] = {
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0x1.dba15d2181672p+23*e10_2,
+            0x1.dba15d2181672p+23*e10_3 + 0x1.2ecbb1134ce1fp+21*e10_2,
+            0x1.dba15d2181672p+23*e10_4 + 0x1.2ecbb1134ce1fp+21*e10_3,
+            0x1.dba15d2181672p+23*e10_5 + 0x1.2ecbb1134ce1fp+21*e10_4,
+            0x1.dba15d2181672p+23*e10_6 + 0x1.2ecbb1134ce1fp+21*e10_5,
+            0x1.2ecbb1134ce1fp+21*e10_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_10[i] = hc_checked(computable_we, fallback_we,
+            S0 * hc_routh_integral(14, 0, &routh_we, numerator10));
+        /* pitch -> pitch_acceleration_we: numerator e21_j (coefficient of s^j) */
+        const double e21_1 = u0_10_1 - u1_10_1;
+        const double e21_2 = u0_10_2 - u1_10_2;
+        const double e21_3 = u0_10_3 - u1_10_3;
+        const double e21_4 = u0_10_4 - u1_10_4;
+        const double e21_5 = u0_10_5 - u1_10_5;
+        const double e21_6 = u0_10_6 - u1_10_6;
+        /* We(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator21[14] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.dba15d2181672p+23*e21_1,
+            0x1.dba15d2181672p+23*e21_2 + 0x1.2ecbb1134ce1fp+21*e21_1,
+            0x1.dba15d2181672p+23*e21_3 + 0x1.2ecbb1134ce1fp+21*e21_2,
+            0x1.dba15d2181672p+23*e21_4 + 0x1.2ecbb1134ce1fp+21*e21_3,
+            0x1.dba15d2181672p+23*e21_5 + 0x1.2ecbb1134ce1fp+21*e21_4,
+            0x1.dba15d2181672p+23*e21_6 + 0x1.2ecbb1134ce1fp+21*e21_5,
+            0x1.2ecbb1134ce1fp+21*e21_6,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_21[i] = hc_checked(computable_we, fallback_we,
+            S0 * hc_routh_integral(14, 0, &routh_we, numerator21));
+    }
+}
+
+HC_SIMD_CLONES
+static void half_car_4dof_mean_square_we_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_m_u1 = args[6];
+    const double *restrict arg_m_u2 = args[7];
+    const double *restrict arg_k_t1 = args[8];
+    const double *restrict arg_k_t2 = args[9];
+    const double *restrict arg_c_on1 = args[10];
+    const double *restrict arg_c_off1 = args[11];
+    const double *restrict arg_c_on2 = args[12];
+    const double *restrict arg_c_off2 = args[13];
+    const double *restrict arg_S0 = args[14];
+    double *restrict result_10 = results[10];
+    double *restrict result_21 = results[21];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_m_u1 = arg_m_u1[i];
+        const double p_m_u2 = arg_m_u2[i];
+        const double p_k_t1 = arg_k_t1[i];
+        const double p_k_t2 = arg_k_t2[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u2;
+        const double cse1 = cse0*p_m_u1;
+        const double d0 = p_I_yy*cse1;
+        const double cse2 = (p_l_f*p_l_f);
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = p_m_s*p_m_u1;
+        const double cse6 = p_c_on2*p_m_u2;
+        const double cse5 = (p_l_r*p_l_r);
+        const double cse7 = cse5*cse6;
+        const double cse8 = p_c_off1*cse0;
+        const double cse9 = p_c_off2*p_m_s;
+        const double cse10 = cse9*p_m_u1;
+        const double cse11 = p_m_u1*p_m_u2;
+        const double d1 = fma(p_I_yy, fma(cse11, p_c_on1, fma(cse6, p_m_u1, cse10 + cse8)), fma(cse1, cse3, cse4*cse7));
+        const double cse12 = cse2*p_k_s1;
+        const double cse13 = p_k_s2*p_m_u1;
+        const double cse14 = cse0*cse5;
+        const double cse15 = cse11*cse5;
+        const double cse16 = 2*p_l_r;
+        const double cse17 = cse11*cse16;
+        const double cse18 = p_l_f*(fma(cse11, p_l_f, cse17));
+        const double cse19 = p_c_on1*p_c_on2;
+        const double cse20 = p_c_off2*p_c_on1;
+        const double cse21 = cse20*p_m_u1;
+        const double cse22 = cse0*p_k_t1;
+        const double cse23 = cse4*p_k_t2;
+        const double cse24 = cse0 + cse11;
+        const double cse25 = cse11 + cse4;
+        const double d2 = fma(p_I_yy, fma(p_c_off1, cse6 + cse9, fma(cse24, p_k_s1, fma(cse25, p_k_s2, cse21 + cse22 + cse23))), fma(cse7, p_c_off1*p_m_s, fma(cse1, cse12, fma(cse10, cse3, fma(cse13, cse14, cse19*(cse15 + cse18))))));
+        const double cse26 = p_c_off1*p_k_s2;
+        const double cse27 = p_l_f*(fma(cse25, p_l_f, cse17));
+        const double cse28 = fma(cse2, cse22, cse2*cse23);
+        const double cse29 = cse24*cse5;
+        const double cse30 = fma(cse22, cse5, cse23*cse5);
+        const double cse31 = p_k_t2*p_m_s;
+        const double cse32 = p_m_s + p_m_u2;
+        const double cse33 = p_k_t1*p_m_s;
+        const double cse34 = p_m_s + p_m_u1;
+        const double cse35 = p_k_t2*p_m_u1;
+        const double cse36 = p_k_t1*p_m_u2;
+        const double cse37 = cse35 + cse36;
+        const double d3 = fma(p_I_yy, fma(p_c_off1, fma(cse32, p_k_s2, cse31), fma(p_c_off2, fma(cse34, p_k_s1, cse33), fma(p_c_on1, cse13 + cse37, p_c_on2*(fma(p_k_s1, p_m_u2, cse37))))), fma(p_c_on1, fma(p_k_s2, cse15 + cse27, cse28), fma(p_c_on2, fma(p_k_s1, cse18 + cse29, cse30), fma(cse10, cse12, cse14*cse26))));
+        const double cse38 = p_c_off1*p_c_on2;
+        const double cse39 = cse31*cse5;
+        const double cse40 = cse9*p_k_t1;
+        const double cse41 = cse5*p_m_u2;
+        const double cse42 = p_l_f*p_m_u2;
+        const double cse43 = cse16*p_m_u2;
+        const double cse44 = p_k_t1*(fma(p_l_f, cse42 + cse43, cse41));
+        const double cse45 = p_l_f*p_m_u1;
+        const double cse46 = p_l_f*(fma(cse16, p_m_u1, cse45));
+        const double cse47 = p_k_t2*(fma(cse5, p_m_u1, cse46));
+        const double cse48 = cse20*p_k_t1;
+        const double cse49 = cse31*p_k_t1;
+        const double d4 = fma(p_I_yy, fma(cse38, p_k_t2, fma(p_k_s1, fma(cse34, p_k_t2, fma(p_k_s2, cse32 + p_m_u1, cse36)), fma(p_k_s2, fma(cse32, p_k_t1, cse35), cse48 + cse49))), fma(cse19, cse44 + cse47, fma(cse3, cse40, fma(cse30, p_k_s2, fma(cse38, cse39, p_k_s1*(fma(p_k_s2, cse27 + cse29, cse28)))))));
+        const double cse50 = p_c_off2*p_k_s1;
+        const double cse51 = p_k_s2*p_k_t1;
+        const double cse52 = p_k_t1*p_k_t2;
+        const double cse53 = p_k_s1*p_k_t2;
+        const double cse54 = cse2*cse49;
+        const double cse55 = p_k_t1*(fma(p_l_f, fma(cse32, p_l_f, cse43), cse41));
+        const double cse56 = p_k_t2*(fma(cse34, cse5, cse46));
+        const double d5 = fma(p_I_yy, fma(p_c_on1, cse51 + cse52, fma(p_c_on2, cse52 + cse53, fma(cse26, p_k_t2, cse50*p_k_t1))), fma(p_c_on1, fma(p_k_s2, cse47 + cse55, cse54), fma(p_c_on2, fma(cse49, cse5, p_k_s1*(cse44 + cse56)), fma(cse12, cse40, cse26*cse39))));
+        const double d6 = fma(p_I_yy, fma(cse51, p_k_t2, p_k_s1*(fma(p_k_s2, p_k_t1 + p_k_t2, cse52))), fma(cse19, cse52*(fma(p_l_f, cse16 + p_l_f, cse5)), fma(cse39, cse51, p_k_s1*(fma(p_k_s2, cse55 + cse56, cse54)))));
+        const double cse57 = p_l_f + p_l_r;
+        const double cse58 = (cse57*cse57);
+        const double cse59 = p_c_on1*p_k_s2;
+        const double cse60 = p_c_on2*p_k_s1;
+        const double d7 = cse52*cse58*(cse59 + cse60);
+        const double cse61 = cse51*cse53;
+        const double d8 = cse58*cse61;
+const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
+        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
+         * a weighted group needs only its verdict. */
+        hc_routh routh;
+        const int status = hc_routh_prepare(8, 1, d, &routh);
+        const int computable = inside & (status == HC_ROUTH_STABLE);
+        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
+         * 14, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_we[15] = {
+            d0,
+            (0x1.c30d568e744ddp+9*d0 + d1),
+            (fma(0x1.c30d568e744ddp+9, d1, 0x1.8d596f835cf9ap+18*d0) + d2),
+            (fma(0x1.c30d568e744ddp+9, d2, fma(0x1.8d596f835cf9ap+18, d1, 0x1.4a604bdec8f60p+22*d0)) + d3),
+            (fma(0x1.c30d568e744ddp+9, d3, fma(0x1.8d596f835cf9ap+18, d2, fma(0x1.4a604bdec8f60p+22, d1, 0x1.ec29d9edfa68bp+24*d0))) + d4),
+            (fma(0x1.c30d568e744ddp+9, d4, fma(0x1.8d596f835cf9ap+18, d3, fma(0x1.4a604bdec8f60p+22, d2, fma(0x1.ec29d9edfa68bp+24, d1, 0x1.3308d0510adc4p+26*d0)))) + d5),
+            (fma(0x1.c30d568e744ddp+9, d5, fma(0x1.8d596f835cf9ap+18, d4, fma(0x1.4a604bdec8f60p+22, d3, fma(0x1.ec29d9edfa68bp+24, d2, fma(0x1.3308d0510adc4p+26, d1, 0x1.778aeb5b03de9p+26*d0))))) + d6),
+            (fma(0x1.c30d568e744ddp+9, d6, fma(0x1.8d596f835cf9ap+18, d5, fma(0x1.4a604bdec8f60p+22, d4, fma(0x1.ec29d9edfa68bp+24, d3, fma(0x1.3308d0510adc4p+26, d2, 0x1.778aeb5b03de9p+26*d1))))) + d7),
+            (fma(0x1.c30d568e744ddp+9, d7, fma(0x1.8d596f835cf9ap+18, d6, fma(0x1.4a604bdec8f60p+22, d5, fma(0x1.ec29d9edfa68bp+24, d4, fma(0x1.3308d0510adc4p+26, d3, 0x1.778aeb5b03de9p+26*d2))))) + d8),
+            fma(0x1.c30d568e744ddp+9, d8, fma(0x1.8d596f835cf9ap+18, d7, fma(0x1.4a604bdec8f60p+22, d6, fma(0x1.ec29d9edfa68bp+24, d5, fma(0x1.3308d0510adc4p+26, d4, 0x1.778aeb5b03de9p+26*d3))))),
+            fma(0x1.8d596f835cf9ap+18, d8, fma(0x1.4a604bdec8f60p+22, d7, fma(0x1.ec29d9edfa68bp+24, d6, fma(0x1.3308d0510adc4p+26, d5, 0x1.778aeb5b03de9p+26*d4)))),
+            fma(0x1.4a604bdec8f60p+22, d8, fma(0x1.ec29d9edfa68bp+24, d7, fma(0x1.3308d0510adc4p+26, d6, 0x1.778aeb5b03de9p+26*d5))),
+            fma(0x1.ec29d9edfa68bp+24, d8, fma(0x1.3308d0510adc4p+26, d7, 0x1.778aeb5b03de9p+26*d6)),
+            fma(0x1.3308d0510adc4p+26, d8, 0x1.778aeb5b03de9p+26*d7),
+            0x1.778aeb5b03de9p+26*d8
+        };
+        hc_routh routh_we;
+        const int status_we = hc_routh_prepare(14, 1, d_we, &routh_we);
+        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
+        const double fallback_we = computable ? NAN : fallback;
+        /* pitch_acceleration_we: numerators u<input>_10_<j> of each physical input */
+        const double cse62 = cse57*cse61;
+        const double u0_10_1 = -cse62;
+        const double cse63 = cse52*cse57;
+        const double u0_10_2 = -cse63*(cse26 + cse60);
+        const double cse64 = p_l_r*p_m_u2;
+        const double u0_10_3 = fma(-cse38, cse52*cse57, p_k_s1*(fma(-cse49, p_l_f, cse51*(fma(-cse32, p_l_f, -cse64)))));
+        const double cse65 = cse9*p_l_f;
+        const double u0_10_4 = -p_k_t1*(fma(p_c_off1, fma(cse31, p_l_f, fma(cse42, p_k_s2, fma(cse64, p_k_s2, p_k_s2*p_l_f*p_m_s))), fma(cse57, cse6*p_k_s1, cse65*p_k_s1)));
+        const double u0_10_5 = -p_k_t1*(fma(p_c_off1, fma(cse6, p_l_f, fma(cse6, p_l_r, cse65)), cse0*p_k_s1*p_l_f));
+        const double u0_10_6 = -cse8*p_k_t1*p_l_f;
+        const double u1_10_1 = cse62;
+        const double u1_10_2 = cse63*(cse50 + cse59);
+        const double cse66 = cse33*p_l_r;
+        const double cse67 = p_l_r*p_m_s;
+        const double cse68 = p_l_r*p_m_u1;
+        const double u1_10_3 = p_k_t2*(fma(cse48, cse57, fma(cse66, p_k_s2, p_k_s1*p_k_s2*(cse45 + cse67 + cse68))));
+        const double u1_10_4 = p_k_t2*(fma(p_c_off2, fma(cse45, p_k_s1, fma(cse67, p_k_s1, fma(cse68, p_k_s1, cse66))), fma(cse13, p_c_on1*cse57, cse26*cse67)));
+        const double cse69 = cse9*p_l_r;
+        const double u1_10_5 = p_k_t2*(fma(cse69, p_c_off1, fma(cse21, cse57, cse4*p_k_s2*p_l_r)));
+        const double u1_10_6 = cse35*cse69;
         /* heave -> pitch_acceleration_we: numerator e10_j (coefficient of s^j) */
         const double e10_2 = u0_10_2 + u1_10_2;
         const double e10_3 = u0_10_3 + u1_10_3;
@@ -1718,13 +2487,60 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
     }
 }
 
+/* The group (mask bit) of each result, for the strided loop. */
+static const unsigned half_car_4dof_result_groups[22] = {
+1u, /* heave -> heave_velocity */
+1u, /* heave -> pitch_velocity */
+1u, /* heave -> heave_acceleration */
+1u, /* heave -> pitch_acceleration */
+1u, /* heave -> front_deflection */
+1u, /* heave -> rear_deflection */
+1u, /* heave -> front_tyre_load */
+1u, /* heave -> rear_tyre_load */
+2u, /* heave -> heave_acceleration_wk */
+4u, /* heave -> heave_acceleration_wf */
+8u, /* heave -> pitch_acceleration_we */
+1u, /* pitch -> heave_velocity */
+1u, /* pitch -> pitch_velocity */
+1u, /* pitch -> heave_acceleration */
+1u, /* pitch -> pitch_acceleration */
+1u, /* pitch -> front_deflection */
+1u, /* pitch -> rear_deflection */
+1u, /* pitch -> front_tyre_load */
+1u, /* pitch -> rear_tyre_load */
+2u, /* pitch -> heave_acceleration_wk */
+4u, /* pitch -> heave_acceleration_wf */
+8u /* pitch -> pitch_acceleration_we */
+};
+
 static void half_car_4dof_mean_square_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
-    if (hc_use_fused())
-        half_car_4dof_mean_square_fused(count, args, admissible, results);
-    else
-        half_car_4dof_mean_square_plain(count, args, admissible, results);
+    const int fused = hc_use_fused();
+    if (groups & 1u) {
+        if (fused)
+            half_car_4dof_mean_square_raw_fused(count, args, admissible, results);
+        else
+            half_car_4dof_mean_square_raw_plain(count, args, admissible, results);
+    }
+    if (groups & 2u) {
+        if (fused)
+            half_car_4dof_mean_square_wk_fused(count, args, admissible, results);
+        else
+            half_car_4dof_mean_square_wk_plain(count, args, admissible, results);
+    }
+    if (groups & 4u) {
+        if (fused)
+            half_car_4dof_mean_square_wf_fused(count, args, admissible, results);
+        else
+            half_car_4dof_mean_square_wf_plain(count, args, admissible, results);
+    }
+    if (groups & 8u) {
+        if (fused)
+            half_car_4dof_mean_square_we_fused(count, args, admissible, results);
+        else
+            half_car_4dof_mean_square_we_plain(count, args, admissible, results);
+    }
 }
 
 /* a_1..a_8 of every unweighted pair (paper Eq. 7), then b_1..b_8: monic, so
@@ -2863,8 +3679,9 @@ const double inv_d0 = 1.0 / d0;
 }
 
 static void half_car_4dof_coefficients_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
+    (void)groups; /* one group: every unweighted pair's a, then b */
     if (hc_use_fused())
         half_car_4dof_coefficients_fused(count, args, admissible, results);
     else
@@ -2875,6 +3692,7 @@ static void half_car_4dof_coefficients_block(int64_t count, const double *const 
 #define HC_BLOCK_FUNCTION half_car_4dof_mean_square_block
 #define HC_N_ARGS 15
 #define HC_N_RESULTS 22
+#define HC_RESULT_GROUP(r) half_car_4dof_result_groups[r]
 #define HC_ARG_DOMAINS half_car_4dof_domains
 #define HC_MAGNITUDE_LO HALF_CAR_4DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI HALF_CAR_4DOF_MAGNITUDE_HI

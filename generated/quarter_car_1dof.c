@@ -42,8 +42,12 @@ static const int quarter_car_1dof_domains[5] = { HC_POSITIVE, HC_REAL, HC_REAL, 
  * ISO 2631-1 weighted outputs (Wk, Wf): Astrom's recursion on
  * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
  * the vehicle's times the weighting's numbers.
- * NaN outside the model, +inf where D(s) is not Hurwitz. */
-static void quarter_car_1dof_mean_square_plain(int64_t count, const double *const *args,
+ * NaN outside the model, +inf where D(s) is not Hurwitz.
+ *
+ * One block function per group of pairs (the raw outputs, then one per
+ * weighting), each with its own CSE pass: a call computes only the groups
+ * its selection needs (`groups`, a mask of 1 << group). */
+static void quarter_car_1dof_mean_square_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -53,8 +57,6 @@ static void quarter_car_1dof_mean_square_plain(int64_t count, const double *cons
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
     double *restrict result_1 = results[1];
-    double *restrict result_2 = results[2];
-    double *restrict result_3 = results[3];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -64,21 +66,120 @@ static void quarter_car_1dof_mean_square_plain(int64_t count, const double *cons
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const int computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
-        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
         const double w2 = d0;
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double u0_0_0 = p_k_s;
+        const double u0_0_1 = p_c_off;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
+        result_0[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1))));
+        /* deflection: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_0 = p_c_off - p_c_on;
+        const double u0_1_1 = -p_m_s;
+        /* heave -> deflection: numerator e1_j (coefficient of s^j) */
+        const double e1_0 = u0_1_0;
+        const double e1_1 = u0_1_1;
+        result_1[i] = hc_checked(computable, fallback,
+            S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1))));
+    }
+}
+
+HC_SIMD_CLONES
+static void quarter_car_1dof_mean_square_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_0 = results[0];
+    double *restrict result_1 = results[1];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
+/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (d0*d1*d2);
+        const double w1 = d2;
+        const double w2 = d0;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w2;
+        const double q1_1 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double u0_0_0 = p_k_s;
+        const double u0_0_1 = p_c_off;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
+        result_0[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1))));
+        /* deflection: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_0 = fma(-1, p_c_on, p_c_off);
+        const double u0_1_1 = -p_m_s;
+        /* heave -> deflection: numerator e1_j (coefficient of s^j) */
+        const double e1_0 = u0_1_0;
+        const double e1_1 = u0_1_1;
+        result_1[i] = hc_checked(computable, fallback,
+            S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1))));
+    }
+}
+
+static void quarter_car_1dof_mean_square_wk_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_2 = results[2];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
          * 10, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -103,6 +204,131 @@ const double d[3] = { d0, d1, d2 };
         const int status_wk = hc_routh_prepare(10, 0, d_wk, &routh_wk);
         const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
         const double fallback_wk = computable ? NAN : fallback;
+        /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_1 = p_k_s;
+        const double u0_2_2 = p_c_off;
+        /* heave -> heave_acceleration_wk: numerator e2_j (coefficient of s^j) */
+        const double e2_1 = u0_2_1;
+        const double e2_2 = u0_2_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator2[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e2_1,
+            0x1.f6eaacef2d404p+38*e2_2 + 0x1.5c21855bb185ap+35*e2_1,
+            0x1.5c21855bb185ap+35*e2_2 + 0x1.5ec95b99c4c50p+31*e2_1,
+            0x1.5ec95b99c4c50p+31*e2_2 + 0x1.d91e44ae28210p+24*e2_1,
+            0x1.d91e44ae28210p+24*e2_2,
+            0.0,
+            0.0
+        };
+        result_2[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(10, 0, &routh_wk, numerator2));
+    }
+}
+
+HC_SIMD_CLONES
+static void quarter_car_1dof_mean_square_wk_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_2 = results[2];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_wk[11] = {
+            d0,
+            (0x1.03fb5f0d90d1ep+10*d0 + d1),
+            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
+            fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)),
+            fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0)),
+            fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)),
+            fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0)),
+            fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)),
+            fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0)),
+            fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1),
+            0x1.8cb00c0dfda1ep+42*d2
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(10, 1, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = computable ? NAN : fallback;
+        /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_1 = p_k_s;
+        const double u0_2_2 = p_c_off;
+        /* heave -> heave_acceleration_wk: numerator e2_j (coefficient of s^j) */
+        const double e2_1 = u0_2_1;
+        const double e2_2 = u0_2_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator2[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e2_1,
+            fma(0x1.5c21855bb185ap+35, e2_1, 0x1.f6eaacef2d404p+38*e2_2),
+            fma(0x1.5ec95b99c4c50p+31, e2_1, 0x1.5c21855bb185ap+35*e2_2),
+            fma(0x1.d91e44ae28210p+24, e2_1, 0x1.5ec95b99c4c50p+31*e2_2),
+            0x1.d91e44ae28210p+24*e2_2,
+            0.0,
+            0.0
+        };
+        result_2[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(10, 1, &routh_wk, numerator2));
+    }
+}
+
+static void quarter_car_1dof_mean_square_wf_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_3 = results[3];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
          * 10, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -127,43 +353,6 @@ const double d[3] = { d0, d1, d2 };
         const int status_wf = hc_routh_prepare(10, 0, d_wf, &routh_wf);
         const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
         const double fallback_wf = computable ? NAN : fallback;
-        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
-        const double u0_0_0 = p_k_s;
-        const double u0_0_1 = p_c_off;
-        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
-        const double e0_0 = u0_0_0;
-        const double e0_1 = u0_0_1;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1))));
-        /* deflection: numerators u<input>_1_<j> of each physical input */
-        const double u0_1_0 = p_c_off - p_c_on;
-        const double u0_1_1 = -p_m_s;
-        /* heave -> deflection: numerator e1_j (coefficient of s^j) */
-        const double e1_0 = u0_1_0;
-        const double e1_1 = u0_1_1;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1))));
-        /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
-        const double u0_2_1 = p_k_s;
-        const double u0_2_2 = p_c_off;
-        /* heave -> heave_acceleration_wk: numerator e2_j (coefficient of s^j) */
-        const double e2_1 = u0_2_1;
-        const double e2_2 = u0_2_2;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator2[10] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e2_1,
-            0x1.f6eaacef2d404p+38*e2_2 + 0x1.5c21855bb185ap+35*e2_1,
-            0x1.5c21855bb185ap+35*e2_2 + 0x1.5ec95b99c4c50p+31*e2_1,
-            0x1.5ec95b99c4c50p+31*e2_2 + 0x1.d91e44ae28210p+24*e2_1,
-            0x1.d91e44ae28210p+24*e2_2,
-            0.0,
-            0.0
-        };
-        result_2[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(10, 0, &routh_wk, numerator2));
         /* heave_acceleration_wf: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = p_k_s;
         const double u0_3_2 = p_c_off;
@@ -189,7 +378,7 @@ const double d[3] = { d0, d1, d2 };
 }
 
 HC_SIMD_CLONES
-static void quarter_car_1dof_mean_square_fused(int64_t count, const double *const *args,
+static void quarter_car_1dof_mean_square_wf_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -197,9 +386,6 @@ static void quarter_car_1dof_mean_square_fused(int64_t count, const double *cons
     const double *restrict arg_c_on = args[2];
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
-    double *restrict result_0 = results[0];
-    double *restrict result_1 = results[1];
-    double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -210,45 +396,14 @@ static void quarter_car_1dof_mean_square_fused(int64_t count, const double *cons
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const int computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
-        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
-        const double scale = HC_PI / (d0*d1*d2);
-        const double w1 = d2;
-        const double w2 = d0;
-        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
-        const double q0_0 = w2;
-        const double q1_1 = w1;
-        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 10, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_wk[11] = {
-            d0,
-            (0x1.03fb5f0d90d1ep+10*d0 + d1),
-            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
-            fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)),
-            fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0)),
-            fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)),
-            fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0)),
-            fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)),
-            fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0)),
-            fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1),
-            0x1.8cb00c0dfda1ep+42*d2
-        };
-        hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(10, 1, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
-        const double fallback_wk = computable ? NAN : fallback;
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
          * 10, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -273,43 +428,6 @@ const double d[3] = { d0, d1, d2 };
         const int status_wf = hc_routh_prepare(10, 1, d_wf, &routh_wf);
         const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
         const double fallback_wf = computable ? NAN : fallback;
-        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
-        const double u0_0_0 = p_k_s;
-        const double u0_0_1 = p_c_off;
-        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
-        const double e0_0 = u0_0_0;
-        const double e0_1 = u0_0_1;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1))));
-        /* deflection: numerators u<input>_1_<j> of each physical input */
-        const double u0_1_0 = fma(-1, p_c_on, p_c_off);
-        const double u0_1_1 = -p_m_s;
-        /* heave -> deflection: numerator e1_j (coefficient of s^j) */
-        const double e1_0 = u0_1_0;
-        const double e1_1 = u0_1_1;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1))));
-        /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
-        const double u0_2_1 = p_k_s;
-        const double u0_2_2 = p_c_off;
-        /* heave -> heave_acceleration_wk: numerator e2_j (coefficient of s^j) */
-        const double e2_1 = u0_2_1;
-        const double e2_2 = u0_2_2;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator2[10] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e2_1,
-            fma(0x1.5c21855bb185ap+35, e2_1, 0x1.f6eaacef2d404p+38*e2_2),
-            fma(0x1.5ec95b99c4c50p+31, e2_1, 0x1.5c21855bb185ap+35*e2_2),
-            fma(0x1.d91e44ae28210p+24, e2_1, 0x1.5ec95b99c4c50p+31*e2_2),
-            0x1.d91e44ae28210p+24*e2_2,
-            0.0,
-            0.0
-        };
-        result_2[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(10, 1, &routh_wk, numerator2));
         /* heave_acceleration_wf: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = p_k_s;
         const double u0_3_2 = p_c_off;
@@ -334,13 +452,36 @@ const double d[3] = { d0, d1, d2 };
     }
 }
 
+/* The group (mask bit) of each result, for the strided loop. */
+static const unsigned quarter_car_1dof_result_groups[4] = {
+1u, /* heave -> heave_velocity */
+1u, /* heave -> deflection */
+2u, /* heave -> heave_acceleration_wk */
+4u /* heave -> heave_acceleration_wf */
+};
+
 static void quarter_car_1dof_mean_square_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
-    if (hc_use_fused())
-        quarter_car_1dof_mean_square_fused(count, args, admissible, results);
-    else
-        quarter_car_1dof_mean_square_plain(count, args, admissible, results);
+    const int fused = hc_use_fused();
+    if (groups & 1u) {
+        if (fused)
+            quarter_car_1dof_mean_square_raw_fused(count, args, admissible, results);
+        else
+            quarter_car_1dof_mean_square_raw_plain(count, args, admissible, results);
+    }
+    if (groups & 2u) {
+        if (fused)
+            quarter_car_1dof_mean_square_wk_fused(count, args, admissible, results);
+        else
+            quarter_car_1dof_mean_square_wk_plain(count, args, admissible, results);
+    }
+    if (groups & 4u) {
+        if (fused)
+            quarter_car_1dof_mean_square_wf_fused(count, args, admissible, results);
+        else
+            quarter_car_1dof_mean_square_wf_plain(count, args, admissible, results);
+    }
 }
 
 /* a_1..a_2 of every unweighted pair (paper Eq. 7), then b_1..b_2: monic, so
@@ -423,8 +564,9 @@ const double inv_d0 = 1.0 / d0;
 }
 
 static void quarter_car_1dof_coefficients_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
+    (void)groups; /* one group: every unweighted pair's a, then b */
     if (hc_use_fused())
         quarter_car_1dof_coefficients_fused(count, args, admissible, results);
     else
@@ -435,6 +577,7 @@ static void quarter_car_1dof_coefficients_block(int64_t count, const double *con
 #define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_block
 #define HC_N_ARGS 5
 #define HC_N_RESULTS 4
+#define HC_RESULT_GROUP(r) quarter_car_1dof_result_groups[r]
 #define HC_ARG_DOMAINS quarter_car_1dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI

@@ -46,8 +46,12 @@ static const int quarter_car_2dof_domains[7] = { HC_POSITIVE, HC_POSITIVE, HC_RE
  * ISO 2631-1 weighted outputs (Wk, Wf): Astrom's recursion on
  * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
  * the vehicle's times the weighting's numbers.
- * NaN outside the model, +inf where D(s) is not Hurwitz. */
-static void quarter_car_2dof_mean_square_plain(int64_t count, const double *const *args,
+ * NaN outside the model, +inf where D(s) is not Hurwitz.
+ *
+ * One block function per group of pairs (the raw outputs, then one per
+ * weighting), each with its own CSE pass: a call computes only the groups
+ * its selection needs (`groups`, a mask of 1 << group). */
+static void quarter_car_2dof_mean_square_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -61,8 +65,6 @@ static void quarter_car_2dof_mean_square_plain(int64_t count, const double *cons
     double *restrict result_1 = results[1];
     double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
-    double *restrict result_4 = results[4];
-    double *restrict result_5 = results[5];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -74,8 +76,8 @@ static void quarter_car_2dof_mean_square_plain(int64_t count, const double *cons
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
@@ -89,7 +91,7 @@ static void quarter_car_2dof_mean_square_plain(int64_t count, const double *cons
 const double d[5] = { d0, d1, d2, d3, d4 };
         const int computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
-        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
         const double w2 = d0*d3*d4;
@@ -101,58 +103,6 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
-        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_wk[13] = {
-            d0,
-            0x1.03fb5f0d90d1ep+10*d0 + d1,
-            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
-            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2 + d3,
-            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2 + 0x1.03fb5f0d90d1ep+10*d3 + d4,
-            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2 + 0x1.07543f3438cd0p+19*d3 + 0x1.03fb5f0d90d1ep+10*d4,
-            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2 + 0x1.06ce79ab66d0cp+26*d3 + 0x1.07543f3438cd0p+19*d4,
-            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2 + 0x1.f0ef0f83bcfdcp+31*d3 + 0x1.06ce79ab66d0cp+26*d4,
-            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2 + 0x1.61b059bd88274p+36*d3 + 0x1.f0ef0f83bcfdcp+31*d4,
-            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2 + 0x1.43a64dae5747fp+40*d3 + 0x1.61b059bd88274p+36*d4,
-            0x1.8cb00c0dfda1ep+42*d2 + 0x1.f9abb2a166811p+41*d3 + 0x1.43a64dae5747fp+40*d4,
-            0x1.8cb00c0dfda1ep+42*d3 + 0x1.f9abb2a166811p+41*d4,
-            0x1.8cb00c0dfda1ep+42*d4
-        };
-        hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(12, 0, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
-        const double fallback_wk = computable ? NAN : fallback;
-        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_wf[13] = {
-            d0,
-            0x1.1d773013d64c8p+3*d0 + d1,
-            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
-            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2 + d3,
-            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2 + 0x1.1d773013d64c8p+3*d3 + d4,
-            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2 + 0x1.45688019e6c78p+5*d3 + 0x1.1d773013d64c8p+3*d4,
-            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2 + 0x1.79324d1756e16p+6*d3 + 0x1.45688019e6c78p+5*d4,
-            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2 + 0x1.18024b9f6bcc7p+7*d3 + 0x1.79324d1756e16p+6*d4,
-            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2 + 0x1.ed5a86f08b50fp+6*d3 + 0x1.18024b9f6bcc7p+7*d4,
-            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2 + 0x1.171843d16d8d9p+6*d3 + 0x1.ed5a86f08b50fp+6*d4,
-            0x1.ed9dec27037ccp+1*d2 + 0x1.6c11f69e46d94p+4*d3 + 0x1.171843d16d8d9p+6*d4,
-            0x1.ed9dec27037ccp+1*d3 + 0x1.6c11f69e46d94p+4*d4,
-            0x1.ed9dec27037ccp+1*d4
-        };
-        hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(12, 0, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
-        const double fallback_wf = computable ? NAN : fallback;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = cse4;
         const double cse5 = p_c_off*p_k_t;
@@ -188,57 +138,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_3 = u0_3_3;
         result_3[i] = hc_checked(computable, fallback,
             S0 * (scale * (e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3))));
-        /* body_acceleration_wk: numerators u<input>_4_<j> of each physical input */
-        const double u0_4_1 = cse4;
-        const double u0_4_2 = cse5;
-        /* road -> body_acceleration_wk: numerator e4_j (coefficient of s^j) */
-        const double e4_1 = u0_4_1;
-        const double e4_2 = u0_4_2;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator4[12] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e4_1,
-            0x1.f6eaacef2d404p+38*e4_2 + 0x1.5c21855bb185ap+35*e4_1,
-            0x1.5c21855bb185ap+35*e4_2 + 0x1.5ec95b99c4c50p+31*e4_1,
-            0x1.5ec95b99c4c50p+31*e4_2 + 0x1.d91e44ae28210p+24*e4_1,
-            0x1.d91e44ae28210p+24*e4_2,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        result_4[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(12, 0, &routh_wk, numerator4));
-        /* body_acceleration_wf: numerators u<input>_5_<j> of each physical input */
-        const double u0_5_1 = cse4;
-        const double u0_5_2 = cse5;
-        /* road -> body_acceleration_wf: numerator e5_j (coefficient of s^j) */
-        const double e5_1 = u0_5_1;
-        const double e5_2 = u0_5_2;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator5[12] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e5_1,
-            0x1.7d934b825f957p+2*e5_2 + 0x1.2fa5e570aada9p+4*e5_1,
-            0x1.2fa5e570aada9p+4*e5_2 + 0x1.354b18b6b52b4p+5*e5_1,
-            0x1.354b18b6b52b4p+5*e5_2,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        result_5[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(12, 0, &routh_wf, numerator5));
     }
 }
 
 HC_SIMD_CLONES
-static void quarter_car_2dof_mean_square_fused(int64_t count, const double *const *args,
+static void quarter_car_2dof_mean_square_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -252,8 +156,6 @@ static void quarter_car_2dof_mean_square_fused(int64_t count, const double *cons
     double *restrict result_1 = results[1];
     double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
-    double *restrict result_4 = results[4];
-    double *restrict result_5 = results[5];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -265,8 +167,8 @@ static void quarter_car_2dof_mean_square_fused(int64_t count, const double *cons
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
@@ -280,7 +182,7 @@ static void quarter_car_2dof_mean_square_fused(int64_t count, const double *cons
 const double d[5] = { d0, d1, d2, d3, d4 };
         const int computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
-        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
         const double w2 = d0*d3*d4;
@@ -292,58 +194,6 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
-        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_wk[13] = {
-            d0,
-            (0x1.03fb5f0d90d1ep+10*d0 + d1),
-            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
-            (fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)) + d3),
-            (fma(0x1.03fb5f0d90d1ep+10, d3, fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0))) + d4),
-            fma(0x1.03fb5f0d90d1ep+10, d4, fma(0x1.07543f3438cd0p+19, d3, fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)))),
-            fma(0x1.07543f3438cd0p+19, d4, fma(0x1.06ce79ab66d0cp+26, d3, fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0)))),
-            fma(0x1.06ce79ab66d0cp+26, d4, fma(0x1.f0ef0f83bcfdcp+31, d3, fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)))),
-            fma(0x1.f0ef0f83bcfdcp+31, d4, fma(0x1.61b059bd88274p+36, d3, fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0)))),
-            fma(0x1.61b059bd88274p+36, d4, fma(0x1.43a64dae5747fp+40, d3, fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1))),
-            fma(0x1.43a64dae5747fp+40, d4, fma(0x1.f9abb2a166811p+41, d3, 0x1.8cb00c0dfda1ep+42*d2)),
-            fma(0x1.f9abb2a166811p+41, d4, 0x1.8cb00c0dfda1ep+42*d3),
-            0x1.8cb00c0dfda1ep+42*d4
-        };
-        hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(12, 1, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
-        const double fallback_wk = computable ? NAN : fallback;
-        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
-        const double d_wf[13] = {
-            d0,
-            (0x1.1d773013d64c8p+3*d0 + d1),
-            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
-            (fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)) + d3),
-            (fma(0x1.1d773013d64c8p+3, d3, fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0))) + d4),
-            fma(0x1.1d773013d64c8p+3, d4, fma(0x1.45688019e6c78p+5, d3, fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)))),
-            fma(0x1.45688019e6c78p+5, d4, fma(0x1.79324d1756e16p+6, d3, fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0)))),
-            fma(0x1.79324d1756e16p+6, d4, fma(0x1.18024b9f6bcc7p+7, d3, fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)))),
-            fma(0x1.18024b9f6bcc7p+7, d4, fma(0x1.ed5a86f08b50fp+6, d3, fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0)))),
-            fma(0x1.ed5a86f08b50fp+6, d4, fma(0x1.171843d16d8d9p+6, d3, fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1))),
-            fma(0x1.171843d16d8d9p+6, d4, fma(0x1.6c11f69e46d94p+4, d3, 0x1.ed9dec27037ccp+1*d2)),
-            fma(0x1.6c11f69e46d94p+4, d4, 0x1.ed9dec27037ccp+1*d3),
-            0x1.ed9dec27037ccp+1*d4
-        };
-        hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(12, 1, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
-        const double fallback_wf = computable ? NAN : fallback;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = cse4;
         const double cse5 = p_c_off*p_k_t;
@@ -379,9 +229,157 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_3 = u0_3_3;
         result_3[i] = hc_checked(computable, fallback,
             S0 * (scale * (fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
+    }
+}
+
+static void quarter_car_2dof_mean_square_wk_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_4 = results[4];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s*p_m_u;
+        const double d1 = p_c_off*p_m_s + p_c_on*p_m_u;
+        const double d2 = p_k_s*(p_m_s + p_m_u) + p_k_t*p_m_s;
+        const double d3 = p_c_on*p_k_t;
+        const double cse0 = p_k_s*p_k_t;
+        const double d4 = cse0;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_wk[13] = {
+            d0,
+            0x1.03fb5f0d90d1ep+10*d0 + d1,
+            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
+            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2 + d3,
+            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2 + 0x1.03fb5f0d90d1ep+10*d3 + d4,
+            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2 + 0x1.07543f3438cd0p+19*d3 + 0x1.03fb5f0d90d1ep+10*d4,
+            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2 + 0x1.06ce79ab66d0cp+26*d3 + 0x1.07543f3438cd0p+19*d4,
+            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2 + 0x1.f0ef0f83bcfdcp+31*d3 + 0x1.06ce79ab66d0cp+26*d4,
+            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2 + 0x1.61b059bd88274p+36*d3 + 0x1.f0ef0f83bcfdcp+31*d4,
+            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2 + 0x1.43a64dae5747fp+40*d3 + 0x1.61b059bd88274p+36*d4,
+            0x1.8cb00c0dfda1ep+42*d2 + 0x1.f9abb2a166811p+41*d3 + 0x1.43a64dae5747fp+40*d4,
+            0x1.8cb00c0dfda1ep+42*d3 + 0x1.f9abb2a166811p+41*d4,
+            0x1.8cb00c0dfda1ep+42*d4
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(12, 0, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = computable ? NAN : fallback;
         /* body_acceleration_wk: numerators u<input>_4_<j> of each physical input */
-        const double u0_4_1 = cse4;
-        const double u0_4_2 = cse5;
+        const double u0_4_1 = cse0;
+        const double u0_4_2 = p_c_off*p_k_t;
+        /* road -> body_acceleration_wk: numerator e4_j (coefficient of s^j) */
+        const double e4_1 = u0_4_1;
+        const double e4_2 = u0_4_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator4[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e4_1,
+            0x1.f6eaacef2d404p+38*e4_2 + 0x1.5c21855bb185ap+35*e4_1,
+            0x1.5c21855bb185ap+35*e4_2 + 0x1.5ec95b99c4c50p+31*e4_1,
+            0x1.5ec95b99c4c50p+31*e4_2 + 0x1.d91e44ae28210p+24*e4_1,
+            0x1.d91e44ae28210p+24*e4_2,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_4[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(12, 0, &routh_wk, numerator4));
+    }
+}
+
+HC_SIMD_CLONES
+static void quarter_car_2dof_mean_square_wk_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_4 = results[4];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s*p_m_u;
+        const double d1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
+        const double d2 = fma(p_k_s, p_m_s + p_m_u, p_k_t*p_m_s);
+        const double d3 = p_c_on*p_k_t;
+        const double cse0 = p_k_s*p_k_t;
+        const double d4 = cse0;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_wk[13] = {
+            d0,
+            (0x1.03fb5f0d90d1ep+10*d0 + d1),
+            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
+            (fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)) + d3),
+            (fma(0x1.03fb5f0d90d1ep+10, d3, fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0))) + d4),
+            fma(0x1.03fb5f0d90d1ep+10, d4, fma(0x1.07543f3438cd0p+19, d3, fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)))),
+            fma(0x1.07543f3438cd0p+19, d4, fma(0x1.06ce79ab66d0cp+26, d3, fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0)))),
+            fma(0x1.06ce79ab66d0cp+26, d4, fma(0x1.f0ef0f83bcfdcp+31, d3, fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)))),
+            fma(0x1.f0ef0f83bcfdcp+31, d4, fma(0x1.61b059bd88274p+36, d3, fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0)))),
+            fma(0x1.61b059bd88274p+36, d4, fma(0x1.43a64dae5747fp+40, d3, fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1))),
+            fma(0x1.43a64dae5747fp+40, d4, fma(0x1.f9abb2a166811p+41, d3, 0x1.8cb00c0dfda1ep+42*d2)),
+            fma(0x1.f9abb2a166811p+41, d4, 0x1.8cb00c0dfda1ep+42*d3),
+            0x1.8cb00c0dfda1ep+42*d4
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare(12, 1, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const double fallback_wk = computable ? NAN : fallback;
+        /* body_acceleration_wk: numerators u<input>_4_<j> of each physical input */
+        const double u0_4_1 = cse0;
+        const double u0_4_2 = p_c_off*p_k_t;
         /* road -> body_acceleration_wk: numerator e4_j (coefficient of s^j) */
         const double e4_1 = u0_4_1;
         const double e4_2 = u0_4_2;
@@ -402,9 +400,157 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         };
         result_4[i] = hc_checked(computable_wk, fallback_wk,
             S0 * hc_routh_integral(12, 1, &routh_wk, numerator4));
+    }
+}
+
+static void quarter_car_2dof_mean_square_wf_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_5 = results[5];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s*p_m_u;
+        const double d1 = p_c_off*p_m_s + p_c_on*p_m_u;
+        const double d2 = p_k_s*(p_m_s + p_m_u) + p_k_t*p_m_s;
+        const double d3 = p_c_on*p_k_t;
+        const double cse0 = p_k_s*p_k_t;
+        const double d4 = cse0;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_wf[13] = {
+            d0,
+            0x1.1d773013d64c8p+3*d0 + d1,
+            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
+            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2 + d3,
+            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2 + 0x1.1d773013d64c8p+3*d3 + d4,
+            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2 + 0x1.45688019e6c78p+5*d3 + 0x1.1d773013d64c8p+3*d4,
+            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2 + 0x1.79324d1756e16p+6*d3 + 0x1.45688019e6c78p+5*d4,
+            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2 + 0x1.18024b9f6bcc7p+7*d3 + 0x1.79324d1756e16p+6*d4,
+            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2 + 0x1.ed5a86f08b50fp+6*d3 + 0x1.18024b9f6bcc7p+7*d4,
+            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2 + 0x1.171843d16d8d9p+6*d3 + 0x1.ed5a86f08b50fp+6*d4,
+            0x1.ed9dec27037ccp+1*d2 + 0x1.6c11f69e46d94p+4*d3 + 0x1.171843d16d8d9p+6*d4,
+            0x1.ed9dec27037ccp+1*d3 + 0x1.6c11f69e46d94p+4*d4,
+            0x1.ed9dec27037ccp+1*d4
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(12, 0, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = computable ? NAN : fallback;
         /* body_acceleration_wf: numerators u<input>_5_<j> of each physical input */
-        const double u0_5_1 = cse4;
-        const double u0_5_2 = cse5;
+        const double u0_5_1 = cse0;
+        const double u0_5_2 = p_c_off*p_k_t;
+        /* road -> body_acceleration_wf: numerator e5_j (coefficient of s^j) */
+        const double e5_1 = u0_5_1;
+        const double e5_2 = u0_5_2;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator5[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e5_1,
+            0x1.7d934b825f957p+2*e5_2 + 0x1.2fa5e570aada9p+4*e5_1,
+            0x1.2fa5e570aada9p+4*e5_2 + 0x1.354b18b6b52b4p+5*e5_1,
+            0x1.354b18b6b52b4p+5*e5_2,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_5[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(12, 0, &routh_wf, numerator5));
+    }
+}
+
+HC_SIMD_CLONES
+static void quarter_car_2dof_mean_square_wf_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_5 = results[5];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s*p_m_u;
+        const double d1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
+        const double d2 = fma(p_k_s, p_m_s + p_m_u, p_k_t*p_m_s);
+        const double d3 = p_c_on*p_k_t;
+        const double cse0 = p_k_s*p_k_t;
+        const double d4 = cse0;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, the result is NaN (not representable). */
+        const double d_wf[13] = {
+            d0,
+            (0x1.1d773013d64c8p+3*d0 + d1),
+            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
+            (fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)) + d3),
+            (fma(0x1.1d773013d64c8p+3, d3, fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0))) + d4),
+            fma(0x1.1d773013d64c8p+3, d4, fma(0x1.45688019e6c78p+5, d3, fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)))),
+            fma(0x1.45688019e6c78p+5, d4, fma(0x1.79324d1756e16p+6, d3, fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0)))),
+            fma(0x1.79324d1756e16p+6, d4, fma(0x1.18024b9f6bcc7p+7, d3, fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)))),
+            fma(0x1.18024b9f6bcc7p+7, d4, fma(0x1.ed5a86f08b50fp+6, d3, fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0)))),
+            fma(0x1.ed5a86f08b50fp+6, d4, fma(0x1.171843d16d8d9p+6, d3, fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1))),
+            fma(0x1.171843d16d8d9p+6, d4, fma(0x1.6c11f69e46d94p+4, d3, 0x1.ed9dec27037ccp+1*d2)),
+            fma(0x1.6c11f69e46d94p+4, d4, 0x1.ed9dec27037ccp+1*d3),
+            0x1.ed9dec27037ccp+1*d4
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare(12, 1, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const double fallback_wf = computable ? NAN : fallback;
+        /* body_acceleration_wf: numerators u<input>_5_<j> of each physical input */
+        const double u0_5_1 = cse0;
+        const double u0_5_2 = p_c_off*p_k_t;
         /* road -> body_acceleration_wf: numerator e5_j (coefficient of s^j) */
         const double e5_1 = u0_5_1;
         const double e5_2 = u0_5_2;
@@ -428,13 +574,38 @@ const double d[5] = { d0, d1, d2, d3, d4 };
     }
 }
 
+/* The group (mask bit) of each result, for the strided loop. */
+static const unsigned quarter_car_2dof_result_groups[6] = {
+1u, /* road -> body_velocity */
+1u, /* road -> body_acceleration */
+1u, /* road -> suspension_deflection */
+1u, /* road -> tyre_load */
+2u, /* road -> body_acceleration_wk */
+4u /* road -> body_acceleration_wf */
+};
+
 static void quarter_car_2dof_mean_square_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
-    if (hc_use_fused())
-        quarter_car_2dof_mean_square_fused(count, args, admissible, results);
-    else
-        quarter_car_2dof_mean_square_plain(count, args, admissible, results);
+    const int fused = hc_use_fused();
+    if (groups & 1u) {
+        if (fused)
+            quarter_car_2dof_mean_square_raw_fused(count, args, admissible, results);
+        else
+            quarter_car_2dof_mean_square_raw_plain(count, args, admissible, results);
+    }
+    if (groups & 2u) {
+        if (fused)
+            quarter_car_2dof_mean_square_wk_fused(count, args, admissible, results);
+        else
+            quarter_car_2dof_mean_square_wk_plain(count, args, admissible, results);
+    }
+    if (groups & 4u) {
+        if (fused)
+            quarter_car_2dof_mean_square_wf_fused(count, args, admissible, results);
+        else
+            quarter_car_2dof_mean_square_wf_plain(count, args, admissible, results);
+    }
 }
 
 /* a_1..a_4 of every unweighted pair (paper Eq. 7), then b_1..b_4: monic, so
@@ -593,8 +764,9 @@ const double inv_d0 = 1.0 / d0;
 }
 
 static void quarter_car_2dof_coefficients_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
+    (void)groups; /* one group: every unweighted pair's a, then b */
     if (hc_use_fused())
         quarter_car_2dof_coefficients_fused(count, args, admissible, results);
     else
@@ -605,6 +777,7 @@ static void quarter_car_2dof_coefficients_block(int64_t count, const double *con
 #define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_block
 #define HC_N_ARGS 7
 #define HC_N_RESULTS 6
+#define HC_RESULT_GROUP(r) quarter_car_2dof_result_groups[r]
 #define HC_ARG_DOMAINS quarter_car_2dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
