@@ -36,11 +36,10 @@ import halfcar  # noqa: E402
 from halfcar.dispatch import available_cores  # noqa: E402
 
 MODEL = "half_car_2dof"
-PAIRS = [
-    (t, y)
-    for t in ("heave", "pitch")
-    for y in ("heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection")
-]
+# The seed's four outputs; the model's ISO 2631-1 weighted ones are benchmarked
+# on their own (bench_weighted).
+SEED_OUTPUTS = ["heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection"]
+PAIRS = [(t, y) for t in ("heave", "pitch") for y in SEED_OUTPUTS]
 
 
 @dataclass
@@ -106,16 +105,17 @@ def bench_evaluator(params, shape, repeats) -> tuple[list[Result], np.ndarray]:
     points = int(np.prod(shape))
     cores = available_cores()
     out = np.empty((2, 4, *shape))
-    reference = halfcar.mean_square(MODEL, **params)
+    seed = {"input": None, "output": SEED_OUTPUTS}
+    reference = halfcar.mean_square(MODEL, **seed, **params)
     runs = [
         (
             f"halfcar, {cores} threads (default), out=",
-            lambda: halfcar.mean_square(MODEL, out=out, **params),
+            lambda: halfcar.mean_square(MODEL, **seed, out=out, **params),
             0,
         ),
         (
             "halfcar, 1 thread, out=",
-            lambda: halfcar.mean_square(MODEL, out=out, threads=1, **params),
+            lambda: halfcar.mean_square(MODEL, **seed, out=out, threads=1, **params),
             0,
         ),
         (
@@ -127,12 +127,12 @@ def bench_evaluator(params, shape, repeats) -> tuple[list[Result], np.ndarray]:
         ),
         (
             f"halfcar, {cores} threads, new array",
-            lambda: halfcar.mean_square(MODEL, **params),
+            lambda: halfcar.mean_square(MODEL, **seed, **params),
             None,
         ),
         (
             "halfcar, 1 thread, new array",
-            lambda: halfcar.mean_square(MODEL, threads=1, **params),
+            lambda: halfcar.mean_square(MODEL, **seed, threads=1, **params),
             None,
         ),
         (f"write bound: fill 8 arrays, {cores} threads", lambda: parallel_fill(out, cores), 0),
@@ -333,6 +333,23 @@ def object_code() -> str:
 
 
 RIDE_MODEL = "half_car_4dof"
+# Its 8 raw outputs (tests/reference_ride.py's rows); the weighted ones follow.
+RIDE_OUTPUTS = [
+    "heave_velocity",
+    "pitch_velocity",
+    "heave_acceleration",
+    "pitch_acceleration",
+    "front_deflection",
+    "rear_deflection",
+    "front_tyre_load",
+    "rear_tyre_load",
+]
+# (weighted output, the row of the acceleration it weights in RIDE_OUTPUTS, weighting)
+WEIGHTED = [
+    ("heave_acceleration_wk", 2, "Wk"),
+    ("heave_acceleration_wf", 2, "Wf"),
+    ("pitch_acceleration_we", 3, "We"),
+]
 
 
 def ride_lyapunov(p: dict) -> np.ndarray:
@@ -358,9 +375,10 @@ def bench_ride(size: int, repeats: int) -> tuple[list[Result], list[tuple[str, b
     shape = (size, size)
     points, cores = size * size, available_cores()
     out = np.empty((2, 8, *shape))
+    raw = {"input": None, "output": RIDE_OUTPUTS}
     runs = [
-        (f"{RIDE_MODEL}, {cores} threads, out=", {"out": out}),
-        (f"{RIDE_MODEL}, 1 thread, out=", {"out": out, "threads": 1}),
+        (f"{RIDE_MODEL}, {cores} threads, out=", {"out": out, **raw}),
+        (f"{RIDE_MODEL}, 1 thread, out=", {"out": out, "threads": 1, **raw}),
     ]
     best = [np.inf] * len(runs)
     for _ in range(repeats):
@@ -369,7 +387,7 @@ def bench_ride(size: int, repeats: int) -> tuple[list[Result], list[tuple[str, b
                 1, lambda kw=kwargs: halfcar.mean_square(RIDE_MODEL, **kw, **params)
             )
             best[k] = min(best[k], seconds)
-    reference = halfcar.mean_square(RIDE_MODEL, **params)
+    reference = halfcar.mean_square(RIDE_MODEL, **raw, **params)
     results = [Result(name, points, t, 0) for (name, _), t in zip(runs, best, strict=True)]
     defaults = halfcar.model(RIDE_MODEL).defaults
     rng = np.random.default_rng(1)
@@ -408,6 +426,104 @@ def bench_ride(size: int, repeats: int) -> tuple[list[Result], list[tuple[str, b
     return results, checks
 
 
+def _float_filter(name: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, float]]:
+    """The weighting's second-order sections (tests/reference_weighted.py) in float64."""
+    from reference_weighted import filter_sections
+
+    return [
+        (
+            np.array(A.tolist(), dtype=float),
+            np.array(B.tolist(), dtype=float).ravel(),
+            np.array(C.tolist(), dtype=float).ravel(),
+            float(D),
+        )
+        for A, B, C, D in filter_sections(name)
+    ]
+
+
+def _series(A, b, c, d, sections):
+    """The vehicle ``(A, b, c, d)`` followed by each filter section: ``(A, b, c)``."""
+    for Af, bf, cf, df in sections:
+        n, m = len(A), len(Af)
+        whole = np.zeros((n + m, n + m))
+        whole[:n, :n], whole[n:, :n], whole[n:, n:] = A, np.outer(bf, c), Af
+        A, b, c, d = whole, np.concatenate([b, bf * d]), np.concatenate([df * c, cf]), df * d
+    return A, b, c
+
+
+def weighted_lyapunov(p: dict, filters: dict) -> np.ndarray:
+    """The 6 weighted mean squares at one point: scipy's Lyapunov solver on each order-16
+    (or 14) series system of the typed-in vehicle and the typed-in filter."""
+    import scipy.linalg
+    from reference_ride import half_car_4dof
+
+    values = np.empty((2, len(WEIGHTED)))
+    for i, t in enumerate(("heave", "pitch")):
+        A, B, rows = (np.array(m, dtype=float) for m in half_car_4dof(p, t, number=float))
+        for j, (_, row, w) in enumerate(WEIGHTED):
+            As, bs, cs = _series(A, B, rows[row], 0.0, filters[w])
+            P = scipy.linalg.solve_continuous_lyapunov(As, -np.outer(bs, bs))
+            values[i, j] = 2.0 * np.pi * cs @ P @ cs
+    return values
+
+
+def bench_weighted(size: int, repeats: int) -> tuple[list[Result], list[tuple[str, bool]]]:
+    """half_car_4dof's three ISO 2631-1 weighted outputs for both inputs (6 mean squares),
+    Wk alone, and the seed car's three, against scipy's Lyapunov solver on the series
+    systems; the largest difference is scipy's (tests/reference_weighted.py is the truth)."""
+    params = grid(size, size)
+    shape = (size, size)
+    points, cores = size * size, available_cores()
+    names = [name for name, _, _ in WEIGHTED]
+    out, wk_out = np.empty((2, len(names), *shape)), np.empty((2, 1, *shape))
+    runs = [
+        (f"{RIDE_MODEL} weighted, {cores} threads, out=", RIDE_MODEL, names, out, None),
+        (f"{RIDE_MODEL} weighted, 1 thread, out=", RIDE_MODEL, names, out, 1),
+        (f"{RIDE_MODEL} Wk only, {cores} threads, out=", RIDE_MODEL, names[:1], wk_out, None),
+        (f"{MODEL} weighted, {cores} threads, out=", MODEL, names, out, None),
+    ]
+    best = [np.inf] * len(runs)
+    for _ in range(repeats):
+        for k, (_, model, selected, target, threads) in enumerate(runs):
+            seconds, _ = best_of(
+                1,
+                lambda m=model, y=selected, o=target, n=threads: halfcar.mean_square(
+                    m, None, y, out=o, threads=n, **params
+                ),
+            )
+            best[k] = min(best[k], seconds)
+    results = [Result(name, points, t, 0) for (name, *_), t in zip(runs, best, strict=True)]
+    reference = halfcar.mean_square(RIDE_MODEL, None, names, **params)
+    filters = {w: _float_filter(w) for _, _, w in WEIGHTED}
+    defaults = halfcar.model(RIDE_MODEL).defaults
+    rows, columns = np.unravel_index(np.random.default_rng(2).choice(points, 100), shape)
+    samples = [
+        {**defaults, **{k: float(np.broadcast_to(v, shape)[r, c]) for k, v in params.items()}}
+        for r, c in zip(rows, columns, strict=True)
+    ]
+    start = time.perf_counter()
+    values = np.array([weighted_lyapunov(p, filters) for p in samples])
+    seconds = time.perf_counter() - start
+    expected = np.moveaxis(reference[:, :, rows, columns], -1, 0)
+    lyap = Result(
+        f"{RIDE_MODEL} weighted: scipy Lyapunov, order 16",
+        len(samples),
+        seconds,
+        None,
+        relative_difference(values, expected),
+    )
+    results.append(lyap)
+    default = results[0]
+    checks = [
+        (
+            f"{RIDE_MODEL} weighted, both inputs, {cores} threads >= 1e7 points/s: "
+            f"{default.rate:.3g}",
+            default.rate >= 1e7,
+        )
+    ]
+    return results, checks
+
+
 def table(results: list[Result], evaluator_rate: float) -> str:
     head = (
         f"| {'alternative':42s} | {'points':>9s} | {'points/s':>10s} | "
@@ -433,10 +549,14 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     ride, ride_checks = bench_ride(min(args.size, 1000), max(3, args.repeats // 3))
+    weighted, weighted_checks = bench_weighted(min(args.size, 1000), max(3, args.repeats // 3))
+    ride_checks += weighted_checks
     if args.ride_only:
         print(f"machine: {machine()}")
         print(f"grid: {min(args.size, 1000)} squared points, all 16 mean squares of {RIDE_MODEL}")
         print(table(ride, ride[0].rate))
+        print("\nISO 2631-1 weighted outputs, both inputs:")
+        print(table(weighted, weighted[0].rate))
         for text, ok in ride_checks:
             print(f"  [{'met' if ok else 'MISSED'}] {text}")
         return 0
@@ -456,8 +576,10 @@ def main(argv: list[str] | None = None) -> int:
     default = fast[0]
     results = fast + slow
     print(table(results, default.rate))
-    print(f"\nThe half car on tyres, order 8, all 16 mean squares ({RIDE_MODEL}):")
+    print(f"\nThe half car on tyres, order 8, all 16 raw mean squares ({RIDE_MODEL}):")
     print(table(ride, ride[0].rate))
+    print("\nISO 2631-1 weighted outputs (a_w), both inputs:")
+    print(table(weighted, weighted[0].rate))
     numpy_s, import_s, first_s = startup()
     print(
         f"\nimport halfcar (median of 9 new processes): {import_s * 1e3:.1f} ms, of which "
@@ -484,7 +606,7 @@ def main(argv: list[str] | None = None) -> int:
     checks += ride_checks
     agree = all(
         r.max_relative_difference is None or r.max_relative_difference < 1e-8
-        for r in results + ride
+        for r in results + ride + [w for w in weighted if "scipy" not in w.name]
     )
     print("\ntargets:")
     for text, ok in checks:

@@ -25,20 +25,31 @@ from packaging.utils import canonicalize_name
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
 BLOCK = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
+# A block's printed output, where the README shows it: "prints", then a text block.
+PRINTS = re.compile(r"\s*prints\s*\n\s*```text\n(.*?)^```", re.S | re.M)
 HEADING = re.compile(r"^#+ .*$", re.M)
 EXTRA = re.compile(r"pip install '\.\[([a-z_,]+)\]'")
 DISTRIBUTION = "halfcar-rms"
 
 
-def readme_blocks() -> list[tuple[int, str, tuple[str, ...]]]:
-    """(line, code, extras named in its section before it) of each Python block."""
+def readme_blocks() -> list[tuple[int, str, tuple[str, ...], str | None]]:
+    """(line, code, extras named in its section before it, the output the README shows
+    for it or None) of each Python block."""
     text = README.read_text()
     found = []
     for match in BLOCK.finditer(text):
         headings = [h.end() for h in HEADING.finditer(text, 0, match.start())]
         section = text[headings[-1] if headings else 0 : match.start()]
         extras = sorted({e for group in EXTRA.findall(section) for e in group.split(",")})
-        found.append((text.count("\n", 0, match.start()) + 1, match.group(1), tuple(extras)))
+        shown = PRINTS.match(text, match.end())
+        found.append(
+            (
+                text.count("\n", 0, match.start()) + 1,
+                match.group(1),
+                tuple(extras),
+                shown.group(1) if shown else None,
+            )
+        )
     return found
 
 
@@ -111,10 +122,11 @@ BLOCKS = readme_blocks()
 
 def test_the_readme_has_its_examples_and_names_real_extras() -> None:
     assert len(BLOCKS) >= 3
+    assert any(shown for *_, shown in BLOCKS)
     declared = {
         canonicalize_name(e) for e in metadata.metadata(DISTRIBUTION).get_all("Provides-Extra")
     }
-    for line, _, extras in BLOCKS:
+    for line, _, extras, _ in BLOCKS:
         assert {canonicalize_name(e) for e in extras} <= declared, (line, extras)
 
 
@@ -146,13 +158,15 @@ def test_the_isolated_interpreter_hides_what_the_extras_do_not_bring(tmp_path: P
 
 
 @pytest.mark.parametrize(
-    "line, code, extras", BLOCKS, ids=[f"README line {line}" for line, _, _ in BLOCKS]
+    "line, code, extras, shown", BLOCKS, ids=[f"README line {line}" for line, *_ in BLOCKS]
 )
 def test_readme_block_runs_as_written(
-    line: int, code: str, extras: tuple[str, ...], tmp_path: Path
+    line: int, code: str, extras: tuple[str, ...], shown: str | None, tmp_path: Path
 ) -> None:
     site = environment(tmp_path / "site", extras)
     result = run_isolated(code, site, tmp_path)
     assert result.returncode == 0, (
         f"README.md line {line} (extras: {', '.join(extras) or 'none'}):\n{result.stderr}"
     )
+    if shown is not None:  # what the README says it prints, it prints
+        assert result.stdout == shown, f"README.md line {line}"
