@@ -71,7 +71,9 @@ def speed(realisations: int, duration: float, dt: float, threads: int | None) ->
             f"included)  target < {TARGET_SECONDS:g} s: {'met' if ok else 'NOT met'}"
         )
         if law == "linear":
-            exact = halfcar.mean_square(MODEL, "heave", **CAR)
+            # The simulator's outputs: the raw ones (not the ISO 2631-1 weighted).
+            raw = [y.name for y in halfcar.model(MODEL).outputs if y.weighting is None]
+            exact = halfcar.mean_square(MODEL, "heave", raw, **CAR)
             z = (ds.mean_square.values - exact) / ds.mean_square_se.values
             print(f"          z against the closed form: {np.array2string(z, precision=2)}")
         else:

@@ -21,6 +21,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import halfcar  # noqa: E402
 
+# The seed's four outputs (8 pairs), the sweep the README reports.
+SEED_OUTPUTS = ["heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection"]
+
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -42,6 +45,7 @@ def main(argv: list[str] | None = None) -> int:
     ):
         lazy = halfcar.sweep(
             "half_car_2dof",
+            output=SEED_OUTPUTS,
             k_s2=k,
             c_on1=c,
             c_off1=196.0,
@@ -56,6 +60,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = np.linspace(0, args.side - 1, 5).astype(int)
     eager = halfcar.sweep(
         "half_car_2dof",
+        output=SEED_OUTPUTS,
         k_s2=k.values[rows],
         c_on1=c.values,
         c_off1=196.0,

@@ -32,6 +32,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
+from reference_ride import HALF_CAR_4DOF_OUTPUTS  # noqa: E402
+
 import halfcar  # noqa: E402
 from halfcar.dispatch import available_cores  # noqa: E402
 
@@ -333,17 +335,8 @@ def object_code() -> str:
 
 
 RIDE_MODEL = "half_car_4dof"
-# Its 8 raw outputs (tests/reference_ride.py's rows); the weighted ones follow.
-RIDE_OUTPUTS = [
-    "heave_velocity",
-    "pitch_velocity",
-    "heave_acceleration",
-    "pitch_acceleration",
-    "front_deflection",
-    "rear_deflection",
-    "front_tyre_load",
-    "rear_tyre_load",
-]
+# Its 8 raw outputs, in the rows of the typed-in reference; the weighted ones follow.
+RIDE_OUTPUTS = list(HALF_CAR_4DOF_OUTPUTS)
 # (weighted output, the row of the acceleration it weights in RIDE_OUTPUTS, weighting)
 WEIGHTED = [
     ("heave_acceleration_wk", 2, "Wk"),
@@ -368,6 +361,26 @@ def ride_lyapunov(p: dict) -> np.ndarray:
     return values
 
 
+def per_point_on_grid(
+    name: str, params: dict, reference: np.ndarray, count: int, solve: Callable
+) -> Result:
+    """``solve`` (all pairs at one point of ``RIDE_MODEL``) timed on ``count`` random points
+    of the grid ``params``, and its largest difference from ``reference`` there."""
+    shape = reference.shape[2:]
+    defaults = halfcar.model(RIDE_MODEL).defaults
+    flat = np.random.default_rng(1).choice(int(np.prod(shape)), count, replace=False)
+    rows, columns = np.unravel_index(flat, shape)
+    samples = [
+        {**defaults, **{k: float(np.broadcast_to(v, shape)[r, c]) for k, v in params.items()}}
+        for r, c in zip(rows, columns, strict=True)
+    ]
+    start = time.perf_counter()
+    values = np.array([solve(p) for p in samples])
+    seconds = time.perf_counter() - start
+    expected = np.moveaxis(reference[:, :, rows, columns], -1, 0)
+    return Result(name, count, seconds, None, relative_difference(values, expected))
+
+
 def bench_ride(size: int, repeats: int) -> tuple[list[Result], list[tuple[str, bool]]]:
     """half_car_4dof, all 16 mean squares on the same kind of grid, 2 and 1 threads into a
     reused out=, against scipy's Lyapunov solver per point, in one run."""
@@ -389,27 +402,8 @@ def bench_ride(size: int, repeats: int) -> tuple[list[Result], list[tuple[str, b
             best[k] = min(best[k], seconds)
     reference = halfcar.mean_square(RIDE_MODEL, **raw, **params)
     results = [Result(name, points, t, 0) for (name, _), t in zip(runs, best, strict=True)]
-    defaults = halfcar.model(RIDE_MODEL).defaults
-    rng = np.random.default_rng(1)
-    flat = rng.choice(points, 400, replace=False)
-    rows, columns = np.unravel_index(flat, shape)
-    samples = [
-        {
-            **defaults,
-            **{k: float(np.broadcast_to(v, shape)[r, c]) for k, v in params.items()},
-        }
-        for r, c in zip(rows, columns, strict=True)
-    ]
-    start = time.perf_counter()
-    values = np.array([ride_lyapunov(p) for p in samples])
-    seconds = time.perf_counter() - start
-    expected = np.moveaxis(reference[:, :, rows, columns], -1, 0)
-    lyap = Result(
-        f"{RIDE_MODEL}: scipy solve_continuous_lyapunov",
-        len(samples),
-        seconds,
-        None,
-        relative_difference(values, expected),
+    lyap = per_point_on_grid(
+        f"{RIDE_MODEL}: scipy solve_continuous_lyapunov", params, reference, 400, ride_lyapunov
     )
     results.append(lyap)
     default = results[0]
@@ -495,24 +489,15 @@ def bench_weighted(size: int, repeats: int) -> tuple[list[Result], list[tuple[st
     results = [Result(name, points, t, 0) for (name, *_), t in zip(runs, best, strict=True)]
     reference = halfcar.mean_square(RIDE_MODEL, None, names, **params)
     filters = {w: _float_filter(w) for _, _, w in WEIGHTED}
-    defaults = halfcar.model(RIDE_MODEL).defaults
-    rows, columns = np.unravel_index(np.random.default_rng(2).choice(points, 100), shape)
-    samples = [
-        {**defaults, **{k: float(np.broadcast_to(v, shape)[r, c]) for k, v in params.items()}}
-        for r, c in zip(rows, columns, strict=True)
-    ]
-    start = time.perf_counter()
-    values = np.array([weighted_lyapunov(p, filters) for p in samples])
-    seconds = time.perf_counter() - start
-    expected = np.moveaxis(reference[:, :, rows, columns], -1, 0)
-    lyap = Result(
-        f"{RIDE_MODEL} weighted: scipy Lyapunov, order 16",
-        len(samples),
-        seconds,
-        None,
-        relative_difference(values, expected),
+    results.append(
+        per_point_on_grid(
+            f"{RIDE_MODEL} weighted: scipy Lyapunov, order 16",
+            params,
+            reference,
+            100,
+            lambda p: weighted_lyapunov(p, filters),
+        )
     )
-    results.append(lyap)
     default = results[0]
     checks = [
         (
