@@ -118,10 +118,34 @@ def weighted_spread(model: str, cars_per_step: int = 3) -> None:
         print(f"| {frequency:.3g} | {heave:.3g} | {100 / heave:.3g} | {worst:.1e} | {where} |")
 
 
+def weighted_low_damping() -> None:
+    """Relative error of each weighted output of Table 2's car (heave input) with every
+    damper at ``c``, for both half cars: NaN where the kernels refuse (csrc/astrom.h)."""
+    print("\nTable 2's car, heave input, every damper at c [N s/m]: relative error, NaN = refused")
+    models = ("half_car_4dof", "half_car_2dof")
+    head = " | ".join(f"`{m}` {name[-2:].capitalize()}" for m in models for name, _, _ in WEIGHTED)
+    print(f"| c | {head} |")
+    print("|" + " --- |" * (1 + len(models) * len(WEIGHTED)))
+    for c in (100.0, 10.0, 1.0, 0.1, 0.01, 1e-4, 1e-6):
+        cells = []
+        for model in models:
+            car = dict(halfcar.model(model).defaults, c_on1=c, c_off1=c, c_on2=c, c_off2=c)
+            names = [name for name, _, _ in WEIGHTED]
+            computed = halfcar.mean_square(model, "heave", names, errors="ignore", **car)
+            for value, (_, base, w) in zip(computed, WEIGHTED, strict=True):
+                if np.isnan(value):
+                    cells.append("NaN")
+                    continue
+                exact = weighted_mean_square(model, car, "heave", base, w)
+                cells.append(f"{float(abs(value - exact) / exact):.1e}")
+        print(f"| {c:g} | " + " | ".join(cells) + " |")
+
+
 def main() -> int:
     if "--weighted" in sys.argv[1:]:
         weighted_spread("half_car_4dof")
         weighted_spread("half_car_2dof")
+        weighted_low_damping()
         return 0
     ride_summary("quarter_car_2dof", 2000)
     ride_summary("half_car_4dof", 500)
@@ -140,6 +164,7 @@ def main() -> int:
         print(f"| {zeta:.0e} | {rms:.4g} | {errors.max():.1e} |")
     weighted_spread("half_car_4dof")
     weighted_spread("half_car_2dof")
+    weighted_low_damping()
     return 0
 
 

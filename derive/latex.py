@@ -525,7 +525,11 @@ def _mean_square_section(n: int, weighted: bool = False) -> Section:
         text += (
             "A weighted output's integral is the same one over $D(s) W_{\\mathrm{den}}(s)$ "
             "and $W_{\\mathrm{num}}(s) (N(s) + D \\det(sI - A))$, of order $n$ plus the "
-            "weighting's, by Astrom's recursion (below) whatever the order of the model. "
+            "weighting's, by Astrom's recursion (below) whatever the order of the model; its "
+            "Routh table is the product's, one per weighting and point. Whether it is finite "
+            "is $D$'s verdict, as the weighting's poles are fixed and stable; where a pivot of "
+            "the product's table cancels more than 5 digits (a car damped far too lightly "
+            "for the recursion to hold 8) the result is NaN. "
         )
     if not spectral.closed_form(n):
         return Section(
@@ -533,14 +537,15 @@ def _mean_square_section(n: int, weighted: bool = False) -> Section:
             text + f"At order {n} the kernels run Astrom's recursion (Astrom 1970, ch. 5) on the "
             "coefficients above, rather than a closed form of the Hurwitz-determinant kind "
             "(paper Eq. 16 is its order-4 case). "
-            + _ASTROM_STEPS.replace("{n}", str(n)).replace("{n-1}", str(n - 1)),
+            # Braced, so that s^{n-1} stays one exponent: s^{11}, not s^11.
+            + _ASTROM_STEPS.replace("{n}", f"{{{n}}}").replace("{n-1}", f"{{{n - 1}}}"),
         )
     a, b = spectral.a_symbols(n), spectral.b_symbols(n)
     P, Q = spectral.integral(a, b)
     closed = sp.pi * P / Q
     astrom = (
         " Astrom's recursion (Astrom 1970, ch. 5), for the weighted outputs: "
-        + _ASTROM_STEPS.replace("{n}", "n").replace("{n-1}", "n-1")
+        + _ASTROM_STEPS  # in the generic n, as written
         if weighted
         else ""
     )

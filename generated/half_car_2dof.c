@@ -477,7 +477,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wk[13] = {
             d0,
             0x1.03fb5f0d90d1ep+10*d0 + d1,
@@ -494,8 +496,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.8cb00c0dfda1ep+42*d4
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(12, 0, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const int status_wk = hc_routh_prepare_checked(12, 0, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
         const double fallback_wk = computable ? NAN : fallback;
         /* heave_acceleration_wk: numerators u<input>_4_<j> of each physical input */
         const double cse8 = cse3*p_l_r;
@@ -611,7 +613,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wk[13] = {
             d0,
             (0x1.03fb5f0d90d1ep+10*d0 + d1),
@@ -628,8 +632,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.8cb00c0dfda1ep+42*d4
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(12, 1, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const int status_wk = hc_routh_prepare_checked(12, 1, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
         const double fallback_wk = computable ? NAN : fallback;
         /* heave_acceleration_wk: numerators u<input>_4_<j> of each physical input */
         const double cse8 = cse3*p_l_r;
@@ -744,7 +748,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wf[13] = {
             d0,
             0x1.1d773013d64c8p+3*d0 + d1,
@@ -761,8 +767,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.ed9dec27037ccp+1*d4
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(12, 0, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const int status_wf = hc_routh_prepare_checked(12, 0, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
         const double fallback_wf = computable ? NAN : fallback;
         /* heave_acceleration_wf: numerators u<input>_5_<j> of each physical input */
         const double cse8 = cse3*p_l_r;
@@ -878,7 +884,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wf[13] = {
             d0,
             (0x1.1d773013d64c8p+3*d0 + d1),
@@ -895,8 +903,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.ed9dec27037ccp+1*d4
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(12, 1, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const int status_wf = hc_routh_prepare_checked(12, 1, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
         const double fallback_wf = computable ? NAN : fallback;
         /* heave_acceleration_wf: numerators u<input>_5_<j> of each physical input */
         const double cse8 = cse3*p_l_r;
@@ -1011,7 +1019,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_we[11] = {
             d0,
             0x1.c30d568e744ddp+9*d0 + d1,
@@ -1026,8 +1036,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.778aeb5b03de9p+26*d4
         };
         hc_routh routh_we;
-        const int status_we = hc_routh_prepare(10, 0, d_we, &routh_we);
-        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
+        const int status_we = hc_routh_prepare_checked(10, 0, d_we, &routh_we);
+        const int computable_we = computable & (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
         const double fallback_we = computable ? NAN : fallback;
         /* pitch_acceleration_we: numerators u<input>_6_<j> of each physical input */
         const double cse8 = cse3*cse7;
@@ -1139,7 +1149,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_we[11] = {
             d0,
             (0x1.c30d568e744ddp+9*d0 + d1),
@@ -1154,8 +1166,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.778aeb5b03de9p+26*d4
         };
         hc_routh routh_we;
-        const int status_we = hc_routh_prepare(10, 1, d_we, &routh_we);
-        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
+        const int status_we = hc_routh_prepare_checked(10, 1, d_we, &routh_we);
+        const int computable_we = computable & (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
         const double fallback_we = computable ? NAN : fallback;
         /* pitch_acceleration_we: numerators u<input>_6_<j> of each physical input */
         const double cse8 = cse3*cse7;

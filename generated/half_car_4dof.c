@@ -1256,7 +1256,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wk[17] = {
             d0,
             0x1.03fb5f0d90d1ep+10*d0 + d1,
@@ -1277,8 +1279,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0x1.8cb00c0dfda1ep+42*d8
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(16, 0, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const int status_wk = hc_routh_prepare_checked(16, 0, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
         const double fallback_wk = computable ? NAN : fallback;
         /* heave_acceleration_wk: numerators u<input>_8_<j> of each physical input */
         const double cse61 = cse56*p_l_r;
@@ -1484,7 +1486,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wk[17] = {
             d0,
             (0x1.03fb5f0d90d1ep+10*d0 + d1),
@@ -1505,8 +1509,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0x1.8cb00c0dfda1ep+42*d8
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(16, 1, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const int status_wk = hc_routh_prepare_checked(16, 1, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
         const double fallback_wk = computable ? NAN : fallback;
         /* heave_acceleration_wk: numerators u<input>_8_<j> of each physical input */
         const double cse61 = cse56*p_l_r;
@@ -1711,7 +1715,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wf[17] = {
             d0,
             0x1.1d773013d64c8p+3*d0 + d1,
@@ -1732,8 +1738,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0x1.ed9dec27037ccp+1*d8
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(16, 0, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const int status_wf = hc_routh_prepare_checked(16, 0, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
         const double fallback_wf = computable ? NAN : fallback;
         /* heave_acceleration_wf: numerators u<input>_9_<j> of each physical input */
         const double cse61 = cse56*p_l_r;
@@ -1939,7 +1945,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wf[17] = {
             d0,
             (0x1.1d773013d64c8p+3*d0 + d1),
@@ -1960,8 +1968,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0x1.ed9dec27037ccp+1*d8
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(16, 1, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const int status_wf = hc_routh_prepare_checked(16, 1, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
         const double fallback_wf = computable ? NAN : fallback;
         /* heave_acceleration_wf: numerators u<input>_9_<j> of each physical input */
         const double cse61 = cse56*p_l_r;
@@ -2167,7 +2175,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_we[15] = {
             d0,
             0x1.c30d568e744ddp+9*d0 + d1,
@@ -2186,8 +2196,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0x1.778aeb5b03de9p+26*d8
         };
         hc_routh routh_we;
-        const int status_we = hc_routh_prepare(14, 0, d_we, &routh_we);
-        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
+        const int status_we = hc_routh_prepare_checked(14, 0, d_we, &routh_we);
+        const int computable_we = computable & (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
         const double fallback_we = computable ? NAN : fallback;
         /* pitch_acceleration_we: numerators u<input>_10_<j> of each physical input */
         const double cse62 = cse57*cse61;
@@ -2390,7 +2400,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_we[15] = {
             d0,
             (0x1.c30d568e744ddp+9*d0 + d1),
@@ -2409,8 +2421,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0x1.778aeb5b03de9p+26*d8
         };
         hc_routh routh_we;
-        const int status_we = hc_routh_prepare(14, 1, d_we, &routh_we);
-        const int computable_we = computable & (status_we == HC_ROUTH_STABLE);
+        const int status_we = hc_routh_prepare_checked(14, 1, d_we, &routh_we);
+        const int computable_we = computable & (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
         const double fallback_we = computable ? NAN : fallback;
         /* pitch_acceleration_we: numerators u<input>_10_<j> of each physical input */
         const double cse62 = cse57*cse61;

@@ -186,7 +186,9 @@ const double d[3] = { d0, d1, d2 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wk[11] = {
             d0,
             0x1.03fb5f0d90d1ep+10*d0 + d1,
@@ -201,8 +203,8 @@ const double d[3] = { d0, d1, d2 };
             0x1.8cb00c0dfda1ep+42*d2
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(10, 0, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const int status_wk = hc_routh_prepare_checked(10, 0, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
         const double fallback_wk = computable ? NAN : fallback;
         /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = p_k_s;
@@ -261,7 +263,9 @@ const double d[3] = { d0, d1, d2 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wk[11] = {
             d0,
             (0x1.03fb5f0d90d1ep+10*d0 + d1),
@@ -276,8 +280,8 @@ const double d[3] = { d0, d1, d2 };
             0x1.8cb00c0dfda1ep+42*d2
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(10, 1, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const int status_wk = hc_routh_prepare_checked(10, 1, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
         const double fallback_wk = computable ? NAN : fallback;
         /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = p_k_s;
@@ -335,7 +339,9 @@ const double d[3] = { d0, d1, d2 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wf[11] = {
             d0,
             0x1.1d773013d64c8p+3*d0 + d1,
@@ -350,8 +356,8 @@ const double d[3] = { d0, d1, d2 };
             0x1.ed9dec27037ccp+1*d2
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(10, 0, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const int status_wf = hc_routh_prepare_checked(10, 0, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
         const double fallback_wf = computable ? NAN : fallback;
         /* heave_acceleration_wf: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = p_k_s;
@@ -410,7 +416,9 @@ const double d[3] = { d0, d1, d2 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wf[11] = {
             d0,
             (0x1.1d773013d64c8p+3*d0 + d1),
@@ -425,8 +433,8 @@ const double d[3] = { d0, d1, d2 };
             0x1.ed9dec27037ccp+1*d2
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(10, 1, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const int status_wf = hc_routh_prepare_checked(10, 1, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
         const double fallback_wf = computable ? NAN : fallback;
         /* heave_acceleration_wf: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = p_k_s;

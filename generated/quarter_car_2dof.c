@@ -271,7 +271,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wk[13] = {
             d0,
             0x1.03fb5f0d90d1ep+10*d0 + d1,
@@ -288,8 +290,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.8cb00c0dfda1ep+42*d4
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(12, 0, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const int status_wk = hc_routh_prepare_checked(12, 0, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
         const double fallback_wk = computable ? NAN : fallback;
         /* body_acceleration_wk: numerators u<input>_4_<j> of each physical input */
         const double u0_4_1 = cse0;
@@ -357,7 +359,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wk[13] = {
             d0,
             (0x1.03fb5f0d90d1ep+10*d0 + d1),
@@ -374,8 +378,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.8cb00c0dfda1ep+42*d4
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare(12, 1, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE);
+        const int status_wk = hc_routh_prepare_checked(12, 1, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
         const double fallback_wk = computable ? NAN : fallback;
         /* body_acceleration_wk: numerators u<input>_4_<j> of each physical input */
         const double u0_4_1 = cse0;
@@ -442,7 +446,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wf[13] = {
             d0,
             0x1.1d773013d64c8p+3*d0 + d1,
@@ -459,8 +465,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.ed9dec27037ccp+1*d4
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(12, 0, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const int status_wf = hc_routh_prepare_checked(12, 0, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
         const double fallback_wf = computable ? NAN : fallback;
         /* body_acceleration_wf: numerators u<input>_5_<j> of each physical input */
         const double u0_5_1 = cse0;
@@ -528,7 +534,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * decides: on a marginal car (a damper at 0) the product's rounded
          * pivots can be tiny and positive, which would give a large finite
          * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, the result is NaN (not representable). */
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
         const double d_wf[13] = {
             d0,
             (0x1.1d773013d64c8p+3*d0 + d1),
@@ -545,8 +553,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.ed9dec27037ccp+1*d4
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare(12, 1, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE);
+        const int status_wf = hc_routh_prepare_checked(12, 1, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
         const double fallback_wf = computable ? NAN : fallback;
         /* body_acceleration_wf: numerators u<input>_5_<j> of each physical input */
         const double u0_5_1 = cse0;

@@ -154,17 +154,28 @@ def _comfort_lines(m: Model, columns: list[tuple[str, dict]], values: list) -> l
     """ISO 2631-1 Annex C's words for each Wk-weighted RMS (vertical ``a_w`` in m/s^2).
 
     Annex C's bands are for vertical comfort, so only Wk outputs get them;
-    We (rotational) and Wf (motion sickness) have no such words.
+    We (rotational) and Wf (motion sickness) have no such words.  A NaN or
+    +inf result (no ride to judge) gets none either.
     """
+    wk = [(j, y) for j, y in enumerate(m.outputs) if y.weighting == "Wk"]
+    output_width = max((len(y.name) for _, y in wk), default=0)
+    case_width = max(len(label) for label, _ in columns)
     lines = []
     for i, t in enumerate(m.inputs):
-        for j, y in enumerate(m.outputs):
-            if y.weighting != "Wk":
-                continue
+        for j, y in wk:
             for (label, _), v in zip(columns, values, strict=True):
                 a_w = float(np.sqrt(v[i, j]))
-                words = "no verdict (NaN)" if np.isnan(a_w) else reaction(a_w)
-                lines.append(f"{t.name:8s} {y.name:24s} {label:>20s} {a_w:11.4g} {y.unit}  {words}")
+                words = (
+                    reaction(a_w)
+                    if np.isfinite(a_w)
+                    else "no verdict (+inf: not stable)"
+                    if a_w > 0
+                    else "no verdict (NaN)"
+                )
+                lines.append(
+                    f"{t.name:8s} {y.name:{output_width}s} {label:>{case_width}s} "
+                    f"{a_w:11.4g} {y.unit}  {words}"
+                )
     return lines
 
 
@@ -207,8 +218,14 @@ def _command_rms(args: argparse.Namespace) -> int:
     print(f"{_quantity(m, 'S0', S0)} (two-sided white input velocity{source})\n")
     print(f"{what} responses")
     print(_format_table(m, columns, results, args.mean_square))
-    comfort = _comfort_lines(m, columns, results)
-    if comfort:
+    # Annex C's reactions are to a_w, an RMS, under a real input.
+    comfort = [] if args.mean_square else _comfort_lines(m, columns, results)
+    if comfort and not source and args.S0 is None:
+        print(
+            "\nISO 2631-1 comfort: the a_w above are for the paper's unit input S0, not a "
+            "road; give --road CLASS --speed V (or --S0) for the comfort reaction"
+        )
+    elif comfort:
         print("\nISO 2631-1 comfort (Annex C) of each Wk-weighted RMS a_w")
         print("\n".join(comfort))
     sys.stdout.flush()  # the table before the explanations, when both go to a terminal

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from halfcar.arguments import ArrayLike
 from halfcar.compiled import MANIFEST
 
 #: ISO 2631-1 Annex C: the likely reaction to an overall weighted RMS
@@ -36,31 +37,42 @@ BANDS: tuple[tuple[float, float, str], ...] = (
 )
 
 
-def reaction(a_w: float) -> str:
+def reaction(a_w: ArrayLike) -> str | np.ndarray:
     """The ISO 2631-1 comfort reaction (Annex C) to a weighted RMS acceleration.
 
     Parameters
     ----------
-    a_w : float
+    a_w : float or array_like
         Overall frequency-weighted RMS acceleration [m/s^2]: the RMS of a
-        ``*_wk`` output for vertical vibration.  +inf (an unstable car) is
-        "extremely uncomfortable".
+        ``*_wk`` output for vertical vibration.  +inf is "extremely
+        uncomfortable" (the command line prints no verdict for an unstable
+        car instead).
 
     Returns
     -------
-    str
+    str or numpy.ndarray
         The band's words; where the standard's bands overlap, the lowest and
         highest band the value lies in, joined by "to" (0.55 m/s^2 is "a
-        little uncomfortable to fairly uncomfortable").
+        little uncomfortable to fairly uncomfortable").  An array of them
+        (dtype object, the shape of ``a_w``) for an array.
 
     Raises
     ------
     ValueError
-        Where ``a_w`` is NaN or negative: no band holds it.
+        Where a value is NaN, negative or not a number: no band holds it.
     """
-    value = float(a_w)
-    if math.isnan(value) or value < 0:
-        raise ValueError(f"a_w must be a non-negative number of m/s^2, got {a_w!r}")
+    try:
+        values = np.asarray(a_w, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"a_w must be non-negative numbers of m/s^2, got {a_w!r}") from None
+    if np.any(np.isnan(values)) or np.any(values < 0):
+        raise ValueError(f"a_w must be non-negative numbers of m/s^2, got {a_w!r}")
+    if values.ndim:
+        return np.vectorize(_words, otypes=[object])(values)
+    return _words(float(values))
+
+
+def _words(value: float) -> str:
     words = [name for low, high, name in BANDS if _inside(value, low, high)]
     return words[0] if len(words) == 1 else f"{words[0]} to {words[-1]}"
 

@@ -17,7 +17,11 @@ NaN, outside the model's domain:
     stiffness, or a semi-active law that destabilises the body.
 NaN, not representable:
     a stable point whose mean square overflows the double range (or that
-    rounding would make negative).
+    rounding would make negative); for an ISO 2631-1 weighted output also a
+    car damped so lightly (far below any real damper: a damping ratio of
+    about 1e-4 for Table 2's car on tyres) that the recursion on
+    ``D(s) W_den(s)`` would cancel more than 5 digits in a pivot, so could
+    not hold about 8 (``csrc/astrom.h``).
 Otherwise a finite value >= 0 (possibly 0 or subnormal where ``S0`` is).
 
 Per call
@@ -121,7 +125,14 @@ def causes(m: Model, values: dict[str, float], results: ArrayLike) -> list[Cause
             Cause("unstable", nonpositive, "not asymptotically stable (D(s) is not Hurwitz)")
         )
     if np.any(np.isnan(results)):
-        found.append(Cause("overflow", (), "the mean square overflows the double range"))
+        found.append(
+            Cause(
+                "overflow",
+                (),
+                "the mean square overflows the double range (a weighted output: or the "
+                "car is damped too lightly to hold 8 digits)",
+            )
+        )
     return found
 
 

@@ -45,6 +45,8 @@ def _table(text: str) -> dict[tuple[str, str], list[float]]:
 def _comfort(text: str) -> dict[tuple[str, str, str], tuple[float, str]]:
     """The printed comfort lines: (input, output, case) -> (a_w, words)."""
     block = text.split("Wk-weighted RMS a_w\n", 1)[1]
+    if "\n\n" in block:
+        block = block.split("\n\n", 1)[0]
     lines = {}
     for line in block.splitlines():
         t, y, case, a_w, unit, *words = line.split()
@@ -76,7 +78,10 @@ def test_default_run_prints_every_case(
     assert cases == list(PAPER_DAMPING)
     rows = _table(out)
     assert len(rows) == 2 * (4 + len(WEIGHTED))
-    comfort = _comfort(out)
+    # At the paper's unit S0 there is no ride to judge: a note, no verdicts.
+    assert "Wk-weighted RMS a_w\n" not in out and "give --road CLASS --speed V" in out
+    assert main(["rms", "--S0", "1"]) == 0
+    comfort = _comfort(capsys.readouterr().out)
     assert len(comfort) == 2 * len(cases)  # Wk only: Annex C's bands are vertical
     for k, case in enumerate(cases):
         for input_type in ("heave", "pitch"):
@@ -104,6 +109,24 @@ def test_road_and_speed_set_S0_from_iso_8608(capsys: pytest.CaptureFixture) -> N
     reference = np.sqrt(lyapunov_mean_squares(A, B, S0=S0))
     printed = [_table(out)[("heave", y)][0] for y in SEED_OUTPUTS]
     np.testing.assert_allclose(printed, reference, rtol=1e-5)
+    from halfcar.comfort import reaction
+
+    a_w = np.sqrt(
+        S0
+        * weighted_mean_square(
+            "half_car_2dof", half_car("passive_typical"), "heave", "heave_acceleration", "Wk"
+        )
+    )
+    printed_a_w, words = _comfort(out)[("heave", "heave_acceleration_wk", "passive_typical")]
+    assert printed_a_w == pytest.approx(float(a_w), rel=1e-3) and words == reaction(float(a_w))
+    # An unstable car has no comfort reaction, nor a NaN one.
+    code, out, _ = run(
+        ["rms", "--road", "C", "--set", "k_s1=-5", "--case", "passive_light"], capsys
+    )
+    assert code == 1
+    assert _comfort(out)[("heave", "heave_acceleration_wk", "passive_light")][1] == (
+        "no verdict (+inf: not stable)"
+    )
     for argv, message in (
         (["rms", "--road", "C", "--S0", "1"], "give --S0 or --road, not both"),
         (["rms", "--speed", "20"], "--speed needs --road"),
@@ -263,7 +286,8 @@ def test_overflow_is_named_in_the_cases_it_happens(
     code, out, err = run(["rms", "--S0", repr(float(S0))], capsys)
     assert code == 1
     assert err == [
-        "halfcar rms: the mean square overflows the double range; NaN in "
+        "halfcar rms: the mean square overflows the double range (a weighted output: or "
+        "the car is damped too lightly to hold 8 digits); NaN in "
         + ("case " if len(overflowing) == 1 else "cases ")
         + ", ".join(overflowing)
     ]

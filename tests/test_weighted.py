@@ -140,7 +140,7 @@ def _relative_errors(model: str, cars: dict[str, np.ndarray]) -> list[tuple[floa
 
 @pytest.mark.parametrize(
     "model, size",
-    [("half_car_2dof", 4), ("half_car_4dof", 2), ("quarter_car_2dof", 4), ("quarter_car_1dof", 4)],
+    [("half_car_2dof", 4), ("half_car_4dof", 3), ("quarter_car_2dof", 4), ("quarter_car_1dof", 4)],
 )
 def test_random_cars_over_the_wide_domain_match_50_digits(model: str, size: int) -> None:
     worst = max(_relative_errors(model, _cars(model, size, 11)))
@@ -155,12 +155,17 @@ def test_a_truck_and_a_scale_model_match_50_digits(car: dict) -> None:
     assert worst[0] <= TOLERANCE, worst
 
 
-def test_rms_is_a_w_under_white_road_velocity_and_scales_with_S0() -> None:
-    params = halfcar.model("half_car_4dof").case("semi_active_typical").values
-    a_w = halfcar.rms("half_car_4dof", "heave", "heave_acceleration_wk", **params)
-    ms = halfcar.mean_square("half_car_4dof", "heave", "heave_acceleration_wk", S0=4.0, **params)
-    assert isinstance(a_w, np.float64) and a_w > 0
-    assert ms == pytest.approx(4.0 * a_w**2, rel=1e-15)
+def test_rms_is_a_w_under_an_iso_8608_road() -> None:
+    # The issue's call: a_w of Table 2's car on tyres, semi-active, class C at 20 m/s.
+    m = halfcar.model("half_car_4dof")
+    params = m.case("semi_active_typical").values
+    S0 = np.pi * 0.1**2 * 256e-6 * 20.0  # ISO 8608 class C, typed in
+    a_w = halfcar.rms("half_car_4dof", "heave", "heave_acceleration_wk", S0=S0, **params)
+    exact = S0 * weighted_mean_square(
+        "half_car_4dof", dict(m.defaults, **params), "heave", "heave_acceleration", "Wk"
+    )
+    assert isinstance(a_w, np.float64)
+    assert float(a_w) == pytest.approx(float(mpmath.sqrt(exact)), rel=1e-12)
 
 
 def test_a_car_without_damping_is_infinite_not_large() -> None:
@@ -170,10 +175,33 @@ def test_a_car_without_damping_is_infinite_not_large() -> None:
         result = halfcar.mean_square("quarter_car_1dof", c_on=c, c_off=0.0, errors="ignore")
         assert np.all(np.isposinf(result)), result
     zero = {name: 0.0 for name in ("c_on1", "c_off1", "c_on2", "c_off2")}
-    seed = halfcar.mean_square(
-        "half_car_2dof", None, list(HALF_CAR_WEIGHTED), errors="ignore", **zero
-    )
-    assert np.all(np.isposinf(seed))
+    for model in ("half_car_2dof", "half_car_4dof"):  # closed form, and Routh verdict on D
+        ms = halfcar.mean_square(model, None, list(HALF_CAR_WEIGHTED), errors="ignore", **zero)
+        assert np.all(np.isposinf(ms)), model
+
+
+def test_a_car_damped_far_too_lightly_is_nan_not_wrong() -> None:
+    # Table 2's car on tyres with every damper at c [N s/m]: at 1 N s/m (a damping
+    # ratio near 2e-4) Wk still holds 1e-9; at 1e-6 the recursion on D(s) W_den(s)
+    # would be off by 5e-4 and at 3e-9 by a factor 2: NaN instead, with its cause.
+    m = halfcar.model("half_car_4dof")
+    for c, finite in ((1.0, True), (1e-6, False), (3e-9, False)):
+        car = dict(m.defaults, c_on1=c, c_off1=c, c_on2=c, c_off2=c)
+        value = halfcar.mean_square(
+            "half_car_4dof", "heave", "heave_acceleration_wk", errors="ignore", **car
+        )
+        if finite:
+            exact = weighted_mean_square("half_car_4dof", car, "heave", "heave_acceleration", "Wk")
+            assert float(value) == pytest.approx(float(exact), rel=1e-9)
+        else:
+            assert np.isnan(value), c
+            with pytest.raises(ValueError, match="damped too lightly"):
+                halfcar.mean_square(
+                    "half_car_4dof", "heave", "heave_acceleration_wk", errors="raise", **car
+                )
+    # The raw outputs of the same car are finite: the limit is the weighted route's.
+    raw = halfcar.mean_square("half_car_4dof", "heave", "heave_velocity", **car)
+    assert np.isfinite(raw)
 
 
 def test_a_w_is_in_the_accelerations_unit() -> None:
@@ -236,6 +264,7 @@ def test_raw_feed_through_stays_refused_and_a_weighting_must_be_known() -> None:
 )
 def test_comfort_reaction_follows_annex_c(a_w: float, words: str) -> None:
     assert reaction(a_w) == words
+    assert reaction(np.array([[a_w, 0.2]]))[0, 0] == words
 
 
 @pytest.mark.parametrize("bad", [np.nan, -0.1, "loud"])
