@@ -29,7 +29,7 @@ from reference_weighted import weighted_mean_square  # noqa: E402
 
 import halfcar  # noqa: E402
 
-SEED_OUTPUTS = ["heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection"]
+SEED_OUTPUTS = [y.name for y in halfcar.model("half_car_2dof").outputs if y.weighting is None]
 # Each weighted output: (name, the raw acceleration it weights, weighting).
 WEIGHTED = [
     ("heave_acceleration_wk", "heave_acceleration", "Wk"),

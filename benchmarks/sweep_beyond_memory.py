@@ -22,7 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 import halfcar  # noqa: E402
 
 # The seed's four outputs (8 pairs), the sweep the README reports.
-SEED_OUTPUTS = ["heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection"]
+SEED_OUTPUTS = [y.name for y in halfcar.model("half_car_2dof").outputs if y.weighting is None]
 
 
 def main(argv: list[str] | None = None) -> int:

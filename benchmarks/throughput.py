@@ -40,7 +40,7 @@ from halfcar.dispatch import available_cores  # noqa: E402
 MODEL = "half_car_2dof"
 # The seed's four outputs; the model's ISO 2631-1 weighted ones are benchmarked
 # on their own (bench_weighted).
-SEED_OUTPUTS = ["heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection"]
+SEED_OUTPUTS = [y.name for y in halfcar.model(MODEL).outputs if y.weighting is None]
 PAIRS = [(t, y) for t in ("heave", "pitch") for y in SEED_OUTPUTS]
 
 
@@ -163,7 +163,9 @@ def closed_forms():
     from derive.models import HALF_CAR_2DOF
 
     derived = derive_model(HALF_CAR_2DOF)
-    return list(derived.state_space.parameters), [derived.integral(p) for p in derived.pairs]
+    return list(derived.state_space.parameters), [
+        derived.integral(p) for p in derived.unweighted_pairs
+    ]
 
 
 def bench_lambdify(params, reference, rows) -> Result:

@@ -40,9 +40,9 @@ QUOTED_R_K = min(R_K, key=lambda r: abs(r - TABLE2_R_K))
 # so that one just outside it is found and reported as such.
 ZETA_SEARCH = (0.01, 10.0)
 DEFLECTIONS = ("front_deflection", "rear_deflection")
-# The seed's four outputs, in the model's order; the ISO 2631-1 weighted ones
-# the model also declares are beyond the paper (halfcar.comfort).
-SEED_OUTPUTS = ("heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection")
+# The seed's four outputs, in the model's order: its raw ones.  The ISO 2631-1
+# weighted ones the model also declares are beyond the paper (halfcar.comfort).
+SEED_OUTPUTS = tuple(y.name for y in model(MODEL).outputs if y.weighting is None)
 VELOCITIES = ("heave_velocity", "pitch_velocity")
 # Unit of |y / v_in| by the unit of the output y, the input v_in being in m/s.
 _PER_INPUT_VELOCITY = {"m/s": "-", "rad/s": "rad/m", "m": "s"}
