@@ -67,7 +67,8 @@ HC_ALWAYS_INLINE double hc_multiply_add(int fused, double a, double b, double c)
  * lightly than any real one: the filter's large coefficients swamp D's small
  * odd ones, and the damping survives only as such a cancellation.  Measured
  * (benchmarks/accuracy.py), the result's error is then about 1e-13 times the
- * ratio, so this limit keeps a weighted result to about 1e-8. */
+ * ratio, so this limit keeps a weighted result to about 1e-8 (Wf, whose
+ * pivots cancel less, to about 1e-7 on the lightest cars). */
 #define HC_ROUTH_LOSS_LIMIT 1e5
 
 /* What hc_routh_prepare found. */

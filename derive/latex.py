@@ -529,7 +529,7 @@ def _mean_square_section(n: int, weighted: bool = False) -> Section:
             "Routh table is the product's, one per weighting and point. Whether it is finite "
             "is $D$'s verdict, as the weighting's poles are fixed and stable; where a pivot of "
             "the product's table cancels more than 5 digits (a car damped far too lightly "
-            "for the recursion to hold 8) the result is NaN. "
+            "for the recursion to hold 7) the result is NaN. "
         )
     if not spectral.closed_form(n):
         return Section(

@@ -21,7 +21,7 @@ NaN, not representable:
     car damped so lightly (far below any real damper: a damping ratio of
     about 1e-4 for Table 2's car on tyres) that the recursion on
     ``D(s) W_den(s)`` would cancel more than 5 digits in a pivot, so could
-    not hold about 8 (``csrc/astrom.h``).
+    not hold about 7 (``csrc/astrom.h``).
 Otherwise a finite value >= 0 (possibly 0 or subnormal where ``S0`` is).
 
 Per call
@@ -130,7 +130,7 @@ def causes(m: Model, values: dict[str, float], results: ArrayLike) -> list[Cause
                 "overflow",
                 (),
                 "the mean square overflows the double range (a weighted output: or the "
-                "car is damped too lightly to hold 8 digits)",
+                "car is damped too lightly to hold 7 digits)",
             )
         )
     return found
