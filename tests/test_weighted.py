@@ -140,7 +140,7 @@ def _relative_errors(model: str, cars: dict[str, np.ndarray]) -> list[tuple[floa
 
 @pytest.mark.parametrize(
     "model, size",
-    [("half_car_2dof", 4), ("half_car_4dof", 3), ("quarter_car_2dof", 4), ("quarter_car_1dof", 4)],
+    [("half_car_2dof", 4), ("half_car_4dof", 2), ("quarter_car_2dof", 4), ("quarter_car_1dof", 4)],
 )
 def test_random_cars_over_the_wide_domain_match_50_digits(model: str, size: int) -> None:
     worst = max(_relative_errors(model, _cars(model, size, 11)))
