@@ -1,22 +1,40 @@
 """A model's delayed input (a road under both axles) -> the template context of its road kernel.
 
-The mean square of ``y = c x`` under ``v_in1 = p_f w(t)``, ``v_in2 = p_r w(t - tau)``
-(``docs/model.md``, "The wheelbase delay") is
+The mean square of ``y = c x + d_f v_in1 + d_r v_in2`` under
+``v_in1 = p_f w(t)``, ``v_in2 = p_r w(t - tau)`` (``docs/model.md``, "The
+wheelbase delay") is
 
-    S0 (p_f^2 J_f + p_r^2 J_r) + 2 p_f p_r S0 c expm(A tau) Y c^T
+    S0 (p_f^2 J_f + p_r^2 J_r + 2 p_f p_r C(tau)),
+    C(tau) = integral |W(jw)|^2 H_f(jw) conj(H_r(jw)) e^(jw tau) dw
 
 with ``J_f``, ``J_r`` the mean squares under each physical input alone and
-``Y = 2 pi X_fr``, ``A X_fr + X_fr A^T + b_f b_r^T = 0``.  Everything in it
-but the exponential is derived here, symbolically, as C: the denominator and
-the physical numerators of every output (for ``J``), the numerators of every
-state from each physical input (``Y_ij`` is the cross spectrum of state ``i``
-driven from the front and state ``j`` from the rear, integrated by the Routh
-table of ``D``), the state matrix ``A``, the output rows ``c`` and the delay
-``tau``.  ``csrc/wheelbase_delay.h`` does the rest per point.
+``W`` the output's ISO 2631-1 weighting (1 for a raw output).  Raw outputs
+(no feed-through): ``C = c expm(A tau) v``, ``v_i`` the cross spectrum of
+state ``i`` from the front with the output from the rear,
+``integral Re(N_f,i conj(N_r)) / |D|^2 dw``, which the kernel takes from the
+Routh table of ``D`` (``A X + X A^T + b_f b_r^T = 0`` is never solved as
+such: ``v = 2 pi X_fr c^T``).  Weighted outputs: closing the contour of
+``C`` around the left half plane picks the residues at the eigenvalues of
+``A`` and at the weighting's fixed poles ``p_k``,
+
+    C = c expm(A tau) Z + 2 pi sum_k rho_k H_r(-p_k) (e^(p_k tau) H_f(p_k) - c expm(A tau) s_f(p_k))
+
+with ``Z_i`` the weighted cross spectrum (the Routh table of ``D W_den``),
+``s_f(p) = (p I - A)^-1 b_f`` and ``rho_k = Res_(p_k) W(s) W(-s)``, derive-time
+numbers like ``p_k`` and its powers.  The bracket is ``c Phi(p_k) b_f + e^(p_k
+tau) d_f``, ``Phi(p) = integral_0^tau e^(A (tau - u)) e^(p u) du``, which the
+kernel takes from an exponential of ``[[A, b_f e1^T], [0, P_k]]`` where the two
+terms would cancel (a vehicle pole near a filter pole).
+
+Everything but the exponentials is derived here as C: ``D``, the physical
+numerators of every output, the front state numerators, ``A``, ``b_f``, the
+output rows ``c`` and feed-throughs, and ``tau``; ``csrc/wheelbase_delay.h``
+does the rest per point.
 """
 
 from __future__ import annotations
 
+import mpmath
 import sympy as sp
 
 from derive.c_code import cheapest_form, shared_subexpressions
@@ -24,6 +42,14 @@ from derive.declaration import DelayedInput
 from derive.derivation import C_PARAMETER_PREFIX, DerivedModel
 from derive.kernel_context import magnitude_literals
 from derive.state_space import ModelError, namespace, parse
+
+_DIGITS = 50
+# A filter pole's damping below which the kernel's e^(p tau) could not be
+# taken as 0 where its sine argument leaves the reduced range (elementary.h).
+_LEAST_POLE_DAMPING = 1e-3
+# HC_EXPM_MAX_ORDER of csrc/expm.h: the exact route for a weighting's poles
+# takes an exponential of order n + (the weighting's order).
+_EXPM_MAX_ORDER = 16
 
 
 def _split(derived: DerivedModel, road: DelayedInput) -> tuple[str, str, sp.Expr]:
@@ -59,51 +85,160 @@ def _c_names(derived: DerivedModel, road: DelayedInput) -> dict[str, str]:
     return {name: C_PARAMETER_PREFIX + name for name in names}
 
 
+def _named(prefix: str, coefficients, size: int) -> tuple[list[tuple[str, sp.Expr]], list[str]]:
+    """Assignments ``prefix_j = coefficient j`` for the nonzero ones, and the C names (``0.0``)."""
+    assignments, names = [], []
+    for j in range(size):
+        coef = coefficients[j] if j < len(coefficients) else sp.Integer(0)
+        if coef == 0:
+            names.append("0.0")
+            continue
+        assignments.append((f"{prefix}_{j}", cheapest_form(coef)))
+        names.append(f"{prefix}_{j}")
+    return assignments, names
+
+
+def _hex(value) -> str:
+    """The exact C99 hexadecimal literal of the double nearest ``value`` (mpmath or SymPy)."""
+    return float(mpmath.mpf(value) if not isinstance(value, sp.Basic) else sp.N(value, 40)).hex()
+
+
+def _poles(weighting, order: int) -> list[dict]:
+    """The weighting's poles in the upper half plane, with ``rho_k`` and ``p_k^j`` (j <= order).
+
+    ``rho_k = Res_(p_k) W(s) W(-s) = W_num(p_k) / W_den'(p_k) * W(-p_k)``, at
+    :data:`_DIGITS` digits from the exact polynomials.  Every pole of the ISO
+    2631-1 weightings is complex: a real one is refused (it would need a
+    different sum).
+    """
+    numerator, denominator = weighting.polynomials()
+    with mpmath.workdps(_DIGITS):
+        num = [mpmath.mpf(sp.N(c, _DIGITS + 10)) for c in numerator]
+        den = [mpmath.mpf(sp.N(c, _DIGITS + 10)) for c in denominator]
+        roots = mpmath.polyroots(list(reversed(den)), maxsteps=200, extraprec=200)
+
+        def value(coefs, s):
+            return mpmath.polyval(list(reversed(coefs)), s)
+
+        slope = [j * den[j] for j in range(1, len(den))]
+        poles = []
+        for p in sorted(roots, key=lambda r: (float(abs(r)), float(mpmath.im(r)))):
+            if abs(mpmath.im(p)) < mpmath.mpf(10) ** -30:
+                raise ValueError(f"{weighting.name} has a real pole {p}: not supported")
+            if mpmath.im(p) < 0:
+                continue
+            if not (mpmath.re(p) < -_LEAST_POLE_DAMPING * abs(p)):
+                raise ValueError(f"{weighting.name} has a pole {p} too close to the axis")
+            rho = value(num, p) / value(slope, p) * value(num, -p) / value(den, -p)
+            powers = [p**j for j in range(order + 1)]
+            poles.append(
+                {
+                    "re": _hex(mpmath.re(p)),
+                    "im": _hex(mpmath.im(p)),
+                    "rho_re": _hex(mpmath.re(rho)),
+                    "rho_im": _hex(mpmath.im(rho)),
+                    "powers": [(_hex(mpmath.re(z)), _hex(mpmath.im(z))) for z in powers],
+                }
+            )
+    return poles
+
+
+def _weighting_constants(weighting, order: int) -> dict:
+    numerator, denominator = weighting.polynomials()
+    return {
+        "name": weighting.name,
+        "tag": weighting.name.lower(),
+        "order": weighting.order,
+        "numerator": [_hex(c) for c in numerator],
+        "denominator": [_hex(c) for c in denominator],
+        "poles": _poles(weighting, order),
+    }
+
+
 def road_context(derived: DerivedModel, road: DelayedInput) -> dict:
     """Template context of ``<model>_road.c`` (templates/road_kernel.c.j2)."""
     model, ss, tf, n = derived.model, derived.state_space, derived.transfer, derived.order
     front, rear, delay = _split(derived, road)
-    groups: list[list[tuple[str, sp.Expr]]] = [
+    front_index = [u.name for u in model.inputs].index(front)
+    rear_index = [u.name for u in model.inputs].index(rear)
+    renames = _c_names(derived, road)
+    # The base group: everything every output needs, and the raw outputs.
+    base: list[list[tuple[str, sp.Expr]]] = [
         [(f"d{k}", cheapest_form(coef)) for k, coef in enumerate(tf.d)],
         [("delay", delay)],
     ]
-    numerators = []
-    for y, out in enumerate(model.outputs):
-        group, names = [], {}
-        for side, u in (("f", front), ("r", rear)):
-            coefs = tf.e_physical[(u, out.name)]
-            names[side] = []
-            for j, coef in enumerate(coefs):
-                if coef == 0:
-                    names[side].append("0.0")
-                    continue
-                target = f"n{side}{y}_{j}"
-                group.append((target, cheapest_form(coef)))
-                names[side].append(target)
-        groups.append(group)
-        numerators.append({"name": out.name, "front": names["f"], "rear": names["r"]})
     states = []
     for i, x in enumerate(model.states):
-        group, names = [], {}
-        for side, u in (("f", front), ("r", rear)):
-            coefs = tf.e_state[(u, x.name)]
-            names[side] = []
-            for j, coef in enumerate(coefs):
-                if coef == 0:
-                    names[side].append("0.0")
-                    continue
-                target = f"s{side}{i}_{j}"
-                group.append((target, cheapest_form(coef)))
-                names[side].append(target)
-        groups.append(group)
-        states.append({"name": x.name, "front": names["f"], "rear": names["r"]})
-    matrices = [(f"a{i}_{j}", ss.A[i, j]) for i in range(n) for j in range(n) if ss.A[i, j] != 0]
+        assignments, names = _named(f"sf{i}", tf.e_state[(front, x.name)], n)
+        base.append(assignments)
+        states.append({"name": x.name, "front": names})
+    matrix = [(f"a{i}_{j}", sp.cancel(ss.A[i, j])) for i in range(n) for j in range(n)]
+    matrix = [(t, e) for t, e in matrix if e != 0]
+    column = ss.B_physical[front]
+    b_front = [(f"bf{i}", sp.cancel(column[i, 0])) for i in range(n) if column[i, 0] != 0]
+    base.append(matrix + b_front)
+    live = {t for t, _ in matrix + b_front}
+    outputs, groups = [], [{"tag": "raw", "mask": 1, "weighting": None, "outputs": []}]
+    weightings = {w.name: w for w in derived.weightings}
+    for w in weightings.values():
+        poles = len(w.polynomials()[1]) - 1
+        if n + poles > _EXPM_MAX_ORDER:
+            raise ModelError(
+                model,
+                f"delayed input {road.name}",
+                f"order {n} with the {w.name} weighting needs an exponential of order "
+                f"{n + poles} > {_EXPM_MAX_ORDER} (csrc/expm.h)",
+            )
+        groups.append(
+            {
+                "tag": w.name.lower(),
+                "mask": 1 << len(groups),
+                "weighting": _weighting_constants(w, n),
+                "outputs": [],
+                "statements": [],
+            }
+        )
+    by_tag = {g["tag"]: g for g in groups}
+    weighted_code: dict[str, list] = {g["tag"]: [] for g in groups[1:]}
     for y, out in enumerate(model.outputs):
+        weighted = out.weighting is not None
+        group = by_tag[out.weighting.lower() if weighted else "raw"]
+        size = n + 1 if weighted else n
+        f_assign, f_names = _named(f"nf{y}", tf.e_physical[(front, out.name)], size)
+        r_assign, r_names = _named(f"nr{y}", tf.e_physical[(rear, out.name)], size)
         row = ss.C[out.name]
-        matrices += [(f"c{y}_{j}", row[0, j]) for j in range(n) if row[0, j] != 0]
-    groups.append([(target, sp.cancel(expr)) for target, expr in matrices])
-    code = shared_subexpressions(groups, prefix="cse", renames=_c_names(derived, road))
-    live = {target for target, _ in matrices}
+        c_assign = [(f"c{y}_{j}", sp.cancel(row[0, j])) for j in range(n) if row[0, j] != 0]
+        c_names = [f"c{y}_{j}" if row[0, j] != 0 else "0.0" for j in range(n)]
+        feed = {}
+        if weighted:
+            for side, k in (("f", front_index), ("r", rear_index)):
+                value = sp.cancel(ss.D[out.name][0, k])
+                feed[side] = f"feed{side}{y}" if value != 0 else "0.0"
+                if value != 0:
+                    c_assign.append((f"feed{side}{y}", value))
+        # Rows and feed-throughs in the base group: the exponential's rows are needed
+        # before the weighted groups run (they use c expm(A tau)).
+        base.append(c_assign)
+        statements = f_assign + r_assign
+        entry = {
+            "index": y,
+            "name": out.name,
+            "front": f_names,
+            "rear": r_names,
+            "c": c_names,
+            "feed": feed,
+            "mask": group["mask"],
+        }
+        group["outputs"].append(entry)
+        outputs.append(entry)
+        if weighted:
+            weighted_code[group["tag"]].append(statements)
+        else:
+            base.append(statements)
+    base_code = shared_subexpressions(base, prefix="cse", renames=renames)
+    for g in groups[1:]:
+        code = shared_subexpressions(weighted_code[g["tag"]], prefix="cse", renames=renames)
+        g["code"] = [statement for part in code for statement in part]
     parameters = [
         {"name": p.name, "c_name": C_PARAMETER_PREFIX + p.name, "unit": p.unit, "index": k}
         | {"positive": p.domain == "positive"}
@@ -120,15 +255,12 @@ def road_context(derived: DerivedModel, road: DelayedInput) -> dict:
         "weights": {"front": road.pattern[front], "rear": road.pattern[rear]},
         "parameters": parameters,
         "n_args": len(parameters) + 1,
-        "outputs": numerators,
+        "outputs": outputs,
+        "groups": [g for g in groups if g["outputs"]],
         "states": states,
         "a": [f"a{i}_{j}" if f"a{i}_{j}" in live else "0.0" for i in range(n) for j in range(n)],
-        "c": [
-            f"c{y}_{j}" if f"c{y}_{j}" in live else "0.0"
-            for y in range(len(model.outputs))
-            for j in range(n)
-        ],
-        "code": [statement for group in code for statement in group],
+        "b_front": [f"bf{i}" if f"bf{i}" in live else "0.0" for i in range(n)],
+        "code": [statement for group in base_code for statement in group],
         "magnitude": magnitude_literals(derived),
     }
 

@@ -5,8 +5,10 @@
  * derive/road_context.py).  Do not edit.
  *
  * The road reaches the physical input v_in1 first; v_in2 lags by (l_f + l_r)/speed s.
- * Per point: S0 (p_f^2 J_f + p_r^2 J_r) + 2 p_f p_r S0 c expm(A tau) Y c^T for
- * each output row c (csrc/wheelbase_delay.h).
+ * Per point and output: S0 (p_f^2 J_f + p_r^2 J_r + 2 p_f p_r C), the cross
+ * term C = r v with r = c expm(A tau) (csrc/wheelbase_delay.h: one
+ * exponential per point, shared by every output), and for a weighted output
+ * the terms at its weighting's fixed poles (derive/road_context.py).
  *
  * Point arguments, in order (the manifest's parameter order, the input's
  * parameters, then S0):
@@ -23,11 +25,14 @@
  *   args[10] speed [m/s]
  *   args[11] S0 [two-sided spectral density of the road velocity per rad/s]
  *
- * Results, one per output:
- *   0: heave_velocity
- *   1: pitch_velocity
- *   2: front_deflection
- *   3: rear_deflection
+ * Results, one per output (its group's mask: 1 raw, 2 Wk, 4 Wf, 8 We):
+ *   0: heave_velocity (1)
+ *   1: pitch_velocity (1)
+ *   2: front_deflection (1)
+ *   3: rear_deflection (1)
+ *   4: heave_acceleration_wk (2)
+ *   5: heave_acceleration_wf (4)
+ *   6: pitch_acceleration_we (8)
  */
 #include "halfcar_kernels.h"
 #include "hc_common.h"
@@ -36,608 +41,2639 @@
 #include "wheelbase_delay.h"
 #include "result_store.h"
 
+HC_DELAY_ROWS_DECLARE(4)
+
 static const int half_car_2dof_road_domains[12] = { HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_POSITIVE, HC_SCALE };
 #define HALF_CAR_2DOF_ROAD_MAGNITUDE_LO 0x1.0000000000000p-50
 #define HALF_CAR_2DOF_ROAD_MAGNITUDE_HI 0x1.0000000000000p+50
 
-static void half_car_2dof_road_plain(int64_t count, const double *const *args,
-    const double *restrict admissible, double *const *results)
+/* What the steps of one group of HC_LANES points pass on, lanes innermost. */
+typedef struct {
+    hc_lanes in[12], inside;
+    /* A, b_f, tau, the verdict, D and the front states' numerators */
+    hc_lanes a[16], b_front[4], tau, use, fallback, d[5], state_front[16];
+    /* per output: its row c (and front feed-through), its column v (raw: c expm(A tau) v
+     * is its cross term), r = c expm(A tau), p_f^2 J_f + p_r^2 J_r, its verdict */
+    hc_lanes rows[28], feed[7], columns[28], propagated[28];
+    hc_lanes direct[7], usable[7], otherwise[7], cross[7];
+    /* Wk: q_k, e^(p_k tau), the lanes for the exact route */
+    hc_lanes wk_q_re[4], wk_q_im[4];
+    hc_lanes wk_ep_re[4], wk_ep_im[4], wk_risky, wk_spectrum[1];
+    /* Wf: q_k, e^(p_k tau), the lanes for the exact route */
+    hc_lanes wf_q_re[4], wf_q_im[4];
+    hc_lanes wf_ep_re[4], wf_ep_im[4], wf_risky, wf_spectrum[1];
+    /* We: q_k, e^(p_k tau), the lanes for the exact route */
+    hc_lanes we_q_re[3], we_q_im[3];
+    hc_lanes we_ep_re[3], we_ep_im[3], we_risky, we_spectrum[1];
+} half_car_2dof_road_lanes;
+
+/* D, its Routh table and verdict, A, b_f, tau, every output's row c and the
+ * raw outputs' J and v, per lane. */
+HC_NOINLINE 
+static void half_car_2dof_road_raw_plain(half_car_2dof_road_lanes *restrict s)
 {
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_c_on1 = s->in[6][l];
+        const double p_c_off1 = s->in[7][l];
+        const double p_c_on2 = s->in[8][l];
+        const double p_c_off2 = s->in[9][l];
+        const double p_speed = s->in[10][l];
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f);
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = cse3*p_m_s;
+        const double cse5 = (p_l_r*p_l_r);
+        const double cse6 = p_c_on2*cse5;
+        const double cse7 = cse6*p_m_s;
+        const double d1 = p_I_yy*cse1 + cse4 + cse7;
+        const double cse8 = p_k_s1*p_m_s;
+        const double cse9 = cse2*cse8;
+        const double cse10 = p_k_s2*p_m_s;
+        const double cse11 = cse10*cse5;
+        const double cse12 = p_l_f + 2*p_l_r;
+        const double cse13 = cse12*p_l_f + cse5;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse13 + cse11 + cse9;
+        const double cse14 = p_l_f + p_l_r;
+        const double cse15 = (cse14*cse14);
+        const double cse16 = p_c_on1*p_k_s2;
+        const double cse17 = p_c_on2*p_k_s1;
+        const double d3 = cse15*(cse16 + cse17);
+        const double cse18 = p_k_s1*p_k_s2;
+        const double d4 = cse15*cse18;
+        const double delay = cse14/p_speed;
+        const double cse19 = cse14*cse18;
+        const double cse20 = cse19*p_l_r;
+        const double sf0_0 = cse20;
+        const double cse21 = cse14*(p_c_off1*p_k_s2 + cse17);
+        const double cse22 = cse21*p_l_r;
+        const double sf0_1 = cse22;
+        const double cse23 = p_I_yy*p_k_s1;
+        const double cse24 = p_c_on2*p_l_r;
+        const double cse25 = p_c_off1*cse14;
+        const double cse26 = cse23 + cse24*cse25;
+        const double sf0_2 = cse26;
+        const double cse27 = p_I_yy*p_c_off1;
+        const double sf0_3 = cse27;
+        const double cse28 = -cse19;
+        const double sf1_0 = cse28;
+        const double cse29 = -cse21;
+        const double sf1_1 = cse29;
+        const double cse30 = -p_c_on2*cse25 - cse8*p_l_f;
+        const double sf1_2 = cse30;
+        const double cse31 = p_c_off1*p_m_s;
+        const double cse32 = -cse31*p_l_f;
+        const double sf1_3 = cse32;
+        const double cse33 = cse15*p_k_s2*(p_c_off1 - p_c_on1);
+        const double sf2_0 = cse33;
+        const double cse34 = p_I_yy*p_k_s2;
+        const double cse35 = -p_c_on1*p_c_on2*(-cse12*p_l_f - cse5);
+        const double cse36 = p_c_off1*p_c_on2*cse13 - cse11 - cse34 - cse35;
+        const double sf2_1 = cse36;
+        const double cse37 = -cse4 - cse7;
+        const double cse38 = p_I_yy*(p_c_off1 - cse1) + cse2*cse31 + cse37;
+        const double sf2_2 = cse38;
+        const double cse39 = -cse0;
+        const double sf2_3 = cse39;
+        const double cse40 = p_l_r*p_m_s;
+        const double cse41 = p_I_yy - cse40*p_l_f;
+        const double cse42 = cse41*p_k_s1;
+        const double sf3_1 = cse42;
+        const double cse43 = p_c_off1*cse41;
+        const double sf3_2 = cse43;
+        const double cse44 = 1.0/p_m_s;
+        const double cse45 = -cse1*cse44;
+        const double a0_0 = cse45;
+        const double cse46 = p_c_on1*p_l_f;
+        const double cse47 = -cse24 + cse46;
+        const double cse48 = cse44*cse47;
+        const double a0_1 = cse48;
+        const double cse49 = -cse44*p_k_s1;
+        const double a0_2 = cse49;
+        const double cse50 = -cse44*p_k_s2;
+        const double a0_3 = cse50;
+        const double cse51 = 1.0/p_I_yy;
+        const double cse52 = cse47*cse51;
+        const double a1_0 = cse52;
+        const double cse53 = cse51*(-cse3 - cse6);
+        const double a1_1 = cse53;
+        const double cse54 = cse51*p_l_f;
+        const double cse55 = cse54*p_k_s1;
+        const double a1_2 = cse55;
+        const double cse56 = cse51*p_l_r;
+        const double cse57 = -cse56*p_k_s2;
+        const double a1_3 = cse57;
+        const double a2_0 = 1;
+        const double a2_1 = -p_l_f;
+        const double a3_0 = 1;
+        const double a3_1 = p_l_r;
+        const double cse58 = p_c_off1*cse44;
+        const double bf0 = cse58;
+        const double cse59 = -p_c_off1*cse54;
+        const double bf1 = cse59;
+        const double bf2 = -1;
+        const double c0_0 = 1;
+        const double nf0_0 = cse20;
+        const double nf0_1 = cse22;
+        const double nf0_2 = cse26;
+        const double nf0_3 = cse27;
+        const double nr0_0 = cse19*p_l_f;
+        const double cse60 = cse14*(p_c_off2*p_k_s1 + cse16);
+        const double nr0_1 = cse60*p_l_f;
+        const double nr0_2 = p_c_off2*cse14*cse46 + cse34;
+        const double nr0_3 = p_I_yy*p_c_off2;
+        const double c1_1 = 1;
+        const double nf1_0 = cse28;
+        const double nf1_1 = cse29;
+        const double nf1_2 = cse30;
+        const double nf1_3 = cse32;
+        const double nr1_0 = cse19;
+        const double nr1_1 = cse60;
+        const double nr1_2 = p_c_off2*p_c_on1*cse14 + cse10*p_l_r;
+        const double nr1_3 = p_c_off2*cse40;
+        const double c2_2 = 1;
+        const double nf2_0 = cse33;
+        const double nf2_1 = cse36;
+        const double nf2_2 = cse38;
+        const double nf2_3 = cse39;
+        const double nr2_1 = cse41*p_k_s2;
+        const double nr2_2 = p_c_off2*cse41;
+        const double c3_3 = 1;
+        const double nf3_1 = cse42;
+        const double nf3_2 = cse43;
+        const double nr3_0 = cse15*p_k_s1*(p_c_off2 - p_c_on2);
+        const double nr3_1 = p_c_off2*p_c_on1*cse13 - cse23 - cse35 - cse9;
+        const double nr3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5*p_m_s + cse37;
+        const double nr3_3 = cse39;
+        const double c4_0 = cse45;
+        const double c4_1 = cse48;
+        const double c4_2 = cse49;
+        const double c4_3 = cse50;
+        const double feedf4 = cse58;
+        const double cse61 = p_c_off2*cse44;
+        const double feedr4 = cse61;
+        const double c5_0 = cse45;
+        const double c5_1 = cse48;
+        const double c5_2 = cse49;
+        const double c5_3 = cse50;
+        const double feedf5 = cse58;
+        const double feedr5 = cse61;
+        const double c6_0 = cse52;
+        const double c6_1 = cse53;
+        const double c6_2 = cse55;
+        const double c6_3 = cse57;
+        const double feedf6 = cse59;
+        const double feedr6 = p_c_off2*cse56;
+        (void)p_speed;
+        const double dd[5] = { d0, d1, d2, d3, d4 };
+        hc_routh routh;
+        const int status = hc_routh_prepare(4, 0, dd, &routh);
+        const int computable = (s->inside[l] != 0.0) & (status == HC_ROUTH_STABLE);
+        const double verdict = hc_pick((s->inside[l] != 0.0) & (status != HC_ROUTH_BROKEN), INFINITY, NAN);
+        s->fallback[l] = verdict;
+        s->use[l] = hc_pick(computable, 1.0, 0.0);
+        s->tau[l] = delay;
+        s->d[0][l] = d0;
+        s->d[1][l] = d1;
+        s->d[2][l] = d2;
+        s->d[3][l] = d3;
+        s->d[4][l] = d4;
+        s->a[0][l] = a0_0;
+        s->a[1][l] = a0_1;
+        s->a[2][l] = a0_2;
+        s->a[3][l] = a0_3;
+        s->a[4][l] = a1_0;
+        s->a[5][l] = a1_1;
+        s->a[6][l] = a1_2;
+        s->a[7][l] = a1_3;
+        s->a[8][l] = a2_0;
+        s->a[9][l] = a2_1;
+        s->a[10][l] = 0.0;
+        s->a[11][l] = 0.0;
+        s->a[12][l] = a3_0;
+        s->a[13][l] = a3_1;
+        s->a[14][l] = 0.0;
+        s->a[15][l] = 0.0;
+        s->b_front[0][l] = bf0;
+        s->b_front[1][l] = bf1;
+        s->b_front[2][l] = bf2;
+        s->b_front[3][l] = 0.0;
+        s->state_front[0][l] = sf0_0;
+        s->state_front[1][l] = sf0_1;
+        s->state_front[2][l] = sf0_2;
+        s->state_front[3][l] = sf0_3;
+        s->state_front[4][l] = sf1_0;
+        s->state_front[5][l] = sf1_1;
+        s->state_front[6][l] = sf1_2;
+        s->state_front[7][l] = sf1_3;
+        s->state_front[8][l] = sf2_0;
+        s->state_front[9][l] = sf2_1;
+        s->state_front[10][l] = sf2_2;
+        s->state_front[11][l] = sf2_3;
+        s->state_front[12][l] = 0.0;
+        s->state_front[13][l] = sf3_1;
+        s->state_front[14][l] = sf3_2;
+        s->state_front[15][l] = 0.0;
+        s->rows[0][l] = c0_0;
+        s->rows[1][l] = 0.0;
+        s->rows[2][l] = 0.0;
+        s->rows[3][l] = 0.0;
+        s->rows[4][l] = 0.0;
+        s->rows[5][l] = c1_1;
+        s->rows[6][l] = 0.0;
+        s->rows[7][l] = 0.0;
+        s->rows[8][l] = 0.0;
+        s->rows[9][l] = 0.0;
+        s->rows[10][l] = c2_2;
+        s->rows[11][l] = 0.0;
+        s->rows[12][l] = 0.0;
+        s->rows[13][l] = 0.0;
+        s->rows[14][l] = 0.0;
+        s->rows[15][l] = c3_3;
+        s->rows[16][l] = c4_0;
+        s->rows[17][l] = c4_1;
+        s->rows[18][l] = c4_2;
+        s->rows[19][l] = c4_3;
+        s->feed[4][l] = feedf4;
+        s->rows[20][l] = c5_0;
+        s->rows[21][l] = c5_1;
+        s->rows[22][l] = c5_2;
+        s->rows[23][l] = c5_3;
+        s->feed[5][l] = feedf5;
+        s->rows[24][l] = c6_0;
+        s->rows[25][l] = c6_1;
+        s->rows[26][l] = c6_2;
+        s->rows[27][l] = c6_3;
+        s->feed[6][l] = feedf6;
+        /* Raw outputs: the projections of each front state's numerator on D's table;
+         * v_i = integral Re(N_f,i conj(N_r)) / |D|^2 dw for each output. */
+        double projection[4][4];
+        {
+            const double e[4] = { sf0_0, sf0_1, sf0_2, sf0_3 };
+            hc_routh_projections(4, 0, &routh, e, projection[0]);
+        }
+        {
+            const double e[4] = { sf1_0, sf1_1, sf1_2, sf1_3 };
+            hc_routh_projections(4, 0, &routh, e, projection[1]);
+        }
+        {
+            const double e[4] = { sf2_0, sf2_1, sf2_2, sf2_3 };
+            hc_routh_projections(4, 0, &routh, e, projection[2]);
+        }
+        {
+            const double e[4] = { 0.0, sf3_1, sf3_2, 0.0 };
+            hc_routh_projections(4, 0, &routh, e, projection[3]);
+        }
+        const double unit = HC_PI * routh.time_scale;
+        {
+            /* heave_velocity */
+            const double front[4] = { nf0_0, nf0_1, nf0_2, nf0_3 };
+            const double rear[4] = { nr0_0, nr0_1, nr0_2, nr0_3 };
+            double mine[4];
+            hc_routh_projections(4, 0, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 4; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[0][l] = 1.0 * hc_routh_integral(4, 0, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 4; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 4; k++)
+                    total = hc_multiply_add(0, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[0 + i][l] = unit * total;
+            }
+            s->usable[0][l] = s->use[l];
+            s->otherwise[0][l] = verdict;
+        }
+        {
+            /* pitch_velocity */
+            const double front[4] = { nf1_0, nf1_1, nf1_2, nf1_3 };
+            const double rear[4] = { nr1_0, nr1_1, nr1_2, nr1_3 };
+            double mine[4];
+            hc_routh_projections(4, 0, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 4; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[1][l] = 1.0 * hc_routh_integral(4, 0, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 4; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 4; k++)
+                    total = hc_multiply_add(0, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[4 + i][l] = unit * total;
+            }
+            s->usable[1][l] = s->use[l];
+            s->otherwise[1][l] = verdict;
+        }
+        {
+            /* front_deflection */
+            const double front[4] = { nf2_0, nf2_1, nf2_2, nf2_3 };
+            const double rear[4] = { 0.0, nr2_1, nr2_2, 0.0 };
+            double mine[4];
+            hc_routh_projections(4, 0, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 4; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[2][l] = 1.0 * hc_routh_integral(4, 0, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 4; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 4; k++)
+                    total = hc_multiply_add(0, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[8 + i][l] = unit * total;
+            }
+            s->usable[2][l] = s->use[l];
+            s->otherwise[2][l] = verdict;
+        }
+        {
+            /* rear_deflection */
+            const double front[4] = { 0.0, nf3_1, nf3_2, 0.0 };
+            const double rear[4] = { nr3_0, nr3_1, nr3_2, nr3_3 };
+            double mine[4];
+            hc_routh_projections(4, 0, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 4; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[3][l] = 1.0 * hc_routh_integral(4, 0, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 4; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 4; k++)
+                    total = hc_multiply_add(0, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[12 + i][l] = unit * total;
+            }
+            s->usable[3][l] = s->use[l];
+            s->otherwise[3][l] = verdict;
+        }
+    }
+}
+
+/* ISO 2631-1 Wk, its outputs' whole mean squares but for the rare exact
+ * route: J from the Routh table of D(s) W_den(s) (order 12), r Z = the
+ * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
+ * output from the rear, and the terms at the weighting's 8 fixed poles. */
+HC_NOINLINE 
+static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
+{
+    static const double numerator_w[6] = { 0x0.0p+0, 0x0.0p+0, 0x1.f6eaacef2d404p+38, 0x1.5c21855bb185ap+35, 0x1.5ec95b99c4c50p+31, 0x1.d91e44ae28210p+24 };
+    static const double denominator_w[9] = { 0x1.8cb00c0dfda1ep+42, 0x1.f9abb2a166811p+41, 0x1.43a64dae5747fp+40, 0x1.61b059bd88274p+36, 0x1.f0ef0f83bcfdcp+31, 0x1.06ce79ab66d0cp+26, 0x1.07543f3438cd0p+19, 0x1.03fb5f0d90d1ep+10, 0x1.0000000000000p+0 };
+    static const double power0_re[5] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5 };
+    static const double power0_im[5] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x0.0p+0 };
+    static const double power1_re[5] = { 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.1f01a2a0794a6p+13, -0x1.07034b9a468a2p+17 };
+    static const double power1_im[5] = { 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x1.945beddb63a79p+10, 0x1.16ef028442b72p+17 };
+    static const double power2_re[5] = { 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.68d3a63062617p+17, -0x1.f63fb07469830p+24 };
+    static const double power2_im[5] = { 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x1.b55e8874afc00p+18, -0x1.2348c28e21083p+24 };
+    static const double power3_re[5] = { 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
+    static const double power3_im[5] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130 };
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_c_on1 = s->in[6][l];
+        const double p_c_off1 = s->in[7][l];
+        const double p_c_on2 = s->in[8][l];
+        const double p_c_off2 = s->in[9][l];
+        const double p_speed = s->in[10][l];
+        const double cse0 = p_l_f + p_l_r;
+        const double cse1 = cse0*p_l_r;
+        const double cse2 = p_k_s1*p_k_s2;
+        const double nf4_1 = cse1*cse2;
+        const double nf4_2 = cse1*(p_c_off1*p_k_s2 + p_c_on2*p_k_s1);
+        const double nf4_3 = p_I_yy*p_k_s1 + p_c_off1*p_c_on2*cse1;
+        const double nf4_4 = p_I_yy*p_c_off1;
+        const double cse3 = cse0*p_l_f;
+        const double nr4_1 = cse2*cse3;
+        const double nr4_2 = cse3*(p_c_off2*p_k_s1 + p_c_on1*p_k_s2);
+        const double nr4_3 = p_I_yy*p_k_s2 + p_c_off2*p_c_on1*cse3;
+        const double nr4_4 = p_I_yy*p_c_off2;
+        (void)p_speed;
+        /* D W_den, descending: D's coefficients reversed times W_den's. */
+        double ascending[5], product[13], dw[13];
+        HC_UNROLL
+        for (int k = 0; k <= 4; k++)
+            ascending[k] = s->d[4 - k][l];
+        hc_poly_times(5, 9, 0, ascending, denominator_w, product);
+        HC_UNROLL
+        for (int k = 0; k <= 12; k++)
+            dw[k] = product[12 - k];
+        hc_routh routh_w;
+        const int status_w = hc_routh_prepare(12, 0, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is). */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
+        const double unit_w = HC_PI * routh_w.time_scale;
+        /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
+        double inverse_re[4], inverse_im[4], minus_re[4], minus_im[4];
+        {
+            double x, y, size;
+            hc_poly_at(5, 0, ascending, power0_re, power0_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[0] = x * size;
+            inverse_im[0] = -y * size;
+            hc_poly_at(5, 0, ascending, power0_re, power0_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[0] = x * size;
+            minus_im[0] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.c6f382afbd16dp+0 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.c6f382afbd16dp+0 * s->tau[l]);
+            s->wk_ep_re[0][l] = growth * cosine;
+            s->wk_ep_im[0][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 0, ascending, power1_re, power1_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[1] = x * size;
+            inverse_im[1] = -y * size;
+            hc_poly_at(5, 0, ascending, power1_re, power1_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[1] = x * size;
+            minus_im[1] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.1963310d8bf86p+4 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.7216261f2c9dbp+3 * s->tau[l]);
+            s->wk_ep_re[1][l] = growth * cosine;
+            s->wk_ep_im[1][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 0, ascending, power2_re, power2_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[2] = x * size;
+            inverse_im[2] = -y * size;
+            hc_poly_at(5, 0, ascending, power2_re, power2_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[2] = x * size;
+            minus_im[2] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.7e409d0d9c8f8p+5 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.f2aa5e3ececbfp+5 * s->tau[l]);
+            s->wk_ep_re[2][l] = growth * cosine;
+            s->wk_ep_im[2][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 0, ascending, power3_re, power3_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[3] = x * size;
+            inverse_im[3] = -y * size;
+            hc_poly_at(5, 0, ascending, power3_re, power3_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[3] = x * size;
+            minus_im[3] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.bc49cd9f9ea85p+8 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.bc49cd9f9ea85p+8 * s->tau[l]);
+            s->wk_ep_re[3][l] = growth * cosine;
+            s->wk_ep_im[3][l] = growth * sine;
+        }
+        {
+            /* heave_acceleration_wk: W_num (N + D det(sI - A)) from each axle, order 12 */
+            const double front[5] = { 0.0, nf4_1, nf4_2, nf4_3, nf4_4 };
+            const double rear[5] = { 0.0, nr4_1, nr4_2, nr4_3, nr4_4 };
+            double front_w[12], rear_w[12], mine[12];
+            hc_poly_times(5, 6, 0, front, numerator_w, front_w);
+            hc_poly_times(5, 6, 0, rear, numerator_w, rear_w);
+            front_w[10] = 0.0;
+            rear_w[10] = 0.0;
+            front_w[11] = 0.0;
+            rear_w[11] = 0.0;
+            hc_routh_projections(12, 0, &routh_w, rear_w, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 12; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh_w.weight[k], rear_total);
+            const double direct = 1.0 * hc_routh_integral(12, 0, &routh_w, front_w)
+                + 1.0 * (unit_w * rear_total);
+            /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
+            double mixed[4], mixed_w[12], projected[12];
+            HC_UNROLL
+            for (int j = 0; j < 4; j++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(0, s->propagated[16 + i][l], s->state_front[i * 4 + j][l], total);
+                mixed[j] = total;
+            }
+            hc_poly_times(4, 6, 0, mixed, numerator_w, mixed_w);
+            mixed_w[9] = 0.0;
+            mixed_w[10] = 0.0;
+            mixed_w[11] = 0.0;
+            hc_routh_projections(12, 0, &routh_w, mixed_w, projected);
+            double spectrum = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 12; k++)
+                spectrum = hc_multiply_add(0, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
+             * and how large its parts are against the result (where they cancel, the
+             * exact route instead: risky). */
+            s->wk_spectrum[0][l] = unit_w * spectrum;
+            double total = unit_w * spectrum, size = 0.0;
+            {
+                const int k = 0;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 0, front, power0_re, power0_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 0, rear, power0_re, power0_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 0, mixed, power0_re, power0_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.c2bb8e5537555p-4, rho_im = 2.0 * HC_PI * 0x1.cc922bd57434cp-4;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 1;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 0, front, power1_re, power1_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 0, rear, power1_re, power1_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 0, mixed, power1_re, power1_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.d27928a302ad1p+0, rho_im = 2.0 * HC_PI * 0x1.d02850b00b121p+1;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 2;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 0, front, power2_re, power2_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 0, rear, power2_re, power2_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 0, mixed, power2_re, power2_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.89b1a744f5fcep+4, rho_im = 2.0 * HC_PI * -0x1.6afb10b1ce18ep-1;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 3;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 0, front, power3_re, power3_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 0, rear, power3_re, power3_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 0, mixed, power3_re, power3_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.bff488a48efdcp+0, rho_im = 2.0 * HC_PI * -0x1.b8e3da8f70c62p+0;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            s->direct[4][l] = direct;
+            s->cross[4][l] = total;
+            s->usable[4][l] = hc_pick(computable_w, 1.0, 0.0);
+            s->otherwise[4][l] = verdict_w;
+            const int cancels = computable_w & !(size <= HC_DELAY_CANCELLATION * direct);
+            s->wk_risky[l] = hc_pick(cancels, 1.0, s->wk_risky[l]);
+        }
+    }
+}
+
+/* The rare exact route of Wk's pole terms: the brackets c Phi(p_k) b_f +
+ * e^(p_k tau) d_f for the risky lanes (wheelbase_delay.h). */
+HC_NOINLINE 
+static void half_car_2dof_road_wk_exact_plain(half_car_2dof_road_lanes *restrict s)
+{
+    static const double pole_re[4] = { -0x1.c6f382afbd16dp+0, -0x1.7216261f2c9dbp+3, -0x1.f2aa5e3ececbfp+5, -0x1.bc49cd9f9ea85p+8 };
+    static const double pole_im[4] = { 0x1.c6f382afbd16dp+0, 0x1.1963310d8bf86p+4, 0x1.7e409d0d9c8f8p+5, 0x1.bc49cd9f9ea85p+8 };
+    hc_lanes phi[32];
+    hc_delay_pole_integrals_plain(4, 4, s->a, s->b_front, pole_re, pole_im, s->tau, s->wk_risky, phi);
+    for (int l = 0; l < HC_LANES; l++) {
+        double total = s->wk_spectrum[0][l];
+        for (int k = 0; k < 4; k++) {
+            double b_re = s->wk_ep_re[k][l] * s->feed[4][l];
+            double b_im = s->wk_ep_im[k][l] * s->feed[4][l];
+            for (int i = 0; i < 4; i++) {
+                b_re += s->rows[16 + i][l] * phi[i * 8 + 2 * k][l];
+                b_im += s->rows[16 + i][l] * phi[i * 8 + 2 * k + 1][l];
+            }
+            const double q_re = s->wk_q_re[0 + k][l], q_im = s->wk_q_im[0 + k][l];
+            total += 2.0 * (q_re * b_re - q_im * b_im);
+        }
+        s->cross[4][l] = hc_pick(s->wk_risky[l] != 0.0, total, s->cross[4][l]);
+    }
+}
+
+/* ISO 2631-1 Wf, its outputs' whole mean squares but for the rare exact
+ * route: J from the Routh table of D(s) W_den(s) (order 12), r Z = the
+ * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
+ * output from the rear, and the terms at the weighting's 8 fixed poles. */
+HC_NOINLINE 
+static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
+{
+    static const double numerator_w[5] = { 0x0.0p+0, 0x0.0p+0, 0x1.7d934b825f957p+2, 0x1.2fa5e570aada9p+4, 0x1.354b18b6b52b4p+5 };
+    static const double denominator_w[9] = { 0x1.ed9dec27037ccp+1, 0x1.6c11f69e46d94p+4, 0x1.171843d16d8d9p+6, 0x1.ed5a86f08b50fp+6, 0x1.18024b9f6bcc7p+7, 0x1.79324d1756e16p+6, 0x1.45688019e6c78p+5, 0x1.1d773013d64c8p+3, 0x1.0000000000000p+0 };
+    static const double power0_re[5] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.6fd613e96baefp-4, -0x1.057b0484d5130p-4 };
+    static const double power0_im[5] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x1.6fd613e96baefp-4, 0x1.13e08eef10c33p-169 };
+    static const double power1_re[5] = { 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.c8699291f9b20p-3, -0x1.20a482a640744p-3 };
+    static const double power1_im[5] = { 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x1.be220f7e180d9p-4, 0x1.1086f4b0cdbe9p-4 };
+    static const double power2_re[5] = { 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.db4f49e688391p+1, -0x1.33da28c81367dp+2 };
+    static const double power2_im[5] = { 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x1.1c3a363c1aed0p+0, 0x1.ddacfd6ac74abp+1 };
+    static const double power3_re[5] = { 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165, 0x1.5edca728b16c9p+5, -0x1.eb08bbd16022dp+7 };
+    static const double power3_im[5] = { 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160 };
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_c_on1 = s->in[6][l];
+        const double p_c_off1 = s->in[7][l];
+        const double p_c_on2 = s->in[8][l];
+        const double p_c_off2 = s->in[9][l];
+        const double p_speed = s->in[10][l];
+        const double cse0 = p_l_f + p_l_r;
+        const double cse1 = cse0*p_l_r;
+        const double cse2 = p_k_s1*p_k_s2;
+        const double nf5_1 = cse1*cse2;
+        const double nf5_2 = cse1*(p_c_off1*p_k_s2 + p_c_on2*p_k_s1);
+        const double nf5_3 = p_I_yy*p_k_s1 + p_c_off1*p_c_on2*cse1;
+        const double nf5_4 = p_I_yy*p_c_off1;
+        const double cse3 = cse0*p_l_f;
+        const double nr5_1 = cse2*cse3;
+        const double nr5_2 = cse3*(p_c_off2*p_k_s1 + p_c_on1*p_k_s2);
+        const double nr5_3 = p_I_yy*p_k_s2 + p_c_off2*p_c_on1*cse3;
+        const double nr5_4 = p_I_yy*p_c_off2;
+        (void)p_speed;
+        /* D W_den, descending: D's coefficients reversed times W_den's. */
+        double ascending[5], product[13], dw[13];
+        HC_UNROLL
+        for (int k = 0; k <= 4; k++)
+            ascending[k] = s->d[4 - k][l];
+        hc_poly_times(5, 9, 0, ascending, denominator_w, product);
+        HC_UNROLL
+        for (int k = 0; k <= 12; k++)
+            dw[k] = product[12 - k];
+        hc_routh routh_w;
+        const int status_w = hc_routh_prepare(12, 0, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is). */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
+        const double unit_w = HC_PI * routh_w.time_scale;
+        /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
+        double inverse_re[4], inverse_im[4], minus_re[4], minus_im[4];
+        {
+            double x, y, size;
+            hc_poly_at(5, 0, ascending, power0_re, power0_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[0] = x * size;
+            inverse_im[0] = -y * size;
+            hc_poly_at(5, 0, ascending, power0_re, power0_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[0] = x * size;
+            minus_im[0] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.6bf6022630df1p-2 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.6bf6022630df1p-2 * s->tau[l]);
+            s->wf_ep_re[0][l] = growth * cosine;
+            s->wf_ep_im[0][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 0, ascending, power1_re, power1_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[1] = x * size;
+            inverse_im[1] = -y * size;
+            hc_poly_at(5, 0, ascending, power1_re, power1_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[1] = x * size;
+            minus_im[1] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.f640a671b495fp-2 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.921fb54442d18p-2 * s->tau[l]);
+            s->wf_ep_re[1][l] = growth * cosine;
+            s->wf_ep_im[1][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 0, ascending, power2_re, power2_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[2] = x * size;
+            inverse_im[2] = -y * size;
+            hc_poly_at(5, 0, ascending, power2_re, power2_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[2] = x * size;
+            minus_im[2] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.472d2ec82ae58p+0 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.d395fc73181d5p-1 * s->tau[l]);
+            s->wf_ep_re[2][l] = growth * cosine;
+            s->wf_ep_im[2][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 0, ascending, power3_re, power3_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[3] = x * size;
+            inverse_im[3] = -y * size;
+            hc_poly_at(5, 0, ascending, power3_re, power3_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[3] = x * size;
+            minus_im[3] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.66462a1d981b9p+1 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.66462a1d981b9p+1 * s->tau[l]);
+            s->wf_ep_re[3][l] = growth * cosine;
+            s->wf_ep_im[3][l] = growth * sine;
+        }
+        {
+            /* heave_acceleration_wf: W_num (N + D det(sI - A)) from each axle, order 12 */
+            const double front[5] = { 0.0, nf5_1, nf5_2, nf5_3, nf5_4 };
+            const double rear[5] = { 0.0, nr5_1, nr5_2, nr5_3, nr5_4 };
+            double front_w[12], rear_w[12], mine[12];
+            hc_poly_times(5, 5, 0, front, numerator_w, front_w);
+            hc_poly_times(5, 5, 0, rear, numerator_w, rear_w);
+            front_w[9] = 0.0;
+            rear_w[9] = 0.0;
+            front_w[10] = 0.0;
+            rear_w[10] = 0.0;
+            front_w[11] = 0.0;
+            rear_w[11] = 0.0;
+            hc_routh_projections(12, 0, &routh_w, rear_w, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 12; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh_w.weight[k], rear_total);
+            const double direct = 1.0 * hc_routh_integral(12, 0, &routh_w, front_w)
+                + 1.0 * (unit_w * rear_total);
+            /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
+            double mixed[4], mixed_w[12], projected[12];
+            HC_UNROLL
+            for (int j = 0; j < 4; j++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(0, s->propagated[20 + i][l], s->state_front[i * 4 + j][l], total);
+                mixed[j] = total;
+            }
+            hc_poly_times(4, 5, 0, mixed, numerator_w, mixed_w);
+            mixed_w[8] = 0.0;
+            mixed_w[9] = 0.0;
+            mixed_w[10] = 0.0;
+            mixed_w[11] = 0.0;
+            hc_routh_projections(12, 0, &routh_w, mixed_w, projected);
+            double spectrum = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 12; k++)
+                spectrum = hc_multiply_add(0, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
+             * and how large its parts are against the result (where they cancel, the
+             * exact route instead: risky). */
+            s->wf_spectrum[0][l] = unit_w * spectrum;
+            double total = unit_w * spectrum, size = 0.0;
+            {
+                const int k = 0;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 0, front, power0_re, power0_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 0, rear, power0_re, power0_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 0, mixed, power0_re, power0_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.b844a1d2d9907p-5, rho_im = 2.0 * HC_PI * 0x1.c0ccec224a40ep-8;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 1;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 0, front, power1_re, power1_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 0, rear, power1_re, power1_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 0, mixed, power1_re, power1_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.61f80ed62e6d4p-3, rho_im = 2.0 * HC_PI * 0x1.015d830391dc7p-3;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 2;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 0, front, power2_re, power2_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 0, rear, power2_re, power2_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 0, mixed, power2_re, power2_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.648161000c4ddp-2, rho_im = 2.0 * HC_PI * -0x1.13ce6b80b607ep-2;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 3;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 0, front, power3_re, power3_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 0, rear, power3_re, power3_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 0, mixed, power3_re, power3_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.003cf543b415fp-6, rho_im = 2.0 * HC_PI * 0x1.408027b6864cep-6;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            s->direct[5][l] = direct;
+            s->cross[5][l] = total;
+            s->usable[5][l] = hc_pick(computable_w, 1.0, 0.0);
+            s->otherwise[5][l] = verdict_w;
+            const int cancels = computable_w & !(size <= HC_DELAY_CANCELLATION * direct);
+            s->wf_risky[l] = hc_pick(cancels, 1.0, s->wf_risky[l]);
+        }
+    }
+}
+
+/* The rare exact route of Wf's pole terms: the brackets c Phi(p_k) b_f +
+ * e^(p_k tau) d_f for the risky lanes (wheelbase_delay.h). */
+HC_NOINLINE 
+static void half_car_2dof_road_wf_exact_plain(half_car_2dof_road_lanes *restrict s)
+{
+    static const double pole_re[4] = { -0x1.6bf6022630df1p-2, -0x1.921fb54442d18p-2, -0x1.d395fc73181d5p-1, -0x1.66462a1d981b9p+1 };
+    static const double pole_im[4] = { 0x1.6bf6022630df1p-2, 0x1.f640a671b495fp-2, 0x1.472d2ec82ae58p+0, 0x1.66462a1d981b9p+1 };
+    hc_lanes phi[32];
+    hc_delay_pole_integrals_plain(4, 4, s->a, s->b_front, pole_re, pole_im, s->tau, s->wf_risky, phi);
+    for (int l = 0; l < HC_LANES; l++) {
+        double total = s->wf_spectrum[0][l];
+        for (int k = 0; k < 4; k++) {
+            double b_re = s->wf_ep_re[k][l] * s->feed[5][l];
+            double b_im = s->wf_ep_im[k][l] * s->feed[5][l];
+            for (int i = 0; i < 4; i++) {
+                b_re += s->rows[20 + i][l] * phi[i * 8 + 2 * k][l];
+                b_im += s->rows[20 + i][l] * phi[i * 8 + 2 * k + 1][l];
+            }
+            const double q_re = s->wf_q_re[0 + k][l], q_im = s->wf_q_im[0 + k][l];
+            total += 2.0 * (q_re * b_re - q_im * b_im);
+        }
+        s->cross[5][l] = hc_pick(s->wf_risky[l] != 0.0, total, s->cross[5][l]);
+    }
+}
+
+/* ISO 2631-1 We, its outputs' whole mean squares but for the rare exact
+ * route: J from the Routh table of D(s) W_den(s) (order 10), r Z = the
+ * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
+ * output from the rear, and the terms at the weighting's 6 fixed poles. */
+HC_NOINLINE 
+static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
+{
+    static const double numerator_w[4] = { 0x0.0p+0, 0x0.0p+0, 0x1.dba15d2181672p+23, 0x1.2ecbb1134ce1fp+21 };
+    static const double denominator_w[7] = { 0x1.778aeb5b03de9p+26, 0x1.3308d0510adc4p+26, 0x1.ec29d9edfa68bp+24, 0x1.4a604bdec8f60p+22, 0x1.8d596f835cf9ap+18, 0x1.c30d568e744ddp+9, 0x1.0000000000000p+0 };
+    static const double power0_re[5] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, -0x1.5536a203cdd12p-165, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5 };
+    static const double power0_im[5] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x1.0d694b95765eap-161 };
+    static const double power1_re[5] = { 0x1.0000000000000p+0, -0x1.3f255b097a1c2p+2, 0x1.482946e4ac44fp+3, 0x1.7a5ab1c499f33p+6, -0x1.510daf3858382p+10 };
+    static const double power1_im[5] = { 0x0.0p+0, 0x1.e948771ba9ad7p+1, -0x1.30fc58f1c759fp+5, 0x1.ca9d6b59ccb7dp+7, -0x1.86f47ed574713p+9 };
+    static const double power2_re[5] = { 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x0.0p+0, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
+    static const double power2_im[5] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0 };
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_c_on1 = s->in[6][l];
+        const double p_c_off1 = s->in[7][l];
+        const double p_c_on2 = s->in[8][l];
+        const double p_c_off2 = s->in[9][l];
+        const double p_speed = s->in[10][l];
+        const double cse0 = p_l_f + p_l_r;
+        const double cse1 = cse0*p_k_s1*p_k_s2;
+        const double nf6_1 = -cse1;
+        const double nf6_2 = -cse0*(p_c_off1*p_k_s2 + p_c_on2*p_k_s1);
+        const double cse2 = p_l_f*p_m_s;
+        const double nf6_3 = -p_c_off1*p_c_on2*cse0 - cse2*p_k_s1;
+        const double nf6_4 = -p_c_off1*cse2;
+        const double nr6_1 = cse1;
+        const double nr6_2 = cse0*(p_c_off2*p_k_s1 + p_c_on1*p_k_s2);
+        const double cse3 = p_l_r*p_m_s;
+        const double nr6_3 = p_c_off2*p_c_on1*cse0 + cse3*p_k_s2;
+        const double nr6_4 = p_c_off2*cse3;
+        (void)p_speed;
+        /* D W_den, descending: D's coefficients reversed times W_den's. */
+        double ascending[5], product[11], dw[11];
+        HC_UNROLL
+        for (int k = 0; k <= 4; k++)
+            ascending[k] = s->d[4 - k][l];
+        hc_poly_times(5, 7, 0, ascending, denominator_w, product);
+        HC_UNROLL
+        for (int k = 0; k <= 10; k++)
+            dw[k] = product[10 - k];
+        hc_routh routh_w;
+        const int status_w = hc_routh_prepare(10, 0, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is). */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
+        const double unit_w = HC_PI * routh_w.time_scale;
+        /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
+        double inverse_re[3], inverse_im[3], minus_re[3], minus_im[3];
+        {
+            double x, y, size;
+            hc_poly_at(5, 0, ascending, power0_re, power0_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[0] = x * size;
+            inverse_im[0] = -y * size;
+            hc_poly_at(5, 0, ascending, power0_re, power0_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[0] = x * size;
+            minus_im[0] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.c6f382afbd16dp+0 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.c6f382afbd16dp+0 * s->tau[l]);
+            s->we_ep_re[0][l] = growth * cosine;
+            s->we_ep_im[0][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 0, ascending, power1_re, power1_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[1] = x * size;
+            inverse_im[1] = -y * size;
+            hc_poly_at(5, 0, ascending, power1_re, power1_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[1] = x * size;
+            minus_im[1] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.e948771ba9ad7p+1 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.3f255b097a1c2p+2 * s->tau[l]);
+            s->we_ep_re[1][l] = growth * cosine;
+            s->we_ep_im[1][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 0, ascending, power2_re, power2_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[2] = x * size;
+            inverse_im[2] = -y * size;
+            hc_poly_at(5, 0, ascending, power2_re, power2_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[2] = x * size;
+            minus_im[2] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.bc49cd9f9ea85p+8 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.bc49cd9f9ea85p+8 * s->tau[l]);
+            s->we_ep_re[2][l] = growth * cosine;
+            s->we_ep_im[2][l] = growth * sine;
+        }
+        {
+            /* pitch_acceleration_we: W_num (N + D det(sI - A)) from each axle, order 10 */
+            const double front[5] = { 0.0, nf6_1, nf6_2, nf6_3, nf6_4 };
+            const double rear[5] = { 0.0, nr6_1, nr6_2, nr6_3, nr6_4 };
+            double front_w[10], rear_w[10], mine[10];
+            hc_poly_times(5, 4, 0, front, numerator_w, front_w);
+            hc_poly_times(5, 4, 0, rear, numerator_w, rear_w);
+            front_w[8] = 0.0;
+            rear_w[8] = 0.0;
+            front_w[9] = 0.0;
+            rear_w[9] = 0.0;
+            hc_routh_projections(10, 0, &routh_w, rear_w, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 10; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh_w.weight[k], rear_total);
+            const double direct = 1.0 * hc_routh_integral(10, 0, &routh_w, front_w)
+                + 1.0 * (unit_w * rear_total);
+            /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
+            double mixed[4], mixed_w[10], projected[10];
+            HC_UNROLL
+            for (int j = 0; j < 4; j++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(0, s->propagated[24 + i][l], s->state_front[i * 4 + j][l], total);
+                mixed[j] = total;
+            }
+            hc_poly_times(4, 4, 0, mixed, numerator_w, mixed_w);
+            mixed_w[7] = 0.0;
+            mixed_w[8] = 0.0;
+            mixed_w[9] = 0.0;
+            hc_routh_projections(10, 0, &routh_w, mixed_w, projected);
+            double spectrum = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 10; k++)
+                spectrum = hc_multiply_add(0, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
+             * and how large its parts are against the result (where they cancel, the
+             * exact route instead: risky). */
+            s->we_spectrum[0][l] = unit_w * spectrum;
+            double total = unit_w * spectrum, size = 0.0;
+            {
+                const int k = 0;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 0, front, power0_re, power0_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 0, rear, power0_re, power0_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 0, mixed, power0_re, power0_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.f87abeb9b9d15p-2, rho_im = 2.0 * HC_PI * 0x1.b33c4a2d4c9f4p-2;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->we_q_re[0 + k][l] = q_re;
+                s->we_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 1;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 0, front, power1_re, power1_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 0, rear, power1_re, power1_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 0, mixed, power1_re, power1_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.0307d6a8f32efp+1, rho_im = 2.0 * HC_PI * -0x1.b379c2c1f77bfp-6;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->we_q_re[0 + k][l] = q_re;
+                s->we_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 2;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 0, front, power2_re, power2_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 0, rear, power2_re, power2_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 0, mixed, power2_re, power2_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.6bfa7c816168ep-7, rho_im = 2.0 * HC_PI * -0x1.6bf18866bcc89p-7;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->we_q_re[0 + k][l] = q_re;
+                s->we_q_im[0 + k][l] = q_im;
+            }
+            s->direct[6][l] = direct;
+            s->cross[6][l] = total;
+            s->usable[6][l] = hc_pick(computable_w, 1.0, 0.0);
+            s->otherwise[6][l] = verdict_w;
+            const int cancels = computable_w & !(size <= HC_DELAY_CANCELLATION * direct);
+            s->we_risky[l] = hc_pick(cancels, 1.0, s->we_risky[l]);
+        }
+    }
+}
+
+/* The rare exact route of We's pole terms: the brackets c Phi(p_k) b_f +
+ * e^(p_k tau) d_f for the risky lanes (wheelbase_delay.h). */
+HC_NOINLINE 
+static void half_car_2dof_road_we_exact_plain(half_car_2dof_road_lanes *restrict s)
+{
+    static const double pole_re[3] = { -0x1.c6f382afbd16dp+0, -0x1.3f255b097a1c2p+2, -0x1.bc49cd9f9ea85p+8 };
+    static const double pole_im[3] = { 0x1.c6f382afbd16dp+0, 0x1.e948771ba9ad7p+1, 0x1.bc49cd9f9ea85p+8 };
+    hc_lanes phi[24];
+    hc_delay_pole_integrals_plain(4, 3, s->a, s->b_front, pole_re, pole_im, s->tau, s->we_risky, phi);
+    for (int l = 0; l < HC_LANES; l++) {
+        double total = s->we_spectrum[0][l];
+        for (int k = 0; k < 3; k++) {
+            double b_re = s->we_ep_re[k][l] * s->feed[6][l];
+            double b_im = s->we_ep_im[k][l] * s->feed[6][l];
+            for (int i = 0; i < 4; i++) {
+                b_re += s->rows[24 + i][l] * phi[i * 6 + 2 * k][l];
+                b_im += s->rows[24 + i][l] * phi[i * 6 + 2 * k + 1][l];
+            }
+            const double q_re = s->we_q_re[0 + k][l], q_im = s->we_q_im[0 + k][l];
+            total += 2.0 * (q_re * b_re - q_im * b_im);
+        }
+        s->cross[6][l] = hc_pick(s->we_risky[l] != 0.0, total, s->cross[6][l]);
+    }
+}
+
+static void half_car_2dof_road_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results, unsigned groups)
+{
+    static const unsigned output_groups[7] = { 1u, 1u, 1u, 1u, 2u, 4u, 8u };
+    half_car_2dof_road_lanes lanes_of_group, *s = &lanes_of_group;
+    int wanted[7];
+    for (int k = 0; k < 7; k++)
+        wanted[k] = (groups & output_groups[k]) != 0;
     for (int64_t base = 0; base < count; base += HC_LANES) {
         const int64_t lanes = count - base < HC_LANES ? count - base : HC_LANES;
         /* The group's arguments; a short last group repeats its first point. */
-        hc_lanes in[12], inside;
         for (int k = 0; k < 12; k++)
             for (int l = 0; l < HC_LANES; l++)
-                in[k][l] = args[k][base + (l < lanes ? l : 0)];
+                s->in[k][l] = args[k][base + (l < lanes ? l : 0)];
         for (int l = 0; l < HC_LANES; l++)
-            inside[l] = admissible[base + (l < lanes ? l : 0)];
-        hc_lanes a[16], c[16], y[16];
-        hc_lanes tau, use, fallback, both[4];
-        HC_INDEPENDENT_ITERATIONS
-        for (int l = 0; l < HC_LANES; l++) {
-            const double p_m_s = in[0][l];
-            const double p_I_yy = in[1][l];
-            const double p_k_s1 = in[2][l];
-            const double p_k_s2 = in[3][l];
-            const double p_l_f = in[4][l];
-            const double p_l_r = in[5][l];
-            const double p_c_on1 = in[6][l];
-            const double p_c_off1 = in[7][l];
-            const double p_c_on2 = in[8][l];
-            const double p_c_off2 = in[9][l];
-            const double p_speed = in[10][l];
-            const double cse0 = p_I_yy*p_m_s;
-            const double d0 = cse0;
-            const double cse1 = p_c_on1 + p_c_on2;
-            const double cse2 = (p_l_f*p_l_f);
-            const double cse3 = p_c_on1*cse2;
-            const double cse4 = cse3*p_m_s;
-            const double cse5 = (p_l_r*p_l_r);
-            const double cse6 = p_c_on2*cse5;
-            const double cse7 = cse6*p_m_s;
-            const double d1 = p_I_yy*cse1 + cse4 + cse7;
-            const double cse8 = p_k_s1*p_m_s;
-            const double cse9 = cse2*cse8;
-            const double cse10 = p_k_s2*p_m_s;
-            const double cse11 = cse10*cse5;
-            const double cse12 = p_l_f + 2*p_l_r;
-            const double cse13 = cse12*p_l_f + cse5;
-            const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse13 + cse11 + cse9;
-            const double cse14 = p_l_f + p_l_r;
-            const double cse15 = (cse14*cse14);
-            const double cse16 = p_c_on1*p_k_s2;
-            const double cse17 = p_c_on2*p_k_s1;
-            const double d3 = cse15*(cse16 + cse17);
-            const double cse18 = p_k_s1*p_k_s2;
-            const double d4 = cse15*cse18;
-            const double delay = cse14/p_speed;
-            const double cse19 = cse14*cse18;
-            const double cse20 = cse19*p_l_r;
-            const double nf0_0 = cse20;
-            const double cse21 = cse14*(p_c_off1*p_k_s2 + cse17);
-            const double cse22 = cse21*p_l_r;
-            const double nf0_1 = cse22;
-            const double cse23 = p_I_yy*p_k_s1;
-            const double cse24 = p_c_on2*p_l_r;
-            const double cse25 = p_c_off1*cse14;
-            const double cse26 = cse23 + cse24*cse25;
-            const double nf0_2 = cse26;
-            const double cse27 = p_I_yy*p_c_off1;
-            const double nf0_3 = cse27;
-            const double cse28 = cse19*p_l_f;
-            const double nr0_0 = cse28;
-            const double cse29 = cse14*(p_c_off2*p_k_s1 + cse16);
-            const double cse30 = cse29*p_l_f;
-            const double nr0_1 = cse30;
-            const double cse31 = p_I_yy*p_k_s2;
-            const double cse32 = p_c_on1*p_l_f;
-            const double cse33 = p_c_off2*cse14*cse32 + cse31;
-            const double nr0_2 = cse33;
-            const double cse34 = p_I_yy*p_c_off2;
-            const double nr0_3 = cse34;
-            const double cse35 = -cse19;
-            const double nf1_0 = cse35;
-            const double cse36 = -cse21;
-            const double nf1_1 = cse36;
-            const double cse37 = -p_c_on2*cse25 - cse8*p_l_f;
-            const double nf1_2 = cse37;
-            const double cse38 = p_c_off1*p_m_s;
-            const double cse39 = -cse38*p_l_f;
-            const double nf1_3 = cse39;
-            const double nr1_0 = cse19;
-            const double nr1_1 = cse29;
-            const double cse40 = p_c_off2*p_c_on1*cse14 + cse10*p_l_r;
-            const double nr1_2 = cse40;
-            const double cse41 = p_l_r*p_m_s;
-            const double cse42 = p_c_off2*cse41;
-            const double nr1_3 = cse42;
-            const double cse43 = cse15*p_k_s2*(p_c_off1 - p_c_on1);
-            const double nf2_0 = cse43;
-            const double cse44 = -p_c_on1*p_c_on2*(-cse12*p_l_f - cse5);
-            const double cse45 = p_c_off1*p_c_on2*cse13 - cse11 - cse31 - cse44;
-            const double nf2_1 = cse45;
-            const double cse46 = -cse4 - cse7;
-            const double cse47 = p_I_yy*(p_c_off1 - cse1) + cse2*cse38 + cse46;
-            const double nf2_2 = cse47;
-            const double cse48 = -cse0;
-            const double nf2_3 = cse48;
-            const double cse49 = p_I_yy - cse41*p_l_f;
-            const double cse50 = cse49*p_k_s2;
-            const double nr2_1 = cse50;
-            const double cse51 = p_c_off2*cse49;
-            const double nr2_2 = cse51;
-            const double cse52 = cse49*p_k_s1;
-            const double nf3_1 = cse52;
-            const double cse53 = p_c_off1*cse49;
-            const double nf3_2 = cse53;
-            const double cse54 = cse15*p_k_s1*(p_c_off2 - p_c_on2);
-            const double nr3_0 = cse54;
-            const double cse55 = p_c_off2*p_c_on1*cse13 - cse23 - cse44 - cse9;
-            const double nr3_1 = cse55;
-            const double cse56 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5*p_m_s + cse46;
-            const double nr3_2 = cse56;
-            const double nr3_3 = cse48;
-            const double sf0_0 = cse20;
-            const double sf0_1 = cse22;
-            const double sf0_2 = cse26;
-            const double sf0_3 = cse27;
-            const double sr0_0 = cse28;
-            const double sr0_1 = cse30;
-            const double sr0_2 = cse33;
-            const double sr0_3 = cse34;
-            const double sf1_0 = cse35;
-            const double sf1_1 = cse36;
-            const double sf1_2 = cse37;
-            const double sf1_3 = cse39;
-            const double sr1_0 = cse19;
-            const double sr1_1 = cse29;
-            const double sr1_2 = cse40;
-            const double sr1_3 = cse42;
-            const double sf2_0 = cse43;
-            const double sf2_1 = cse45;
-            const double sf2_2 = cse47;
-            const double sf2_3 = cse48;
-            const double sr2_1 = cse50;
-            const double sr2_2 = cse51;
-            const double sf3_1 = cse52;
-            const double sf3_2 = cse53;
-            const double sr3_0 = cse54;
-            const double sr3_1 = cse55;
-            const double sr3_2 = cse56;
-            const double sr3_3 = cse48;
-            const double cse57 = 1.0/p_m_s;
-            const double a0_0 = -cse1*cse57;
-            const double cse58 = -cse24 + cse32;
-            const double a0_1 = cse57*cse58;
-            const double a0_2 = -cse57*p_k_s1;
-            const double a0_3 = -cse57*p_k_s2;
-            const double cse59 = 1.0/p_I_yy;
-            const double a1_0 = cse58*cse59;
-            const double a1_1 = cse59*(-cse3 - cse6);
-            const double a1_2 = cse59*p_k_s1*p_l_f;
-            const double a1_3 = -cse59*p_k_s2*p_l_r;
-            const double a2_0 = 1;
-            const double a2_1 = -p_l_f;
-            const double a3_0 = 1;
-            const double a3_1 = p_l_r;
-            const double c0_0 = 1;
-            const double c1_1 = 1;
-            const double c2_2 = 1;
-            const double c3_3 = 1;
-            const double d[5] = { d0, d1, d2, d3, d4 };
-            hc_routh routh;
-            const int status = hc_routh_prepare(4, 0, d, &routh);
-            const int computable = (inside[l] != 0.0) & (status == HC_ROUTH_STABLE);
-            fallback[l] = ((inside[l] != 0.0) & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
-            use[l] = computable ? 1.0 : 0.0;
-            tau[l] = delay;
-            {
-                /* heave_velocity: each physical input alone */
-                const double front[4] = { nf0_0, nf0_1, nf0_2, nf0_3 };
-                const double rear[4] = { nr0_0, nr0_1, nr0_2, nr0_3 };
-                both[0][l] = 1.0 * hc_routh_integral(4, 0, &routh, front)
-                    + 1.0 * hc_routh_integral(4, 0, &routh, rear);
+            s->inside[l] = admissible[base + (l < lanes ? l : 0)];
+        half_car_2dof_road_raw_plain(s);
+        /* The rows r = c expm(A tau) of every output the call needs: one exponential. */
+        hc_delay_rows_4_plain(7, s->a, s->tau, s->use, wanted, s->rows, s->propagated);
+        if (groups & 1u) {
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(0, s->propagated[0 + i][l], s->columns[0 + i][l], total);
+                s->cross[0][l] = total;
             }
-            {
-                /* pitch_velocity: each physical input alone */
-                const double front[4] = { nf1_0, nf1_1, nf1_2, nf1_3 };
-                const double rear[4] = { nr1_0, nr1_1, nr1_2, nr1_3 };
-                both[1][l] = 1.0 * hc_routh_integral(4, 0, &routh, front)
-                    + 1.0 * hc_routh_integral(4, 0, &routh, rear);
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(0, s->propagated[4 + i][l], s->columns[4 + i][l], total);
+                s->cross[1][l] = total;
             }
-            {
-                /* front_deflection: each physical input alone */
-                const double front[4] = { nf2_0, nf2_1, nf2_2, nf2_3 };
-                const double rear[4] = { 0.0, nr2_1, nr2_2, 0.0 };
-                both[2][l] = 1.0 * hc_routh_integral(4, 0, &routh, front)
-                    + 1.0 * hc_routh_integral(4, 0, &routh, rear);
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(0, s->propagated[8 + i][l], s->columns[8 + i][l], total);
+                s->cross[2][l] = total;
             }
-            {
-                /* rear_deflection: each physical input alone */
-                const double front[4] = { 0.0, nf3_1, nf3_2, 0.0 };
-                const double rear[4] = { nr3_0, nr3_1, nr3_2, nr3_3 };
-                both[3][l] = 1.0 * hc_routh_integral(4, 0, &routh, front)
-                    + 1.0 * hc_routh_integral(4, 0, &routh, rear);
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(0, s->propagated[12 + i][l], s->columns[12 + i][l], total);
+                s->cross[3][l] = total;
             }
-            /* Y_ij: state i from the front input against state j from the rear. */
-            double front_projection[4][4], rear_projection[4][4];
-            {
-                const double front[4] = { sf0_0, sf0_1, sf0_2, sf0_3 };
-                const double rear[4] = { sr0_0, sr0_1, sr0_2, sr0_3 };
-                hc_routh_projections(4, 0, &routh, front, front_projection[0]);
-                hc_routh_projections(4, 0, &routh, rear, rear_projection[0]);
-            }
-            {
-                const double front[4] = { sf1_0, sf1_1, sf1_2, sf1_3 };
-                const double rear[4] = { sr1_0, sr1_1, sr1_2, sr1_3 };
-                hc_routh_projections(4, 0, &routh, front, front_projection[1]);
-                hc_routh_projections(4, 0, &routh, rear, rear_projection[1]);
-            }
-            {
-                const double front[4] = { sf2_0, sf2_1, sf2_2, sf2_3 };
-                const double rear[4] = { 0.0, sr2_1, sr2_2, 0.0 };
-                hc_routh_projections(4, 0, &routh, front, front_projection[2]);
-                hc_routh_projections(4, 0, &routh, rear, rear_projection[2]);
-            }
-            {
-                const double front[4] = { 0.0, sf3_1, sf3_2, 0.0 };
-                const double rear[4] = { sr3_0, sr3_1, sr3_2, sr3_3 };
-                hc_routh_projections(4, 0, &routh, front, front_projection[3]);
-                hc_routh_projections(4, 0, &routh, rear, rear_projection[3]);
-            }
-            const double unit = HC_PI * routh.time_scale;
-            /* Unrolled, so that the loop over the lanes around it vectorises. */
+        }
+        if (groups & 2u) {
+            int any = 0;
+            for (int l = 0; l < HC_LANES; l++)
+                s->wk_risky[l] = 0.0;
+            half_car_2dof_road_wk_plain(s);
+            for (int l = 0; l < HC_LANES; l++)
+                any |= s->wk_risky[l] != 0.0;
+            if (any)
+                half_car_2dof_road_wk_exact_plain(s);
+        }
+        if (groups & 4u) {
+            int any = 0;
+            for (int l = 0; l < HC_LANES; l++)
+                s->wf_risky[l] = 0.0;
+            half_car_2dof_road_wf_plain(s);
+            for (int l = 0; l < HC_LANES; l++)
+                any |= s->wf_risky[l] != 0.0;
+            if (any)
+                half_car_2dof_road_wf_exact_plain(s);
+        }
+        if (groups & 8u) {
+            int any = 0;
+            for (int l = 0; l < HC_LANES; l++)
+                s->we_risky[l] = 0.0;
+            half_car_2dof_road_we_plain(s);
+            for (int l = 0; l < HC_LANES; l++)
+                any |= s->we_risky[l] != 0.0;
+            if (any)
+                half_car_2dof_road_we_exact_plain(s);
+        }
+        for (int64_t l = 0; l < lanes; l++) {
+            const double S0 = s->in[11][l];
+            for (int k = 0; k < 7; k++)
+                if (wanted[k])
+                    results[k][base + l] = hc_checked(s->usable[k][l] != 0.0, s->otherwise[k][l],
+                        S0 * (s->direct[k][l] + 2.0 * s->cross[k][l]));
+        }
+    }
+}
+
+/* D, its Routh table and verdict, A, b_f, tau, every output's row c and the
+ * raw outputs' J and v, per lane. */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_2dof_road_raw_fused(half_car_2dof_road_lanes *restrict s)
+{
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_c_on1 = s->in[6][l];
+        const double p_c_off1 = s->in[7][l];
+        const double p_c_on2 = s->in[8][l];
+        const double p_c_off2 = s->in[9][l];
+        const double p_speed = s->in[10][l];
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f);
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = cse3*p_m_s;
+        const double cse5 = (p_l_r*p_l_r);
+        const double cse6 = p_c_on2*cse5;
+        const double cse7 = cse6*p_m_s;
+        const double d1 = fma(cse1, p_I_yy, cse4 + cse7);
+        const double cse8 = p_k_s1*p_m_s;
+        const double cse9 = cse2*cse8;
+        const double cse10 = p_k_s2*p_m_s;
+        const double cse11 = cse10*cse5;
+        const double cse12 = fma(2, p_l_r, p_l_f);
+        const double cse13 = fma(cse12, p_l_f, cse5);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse13, p_c_on1*p_c_on2, cse11 + cse9));
+        const double cse14 = p_l_f + p_l_r;
+        const double cse15 = (cse14*cse14);
+        const double cse16 = p_c_on1*p_k_s2;
+        const double cse17 = p_c_on2*p_k_s1;
+        const double d3 = cse15*(cse16 + cse17);
+        const double cse18 = p_k_s1*p_k_s2;
+        const double d4 = cse15*cse18;
+        const double delay = cse14/p_speed;
+        const double cse19 = cse14*cse18;
+        const double cse20 = cse19*p_l_r;
+        const double sf0_0 = cse20;
+        const double cse21 = cse14*(fma(p_c_off1, p_k_s2, cse17));
+        const double cse22 = cse21*p_l_r;
+        const double sf0_1 = cse22;
+        const double cse23 = p_I_yy*p_k_s1;
+        const double cse24 = p_c_on2*p_l_r;
+        const double cse25 = p_c_off1*cse14;
+        const double cse26 = fma(cse24, cse25, cse23);
+        const double sf0_2 = cse26;
+        const double cse27 = p_I_yy*p_c_off1;
+        const double sf0_3 = cse27;
+        const double cse28 = -cse19;
+        const double sf1_0 = cse28;
+        const double cse29 = -cse21;
+        const double sf1_1 = cse29;
+        const double cse30 = fma(-cse25, p_c_on2, -cse8*p_l_f);
+        const double sf1_2 = cse30;
+        const double cse31 = p_c_off1*p_m_s;
+        const double cse32 = -cse31*p_l_f;
+        const double sf1_3 = cse32;
+        const double cse33 = cse15*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
+        const double sf2_0 = cse33;
+        const double cse34 = p_I_yy*p_k_s2;
+        const double cse35 = -p_c_on1*p_c_on2*(fma(-cse12, p_l_f, -cse5));
+        const double cse36 = fma(cse13, p_c_off1*p_c_on2, fma(-1, cse11, fma(-1, cse34, -cse35)));
+        const double sf2_1 = cse36;
+        const double cse37 = fma(-1, cse4, -cse7);
+        const double cse38 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, cse31, cse37));
+        const double sf2_2 = cse38;
+        const double cse39 = -cse0;
+        const double sf2_3 = cse39;
+        const double cse40 = p_l_r*p_m_s;
+        const double cse41 = fma(-cse40, p_l_f, p_I_yy);
+        const double cse42 = cse41*p_k_s1;
+        const double sf3_1 = cse42;
+        const double cse43 = p_c_off1*cse41;
+        const double sf3_2 = cse43;
+        const double cse44 = 1.0/p_m_s;
+        const double cse45 = -cse1*cse44;
+        const double a0_0 = cse45;
+        const double cse46 = p_c_on1*p_l_f;
+        const double cse47 = fma(-1, cse24, cse46);
+        const double cse48 = cse44*cse47;
+        const double a0_1 = cse48;
+        const double cse49 = -cse44*p_k_s1;
+        const double a0_2 = cse49;
+        const double cse50 = -cse44*p_k_s2;
+        const double a0_3 = cse50;
+        const double cse51 = 1.0/p_I_yy;
+        const double cse52 = cse47*cse51;
+        const double a1_0 = cse52;
+        const double cse53 = cse51*(fma(-1, cse3, -cse6));
+        const double a1_1 = cse53;
+        const double cse54 = cse51*p_l_f;
+        const double cse55 = cse54*p_k_s1;
+        const double a1_2 = cse55;
+        const double cse56 = cse51*p_l_r;
+        const double cse57 = -cse56*p_k_s2;
+        const double a1_3 = cse57;
+        const double a2_0 = 1;
+        const double a2_1 = -p_l_f;
+        const double a3_0 = 1;
+        const double a3_1 = p_l_r;
+        const double cse58 = p_c_off1*cse44;
+        const double bf0 = cse58;
+        const double cse59 = -p_c_off1*cse54;
+        const double bf1 = cse59;
+        const double bf2 = -1;
+        const double c0_0 = 1;
+        const double nf0_0 = cse20;
+        const double nf0_1 = cse22;
+        const double nf0_2 = cse26;
+        const double nf0_3 = cse27;
+        const double nr0_0 = cse19*p_l_f;
+        const double cse60 = cse14*(fma(p_c_off2, p_k_s1, cse16));
+        const double nr0_1 = cse60*p_l_f;
+        const double nr0_2 = fma(cse14, p_c_off2*cse46, cse34);
+        const double nr0_3 = p_I_yy*p_c_off2;
+        const double c1_1 = 1;
+        const double nf1_0 = cse28;
+        const double nf1_1 = cse29;
+        const double nf1_2 = cse30;
+        const double nf1_3 = cse32;
+        const double nr1_0 = cse19;
+        const double nr1_1 = cse60;
+        const double nr1_2 = fma(cse14, p_c_off2*p_c_on1, cse10*p_l_r);
+        const double nr1_3 = p_c_off2*cse40;
+        const double c2_2 = 1;
+        const double nf2_0 = cse33;
+        const double nf2_1 = cse36;
+        const double nf2_2 = cse38;
+        const double nf2_3 = cse39;
+        const double nr2_1 = cse41*p_k_s2;
+        const double nr2_2 = p_c_off2*cse41;
+        const double c3_3 = 1;
+        const double nf3_1 = cse42;
+        const double nf3_2 = cse43;
+        const double nr3_0 = cse15*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
+        const double nr3_1 = fma(cse13, p_c_off2*p_c_on1, fma(-1, cse23, fma(-1, cse35, -cse9)));
+        const double nr3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2*p_m_s, cse37));
+        const double nr3_3 = cse39;
+        const double c4_0 = cse45;
+        const double c4_1 = cse48;
+        const double c4_2 = cse49;
+        const double c4_3 = cse50;
+        const double feedf4 = cse58;
+        const double cse61 = p_c_off2*cse44;
+        const double feedr4 = cse61;
+        const double c5_0 = cse45;
+        const double c5_1 = cse48;
+        const double c5_2 = cse49;
+        const double c5_3 = cse50;
+        const double feedf5 = cse58;
+        const double feedr5 = cse61;
+        const double c6_0 = cse52;
+        const double c6_1 = cse53;
+        const double c6_2 = cse55;
+        const double c6_3 = cse57;
+        const double feedf6 = cse59;
+        const double feedr6 = p_c_off2*cse56;
+        (void)p_speed;
+        const double dd[5] = { d0, d1, d2, d3, d4 };
+        hc_routh routh;
+        const int status = hc_routh_prepare(4, 1, dd, &routh);
+        const int computable = (s->inside[l] != 0.0) & (status == HC_ROUTH_STABLE);
+        const double verdict = hc_pick((s->inside[l] != 0.0) & (status != HC_ROUTH_BROKEN), INFINITY, NAN);
+        s->fallback[l] = verdict;
+        s->use[l] = hc_pick(computable, 1.0, 0.0);
+        s->tau[l] = delay;
+        s->d[0][l] = d0;
+        s->d[1][l] = d1;
+        s->d[2][l] = d2;
+        s->d[3][l] = d3;
+        s->d[4][l] = d4;
+        s->a[0][l] = a0_0;
+        s->a[1][l] = a0_1;
+        s->a[2][l] = a0_2;
+        s->a[3][l] = a0_3;
+        s->a[4][l] = a1_0;
+        s->a[5][l] = a1_1;
+        s->a[6][l] = a1_2;
+        s->a[7][l] = a1_3;
+        s->a[8][l] = a2_0;
+        s->a[9][l] = a2_1;
+        s->a[10][l] = 0.0;
+        s->a[11][l] = 0.0;
+        s->a[12][l] = a3_0;
+        s->a[13][l] = a3_1;
+        s->a[14][l] = 0.0;
+        s->a[15][l] = 0.0;
+        s->b_front[0][l] = bf0;
+        s->b_front[1][l] = bf1;
+        s->b_front[2][l] = bf2;
+        s->b_front[3][l] = 0.0;
+        s->state_front[0][l] = sf0_0;
+        s->state_front[1][l] = sf0_1;
+        s->state_front[2][l] = sf0_2;
+        s->state_front[3][l] = sf0_3;
+        s->state_front[4][l] = sf1_0;
+        s->state_front[5][l] = sf1_1;
+        s->state_front[6][l] = sf1_2;
+        s->state_front[7][l] = sf1_3;
+        s->state_front[8][l] = sf2_0;
+        s->state_front[9][l] = sf2_1;
+        s->state_front[10][l] = sf2_2;
+        s->state_front[11][l] = sf2_3;
+        s->state_front[12][l] = 0.0;
+        s->state_front[13][l] = sf3_1;
+        s->state_front[14][l] = sf3_2;
+        s->state_front[15][l] = 0.0;
+        s->rows[0][l] = c0_0;
+        s->rows[1][l] = 0.0;
+        s->rows[2][l] = 0.0;
+        s->rows[3][l] = 0.0;
+        s->rows[4][l] = 0.0;
+        s->rows[5][l] = c1_1;
+        s->rows[6][l] = 0.0;
+        s->rows[7][l] = 0.0;
+        s->rows[8][l] = 0.0;
+        s->rows[9][l] = 0.0;
+        s->rows[10][l] = c2_2;
+        s->rows[11][l] = 0.0;
+        s->rows[12][l] = 0.0;
+        s->rows[13][l] = 0.0;
+        s->rows[14][l] = 0.0;
+        s->rows[15][l] = c3_3;
+        s->rows[16][l] = c4_0;
+        s->rows[17][l] = c4_1;
+        s->rows[18][l] = c4_2;
+        s->rows[19][l] = c4_3;
+        s->feed[4][l] = feedf4;
+        s->rows[20][l] = c5_0;
+        s->rows[21][l] = c5_1;
+        s->rows[22][l] = c5_2;
+        s->rows[23][l] = c5_3;
+        s->feed[5][l] = feedf5;
+        s->rows[24][l] = c6_0;
+        s->rows[25][l] = c6_1;
+        s->rows[26][l] = c6_2;
+        s->rows[27][l] = c6_3;
+        s->feed[6][l] = feedf6;
+        /* Raw outputs: the projections of each front state's numerator on D's table;
+         * v_i = integral Re(N_f,i conj(N_r)) / |D|^2 dw for each output. */
+        double projection[4][4];
+        {
+            const double e[4] = { sf0_0, sf0_1, sf0_2, sf0_3 };
+            hc_routh_projections(4, 1, &routh, e, projection[0]);
+        }
+        {
+            const double e[4] = { sf1_0, sf1_1, sf1_2, sf1_3 };
+            hc_routh_projections(4, 1, &routh, e, projection[1]);
+        }
+        {
+            const double e[4] = { sf2_0, sf2_1, sf2_2, sf2_3 };
+            hc_routh_projections(4, 1, &routh, e, projection[2]);
+        }
+        {
+            const double e[4] = { 0.0, sf3_1, sf3_2, 0.0 };
+            hc_routh_projections(4, 1, &routh, e, projection[3]);
+        }
+        const double unit = HC_PI * routh.time_scale;
+        {
+            /* heave_velocity */
+            const double front[4] = { nf0_0, nf0_1, nf0_2, nf0_3 };
+            const double rear[4] = { nr0_0, nr0_1, nr0_2, nr0_3 };
+            double mine[4];
+            hc_routh_projections(4, 1, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 4; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[0][l] = 1.0 * hc_routh_integral(4, 1, &routh, front)
+                + 1.0 * (unit * rear_total);
             HC_UNROLL
             for (int i = 0; i < 4; i++) {
-                double weighted[4];
+                double total = 0.0;
                 HC_UNROLL
                 for (int k = 0; k < 4; k++)
-                    weighted[k] = front_projection[i][k] * routh.weight[k];
-                HC_UNROLL
-                for (int j = 0; j < 4; j++) {
-                    double total = weighted[0] * rear_projection[j][0];
-                    HC_UNROLL
-                    for (int k = 1; k < 4; k++)
-                        total = hc_multiply_add(0, weighted[k], rear_projection[j][k], total);
-                    y[i * 4 + j][l] = unit * total;
-                }
+                    total = hc_multiply_add(1, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[0 + i][l] = unit * total;
             }
-            a[0][l] = a0_0;
-            a[1][l] = a0_1;
-            a[2][l] = a0_2;
-            a[3][l] = a0_3;
-            a[4][l] = a1_0;
-            a[5][l] = a1_1;
-            a[6][l] = a1_2;
-            a[7][l] = a1_3;
-            a[8][l] = a2_0;
-            a[9][l] = a2_1;
-            a[10][l] = 0.0;
-            a[11][l] = 0.0;
-            a[12][l] = a3_0;
-            a[13][l] = a3_1;
-            a[14][l] = 0.0;
-            a[15][l] = 0.0;
-            c[0][l] = c0_0;
-            c[1][l] = 0.0;
-            c[2][l] = 0.0;
-            c[3][l] = 0.0;
-            c[4][l] = 0.0;
-            c[5][l] = c1_1;
-            c[6][l] = 0.0;
-            c[7][l] = 0.0;
-            c[8][l] = 0.0;
-            c[9][l] = 0.0;
-            c[10][l] = c2_2;
-            c[11][l] = 0.0;
-            c[12][l] = 0.0;
-            c[13][l] = 0.0;
-            c[14][l] = 0.0;
-            c[15][l] = c3_3;
+            s->usable[0][l] = s->use[l];
+            s->otherwise[0][l] = verdict;
         }
-        hc_lanes cross[4], work[HC_DELAY_WORK * 16];
-        hc_delay_cross(4, 4, 0, a, tau, use, y, c, cross, work);
-        for (int64_t l = 0; l < lanes; l++) {
-            const double S0 = in[11][l];
-            results[0][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[0][l] + 2.0 * cross[0][l]));
-            results[1][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[1][l] + 2.0 * cross[1][l]));
-            results[2][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[2][l] + 2.0 * cross[2][l]));
-            results[3][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[3][l] + 2.0 * cross[3][l]));
+        {
+            /* pitch_velocity */
+            const double front[4] = { nf1_0, nf1_1, nf1_2, nf1_3 };
+            const double rear[4] = { nr1_0, nr1_1, nr1_2, nr1_3 };
+            double mine[4];
+            hc_routh_projections(4, 1, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 4; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[1][l] = 1.0 * hc_routh_integral(4, 1, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 4; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 4; k++)
+                    total = hc_multiply_add(1, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[4 + i][l] = unit * total;
+            }
+            s->usable[1][l] = s->use[l];
+            s->otherwise[1][l] = verdict;
         }
+        {
+            /* front_deflection */
+            const double front[4] = { nf2_0, nf2_1, nf2_2, nf2_3 };
+            const double rear[4] = { 0.0, nr2_1, nr2_2, 0.0 };
+            double mine[4];
+            hc_routh_projections(4, 1, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 4; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[2][l] = 1.0 * hc_routh_integral(4, 1, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 4; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 4; k++)
+                    total = hc_multiply_add(1, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[8 + i][l] = unit * total;
+            }
+            s->usable[2][l] = s->use[l];
+            s->otherwise[2][l] = verdict;
+        }
+        {
+            /* rear_deflection */
+            const double front[4] = { 0.0, nf3_1, nf3_2, 0.0 };
+            const double rear[4] = { nr3_0, nr3_1, nr3_2, nr3_3 };
+            double mine[4];
+            hc_routh_projections(4, 1, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 4; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[3][l] = 1.0 * hc_routh_integral(4, 1, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 4; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 4; k++)
+                    total = hc_multiply_add(1, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[12 + i][l] = unit * total;
+            }
+            s->usable[3][l] = s->use[l];
+            s->otherwise[3][l] = verdict;
+        }
+    }
+}
+
+/* ISO 2631-1 Wk, its outputs' whole mean squares but for the rare exact
+ * route: J from the Routh table of D(s) W_den(s) (order 12), r Z = the
+ * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
+ * output from the rear, and the terms at the weighting's 8 fixed poles. */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
+{
+    static const double numerator_w[6] = { 0x0.0p+0, 0x0.0p+0, 0x1.f6eaacef2d404p+38, 0x1.5c21855bb185ap+35, 0x1.5ec95b99c4c50p+31, 0x1.d91e44ae28210p+24 };
+    static const double denominator_w[9] = { 0x1.8cb00c0dfda1ep+42, 0x1.f9abb2a166811p+41, 0x1.43a64dae5747fp+40, 0x1.61b059bd88274p+36, 0x1.f0ef0f83bcfdcp+31, 0x1.06ce79ab66d0cp+26, 0x1.07543f3438cd0p+19, 0x1.03fb5f0d90d1ep+10, 0x1.0000000000000p+0 };
+    static const double power0_re[5] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5 };
+    static const double power0_im[5] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x0.0p+0 };
+    static const double power1_re[5] = { 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.1f01a2a0794a6p+13, -0x1.07034b9a468a2p+17 };
+    static const double power1_im[5] = { 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x1.945beddb63a79p+10, 0x1.16ef028442b72p+17 };
+    static const double power2_re[5] = { 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.68d3a63062617p+17, -0x1.f63fb07469830p+24 };
+    static const double power2_im[5] = { 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x1.b55e8874afc00p+18, -0x1.2348c28e21083p+24 };
+    static const double power3_re[5] = { 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
+    static const double power3_im[5] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130 };
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_c_on1 = s->in[6][l];
+        const double p_c_off1 = s->in[7][l];
+        const double p_c_on2 = s->in[8][l];
+        const double p_c_off2 = s->in[9][l];
+        const double p_speed = s->in[10][l];
+        const double cse0 = p_l_f + p_l_r;
+        const double cse1 = cse0*p_l_r;
+        const double cse2 = p_k_s1*p_k_s2;
+        const double nf4_1 = cse1*cse2;
+        const double nf4_2 = cse1*(fma(p_c_off1, p_k_s2, p_c_on2*p_k_s1));
+        const double nf4_3 = fma(p_I_yy, p_k_s1, p_c_off1*p_c_on2*cse1);
+        const double nf4_4 = p_I_yy*p_c_off1;
+        const double cse3 = cse0*p_l_f;
+        const double nr4_1 = cse2*cse3;
+        const double nr4_2 = cse3*(fma(p_c_off2, p_k_s1, p_c_on1*p_k_s2));
+        const double nr4_3 = fma(p_I_yy, p_k_s2, p_c_off2*p_c_on1*cse3);
+        const double nr4_4 = p_I_yy*p_c_off2;
+        (void)p_speed;
+        /* D W_den, descending: D's coefficients reversed times W_den's. */
+        double ascending[5], product[13], dw[13];
+        HC_UNROLL
+        for (int k = 0; k <= 4; k++)
+            ascending[k] = s->d[4 - k][l];
+        hc_poly_times(5, 9, 1, ascending, denominator_w, product);
+        HC_UNROLL
+        for (int k = 0; k <= 12; k++)
+            dw[k] = product[12 - k];
+        hc_routh routh_w;
+        const int status_w = hc_routh_prepare(12, 1, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is). */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
+        const double unit_w = HC_PI * routh_w.time_scale;
+        /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
+        double inverse_re[4], inverse_im[4], minus_re[4], minus_im[4];
+        {
+            double x, y, size;
+            hc_poly_at(5, 1, ascending, power0_re, power0_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[0] = x * size;
+            inverse_im[0] = -y * size;
+            hc_poly_at(5, 1, ascending, power0_re, power0_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[0] = x * size;
+            minus_im[0] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.c6f382afbd16dp+0 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.c6f382afbd16dp+0 * s->tau[l]);
+            s->wk_ep_re[0][l] = growth * cosine;
+            s->wk_ep_im[0][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 1, ascending, power1_re, power1_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[1] = x * size;
+            inverse_im[1] = -y * size;
+            hc_poly_at(5, 1, ascending, power1_re, power1_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[1] = x * size;
+            minus_im[1] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.1963310d8bf86p+4 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.7216261f2c9dbp+3 * s->tau[l]);
+            s->wk_ep_re[1][l] = growth * cosine;
+            s->wk_ep_im[1][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 1, ascending, power2_re, power2_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[2] = x * size;
+            inverse_im[2] = -y * size;
+            hc_poly_at(5, 1, ascending, power2_re, power2_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[2] = x * size;
+            minus_im[2] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.7e409d0d9c8f8p+5 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.f2aa5e3ececbfp+5 * s->tau[l]);
+            s->wk_ep_re[2][l] = growth * cosine;
+            s->wk_ep_im[2][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 1, ascending, power3_re, power3_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[3] = x * size;
+            inverse_im[3] = -y * size;
+            hc_poly_at(5, 1, ascending, power3_re, power3_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[3] = x * size;
+            minus_im[3] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.bc49cd9f9ea85p+8 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.bc49cd9f9ea85p+8 * s->tau[l]);
+            s->wk_ep_re[3][l] = growth * cosine;
+            s->wk_ep_im[3][l] = growth * sine;
+        }
+        {
+            /* heave_acceleration_wk: W_num (N + D det(sI - A)) from each axle, order 12 */
+            const double front[5] = { 0.0, nf4_1, nf4_2, nf4_3, nf4_4 };
+            const double rear[5] = { 0.0, nr4_1, nr4_2, nr4_3, nr4_4 };
+            double front_w[12], rear_w[12], mine[12];
+            hc_poly_times(5, 6, 1, front, numerator_w, front_w);
+            hc_poly_times(5, 6, 1, rear, numerator_w, rear_w);
+            front_w[10] = 0.0;
+            rear_w[10] = 0.0;
+            front_w[11] = 0.0;
+            rear_w[11] = 0.0;
+            hc_routh_projections(12, 1, &routh_w, rear_w, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 12; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh_w.weight[k], rear_total);
+            const double direct = 1.0 * hc_routh_integral(12, 1, &routh_w, front_w)
+                + 1.0 * (unit_w * rear_total);
+            /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
+            double mixed[4], mixed_w[12], projected[12];
+            HC_UNROLL
+            for (int j = 0; j < 4; j++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(1, s->propagated[16 + i][l], s->state_front[i * 4 + j][l], total);
+                mixed[j] = total;
+            }
+            hc_poly_times(4, 6, 1, mixed, numerator_w, mixed_w);
+            mixed_w[9] = 0.0;
+            mixed_w[10] = 0.0;
+            mixed_w[11] = 0.0;
+            hc_routh_projections(12, 1, &routh_w, mixed_w, projected);
+            double spectrum = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 12; k++)
+                spectrum = hc_multiply_add(1, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
+             * and how large its parts are against the result (where they cancel, the
+             * exact route instead: risky). */
+            s->wk_spectrum[0][l] = unit_w * spectrum;
+            double total = unit_w * spectrum, size = 0.0;
+            {
+                const int k = 0;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 1, front, power0_re, power0_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 1, rear, power0_re, power0_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 1, mixed, power0_re, power0_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.c2bb8e5537555p-4, rho_im = 2.0 * HC_PI * 0x1.cc922bd57434cp-4;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 1;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 1, front, power1_re, power1_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 1, rear, power1_re, power1_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 1, mixed, power1_re, power1_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.d27928a302ad1p+0, rho_im = 2.0 * HC_PI * 0x1.d02850b00b121p+1;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 2;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 1, front, power2_re, power2_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 1, rear, power2_re, power2_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 1, mixed, power2_re, power2_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.89b1a744f5fcep+4, rho_im = 2.0 * HC_PI * -0x1.6afb10b1ce18ep-1;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 3;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 1, front, power3_re, power3_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 1, rear, power3_re, power3_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 1, mixed, power3_re, power3_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.bff488a48efdcp+0, rho_im = 2.0 * HC_PI * -0x1.b8e3da8f70c62p+0;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            s->direct[4][l] = direct;
+            s->cross[4][l] = total;
+            s->usable[4][l] = hc_pick(computable_w, 1.0, 0.0);
+            s->otherwise[4][l] = verdict_w;
+            const int cancels = computable_w & !(size <= HC_DELAY_CANCELLATION * direct);
+            s->wk_risky[l] = hc_pick(cancels, 1.0, s->wk_risky[l]);
+        }
+    }
+}
+
+/* The rare exact route of Wk's pole terms: the brackets c Phi(p_k) b_f +
+ * e^(p_k tau) d_f for the risky lanes (wheelbase_delay.h). */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_2dof_road_wk_exact_fused(half_car_2dof_road_lanes *restrict s)
+{
+    static const double pole_re[4] = { -0x1.c6f382afbd16dp+0, -0x1.7216261f2c9dbp+3, -0x1.f2aa5e3ececbfp+5, -0x1.bc49cd9f9ea85p+8 };
+    static const double pole_im[4] = { 0x1.c6f382afbd16dp+0, 0x1.1963310d8bf86p+4, 0x1.7e409d0d9c8f8p+5, 0x1.bc49cd9f9ea85p+8 };
+    hc_lanes phi[32];
+    hc_delay_pole_integrals_fused(4, 4, s->a, s->b_front, pole_re, pole_im, s->tau, s->wk_risky, phi);
+    for (int l = 0; l < HC_LANES; l++) {
+        double total = s->wk_spectrum[0][l];
+        for (int k = 0; k < 4; k++) {
+            double b_re = s->wk_ep_re[k][l] * s->feed[4][l];
+            double b_im = s->wk_ep_im[k][l] * s->feed[4][l];
+            for (int i = 0; i < 4; i++) {
+                b_re += s->rows[16 + i][l] * phi[i * 8 + 2 * k][l];
+                b_im += s->rows[16 + i][l] * phi[i * 8 + 2 * k + 1][l];
+            }
+            const double q_re = s->wk_q_re[0 + k][l], q_im = s->wk_q_im[0 + k][l];
+            total += 2.0 * (q_re * b_re - q_im * b_im);
+        }
+        s->cross[4][l] = hc_pick(s->wk_risky[l] != 0.0, total, s->cross[4][l]);
+    }
+}
+
+/* ISO 2631-1 Wf, its outputs' whole mean squares but for the rare exact
+ * route: J from the Routh table of D(s) W_den(s) (order 12), r Z = the
+ * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
+ * output from the rear, and the terms at the weighting's 8 fixed poles. */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
+{
+    static const double numerator_w[5] = { 0x0.0p+0, 0x0.0p+0, 0x1.7d934b825f957p+2, 0x1.2fa5e570aada9p+4, 0x1.354b18b6b52b4p+5 };
+    static const double denominator_w[9] = { 0x1.ed9dec27037ccp+1, 0x1.6c11f69e46d94p+4, 0x1.171843d16d8d9p+6, 0x1.ed5a86f08b50fp+6, 0x1.18024b9f6bcc7p+7, 0x1.79324d1756e16p+6, 0x1.45688019e6c78p+5, 0x1.1d773013d64c8p+3, 0x1.0000000000000p+0 };
+    static const double power0_re[5] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.6fd613e96baefp-4, -0x1.057b0484d5130p-4 };
+    static const double power0_im[5] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x1.6fd613e96baefp-4, 0x1.13e08eef10c33p-169 };
+    static const double power1_re[5] = { 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.c8699291f9b20p-3, -0x1.20a482a640744p-3 };
+    static const double power1_im[5] = { 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x1.be220f7e180d9p-4, 0x1.1086f4b0cdbe9p-4 };
+    static const double power2_re[5] = { 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.db4f49e688391p+1, -0x1.33da28c81367dp+2 };
+    static const double power2_im[5] = { 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x1.1c3a363c1aed0p+0, 0x1.ddacfd6ac74abp+1 };
+    static const double power3_re[5] = { 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165, 0x1.5edca728b16c9p+5, -0x1.eb08bbd16022dp+7 };
+    static const double power3_im[5] = { 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160 };
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_c_on1 = s->in[6][l];
+        const double p_c_off1 = s->in[7][l];
+        const double p_c_on2 = s->in[8][l];
+        const double p_c_off2 = s->in[9][l];
+        const double p_speed = s->in[10][l];
+        const double cse0 = p_l_f + p_l_r;
+        const double cse1 = cse0*p_l_r;
+        const double cse2 = p_k_s1*p_k_s2;
+        const double nf5_1 = cse1*cse2;
+        const double nf5_2 = cse1*(fma(p_c_off1, p_k_s2, p_c_on2*p_k_s1));
+        const double nf5_3 = fma(p_I_yy, p_k_s1, p_c_off1*p_c_on2*cse1);
+        const double nf5_4 = p_I_yy*p_c_off1;
+        const double cse3 = cse0*p_l_f;
+        const double nr5_1 = cse2*cse3;
+        const double nr5_2 = cse3*(fma(p_c_off2, p_k_s1, p_c_on1*p_k_s2));
+        const double nr5_3 = fma(p_I_yy, p_k_s2, p_c_off2*p_c_on1*cse3);
+        const double nr5_4 = p_I_yy*p_c_off2;
+        (void)p_speed;
+        /* D W_den, descending: D's coefficients reversed times W_den's. */
+        double ascending[5], product[13], dw[13];
+        HC_UNROLL
+        for (int k = 0; k <= 4; k++)
+            ascending[k] = s->d[4 - k][l];
+        hc_poly_times(5, 9, 1, ascending, denominator_w, product);
+        HC_UNROLL
+        for (int k = 0; k <= 12; k++)
+            dw[k] = product[12 - k];
+        hc_routh routh_w;
+        const int status_w = hc_routh_prepare(12, 1, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is). */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
+        const double unit_w = HC_PI * routh_w.time_scale;
+        /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
+        double inverse_re[4], inverse_im[4], minus_re[4], minus_im[4];
+        {
+            double x, y, size;
+            hc_poly_at(5, 1, ascending, power0_re, power0_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[0] = x * size;
+            inverse_im[0] = -y * size;
+            hc_poly_at(5, 1, ascending, power0_re, power0_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[0] = x * size;
+            minus_im[0] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.6bf6022630df1p-2 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.6bf6022630df1p-2 * s->tau[l]);
+            s->wf_ep_re[0][l] = growth * cosine;
+            s->wf_ep_im[0][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 1, ascending, power1_re, power1_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[1] = x * size;
+            inverse_im[1] = -y * size;
+            hc_poly_at(5, 1, ascending, power1_re, power1_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[1] = x * size;
+            minus_im[1] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.f640a671b495fp-2 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.921fb54442d18p-2 * s->tau[l]);
+            s->wf_ep_re[1][l] = growth * cosine;
+            s->wf_ep_im[1][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 1, ascending, power2_re, power2_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[2] = x * size;
+            inverse_im[2] = -y * size;
+            hc_poly_at(5, 1, ascending, power2_re, power2_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[2] = x * size;
+            minus_im[2] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.472d2ec82ae58p+0 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.d395fc73181d5p-1 * s->tau[l]);
+            s->wf_ep_re[2][l] = growth * cosine;
+            s->wf_ep_im[2][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 1, ascending, power3_re, power3_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[3] = x * size;
+            inverse_im[3] = -y * size;
+            hc_poly_at(5, 1, ascending, power3_re, power3_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[3] = x * size;
+            minus_im[3] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.66462a1d981b9p+1 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.66462a1d981b9p+1 * s->tau[l]);
+            s->wf_ep_re[3][l] = growth * cosine;
+            s->wf_ep_im[3][l] = growth * sine;
+        }
+        {
+            /* heave_acceleration_wf: W_num (N + D det(sI - A)) from each axle, order 12 */
+            const double front[5] = { 0.0, nf5_1, nf5_2, nf5_3, nf5_4 };
+            const double rear[5] = { 0.0, nr5_1, nr5_2, nr5_3, nr5_4 };
+            double front_w[12], rear_w[12], mine[12];
+            hc_poly_times(5, 5, 1, front, numerator_w, front_w);
+            hc_poly_times(5, 5, 1, rear, numerator_w, rear_w);
+            front_w[9] = 0.0;
+            rear_w[9] = 0.0;
+            front_w[10] = 0.0;
+            rear_w[10] = 0.0;
+            front_w[11] = 0.0;
+            rear_w[11] = 0.0;
+            hc_routh_projections(12, 1, &routh_w, rear_w, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 12; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh_w.weight[k], rear_total);
+            const double direct = 1.0 * hc_routh_integral(12, 1, &routh_w, front_w)
+                + 1.0 * (unit_w * rear_total);
+            /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
+            double mixed[4], mixed_w[12], projected[12];
+            HC_UNROLL
+            for (int j = 0; j < 4; j++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(1, s->propagated[20 + i][l], s->state_front[i * 4 + j][l], total);
+                mixed[j] = total;
+            }
+            hc_poly_times(4, 5, 1, mixed, numerator_w, mixed_w);
+            mixed_w[8] = 0.0;
+            mixed_w[9] = 0.0;
+            mixed_w[10] = 0.0;
+            mixed_w[11] = 0.0;
+            hc_routh_projections(12, 1, &routh_w, mixed_w, projected);
+            double spectrum = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 12; k++)
+                spectrum = hc_multiply_add(1, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
+             * and how large its parts are against the result (where they cancel, the
+             * exact route instead: risky). */
+            s->wf_spectrum[0][l] = unit_w * spectrum;
+            double total = unit_w * spectrum, size = 0.0;
+            {
+                const int k = 0;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 1, front, power0_re, power0_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 1, rear, power0_re, power0_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 1, mixed, power0_re, power0_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.b844a1d2d9907p-5, rho_im = 2.0 * HC_PI * 0x1.c0ccec224a40ep-8;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 1;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 1, front, power1_re, power1_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 1, rear, power1_re, power1_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 1, mixed, power1_re, power1_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.61f80ed62e6d4p-3, rho_im = 2.0 * HC_PI * 0x1.015d830391dc7p-3;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 2;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 1, front, power2_re, power2_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 1, rear, power2_re, power2_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 1, mixed, power2_re, power2_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.648161000c4ddp-2, rho_im = 2.0 * HC_PI * -0x1.13ce6b80b607ep-2;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 3;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 1, front, power3_re, power3_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 1, rear, power3_re, power3_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 1, mixed, power3_re, power3_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.003cf543b415fp-6, rho_im = 2.0 * HC_PI * 0x1.408027b6864cep-6;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            s->direct[5][l] = direct;
+            s->cross[5][l] = total;
+            s->usable[5][l] = hc_pick(computable_w, 1.0, 0.0);
+            s->otherwise[5][l] = verdict_w;
+            const int cancels = computable_w & !(size <= HC_DELAY_CANCELLATION * direct);
+            s->wf_risky[l] = hc_pick(cancels, 1.0, s->wf_risky[l]);
+        }
+    }
+}
+
+/* The rare exact route of Wf's pole terms: the brackets c Phi(p_k) b_f +
+ * e^(p_k tau) d_f for the risky lanes (wheelbase_delay.h). */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_2dof_road_wf_exact_fused(half_car_2dof_road_lanes *restrict s)
+{
+    static const double pole_re[4] = { -0x1.6bf6022630df1p-2, -0x1.921fb54442d18p-2, -0x1.d395fc73181d5p-1, -0x1.66462a1d981b9p+1 };
+    static const double pole_im[4] = { 0x1.6bf6022630df1p-2, 0x1.f640a671b495fp-2, 0x1.472d2ec82ae58p+0, 0x1.66462a1d981b9p+1 };
+    hc_lanes phi[32];
+    hc_delay_pole_integrals_fused(4, 4, s->a, s->b_front, pole_re, pole_im, s->tau, s->wf_risky, phi);
+    for (int l = 0; l < HC_LANES; l++) {
+        double total = s->wf_spectrum[0][l];
+        for (int k = 0; k < 4; k++) {
+            double b_re = s->wf_ep_re[k][l] * s->feed[5][l];
+            double b_im = s->wf_ep_im[k][l] * s->feed[5][l];
+            for (int i = 0; i < 4; i++) {
+                b_re += s->rows[20 + i][l] * phi[i * 8 + 2 * k][l];
+                b_im += s->rows[20 + i][l] * phi[i * 8 + 2 * k + 1][l];
+            }
+            const double q_re = s->wf_q_re[0 + k][l], q_im = s->wf_q_im[0 + k][l];
+            total += 2.0 * (q_re * b_re - q_im * b_im);
+        }
+        s->cross[5][l] = hc_pick(s->wf_risky[l] != 0.0, total, s->cross[5][l]);
+    }
+}
+
+/* ISO 2631-1 We, its outputs' whole mean squares but for the rare exact
+ * route: J from the Routh table of D(s) W_den(s) (order 10), r Z = the
+ * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
+ * output from the rear, and the terms at the weighting's 6 fixed poles. */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
+{
+    static const double numerator_w[4] = { 0x0.0p+0, 0x0.0p+0, 0x1.dba15d2181672p+23, 0x1.2ecbb1134ce1fp+21 };
+    static const double denominator_w[7] = { 0x1.778aeb5b03de9p+26, 0x1.3308d0510adc4p+26, 0x1.ec29d9edfa68bp+24, 0x1.4a604bdec8f60p+22, 0x1.8d596f835cf9ap+18, 0x1.c30d568e744ddp+9, 0x1.0000000000000p+0 };
+    static const double power0_re[5] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, -0x1.5536a203cdd12p-165, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5 };
+    static const double power0_im[5] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x1.0d694b95765eap-161 };
+    static const double power1_re[5] = { 0x1.0000000000000p+0, -0x1.3f255b097a1c2p+2, 0x1.482946e4ac44fp+3, 0x1.7a5ab1c499f33p+6, -0x1.510daf3858382p+10 };
+    static const double power1_im[5] = { 0x0.0p+0, 0x1.e948771ba9ad7p+1, -0x1.30fc58f1c759fp+5, 0x1.ca9d6b59ccb7dp+7, -0x1.86f47ed574713p+9 };
+    static const double power2_re[5] = { 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x0.0p+0, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
+    static const double power2_im[5] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0 };
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_c_on1 = s->in[6][l];
+        const double p_c_off1 = s->in[7][l];
+        const double p_c_on2 = s->in[8][l];
+        const double p_c_off2 = s->in[9][l];
+        const double p_speed = s->in[10][l];
+        const double cse0 = p_l_f + p_l_r;
+        const double cse1 = cse0*p_k_s1*p_k_s2;
+        const double nf6_1 = -cse1;
+        const double nf6_2 = -cse0*(fma(p_c_off1, p_k_s2, p_c_on2*p_k_s1));
+        const double cse2 = p_l_f*p_m_s;
+        const double nf6_3 = fma(-cse0, p_c_off1*p_c_on2, -cse2*p_k_s1);
+        const double nf6_4 = -p_c_off1*cse2;
+        const double nr6_1 = cse1;
+        const double nr6_2 = cse0*(fma(p_c_off2, p_k_s1, p_c_on1*p_k_s2));
+        const double cse3 = p_l_r*p_m_s;
+        const double nr6_3 = fma(cse0, p_c_off2*p_c_on1, cse3*p_k_s2);
+        const double nr6_4 = p_c_off2*cse3;
+        (void)p_speed;
+        /* D W_den, descending: D's coefficients reversed times W_den's. */
+        double ascending[5], product[11], dw[11];
+        HC_UNROLL
+        for (int k = 0; k <= 4; k++)
+            ascending[k] = s->d[4 - k][l];
+        hc_poly_times(5, 7, 1, ascending, denominator_w, product);
+        HC_UNROLL
+        for (int k = 0; k <= 10; k++)
+            dw[k] = product[10 - k];
+        hc_routh routh_w;
+        const int status_w = hc_routh_prepare(10, 1, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is). */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
+        const double unit_w = HC_PI * routh_w.time_scale;
+        /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
+        double inverse_re[3], inverse_im[3], minus_re[3], minus_im[3];
+        {
+            double x, y, size;
+            hc_poly_at(5, 1, ascending, power0_re, power0_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[0] = x * size;
+            inverse_im[0] = -y * size;
+            hc_poly_at(5, 1, ascending, power0_re, power0_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[0] = x * size;
+            minus_im[0] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.c6f382afbd16dp+0 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.c6f382afbd16dp+0 * s->tau[l]);
+            s->we_ep_re[0][l] = growth * cosine;
+            s->we_ep_im[0][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 1, ascending, power1_re, power1_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[1] = x * size;
+            inverse_im[1] = -y * size;
+            hc_poly_at(5, 1, ascending, power1_re, power1_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[1] = x * size;
+            minus_im[1] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.e948771ba9ad7p+1 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.3f255b097a1c2p+2 * s->tau[l]);
+            s->we_ep_re[1][l] = growth * cosine;
+            s->we_ep_im[1][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(5, 1, ascending, power2_re, power2_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[2] = x * size;
+            inverse_im[2] = -y * size;
+            hc_poly_at(5, 1, ascending, power2_re, power2_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[2] = x * size;
+            minus_im[2] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.bc49cd9f9ea85p+8 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.bc49cd9f9ea85p+8 * s->tau[l]);
+            s->we_ep_re[2][l] = growth * cosine;
+            s->we_ep_im[2][l] = growth * sine;
+        }
+        {
+            /* pitch_acceleration_we: W_num (N + D det(sI - A)) from each axle, order 10 */
+            const double front[5] = { 0.0, nf6_1, nf6_2, nf6_3, nf6_4 };
+            const double rear[5] = { 0.0, nr6_1, nr6_2, nr6_3, nr6_4 };
+            double front_w[10], rear_w[10], mine[10];
+            hc_poly_times(5, 4, 1, front, numerator_w, front_w);
+            hc_poly_times(5, 4, 1, rear, numerator_w, rear_w);
+            front_w[8] = 0.0;
+            rear_w[8] = 0.0;
+            front_w[9] = 0.0;
+            rear_w[9] = 0.0;
+            hc_routh_projections(10, 1, &routh_w, rear_w, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 10; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh_w.weight[k], rear_total);
+            const double direct = 1.0 * hc_routh_integral(10, 1, &routh_w, front_w)
+                + 1.0 * (unit_w * rear_total);
+            /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
+            double mixed[4], mixed_w[10], projected[10];
+            HC_UNROLL
+            for (int j = 0; j < 4; j++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(1, s->propagated[24 + i][l], s->state_front[i * 4 + j][l], total);
+                mixed[j] = total;
+            }
+            hc_poly_times(4, 4, 1, mixed, numerator_w, mixed_w);
+            mixed_w[7] = 0.0;
+            mixed_w[8] = 0.0;
+            mixed_w[9] = 0.0;
+            hc_routh_projections(10, 1, &routh_w, mixed_w, projected);
+            double spectrum = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 10; k++)
+                spectrum = hc_multiply_add(1, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
+             * and how large its parts are against the result (where they cancel, the
+             * exact route instead: risky). */
+            s->we_spectrum[0][l] = unit_w * spectrum;
+            double total = unit_w * spectrum, size = 0.0;
+            {
+                const int k = 0;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 1, front, power0_re, power0_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 1, rear, power0_re, power0_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 1, mixed, power0_re, power0_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.f87abeb9b9d15p-2, rho_im = 2.0 * HC_PI * 0x1.b33c4a2d4c9f4p-2;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->we_q_re[0 + k][l] = q_re;
+                s->we_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 1;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 1, front, power1_re, power1_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 1, rear, power1_re, power1_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 1, mixed, power1_re, power1_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.0307d6a8f32efp+1, rho_im = 2.0 * HC_PI * -0x1.b379c2c1f77bfp-6;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->we_q_re[0 + k][l] = q_re;
+                s->we_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 2;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(5, 1, front, power2_re, power2_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(5, 1, rear, power2_re, power2_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(4, 1, mixed, power2_re, power2_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.6bfa7c816168ep-7, rho_im = 2.0 * HC_PI * -0x1.6bf18866bcc89p-7;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->we_q_re[0 + k][l] = q_re;
+                s->we_q_im[0 + k][l] = q_im;
+            }
+            s->direct[6][l] = direct;
+            s->cross[6][l] = total;
+            s->usable[6][l] = hc_pick(computable_w, 1.0, 0.0);
+            s->otherwise[6][l] = verdict_w;
+            const int cancels = computable_w & !(size <= HC_DELAY_CANCELLATION * direct);
+            s->we_risky[l] = hc_pick(cancels, 1.0, s->we_risky[l]);
+        }
+    }
+}
+
+/* The rare exact route of We's pole terms: the brackets c Phi(p_k) b_f +
+ * e^(p_k tau) d_f for the risky lanes (wheelbase_delay.h). */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_2dof_road_we_exact_fused(half_car_2dof_road_lanes *restrict s)
+{
+    static const double pole_re[3] = { -0x1.c6f382afbd16dp+0, -0x1.3f255b097a1c2p+2, -0x1.bc49cd9f9ea85p+8 };
+    static const double pole_im[3] = { 0x1.c6f382afbd16dp+0, 0x1.e948771ba9ad7p+1, 0x1.bc49cd9f9ea85p+8 };
+    hc_lanes phi[24];
+    hc_delay_pole_integrals_fused(4, 3, s->a, s->b_front, pole_re, pole_im, s->tau, s->we_risky, phi);
+    for (int l = 0; l < HC_LANES; l++) {
+        double total = s->we_spectrum[0][l];
+        for (int k = 0; k < 3; k++) {
+            double b_re = s->we_ep_re[k][l] * s->feed[6][l];
+            double b_im = s->we_ep_im[k][l] * s->feed[6][l];
+            for (int i = 0; i < 4; i++) {
+                b_re += s->rows[24 + i][l] * phi[i * 6 + 2 * k][l];
+                b_im += s->rows[24 + i][l] * phi[i * 6 + 2 * k + 1][l];
+            }
+            const double q_re = s->we_q_re[0 + k][l], q_im = s->we_q_im[0 + k][l];
+            total += 2.0 * (q_re * b_re - q_im * b_im);
+        }
+        s->cross[6][l] = hc_pick(s->we_risky[l] != 0.0, total, s->cross[6][l]);
     }
 }
 
 HC_SIMD_CLONES
 static void half_car_2dof_road_fused(int64_t count, const double *const *args,
-    const double *restrict admissible, double *const *results)
+    const double *restrict admissible, double *const *results, unsigned groups)
 {
+    static const unsigned output_groups[7] = { 1u, 1u, 1u, 1u, 2u, 4u, 8u };
+    half_car_2dof_road_lanes lanes_of_group, *s = &lanes_of_group;
+    int wanted[7];
+    for (int k = 0; k < 7; k++)
+        wanted[k] = (groups & output_groups[k]) != 0;
     for (int64_t base = 0; base < count; base += HC_LANES) {
         const int64_t lanes = count - base < HC_LANES ? count - base : HC_LANES;
         /* The group's arguments; a short last group repeats its first point. */
-        hc_lanes in[12], inside;
         for (int k = 0; k < 12; k++)
             for (int l = 0; l < HC_LANES; l++)
-                in[k][l] = args[k][base + (l < lanes ? l : 0)];
+                s->in[k][l] = args[k][base + (l < lanes ? l : 0)];
         for (int l = 0; l < HC_LANES; l++)
-            inside[l] = admissible[base + (l < lanes ? l : 0)];
-        hc_lanes a[16], c[16], y[16];
-        hc_lanes tau, use, fallback, both[4];
-        HC_INDEPENDENT_ITERATIONS
-        for (int l = 0; l < HC_LANES; l++) {
-            const double p_m_s = in[0][l];
-            const double p_I_yy = in[1][l];
-            const double p_k_s1 = in[2][l];
-            const double p_k_s2 = in[3][l];
-            const double p_l_f = in[4][l];
-            const double p_l_r = in[5][l];
-            const double p_c_on1 = in[6][l];
-            const double p_c_off1 = in[7][l];
-            const double p_c_on2 = in[8][l];
-            const double p_c_off2 = in[9][l];
-            const double p_speed = in[10][l];
-            const double cse0 = p_I_yy*p_m_s;
-            const double d0 = cse0;
-            const double cse1 = p_c_on1 + p_c_on2;
-            const double cse2 = (p_l_f*p_l_f);
-            const double cse3 = p_c_on1*cse2;
-            const double cse4 = cse3*p_m_s;
-            const double cse5 = (p_l_r*p_l_r);
-            const double cse6 = p_c_on2*cse5;
-            const double cse7 = cse6*p_m_s;
-            const double d1 = fma(cse1, p_I_yy, cse4 + cse7);
-            const double cse8 = p_k_s1*p_m_s;
-            const double cse9 = cse2*cse8;
-            const double cse10 = p_k_s2*p_m_s;
-            const double cse11 = cse10*cse5;
-            const double cse12 = fma(2, p_l_r, p_l_f);
-            const double cse13 = fma(cse12, p_l_f, cse5);
-            const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse13, p_c_on1*p_c_on2, cse11 + cse9));
-            const double cse14 = p_l_f + p_l_r;
-            const double cse15 = (cse14*cse14);
-            const double cse16 = p_c_on1*p_k_s2;
-            const double cse17 = p_c_on2*p_k_s1;
-            const double d3 = cse15*(cse16 + cse17);
-            const double cse18 = p_k_s1*p_k_s2;
-            const double d4 = cse15*cse18;
-            const double delay = cse14/p_speed;
-            const double cse19 = cse14*cse18;
-            const double cse20 = cse19*p_l_r;
-            const double nf0_0 = cse20;
-            const double cse21 = cse14*(fma(p_c_off1, p_k_s2, cse17));
-            const double cse22 = cse21*p_l_r;
-            const double nf0_1 = cse22;
-            const double cse23 = p_I_yy*p_k_s1;
-            const double cse24 = p_c_on2*p_l_r;
-            const double cse25 = p_c_off1*cse14;
-            const double cse26 = fma(cse24, cse25, cse23);
-            const double nf0_2 = cse26;
-            const double cse27 = p_I_yy*p_c_off1;
-            const double nf0_3 = cse27;
-            const double cse28 = cse19*p_l_f;
-            const double nr0_0 = cse28;
-            const double cse29 = cse14*(fma(p_c_off2, p_k_s1, cse16));
-            const double cse30 = cse29*p_l_f;
-            const double nr0_1 = cse30;
-            const double cse31 = p_I_yy*p_k_s2;
-            const double cse32 = p_c_on1*p_l_f;
-            const double cse33 = fma(cse14, p_c_off2*cse32, cse31);
-            const double nr0_2 = cse33;
-            const double cse34 = p_I_yy*p_c_off2;
-            const double nr0_3 = cse34;
-            const double cse35 = -cse19;
-            const double nf1_0 = cse35;
-            const double cse36 = -cse21;
-            const double nf1_1 = cse36;
-            const double cse37 = fma(-cse25, p_c_on2, -cse8*p_l_f);
-            const double nf1_2 = cse37;
-            const double cse38 = p_c_off1*p_m_s;
-            const double cse39 = -cse38*p_l_f;
-            const double nf1_3 = cse39;
-            const double nr1_0 = cse19;
-            const double nr1_1 = cse29;
-            const double cse40 = fma(cse14, p_c_off2*p_c_on1, cse10*p_l_r);
-            const double nr1_2 = cse40;
-            const double cse41 = p_l_r*p_m_s;
-            const double cse42 = p_c_off2*cse41;
-            const double nr1_3 = cse42;
-            const double cse43 = cse15*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
-            const double nf2_0 = cse43;
-            const double cse44 = -p_c_on1*p_c_on2*(fma(-cse12, p_l_f, -cse5));
-            const double cse45 = fma(cse13, p_c_off1*p_c_on2, fma(-1, cse11, fma(-1, cse31, -cse44)));
-            const double nf2_1 = cse45;
-            const double cse46 = fma(-1, cse4, -cse7);
-            const double cse47 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, cse38, cse46));
-            const double nf2_2 = cse47;
-            const double cse48 = -cse0;
-            const double nf2_3 = cse48;
-            const double cse49 = fma(-cse41, p_l_f, p_I_yy);
-            const double cse50 = cse49*p_k_s2;
-            const double nr2_1 = cse50;
-            const double cse51 = p_c_off2*cse49;
-            const double nr2_2 = cse51;
-            const double cse52 = cse49*p_k_s1;
-            const double nf3_1 = cse52;
-            const double cse53 = p_c_off1*cse49;
-            const double nf3_2 = cse53;
-            const double cse54 = cse15*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
-            const double nr3_0 = cse54;
-            const double cse55 = fma(cse13, p_c_off2*p_c_on1, fma(-1, cse23, fma(-1, cse44, -cse9)));
-            const double nr3_1 = cse55;
-            const double cse56 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2*p_m_s, cse46));
-            const double nr3_2 = cse56;
-            const double nr3_3 = cse48;
-            const double sf0_0 = cse20;
-            const double sf0_1 = cse22;
-            const double sf0_2 = cse26;
-            const double sf0_3 = cse27;
-            const double sr0_0 = cse28;
-            const double sr0_1 = cse30;
-            const double sr0_2 = cse33;
-            const double sr0_3 = cse34;
-            const double sf1_0 = cse35;
-            const double sf1_1 = cse36;
-            const double sf1_2 = cse37;
-            const double sf1_3 = cse39;
-            const double sr1_0 = cse19;
-            const double sr1_1 = cse29;
-            const double sr1_2 = cse40;
-            const double sr1_3 = cse42;
-            const double sf2_0 = cse43;
-            const double sf2_1 = cse45;
-            const double sf2_2 = cse47;
-            const double sf2_3 = cse48;
-            const double sr2_1 = cse50;
-            const double sr2_2 = cse51;
-            const double sf3_1 = cse52;
-            const double sf3_2 = cse53;
-            const double sr3_0 = cse54;
-            const double sr3_1 = cse55;
-            const double sr3_2 = cse56;
-            const double sr3_3 = cse48;
-            const double cse57 = 1.0/p_m_s;
-            const double a0_0 = -cse1*cse57;
-            const double cse58 = fma(-1, cse24, cse32);
-            const double a0_1 = cse57*cse58;
-            const double a0_2 = -cse57*p_k_s1;
-            const double a0_3 = -cse57*p_k_s2;
-            const double cse59 = 1.0/p_I_yy;
-            const double a1_0 = cse58*cse59;
-            const double a1_1 = cse59*(fma(-1, cse3, -cse6));
-            const double a1_2 = cse59*p_k_s1*p_l_f;
-            const double a1_3 = -cse59*p_k_s2*p_l_r;
-            const double a2_0 = 1;
-            const double a2_1 = -p_l_f;
-            const double a3_0 = 1;
-            const double a3_1 = p_l_r;
-            const double c0_0 = 1;
-            const double c1_1 = 1;
-            const double c2_2 = 1;
-            const double c3_3 = 1;
-            const double d[5] = { d0, d1, d2, d3, d4 };
-            hc_routh routh;
-            const int status = hc_routh_prepare(4, 1, d, &routh);
-            const int computable = (inside[l] != 0.0) & (status == HC_ROUTH_STABLE);
-            fallback[l] = ((inside[l] != 0.0) & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
-            use[l] = computable ? 1.0 : 0.0;
-            tau[l] = delay;
-            {
-                /* heave_velocity: each physical input alone */
-                const double front[4] = { nf0_0, nf0_1, nf0_2, nf0_3 };
-                const double rear[4] = { nr0_0, nr0_1, nr0_2, nr0_3 };
-                both[0][l] = 1.0 * hc_routh_integral(4, 1, &routh, front)
-                    + 1.0 * hc_routh_integral(4, 1, &routh, rear);
-            }
-            {
-                /* pitch_velocity: each physical input alone */
-                const double front[4] = { nf1_0, nf1_1, nf1_2, nf1_3 };
-                const double rear[4] = { nr1_0, nr1_1, nr1_2, nr1_3 };
-                both[1][l] = 1.0 * hc_routh_integral(4, 1, &routh, front)
-                    + 1.0 * hc_routh_integral(4, 1, &routh, rear);
-            }
-            {
-                /* front_deflection: each physical input alone */
-                const double front[4] = { nf2_0, nf2_1, nf2_2, nf2_3 };
-                const double rear[4] = { 0.0, nr2_1, nr2_2, 0.0 };
-                both[2][l] = 1.0 * hc_routh_integral(4, 1, &routh, front)
-                    + 1.0 * hc_routh_integral(4, 1, &routh, rear);
-            }
-            {
-                /* rear_deflection: each physical input alone */
-                const double front[4] = { 0.0, nf3_1, nf3_2, 0.0 };
-                const double rear[4] = { nr3_0, nr3_1, nr3_2, nr3_3 };
-                both[3][l] = 1.0 * hc_routh_integral(4, 1, &routh, front)
-                    + 1.0 * hc_routh_integral(4, 1, &routh, rear);
-            }
-            /* Y_ij: state i from the front input against state j from the rear. */
-            double front_projection[4][4], rear_projection[4][4];
-            {
-                const double front[4] = { sf0_0, sf0_1, sf0_2, sf0_3 };
-                const double rear[4] = { sr0_0, sr0_1, sr0_2, sr0_3 };
-                hc_routh_projections(4, 1, &routh, front, front_projection[0]);
-                hc_routh_projections(4, 1, &routh, rear, rear_projection[0]);
-            }
-            {
-                const double front[4] = { sf1_0, sf1_1, sf1_2, sf1_3 };
-                const double rear[4] = { sr1_0, sr1_1, sr1_2, sr1_3 };
-                hc_routh_projections(4, 1, &routh, front, front_projection[1]);
-                hc_routh_projections(4, 1, &routh, rear, rear_projection[1]);
-            }
-            {
-                const double front[4] = { sf2_0, sf2_1, sf2_2, sf2_3 };
-                const double rear[4] = { 0.0, sr2_1, sr2_2, 0.0 };
-                hc_routh_projections(4, 1, &routh, front, front_projection[2]);
-                hc_routh_projections(4, 1, &routh, rear, rear_projection[2]);
-            }
-            {
-                const double front[4] = { 0.0, sf3_1, sf3_2, 0.0 };
-                const double rear[4] = { sr3_0, sr3_1, sr3_2, sr3_3 };
-                hc_routh_projections(4, 1, &routh, front, front_projection[3]);
-                hc_routh_projections(4, 1, &routh, rear, rear_projection[3]);
-            }
-            const double unit = HC_PI * routh.time_scale;
-            /* Unrolled, so that the loop over the lanes around it vectorises. */
-            HC_UNROLL
-            for (int i = 0; i < 4; i++) {
-                double weighted[4];
+            s->inside[l] = admissible[base + (l < lanes ? l : 0)];
+        half_car_2dof_road_raw_fused(s);
+        /* The rows r = c expm(A tau) of every output the call needs: one exponential. */
+        hc_delay_rows_4_fused(7, s->a, s->tau, s->use, wanted, s->rows, s->propagated);
+        if (groups & 1u) {
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
                 HC_UNROLL
-                for (int k = 0; k < 4; k++)
-                    weighted[k] = front_projection[i][k] * routh.weight[k];
-                HC_UNROLL
-                for (int j = 0; j < 4; j++) {
-                    double total = weighted[0] * rear_projection[j][0];
-                    HC_UNROLL
-                    for (int k = 1; k < 4; k++)
-                        total = hc_multiply_add(1, weighted[k], rear_projection[j][k], total);
-                    y[i * 4 + j][l] = unit * total;
-                }
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(1, s->propagated[0 + i][l], s->columns[0 + i][l], total);
+                s->cross[0][l] = total;
             }
-            a[0][l] = a0_0;
-            a[1][l] = a0_1;
-            a[2][l] = a0_2;
-            a[3][l] = a0_3;
-            a[4][l] = a1_0;
-            a[5][l] = a1_1;
-            a[6][l] = a1_2;
-            a[7][l] = a1_3;
-            a[8][l] = a2_0;
-            a[9][l] = a2_1;
-            a[10][l] = 0.0;
-            a[11][l] = 0.0;
-            a[12][l] = a3_0;
-            a[13][l] = a3_1;
-            a[14][l] = 0.0;
-            a[15][l] = 0.0;
-            c[0][l] = c0_0;
-            c[1][l] = 0.0;
-            c[2][l] = 0.0;
-            c[3][l] = 0.0;
-            c[4][l] = 0.0;
-            c[5][l] = c1_1;
-            c[6][l] = 0.0;
-            c[7][l] = 0.0;
-            c[8][l] = 0.0;
-            c[9][l] = 0.0;
-            c[10][l] = c2_2;
-            c[11][l] = 0.0;
-            c[12][l] = 0.0;
-            c[13][l] = 0.0;
-            c[14][l] = 0.0;
-            c[15][l] = c3_3;
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(1, s->propagated[4 + i][l], s->columns[4 + i][l], total);
+                s->cross[1][l] = total;
+            }
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(1, s->propagated[8 + i][l], s->columns[8 + i][l], total);
+                s->cross[2][l] = total;
+            }
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 4; i++)
+                    total = hc_multiply_add(1, s->propagated[12 + i][l], s->columns[12 + i][l], total);
+                s->cross[3][l] = total;
+            }
         }
-        hc_lanes cross[4], work[HC_DELAY_WORK * 16];
-        hc_delay_cross(4, 4, 1, a, tau, use, y, c, cross, work);
+        if (groups & 2u) {
+            int any = 0;
+            for (int l = 0; l < HC_LANES; l++)
+                s->wk_risky[l] = 0.0;
+            half_car_2dof_road_wk_fused(s);
+            for (int l = 0; l < HC_LANES; l++)
+                any |= s->wk_risky[l] != 0.0;
+            if (any)
+                half_car_2dof_road_wk_exact_fused(s);
+        }
+        if (groups & 4u) {
+            int any = 0;
+            for (int l = 0; l < HC_LANES; l++)
+                s->wf_risky[l] = 0.0;
+            half_car_2dof_road_wf_fused(s);
+            for (int l = 0; l < HC_LANES; l++)
+                any |= s->wf_risky[l] != 0.0;
+            if (any)
+                half_car_2dof_road_wf_exact_fused(s);
+        }
+        if (groups & 8u) {
+            int any = 0;
+            for (int l = 0; l < HC_LANES; l++)
+                s->we_risky[l] = 0.0;
+            half_car_2dof_road_we_fused(s);
+            for (int l = 0; l < HC_LANES; l++)
+                any |= s->we_risky[l] != 0.0;
+            if (any)
+                half_car_2dof_road_we_exact_fused(s);
+        }
         for (int64_t l = 0; l < lanes; l++) {
-            const double S0 = in[11][l];
-            results[0][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[0][l] + 2.0 * cross[0][l]));
-            results[1][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[1][l] + 2.0 * cross[1][l]));
-            results[2][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[2][l] + 2.0 * cross[2][l]));
-            results[3][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[3][l] + 2.0 * cross[3][l]));
+            const double S0 = s->in[11][l];
+            for (int k = 0; k < 7; k++)
+                if (wanted[k])
+                    results[k][base + l] = hc_checked(s->usable[k][l] != 0.0, s->otherwise[k][l],
+                        S0 * (s->direct[k][l] + 2.0 * s->cross[k][l]));
         }
     }
 }
 
+static const unsigned half_car_2dof_road_result_groups[7] = { 1u, 1u, 1u, 1u, 2u, 4u, 8u };
+
 static void half_car_2dof_road_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
     if (hc_use_fused())
-        half_car_2dof_road_fused(count, args, admissible, results);
+        half_car_2dof_road_fused(count, args, admissible, results, groups);
     else
-        half_car_2dof_road_plain(count, args, admissible, results);
+        half_car_2dof_road_plain(count, args, admissible, results, groups);
 }
 
 #define HC_LOOP_NAME half_car_2dof_road_mean_square
 #define HC_BLOCK_FUNCTION half_car_2dof_road_block
 #define HC_N_ARGS 12
-#define HC_N_RESULTS 4
+#define HC_N_RESULTS 7
+#define HC_RESULT_GROUP(r) half_car_2dof_road_result_groups[r]
 #define HC_ARG_DOMAINS half_car_2dof_road_domains
 #define HC_MAGNITUDE_LO HALF_CAR_2DOF_ROAD_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI HALF_CAR_2DOF_ROAD_MAGNITUDE_HI

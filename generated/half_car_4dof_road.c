@@ -5,8 +5,10 @@
  * derive/road_context.py).  Do not edit.
  *
  * The road reaches the physical input v_in1 first; v_in2 lags by (l_f + l_r)/speed s.
- * Per point: S0 (p_f^2 J_f + p_r^2 J_r) + 2 p_f p_r S0 c expm(A tau) Y c^T for
- * each output row c (csrc/wheelbase_delay.h).
+ * Per point and output: S0 (p_f^2 J_f + p_r^2 J_r + 2 p_f p_r C), the cross
+ * term C = r v with r = c expm(A tau) (csrc/wheelbase_delay.h: one
+ * exponential per point, shared by every output), and for a weighted output
+ * the terms at its weighting's fixed poles (derive/road_context.py).
  *
  * Point arguments, in order (the manifest's parameter order, the input's
  * parameters, then S0):
@@ -27,15 +29,18 @@
  *   args[14] speed [m/s]
  *   args[15] S0 [two-sided spectral density of the road velocity per rad/s]
  *
- * Results, one per output:
- *   0: heave_velocity
- *   1: pitch_velocity
- *   2: heave_acceleration
- *   3: pitch_acceleration
- *   4: front_deflection
- *   5: rear_deflection
- *   6: front_tyre_load
- *   7: rear_tyre_load
+ * Results, one per output (its group's mask: 1 raw, 2 Wk, 4 Wf, 8 We):
+ *   0: heave_velocity (1)
+ *   1: pitch_velocity (1)
+ *   2: heave_acceleration (1)
+ *   3: pitch_acceleration (1)
+ *   4: front_deflection (1)
+ *   5: rear_deflection (1)
+ *   6: front_tyre_load (1)
+ *   7: rear_tyre_load (1)
+ *   8: heave_acceleration_wk (2)
+ *   9: heave_acceleration_wf (4)
+ *   10: pitch_acceleration_we (8)
  */
 #include "halfcar_kernels.h"
 #include "hc_common.h"
@@ -44,1672 +49,4019 @@
 #include "wheelbase_delay.h"
 #include "result_store.h"
 
+HC_DELAY_ROWS_DECLARE(8)
+
 static const int half_car_4dof_road_domains[16] = { HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_POSITIVE, HC_POSITIVE, HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_POSITIVE, HC_SCALE };
 #define HALF_CAR_4DOF_ROAD_MAGNITUDE_LO 0x1.0000000000000p-42
 #define HALF_CAR_4DOF_ROAD_MAGNITUDE_HI 0x1.0000000000000p+42
 
-static void half_car_4dof_road_plain(int64_t count, const double *const *args,
-    const double *restrict admissible, double *const *results)
+/* What the steps of one group of HC_LANES points pass on, lanes innermost. */
+typedef struct {
+    hc_lanes in[16], inside;
+    /* A, b_f, tau, the verdict, D and the front states' numerators */
+    hc_lanes a[64], b_front[8], tau, use, fallback, d[9], state_front[64];
+    /* per output: its row c (and front feed-through), its column v (raw: c expm(A tau) v
+     * is its cross term), r = c expm(A tau), p_f^2 J_f + p_r^2 J_r, its verdict */
+    hc_lanes rows[88], feed[11], columns[88], propagated[88];
+    hc_lanes direct[11], usable[11], otherwise[11], cross[11];
+    /* Wk: q_k, e^(p_k tau), the lanes for the exact route */
+    hc_lanes wk_q_re[4], wk_q_im[4];
+    hc_lanes wk_ep_re[4], wk_ep_im[4], wk_risky, wk_spectrum[1];
+    /* Wf: q_k, e^(p_k tau), the lanes for the exact route */
+    hc_lanes wf_q_re[4], wf_q_im[4];
+    hc_lanes wf_ep_re[4], wf_ep_im[4], wf_risky, wf_spectrum[1];
+    /* We: q_k, e^(p_k tau), the lanes for the exact route */
+    hc_lanes we_q_re[3], we_q_im[3];
+    hc_lanes we_ep_re[3], we_ep_im[3], we_risky, we_spectrum[1];
+} half_car_4dof_road_lanes;
+
+/* D, its Routh table and verdict, A, b_f, tau, every output's row c and the
+ * raw outputs' J and v, per lane. */
+HC_NOINLINE 
+static void half_car_4dof_road_raw_plain(half_car_4dof_road_lanes *restrict s)
 {
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_m_u1 = s->in[6][l];
+        const double p_m_u2 = s->in[7][l];
+        const double p_k_t1 = s->in[8][l];
+        const double p_k_t2 = s->in[9][l];
+        const double p_c_on1 = s->in[10][l];
+        const double p_c_off1 = s->in[11][l];
+        const double p_c_on2 = s->in[12][l];
+        const double p_c_off2 = s->in[13][l];
+        const double p_speed = s->in[14][l];
+        const double cse0 = p_m_s*p_m_u2;
+        const double cse1 = p_I_yy*p_m_u1;
+        const double cse2 = cse0*cse1;
+        const double d0 = cse2;
+        const double cse3 = (p_l_f*p_l_f);
+        const double cse4 = cse3*p_m_u1;
+        const double cse5 = p_c_on1*cse4;
+        const double cse6 = p_m_s*p_m_u1;
+        const double cse8 = p_c_on2*p_m_u2;
+        const double cse7 = (p_l_r*p_l_r);
+        const double cse9 = cse7*cse8;
+        const double cse10 = p_c_off1*cse0;
+        const double cse11 = p_c_off2*p_m_s;
+        const double cse12 = p_m_u1*p_m_u2;
+        const double cse13 = p_I_yy*(p_c_on1*cse12 + cse10 + cse11*p_m_u1 + cse8*p_m_u1) + cse0*cse5 + cse6*cse9;
+        const double d1 = cse13;
+        const double cse14 = cse11 + cse8;
+        const double cse15 = cse0 + cse12;
+        const double cse16 = cse12 + cse6;
+        const double cse17 = cse0*p_k_t1;
+        const double cse18 = p_c_off2*p_c_on1;
+        const double cse19 = cse18*p_m_u1;
+        const double cse20 = cse6*p_k_t2;
+        const double cse21 = cse19 + cse20;
+        const double cse22 = cse12*cse7;
+        const double cse23 = cse12*p_l_f;
+        const double cse24 = 2*p_l_r;
+        const double cse25 = cse12*cse24;
+        const double cse26 = cse23 + cse25;
+        const double cse27 = cse26*p_l_f;
+        const double cse28 = p_c_on1*p_c_on2;
+        const double cse29 = cse7*p_m_s;
+        const double cse30 = p_c_off1*cse8;
+        const double cse31 = cse0*p_k_s1;
+        const double cse32 = p_k_s2*p_m_u1;
+        const double cse33 = cse0*cse7;
+        const double cse34 = cse11*cse5 + cse29*cse30 + cse31*cse4 + cse32*cse33;
+        const double d2 = p_I_yy*(p_c_off1*cse14 + cse15*p_k_s1 + cse16*p_k_s2 + cse17 + cse21) + cse28*(cse22 + cse27) + cse34;
+        const double cse35 = p_k_t2*p_m_s;
+        const double cse36 = p_m_s + p_m_u2;
+        const double cse37 = p_k_t1*p_m_s;
+        const double cse38 = p_m_s + p_m_u1;
+        const double cse39 = p_k_t1*p_m_u2;
+        const double cse40 = p_k_t2*p_m_u1;
+        const double cse41 = cse32 + cse40;
+        const double cse42 = p_k_s1*p_m_u2;
+        const double cse43 = cse40 + cse42;
+        const double cse44 = p_l_f*(cse16*p_l_f + cse25);
+        const double cse45 = cse17*cse3;
+        const double cse46 = cse20*cse3;
+        const double cse47 = cse45 + cse46;
+        const double cse48 = cse15*cse7;
+        const double cse49 = cse20*cse7;
+        const double cse50 = cse17*cse7 + cse49;
+        const double cse51 = p_c_off1*p_k_s2;
+        const double cse52 = cse33*cse51;
+        const double cse53 = cse11*p_k_s1;
+        const double cse54 = cse4*cse53;
+        const double cse55 = cse52 + cse54;
+        const double d3 = p_I_yy*(p_c_off1*(cse35 + cse36*p_k_s2) + p_c_off2*(cse37 + cse38*p_k_s1) + p_c_on1*(cse39 + cse41) + p_c_on2*(cse39 + cse43)) + p_c_on1*(cse47 + p_k_s2*(cse22 + cse44)) + p_c_on2*(cse50 + p_k_s1*(cse27 + cse48)) + cse55;
+        const double cse56 = p_c_off1*p_c_on2;
+        const double cse57 = cse35*cse7;
+        const double cse58 = cse56*cse57;
+        const double cse59 = p_c_on1*cse3;
+        const double cse60 = cse11*p_k_t1;
+        const double cse61 = cse7*p_m_u2;
+        const double cse62 = p_l_f*p_m_u2;
+        const double cse63 = cse24*p_m_u2;
+        const double cse64 = cse62 + cse63;
+        const double cse65 = p_k_t1*(cse61 + cse64*p_l_f);
+        const double cse66 = cse7*p_m_u1;
+        const double cse67 = p_l_f*p_m_u1;
+        const double cse68 = cse24*p_m_u1 + cse67;
+        const double cse69 = cse68*p_l_f;
+        const double cse70 = p_k_t2*(cse66 + cse69);
+        const double cse71 = p_c_off1*p_k_t2;
+        const double cse72 = p_c_on2*cse71;
+        const double cse73 = cse18*p_k_t1;
+        const double cse74 = cse35*p_k_t1;
+        const double cse75 = cse36 + p_m_u1;
+        const double d4 = p_I_yy*(cse72 + cse73 + cse74 + p_k_s1*(cse38*p_k_t2 + cse39 + cse75*p_k_s2) + p_k_s2*(cse36*p_k_t1 + cse40)) + cse28*(cse65 + cse70) + cse50*p_k_s2 + cse58 + cse59*cse60 + p_k_s1*(cse47 + p_k_s2*(cse44 + cse48));
+        const double cse76 = cse11*cse3;
+        const double cse77 = cse76*p_k_s1;
+        const double cse78 = cse77*p_k_t1;
+        const double cse79 = p_k_s1*p_k_t2;
+        const double cse80 = p_k_t1*p_k_t2;
+        const double cse81 = cse79 + cse80;
+        const double cse82 = p_k_s2*p_k_t1;
+        const double cse83 = cse80 + cse82;
+        const double cse84 = p_c_off2*p_k_s1;
+        const double cse85 = p_c_on1*cse83 + cse84*p_k_t1;
+        const double cse86 = cse3*cse74;
+        const double cse87 = cse61 + p_l_f*(cse36*p_l_f + cse63);
+        const double cse88 = cse87*p_k_t1;
+        const double cse89 = cse7*cse74;
+        const double cse90 = cse38*cse7 + cse69;
+        const double cse91 = cse90*p_k_t2;
+        const double d5 = p_I_yy*(p_c_on2*cse81 + cse51*p_k_t2 + cse85) + p_c_on1*(cse86 + p_k_s2*(cse70 + cse88)) + p_c_on2*(cse89 + p_k_s1*(cse65 + cse91)) + cse51*cse57 + cse78;
+        const double cse92 = cse82*p_k_t2;
+        const double cse93 = cse28*cse80;
+        const double cse94 = cse57*cse82 + cse93*(cse7 + p_l_f*(cse24 + p_l_f));
+        const double d6 = p_I_yy*(cse92 + p_k_s1*(cse80 + p_k_s2*(p_k_t1 + p_k_t2))) + cse94 + p_k_s1*(cse86 + p_k_s2*(cse88 + cse91));
+        const double cse95 = p_c_on1*p_k_s2;
+        const double cse96 = p_c_on2*p_k_s1;
+        const double cse97 = p_l_f + p_l_r;
+        const double cse98 = (cse97*cse97);
+        const double cse99 = cse80*cse98;
+        const double cse100 = cse99*(cse95 + cse96);
+        const double d7 = cse100;
+        const double cse101 = cse79*cse82;
+        const double cse102 = cse101*cse98;
+        const double d8 = cse102;
+        const double delay = cse97/p_speed;
+        const double cse103 = cse97*p_l_r;
+        const double cse104 = cse101*cse103;
+        const double sf0_0 = cse104;
+        const double cse105 = cse51 + cse96;
+        const double cse106 = cse80*cse97;
+        const double cse107 = cse105*cse106;
+        const double cse108 = cse107*p_l_r;
+        const double sf0_1 = cse108;
+        const double cse109 = p_I_yy*p_k_s1;
+        const double cse110 = p_c_on2*p_l_r;
+        const double cse111 = p_k_t1*(cse103*cse42*p_k_s2 + cse109*(p_k_s2 + p_k_t2) + cse110*cse71*cse97);
+        const double sf0_2 = cse111;
+        const double cse112 = p_l_r*p_m_u2;
+        const double cse113 = cse8*p_l_r;
+        const double cse114 = cse113*cse97;
+        const double cse115 = cse71 + cse84;
+        const double cse116 = p_k_t1*(p_I_yy*(cse115 + cse51) + cse112*cse51*cse97 + cse114*p_k_s1);
+        const double sf0_3 = cse116;
+        const double cse117 = p_c_off1*p_c_off2;
+        const double cse118 = cse117 + cse42;
+        const double cse119 = p_k_t1*(p_I_yy*cse118 + p_c_off1*cse114);
+        const double sf0_4 = cse119;
+        const double cse120 = p_c_off1*cse39;
+        const double cse121 = p_I_yy*cse120;
+        const double sf0_5 = cse121;
+        const double cse122 = cse101*cse97;
+        const double cse123 = -cse122;
+        const double sf1_0 = cse123;
+        const double cse124 = -cse107;
+        const double sf1_1 = cse124;
+        const double cse125 = cse56*cse80;
+        const double cse126 = -cse36;
+        const double cse127 = cse126*p_l_f;
+        const double cse128 = -cse125*cse97 + p_k_s1*(-cse74*p_l_f + cse82*(-cse112 + cse127));
+        const double sf1_2 = cse128;
+        const double cse129 = cse11*p_l_f;
+        const double cse130 = cse8*p_k_s1;
+        const double cse131 = p_k_s2*p_m_s;
+        const double cse132 = cse62*p_k_s2;
+        const double cse133 = -p_k_t1*(p_c_off1*(cse112*p_k_s2 + cse131*p_l_f + cse132 + cse35*p_l_f) + cse129*p_k_s1 + cse130*cse97);
+        const double sf1_3 = cse133;
+        const double cse134 = cse8*p_l_f;
+        const double cse135 = -p_k_t1*(p_c_off1*(cse113 + cse129 + cse134) + cse31*p_l_f);
+        const double sf1_4 = cse135;
+        const double cse136 = -cse10*p_k_t1*p_l_f;
+        const double sf1_5 = cse136;
+        const double cse137 = cse92*cse98*(p_c_off1 - p_c_on1);
+        const double sf2_0 = cse137;
+        const double cse138 = p_I_yy*p_k_s2;
+        const double cse139 = cse24*p_l_f + cse3 + cse7;
+        const double cse140 = cse139*cse28;
+        const double cse141 = cse80*(p_c_off1*p_c_on2*cse139 - cse131*cse7 - cse138 - cse140);
+        const double sf2_1 = cse141;
+        const double cse142 = p_c_on2*cse7;
+        const double cse143 = p_c_on2*cse80;
+        const double cse144 = cse82*cse87 + cse86;
+        const double cse145 = -cse61;
+        const double cse146 = p_I_yy*(p_c_off1*cse83 - p_c_on1*cse83 - cse143) + p_c_off1*cse144 + p_c_on1*(cse82*(cse145 + p_l_f*(cse127 - cse63)) - cse86) - cse142*cse74;
+        const double sf2_2 = cse146;
+        const double cse147 = -p_c_off1*p_c_off2;
+        const double cse148 = p_k_s2*p_m_u2;
+        const double cse149 = cse131 + cse148 + cse18 + cse35;
+        const double cse150 = cse11*cse59;
+        const double cse151 = cse139*cse8;
+        const double cse152 = p_c_on1*cse151 + cse150 + cse33*p_k_s2;
+        const double cse153 = p_k_t1*(p_I_yy*(-cse147 - cse149) + p_c_off1*(cse134*cse24 + cse3*cse8 + cse76 + cse9) - cse152);
+        const double sf2_3 = cse153;
+        const double cse154 = cse0*cse59;
+        const double cse155 = cse29*cse8;
+        const double cse156 = p_c_on1*p_m_u2 + cse14;
+        const double cse157 = p_k_t1*(p_I_yy*(p_c_off1*p_m_u2 - cse156) + cse10*cse3 - cse154 - cse155);
+        const double sf2_4 = cse157;
+        const double cse158 = p_I_yy*cse17;
+        const double cse159 = -cse158;
+        const double sf2_5 = cse159;
+        const double cse160 = p_l_r*p_m_s;
+        const double cse161 = p_I_yy - cse160*p_l_f;
+        const double cse162 = cse161*p_k_s1;
+        const double cse163 = cse162*cse80;
+        const double sf3_1 = cse163;
+        const double cse164 = cse161*p_k_t1;
+        const double cse165 = cse164*(cse115 - cse96);
+        const double sf3_2 = cse165;
+        const double cse166 = cse164*(cse118 - cse56);
+        const double sf3_3 = cse166;
+        const double cse167 = cse120*cse161;
+        const double sf3_4 = cse167;
+        const double sf4_0 = cse102;
+        const double sf4_1 = cse100;
+        const double sf4_2 = p_I_yy*(cse83*p_k_s1 + cse92) + cse144*p_k_s1 + cse94;
+        const double sf4_3 = p_I_yy*(cse143 + cse85) + p_c_on1*cse144 + p_c_on2*(cse65*p_k_s1 + cse89) + cse78;
+        const double sf4_4 = p_k_t1*(p_I_yy*(cse149 + cse42) + cse152 + cse3*cse31);
+        const double sf4_5 = p_k_t1*(p_I_yy*cse156 + cse154 + cse155);
+        const double sf4_6 = cse158;
+        const double cse168 = cse162*cse82;
+        const double sf5_2 = cse168;
+        const double cse169 = cse105*cse164;
+        const double sf5_3 = cse169;
+        const double cse170 = cse164*cse56;
+        const double sf5_4 = cse170;
+        const double cse171 = cse24*cse67 + cse29 + cse4 + cse66;
+        const double cse172 = cse79*(p_I_yy + cse171);
+        const double sf6_1 = -cse172*p_k_s2;
+        const double cse173 = p_c_on1*cse32;
+        const double cse174 = p_I_yy*cse105 + cse139*cse173 + cse171*cse96 + cse29*cse51;
+        const double sf6_2 = -cse174*p_k_t2;
+        const double cse175 = -cse68*p_l_f;
+        const double cse176 = cse28*(cse175 - cse66);
+        const double cse177 = -cse38;
+        const double cse178 = -cse75;
+        const double cse179 = cse178*p_k_s2;
+        const double cse180 = -cse46;
+        const double cse181 = -cse15*cse7;
+        const double cse182 = p_l_f*(-cse16*p_l_f - cse25);
+        const double cse183 = cse181 + cse182;
+        const double cse184 = cse183*p_k_s2;
+        const double sf6_3 = p_I_yy*(-cse32*p_k_t2 - cse72 + p_k_s1*(cse177*p_k_t2 + cse179)) + cse176*p_k_t2 - cse49*p_k_s2 - cse58 + p_k_s1*(cse180 + cse184);
+        const double sf6_4 = p_I_yy*(p_c_off1*(cse126*p_k_s2 - cse35) - p_c_on1*cse41 - p_c_on2*cse43 + cse177*cse84) + p_c_on1*(cse180 + p_k_s2*(cse182 - cse22)) + p_c_on2*(-cse49 + p_k_s1*(cse181 - cse26*p_l_f)) - cse52 - cse54;
+        const double cse185 = p_c_off1*cse11;
+        const double cse186 = cse12*p_k_s1;
+        const double cse187 = cse6*p_k_s2;
+        const double cse188 = cse12*p_k_s2;
+        const double cse189 = cse185 + cse186 + cse187 + cse188 + cse30 + cse31;
+        const double cse190 = p_c_on1*p_m_u1;
+        const double cse191 = cse151*cse190 + cse34;
+        const double cse192 = p_I_yy*(cse189 + cse21) + cse191;
+        const double sf6_5 = -cse192;
+        const double sf6_6 = -cse13;
+        const double sf6_7 = -cse2;
+        const double sf7_1 = cse168;
+        const double sf7_2 = cse169;
+        const double sf7_3 = cse170;
+        const double cse193 = 1.0/p_m_s;
+        const double cse194 = cse193*(-p_c_on1 - p_c_on2);
+        const double a0_0 = cse194;
+        const double cse195 = p_c_on1*p_l_f;
+        const double cse196 = -cse110 + cse195;
+        const double cse197 = cse193*cse196;
+        const double a0_1 = cse197;
+        const double cse198 = -cse193*p_k_s1;
+        const double a0_2 = cse198;
+        const double cse199 = -cse193*p_k_s2;
+        const double a0_3 = cse199;
+        const double cse200 = p_c_off1*cse193;
+        const double a0_4 = cse200;
+        const double cse201 = p_c_off2*cse193;
+        const double a0_5 = cse201;
+        const double cse202 = 1.0/p_I_yy;
+        const double cse203 = cse196*cse202;
+        const double a1_0 = cse203;
+        const double cse204 = cse202*(-cse142 - cse59);
+        const double a1_1 = cse204;
+        const double cse205 = cse202*p_l_f;
+        const double cse206 = cse205*p_k_s1;
+        const double a1_2 = cse206;
+        const double cse207 = cse202*p_l_r;
+        const double cse208 = -cse207*p_k_s2;
+        const double a1_3 = cse208;
+        const double cse209 = -p_c_off1*cse205;
+        const double a1_4 = cse209;
+        const double cse210 = p_c_off2*cse207;
+        const double a1_5 = cse210;
+        const double a2_0 = 1;
+        const double a2_1 = -p_l_f;
+        const double a2_4 = -1;
+        const double a3_0 = 1;
+        const double a3_1 = p_l_r;
+        const double a3_5 = -1;
+        const double cse211 = 1.0/p_m_u1;
+        const double a4_0 = p_c_on1*cse211;
+        const double a4_1 = -cse195*cse211;
+        const double a4_2 = cse211*p_k_s1;
+        const double a4_4 = -p_c_off1*cse211;
+        const double a4_6 = -cse211*p_k_t1;
+        const double cse212 = 1.0/p_m_u2;
+        const double a5_0 = p_c_on2*cse212;
+        const double a5_1 = cse110*cse212;
+        const double a5_3 = cse212*p_k_s2;
+        const double a5_5 = -p_c_off2*cse212;
+        const double a5_7 = -cse212*p_k_t2;
+        const double a6_4 = 1;
+        const double a7_5 = 1;
+        const double bf6 = -1;
+        const double c0_0 = 1;
+        const double nf0_0 = cse104;
+        const double nf0_1 = cse108;
+        const double nf0_2 = cse111;
+        const double nf0_3 = cse116;
+        const double nf0_4 = cse119;
+        const double nf0_5 = cse121;
+        const double cse213 = cse122*p_l_f;
+        const double nr0_0 = cse213;
+        const double cse214 = cse84 + cse95;
+        const double cse215 = cse106*cse214;
+        const double cse216 = cse215*p_l_f;
+        const double nr0_1 = cse216;
+        const double cse217 = cse73*cse97;
+        const double cse218 = cse32*cse97;
+        const double cse219 = p_k_t2*(cse138*(p_k_s1 + p_k_t1) + cse217*p_l_f + cse218*p_k_s1*p_l_f);
+        const double nr0_2 = cse219;
+        const double cse220 = cse67*cse97;
+        const double cse221 = p_c_off2*p_k_t1 + cse51;
+        const double cse222 = p_k_t2*(p_I_yy*(cse221 + cse84) + cse195*cse218 + cse220*cse84);
+        const double nr0_3 = cse222;
+        const double cse223 = cse117 + cse32;
+        const double cse224 = p_k_t2*(p_I_yy*cse223 + cse18*cse220);
+        const double nr0_4 = cse224;
+        const double cse225 = p_c_off2*cse40;
+        const double cse226 = p_I_yy*cse225;
+        const double nr0_5 = cse226;
+        const double c1_1 = 1;
+        const double nf1_0 = cse123;
+        const double nf1_1 = cse124;
+        const double nf1_2 = cse128;
+        const double nf1_3 = cse133;
+        const double nf1_4 = cse135;
+        const double nf1_5 = cse136;
+        const double nr1_0 = cse122;
+        const double nr1_1 = cse215;
+        const double cse227 = cse37*p_l_r;
+        const double cse228 = p_l_r*p_m_u1;
+        const double cse229 = p_k_t2*(cse217 + cse227*p_k_s2 + p_k_s1*p_k_s2*(cse160 + cse228 + cse67));
+        const double nr1_2 = cse229;
+        const double cse230 = cse67*p_k_s1;
+        const double cse231 = p_k_t2*(p_c_off2*(cse160*p_k_s1 + cse227 + cse228*p_k_s1 + cse230) + cse160*cse51 + cse173*cse97);
+        const double nr1_3 = cse231;
+        const double cse232 = p_k_t2*(cse185*p_l_r + cse187*p_l_r + cse19*cse97);
+        const double nr1_4 = cse232;
+        const double cse233 = cse11*cse40*p_l_r;
+        const double nr1_5 = cse233;
+        const double c2_0 = cse194;
+        const double c2_1 = cse197;
+        const double c2_2 = cse198;
+        const double c2_3 = cse199;
+        const double c2_4 = cse200;
+        const double c2_5 = cse201;
+        const double nf2_1 = cse104;
+        const double nf2_2 = cse108;
+        const double nf2_3 = cse111;
+        const double nf2_4 = cse116;
+        const double nf2_5 = cse119;
+        const double nf2_6 = cse121;
+        const double nr2_1 = cse213;
+        const double nr2_2 = cse216;
+        const double nr2_3 = cse219;
+        const double nr2_4 = cse222;
+        const double nr2_5 = cse224;
+        const double nr2_6 = cse226;
+        const double c3_0 = cse203;
+        const double c3_1 = cse204;
+        const double c3_2 = cse206;
+        const double c3_3 = cse208;
+        const double c3_4 = cse209;
+        const double c3_5 = cse210;
+        const double nf3_1 = cse123;
+        const double nf3_2 = cse124;
+        const double nf3_3 = cse128;
+        const double nf3_4 = cse133;
+        const double nf3_5 = cse135;
+        const double nf3_6 = cse136;
+        const double nr3_1 = cse122;
+        const double nr3_2 = cse215;
+        const double nr3_3 = cse229;
+        const double nr3_4 = cse231;
+        const double nr3_5 = cse232;
+        const double nr3_6 = cse233;
+        const double c4_2 = 1;
+        const double nf4_0 = cse137;
+        const double nf4_1 = cse141;
+        const double nf4_2 = cse146;
+        const double nf4_3 = cse153;
+        const double nf4_4 = cse157;
+        const double nf4_5 = cse159;
+        const double nr4_1 = cse161*cse92;
+        const double cse234 = cse161*p_k_t2;
+        const double nr4_2 = cse234*(cse221 - cse95);
+        const double nr4_3 = cse234*(-cse18 + cse223);
+        const double nr4_4 = cse161*cse225;
+        const double c5_3 = 1;
+        const double nf5_1 = cse163;
+        const double nf5_2 = cse165;
+        const double nf5_3 = cse166;
+        const double nf5_4 = cse167;
+        const double cse235 = p_c_off2 - p_c_on2;
+        const double nr5_0 = cse235*cse99*p_k_s1;
+        const double cse236 = p_k_s1*p_m_s;
+        const double nr5_1 = cse80*(p_c_off2*p_c_on1*cse139 - cse109 - cse140 - cse236*cse3);
+        const double nr5_2 = p_I_yy*(p_c_off2*cse81 - p_c_on1*cse80 - p_c_on2*cse81) + p_c_off2*(cse79*cse90 + cse89) + p_c_on2*(cse79*(cse175 + cse177*cse7) - cse89) - cse59*cse74;
+        const double cse237 = cse3*cse6;
+        const double nr5_3 = p_k_t2*(p_I_yy*(-cse147 - cse236 - cse37 - cse56 - p_k_s1*p_m_u1) + p_c_off1*cse235*cse29 - p_c_on2*cse139*cse190 + cse139*cse19 - cse237*p_k_s1);
+        const double nr5_4 = p_k_t2*(p_I_yy*(-p_c_off1*p_m_s + p_c_off2*p_m_u1 - p_c_on2*p_m_u1 - cse190) + cse11*cse66 - cse142*cse6 - cse59*cse6);
+        const double nr5_5 = -p_I_yy*cse20;
+        const double c6_6 = p_k_t1;
+        const double nf6_1 = -cse172*cse82;
+        const double nf6_2 = -cse174*cse80;
+        const double nf6_3 = p_I_yy*(-cse125 - cse32*cse80 + p_k_s1*(cse177*cse80 + cse178*cse82)) + cse176*cse80 - cse49*cse82 - cse56*cse89 + p_k_s1*(cse183*cse82 - cse237*cse80);
+        const double cse238 = cse130 + cse173 + cse51*p_m_s + cse51*p_m_u2 + cse53 + cse84*p_m_u1;
+        const double cse239 = cse23*cse24;
+        const double nf6_4 = -p_k_t1*(p_I_yy*(p_c_off1*cse35 + p_c_on1*cse40 + p_c_on2*cse40 + cse238) + p_c_on2*(cse186*cse3 + cse22*p_k_s1 + cse239*p_k_s1 + cse31*cse7 + cse49) + cse190*(cse131*cse3 + cse132*cse24 + cse148*cse3 + cse3*cse35 + cse61*p_k_s2) + cse55);
+        const double nf6_5 = -cse192*p_k_t1;
+        const double nf6_6 = -cse13*p_k_t1;
+        const double nf6_7 = -cse1*cse17;
+        const double cse240 = cse101*cse161;
+        const double nr6_1 = cse240;
+        const double cse241 = cse161*cse80;
+        const double nr6_2 = cse214*cse241;
+        const double nr6_3 = cse18*cse241;
+        const double c7_7 = p_k_t2;
+        const double nf7_1 = cse240;
+        const double nf7_2 = cse105*cse241;
+        const double nf7_3 = cse125*cse161;
+        const double cse242 = cse24*cse62 + cse3*p_m_s + cse3*p_m_u2 + cse61;
+        const double nr7_1 = -cse101*(p_I_yy + cse242);
+        const double nr7_2 = -cse80*(p_I_yy*cse214 + cse130*cse139 + cse242*cse95 + cse77);
+        const double nr7_3 = p_I_yy*(cse126*cse92 - cse18*cse80 + p_k_s1*(cse179*p_k_t2 - cse39*p_k_t2)) - cse150*cse80 - cse33*cse92 + cse93*(cse145 - cse64*p_l_f) + p_k_s1*(-cse0*cse3*cse80 + cse184*p_k_t2);
+        const double nr7_4 = -p_k_t2*(p_I_yy*(p_c_on1*cse39 + cse238 + cse60 + cse8*p_k_t1) + p_c_on1*(cse187*cse3 + cse188*cse3 + cse22*p_k_s2 + cse239*p_k_s2 + cse45) + cse55 + cse8*(cse230*cse24 + cse29*p_k_s1 + cse37*cse7 + cse4*p_k_s1 + cse66*p_k_s1));
+        const double nr7_5 = -p_k_t2*(p_I_yy*(cse17 + cse189 + cse19) + cse191);
+        const double nr7_6 = -cse13*p_k_t2;
+        const double nr7_7 = -p_I_yy*cse0*cse40;
+        const double c8_0 = cse194;
+        const double c8_1 = cse197;
+        const double c8_2 = cse198;
+        const double c8_3 = cse199;
+        const double c8_4 = cse200;
+        const double c8_5 = cse201;
+        const double c9_0 = cse194;
+        const double c9_1 = cse197;
+        const double c9_2 = cse198;
+        const double c9_3 = cse199;
+        const double c9_4 = cse200;
+        const double c9_5 = cse201;
+        const double c10_0 = cse203;
+        const double c10_1 = cse204;
+        const double c10_2 = cse206;
+        const double c10_3 = cse208;
+        const double c10_4 = cse209;
+        const double c10_5 = cse210;
+        (void)p_speed;
+        const double dd[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
+        hc_routh routh;
+        const int status = hc_routh_prepare(8, 0, dd, &routh);
+        const int computable = (s->inside[l] != 0.0) & (status == HC_ROUTH_STABLE);
+        const double verdict = hc_pick((s->inside[l] != 0.0) & (status != HC_ROUTH_BROKEN), INFINITY, NAN);
+        s->fallback[l] = verdict;
+        s->use[l] = hc_pick(computable, 1.0, 0.0);
+        s->tau[l] = delay;
+        s->d[0][l] = d0;
+        s->d[1][l] = d1;
+        s->d[2][l] = d2;
+        s->d[3][l] = d3;
+        s->d[4][l] = d4;
+        s->d[5][l] = d5;
+        s->d[6][l] = d6;
+        s->d[7][l] = d7;
+        s->d[8][l] = d8;
+        s->a[0][l] = a0_0;
+        s->a[1][l] = a0_1;
+        s->a[2][l] = a0_2;
+        s->a[3][l] = a0_3;
+        s->a[4][l] = a0_4;
+        s->a[5][l] = a0_5;
+        s->a[6][l] = 0.0;
+        s->a[7][l] = 0.0;
+        s->a[8][l] = a1_0;
+        s->a[9][l] = a1_1;
+        s->a[10][l] = a1_2;
+        s->a[11][l] = a1_3;
+        s->a[12][l] = a1_4;
+        s->a[13][l] = a1_5;
+        s->a[14][l] = 0.0;
+        s->a[15][l] = 0.0;
+        s->a[16][l] = a2_0;
+        s->a[17][l] = a2_1;
+        s->a[18][l] = 0.0;
+        s->a[19][l] = 0.0;
+        s->a[20][l] = a2_4;
+        s->a[21][l] = 0.0;
+        s->a[22][l] = 0.0;
+        s->a[23][l] = 0.0;
+        s->a[24][l] = a3_0;
+        s->a[25][l] = a3_1;
+        s->a[26][l] = 0.0;
+        s->a[27][l] = 0.0;
+        s->a[28][l] = 0.0;
+        s->a[29][l] = a3_5;
+        s->a[30][l] = 0.0;
+        s->a[31][l] = 0.0;
+        s->a[32][l] = a4_0;
+        s->a[33][l] = a4_1;
+        s->a[34][l] = a4_2;
+        s->a[35][l] = 0.0;
+        s->a[36][l] = a4_4;
+        s->a[37][l] = 0.0;
+        s->a[38][l] = a4_6;
+        s->a[39][l] = 0.0;
+        s->a[40][l] = a5_0;
+        s->a[41][l] = a5_1;
+        s->a[42][l] = 0.0;
+        s->a[43][l] = a5_3;
+        s->a[44][l] = 0.0;
+        s->a[45][l] = a5_5;
+        s->a[46][l] = 0.0;
+        s->a[47][l] = a5_7;
+        s->a[48][l] = 0.0;
+        s->a[49][l] = 0.0;
+        s->a[50][l] = 0.0;
+        s->a[51][l] = 0.0;
+        s->a[52][l] = a6_4;
+        s->a[53][l] = 0.0;
+        s->a[54][l] = 0.0;
+        s->a[55][l] = 0.0;
+        s->a[56][l] = 0.0;
+        s->a[57][l] = 0.0;
+        s->a[58][l] = 0.0;
+        s->a[59][l] = 0.0;
+        s->a[60][l] = 0.0;
+        s->a[61][l] = a7_5;
+        s->a[62][l] = 0.0;
+        s->a[63][l] = 0.0;
+        s->b_front[0][l] = 0.0;
+        s->b_front[1][l] = 0.0;
+        s->b_front[2][l] = 0.0;
+        s->b_front[3][l] = 0.0;
+        s->b_front[4][l] = 0.0;
+        s->b_front[5][l] = 0.0;
+        s->b_front[6][l] = bf6;
+        s->b_front[7][l] = 0.0;
+        s->state_front[0][l] = sf0_0;
+        s->state_front[1][l] = sf0_1;
+        s->state_front[2][l] = sf0_2;
+        s->state_front[3][l] = sf0_3;
+        s->state_front[4][l] = sf0_4;
+        s->state_front[5][l] = sf0_5;
+        s->state_front[6][l] = 0.0;
+        s->state_front[7][l] = 0.0;
+        s->state_front[8][l] = sf1_0;
+        s->state_front[9][l] = sf1_1;
+        s->state_front[10][l] = sf1_2;
+        s->state_front[11][l] = sf1_3;
+        s->state_front[12][l] = sf1_4;
+        s->state_front[13][l] = sf1_5;
+        s->state_front[14][l] = 0.0;
+        s->state_front[15][l] = 0.0;
+        s->state_front[16][l] = sf2_0;
+        s->state_front[17][l] = sf2_1;
+        s->state_front[18][l] = sf2_2;
+        s->state_front[19][l] = sf2_3;
+        s->state_front[20][l] = sf2_4;
+        s->state_front[21][l] = sf2_5;
+        s->state_front[22][l] = 0.0;
+        s->state_front[23][l] = 0.0;
+        s->state_front[24][l] = 0.0;
+        s->state_front[25][l] = sf3_1;
+        s->state_front[26][l] = sf3_2;
+        s->state_front[27][l] = sf3_3;
+        s->state_front[28][l] = sf3_4;
+        s->state_front[29][l] = 0.0;
+        s->state_front[30][l] = 0.0;
+        s->state_front[31][l] = 0.0;
+        s->state_front[32][l] = sf4_0;
+        s->state_front[33][l] = sf4_1;
+        s->state_front[34][l] = sf4_2;
+        s->state_front[35][l] = sf4_3;
+        s->state_front[36][l] = sf4_4;
+        s->state_front[37][l] = sf4_5;
+        s->state_front[38][l] = sf4_6;
+        s->state_front[39][l] = 0.0;
+        s->state_front[40][l] = 0.0;
+        s->state_front[41][l] = 0.0;
+        s->state_front[42][l] = sf5_2;
+        s->state_front[43][l] = sf5_3;
+        s->state_front[44][l] = sf5_4;
+        s->state_front[45][l] = 0.0;
+        s->state_front[46][l] = 0.0;
+        s->state_front[47][l] = 0.0;
+        s->state_front[48][l] = 0.0;
+        s->state_front[49][l] = sf6_1;
+        s->state_front[50][l] = sf6_2;
+        s->state_front[51][l] = sf6_3;
+        s->state_front[52][l] = sf6_4;
+        s->state_front[53][l] = sf6_5;
+        s->state_front[54][l] = sf6_6;
+        s->state_front[55][l] = sf6_7;
+        s->state_front[56][l] = 0.0;
+        s->state_front[57][l] = sf7_1;
+        s->state_front[58][l] = sf7_2;
+        s->state_front[59][l] = sf7_3;
+        s->state_front[60][l] = 0.0;
+        s->state_front[61][l] = 0.0;
+        s->state_front[62][l] = 0.0;
+        s->state_front[63][l] = 0.0;
+        s->rows[0][l] = c0_0;
+        s->rows[1][l] = 0.0;
+        s->rows[2][l] = 0.0;
+        s->rows[3][l] = 0.0;
+        s->rows[4][l] = 0.0;
+        s->rows[5][l] = 0.0;
+        s->rows[6][l] = 0.0;
+        s->rows[7][l] = 0.0;
+        s->rows[8][l] = 0.0;
+        s->rows[9][l] = c1_1;
+        s->rows[10][l] = 0.0;
+        s->rows[11][l] = 0.0;
+        s->rows[12][l] = 0.0;
+        s->rows[13][l] = 0.0;
+        s->rows[14][l] = 0.0;
+        s->rows[15][l] = 0.0;
+        s->rows[16][l] = c2_0;
+        s->rows[17][l] = c2_1;
+        s->rows[18][l] = c2_2;
+        s->rows[19][l] = c2_3;
+        s->rows[20][l] = c2_4;
+        s->rows[21][l] = c2_5;
+        s->rows[22][l] = 0.0;
+        s->rows[23][l] = 0.0;
+        s->rows[24][l] = c3_0;
+        s->rows[25][l] = c3_1;
+        s->rows[26][l] = c3_2;
+        s->rows[27][l] = c3_3;
+        s->rows[28][l] = c3_4;
+        s->rows[29][l] = c3_5;
+        s->rows[30][l] = 0.0;
+        s->rows[31][l] = 0.0;
+        s->rows[32][l] = 0.0;
+        s->rows[33][l] = 0.0;
+        s->rows[34][l] = c4_2;
+        s->rows[35][l] = 0.0;
+        s->rows[36][l] = 0.0;
+        s->rows[37][l] = 0.0;
+        s->rows[38][l] = 0.0;
+        s->rows[39][l] = 0.0;
+        s->rows[40][l] = 0.0;
+        s->rows[41][l] = 0.0;
+        s->rows[42][l] = 0.0;
+        s->rows[43][l] = c5_3;
+        s->rows[44][l] = 0.0;
+        s->rows[45][l] = 0.0;
+        s->rows[46][l] = 0.0;
+        s->rows[47][l] = 0.0;
+        s->rows[48][l] = 0.0;
+        s->rows[49][l] = 0.0;
+        s->rows[50][l] = 0.0;
+        s->rows[51][l] = 0.0;
+        s->rows[52][l] = 0.0;
+        s->rows[53][l] = 0.0;
+        s->rows[54][l] = c6_6;
+        s->rows[55][l] = 0.0;
+        s->rows[56][l] = 0.0;
+        s->rows[57][l] = 0.0;
+        s->rows[58][l] = 0.0;
+        s->rows[59][l] = 0.0;
+        s->rows[60][l] = 0.0;
+        s->rows[61][l] = 0.0;
+        s->rows[62][l] = 0.0;
+        s->rows[63][l] = c7_7;
+        s->rows[64][l] = c8_0;
+        s->rows[65][l] = c8_1;
+        s->rows[66][l] = c8_2;
+        s->rows[67][l] = c8_3;
+        s->rows[68][l] = c8_4;
+        s->rows[69][l] = c8_5;
+        s->rows[70][l] = 0.0;
+        s->rows[71][l] = 0.0;
+        s->feed[8][l] = 0.0;
+        s->rows[72][l] = c9_0;
+        s->rows[73][l] = c9_1;
+        s->rows[74][l] = c9_2;
+        s->rows[75][l] = c9_3;
+        s->rows[76][l] = c9_4;
+        s->rows[77][l] = c9_5;
+        s->rows[78][l] = 0.0;
+        s->rows[79][l] = 0.0;
+        s->feed[9][l] = 0.0;
+        s->rows[80][l] = c10_0;
+        s->rows[81][l] = c10_1;
+        s->rows[82][l] = c10_2;
+        s->rows[83][l] = c10_3;
+        s->rows[84][l] = c10_4;
+        s->rows[85][l] = c10_5;
+        s->rows[86][l] = 0.0;
+        s->rows[87][l] = 0.0;
+        s->feed[10][l] = 0.0;
+        /* Raw outputs: the projections of each front state's numerator on D's table;
+         * v_i = integral Re(N_f,i conj(N_r)) / |D|^2 dw for each output. */
+        double projection[8][8];
+        {
+            const double e[8] = { sf0_0, sf0_1, sf0_2, sf0_3, sf0_4, sf0_5, 0.0, 0.0 };
+            hc_routh_projections(8, 0, &routh, e, projection[0]);
+        }
+        {
+            const double e[8] = { sf1_0, sf1_1, sf1_2, sf1_3, sf1_4, sf1_5, 0.0, 0.0 };
+            hc_routh_projections(8, 0, &routh, e, projection[1]);
+        }
+        {
+            const double e[8] = { sf2_0, sf2_1, sf2_2, sf2_3, sf2_4, sf2_5, 0.0, 0.0 };
+            hc_routh_projections(8, 0, &routh, e, projection[2]);
+        }
+        {
+            const double e[8] = { 0.0, sf3_1, sf3_2, sf3_3, sf3_4, 0.0, 0.0, 0.0 };
+            hc_routh_projections(8, 0, &routh, e, projection[3]);
+        }
+        {
+            const double e[8] = { sf4_0, sf4_1, sf4_2, sf4_3, sf4_4, sf4_5, sf4_6, 0.0 };
+            hc_routh_projections(8, 0, &routh, e, projection[4]);
+        }
+        {
+            const double e[8] = { 0.0, 0.0, sf5_2, sf5_3, sf5_4, 0.0, 0.0, 0.0 };
+            hc_routh_projections(8, 0, &routh, e, projection[5]);
+        }
+        {
+            const double e[8] = { 0.0, sf6_1, sf6_2, sf6_3, sf6_4, sf6_5, sf6_6, sf6_7 };
+            hc_routh_projections(8, 0, &routh, e, projection[6]);
+        }
+        {
+            const double e[8] = { 0.0, sf7_1, sf7_2, sf7_3, 0.0, 0.0, 0.0, 0.0 };
+            hc_routh_projections(8, 0, &routh, e, projection[7]);
+        }
+        const double unit = HC_PI * routh.time_scale;
+        {
+            /* heave_velocity */
+            const double front[8] = { nf0_0, nf0_1, nf0_2, nf0_3, nf0_4, nf0_5, 0.0, 0.0 };
+            const double rear[8] = { nr0_0, nr0_1, nr0_2, nr0_3, nr0_4, nr0_5, 0.0, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 0, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[0][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(0, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[0 + i][l] = unit * total;
+            }
+            s->usable[0][l] = s->use[l];
+            s->otherwise[0][l] = verdict;
+        }
+        {
+            /* pitch_velocity */
+            const double front[8] = { nf1_0, nf1_1, nf1_2, nf1_3, nf1_4, nf1_5, 0.0, 0.0 };
+            const double rear[8] = { nr1_0, nr1_1, nr1_2, nr1_3, nr1_4, nr1_5, 0.0, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 0, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[1][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(0, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[8 + i][l] = unit * total;
+            }
+            s->usable[1][l] = s->use[l];
+            s->otherwise[1][l] = verdict;
+        }
+        {
+            /* heave_acceleration */
+            const double front[8] = { 0.0, nf2_1, nf2_2, nf2_3, nf2_4, nf2_5, nf2_6, 0.0 };
+            const double rear[8] = { 0.0, nr2_1, nr2_2, nr2_3, nr2_4, nr2_5, nr2_6, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 0, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[2][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(0, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[16 + i][l] = unit * total;
+            }
+            s->usable[2][l] = s->use[l];
+            s->otherwise[2][l] = verdict;
+        }
+        {
+            /* pitch_acceleration */
+            const double front[8] = { 0.0, nf3_1, nf3_2, nf3_3, nf3_4, nf3_5, nf3_6, 0.0 };
+            const double rear[8] = { 0.0, nr3_1, nr3_2, nr3_3, nr3_4, nr3_5, nr3_6, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 0, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[3][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(0, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[24 + i][l] = unit * total;
+            }
+            s->usable[3][l] = s->use[l];
+            s->otherwise[3][l] = verdict;
+        }
+        {
+            /* front_deflection */
+            const double front[8] = { nf4_0, nf4_1, nf4_2, nf4_3, nf4_4, nf4_5, 0.0, 0.0 };
+            const double rear[8] = { 0.0, nr4_1, nr4_2, nr4_3, nr4_4, 0.0, 0.0, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 0, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[4][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(0, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[32 + i][l] = unit * total;
+            }
+            s->usable[4][l] = s->use[l];
+            s->otherwise[4][l] = verdict;
+        }
+        {
+            /* rear_deflection */
+            const double front[8] = { 0.0, nf5_1, nf5_2, nf5_3, nf5_4, 0.0, 0.0, 0.0 };
+            const double rear[8] = { nr5_0, nr5_1, nr5_2, nr5_3, nr5_4, nr5_5, 0.0, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 0, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[5][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(0, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[40 + i][l] = unit * total;
+            }
+            s->usable[5][l] = s->use[l];
+            s->otherwise[5][l] = verdict;
+        }
+        {
+            /* front_tyre_load */
+            const double front[8] = { 0.0, nf6_1, nf6_2, nf6_3, nf6_4, nf6_5, nf6_6, nf6_7 };
+            const double rear[8] = { 0.0, nr6_1, nr6_2, nr6_3, 0.0, 0.0, 0.0, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 0, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[6][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(0, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[48 + i][l] = unit * total;
+            }
+            s->usable[6][l] = s->use[l];
+            s->otherwise[6][l] = verdict;
+        }
+        {
+            /* rear_tyre_load */
+            const double front[8] = { 0.0, nf7_1, nf7_2, nf7_3, 0.0, 0.0, 0.0, 0.0 };
+            const double rear[8] = { 0.0, nr7_1, nr7_2, nr7_3, nr7_4, nr7_5, nr7_6, nr7_7 };
+            double mine[8];
+            hc_routh_projections(8, 0, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[7][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(0, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[56 + i][l] = unit * total;
+            }
+            s->usable[7][l] = s->use[l];
+            s->otherwise[7][l] = verdict;
+        }
+    }
+}
+
+/* ISO 2631-1 Wk, its outputs' whole mean squares but for the rare exact
+ * route: J from the Routh table of D(s) W_den(s) (order 16), r Z = the
+ * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
+ * output from the rear, and the terms at the weighting's 8 fixed poles. */
+HC_NOINLINE 
+static void half_car_4dof_road_wk_plain(half_car_4dof_road_lanes *restrict s)
+{
+    static const double numerator_w[6] = { 0x0.0p+0, 0x0.0p+0, 0x1.f6eaacef2d404p+38, 0x1.5c21855bb185ap+35, 0x1.5ec95b99c4c50p+31, 0x1.d91e44ae28210p+24 };
+    static const double denominator_w[9] = { 0x1.8cb00c0dfda1ep+42, 0x1.f9abb2a166811p+41, 0x1.43a64dae5747fp+40, 0x1.61b059bd88274p+36, 0x1.f0ef0f83bcfdcp+31, 0x1.06ce79ab66d0cp+26, 0x1.07543f3438cd0p+19, 0x1.03fb5f0d90d1ep+10, 0x1.0000000000000p+0 };
+    static const double power0_re[9] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.1b9ff6b6c2b11p+6, 0x0.0p+0, -0x1.bfe1e6897d011p+8, 0x1.8dfa5374eac0dp+10 };
+    static const double power0_im[9] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x0.0p+0, -0x1.1b9ff6b6c2b11p+6, 0x1.f80b79293be1ap+7, -0x1.bfe1e6897d011p+8, 0x0.0p+0 };
+    static const double power1_re[9] = { 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.1f01a2a0794a6p+13, -0x1.07034b9a468a2p+17, -0x1.d1eead1ea6b03p+19, 0x1.37c9e1877edf4p+26, -0x1.5df10b1d5308ap+30, -0x1.0da199d8d7fc0p+31 };
+    static const double power1_im[9] = { 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x1.945beddb63a79p+10, 0x1.16ef028442b72p+17, -0x1.eab7508389645p+21, 0x1.c555a4e48822cp+24, 0x1.04c9c73809258p+30, -0x1.1e9322c306770p+35 };
+    static const double power2_re[9] = { 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.68d3a63062617p+17, -0x1.f63fb07469830p+24, 0x1.61518eea04ddbp+31, -0x1.360b721700ae7p+37, 0x1.1f64bb80980c9p+41, 0x1.46f7ac71dee98p+49 };
+    static const double power2_im[9] = { 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x1.b55e8874afc00p+18, -0x1.2348c28e21083p+24, -0x1.6d18d2a7724f7p+28, 0x1.343b445e42ce6p+37, -0x1.09d6f049203bap+44, 0x1.1dbc929888440p+50 };
+    static const double power3_re[9] = { 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37, 0x1.f7d1a728626c3p+45, -0x1.79dd3d5e49d12p-111, -0x1.7b5f04f87ab8bp+64, 0x1.493315b780e83p+74 };
+    static const double power3_im[9] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130, -0x1.f7d1a728626c3p+45, 0x1.b5306eafddc43p+55, -0x1.7b5f04f87ab8bp+64, 0x1.7b5f04f87ab8bp-92 };
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_m_u1 = s->in[6][l];
+        const double p_m_u2 = s->in[7][l];
+        const double p_k_t1 = s->in[8][l];
+        const double p_k_t2 = s->in[9][l];
+        const double p_c_on1 = s->in[10][l];
+        const double p_c_off1 = s->in[11][l];
+        const double p_c_on2 = s->in[12][l];
+        const double p_c_off2 = s->in[13][l];
+        const double p_speed = s->in[14][l];
+        const double cse0 = p_l_f + p_l_r;
+        const double cse1 = cse0*p_l_r;
+        const double cse2 = p_k_t1*p_k_t2;
+        const double cse3 = cse1*cse2;
+        const double cse4 = p_k_s1*p_k_s2;
+        const double nf8_1 = cse3*cse4;
+        const double cse5 = p_c_off1*p_k_s2;
+        const double cse6 = p_c_on2*p_k_s1;
+        const double nf8_2 = cse3*(cse5 + cse6);
+        const double cse7 = p_c_off1*p_k_t2;
+        const double cse8 = p_c_on2*cse1;
+        const double cse9 = p_k_s1*p_m_u2;
+        const double nf8_3 = p_k_t1*(p_I_yy*p_k_s1*(p_k_s2 + p_k_t2) + cse1*cse9*p_k_s2 + cse7*cse8);
+        const double cse10 = cse1*p_m_u2;
+        const double cse11 = p_c_off2*p_k_s1;
+        const double cse12 = cse11 + cse5;
+        const double nf8_4 = p_k_t1*(p_I_yy*(cse12 + cse7) + cse10*cse5 + cse10*cse6);
+        const double cse13 = p_c_off1*p_m_u2;
+        const double cse14 = p_c_off1*p_c_off2;
+        const double nf8_5 = p_k_t1*(p_I_yy*(cse14 + cse9) + cse13*cse8);
+        const double nf8_6 = p_I_yy*cse13*p_k_t1;
+        const double cse15 = cse0*p_l_f;
+        const double cse16 = cse15*cse2;
+        const double nr8_1 = cse16*cse4;
+        const double cse17 = p_c_on1*p_k_s2;
+        const double nr8_2 = cse16*(cse11 + cse17);
+        const double cse18 = p_c_off2*p_k_t1;
+        const double cse19 = p_c_on1*cse15;
+        const double cse20 = p_k_s2*p_m_u1;
+        const double nr8_3 = p_k_t2*(p_I_yy*p_k_s2*(p_k_s1 + p_k_t1) + cse15*cse20*p_k_s1 + cse18*cse19);
+        const double cse21 = cse15*p_m_u1;
+        const double nr8_4 = p_k_t2*(p_I_yy*(cse12 + cse18) + cse11*cse21 + cse17*cse21);
+        const double cse22 = p_c_off2*p_m_u1;
+        const double nr8_5 = p_k_t2*(p_I_yy*(cse14 + cse20) + cse19*cse22);
+        const double nr8_6 = p_I_yy*cse22*p_k_t2;
+        (void)p_speed;
+        /* D W_den, descending: D's coefficients reversed times W_den's. */
+        double ascending[9], product[17], dw[17];
+        HC_UNROLL
+        for (int k = 0; k <= 8; k++)
+            ascending[k] = s->d[8 - k][l];
+        hc_poly_times(9, 9, 0, ascending, denominator_w, product);
+        HC_UNROLL
+        for (int k = 0; k <= 16; k++)
+            dw[k] = product[16 - k];
+        hc_routh routh_w;
+        const int status_w = hc_routh_prepare(16, 0, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is). */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
+        const double unit_w = HC_PI * routh_w.time_scale;
+        /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
+        double inverse_re[4], inverse_im[4], minus_re[4], minus_im[4];
+        {
+            double x, y, size;
+            hc_poly_at(9, 0, ascending, power0_re, power0_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[0] = x * size;
+            inverse_im[0] = -y * size;
+            hc_poly_at(9, 0, ascending, power0_re, power0_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[0] = x * size;
+            minus_im[0] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.c6f382afbd16dp+0 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.c6f382afbd16dp+0 * s->tau[l]);
+            s->wk_ep_re[0][l] = growth * cosine;
+            s->wk_ep_im[0][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 0, ascending, power1_re, power1_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[1] = x * size;
+            inverse_im[1] = -y * size;
+            hc_poly_at(9, 0, ascending, power1_re, power1_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[1] = x * size;
+            minus_im[1] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.1963310d8bf86p+4 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.7216261f2c9dbp+3 * s->tau[l]);
+            s->wk_ep_re[1][l] = growth * cosine;
+            s->wk_ep_im[1][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 0, ascending, power2_re, power2_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[2] = x * size;
+            inverse_im[2] = -y * size;
+            hc_poly_at(9, 0, ascending, power2_re, power2_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[2] = x * size;
+            minus_im[2] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.7e409d0d9c8f8p+5 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.f2aa5e3ececbfp+5 * s->tau[l]);
+            s->wk_ep_re[2][l] = growth * cosine;
+            s->wk_ep_im[2][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 0, ascending, power3_re, power3_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[3] = x * size;
+            inverse_im[3] = -y * size;
+            hc_poly_at(9, 0, ascending, power3_re, power3_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[3] = x * size;
+            minus_im[3] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.bc49cd9f9ea85p+8 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.bc49cd9f9ea85p+8 * s->tau[l]);
+            s->wk_ep_re[3][l] = growth * cosine;
+            s->wk_ep_im[3][l] = growth * sine;
+        }
+        {
+            /* heave_acceleration_wk: W_num (N + D det(sI - A)) from each axle, order 16 */
+            const double front[9] = { 0.0, nf8_1, nf8_2, nf8_3, nf8_4, nf8_5, nf8_6, 0.0, 0.0 };
+            const double rear[9] = { 0.0, nr8_1, nr8_2, nr8_3, nr8_4, nr8_5, nr8_6, 0.0, 0.0 };
+            double front_w[16], rear_w[16], mine[16];
+            hc_poly_times(9, 6, 0, front, numerator_w, front_w);
+            hc_poly_times(9, 6, 0, rear, numerator_w, rear_w);
+            front_w[14] = 0.0;
+            rear_w[14] = 0.0;
+            front_w[15] = 0.0;
+            rear_w[15] = 0.0;
+            hc_routh_projections(16, 0, &routh_w, rear_w, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 16; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh_w.weight[k], rear_total);
+            const double direct = 1.0 * hc_routh_integral(16, 0, &routh_w, front_w)
+                + 1.0 * (unit_w * rear_total);
+            /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
+            double mixed[8], mixed_w[16], projected[16];
+            HC_UNROLL
+            for (int j = 0; j < 8; j++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(0, s->propagated[64 + i][l], s->state_front[i * 8 + j][l], total);
+                mixed[j] = total;
+            }
+            hc_poly_times(8, 6, 0, mixed, numerator_w, mixed_w);
+            mixed_w[13] = 0.0;
+            mixed_w[14] = 0.0;
+            mixed_w[15] = 0.0;
+            hc_routh_projections(16, 0, &routh_w, mixed_w, projected);
+            double spectrum = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 16; k++)
+                spectrum = hc_multiply_add(0, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
+             * and how large its parts are against the result (where they cancel, the
+             * exact route instead: risky). */
+            s->wk_spectrum[0][l] = unit_w * spectrum;
+            double total = unit_w * spectrum, size = 0.0;
+            {
+                const int k = 0;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 0, front, power0_re, power0_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 0, rear, power0_re, power0_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 0, mixed, power0_re, power0_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.c2bb8e5537555p-4, rho_im = 2.0 * HC_PI * 0x1.cc922bd57434cp-4;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 1;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 0, front, power1_re, power1_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 0, rear, power1_re, power1_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 0, mixed, power1_re, power1_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.d27928a302ad1p+0, rho_im = 2.0 * HC_PI * 0x1.d02850b00b121p+1;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 2;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 0, front, power2_re, power2_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 0, rear, power2_re, power2_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 0, mixed, power2_re, power2_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.89b1a744f5fcep+4, rho_im = 2.0 * HC_PI * -0x1.6afb10b1ce18ep-1;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 3;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 0, front, power3_re, power3_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 0, rear, power3_re, power3_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 0, mixed, power3_re, power3_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.bff488a48efdcp+0, rho_im = 2.0 * HC_PI * -0x1.b8e3da8f70c62p+0;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            s->direct[8][l] = direct;
+            s->cross[8][l] = total;
+            s->usable[8][l] = hc_pick(computable_w, 1.0, 0.0);
+            s->otherwise[8][l] = verdict_w;
+            const int cancels = computable_w & !(size <= HC_DELAY_CANCELLATION * direct);
+            s->wk_risky[l] = hc_pick(cancels, 1.0, s->wk_risky[l]);
+        }
+    }
+}
+
+/* The rare exact route of Wk's pole terms: the brackets c Phi(p_k) b_f +
+ * e^(p_k tau) d_f for the risky lanes (wheelbase_delay.h). */
+HC_NOINLINE 
+static void half_car_4dof_road_wk_exact_plain(half_car_4dof_road_lanes *restrict s)
+{
+    static const double pole_re[4] = { -0x1.c6f382afbd16dp+0, -0x1.7216261f2c9dbp+3, -0x1.f2aa5e3ececbfp+5, -0x1.bc49cd9f9ea85p+8 };
+    static const double pole_im[4] = { 0x1.c6f382afbd16dp+0, 0x1.1963310d8bf86p+4, 0x1.7e409d0d9c8f8p+5, 0x1.bc49cd9f9ea85p+8 };
+    hc_lanes phi[64];
+    hc_delay_pole_integrals_plain(8, 4, s->a, s->b_front, pole_re, pole_im, s->tau, s->wk_risky, phi);
+    for (int l = 0; l < HC_LANES; l++) {
+        double total = s->wk_spectrum[0][l];
+        for (int k = 0; k < 4; k++) {
+            double b_re = s->wk_ep_re[k][l] * s->feed[8][l];
+            double b_im = s->wk_ep_im[k][l] * s->feed[8][l];
+            for (int i = 0; i < 8; i++) {
+                b_re += s->rows[64 + i][l] * phi[i * 8 + 2 * k][l];
+                b_im += s->rows[64 + i][l] * phi[i * 8 + 2 * k + 1][l];
+            }
+            const double q_re = s->wk_q_re[0 + k][l], q_im = s->wk_q_im[0 + k][l];
+            total += 2.0 * (q_re * b_re - q_im * b_im);
+        }
+        s->cross[8][l] = hc_pick(s->wk_risky[l] != 0.0, total, s->cross[8][l]);
+    }
+}
+
+/* ISO 2631-1 Wf, its outputs' whole mean squares but for the rare exact
+ * route: J from the Routh table of D(s) W_den(s) (order 16), r Z = the
+ * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
+ * output from the rear, and the terms at the weighting's 8 fixed poles. */
+HC_NOINLINE 
+static void half_car_4dof_road_wf_plain(half_car_4dof_road_lanes *restrict s)
+{
+    static const double numerator_w[5] = { 0x0.0p+0, 0x0.0p+0, 0x1.7d934b825f957p+2, 0x1.2fa5e570aada9p+4, 0x1.354b18b6b52b4p+5 };
+    static const double denominator_w[9] = { 0x1.ed9dec27037ccp+1, 0x1.6c11f69e46d94p+4, 0x1.171843d16d8d9p+6, 0x1.ed5a86f08b50fp+6, 0x1.18024b9f6bcc7p+7, 0x1.79324d1756e16p+6, 0x1.45688019e6c78p+5, 0x1.1d773013d64c8p+3, 0x1.0000000000000p+0 };
+    static const double power0_re[9] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.6fd613e96baefp-4, -0x1.057b0484d5130p-4, 0x1.73c0b5d0a9fd4p-6, 0x1.a238cc8abf3cfp-171, -0x1.77b604a6c0ca7p-8, 0x1.0b1412543231ep-8 };
+    static const double power0_im[9] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x1.6fd613e96baefp-4, 0x1.13e08eef10c33p-169, -0x1.73c0b5d0a9fd4p-6, 0x1.0843c00e47461p-6, -0x1.77b604a6c0ca7p-8, -0x1.19c8837d1097dp-172 };
+    static const double power1_re[9] = { 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.c8699291f9b20p-3, -0x1.20a482a640744p-3, 0x1.741eb42be7601p-6, 0x1.35accc885d523p-5, -0x1.3cabf4d0e665fp-5, 0x1.f9d597cd0d53cp-7 };
+    static const double power1_im[9] = { 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x1.be220f7e180d9p-4, 0x1.1086f4b0cdbe9p-4, -0x1.862b29e21d11ap-4, 0x1.8db2537f636b1p-5, -0x1.1243bb1254fb7p-11, -0x1.3346f4d12d1c2p-6 };
+    static const double power2_re[9] = { 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.db4f49e688391p+1, -0x1.33da28c81367dp+2, -0x1.818783952883fp-2, 0x1.91cd83b3d841ap+3, -0x1.6015a25ef109ap+4, 0x1.26c2e0cffd144p+3 };
+    static const double power2_im[9] = { 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x1.1c3a363c1aed0p+0, 0x1.ddacfd6ac74abp+1, -0x1.31c84dba1d22fp+3, 0x1.07dc055267c21p+3, 0x1.108bf34c28500p+3, -0x1.1f36c2a79a704p+5 };
+    static const double power3_re[9] = { 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165, 0x1.5edca728b16c9p+5, -0x1.eb08bbd16022dp+7, 0x1.579a65e92d205p+9, -0x1.01b3cc6ee1d84p-155, -0x1.507e967534c93p+13, 0x1.d6ed4060b6d38p+15 };
+    static const double power3_im[9] = { 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160, -0x1.579a65e92d205p+9, 0x1.e0e01743003c0p+11, -0x1.507e967534c93p+13, 0x1.507e967534c93p-151 };
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_m_u1 = s->in[6][l];
+        const double p_m_u2 = s->in[7][l];
+        const double p_k_t1 = s->in[8][l];
+        const double p_k_t2 = s->in[9][l];
+        const double p_c_on1 = s->in[10][l];
+        const double p_c_off1 = s->in[11][l];
+        const double p_c_on2 = s->in[12][l];
+        const double p_c_off2 = s->in[13][l];
+        const double p_speed = s->in[14][l];
+        const double cse0 = p_l_f + p_l_r;
+        const double cse1 = cse0*p_l_r;
+        const double cse2 = p_k_t1*p_k_t2;
+        const double cse3 = cse1*cse2;
+        const double cse4 = p_k_s1*p_k_s2;
+        const double nf9_1 = cse3*cse4;
+        const double cse5 = p_c_off1*p_k_s2;
+        const double cse6 = p_c_on2*p_k_s1;
+        const double nf9_2 = cse3*(cse5 + cse6);
+        const double cse7 = p_c_off1*p_k_t2;
+        const double cse8 = p_c_on2*cse1;
+        const double cse9 = p_k_s1*p_m_u2;
+        const double nf9_3 = p_k_t1*(p_I_yy*p_k_s1*(p_k_s2 + p_k_t2) + cse1*cse9*p_k_s2 + cse7*cse8);
+        const double cse10 = cse1*p_m_u2;
+        const double cse11 = p_c_off2*p_k_s1;
+        const double cse12 = cse11 + cse5;
+        const double nf9_4 = p_k_t1*(p_I_yy*(cse12 + cse7) + cse10*cse5 + cse10*cse6);
+        const double cse13 = p_c_off1*p_m_u2;
+        const double cse14 = p_c_off1*p_c_off2;
+        const double nf9_5 = p_k_t1*(p_I_yy*(cse14 + cse9) + cse13*cse8);
+        const double nf9_6 = p_I_yy*cse13*p_k_t1;
+        const double cse15 = cse0*p_l_f;
+        const double cse16 = cse15*cse2;
+        const double nr9_1 = cse16*cse4;
+        const double cse17 = p_c_on1*p_k_s2;
+        const double nr9_2 = cse16*(cse11 + cse17);
+        const double cse18 = p_c_off2*p_k_t1;
+        const double cse19 = p_c_on1*cse15;
+        const double cse20 = p_k_s2*p_m_u1;
+        const double nr9_3 = p_k_t2*(p_I_yy*p_k_s2*(p_k_s1 + p_k_t1) + cse15*cse20*p_k_s1 + cse18*cse19);
+        const double cse21 = cse15*p_m_u1;
+        const double nr9_4 = p_k_t2*(p_I_yy*(cse12 + cse18) + cse11*cse21 + cse17*cse21);
+        const double cse22 = p_c_off2*p_m_u1;
+        const double nr9_5 = p_k_t2*(p_I_yy*(cse14 + cse20) + cse19*cse22);
+        const double nr9_6 = p_I_yy*cse22*p_k_t2;
+        (void)p_speed;
+        /* D W_den, descending: D's coefficients reversed times W_den's. */
+        double ascending[9], product[17], dw[17];
+        HC_UNROLL
+        for (int k = 0; k <= 8; k++)
+            ascending[k] = s->d[8 - k][l];
+        hc_poly_times(9, 9, 0, ascending, denominator_w, product);
+        HC_UNROLL
+        for (int k = 0; k <= 16; k++)
+            dw[k] = product[16 - k];
+        hc_routh routh_w;
+        const int status_w = hc_routh_prepare(16, 0, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is). */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
+        const double unit_w = HC_PI * routh_w.time_scale;
+        /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
+        double inverse_re[4], inverse_im[4], minus_re[4], minus_im[4];
+        {
+            double x, y, size;
+            hc_poly_at(9, 0, ascending, power0_re, power0_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[0] = x * size;
+            inverse_im[0] = -y * size;
+            hc_poly_at(9, 0, ascending, power0_re, power0_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[0] = x * size;
+            minus_im[0] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.6bf6022630df1p-2 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.6bf6022630df1p-2 * s->tau[l]);
+            s->wf_ep_re[0][l] = growth * cosine;
+            s->wf_ep_im[0][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 0, ascending, power1_re, power1_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[1] = x * size;
+            inverse_im[1] = -y * size;
+            hc_poly_at(9, 0, ascending, power1_re, power1_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[1] = x * size;
+            minus_im[1] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.f640a671b495fp-2 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.921fb54442d18p-2 * s->tau[l]);
+            s->wf_ep_re[1][l] = growth * cosine;
+            s->wf_ep_im[1][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 0, ascending, power2_re, power2_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[2] = x * size;
+            inverse_im[2] = -y * size;
+            hc_poly_at(9, 0, ascending, power2_re, power2_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[2] = x * size;
+            minus_im[2] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.472d2ec82ae58p+0 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.d395fc73181d5p-1 * s->tau[l]);
+            s->wf_ep_re[2][l] = growth * cosine;
+            s->wf_ep_im[2][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 0, ascending, power3_re, power3_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[3] = x * size;
+            inverse_im[3] = -y * size;
+            hc_poly_at(9, 0, ascending, power3_re, power3_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[3] = x * size;
+            minus_im[3] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.66462a1d981b9p+1 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.66462a1d981b9p+1 * s->tau[l]);
+            s->wf_ep_re[3][l] = growth * cosine;
+            s->wf_ep_im[3][l] = growth * sine;
+        }
+        {
+            /* heave_acceleration_wf: W_num (N + D det(sI - A)) from each axle, order 16 */
+            const double front[9] = { 0.0, nf9_1, nf9_2, nf9_3, nf9_4, nf9_5, nf9_6, 0.0, 0.0 };
+            const double rear[9] = { 0.0, nr9_1, nr9_2, nr9_3, nr9_4, nr9_5, nr9_6, 0.0, 0.0 };
+            double front_w[16], rear_w[16], mine[16];
+            hc_poly_times(9, 5, 0, front, numerator_w, front_w);
+            hc_poly_times(9, 5, 0, rear, numerator_w, rear_w);
+            front_w[13] = 0.0;
+            rear_w[13] = 0.0;
+            front_w[14] = 0.0;
+            rear_w[14] = 0.0;
+            front_w[15] = 0.0;
+            rear_w[15] = 0.0;
+            hc_routh_projections(16, 0, &routh_w, rear_w, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 16; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh_w.weight[k], rear_total);
+            const double direct = 1.0 * hc_routh_integral(16, 0, &routh_w, front_w)
+                + 1.0 * (unit_w * rear_total);
+            /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
+            double mixed[8], mixed_w[16], projected[16];
+            HC_UNROLL
+            for (int j = 0; j < 8; j++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(0, s->propagated[72 + i][l], s->state_front[i * 8 + j][l], total);
+                mixed[j] = total;
+            }
+            hc_poly_times(8, 5, 0, mixed, numerator_w, mixed_w);
+            mixed_w[12] = 0.0;
+            mixed_w[13] = 0.0;
+            mixed_w[14] = 0.0;
+            mixed_w[15] = 0.0;
+            hc_routh_projections(16, 0, &routh_w, mixed_w, projected);
+            double spectrum = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 16; k++)
+                spectrum = hc_multiply_add(0, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
+             * and how large its parts are against the result (where they cancel, the
+             * exact route instead: risky). */
+            s->wf_spectrum[0][l] = unit_w * spectrum;
+            double total = unit_w * spectrum, size = 0.0;
+            {
+                const int k = 0;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 0, front, power0_re, power0_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 0, rear, power0_re, power0_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 0, mixed, power0_re, power0_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.b844a1d2d9907p-5, rho_im = 2.0 * HC_PI * 0x1.c0ccec224a40ep-8;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 1;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 0, front, power1_re, power1_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 0, rear, power1_re, power1_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 0, mixed, power1_re, power1_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.61f80ed62e6d4p-3, rho_im = 2.0 * HC_PI * 0x1.015d830391dc7p-3;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 2;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 0, front, power2_re, power2_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 0, rear, power2_re, power2_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 0, mixed, power2_re, power2_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.648161000c4ddp-2, rho_im = 2.0 * HC_PI * -0x1.13ce6b80b607ep-2;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 3;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 0, front, power3_re, power3_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 0, rear, power3_re, power3_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 0, mixed, power3_re, power3_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.003cf543b415fp-6, rho_im = 2.0 * HC_PI * 0x1.408027b6864cep-6;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            s->direct[9][l] = direct;
+            s->cross[9][l] = total;
+            s->usable[9][l] = hc_pick(computable_w, 1.0, 0.0);
+            s->otherwise[9][l] = verdict_w;
+            const int cancels = computable_w & !(size <= HC_DELAY_CANCELLATION * direct);
+            s->wf_risky[l] = hc_pick(cancels, 1.0, s->wf_risky[l]);
+        }
+    }
+}
+
+/* The rare exact route of Wf's pole terms: the brackets c Phi(p_k) b_f +
+ * e^(p_k tau) d_f for the risky lanes (wheelbase_delay.h). */
+HC_NOINLINE 
+static void half_car_4dof_road_wf_exact_plain(half_car_4dof_road_lanes *restrict s)
+{
+    static const double pole_re[4] = { -0x1.6bf6022630df1p-2, -0x1.921fb54442d18p-2, -0x1.d395fc73181d5p-1, -0x1.66462a1d981b9p+1 };
+    static const double pole_im[4] = { 0x1.6bf6022630df1p-2, 0x1.f640a671b495fp-2, 0x1.472d2ec82ae58p+0, 0x1.66462a1d981b9p+1 };
+    hc_lanes phi[64];
+    hc_delay_pole_integrals_plain(8, 4, s->a, s->b_front, pole_re, pole_im, s->tau, s->wf_risky, phi);
+    for (int l = 0; l < HC_LANES; l++) {
+        double total = s->wf_spectrum[0][l];
+        for (int k = 0; k < 4; k++) {
+            double b_re = s->wf_ep_re[k][l] * s->feed[9][l];
+            double b_im = s->wf_ep_im[k][l] * s->feed[9][l];
+            for (int i = 0; i < 8; i++) {
+                b_re += s->rows[72 + i][l] * phi[i * 8 + 2 * k][l];
+                b_im += s->rows[72 + i][l] * phi[i * 8 + 2 * k + 1][l];
+            }
+            const double q_re = s->wf_q_re[0 + k][l], q_im = s->wf_q_im[0 + k][l];
+            total += 2.0 * (q_re * b_re - q_im * b_im);
+        }
+        s->cross[9][l] = hc_pick(s->wf_risky[l] != 0.0, total, s->cross[9][l]);
+    }
+}
+
+/* ISO 2631-1 We, its outputs' whole mean squares but for the rare exact
+ * route: J from the Routh table of D(s) W_den(s) (order 14), r Z = the
+ * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
+ * output from the rear, and the terms at the weighting's 6 fixed poles. */
+HC_NOINLINE 
+static void half_car_4dof_road_we_plain(half_car_4dof_road_lanes *restrict s)
+{
+    static const double numerator_w[4] = { 0x0.0p+0, 0x0.0p+0, 0x1.dba15d2181672p+23, 0x1.2ecbb1134ce1fp+21 };
+    static const double denominator_w[7] = { 0x1.778aeb5b03de9p+26, 0x1.3308d0510adc4p+26, 0x1.ec29d9edfa68bp+24, 0x1.4a604bdec8f60p+22, 0x1.8d596f835cf9ap+18, 0x1.c30d568e744ddp+9, 0x1.0000000000000p+0 };
+    static const double power0_re[9] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, -0x1.5536a203cdd12p-165, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.1b9ff6b6c2b11p+6, 0x1.3f13f58d9b073p-158, -0x1.bfe1e6897d011p+8, 0x1.8dfa5374eac0dp+10 };
+    static const double power0_im[9] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x1.0d694b95765eap-161, -0x1.1b9ff6b6c2b11p+6, 0x1.f80b79293be1ap+7, -0x1.bfe1e6897d011p+8, -0x1.4fe96ce71dc0dp-155 };
+    static const double power1_re[9] = { 0x1.0000000000000p+0, -0x1.3f255b097a1c2p+2, 0x1.482946e4ac44fp+3, 0x1.7a5ab1c499f33p+6, -0x1.510daf3858382p+10, 0x1.2f7f9434d9f8bp+13, -0x1.54e5d3d1d2cb8p+15, 0x1.94786a6dc8fcap+15, 0x1.2681911082c97p+20 };
+    static const double power1_im[9] = { 0x0.0p+0, 0x1.e948771ba9ad7p+1, -0x1.30fc58f1c759fp+5, 0x1.ca9d6b59ccb7dp+7, -0x1.86f47ed574713p+9, -0x1.399dabe7fb14dp+10, 0x1.52e77528b0b24p+15, -0x1.7622cfb1fd540p+18, 0x1.015e607c4f04bp+21 };
+    static const double power2_re[9] = { 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x0.0p+0, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37, 0x1.f7d1a728626c3p+45, 0x0.0p+0, -0x1.7b5f04f87ab8bp+64, 0x1.493315b780e83p+74 };
+    static const double power2_im[9] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0, -0x1.f7d1a728626c3p+45, 0x1.b5306eafddc43p+55, -0x1.7b5f04f87ab8bp+64, 0x0.0p+0 };
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_m_u1 = s->in[6][l];
+        const double p_m_u2 = s->in[7][l];
+        const double p_k_t1 = s->in[8][l];
+        const double p_k_t2 = s->in[9][l];
+        const double p_c_on1 = s->in[10][l];
+        const double p_c_off1 = s->in[11][l];
+        const double p_c_on2 = s->in[12][l];
+        const double p_c_off2 = s->in[13][l];
+        const double p_speed = s->in[14][l];
+        const double cse0 = p_l_f + p_l_r;
+        const double cse1 = p_k_s2*p_k_t1;
+        const double cse2 = cse0*cse1*p_k_s1*p_k_t2;
+        const double nf10_1 = -cse2;
+        const double cse3 = p_c_off1*p_k_s2;
+        const double cse4 = p_c_on2*p_k_s1;
+        const double cse5 = cse0*p_k_t1;
+        const double cse6 = cse5*p_k_t2;
+        const double nf10_2 = -cse6*(cse3 + cse4);
+        const double cse7 = p_c_off1*p_k_t1;
+        const double cse8 = p_l_f*p_m_s;
+        const double cse9 = cse8*p_k_t2;
+        const double cse10 = p_l_r*p_m_u2;
+        const double nf10_3 = -p_c_on2*cse0*cse7*p_k_t2 + p_k_s1*(cse1*(-cse10 + p_l_f*(-p_m_s - p_m_u2)) - cse9*p_k_t1);
+        const double cse11 = p_c_off2*p_k_s1;
+        const double cse12 = p_k_s2*p_l_f;
+        const double nf10_4 = -p_k_t1*(p_c_off1*(cse10*p_k_s2 + cse12*p_m_s + cse12*p_m_u2 + cse9) + cse0*cse4*p_m_u2 + cse11*cse8);
+        const double cse13 = cse8*p_m_u2;
+        const double nf10_5 = -p_k_t1*(p_c_off1*(p_c_off2*cse8 + p_c_on2*cse10 + p_c_on2*p_l_f*p_m_u2) + cse13*p_k_s1);
+        const double nf10_6 = -cse13*cse7;
+        const double nr10_1 = cse2;
+        const double cse14 = p_c_on1*p_k_s2;
+        const double nr10_2 = cse6*(cse11 + cse14);
+        const double cse15 = p_l_r*p_m_s;
+        const double cse16 = p_c_off2*p_c_on1;
+        const double cse17 = p_l_f*p_m_u1;
+        const double cse18 = p_l_r*p_m_u1;
+        const double nr10_3 = p_k_t2*(cse1*cse15 + cse16*cse5 + p_k_s1*p_k_s2*(cse15 + cse17 + cse18));
+        const double cse19 = cse0*p_m_u1;
+        const double nr10_4 = p_k_t2*(p_c_off2*(cse15*p_k_s1 + cse15*p_k_t1 + cse17*p_k_s1 + cse18*p_k_s1) + cse14*cse19 + cse15*cse3);
+        const double cse20 = p_c_off2*cse15;
+        const double nr10_5 = p_k_t2*(p_c_off1*cse20 + cse15*p_k_s2*p_m_u1 + cse16*cse19);
+        const double nr10_6 = cse20*p_k_t2*p_m_u1;
+        (void)p_speed;
+        /* D W_den, descending: D's coefficients reversed times W_den's. */
+        double ascending[9], product[15], dw[15];
+        HC_UNROLL
+        for (int k = 0; k <= 8; k++)
+            ascending[k] = s->d[8 - k][l];
+        hc_poly_times(9, 7, 0, ascending, denominator_w, product);
+        HC_UNROLL
+        for (int k = 0; k <= 14; k++)
+            dw[k] = product[14 - k];
+        hc_routh routh_w;
+        const int status_w = hc_routh_prepare(14, 0, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is). */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
+        const double unit_w = HC_PI * routh_w.time_scale;
+        /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
+        double inverse_re[3], inverse_im[3], minus_re[3], minus_im[3];
+        {
+            double x, y, size;
+            hc_poly_at(9, 0, ascending, power0_re, power0_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[0] = x * size;
+            inverse_im[0] = -y * size;
+            hc_poly_at(9, 0, ascending, power0_re, power0_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[0] = x * size;
+            minus_im[0] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.c6f382afbd16dp+0 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.c6f382afbd16dp+0 * s->tau[l]);
+            s->we_ep_re[0][l] = growth * cosine;
+            s->we_ep_im[0][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 0, ascending, power1_re, power1_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[1] = x * size;
+            inverse_im[1] = -y * size;
+            hc_poly_at(9, 0, ascending, power1_re, power1_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[1] = x * size;
+            minus_im[1] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.e948771ba9ad7p+1 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.3f255b097a1c2p+2 * s->tau[l]);
+            s->we_ep_re[1][l] = growth * cosine;
+            s->we_ep_im[1][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 0, ascending, power2_re, power2_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[2] = x * size;
+            inverse_im[2] = -y * size;
+            hc_poly_at(9, 0, ascending, power2_re, power2_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[2] = x * size;
+            minus_im[2] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.bc49cd9f9ea85p+8 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.bc49cd9f9ea85p+8 * s->tau[l]);
+            s->we_ep_re[2][l] = growth * cosine;
+            s->we_ep_im[2][l] = growth * sine;
+        }
+        {
+            /* pitch_acceleration_we: W_num (N + D det(sI - A)) from each axle, order 14 */
+            const double front[9] = { 0.0, nf10_1, nf10_2, nf10_3, nf10_4, nf10_5, nf10_6, 0.0, 0.0 };
+            const double rear[9] = { 0.0, nr10_1, nr10_2, nr10_3, nr10_4, nr10_5, nr10_6, 0.0, 0.0 };
+            double front_w[14], rear_w[14], mine[14];
+            hc_poly_times(9, 4, 0, front, numerator_w, front_w);
+            hc_poly_times(9, 4, 0, rear, numerator_w, rear_w);
+            front_w[12] = 0.0;
+            rear_w[12] = 0.0;
+            front_w[13] = 0.0;
+            rear_w[13] = 0.0;
+            hc_routh_projections(14, 0, &routh_w, rear_w, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 14; k++)
+                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh_w.weight[k], rear_total);
+            const double direct = 1.0 * hc_routh_integral(14, 0, &routh_w, front_w)
+                + 1.0 * (unit_w * rear_total);
+            /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
+            double mixed[8], mixed_w[14], projected[14];
+            HC_UNROLL
+            for (int j = 0; j < 8; j++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(0, s->propagated[80 + i][l], s->state_front[i * 8 + j][l], total);
+                mixed[j] = total;
+            }
+            hc_poly_times(8, 4, 0, mixed, numerator_w, mixed_w);
+            mixed_w[11] = 0.0;
+            mixed_w[12] = 0.0;
+            mixed_w[13] = 0.0;
+            hc_routh_projections(14, 0, &routh_w, mixed_w, projected);
+            double spectrum = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 14; k++)
+                spectrum = hc_multiply_add(0, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
+             * and how large its parts are against the result (where they cancel, the
+             * exact route instead: risky). */
+            s->we_spectrum[0][l] = unit_w * spectrum;
+            double total = unit_w * spectrum, size = 0.0;
+            {
+                const int k = 0;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 0, front, power0_re, power0_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 0, rear, power0_re, power0_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 0, mixed, power0_re, power0_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.f87abeb9b9d15p-2, rho_im = 2.0 * HC_PI * 0x1.b33c4a2d4c9f4p-2;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->we_q_re[0 + k][l] = q_re;
+                s->we_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 1;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 0, front, power1_re, power1_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 0, rear, power1_re, power1_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 0, mixed, power1_re, power1_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.0307d6a8f32efp+1, rho_im = 2.0 * HC_PI * -0x1.b379c2c1f77bfp-6;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->we_q_re[0 + k][l] = q_re;
+                s->we_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 2;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 0, front, power2_re, power2_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 0, rear, power2_re, power2_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 0, mixed, power2_re, power2_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.6bfa7c816168ep-7, rho_im = 2.0 * HC_PI * -0x1.6bf18866bcc89p-7;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->we_q_re[0 + k][l] = q_re;
+                s->we_q_im[0 + k][l] = q_im;
+            }
+            s->direct[10][l] = direct;
+            s->cross[10][l] = total;
+            s->usable[10][l] = hc_pick(computable_w, 1.0, 0.0);
+            s->otherwise[10][l] = verdict_w;
+            const int cancels = computable_w & !(size <= HC_DELAY_CANCELLATION * direct);
+            s->we_risky[l] = hc_pick(cancels, 1.0, s->we_risky[l]);
+        }
+    }
+}
+
+/* The rare exact route of We's pole terms: the brackets c Phi(p_k) b_f +
+ * e^(p_k tau) d_f for the risky lanes (wheelbase_delay.h). */
+HC_NOINLINE 
+static void half_car_4dof_road_we_exact_plain(half_car_4dof_road_lanes *restrict s)
+{
+    static const double pole_re[3] = { -0x1.c6f382afbd16dp+0, -0x1.3f255b097a1c2p+2, -0x1.bc49cd9f9ea85p+8 };
+    static const double pole_im[3] = { 0x1.c6f382afbd16dp+0, 0x1.e948771ba9ad7p+1, 0x1.bc49cd9f9ea85p+8 };
+    hc_lanes phi[48];
+    hc_delay_pole_integrals_plain(8, 3, s->a, s->b_front, pole_re, pole_im, s->tau, s->we_risky, phi);
+    for (int l = 0; l < HC_LANES; l++) {
+        double total = s->we_spectrum[0][l];
+        for (int k = 0; k < 3; k++) {
+            double b_re = s->we_ep_re[k][l] * s->feed[10][l];
+            double b_im = s->we_ep_im[k][l] * s->feed[10][l];
+            for (int i = 0; i < 8; i++) {
+                b_re += s->rows[80 + i][l] * phi[i * 6 + 2 * k][l];
+                b_im += s->rows[80 + i][l] * phi[i * 6 + 2 * k + 1][l];
+            }
+            const double q_re = s->we_q_re[0 + k][l], q_im = s->we_q_im[0 + k][l];
+            total += 2.0 * (q_re * b_re - q_im * b_im);
+        }
+        s->cross[10][l] = hc_pick(s->we_risky[l] != 0.0, total, s->cross[10][l]);
+    }
+}
+
+static void half_car_4dof_road_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results, unsigned groups)
+{
+    static const unsigned output_groups[11] = { 1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u, 2u, 4u, 8u };
+    half_car_4dof_road_lanes lanes_of_group, *s = &lanes_of_group;
+    int wanted[11];
+    for (int k = 0; k < 11; k++)
+        wanted[k] = (groups & output_groups[k]) != 0;
     for (int64_t base = 0; base < count; base += HC_LANES) {
         const int64_t lanes = count - base < HC_LANES ? count - base : HC_LANES;
         /* The group's arguments; a short last group repeats its first point. */
-        hc_lanes in[16], inside;
         for (int k = 0; k < 16; k++)
             for (int l = 0; l < HC_LANES; l++)
-                in[k][l] = args[k][base + (l < lanes ? l : 0)];
+                s->in[k][l] = args[k][base + (l < lanes ? l : 0)];
         for (int l = 0; l < HC_LANES; l++)
-            inside[l] = admissible[base + (l < lanes ? l : 0)];
-        hc_lanes a[64], c[64], y[64];
-        hc_lanes tau, use, fallback, both[8];
-        HC_INDEPENDENT_ITERATIONS
-        for (int l = 0; l < HC_LANES; l++) {
-            const double p_m_s = in[0][l];
-            const double p_I_yy = in[1][l];
-            const double p_k_s1 = in[2][l];
-            const double p_k_s2 = in[3][l];
-            const double p_l_f = in[4][l];
-            const double p_l_r = in[5][l];
-            const double p_m_u1 = in[6][l];
-            const double p_m_u2 = in[7][l];
-            const double p_k_t1 = in[8][l];
-            const double p_k_t2 = in[9][l];
-            const double p_c_on1 = in[10][l];
-            const double p_c_off1 = in[11][l];
-            const double p_c_on2 = in[12][l];
-            const double p_c_off2 = in[13][l];
-            const double p_speed = in[14][l];
-            const double cse0 = p_m_s*p_m_u2;
-            const double cse1 = p_I_yy*p_m_u1;
-            const double cse2 = cse0*cse1;
-            const double d0 = cse2;
-            const double cse3 = p_c_on1*p_m_u1;
-            const double cse4 = (p_l_f*p_l_f);
-            const double cse5 = cse0*cse4;
-            const double cse6 = p_m_s*p_m_u1;
-            const double cse8 = p_c_on2*p_m_u2;
-            const double cse7 = (p_l_r*p_l_r);
-            const double cse9 = cse7*cse8;
-            const double cse10 = p_c_off1*cse0;
-            const double cse11 = p_c_off2*p_m_s;
-            const double cse12 = p_m_u1*p_m_u2;
-            const double cse13 = p_I_yy*(p_c_on1*cse12 + cse10 + cse11*p_m_u1 + cse8*p_m_u1) + cse3*cse5 + cse6*cse9;
-            const double d1 = cse13;
-            const double cse14 = cse11 + cse8;
-            const double cse15 = cse0 + cse12;
-            const double cse16 = cse12 + cse6;
-            const double cse17 = cse0*p_k_t1;
-            const double cse18 = p_c_off2*p_c_on1;
-            const double cse19 = cse18*p_m_u1;
-            const double cse20 = cse6*p_k_t2;
-            const double cse21 = cse19 + cse20;
-            const double cse22 = cse12*cse7;
-            const double cse23 = cse12*p_l_f;
-            const double cse24 = 2*p_l_r;
-            const double cse25 = cse12*cse24;
-            const double cse26 = cse23 + cse25;
-            const double cse27 = cse26*p_l_f;
-            const double cse28 = p_c_on1*p_c_on2;
-            const double cse29 = p_c_off1*p_m_s;
-            const double cse30 = cse11*cse4;
-            const double cse31 = p_k_s1*p_m_u1;
-            const double cse32 = cse31*cse4;
-            const double cse33 = p_k_s2*p_m_u1;
-            const double cse34 = cse0*cse7;
-            const double cse35 = cse0*cse32 + cse29*cse9 + cse3*cse30 + cse33*cse34;
-            const double d2 = p_I_yy*(p_c_off1*cse14 + cse15*p_k_s1 + cse16*p_k_s2 + cse17 + cse21) + cse28*(cse22 + cse27) + cse35;
-            const double cse36 = p_k_t2*p_m_s;
-            const double cse37 = p_m_s + p_m_u2;
-            const double cse38 = p_k_t1*p_m_s;
-            const double cse39 = p_m_s + p_m_u1;
-            const double cse40 = p_k_t1*p_m_u2;
-            const double cse41 = p_k_t2*p_m_u1;
-            const double cse42 = cse33 + cse41;
-            const double cse43 = p_k_s1*p_m_u2;
-            const double cse44 = cse41 + cse43;
-            const double cse45 = p_l_f*(cse16*p_l_f + cse25);
-            const double cse46 = cse17*cse4;
-            const double cse47 = cse20*cse4;
-            const double cse48 = cse46 + cse47;
-            const double cse49 = cse15*cse7;
-            const double cse50 = cse17*cse7;
-            const double cse51 = cse20*cse7;
-            const double cse52 = cse50 + cse51;
-            const double cse53 = p_c_off1*p_k_s2;
-            const double cse54 = cse34*cse53;
-            const double cse55 = cse30*cse31;
-            const double cse56 = cse54 + cse55;
-            const double d3 = p_I_yy*(p_c_off1*(cse36 + cse37*p_k_s2) + p_c_off2*(cse38 + cse39*p_k_s1) + p_c_on1*(cse40 + cse42) + p_c_on2*(cse40 + cse44)) + p_c_on1*(cse48 + p_k_s2*(cse22 + cse45)) + p_c_on2*(cse52 + p_k_s1*(cse27 + cse49)) + cse56;
-            const double cse57 = p_c_off1*p_c_on2;
-            const double cse58 = cse36*cse7;
-            const double cse59 = cse57*cse58;
-            const double cse60 = p_c_on1*cse4;
-            const double cse61 = cse11*p_k_t1;
-            const double cse62 = cse60*cse61;
-            const double cse63 = cse7*p_m_u2;
-            const double cse64 = p_l_f*p_m_u2;
-            const double cse65 = cse24*p_m_u2;
-            const double cse66 = cse64 + cse65;
-            const double cse67 = p_k_t1*(cse63 + cse66*p_l_f);
-            const double cse68 = cse7*p_m_u1;
-            const double cse69 = p_l_f*p_m_u1;
-            const double cse70 = cse24*p_m_u1 + cse69;
-            const double cse71 = cse70*p_l_f;
-            const double cse72 = p_k_t2*(cse68 + cse71);
-            const double cse73 = p_c_off1*p_k_t2;
-            const double cse74 = p_c_on2*cse73;
-            const double cse75 = p_c_off2*p_k_t1;
-            const double cse76 = p_c_on1*cse75;
-            const double cse77 = cse36*p_k_t1;
-            const double cse78 = cse37 + p_m_u1;
-            const double d4 = p_I_yy*(cse74 + cse76 + cse77 + p_k_s1*(cse39*p_k_t2 + cse40 + cse78*p_k_s2) + p_k_s2*(cse37*p_k_t1 + cse41)) + cse28*(cse67 + cse72) + cse52*p_k_s2 + cse59 + cse62 + p_k_s1*(cse48 + p_k_s2*(cse45 + cse49));
-            const double cse79 = cse53*cse58;
-            const double cse80 = cse30*p_k_s1;
-            const double cse81 = cse80*p_k_t1;
-            const double cse82 = p_k_s2*p_k_t1;
-            const double cse83 = p_k_t1*p_k_t2;
-            const double cse84 = cse82 + cse83;
-            const double cse85 = p_c_off2*p_k_s1;
-            const double cse86 = p_c_on1*cse84 + cse85*p_k_t1;
-            const double cse87 = p_k_s1*p_k_t2;
-            const double cse88 = cse83 + cse87;
-            const double cse89 = p_c_on2*cse88 + cse53*p_k_t2;
-            const double cse90 = cse4*cse77;
-            const double cse91 = cse63 + p_l_f*(cse37*p_l_f + cse65);
-            const double cse92 = cse91*p_k_t1;
-            const double cse93 = cse7*cse77;
-            const double cse94 = cse39*cse7 + cse71;
-            const double cse95 = cse94*p_k_t2;
-            const double d5 = p_I_yy*(cse86 + cse89) + p_c_on1*(cse90 + p_k_s2*(cse72 + cse92)) + p_c_on2*(cse93 + p_k_s1*(cse67 + cse95)) + cse79 + cse81;
-            const double cse96 = cse82*p_k_t2;
-            const double cse97 = cse28*cse83*(cse7 + p_l_f*(cse24 + p_l_f)) + cse58*cse82;
-            const double d6 = p_I_yy*(cse96 + p_k_s1*(cse83 + p_k_s2*(p_k_t1 + p_k_t2))) + cse97 + p_k_s1*(cse90 + p_k_s2*(cse92 + cse95));
-            const double cse98 = p_c_on1*p_k_s2;
-            const double cse99 = p_c_on2*p_k_s1;
-            const double cse100 = p_l_f + p_l_r;
-            const double cse101 = (cse100*cse100);
-            const double cse102 = cse101*cse83;
-            const double cse103 = cse102*(cse98 + cse99);
-            const double d7 = cse103;
-            const double cse104 = cse82*cse87;
-            const double cse105 = cse101*cse104;
-            const double d8 = cse105;
-            const double delay = cse100/p_speed;
-            const double cse106 = cse100*p_l_r;
-            const double cse107 = cse104*cse106;
-            const double nf0_0 = cse107;
-            const double cse108 = cse53 + cse99;
-            const double cse109 = cse100*cse83;
-            const double cse110 = cse108*cse109;
-            const double cse111 = cse110*p_l_r;
-            const double nf0_1 = cse111;
-            const double cse112 = p_I_yy*p_k_s1;
-            const double cse113 = p_c_on2*p_l_r;
-            const double cse114 = p_k_t1*(cse100*cse113*cse73 + cse106*cse43*p_k_s2 + cse112*(p_k_s2 + p_k_t2));
-            const double nf0_2 = cse114;
-            const double cse115 = p_l_r*p_m_u2;
-            const double cse116 = cse8*p_l_r;
-            const double cse117 = cse100*cse116;
-            const double cse118 = cse53 + cse85;
-            const double cse119 = p_k_t1*(p_I_yy*(cse118 + cse73) + cse100*cse115*cse53 + cse117*p_k_s1);
-            const double nf0_3 = cse119;
-            const double cse120 = p_c_off1*p_c_off2;
-            const double cse121 = cse120 + cse43;
-            const double cse122 = p_k_t1*(p_I_yy*cse121 + p_c_off1*cse117);
-            const double nf0_4 = cse122;
-            const double cse123 = p_c_off1*cse40;
-            const double cse124 = p_I_yy*cse123;
-            const double nf0_5 = cse124;
-            const double cse125 = cse100*p_l_f;
-            const double cse126 = cse104*cse125;
-            const double nr0_0 = cse126;
-            const double cse127 = cse85 + cse98;
-            const double cse128 = cse109*cse127;
-            const double cse129 = cse128*p_l_f;
-            const double nr0_1 = cse129;
-            const double cse130 = p_I_yy*p_k_s2;
-            const double cse131 = p_c_on1*p_l_f;
-            const double cse132 = cse100*cse131;
-            const double cse133 = p_k_t2*(cse125*cse33*p_k_s1 + cse130*(p_k_s1 + p_k_t1) + cse132*cse75);
-            const double nr0_2 = cse133;
-            const double cse134 = cse100*cse69;
-            const double cse135 = p_k_t2*(p_I_yy*(cse118 + cse75) + cse132*cse33 + cse134*cse85);
-            const double nr0_3 = cse135;
-            const double cse136 = cse120 + cse33;
-            const double cse137 = p_k_t2*(p_I_yy*cse136 + cse134*cse18);
-            const double nr0_4 = cse137;
-            const double cse138 = p_c_off2*cse41;
-            const double cse139 = p_I_yy*cse138;
-            const double nr0_5 = cse139;
-            const double cse140 = cse100*cse104;
-            const double cse141 = -cse140;
-            const double nf1_0 = cse141;
-            const double cse142 = -cse110;
-            const double nf1_1 = cse142;
-            const double cse143 = cse57*cse83;
-            const double cse144 = -cse37;
-            const double cse145 = cse144*p_l_f;
-            const double cse146 = -cse100*cse143 + p_k_s1*(-cse77*p_l_f + cse82*(-cse115 + cse145));
-            const double nf1_2 = cse146;
-            const double cse147 = cse11*p_l_f;
-            const double cse148 = cse8*p_k_s1;
-            const double cse149 = p_k_s2*p_m_s;
-            const double cse150 = cse64*p_k_s2;
-            const double cse151 = -p_k_t1*(p_c_off1*(cse115*p_k_s2 + cse149*p_l_f + cse150 + cse36*p_l_f) + cse100*cse148 + cse147*p_k_s1);
-            const double nf1_3 = cse151;
-            const double cse152 = cse0*p_k_s1;
-            const double cse153 = cse8*p_l_f;
-            const double cse154 = -p_k_t1*(p_c_off1*(cse116 + cse147 + cse153) + cse152*p_l_f);
-            const double nf1_4 = cse154;
-            const double cse155 = -cse10*p_k_t1*p_l_f;
-            const double nf1_5 = cse155;
-            const double nr1_0 = cse140;
-            const double nr1_1 = cse128;
-            const double cse156 = cse38*p_l_r;
-            const double cse157 = p_l_r*p_m_s;
-            const double cse158 = p_l_r*p_m_u1;
-            const double cse159 = p_k_t2*(cse100*cse76 + cse156*p_k_s2 + p_k_s1*p_k_s2*(cse157 + cse158 + cse69));
-            const double nr1_2 = cse159;
-            const double cse160 = p_c_on1*cse33;
-            const double cse161 = cse69*p_k_s1;
-            const double cse162 = p_k_t2*(p_c_off2*(cse156 + cse157*p_k_s1 + cse158*p_k_s1 + cse161) + cse100*cse160 + cse157*cse53);
-            const double nr1_3 = cse162;
-            const double cse163 = p_c_off1*cse11;
-            const double cse164 = cse6*p_k_s2;
-            const double cse165 = p_k_t2*(cse100*cse19 + cse163*p_l_r + cse164*p_l_r);
-            const double nr1_4 = cse165;
-            const double cse166 = cse11*cse41*p_l_r;
-            const double nr1_5 = cse166;
-            const double nf2_1 = cse107;
-            const double nf2_2 = cse111;
-            const double nf2_3 = cse114;
-            const double nf2_4 = cse119;
-            const double nf2_5 = cse122;
-            const double nf2_6 = cse124;
-            const double nr2_1 = cse126;
-            const double nr2_2 = cse129;
-            const double nr2_3 = cse133;
-            const double nr2_4 = cse135;
-            const double nr2_5 = cse137;
-            const double nr2_6 = cse139;
-            const double nf3_1 = cse141;
-            const double nf3_2 = cse142;
-            const double nf3_3 = cse146;
-            const double nf3_4 = cse151;
-            const double nf3_5 = cse154;
-            const double nf3_6 = cse155;
-            const double nr3_1 = cse140;
-            const double nr3_2 = cse128;
-            const double nr3_3 = cse159;
-            const double nr3_4 = cse162;
-            const double nr3_5 = cse165;
-            const double nr3_6 = cse166;
-            const double cse167 = cse101*cse96*(p_c_off1 - p_c_on1);
-            const double nf4_0 = cse167;
-            const double cse168 = cse24*p_l_f + cse4 + cse7;
-            const double cse169 = cse168*cse28;
-            const double cse170 = cse83*(p_c_off1*p_c_on2*cse168 - cse130 - cse149*cse7 - cse169);
-            const double nf4_1 = cse170;
-            const double cse171 = p_c_on2*cse7;
-            const double cse172 = p_c_on2*cse83;
-            const double cse173 = cse82*cse91 + cse90;
-            const double cse174 = -cse63;
-            const double cse175 = p_I_yy*(p_c_off1*cse84 - p_c_on1*cse84 - cse172) + p_c_off1*cse173 + p_c_on1*(cse82*(cse174 + p_l_f*(cse145 - cse65)) - cse90) - cse171*cse77;
-            const double nf4_2 = cse175;
-            const double cse176 = -p_c_off1*p_c_off2;
-            const double cse177 = p_k_s2*p_m_u2;
-            const double cse178 = cse149 + cse177 + cse18 + cse36;
-            const double cse179 = cse11*cse60;
-            const double cse180 = cse168*cse8;
-            const double cse181 = p_c_on1*cse180 + cse179 + cse34*p_k_s2;
-            const double cse182 = p_k_t1*(p_I_yy*(-cse176 - cse178) + p_c_off1*(cse153*cse24 + cse30 + cse4*cse8 + cse9) - cse181);
-            const double nf4_3 = cse182;
-            const double cse183 = cse0*cse60;
-            const double cse184 = cse7*p_m_s;
-            const double cse185 = cse184*cse8;
-            const double cse186 = p_c_on1*p_m_u2 + cse14;
-            const double cse187 = p_k_t1*(p_I_yy*(p_c_off1*p_m_u2 - cse186) + cse10*cse4 - cse183 - cse185);
-            const double nf4_4 = cse187;
-            const double cse188 = p_I_yy*cse17;
-            const double cse189 = -cse188;
-            const double nf4_5 = cse189;
-            const double cse190 = p_I_yy - cse157*p_l_f;
-            const double cse191 = cse190*cse96;
-            const double nr4_1 = cse191;
-            const double cse192 = cse190*p_k_t2;
-            const double cse193 = cse192*(cse53 + cse75 - cse98);
-            const double nr4_2 = cse193;
-            const double cse194 = cse192*(cse136 - cse18);
-            const double nr4_3 = cse194;
-            const double cse195 = cse138*cse190;
-            const double nr4_4 = cse195;
-            const double cse196 = cse190*cse83;
-            const double cse197 = cse196*p_k_s1;
-            const double nf5_1 = cse197;
-            const double cse198 = cse190*p_k_t1;
-            const double cse199 = cse198*(cse73 + cse85 - cse99);
-            const double nf5_2 = cse199;
-            const double cse200 = cse198*(cse121 - cse57);
-            const double nf5_3 = cse200;
-            const double cse201 = cse123*cse190;
-            const double nf5_4 = cse201;
-            const double cse202 = p_c_off2 - p_c_on2;
-            const double cse203 = cse102*cse202*p_k_s1;
-            const double nr5_0 = cse203;
-            const double cse204 = p_k_s1*p_m_s;
-            const double cse205 = cse83*(p_c_off2*p_c_on1*cse168 - cse112 - cse169 - cse204*cse4);
-            const double nr5_1 = cse205;
-            const double cse206 = p_c_on1*cse83;
-            const double cse207 = cse87*cse94 + cse93;
-            const double cse208 = -cse70*p_l_f;
-            const double cse209 = -cse39;
-            const double cse210 = p_I_yy*(p_c_off2*cse88 - p_c_on2*cse88 - cse206) + p_c_off2*cse207 + p_c_on2*(cse87*(cse208 + cse209*cse7) - cse93) - cse60*cse77;
-            const double nr5_2 = cse210;
-            const double cse211 = cse4*cse6;
-            const double cse212 = cse211*p_k_s1;
-            const double cse213 = p_c_on2*cse168*cse3;
-            const double cse214 = cse204 + cse31 + cse38 + cse57;
-            const double cse215 = p_k_t2*(p_I_yy*(-cse176 - cse214) + cse168*cse19 + cse202*cse29*cse7 - cse212 - cse213);
-            const double nr5_3 = cse215;
-            const double cse216 = cse6*cse60;
-            const double cse217 = cse171*cse6;
-            const double cse218 = p_c_on2*p_m_u1 + cse29 + cse3;
-            const double cse219 = p_k_t2*(p_I_yy*(p_c_off2*p_m_u1 - cse218) + cse11*cse68 - cse216 - cse217);
-            const double nr5_4 = cse219;
-            const double cse220 = p_I_yy*cse20;
-            const double cse221 = -cse220;
-            const double nr5_5 = cse221;
-            const double cse222 = cse184 + cse24*cse69 + cse4*p_m_u1 + cse68;
-            const double cse223 = p_I_yy + cse222;
-            const double nf6_1 = -cse104*cse223;
-            const double cse224 = p_I_yy*cse108 + cse160*cse168 + cse184*cse53 + cse222*cse99;
-            const double nf6_2 = -cse224*cse83;
-            const double cse225 = cse28*(cse208 - cse68);
-            const double cse226 = -cse78;
-            const double cse227 = -cse15*cse7;
-            const double cse228 = p_l_f*(-cse16*p_l_f - cse25);
-            const double cse229 = cse227 + cse228;
-            const double nf6_3 = p_I_yy*(-cse143 - cse33*cse83 + p_k_s1*(cse209*cse83 + cse226*cse82)) + cse225*cse83 - cse51*cse82 - cse57*cse93 + p_k_s1*(-cse211*cse83 + cse229*cse82);
-            const double cse230 = cse11*p_k_s1 + cse148 + cse160 + cse53*p_m_s + cse53*p_m_u2 + cse85*p_m_u1;
-            const double cse231 = cse12*p_k_s1;
-            const double cse232 = cse23*cse24;
-            const double nf6_4 = -p_k_t1*(p_I_yy*(p_c_off1*cse36 + p_c_on1*cse41 + p_c_on2*cse41 + cse230) + p_c_on2*(cse152*cse7 + cse22*p_k_s1 + cse231*cse4 + cse232*p_k_s1 + cse51) + cse3*(cse149*cse4 + cse150*cse24 + cse177*cse4 + cse36*cse4 + cse63*p_k_s2) + cse56);
-            const double cse233 = cse12*p_k_s2;
-            const double cse234 = p_c_off1*cse8 + cse152 + cse163 + cse164 + cse231 + cse233;
-            const double cse235 = cse180*cse3 + cse35;
-            const double cse236 = p_I_yy*(cse21 + cse234) + cse235;
-            const double nf6_5 = -cse236*p_k_t1;
-            const double nf6_6 = -cse13*p_k_t1;
-            const double nf6_7 = -cse1*cse17;
-            const double cse237 = cse104*cse190;
-            const double nr6_1 = cse237;
-            const double nr6_2 = cse127*cse196;
-            const double nr6_3 = cse18*cse196;
-            const double nf7_1 = cse237;
-            const double nf7_2 = cse108*cse196;
-            const double nf7_3 = cse196*cse57;
-            const double cse238 = cse24*cse64 + cse4*p_m_s + cse4*p_m_u2 + cse63;
-            const double cse239 = p_I_yy + cse238;
-            const double nr7_1 = -cse104*cse239;
-            const double cse240 = p_I_yy*cse127 + cse148*cse168 + cse238*cse98 + cse80;
-            const double nr7_2 = -cse240*cse83;
-            const double cse241 = cse28*(cse174 - cse66*p_l_f);
-            const double cse242 = p_k_s2*p_k_t2;
-            const double nr7_3 = p_I_yy*(cse144*cse96 - cse18*cse83 + p_k_s1*(cse226*cse242 - cse40*p_k_t2)) - cse179*cse83 + cse241*cse83 - cse34*cse96 + p_k_s1*(cse229*cse242 - cse5*cse83);
-            const double nr7_4 = -p_k_t2*(p_I_yy*(p_c_on1*cse40 + cse230 + cse61 + cse8*p_k_t1) + p_c_on1*(cse164*cse4 + cse22*p_k_s2 + cse232*p_k_s2 + cse233*cse4 + cse46) + cse56 + cse8*(cse161*cse24 + cse204*cse7 + cse32 + cse38*cse7 + cse68*p_k_s1));
-            const double cse243 = p_I_yy*(cse17 + cse19 + cse234) + cse235;
-            const double nr7_5 = -cse243*p_k_t2;
-            const double nr7_6 = -cse13*p_k_t2;
-            const double nr7_7 = -p_I_yy*cse0*cse41;
-            const double sf0_0 = cse107;
-            const double sf0_1 = cse111;
-            const double sf0_2 = cse114;
-            const double sf0_3 = cse119;
-            const double sf0_4 = cse122;
-            const double sf0_5 = cse124;
-            const double sr0_0 = cse126;
-            const double sr0_1 = cse129;
-            const double sr0_2 = cse133;
-            const double sr0_3 = cse135;
-            const double sr0_4 = cse137;
-            const double sr0_5 = cse139;
-            const double sf1_0 = cse141;
-            const double sf1_1 = cse142;
-            const double sf1_2 = cse146;
-            const double sf1_3 = cse151;
-            const double sf1_4 = cse154;
-            const double sf1_5 = cse155;
-            const double sr1_0 = cse140;
-            const double sr1_1 = cse128;
-            const double sr1_2 = cse159;
-            const double sr1_3 = cse162;
-            const double sr1_4 = cse165;
-            const double sr1_5 = cse166;
-            const double sf2_0 = cse167;
-            const double sf2_1 = cse170;
-            const double sf2_2 = cse175;
-            const double sf2_3 = cse182;
-            const double sf2_4 = cse187;
-            const double sf2_5 = cse189;
-            const double sr2_1 = cse191;
-            const double sr2_2 = cse193;
-            const double sr2_3 = cse194;
-            const double sr2_4 = cse195;
-            const double sf3_1 = cse197;
-            const double sf3_2 = cse199;
-            const double sf3_3 = cse200;
-            const double sf3_4 = cse201;
-            const double sr3_0 = cse203;
-            const double sr3_1 = cse205;
-            const double sr3_2 = cse210;
-            const double sr3_3 = cse215;
-            const double sr3_4 = cse219;
-            const double sr3_5 = cse221;
-            const double sf4_0 = cse105;
-            const double sf4_1 = cse103;
-            const double sf4_2 = p_I_yy*(cse84*p_k_s1 + cse96) + cse173*p_k_s1 + cse97;
-            const double sf4_3 = p_I_yy*(cse172 + cse86) + p_c_on1*cse173 + p_c_on2*(cse67*p_k_s1 + cse93) + cse81;
-            const double sf4_4 = p_k_t1*(p_I_yy*(cse178 + cse43) + cse152*cse4 + cse181);
-            const double sf4_5 = p_k_t1*(p_I_yy*cse186 + cse183 + cse185);
-            const double sf4_6 = cse188;
-            const double cse244 = cse87*p_k_s2;
-            const double cse245 = cse190*cse244;
-            const double sr4_2 = cse245;
-            const double cse246 = cse127*cse192;
-            const double sr4_3 = cse246;
-            const double cse247 = cse18*cse192;
-            const double sr4_4 = cse247;
-            const double cse248 = cse82*p_k_s1;
-            const double cse249 = cse190*cse248;
-            const double sf5_2 = cse249;
-            const double cse250 = cse108*cse198;
-            const double sf5_3 = cse250;
-            const double cse251 = cse198*cse57;
-            const double sf5_4 = cse251;
-            const double sr5_0 = cse105;
-            const double sr5_1 = cse103;
-            const double sr5_2 = p_I_yy*(cse96 + p_k_s1*(cse242 + cse83)) + cse97 + p_k_s1*(cse90 + cse95*p_k_s2);
-            const double sr5_3 = p_I_yy*(cse206 + cse89) + p_c_on1*(cse72*p_k_s2 + cse90) + p_c_on2*cse207 + cse79;
-            const double sr5_4 = p_k_t2*(p_I_yy*(cse214 + cse33) + cse164*cse7 + cse184*cse57 + cse212 + cse213);
-            const double sr5_5 = p_k_t2*(p_I_yy*cse218 + cse216 + cse217);
-            const double sr5_6 = cse220;
-            const double sf6_1 = -cse223*cse244;
-            const double sf6_2 = -cse224*p_k_t2;
-            const double cse252 = cse226*p_k_s2;
-            const double cse253 = -cse47;
-            const double cse254 = cse229*p_k_s2;
-            const double sf6_3 = p_I_yy*(-cse33*p_k_t2 - cse74 + p_k_s1*(cse209*p_k_t2 + cse252)) + cse225*p_k_t2 - cse242*cse6*cse7 - cse59 + p_k_s1*(cse253 + cse254);
-            const double cse255 = p_k_s2*(-cse22 + cse228);
-            const double cse256 = p_k_s1*(cse227 - cse26*p_l_f);
-            const double cse257 = -cse54 - cse55;
-            const double sf6_4 = p_I_yy*(p_c_off1*(cse144*p_k_s2 - cse36) - p_c_on1*cse42 - p_c_on2*cse44 + cse209*cse85) + p_c_on1*(cse253 + cse255) + p_c_on2*(cse256 - cse51) + cse257;
-            const double sf6_5 = -cse236;
-            const double cse258 = -cse13;
-            const double sf6_6 = cse258;
-            const double cse259 = -cse2;
-            const double sf6_7 = cse259;
-            const double sr6_1 = cse245;
-            const double sr6_2 = cse246;
-            const double sr6_3 = cse247;
-            const double sf7_1 = cse249;
-            const double sf7_2 = cse250;
-            const double sf7_3 = cse251;
-            const double sr7_1 = -cse239*cse248;
-            const double sr7_2 = -cse240*p_k_t1;
-            const double cse260 = -cse46;
-            const double sr7_3 = p_I_yy*(cse144*cse82 - cse76 + p_k_s1*(cse252 - cse40)) + cse241*p_k_t1 - cse34*cse82 - cse62 + p_k_s1*(cse254 + cse260);
-            const double sr7_4 = p_I_yy*(p_c_off2*(cse209*p_k_s1 - cse38) + p_c_on1*(-cse33 - cse40) + p_c_on2*(-cse40 - cse43) + cse144*cse53) + p_c_on1*(cse255 + cse260) + p_c_on2*(cse256 - cse50) + cse257;
-            const double sr7_5 = -cse243;
-            const double sr7_6 = cse258;
-            const double sr7_7 = cse259;
-            const double cse261 = 1.0/p_m_s;
-            const double cse262 = cse261*(-p_c_on1 - p_c_on2);
-            const double a0_0 = cse262;
-            const double cse263 = -cse113 + cse131;
-            const double cse264 = cse261*cse263;
-            const double a0_1 = cse264;
-            const double cse265 = -cse261*p_k_s1;
-            const double a0_2 = cse265;
-            const double cse266 = -cse261*p_k_s2;
-            const double a0_3 = cse266;
-            const double cse267 = p_c_off1*cse261;
-            const double a0_4 = cse267;
-            const double cse268 = p_c_off2*cse261;
-            const double a0_5 = cse268;
-            const double cse269 = 1.0/p_I_yy;
-            const double cse270 = cse263*cse269;
-            const double a1_0 = cse270;
-            const double cse271 = cse269*(-cse171 - cse60);
-            const double a1_1 = cse271;
-            const double cse272 = cse269*p_l_f;
-            const double cse273 = cse272*p_k_s1;
-            const double a1_2 = cse273;
-            const double cse274 = cse269*p_l_r;
-            const double cse275 = -cse274*p_k_s2;
-            const double a1_3 = cse275;
-            const double cse276 = -p_c_off1*cse272;
-            const double a1_4 = cse276;
-            const double cse277 = p_c_off2*cse274;
-            const double a1_5 = cse277;
-            const double a2_0 = 1;
-            const double a2_1 = -p_l_f;
-            const double a2_4 = -1;
-            const double a3_0 = 1;
-            const double a3_1 = p_l_r;
-            const double a3_5 = -1;
-            const double cse278 = 1.0/p_m_u1;
-            const double a4_0 = p_c_on1*cse278;
-            const double a4_1 = -cse131*cse278;
-            const double a4_2 = cse278*p_k_s1;
-            const double a4_4 = -p_c_off1*cse278;
-            const double a4_6 = -cse278*p_k_t1;
-            const double cse279 = 1.0/p_m_u2;
-            const double a5_0 = p_c_on2*cse279;
-            const double a5_1 = cse113*cse279;
-            const double a5_3 = cse279*p_k_s2;
-            const double a5_5 = -p_c_off2*cse279;
-            const double a5_7 = -cse279*p_k_t2;
-            const double a6_4 = 1;
-            const double a7_5 = 1;
-            const double c0_0 = 1;
-            const double c1_1 = 1;
-            const double c2_0 = cse262;
-            const double c2_1 = cse264;
-            const double c2_2 = cse265;
-            const double c2_3 = cse266;
-            const double c2_4 = cse267;
-            const double c2_5 = cse268;
-            const double c3_0 = cse270;
-            const double c3_1 = cse271;
-            const double c3_2 = cse273;
-            const double c3_3 = cse275;
-            const double c3_4 = cse276;
-            const double c3_5 = cse277;
-            const double c4_2 = 1;
-            const double c5_3 = 1;
-            const double c6_6 = p_k_t1;
-            const double c7_7 = p_k_t2;
-            const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
-            hc_routh routh;
-            const int status = hc_routh_prepare(8, 0, d, &routh);
-            const int computable = (inside[l] != 0.0) & (status == HC_ROUTH_STABLE);
-            fallback[l] = ((inside[l] != 0.0) & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
-            use[l] = computable ? 1.0 : 0.0;
-            tau[l] = delay;
-            {
-                /* heave_velocity: each physical input alone */
-                const double front[8] = { nf0_0, nf0_1, nf0_2, nf0_3, nf0_4, nf0_5, 0.0, 0.0 };
-                const double rear[8] = { nr0_0, nr0_1, nr0_2, nr0_3, nr0_4, nr0_5, 0.0, 0.0 };
-                both[0][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 0, &routh, rear);
+            s->inside[l] = admissible[base + (l < lanes ? l : 0)];
+        half_car_4dof_road_raw_plain(s);
+        /* The rows r = c expm(A tau) of every output the call needs: one exponential. */
+        hc_delay_rows_8_plain(11, s->a, s->tau, s->use, wanted, s->rows, s->propagated);
+        if (groups & 1u) {
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(0, s->propagated[0 + i][l], s->columns[0 + i][l], total);
+                s->cross[0][l] = total;
             }
-            {
-                /* pitch_velocity: each physical input alone */
-                const double front[8] = { nf1_0, nf1_1, nf1_2, nf1_3, nf1_4, nf1_5, 0.0, 0.0 };
-                const double rear[8] = { nr1_0, nr1_1, nr1_2, nr1_3, nr1_4, nr1_5, 0.0, 0.0 };
-                both[1][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 0, &routh, rear);
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(0, s->propagated[8 + i][l], s->columns[8 + i][l], total);
+                s->cross[1][l] = total;
             }
-            {
-                /* heave_acceleration: each physical input alone */
-                const double front[8] = { 0.0, nf2_1, nf2_2, nf2_3, nf2_4, nf2_5, nf2_6, 0.0 };
-                const double rear[8] = { 0.0, nr2_1, nr2_2, nr2_3, nr2_4, nr2_5, nr2_6, 0.0 };
-                both[2][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 0, &routh, rear);
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(0, s->propagated[16 + i][l], s->columns[16 + i][l], total);
+                s->cross[2][l] = total;
             }
-            {
-                /* pitch_acceleration: each physical input alone */
-                const double front[8] = { 0.0, nf3_1, nf3_2, nf3_3, nf3_4, nf3_5, nf3_6, 0.0 };
-                const double rear[8] = { 0.0, nr3_1, nr3_2, nr3_3, nr3_4, nr3_5, nr3_6, 0.0 };
-                both[3][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 0, &routh, rear);
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(0, s->propagated[24 + i][l], s->columns[24 + i][l], total);
+                s->cross[3][l] = total;
             }
-            {
-                /* front_deflection: each physical input alone */
-                const double front[8] = { nf4_0, nf4_1, nf4_2, nf4_3, nf4_4, nf4_5, 0.0, 0.0 };
-                const double rear[8] = { 0.0, nr4_1, nr4_2, nr4_3, nr4_4, 0.0, 0.0, 0.0 };
-                both[4][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 0, &routh, rear);
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(0, s->propagated[32 + i][l], s->columns[32 + i][l], total);
+                s->cross[4][l] = total;
             }
-            {
-                /* rear_deflection: each physical input alone */
-                const double front[8] = { 0.0, nf5_1, nf5_2, nf5_3, nf5_4, 0.0, 0.0, 0.0 };
-                const double rear[8] = { nr5_0, nr5_1, nr5_2, nr5_3, nr5_4, nr5_5, 0.0, 0.0 };
-                both[5][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 0, &routh, rear);
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(0, s->propagated[40 + i][l], s->columns[40 + i][l], total);
+                s->cross[5][l] = total;
             }
-            {
-                /* front_tyre_load: each physical input alone */
-                const double front[8] = { 0.0, nf6_1, nf6_2, nf6_3, nf6_4, nf6_5, nf6_6, nf6_7 };
-                const double rear[8] = { 0.0, nr6_1, nr6_2, nr6_3, 0.0, 0.0, 0.0, 0.0 };
-                both[6][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 0, &routh, rear);
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(0, s->propagated[48 + i][l], s->columns[48 + i][l], total);
+                s->cross[6][l] = total;
             }
-            {
-                /* rear_tyre_load: each physical input alone */
-                const double front[8] = { 0.0, nf7_1, nf7_2, nf7_3, 0.0, 0.0, 0.0, 0.0 };
-                const double rear[8] = { 0.0, nr7_1, nr7_2, nr7_3, nr7_4, nr7_5, nr7_6, nr7_7 };
-                both[7][l] = 1.0 * hc_routh_integral(8, 0, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 0, &routh, rear);
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(0, s->propagated[56 + i][l], s->columns[56 + i][l], total);
+                s->cross[7][l] = total;
             }
-            /* Y_ij: state i from the front input against state j from the rear. */
-            double front_projection[8][8], rear_projection[8][8];
-            {
-                const double front[8] = { sf0_0, sf0_1, sf0_2, sf0_3, sf0_4, sf0_5, 0.0, 0.0 };
-                const double rear[8] = { sr0_0, sr0_1, sr0_2, sr0_3, sr0_4, sr0_5, 0.0, 0.0 };
-                hc_routh_projections(8, 0, &routh, front, front_projection[0]);
-                hc_routh_projections(8, 0, &routh, rear, rear_projection[0]);
-            }
-            {
-                const double front[8] = { sf1_0, sf1_1, sf1_2, sf1_3, sf1_4, sf1_5, 0.0, 0.0 };
-                const double rear[8] = { sr1_0, sr1_1, sr1_2, sr1_3, sr1_4, sr1_5, 0.0, 0.0 };
-                hc_routh_projections(8, 0, &routh, front, front_projection[1]);
-                hc_routh_projections(8, 0, &routh, rear, rear_projection[1]);
-            }
-            {
-                const double front[8] = { sf2_0, sf2_1, sf2_2, sf2_3, sf2_4, sf2_5, 0.0, 0.0 };
-                const double rear[8] = { 0.0, sr2_1, sr2_2, sr2_3, sr2_4, 0.0, 0.0, 0.0 };
-                hc_routh_projections(8, 0, &routh, front, front_projection[2]);
-                hc_routh_projections(8, 0, &routh, rear, rear_projection[2]);
-            }
-            {
-                const double front[8] = { 0.0, sf3_1, sf3_2, sf3_3, sf3_4, 0.0, 0.0, 0.0 };
-                const double rear[8] = { sr3_0, sr3_1, sr3_2, sr3_3, sr3_4, sr3_5, 0.0, 0.0 };
-                hc_routh_projections(8, 0, &routh, front, front_projection[3]);
-                hc_routh_projections(8, 0, &routh, rear, rear_projection[3]);
-            }
-            {
-                const double front[8] = { sf4_0, sf4_1, sf4_2, sf4_3, sf4_4, sf4_5, sf4_6, 0.0 };
-                const double rear[8] = { 0.0, 0.0, sr4_2, sr4_3, sr4_4, 0.0, 0.0, 0.0 };
-                hc_routh_projections(8, 0, &routh, front, front_projection[4]);
-                hc_routh_projections(8, 0, &routh, rear, rear_projection[4]);
-            }
-            {
-                const double front[8] = { 0.0, 0.0, sf5_2, sf5_3, sf5_4, 0.0, 0.0, 0.0 };
-                const double rear[8] = { sr5_0, sr5_1, sr5_2, sr5_3, sr5_4, sr5_5, sr5_6, 0.0 };
-                hc_routh_projections(8, 0, &routh, front, front_projection[5]);
-                hc_routh_projections(8, 0, &routh, rear, rear_projection[5]);
-            }
-            {
-                const double front[8] = { 0.0, sf6_1, sf6_2, sf6_3, sf6_4, sf6_5, sf6_6, sf6_7 };
-                const double rear[8] = { 0.0, sr6_1, sr6_2, sr6_3, 0.0, 0.0, 0.0, 0.0 };
-                hc_routh_projections(8, 0, &routh, front, front_projection[6]);
-                hc_routh_projections(8, 0, &routh, rear, rear_projection[6]);
-            }
-            {
-                const double front[8] = { 0.0, sf7_1, sf7_2, sf7_3, 0.0, 0.0, 0.0, 0.0 };
-                const double rear[8] = { 0.0, sr7_1, sr7_2, sr7_3, sr7_4, sr7_5, sr7_6, sr7_7 };
-                hc_routh_projections(8, 0, &routh, front, front_projection[7]);
-                hc_routh_projections(8, 0, &routh, rear, rear_projection[7]);
-            }
-            const double unit = HC_PI * routh.time_scale;
-            /* Unrolled, so that the loop over the lanes around it vectorises. */
+        }
+        if (groups & 2u) {
+            int any = 0;
+            for (int l = 0; l < HC_LANES; l++)
+                s->wk_risky[l] = 0.0;
+            half_car_4dof_road_wk_plain(s);
+            for (int l = 0; l < HC_LANES; l++)
+                any |= s->wk_risky[l] != 0.0;
+            if (any)
+                half_car_4dof_road_wk_exact_plain(s);
+        }
+        if (groups & 4u) {
+            int any = 0;
+            for (int l = 0; l < HC_LANES; l++)
+                s->wf_risky[l] = 0.0;
+            half_car_4dof_road_wf_plain(s);
+            for (int l = 0; l < HC_LANES; l++)
+                any |= s->wf_risky[l] != 0.0;
+            if (any)
+                half_car_4dof_road_wf_exact_plain(s);
+        }
+        if (groups & 8u) {
+            int any = 0;
+            for (int l = 0; l < HC_LANES; l++)
+                s->we_risky[l] = 0.0;
+            half_car_4dof_road_we_plain(s);
+            for (int l = 0; l < HC_LANES; l++)
+                any |= s->we_risky[l] != 0.0;
+            if (any)
+                half_car_4dof_road_we_exact_plain(s);
+        }
+        for (int64_t l = 0; l < lanes; l++) {
+            const double S0 = s->in[15][l];
+            for (int k = 0; k < 11; k++)
+                if (wanted[k])
+                    results[k][base + l] = hc_checked(s->usable[k][l] != 0.0, s->otherwise[k][l],
+                        S0 * (s->direct[k][l] + 2.0 * s->cross[k][l]));
+        }
+    }
+}
+
+/* D, its Routh table and verdict, A, b_f, tau, every output's row c and the
+ * raw outputs' J and v, per lane. */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_4dof_road_raw_fused(half_car_4dof_road_lanes *restrict s)
+{
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_m_u1 = s->in[6][l];
+        const double p_m_u2 = s->in[7][l];
+        const double p_k_t1 = s->in[8][l];
+        const double p_k_t2 = s->in[9][l];
+        const double p_c_on1 = s->in[10][l];
+        const double p_c_off1 = s->in[11][l];
+        const double p_c_on2 = s->in[12][l];
+        const double p_c_off2 = s->in[13][l];
+        const double p_speed = s->in[14][l];
+        const double cse0 = p_m_s*p_m_u2;
+        const double cse1 = p_I_yy*p_m_u1;
+        const double cse2 = cse0*cse1;
+        const double d0 = cse2;
+        const double cse3 = (p_l_f*p_l_f);
+        const double cse4 = cse3*p_m_u1;
+        const double cse5 = p_c_on1*cse4;
+        const double cse6 = p_m_s*p_m_u1;
+        const double cse8 = p_c_on2*p_m_u2;
+        const double cse7 = (p_l_r*p_l_r);
+        const double cse9 = cse7*cse8;
+        const double cse10 = p_c_off1*cse0;
+        const double cse11 = p_c_off2*p_m_s;
+        const double cse12 = p_m_u1*p_m_u2;
+        const double cse13 = fma(p_I_yy, fma(cse12, p_c_on1, fma(cse11, p_m_u1, fma(cse8, p_m_u1, cse10))), fma(cse0, cse5, cse6*cse9));
+        const double d1 = cse13;
+        const double cse14 = cse11 + cse8;
+        const double cse15 = cse0 + cse12;
+        const double cse16 = cse12 + cse6;
+        const double cse17 = cse0*p_k_t1;
+        const double cse18 = p_c_off2*p_c_on1;
+        const double cse19 = cse18*p_m_u1;
+        const double cse20 = cse6*p_k_t2;
+        const double cse21 = cse19 + cse20;
+        const double cse22 = cse12*cse7;
+        const double cse23 = cse12*p_l_f;
+        const double cse24 = 2*p_l_r;
+        const double cse25 = cse12*cse24;
+        const double cse26 = cse23 + cse25;
+        const double cse27 = cse26*p_l_f;
+        const double cse28 = p_c_on1*p_c_on2;
+        const double cse29 = cse7*p_m_s;
+        const double cse30 = p_c_off1*cse8;
+        const double cse31 = cse0*p_k_s1;
+        const double cse32 = p_k_s2*p_m_u1;
+        const double cse33 = cse0*cse7;
+        const double cse34 = fma(cse11, cse5, fma(cse29, cse30, fma(cse31, cse4, cse32*cse33)));
+        const double d2 = fma(p_I_yy, fma(cse14, p_c_off1, fma(cse15, p_k_s1, fma(cse16, p_k_s2, cse17 + cse21))), fma(cse28, cse22 + cse27, cse34));
+        const double cse35 = p_k_t2*p_m_s;
+        const double cse36 = p_m_s + p_m_u2;
+        const double cse37 = p_k_t1*p_m_s;
+        const double cse38 = p_m_s + p_m_u1;
+        const double cse39 = p_k_t1*p_m_u2;
+        const double cse40 = p_k_t2*p_m_u1;
+        const double cse41 = cse32 + cse40;
+        const double cse42 = p_k_s1*p_m_u2;
+        const double cse43 = cse40 + cse42;
+        const double cse44 = p_l_f*(fma(cse16, p_l_f, cse25));
+        const double cse45 = cse17*cse3;
+        const double cse46 = cse20*cse3;
+        const double cse47 = cse45 + cse46;
+        const double cse48 = cse15*cse7;
+        const double cse49 = cse20*cse7;
+        const double cse50 = fma(cse17, cse7, cse49);
+        const double cse51 = p_c_off1*p_k_s2;
+        const double cse52 = cse33*cse51;
+        const double cse53 = cse11*p_k_s1;
+        const double cse54 = cse4*cse53;
+        const double cse55 = cse52 + cse54;
+        const double d3 = fma(p_I_yy, fma(p_c_off1, fma(cse36, p_k_s2, cse35), fma(p_c_off2, fma(cse38, p_k_s1, cse37), fma(p_c_on1, cse39 + cse41, p_c_on2*(cse39 + cse43)))), fma(p_c_on1, fma(p_k_s2, cse22 + cse44, cse47), fma(p_c_on2, fma(p_k_s1, cse27 + cse48, cse50), cse55)));
+        const double cse56 = p_c_off1*p_c_on2;
+        const double cse57 = cse35*cse7;
+        const double cse58 = cse56*cse57;
+        const double cse59 = p_c_on1*cse3;
+        const double cse60 = cse11*p_k_t1;
+        const double cse61 = cse7*p_m_u2;
+        const double cse62 = p_l_f*p_m_u2;
+        const double cse63 = cse24*p_m_u2;
+        const double cse64 = cse62 + cse63;
+        const double cse65 = p_k_t1*(fma(cse64, p_l_f, cse61));
+        const double cse66 = cse7*p_m_u1;
+        const double cse67 = p_l_f*p_m_u1;
+        const double cse68 = fma(cse24, p_m_u1, cse67);
+        const double cse69 = cse68*p_l_f;
+        const double cse70 = p_k_t2*(cse66 + cse69);
+        const double cse71 = p_c_off1*p_k_t2;
+        const double cse72 = p_c_on2*cse71;
+        const double cse73 = cse18*p_k_t1;
+        const double cse74 = cse35*p_k_t1;
+        const double cse75 = cse36 + p_m_u1;
+        const double d4 = fma(p_I_yy, fma(p_k_s1, fma(cse38, p_k_t2, fma(cse75, p_k_s2, cse39)), fma(p_k_s2, fma(cse36, p_k_t1, cse40), cse72 + cse73 + cse74)), fma(cse28, cse65 + cse70, fma(cse50, p_k_s2, fma(cse59, cse60, fma(p_k_s1, fma(p_k_s2, cse44 + cse48, cse47), cse58)))));
+        const double cse76 = cse11*cse3;
+        const double cse77 = cse76*p_k_s1;
+        const double cse78 = cse77*p_k_t1;
+        const double cse79 = p_k_s1*p_k_t2;
+        const double cse80 = p_k_t1*p_k_t2;
+        const double cse81 = cse79 + cse80;
+        const double cse82 = p_k_s2*p_k_t1;
+        const double cse83 = cse80 + cse82;
+        const double cse84 = p_c_off2*p_k_s1;
+        const double cse85 = fma(cse83, p_c_on1, cse84*p_k_t1);
+        const double cse86 = cse3*cse74;
+        const double cse87 = fma(p_l_f, fma(cse36, p_l_f, cse63), cse61);
+        const double cse88 = cse87*p_k_t1;
+        const double cse89 = cse7*cse74;
+        const double cse90 = fma(cse38, cse7, cse69);
+        const double cse91 = cse90*p_k_t2;
+        const double d5 = fma(p_I_yy, fma(cse81, p_c_on2, fma(cse51, p_k_t2, cse85)), fma(p_c_on1, fma(p_k_s2, cse70 + cse88, cse86), fma(p_c_on2, fma(p_k_s1, cse65 + cse91, cse89), fma(cse51, cse57, cse78))));
+        const double cse92 = cse82*p_k_t2;
+        const double cse93 = cse28*cse80;
+        const double cse94 = fma(cse57, cse82, cse93*(fma(p_l_f, cse24 + p_l_f, cse7)));
+        const double d6 = fma(p_I_yy, fma(p_k_s1, fma(p_k_s2, p_k_t1 + p_k_t2, cse80), cse92), fma(p_k_s1, fma(p_k_s2, cse88 + cse91, cse86), cse94));
+        const double cse95 = p_c_on1*p_k_s2;
+        const double cse96 = p_c_on2*p_k_s1;
+        const double cse97 = p_l_f + p_l_r;
+        const double cse98 = (cse97*cse97);
+        const double cse99 = cse80*cse98;
+        const double cse100 = cse99*(cse95 + cse96);
+        const double d7 = cse100;
+        const double cse101 = cse79*cse82;
+        const double cse102 = cse101*cse98;
+        const double d8 = cse102;
+        const double delay = cse97/p_speed;
+        const double cse103 = cse97*p_l_r;
+        const double cse104 = cse101*cse103;
+        const double sf0_0 = cse104;
+        const double cse105 = cse51 + cse96;
+        const double cse106 = cse80*cse97;
+        const double cse107 = cse105*cse106;
+        const double cse108 = cse107*p_l_r;
+        const double sf0_1 = cse108;
+        const double cse109 = p_I_yy*p_k_s1;
+        const double cse110 = p_c_on2*p_l_r;
+        const double cse111 = p_k_t1*(fma(cse103, cse42*p_k_s2, fma(cse109, p_k_s2 + p_k_t2, cse110*cse71*cse97)));
+        const double sf0_2 = cse111;
+        const double cse112 = p_l_r*p_m_u2;
+        const double cse113 = cse8*p_l_r;
+        const double cse114 = cse113*cse97;
+        const double cse115 = cse71 + cse84;
+        const double cse116 = p_k_t1*(fma(p_I_yy, cse115 + cse51, fma(cse112, cse51*cse97, cse114*p_k_s1)));
+        const double sf0_3 = cse116;
+        const double cse117 = p_c_off1*p_c_off2;
+        const double cse118 = cse117 + cse42;
+        const double cse119 = p_k_t1*(fma(cse118, p_I_yy, p_c_off1*cse114));
+        const double sf0_4 = cse119;
+        const double cse120 = p_c_off1*cse39;
+        const double cse121 = p_I_yy*cse120;
+        const double sf0_5 = cse121;
+        const double cse122 = cse101*cse97;
+        const double cse123 = -cse122;
+        const double sf1_0 = cse123;
+        const double cse124 = -cse107;
+        const double sf1_1 = cse124;
+        const double cse125 = cse56*cse80;
+        const double cse126 = -cse36;
+        const double cse127 = cse126*p_l_f;
+        const double cse128 = fma(-cse125, cse97, p_k_s1*(fma(-cse74, p_l_f, cse82*(fma(-1, cse112, cse127)))));
+        const double sf1_2 = cse128;
+        const double cse129 = cse11*p_l_f;
+        const double cse130 = cse8*p_k_s1;
+        const double cse131 = p_k_s2*p_m_s;
+        const double cse132 = cse62*p_k_s2;
+        const double cse133 = -p_k_t1*(fma(p_c_off1, fma(cse112, p_k_s2, fma(cse131, p_l_f, fma(cse35, p_l_f, cse132))), fma(cse129, p_k_s1, cse130*cse97)));
+        const double sf1_3 = cse133;
+        const double cse134 = cse8*p_l_f;
+        const double cse135 = -p_k_t1*(fma(p_c_off1, cse113 + cse129 + cse134, cse31*p_l_f));
+        const double sf1_4 = cse135;
+        const double cse136 = -cse10*p_k_t1*p_l_f;
+        const double sf1_5 = cse136;
+        const double cse137 = cse92*cse98*(fma(-1, p_c_on1, p_c_off1));
+        const double sf2_0 = cse137;
+        const double cse138 = p_I_yy*p_k_s2;
+        const double cse139 = fma(cse24, p_l_f, cse3 + cse7);
+        const double cse140 = cse139*cse28;
+        const double cse141 = cse80*(fma(cse139, p_c_off1*p_c_on2, fma(-cse131, cse7, fma(-1, cse138, -cse140))));
+        const double sf2_1 = cse141;
+        const double cse142 = p_c_on2*cse7;
+        const double cse143 = p_c_on2*cse80;
+        const double cse144 = fma(cse82, cse87, cse86);
+        const double cse145 = -cse61;
+        const double cse146 = fma(p_I_yy, fma(cse83, p_c_off1, fma(-cse83, p_c_on1, -cse143)), fma(cse144, p_c_off1, fma(p_c_on1, fma(cse82, fma(p_l_f, fma(-1, cse63, cse127), cse145), -cse86), -cse142*cse74)));
+        const double sf2_2 = cse146;
+        const double cse147 = -p_c_off1*p_c_off2;
+        const double cse148 = p_k_s2*p_m_u2;
+        const double cse149 = cse131 + cse148 + cse18 + cse35;
+        const double cse150 = cse11*cse59;
+        const double cse151 = cse139*cse8;
+        const double cse152 = fma(cse151, p_c_on1, fma(cse33, p_k_s2, cse150));
+        const double cse153 = p_k_t1*(fma(p_I_yy, fma(-1, cse147, -cse149), fma(p_c_off1, fma(cse134, cse24, fma(cse3, cse8, cse76 + cse9)), -cse152)));
+        const double sf2_3 = cse153;
+        const double cse154 = cse0*cse59;
+        const double cse155 = cse29*cse8;
+        const double cse156 = fma(p_c_on1, p_m_u2, cse14);
+        const double cse157 = p_k_t1*(fma(p_I_yy, fma(p_c_off1, p_m_u2, -cse156), fma(cse10, cse3, fma(-1, cse154, -cse155))));
+        const double sf2_4 = cse157;
+        const double cse158 = p_I_yy*cse17;
+        const double cse159 = -cse158;
+        const double sf2_5 = cse159;
+        const double cse160 = p_l_r*p_m_s;
+        const double cse161 = fma(-cse160, p_l_f, p_I_yy);
+        const double cse162 = cse161*p_k_s1;
+        const double cse163 = cse162*cse80;
+        const double sf3_1 = cse163;
+        const double cse164 = cse161*p_k_t1;
+        const double cse165 = cse164*(fma(-1, cse96, cse115));
+        const double sf3_2 = cse165;
+        const double cse166 = cse164*(fma(-1, cse56, cse118));
+        const double sf3_3 = cse166;
+        const double cse167 = cse120*cse161;
+        const double sf3_4 = cse167;
+        const double sf4_0 = cse102;
+        const double sf4_1 = cse100;
+        const double sf4_2 = fma(p_I_yy, fma(cse83, p_k_s1, cse92), fma(cse144, p_k_s1, cse94));
+        const double sf4_3 = fma(p_I_yy, cse143 + cse85, fma(cse144, p_c_on1, fma(p_c_on2, fma(cse65, p_k_s1, cse89), cse78)));
+        const double sf4_4 = p_k_t1*(fma(p_I_yy, cse149 + cse42, fma(cse3, cse31, cse152)));
+        const double sf4_5 = p_k_t1*(fma(cse156, p_I_yy, cse154 + cse155));
+        const double sf4_6 = cse158;
+        const double cse168 = cse162*cse82;
+        const double sf5_2 = cse168;
+        const double cse169 = cse105*cse164;
+        const double sf5_3 = cse169;
+        const double cse170 = cse164*cse56;
+        const double sf5_4 = cse170;
+        const double cse171 = fma(cse24, cse67, cse29 + cse4 + cse66);
+        const double cse172 = cse79*(p_I_yy + cse171);
+        const double sf6_1 = -cse172*p_k_s2;
+        const double cse173 = p_c_on1*cse32;
+        const double cse174 = fma(cse105, p_I_yy, fma(cse139, cse173, fma(cse171, cse96, cse29*cse51)));
+        const double sf6_2 = -cse174*p_k_t2;
+        const double cse175 = -cse68*p_l_f;
+        const double cse176 = cse28*(fma(-1, cse66, cse175));
+        const double cse177 = -cse38;
+        const double cse178 = -cse75;
+        const double cse179 = cse178*p_k_s2;
+        const double cse180 = -cse46;
+        const double cse181 = -cse15*cse7;
+        const double cse182 = p_l_f*(fma(-cse16, p_l_f, -cse25));
+        const double cse183 = cse181 + cse182;
+        const double cse184 = cse183*p_k_s2;
+        const double sf6_3 = fma(p_I_yy, fma(-cse32, p_k_t2, fma(-1, cse72, p_k_s1*(fma(cse177, p_k_t2, cse179)))), fma(cse176, p_k_t2, fma(-cse49, p_k_s2, fma(-1, cse58, p_k_s1*(cse180 + cse184)))));
+        const double sf6_4 = fma(p_I_yy, fma(p_c_off1, fma(cse126, p_k_s2, -cse35), fma(-cse41, p_c_on1, fma(-cse43, p_c_on2, cse177*cse84))), fma(p_c_on1, fma(p_k_s2, fma(-1, cse22, cse182), cse180), fma(p_c_on2, fma(-1, cse49, p_k_s1*(fma(-cse26, p_l_f, cse181))), fma(-1, cse52, -cse54))));
+        const double cse185 = p_c_off1*cse11;
+        const double cse186 = cse12*p_k_s1;
+        const double cse187 = cse6*p_k_s2;
+        const double cse188 = cse12*p_k_s2;
+        const double cse189 = cse185 + cse186 + cse187 + cse188 + cse30 + cse31;
+        const double cse190 = p_c_on1*p_m_u1;
+        const double cse191 = fma(cse151, cse190, cse34);
+        const double cse192 = fma(p_I_yy, cse189 + cse21, cse191);
+        const double sf6_5 = -cse192;
+        const double sf6_6 = -cse13;
+        const double sf6_7 = -cse2;
+        const double sf7_1 = cse168;
+        const double sf7_2 = cse169;
+        const double sf7_3 = cse170;
+        const double cse193 = 1.0/p_m_s;
+        const double cse194 = cse193*(fma(-1, p_c_on1, -p_c_on2));
+        const double a0_0 = cse194;
+        const double cse195 = p_c_on1*p_l_f;
+        const double cse196 = fma(-1, cse110, cse195);
+        const double cse197 = cse193*cse196;
+        const double a0_1 = cse197;
+        const double cse198 = -cse193*p_k_s1;
+        const double a0_2 = cse198;
+        const double cse199 = -cse193*p_k_s2;
+        const double a0_3 = cse199;
+        const double cse200 = p_c_off1*cse193;
+        const double a0_4 = cse200;
+        const double cse201 = p_c_off2*cse193;
+        const double a0_5 = cse201;
+        const double cse202 = 1.0/p_I_yy;
+        const double cse203 = cse196*cse202;
+        const double a1_0 = cse203;
+        const double cse204 = cse202*(fma(-1, cse142, -cse59));
+        const double a1_1 = cse204;
+        const double cse205 = cse202*p_l_f;
+        const double cse206 = cse205*p_k_s1;
+        const double a1_2 = cse206;
+        const double cse207 = cse202*p_l_r;
+        const double cse208 = -cse207*p_k_s2;
+        const double a1_3 = cse208;
+        const double cse209 = -p_c_off1*cse205;
+        const double a1_4 = cse209;
+        const double cse210 = p_c_off2*cse207;
+        const double a1_5 = cse210;
+        const double a2_0 = 1;
+        const double a2_1 = -p_l_f;
+        const double a2_4 = -1;
+        const double a3_0 = 1;
+        const double a3_1 = p_l_r;
+        const double a3_5 = -1;
+        const double cse211 = 1.0/p_m_u1;
+        const double a4_0 = p_c_on1*cse211;
+        const double a4_1 = -cse195*cse211;
+        const double a4_2 = cse211*p_k_s1;
+        const double a4_4 = -p_c_off1*cse211;
+        const double a4_6 = -cse211*p_k_t1;
+        const double cse212 = 1.0/p_m_u2;
+        const double a5_0 = p_c_on2*cse212;
+        const double a5_1 = cse110*cse212;
+        const double a5_3 = cse212*p_k_s2;
+        const double a5_5 = -p_c_off2*cse212;
+        const double a5_7 = -cse212*p_k_t2;
+        const double a6_4 = 1;
+        const double a7_5 = 1;
+        const double bf6 = -1;
+        const double c0_0 = 1;
+        const double nf0_0 = cse104;
+        const double nf0_1 = cse108;
+        const double nf0_2 = cse111;
+        const double nf0_3 = cse116;
+        const double nf0_4 = cse119;
+        const double nf0_5 = cse121;
+        const double cse213 = cse122*p_l_f;
+        const double nr0_0 = cse213;
+        const double cse214 = cse84 + cse95;
+        const double cse215 = cse106*cse214;
+        const double cse216 = cse215*p_l_f;
+        const double nr0_1 = cse216;
+        const double cse217 = cse73*cse97;
+        const double cse218 = cse32*cse97;
+        const double cse219 = p_k_t2*(fma(cse138, p_k_s1 + p_k_t1, fma(cse217, p_l_f, cse218*p_k_s1*p_l_f)));
+        const double nr0_2 = cse219;
+        const double cse220 = cse67*cse97;
+        const double cse221 = fma(p_c_off2, p_k_t1, cse51);
+        const double cse222 = p_k_t2*(fma(p_I_yy, cse221 + cse84, fma(cse195, cse218, cse220*cse84)));
+        const double nr0_3 = cse222;
+        const double cse223 = cse117 + cse32;
+        const double cse224 = p_k_t2*(fma(cse223, p_I_yy, cse18*cse220));
+        const double nr0_4 = cse224;
+        const double cse225 = p_c_off2*cse40;
+        const double cse226 = p_I_yy*cse225;
+        const double nr0_5 = cse226;
+        const double c1_1 = 1;
+        const double nf1_0 = cse123;
+        const double nf1_1 = cse124;
+        const double nf1_2 = cse128;
+        const double nf1_3 = cse133;
+        const double nf1_4 = cse135;
+        const double nf1_5 = cse136;
+        const double nr1_0 = cse122;
+        const double nr1_1 = cse215;
+        const double cse227 = cse37*p_l_r;
+        const double cse228 = p_l_r*p_m_u1;
+        const double cse229 = p_k_t2*(fma(cse227, p_k_s2, fma(p_k_s1, p_k_s2*(cse160 + cse228 + cse67), cse217)));
+        const double nr1_2 = cse229;
+        const double cse230 = cse67*p_k_s1;
+        const double cse231 = p_k_t2*(fma(p_c_off2, fma(cse160, p_k_s1, fma(cse228, p_k_s1, cse227 + cse230)), fma(cse160, cse51, cse173*cse97)));
+        const double nr1_3 = cse231;
+        const double cse232 = p_k_t2*(fma(cse185, p_l_r, fma(cse187, p_l_r, cse19*cse97)));
+        const double nr1_4 = cse232;
+        const double cse233 = cse11*cse40*p_l_r;
+        const double nr1_5 = cse233;
+        const double c2_0 = cse194;
+        const double c2_1 = cse197;
+        const double c2_2 = cse198;
+        const double c2_3 = cse199;
+        const double c2_4 = cse200;
+        const double c2_5 = cse201;
+        const double nf2_1 = cse104;
+        const double nf2_2 = cse108;
+        const double nf2_3 = cse111;
+        const double nf2_4 = cse116;
+        const double nf2_5 = cse119;
+        const double nf2_6 = cse121;
+        const double nr2_1 = cse213;
+        const double nr2_2 = cse216;
+        const double nr2_3 = cse219;
+        const double nr2_4 = cse222;
+        const double nr2_5 = cse224;
+        const double nr2_6 = cse226;
+        const double c3_0 = cse203;
+        const double c3_1 = cse204;
+        const double c3_2 = cse206;
+        const double c3_3 = cse208;
+        const double c3_4 = cse209;
+        const double c3_5 = cse210;
+        const double nf3_1 = cse123;
+        const double nf3_2 = cse124;
+        const double nf3_3 = cse128;
+        const double nf3_4 = cse133;
+        const double nf3_5 = cse135;
+        const double nf3_6 = cse136;
+        const double nr3_1 = cse122;
+        const double nr3_2 = cse215;
+        const double nr3_3 = cse229;
+        const double nr3_4 = cse231;
+        const double nr3_5 = cse232;
+        const double nr3_6 = cse233;
+        const double c4_2 = 1;
+        const double nf4_0 = cse137;
+        const double nf4_1 = cse141;
+        const double nf4_2 = cse146;
+        const double nf4_3 = cse153;
+        const double nf4_4 = cse157;
+        const double nf4_5 = cse159;
+        const double nr4_1 = cse161*cse92;
+        const double cse234 = cse161*p_k_t2;
+        const double nr4_2 = cse234*(fma(-1, cse95, cse221));
+        const double nr4_3 = cse234*(fma(-1, cse18, cse223));
+        const double nr4_4 = cse161*cse225;
+        const double c5_3 = 1;
+        const double nf5_1 = cse163;
+        const double nf5_2 = cse165;
+        const double nf5_3 = cse166;
+        const double nf5_4 = cse167;
+        const double cse235 = fma(-1, p_c_on2, p_c_off2);
+        const double nr5_0 = cse235*cse99*p_k_s1;
+        const double cse236 = p_k_s1*p_m_s;
+        const double nr5_1 = cse80*(fma(cse139, p_c_off2*p_c_on1, fma(-1, cse109, fma(-1, cse140, -cse236*cse3))));
+        const double nr5_2 = fma(p_I_yy, fma(cse81, p_c_off2, fma(-cse80, p_c_on1, -p_c_on2*cse81)), fma(p_c_off2, fma(cse79, cse90, cse89), fma(p_c_on2, fma(cse79, fma(cse177, cse7, cse175), -cse89), -cse59*cse74)));
+        const double cse237 = cse3*cse6;
+        const double nr5_3 = p_k_t2*(fma(p_I_yy, fma(-1, cse147, fma(-1, cse236, fma(-1, cse37, fma(-1, cse56, -p_k_s1*p_m_u1)))), fma(cse235, p_c_off1*cse29, fma(-cse139, p_c_on2*cse190, fma(cse139, cse19, -cse237*p_k_s1)))));
+        const double nr5_4 = p_k_t2*(fma(p_I_yy, fma(-p_c_off1, p_m_s, fma(p_c_off2, p_m_u1, fma(-p_c_on2, p_m_u1, -cse190))), fma(cse11, cse66, fma(-cse142, cse6, -cse59*cse6))));
+        const double nr5_5 = -p_I_yy*cse20;
+        const double c6_6 = p_k_t1;
+        const double nf6_1 = -cse172*cse82;
+        const double nf6_2 = -cse174*cse80;
+        const double nf6_3 = fma(p_I_yy, fma(-1, cse125, fma(-cse32, cse80, p_k_s1*(fma(cse177, cse80, cse178*cse82)))), fma(cse176, cse80, fma(-cse49, cse82, fma(-cse56, cse89, p_k_s1*(fma(cse183, cse82, -cse237*cse80))))));
+        const double cse238 = fma(cse51, p_m_s, fma(cse51, p_m_u2, fma(cse84, p_m_u1, cse130 + cse173 + cse53)));
+        const double cse239 = cse23*cse24;
+        const double nf6_4 = -p_k_t1*(fma(p_I_yy, fma(cse35, p_c_off1, fma(cse40, p_c_on1, fma(cse40, p_c_on2, cse238))), fma(p_c_on2, fma(cse186, cse3, fma(cse22, p_k_s1, fma(cse239, p_k_s1, fma(cse31, cse7, cse49)))), fma(cse190, fma(cse131, cse3, fma(cse132, cse24, fma(cse148, cse3, fma(cse3, cse35, cse61*p_k_s2)))), cse55))));
+        const double nf6_5 = -cse192*p_k_t1;
+        const double nf6_6 = -cse13*p_k_t1;
+        const double nf6_7 = -cse1*cse17;
+        const double cse240 = cse101*cse161;
+        const double nr6_1 = cse240;
+        const double cse241 = cse161*cse80;
+        const double nr6_2 = cse214*cse241;
+        const double nr6_3 = cse18*cse241;
+        const double c7_7 = p_k_t2;
+        const double nf7_1 = cse240;
+        const double nf7_2 = cse105*cse241;
+        const double nf7_3 = cse125*cse161;
+        const double cse242 = fma(cse24, cse62, fma(cse3, p_m_s, fma(cse3, p_m_u2, cse61)));
+        const double nr7_1 = -cse101*(p_I_yy + cse242);
+        const double nr7_2 = -cse80*(fma(cse214, p_I_yy, fma(cse130, cse139, fma(cse242, cse95, cse77))));
+        const double nr7_3 = fma(p_I_yy, fma(cse126, cse92, fma(-cse18, cse80, p_k_s1*(fma(cse179, p_k_t2, -cse39*p_k_t2)))), fma(-cse150, cse80, fma(-cse33, cse92, fma(cse93, fma(-cse64, p_l_f, cse145), p_k_s1*(fma(-cse0, cse3*cse80, cse184*p_k_t2))))));
+        const double nr7_4 = -p_k_t2*(fma(p_I_yy, fma(cse39, p_c_on1, fma(cse8, p_k_t1, cse238 + cse60)), fma(p_c_on1, fma(cse187, cse3, fma(cse188, cse3, fma(cse22, p_k_s2, fma(cse239, p_k_s2, cse45)))), fma(cse8, fma(cse230, cse24, fma(cse29, p_k_s1, fma(cse37, cse7, fma(cse4, p_k_s1, cse66*p_k_s1)))), cse55))));
+        const double nr7_5 = -p_k_t2*(fma(p_I_yy, cse17 + cse189 + cse19, cse191));
+        const double nr7_6 = -cse13*p_k_t2;
+        const double nr7_7 = -p_I_yy*cse0*cse40;
+        const double c8_0 = cse194;
+        const double c8_1 = cse197;
+        const double c8_2 = cse198;
+        const double c8_3 = cse199;
+        const double c8_4 = cse200;
+        const double c8_5 = cse201;
+        const double c9_0 = cse194;
+        const double c9_1 = cse197;
+        const double c9_2 = cse198;
+        const double c9_3 = cse199;
+        const double c9_4 = cse200;
+        const double c9_5 = cse201;
+        const double c10_0 = cse203;
+        const double c10_1 = cse204;
+        const double c10_2 = cse206;
+        const double c10_3 = cse208;
+        const double c10_4 = cse209;
+        const double c10_5 = cse210;
+        (void)p_speed;
+        const double dd[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
+        hc_routh routh;
+        const int status = hc_routh_prepare(8, 1, dd, &routh);
+        const int computable = (s->inside[l] != 0.0) & (status == HC_ROUTH_STABLE);
+        const double verdict = hc_pick((s->inside[l] != 0.0) & (status != HC_ROUTH_BROKEN), INFINITY, NAN);
+        s->fallback[l] = verdict;
+        s->use[l] = hc_pick(computable, 1.0, 0.0);
+        s->tau[l] = delay;
+        s->d[0][l] = d0;
+        s->d[1][l] = d1;
+        s->d[2][l] = d2;
+        s->d[3][l] = d3;
+        s->d[4][l] = d4;
+        s->d[5][l] = d5;
+        s->d[6][l] = d6;
+        s->d[7][l] = d7;
+        s->d[8][l] = d8;
+        s->a[0][l] = a0_0;
+        s->a[1][l] = a0_1;
+        s->a[2][l] = a0_2;
+        s->a[3][l] = a0_3;
+        s->a[4][l] = a0_4;
+        s->a[5][l] = a0_5;
+        s->a[6][l] = 0.0;
+        s->a[7][l] = 0.0;
+        s->a[8][l] = a1_0;
+        s->a[9][l] = a1_1;
+        s->a[10][l] = a1_2;
+        s->a[11][l] = a1_3;
+        s->a[12][l] = a1_4;
+        s->a[13][l] = a1_5;
+        s->a[14][l] = 0.0;
+        s->a[15][l] = 0.0;
+        s->a[16][l] = a2_0;
+        s->a[17][l] = a2_1;
+        s->a[18][l] = 0.0;
+        s->a[19][l] = 0.0;
+        s->a[20][l] = a2_4;
+        s->a[21][l] = 0.0;
+        s->a[22][l] = 0.0;
+        s->a[23][l] = 0.0;
+        s->a[24][l] = a3_0;
+        s->a[25][l] = a3_1;
+        s->a[26][l] = 0.0;
+        s->a[27][l] = 0.0;
+        s->a[28][l] = 0.0;
+        s->a[29][l] = a3_5;
+        s->a[30][l] = 0.0;
+        s->a[31][l] = 0.0;
+        s->a[32][l] = a4_0;
+        s->a[33][l] = a4_1;
+        s->a[34][l] = a4_2;
+        s->a[35][l] = 0.0;
+        s->a[36][l] = a4_4;
+        s->a[37][l] = 0.0;
+        s->a[38][l] = a4_6;
+        s->a[39][l] = 0.0;
+        s->a[40][l] = a5_0;
+        s->a[41][l] = a5_1;
+        s->a[42][l] = 0.0;
+        s->a[43][l] = a5_3;
+        s->a[44][l] = 0.0;
+        s->a[45][l] = a5_5;
+        s->a[46][l] = 0.0;
+        s->a[47][l] = a5_7;
+        s->a[48][l] = 0.0;
+        s->a[49][l] = 0.0;
+        s->a[50][l] = 0.0;
+        s->a[51][l] = 0.0;
+        s->a[52][l] = a6_4;
+        s->a[53][l] = 0.0;
+        s->a[54][l] = 0.0;
+        s->a[55][l] = 0.0;
+        s->a[56][l] = 0.0;
+        s->a[57][l] = 0.0;
+        s->a[58][l] = 0.0;
+        s->a[59][l] = 0.0;
+        s->a[60][l] = 0.0;
+        s->a[61][l] = a7_5;
+        s->a[62][l] = 0.0;
+        s->a[63][l] = 0.0;
+        s->b_front[0][l] = 0.0;
+        s->b_front[1][l] = 0.0;
+        s->b_front[2][l] = 0.0;
+        s->b_front[3][l] = 0.0;
+        s->b_front[4][l] = 0.0;
+        s->b_front[5][l] = 0.0;
+        s->b_front[6][l] = bf6;
+        s->b_front[7][l] = 0.0;
+        s->state_front[0][l] = sf0_0;
+        s->state_front[1][l] = sf0_1;
+        s->state_front[2][l] = sf0_2;
+        s->state_front[3][l] = sf0_3;
+        s->state_front[4][l] = sf0_4;
+        s->state_front[5][l] = sf0_5;
+        s->state_front[6][l] = 0.0;
+        s->state_front[7][l] = 0.0;
+        s->state_front[8][l] = sf1_0;
+        s->state_front[9][l] = sf1_1;
+        s->state_front[10][l] = sf1_2;
+        s->state_front[11][l] = sf1_3;
+        s->state_front[12][l] = sf1_4;
+        s->state_front[13][l] = sf1_5;
+        s->state_front[14][l] = 0.0;
+        s->state_front[15][l] = 0.0;
+        s->state_front[16][l] = sf2_0;
+        s->state_front[17][l] = sf2_1;
+        s->state_front[18][l] = sf2_2;
+        s->state_front[19][l] = sf2_3;
+        s->state_front[20][l] = sf2_4;
+        s->state_front[21][l] = sf2_5;
+        s->state_front[22][l] = 0.0;
+        s->state_front[23][l] = 0.0;
+        s->state_front[24][l] = 0.0;
+        s->state_front[25][l] = sf3_1;
+        s->state_front[26][l] = sf3_2;
+        s->state_front[27][l] = sf3_3;
+        s->state_front[28][l] = sf3_4;
+        s->state_front[29][l] = 0.0;
+        s->state_front[30][l] = 0.0;
+        s->state_front[31][l] = 0.0;
+        s->state_front[32][l] = sf4_0;
+        s->state_front[33][l] = sf4_1;
+        s->state_front[34][l] = sf4_2;
+        s->state_front[35][l] = sf4_3;
+        s->state_front[36][l] = sf4_4;
+        s->state_front[37][l] = sf4_5;
+        s->state_front[38][l] = sf4_6;
+        s->state_front[39][l] = 0.0;
+        s->state_front[40][l] = 0.0;
+        s->state_front[41][l] = 0.0;
+        s->state_front[42][l] = sf5_2;
+        s->state_front[43][l] = sf5_3;
+        s->state_front[44][l] = sf5_4;
+        s->state_front[45][l] = 0.0;
+        s->state_front[46][l] = 0.0;
+        s->state_front[47][l] = 0.0;
+        s->state_front[48][l] = 0.0;
+        s->state_front[49][l] = sf6_1;
+        s->state_front[50][l] = sf6_2;
+        s->state_front[51][l] = sf6_3;
+        s->state_front[52][l] = sf6_4;
+        s->state_front[53][l] = sf6_5;
+        s->state_front[54][l] = sf6_6;
+        s->state_front[55][l] = sf6_7;
+        s->state_front[56][l] = 0.0;
+        s->state_front[57][l] = sf7_1;
+        s->state_front[58][l] = sf7_2;
+        s->state_front[59][l] = sf7_3;
+        s->state_front[60][l] = 0.0;
+        s->state_front[61][l] = 0.0;
+        s->state_front[62][l] = 0.0;
+        s->state_front[63][l] = 0.0;
+        s->rows[0][l] = c0_0;
+        s->rows[1][l] = 0.0;
+        s->rows[2][l] = 0.0;
+        s->rows[3][l] = 0.0;
+        s->rows[4][l] = 0.0;
+        s->rows[5][l] = 0.0;
+        s->rows[6][l] = 0.0;
+        s->rows[7][l] = 0.0;
+        s->rows[8][l] = 0.0;
+        s->rows[9][l] = c1_1;
+        s->rows[10][l] = 0.0;
+        s->rows[11][l] = 0.0;
+        s->rows[12][l] = 0.0;
+        s->rows[13][l] = 0.0;
+        s->rows[14][l] = 0.0;
+        s->rows[15][l] = 0.0;
+        s->rows[16][l] = c2_0;
+        s->rows[17][l] = c2_1;
+        s->rows[18][l] = c2_2;
+        s->rows[19][l] = c2_3;
+        s->rows[20][l] = c2_4;
+        s->rows[21][l] = c2_5;
+        s->rows[22][l] = 0.0;
+        s->rows[23][l] = 0.0;
+        s->rows[24][l] = c3_0;
+        s->rows[25][l] = c3_1;
+        s->rows[26][l] = c3_2;
+        s->rows[27][l] = c3_3;
+        s->rows[28][l] = c3_4;
+        s->rows[29][l] = c3_5;
+        s->rows[30][l] = 0.0;
+        s->rows[31][l] = 0.0;
+        s->rows[32][l] = 0.0;
+        s->rows[33][l] = 0.0;
+        s->rows[34][l] = c4_2;
+        s->rows[35][l] = 0.0;
+        s->rows[36][l] = 0.0;
+        s->rows[37][l] = 0.0;
+        s->rows[38][l] = 0.0;
+        s->rows[39][l] = 0.0;
+        s->rows[40][l] = 0.0;
+        s->rows[41][l] = 0.0;
+        s->rows[42][l] = 0.0;
+        s->rows[43][l] = c5_3;
+        s->rows[44][l] = 0.0;
+        s->rows[45][l] = 0.0;
+        s->rows[46][l] = 0.0;
+        s->rows[47][l] = 0.0;
+        s->rows[48][l] = 0.0;
+        s->rows[49][l] = 0.0;
+        s->rows[50][l] = 0.0;
+        s->rows[51][l] = 0.0;
+        s->rows[52][l] = 0.0;
+        s->rows[53][l] = 0.0;
+        s->rows[54][l] = c6_6;
+        s->rows[55][l] = 0.0;
+        s->rows[56][l] = 0.0;
+        s->rows[57][l] = 0.0;
+        s->rows[58][l] = 0.0;
+        s->rows[59][l] = 0.0;
+        s->rows[60][l] = 0.0;
+        s->rows[61][l] = 0.0;
+        s->rows[62][l] = 0.0;
+        s->rows[63][l] = c7_7;
+        s->rows[64][l] = c8_0;
+        s->rows[65][l] = c8_1;
+        s->rows[66][l] = c8_2;
+        s->rows[67][l] = c8_3;
+        s->rows[68][l] = c8_4;
+        s->rows[69][l] = c8_5;
+        s->rows[70][l] = 0.0;
+        s->rows[71][l] = 0.0;
+        s->feed[8][l] = 0.0;
+        s->rows[72][l] = c9_0;
+        s->rows[73][l] = c9_1;
+        s->rows[74][l] = c9_2;
+        s->rows[75][l] = c9_3;
+        s->rows[76][l] = c9_4;
+        s->rows[77][l] = c9_5;
+        s->rows[78][l] = 0.0;
+        s->rows[79][l] = 0.0;
+        s->feed[9][l] = 0.0;
+        s->rows[80][l] = c10_0;
+        s->rows[81][l] = c10_1;
+        s->rows[82][l] = c10_2;
+        s->rows[83][l] = c10_3;
+        s->rows[84][l] = c10_4;
+        s->rows[85][l] = c10_5;
+        s->rows[86][l] = 0.0;
+        s->rows[87][l] = 0.0;
+        s->feed[10][l] = 0.0;
+        /* Raw outputs: the projections of each front state's numerator on D's table;
+         * v_i = integral Re(N_f,i conj(N_r)) / |D|^2 dw for each output. */
+        double projection[8][8];
+        {
+            const double e[8] = { sf0_0, sf0_1, sf0_2, sf0_3, sf0_4, sf0_5, 0.0, 0.0 };
+            hc_routh_projections(8, 1, &routh, e, projection[0]);
+        }
+        {
+            const double e[8] = { sf1_0, sf1_1, sf1_2, sf1_3, sf1_4, sf1_5, 0.0, 0.0 };
+            hc_routh_projections(8, 1, &routh, e, projection[1]);
+        }
+        {
+            const double e[8] = { sf2_0, sf2_1, sf2_2, sf2_3, sf2_4, sf2_5, 0.0, 0.0 };
+            hc_routh_projections(8, 1, &routh, e, projection[2]);
+        }
+        {
+            const double e[8] = { 0.0, sf3_1, sf3_2, sf3_3, sf3_4, 0.0, 0.0, 0.0 };
+            hc_routh_projections(8, 1, &routh, e, projection[3]);
+        }
+        {
+            const double e[8] = { sf4_0, sf4_1, sf4_2, sf4_3, sf4_4, sf4_5, sf4_6, 0.0 };
+            hc_routh_projections(8, 1, &routh, e, projection[4]);
+        }
+        {
+            const double e[8] = { 0.0, 0.0, sf5_2, sf5_3, sf5_4, 0.0, 0.0, 0.0 };
+            hc_routh_projections(8, 1, &routh, e, projection[5]);
+        }
+        {
+            const double e[8] = { 0.0, sf6_1, sf6_2, sf6_3, sf6_4, sf6_5, sf6_6, sf6_7 };
+            hc_routh_projections(8, 1, &routh, e, projection[6]);
+        }
+        {
+            const double e[8] = { 0.0, sf7_1, sf7_2, sf7_3, 0.0, 0.0, 0.0, 0.0 };
+            hc_routh_projections(8, 1, &routh, e, projection[7]);
+        }
+        const double unit = HC_PI * routh.time_scale;
+        {
+            /* heave_velocity */
+            const double front[8] = { nf0_0, nf0_1, nf0_2, nf0_3, nf0_4, nf0_5, 0.0, 0.0 };
+            const double rear[8] = { nr0_0, nr0_1, nr0_2, nr0_3, nr0_4, nr0_5, 0.0, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 1, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[0][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
+                + 1.0 * (unit * rear_total);
             HC_UNROLL
             for (int i = 0; i < 8; i++) {
-                double weighted[8];
+                double total = 0.0;
                 HC_UNROLL
                 for (int k = 0; k < 8; k++)
-                    weighted[k] = front_projection[i][k] * routh.weight[k];
-                HC_UNROLL
-                for (int j = 0; j < 8; j++) {
-                    double total = weighted[0] * rear_projection[j][0];
-                    HC_UNROLL
-                    for (int k = 1; k < 8; k++)
-                        total = hc_multiply_add(0, weighted[k], rear_projection[j][k], total);
-                    y[i * 8 + j][l] = unit * total;
-                }
+                    total = hc_multiply_add(1, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[0 + i][l] = unit * total;
             }
-            a[0][l] = a0_0;
-            a[1][l] = a0_1;
-            a[2][l] = a0_2;
-            a[3][l] = a0_3;
-            a[4][l] = a0_4;
-            a[5][l] = a0_5;
-            a[6][l] = 0.0;
-            a[7][l] = 0.0;
-            a[8][l] = a1_0;
-            a[9][l] = a1_1;
-            a[10][l] = a1_2;
-            a[11][l] = a1_3;
-            a[12][l] = a1_4;
-            a[13][l] = a1_5;
-            a[14][l] = 0.0;
-            a[15][l] = 0.0;
-            a[16][l] = a2_0;
-            a[17][l] = a2_1;
-            a[18][l] = 0.0;
-            a[19][l] = 0.0;
-            a[20][l] = a2_4;
-            a[21][l] = 0.0;
-            a[22][l] = 0.0;
-            a[23][l] = 0.0;
-            a[24][l] = a3_0;
-            a[25][l] = a3_1;
-            a[26][l] = 0.0;
-            a[27][l] = 0.0;
-            a[28][l] = 0.0;
-            a[29][l] = a3_5;
-            a[30][l] = 0.0;
-            a[31][l] = 0.0;
-            a[32][l] = a4_0;
-            a[33][l] = a4_1;
-            a[34][l] = a4_2;
-            a[35][l] = 0.0;
-            a[36][l] = a4_4;
-            a[37][l] = 0.0;
-            a[38][l] = a4_6;
-            a[39][l] = 0.0;
-            a[40][l] = a5_0;
-            a[41][l] = a5_1;
-            a[42][l] = 0.0;
-            a[43][l] = a5_3;
-            a[44][l] = 0.0;
-            a[45][l] = a5_5;
-            a[46][l] = 0.0;
-            a[47][l] = a5_7;
-            a[48][l] = 0.0;
-            a[49][l] = 0.0;
-            a[50][l] = 0.0;
-            a[51][l] = 0.0;
-            a[52][l] = a6_4;
-            a[53][l] = 0.0;
-            a[54][l] = 0.0;
-            a[55][l] = 0.0;
-            a[56][l] = 0.0;
-            a[57][l] = 0.0;
-            a[58][l] = 0.0;
-            a[59][l] = 0.0;
-            a[60][l] = 0.0;
-            a[61][l] = a7_5;
-            a[62][l] = 0.0;
-            a[63][l] = 0.0;
-            c[0][l] = c0_0;
-            c[1][l] = 0.0;
-            c[2][l] = 0.0;
-            c[3][l] = 0.0;
-            c[4][l] = 0.0;
-            c[5][l] = 0.0;
-            c[6][l] = 0.0;
-            c[7][l] = 0.0;
-            c[8][l] = 0.0;
-            c[9][l] = c1_1;
-            c[10][l] = 0.0;
-            c[11][l] = 0.0;
-            c[12][l] = 0.0;
-            c[13][l] = 0.0;
-            c[14][l] = 0.0;
-            c[15][l] = 0.0;
-            c[16][l] = c2_0;
-            c[17][l] = c2_1;
-            c[18][l] = c2_2;
-            c[19][l] = c2_3;
-            c[20][l] = c2_4;
-            c[21][l] = c2_5;
-            c[22][l] = 0.0;
-            c[23][l] = 0.0;
-            c[24][l] = c3_0;
-            c[25][l] = c3_1;
-            c[26][l] = c3_2;
-            c[27][l] = c3_3;
-            c[28][l] = c3_4;
-            c[29][l] = c3_5;
-            c[30][l] = 0.0;
-            c[31][l] = 0.0;
-            c[32][l] = 0.0;
-            c[33][l] = 0.0;
-            c[34][l] = c4_2;
-            c[35][l] = 0.0;
-            c[36][l] = 0.0;
-            c[37][l] = 0.0;
-            c[38][l] = 0.0;
-            c[39][l] = 0.0;
-            c[40][l] = 0.0;
-            c[41][l] = 0.0;
-            c[42][l] = 0.0;
-            c[43][l] = c5_3;
-            c[44][l] = 0.0;
-            c[45][l] = 0.0;
-            c[46][l] = 0.0;
-            c[47][l] = 0.0;
-            c[48][l] = 0.0;
-            c[49][l] = 0.0;
-            c[50][l] = 0.0;
-            c[51][l] = 0.0;
-            c[52][l] = 0.0;
-            c[53][l] = 0.0;
-            c[54][l] = c6_6;
-            c[55][l] = 0.0;
-            c[56][l] = 0.0;
-            c[57][l] = 0.0;
-            c[58][l] = 0.0;
-            c[59][l] = 0.0;
-            c[60][l] = 0.0;
-            c[61][l] = 0.0;
-            c[62][l] = 0.0;
-            c[63][l] = c7_7;
+            s->usable[0][l] = s->use[l];
+            s->otherwise[0][l] = verdict;
         }
-        hc_lanes cross[8], work[HC_DELAY_WORK * 64];
-        hc_delay_cross(8, 8, 0, a, tau, use, y, c, cross, work);
-        for (int64_t l = 0; l < lanes; l++) {
-            const double S0 = in[15][l];
-            results[0][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[0][l] + 2.0 * cross[0][l]));
-            results[1][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[1][l] + 2.0 * cross[1][l]));
-            results[2][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[2][l] + 2.0 * cross[2][l]));
-            results[3][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[3][l] + 2.0 * cross[3][l]));
-            results[4][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[4][l] + 2.0 * cross[4][l]));
-            results[5][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[5][l] + 2.0 * cross[5][l]));
-            results[6][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[6][l] + 2.0 * cross[6][l]));
-            results[7][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[7][l] + 2.0 * cross[7][l]));
+        {
+            /* pitch_velocity */
+            const double front[8] = { nf1_0, nf1_1, nf1_2, nf1_3, nf1_4, nf1_5, 0.0, 0.0 };
+            const double rear[8] = { nr1_0, nr1_1, nr1_2, nr1_3, nr1_4, nr1_5, 0.0, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 1, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[1][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(1, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[8 + i][l] = unit * total;
+            }
+            s->usable[1][l] = s->use[l];
+            s->otherwise[1][l] = verdict;
         }
+        {
+            /* heave_acceleration */
+            const double front[8] = { 0.0, nf2_1, nf2_2, nf2_3, nf2_4, nf2_5, nf2_6, 0.0 };
+            const double rear[8] = { 0.0, nr2_1, nr2_2, nr2_3, nr2_4, nr2_5, nr2_6, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 1, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[2][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(1, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[16 + i][l] = unit * total;
+            }
+            s->usable[2][l] = s->use[l];
+            s->otherwise[2][l] = verdict;
+        }
+        {
+            /* pitch_acceleration */
+            const double front[8] = { 0.0, nf3_1, nf3_2, nf3_3, nf3_4, nf3_5, nf3_6, 0.0 };
+            const double rear[8] = { 0.0, nr3_1, nr3_2, nr3_3, nr3_4, nr3_5, nr3_6, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 1, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[3][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(1, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[24 + i][l] = unit * total;
+            }
+            s->usable[3][l] = s->use[l];
+            s->otherwise[3][l] = verdict;
+        }
+        {
+            /* front_deflection */
+            const double front[8] = { nf4_0, nf4_1, nf4_2, nf4_3, nf4_4, nf4_5, 0.0, 0.0 };
+            const double rear[8] = { 0.0, nr4_1, nr4_2, nr4_3, nr4_4, 0.0, 0.0, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 1, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[4][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(1, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[32 + i][l] = unit * total;
+            }
+            s->usable[4][l] = s->use[l];
+            s->otherwise[4][l] = verdict;
+        }
+        {
+            /* rear_deflection */
+            const double front[8] = { 0.0, nf5_1, nf5_2, nf5_3, nf5_4, 0.0, 0.0, 0.0 };
+            const double rear[8] = { nr5_0, nr5_1, nr5_2, nr5_3, nr5_4, nr5_5, 0.0, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 1, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[5][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(1, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[40 + i][l] = unit * total;
+            }
+            s->usable[5][l] = s->use[l];
+            s->otherwise[5][l] = verdict;
+        }
+        {
+            /* front_tyre_load */
+            const double front[8] = { 0.0, nf6_1, nf6_2, nf6_3, nf6_4, nf6_5, nf6_6, nf6_7 };
+            const double rear[8] = { 0.0, nr6_1, nr6_2, nr6_3, 0.0, 0.0, 0.0, 0.0 };
+            double mine[8];
+            hc_routh_projections(8, 1, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[6][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(1, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[48 + i][l] = unit * total;
+            }
+            s->usable[6][l] = s->use[l];
+            s->otherwise[6][l] = verdict;
+        }
+        {
+            /* rear_tyre_load */
+            const double front[8] = { 0.0, nf7_1, nf7_2, nf7_3, 0.0, 0.0, 0.0, 0.0 };
+            const double rear[8] = { 0.0, nr7_1, nr7_2, nr7_3, nr7_4, nr7_5, nr7_6, nr7_7 };
+            double mine[8];
+            hc_routh_projections(8, 1, &routh, rear, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 8; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh.weight[k], rear_total);
+            s->direct[7][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
+                + 1.0 * (unit * rear_total);
+            HC_UNROLL
+            for (int i = 0; i < 8; i++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int k = 0; k < 8; k++)
+                    total = hc_multiply_add(1, projection[i][k] * routh.weight[k], mine[k], total);
+                s->columns[56 + i][l] = unit * total;
+            }
+            s->usable[7][l] = s->use[l];
+            s->otherwise[7][l] = verdict;
+        }
+    }
+}
+
+/* ISO 2631-1 Wk, its outputs' whole mean squares but for the rare exact
+ * route: J from the Routh table of D(s) W_den(s) (order 16), r Z = the
+ * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
+ * output from the rear, and the terms at the weighting's 8 fixed poles. */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_4dof_road_wk_fused(half_car_4dof_road_lanes *restrict s)
+{
+    static const double numerator_w[6] = { 0x0.0p+0, 0x0.0p+0, 0x1.f6eaacef2d404p+38, 0x1.5c21855bb185ap+35, 0x1.5ec95b99c4c50p+31, 0x1.d91e44ae28210p+24 };
+    static const double denominator_w[9] = { 0x1.8cb00c0dfda1ep+42, 0x1.f9abb2a166811p+41, 0x1.43a64dae5747fp+40, 0x1.61b059bd88274p+36, 0x1.f0ef0f83bcfdcp+31, 0x1.06ce79ab66d0cp+26, 0x1.07543f3438cd0p+19, 0x1.03fb5f0d90d1ep+10, 0x1.0000000000000p+0 };
+    static const double power0_re[9] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.1b9ff6b6c2b11p+6, 0x0.0p+0, -0x1.bfe1e6897d011p+8, 0x1.8dfa5374eac0dp+10 };
+    static const double power0_im[9] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x0.0p+0, -0x1.1b9ff6b6c2b11p+6, 0x1.f80b79293be1ap+7, -0x1.bfe1e6897d011p+8, 0x0.0p+0 };
+    static const double power1_re[9] = { 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.1f01a2a0794a6p+13, -0x1.07034b9a468a2p+17, -0x1.d1eead1ea6b03p+19, 0x1.37c9e1877edf4p+26, -0x1.5df10b1d5308ap+30, -0x1.0da199d8d7fc0p+31 };
+    static const double power1_im[9] = { 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x1.945beddb63a79p+10, 0x1.16ef028442b72p+17, -0x1.eab7508389645p+21, 0x1.c555a4e48822cp+24, 0x1.04c9c73809258p+30, -0x1.1e9322c306770p+35 };
+    static const double power2_re[9] = { 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.68d3a63062617p+17, -0x1.f63fb07469830p+24, 0x1.61518eea04ddbp+31, -0x1.360b721700ae7p+37, 0x1.1f64bb80980c9p+41, 0x1.46f7ac71dee98p+49 };
+    static const double power2_im[9] = { 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x1.b55e8874afc00p+18, -0x1.2348c28e21083p+24, -0x1.6d18d2a7724f7p+28, 0x1.343b445e42ce6p+37, -0x1.09d6f049203bap+44, 0x1.1dbc929888440p+50 };
+    static const double power3_re[9] = { 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37, 0x1.f7d1a728626c3p+45, -0x1.79dd3d5e49d12p-111, -0x1.7b5f04f87ab8bp+64, 0x1.493315b780e83p+74 };
+    static const double power3_im[9] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130, -0x1.f7d1a728626c3p+45, 0x1.b5306eafddc43p+55, -0x1.7b5f04f87ab8bp+64, 0x1.7b5f04f87ab8bp-92 };
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_m_u1 = s->in[6][l];
+        const double p_m_u2 = s->in[7][l];
+        const double p_k_t1 = s->in[8][l];
+        const double p_k_t2 = s->in[9][l];
+        const double p_c_on1 = s->in[10][l];
+        const double p_c_off1 = s->in[11][l];
+        const double p_c_on2 = s->in[12][l];
+        const double p_c_off2 = s->in[13][l];
+        const double p_speed = s->in[14][l];
+        const double cse0 = p_l_f + p_l_r;
+        const double cse1 = cse0*p_l_r;
+        const double cse2 = p_k_t1*p_k_t2;
+        const double cse3 = cse1*cse2;
+        const double cse4 = p_k_s1*p_k_s2;
+        const double nf8_1 = cse3*cse4;
+        const double cse5 = p_c_off1*p_k_s2;
+        const double cse6 = p_c_on2*p_k_s1;
+        const double nf8_2 = cse3*(cse5 + cse6);
+        const double cse7 = p_c_off1*p_k_t2;
+        const double cse8 = p_c_on2*cse1;
+        const double cse9 = p_k_s1*p_m_u2;
+        const double nf8_3 = p_k_t1*(fma(p_I_yy, p_k_s1*(p_k_s2 + p_k_t2), fma(cse1, cse9*p_k_s2, cse7*cse8)));
+        const double cse10 = cse1*p_m_u2;
+        const double cse11 = p_c_off2*p_k_s1;
+        const double cse12 = cse11 + cse5;
+        const double nf8_4 = p_k_t1*(fma(p_I_yy, cse12 + cse7, fma(cse10, cse5, cse10*cse6)));
+        const double cse13 = p_c_off1*p_m_u2;
+        const double cse14 = p_c_off1*p_c_off2;
+        const double nf8_5 = p_k_t1*(fma(p_I_yy, cse14 + cse9, cse13*cse8));
+        const double nf8_6 = p_I_yy*cse13*p_k_t1;
+        const double cse15 = cse0*p_l_f;
+        const double cse16 = cse15*cse2;
+        const double nr8_1 = cse16*cse4;
+        const double cse17 = p_c_on1*p_k_s2;
+        const double nr8_2 = cse16*(cse11 + cse17);
+        const double cse18 = p_c_off2*p_k_t1;
+        const double cse19 = p_c_on1*cse15;
+        const double cse20 = p_k_s2*p_m_u1;
+        const double nr8_3 = p_k_t2*(fma(p_I_yy, p_k_s2*(p_k_s1 + p_k_t1), fma(cse15, cse20*p_k_s1, cse18*cse19)));
+        const double cse21 = cse15*p_m_u1;
+        const double nr8_4 = p_k_t2*(fma(p_I_yy, cse12 + cse18, fma(cse11, cse21, cse17*cse21)));
+        const double cse22 = p_c_off2*p_m_u1;
+        const double nr8_5 = p_k_t2*(fma(p_I_yy, cse14 + cse20, cse19*cse22));
+        const double nr8_6 = p_I_yy*cse22*p_k_t2;
+        (void)p_speed;
+        /* D W_den, descending: D's coefficients reversed times W_den's. */
+        double ascending[9], product[17], dw[17];
+        HC_UNROLL
+        for (int k = 0; k <= 8; k++)
+            ascending[k] = s->d[8 - k][l];
+        hc_poly_times(9, 9, 1, ascending, denominator_w, product);
+        HC_UNROLL
+        for (int k = 0; k <= 16; k++)
+            dw[k] = product[16 - k];
+        hc_routh routh_w;
+        const int status_w = hc_routh_prepare(16, 1, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is). */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
+        const double unit_w = HC_PI * routh_w.time_scale;
+        /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
+        double inverse_re[4], inverse_im[4], minus_re[4], minus_im[4];
+        {
+            double x, y, size;
+            hc_poly_at(9, 1, ascending, power0_re, power0_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[0] = x * size;
+            inverse_im[0] = -y * size;
+            hc_poly_at(9, 1, ascending, power0_re, power0_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[0] = x * size;
+            minus_im[0] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.c6f382afbd16dp+0 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.c6f382afbd16dp+0 * s->tau[l]);
+            s->wk_ep_re[0][l] = growth * cosine;
+            s->wk_ep_im[0][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 1, ascending, power1_re, power1_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[1] = x * size;
+            inverse_im[1] = -y * size;
+            hc_poly_at(9, 1, ascending, power1_re, power1_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[1] = x * size;
+            minus_im[1] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.1963310d8bf86p+4 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.7216261f2c9dbp+3 * s->tau[l]);
+            s->wk_ep_re[1][l] = growth * cosine;
+            s->wk_ep_im[1][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 1, ascending, power2_re, power2_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[2] = x * size;
+            inverse_im[2] = -y * size;
+            hc_poly_at(9, 1, ascending, power2_re, power2_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[2] = x * size;
+            minus_im[2] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.7e409d0d9c8f8p+5 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.f2aa5e3ececbfp+5 * s->tau[l]);
+            s->wk_ep_re[2][l] = growth * cosine;
+            s->wk_ep_im[2][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 1, ascending, power3_re, power3_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[3] = x * size;
+            inverse_im[3] = -y * size;
+            hc_poly_at(9, 1, ascending, power3_re, power3_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[3] = x * size;
+            minus_im[3] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.bc49cd9f9ea85p+8 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.bc49cd9f9ea85p+8 * s->tau[l]);
+            s->wk_ep_re[3][l] = growth * cosine;
+            s->wk_ep_im[3][l] = growth * sine;
+        }
+        {
+            /* heave_acceleration_wk: W_num (N + D det(sI - A)) from each axle, order 16 */
+            const double front[9] = { 0.0, nf8_1, nf8_2, nf8_3, nf8_4, nf8_5, nf8_6, 0.0, 0.0 };
+            const double rear[9] = { 0.0, nr8_1, nr8_2, nr8_3, nr8_4, nr8_5, nr8_6, 0.0, 0.0 };
+            double front_w[16], rear_w[16], mine[16];
+            hc_poly_times(9, 6, 1, front, numerator_w, front_w);
+            hc_poly_times(9, 6, 1, rear, numerator_w, rear_w);
+            front_w[14] = 0.0;
+            rear_w[14] = 0.0;
+            front_w[15] = 0.0;
+            rear_w[15] = 0.0;
+            hc_routh_projections(16, 1, &routh_w, rear_w, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 16; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh_w.weight[k], rear_total);
+            const double direct = 1.0 * hc_routh_integral(16, 1, &routh_w, front_w)
+                + 1.0 * (unit_w * rear_total);
+            /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
+            double mixed[8], mixed_w[16], projected[16];
+            HC_UNROLL
+            for (int j = 0; j < 8; j++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(1, s->propagated[64 + i][l], s->state_front[i * 8 + j][l], total);
+                mixed[j] = total;
+            }
+            hc_poly_times(8, 6, 1, mixed, numerator_w, mixed_w);
+            mixed_w[13] = 0.0;
+            mixed_w[14] = 0.0;
+            mixed_w[15] = 0.0;
+            hc_routh_projections(16, 1, &routh_w, mixed_w, projected);
+            double spectrum = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 16; k++)
+                spectrum = hc_multiply_add(1, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
+             * and how large its parts are against the result (where they cancel, the
+             * exact route instead: risky). */
+            s->wk_spectrum[0][l] = unit_w * spectrum;
+            double total = unit_w * spectrum, size = 0.0;
+            {
+                const int k = 0;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 1, front, power0_re, power0_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 1, rear, power0_re, power0_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 1, mixed, power0_re, power0_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.c2bb8e5537555p-4, rho_im = 2.0 * HC_PI * 0x1.cc922bd57434cp-4;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 1;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 1, front, power1_re, power1_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 1, rear, power1_re, power1_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 1, mixed, power1_re, power1_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.d27928a302ad1p+0, rho_im = 2.0 * HC_PI * 0x1.d02850b00b121p+1;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 2;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 1, front, power2_re, power2_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 1, rear, power2_re, power2_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 1, mixed, power2_re, power2_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.89b1a744f5fcep+4, rho_im = 2.0 * HC_PI * -0x1.6afb10b1ce18ep-1;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 3;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 1, front, power3_re, power3_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 1, rear, power3_re, power3_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 1, mixed, power3_re, power3_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.bff488a48efdcp+0, rho_im = 2.0 * HC_PI * -0x1.b8e3da8f70c62p+0;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wk_q_re[0 + k][l] = q_re;
+                s->wk_q_im[0 + k][l] = q_im;
+            }
+            s->direct[8][l] = direct;
+            s->cross[8][l] = total;
+            s->usable[8][l] = hc_pick(computable_w, 1.0, 0.0);
+            s->otherwise[8][l] = verdict_w;
+            const int cancels = computable_w & !(size <= HC_DELAY_CANCELLATION * direct);
+            s->wk_risky[l] = hc_pick(cancels, 1.0, s->wk_risky[l]);
+        }
+    }
+}
+
+/* The rare exact route of Wk's pole terms: the brackets c Phi(p_k) b_f +
+ * e^(p_k tau) d_f for the risky lanes (wheelbase_delay.h). */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_4dof_road_wk_exact_fused(half_car_4dof_road_lanes *restrict s)
+{
+    static const double pole_re[4] = { -0x1.c6f382afbd16dp+0, -0x1.7216261f2c9dbp+3, -0x1.f2aa5e3ececbfp+5, -0x1.bc49cd9f9ea85p+8 };
+    static const double pole_im[4] = { 0x1.c6f382afbd16dp+0, 0x1.1963310d8bf86p+4, 0x1.7e409d0d9c8f8p+5, 0x1.bc49cd9f9ea85p+8 };
+    hc_lanes phi[64];
+    hc_delay_pole_integrals_fused(8, 4, s->a, s->b_front, pole_re, pole_im, s->tau, s->wk_risky, phi);
+    for (int l = 0; l < HC_LANES; l++) {
+        double total = s->wk_spectrum[0][l];
+        for (int k = 0; k < 4; k++) {
+            double b_re = s->wk_ep_re[k][l] * s->feed[8][l];
+            double b_im = s->wk_ep_im[k][l] * s->feed[8][l];
+            for (int i = 0; i < 8; i++) {
+                b_re += s->rows[64 + i][l] * phi[i * 8 + 2 * k][l];
+                b_im += s->rows[64 + i][l] * phi[i * 8 + 2 * k + 1][l];
+            }
+            const double q_re = s->wk_q_re[0 + k][l], q_im = s->wk_q_im[0 + k][l];
+            total += 2.0 * (q_re * b_re - q_im * b_im);
+        }
+        s->cross[8][l] = hc_pick(s->wk_risky[l] != 0.0, total, s->cross[8][l]);
+    }
+}
+
+/* ISO 2631-1 Wf, its outputs' whole mean squares but for the rare exact
+ * route: J from the Routh table of D(s) W_den(s) (order 16), r Z = the
+ * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
+ * output from the rear, and the terms at the weighting's 8 fixed poles. */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_4dof_road_wf_fused(half_car_4dof_road_lanes *restrict s)
+{
+    static const double numerator_w[5] = { 0x0.0p+0, 0x0.0p+0, 0x1.7d934b825f957p+2, 0x1.2fa5e570aada9p+4, 0x1.354b18b6b52b4p+5 };
+    static const double denominator_w[9] = { 0x1.ed9dec27037ccp+1, 0x1.6c11f69e46d94p+4, 0x1.171843d16d8d9p+6, 0x1.ed5a86f08b50fp+6, 0x1.18024b9f6bcc7p+7, 0x1.79324d1756e16p+6, 0x1.45688019e6c78p+5, 0x1.1d773013d64c8p+3, 0x1.0000000000000p+0 };
+    static const double power0_re[9] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.6fd613e96baefp-4, -0x1.057b0484d5130p-4, 0x1.73c0b5d0a9fd4p-6, 0x1.a238cc8abf3cfp-171, -0x1.77b604a6c0ca7p-8, 0x1.0b1412543231ep-8 };
+    static const double power0_im[9] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x1.6fd613e96baefp-4, 0x1.13e08eef10c33p-169, -0x1.73c0b5d0a9fd4p-6, 0x1.0843c00e47461p-6, -0x1.77b604a6c0ca7p-8, -0x1.19c8837d1097dp-172 };
+    static const double power1_re[9] = { 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.c8699291f9b20p-3, -0x1.20a482a640744p-3, 0x1.741eb42be7601p-6, 0x1.35accc885d523p-5, -0x1.3cabf4d0e665fp-5, 0x1.f9d597cd0d53cp-7 };
+    static const double power1_im[9] = { 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x1.be220f7e180d9p-4, 0x1.1086f4b0cdbe9p-4, -0x1.862b29e21d11ap-4, 0x1.8db2537f636b1p-5, -0x1.1243bb1254fb7p-11, -0x1.3346f4d12d1c2p-6 };
+    static const double power2_re[9] = { 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.db4f49e688391p+1, -0x1.33da28c81367dp+2, -0x1.818783952883fp-2, 0x1.91cd83b3d841ap+3, -0x1.6015a25ef109ap+4, 0x1.26c2e0cffd144p+3 };
+    static const double power2_im[9] = { 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x1.1c3a363c1aed0p+0, 0x1.ddacfd6ac74abp+1, -0x1.31c84dba1d22fp+3, 0x1.07dc055267c21p+3, 0x1.108bf34c28500p+3, -0x1.1f36c2a79a704p+5 };
+    static const double power3_re[9] = { 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165, 0x1.5edca728b16c9p+5, -0x1.eb08bbd16022dp+7, 0x1.579a65e92d205p+9, -0x1.01b3cc6ee1d84p-155, -0x1.507e967534c93p+13, 0x1.d6ed4060b6d38p+15 };
+    static const double power3_im[9] = { 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160, -0x1.579a65e92d205p+9, 0x1.e0e01743003c0p+11, -0x1.507e967534c93p+13, 0x1.507e967534c93p-151 };
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_m_u1 = s->in[6][l];
+        const double p_m_u2 = s->in[7][l];
+        const double p_k_t1 = s->in[8][l];
+        const double p_k_t2 = s->in[9][l];
+        const double p_c_on1 = s->in[10][l];
+        const double p_c_off1 = s->in[11][l];
+        const double p_c_on2 = s->in[12][l];
+        const double p_c_off2 = s->in[13][l];
+        const double p_speed = s->in[14][l];
+        const double cse0 = p_l_f + p_l_r;
+        const double cse1 = cse0*p_l_r;
+        const double cse2 = p_k_t1*p_k_t2;
+        const double cse3 = cse1*cse2;
+        const double cse4 = p_k_s1*p_k_s2;
+        const double nf9_1 = cse3*cse4;
+        const double cse5 = p_c_off1*p_k_s2;
+        const double cse6 = p_c_on2*p_k_s1;
+        const double nf9_2 = cse3*(cse5 + cse6);
+        const double cse7 = p_c_off1*p_k_t2;
+        const double cse8 = p_c_on2*cse1;
+        const double cse9 = p_k_s1*p_m_u2;
+        const double nf9_3 = p_k_t1*(fma(p_I_yy, p_k_s1*(p_k_s2 + p_k_t2), fma(cse1, cse9*p_k_s2, cse7*cse8)));
+        const double cse10 = cse1*p_m_u2;
+        const double cse11 = p_c_off2*p_k_s1;
+        const double cse12 = cse11 + cse5;
+        const double nf9_4 = p_k_t1*(fma(p_I_yy, cse12 + cse7, fma(cse10, cse5, cse10*cse6)));
+        const double cse13 = p_c_off1*p_m_u2;
+        const double cse14 = p_c_off1*p_c_off2;
+        const double nf9_5 = p_k_t1*(fma(p_I_yy, cse14 + cse9, cse13*cse8));
+        const double nf9_6 = p_I_yy*cse13*p_k_t1;
+        const double cse15 = cse0*p_l_f;
+        const double cse16 = cse15*cse2;
+        const double nr9_1 = cse16*cse4;
+        const double cse17 = p_c_on1*p_k_s2;
+        const double nr9_2 = cse16*(cse11 + cse17);
+        const double cse18 = p_c_off2*p_k_t1;
+        const double cse19 = p_c_on1*cse15;
+        const double cse20 = p_k_s2*p_m_u1;
+        const double nr9_3 = p_k_t2*(fma(p_I_yy, p_k_s2*(p_k_s1 + p_k_t1), fma(cse15, cse20*p_k_s1, cse18*cse19)));
+        const double cse21 = cse15*p_m_u1;
+        const double nr9_4 = p_k_t2*(fma(p_I_yy, cse12 + cse18, fma(cse11, cse21, cse17*cse21)));
+        const double cse22 = p_c_off2*p_m_u1;
+        const double nr9_5 = p_k_t2*(fma(p_I_yy, cse14 + cse20, cse19*cse22));
+        const double nr9_6 = p_I_yy*cse22*p_k_t2;
+        (void)p_speed;
+        /* D W_den, descending: D's coefficients reversed times W_den's. */
+        double ascending[9], product[17], dw[17];
+        HC_UNROLL
+        for (int k = 0; k <= 8; k++)
+            ascending[k] = s->d[8 - k][l];
+        hc_poly_times(9, 9, 1, ascending, denominator_w, product);
+        HC_UNROLL
+        for (int k = 0; k <= 16; k++)
+            dw[k] = product[16 - k];
+        hc_routh routh_w;
+        const int status_w = hc_routh_prepare(16, 1, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is). */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
+        const double unit_w = HC_PI * routh_w.time_scale;
+        /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
+        double inverse_re[4], inverse_im[4], minus_re[4], minus_im[4];
+        {
+            double x, y, size;
+            hc_poly_at(9, 1, ascending, power0_re, power0_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[0] = x * size;
+            inverse_im[0] = -y * size;
+            hc_poly_at(9, 1, ascending, power0_re, power0_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[0] = x * size;
+            minus_im[0] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.6bf6022630df1p-2 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.6bf6022630df1p-2 * s->tau[l]);
+            s->wf_ep_re[0][l] = growth * cosine;
+            s->wf_ep_im[0][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 1, ascending, power1_re, power1_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[1] = x * size;
+            inverse_im[1] = -y * size;
+            hc_poly_at(9, 1, ascending, power1_re, power1_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[1] = x * size;
+            minus_im[1] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.f640a671b495fp-2 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.921fb54442d18p-2 * s->tau[l]);
+            s->wf_ep_re[1][l] = growth * cosine;
+            s->wf_ep_im[1][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 1, ascending, power2_re, power2_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[2] = x * size;
+            inverse_im[2] = -y * size;
+            hc_poly_at(9, 1, ascending, power2_re, power2_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[2] = x * size;
+            minus_im[2] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.472d2ec82ae58p+0 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.d395fc73181d5p-1 * s->tau[l]);
+            s->wf_ep_re[2][l] = growth * cosine;
+            s->wf_ep_im[2][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 1, ascending, power3_re, power3_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[3] = x * size;
+            inverse_im[3] = -y * size;
+            hc_poly_at(9, 1, ascending, power3_re, power3_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[3] = x * size;
+            minus_im[3] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.66462a1d981b9p+1 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.66462a1d981b9p+1 * s->tau[l]);
+            s->wf_ep_re[3][l] = growth * cosine;
+            s->wf_ep_im[3][l] = growth * sine;
+        }
+        {
+            /* heave_acceleration_wf: W_num (N + D det(sI - A)) from each axle, order 16 */
+            const double front[9] = { 0.0, nf9_1, nf9_2, nf9_3, nf9_4, nf9_5, nf9_6, 0.0, 0.0 };
+            const double rear[9] = { 0.0, nr9_1, nr9_2, nr9_3, nr9_4, nr9_5, nr9_6, 0.0, 0.0 };
+            double front_w[16], rear_w[16], mine[16];
+            hc_poly_times(9, 5, 1, front, numerator_w, front_w);
+            hc_poly_times(9, 5, 1, rear, numerator_w, rear_w);
+            front_w[13] = 0.0;
+            rear_w[13] = 0.0;
+            front_w[14] = 0.0;
+            rear_w[14] = 0.0;
+            front_w[15] = 0.0;
+            rear_w[15] = 0.0;
+            hc_routh_projections(16, 1, &routh_w, rear_w, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 16; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh_w.weight[k], rear_total);
+            const double direct = 1.0 * hc_routh_integral(16, 1, &routh_w, front_w)
+                + 1.0 * (unit_w * rear_total);
+            /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
+            double mixed[8], mixed_w[16], projected[16];
+            HC_UNROLL
+            for (int j = 0; j < 8; j++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(1, s->propagated[72 + i][l], s->state_front[i * 8 + j][l], total);
+                mixed[j] = total;
+            }
+            hc_poly_times(8, 5, 1, mixed, numerator_w, mixed_w);
+            mixed_w[12] = 0.0;
+            mixed_w[13] = 0.0;
+            mixed_w[14] = 0.0;
+            mixed_w[15] = 0.0;
+            hc_routh_projections(16, 1, &routh_w, mixed_w, projected);
+            double spectrum = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 16; k++)
+                spectrum = hc_multiply_add(1, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
+             * and how large its parts are against the result (where they cancel, the
+             * exact route instead: risky). */
+            s->wf_spectrum[0][l] = unit_w * spectrum;
+            double total = unit_w * spectrum, size = 0.0;
+            {
+                const int k = 0;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 1, front, power0_re, power0_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 1, rear, power0_re, power0_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 1, mixed, power0_re, power0_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.b844a1d2d9907p-5, rho_im = 2.0 * HC_PI * 0x1.c0ccec224a40ep-8;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 1;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 1, front, power1_re, power1_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 1, rear, power1_re, power1_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 1, mixed, power1_re, power1_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.61f80ed62e6d4p-3, rho_im = 2.0 * HC_PI * 0x1.015d830391dc7p-3;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 2;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 1, front, power2_re, power2_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 1, rear, power2_re, power2_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 1, mixed, power2_re, power2_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.648161000c4ddp-2, rho_im = 2.0 * HC_PI * -0x1.13ce6b80b607ep-2;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 3;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 1, front, power3_re, power3_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 1, rear, power3_re, power3_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 1, mixed, power3_re, power3_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.003cf543b415fp-6, rho_im = 2.0 * HC_PI * 0x1.408027b6864cep-6;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->wf_q_re[0 + k][l] = q_re;
+                s->wf_q_im[0 + k][l] = q_im;
+            }
+            s->direct[9][l] = direct;
+            s->cross[9][l] = total;
+            s->usable[9][l] = hc_pick(computable_w, 1.0, 0.0);
+            s->otherwise[9][l] = verdict_w;
+            const int cancels = computable_w & !(size <= HC_DELAY_CANCELLATION * direct);
+            s->wf_risky[l] = hc_pick(cancels, 1.0, s->wf_risky[l]);
+        }
+    }
+}
+
+/* The rare exact route of Wf's pole terms: the brackets c Phi(p_k) b_f +
+ * e^(p_k tau) d_f for the risky lanes (wheelbase_delay.h). */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_4dof_road_wf_exact_fused(half_car_4dof_road_lanes *restrict s)
+{
+    static const double pole_re[4] = { -0x1.6bf6022630df1p-2, -0x1.921fb54442d18p-2, -0x1.d395fc73181d5p-1, -0x1.66462a1d981b9p+1 };
+    static const double pole_im[4] = { 0x1.6bf6022630df1p-2, 0x1.f640a671b495fp-2, 0x1.472d2ec82ae58p+0, 0x1.66462a1d981b9p+1 };
+    hc_lanes phi[64];
+    hc_delay_pole_integrals_fused(8, 4, s->a, s->b_front, pole_re, pole_im, s->tau, s->wf_risky, phi);
+    for (int l = 0; l < HC_LANES; l++) {
+        double total = s->wf_spectrum[0][l];
+        for (int k = 0; k < 4; k++) {
+            double b_re = s->wf_ep_re[k][l] * s->feed[9][l];
+            double b_im = s->wf_ep_im[k][l] * s->feed[9][l];
+            for (int i = 0; i < 8; i++) {
+                b_re += s->rows[72 + i][l] * phi[i * 8 + 2 * k][l];
+                b_im += s->rows[72 + i][l] * phi[i * 8 + 2 * k + 1][l];
+            }
+            const double q_re = s->wf_q_re[0 + k][l], q_im = s->wf_q_im[0 + k][l];
+            total += 2.0 * (q_re * b_re - q_im * b_im);
+        }
+        s->cross[9][l] = hc_pick(s->wf_risky[l] != 0.0, total, s->cross[9][l]);
+    }
+}
+
+/* ISO 2631-1 We, its outputs' whole mean squares but for the rare exact
+ * route: J from the Routh table of D(s) W_den(s) (order 14), r Z = the
+ * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
+ * output from the rear, and the terms at the weighting's 6 fixed poles. */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_4dof_road_we_fused(half_car_4dof_road_lanes *restrict s)
+{
+    static const double numerator_w[4] = { 0x0.0p+0, 0x0.0p+0, 0x1.dba15d2181672p+23, 0x1.2ecbb1134ce1fp+21 };
+    static const double denominator_w[7] = { 0x1.778aeb5b03de9p+26, 0x1.3308d0510adc4p+26, 0x1.ec29d9edfa68bp+24, 0x1.4a604bdec8f60p+22, 0x1.8d596f835cf9ap+18, 0x1.c30d568e744ddp+9, 0x1.0000000000000p+0 };
+    static const double power0_re[9] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, -0x1.5536a203cdd12p-165, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.1b9ff6b6c2b11p+6, 0x1.3f13f58d9b073p-158, -0x1.bfe1e6897d011p+8, 0x1.8dfa5374eac0dp+10 };
+    static const double power0_im[9] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x1.0d694b95765eap-161, -0x1.1b9ff6b6c2b11p+6, 0x1.f80b79293be1ap+7, -0x1.bfe1e6897d011p+8, -0x1.4fe96ce71dc0dp-155 };
+    static const double power1_re[9] = { 0x1.0000000000000p+0, -0x1.3f255b097a1c2p+2, 0x1.482946e4ac44fp+3, 0x1.7a5ab1c499f33p+6, -0x1.510daf3858382p+10, 0x1.2f7f9434d9f8bp+13, -0x1.54e5d3d1d2cb8p+15, 0x1.94786a6dc8fcap+15, 0x1.2681911082c97p+20 };
+    static const double power1_im[9] = { 0x0.0p+0, 0x1.e948771ba9ad7p+1, -0x1.30fc58f1c759fp+5, 0x1.ca9d6b59ccb7dp+7, -0x1.86f47ed574713p+9, -0x1.399dabe7fb14dp+10, 0x1.52e77528b0b24p+15, -0x1.7622cfb1fd540p+18, 0x1.015e607c4f04bp+21 };
+    static const double power2_re[9] = { 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x0.0p+0, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37, 0x1.f7d1a728626c3p+45, 0x0.0p+0, -0x1.7b5f04f87ab8bp+64, 0x1.493315b780e83p+74 };
+    static const double power2_im[9] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0, -0x1.f7d1a728626c3p+45, 0x1.b5306eafddc43p+55, -0x1.7b5f04f87ab8bp+64, 0x0.0p+0 };
+    HC_INDEPENDENT_ITERATIONS
+    for (int l = 0; l < HC_LANES; l++) {
+        const double p_m_s = s->in[0][l];
+        const double p_I_yy = s->in[1][l];
+        const double p_k_s1 = s->in[2][l];
+        const double p_k_s2 = s->in[3][l];
+        const double p_l_f = s->in[4][l];
+        const double p_l_r = s->in[5][l];
+        const double p_m_u1 = s->in[6][l];
+        const double p_m_u2 = s->in[7][l];
+        const double p_k_t1 = s->in[8][l];
+        const double p_k_t2 = s->in[9][l];
+        const double p_c_on1 = s->in[10][l];
+        const double p_c_off1 = s->in[11][l];
+        const double p_c_on2 = s->in[12][l];
+        const double p_c_off2 = s->in[13][l];
+        const double p_speed = s->in[14][l];
+        const double cse0 = p_l_f + p_l_r;
+        const double cse1 = p_k_s2*p_k_t1;
+        const double cse2 = cse0*cse1*p_k_s1*p_k_t2;
+        const double nf10_1 = -cse2;
+        const double cse3 = p_c_off1*p_k_s2;
+        const double cse4 = p_c_on2*p_k_s1;
+        const double cse5 = cse0*p_k_t1;
+        const double cse6 = cse5*p_k_t2;
+        const double nf10_2 = -cse6*(cse3 + cse4);
+        const double cse7 = p_c_off1*p_k_t1;
+        const double cse8 = p_l_f*p_m_s;
+        const double cse9 = cse8*p_k_t2;
+        const double cse10 = p_l_r*p_m_u2;
+        const double nf10_3 = fma(-cse0, p_c_on2*cse7*p_k_t2, p_k_s1*(fma(cse1, fma(-1, cse10, p_l_f*(fma(-1, p_m_s, -p_m_u2))), -cse9*p_k_t1)));
+        const double cse11 = p_c_off2*p_k_s1;
+        const double cse12 = p_k_s2*p_l_f;
+        const double nf10_4 = -p_k_t1*(fma(p_c_off1, fma(cse10, p_k_s2, fma(cse12, p_m_s, fma(cse12, p_m_u2, cse9))), fma(cse0, cse4*p_m_u2, cse11*cse8)));
+        const double cse13 = cse8*p_m_u2;
+        const double nf10_5 = -p_k_t1*(fma(p_c_off1, fma(cse8, p_c_off2, fma(cse10, p_c_on2, p_c_on2*p_l_f*p_m_u2)), cse13*p_k_s1));
+        const double nf10_6 = -cse13*cse7;
+        const double nr10_1 = cse2;
+        const double cse14 = p_c_on1*p_k_s2;
+        const double nr10_2 = cse6*(cse11 + cse14);
+        const double cse15 = p_l_r*p_m_s;
+        const double cse16 = p_c_off2*p_c_on1;
+        const double cse17 = p_l_f*p_m_u1;
+        const double cse18 = p_l_r*p_m_u1;
+        const double nr10_3 = p_k_t2*(fma(cse1, cse15, fma(cse16, cse5, p_k_s1*p_k_s2*(cse15 + cse17 + cse18))));
+        const double cse19 = cse0*p_m_u1;
+        const double nr10_4 = p_k_t2*(fma(p_c_off2, fma(cse15, p_k_s1, fma(cse15, p_k_t1, fma(cse17, p_k_s1, cse18*p_k_s1))), fma(cse14, cse19, cse15*cse3)));
+        const double cse20 = p_c_off2*cse15;
+        const double nr10_5 = p_k_t2*(fma(cse20, p_c_off1, fma(cse15, p_k_s2*p_m_u1, cse16*cse19)));
+        const double nr10_6 = cse20*p_k_t2*p_m_u1;
+        (void)p_speed;
+        /* D W_den, descending: D's coefficients reversed times W_den's. */
+        double ascending[9], product[15], dw[15];
+        HC_UNROLL
+        for (int k = 0; k <= 8; k++)
+            ascending[k] = s->d[8 - k][l];
+        hc_poly_times(9, 7, 1, ascending, denominator_w, product);
+        HC_UNROLL
+        for (int k = 0; k <= 14; k++)
+            dw[k] = product[14 - k];
+        hc_routh routh_w;
+        const int status_w = hc_routh_prepare(14, 1, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is). */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
+        const double unit_w = HC_PI * routh_w.time_scale;
+        /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
+        double inverse_re[3], inverse_im[3], minus_re[3], minus_im[3];
+        {
+            double x, y, size;
+            hc_poly_at(9, 1, ascending, power0_re, power0_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[0] = x * size;
+            inverse_im[0] = -y * size;
+            hc_poly_at(9, 1, ascending, power0_re, power0_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[0] = x * size;
+            minus_im[0] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.c6f382afbd16dp+0 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.c6f382afbd16dp+0 * s->tau[l]);
+            s->we_ep_re[0][l] = growth * cosine;
+            s->we_ep_im[0][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 1, ascending, power1_re, power1_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[1] = x * size;
+            inverse_im[1] = -y * size;
+            hc_poly_at(9, 1, ascending, power1_re, power1_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[1] = x * size;
+            minus_im[1] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.e948771ba9ad7p+1 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.3f255b097a1c2p+2 * s->tau[l]);
+            s->we_ep_re[1][l] = growth * cosine;
+            s->we_ep_im[1][l] = growth * sine;
+        }
+        {
+            double x, y, size;
+            hc_poly_at(9, 1, ascending, power2_re, power2_im, 1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            inverse_re[2] = x * size;
+            inverse_im[2] = -y * size;
+            hc_poly_at(9, 1, ascending, power2_re, power2_im, -1.0, &x, &y);
+            size = 1.0 / (x * x + y * y);
+            minus_re[2] = x * size;
+            minus_im[2] = -y * size;
+            double sine, cosine;
+            const double angle = 0x1.bc49cd9f9ea85p+8 * s->tau[l];
+            hc_sincos(hc_pick(angle < 1048576.0, angle, 0.0), &sine, &cosine);
+            const double growth = hc_exp_nonpositive(-0x1.bc49cd9f9ea85p+8 * s->tau[l]);
+            s->we_ep_re[2][l] = growth * cosine;
+            s->we_ep_im[2][l] = growth * sine;
+        }
+        {
+            /* pitch_acceleration_we: W_num (N + D det(sI - A)) from each axle, order 14 */
+            const double front[9] = { 0.0, nf10_1, nf10_2, nf10_3, nf10_4, nf10_5, nf10_6, 0.0, 0.0 };
+            const double rear[9] = { 0.0, nr10_1, nr10_2, nr10_3, nr10_4, nr10_5, nr10_6, 0.0, 0.0 };
+            double front_w[14], rear_w[14], mine[14];
+            hc_poly_times(9, 4, 1, front, numerator_w, front_w);
+            hc_poly_times(9, 4, 1, rear, numerator_w, rear_w);
+            front_w[12] = 0.0;
+            rear_w[12] = 0.0;
+            front_w[13] = 0.0;
+            rear_w[13] = 0.0;
+            hc_routh_projections(14, 1, &routh_w, rear_w, mine);
+            double rear_total = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 14; k++)
+                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh_w.weight[k], rear_total);
+            const double direct = 1.0 * hc_routh_integral(14, 1, &routh_w, front_w)
+                + 1.0 * (unit_w * rear_total);
+            /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
+            double mixed[8], mixed_w[14], projected[14];
+            HC_UNROLL
+            for (int j = 0; j < 8; j++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(1, s->propagated[80 + i][l], s->state_front[i * 8 + j][l], total);
+                mixed[j] = total;
+            }
+            hc_poly_times(8, 4, 1, mixed, numerator_w, mixed_w);
+            mixed_w[11] = 0.0;
+            mixed_w[12] = 0.0;
+            mixed_w[13] = 0.0;
+            hc_routh_projections(14, 1, &routh_w, mixed_w, projected);
+            double spectrum = 0.0;
+            HC_UNROLL
+            for (int k = 0; k < 14; k++)
+                spectrum = hc_multiply_add(1, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
+             * and how large its parts are against the result (where they cancel, the
+             * exact route instead: risky). */
+            s->we_spectrum[0][l] = unit_w * spectrum;
+            double total = unit_w * spectrum, size = 0.0;
+            {
+                const int k = 0;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 1, front, power0_re, power0_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 1, rear, power0_re, power0_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 1, mixed, power0_re, power0_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.f87abeb9b9d15p-2, rho_im = 2.0 * HC_PI * 0x1.b33c4a2d4c9f4p-2;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->we_q_re[0 + k][l] = q_re;
+                s->we_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 1;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 1, front, power1_re, power1_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 1, rear, power1_re, power1_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 1, mixed, power1_re, power1_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * 0x1.0307d6a8f32efp+1, rho_im = 2.0 * HC_PI * -0x1.b379c2c1f77bfp-6;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->we_q_re[0 + k][l] = q_re;
+                s->we_q_im[0 + k][l] = q_im;
+            }
+            {
+                const int k = 2;
+                double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
+                hc_poly_at(9, 1, front, power2_re, power2_im, 1.0, &x, &y);
+                hf_re = x * inverse_re[k] - y * inverse_im[k];
+                hf_im = x * inverse_im[k] + y * inverse_re[k];
+                hc_poly_at(9, 1, rear, power2_re, power2_im, -1.0, &x, &y);
+                hr_re = x * minus_re[k] - y * minus_im[k];
+                hr_im = x * minus_im[k] + y * minus_re[k];
+                hc_poly_at(8, 1, mixed, power2_re, power2_im, 1.0, &x, &y);
+                rs_re = x * inverse_re[k] - y * inverse_im[k];
+                rs_im = x * inverse_im[k] + y * inverse_re[k];
+                const double rho_re = 2.0 * HC_PI * -0x1.6bfa7c816168ep-7, rho_im = 2.0 * HC_PI * -0x1.6bf18866bcc89p-7;
+                const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
+                const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
+                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
+                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                s->we_q_re[0 + k][l] = q_re;
+                s->we_q_im[0 + k][l] = q_im;
+            }
+            s->direct[10][l] = direct;
+            s->cross[10][l] = total;
+            s->usable[10][l] = hc_pick(computable_w, 1.0, 0.0);
+            s->otherwise[10][l] = verdict_w;
+            const int cancels = computable_w & !(size <= HC_DELAY_CANCELLATION * direct);
+            s->we_risky[l] = hc_pick(cancels, 1.0, s->we_risky[l]);
+        }
+    }
+}
+
+/* The rare exact route of We's pole terms: the brackets c Phi(p_k) b_f +
+ * e^(p_k tau) d_f for the risky lanes (wheelbase_delay.h). */
+HC_NOINLINE HC_SIMD_CLONES
+static void half_car_4dof_road_we_exact_fused(half_car_4dof_road_lanes *restrict s)
+{
+    static const double pole_re[3] = { -0x1.c6f382afbd16dp+0, -0x1.3f255b097a1c2p+2, -0x1.bc49cd9f9ea85p+8 };
+    static const double pole_im[3] = { 0x1.c6f382afbd16dp+0, 0x1.e948771ba9ad7p+1, 0x1.bc49cd9f9ea85p+8 };
+    hc_lanes phi[48];
+    hc_delay_pole_integrals_fused(8, 3, s->a, s->b_front, pole_re, pole_im, s->tau, s->we_risky, phi);
+    for (int l = 0; l < HC_LANES; l++) {
+        double total = s->we_spectrum[0][l];
+        for (int k = 0; k < 3; k++) {
+            double b_re = s->we_ep_re[k][l] * s->feed[10][l];
+            double b_im = s->we_ep_im[k][l] * s->feed[10][l];
+            for (int i = 0; i < 8; i++) {
+                b_re += s->rows[80 + i][l] * phi[i * 6 + 2 * k][l];
+                b_im += s->rows[80 + i][l] * phi[i * 6 + 2 * k + 1][l];
+            }
+            const double q_re = s->we_q_re[0 + k][l], q_im = s->we_q_im[0 + k][l];
+            total += 2.0 * (q_re * b_re - q_im * b_im);
+        }
+        s->cross[10][l] = hc_pick(s->we_risky[l] != 0.0, total, s->cross[10][l]);
     }
 }
 
 HC_SIMD_CLONES
 static void half_car_4dof_road_fused(int64_t count, const double *const *args,
-    const double *restrict admissible, double *const *results)
+    const double *restrict admissible, double *const *results, unsigned groups)
 {
+    static const unsigned output_groups[11] = { 1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u, 2u, 4u, 8u };
+    half_car_4dof_road_lanes lanes_of_group, *s = &lanes_of_group;
+    int wanted[11];
+    for (int k = 0; k < 11; k++)
+        wanted[k] = (groups & output_groups[k]) != 0;
     for (int64_t base = 0; base < count; base += HC_LANES) {
         const int64_t lanes = count - base < HC_LANES ? count - base : HC_LANES;
         /* The group's arguments; a short last group repeats its first point. */
-        hc_lanes in[16], inside;
         for (int k = 0; k < 16; k++)
             for (int l = 0; l < HC_LANES; l++)
-                in[k][l] = args[k][base + (l < lanes ? l : 0)];
+                s->in[k][l] = args[k][base + (l < lanes ? l : 0)];
         for (int l = 0; l < HC_LANES; l++)
-            inside[l] = admissible[base + (l < lanes ? l : 0)];
-        hc_lanes a[64], c[64], y[64];
-        hc_lanes tau, use, fallback, both[8];
-        HC_INDEPENDENT_ITERATIONS
-        for (int l = 0; l < HC_LANES; l++) {
-            const double p_m_s = in[0][l];
-            const double p_I_yy = in[1][l];
-            const double p_k_s1 = in[2][l];
-            const double p_k_s2 = in[3][l];
-            const double p_l_f = in[4][l];
-            const double p_l_r = in[5][l];
-            const double p_m_u1 = in[6][l];
-            const double p_m_u2 = in[7][l];
-            const double p_k_t1 = in[8][l];
-            const double p_k_t2 = in[9][l];
-            const double p_c_on1 = in[10][l];
-            const double p_c_off1 = in[11][l];
-            const double p_c_on2 = in[12][l];
-            const double p_c_off2 = in[13][l];
-            const double p_speed = in[14][l];
-            const double cse0 = p_m_s*p_m_u2;
-            const double cse1 = p_I_yy*p_m_u1;
-            const double cse2 = cse0*cse1;
-            const double d0 = cse2;
-            const double cse3 = p_c_on1*p_m_u1;
-            const double cse4 = (p_l_f*p_l_f);
-            const double cse5 = cse0*cse4;
-            const double cse6 = p_m_s*p_m_u1;
-            const double cse8 = p_c_on2*p_m_u2;
-            const double cse7 = (p_l_r*p_l_r);
-            const double cse9 = cse7*cse8;
-            const double cse10 = p_c_off1*cse0;
-            const double cse11 = p_c_off2*p_m_s;
-            const double cse12 = p_m_u1*p_m_u2;
-            const double cse13 = fma(p_I_yy, fma(cse12, p_c_on1, fma(cse11, p_m_u1, fma(cse8, p_m_u1, cse10))), fma(cse3, cse5, cse6*cse9));
-            const double d1 = cse13;
-            const double cse14 = cse11 + cse8;
-            const double cse15 = cse0 + cse12;
-            const double cse16 = cse12 + cse6;
-            const double cse17 = cse0*p_k_t1;
-            const double cse18 = p_c_off2*p_c_on1;
-            const double cse19 = cse18*p_m_u1;
-            const double cse20 = cse6*p_k_t2;
-            const double cse21 = cse19 + cse20;
-            const double cse22 = cse12*cse7;
-            const double cse23 = cse12*p_l_f;
-            const double cse24 = 2*p_l_r;
-            const double cse25 = cse12*cse24;
-            const double cse26 = cse23 + cse25;
-            const double cse27 = cse26*p_l_f;
-            const double cse28 = p_c_on1*p_c_on2;
-            const double cse29 = p_c_off1*p_m_s;
-            const double cse30 = cse11*cse4;
-            const double cse31 = p_k_s1*p_m_u1;
-            const double cse32 = cse31*cse4;
-            const double cse33 = p_k_s2*p_m_u1;
-            const double cse34 = cse0*cse7;
-            const double cse35 = fma(cse0, cse32, fma(cse29, cse9, fma(cse3, cse30, cse33*cse34)));
-            const double d2 = fma(p_I_yy, fma(cse14, p_c_off1, fma(cse15, p_k_s1, fma(cse16, p_k_s2, cse17 + cse21))), fma(cse28, cse22 + cse27, cse35));
-            const double cse36 = p_k_t2*p_m_s;
-            const double cse37 = p_m_s + p_m_u2;
-            const double cse38 = p_k_t1*p_m_s;
-            const double cse39 = p_m_s + p_m_u1;
-            const double cse40 = p_k_t1*p_m_u2;
-            const double cse41 = p_k_t2*p_m_u1;
-            const double cse42 = cse33 + cse41;
-            const double cse43 = p_k_s1*p_m_u2;
-            const double cse44 = cse41 + cse43;
-            const double cse45 = p_l_f*(fma(cse16, p_l_f, cse25));
-            const double cse46 = cse17*cse4;
-            const double cse47 = cse20*cse4;
-            const double cse48 = cse46 + cse47;
-            const double cse49 = cse15*cse7;
-            const double cse50 = cse17*cse7;
-            const double cse51 = cse20*cse7;
-            const double cse52 = cse50 + cse51;
-            const double cse53 = p_c_off1*p_k_s2;
-            const double cse54 = cse34*cse53;
-            const double cse55 = cse30*cse31;
-            const double cse56 = cse54 + cse55;
-            const double d3 = fma(p_I_yy, fma(p_c_off1, fma(cse37, p_k_s2, cse36), fma(p_c_off2, fma(cse39, p_k_s1, cse38), fma(p_c_on1, cse40 + cse42, p_c_on2*(cse40 + cse44)))), fma(p_c_on1, fma(p_k_s2, cse22 + cse45, cse48), fma(p_c_on2, fma(p_k_s1, cse27 + cse49, cse52), cse56)));
-            const double cse57 = p_c_off1*p_c_on2;
-            const double cse58 = cse36*cse7;
-            const double cse59 = cse57*cse58;
-            const double cse60 = p_c_on1*cse4;
-            const double cse61 = cse11*p_k_t1;
-            const double cse62 = cse60*cse61;
-            const double cse63 = cse7*p_m_u2;
-            const double cse64 = p_l_f*p_m_u2;
-            const double cse65 = cse24*p_m_u2;
-            const double cse66 = cse64 + cse65;
-            const double cse67 = p_k_t1*(fma(cse66, p_l_f, cse63));
-            const double cse68 = cse7*p_m_u1;
-            const double cse69 = p_l_f*p_m_u1;
-            const double cse70 = fma(cse24, p_m_u1, cse69);
-            const double cse71 = cse70*p_l_f;
-            const double cse72 = p_k_t2*(cse68 + cse71);
-            const double cse73 = p_c_off1*p_k_t2;
-            const double cse74 = p_c_on2*cse73;
-            const double cse75 = p_c_off2*p_k_t1;
-            const double cse76 = p_c_on1*cse75;
-            const double cse77 = cse36*p_k_t1;
-            const double cse78 = cse37 + p_m_u1;
-            const double d4 = fma(p_I_yy, fma(p_k_s1, fma(cse39, p_k_t2, fma(cse78, p_k_s2, cse40)), fma(p_k_s2, fma(cse37, p_k_t1, cse41), cse74 + cse76 + cse77)), fma(cse28, cse67 + cse72, fma(cse52, p_k_s2, fma(p_k_s1, fma(p_k_s2, cse45 + cse49, cse48), cse59 + cse62))));
-            const double cse79 = cse53*cse58;
-            const double cse80 = cse30*p_k_s1;
-            const double cse81 = cse80*p_k_t1;
-            const double cse82 = p_k_s2*p_k_t1;
-            const double cse83 = p_k_t1*p_k_t2;
-            const double cse84 = cse82 + cse83;
-            const double cse85 = p_c_off2*p_k_s1;
-            const double cse86 = fma(cse84, p_c_on1, cse85*p_k_t1);
-            const double cse87 = p_k_s1*p_k_t2;
-            const double cse88 = cse83 + cse87;
-            const double cse89 = fma(cse88, p_c_on2, cse53*p_k_t2);
-            const double cse90 = cse4*cse77;
-            const double cse91 = fma(p_l_f, fma(cse37, p_l_f, cse65), cse63);
-            const double cse92 = cse91*p_k_t1;
-            const double cse93 = cse7*cse77;
-            const double cse94 = fma(cse39, cse7, cse71);
-            const double cse95 = cse94*p_k_t2;
-            const double d5 = fma(p_I_yy, cse86 + cse89, fma(p_c_on1, fma(p_k_s2, cse72 + cse92, cse90), fma(p_c_on2, fma(p_k_s1, cse67 + cse95, cse93), cse79 + cse81)));
-            const double cse96 = cse82*p_k_t2;
-            const double cse97 = fma(cse28, cse83*(fma(p_l_f, cse24 + p_l_f, cse7)), cse58*cse82);
-            const double d6 = fma(p_I_yy, fma(p_k_s1, fma(p_k_s2, p_k_t1 + p_k_t2, cse83), cse96), fma(p_k_s1, fma(p_k_s2, cse92 + cse95, cse90), cse97));
-            const double cse98 = p_c_on1*p_k_s2;
-            const double cse99 = p_c_on2*p_k_s1;
-            const double cse100 = p_l_f + p_l_r;
-            const double cse101 = (cse100*cse100);
-            const double cse102 = cse101*cse83;
-            const double cse103 = cse102*(cse98 + cse99);
-            const double d7 = cse103;
-            const double cse104 = cse82*cse87;
-            const double cse105 = cse101*cse104;
-            const double d8 = cse105;
-            const double delay = cse100/p_speed;
-            const double cse106 = cse100*p_l_r;
-            const double cse107 = cse104*cse106;
-            const double nf0_0 = cse107;
-            const double cse108 = cse53 + cse99;
-            const double cse109 = cse100*cse83;
-            const double cse110 = cse108*cse109;
-            const double cse111 = cse110*p_l_r;
-            const double nf0_1 = cse111;
-            const double cse112 = p_I_yy*p_k_s1;
-            const double cse113 = p_c_on2*p_l_r;
-            const double cse114 = p_k_t1*(fma(cse100, cse113*cse73, fma(cse106, cse43*p_k_s2, cse112*(p_k_s2 + p_k_t2))));
-            const double nf0_2 = cse114;
-            const double cse115 = p_l_r*p_m_u2;
-            const double cse116 = cse8*p_l_r;
-            const double cse117 = cse100*cse116;
-            const double cse118 = cse53 + cse85;
-            const double cse119 = p_k_t1*(fma(p_I_yy, cse118 + cse73, fma(cse100, cse115*cse53, cse117*p_k_s1)));
-            const double nf0_3 = cse119;
-            const double cse120 = p_c_off1*p_c_off2;
-            const double cse121 = cse120 + cse43;
-            const double cse122 = p_k_t1*(fma(cse121, p_I_yy, p_c_off1*cse117));
-            const double nf0_4 = cse122;
-            const double cse123 = p_c_off1*cse40;
-            const double cse124 = p_I_yy*cse123;
-            const double nf0_5 = cse124;
-            const double cse125 = cse100*p_l_f;
-            const double cse126 = cse104*cse125;
-            const double nr0_0 = cse126;
-            const double cse127 = cse85 + cse98;
-            const double cse128 = cse109*cse127;
-            const double cse129 = cse128*p_l_f;
-            const double nr0_1 = cse129;
-            const double cse130 = p_I_yy*p_k_s2;
-            const double cse131 = p_c_on1*p_l_f;
-            const double cse132 = cse100*cse131;
-            const double cse133 = p_k_t2*(fma(cse125, cse33*p_k_s1, fma(cse130, p_k_s1 + p_k_t1, cse132*cse75)));
-            const double nr0_2 = cse133;
-            const double cse134 = cse100*cse69;
-            const double cse135 = p_k_t2*(fma(p_I_yy, cse118 + cse75, fma(cse132, cse33, cse134*cse85)));
-            const double nr0_3 = cse135;
-            const double cse136 = cse120 + cse33;
-            const double cse137 = p_k_t2*(fma(cse136, p_I_yy, cse134*cse18));
-            const double nr0_4 = cse137;
-            const double cse138 = p_c_off2*cse41;
-            const double cse139 = p_I_yy*cse138;
-            const double nr0_5 = cse139;
-            const double cse140 = cse100*cse104;
-            const double cse141 = -cse140;
-            const double nf1_0 = cse141;
-            const double cse142 = -cse110;
-            const double nf1_1 = cse142;
-            const double cse143 = cse57*cse83;
-            const double cse144 = -cse37;
-            const double cse145 = cse144*p_l_f;
-            const double cse146 = fma(-cse100, cse143, p_k_s1*(fma(-cse77, p_l_f, cse82*(fma(-1, cse115, cse145)))));
-            const double nf1_2 = cse146;
-            const double cse147 = cse11*p_l_f;
-            const double cse148 = cse8*p_k_s1;
-            const double cse149 = p_k_s2*p_m_s;
-            const double cse150 = cse64*p_k_s2;
-            const double cse151 = -p_k_t1*(fma(p_c_off1, fma(cse115, p_k_s2, fma(cse149, p_l_f, fma(cse36, p_l_f, cse150))), fma(cse100, cse148, cse147*p_k_s1)));
-            const double nf1_3 = cse151;
-            const double cse152 = cse0*p_k_s1;
-            const double cse153 = cse8*p_l_f;
-            const double cse154 = -p_k_t1*(fma(p_c_off1, cse116 + cse147 + cse153, cse152*p_l_f));
-            const double nf1_4 = cse154;
-            const double cse155 = -cse10*p_k_t1*p_l_f;
-            const double nf1_5 = cse155;
-            const double nr1_0 = cse140;
-            const double nr1_1 = cse128;
-            const double cse156 = cse38*p_l_r;
-            const double cse157 = p_l_r*p_m_s;
-            const double cse158 = p_l_r*p_m_u1;
-            const double cse159 = p_k_t2*(fma(cse100, cse76, fma(cse156, p_k_s2, p_k_s1*p_k_s2*(cse157 + cse158 + cse69))));
-            const double nr1_2 = cse159;
-            const double cse160 = p_c_on1*cse33;
-            const double cse161 = cse69*p_k_s1;
-            const double cse162 = p_k_t2*(fma(p_c_off2, fma(cse157, p_k_s1, fma(cse158, p_k_s1, cse156 + cse161)), fma(cse100, cse160, cse157*cse53)));
-            const double nr1_3 = cse162;
-            const double cse163 = p_c_off1*cse11;
-            const double cse164 = cse6*p_k_s2;
-            const double cse165 = p_k_t2*(fma(cse100, cse19, fma(cse163, p_l_r, cse164*p_l_r)));
-            const double nr1_4 = cse165;
-            const double cse166 = cse11*cse41*p_l_r;
-            const double nr1_5 = cse166;
-            const double nf2_1 = cse107;
-            const double nf2_2 = cse111;
-            const double nf2_3 = cse114;
-            const double nf2_4 = cse119;
-            const double nf2_5 = cse122;
-            const double nf2_6 = cse124;
-            const double nr2_1 = cse126;
-            const double nr2_2 = cse129;
-            const double nr2_3 = cse133;
-            const double nr2_4 = cse135;
-            const double nr2_5 = cse137;
-            const double nr2_6 = cse139;
-            const double nf3_1 = cse141;
-            const double nf3_2 = cse142;
-            const double nf3_3 = cse146;
-            const double nf3_4 = cse151;
-            const double nf3_5 = cse154;
-            const double nf3_6 = cse155;
-            const double nr3_1 = cse140;
-            const double nr3_2 = cse128;
-            const double nr3_3 = cse159;
-            const double nr3_4 = cse162;
-            const double nr3_5 = cse165;
-            const double nr3_6 = cse166;
-            const double cse167 = cse101*cse96*(fma(-1, p_c_on1, p_c_off1));
-            const double nf4_0 = cse167;
-            const double cse168 = fma(cse24, p_l_f, cse4 + cse7);
-            const double cse169 = cse168*cse28;
-            const double cse170 = cse83*(fma(cse168, p_c_off1*p_c_on2, fma(-1, cse130, fma(-cse149, cse7, -cse169))));
-            const double nf4_1 = cse170;
-            const double cse171 = p_c_on2*cse7;
-            const double cse172 = p_c_on2*cse83;
-            const double cse173 = fma(cse82, cse91, cse90);
-            const double cse174 = -cse63;
-            const double cse175 = fma(p_I_yy, fma(cse84, p_c_off1, fma(-cse84, p_c_on1, -cse172)), fma(cse173, p_c_off1, fma(p_c_on1, fma(cse82, fma(p_l_f, fma(-1, cse65, cse145), cse174), -cse90), -cse171*cse77)));
-            const double nf4_2 = cse175;
-            const double cse176 = -p_c_off1*p_c_off2;
-            const double cse177 = p_k_s2*p_m_u2;
-            const double cse178 = cse149 + cse177 + cse18 + cse36;
-            const double cse179 = cse11*cse60;
-            const double cse180 = cse168*cse8;
-            const double cse181 = fma(cse180, p_c_on1, fma(cse34, p_k_s2, cse179));
-            const double cse182 = p_k_t1*(fma(p_I_yy, fma(-1, cse176, -cse178), fma(p_c_off1, fma(cse153, cse24, fma(cse4, cse8, cse30 + cse9)), -cse181)));
-            const double nf4_3 = cse182;
-            const double cse183 = cse0*cse60;
-            const double cse184 = cse7*p_m_s;
-            const double cse185 = cse184*cse8;
-            const double cse186 = fma(p_c_on1, p_m_u2, cse14);
-            const double cse187 = p_k_t1*(fma(p_I_yy, fma(p_c_off1, p_m_u2, -cse186), fma(cse10, cse4, fma(-1, cse183, -cse185))));
-            const double nf4_4 = cse187;
-            const double cse188 = p_I_yy*cse17;
-            const double cse189 = -cse188;
-            const double nf4_5 = cse189;
-            const double cse190 = fma(-cse157, p_l_f, p_I_yy);
-            const double cse191 = cse190*cse96;
-            const double nr4_1 = cse191;
-            const double cse192 = cse190*p_k_t2;
-            const double cse193 = cse192*(fma(-1, cse98, cse53 + cse75));
-            const double nr4_2 = cse193;
-            const double cse194 = cse192*(fma(-1, cse18, cse136));
-            const double nr4_3 = cse194;
-            const double cse195 = cse138*cse190;
-            const double nr4_4 = cse195;
-            const double cse196 = cse190*cse83;
-            const double cse197 = cse196*p_k_s1;
-            const double nf5_1 = cse197;
-            const double cse198 = cse190*p_k_t1;
-            const double cse199 = cse198*(fma(-1, cse99, cse73 + cse85));
-            const double nf5_2 = cse199;
-            const double cse200 = cse198*(fma(-1, cse57, cse121));
-            const double nf5_3 = cse200;
-            const double cse201 = cse123*cse190;
-            const double nf5_4 = cse201;
-            const double cse202 = fma(-1, p_c_on2, p_c_off2);
-            const double cse203 = cse102*cse202*p_k_s1;
-            const double nr5_0 = cse203;
-            const double cse204 = p_k_s1*p_m_s;
-            const double cse205 = cse83*(fma(cse168, p_c_off2*p_c_on1, fma(-1, cse112, fma(-1, cse169, -cse204*cse4))));
-            const double nr5_1 = cse205;
-            const double cse206 = p_c_on1*cse83;
-            const double cse207 = fma(cse87, cse94, cse93);
-            const double cse208 = -cse70*p_l_f;
-            const double cse209 = -cse39;
-            const double cse210 = fma(p_I_yy, fma(cse88, p_c_off2, fma(-cse88, p_c_on2, -cse206)), fma(cse207, p_c_off2, fma(p_c_on2, fma(cse87, fma(cse209, cse7, cse208), -cse93), -cse60*cse77)));
-            const double nr5_2 = cse210;
-            const double cse211 = cse4*cse6;
-            const double cse212 = cse211*p_k_s1;
-            const double cse213 = p_c_on2*cse168*cse3;
-            const double cse214 = cse204 + cse31 + cse38 + cse57;
-            const double cse215 = p_k_t2*(fma(p_I_yy, fma(-1, cse176, -cse214), fma(cse168, cse19, fma(cse202, cse29*cse7, fma(-1, cse212, -cse213)))));
-            const double nr5_3 = cse215;
-            const double cse216 = cse6*cse60;
-            const double cse217 = cse171*cse6;
-            const double cse218 = fma(p_c_on2, p_m_u1, cse29 + cse3);
-            const double cse219 = p_k_t2*(fma(p_I_yy, fma(p_c_off2, p_m_u1, -cse218), fma(cse11, cse68, fma(-1, cse216, -cse217))));
-            const double nr5_4 = cse219;
-            const double cse220 = p_I_yy*cse20;
-            const double cse221 = -cse220;
-            const double nr5_5 = cse221;
-            const double cse222 = fma(cse24, cse69, fma(cse4, p_m_u1, cse184 + cse68));
-            const double cse223 = p_I_yy + cse222;
-            const double nf6_1 = -cse104*cse223;
-            const double cse224 = fma(cse108, p_I_yy, fma(cse160, cse168, fma(cse184, cse53, cse222*cse99)));
-            const double nf6_2 = -cse224*cse83;
-            const double cse225 = cse28*(fma(-1, cse68, cse208));
-            const double cse226 = -cse78;
-            const double cse227 = -cse15*cse7;
-            const double cse228 = p_l_f*(fma(-cse16, p_l_f, -cse25));
-            const double cse229 = cse227 + cse228;
-            const double nf6_3 = fma(p_I_yy, fma(-1, cse143, fma(-cse33, cse83, p_k_s1*(fma(cse209, cse83, cse226*cse82)))), fma(cse225, cse83, fma(-cse51, cse82, fma(-cse57, cse93, p_k_s1*(fma(-cse211, cse83, cse229*cse82))))));
-            const double cse230 = fma(cse11, p_k_s1, fma(cse53, p_m_s, fma(cse53, p_m_u2, fma(cse85, p_m_u1, cse148 + cse160))));
-            const double cse231 = cse12*p_k_s1;
-            const double cse232 = cse23*cse24;
-            const double nf6_4 = -p_k_t1*(fma(p_I_yy, fma(cse36, p_c_off1, fma(cse41, p_c_on1, fma(cse41, p_c_on2, cse230))), fma(p_c_on2, fma(cse152, cse7, fma(cse22, p_k_s1, fma(cse231, cse4, fma(cse232, p_k_s1, cse51)))), fma(cse3, fma(cse149, cse4, fma(cse150, cse24, fma(cse177, cse4, fma(cse36, cse4, cse63*p_k_s2)))), cse56))));
-            const double cse233 = cse12*p_k_s2;
-            const double cse234 = fma(cse8, p_c_off1, cse152 + cse163 + cse164 + cse231 + cse233);
-            const double cse235 = fma(cse180, cse3, cse35);
-            const double cse236 = fma(p_I_yy, cse21 + cse234, cse235);
-            const double nf6_5 = -cse236*p_k_t1;
-            const double nf6_6 = -cse13*p_k_t1;
-            const double nf6_7 = -cse1*cse17;
-            const double cse237 = cse104*cse190;
-            const double nr6_1 = cse237;
-            const double nr6_2 = cse127*cse196;
-            const double nr6_3 = cse18*cse196;
-            const double nf7_1 = cse237;
-            const double nf7_2 = cse108*cse196;
-            const double nf7_3 = cse196*cse57;
-            const double cse238 = fma(cse24, cse64, fma(cse4, p_m_s, fma(cse4, p_m_u2, cse63)));
-            const double cse239 = p_I_yy + cse238;
-            const double nr7_1 = -cse104*cse239;
-            const double cse240 = fma(cse127, p_I_yy, fma(cse148, cse168, fma(cse238, cse98, cse80)));
-            const double nr7_2 = -cse240*cse83;
-            const double cse241 = cse28*(fma(-cse66, p_l_f, cse174));
-            const double cse242 = p_k_s2*p_k_t2;
-            const double nr7_3 = fma(p_I_yy, fma(cse144, cse96, fma(-cse18, cse83, p_k_s1*(fma(cse226, cse242, -cse40*p_k_t2)))), fma(-cse179, cse83, fma(cse241, cse83, fma(-cse34, cse96, p_k_s1*(fma(cse229, cse242, -cse5*cse83))))));
-            const double nr7_4 = -p_k_t2*(fma(p_I_yy, fma(cse40, p_c_on1, fma(cse8, p_k_t1, cse230 + cse61)), fma(p_c_on1, fma(cse164, cse4, fma(cse22, p_k_s2, fma(cse232, p_k_s2, fma(cse233, cse4, cse46)))), fma(cse8, fma(cse161, cse24, fma(cse204, cse7, fma(cse38, cse7, fma(cse68, p_k_s1, cse32)))), cse56))));
-            const double cse243 = fma(p_I_yy, cse17 + cse19 + cse234, cse235);
-            const double nr7_5 = -cse243*p_k_t2;
-            const double nr7_6 = -cse13*p_k_t2;
-            const double nr7_7 = -p_I_yy*cse0*cse41;
-            const double sf0_0 = cse107;
-            const double sf0_1 = cse111;
-            const double sf0_2 = cse114;
-            const double sf0_3 = cse119;
-            const double sf0_4 = cse122;
-            const double sf0_5 = cse124;
-            const double sr0_0 = cse126;
-            const double sr0_1 = cse129;
-            const double sr0_2 = cse133;
-            const double sr0_3 = cse135;
-            const double sr0_4 = cse137;
-            const double sr0_5 = cse139;
-            const double sf1_0 = cse141;
-            const double sf1_1 = cse142;
-            const double sf1_2 = cse146;
-            const double sf1_3 = cse151;
-            const double sf1_4 = cse154;
-            const double sf1_5 = cse155;
-            const double sr1_0 = cse140;
-            const double sr1_1 = cse128;
-            const double sr1_2 = cse159;
-            const double sr1_3 = cse162;
-            const double sr1_4 = cse165;
-            const double sr1_5 = cse166;
-            const double sf2_0 = cse167;
-            const double sf2_1 = cse170;
-            const double sf2_2 = cse175;
-            const double sf2_3 = cse182;
-            const double sf2_4 = cse187;
-            const double sf2_5 = cse189;
-            const double sr2_1 = cse191;
-            const double sr2_2 = cse193;
-            const double sr2_3 = cse194;
-            const double sr2_4 = cse195;
-            const double sf3_1 = cse197;
-            const double sf3_2 = cse199;
-            const double sf3_3 = cse200;
-            const double sf3_4 = cse201;
-            const double sr3_0 = cse203;
-            const double sr3_1 = cse205;
-            const double sr3_2 = cse210;
-            const double sr3_3 = cse215;
-            const double sr3_4 = cse219;
-            const double sr3_5 = cse221;
-            const double sf4_0 = cse105;
-            const double sf4_1 = cse103;
-            const double sf4_2 = fma(p_I_yy, fma(cse84, p_k_s1, cse96), fma(cse173, p_k_s1, cse97));
-            const double sf4_3 = fma(p_I_yy, cse172 + cse86, fma(cse173, p_c_on1, fma(p_c_on2, fma(cse67, p_k_s1, cse93), cse81)));
-            const double sf4_4 = p_k_t1*(fma(p_I_yy, cse178 + cse43, fma(cse152, cse4, cse181)));
-            const double sf4_5 = p_k_t1*(fma(cse186, p_I_yy, cse183 + cse185));
-            const double sf4_6 = cse188;
-            const double cse244 = cse87*p_k_s2;
-            const double cse245 = cse190*cse244;
-            const double sr4_2 = cse245;
-            const double cse246 = cse127*cse192;
-            const double sr4_3 = cse246;
-            const double cse247 = cse18*cse192;
-            const double sr4_4 = cse247;
-            const double cse248 = cse82*p_k_s1;
-            const double cse249 = cse190*cse248;
-            const double sf5_2 = cse249;
-            const double cse250 = cse108*cse198;
-            const double sf5_3 = cse250;
-            const double cse251 = cse198*cse57;
-            const double sf5_4 = cse251;
-            const double sr5_0 = cse105;
-            const double sr5_1 = cse103;
-            const double sr5_2 = fma(p_I_yy, fma(p_k_s1, cse242 + cse83, cse96), fma(p_k_s1, fma(cse95, p_k_s2, cse90), cse97));
-            const double sr5_3 = fma(p_I_yy, cse206 + cse89, fma(p_c_on1, fma(cse72, p_k_s2, cse90), fma(cse207, p_c_on2, cse79)));
-            const double sr5_4 = p_k_t2*(fma(p_I_yy, cse214 + cse33, fma(cse164, cse7, fma(cse184, cse57, cse212 + cse213))));
-            const double sr5_5 = p_k_t2*(fma(cse218, p_I_yy, cse216 + cse217));
-            const double sr5_6 = cse220;
-            const double sf6_1 = -cse223*cse244;
-            const double sf6_2 = -cse224*p_k_t2;
-            const double cse252 = cse226*p_k_s2;
-            const double cse253 = -cse47;
-            const double cse254 = cse229*p_k_s2;
-            const double sf6_3 = fma(p_I_yy, fma(-cse33, p_k_t2, fma(-1, cse74, p_k_s1*(fma(cse209, p_k_t2, cse252)))), fma(cse225, p_k_t2, fma(-cse242, cse6*cse7, fma(-1, cse59, p_k_s1*(cse253 + cse254)))));
-            const double cse255 = p_k_s2*(fma(-1, cse22, cse228));
-            const double cse256 = p_k_s1*(fma(-cse26, p_l_f, cse227));
-            const double cse257 = fma(-1, cse54, -cse55);
-            const double sf6_4 = fma(p_I_yy, fma(p_c_off1, fma(cse144, p_k_s2, -cse36), fma(-cse42, p_c_on1, fma(-cse44, p_c_on2, cse209*cse85))), fma(p_c_on1, cse253 + cse255, fma(p_c_on2, fma(-1, cse51, cse256), cse257)));
-            const double sf6_5 = -cse236;
-            const double cse258 = -cse13;
-            const double sf6_6 = cse258;
-            const double cse259 = -cse2;
-            const double sf6_7 = cse259;
-            const double sr6_1 = cse245;
-            const double sr6_2 = cse246;
-            const double sr6_3 = cse247;
-            const double sf7_1 = cse249;
-            const double sf7_2 = cse250;
-            const double sf7_3 = cse251;
-            const double sr7_1 = -cse239*cse248;
-            const double sr7_2 = -cse240*p_k_t1;
-            const double cse260 = -cse46;
-            const double sr7_3 = fma(p_I_yy, fma(cse144, cse82, fma(-1, cse76, p_k_s1*(fma(-1, cse40, cse252)))), fma(cse241, p_k_t1, fma(-cse34, cse82, fma(-1, cse62, p_k_s1*(cse254 + cse260)))));
-            const double sr7_4 = fma(p_I_yy, fma(p_c_off2, fma(cse209, p_k_s1, -cse38), fma(p_c_on1, fma(-1, cse33, -cse40), fma(p_c_on2, fma(-1, cse40, -cse43), cse144*cse53))), fma(p_c_on1, cse255 + cse260, fma(p_c_on2, fma(-1, cse50, cse256), cse257)));
-            const double sr7_5 = -cse243;
-            const double sr7_6 = cse258;
-            const double sr7_7 = cse259;
-            const double cse261 = 1.0/p_m_s;
-            const double cse262 = cse261*(fma(-1, p_c_on1, -p_c_on2));
-            const double a0_0 = cse262;
-            const double cse263 = fma(-1, cse113, cse131);
-            const double cse264 = cse261*cse263;
-            const double a0_1 = cse264;
-            const double cse265 = -cse261*p_k_s1;
-            const double a0_2 = cse265;
-            const double cse266 = -cse261*p_k_s2;
-            const double a0_3 = cse266;
-            const double cse267 = p_c_off1*cse261;
-            const double a0_4 = cse267;
-            const double cse268 = p_c_off2*cse261;
-            const double a0_5 = cse268;
-            const double cse269 = 1.0/p_I_yy;
-            const double cse270 = cse263*cse269;
-            const double a1_0 = cse270;
-            const double cse271 = cse269*(fma(-1, cse171, -cse60));
-            const double a1_1 = cse271;
-            const double cse272 = cse269*p_l_f;
-            const double cse273 = cse272*p_k_s1;
-            const double a1_2 = cse273;
-            const double cse274 = cse269*p_l_r;
-            const double cse275 = -cse274*p_k_s2;
-            const double a1_3 = cse275;
-            const double cse276 = -p_c_off1*cse272;
-            const double a1_4 = cse276;
-            const double cse277 = p_c_off2*cse274;
-            const double a1_5 = cse277;
-            const double a2_0 = 1;
-            const double a2_1 = -p_l_f;
-            const double a2_4 = -1;
-            const double a3_0 = 1;
-            const double a3_1 = p_l_r;
-            const double a3_5 = -1;
-            const double cse278 = 1.0/p_m_u1;
-            const double a4_0 = p_c_on1*cse278;
-            const double a4_1 = -cse131*cse278;
-            const double a4_2 = cse278*p_k_s1;
-            const double a4_4 = -p_c_off1*cse278;
-            const double a4_6 = -cse278*p_k_t1;
-            const double cse279 = 1.0/p_m_u2;
-            const double a5_0 = p_c_on2*cse279;
-            const double a5_1 = cse113*cse279;
-            const double a5_3 = cse279*p_k_s2;
-            const double a5_5 = -p_c_off2*cse279;
-            const double a5_7 = -cse279*p_k_t2;
-            const double a6_4 = 1;
-            const double a7_5 = 1;
-            const double c0_0 = 1;
-            const double c1_1 = 1;
-            const double c2_0 = cse262;
-            const double c2_1 = cse264;
-            const double c2_2 = cse265;
-            const double c2_3 = cse266;
-            const double c2_4 = cse267;
-            const double c2_5 = cse268;
-            const double c3_0 = cse270;
-            const double c3_1 = cse271;
-            const double c3_2 = cse273;
-            const double c3_3 = cse275;
-            const double c3_4 = cse276;
-            const double c3_5 = cse277;
-            const double c4_2 = 1;
-            const double c5_3 = 1;
-            const double c6_6 = p_k_t1;
-            const double c7_7 = p_k_t2;
-            const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
-            hc_routh routh;
-            const int status = hc_routh_prepare(8, 1, d, &routh);
-            const int computable = (inside[l] != 0.0) & (status == HC_ROUTH_STABLE);
-            fallback[l] = ((inside[l] != 0.0) & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
-            use[l] = computable ? 1.0 : 0.0;
-            tau[l] = delay;
-            {
-                /* heave_velocity: each physical input alone */
-                const double front[8] = { nf0_0, nf0_1, nf0_2, nf0_3, nf0_4, nf0_5, 0.0, 0.0 };
-                const double rear[8] = { nr0_0, nr0_1, nr0_2, nr0_3, nr0_4, nr0_5, 0.0, 0.0 };
-                both[0][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 1, &routh, rear);
-            }
-            {
-                /* pitch_velocity: each physical input alone */
-                const double front[8] = { nf1_0, nf1_1, nf1_2, nf1_3, nf1_4, nf1_5, 0.0, 0.0 };
-                const double rear[8] = { nr1_0, nr1_1, nr1_2, nr1_3, nr1_4, nr1_5, 0.0, 0.0 };
-                both[1][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 1, &routh, rear);
-            }
-            {
-                /* heave_acceleration: each physical input alone */
-                const double front[8] = { 0.0, nf2_1, nf2_2, nf2_3, nf2_4, nf2_5, nf2_6, 0.0 };
-                const double rear[8] = { 0.0, nr2_1, nr2_2, nr2_3, nr2_4, nr2_5, nr2_6, 0.0 };
-                both[2][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 1, &routh, rear);
-            }
-            {
-                /* pitch_acceleration: each physical input alone */
-                const double front[8] = { 0.0, nf3_1, nf3_2, nf3_3, nf3_4, nf3_5, nf3_6, 0.0 };
-                const double rear[8] = { 0.0, nr3_1, nr3_2, nr3_3, nr3_4, nr3_5, nr3_6, 0.0 };
-                both[3][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 1, &routh, rear);
-            }
-            {
-                /* front_deflection: each physical input alone */
-                const double front[8] = { nf4_0, nf4_1, nf4_2, nf4_3, nf4_4, nf4_5, 0.0, 0.0 };
-                const double rear[8] = { 0.0, nr4_1, nr4_2, nr4_3, nr4_4, 0.0, 0.0, 0.0 };
-                both[4][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 1, &routh, rear);
-            }
-            {
-                /* rear_deflection: each physical input alone */
-                const double front[8] = { 0.0, nf5_1, nf5_2, nf5_3, nf5_4, 0.0, 0.0, 0.0 };
-                const double rear[8] = { nr5_0, nr5_1, nr5_2, nr5_3, nr5_4, nr5_5, 0.0, 0.0 };
-                both[5][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 1, &routh, rear);
-            }
-            {
-                /* front_tyre_load: each physical input alone */
-                const double front[8] = { 0.0, nf6_1, nf6_2, nf6_3, nf6_4, nf6_5, nf6_6, nf6_7 };
-                const double rear[8] = { 0.0, nr6_1, nr6_2, nr6_3, 0.0, 0.0, 0.0, 0.0 };
-                both[6][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 1, &routh, rear);
-            }
-            {
-                /* rear_tyre_load: each physical input alone */
-                const double front[8] = { 0.0, nf7_1, nf7_2, nf7_3, 0.0, 0.0, 0.0, 0.0 };
-                const double rear[8] = { 0.0, nr7_1, nr7_2, nr7_3, nr7_4, nr7_5, nr7_6, nr7_7 };
-                both[7][l] = 1.0 * hc_routh_integral(8, 1, &routh, front)
-                    + 1.0 * hc_routh_integral(8, 1, &routh, rear);
-            }
-            /* Y_ij: state i from the front input against state j from the rear. */
-            double front_projection[8][8], rear_projection[8][8];
-            {
-                const double front[8] = { sf0_0, sf0_1, sf0_2, sf0_3, sf0_4, sf0_5, 0.0, 0.0 };
-                const double rear[8] = { sr0_0, sr0_1, sr0_2, sr0_3, sr0_4, sr0_5, 0.0, 0.0 };
-                hc_routh_projections(8, 1, &routh, front, front_projection[0]);
-                hc_routh_projections(8, 1, &routh, rear, rear_projection[0]);
-            }
-            {
-                const double front[8] = { sf1_0, sf1_1, sf1_2, sf1_3, sf1_4, sf1_5, 0.0, 0.0 };
-                const double rear[8] = { sr1_0, sr1_1, sr1_2, sr1_3, sr1_4, sr1_5, 0.0, 0.0 };
-                hc_routh_projections(8, 1, &routh, front, front_projection[1]);
-                hc_routh_projections(8, 1, &routh, rear, rear_projection[1]);
-            }
-            {
-                const double front[8] = { sf2_0, sf2_1, sf2_2, sf2_3, sf2_4, sf2_5, 0.0, 0.0 };
-                const double rear[8] = { 0.0, sr2_1, sr2_2, sr2_3, sr2_4, 0.0, 0.0, 0.0 };
-                hc_routh_projections(8, 1, &routh, front, front_projection[2]);
-                hc_routh_projections(8, 1, &routh, rear, rear_projection[2]);
-            }
-            {
-                const double front[8] = { 0.0, sf3_1, sf3_2, sf3_3, sf3_4, 0.0, 0.0, 0.0 };
-                const double rear[8] = { sr3_0, sr3_1, sr3_2, sr3_3, sr3_4, sr3_5, 0.0, 0.0 };
-                hc_routh_projections(8, 1, &routh, front, front_projection[3]);
-                hc_routh_projections(8, 1, &routh, rear, rear_projection[3]);
-            }
-            {
-                const double front[8] = { sf4_0, sf4_1, sf4_2, sf4_3, sf4_4, sf4_5, sf4_6, 0.0 };
-                const double rear[8] = { 0.0, 0.0, sr4_2, sr4_3, sr4_4, 0.0, 0.0, 0.0 };
-                hc_routh_projections(8, 1, &routh, front, front_projection[4]);
-                hc_routh_projections(8, 1, &routh, rear, rear_projection[4]);
-            }
-            {
-                const double front[8] = { 0.0, 0.0, sf5_2, sf5_3, sf5_4, 0.0, 0.0, 0.0 };
-                const double rear[8] = { sr5_0, sr5_1, sr5_2, sr5_3, sr5_4, sr5_5, sr5_6, 0.0 };
-                hc_routh_projections(8, 1, &routh, front, front_projection[5]);
-                hc_routh_projections(8, 1, &routh, rear, rear_projection[5]);
-            }
-            {
-                const double front[8] = { 0.0, sf6_1, sf6_2, sf6_3, sf6_4, sf6_5, sf6_6, sf6_7 };
-                const double rear[8] = { 0.0, sr6_1, sr6_2, sr6_3, 0.0, 0.0, 0.0, 0.0 };
-                hc_routh_projections(8, 1, &routh, front, front_projection[6]);
-                hc_routh_projections(8, 1, &routh, rear, rear_projection[6]);
-            }
-            {
-                const double front[8] = { 0.0, sf7_1, sf7_2, sf7_3, 0.0, 0.0, 0.0, 0.0 };
-                const double rear[8] = { 0.0, sr7_1, sr7_2, sr7_3, sr7_4, sr7_5, sr7_6, sr7_7 };
-                hc_routh_projections(8, 1, &routh, front, front_projection[7]);
-                hc_routh_projections(8, 1, &routh, rear, rear_projection[7]);
-            }
-            const double unit = HC_PI * routh.time_scale;
-            /* Unrolled, so that the loop over the lanes around it vectorises. */
-            HC_UNROLL
-            for (int i = 0; i < 8; i++) {
-                double weighted[8];
+            s->inside[l] = admissible[base + (l < lanes ? l : 0)];
+        half_car_4dof_road_raw_fused(s);
+        /* The rows r = c expm(A tau) of every output the call needs: one exponential. */
+        hc_delay_rows_8_fused(11, s->a, s->tau, s->use, wanted, s->rows, s->propagated);
+        if (groups & 1u) {
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
                 HC_UNROLL
-                for (int k = 0; k < 8; k++)
-                    weighted[k] = front_projection[i][k] * routh.weight[k];
-                HC_UNROLL
-                for (int j = 0; j < 8; j++) {
-                    double total = weighted[0] * rear_projection[j][0];
-                    HC_UNROLL
-                    for (int k = 1; k < 8; k++)
-                        total = hc_multiply_add(1, weighted[k], rear_projection[j][k], total);
-                    y[i * 8 + j][l] = unit * total;
-                }
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(1, s->propagated[0 + i][l], s->columns[0 + i][l], total);
+                s->cross[0][l] = total;
             }
-            a[0][l] = a0_0;
-            a[1][l] = a0_1;
-            a[2][l] = a0_2;
-            a[3][l] = a0_3;
-            a[4][l] = a0_4;
-            a[5][l] = a0_5;
-            a[6][l] = 0.0;
-            a[7][l] = 0.0;
-            a[8][l] = a1_0;
-            a[9][l] = a1_1;
-            a[10][l] = a1_2;
-            a[11][l] = a1_3;
-            a[12][l] = a1_4;
-            a[13][l] = a1_5;
-            a[14][l] = 0.0;
-            a[15][l] = 0.0;
-            a[16][l] = a2_0;
-            a[17][l] = a2_1;
-            a[18][l] = 0.0;
-            a[19][l] = 0.0;
-            a[20][l] = a2_4;
-            a[21][l] = 0.0;
-            a[22][l] = 0.0;
-            a[23][l] = 0.0;
-            a[24][l] = a3_0;
-            a[25][l] = a3_1;
-            a[26][l] = 0.0;
-            a[27][l] = 0.0;
-            a[28][l] = 0.0;
-            a[29][l] = a3_5;
-            a[30][l] = 0.0;
-            a[31][l] = 0.0;
-            a[32][l] = a4_0;
-            a[33][l] = a4_1;
-            a[34][l] = a4_2;
-            a[35][l] = 0.0;
-            a[36][l] = a4_4;
-            a[37][l] = 0.0;
-            a[38][l] = a4_6;
-            a[39][l] = 0.0;
-            a[40][l] = a5_0;
-            a[41][l] = a5_1;
-            a[42][l] = 0.0;
-            a[43][l] = a5_3;
-            a[44][l] = 0.0;
-            a[45][l] = a5_5;
-            a[46][l] = 0.0;
-            a[47][l] = a5_7;
-            a[48][l] = 0.0;
-            a[49][l] = 0.0;
-            a[50][l] = 0.0;
-            a[51][l] = 0.0;
-            a[52][l] = a6_4;
-            a[53][l] = 0.0;
-            a[54][l] = 0.0;
-            a[55][l] = 0.0;
-            a[56][l] = 0.0;
-            a[57][l] = 0.0;
-            a[58][l] = 0.0;
-            a[59][l] = 0.0;
-            a[60][l] = 0.0;
-            a[61][l] = a7_5;
-            a[62][l] = 0.0;
-            a[63][l] = 0.0;
-            c[0][l] = c0_0;
-            c[1][l] = 0.0;
-            c[2][l] = 0.0;
-            c[3][l] = 0.0;
-            c[4][l] = 0.0;
-            c[5][l] = 0.0;
-            c[6][l] = 0.0;
-            c[7][l] = 0.0;
-            c[8][l] = 0.0;
-            c[9][l] = c1_1;
-            c[10][l] = 0.0;
-            c[11][l] = 0.0;
-            c[12][l] = 0.0;
-            c[13][l] = 0.0;
-            c[14][l] = 0.0;
-            c[15][l] = 0.0;
-            c[16][l] = c2_0;
-            c[17][l] = c2_1;
-            c[18][l] = c2_2;
-            c[19][l] = c2_3;
-            c[20][l] = c2_4;
-            c[21][l] = c2_5;
-            c[22][l] = 0.0;
-            c[23][l] = 0.0;
-            c[24][l] = c3_0;
-            c[25][l] = c3_1;
-            c[26][l] = c3_2;
-            c[27][l] = c3_3;
-            c[28][l] = c3_4;
-            c[29][l] = c3_5;
-            c[30][l] = 0.0;
-            c[31][l] = 0.0;
-            c[32][l] = 0.0;
-            c[33][l] = 0.0;
-            c[34][l] = c4_2;
-            c[35][l] = 0.0;
-            c[36][l] = 0.0;
-            c[37][l] = 0.0;
-            c[38][l] = 0.0;
-            c[39][l] = 0.0;
-            c[40][l] = 0.0;
-            c[41][l] = 0.0;
-            c[42][l] = 0.0;
-            c[43][l] = c5_3;
-            c[44][l] = 0.0;
-            c[45][l] = 0.0;
-            c[46][l] = 0.0;
-            c[47][l] = 0.0;
-            c[48][l] = 0.0;
-            c[49][l] = 0.0;
-            c[50][l] = 0.0;
-            c[51][l] = 0.0;
-            c[52][l] = 0.0;
-            c[53][l] = 0.0;
-            c[54][l] = c6_6;
-            c[55][l] = 0.0;
-            c[56][l] = 0.0;
-            c[57][l] = 0.0;
-            c[58][l] = 0.0;
-            c[59][l] = 0.0;
-            c[60][l] = 0.0;
-            c[61][l] = 0.0;
-            c[62][l] = 0.0;
-            c[63][l] = c7_7;
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(1, s->propagated[8 + i][l], s->columns[8 + i][l], total);
+                s->cross[1][l] = total;
+            }
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(1, s->propagated[16 + i][l], s->columns[16 + i][l], total);
+                s->cross[2][l] = total;
+            }
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(1, s->propagated[24 + i][l], s->columns[24 + i][l], total);
+                s->cross[3][l] = total;
+            }
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(1, s->propagated[32 + i][l], s->columns[32 + i][l], total);
+                s->cross[4][l] = total;
+            }
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(1, s->propagated[40 + i][l], s->columns[40 + i][l], total);
+                s->cross[5][l] = total;
+            }
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(1, s->propagated[48 + i][l], s->columns[48 + i][l], total);
+                s->cross[6][l] = total;
+            }
+            HC_INDEPENDENT_ITERATIONS
+            for (int l = 0; l < HC_LANES; l++) {
+                double total = 0.0;
+                HC_UNROLL
+                for (int i = 0; i < 8; i++)
+                    total = hc_multiply_add(1, s->propagated[56 + i][l], s->columns[56 + i][l], total);
+                s->cross[7][l] = total;
+            }
         }
-        hc_lanes cross[8], work[HC_DELAY_WORK * 64];
-        hc_delay_cross(8, 8, 1, a, tau, use, y, c, cross, work);
+        if (groups & 2u) {
+            int any = 0;
+            for (int l = 0; l < HC_LANES; l++)
+                s->wk_risky[l] = 0.0;
+            half_car_4dof_road_wk_fused(s);
+            for (int l = 0; l < HC_LANES; l++)
+                any |= s->wk_risky[l] != 0.0;
+            if (any)
+                half_car_4dof_road_wk_exact_fused(s);
+        }
+        if (groups & 4u) {
+            int any = 0;
+            for (int l = 0; l < HC_LANES; l++)
+                s->wf_risky[l] = 0.0;
+            half_car_4dof_road_wf_fused(s);
+            for (int l = 0; l < HC_LANES; l++)
+                any |= s->wf_risky[l] != 0.0;
+            if (any)
+                half_car_4dof_road_wf_exact_fused(s);
+        }
+        if (groups & 8u) {
+            int any = 0;
+            for (int l = 0; l < HC_LANES; l++)
+                s->we_risky[l] = 0.0;
+            half_car_4dof_road_we_fused(s);
+            for (int l = 0; l < HC_LANES; l++)
+                any |= s->we_risky[l] != 0.0;
+            if (any)
+                half_car_4dof_road_we_exact_fused(s);
+        }
         for (int64_t l = 0; l < lanes; l++) {
-            const double S0 = in[15][l];
-            results[0][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[0][l] + 2.0 * cross[0][l]));
-            results[1][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[1][l] + 2.0 * cross[1][l]));
-            results[2][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[2][l] + 2.0 * cross[2][l]));
-            results[3][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[3][l] + 2.0 * cross[3][l]));
-            results[4][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[4][l] + 2.0 * cross[4][l]));
-            results[5][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[5][l] + 2.0 * cross[5][l]));
-            results[6][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[6][l] + 2.0 * cross[6][l]));
-            results[7][base + l] = hc_checked(use[l] != 0.0, fallback[l],
-                S0 * (both[7][l] + 2.0 * cross[7][l]));
+            const double S0 = s->in[15][l];
+            for (int k = 0; k < 11; k++)
+                if (wanted[k])
+                    results[k][base + l] = hc_checked(s->usable[k][l] != 0.0, s->otherwise[k][l],
+                        S0 * (s->direct[k][l] + 2.0 * s->cross[k][l]));
         }
     }
 }
 
+static const unsigned half_car_4dof_road_result_groups[11] = { 1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u, 2u, 4u, 8u };
+
 static void half_car_4dof_road_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
     if (hc_use_fused())
-        half_car_4dof_road_fused(count, args, admissible, results);
+        half_car_4dof_road_fused(count, args, admissible, results, groups);
     else
-        half_car_4dof_road_plain(count, args, admissible, results);
+        half_car_4dof_road_plain(count, args, admissible, results, groups);
 }
 
 #define HC_LOOP_NAME half_car_4dof_road_mean_square
 #define HC_BLOCK_FUNCTION half_car_4dof_road_block
 #define HC_N_ARGS 16
-#define HC_N_RESULTS 8
+#define HC_N_RESULTS 11
+#define HC_RESULT_GROUP(r) half_car_4dof_road_result_groups[r]
 #define HC_ARG_DOMAINS half_car_4dof_road_domains
 #define HC_MAGNITUDE_LO HALF_CAR_4DOF_ROAD_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI HALF_CAR_4DOF_ROAD_MAGNITUDE_HI

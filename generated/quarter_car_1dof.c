@@ -16,6 +16,8 @@
  * Pairs (input type -> output), the order of the results:
  *   0: road -> heave_velocity
  *   1: road -> deflection
+ *   2: road -> heave_acceleration_wk
+ *   3: road -> heave_acceleration_wf
  *
  * Each block kernel comes twice, the same mathematics written plain and with
  * every product-plus-term fused into fma(); hc_use_fused() picks the fused
@@ -29,16 +31,23 @@
 #include "result_store.h"
 
 /* Argument domains (admissible.h) and the magnitudes within which no
- * intermediate overflows or underflows: polynomials of degree <= 3. */
+ * intermediate overflows or underflows: polynomials of degree <= 1. */
 static const int quarter_car_1dof_domains[5] = { HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_SCALE };
-#define QUARTER_CAR_1DOF_MAGNITUDE_LO 0x1.0000000000000p-333
-#define QUARTER_CAR_1DOF_MAGNITUDE_HI 0x1.0000000000000p+333
+#define QUARTER_CAR_1DOF_MAGNITUDE_LO 0x1.0000000000000p-257
+#define QUARTER_CAR_1DOF_MAGNITUDE_HI 0x1.0000000000000p+257
 
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: the Hurwitz-determinant formula of order 2, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
- * NaN outside the model, +inf where D(s) is not Hurwitz. */
-static void quarter_car_1dof_mean_square_plain(int64_t count, const double *const *args,
+ * ISO 2631-1 weighted outputs (Wk, Wf): Astrom's recursion on
+ * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
+ * the vehicle's times the weighting's numbers.
+ * NaN outside the model, +inf where D(s) is not Hurwitz.
+ *
+ * One block function per group of pairs (the raw outputs, then one per
+ * weighting), each with its own CSE pass: a call computes only the groups
+ * its selection needs (`groups`, a mask of 1 << group). */
+static void quarter_car_1dof_mean_square_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -57,15 +66,15 @@ static void quarter_car_1dof_mean_square_plain(int64_t count, const double *cons
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const int computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
-        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
         const double w2 = d0;
@@ -92,7 +101,7 @@ const double d[3] = { d0, d1, d2 };
 }
 
 HC_SIMD_CLONES
-static void quarter_car_1dof_mean_square_fused(int64_t count, const double *const *args,
+static void quarter_car_1dof_mean_square_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -111,15 +120,15 @@ static void quarter_car_1dof_mean_square_fused(int64_t count, const double *cons
         const double S0 = arg_S0[i];
         const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const int computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
-        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
         const double w2 = d0;
@@ -145,17 +154,346 @@ const double d[3] = { d0, d1, d2 };
     }
 }
 
-static void quarter_car_1dof_mean_square_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+static void quarter_car_1dof_mean_square_wk_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
 {
-    if (hc_use_fused())
-        quarter_car_1dof_mean_square_fused(count, args, admissible, results);
-    else
-        quarter_car_1dof_mean_square_plain(count, args, admissible, results);
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_2 = results[2];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
+        const double d_wk[11] = {
+            d0,
+            0x1.03fb5f0d90d1ep+10*d0 + d1,
+            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
+            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2,
+            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2,
+            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2,
+            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2,
+            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2,
+            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2,
+            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2,
+            0x1.8cb00c0dfda1ep+42*d2
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare_checked(10, 0, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const double fallback_wk = computable ? NAN : fallback;
+        /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_1 = p_k_s;
+        const double u0_2_2 = p_c_off;
+        /* road -> heave_acceleration_wk: numerator e2_j (coefficient of s^j) */
+        const double e2_1 = u0_2_1;
+        const double e2_2 = u0_2_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator2[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e2_1,
+            0x1.f6eaacef2d404p+38*e2_2 + 0x1.5c21855bb185ap+35*e2_1,
+            0x1.5c21855bb185ap+35*e2_2 + 0x1.5ec95b99c4c50p+31*e2_1,
+            0x1.5ec95b99c4c50p+31*e2_2 + 0x1.d91e44ae28210p+24*e2_1,
+            0x1.d91e44ae28210p+24*e2_2,
+            0.0,
+            0.0
+        };
+        result_2[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(10, 0, &routh_wk, numerator2));
+    }
 }
 
-/* a_1..a_2 of every pair (paper Eq. 7), then b_1..b_2: monic, so A / d0^2
- * and d / d0.  NaN outside the model. */
+HC_SIMD_CLONES
+static void quarter_car_1dof_mean_square_wk_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_2 = results[2];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
+        const double d_wk[11] = {
+            d0,
+            (0x1.03fb5f0d90d1ep+10*d0 + d1),
+            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
+            fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)),
+            fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0)),
+            fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)),
+            fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0)),
+            fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)),
+            fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0)),
+            fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1),
+            0x1.8cb00c0dfda1ep+42*d2
+        };
+        hc_routh routh_wk;
+        const int status_wk = hc_routh_prepare_checked(10, 1, d_wk, &routh_wk);
+        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const double fallback_wk = computable ? NAN : fallback;
+        /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_1 = p_k_s;
+        const double u0_2_2 = p_c_off;
+        /* road -> heave_acceleration_wk: numerator e2_j (coefficient of s^j) */
+        const double e2_1 = u0_2_1;
+        const double e2_2 = u0_2_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator2[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e2_1,
+            fma(0x1.5c21855bb185ap+35, e2_1, 0x1.f6eaacef2d404p+38*e2_2),
+            fma(0x1.5ec95b99c4c50p+31, e2_1, 0x1.5c21855bb185ap+35*e2_2),
+            fma(0x1.d91e44ae28210p+24, e2_1, 0x1.5ec95b99c4c50p+31*e2_2),
+            0x1.d91e44ae28210p+24*e2_2,
+            0.0,
+            0.0
+        };
+        result_2[i] = hc_checked(computable_wk, fallback_wk,
+            S0 * hc_routh_integral(10, 1, &routh_wk, numerator2));
+    }
+}
+
+static void quarter_car_1dof_mean_square_wf_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_3 = results[3];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
+        const double d_wf[11] = {
+            d0,
+            0x1.1d773013d64c8p+3*d0 + d1,
+            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
+            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2,
+            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2,
+            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2,
+            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2,
+            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2,
+            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2,
+            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2,
+            0x1.ed9dec27037ccp+1*d2
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare_checked(10, 0, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const double fallback_wf = computable ? NAN : fallback;
+        /* heave_acceleration_wf: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = p_k_s;
+        const double u0_3_2 = p_c_off;
+        /* road -> heave_acceleration_wf: numerator e3_j (coefficient of s^j) */
+        const double e3_1 = u0_3_1;
+        const double e3_2 = u0_3_2;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator3[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e3_1,
+            0x1.7d934b825f957p+2*e3_2 + 0x1.2fa5e570aada9p+4*e3_1,
+            0x1.2fa5e570aada9p+4*e3_2 + 0x1.354b18b6b52b4p+5*e3_1,
+            0x1.354b18b6b52b4p+5*e3_2,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_3[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(10, 0, &routh_wf, numerator3));
+    }
+}
+
+HC_SIMD_CLONES
+static void quarter_car_1dof_mean_square_wf_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_3 = results[3];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable). */
+        const double d_wf[11] = {
+            d0,
+            (0x1.1d773013d64c8p+3*d0 + d1),
+            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
+            fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)),
+            fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0)),
+            fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)),
+            fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0)),
+            fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)),
+            fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0)),
+            fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1),
+            0x1.ed9dec27037ccp+1*d2
+        };
+        hc_routh routh_wf;
+        const int status_wf = hc_routh_prepare_checked(10, 1, d_wf, &routh_wf);
+        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const double fallback_wf = computable ? NAN : fallback;
+        /* heave_acceleration_wf: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = p_k_s;
+        const double u0_3_2 = p_c_off;
+        /* road -> heave_acceleration_wf: numerator e3_j (coefficient of s^j) */
+        const double e3_1 = u0_3_1;
+        const double e3_2 = u0_3_2;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator3[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e3_1,
+            fma(0x1.2fa5e570aada9p+4, e3_1, 0x1.7d934b825f957p+2*e3_2),
+            fma(0x1.354b18b6b52b4p+5, e3_1, 0x1.2fa5e570aada9p+4*e3_2),
+            0x1.354b18b6b52b4p+5*e3_2,
+            0.0,
+            0.0,
+            0.0
+        };
+        result_3[i] = hc_checked(computable_wf, fallback_wf,
+            S0 * hc_routh_integral(10, 1, &routh_wf, numerator3));
+    }
+}
+
+/* The group (mask bit) of each result, for the strided loop. */
+static const unsigned quarter_car_1dof_result_groups[4] = {
+1u, /* road -> heave_velocity */
+1u, /* road -> deflection */
+2u, /* road -> heave_acceleration_wk */
+4u /* road -> heave_acceleration_wf */
+};
+
+static void quarter_car_1dof_mean_square_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    if (groups & 1u) {
+        if (fused)
+            quarter_car_1dof_mean_square_raw_fused(count, args, admissible, results);
+        else
+            quarter_car_1dof_mean_square_raw_plain(count, args, admissible, results);
+    }
+    if (groups & 2u) {
+        if (fused)
+            quarter_car_1dof_mean_square_wk_fused(count, args, admissible, results);
+        else
+            quarter_car_1dof_mean_square_wk_plain(count, args, admissible, results);
+    }
+    if (groups & 4u) {
+        if (fused)
+            quarter_car_1dof_mean_square_wf_fused(count, args, admissible, results);
+        else
+            quarter_car_1dof_mean_square_wf_plain(count, args, admissible, results);
+    }
+}
+
+/* a_1..a_2 of every unweighted pair (paper Eq. 7), then b_1..b_2: monic, so
+ * A / d0^2 and d / d0.  NaN outside the model. */
 static void quarter_car_1dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
@@ -234,8 +572,9 @@ const double inv_d0 = 1.0 / d0;
 }
 
 static void quarter_car_1dof_coefficients_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
+    (void)groups; /* one group: every unweighted pair's a, then b */
     if (hc_use_fused())
         quarter_car_1dof_coefficients_fused(count, args, admissible, results);
     else
@@ -245,7 +584,8 @@ static void quarter_car_1dof_coefficients_block(int64_t count, const double *con
 #define HC_LOOP_NAME quarter_car_1dof_mean_square
 #define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_block
 #define HC_N_ARGS 5
-#define HC_N_RESULTS 2
+#define HC_N_RESULTS 4
+#define HC_RESULT_GROUP(r) quarter_car_1dof_result_groups[r]
 #define HC_ARG_DOMAINS quarter_car_1dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI

@@ -35,6 +35,9 @@ QUARTER_CAR_2DOF_OUTPUTS = (
     "suspension_deflection",
     "tyre_load",
 )
+# The ISO 2631-1 weighted outputs each model adds after its raw ones (issue 11).
+QUARTER_CAR_2DOF_WEIGHTED = ("body_acceleration_wk", "body_acceleration_wf")
+HALF_CAR_WEIGHTED = ("heave_acceleration_wk", "heave_acceleration_wf", "pitch_acceleration_we")
 HALF_CAR_4DOF_OUTPUTS = (
     "heave_velocity",
     "pitch_velocity",
@@ -111,15 +114,18 @@ MODELS = {
 }
 
 
-def lyapunov(A, B) -> mpmath.matrix:
-    """P with A P + P A^T + B B^T = 0, from its n(n+1)/2 unknowns P_ij, i <= j."""
+def lyapunov(A, B, rhs=None) -> mpmath.matrix:
+    """P with A P + P A^T + Q = 0, from its n(n+1)/2 unknowns P_ij, i <= j.
+
+    ``Q = B B^T`` for a column ``B``, or the symmetric ``rhs`` where given.
+    """
     n = A.rows
     index = {}
     for i in range(n):
         for j in range(i, n):
             index[(i, j)] = len(index)
     K = mpmath.zeros(len(index), len(index))
-    rhs = mpmath.matrix(len(index), 1)
+    constant = mpmath.matrix(len(index), 1)
     for (i, j), row in index.items():
         for k in range(n):
             # (A P)_ij = sum_k A_ik P_kj ; (P A^T)_ij = sum_k P_ik A_jk
@@ -127,8 +133,8 @@ def lyapunov(A, B) -> mpmath.matrix:
                 K[row, index[(min(k, j), max(k, j))]] += A[i, k]
             if A[j, k]:
                 K[row, index[(min(i, k), max(i, k))]] += A[j, k]
-        rhs[row] = -mpmath.mpf(B[i]) * B[j]
-    solution = mpmath.lu_solve(K, rhs)
+        constant[row] = -(mpmath.mpf(B[i]) * B[j] if rhs is None else rhs[i, j])
+    solution = mpmath.lu_solve(K, constant)
     P = mpmath.matrix(n, n)
     for (i, j), row in index.items():
         P[i, j] = P[j, i] = solution[row]

@@ -12,8 +12,14 @@ import warnings
 
 import numpy as np
 import pytest
-from reference_ride import random_cars
-from reference_road import HALF_CAR_2DOF_OUTPUTS, mean_squares, quadrature, random_speeds
+from reference_ride import HALF_CAR_4DOF_OUTPUTS, random_cars
+from reference_road import (
+    HALF_CAR_2DOF_OUTPUTS,
+    mean_squares,
+    quadrature,
+    random_speeds,
+    weighted_mean_squares,
+)
 
 import halfcar
 
@@ -31,8 +37,13 @@ def _cars(model: str, rng: np.random.Generator, size: int) -> list[dict[str, flo
 
 def _outputs(model: str) -> list[str]:
     """The outputs the reference knows (the raw ones, in the model's order)."""
-    known = HALF_CAR_2DOF_OUTPUTS if model == "half_car_2dof" else halfcar.model(model).output_names
+    known = HALF_CAR_2DOF_OUTPUTS if model == "half_car_2dof" else HALF_CAR_4DOF_OUTPUTS
     return [y for y in halfcar.model(model).output_names if y in known]
+
+
+def _weighted(model: str) -> list[tuple[str, str]]:
+    """(output, weighting) of every ISO 2631-1 weighted output of ``model``."""
+    return [(y.name, y.weighting) for y in halfcar.model(model).outputs if y.weighting]
 
 
 @pytest.mark.parametrize("model, cars", [("half_car_2dof", 2), ("half_car_4dof", 1)])
@@ -185,3 +196,77 @@ def test_a_quarter_car_s_road_is_its_single_input_and_takes_no_speed(model: str)
     assert np.all(np.isfinite(halfcar.mean_square(model, "road", **car)))
     with pytest.raises(TypeError, match="unknown parameter speed"):
         halfcar.mean_square(model, "road", speed=20.0, **car)
+
+
+@pytest.mark.parametrize("model", HALF_CARS)
+def test_the_weighted_reference_agrees_with_quadrature(model: str) -> None:
+    car = _cars(model, np.random.default_rng(31), 1)[0]
+    for (output, weighting), speed in zip(_weighted(model), [2.0, 11.0, 30.0], strict=True):
+        raw = output[: -len(weighting) - 1]
+        (reference,) = weighted_mean_squares(model, car, [speed], output, weighting)
+        assert quadrature(model, car, speed, raw, weighting) == pytest.approx(reference, rel=1e-8)
+
+
+@pytest.mark.parametrize("model, cars", [("half_car_2dof", 3), ("half_car_4dof", 2)])
+def test_weighted_outputs_match_the_reference(model: str, cars: int) -> None:
+    rng = np.random.default_rng(2631)
+    for car in _cars(model, rng, cars):
+        v = random_speeds(rng, 2)
+        for output, weighting in _weighted(model):
+            reference = weighted_mean_squares(model, car, v, output, weighting)
+            computed = halfcar.mean_square(model, "road", output, speed=v, errors="ignore", **car)
+            np.testing.assert_allclose(computed, reference, rtol=1e-10, atol=0)
+
+
+def _car_with_a_pole_on(target: complex) -> dict[str, float]:
+    """The seed's car with both springs and dampers set so that an eigenvalue of A is ``target``."""
+    import scipy.optimize
+    from reference_road import axles
+
+    base = {
+        **{p.name: p.default for p in halfcar.model("half_car_2dof").parameters if p.default},
+        "c_on1": 1500.0,
+        "c_off1": 300.0,
+        "c_on2": 1500.0,
+        "c_off2": 300.0,
+    }
+
+    def car(x) -> dict[str, float]:
+        k, c = x
+        return {
+            **base,
+            "k_s1": k,
+            "k_s2": k,
+            "c_on1": c,
+            "c_off1": 0.2 * c,
+            "c_on2": c,
+            "c_off2": 0.2 * c,
+        }
+
+    def gap(x) -> list[float]:
+        A = np.array(axles("half_car_2dof", car(x), float)[0], dtype=float)
+        eigenvalues = np.linalg.eigvals(A)
+        nearest = eigenvalues[np.argmin(np.abs(eigenvalues - target))]
+        return [nearest.real - target.real, nearest.imag - target.imag]
+
+    x = scipy.optimize.fsolve(gap, [60000.0, 3000.0], xtol=1e-14)
+    assert np.hypot(*gap(x)) < 1e-12 * abs(target)
+    return car(x)
+
+
+def test_a_vehicle_pole_on_a_filter_pole_takes_the_exact_route() -> None:
+    # Wk's upward step has poles at 3.35 Hz, Q 0.91: put a body mode on one.  The
+    # residues at the two then cancel, and the kernel takes them from Phi(p) b_f.
+    w6 = 2 * np.pi * 3.35
+    target = complex(-w6 / (2 * 0.91), w6 * np.sqrt(1 - 1 / (4 * 0.91**2)))
+    car = _car_with_a_pole_on(target)
+    speeds = np.array([3.0, 20.0])
+    for nudge in (0.0, 1e-9, 1e-6, 1e-3):
+        nearby = {**car, "k_s1": car["k_s1"] * (1 + nudge)}
+        reference = weighted_mean_squares(
+            "half_car_2dof", nearby, speeds, "heave_acceleration_wk", "Wk"
+        )
+        computed = halfcar.mean_square(
+            "half_car_2dof", "road", "heave_acceleration_wk", speed=speeds, **nearby
+        )
+        np.testing.assert_allclose(computed, reference, rtol=1e-10, atol=0)
