@@ -4,7 +4,8 @@ Run from the repository root after ``pip install -e '.[test,bench]'``::
 
     python benchmarks/road.py
 
-``half_car_4dof`` under ``input="road"``, every output, on random cars
+``half_car_4dof`` under ``input="road"``, every output (the ISO 2631-1
+weighted ones included; scipy is checked on the raw ones), on random cars
 (reference_ride's wide domain) at speeds 1..60 m/s, log-uniform: the
 compiled kernel on 1 and 2 threads against what a user would write per point
 with scipy, ``A``, ``B``, ``C`` from :func:`halfcar.simulation.state_space`,
@@ -101,7 +102,9 @@ def main(argv: list[str] | None = None) -> int:
     sub = {k: v[: args.scipy_points] for k, v in points.items()}
     seconds, reference = best_of(1, lambda: scipy_per_point(sub, args.scipy_points))
     scipy_rate = args.scipy_points / seconds
-    computed = values[:, : args.scipy_points]
+    m = halfcar.model(MODEL)
+    raw = [k for k, y in enumerate(m.outputs) if y.weighting is None]  # scipy's C: the raw ones
+    computed = values[raw, : args.scipy_points]
     finite = np.isfinite(computed).all(axis=0) & np.isfinite(reference).all(axis=0)
     worst = np.max(np.abs(computed[:, finite] / reference[:, finite] - 1))
     print(f"{'route':40s} {'points/s':>12s} {'ratio':>8s}")

@@ -307,6 +307,9 @@ def _command_models(args: argparse.Namespace) -> int:
             default = "required" if p.default is None else f"default {p.default:g}"
             print(f"  {p.name:8s} [{p.unit}] {p.description} ({default})")
         print(f"  inputs:  {', '.join(m.input_names)}")
+        for d in m.delayed_inputs:
+            own = ", ".join(f"{p.name} [{p.unit}]" for p in d.parameters)
+            print(f"  {d.name} ({own}): {d.description}")
         print(f"  outputs: {', '.join(m.output_names)}")
         print(f"  cases:   {', '.join(c.name for c in m.cases)}")
     return 0
