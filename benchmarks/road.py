@@ -61,7 +61,8 @@ def scipy_per_point(points: dict[str, np.ndarray], count: int) -> np.ndarray:
     import scipy.linalg
 
     m = halfcar.model(MODEL)
-    result = np.empty((len(m.output_names), count))
+    raw = [y for y in m.outputs if y.weighting is None]  # the simulator's C: the raw outputs
+    result = np.empty((len(raw), count))
     for i in range(count):
         values = np.array([points[p.name][i] for p in m.parameters])
         matrices = state_space(m, values)
