@@ -62,4 +62,60 @@ static void hc_admissible_block(int n_args, const int *domains, double lo, doubl
     }
 }
 
+/* 1 if every element of every argument is admissible, so that a call can
+ * skip the per-block pass (HC_ARGUMENTS_ADMISSIBLE in strided_loop.inc).
+ * Each argument is walked over its own elements only (its dimensions of
+ * nonzero stride), not over the broadcast shape: a 2000 x 2000 grid built
+ * from two axes is 4000 checks, not 4e6.  Stops at the first bad element. */
+static int hc_arguments_admissible(int n_args, const int *domains, double lo, double hi,
+                                   int64_t ndim, const int64_t *shape,
+                                   const char *const *args, const int64_t *strides)
+{
+    for (int64_t d = 0; d < ndim; d++)
+        if (shape[d] == 0)
+            return 1;
+    for (int k = 0; k < n_args; k++) {
+        int64_t dims[HC_MAX_NDIM], extent[HC_MAX_NDIM], index[HC_MAX_NDIM];
+        int64_t n = 0, run = 1, step = 0;
+        for (int64_t d = 0; d < ndim; d++) {
+            if (strides[k * ndim + d] != 0 && shape[d] > 1) {
+                dims[n] = strides[k * ndim + d];
+                extent[n] = shape[d];
+                index[n] = 0;
+                n++;
+            }
+        }
+        if (n > 0) { /* the innermost walked dimension is the run */
+            n--;
+            run = extent[n];
+            step = dims[n];
+        }
+        for (;;) {
+            const char *base = args[k];
+            int ok = 1;
+            for (int64_t d = 0; d < n; d++)
+                base += index[d] * dims[d];
+            if (step == (int64_t)sizeof(double)) {
+                const double *x = (const double *)base;
+                for (int64_t i = 0; i < run; i++)
+                    ok &= hc_admissible(x[i], domains[k], lo, hi);
+            } else {
+                for (int64_t i = 0; i < run; i++)
+                    ok &= hc_admissible(*(const double *)(base + i * step), domains[k], lo, hi);
+            }
+            if (!ok)
+                return 0;
+            int64_t d = n - 1;
+            for (; d >= 0; d--) {
+                if (++index[d] < extent[d])
+                    break;
+                index[d] = 0;
+            }
+            if (d < 0)
+                break;
+        }
+    }
+    return 1;
+}
+
 #endif

@@ -14,6 +14,35 @@
  * points, which the compiler vectorises. */
 #define HC_BLOCK 256
 
+/* Points a thread takes at a time from an evaluation's shared counter
+ * (strided_loop.inc): small enough that two threads finish together on a
+ * machine where one is slowed down, large enough that taking one is free;
+ * a multiple of 8, so chunks keep the output's alignment to 64 bytes. */
+#define HC_CHUNK (1 << 14)
+
+/* Flags of a strided loop call: every element of every argument was
+ * checked admissible by the caller (<model>_arguments_admissible). */
+#define HC_ARGUMENTS_ADMISSIBLE 1
+
+#if defined(__GNUC__) || defined(__clang__)
+#define HC_MAYBE_UNUSED __attribute__((unused))
+#else
+#define HC_MAYBE_UNUSED
+#endif
+
+#define HC_CAT_(a, b) a##b
+#define HC_CAT(a, b) HC_CAT_(a, b)
+
+/* The first point of the next chunk of `chunk` points from *next. */
+static inline int64_t hc_take_chunk(int64_t *next, int64_t chunk)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    return __atomic_fetch_add(next, chunk, __ATOMIC_RELAXED);
+#else
+#error "an atomic fetch-and-add is needed for the threads' shared counter"
+#endif
+}
+
 /* Every block kernel comes plain (a*b + c) and fused (fma(a, b, c)), the
  * same mathematics; hc_use_fused() says which to run.  Fused is faster and
  * rounds less, and because fma() means one rounding on every code path, each
@@ -63,9 +92,33 @@ static inline int hc_use_fused(void) { return 0; }
  * vectorised block loops. */
 static inline double hc_checked(int computable, double fallback, double value)
 {
+#ifdef HC_NO_CHECKS
+    (void)computable;
+    (void)fallback;
+    return value;
+#else
     const int plausible = (value >= 0.0) & (value < INFINITY);
     const double checked = plausible ? value : NAN;
     return computable ? checked : fallback;
+#endif
 }
+
+/* 1 where hc_checked(computable, fallback, value) is NaN or +inf: the
+ * kernels OR it over a block, and only blocks with one are counted. */
+static inline int64_t hc_problem(int computable, double value)
+{
+#ifdef HC_NO_CHECKS
+    (void)computable;
+    (void)value;
+    return 0;
+#else
+    return !(computable & (value >= 0.0) & (value < INFINITY));
+#endif
+}
+
+/* HC_NO_CHECKS builds kernels without any of the rules above (no
+ * admissibility, no stability verdict, no NaN/+inf counting), to measure
+ * what the rules cost (benchmarks/throughput.py).  Never installed: on a point
+ * outside the model it gives whatever the arithmetic gives. */
 
 #endif

@@ -136,6 +136,94 @@ def result_layout(derived: DerivedModel) -> dict:
     }
 
 
+def selections(derived: DerivedModel) -> list[tuple[str, list[int]]]:
+    """The pair sets that get a mean-square kernel of their own, by C name suffix.
+
+    The first is every pair (suffix ``""``, the kernel every call can use);
+    then each pair alone, so that a call asking for one result computes only
+    what that result needs.  The runtime takes the smallest set holding what
+    a call asks for (:func:`halfcar.evaluate`); to add a set (a group of
+    outputs, say), list it here.
+
+    Only the closed-form models (order <= 4) have pair kernels for now: at
+    order 8 a pair's kernel still builds the whole Routh table, and the
+    sixteen of ``half_car_4dof`` made its file take 27 s to compile instead
+    of 7 s.
+    """
+    every = list(range(len(derived.pairs)))
+    alone = [(f"_pair{k}", [k]) for k in every] if len(every) > 1 and derived.closed_form else []
+    return [("", every), *alone]
+
+
+_IDENTIFIER = re.compile(r"\b[A-Za-z_]\w*\b")
+
+
+def _names_in(*texts: str) -> set[str]:
+    return {name for text in texts for name in _IDENTIFIER.findall(text)}
+
+
+def _pruned(groups: list[list[Assignment]], roots: set[str]) -> list[list[Assignment]]:
+    """``groups`` with only the assignments that ``roots`` need, in their order."""
+    needed, kept = set(roots), []
+    for group in reversed(groups):
+        keep = []
+        for a in reversed(group):
+            if a.target in needed:
+                keep.append(a)
+                needed |= _names_in(a.plain, a.fused)
+        kept.append(keep[::-1])
+    return kept[::-1]
+
+
+def selection_kernel(context: dict, suffix: str, chosen: list[int]) -> dict:
+    """The mean-square kernel of the pairs ``chosen``: the model's one CSE
+    schedule pruned to what their results need (dead code removed at derive
+    time, not left to the compiler), and their result slots in that order."""
+    n, slot = context["order"], {k: s for s, k in enumerate(chosen)}
+    pairs = [p for out in context["outputs"] for p in out["pairs"] if p["index"] in slot]
+    roots = {_d_name(k) for k in range(n + 1)}
+    for p in pairs:
+        if context["closed_form"]:
+            roots |= _names_in(p["weighted_sum"]["plain"], p["weighted_sum"]["fused"])
+        else:
+            roots |= _names_in(*p["numerator"])
+    groups = [context["denominator_code"]]
+    for out in context["outputs"]:
+        groups.append(out["code"])
+        groups.extend(p["combinations"] for p in out["pairs"])
+    pruned = iter(_pruned(groups, roots))
+    denominator_code, outputs = next(pruned), []
+    for out in context["outputs"]:
+        code = next(pruned)
+        kept = []
+        for p in out["pairs"]:
+            combinations = next(pruned)
+            if p["index"] in slot:
+                kept.append(dict(p, slot=slot[p["index"]], combinations=combinations))
+        if code or kept:
+            outputs.append({"name": out["name"], "code": code, "pairs": kept})
+    kernel = {
+        "suffix": suffix,
+        "pairs": [context["pairs"][k] | {"slot": s} for s, k in enumerate(chosen)],
+        "denominator_code": denominator_code,
+        "outputs": outputs,
+    }
+    if context["closed_form"]:
+        # Only the q_ij some chosen pair's numerator uses (an unused one
+        # would be a compiler warning).
+        used = " ".join(p["weighted_sum"]["plain"] for p in pairs)
+        kernel["quadratic"] = [
+            q for q in context["quadratic"] if re.search(rf"\b{q['name']}\b", used)
+        ]
+        weights = _names_in(*(q["value"] for q in kernel["quadratic"]))
+        kernel["weights"] = [
+            dict(w, name=f"w{k}")
+            for k, w in enumerate(context["formulas"]["weights"], start=1)
+            if f"w{k}" in weights
+        ]
+    return kernel
+
+
 def _c_names(derived: DerivedModel) -> dict[str, str]:
     """Each parameter's name -> its C name, ``p_<name>``."""
     return {str(s): C_PARAMETER_PREFIX + str(s) for s in derived.state_space.parameters}
@@ -222,4 +310,7 @@ def model_context(derived: DerivedModel) -> dict:
         context["quadratic"] = [
             q for q in quadratic_coefficients(n) if re.search(rf"\b{q['name']}\b", used)
         ]
+    context["mean_square_kernels"] = [
+        selection_kernel(context, suffix, chosen) for suffix, chosen in selections(derived)
+    ]
     return context

@@ -17,7 +17,7 @@ import jinja2
 
 from derive import declaration
 from derive.derivation import DerivedModel
-from derive.kernel_context import model_context, result_layout
+from derive.kernel_context import model_context, result_layout, selections
 from derive.latex import document
 from derive.magnitude import magnitude_range
 from derive.prose import markdown_prose, tex_code, tex_prose
@@ -81,7 +81,12 @@ def manifest_models(derived: list[DerivedModel]) -> dict:
         entry["kernels"] = {
             "mean_square": f"{d.model.name}_mean_square",
             "coefficients": f"{d.model.name}_coefficients",
+            "arguments_admissible": f"{d.model.name}_arguments_admissible",
         }
+        entry["selection_kernels"] = [
+            {"kernel": f"{d.model.name}_mean_square{suffix}", "pairs": chosen}
+            for suffix, chosen in selections(d)
+        ]
         entry["simulation"] = simulation_manifest(d)
         entry["route"] = "closed form (paper Eq. 16)" if d.closed_form else "Astrom's recursion"
         entry["layout"] = result_layout(d)
@@ -114,7 +119,14 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     """Every file of ``generated/`` by its name there, rendered from ``derived``."""
     env = environment(templates)
     files: dict[str, str] = {}
-    models = [{"name": d.model.name} for d in derived]
+    models = [
+        {
+            "name": d.model.name,
+            "loops": [f"{d.model.name}_mean_square{suffix}" for suffix, _ in selections(d)]
+            + [f"{d.model.name}_coefficients"],
+        }
+        for d in derived
+    ]
     header = env.get_template("kernels.h.j2")
     files["halfcar_kernels.h"] = header.render(models=models, cdef=False)
     files["halfcar_kernels.cdef"] = header.render(models=models, cdef=True)

@@ -49,8 +49,12 @@ static const int half_car_2dof_domains[11] = { HC_POSITIVE, HC_POSITIVE, HC_REAL
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: paper Eq. 16, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
- * NaN outside the model, +inf where D(s) is not Hurwitz. */
-static void half_car_2dof_mean_square_plain(int64_t count, const double *const *args,
+ * NaN outside the model, +inf where D(s) is not Hurwitz.  Returns nonzero if
+ * any result may be NaN or +inf.
+ *
+ * One kernel per pair set of derive.kernel_context.selections: every pair,
+ * then each alone, its code pruned to what its results need. */
+static int half_car_2dof_mean_square_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -72,6 +76,9 @@ static void half_car_2dof_mean_square_plain(int64_t count, const double *const *
     double *restrict result_5 = results[5];
     double *restrict result_6 = results[6];
     double *restrict result_7 = results[7];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -147,15 +154,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_1 = u0_0_1 + u1_0_1;
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3))));
+        const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3)));
+        result_0[i] = hc_checked(computable, fallback, value0);
+        problems |= hc_problem(computable, value0);
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
         const double e4_0 = u0_0_0 - u1_0_0;
         const double e4_1 = u0_0_1 - u1_0_1;
         const double e4_2 = u0_0_2 - u1_0_2;
         const double e4_3 = u0_0_3 - u1_0_3;
-        result_4[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3))));
+        const double value4 = S0 * (scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3)));
+        result_4[i] = hc_checked(computable, fallback, value4);
+        problems |= hc_problem(computable, value4);
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
@@ -171,15 +180,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3))));
+        const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3)));
+        result_1[i] = hc_checked(computable, fallback, value1);
+        problems |= hc_problem(computable, value1);
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
         const double e5_0 = u0_1_0 - u1_1_0;
         const double e5_1 = u0_1_1 - u1_1_1;
         const double e5_2 = u0_1_2 - u1_1_2;
         const double e5_3 = u0_1_3 - u1_1_3;
-        result_5[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3))));
+        const double value5 = S0 * (scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3)));
+        result_5[i] = hc_checked(computable, fallback, value5);
+        problems |= hc_problem(computable, value5);
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
         const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
@@ -196,15 +207,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_1 = u0_2_1 + u1_2_1;
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
-        result_2[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3))));
+        const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3)));
+        result_2[i] = hc_checked(computable, fallback, value2);
+        problems |= hc_problem(computable, value2);
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
         const double e6_1 = u0_2_1 - u1_2_1;
         const double e6_2 = u0_2_2 - u1_2_2;
         const double e6_3 = u0_2_3;
-        result_6[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3))));
+        const double value6 = S0 * (scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3)));
+        result_6[i] = hc_checked(computable, fallback, value6);
+        problems |= hc_problem(computable, value6);
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*p_k_s1;
         const double u0_3_2 = p_c_off1*cse28;
@@ -217,20 +230,23 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_1 = u0_3_1 + u1_3_1;
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
-        result_3[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3))));
+        const double value3 = S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
+        result_3[i] = hc_checked(computable, fallback, value3);
+        problems |= hc_problem(computable, value3);
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
         const double e7_1 = u0_3_1 - u1_3_1;
         const double e7_2 = u0_3_2 - u1_3_2;
         const double e7_3 = -u1_3_3;
-        result_7[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3))));
+        const double value7 = S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3)));
+        result_7[i] = hc_checked(computable, fallback, value7);
+        problems |= hc_problem(computable, value7);
     }
+    return problems != 0;
 }
 
 HC_SIMD_CLONES
-static void half_car_2dof_mean_square_fused(int64_t count, const double *const *args,
+static int half_car_2dof_mean_square_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -252,6 +268,9 @@ static void half_car_2dof_mean_square_fused(int64_t count, const double *const *
     double *restrict result_5 = results[5];
     double *restrict result_6 = results[6];
     double *restrict result_7 = results[7];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -327,15 +346,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_1 = u0_0_1 + u1_0_1;
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3))))));
+        const double value0 = S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3)))));
+        result_0[i] = hc_checked(computable, fallback, value0);
+        problems |= hc_problem(computable, value0);
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
         const double e4_0 = fma(-1, u1_0_0, u0_0_0);
         const double e4_1 = fma(-1, u1_0_1, u0_0_1);
         const double e4_2 = fma(-1, u1_0_2, u0_0_2);
         const double e4_3 = fma(-1, u1_0_3, u0_0_3);
-        result_4[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3))))));
+        const double value4 = S0 * (scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3)))));
+        result_4[i] = hc_checked(computable, fallback, value4);
+        problems |= hc_problem(computable, value4);
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
@@ -351,15 +372,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3)))));
+        const double value1 = S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3))));
+        result_1[i] = hc_checked(computable, fallback, value1);
+        problems |= hc_problem(computable, value1);
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
         const double e5_0 = fma(-1, u1_1_0, u0_1_0);
         const double e5_1 = fma(-1, u1_1_1, u0_1_1);
         const double e5_2 = fma(-1, u1_1_2, u0_1_2);
         const double e5_3 = fma(-1, u1_1_3, u0_1_3);
-        result_5[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3))))));
+        const double value5 = S0 * (scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3)))));
+        result_5[i] = hc_checked(computable, fallback, value5);
+        problems |= hc_problem(computable, value5);
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
         const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
@@ -376,15 +399,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_1 = u0_2_1 + u1_2_1;
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
-        result_2[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3))))));
+        const double value2 = S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3)))));
+        result_2[i] = hc_checked(computable, fallback, value2);
+        problems |= hc_problem(computable, value2);
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
         const double e6_1 = fma(-1, u1_2_1, u0_2_1);
         const double e6_2 = fma(-1, u1_2_2, u0_2_2);
         const double e6_3 = u0_2_3;
-        result_6[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3))))));
+        const double value6 = S0 * (scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3)))));
+        result_6[i] = hc_checked(computable, fallback, value6);
+        problems |= hc_problem(computable, value6);
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*p_k_s1;
         const double u0_3_2 = p_c_off1*cse28;
@@ -397,30 +422,1771 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_1 = u0_3_1 + u1_3_1;
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
-        result_3[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))))));
+        const double value3 = S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
+        result_3[i] = hc_checked(computable, fallback, value3);
+        problems |= hc_problem(computable, value3);
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
         const double e7_1 = fma(-1, u1_3_1, u0_3_1);
         const double e7_2 = fma(-1, u1_3_2, u0_3_2);
         const double e7_3 = -u1_3_3;
-        result_7[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3))))));
+        const double value7 = S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3)))));
+        result_7[i] = hc_checked(computable, fallback, value7);
+        problems |= hc_problem(computable, value7);
     }
+    return problems != 0;
 }
 
-static void half_car_2dof_mean_square_block(int64_t count, const double *const *args,
+static int half_car_2dof_mean_square_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results)
 {
     if (hc_use_fused())
-        half_car_2dof_mean_square_fused(count, args, admissible, results);
-    else
-        half_car_2dof_mean_square_plain(count, args, admissible, results);
+        return half_car_2dof_mean_square_fused(count, args, admissible, results);
+    return half_car_2dof_mean_square_plain(count, args, admissible, results);
 }
+
+#define HC_LOOP_NAME half_car_2dof_mean_square
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 8
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair0_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_0 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double u0_0_2 = cse18 + cse19*p_l_r;
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(p_c_off2*p_k_s1 + cse13);
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        const double u1_0_2 = cse21 + cse22*p_l_f;
+        const double u1_0_3 = p_I_yy*p_c_off2;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0 + u1_0_0;
+        const double e0_1 = u0_0_1 + u1_0_1;
+        const double e0_2 = u0_0_2 + u1_0_2;
+        const double e0_3 = u0_0_3 + u1_0_3;
+        const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3)));
+        result_0[i] = hc_checked(computable, fallback, value0);
+        problems |= hc_problem(computable, value0);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair0_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_0 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double u0_0_2 = fma(cse19, p_l_r, cse18);
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        const double u1_0_2 = fma(cse22, p_l_f, cse21);
+        const double u1_0_3 = p_I_yy*p_c_off2;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0 + u1_0_0;
+        const double e0_1 = u0_0_1 + u1_0_1;
+        const double e0_2 = u0_0_2 + u1_0_2;
+        const double e0_3 = u0_0_3 + u1_0_3;
+        const double value0 = S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3)))));
+        result_0[i] = hc_checked(computable, fallback, value0);
+        problems |= hc_problem(computable, value0);
+    }
+    return problems != 0;
+}
+
+static int half_car_2dof_mean_square_pair0_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return half_car_2dof_mean_square_pair0_fused(count, args, admissible, results);
+    return half_car_2dof_mean_square_pair0_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair0
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair0_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair1_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_1 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double cse20 = cse11*(p_c_off2*p_k_s1 + cse13);
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_1 = -cse17;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = -cse19 - cse23*p_k_s1;
+        const double u0_1_3 = -p_c_off1*cse23;
+        const double u1_1_1 = cse20;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = cse22 + cse24*p_k_s2;
+        const double u1_1_3 = p_c_off2*cse24;
+        /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
+        const double e1_1 = u0_1_1 + u1_1_1;
+        const double e1_2 = u0_1_2 + u1_1_2;
+        const double e1_3 = u0_1_3 + u1_1_3;
+        const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3)));
+        result_1[i] = hc_checked(computable, fallback, value1);
+        problems |= hc_problem(computable, value1);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair1_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_1 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_1 = -cse17;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
+        const double u0_1_3 = -p_c_off1*cse23;
+        const double u1_1_1 = cse20;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = fma(cse24, p_k_s2, cse22);
+        const double u1_1_3 = p_c_off2*cse24;
+        /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
+        const double e1_1 = u0_1_1 + u1_1_1;
+        const double e1_2 = u0_1_2 + u1_1_2;
+        const double e1_3 = u0_1_3 + u1_1_3;
+        const double value1 = S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3))));
+        result_1[i] = hc_checked(computable, fallback, value1);
+        problems |= hc_problem(computable, value1);
+    }
+    return problems != 0;
+}
+
+static int half_car_2dof_mean_square_pair1_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return half_car_2dof_mean_square_pair1_fused(count, args, admissible, results);
+    return half_car_2dof_mean_square_pair1_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair1
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair1_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair2_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_2 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse21 = p_I_yy*p_k_s2;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double u0_2_1 = p_c_off1*p_c_on2*cse10 - cse21 - cse25 - cse8;
+        const double cse26 = -cse3 - cse6;
+        const double u0_2_2 = p_I_yy*(p_c_off1 - cse1) + p_c_off1*cse2 + cse26;
+        const double cse27 = -cse0;
+        const double u0_2_3 = cse27;
+        const double cse28 = p_I_yy - cse23*p_l_r;
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse28;
+        /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
+        const double e2_0 = u0_2_0;
+        const double e2_1 = u0_2_1 + u1_2_1;
+        const double e2_2 = u0_2_2 + u1_2_2;
+        const double e2_3 = u0_2_3;
+        const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3)));
+        result_2[i] = hc_checked(computable, fallback, value2);
+        problems |= hc_problem(computable, value2);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair2_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_2 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse21 = p_I_yy*p_k_s2;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
+        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
+        const double cse26 = fma(-1, cse3, -cse6);
+        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse26));
+        const double cse27 = -cse0;
+        const double u0_2_3 = cse27;
+        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse28;
+        /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
+        const double e2_0 = u0_2_0;
+        const double e2_1 = u0_2_1 + u1_2_1;
+        const double e2_2 = u0_2_2 + u1_2_2;
+        const double e2_3 = u0_2_3;
+        const double value2 = S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3)))));
+        result_2[i] = hc_checked(computable, fallback, value2);
+        problems |= hc_problem(computable, value2);
+    }
+    return problems != 0;
+}
+
+static int half_car_2dof_mean_square_pair2_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return half_car_2dof_mean_square_pair2_fused(count, args, admissible, results);
+    return half_car_2dof_mean_square_pair2_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair2
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair2_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair3_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_3 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse18 = p_I_yy*p_k_s1;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double cse26 = -cse3 - cse6;
+        const double cse27 = -cse0;
+        const double cse28 = p_I_yy - cse23*p_l_r;
+        /* rear_deflection: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse28;
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = p_c_off2*p_c_on1*cse10 - cse18 - cse25 - cse7;
+        const double u1_3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5 + cse26;
+        const double u1_3_3 = cse27;
+        /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
+        const double e3_0 = u1_3_0;
+        const double e3_1 = u0_3_1 + u1_3_1;
+        const double e3_2 = u0_3_2 + u1_3_2;
+        const double e3_3 = u1_3_3;
+        const double value3 = S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
+        result_3[i] = hc_checked(computable, fallback, value3);
+        problems |= hc_problem(computable, value3);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair3_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_3 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse18 = p_I_yy*p_k_s1;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
+        const double cse26 = fma(-1, cse3, -cse6);
+        const double cse27 = -cse0;
+        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
+        /* rear_deflection: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse28;
+        const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
+        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse26));
+        const double u1_3_3 = cse27;
+        /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
+        const double e3_0 = u1_3_0;
+        const double e3_1 = u0_3_1 + u1_3_1;
+        const double e3_2 = u0_3_2 + u1_3_2;
+        const double e3_3 = u1_3_3;
+        const double value3 = S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
+        result_3[i] = hc_checked(computable, fallback, value3);
+        problems |= hc_problem(computable, value3);
+    }
+    return problems != 0;
+}
+
+static int half_car_2dof_mean_square_pair3_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return half_car_2dof_mean_square_pair3_fused(count, args, admissible, results);
+    return half_car_2dof_mean_square_pair3_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair3
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair3_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair4_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_4 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double u0_0_2 = cse18 + cse19*p_l_r;
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(p_c_off2*p_k_s1 + cse13);
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        const double u1_0_2 = cse21 + cse22*p_l_f;
+        const double u1_0_3 = p_I_yy*p_c_off2;
+        /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
+        const double e4_0 = u0_0_0 - u1_0_0;
+        const double e4_1 = u0_0_1 - u1_0_1;
+        const double e4_2 = u0_0_2 - u1_0_2;
+        const double e4_3 = u0_0_3 - u1_0_3;
+        const double value4 = S0 * (scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3)));
+        result_4[i] = hc_checked(computable, fallback, value4);
+        problems |= hc_problem(computable, value4);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair4_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_4 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double u0_0_2 = fma(cse19, p_l_r, cse18);
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        const double u1_0_2 = fma(cse22, p_l_f, cse21);
+        const double u1_0_3 = p_I_yy*p_c_off2;
+        /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
+        const double e4_0 = fma(-1, u1_0_0, u0_0_0);
+        const double e4_1 = fma(-1, u1_0_1, u0_0_1);
+        const double e4_2 = fma(-1, u1_0_2, u0_0_2);
+        const double e4_3 = fma(-1, u1_0_3, u0_0_3);
+        const double value4 = S0 * (scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3)))));
+        result_4[i] = hc_checked(computable, fallback, value4);
+        problems |= hc_problem(computable, value4);
+    }
+    return problems != 0;
+}
+
+static int half_car_2dof_mean_square_pair4_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return half_car_2dof_mean_square_pair4_fused(count, args, admissible, results);
+    return half_car_2dof_mean_square_pair4_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair4
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair4_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair5_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_5 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double cse20 = cse11*(p_c_off2*p_k_s1 + cse13);
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_0 = -cse16;
+        const double u0_1_1 = -cse17;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = -cse19 - cse23*p_k_s1;
+        const double u0_1_3 = -p_c_off1*cse23;
+        const double u1_1_0 = cse16;
+        const double u1_1_1 = cse20;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = cse22 + cse24*p_k_s2;
+        const double u1_1_3 = p_c_off2*cse24;
+        /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
+        const double e5_0 = u0_1_0 - u1_1_0;
+        const double e5_1 = u0_1_1 - u1_1_1;
+        const double e5_2 = u0_1_2 - u1_1_2;
+        const double e5_3 = u0_1_3 - u1_1_3;
+        const double value5 = S0 * (scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3)));
+        result_5[i] = hc_checked(computable, fallback, value5);
+        problems |= hc_problem(computable, value5);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair5_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_5 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_0 = -cse16;
+        const double u0_1_1 = -cse17;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
+        const double u0_1_3 = -p_c_off1*cse23;
+        const double u1_1_0 = cse16;
+        const double u1_1_1 = cse20;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = fma(cse24, p_k_s2, cse22);
+        const double u1_1_3 = p_c_off2*cse24;
+        /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
+        const double e5_0 = fma(-1, u1_1_0, u0_1_0);
+        const double e5_1 = fma(-1, u1_1_1, u0_1_1);
+        const double e5_2 = fma(-1, u1_1_2, u0_1_2);
+        const double e5_3 = fma(-1, u1_1_3, u0_1_3);
+        const double value5 = S0 * (scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3)))));
+        result_5[i] = hc_checked(computable, fallback, value5);
+        problems |= hc_problem(computable, value5);
+    }
+    return problems != 0;
+}
+
+static int half_car_2dof_mean_square_pair5_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return half_car_2dof_mean_square_pair5_fused(count, args, admissible, results);
+    return half_car_2dof_mean_square_pair5_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair5
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair5_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair6_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_6 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse21 = p_I_yy*p_k_s2;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double u0_2_1 = p_c_off1*p_c_on2*cse10 - cse21 - cse25 - cse8;
+        const double cse26 = -cse3 - cse6;
+        const double u0_2_2 = p_I_yy*(p_c_off1 - cse1) + p_c_off1*cse2 + cse26;
+        const double cse27 = -cse0;
+        const double u0_2_3 = cse27;
+        const double cse28 = p_I_yy - cse23*p_l_r;
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse28;
+        /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
+        const double e6_0 = u0_2_0;
+        const double e6_1 = u0_2_1 - u1_2_1;
+        const double e6_2 = u0_2_2 - u1_2_2;
+        const double e6_3 = u0_2_3;
+        const double value6 = S0 * (scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3)));
+        result_6[i] = hc_checked(computable, fallback, value6);
+        problems |= hc_problem(computable, value6);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair6_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_6 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse21 = p_I_yy*p_k_s2;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
+        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
+        const double cse26 = fma(-1, cse3, -cse6);
+        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse26));
+        const double cse27 = -cse0;
+        const double u0_2_3 = cse27;
+        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse28;
+        /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
+        const double e6_0 = u0_2_0;
+        const double e6_1 = fma(-1, u1_2_1, u0_2_1);
+        const double e6_2 = fma(-1, u1_2_2, u0_2_2);
+        const double e6_3 = u0_2_3;
+        const double value6 = S0 * (scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3)))));
+        result_6[i] = hc_checked(computable, fallback, value6);
+        problems |= hc_problem(computable, value6);
+    }
+    return problems != 0;
+}
+
+static int half_car_2dof_mean_square_pair6_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return half_car_2dof_mean_square_pair6_fused(count, args, admissible, results);
+    return half_car_2dof_mean_square_pair6_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair6
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair6_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair7_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_7 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse18 = p_I_yy*p_k_s1;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double cse26 = -cse3 - cse6;
+        const double cse27 = -cse0;
+        const double cse28 = p_I_yy - cse23*p_l_r;
+        /* rear_deflection: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse28;
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = p_c_off2*p_c_on1*cse10 - cse18 - cse25 - cse7;
+        const double u1_3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5 + cse26;
+        const double u1_3_3 = cse27;
+        /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
+        const double e7_0 = -u1_3_0;
+        const double e7_1 = u0_3_1 - u1_3_1;
+        const double e7_2 = u0_3_2 - u1_3_2;
+        const double e7_3 = -u1_3_3;
+        const double value7 = S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3)));
+        result_7[i] = hc_checked(computable, fallback, value7);
+        problems |= hc_problem(computable, value7);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair7_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_7 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse18 = p_I_yy*p_k_s1;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
+        const double cse26 = fma(-1, cse3, -cse6);
+        const double cse27 = -cse0;
+        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
+        /* rear_deflection: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse28;
+        const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
+        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse26));
+        const double u1_3_3 = cse27;
+        /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
+        const double e7_0 = -u1_3_0;
+        const double e7_1 = fma(-1, u1_3_1, u0_3_1);
+        const double e7_2 = fma(-1, u1_3_2, u0_3_2);
+        const double e7_3 = -u1_3_3;
+        const double value7 = S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3)))));
+        result_7[i] = hc_checked(computable, fallback, value7);
+        problems |= hc_problem(computable, value7);
+    }
+    return problems != 0;
+}
+
+static int half_car_2dof_mean_square_pair7_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return half_car_2dof_mean_square_pair7_fused(count, args, admissible, results);
+    return half_car_2dof_mean_square_pair7_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair7
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair7_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
 
 /* a_1..a_4 of every pair (paper Eq. 7), then b_1..b_4: monic, so A / d0^2
  * and d / d0.  NaN outside the model. */
-static void half_car_2dof_coefficients_plain(int64_t count, const double *const *args,
+static int half_car_2dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -586,10 +2352,11 @@ const double inv_d0 = 1.0 / d0;
         results[34][i] = inside ? d3 * inv_d0 : NAN;
         results[35][i] = inside ? d4 * inv_d0 : NAN;
     }
+    return 1; /* NaN outside the model: the loop counts every block */
 }
 
 HC_SIMD_CLONES
-static void half_car_2dof_coefficients_fused(int64_t count, const double *const *args,
+static int half_car_2dof_coefficients_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -755,25 +2522,24 @@ const double inv_d0 = 1.0 / d0;
         results[34][i] = inside ? d3 * inv_d0 : NAN;
         results[35][i] = inside ? d4 * inv_d0 : NAN;
     }
+    return 1; /* NaN outside the model: the loop counts every block */
 }
 
-static void half_car_2dof_coefficients_block(int64_t count, const double *const *args,
+static int half_car_2dof_coefficients_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results)
 {
     if (hc_use_fused())
-        half_car_2dof_coefficients_fused(count, args, admissible, results);
-    else
-        half_car_2dof_coefficients_plain(count, args, admissible, results);
+        return half_car_2dof_coefficients_fused(count, args, admissible, results);
+    return half_car_2dof_coefficients_plain(count, args, admissible, results);
 }
 
-#define HC_LOOP_NAME half_car_2dof_mean_square
-#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_block
-#define HC_N_ARGS 11
-#define HC_N_RESULTS 8
-#define HC_ARG_DOMAINS half_car_2dof_domains
-#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
-#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
-#include "strided_loop.inc"
+/* Whether every element of every argument is admissible (admissible.h). */
+int half_car_2dof_arguments_admissible(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides)
+{
+    return hc_arguments_admissible(11, half_car_2dof_domains, HALF_CAR_2DOF_MAGNITUDE_LO,
+        HALF_CAR_2DOF_MAGNITUDE_HI, ndim, shape, args, arg_strides);
+}
 
 #define HC_LOOP_NAME half_car_2dof_coefficients
 #define HC_BLOCK_FUNCTION half_car_2dof_coefficients_block

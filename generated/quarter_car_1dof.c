@@ -37,8 +37,12 @@ static const int quarter_car_1dof_domains[5] = { HC_POSITIVE, HC_REAL, HC_REAL, 
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: the Hurwitz-determinant formula of order 2, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
- * NaN outside the model, +inf where D(s) is not Hurwitz. */
-static void quarter_car_1dof_mean_square_plain(int64_t count, const double *const *args,
+ * NaN outside the model, +inf where D(s) is not Hurwitz.  Returns nonzero if
+ * any result may be NaN or +inf.
+ *
+ * One kernel per pair set of derive.kernel_context.selections: every pair,
+ * then each alone, its code pruned to what its results need. */
+static int quarter_car_1dof_mean_square_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -48,6 +52,9 @@ static void quarter_car_1dof_mean_square_plain(int64_t count, const double *cons
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
     double *restrict result_1 = results[1];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -78,21 +85,24 @@ const double d[3] = { d0, d1, d2 };
         /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1))));
+        const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
+        result_0[i] = hc_checked(computable, fallback, value0);
+        problems |= hc_problem(computable, value0);
         /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
         /* heave -> deflection: numerator e1_j (coefficient of s^j) */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1))));
+        const double value1 = S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1)));
+        result_1[i] = hc_checked(computable, fallback, value1);
+        problems |= hc_problem(computable, value1);
     }
+    return problems != 0;
 }
 
 HC_SIMD_CLONES
-static void quarter_car_1dof_mean_square_fused(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -102,6 +112,9 @@ static void quarter_car_1dof_mean_square_fused(int64_t count, const double *cons
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
     double *restrict result_1 = results[1];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -132,114 +145,28 @@ const double d[3] = { d0, d1, d2 };
         /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1))));
+        const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
+        result_0[i] = hc_checked(computable, fallback, value0);
+        problems |= hc_problem(computable, value0);
         /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = fma(-1, p_c_on, p_c_off);
         const double u0_1_1 = -p_m_s;
         /* heave -> deflection: numerator e1_j (coefficient of s^j) */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1))));
+        const double value1 = S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1)));
+        result_1[i] = hc_checked(computable, fallback, value1);
+        problems |= hc_problem(computable, value1);
     }
+    return problems != 0;
 }
 
-static void quarter_car_1dof_mean_square_block(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results)
 {
     if (hc_use_fused())
-        quarter_car_1dof_mean_square_fused(count, args, admissible, results);
-    else
-        quarter_car_1dof_mean_square_plain(count, args, admissible, results);
-}
-
-/* a_1..a_2 of every pair (paper Eq. 7), then b_1..b_2: monic, so A / d0^2
- * and d / d0.  NaN outside the model. */
-static void quarter_car_1dof_coefficients_plain(int64_t count, const double *const *args,
-    const double *restrict admissible, double *const *results)
-{
-    const double *restrict arg_m_s = args[0];
-    const double *restrict arg_k_s = args[1];
-    const double *restrict arg_c_on = args[2];
-    const double *restrict arg_c_off = args[3];
-    HC_INDEPENDENT_ITERATIONS
-    for (int64_t i = 0; i < count; i++) {
-        const double p_m_s = arg_m_s[i];
-        const double p_k_s = arg_k_s[i];
-        const double p_c_on = arg_c_on[i];
-        const double p_c_off = arg_c_off[i];
-        const int inside = admissible[i] != 0.0;
-        const double d0 = p_m_s;
-        const double d1 = p_c_on;
-        const double d2 = p_k_s;
-const double inv_d0 = 1.0 / d0;
-        const double inv_d0_squared = inv_d0 * inv_d0;
-        const double u0_0_0 = p_k_s;
-        const double u0_0_1 = p_c_off;
-        /* heave -> heave_velocity */
-        const double e0_0 = u0_0_0;
-        const double e0_1 = u0_0_1;
-        results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
-        results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
-        const double u0_1_0 = p_c_off - p_c_on;
-        const double u0_1_1 = -p_m_s;
-        /* heave -> deflection */
-        const double e1_0 = u0_1_0;
-        const double e1_1 = u0_1_1;
-        results[2][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
-        results[3][i] = inside ? ((e1_0*e1_0)) * inv_d0_squared : NAN;
-        results[4][i] = inside ? d1 * inv_d0 : NAN;
-        results[5][i] = inside ? d2 * inv_d0 : NAN;
-    }
-}
-
-HC_SIMD_CLONES
-static void quarter_car_1dof_coefficients_fused(int64_t count, const double *const *args,
-    const double *restrict admissible, double *const *results)
-{
-    const double *restrict arg_m_s = args[0];
-    const double *restrict arg_k_s = args[1];
-    const double *restrict arg_c_on = args[2];
-    const double *restrict arg_c_off = args[3];
-    HC_INDEPENDENT_ITERATIONS
-    for (int64_t i = 0; i < count; i++) {
-        const double p_m_s = arg_m_s[i];
-        const double p_k_s = arg_k_s[i];
-        const double p_c_on = arg_c_on[i];
-        const double p_c_off = arg_c_off[i];
-        const int inside = admissible[i] != 0.0;
-        const double d0 = p_m_s;
-        const double d1 = p_c_on;
-        const double d2 = p_k_s;
-const double inv_d0 = 1.0 / d0;
-        const double inv_d0_squared = inv_d0 * inv_d0;
-        const double u0_0_0 = p_k_s;
-        const double u0_0_1 = p_c_off;
-        /* heave -> heave_velocity */
-        const double e0_0 = u0_0_0;
-        const double e0_1 = u0_0_1;
-        results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
-        results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
-        const double u0_1_0 = fma(-1, p_c_on, p_c_off);
-        const double u0_1_1 = -p_m_s;
-        /* heave -> deflection */
-        const double e1_0 = u0_1_0;
-        const double e1_1 = u0_1_1;
-        results[2][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
-        results[3][i] = inside ? ((e1_0*e1_0)) * inv_d0_squared : NAN;
-        results[4][i] = inside ? d1 * inv_d0 : NAN;
-        results[5][i] = inside ? d2 * inv_d0 : NAN;
-    }
-}
-
-static void quarter_car_1dof_coefficients_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
-{
-    if (hc_use_fused())
-        quarter_car_1dof_coefficients_fused(count, args, admissible, results);
-    else
-        quarter_car_1dof_coefficients_plain(count, args, admissible, results);
+        return quarter_car_1dof_mean_square_fused(count, args, admissible, results);
+    return quarter_car_1dof_mean_square_plain(count, args, admissible, results);
 }
 
 #define HC_LOOP_NAME quarter_car_1dof_mean_square
@@ -250,6 +177,335 @@ static void quarter_car_1dof_coefficients_block(int64_t count, const double *con
 #define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI
 #include "strided_loop.inc"
+
+static int quarter_car_1dof_mean_square_pair0_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_0 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (d0*d1*d2);
+        const double w1 = d2;
+        const double w2 = d0;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w2;
+        const double q1_1 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double u0_0_0 = p_k_s;
+        const double u0_0_1 = p_c_off;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
+        const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
+        result_0[i] = hc_checked(computable, fallback, value0);
+        problems |= hc_problem(computable, value0);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_1dof_mean_square_pair0_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_0 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (d0*d1*d2);
+        const double w1 = d2;
+        const double w2 = d0;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w2;
+        const double q1_1 = w1;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double u0_0_0 = p_k_s;
+        const double u0_0_1 = p_c_off;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
+        const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
+        result_0[i] = hc_checked(computable, fallback, value0);
+        problems |= hc_problem(computable, value0);
+    }
+    return problems != 0;
+}
+
+static int quarter_car_1dof_mean_square_pair0_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return quarter_car_1dof_mean_square_pair0_fused(count, args, admissible, results);
+    return quarter_car_1dof_mean_square_pair0_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME quarter_car_1dof_mean_square_pair0
+#define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_pair0_block
+#define HC_N_ARGS 5
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS quarter_car_1dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int quarter_car_1dof_mean_square_pair1_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_1 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (d0*d1*d2);
+        const double w1 = d2;
+        const double w2 = d0;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w2;
+        const double q1_1 = w1;
+        /* deflection: numerators u<input>_0_<j> of each physical input */
+        const double u0_1_0 = p_c_off - p_c_on;
+        const double u0_1_1 = -p_m_s;
+        /* heave -> deflection: numerator e1_j (coefficient of s^j) */
+        const double e1_0 = u0_1_0;
+        const double e1_1 = u0_1_1;
+        const double value1 = S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1)));
+        result_1[i] = hc_checked(computable, fallback, value1);
+        problems |= hc_problem(computable, value1);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_1dof_mean_square_pair1_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_1 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const int computable = inside & hc_is_hurwitz(2, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (d0*d1*d2);
+        const double w1 = d2;
+        const double w2 = d0;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w2;
+        const double q1_1 = w1;
+        /* deflection: numerators u<input>_0_<j> of each physical input */
+        const double u0_1_0 = fma(-1, p_c_on, p_c_off);
+        const double u0_1_1 = -p_m_s;
+        /* heave -> deflection: numerator e1_j (coefficient of s^j) */
+        const double e1_0 = u0_1_0;
+        const double e1_1 = u0_1_1;
+        const double value1 = S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1)));
+        result_1[i] = hc_checked(computable, fallback, value1);
+        problems |= hc_problem(computable, value1);
+    }
+    return problems != 0;
+}
+
+static int quarter_car_1dof_mean_square_pair1_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return quarter_car_1dof_mean_square_pair1_fused(count, args, admissible, results);
+    return quarter_car_1dof_mean_square_pair1_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME quarter_car_1dof_mean_square_pair1
+#define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_pair1_block
+#define HC_N_ARGS 5
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS quarter_car_1dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+/* a_1..a_2 of every pair (paper Eq. 7), then b_1..b_2: monic, so A / d0^2
+ * and d / d0.  NaN outside the model. */
+static int quarter_car_1dof_coefficients_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const int inside = admissible[i] != 0.0;
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double inv_d0 = 1.0 / d0;
+        const double inv_d0_squared = inv_d0 * inv_d0;
+        const double u0_0_0 = p_k_s;
+        const double u0_0_1 = p_c_off;
+        /* heave -> heave_velocity */
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
+        results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
+        results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
+        const double u0_1_0 = p_c_off - p_c_on;
+        const double u0_1_1 = -p_m_s;
+        /* heave -> deflection */
+        const double e1_0 = u0_1_0;
+        const double e1_1 = u0_1_1;
+        results[2][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
+        results[3][i] = inside ? ((e1_0*e1_0)) * inv_d0_squared : NAN;
+        results[4][i] = inside ? d1 * inv_d0 : NAN;
+        results[5][i] = inside ? d2 * inv_d0 : NAN;
+    }
+    return 1; /* NaN outside the model: the loop counts every block */
+}
+
+HC_SIMD_CLONES
+static int quarter_car_1dof_coefficients_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const int inside = admissible[i] != 0.0;
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double inv_d0 = 1.0 / d0;
+        const double inv_d0_squared = inv_d0 * inv_d0;
+        const double u0_0_0 = p_k_s;
+        const double u0_0_1 = p_c_off;
+        /* heave -> heave_velocity */
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
+        results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
+        results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
+        const double u0_1_0 = fma(-1, p_c_on, p_c_off);
+        const double u0_1_1 = -p_m_s;
+        /* heave -> deflection */
+        const double e1_0 = u0_1_0;
+        const double e1_1 = u0_1_1;
+        results[2][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
+        results[3][i] = inside ? ((e1_0*e1_0)) * inv_d0_squared : NAN;
+        results[4][i] = inside ? d1 * inv_d0 : NAN;
+        results[5][i] = inside ? d2 * inv_d0 : NAN;
+    }
+    return 1; /* NaN outside the model: the loop counts every block */
+}
+
+static int quarter_car_1dof_coefficients_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return quarter_car_1dof_coefficients_fused(count, args, admissible, results);
+    return quarter_car_1dof_coefficients_plain(count, args, admissible, results);
+}
+
+/* Whether every element of every argument is admissible (admissible.h). */
+int quarter_car_1dof_arguments_admissible(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides)
+{
+    return hc_arguments_admissible(5, quarter_car_1dof_domains, QUARTER_CAR_1DOF_MAGNITUDE_LO,
+        QUARTER_CAR_1DOF_MAGNITUDE_HI, ndim, shape, args, arg_strides);
+}
 
 #define HC_LOOP_NAME quarter_car_1dof_coefficients
 #define HC_BLOCK_FUNCTION quarter_car_1dof_coefficients_block

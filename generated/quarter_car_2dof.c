@@ -41,8 +41,12 @@ static const int quarter_car_2dof_domains[7] = { HC_POSITIVE, HC_POSITIVE, HC_RE
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: paper Eq. 16, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
- * NaN outside the model, +inf where D(s) is not Hurwitz. */
-static void quarter_car_2dof_mean_square_plain(int64_t count, const double *const *args,
+ * NaN outside the model, +inf where D(s) is not Hurwitz.  Returns nonzero if
+ * any result may be NaN or +inf.
+ *
+ * One kernel per pair set of derive.kernel_context.selections: every pair,
+ * then each alone, its code pruned to what its results need. */
+static int quarter_car_2dof_mean_square_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -56,6 +60,9 @@ static void quarter_car_2dof_mean_square_plain(int64_t count, const double *cons
     double *restrict result_1 = results[1];
     double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -101,24 +108,27 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* road -> body_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1))));
+        const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
+        result_0[i] = hc_checked(computable, fallback, value0);
+        problems |= hc_problem(computable, value0);
         /* body_acceleration: numerators u<input>_1_<j> of each physical input */
         const double u0_1_1 = cse4;
         const double u0_1_2 = cse5;
         /* road -> body_acceleration: numerator e1_j (coefficient of s^j) */
         const double e1_1 = u0_1_1;
         const double e1_2 = u0_1_2;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e1_1*(q1_1*e1_1) + e1_2*(q2_2*e1_2))));
+        const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1) + e1_2*(q2_2*e1_2)));
+        result_1[i] = hc_checked(computable, fallback, value1);
+        problems |= hc_problem(computable, value1);
         /* suspension_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
         const double u0_2_1 = -cse2;
         /* road -> suspension_deflection: numerator e2_j (coefficient of s^j) */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1;
-        result_2[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e2_0*(q0_0*e2_0) + e2_1*(q1_1*e2_1))));
+        const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0) + e2_1*(q1_1*e2_1)));
+        result_2[i] = hc_checked(computable, fallback, value2);
+        problems |= hc_problem(computable, value2);
         /* tyre_load: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = -cse3*p_k_t;
         const double u0_3_2 = -cse1*p_k_t;
@@ -127,13 +137,15 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_1 = u0_3_1;
         const double e3_2 = u0_3_2;
         const double e3_3 = u0_3_3;
-        result_3[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3))));
+        const double value3 = S0 * (scale * (e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
+        result_3[i] = hc_checked(computable, fallback, value3);
+        problems |= hc_problem(computable, value3);
     }
+    return problems != 0;
 }
 
 HC_SIMD_CLONES
-static void quarter_car_2dof_mean_square_fused(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -147,6 +159,9 @@ static void quarter_car_2dof_mean_square_fused(int64_t count, const double *cons
     double *restrict result_1 = results[1];
     double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -192,24 +207,27 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* road -> body_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1))));
+        const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
+        result_0[i] = hc_checked(computable, fallback, value0);
+        problems |= hc_problem(computable, value0);
         /* body_acceleration: numerators u<input>_1_<j> of each physical input */
         const double u0_1_1 = cse4;
         const double u0_1_2 = cse5;
         /* road -> body_acceleration: numerator e1_j (coefficient of s^j) */
         const double e1_1 = u0_1_1;
         const double e1_2 = u0_1_2;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e1_1, q1_1*e1_1, e1_2*q2_2*e1_2))));
+        const double value1 = S0 * (scale * (fma(e1_1, q1_1*e1_1, e1_2*q2_2*e1_2)));
+        result_1[i] = hc_checked(computable, fallback, value1);
+        problems |= hc_problem(computable, value1);
         /* suspension_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = p_k_t*(fma(-1, p_c_on, p_c_off));
         const double u0_2_1 = -cse2;
         /* road -> suspension_deflection: numerator e2_j (coefficient of s^j) */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1;
-        result_2[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e2_0, q0_0*e2_0, e2_1*q1_1*e2_1))));
+        const double value2 = S0 * (scale * (fma(e2_0, q0_0*e2_0, e2_1*q1_1*e2_1)));
+        result_2[i] = hc_checked(computable, fallback, value2);
+        problems |= hc_problem(computable, value2);
         /* tyre_load: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = -cse3*p_k_t;
         const double u0_3_2 = -cse1*p_k_t;
@@ -218,23 +236,601 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_1 = u0_3_1;
         const double e3_2 = u0_3_2;
         const double e3_3 = u0_3_3;
-        result_3[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
+        const double value3 = S0 * (scale * (fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))));
+        result_3[i] = hc_checked(computable, fallback, value3);
+        problems |= hc_problem(computable, value3);
     }
+    return problems != 0;
 }
 
-static void quarter_car_2dof_mean_square_block(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results)
 {
     if (hc_use_fused())
-        quarter_car_2dof_mean_square_fused(count, args, admissible, results);
-    else
-        quarter_car_2dof_mean_square_plain(count, args, admissible, results);
+        return quarter_car_2dof_mean_square_fused(count, args, admissible, results);
+    return quarter_car_2dof_mean_square_plain(count, args, admissible, results);
 }
+
+#define HC_LOOP_NAME quarter_car_2dof_mean_square
+#define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_block
+#define HC_N_ARGS 7
+#define HC_N_RESULTS 4
+#define HC_ARG_DOMAINS quarter_car_2dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int quarter_car_2dof_mean_square_pair0_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_0 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q1_1 = w3;
+        /* body_velocity: numerators u<input>_0_<j> of each physical input */
+        const double u0_0_0 = cse4;
+        const double cse5 = p_c_off*p_k_t;
+        const double u0_0_1 = cse5;
+        /* road -> body_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
+        const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
+        result_0[i] = hc_checked(computable, fallback, value0);
+        problems |= hc_problem(computable, value0);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_2dof_mean_square_pair0_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_0 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q1_1 = w3;
+        /* body_velocity: numerators u<input>_0_<j> of each physical input */
+        const double u0_0_0 = cse4;
+        const double cse5 = p_c_off*p_k_t;
+        const double u0_0_1 = cse5;
+        /* road -> body_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
+        const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
+        result_0[i] = hc_checked(computable, fallback, value0);
+        problems |= hc_problem(computable, value0);
+    }
+    return problems != 0;
+}
+
+static int quarter_car_2dof_mean_square_pair0_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return quarter_car_2dof_mean_square_pair0_fused(count, args, admissible, results);
+    return quarter_car_2dof_mean_square_pair0_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME quarter_car_2dof_mean_square_pair0
+#define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_pair0_block
+#define HC_N_ARGS 7
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS quarter_car_2dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int quarter_car_2dof_mean_square_pair1_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_1 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q1_1 = w3;
+        const double q2_2 = w2;
+        /* body_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse5 = p_c_off*p_k_t;
+        /* body_acceleration: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_1 = cse4;
+        const double u0_1_2 = cse5;
+        /* road -> body_acceleration: numerator e1_j (coefficient of s^j) */
+        const double e1_1 = u0_1_1;
+        const double e1_2 = u0_1_2;
+        const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1) + e1_2*(q2_2*e1_2)));
+        result_1[i] = hc_checked(computable, fallback, value1);
+        problems |= hc_problem(computable, value1);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_2dof_mean_square_pair1_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_1 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q1_1 = w3;
+        const double q2_2 = w2;
+        /* body_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse5 = p_c_off*p_k_t;
+        /* body_acceleration: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_1 = cse4;
+        const double u0_1_2 = cse5;
+        /* road -> body_acceleration: numerator e1_j (coefficient of s^j) */
+        const double e1_1 = u0_1_1;
+        const double e1_2 = u0_1_2;
+        const double value1 = S0 * (scale * (fma(e1_1, q1_1*e1_1, e1_2*q2_2*e1_2)));
+        result_1[i] = hc_checked(computable, fallback, value1);
+        problems |= hc_problem(computable, value1);
+    }
+    return problems != 0;
+}
+
+static int quarter_car_2dof_mean_square_pair1_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return quarter_car_2dof_mean_square_pair1_fused(count, args, admissible, results);
+    return quarter_car_2dof_mean_square_pair1_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME quarter_car_2dof_mean_square_pair1
+#define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_pair1_block
+#define HC_N_ARGS 7
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS quarter_car_2dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int quarter_car_2dof_mean_square_pair2_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_2 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q1_1 = w3;
+        /* suspension_deflection: numerators u<input>_0_<j> of each physical input */
+        const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
+        const double u0_2_1 = -cse2;
+        /* road -> suspension_deflection: numerator e2_j (coefficient of s^j) */
+        const double e2_0 = u0_2_0;
+        const double e2_1 = u0_2_1;
+        const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0) + e2_1*(q1_1*e2_1)));
+        result_2[i] = hc_checked(computable, fallback, value2);
+        problems |= hc_problem(computable, value2);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_2dof_mean_square_pair2_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_2 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q1_1 = w3;
+        /* suspension_deflection: numerators u<input>_0_<j> of each physical input */
+        const double u0_2_0 = p_k_t*(fma(-1, p_c_on, p_c_off));
+        const double u0_2_1 = -cse2;
+        /* road -> suspension_deflection: numerator e2_j (coefficient of s^j) */
+        const double e2_0 = u0_2_0;
+        const double e2_1 = u0_2_1;
+        const double value2 = S0 * (scale * (fma(e2_0, q0_0*e2_0, e2_1*q1_1*e2_1)));
+        result_2[i] = hc_checked(computable, fallback, value2);
+        problems |= hc_problem(computable, value2);
+    }
+    return problems != 0;
+}
+
+static int quarter_car_2dof_mean_square_pair2_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return quarter_car_2dof_mean_square_pair2_fused(count, args, admissible, results);
+    return quarter_car_2dof_mean_square_pair2_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME quarter_car_2dof_mean_square_pair2
+#define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_pair2_block
+#define HC_N_ARGS 7
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS quarter_car_2dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int quarter_car_2dof_mean_square_pair3_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_3 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* tyre_load: numerators u<input>_0_<j> of each physical input */
+        const double u0_3_1 = -cse3*p_k_t;
+        const double u0_3_2 = -cse1*p_k_t;
+        const double u0_3_3 = -cse0*p_k_t;
+        /* road -> tyre_load: numerator e3_j (coefficient of s^j) */
+        const double e3_1 = u0_3_1;
+        const double e3_2 = u0_3_2;
+        const double e3_3 = u0_3_3;
+        const double value3 = S0 * (scale * (e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
+        result_3[i] = hc_checked(computable, fallback, value3);
+        problems |= hc_problem(computable, value3);
+    }
+    return problems != 0;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_2dof_mean_square_pair3_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_3 = results[0];
+    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
+     * as the arithmetic (an int would make the compiler mix widths). */
+    int64_t problems = 0;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+        const int inside = admissible[i] != 0.0;
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and every numerator; each common subexpression is
+         * computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const int computable = inside & hc_is_hurwitz(4, d);
+        const double fallback = inside ? INFINITY : NAN;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* tyre_load: numerators u<input>_0_<j> of each physical input */
+        const double u0_3_1 = -cse3*p_k_t;
+        const double u0_3_2 = -cse1*p_k_t;
+        const double u0_3_3 = -cse0*p_k_t;
+        /* road -> tyre_load: numerator e3_j (coefficient of s^j) */
+        const double e3_1 = u0_3_1;
+        const double e3_2 = u0_3_2;
+        const double e3_3 = u0_3_3;
+        const double value3 = S0 * (scale * (fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))));
+        result_3[i] = hc_checked(computable, fallback, value3);
+        problems |= hc_problem(computable, value3);
+    }
+    return problems != 0;
+}
+
+static int quarter_car_2dof_mean_square_pair3_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results)
+{
+    if (hc_use_fused())
+        return quarter_car_2dof_mean_square_pair3_fused(count, args, admissible, results);
+    return quarter_car_2dof_mean_square_pair3_plain(count, args, admissible, results);
+}
+
+#define HC_LOOP_NAME quarter_car_2dof_mean_square_pair3
+#define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_pair3_block
+#define HC_N_ARGS 7
+#define HC_N_RESULTS 1
+#define HC_ARG_DOMAINS quarter_car_2dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
 
 /* a_1..a_4 of every pair (paper Eq. 7), then b_1..b_4: monic, so A / d0^2
  * and d / d0.  NaN outside the model. */
-static void quarter_car_2dof_coefficients_plain(int64_t count, const double *const *args,
+static int quarter_car_2dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -308,10 +904,11 @@ const double inv_d0 = 1.0 / d0;
         results[18][i] = inside ? d3 * inv_d0 : NAN;
         results[19][i] = inside ? d4 * inv_d0 : NAN;
     }
+    return 1; /* NaN outside the model: the loop counts every block */
 }
 
 HC_SIMD_CLONES
-static void quarter_car_2dof_coefficients_fused(int64_t count, const double *const *args,
+static int quarter_car_2dof_coefficients_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -385,25 +982,24 @@ const double inv_d0 = 1.0 / d0;
         results[18][i] = inside ? d3 * inv_d0 : NAN;
         results[19][i] = inside ? d4 * inv_d0 : NAN;
     }
+    return 1; /* NaN outside the model: the loop counts every block */
 }
 
-static void quarter_car_2dof_coefficients_block(int64_t count, const double *const *args,
+static int quarter_car_2dof_coefficients_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results)
 {
     if (hc_use_fused())
-        quarter_car_2dof_coefficients_fused(count, args, admissible, results);
-    else
-        quarter_car_2dof_coefficients_plain(count, args, admissible, results);
+        return quarter_car_2dof_coefficients_fused(count, args, admissible, results);
+    return quarter_car_2dof_coefficients_plain(count, args, admissible, results);
 }
 
-#define HC_LOOP_NAME quarter_car_2dof_mean_square
-#define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_block
-#define HC_N_ARGS 7
-#define HC_N_RESULTS 4
-#define HC_ARG_DOMAINS quarter_car_2dof_domains
-#define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
-#define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
-#include "strided_loop.inc"
+/* Whether every element of every argument is admissible (admissible.h). */
+int quarter_car_2dof_arguments_admissible(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides)
+{
+    return hc_arguments_admissible(7, quarter_car_2dof_domains, QUARTER_CAR_2DOF_MAGNITUDE_LO,
+        QUARTER_CAR_2DOF_MAGNITUDE_HI, ndim, shape, args, arg_strides);
+}
 
 #define HC_LOOP_NAME quarter_car_2dof_coefficients
 #define HC_BLOCK_FUNCTION quarter_car_2dof_coefficients_block

@@ -61,10 +61,12 @@ class Model:
         ``(low, high)``: nonzero parameter magnitudes outside it give NaN,
         since the kernels could not rule out overflow or underflow
         (:mod:`halfcar.problems`).
-    kernels, pairs, coefficient_layout
+    kernels, pairs, coefficient_layout, selection_kernels
         The manifest's contract with the compiled kernels: their names, the
-        (input type, output) of each mean-square result, and where the
-        coefficient kernel writes each pair's ``a`` and the shared ``b``.
+        (input type, output) of each mean-square result, where the
+        coefficient kernel writes each pair's ``a`` and the shared ``b``, and
+        the mean-square kernels of pair subsets (name, pair indices in their
+        result order; the first is every pair).
     """
 
     name: str
@@ -81,6 +83,7 @@ class Model:
     kernels: dict[str, str]
     pairs: tuple[tuple[str, str], ...]
     coefficient_layout: dict
+    selection_kernels: tuple[tuple[str, tuple[int, ...]], ...]
 
     def pair_index(self, input_name: str, output_name: str) -> int:
         """The kernels' result index of (input type, output), from the manifest's layout."""
@@ -159,6 +162,9 @@ def _build(name: str, entry: dict) -> Model:
         kernels=dict(entry["kernels"]),
         pairs=tuple((t, y) for t, y in entry["layout"]["mean_square"]),
         coefficient_layout=dict(entry["layout"]["coefficients"]),
+        selection_kernels=tuple(
+            (k["kernel"], tuple(k["pairs"])) for k in entry["selection_kernels"]
+        ),
     )
 
 

@@ -11,6 +11,7 @@ the model's domain, +inf where the system is not asymptotically stable.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -25,7 +26,7 @@ from halfcar.arguments import (
 )
 from halfcar.catalogue import Model
 from halfcar.catalogue import model as find_model
-from halfcar.compiled import lib
+from halfcar.compiled import ffi, lib
 from halfcar.problems import check_errors
 
 
@@ -33,24 +34,158 @@ def _scalar_if_0d(result: np.ndarray) -> np.ndarray | np.float64:
     return result[()] if result.ndim == 0 else result
 
 
+@dataclass(frozen=True)
+class _Plan:
+    """What a call's input and output selection come to, worked out once per selection."""
+
+    selection: tuple[int, ...]  # the model's pair index of each result, in order
+    leading: tuple[int, ...]  # the result's axes before the broadcast shape
+    kernel: str  # the smallest selection kernel computing them
+    local: tuple[int, ...]  # their result slots in that kernel
+    c_local: object  # the same as a C array, for the one-point path
+
+
+def selection_kernel(m: Model, selection: Sequence[int]) -> tuple[str, list[int]]:
+    """The mean-square kernel with the fewest pairs that include ``selection``, and
+    the result slot of each selected pair in it.
+
+    Every model has the kernel of all its pairs; closed-form models also one per
+    pair (``derive.kernel_context.selections``), whose code computes only what
+    that pair needs.
+    """
+    wanted = set(selection)
+    name, pairs = min(
+        (k for k in m.selection_kernels if wanted <= set(k[1])), key=lambda k: len(k[1])
+    )
+    return name, [pairs.index(k) for k in selection]
+
+
+def _make_plan(m: Model, input, output) -> _Plan:
+    inputs, input_axis = select("input", m.input_names, input, m.name)
+    outputs, output_axis = select("output", m.output_names, output, m.name)
+    selection = [m.pair_index(m.input_names[i], m.output_names[j]) for i in inputs for j in outputs]
+    leading = ((len(inputs),) if input_axis else ()) + ((len(outputs),) if output_axis else ())
+    kernel, local = selection_kernel(m, selection)
+    return _Plan(tuple(selection), leading, kernel, tuple(local), ffi.new("int64_t[]", local))
+
+
+_PLANS: dict[tuple, _Plan] = {}
+
+
+def _plan(m: Model, input, output) -> _Plan:
+    """:func:`_make_plan`, remembered for selections given as names, lists or None."""
+    try:
+        key = (m.name, m.definition_hash, _hashable(input), _hashable(output))
+        hash(key)
+    except TypeError:  # e.g. an array of names: worked out every time
+        return _make_plan(m, input, output)
+    plan = _PLANS.get(key)
+    if plan is None:
+        plan = _PLANS[key] = _make_plan(m, input, output)
+    return plan
+
+
+def _hashable(chosen):
+    # A list selects like the tuple of its names; a str or None is itself.
+    return ("list", *chosen) if isinstance(chosen, list) else chosen
+
+
+# Exact types of the arguments the one-point path takes; anything else (an
+# array, a 0-d array, float32, bool, ...) goes through numpy as before.
+_PLAIN_NUMBERS = (float, int, np.float64)
+_INT_RANGE = 1 << 63
+
+
+def _plain_value(value) -> float | None:
+    kind = type(value)
+    if kind is float or kind is np.float64:
+        return float(value)
+    if kind is int and -_INT_RANGE <= value < _INT_RANGE:  # as numpy takes it, int64
+        return float(value)
+    return None
+
+
+def _point_values(m: Model, params: dict, S0) -> list[float] | None:
+    """Every argument of a call as a float when the call is one point given as
+    plain Python or numpy float64 numbers (and no unknown names), else None."""
+    values, found = [], 0
+    for p in m.parameters:
+        given = params.get(p.name, _MISSING)
+        if given is _MISSING:
+            given = p.default
+        else:
+            found += 1
+        value = _plain_value(given)
+        if value is None:
+            return None
+        values.append(value)
+    scale = _plain_value(S0)
+    if scale is None or found != len(params):
+        return None
+    values.append(scale + 0.0)  # S0 = -0 is the +0 it means, as below
+    return values
+
+
+_MISSING = object()
+
+
+def _mean_square_point(m, plan, values, errors, function) -> np.ndarray:
+    """One point through the kernel's one-point entry: the same loop and rules
+    as any call, without numpy's broadcasting and array set-up (an optimiser's
+    call is a few microseconds)."""
+    result = np.empty(plan.leading)
+    counts = ffi.new("int64_t[2]")
+    point = getattr(lib, plan.kernel + "_point")
+    point(
+        ffi.new("double[]", values),
+        len(plan.local),
+        plan.c_local,
+        ffi.from_buffer("double[]", result, require_writable=True),
+        counts,
+    )
+    nan, inf = counts[0], counts[1]
+    if nan or inf:
+        names = [*m.parameter_names, "S0"]
+        named = [(name, np.float64(v)) for name, v in zip(names, values, strict=True)]
+        problems.report(
+            m,
+            function,
+            errors,
+            nan,
+            inf,
+            result.size,
+            lambda: problems.first_problem(m, named, (), result),
+            stacklevel=5,
+        )
+    return result
+
+
 def _mean_square(model, input, output, S0, out, threads, errors, params, function):
     """The work of :func:`mean_square`, reporting problems as ``function``."""
     check_errors(errors)
     m = find_model(model)
-    inputs, input_axis = select("input", m.input_names, input, m.name)
-    outputs, output_axis = select("output", m.output_names, output, m.name)
+    plan = _plan(m, input, output)
+    if out is None:
+        values = _point_values(m, params, S0)
+        if values is not None:
+            if threads is not None:
+                dispatch.thread_count(threads, 1)  # the same checks of its value
+            return _mean_square_point(m, plan, values, errors, function)
     # + 0.0 makes S0 = -0 the +0 it means, so no mean square or RMS is -0.
     named = resolve_parameters(m, params) + [("S0", as_float64("S0", S0) + 0.0)]
     shape = broadcast_shape(named)
-    selection = [
-        m.pair_index(m.input_names[i], m.output_names[j]) for i in inputs for j in outputs
-    ]
-    leading = ((len(inputs),) if input_axis else ()) + ((len(outputs),) if output_axis else ())
-    result = output_array(out, leading + shape)
+    result = output_array(out, plan.leading + shape)
     points = int(np.prod(shape, dtype=np.int64))
-    kernel = getattr(lib, m.kernels["mean_square"])
     nan, inf = dispatch.run(
-        kernel, [a for _, a in named], shape, selection, result, points, 1, threads
+        getattr(lib, plan.kernel),
+        [a for _, a in named],
+        shape,
+        list(plan.local),
+        result,
+        points,
+        1,
+        threads,
+        admissible=getattr(lib, m.kernels["arguments_admissible"]),
     )
     problems.report(
         m,
@@ -193,7 +328,10 @@ def coefficients(
     selection = [layout["a"][pair] + k for k in range(n)] + [layout["b"] + k for k in range(n)]
     result = np.empty((*shape, 2 * n), dtype=np.float64)
     kernel = getattr(lib, m.kernels["coefficients"])
-    nan, inf = dispatch.run(kernel, arrays, shape, selection, result, 1, 2 * n, threads=1)
+    admissible = getattr(lib, m.kernels["arguments_admissible"])
+    nan, inf = dispatch.run(
+        kernel, arrays, shape, selection, result, 1, 2 * n, threads=1, admissible=admissible
+    )
     problems.report(
         m,
         "coefficients",
