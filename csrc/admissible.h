@@ -32,7 +32,7 @@ static inline int hc_admissible(double x, int domain, double lo, double hi)
 }
 
 /* mask[i] = 1.0 where every argument of point i is admissible, else 0.0. */
-HC_SIMD_CLONES
+HC_SIMD_CLONES HC_MAYBE_UNUSED
 static void hc_admissible_block(int n_args, const int *domains, double lo, double hi,
                                        const double *const *in, const int64_t *step,
                                        int64_t count, double *restrict mask)

@@ -9,7 +9,9 @@ in a scratch folder before it replaces anything.  The kernels are the files of
 
 from __future__ import annotations
 
+import importlib.util
 import platform
+import re
 import sys
 from pathlib import Path
 
@@ -73,3 +75,42 @@ def make_ffibuilder(generated: Path = GENERATED, relative_to: Path | None = None
 def setuptools_ffibuilder() -> FFI:
     """The FFI of the committed ``generated/``, for setuptools ``cffi_modules``."""
     return make_ffibuilder(GENERATED, relative_to=ROOT)
+
+
+def _declarations_of(cdef: str, prefixes: tuple[str, ...]) -> str:
+    """The declarations in ``cdef`` of the functions whose names start with ``prefixes``."""
+    text = re.sub(r"/\*.*?\*/", "", cdef, flags=re.S)
+    kept = []
+    for declaration in text.split(";"):
+        name = re.search(r"(\w+)\s*\(", declaration)
+        if name and name.group(1).startswith(prefixes):
+            kept.append(declaration.strip() + ";")
+    return "\n".join(kept) + "\n"
+
+
+def build_variant(models: list[str], defines: list[str], scratch: Path, generated=GENERATED):
+    """Build and load an extension of just ``models``' kernels compiled with ``-D``
+    ``defines`` (``HC_NO_CHECKS``: the kernels without the NaN/+inf rules), for the
+    benchmark to measure what the rules cost and the tests to check that it is only
+    that.  Never installed; its module is ``_halfcar_variant`` in ``scratch``.
+
+    Returns the loaded module (``.ffi``, ``.lib``).
+    """
+    name = "_halfcar_variant"
+    ffi = FFI()
+    kinds = ("mean_square", "coefficients", "arguments_admissible")
+    prefixes = tuple(f"{m}_{kind}" for m in models for kind in kinds)
+    ffi.cdef(_declarations_of((generated / "halfcar_kernels.cdef").read_text(), prefixes))
+    ffi.set_source(
+        name,
+        '#include "halfcar_kernels.h"\n',
+        sources=[str(generated / f"{m}.c") for m in models],
+        include_dirs=[str(generated), str(CSRC)],
+        extra_compile_args=COMPILE_ARGS + [f"-D{d}" for d in defines],
+        libraries=[] if sys.platform == "win32" else ["m"],
+    )
+    built = ffi.compile(tmpdir=str(scratch), verbose=False)
+    spec = importlib.util.spec_from_file_location(name, built)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

@@ -103,16 +103,22 @@ static inline double hc_checked(int computable, double fallback, double value)
 #endif
 }
 
-/* 1 where hc_checked(computable, fallback, value) is NaN or +inf: the
- * kernels OR it over a block, and only blocks with one are counted. */
-static inline int64_t hc_problem(int computable, double value)
+/* Whether a block wrote a NaN or +inf result, from flagged[i], the sum of
+ * point i's results after hc_checked: each is >= 0, NaN or +inf, so the sum
+ * is NaN or +inf exactly where one of them is, or where finite results
+ * overflow it (that block is then counted for nothing).  A double select,
+ * so that the loop vectorises at the width of the kernel's arithmetic. */
+static inline int hc_any_flagged(int64_t count, const double *flagged)
 {
 #ifdef HC_NO_CHECKS
-    (void)computable;
-    (void)value;
+    (void)count;
+    (void)flagged;
     return 0;
 #else
-    return !(computable & (value >= 0.0) & (value < INFINITY));
+    double any = 0.0;
+    for (int64_t i = 0; i < count; i++)
+        any = flagged[i] < INFINITY ? any : 1.0;
+    return any != 0.0;
 #endif
 }
 

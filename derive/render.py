@@ -115,18 +115,18 @@ def declaration_schema() -> dict:
     }
 
 
+def header_model(derived: DerivedModel) -> dict:
+    """What templates/kernels.h.j2 declares of one model: its name and its loops."""
+    name = derived.model.name
+    loops = [f"{name}_mean_square{suffix}" for suffix, _ in selections(derived)]
+    return {"name": name, "loops": [*loops, f"{name}_coefficients"]}
+
+
 def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict[str, str]:
     """Every file of ``generated/`` by its name there, rendered from ``derived``."""
     env = environment(templates)
     files: dict[str, str] = {}
-    models = [
-        {
-            "name": d.model.name,
-            "loops": [f"{d.model.name}_mean_square{suffix}" for suffix, _ in selections(d)]
-            + [f"{d.model.name}_coefficients"],
-        }
-        for d in derived
-    ]
+    models = [header_model(d) for d in derived]
     header = env.get_template("kernels.h.j2")
     files["halfcar_kernels.h"] = header.render(models=models, cdef=False)
     files["halfcar_kernels.cdef"] = header.render(models=models, cdef=True)

@@ -50,7 +50,7 @@ static const int half_car_2dof_domains[11] = { HC_POSITIVE, HC_POSITIVE, HC_REAL
  * Closed form: paper Eq. 16, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
  * NaN outside the model, +inf where D(s) is not Hurwitz.  Returns nonzero if
- * any result may be NaN or +inf.
+ * any result may be NaN or +inf.  count <= HC_BLOCK.
  *
  * One kernel per pair set of derive.kernel_context.selections: every pair,
  * then each alone, its code pruned to what its results need. */
@@ -76,9 +76,10 @@ static int half_car_2dof_mean_square_plain(int64_t count, const double *const *a
     double *restrict result_5 = results[5];
     double *restrict result_6 = results[6];
     double *restrict result_7 = results[7];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -155,16 +156,16 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
         const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3)));
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
         const double e4_0 = u0_0_0 - u1_0_0;
         const double e4_1 = u0_0_1 - u1_0_1;
         const double e4_2 = u0_0_2 - u1_0_2;
         const double e4_3 = u0_0_3 - u1_0_3;
         const double value4 = S0 * (scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3)));
-        result_4[i] = hc_checked(computable, fallback, value4);
-        problems |= hc_problem(computable, value4);
+        const double checked4 = hc_checked(computable, fallback, value4);
+        result_4[i] = checked4;
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
@@ -181,16 +182,16 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
         const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3)));
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
         const double e5_0 = u0_1_0 - u1_1_0;
         const double e5_1 = u0_1_1 - u1_1_1;
         const double e5_2 = u0_1_2 - u1_1_2;
         const double e5_3 = u0_1_3 - u1_1_3;
         const double value5 = S0 * (scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3)));
-        result_5[i] = hc_checked(computable, fallback, value5);
-        problems |= hc_problem(computable, value5);
+        const double checked5 = hc_checked(computable, fallback, value5);
+        result_5[i] = checked5;
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
         const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
@@ -208,16 +209,16 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
         const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3)));
-        result_2[i] = hc_checked(computable, fallback, value2);
-        problems |= hc_problem(computable, value2);
+        const double checked2 = hc_checked(computable, fallback, value2);
+        result_2[i] = checked2;
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
         const double e6_1 = u0_2_1 - u1_2_1;
         const double e6_2 = u0_2_2 - u1_2_2;
         const double e6_3 = u0_2_3;
         const double value6 = S0 * (scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3)));
-        result_6[i] = hc_checked(computable, fallback, value6);
-        problems |= hc_problem(computable, value6);
+        const double checked6 = hc_checked(computable, fallback, value6);
+        result_6[i] = checked6;
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*p_k_s1;
         const double u0_3_2 = p_c_off1*cse28;
@@ -231,18 +232,19 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
         const double value3 = S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
-        result_3[i] = hc_checked(computable, fallback, value3);
-        problems |= hc_problem(computable, value3);
+        const double checked3 = hc_checked(computable, fallback, value3);
+        result_3[i] = checked3;
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
         const double e7_1 = u0_3_1 - u1_3_1;
         const double e7_2 = u0_3_2 - u1_3_2;
         const double e7_3 = -u1_3_3;
         const double value7 = S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3)));
-        result_7[i] = hc_checked(computable, fallback, value7);
-        problems |= hc_problem(computable, value7);
+        const double checked7 = hc_checked(computable, fallback, value7);
+        result_7[i] = checked7;
+        flagged[i] = checked0 + checked1 + checked2 + checked3 + checked4 + checked5 + checked6 + checked7;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -268,9 +270,10 @@ static int half_car_2dof_mean_square_fused(int64_t count, const double *const *a
     double *restrict result_5 = results[5];
     double *restrict result_6 = results[6];
     double *restrict result_7 = results[7];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -347,16 +350,16 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
         const double value0 = S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3)))));
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
         const double e4_0 = fma(-1, u1_0_0, u0_0_0);
         const double e4_1 = fma(-1, u1_0_1, u0_0_1);
         const double e4_2 = fma(-1, u1_0_2, u0_0_2);
         const double e4_3 = fma(-1, u1_0_3, u0_0_3);
         const double value4 = S0 * (scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3)))));
-        result_4[i] = hc_checked(computable, fallback, value4);
-        problems |= hc_problem(computable, value4);
+        const double checked4 = hc_checked(computable, fallback, value4);
+        result_4[i] = checked4;
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
@@ -373,16 +376,16 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
         const double value1 = S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3))));
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
         const double e5_0 = fma(-1, u1_1_0, u0_1_0);
         const double e5_1 = fma(-1, u1_1_1, u0_1_1);
         const double e5_2 = fma(-1, u1_1_2, u0_1_2);
         const double e5_3 = fma(-1, u1_1_3, u0_1_3);
         const double value5 = S0 * (scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3)))));
-        result_5[i] = hc_checked(computable, fallback, value5);
-        problems |= hc_problem(computable, value5);
+        const double checked5 = hc_checked(computable, fallback, value5);
+        result_5[i] = checked5;
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
         const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
@@ -400,16 +403,16 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
         const double value2 = S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3)))));
-        result_2[i] = hc_checked(computable, fallback, value2);
-        problems |= hc_problem(computable, value2);
+        const double checked2 = hc_checked(computable, fallback, value2);
+        result_2[i] = checked2;
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
         const double e6_1 = fma(-1, u1_2_1, u0_2_1);
         const double e6_2 = fma(-1, u1_2_2, u0_2_2);
         const double e6_3 = u0_2_3;
         const double value6 = S0 * (scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3)))));
-        result_6[i] = hc_checked(computable, fallback, value6);
-        problems |= hc_problem(computable, value6);
+        const double checked6 = hc_checked(computable, fallback, value6);
+        result_6[i] = checked6;
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*p_k_s1;
         const double u0_3_2 = p_c_off1*cse28;
@@ -423,18 +426,19 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
         const double value3 = S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
-        result_3[i] = hc_checked(computable, fallback, value3);
-        problems |= hc_problem(computable, value3);
+        const double checked3 = hc_checked(computable, fallback, value3);
+        result_3[i] = checked3;
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
         const double e7_1 = fma(-1, u1_3_1, u0_3_1);
         const double e7_2 = fma(-1, u1_3_2, u0_3_2);
         const double e7_3 = -u1_3_3;
         const double value7 = S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3)))));
-        result_7[i] = hc_checked(computable, fallback, value7);
-        problems |= hc_problem(computable, value7);
+        const double checked7 = hc_checked(computable, fallback, value7);
+        result_7[i] = checked7;
+        flagged[i] = checked0 + checked1 + checked2 + checked3 + checked4 + checked5 + checked6 + checked7;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int half_car_2dof_mean_square_block(int64_t count, const double *const *args,
@@ -469,9 +473,10 @@ static int half_car_2dof_mean_square_pair0_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_0 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -548,10 +553,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
         const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3)));
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
+        flagged[i] = checked0;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -570,9 +576,10 @@ static int half_car_2dof_mean_square_pair0_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_0 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -649,10 +656,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
         const double value0 = S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3)))));
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
+        flagged[i] = checked0;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int half_car_2dof_mean_square_pair0_block(int64_t count, const double *const *args,
@@ -687,9 +695,10 @@ static int half_car_2dof_mean_square_pair1_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_1 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -760,10 +769,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
         const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3)));
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
+        flagged[i] = checked1;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -782,9 +792,10 @@ static int half_car_2dof_mean_square_pair1_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_1 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -855,10 +866,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
         const double value1 = S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3))));
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
+        flagged[i] = checked1;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int half_car_2dof_mean_square_pair1_block(int64_t count, const double *const *args,
@@ -893,9 +905,10 @@ static int half_car_2dof_mean_square_pair2_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_2 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -971,10 +984,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
         const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3)));
-        result_2[i] = hc_checked(computable, fallback, value2);
-        problems |= hc_problem(computable, value2);
+        const double checked2 = hc_checked(computable, fallback, value2);
+        result_2[i] = checked2;
+        flagged[i] = checked2;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -993,9 +1007,10 @@ static int half_car_2dof_mean_square_pair2_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_2 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1071,10 +1086,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
         const double value2 = S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3)))));
-        result_2[i] = hc_checked(computable, fallback, value2);
-        problems |= hc_problem(computable, value2);
+        const double checked2 = hc_checked(computable, fallback, value2);
+        result_2[i] = checked2;
+        flagged[i] = checked2;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int half_car_2dof_mean_square_pair2_block(int64_t count, const double *const *args,
@@ -1109,9 +1125,10 @@ static int half_car_2dof_mean_square_pair3_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_3 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1188,10 +1205,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
         const double value3 = S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
-        result_3[i] = hc_checked(computable, fallback, value3);
-        problems |= hc_problem(computable, value3);
+        const double checked3 = hc_checked(computable, fallback, value3);
+        result_3[i] = checked3;
+        flagged[i] = checked3;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -1210,9 +1228,10 @@ static int half_car_2dof_mean_square_pair3_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_3 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1289,10 +1308,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
         const double value3 = S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
-        result_3[i] = hc_checked(computable, fallback, value3);
-        problems |= hc_problem(computable, value3);
+        const double checked3 = hc_checked(computable, fallback, value3);
+        result_3[i] = checked3;
+        flagged[i] = checked3;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int half_car_2dof_mean_square_pair3_block(int64_t count, const double *const *args,
@@ -1327,9 +1347,10 @@ static int half_car_2dof_mean_square_pair4_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_4 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1406,10 +1427,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e4_2 = u0_0_2 - u1_0_2;
         const double e4_3 = u0_0_3 - u1_0_3;
         const double value4 = S0 * (scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3)));
-        result_4[i] = hc_checked(computable, fallback, value4);
-        problems |= hc_problem(computable, value4);
+        const double checked4 = hc_checked(computable, fallback, value4);
+        result_4[i] = checked4;
+        flagged[i] = checked4;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -1428,9 +1450,10 @@ static int half_car_2dof_mean_square_pair4_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_4 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1507,10 +1530,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e4_2 = fma(-1, u1_0_2, u0_0_2);
         const double e4_3 = fma(-1, u1_0_3, u0_0_3);
         const double value4 = S0 * (scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3)))));
-        result_4[i] = hc_checked(computable, fallback, value4);
-        problems |= hc_problem(computable, value4);
+        const double checked4 = hc_checked(computable, fallback, value4);
+        result_4[i] = checked4;
+        flagged[i] = checked4;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int half_car_2dof_mean_square_pair4_block(int64_t count, const double *const *args,
@@ -1545,9 +1569,10 @@ static int half_car_2dof_mean_square_pair5_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_5 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1625,10 +1650,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e5_2 = u0_1_2 - u1_1_2;
         const double e5_3 = u0_1_3 - u1_1_3;
         const double value5 = S0 * (scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3)));
-        result_5[i] = hc_checked(computable, fallback, value5);
-        problems |= hc_problem(computable, value5);
+        const double checked5 = hc_checked(computable, fallback, value5);
+        result_5[i] = checked5;
+        flagged[i] = checked5;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -1647,9 +1673,10 @@ static int half_car_2dof_mean_square_pair5_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_5 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1727,10 +1754,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e5_2 = fma(-1, u1_1_2, u0_1_2);
         const double e5_3 = fma(-1, u1_1_3, u0_1_3);
         const double value5 = S0 * (scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3)))));
-        result_5[i] = hc_checked(computable, fallback, value5);
-        problems |= hc_problem(computable, value5);
+        const double checked5 = hc_checked(computable, fallback, value5);
+        result_5[i] = checked5;
+        flagged[i] = checked5;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int half_car_2dof_mean_square_pair5_block(int64_t count, const double *const *args,
@@ -1765,9 +1793,10 @@ static int half_car_2dof_mean_square_pair6_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_6 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1843,10 +1872,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e6_2 = u0_2_2 - u1_2_2;
         const double e6_3 = u0_2_3;
         const double value6 = S0 * (scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3)));
-        result_6[i] = hc_checked(computable, fallback, value6);
-        problems |= hc_problem(computable, value6);
+        const double checked6 = hc_checked(computable, fallback, value6);
+        result_6[i] = checked6;
+        flagged[i] = checked6;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -1865,9 +1895,10 @@ static int half_car_2dof_mean_square_pair6_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_6 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1943,10 +1974,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e6_2 = fma(-1, u1_2_2, u0_2_2);
         const double e6_3 = u0_2_3;
         const double value6 = S0 * (scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3)))));
-        result_6[i] = hc_checked(computable, fallback, value6);
-        problems |= hc_problem(computable, value6);
+        const double checked6 = hc_checked(computable, fallback, value6);
+        result_6[i] = checked6;
+        flagged[i] = checked6;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int half_car_2dof_mean_square_pair6_block(int64_t count, const double *const *args,
@@ -1981,9 +2013,10 @@ static int half_car_2dof_mean_square_pair7_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_7 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -2060,10 +2093,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e7_2 = u0_3_2 - u1_3_2;
         const double e7_3 = -u1_3_3;
         const double value7 = S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3)));
-        result_7[i] = hc_checked(computable, fallback, value7);
-        problems |= hc_problem(computable, value7);
+        const double checked7 = hc_checked(computable, fallback, value7);
+        result_7[i] = checked7;
+        flagged[i] = checked7;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -2082,9 +2116,10 @@ static int half_car_2dof_mean_square_pair7_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_7 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -2161,10 +2196,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e7_2 = fma(-1, u1_3_2, u0_3_2);
         const double e7_3 = -u1_3_3;
         const double value7 = S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3)))));
-        result_7[i] = hc_checked(computable, fallback, value7);
-        problems |= hc_problem(computable, value7);
+        const double checked7 = hc_checked(computable, fallback, value7);
+        result_7[i] = checked7;
+        flagged[i] = checked7;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int half_car_2dof_mean_square_pair7_block(int64_t count, const double *const *args,

@@ -62,7 +62,7 @@ static const int half_car_4dof_domains[15] = { HC_POSITIVE, HC_POSITIVE, HC_REAL
  * Astrom's recursion (csrc/astrom.h) on D(s) = d0 s^8 + ... + d8 and each
  * pair's N(s) = e_0 + ... + e_7 s^7: S0 pi sum_k beta_k^2 / alpha_k.
  * NaN outside the model, +inf where D(s) is not Hurwitz.  Returns nonzero if
- * any result may be NaN or +inf.
+ * any result may be NaN or +inf.  count <= HC_BLOCK.
  *
  * One kernel per pair set of derive.kernel_context.selections: every pair,
  * then each alone, its code pruned to what its results need. */
@@ -100,9 +100,10 @@ static int half_car_4dof_mean_square_plain(int64_t count, const double *const *a
     double *restrict result_13 = results[13];
     double *restrict result_14 = results[14];
     double *restrict result_15 = results[15];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -286,8 +287,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator0[8] = { e0_0, e0_1, e0_2, e0_3, e0_4, e0_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value0 = S0 * hc_routh_integral(8, 0, &routh, numerator0);
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
         /* pitch -> heave_velocity: numerator e8_j (coefficient of s^j) */
         const double e8_0 = u0_0_0 - u1_0_0;
         const double e8_1 = u0_0_1 - u1_0_1;
@@ -298,8 +299,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator8[8] = { e8_0, e8_1, e8_2, e8_3, e8_4, e8_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value8 = S0 * hc_routh_integral(8, 0, &routh, numerator8);
-        result_8[i] = hc_checked(computable, fallback, value8);
-        problems |= hc_problem(computable, value8);
+        const double checked8 = hc_checked(computable, fallback, value8);
+        result_8[i] = checked8;
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse124 = cse86*cse89;
         const double cse125 = -cse124;
@@ -348,8 +349,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator1[8] = { 0.0, e1_1, e1_2, e1_3, e1_4, e1_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value1 = S0 * hc_routh_integral(8, 0, &routh, numerator1);
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
         /* pitch -> pitch_velocity: numerator e9_j (coefficient of s^j) */
         const double e9_0 = u0_1_0 - u1_1_0;
         const double e9_1 = u0_1_1 - u1_1_1;
@@ -360,8 +361,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator9[8] = { e9_0, e9_1, e9_2, e9_3, e9_4, e9_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value9 = S0 * hc_routh_integral(8, 0, &routh, numerator9);
-        result_9[i] = hc_checked(computable, fallback, value9);
-        problems |= hc_problem(computable, value9);
+        const double checked9 = hc_checked(computable, fallback, value9);
+        result_9[i] = checked9;
         /* heave_acceleration: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = cse91;
         const double u0_2_2 = cse95;
@@ -385,8 +386,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator2[8] = { 0.0, e2_1, e2_2, e2_3, e2_4, e2_5, e2_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value2 = S0 * hc_routh_integral(8, 0, &routh, numerator2);
-        result_2[i] = hc_checked(computable, fallback, value2);
-        problems |= hc_problem(computable, value2);
+        const double checked2 = hc_checked(computable, fallback, value2);
+        result_2[i] = checked2;
         /* pitch -> heave_acceleration: numerator e10_j (coefficient of s^j) */
         const double e10_1 = u0_2_1 - u1_2_1;
         const double e10_2 = u0_2_2 - u1_2_2;
@@ -397,8 +398,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator10[8] = { 0.0, e10_1, e10_2, e10_3, e10_4, e10_5, e10_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value10 = S0 * hc_routh_integral(8, 0, &routh, numerator10);
-        result_10[i] = hc_checked(computable, fallback, value10);
-        problems |= hc_problem(computable, value10);
+        const double checked10 = hc_checked(computable, fallback, value10);
+        result_10[i] = checked10;
         /* pitch_acceleration: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse125;
         const double u0_3_2 = cse126;
@@ -421,8 +422,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator3[8] = { 0.0, 0.0, e3_2, e3_3, e3_4, e3_5, e3_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value3 = S0 * hc_routh_integral(8, 0, &routh, numerator3);
-        result_3[i] = hc_checked(computable, fallback, value3);
-        problems |= hc_problem(computable, value3);
+        const double checked3 = hc_checked(computable, fallback, value3);
+        result_3[i] = checked3;
         /* pitch -> pitch_acceleration: numerator e11_j (coefficient of s^j) */
         const double e11_1 = u0_3_1 - u1_3_1;
         const double e11_2 = u0_3_2 - u1_3_2;
@@ -433,8 +434,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator11[8] = { 0.0, e11_1, e11_2, e11_3, e11_4, e11_5, e11_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value11 = S0 * hc_routh_integral(8, 0, &routh, numerator11);
-        result_11[i] = hc_checked(computable, fallback, value11);
-        problems |= hc_problem(computable, value11);
+        const double checked11 = hc_checked(computable, fallback, value11);
+        result_11[i] = checked11;
         /* front_deflection: numerators u<input>_4_<j> of each physical input */
         const double u0_4_0 = cse83*cse87*(p_c_off1 - p_c_on1);
         const double cse150 = cse23*p_l_f + cse3 + cse6;
@@ -466,8 +467,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator4[8] = { e4_0, e4_1, e4_2, e4_3, e4_4, e4_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value4 = S0 * hc_routh_integral(8, 0, &routh, numerator4);
-        result_4[i] = hc_checked(computable, fallback, value4);
-        problems |= hc_problem(computable, value4);
+        const double checked4 = hc_checked(computable, fallback, value4);
+        result_4[i] = checked4;
         /* pitch -> front_deflection: numerator e12_j (coefficient of s^j) */
         const double e12_0 = u0_4_0;
         const double e12_1 = u0_4_1 - u1_4_1;
@@ -478,8 +479,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator12[8] = { e12_0, e12_1, e12_2, e12_3, e12_4, e12_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value12 = S0 * hc_routh_integral(8, 0, &routh, numerator12);
-        result_12[i] = hc_checked(computable, fallback, value12);
-        problems |= hc_problem(computable, value12);
+        const double checked12 = hc_checked(computable, fallback, value12);
+        result_12[i] = checked12;
         /* rear_deflection: numerators u<input>_5_<j> of each physical input */
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
@@ -509,8 +510,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator5[8] = { e5_0, e5_1, e5_2, e5_3, e5_4, e5_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value5 = S0 * hc_routh_integral(8, 0, &routh, numerator5);
-        result_5[i] = hc_checked(computable, fallback, value5);
-        problems |= hc_problem(computable, value5);
+        const double checked5 = hc_checked(computable, fallback, value5);
+        result_5[i] = checked5;
         /* pitch -> rear_deflection: numerator e13_j (coefficient of s^j) */
         const double e13_0 = -u1_5_0;
         const double e13_1 = u0_5_1 - u1_5_1;
@@ -521,8 +522,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator13[8] = { e13_0, e13_1, e13_2, e13_3, e13_4, e13_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value13 = S0 * hc_routh_integral(8, 0, &routh, numerator13);
-        result_13[i] = hc_checked(computable, fallback, value13);
-        problems |= hc_problem(computable, value13);
+        const double checked13 = hc_checked(computable, fallback, value13);
+        result_13[i] = checked13;
         /* front_tyre_load: numerators u<input>_6_<j> of each physical input */
         const double cse168 = cse157 + cse23*cse59 + cse3*p_m_u1 + cse58;
         const double u0_6_1 = -cse89*(p_I_yy + cse168);
@@ -555,8 +556,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator6[8] = { 0.0, e6_1, e6_2, e6_3, e6_4, e6_5, e6_6, e6_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value6 = S0 * hc_routh_integral(8, 0, &routh, numerator6);
-        result_6[i] = hc_checked(computable, fallback, value6);
-        problems |= hc_problem(computable, value6);
+        const double checked6 = hc_checked(computable, fallback, value6);
+        result_6[i] = checked6;
         /* pitch -> front_tyre_load: numerator e14_j (coefficient of s^j) */
         const double e14_1 = u0_6_1 - u1_6_1;
         const double e14_2 = u0_6_2 - u1_6_2;
@@ -568,8 +569,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator14[8] = { 0.0, e14_1, e14_2, e14_3, e14_4, e14_5, e14_6, e14_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value14 = S0 * hc_routh_integral(8, 0, &routh, numerator14);
-        result_14[i] = hc_checked(computable, fallback, value14);
-        problems |= hc_problem(computable, value14);
+        const double checked14 = hc_checked(computable, fallback, value14);
+        result_14[i] = checked14;
         /* rear_tyre_load: numerators u<input>_7_<j> of each physical input */
         const double u0_7_1 = cse177;
         const double u0_7_2 = cse160*cse92;
@@ -594,8 +595,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator7[8] = { 0.0, e7_1, e7_2, e7_3, e7_4, e7_5, e7_6, e7_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value7 = S0 * hc_routh_integral(8, 0, &routh, numerator7);
-        result_7[i] = hc_checked(computable, fallback, value7);
-        problems |= hc_problem(computable, value7);
+        const double checked7 = hc_checked(computable, fallback, value7);
+        result_7[i] = checked7;
         /* pitch -> rear_tyre_load: numerator e15_j (coefficient of s^j) */
         const double e15_1 = u0_7_1 - u1_7_1;
         const double e15_2 = u0_7_2 - u1_7_2;
@@ -607,10 +608,11 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator15[8] = { 0.0, e15_1, e15_2, e15_3, e15_4, e15_5, e15_6, e15_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value15 = S0 * hc_routh_integral(8, 0, &routh, numerator15);
-        result_15[i] = hc_checked(computable, fallback, value15);
-        problems |= hc_problem(computable, value15);
+        const double checked15 = hc_checked(computable, fallback, value15);
+        result_15[i] = checked15;
+        flagged[i] = checked0 + checked1 + checked2 + checked3 + checked4 + checked5 + checked6 + checked7 + checked8 + checked9 + checked10 + checked11 + checked12 + checked13 + checked14 + checked15;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -648,9 +650,10 @@ static int half_car_4dof_mean_square_fused(int64_t count, const double *const *a
     double *restrict result_13 = results[13];
     double *restrict result_14 = results[14];
     double *restrict result_15 = results[15];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -834,8 +837,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator0[8] = { e0_0, e0_1, e0_2, e0_3, e0_4, e0_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value0 = S0 * hc_routh_integral(8, 1, &routh, numerator0);
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
         /* pitch -> heave_velocity: numerator e8_j (coefficient of s^j) */
         const double e8_0 = fma(-1, u1_0_0, u0_0_0);
         const double e8_1 = fma(-1, u1_0_1, u0_0_1);
@@ -846,8 +849,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator8[8] = { e8_0, e8_1, e8_2, e8_3, e8_4, e8_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value8 = S0 * hc_routh_integral(8, 1, &routh, numerator8);
-        result_8[i] = hc_checked(computable, fallback, value8);
-        problems |= hc_problem(computable, value8);
+        const double checked8 = hc_checked(computable, fallback, value8);
+        result_8[i] = checked8;
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse124 = cse86*cse89;
         const double cse125 = -cse124;
@@ -896,8 +899,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator1[8] = { 0.0, e1_1, e1_2, e1_3, e1_4, e1_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value1 = S0 * hc_routh_integral(8, 1, &routh, numerator1);
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
         /* pitch -> pitch_velocity: numerator e9_j (coefficient of s^j) */
         const double e9_0 = fma(-1, u1_1_0, u0_1_0);
         const double e9_1 = fma(-1, u1_1_1, u0_1_1);
@@ -908,8 +911,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator9[8] = { e9_0, e9_1, e9_2, e9_3, e9_4, e9_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value9 = S0 * hc_routh_integral(8, 1, &routh, numerator9);
-        result_9[i] = hc_checked(computable, fallback, value9);
-        problems |= hc_problem(computable, value9);
+        const double checked9 = hc_checked(computable, fallback, value9);
+        result_9[i] = checked9;
         /* heave_acceleration: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = cse91;
         const double u0_2_2 = cse95;
@@ -933,8 +936,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator2[8] = { 0.0, e2_1, e2_2, e2_3, e2_4, e2_5, e2_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value2 = S0 * hc_routh_integral(8, 1, &routh, numerator2);
-        result_2[i] = hc_checked(computable, fallback, value2);
-        problems |= hc_problem(computable, value2);
+        const double checked2 = hc_checked(computable, fallback, value2);
+        result_2[i] = checked2;
         /* pitch -> heave_acceleration: numerator e10_j (coefficient of s^j) */
         const double e10_1 = fma(-1, u1_2_1, u0_2_1);
         const double e10_2 = fma(-1, u1_2_2, u0_2_2);
@@ -945,8 +948,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator10[8] = { 0.0, e10_1, e10_2, e10_3, e10_4, e10_5, e10_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value10 = S0 * hc_routh_integral(8, 1, &routh, numerator10);
-        result_10[i] = hc_checked(computable, fallback, value10);
-        problems |= hc_problem(computable, value10);
+        const double checked10 = hc_checked(computable, fallback, value10);
+        result_10[i] = checked10;
         /* pitch_acceleration: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse125;
         const double u0_3_2 = cse126;
@@ -969,8 +972,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator3[8] = { 0.0, 0.0, e3_2, e3_3, e3_4, e3_5, e3_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value3 = S0 * hc_routh_integral(8, 1, &routh, numerator3);
-        result_3[i] = hc_checked(computable, fallback, value3);
-        problems |= hc_problem(computable, value3);
+        const double checked3 = hc_checked(computable, fallback, value3);
+        result_3[i] = checked3;
         /* pitch -> pitch_acceleration: numerator e11_j (coefficient of s^j) */
         const double e11_1 = fma(-1, u1_3_1, u0_3_1);
         const double e11_2 = fma(-1, u1_3_2, u0_3_2);
@@ -981,8 +984,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator11[8] = { 0.0, e11_1, e11_2, e11_3, e11_4, e11_5, e11_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value11 = S0 * hc_routh_integral(8, 1, &routh, numerator11);
-        result_11[i] = hc_checked(computable, fallback, value11);
-        problems |= hc_problem(computable, value11);
+        const double checked11 = hc_checked(computable, fallback, value11);
+        result_11[i] = checked11;
         /* front_deflection: numerators u<input>_4_<j> of each physical input */
         const double u0_4_0 = cse83*cse87*(fma(-1, p_c_on1, p_c_off1));
         const double cse150 = fma(cse23, p_l_f, cse3 + cse6);
@@ -1014,8 +1017,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator4[8] = { e4_0, e4_1, e4_2, e4_3, e4_4, e4_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value4 = S0 * hc_routh_integral(8, 1, &routh, numerator4);
-        result_4[i] = hc_checked(computable, fallback, value4);
-        problems |= hc_problem(computable, value4);
+        const double checked4 = hc_checked(computable, fallback, value4);
+        result_4[i] = checked4;
         /* pitch -> front_deflection: numerator e12_j (coefficient of s^j) */
         const double e12_0 = u0_4_0;
         const double e12_1 = fma(-1, u1_4_1, u0_4_1);
@@ -1026,8 +1029,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator12[8] = { e12_0, e12_1, e12_2, e12_3, e12_4, e12_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value12 = S0 * hc_routh_integral(8, 1, &routh, numerator12);
-        result_12[i] = hc_checked(computable, fallback, value12);
-        problems |= hc_problem(computable, value12);
+        const double checked12 = hc_checked(computable, fallback, value12);
+        result_12[i] = checked12;
         /* rear_deflection: numerators u<input>_5_<j> of each physical input */
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
@@ -1057,8 +1060,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator5[8] = { e5_0, e5_1, e5_2, e5_3, e5_4, e5_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value5 = S0 * hc_routh_integral(8, 1, &routh, numerator5);
-        result_5[i] = hc_checked(computable, fallback, value5);
-        problems |= hc_problem(computable, value5);
+        const double checked5 = hc_checked(computable, fallback, value5);
+        result_5[i] = checked5;
         /* pitch -> rear_deflection: numerator e13_j (coefficient of s^j) */
         const double e13_0 = -u1_5_0;
         const double e13_1 = fma(-1, u1_5_1, u0_5_1);
@@ -1069,8 +1072,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator13[8] = { e13_0, e13_1, e13_2, e13_3, e13_4, e13_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value13 = S0 * hc_routh_integral(8, 1, &routh, numerator13);
-        result_13[i] = hc_checked(computable, fallback, value13);
-        problems |= hc_problem(computable, value13);
+        const double checked13 = hc_checked(computable, fallback, value13);
+        result_13[i] = checked13;
         /* front_tyre_load: numerators u<input>_6_<j> of each physical input */
         const double cse168 = fma(cse23, cse59, fma(cse3, p_m_u1, cse157 + cse58));
         const double u0_6_1 = -cse89*(p_I_yy + cse168);
@@ -1103,8 +1106,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator6[8] = { 0.0, e6_1, e6_2, e6_3, e6_4, e6_5, e6_6, e6_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value6 = S0 * hc_routh_integral(8, 1, &routh, numerator6);
-        result_6[i] = hc_checked(computable, fallback, value6);
-        problems |= hc_problem(computable, value6);
+        const double checked6 = hc_checked(computable, fallback, value6);
+        result_6[i] = checked6;
         /* pitch -> front_tyre_load: numerator e14_j (coefficient of s^j) */
         const double e14_1 = fma(-1, u1_6_1, u0_6_1);
         const double e14_2 = fma(-1, u1_6_2, u0_6_2);
@@ -1116,8 +1119,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator14[8] = { 0.0, e14_1, e14_2, e14_3, e14_4, e14_5, e14_6, e14_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value14 = S0 * hc_routh_integral(8, 1, &routh, numerator14);
-        result_14[i] = hc_checked(computable, fallback, value14);
-        problems |= hc_problem(computable, value14);
+        const double checked14 = hc_checked(computable, fallback, value14);
+        result_14[i] = checked14;
         /* rear_tyre_load: numerators u<input>_7_<j> of each physical input */
         const double u0_7_1 = cse177;
         const double u0_7_2 = cse160*cse92;
@@ -1142,8 +1145,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator7[8] = { 0.0, e7_1, e7_2, e7_3, e7_4, e7_5, e7_6, e7_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value7 = S0 * hc_routh_integral(8, 1, &routh, numerator7);
-        result_7[i] = hc_checked(computable, fallback, value7);
-        problems |= hc_problem(computable, value7);
+        const double checked7 = hc_checked(computable, fallback, value7);
+        result_7[i] = checked7;
         /* pitch -> rear_tyre_load: numerator e15_j (coefficient of s^j) */
         const double e15_1 = fma(-1, u1_7_1, u0_7_1);
         const double e15_2 = fma(-1, u1_7_2, u0_7_2);
@@ -1155,10 +1158,11 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator15[8] = { 0.0, e15_1, e15_2, e15_3, e15_4, e15_5, e15_6, e15_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value15 = S0 * hc_routh_integral(8, 1, &routh, numerator15);
-        result_15[i] = hc_checked(computable, fallback, value15);
-        problems |= hc_problem(computable, value15);
+        const double checked15 = hc_checked(computable, fallback, value15);
+        result_15[i] = checked15;
+        flagged[i] = checked0 + checked1 + checked2 + checked3 + checked4 + checked5 + checked6 + checked7 + checked8 + checked9 + checked10 + checked11 + checked12 + checked13 + checked14 + checked15;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int half_car_4dof_mean_square_block(int64_t count, const double *const *args,

@@ -38,7 +38,7 @@ static const int quarter_car_1dof_domains[5] = { HC_POSITIVE, HC_REAL, HC_REAL, 
  * Closed form: the Hurwitz-determinant formula of order 2, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
  * NaN outside the model, +inf where D(s) is not Hurwitz.  Returns nonzero if
- * any result may be NaN or +inf.
+ * any result may be NaN or +inf.  count <= HC_BLOCK.
  *
  * One kernel per pair set of derive.kernel_context.selections: every pair,
  * then each alone, its code pruned to what its results need. */
@@ -52,9 +52,10 @@ static int quarter_car_1dof_mean_square_plain(int64_t count, const double *const
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
     double *restrict result_1 = results[1];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -86,8 +87,8 @@ const double d[3] = { d0, d1, d2 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
         /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
@@ -95,10 +96,11 @@ const double d[3] = { d0, d1, d2 };
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
         const double value1 = S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1)));
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
+        flagged[i] = checked0 + checked1;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -112,9 +114,10 @@ static int quarter_car_1dof_mean_square_fused(int64_t count, const double *const
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
     double *restrict result_1 = results[1];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -146,8 +149,8 @@ const double d[3] = { d0, d1, d2 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
         /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = fma(-1, p_c_on, p_c_off);
         const double u0_1_1 = -p_m_s;
@@ -155,10 +158,11 @@ const double d[3] = { d0, d1, d2 };
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
         const double value1 = S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1)));
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
+        flagged[i] = checked0 + checked1;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int quarter_car_1dof_mean_square_block(int64_t count, const double *const *args,
@@ -187,9 +191,10 @@ static int quarter_car_1dof_mean_square_pair0_plain(int64_t count, const double 
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -221,10 +226,11 @@ const double d[3] = { d0, d1, d2 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
+        flagged[i] = checked0;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -237,9 +243,10 @@ static int quarter_car_1dof_mean_square_pair0_fused(int64_t count, const double 
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -271,10 +278,11 @@ const double d[3] = { d0, d1, d2 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
+        flagged[i] = checked0;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int quarter_car_1dof_mean_square_pair0_block(int64_t count, const double *const *args,
@@ -303,9 +311,10 @@ static int quarter_car_1dof_mean_square_pair1_plain(int64_t count, const double 
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
     double *restrict result_1 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -337,10 +346,11 @@ const double d[3] = { d0, d1, d2 };
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
         const double value1 = S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1)));
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
+        flagged[i] = checked1;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -353,9 +363,10 @@ static int quarter_car_1dof_mean_square_pair1_fused(int64_t count, const double 
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
     double *restrict result_1 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -387,10 +398,11 @@ const double d[3] = { d0, d1, d2 };
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
         const double value1 = S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1)));
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
+        flagged[i] = checked1;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int quarter_car_1dof_mean_square_pair1_block(int64_t count, const double *const *args,

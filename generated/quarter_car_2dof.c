@@ -42,7 +42,7 @@ static const int quarter_car_2dof_domains[7] = { HC_POSITIVE, HC_POSITIVE, HC_RE
  * Closed form: paper Eq. 16, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
  * NaN outside the model, +inf where D(s) is not Hurwitz.  Returns nonzero if
- * any result may be NaN or +inf.
+ * any result may be NaN or +inf.  count <= HC_BLOCK.
  *
  * One kernel per pair set of derive.kernel_context.selections: every pair,
  * then each alone, its code pruned to what its results need. */
@@ -60,9 +60,10 @@ static int quarter_car_2dof_mean_square_plain(int64_t count, const double *const
     double *restrict result_1 = results[1];
     double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -109,8 +110,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
         /* body_acceleration: numerators u<input>_1_<j> of each physical input */
         const double u0_1_1 = cse4;
         const double u0_1_2 = cse5;
@@ -118,8 +119,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_1 = u0_1_1;
         const double e1_2 = u0_1_2;
         const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1) + e1_2*(q2_2*e1_2)));
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
         /* suspension_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
         const double u0_2_1 = -cse2;
@@ -127,8 +128,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1;
         const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0) + e2_1*(q1_1*e2_1)));
-        result_2[i] = hc_checked(computable, fallback, value2);
-        problems |= hc_problem(computable, value2);
+        const double checked2 = hc_checked(computable, fallback, value2);
+        result_2[i] = checked2;
         /* tyre_load: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = -cse3*p_k_t;
         const double u0_3_2 = -cse1*p_k_t;
@@ -138,10 +139,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2;
         const double e3_3 = u0_3_3;
         const double value3 = S0 * (scale * (e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
-        result_3[i] = hc_checked(computable, fallback, value3);
-        problems |= hc_problem(computable, value3);
+        const double checked3 = hc_checked(computable, fallback, value3);
+        result_3[i] = checked3;
+        flagged[i] = checked0 + checked1 + checked2 + checked3;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -159,9 +161,10 @@ static int quarter_car_2dof_mean_square_fused(int64_t count, const double *const
     double *restrict result_1 = results[1];
     double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -208,8 +211,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
         /* body_acceleration: numerators u<input>_1_<j> of each physical input */
         const double u0_1_1 = cse4;
         const double u0_1_2 = cse5;
@@ -217,8 +220,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_1 = u0_1_1;
         const double e1_2 = u0_1_2;
         const double value1 = S0 * (scale * (fma(e1_1, q1_1*e1_1, e1_2*q2_2*e1_2)));
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
         /* suspension_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = p_k_t*(fma(-1, p_c_on, p_c_off));
         const double u0_2_1 = -cse2;
@@ -226,8 +229,8 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1;
         const double value2 = S0 * (scale * (fma(e2_0, q0_0*e2_0, e2_1*q1_1*e2_1)));
-        result_2[i] = hc_checked(computable, fallback, value2);
-        problems |= hc_problem(computable, value2);
+        const double checked2 = hc_checked(computable, fallback, value2);
+        result_2[i] = checked2;
         /* tyre_load: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = -cse3*p_k_t;
         const double u0_3_2 = -cse1*p_k_t;
@@ -237,10 +240,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2;
         const double e3_3 = u0_3_3;
         const double value3 = S0 * (scale * (fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))));
-        result_3[i] = hc_checked(computable, fallback, value3);
-        problems |= hc_problem(computable, value3);
+        const double checked3 = hc_checked(computable, fallback, value3);
+        result_3[i] = checked3;
+        flagged[i] = checked0 + checked1 + checked2 + checked3;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int quarter_car_2dof_mean_square_block(int64_t count, const double *const *args,
@@ -271,9 +275,10 @@ static int quarter_car_2dof_mean_square_pair0_plain(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_0 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -315,10 +320,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
+        flagged[i] = checked0;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -333,9 +339,10 @@ static int quarter_car_2dof_mean_square_pair0_fused(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_0 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -377,10 +384,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
-        result_0[i] = hc_checked(computable, fallback, value0);
-        problems |= hc_problem(computable, value0);
+        const double checked0 = hc_checked(computable, fallback, value0);
+        result_0[i] = checked0;
+        flagged[i] = checked0;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int quarter_car_2dof_mean_square_pair0_block(int64_t count, const double *const *args,
@@ -411,9 +419,10 @@ static int quarter_car_2dof_mean_square_pair1_plain(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_1 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -456,10 +465,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_1 = u0_1_1;
         const double e1_2 = u0_1_2;
         const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1) + e1_2*(q2_2*e1_2)));
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
+        flagged[i] = checked1;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -474,9 +484,10 @@ static int quarter_car_2dof_mean_square_pair1_fused(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_1 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -519,10 +530,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_1 = u0_1_1;
         const double e1_2 = u0_1_2;
         const double value1 = S0 * (scale * (fma(e1_1, q1_1*e1_1, e1_2*q2_2*e1_2)));
-        result_1[i] = hc_checked(computable, fallback, value1);
-        problems |= hc_problem(computable, value1);
+        const double checked1 = hc_checked(computable, fallback, value1);
+        result_1[i] = checked1;
+        flagged[i] = checked1;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int quarter_car_2dof_mean_square_pair1_block(int64_t count, const double *const *args,
@@ -553,9 +565,10 @@ static int quarter_car_2dof_mean_square_pair2_plain(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_2 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -596,10 +609,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1;
         const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0) + e2_1*(q1_1*e2_1)));
-        result_2[i] = hc_checked(computable, fallback, value2);
-        problems |= hc_problem(computable, value2);
+        const double checked2 = hc_checked(computable, fallback, value2);
+        result_2[i] = checked2;
+        flagged[i] = checked2;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -614,9 +628,10 @@ static int quarter_car_2dof_mean_square_pair2_fused(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_2 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -657,10 +672,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1;
         const double value2 = S0 * (scale * (fma(e2_0, q0_0*e2_0, e2_1*q1_1*e2_1)));
-        result_2[i] = hc_checked(computable, fallback, value2);
-        problems |= hc_problem(computable, value2);
+        const double checked2 = hc_checked(computable, fallback, value2);
+        result_2[i] = checked2;
+        flagged[i] = checked2;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int quarter_car_2dof_mean_square_pair2_block(int64_t count, const double *const *args,
@@ -691,9 +707,10 @@ static int quarter_car_2dof_mean_square_pair3_plain(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_3 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -739,10 +756,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2;
         const double e3_3 = u0_3_3;
         const double value3 = S0 * (scale * (e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
-        result_3[i] = hc_checked(computable, fallback, value3);
-        problems |= hc_problem(computable, value3);
+        const double checked3 = hc_checked(computable, fallback, value3);
+        result_3[i] = checked3;
+        flagged[i] = checked3;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 HC_SIMD_CLONES
@@ -757,9 +775,10 @@ static int quarter_car_2dof_mean_square_pair3_fused(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_3 = results[0];
-    /* 64-bit, the width of a double: the OR then vectorises in the same lanes
-     * as the arithmetic (an int would make the compiler mix widths). */
-    int64_t problems = 0;
+    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
+     * where one of them is.  Doubles only, and no reduction inside the loop:
+     * an integer flag mixes widths, which stopped the vectoriser here. */
+    double flagged[HC_BLOCK];
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -805,10 +824,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2;
         const double e3_3 = u0_3_3;
         const double value3 = S0 * (scale * (fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))));
-        result_3[i] = hc_checked(computable, fallback, value3);
-        problems |= hc_problem(computable, value3);
+        const double checked3 = hc_checked(computable, fallback, value3);
+        result_3[i] = checked3;
+        flagged[i] = checked3;
     }
-    return problems != 0;
+    return hc_any_flagged(count, flagged);
 }
 
 static int quarter_car_2dof_mean_square_pair3_block(int64_t count, const double *const *args,

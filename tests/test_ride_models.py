@@ -238,7 +238,7 @@ def _order_5_with_awkward_names():
 def test_parameters_named_like_template_locals_compile(declaration, names, tmp_path) -> None:
     from derive.derivation import derive_model
     from derive.kernel_context import model_context
-    from derive.render import environment
+    from derive.render import environment, header_model
 
     def renamed(text: str) -> str:
         scope = {n: sp.Symbol(n) for n in names} | {"dot": sp.Function("dot")}
@@ -260,7 +260,7 @@ def test_parameters_named_like_template_locals_compile(declaration, names, tmp_p
     derived = derive_model(model)
     assert derived.closed_form == (declaration.order <= 4)
     env = environment()
-    header = env.get_template("kernels.h.j2").render(models=[{"name": model.name}], cdef=False)
+    header = env.get_template("kernels.h.j2").render(models=[header_model(derived)], cdef=False)
     (tmp_path / "halfcar_kernels.h").write_text(header)
     kernel = env.get_template("model_kernel.c.j2").render(**model_context(derived))
     (tmp_path / f"{model.name}.c").write_text(kernel)
