@@ -25,13 +25,18 @@ MODULE = "halfcar._kernels"
 # -O3 vectorises the block loops.  The compiler may not contract a*b + c on
 # its own (-ffp-contract=off): the fused kernels say fma() where they mean it,
 # so every code path rounds the same way.  -fno-math-errno lets fma() be an
-# instruction.  No -ffast-math: its reassociation and finite-math assumptions
-# would break the NaN/inf rules.  On x86-64 the AVX-512 clone of each kernel
-# uses full 512-bit vectors.
+# instruction.  -fno-trapping-math: nothing here runs with floating-point
+# traps enabled, and without it GCC keeps a select on an ordered comparison
+# ("could trap") as a branch in some kernels and not in others, which stops
+# the vectoriser (tests/test_object_code.py); it changes no value.  No
+# -ffast-math: its reassociation and finite-math assumptions would break the
+# NaN/inf rules.  On x86-64 the AVX-512 clone of each kernel uses full
+# 512-bit vectors.
 COMPILE_ARGS = [
     "-O3",
     "-std=c99",
     "-fno-math-errno",
+    "-fno-trapping-math",
     "-ffp-contract=off",
     "-Werror=implicit-function-declaration",
 ]

@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <string.h>
 
 #define HC_PI 3.14159265358979323846
 
@@ -103,23 +104,69 @@ static inline double hc_checked(int computable, double fallback, double value)
 #endif
 }
 
-/* Whether a block wrote a NaN or +inf result, from flagged[i], the sum of
- * point i's results after hc_checked: each is >= 0, NaN or +inf, so the sum
- * is NaN or +inf exactly where one of them is, or where finite results
- * overflow it (that block is then counted for nothing).  A double select,
- * so that the loop vectorises at the width of the kernel's arithmetic. */
-static inline int hc_any_flagged(int64_t count, const double *flagged)
+static inline uint64_t hc_bits(double x)
+{
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+/* What a block kernel keeps of each point (hc_keep_verdict) so that it
+ * can apply hc_checked after its loop, and only in a block where
+ * some point needs it:
+ *   state[i]  1.0 where point i is computable, else its fallback;
+ *   sum[i]    the sum of its raw values: NaN or +inf where one of them is
+ *             (each is >= 0 unless negative, NaN or +inf), or where finite
+ *             ones overflow it;
+ *   signs[i]  the OR of their bit patterns: the sign bit is set where one
+ *             is negative (or -0, which the rules leave as it is).
+ * Where every state is 1.0, every sum finite and no sign bit set, every
+ * result passes hc_checked unchanged: the block's results are final as the
+ * loop wrote them.  Otherwise hc_apply_verdict gives each result what
+ * hc_checked gives it, so the results are the same bits either way.  In the
+ * loop this costs an add and an OR per result instead of compares and
+ * selects (which share the pipes of the multiplications), in doubles and
+ * 64-bit integers only, so that the loop vectorises at one width. */
+typedef struct {
+    double state[HC_BLOCK];
+    double sum[HC_BLOCK];
+    uint64_t signs[HC_BLOCK];
+} hc_verdict;
+
+/* Point i's state (1.0 where it is computable, else its fallback), the sum
+ * of its raw values and the OR of their bit patterns. */
+static inline void hc_keep_verdict(hc_verdict *v, int64_t i, int computable, double fallback,
+                                   double sum, uint64_t signs)
 {
 #ifdef HC_NO_CHECKS
-    (void)count;
-    (void)flagged;
+    (void)v, (void)i, (void)computable, (void)fallback, (void)sum, (void)signs;
+#else
+    v->state[i] = computable ? 1.0 : fallback;
+    v->sum[i] = sum;
+    v->signs[i] = signs;
+#endif
+}
+
+/* Nonzero if some point of the block's first `count` breaks a rule. */
+static inline int hc_verdict_needed(const hc_verdict *v, int64_t count)
+{
+#ifdef HC_NO_CHECKS
+    (void)v, (void)count;
     return 0;
 #else
-    double any = 0.0;
+    uint64_t any = 0;
     for (int64_t i = 0; i < count; i++)
-        any = flagged[i] < INFINITY ? any : 1.0;
-    return any != 0.0;
+        any |= ((v->state[i] == 1.0) & (v->sum[i] < INFINITY)) ? v->signs[i] : UINT64_C(1) << 63;
+    return (any >> 63) != 0;
 #endif
+}
+
+/* result[i] = hc_checked(computable, fallback, result[i]) for the first
+ * `count` points, from what hc_keep_verdict kept. */
+static inline void hc_apply_verdict(const hc_verdict *v, int64_t count, double *restrict result)
+{
+    for (int64_t i = 0; i < count; i++)
+        result[i] = hc_checked(v->state[i] == 1.0, v->state[i], result[i]);
 }
 
 /* HC_NO_CHECKS builds kernels without any of the rules above (no

@@ -48,7 +48,8 @@ class FusedPrinter(KernelPrinter):
     C's ``fma`` rounds once and means exactly that on every code path, so a
     kernel printed this way gives the same bits in its vectorised body and in
     its scalar remainder, which compiler-contracted ``a*b + c`` does not
-    promise.  It is used only where the machine has FMA instructions.
+    promise.  It is used only where the machine has FMA instructions.  A term
+    ``-x`` is subtracted instead (``c - x`` is ``fma(-1, x, c)`` exactly).
     """
 
     def _print_Add(self, expr: sp.Add, order=None) -> str:
@@ -65,7 +66,13 @@ class FusedPrinter(KernelPrinter):
             accumulator = super()._print(products.pop())
         for term in reversed(products):
             first, rest = _split(term)
-            accumulator = f"fma({self._print(first)}, {self._print(rest)}, {accumulator})"
+            if first == -1:
+                # fma(-1, x, c) is c - x, bit for bit: a subtraction, which
+                # runs in the adders and not in the pipes of the products.
+                rest_text = self.parenthesize(rest, sp.printing.precedence.PRECEDENCE["Mul"])
+                accumulator = f"{accumulator} - {rest_text}"
+            else:
+                accumulator = f"fma({self._print(first)}, {self._print(rest)}, {accumulator})"
         return accumulator
 
 

@@ -154,9 +154,9 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     files["documents.c"] = env.get_template("documents.c.j2").render(documents=documents)
 
     sources = {name: _sha256(text) for name, text in sorted(files.items())}
-    # The hand-written C is compiled in too: a change there makes the
-    # manifest, and so the extension, stale.
-    for path in sorted(CSRC.glob("*.[chi]*")):
+    # The hand-written C is compiled in too, with the build script's flags: a
+    # change there makes the manifest, and so the extension, stale.
+    for path in sorted([*CSRC.glob("*.[chi]*"), CSRC / "build_extension.py"]):
         sources[f"csrc/{path.name}"] = _sha256(path.read_text())
     manifest = env.get_template("manifest.json.j2").render(
         models=manifest_models(derived), schema=declaration_schema(), sources=sources

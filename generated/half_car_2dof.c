@@ -76,10 +76,11 @@ static int half_car_2dof_mean_square_plain(int64_t count, const double *const *a
     double *restrict result_5 = results[5];
     double *restrict result_6 = results[6];
     double *restrict result_7 = results[7];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -134,6 +135,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
         const double u0_0_0 = cse16*p_l_r;
@@ -156,16 +160,18 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
         const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3)));
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
         const double e4_0 = u0_0_0 - u1_0_0;
         const double e4_1 = u0_0_1 - u1_0_1;
         const double e4_2 = u0_0_2 - u1_0_2;
         const double e4_3 = u0_0_3 - u1_0_3;
         const double value4 = S0 * (scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3)));
-        const double checked4 = hc_checked(computable, fallback, value4);
-        result_4[i] = checked4;
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
@@ -182,16 +188,18 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
         const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3)));
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
         const double e5_0 = u0_1_0 - u1_1_0;
         const double e5_1 = u0_1_1 - u1_1_1;
         const double e5_2 = u0_1_2 - u1_1_2;
         const double e5_3 = u0_1_3 - u1_1_3;
         const double value5 = S0 * (scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3)));
-        const double checked5 = hc_checked(computable, fallback, value5);
-        result_5[i] = checked5;
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
         const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
@@ -209,16 +217,18 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
         const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3)));
-        const double checked2 = hc_checked(computable, fallback, value2);
-        result_2[i] = checked2;
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
         const double e6_1 = u0_2_1 - u1_2_1;
         const double e6_2 = u0_2_2 - u1_2_2;
         const double e6_3 = u0_2_3;
         const double value6 = S0 * (scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3)));
-        const double checked6 = hc_checked(computable, fallback, value6);
-        result_6[i] = checked6;
+        result_6[i] = value6;
+        sum += value6;
+        signs |= hc_bits(value6);
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*p_k_s1;
         const double u0_3_2 = p_c_off1*cse28;
@@ -232,19 +242,33 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
         const double value3 = S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
-        const double checked3 = hc_checked(computable, fallback, value3);
-        result_3[i] = checked3;
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
         const double e7_1 = u0_3_1 - u1_3_1;
         const double e7_2 = u0_3_2 - u1_3_2;
         const double e7_3 = -u1_3_3;
         const double value7 = S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3)));
-        const double checked7 = hc_checked(computable, fallback, value7);
-        result_7[i] = checked7;
-        flagged[i] = checked0 + checked1 + checked2 + checked3 + checked4 + checked5 + checked6 + checked7;
+        result_7[i] = value7;
+        sum += value7;
+        signs |= hc_bits(value7);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, count, result_2);
+    hc_apply_verdict(&verdict, count, result_3);
+    hc_apply_verdict(&verdict, count, result_4);
+    hc_apply_verdict(&verdict, count, result_5);
+    hc_apply_verdict(&verdict, count, result_6);
+    hc_apply_verdict(&verdict, count, result_7);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -270,10 +294,11 @@ static int half_car_2dof_mean_square_fused(int64_t count, const double *const *a
     double *restrict result_5 = results[5];
     double *restrict result_6 = results[6];
     double *restrict result_7 = results[7];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -328,6 +353,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
         const double u0_0_0 = cse16*p_l_r;
@@ -350,21 +378,23 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
         const double value0 = S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3)))));
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
-        const double e4_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e4_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e4_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e4_3 = fma(-1, u1_0_3, u0_0_3);
+        const double e4_0 = u0_0_0 - u1_0_0;
+        const double e4_1 = u0_0_1 - u1_0_1;
+        const double e4_2 = u0_0_2 - u1_0_2;
+        const double e4_3 = u0_0_3 - u1_0_3;
         const double value4 = S0 * (scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3)))));
-        const double checked4 = hc_checked(computable, fallback, value4);
-        result_4[i] = checked4;
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
         const double cse23 = p_l_f*p_m_s;
-        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
+        const double u0_1_2 = -cse23*p_k_s1 - cse19;
         const double u0_1_3 = -p_c_off1*cse23;
         const double u1_1_0 = cse16;
         const double u1_1_1 = cse20;
@@ -376,22 +406,24 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
         const double value1 = S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3))));
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
-        const double e5_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e5_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e5_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e5_3 = fma(-1, u1_1_3, u0_1_3);
+        const double e5_0 = u0_1_0 - u1_1_0;
+        const double e5_1 = u0_1_1 - u1_1_1;
+        const double e5_2 = u0_1_2 - u1_1_2;
+        const double e5_3 = u0_1_3 - u1_1_3;
         const double value5 = S0 * (scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3)))));
-        const double checked5 = hc_checked(computable, fallback, value5);
-        result_5[i] = checked5;
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
-        const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
-        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
-        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
-        const double cse26 = fma(-1, cse3, -cse6);
-        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse26));
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse9*p_l_f - cse4);
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, -cse8 - cse25 - cse21);
+        const double cse26 = -cse6 - cse3;
+        const double u0_2_2 = fma(p_I_yy, p_c_off1 - cse1, fma(cse2, p_c_off1, cse26));
         const double cse27 = -cse0;
         const double u0_2_3 = cse27;
         const double cse28 = fma(-cse23, p_l_r, p_I_yy);
@@ -403,22 +435,24 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
         const double value2 = S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3)))));
-        const double checked2 = hc_checked(computable, fallback, value2);
-        result_2[i] = checked2;
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
-        const double e6_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e6_2 = fma(-1, u1_2_2, u0_2_2);
+        const double e6_1 = u0_2_1 - u1_2_1;
+        const double e6_2 = u0_2_2 - u1_2_2;
         const double e6_3 = u0_2_3;
         const double value6 = S0 * (scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3)))));
-        const double checked6 = hc_checked(computable, fallback, value6);
-        result_6[i] = checked6;
+        result_6[i] = value6;
+        sum += value6;
+        signs |= hc_bits(value6);
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*p_k_s1;
         const double u0_3_2 = p_c_off1*cse28;
-        const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
-        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
-        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse26));
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, -cse7 - cse25 - cse18);
+        const double u1_3_2 = fma(p_I_yy, p_c_off2 - cse1, fma(cse5, p_c_off2, cse26));
         const double u1_3_3 = cse27;
         /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
         const double e3_0 = u1_3_0;
@@ -426,19 +460,33 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
         const double value3 = S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
-        const double checked3 = hc_checked(computable, fallback, value3);
-        result_3[i] = checked3;
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
-        const double e7_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e7_2 = fma(-1, u1_3_2, u0_3_2);
+        const double e7_1 = u0_3_1 - u1_3_1;
+        const double e7_2 = u0_3_2 - u1_3_2;
         const double e7_3 = -u1_3_3;
         const double value7 = S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3)))));
-        const double checked7 = hc_checked(computable, fallback, value7);
-        result_7[i] = checked7;
-        flagged[i] = checked0 + checked1 + checked2 + checked3 + checked4 + checked5 + checked6 + checked7;
+        result_7[i] = value7;
+        sum += value7;
+        signs |= hc_bits(value7);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, count, result_2);
+    hc_apply_verdict(&verdict, count, result_3);
+    hc_apply_verdict(&verdict, count, result_4);
+    hc_apply_verdict(&verdict, count, result_5);
+    hc_apply_verdict(&verdict, count, result_6);
+    hc_apply_verdict(&verdict, count, result_7);
+    return 1;
 }
 
 static int half_car_2dof_mean_square_block(int64_t count, const double *const *args,
@@ -473,10 +521,11 @@ static int half_car_2dof_mean_square_pair0_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_0 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -531,6 +580,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
         const double u0_0_0 = cse16*p_l_r;
@@ -553,11 +605,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
         const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3)));
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
-        flagged[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -576,10 +634,11 @@ static int half_car_2dof_mean_square_pair0_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_0 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -634,6 +693,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
         const double u0_0_0 = cse16*p_l_r;
@@ -656,11 +718,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
         const double value0 = S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3)))));
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
-        flagged[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    return 1;
 }
 
 static int half_car_2dof_mean_square_pair0_block(int64_t count, const double *const *args,
@@ -695,10 +763,11 @@ static int half_car_2dof_mean_square_pair1_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_1 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -750,6 +819,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
         const double cse19 = p_c_off1*p_c_on2*cse11;
@@ -769,11 +841,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
         const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3)));
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
-        flagged[i] = checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_1);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -792,10 +870,11 @@ static int half_car_2dof_mean_square_pair1_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_1 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -847,6 +926,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
         const double cse19 = p_c_off1*p_c_on2*cse11;
@@ -855,7 +937,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_1 = -cse17;
         const double cse23 = p_l_f*p_m_s;
-        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
+        const double u0_1_2 = -cse23*p_k_s1 - cse19;
         const double u0_1_3 = -p_c_off1*cse23;
         const double u1_1_1 = cse20;
         const double cse24 = p_l_r*p_m_s;
@@ -866,11 +948,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
         const double value1 = S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3))));
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
-        flagged[i] = checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_1);
+    return 1;
 }
 
 static int half_car_2dof_mean_square_pair1_block(int64_t count, const double *const *args,
@@ -905,10 +993,11 @@ static int half_car_2dof_mean_square_pair2_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_2 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -963,6 +1052,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse21 = p_I_yy*p_k_s2;
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
@@ -984,11 +1076,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
         const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3)));
-        const double checked2 = hc_checked(computable, fallback, value2);
-        result_2[i] = checked2;
-        flagged[i] = checked2;
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_2);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -1007,10 +1105,11 @@ static int half_car_2dof_mean_square_pair2_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_2 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1065,16 +1164,19 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse21 = p_I_yy*p_k_s2;
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse23 = p_l_f*p_m_s;
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
-        const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
-        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
-        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
-        const double cse26 = fma(-1, cse3, -cse6);
-        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse26));
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse9*p_l_f - cse4);
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, -cse8 - cse25 - cse21);
+        const double cse26 = -cse6 - cse3;
+        const double u0_2_2 = fma(p_I_yy, p_c_off1 - cse1, fma(cse2, p_c_off1, cse26));
         const double cse27 = -cse0;
         const double u0_2_3 = cse27;
         const double cse28 = fma(-cse23, p_l_r, p_I_yy);
@@ -1086,11 +1188,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
         const double value2 = S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3)))));
-        const double checked2 = hc_checked(computable, fallback, value2);
-        result_2[i] = checked2;
-        flagged[i] = checked2;
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_2);
+    return 1;
 }
 
 static int half_car_2dof_mean_square_pair2_block(int64_t count, const double *const *args,
@@ -1125,10 +1233,11 @@ static int half_car_2dof_mean_square_pair3_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_3 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1183,6 +1292,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse18 = p_I_yy*p_k_s1;
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
@@ -1205,11 +1317,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
         const double value3 = S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
-        const double checked3 = hc_checked(computable, fallback, value3);
-        result_3[i] = checked3;
-        flagged[i] = checked3;
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_3);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -1228,10 +1346,11 @@ static int half_car_2dof_mean_square_pair3_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_3 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1286,21 +1405,24 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse18 = p_I_yy*p_k_s1;
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse23 = p_l_f*p_m_s;
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
-        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
-        const double cse26 = fma(-1, cse3, -cse6);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse9*p_l_f - cse4);
+        const double cse26 = -cse6 - cse3;
         const double cse27 = -cse0;
         const double cse28 = fma(-cse23, p_l_r, p_I_yy);
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*p_k_s1;
         const double u0_3_2 = p_c_off1*cse28;
-        const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
-        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
-        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse26));
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, -cse7 - cse25 - cse18);
+        const double u1_3_2 = fma(p_I_yy, p_c_off2 - cse1, fma(cse5, p_c_off2, cse26));
         const double u1_3_3 = cse27;
         /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
         const double e3_0 = u1_3_0;
@@ -1308,11 +1430,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
         const double value3 = S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
-        const double checked3 = hc_checked(computable, fallback, value3);
-        result_3[i] = checked3;
-        flagged[i] = checked3;
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_3);
+    return 1;
 }
 
 static int half_car_2dof_mean_square_pair3_block(int64_t count, const double *const *args,
@@ -1347,10 +1475,11 @@ static int half_car_2dof_mean_square_pair4_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_4 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1405,6 +1534,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
         const double u0_0_0 = cse16*p_l_r;
@@ -1427,11 +1559,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e4_2 = u0_0_2 - u1_0_2;
         const double e4_3 = u0_0_3 - u1_0_3;
         const double value4 = S0 * (scale * (e4_0*(q0_0*e4_0 + q0_2*e4_2) + e4_1*(q1_1*e4_1 + q1_3*e4_3) + e4_2*(q2_2*e4_2) + e4_3*(q3_3*e4_3)));
-        const double checked4 = hc_checked(computable, fallback, value4);
-        result_4[i] = checked4;
-        flagged[i] = checked4;
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_4);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -1450,10 +1588,11 @@ static int half_car_2dof_mean_square_pair4_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_4 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1508,6 +1647,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
         const double u0_0_0 = cse16*p_l_r;
@@ -1525,16 +1667,22 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double u1_0_2 = fma(cse22, p_l_f, cse21);
         const double u1_0_3 = p_I_yy*p_c_off2;
         /* pitch -> heave_velocity: numerator e4_j (coefficient of s^j) */
-        const double e4_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e4_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e4_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e4_3 = fma(-1, u1_0_3, u0_0_3);
+        const double e4_0 = u0_0_0 - u1_0_0;
+        const double e4_1 = u0_0_1 - u1_0_1;
+        const double e4_2 = u0_0_2 - u1_0_2;
+        const double e4_3 = u0_0_3 - u1_0_3;
         const double value4 = S0 * (scale * (fma(e4_0, fma(q0_2, e4_2, q0_0*e4_0), fma(e4_1, fma(q1_3, e4_3, q1_1*e4_1), fma(e4_2, q2_2*e4_2, e4_3*q3_3*e4_3)))));
-        const double checked4 = hc_checked(computable, fallback, value4);
-        result_4[i] = checked4;
-        flagged[i] = checked4;
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_4);
+    return 1;
 }
 
 static int half_car_2dof_mean_square_pair4_block(int64_t count, const double *const *args,
@@ -1569,10 +1717,11 @@ static int half_car_2dof_mean_square_pair5_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_5 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1627,6 +1776,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
         const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
@@ -1650,11 +1802,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e5_2 = u0_1_2 - u1_1_2;
         const double e5_3 = u0_1_3 - u1_1_3;
         const double value5 = S0 * (scale * (e5_0*(q0_0*e5_0 + q0_2*e5_2) + e5_1*(q1_1*e5_1 + q1_3*e5_3) + e5_2*(q2_2*e5_2) + e5_3*(q3_3*e5_3)));
-        const double checked5 = hc_checked(computable, fallback, value5);
-        result_5[i] = checked5;
-        flagged[i] = checked5;
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_5);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -1673,10 +1831,11 @@ static int half_car_2dof_mean_square_pair5_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_5 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1731,6 +1890,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
         const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
@@ -1741,7 +1903,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
         const double cse23 = p_l_f*p_m_s;
-        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
+        const double u0_1_2 = -cse23*p_k_s1 - cse19;
         const double u0_1_3 = -p_c_off1*cse23;
         const double u1_1_0 = cse16;
         const double u1_1_1 = cse20;
@@ -1749,16 +1911,22 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double u1_1_2 = fma(cse24, p_k_s2, cse22);
         const double u1_1_3 = p_c_off2*cse24;
         /* pitch -> pitch_velocity: numerator e5_j (coefficient of s^j) */
-        const double e5_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e5_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e5_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e5_3 = fma(-1, u1_1_3, u0_1_3);
+        const double e5_0 = u0_1_0 - u1_1_0;
+        const double e5_1 = u0_1_1 - u1_1_1;
+        const double e5_2 = u0_1_2 - u1_1_2;
+        const double e5_3 = u0_1_3 - u1_1_3;
         const double value5 = S0 * (scale * (fma(e5_0, fma(q0_2, e5_2, q0_0*e5_0), fma(e5_1, fma(q1_3, e5_3, q1_1*e5_1), fma(e5_2, q2_2*e5_2, e5_3*q3_3*e5_3)))));
-        const double checked5 = hc_checked(computable, fallback, value5);
-        result_5[i] = checked5;
-        flagged[i] = checked5;
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_5);
+    return 1;
 }
 
 static int half_car_2dof_mean_square_pair5_block(int64_t count, const double *const *args,
@@ -1793,10 +1961,11 @@ static int half_car_2dof_mean_square_pair6_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_6 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1851,6 +2020,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse21 = p_I_yy*p_k_s2;
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
@@ -1872,11 +2044,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e6_2 = u0_2_2 - u1_2_2;
         const double e6_3 = u0_2_3;
         const double value6 = S0 * (scale * (e6_0*(q0_0*e6_0 + q0_2*e6_2) + e6_1*(q1_1*e6_1 + q1_3*e6_3) + e6_2*(q2_2*e6_2) + e6_3*(q3_3*e6_3)));
-        const double checked6 = hc_checked(computable, fallback, value6);
-        result_6[i] = checked6;
-        flagged[i] = checked6;
+        result_6[i] = value6;
+        sum += value6;
+        signs |= hc_bits(value6);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_6);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -1895,10 +2073,11 @@ static int half_car_2dof_mean_square_pair6_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_6 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1953,16 +2132,19 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse21 = p_I_yy*p_k_s2;
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse23 = p_l_f*p_m_s;
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
-        const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
-        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
-        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
-        const double cse26 = fma(-1, cse3, -cse6);
-        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse26));
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse9*p_l_f - cse4);
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, -cse8 - cse25 - cse21);
+        const double cse26 = -cse6 - cse3;
+        const double u0_2_2 = fma(p_I_yy, p_c_off1 - cse1, fma(cse2, p_c_off1, cse26));
         const double cse27 = -cse0;
         const double u0_2_3 = cse27;
         const double cse28 = fma(-cse23, p_l_r, p_I_yy);
@@ -1970,15 +2152,21 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double u1_2_2 = p_c_off2*cse28;
         /* pitch -> front_deflection: numerator e6_j (coefficient of s^j) */
         const double e6_0 = u0_2_0;
-        const double e6_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e6_2 = fma(-1, u1_2_2, u0_2_2);
+        const double e6_1 = u0_2_1 - u1_2_1;
+        const double e6_2 = u0_2_2 - u1_2_2;
         const double e6_3 = u0_2_3;
         const double value6 = S0 * (scale * (fma(e6_0, fma(q0_2, e6_2, q0_0*e6_0), fma(e6_1, fma(q1_3, e6_3, q1_1*e6_1), fma(e6_2, q2_2*e6_2, e6_3*q3_3*e6_3)))));
-        const double checked6 = hc_checked(computable, fallback, value6);
-        result_6[i] = checked6;
-        flagged[i] = checked6;
+        result_6[i] = value6;
+        sum += value6;
+        signs |= hc_bits(value6);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_6);
+    return 1;
 }
 
 static int half_car_2dof_mean_square_pair6_block(int64_t count, const double *const *args,
@@ -2013,10 +2201,11 @@ static int half_car_2dof_mean_square_pair7_plain(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_7 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -2071,6 +2260,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse18 = p_I_yy*p_k_s1;
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
@@ -2093,11 +2285,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e7_2 = u0_3_2 - u1_3_2;
         const double e7_3 = -u1_3_3;
         const double value7 = S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3)));
-        const double checked7 = hc_checked(computable, fallback, value7);
-        result_7[i] = checked7;
-        flagged[i] = checked7;
+        result_7[i] = value7;
+        sum += value7;
+        signs |= hc_bits(value7);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_7);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -2116,10 +2314,11 @@ static int half_car_2dof_mean_square_pair7_fused(int64_t count, const double *co
     const double *restrict arg_c_off2 = args[9];
     const double *restrict arg_S0 = args[10];
     double *restrict result_7 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -2174,33 +2373,42 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse18 = p_I_yy*p_k_s1;
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse23 = p_l_f*p_m_s;
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
-        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
-        const double cse26 = fma(-1, cse3, -cse6);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse9*p_l_f - cse4);
+        const double cse26 = -cse6 - cse3;
         const double cse27 = -cse0;
         const double cse28 = fma(-cse23, p_l_r, p_I_yy);
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*p_k_s1;
         const double u0_3_2 = p_c_off1*cse28;
-        const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
-        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
-        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse26));
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, -cse7 - cse25 - cse18);
+        const double u1_3_2 = fma(p_I_yy, p_c_off2 - cse1, fma(cse5, p_c_off2, cse26));
         const double u1_3_3 = cse27;
         /* pitch -> rear_deflection: numerator e7_j (coefficient of s^j) */
         const double e7_0 = -u1_3_0;
-        const double e7_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e7_2 = fma(-1, u1_3_2, u0_3_2);
+        const double e7_1 = u0_3_1 - u1_3_1;
+        const double e7_2 = u0_3_2 - u1_3_2;
         const double e7_3 = -u1_3_3;
         const double value7 = S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3)))));
-        const double checked7 = hc_checked(computable, fallback, value7);
-        result_7[i] = checked7;
-        flagged[i] = checked7;
+        result_7[i] = value7;
+        sum += value7;
+        signs |= hc_bits(value7);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_7);
+    return 1;
 }
 
 static int half_car_2dof_mean_square_pair7_block(int64_t count, const double *const *args,
@@ -2466,10 +2674,10 @@ const double inv_d0 = 1.0 / d0;
         results[2][i] = inside ? (fma(-2*e0_0, e0_2, (e0_1*e0_1))) * inv_d0_squared : NAN;
         results[3][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
         /* pitch -> heave_velocity */
-        const double e4_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e4_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e4_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e4_3 = fma(-1, u1_0_3, u0_0_3);
+        const double e4_0 = u0_0_0 - u1_0_0;
+        const double e4_1 = u0_0_1 - u1_0_1;
+        const double e4_2 = u0_0_2 - u1_0_2;
+        const double e4_3 = u0_0_3 - u1_0_3;
         results[16][i] = inside ? ((e4_3*e4_3)) * inv_d0_squared : NAN;
         results[17][i] = inside ? (fma(-2*e4_1, e4_3, (e4_2*e4_2))) * inv_d0_squared : NAN;
         results[18][i] = inside ? (fma(-2*e4_0, e4_2, (e4_1*e4_1))) * inv_d0_squared : NAN;
@@ -2477,7 +2685,7 @@ const double inv_d0 = 1.0 / d0;
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
         const double cse23 = p_l_f*p_m_s;
-        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
+        const double u0_1_2 = -cse23*p_k_s1 - cse19;
         const double u0_1_3 = -p_c_off1*cse23;
         const double u1_1_0 = cse16;
         const double u1_1_1 = cse20;
@@ -2493,19 +2701,19 @@ const double inv_d0 = 1.0 / d0;
         results[6][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
         results[7][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> pitch_velocity */
-        const double e5_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e5_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e5_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e5_3 = fma(-1, u1_1_3, u0_1_3);
+        const double e5_0 = u0_1_0 - u1_1_0;
+        const double e5_1 = u0_1_1 - u1_1_1;
+        const double e5_2 = u0_1_2 - u1_1_2;
+        const double e5_3 = u0_1_3 - u1_1_3;
         results[20][i] = inside ? ((e5_3*e5_3)) * inv_d0_squared : NAN;
         results[21][i] = inside ? (fma(-2*e5_1, e5_3, (e5_2*e5_2))) * inv_d0_squared : NAN;
         results[22][i] = inside ? (fma(-2*e5_0, e5_2, (e5_1*e5_1))) * inv_d0_squared : NAN;
         results[23][i] = inside ? ((e5_0*e5_0)) * inv_d0_squared : NAN;
-        const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
-        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
-        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
-        const double cse26 = fma(-1, cse3, -cse6);
-        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse26));
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse9*p_l_f - cse4);
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, -cse8 - cse25 - cse21);
+        const double cse26 = -cse6 - cse3;
+        const double u0_2_2 = fma(p_I_yy, p_c_off1 - cse1, fma(cse2, p_c_off1, cse26));
         const double cse27 = -cse0;
         const double u0_2_3 = cse27;
         const double cse28 = fma(-cse23, p_l_r, p_I_yy);
@@ -2522,8 +2730,8 @@ const double inv_d0 = 1.0 / d0;
         results[11][i] = inside ? ((e2_0*e2_0)) * inv_d0_squared : NAN;
         /* pitch -> front_deflection */
         const double e6_0 = u0_2_0;
-        const double e6_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e6_2 = fma(-1, u1_2_2, u0_2_2);
+        const double e6_1 = u0_2_1 - u1_2_1;
+        const double e6_2 = u0_2_2 - u1_2_2;
         const double e6_3 = u0_2_3;
         results[24][i] = inside ? ((e6_3*e6_3)) * inv_d0_squared : NAN;
         results[25][i] = inside ? (fma(-2*e6_1, e6_3, (e6_2*e6_2))) * inv_d0_squared : NAN;
@@ -2531,9 +2739,9 @@ const double inv_d0 = 1.0 / d0;
         results[27][i] = inside ? ((e6_0*e6_0)) * inv_d0_squared : NAN;
         const double u0_3_1 = cse28*p_k_s1;
         const double u0_3_2 = p_c_off1*cse28;
-        const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
-        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
-        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse26));
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, -cse7 - cse25 - cse18);
+        const double u1_3_2 = fma(p_I_yy, p_c_off2 - cse1, fma(cse5, p_c_off2, cse26));
         const double u1_3_3 = cse27;
         /* heave -> rear_deflection */
         const double e3_0 = u1_3_0;
@@ -2546,8 +2754,8 @@ const double inv_d0 = 1.0 / d0;
         results[15][i] = inside ? ((e3_0*e3_0)) * inv_d0_squared : NAN;
         /* pitch -> rear_deflection */
         const double e7_0 = -u1_3_0;
-        const double e7_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e7_2 = fma(-1, u1_3_2, u0_3_2);
+        const double e7_1 = u0_3_1 - u1_3_1;
+        const double e7_2 = u0_3_2 - u1_3_2;
         const double e7_3 = -u1_3_3;
         results[28][i] = inside ? ((e7_3*e7_3)) * inv_d0_squared : NAN;
         results[29][i] = inside ? (fma(-2*e7_1, e7_3, (e7_2*e7_2))) * inv_d0_squared : NAN;

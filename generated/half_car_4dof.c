@@ -100,10 +100,11 @@ static int half_car_4dof_mean_square_plain(int64_t count, const double *const *a
     double *restrict result_13 = results[13];
     double *restrict result_14 = results[14];
     double *restrict result_15 = results[15];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -230,6 +231,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const int status = hc_routh_prepare(8, 0, d, &routh);
         const int computable = inside & (status == HC_ROUTH_STABLE);
         const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse90 = cse86*p_l_r;
         const double cse91 = cse89*cse90;
@@ -287,8 +291,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator0[8] = { e0_0, e0_1, e0_2, e0_3, e0_4, e0_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value0 = S0 * hc_routh_integral(8, 0, &routh, numerator0);
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* pitch -> heave_velocity: numerator e8_j (coefficient of s^j) */
         const double e8_0 = u0_0_0 - u1_0_0;
         const double e8_1 = u0_0_1 - u1_0_1;
@@ -299,8 +304,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator8[8] = { e8_0, e8_1, e8_2, e8_3, e8_4, e8_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value8 = S0 * hc_routh_integral(8, 0, &routh, numerator8);
-        const double checked8 = hc_checked(computable, fallback, value8);
-        result_8[i] = checked8;
+        result_8[i] = value8;
+        sum += value8;
+        signs |= hc_bits(value8);
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse124 = cse86*cse89;
         const double cse125 = -cse124;
@@ -349,8 +355,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator1[8] = { 0.0, e1_1, e1_2, e1_3, e1_4, e1_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value1 = S0 * hc_routh_integral(8, 0, &routh, numerator1);
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
         /* pitch -> pitch_velocity: numerator e9_j (coefficient of s^j) */
         const double e9_0 = u0_1_0 - u1_1_0;
         const double e9_1 = u0_1_1 - u1_1_1;
@@ -361,8 +368,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator9[8] = { e9_0, e9_1, e9_2, e9_3, e9_4, e9_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value9 = S0 * hc_routh_integral(8, 0, &routh, numerator9);
-        const double checked9 = hc_checked(computable, fallback, value9);
-        result_9[i] = checked9;
+        result_9[i] = value9;
+        sum += value9;
+        signs |= hc_bits(value9);
         /* heave_acceleration: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = cse91;
         const double u0_2_2 = cse95;
@@ -386,8 +394,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator2[8] = { 0.0, e2_1, e2_2, e2_3, e2_4, e2_5, e2_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value2 = S0 * hc_routh_integral(8, 0, &routh, numerator2);
-        const double checked2 = hc_checked(computable, fallback, value2);
-        result_2[i] = checked2;
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
         /* pitch -> heave_acceleration: numerator e10_j (coefficient of s^j) */
         const double e10_1 = u0_2_1 - u1_2_1;
         const double e10_2 = u0_2_2 - u1_2_2;
@@ -398,8 +407,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator10[8] = { 0.0, e10_1, e10_2, e10_3, e10_4, e10_5, e10_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value10 = S0 * hc_routh_integral(8, 0, &routh, numerator10);
-        const double checked10 = hc_checked(computable, fallback, value10);
-        result_10[i] = checked10;
+        result_10[i] = value10;
+        sum += value10;
+        signs |= hc_bits(value10);
         /* pitch_acceleration: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse125;
         const double u0_3_2 = cse126;
@@ -422,8 +432,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator3[8] = { 0.0, 0.0, e3_2, e3_3, e3_4, e3_5, e3_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value3 = S0 * hc_routh_integral(8, 0, &routh, numerator3);
-        const double checked3 = hc_checked(computable, fallback, value3);
-        result_3[i] = checked3;
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
         /* pitch -> pitch_acceleration: numerator e11_j (coefficient of s^j) */
         const double e11_1 = u0_3_1 - u1_3_1;
         const double e11_2 = u0_3_2 - u1_3_2;
@@ -434,8 +445,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator11[8] = { 0.0, e11_1, e11_2, e11_3, e11_4, e11_5, e11_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value11 = S0 * hc_routh_integral(8, 0, &routh, numerator11);
-        const double checked11 = hc_checked(computable, fallback, value11);
-        result_11[i] = checked11;
+        result_11[i] = value11;
+        sum += value11;
+        signs |= hc_bits(value11);
         /* front_deflection: numerators u<input>_4_<j> of each physical input */
         const double u0_4_0 = cse83*cse87*(p_c_off1 - p_c_on1);
         const double cse150 = cse23*p_l_f + cse3 + cse6;
@@ -467,8 +479,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator4[8] = { e4_0, e4_1, e4_2, e4_3, e4_4, e4_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value4 = S0 * hc_routh_integral(8, 0, &routh, numerator4);
-        const double checked4 = hc_checked(computable, fallback, value4);
-        result_4[i] = checked4;
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
         /* pitch -> front_deflection: numerator e12_j (coefficient of s^j) */
         const double e12_0 = u0_4_0;
         const double e12_1 = u0_4_1 - u1_4_1;
@@ -479,8 +492,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator12[8] = { e12_0, e12_1, e12_2, e12_3, e12_4, e12_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value12 = S0 * hc_routh_integral(8, 0, &routh, numerator12);
-        const double checked12 = hc_checked(computable, fallback, value12);
-        result_12[i] = checked12;
+        result_12[i] = value12;
+        sum += value12;
+        signs |= hc_bits(value12);
         /* rear_deflection: numerators u<input>_5_<j> of each physical input */
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
@@ -510,8 +524,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator5[8] = { e5_0, e5_1, e5_2, e5_3, e5_4, e5_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value5 = S0 * hc_routh_integral(8, 0, &routh, numerator5);
-        const double checked5 = hc_checked(computable, fallback, value5);
-        result_5[i] = checked5;
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
         /* pitch -> rear_deflection: numerator e13_j (coefficient of s^j) */
         const double e13_0 = -u1_5_0;
         const double e13_1 = u0_5_1 - u1_5_1;
@@ -522,8 +537,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator13[8] = { e13_0, e13_1, e13_2, e13_3, e13_4, e13_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value13 = S0 * hc_routh_integral(8, 0, &routh, numerator13);
-        const double checked13 = hc_checked(computable, fallback, value13);
-        result_13[i] = checked13;
+        result_13[i] = value13;
+        sum += value13;
+        signs |= hc_bits(value13);
         /* front_tyre_load: numerators u<input>_6_<j> of each physical input */
         const double cse168 = cse157 + cse23*cse59 + cse3*p_m_u1 + cse58;
         const double u0_6_1 = -cse89*(p_I_yy + cse168);
@@ -556,8 +572,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator6[8] = { 0.0, e6_1, e6_2, e6_3, e6_4, e6_5, e6_6, e6_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value6 = S0 * hc_routh_integral(8, 0, &routh, numerator6);
-        const double checked6 = hc_checked(computable, fallback, value6);
-        result_6[i] = checked6;
+        result_6[i] = value6;
+        sum += value6;
+        signs |= hc_bits(value6);
         /* pitch -> front_tyre_load: numerator e14_j (coefficient of s^j) */
         const double e14_1 = u0_6_1 - u1_6_1;
         const double e14_2 = u0_6_2 - u1_6_2;
@@ -569,8 +586,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator14[8] = { 0.0, e14_1, e14_2, e14_3, e14_4, e14_5, e14_6, e14_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value14 = S0 * hc_routh_integral(8, 0, &routh, numerator14);
-        const double checked14 = hc_checked(computable, fallback, value14);
-        result_14[i] = checked14;
+        result_14[i] = value14;
+        sum += value14;
+        signs |= hc_bits(value14);
         /* rear_tyre_load: numerators u<input>_7_<j> of each physical input */
         const double u0_7_1 = cse177;
         const double u0_7_2 = cse160*cse92;
@@ -595,8 +613,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator7[8] = { 0.0, e7_1, e7_2, e7_3, e7_4, e7_5, e7_6, e7_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value7 = S0 * hc_routh_integral(8, 0, &routh, numerator7);
-        const double checked7 = hc_checked(computable, fallback, value7);
-        result_7[i] = checked7;
+        result_7[i] = value7;
+        sum += value7;
+        signs |= hc_bits(value7);
         /* pitch -> rear_tyre_load: numerator e15_j (coefficient of s^j) */
         const double e15_1 = u0_7_1 - u1_7_1;
         const double e15_2 = u0_7_2 - u1_7_2;
@@ -608,11 +627,32 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator15[8] = { 0.0, e15_1, e15_2, e15_3, e15_4, e15_5, e15_6, e15_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value15 = S0 * hc_routh_integral(8, 0, &routh, numerator15);
-        const double checked15 = hc_checked(computable, fallback, value15);
-        result_15[i] = checked15;
-        flagged[i] = checked0 + checked1 + checked2 + checked3 + checked4 + checked5 + checked6 + checked7 + checked8 + checked9 + checked10 + checked11 + checked12 + checked13 + checked14 + checked15;
+        result_15[i] = value15;
+        sum += value15;
+        signs |= hc_bits(value15);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, count, result_2);
+    hc_apply_verdict(&verdict, count, result_3);
+    hc_apply_verdict(&verdict, count, result_4);
+    hc_apply_verdict(&verdict, count, result_5);
+    hc_apply_verdict(&verdict, count, result_6);
+    hc_apply_verdict(&verdict, count, result_7);
+    hc_apply_verdict(&verdict, count, result_8);
+    hc_apply_verdict(&verdict, count, result_9);
+    hc_apply_verdict(&verdict, count, result_10);
+    hc_apply_verdict(&verdict, count, result_11);
+    hc_apply_verdict(&verdict, count, result_12);
+    hc_apply_verdict(&verdict, count, result_13);
+    hc_apply_verdict(&verdict, count, result_14);
+    hc_apply_verdict(&verdict, count, result_15);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -650,10 +690,11 @@ static int half_car_4dof_mean_square_fused(int64_t count, const double *const *a
     double *restrict result_13 = results[13];
     double *restrict result_14 = results[14];
     double *restrict result_15 = results[15];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -780,6 +821,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const int status = hc_routh_prepare(8, 1, d, &routh);
         const int computable = inside & (status == HC_ROUTH_STABLE);
         const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse90 = cse86*p_l_r;
         const double cse91 = cse89*cse90;
@@ -837,20 +881,22 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator0[8] = { e0_0, e0_1, e0_2, e0_3, e0_4, e0_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value0 = S0 * hc_routh_integral(8, 1, &routh, numerator0);
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* pitch -> heave_velocity: numerator e8_j (coefficient of s^j) */
-        const double e8_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e8_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e8_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e8_3 = fma(-1, u1_0_3, u0_0_3);
-        const double e8_4 = fma(-1, u1_0_4, u0_0_4);
-        const double e8_5 = fma(-1, u1_0_5, u0_0_5);
+        const double e8_0 = u0_0_0 - u1_0_0;
+        const double e8_1 = u0_0_1 - u1_0_1;
+        const double e8_2 = u0_0_2 - u1_0_2;
+        const double e8_3 = u0_0_3 - u1_0_3;
+        const double e8_4 = u0_0_4 - u1_0_4;
+        const double e8_5 = u0_0_5 - u1_0_5;
         const double numerator8[8] = { e8_0, e8_1, e8_2, e8_3, e8_4, e8_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value8 = S0 * hc_routh_integral(8, 1, &routh, numerator8);
-        const double checked8 = hc_checked(computable, fallback, value8);
-        result_8[i] = checked8;
+        result_8[i] = value8;
+        sum += value8;
+        signs |= hc_bits(value8);
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse124 = cse86*cse89;
         const double cse125 = -cse124;
@@ -860,7 +906,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double cse127 = cse50*cse72;
         const double cse128 = -cse35;
         const double cse129 = cse128*p_l_f;
-        const double cse130 = fma(-cse127, cse86, p_k_s1*(fma(-cse67, p_l_f, cse71*(fma(-1, cse98, cse129)))));
+        const double cse130 = fma(-cse127, cse86, p_k_s1*(fma(-cse67, p_l_f, cse71*(cse129 - cse98))));
         const double u0_1_2 = cse130;
         const double cse131 = cse10*p_l_f;
         const double cse132 = cse7*p_k_s1;
@@ -899,20 +945,22 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator1[8] = { 0.0, e1_1, e1_2, e1_3, e1_4, e1_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value1 = S0 * hc_routh_integral(8, 1, &routh, numerator1);
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
         /* pitch -> pitch_velocity: numerator e9_j (coefficient of s^j) */
-        const double e9_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e9_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e9_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e9_3 = fma(-1, u1_1_3, u0_1_3);
-        const double e9_4 = fma(-1, u1_1_4, u0_1_4);
-        const double e9_5 = fma(-1, u1_1_5, u0_1_5);
+        const double e9_0 = u0_1_0 - u1_1_0;
+        const double e9_1 = u0_1_1 - u1_1_1;
+        const double e9_2 = u0_1_2 - u1_1_2;
+        const double e9_3 = u0_1_3 - u1_1_3;
+        const double e9_4 = u0_1_4 - u1_1_4;
+        const double e9_5 = u0_1_5 - u1_1_5;
         const double numerator9[8] = { e9_0, e9_1, e9_2, e9_3, e9_4, e9_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value9 = S0 * hc_routh_integral(8, 1, &routh, numerator9);
-        const double checked9 = hc_checked(computable, fallback, value9);
-        result_9[i] = checked9;
+        result_9[i] = value9;
+        sum += value9;
+        signs |= hc_bits(value9);
         /* heave_acceleration: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = cse91;
         const double u0_2_2 = cse95;
@@ -936,20 +984,22 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator2[8] = { 0.0, e2_1, e2_2, e2_3, e2_4, e2_5, e2_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value2 = S0 * hc_routh_integral(8, 1, &routh, numerator2);
-        const double checked2 = hc_checked(computable, fallback, value2);
-        result_2[i] = checked2;
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
         /* pitch -> heave_acceleration: numerator e10_j (coefficient of s^j) */
-        const double e10_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e10_2 = fma(-1, u1_2_2, u0_2_2);
-        const double e10_3 = fma(-1, u1_2_3, u0_2_3);
-        const double e10_4 = fma(-1, u1_2_4, u0_2_4);
-        const double e10_5 = fma(-1, u1_2_5, u0_2_5);
-        const double e10_6 = fma(-1, u1_2_6, u0_2_6);
+        const double e10_1 = u0_2_1 - u1_2_1;
+        const double e10_2 = u0_2_2 - u1_2_2;
+        const double e10_3 = u0_2_3 - u1_2_3;
+        const double e10_4 = u0_2_4 - u1_2_4;
+        const double e10_5 = u0_2_5 - u1_2_5;
+        const double e10_6 = u0_2_6 - u1_2_6;
         const double numerator10[8] = { 0.0, e10_1, e10_2, e10_3, e10_4, e10_5, e10_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value10 = S0 * hc_routh_integral(8, 1, &routh, numerator10);
-        const double checked10 = hc_checked(computable, fallback, value10);
-        result_10[i] = checked10;
+        result_10[i] = value10;
+        sum += value10;
+        signs |= hc_bits(value10);
         /* pitch_acceleration: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse125;
         const double u0_3_2 = cse126;
@@ -972,31 +1022,33 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator3[8] = { 0.0, 0.0, e3_2, e3_3, e3_4, e3_5, e3_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value3 = S0 * hc_routh_integral(8, 1, &routh, numerator3);
-        const double checked3 = hc_checked(computable, fallback, value3);
-        result_3[i] = checked3;
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
         /* pitch -> pitch_acceleration: numerator e11_j (coefficient of s^j) */
-        const double e11_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e11_2 = fma(-1, u1_3_2, u0_3_2);
-        const double e11_3 = fma(-1, u1_3_3, u0_3_3);
-        const double e11_4 = fma(-1, u1_3_4, u0_3_4);
-        const double e11_5 = fma(-1, u1_3_5, u0_3_5);
-        const double e11_6 = fma(-1, u1_3_6, u0_3_6);
+        const double e11_1 = u0_3_1 - u1_3_1;
+        const double e11_2 = u0_3_2 - u1_3_2;
+        const double e11_3 = u0_3_3 - u1_3_3;
+        const double e11_4 = u0_3_4 - u1_3_4;
+        const double e11_5 = u0_3_5 - u1_3_5;
+        const double e11_6 = u0_3_6 - u1_3_6;
         const double numerator11[8] = { 0.0, e11_1, e11_2, e11_3, e11_4, e11_5, e11_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value11 = S0 * hc_routh_integral(8, 1, &routh, numerator11);
-        const double checked11 = hc_checked(computable, fallback, value11);
-        result_11[i] = checked11;
+        result_11[i] = value11;
+        sum += value11;
+        signs |= hc_bits(value11);
         /* front_deflection: numerators u<input>_4_<j> of each physical input */
-        const double u0_4_0 = cse83*cse87*(fma(-1, p_c_on1, p_c_off1));
+        const double u0_4_0 = cse83*cse87*(p_c_off1 - p_c_on1);
         const double cse150 = fma(cse23, p_l_f, cse3 + cse6);
         const double cse151 = cse150*cse26;
-        const double u0_4_1 = cse72*(fma(cse150, p_c_off1*p_c_on2, fma(-1, cse113, fma(-cse133, cse6, -cse151))));
+        const double u0_4_1 = cse72*(fma(cse150, p_c_off1*p_c_on2, fma(-cse133, cse6, -cse151) - cse113));
         const double cse152 = -cse53;
-        const double u0_4_2 = fma(p_I_yy, fma(cse73, p_c_off1, fma(-cse73, p_c_on1, -p_c_on2*cse72)), fma(p_c_off1, fma(cse71, cse77, cse76), fma(p_c_on1, fma(cse71, fma(p_l_f, fma(-1, cse55, cse129), cse152), -cse76), -p_c_on2*cse79)));
+        const double u0_4_2 = fma(p_I_yy, fma(cse73, p_c_off1, fma(-cse73, p_c_on1, -p_c_on2*cse72)), fma(p_c_off1, fma(cse71, cse77, cse76), fma(p_c_on1, fma(cse71, fma(p_l_f, cse129 - cse55, cse152), -cse76), -p_c_on2*cse79)));
         const double cse153 = cse150*cse7;
         const double cse154 = p_k_s2*p_m_u2;
         const double cse155 = -p_c_off1*p_c_off2;
-        const double u0_4_3 = p_k_t1*(fma(p_I_yy, fma(-1, cse133, fma(-1, cse154, fma(-1, cse155, fma(-1, cse17, -cse34)))), fma(p_c_off1, fma(cse137, cse23, fma(cse3, cse7, cse28 + cse8)), fma(-cse153, p_c_on1, fma(-cse32, p_k_s2, -cse52)))));
+        const double u0_4_3 = p_k_t1*(fma(p_I_yy, -cse34 - cse17 - cse155 - cse154 - cse133, fma(p_c_off1, fma(cse137, cse23, fma(cse3, cse7, cse28 + cse8)), fma(-cse153, p_c_on1, fma(-cse32, p_k_s2, -cse52)))));
         const double cse156 = p_c_on1*cse3;
         const double cse157 = cse6*p_m_s;
         const double u0_4_4 = p_k_t1*(fma(p_I_yy, fma(p_c_off1, p_m_u2, fma(-p_c_on1, p_m_u2, -cse13)), fma(-cse0, cse156, fma(-cse157, cse7, cse3*cse9))));
@@ -1004,8 +1056,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double cse158 = fma(-cse141, p_l_f, p_I_yy);
         const double u1_4_1 = cse158*cse83;
         const double cse159 = cse158*p_k_t2;
-        const double u1_4_2 = cse159*(fma(-1, cse84, cse48 + cse65));
-        const double u1_4_3 = cse159*(fma(-1, cse17, cse120));
+        const double u1_4_2 = cse159*(cse48 + cse65 - cse84);
+        const double u1_4_3 = cse159*(cse120 - cse17);
         const double u1_4_4 = cse122*cse158;
         /* heave -> front_deflection: numerator e4_j (coefficient of s^j) */
         const double e4_0 = u0_4_0;
@@ -1017,38 +1069,40 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator4[8] = { e4_0, e4_1, e4_2, e4_3, e4_4, e4_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value4 = S0 * hc_routh_integral(8, 1, &routh, numerator4);
-        const double checked4 = hc_checked(computable, fallback, value4);
-        result_4[i] = checked4;
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
         /* pitch -> front_deflection: numerator e12_j (coefficient of s^j) */
         const double e12_0 = u0_4_0;
-        const double e12_1 = fma(-1, u1_4_1, u0_4_1);
-        const double e12_2 = fma(-1, u1_4_2, u0_4_2);
-        const double e12_3 = fma(-1, u1_4_3, u0_4_3);
-        const double e12_4 = fma(-1, u1_4_4, u0_4_4);
+        const double e12_1 = u0_4_1 - u1_4_1;
+        const double e12_2 = u0_4_2 - u1_4_2;
+        const double e12_3 = u0_4_3 - u1_4_3;
+        const double e12_4 = u0_4_4 - u1_4_4;
         const double e12_5 = u0_4_5;
         const double numerator12[8] = { e12_0, e12_1, e12_2, e12_3, e12_4, e12_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value12 = S0 * hc_routh_integral(8, 1, &routh, numerator12);
-        const double checked12 = hc_checked(computable, fallback, value12);
-        result_12[i] = checked12;
+        result_12[i] = value12;
+        sum += value12;
+        signs |= hc_bits(value12);
         /* rear_deflection: numerators u<input>_5_<j> of each physical input */
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
         const double cse161 = cse158*p_k_t1;
-        const double u0_5_2 = cse161*(fma(-1, cse85, cse63 + cse70));
-        const double u0_5_3 = cse161*(fma(-1, cse50, cse104));
+        const double u0_5_2 = cse161*(cse63 + cse70 - cse85);
+        const double u0_5_3 = cse161*(cse104 - cse50);
         const double u0_5_4 = cse106*cse158;
-        const double cse162 = fma(-1, p_c_on2, p_c_off2);
+        const double cse162 = p_c_off2 - p_c_on2;
         const double u1_5_0 = cse162*cse88*p_k_s1;
         const double cse163 = p_k_s1*p_m_s;
-        const double u1_5_1 = cse72*(fma(cse150, p_c_off2*p_c_on1, fma(-1, cse151, fma(-cse163, cse3, -cse96))));
+        const double u1_5_1 = cse72*(fma(cse150, p_c_off2*p_c_on1, fma(-cse163, cse3, -cse96) - cse151));
         const double cse164 = p_c_on1*cse72;
         const double cse165 = -cse60*p_l_f;
         const double cse166 = -cse37;
         const double u1_5_2 = fma(p_I_yy, fma(cse75, p_c_off2, fma(-cse75, p_c_on2, -cse164)), fma(p_c_off2, fma(cse74, cse80, cse79), fma(-cse76, p_c_on1, p_c_on2*(fma(cse74, fma(cse166, cse6, cse165), -cse79)))));
         const double cse167 = cse3*cse5;
-        const double u1_5_3 = p_k_t2*(fma(p_I_yy, fma(-1, cse155, fma(-1, cse163, fma(-1, cse29, fma(-1, cse36, -cse50)))), fma(-cse150, p_c_on2*cse2, fma(cse150, cse18, fma(cse162, cse27*cse6, -cse167*p_k_s1)))));
-        const double u1_5_4 = p_k_t2*(fma(p_I_yy, fma(p_c_off2, p_m_u1, fma(-p_c_on2, p_m_u1, fma(-1, cse2, -cse27))), fma(-cse5, p_c_on2*cse6, fma(cse10, cse58, -cse156*cse5))));
+        const double u1_5_3 = p_k_t2*(fma(p_I_yy, -cse50 - cse36 - cse29 - cse163 - cse155, fma(-cse150, p_c_on2*cse2, fma(cse150, cse18, fma(cse162, cse27*cse6, -cse167*p_k_s1)))));
+        const double u1_5_4 = p_k_t2*(fma(p_I_yy, fma(p_c_off2, p_m_u1, fma(-p_c_on2, p_m_u1, -cse27 - cse2)), fma(-cse5, p_c_on2*cse6, fma(cse10, cse58, -cse156*cse5))));
         const double u1_5_5 = -p_I_yy*cse19;
         /* heave -> rear_deflection: numerator e5_j (coefficient of s^j) */
         const double e5_0 = u1_5_0;
@@ -1060,27 +1114,29 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator5[8] = { e5_0, e5_1, e5_2, e5_3, e5_4, e5_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value5 = S0 * hc_routh_integral(8, 1, &routh, numerator5);
-        const double checked5 = hc_checked(computable, fallback, value5);
-        result_5[i] = checked5;
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
         /* pitch -> rear_deflection: numerator e13_j (coefficient of s^j) */
         const double e13_0 = -u1_5_0;
-        const double e13_1 = fma(-1, u1_5_1, u0_5_1);
-        const double e13_2 = fma(-1, u1_5_2, u0_5_2);
-        const double e13_3 = fma(-1, u1_5_3, u0_5_3);
-        const double e13_4 = fma(-1, u1_5_4, u0_5_4);
+        const double e13_1 = u0_5_1 - u1_5_1;
+        const double e13_2 = u0_5_2 - u1_5_2;
+        const double e13_3 = u0_5_3 - u1_5_3;
+        const double e13_4 = u0_5_4 - u1_5_4;
         const double e13_5 = -u1_5_5;
         const double numerator13[8] = { e13_0, e13_1, e13_2, e13_3, e13_4, e13_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value13 = S0 * hc_routh_integral(8, 1, &routh, numerator13);
-        const double checked13 = hc_checked(computable, fallback, value13);
-        result_13[i] = checked13;
+        result_13[i] = value13;
+        sum += value13;
+        signs |= hc_bits(value13);
         /* front_tyre_load: numerators u<input>_6_<j> of each physical input */
         const double cse168 = fma(cse23, cse59, fma(cse3, p_m_u1, cse157 + cse58));
         const double u0_6_1 = -cse89*(p_I_yy + cse168);
         const double u0_6_2 = -cse72*(fma(cse92, p_I_yy, fma(cse117, cse150, fma(cse157, cse48, cse168*cse85))));
         const double cse169 = -cse68;
         const double cse170 = fma(-cse14, cse6, p_l_f*(fma(-cse15, p_l_f, -cse24)));
-        const double u0_6_3 = fma(p_I_yy, fma(-1, cse127, fma(-cse31, cse72, p_k_s1*(fma(cse166, cse72, cse169*cse71)))), fma(-cse46, cse71, fma(-cse50, cse79, fma(cse82, fma(-1, cse58, cse165), p_k_s1*(fma(-cse167, cse72, cse170*cse71))))));
+        const double u0_6_3 = fma(p_I_yy, fma(-cse31, cse72, p_k_s1*(fma(cse166, cse72, cse169*cse71))) - cse127, fma(-cse46, cse71, fma(-cse50, cse79, fma(cse82, cse165 - cse58, p_k_s1*(fma(-cse167, cse72, cse170*cse71))))));
         const double cse171 = fma(cse10, p_k_s1, fma(cse48, p_m_s, fma(cse48, p_m_u2, fma(cse70, p_m_u1, cse117 + cse132))));
         const double cse172 = cse11*p_k_s1;
         const double cse173 = cse22*cse23;
@@ -1106,12 +1162,13 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator6[8] = { 0.0, e6_1, e6_2, e6_3, e6_4, e6_5, e6_6, e6_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value6 = S0 * hc_routh_integral(8, 1, &routh, numerator6);
-        const double checked6 = hc_checked(computable, fallback, value6);
-        result_6[i] = checked6;
+        result_6[i] = value6;
+        sum += value6;
+        signs |= hc_bits(value6);
         /* pitch -> front_tyre_load: numerator e14_j (coefficient of s^j) */
-        const double e14_1 = fma(-1, u1_6_1, u0_6_1);
-        const double e14_2 = fma(-1, u1_6_2, u0_6_2);
-        const double e14_3 = fma(-1, u1_6_3, u0_6_3);
+        const double e14_1 = u0_6_1 - u1_6_1;
+        const double e14_2 = u0_6_2 - u1_6_2;
+        const double e14_3 = u0_6_3 - u1_6_3;
         const double e14_4 = u0_6_4;
         const double e14_5 = u0_6_5;
         const double e14_6 = u0_6_6;
@@ -1119,8 +1176,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator14[8] = { 0.0, e14_1, e14_2, e14_3, e14_4, e14_5, e14_6, e14_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value14 = S0 * hc_routh_integral(8, 1, &routh, numerator14);
-        const double checked14 = hc_checked(computable, fallback, value14);
-        result_14[i] = checked14;
+        result_14[i] = value14;
+        sum += value14;
+        signs |= hc_bits(value14);
         /* rear_tyre_load: numerators u<input>_7_<j> of each physical input */
         const double u0_7_1 = cse177;
         const double u0_7_2 = cse160*cse92;
@@ -1145,12 +1203,13 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator7[8] = { 0.0, e7_1, e7_2, e7_3, e7_4, e7_5, e7_6, e7_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value7 = S0 * hc_routh_integral(8, 1, &routh, numerator7);
-        const double checked7 = hc_checked(computable, fallback, value7);
-        result_7[i] = checked7;
+        result_7[i] = value7;
+        sum += value7;
+        signs |= hc_bits(value7);
         /* pitch -> rear_tyre_load: numerator e15_j (coefficient of s^j) */
-        const double e15_1 = fma(-1, u1_7_1, u0_7_1);
-        const double e15_2 = fma(-1, u1_7_2, u0_7_2);
-        const double e15_3 = fma(-1, u1_7_3, u0_7_3);
+        const double e15_1 = u0_7_1 - u1_7_1;
+        const double e15_2 = u0_7_2 - u1_7_2;
+        const double e15_3 = u0_7_3 - u1_7_3;
         const double e15_4 = -u1_7_4;
         const double e15_5 = -u1_7_5;
         const double e15_6 = -u1_7_6;
@@ -1158,11 +1217,32 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double numerator15[8] = { 0.0, e15_1, e15_2, e15_3, e15_4, e15_5, e15_6, e15_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
         const double value15 = S0 * hc_routh_integral(8, 1, &routh, numerator15);
-        const double checked15 = hc_checked(computable, fallback, value15);
-        result_15[i] = checked15;
-        flagged[i] = checked0 + checked1 + checked2 + checked3 + checked4 + checked5 + checked6 + checked7 + checked8 + checked9 + checked10 + checked11 + checked12 + checked13 + checked14 + checked15;
+        result_15[i] = value15;
+        sum += value15;
+        signs |= hc_bits(value15);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, count, result_2);
+    hc_apply_verdict(&verdict, count, result_3);
+    hc_apply_verdict(&verdict, count, result_4);
+    hc_apply_verdict(&verdict, count, result_5);
+    hc_apply_verdict(&verdict, count, result_6);
+    hc_apply_verdict(&verdict, count, result_7);
+    hc_apply_verdict(&verdict, count, result_8);
+    hc_apply_verdict(&verdict, count, result_9);
+    hc_apply_verdict(&verdict, count, result_10);
+    hc_apply_verdict(&verdict, count, result_11);
+    hc_apply_verdict(&verdict, count, result_12);
+    hc_apply_verdict(&verdict, count, result_13);
+    hc_apply_verdict(&verdict, count, result_14);
+    hc_apply_verdict(&verdict, count, result_15);
+    return 1;
 }
 
 static int half_car_4dof_mean_square_block(int64_t count, const double *const *args,
@@ -1949,12 +2029,12 @@ const double inv_d0 = 1.0 / d0;
         results[6][i] = inside ? (fma(-2*e0_0, e0_2, (e0_1*e0_1))) * inv_d0_squared : NAN;
         results[7][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
         /* pitch -> heave_velocity */
-        const double e8_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e8_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e8_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e8_3 = fma(-1, u1_0_3, u0_0_3);
-        const double e8_4 = fma(-1, u1_0_4, u0_0_4);
-        const double e8_5 = fma(-1, u1_0_5, u0_0_5);
+        const double e8_0 = u0_0_0 - u1_0_0;
+        const double e8_1 = u0_0_1 - u1_0_1;
+        const double e8_2 = u0_0_2 - u1_0_2;
+        const double e8_3 = u0_0_3 - u1_0_3;
+        const double e8_4 = u0_0_4 - u1_0_4;
+        const double e8_5 = u0_0_5 - u1_0_5;
         results[64][i] = inside ? (0) * inv_d0_squared : NAN;
         results[65][i] = inside ? (0) * inv_d0_squared : NAN;
         results[66][i] = inside ? ((e8_5*e8_5)) * inv_d0_squared : NAN;
@@ -1971,7 +2051,7 @@ const double inv_d0 = 1.0 / d0;
         const double cse127 = cse50*cse72;
         const double cse128 = -cse35;
         const double cse129 = cse128*p_l_f;
-        const double cse130 = fma(-cse127, cse86, p_k_s1*(fma(-cse67, p_l_f, cse71*(fma(-1, cse98, cse129)))));
+        const double cse130 = fma(-cse127, cse86, p_k_s1*(fma(-cse67, p_l_f, cse71*(cse129 - cse98))));
         const double u0_1_2 = cse130;
         const double cse131 = cse10*p_l_f;
         const double cse132 = cse7*p_k_s1;
@@ -2016,12 +2096,12 @@ const double inv_d0 = 1.0 / d0;
         results[14][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
         results[15][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> pitch_velocity */
-        const double e9_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e9_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e9_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e9_3 = fma(-1, u1_1_3, u0_1_3);
-        const double e9_4 = fma(-1, u1_1_4, u0_1_4);
-        const double e9_5 = fma(-1, u1_1_5, u0_1_5);
+        const double e9_0 = u0_1_0 - u1_1_0;
+        const double e9_1 = u0_1_1 - u1_1_1;
+        const double e9_2 = u0_1_2 - u1_1_2;
+        const double e9_3 = u0_1_3 - u1_1_3;
+        const double e9_4 = u0_1_4 - u1_1_4;
+        const double e9_5 = u0_1_5 - u1_1_5;
         results[72][i] = inside ? (0) * inv_d0_squared : NAN;
         results[73][i] = inside ? (0) * inv_d0_squared : NAN;
         results[74][i] = inside ? ((e9_5*e9_5)) * inv_d0_squared : NAN;
@@ -2058,12 +2138,12 @@ const double inv_d0 = 1.0 / d0;
         results[22][i] = inside ? ((e2_1*e2_1)) * inv_d0_squared : NAN;
         results[23][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> heave_acceleration */
-        const double e10_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e10_2 = fma(-1, u1_2_2, u0_2_2);
-        const double e10_3 = fma(-1, u1_2_3, u0_2_3);
-        const double e10_4 = fma(-1, u1_2_4, u0_2_4);
-        const double e10_5 = fma(-1, u1_2_5, u0_2_5);
-        const double e10_6 = fma(-1, u1_2_6, u0_2_6);
+        const double e10_1 = u0_2_1 - u1_2_1;
+        const double e10_2 = u0_2_2 - u1_2_2;
+        const double e10_3 = u0_2_3 - u1_2_3;
+        const double e10_4 = u0_2_4 - u1_2_4;
+        const double e10_5 = u0_2_5 - u1_2_5;
+        const double e10_6 = u0_2_6 - u1_2_6;
         results[80][i] = inside ? (0) * inv_d0_squared : NAN;
         results[81][i] = inside ? ((e10_6*e10_6)) * inv_d0_squared : NAN;
         results[82][i] = inside ? (fma(-2*e10_4, e10_6, (e10_5*e10_5))) * inv_d0_squared : NAN;
@@ -2099,12 +2179,12 @@ const double inv_d0 = 1.0 / d0;
         results[30][i] = inside ? (0) * inv_d0_squared : NAN;
         results[31][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> pitch_acceleration */
-        const double e11_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e11_2 = fma(-1, u1_3_2, u0_3_2);
-        const double e11_3 = fma(-1, u1_3_3, u0_3_3);
-        const double e11_4 = fma(-1, u1_3_4, u0_3_4);
-        const double e11_5 = fma(-1, u1_3_5, u0_3_5);
-        const double e11_6 = fma(-1, u1_3_6, u0_3_6);
+        const double e11_1 = u0_3_1 - u1_3_1;
+        const double e11_2 = u0_3_2 - u1_3_2;
+        const double e11_3 = u0_3_3 - u1_3_3;
+        const double e11_4 = u0_3_4 - u1_3_4;
+        const double e11_5 = u0_3_5 - u1_3_5;
+        const double e11_6 = u0_3_6 - u1_3_6;
         results[88][i] = inside ? (0) * inv_d0_squared : NAN;
         results[89][i] = inside ? ((e11_6*e11_6)) * inv_d0_squared : NAN;
         results[90][i] = inside ? (fma(-2*e11_4, e11_6, (e11_5*e11_5))) * inv_d0_squared : NAN;
@@ -2113,16 +2193,16 @@ const double inv_d0 = 1.0 / d0;
         results[93][i] = inside ? (fma(-2*e11_1, e11_3, (e11_2*e11_2))) * inv_d0_squared : NAN;
         results[94][i] = inside ? ((e11_1*e11_1)) * inv_d0_squared : NAN;
         results[95][i] = inside ? (0) * inv_d0_squared : NAN;
-        const double u0_4_0 = cse83*cse87*(fma(-1, p_c_on1, p_c_off1));
+        const double u0_4_0 = cse83*cse87*(p_c_off1 - p_c_on1);
         const double cse150 = fma(cse23, p_l_f, cse3 + cse6);
         const double cse151 = cse150*cse26;
-        const double u0_4_1 = cse72*(fma(cse150, p_c_off1*p_c_on2, fma(-1, cse113, fma(-cse133, cse6, -cse151))));
+        const double u0_4_1 = cse72*(fma(cse150, p_c_off1*p_c_on2, fma(-cse133, cse6, -cse151) - cse113));
         const double cse152 = -cse53;
-        const double u0_4_2 = fma(p_I_yy, fma(cse73, p_c_off1, fma(-cse73, p_c_on1, -p_c_on2*cse72)), fma(p_c_off1, fma(cse71, cse77, cse76), fma(p_c_on1, fma(cse71, fma(p_l_f, fma(-1, cse55, cse129), cse152), -cse76), -p_c_on2*cse79)));
+        const double u0_4_2 = fma(p_I_yy, fma(cse73, p_c_off1, fma(-cse73, p_c_on1, -p_c_on2*cse72)), fma(p_c_off1, fma(cse71, cse77, cse76), fma(p_c_on1, fma(cse71, fma(p_l_f, cse129 - cse55, cse152), -cse76), -p_c_on2*cse79)));
         const double cse153 = cse150*cse7;
         const double cse154 = p_k_s2*p_m_u2;
         const double cse155 = -p_c_off1*p_c_off2;
-        const double u0_4_3 = p_k_t1*(fma(p_I_yy, fma(-1, cse133, fma(-1, cse154, fma(-1, cse155, fma(-1, cse17, -cse34)))), fma(p_c_off1, fma(cse137, cse23, fma(cse3, cse7, cse28 + cse8)), fma(-cse153, p_c_on1, fma(-cse32, p_k_s2, -cse52)))));
+        const double u0_4_3 = p_k_t1*(fma(p_I_yy, -cse34 - cse17 - cse155 - cse154 - cse133, fma(p_c_off1, fma(cse137, cse23, fma(cse3, cse7, cse28 + cse8)), fma(-cse153, p_c_on1, fma(-cse32, p_k_s2, -cse52)))));
         const double cse156 = p_c_on1*cse3;
         const double cse157 = cse6*p_m_s;
         const double u0_4_4 = p_k_t1*(fma(p_I_yy, fma(p_c_off1, p_m_u2, fma(-p_c_on1, p_m_u2, -cse13)), fma(-cse0, cse156, fma(-cse157, cse7, cse3*cse9))));
@@ -2130,8 +2210,8 @@ const double inv_d0 = 1.0 / d0;
         const double cse158 = fma(-cse141, p_l_f, p_I_yy);
         const double u1_4_1 = cse158*cse83;
         const double cse159 = cse158*p_k_t2;
-        const double u1_4_2 = cse159*(fma(-1, cse84, cse48 + cse65));
-        const double u1_4_3 = cse159*(fma(-1, cse17, cse120));
+        const double u1_4_2 = cse159*(cse48 + cse65 - cse84);
+        const double u1_4_3 = cse159*(cse120 - cse17);
         const double u1_4_4 = cse122*cse158;
         /* heave -> front_deflection */
         const double e4_0 = u0_4_0;
@@ -2150,10 +2230,10 @@ const double inv_d0 = 1.0 / d0;
         results[39][i] = inside ? ((e4_0*e4_0)) * inv_d0_squared : NAN;
         /* pitch -> front_deflection */
         const double e12_0 = u0_4_0;
-        const double e12_1 = fma(-1, u1_4_1, u0_4_1);
-        const double e12_2 = fma(-1, u1_4_2, u0_4_2);
-        const double e12_3 = fma(-1, u1_4_3, u0_4_3);
-        const double e12_4 = fma(-1, u1_4_4, u0_4_4);
+        const double e12_1 = u0_4_1 - u1_4_1;
+        const double e12_2 = u0_4_2 - u1_4_2;
+        const double e12_3 = u0_4_3 - u1_4_3;
+        const double e12_4 = u0_4_4 - u1_4_4;
         const double e12_5 = u0_4_5;
         results[96][i] = inside ? (0) * inv_d0_squared : NAN;
         results[97][i] = inside ? (0) * inv_d0_squared : NAN;
@@ -2166,20 +2246,20 @@ const double inv_d0 = 1.0 / d0;
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
         const double cse161 = cse158*p_k_t1;
-        const double u0_5_2 = cse161*(fma(-1, cse85, cse63 + cse70));
-        const double u0_5_3 = cse161*(fma(-1, cse50, cse104));
+        const double u0_5_2 = cse161*(cse63 + cse70 - cse85);
+        const double u0_5_3 = cse161*(cse104 - cse50);
         const double u0_5_4 = cse106*cse158;
-        const double cse162 = fma(-1, p_c_on2, p_c_off2);
+        const double cse162 = p_c_off2 - p_c_on2;
         const double u1_5_0 = cse162*cse88*p_k_s1;
         const double cse163 = p_k_s1*p_m_s;
-        const double u1_5_1 = cse72*(fma(cse150, p_c_off2*p_c_on1, fma(-1, cse151, fma(-cse163, cse3, -cse96))));
+        const double u1_5_1 = cse72*(fma(cse150, p_c_off2*p_c_on1, fma(-cse163, cse3, -cse96) - cse151));
         const double cse164 = p_c_on1*cse72;
         const double cse165 = -cse60*p_l_f;
         const double cse166 = -cse37;
         const double u1_5_2 = fma(p_I_yy, fma(cse75, p_c_off2, fma(-cse75, p_c_on2, -cse164)), fma(p_c_off2, fma(cse74, cse80, cse79), fma(-cse76, p_c_on1, p_c_on2*(fma(cse74, fma(cse166, cse6, cse165), -cse79)))));
         const double cse167 = cse3*cse5;
-        const double u1_5_3 = p_k_t2*(fma(p_I_yy, fma(-1, cse155, fma(-1, cse163, fma(-1, cse29, fma(-1, cse36, -cse50)))), fma(-cse150, p_c_on2*cse2, fma(cse150, cse18, fma(cse162, cse27*cse6, -cse167*p_k_s1)))));
-        const double u1_5_4 = p_k_t2*(fma(p_I_yy, fma(p_c_off2, p_m_u1, fma(-p_c_on2, p_m_u1, fma(-1, cse2, -cse27))), fma(-cse5, p_c_on2*cse6, fma(cse10, cse58, -cse156*cse5))));
+        const double u1_5_3 = p_k_t2*(fma(p_I_yy, -cse50 - cse36 - cse29 - cse163 - cse155, fma(-cse150, p_c_on2*cse2, fma(cse150, cse18, fma(cse162, cse27*cse6, -cse167*p_k_s1)))));
+        const double u1_5_4 = p_k_t2*(fma(p_I_yy, fma(p_c_off2, p_m_u1, fma(-p_c_on2, p_m_u1, -cse27 - cse2)), fma(-cse5, p_c_on2*cse6, fma(cse10, cse58, -cse156*cse5))));
         const double u1_5_5 = -p_I_yy*cse19;
         /* heave -> rear_deflection */
         const double e5_0 = u1_5_0;
@@ -2198,10 +2278,10 @@ const double inv_d0 = 1.0 / d0;
         results[47][i] = inside ? ((e5_0*e5_0)) * inv_d0_squared : NAN;
         /* pitch -> rear_deflection */
         const double e13_0 = -u1_5_0;
-        const double e13_1 = fma(-1, u1_5_1, u0_5_1);
-        const double e13_2 = fma(-1, u1_5_2, u0_5_2);
-        const double e13_3 = fma(-1, u1_5_3, u0_5_3);
-        const double e13_4 = fma(-1, u1_5_4, u0_5_4);
+        const double e13_1 = u0_5_1 - u1_5_1;
+        const double e13_2 = u0_5_2 - u1_5_2;
+        const double e13_3 = u0_5_3 - u1_5_3;
+        const double e13_4 = u0_5_4 - u1_5_4;
         const double e13_5 = -u1_5_5;
         results[104][i] = inside ? (0) * inv_d0_squared : NAN;
         results[105][i] = inside ? (0) * inv_d0_squared : NAN;
@@ -2216,7 +2296,7 @@ const double inv_d0 = 1.0 / d0;
         const double u0_6_2 = -cse72*(fma(cse92, p_I_yy, fma(cse117, cse150, fma(cse157, cse48, cse168*cse85))));
         const double cse169 = -cse68;
         const double cse170 = fma(-cse14, cse6, p_l_f*(fma(-cse15, p_l_f, -cse24)));
-        const double u0_6_3 = fma(p_I_yy, fma(-1, cse127, fma(-cse31, cse72, p_k_s1*(fma(cse166, cse72, cse169*cse71)))), fma(-cse46, cse71, fma(-cse50, cse79, fma(cse82, fma(-1, cse58, cse165), p_k_s1*(fma(-cse167, cse72, cse170*cse71))))));
+        const double u0_6_3 = fma(p_I_yy, fma(-cse31, cse72, p_k_s1*(fma(cse166, cse72, cse169*cse71))) - cse127, fma(-cse46, cse71, fma(-cse50, cse79, fma(cse82, cse165 - cse58, p_k_s1*(fma(-cse167, cse72, cse170*cse71))))));
         const double cse171 = fma(cse10, p_k_s1, fma(cse48, p_m_s, fma(cse48, p_m_u2, fma(cse70, p_m_u1, cse117 + cse132))));
         const double cse172 = cse11*p_k_s1;
         const double cse173 = cse22*cse23;
@@ -2248,9 +2328,9 @@ const double inv_d0 = 1.0 / d0;
         results[54][i] = inside ? ((e6_1*e6_1)) * inv_d0_squared : NAN;
         results[55][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> front_tyre_load */
-        const double e14_1 = fma(-1, u1_6_1, u0_6_1);
-        const double e14_2 = fma(-1, u1_6_2, u0_6_2);
-        const double e14_3 = fma(-1, u1_6_3, u0_6_3);
+        const double e14_1 = u0_6_1 - u1_6_1;
+        const double e14_2 = u0_6_2 - u1_6_2;
+        const double e14_3 = u0_6_3 - u1_6_3;
         const double e14_4 = u0_6_4;
         const double e14_5 = u0_6_5;
         const double e14_6 = u0_6_6;
@@ -2292,9 +2372,9 @@ const double inv_d0 = 1.0 / d0;
         results[62][i] = inside ? ((e7_1*e7_1)) * inv_d0_squared : NAN;
         results[63][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> rear_tyre_load */
-        const double e15_1 = fma(-1, u1_7_1, u0_7_1);
-        const double e15_2 = fma(-1, u1_7_2, u0_7_2);
-        const double e15_3 = fma(-1, u1_7_3, u0_7_3);
+        const double e15_1 = u0_7_1 - u1_7_1;
+        const double e15_2 = u0_7_2 - u1_7_2;
+        const double e15_3 = u0_7_3 - u1_7_3;
         const double e15_4 = -u1_7_4;
         const double e15_5 = -u1_7_5;
         const double e15_6 = -u1_7_6;

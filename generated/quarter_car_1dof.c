@@ -52,10 +52,11 @@ static int quarter_car_1dof_mean_square_plain(int64_t count, const double *const
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
     double *restrict result_1 = results[1];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -80,6 +81,9 @@ const double d[3] = { d0, d1, d2 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
@@ -87,8 +91,9 @@ const double d[3] = { d0, d1, d2 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
@@ -96,11 +101,18 @@ const double d[3] = { d0, d1, d2 };
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
         const double value1 = S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1)));
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
-        flagged[i] = checked0 + checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, count, result_1);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -114,10 +126,11 @@ static int quarter_car_1dof_mean_square_fused(int64_t count, const double *const
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
     double *restrict result_1 = results[1];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -142,6 +155,9 @@ const double d[3] = { d0, d1, d2 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
@@ -149,20 +165,28 @@ const double d[3] = { d0, d1, d2 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* deflection: numerators u<input>_1_<j> of each physical input */
-        const double u0_1_0 = fma(-1, p_c_on, p_c_off);
+        const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
         /* heave -> deflection: numerator e1_j (coefficient of s^j) */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
         const double value1 = S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1)));
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
-        flagged[i] = checked0 + checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, count, result_1);
+    return 1;
 }
 
 static int quarter_car_1dof_mean_square_block(int64_t count, const double *const *args,
@@ -191,10 +215,11 @@ static int quarter_car_1dof_mean_square_pair0_plain(int64_t count, const double 
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -219,6 +244,9 @@ const double d[3] = { d0, d1, d2 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
@@ -226,11 +254,17 @@ const double d[3] = { d0, d1, d2 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
-        flagged[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -243,10 +277,11 @@ static int quarter_car_1dof_mean_square_pair0_fused(int64_t count, const double 
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -271,6 +306,9 @@ const double d[3] = { d0, d1, d2 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
@@ -278,11 +316,17 @@ const double d[3] = { d0, d1, d2 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
-        flagged[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    return 1;
 }
 
 static int quarter_car_1dof_mean_square_pair0_block(int64_t count, const double *const *args,
@@ -311,10 +355,11 @@ static int quarter_car_1dof_mean_square_pair1_plain(int64_t count, const double 
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
     double *restrict result_1 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -339,6 +384,9 @@ const double d[3] = { d0, d1, d2 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* deflection: numerators u<input>_0_<j> of each physical input */
         const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
@@ -346,11 +394,17 @@ const double d[3] = { d0, d1, d2 };
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
         const double value1 = S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1)));
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
-        flagged[i] = checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_1);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -363,10 +417,11 @@ static int quarter_car_1dof_mean_square_pair1_fused(int64_t count, const double 
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
     double *restrict result_1 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -391,18 +446,27 @@ const double d[3] = { d0, d1, d2 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* deflection: numerators u<input>_0_<j> of each physical input */
-        const double u0_1_0 = fma(-1, p_c_on, p_c_off);
+        const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
         /* heave -> deflection: numerator e1_j (coefficient of s^j) */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
         const double value1 = S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1)));
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
-        flagged[i] = checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_1);
+    return 1;
 }
 
 static int quarter_car_1dof_mean_square_pair1_block(int64_t count, const double *const *args,
@@ -490,7 +554,7 @@ const double inv_d0 = 1.0 / d0;
         const double e0_1 = u0_0_1;
         results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
         results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
-        const double u0_1_0 = fma(-1, p_c_on, p_c_off);
+        const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
         /* heave -> deflection */
         const double e1_0 = u0_1_0;

@@ -60,10 +60,11 @@ static int quarter_car_2dof_mean_square_plain(int64_t count, const double *const
     double *restrict result_1 = results[1];
     double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -102,6 +103,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = cse4;
         const double cse5 = p_c_off*p_k_t;
@@ -110,8 +114,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* body_acceleration: numerators u<input>_1_<j> of each physical input */
         const double u0_1_1 = cse4;
         const double u0_1_2 = cse5;
@@ -119,8 +124,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_1 = u0_1_1;
         const double e1_2 = u0_1_2;
         const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1) + e1_2*(q2_2*e1_2)));
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
         /* suspension_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
         const double u0_2_1 = -cse2;
@@ -128,8 +134,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1;
         const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0) + e2_1*(q1_1*e2_1)));
-        const double checked2 = hc_checked(computable, fallback, value2);
-        result_2[i] = checked2;
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
         /* tyre_load: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = -cse3*p_k_t;
         const double u0_3_2 = -cse1*p_k_t;
@@ -139,11 +146,20 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2;
         const double e3_3 = u0_3_3;
         const double value3 = S0 * (scale * (e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
-        const double checked3 = hc_checked(computable, fallback, value3);
-        result_3[i] = checked3;
-        flagged[i] = checked0 + checked1 + checked2 + checked3;
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, count, result_2);
+    hc_apply_verdict(&verdict, count, result_3);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -161,10 +177,11 @@ static int quarter_car_2dof_mean_square_fused(int64_t count, const double *const
     double *restrict result_1 = results[1];
     double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -203,6 +220,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = cse4;
         const double cse5 = p_c_off*p_k_t;
@@ -211,8 +231,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* body_acceleration: numerators u<input>_1_<j> of each physical input */
         const double u0_1_1 = cse4;
         const double u0_1_2 = cse5;
@@ -220,17 +241,19 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_1 = u0_1_1;
         const double e1_2 = u0_1_2;
         const double value1 = S0 * (scale * (fma(e1_1, q1_1*e1_1, e1_2*q2_2*e1_2)));
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
         /* suspension_deflection: numerators u<input>_2_<j> of each physical input */
-        const double u0_2_0 = p_k_t*(fma(-1, p_c_on, p_c_off));
+        const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
         const double u0_2_1 = -cse2;
         /* road -> suspension_deflection: numerator e2_j (coefficient of s^j) */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1;
         const double value2 = S0 * (scale * (fma(e2_0, q0_0*e2_0, e2_1*q1_1*e2_1)));
-        const double checked2 = hc_checked(computable, fallback, value2);
-        result_2[i] = checked2;
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
         /* tyre_load: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = -cse3*p_k_t;
         const double u0_3_2 = -cse1*p_k_t;
@@ -240,11 +263,20 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2;
         const double e3_3 = u0_3_3;
         const double value3 = S0 * (scale * (fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))));
-        const double checked3 = hc_checked(computable, fallback, value3);
-        result_3[i] = checked3;
-        flagged[i] = checked0 + checked1 + checked2 + checked3;
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, count, result_2);
+    hc_apply_verdict(&verdict, count, result_3);
+    return 1;
 }
 
 static int quarter_car_2dof_mean_square_block(int64_t count, const double *const *args,
@@ -275,10 +307,11 @@ static int quarter_car_2dof_mean_square_pair0_plain(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_0 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -312,6 +345,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w4;
         const double q1_1 = w3;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = cse4;
         const double cse5 = p_c_off*p_k_t;
@@ -320,11 +356,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
-        flagged[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -339,10 +381,11 @@ static int quarter_car_2dof_mean_square_pair0_fused(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_0 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -376,6 +419,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w4;
         const double q1_1 = w3;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = cse4;
         const double cse5 = p_c_off*p_k_t;
@@ -384,11 +430,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
         const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
-        const double checked0 = hc_checked(computable, fallback, value0);
-        result_0[i] = checked0;
-        flagged[i] = checked0;
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_0);
+    return 1;
 }
 
 static int quarter_car_2dof_mean_square_pair0_block(int64_t count, const double *const *args,
@@ -419,10 +471,11 @@ static int quarter_car_2dof_mean_square_pair1_plain(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_1 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -456,6 +509,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q1_1 = w3;
         const double q2_2 = w2;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse5 = p_c_off*p_k_t;
         /* body_acceleration: numerators u<input>_1_<j> of each physical input */
@@ -465,11 +521,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_1 = u0_1_1;
         const double e1_2 = u0_1_2;
         const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1) + e1_2*(q2_2*e1_2)));
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
-        flagged[i] = checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_1);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -484,10 +546,11 @@ static int quarter_car_2dof_mean_square_pair1_fused(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_1 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -521,6 +584,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q1_1 = w3;
         const double q2_2 = w2;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse5 = p_c_off*p_k_t;
         /* body_acceleration: numerators u<input>_1_<j> of each physical input */
@@ -530,11 +596,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_1 = u0_1_1;
         const double e1_2 = u0_1_2;
         const double value1 = S0 * (scale * (fma(e1_1, q1_1*e1_1, e1_2*q2_2*e1_2)));
-        const double checked1 = hc_checked(computable, fallback, value1);
-        result_1[i] = checked1;
-        flagged[i] = checked1;
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_1);
+    return 1;
 }
 
 static int quarter_car_2dof_mean_square_pair1_block(int64_t count, const double *const *args,
@@ -565,10 +637,11 @@ static int quarter_car_2dof_mean_square_pair2_plain(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_2 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -602,6 +675,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w4;
         const double q1_1 = w3;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* suspension_deflection: numerators u<input>_0_<j> of each physical input */
         const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
         const double u0_2_1 = -cse2;
@@ -609,11 +685,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1;
         const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0) + e2_1*(q1_1*e2_1)));
-        const double checked2 = hc_checked(computable, fallback, value2);
-        result_2[i] = checked2;
-        flagged[i] = checked2;
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_2);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -628,10 +710,11 @@ static int quarter_car_2dof_mean_square_pair2_fused(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_2 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -665,18 +748,27 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w4;
         const double q1_1 = w3;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* suspension_deflection: numerators u<input>_0_<j> of each physical input */
-        const double u0_2_0 = p_k_t*(fma(-1, p_c_on, p_c_off));
+        const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
         const double u0_2_1 = -cse2;
         /* road -> suspension_deflection: numerator e2_j (coefficient of s^j) */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1;
         const double value2 = S0 * (scale * (fma(e2_0, q0_0*e2_0, e2_1*q1_1*e2_1)));
-        const double checked2 = hc_checked(computable, fallback, value2);
-        result_2[i] = checked2;
-        flagged[i] = checked2;
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_2);
+    return 1;
 }
 
 static int quarter_car_2dof_mean_square_pair2_block(int64_t count, const double *const *args,
@@ -707,10 +799,11 @@ static int quarter_car_2dof_mean_square_pair3_plain(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_3 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -747,6 +840,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* tyre_load: numerators u<input>_0_<j> of each physical input */
         const double u0_3_1 = -cse3*p_k_t;
         const double u0_3_2 = -cse1*p_k_t;
@@ -756,11 +852,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2;
         const double e3_3 = u0_3_3;
         const double value3 = S0 * (scale * (e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
-        const double checked3 = hc_checked(computable, fallback, value3);
-        result_3[i] = checked3;
-        flagged[i] = checked3;
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_3);
+    return 1;
 }
 
 HC_SIMD_CLONES
@@ -775,10 +877,11 @@ static int quarter_car_2dof_mean_square_pair3_fused(int64_t count, const double 
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_3 = results[0];
-    /* Per point, the sum of its checked results (hc_flag_sum): NaN or +inf
-     * where one of them is.  Doubles only, and no reduction inside the loop:
-     * an integer flag mixes widths, which stopped the vectoriser here. */
-    double flagged[HC_BLOCK];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict); only a block where
+     * some point needs them pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -815,6 +918,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* tyre_load: numerators u<input>_0_<j> of each physical input */
         const double u0_3_1 = -cse3*p_k_t;
         const double u0_3_2 = -cse1*p_k_t;
@@ -824,11 +930,17 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_2 = u0_3_2;
         const double e3_3 = u0_3_3;
         const double value3 = S0 * (scale * (fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))));
-        const double checked3 = hc_checked(computable, fallback, value3);
-        result_3[i] = checked3;
-        flagged[i] = checked3;
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        /* Kept here, not where computed: stored earlier, the loop stops
+         * vectorising (GCC 12). */
+        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
     }
-    return hc_any_flagged(count, flagged);
+    if (!hc_verdict_needed(&verdict, count))
+        return 0;
+    hc_apply_verdict(&verdict, count, result_3);
+    return 1;
 }
 
 static int quarter_car_2dof_mean_square_pair3_block(int64_t count, const double *const *args,
@@ -977,7 +1089,7 @@ const double inv_d0 = 1.0 / d0;
         results[5][i] = inside ? ((e1_2*e1_2)) * inv_d0_squared : NAN;
         results[6][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
         results[7][i] = inside ? (0) * inv_d0_squared : NAN;
-        const double u0_2_0 = p_k_t*(fma(-1, p_c_on, p_c_off));
+        const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
         const double u0_2_1 = -cse2;
         /* road -> suspension_deflection */
         const double e2_0 = u0_2_0;
