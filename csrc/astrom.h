@@ -113,19 +113,19 @@ HC_ALWAYS_INLINE double hc_power_of_two(double k)
 
 /* Build D's Routh table into r; HC_ROUTH_STABLE, _UNSTABLE or _BROKEN.
  * fused: products-plus-terms as fma() (the fused kernels), else plain. */
-HC_ALWAYS_INLINE int hc_routh_prepare(const int n, const int fused, const double *d, hc_routh *r)
+HC_ALWAYS_INLINE hc_flag hc_routh_prepare(const int n, const int fused, const double *d, hc_routh *r)
 {
     double a[HC_ASTROM_MAX_ORDER + 1] = {0.0};
     /* No selects between doubles here: they would become branches on a
      * comparison that "could trap", which stops the vectoriser.  Where d[0]
      * or d[n] is not positive the scale factors may be garbage, but then the
      * verdict is "not Hurwitz" whatever the table holds. */
-    const int leading = d[0] > 0.0, trailing = d[n] > 0.0;
+    const hc_flag leading = d[0] > 0.0, trailing = d[n] > 0.0;
     const double first = hc_binary_exponent(d[0]);
     const double last = hc_binary_exponent(d[n]);
     const double m = hc_round((last - first) / n);
     const double down = hc_power_of_two(-m), up = hc_power_of_two(m);
-    int stable = leading & trailing, broken = 0;
+    hc_flag stable = leading & trailing, broken = 0;
     double factor = hc_power_of_two(-first);
     HC_UNROLL
     for (int k = 0; k <= n; k++) {
@@ -145,7 +145,7 @@ HC_ALWAYS_INLINE int hc_routh_prepare(const int n, const int fused, const double
     for (int k = n; k >= 1; k--) {
         const int level = n - k;
         const double pivot = a[1];
-        const int number = fabs(pivot) < INFINITY;
+        const hc_flag number = fabs(pivot) < INFINITY;
         broken |= stable & !number;
         stable &= (pivot > 0.0) & number;
         const double inverse = 1.0 / pivot, alpha = a[0] * inverse;

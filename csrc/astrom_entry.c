@@ -21,7 +21,7 @@ static int hc_representable(double x)
 double halfcar_integral(int64_t n, const double *d, const double *e)
 {
     hc_routh r;
-    int status;
+    hc_flag status;
     if (n < 1 || n > HC_ASTROM_MAX_ORDER)
         return NAN;
     for (int64_t k = 0; k <= n; k++)

@@ -31,6 +31,11 @@
 #define HC_MAYBE_UNUSED
 #endif
 
+/* A truth value (0 or 1) as wide as a double: a kernel loop that mixes
+ * 32-bit ints with doubles is vectorised at the ints' width, two registers
+ * per double, and spills (half_car_4dof's loop took 1.7x as long). */
+typedef int64_t hc_flag;
+
 #define HC_CAT_(a, b) a##b
 #define HC_CAT(a, b) HC_CAT_(a, b)
 
@@ -91,14 +96,14 @@ static inline int hc_use_fused(void) { return 0; }
  * what a point that is not computable gets); hc_checked applies it to each
  * of the point's results.  Selects, not branches: they run inside the
  * vectorised block loops. */
-static inline double hc_checked(int computable, double fallback, double value)
+static inline double hc_checked(hc_flag computable, double fallback, double value)
 {
 #ifdef HC_NO_CHECKS
     (void)computable;
     (void)fallback;
     return value;
 #else
-    const int plausible = (value >= 0.0) & (value < INFINITY);
+    const hc_flag plausible = (value >= 0.0) & (value < INFINITY);
     const double checked = plausible ? value : NAN;
     return computable ? checked : fallback;
 #endif
@@ -135,7 +140,7 @@ typedef struct {
 
 /* Point i's state (1.0 where it is computable, else its fallback), the sum
  * of its raw values and the OR of their bit patterns. */
-static inline void hc_keep_verdict(hc_verdict *v, int64_t i, int computable, double fallback,
+static inline void hc_keep_verdict(hc_verdict *v, int64_t i, hc_flag computable, double fallback,
                                    double sum, uint64_t signs)
 {
 #ifdef HC_NO_CHECKS

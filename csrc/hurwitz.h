@@ -22,12 +22,12 @@
  * (admissible.h), so no entry of the array overflows or underflows: d[0] is
  * a product of positive parameters and positive, and a zero pivot is a true
  * zero (or rounding at the stability boundary), never an underflow. */
-static inline int hc_is_hurwitz(int n, const double *d)
+static inline hc_flag hc_is_hurwitz(int n, const double *d)
 {
     double upper[HC_MAX_ORDER / 2 + 1];
     double lower[HC_MAX_ORDER / 2 + 1];
     const int width = n / 2 + 1;
-    int stable = (n >= 1) & (n <= HC_MAX_ORDER) & (d[0] > 0.0);
+    hc_flag stable = (n >= 1) & (n <= HC_MAX_ORDER) & (d[0] > 0.0);
     for (int j = 0; j < width; j++) {
         upper[j] = 2 * j <= n ? d[2 * j] : 0.0;
         lower[j] = 2 * j + 1 <= n ? d[2 * j + 1] : 0.0;

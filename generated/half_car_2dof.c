@@ -94,7 +94,7 @@ static int half_car_2dof_mean_square_plain(int64_t count, const double *const *a
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -120,7 +120,7 @@ static int half_car_2dof_mean_square_plain(int64_t count, const double *const *a
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -312,7 +312,7 @@ static int half_car_2dof_mean_square_fused(int64_t count, const double *const *a
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -338,7 +338,7 @@ static int half_car_2dof_mean_square_fused(int64_t count, const double *const *a
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -539,7 +539,7 @@ static int half_car_2dof_mean_square_pair0_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -565,7 +565,7 @@ static int half_car_2dof_mean_square_pair0_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -652,7 +652,7 @@ static int half_car_2dof_mean_square_pair0_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -678,7 +678,7 @@ static int half_car_2dof_mean_square_pair0_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -781,7 +781,7 @@ static int half_car_2dof_mean_square_pair1_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -807,7 +807,7 @@ static int half_car_2dof_mean_square_pair1_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -888,7 +888,7 @@ static int half_car_2dof_mean_square_pair1_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -914,7 +914,7 @@ static int half_car_2dof_mean_square_pair1_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -1011,7 +1011,7 @@ static int half_car_2dof_mean_square_pair2_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1037,7 +1037,7 @@ static int half_car_2dof_mean_square_pair2_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -1123,7 +1123,7 @@ static int half_car_2dof_mean_square_pair2_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1149,7 +1149,7 @@ static int half_car_2dof_mean_square_pair2_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -1251,7 +1251,7 @@ static int half_car_2dof_mean_square_pair3_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1277,7 +1277,7 @@ static int half_car_2dof_mean_square_pair3_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -1364,7 +1364,7 @@ static int half_car_2dof_mean_square_pair3_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1390,7 +1390,7 @@ static int half_car_2dof_mean_square_pair3_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -1493,7 +1493,7 @@ static int half_car_2dof_mean_square_pair4_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1519,7 +1519,7 @@ static int half_car_2dof_mean_square_pair4_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -1606,7 +1606,7 @@ static int half_car_2dof_mean_square_pair4_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1632,7 +1632,7 @@ static int half_car_2dof_mean_square_pair4_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -1735,7 +1735,7 @@ static int half_car_2dof_mean_square_pair5_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1761,7 +1761,7 @@ static int half_car_2dof_mean_square_pair5_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -1849,7 +1849,7 @@ static int half_car_2dof_mean_square_pair5_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1875,7 +1875,7 @@ static int half_car_2dof_mean_square_pair5_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -1979,7 +1979,7 @@ static int half_car_2dof_mean_square_pair6_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -2005,7 +2005,7 @@ static int half_car_2dof_mean_square_pair6_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -2091,7 +2091,7 @@ static int half_car_2dof_mean_square_pair6_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -2117,7 +2117,7 @@ static int half_car_2dof_mean_square_pair6_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -2219,7 +2219,7 @@ static int half_car_2dof_mean_square_pair7_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -2245,7 +2245,7 @@ static int half_car_2dof_mean_square_pair7_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -2332,7 +2332,7 @@ static int half_car_2dof_mean_square_pair7_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -2358,7 +2358,7 @@ static int half_car_2dof_mean_square_pair7_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -2455,7 +2455,7 @@ static int half_car_2dof_coefficients_plain(int64_t count, const double *const *
         const double p_c_off1 = arg_c_off1[i];
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double cse0 = p_I_yy*p_m_s;
         const double d0 = cse0;
         const double cse1 = p_c_on1 + p_c_on2;
@@ -2625,7 +2625,7 @@ static int half_car_2dof_coefficients_fused(int64_t count, const double *const *
         const double p_c_off1 = arg_c_off1[i];
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double cse0 = p_I_yy*p_m_s;
         const double d0 = cse0;
         const double cse1 = p_c_on1 + p_c_on2;

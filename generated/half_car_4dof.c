@@ -122,7 +122,7 @@ static int half_car_4dof_mean_square_plain(int64_t count, const double *const *a
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -228,8 +228,8 @@ static int half_car_4dof_mean_square_plain(int64_t count, const double *const *a
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair (csrc/astrom.h). */
         hc_routh routh;
-        const int status = hc_routh_prepare(8, 0, d, &routh);
-        const int computable = inside & (status == HC_ROUTH_STABLE);
+        const hc_flag status = hc_routh_prepare(8, 0, d, &routh);
+        const hc_flag computable = inside & (status == HC_ROUTH_STABLE);
         const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
@@ -712,7 +712,7 @@ static int half_car_4dof_mean_square_fused(int64_t count, const double *const *a
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -818,8 +818,8 @@ static int half_car_4dof_mean_square_fused(int64_t count, const double *const *a
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair (csrc/astrom.h). */
         hc_routh routh;
-        const int status = hc_routh_prepare(8, 1, d, &routh);
-        const int computable = inside & (status == HC_ROUTH_STABLE);
+        const hc_flag status = hc_routh_prepare(8, 1, d, &routh);
+        const hc_flag computable = inside & (status == HC_ROUTH_STABLE);
         const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
@@ -1297,7 +1297,7 @@ static int half_car_4dof_coefficients_plain(int64_t count, const double *const *
         const double p_c_off1 = arg_c_off1[i];
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double cse0 = p_m_s*p_m_u2;
         const double cse1 = p_I_yy*p_m_u1;
         const double d0 = cse0*cse1;
@@ -1865,7 +1865,7 @@ static int half_car_4dof_coefficients_fused(int64_t count, const double *const *
         const double p_c_off1 = arg_c_off1[i];
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double cse0 = p_m_s*p_m_u2;
         const double cse1 = p_I_yy*p_m_u1;
         const double d0 = cse0*cse1;

@@ -64,7 +64,7 @@ static int quarter_car_1dof_mean_square_plain(int64_t count, const double *const
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -72,7 +72,7 @@ static int quarter_car_1dof_mean_square_plain(int64_t count, const double *const
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const int computable = inside & hc_is_hurwitz(2, d);
+        const hc_flag computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
@@ -138,7 +138,7 @@ static int quarter_car_1dof_mean_square_fused(int64_t count, const double *const
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -146,7 +146,7 @@ static int quarter_car_1dof_mean_square_fused(int64_t count, const double *const
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const int computable = inside & hc_is_hurwitz(2, d);
+        const hc_flag computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
@@ -227,7 +227,7 @@ static int quarter_car_1dof_mean_square_pair0_plain(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -235,7 +235,7 @@ static int quarter_car_1dof_mean_square_pair0_plain(int64_t count, const double 
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const int computable = inside & hc_is_hurwitz(2, d);
+        const hc_flag computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
@@ -289,7 +289,7 @@ static int quarter_car_1dof_mean_square_pair0_fused(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -297,7 +297,7 @@ static int quarter_car_1dof_mean_square_pair0_fused(int64_t count, const double 
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const int computable = inside & hc_is_hurwitz(2, d);
+        const hc_flag computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
@@ -367,7 +367,7 @@ static int quarter_car_1dof_mean_square_pair1_plain(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -375,7 +375,7 @@ static int quarter_car_1dof_mean_square_pair1_plain(int64_t count, const double 
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const int computable = inside & hc_is_hurwitz(2, d);
+        const hc_flag computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
@@ -429,7 +429,7 @@ static int quarter_car_1dof_mean_square_pair1_fused(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -437,7 +437,7 @@ static int quarter_car_1dof_mean_square_pair1_fused(int64_t count, const double 
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const int computable = inside & hc_is_hurwitz(2, d);
+        const hc_flag computable = inside & hc_is_hurwitz(2, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
@@ -501,7 +501,7 @@ static int quarter_car_1dof_coefficients_plain(int64_t count, const double *cons
         const double p_k_s = arg_k_s[i];
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
@@ -541,7 +541,7 @@ static int quarter_car_1dof_coefficients_fused(int64_t count, const double *cons
         const double p_k_s = arg_k_s[i];
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;

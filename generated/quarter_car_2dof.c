@@ -74,7 +74,7 @@ static int quarter_car_2dof_mean_square_plain(int64_t count, const double *const
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -89,7 +89,7 @@ static int quarter_car_2dof_mean_square_plain(int64_t count, const double *const
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -191,7 +191,7 @@ static int quarter_car_2dof_mean_square_fused(int64_t count, const double *const
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -206,7 +206,7 @@ static int quarter_car_2dof_mean_square_fused(int64_t count, const double *const
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -321,7 +321,7 @@ static int quarter_car_2dof_mean_square_pair0_plain(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -336,7 +336,7 @@ static int quarter_car_2dof_mean_square_pair0_plain(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -395,7 +395,7 @@ static int quarter_car_2dof_mean_square_pair0_fused(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -410,7 +410,7 @@ static int quarter_car_2dof_mean_square_pair0_fused(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -485,7 +485,7 @@ static int quarter_car_2dof_mean_square_pair1_plain(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -500,7 +500,7 @@ static int quarter_car_2dof_mean_square_pair1_plain(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -560,7 +560,7 @@ static int quarter_car_2dof_mean_square_pair1_fused(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -575,7 +575,7 @@ static int quarter_car_2dof_mean_square_pair1_fused(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -651,7 +651,7 @@ static int quarter_car_2dof_mean_square_pair2_plain(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -666,7 +666,7 @@ static int quarter_car_2dof_mean_square_pair2_plain(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -724,7 +724,7 @@ static int quarter_car_2dof_mean_square_pair2_fused(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -739,7 +739,7 @@ static int quarter_car_2dof_mean_square_pair2_fused(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -813,7 +813,7 @@ static int quarter_car_2dof_mean_square_pair3_plain(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -828,7 +828,7 @@ static int quarter_car_2dof_mean_square_pair3_plain(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
@@ -891,7 +891,7 @@ static int quarter_car_2dof_mean_square_pair3_fused(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -906,7 +906,7 @@ static int quarter_car_2dof_mean_square_pair3_fused(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
+        const hc_flag computable = inside & hc_is_hurwitz(4, d);
         const double fallback = inside ? INFINITY : NAN;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
@@ -979,7 +979,7 @@ static int quarter_car_2dof_coefficients_plain(int64_t count, const double *cons
         const double p_k_t = arg_k_t[i];
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
@@ -1057,7 +1057,7 @@ static int quarter_car_2dof_coefficients_fused(int64_t count, const double *cons
         const double p_k_t = arg_k_t[i];
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
