@@ -1,17 +1,23 @@
-"""Throughput of the compiled evaluator against what a user would otherwise pick.
+"""Throughput of the compiled evaluator against what a user would otherwise pick,
+and against the bounds of the machine it runs on.
 
 Run from the repository root after ``pip install -e '.[test,bench]'``::
 
     python benchmarks/throughput.py
 
-Every alternative evaluates all 8 mean squares of ``half_car_2dof`` on points
-of the same broadcast grid (2000 rear spring rates x 2000 semi-active damping
-levels, every other parameter a scalar); the slow ones on a subsample.  Their
-results are checked against the evaluator's, then one table prints points per
-second, the evaluator's speed-up over each, and peak memory.  It also times
-``import halfcar`` and the first call, and checks the targets of the
-performance issue.  Nothing here is a test: timings on a shared machine are
-noisy, so they are reported, never asserted.
+In one run: the 8 mean squares of ``half_car_2dof``'s raw outputs (selected by
+name) on a broadcast grid (2000 rear spring rates x 2000 semi-active damping
+levels, every other parameter a scalar) into a reused ``out=``, beside
+numpy's ``out.fill(1.0)`` of the same array, the same kernels built without
+the result rules (``HC_NO_CHECKS``), 1 output of the 8, 1 thread; one-point
+calls as an optimiser makes them; the alternatives (sympy, scipy, python-control)
+on subsamples, their results checked against the evaluator's; and the bounds:
+the instruction-slot bound counted from the kernels' object code
+(benchmarks/object_code.py, at the clock measured here) and the write bound
+of streaming stores (csrc/stream_bound.c), with the fraction of each the
+evaluator reaches, for ``half_car_2dof`` and ``half_car_4dof``.  It checks
+the targets of the performance issues.  Nothing here is a test: timings on a
+shared machine are noisy, so they are reported, never asserted.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ import argparse
 import platform
 import subprocess
 import sys
+import tempfile
 import time
 import tracemalloc
 from collections.abc import Callable
@@ -30,17 +37,21 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
+sys.path[:0] = [str(ROOT), str(ROOT / "tests"), str(ROOT / "benchmarks"), str(ROOT / "csrc")]
+
+import object_code  # noqa: E402
 
 import halfcar  # noqa: E402
+from halfcar import dispatch  # noqa: E402
+from halfcar.compiled import ffi, lib  # noqa: E402
 from halfcar.dispatch import available_cores  # noqa: E402
+from halfcar.evaluate import selection_kernel  # noqa: E402
 
 MODEL = "half_car_2dof"
-PAIRS = [
-    (t, y)
-    for t in ("heave", "pitch")
-    for y in ("heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection")
-]
+# The 8 pairs of the raw outputs, selected by name (a model may have more outputs).
+INPUTS = ("heave", "pitch")
+OUTPUTS = ("heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection")
+RIDE_MODEL = "half_car_4dof"
 
 
 @dataclass
@@ -94,60 +105,111 @@ def relative_difference(values: np.ndarray, reference: np.ndarray) -> float:
 
 
 def parallel_fill(out: np.ndarray, threads: int) -> None:
-    """Write every element of ``out`` once, split between threads (numpy releases the GIL)."""
+    """numpy's ``fill`` of every element of ``out`` once, split between threads (numpy
+    releases the GIL)."""
     pieces = np.array_split(out.reshape(-1), threads)
     with ThreadPoolExecutor(threads) as pool:
         list(pool.map(lambda piece: piece.fill(1.0), pieces))
 
 
-def bench_evaluator(params, shape, repeats) -> tuple[list[Result], np.ndarray]:
-    """The evaluator on all and 1 threads, into a reused ``out=`` and into new arrays,
-    and the memory-write bound: writing the same 8 arrays once, reused and new."""
+def stream_fill(out: np.ndarray, threads: int) -> None:
+    """``out`` written once with the kernels' streaming stores (csrc/stream_bound.c),
+    split between threads: the write bound of a call into ``out``."""
+    pieces = np.array_split(out.reshape(-1), threads)
+    with ThreadPoolExecutor(threads) as pool:
+        list(
+            pool.map(
+                lambda p: lib.halfcar_stream_fill(ffi.from_buffer("double[]", p), p.size, 1.0),
+                pieces,
+            )
+        )
+
+
+def without_checks(scratch: Path):
+    """The kernels of both benchmarked models built with ``HC_NO_CHECKS`` (no
+    admissibility, stability verdict or NaN/+inf rules): what the rules cost."""
+    import build_extension
+
+    return build_extension.build_variant([MODEL, RIDE_MODEL], ["HC_NO_CHECKS"], scratch)
+
+
+def unchecked_call(variant, model: str, params: dict, out: np.ndarray, selection=None):
+    """What ``halfcar.mean_square(model, out=out, **params)`` does, with ``variant``'s
+    kernels: the same selection kernel, arguments and threads."""
+    m = halfcar.model(model)
+    values = dict(m.defaults, **params)
+    arrays = [np.asarray(values[name], dtype=float) for name in m.parameter_names]
+    shape = np.broadcast_shapes(*(a.shape for a in arrays))
+    pairs = selection if selection is not None else list(range(len(m.pairs)))
+    kernel, slots = selection_kernel(m, pairs)
+    points = int(np.prod(shape))
+    return lambda: dispatch.run(
+        getattr(variant.lib, kernel),
+        [*arrays, np.float64(1.0)],
+        shape,
+        slots,
+        out,
+        points,
+        1,
+        None,
+    )
+
+
+def interleaved(runs: list[tuple[str, Callable[[], object]]], repeats: int) -> list[float]:
+    """The best time of each run, the runs interleaved so that they share whatever the
+    other tenants of a shared machine are doing."""
+    best = [np.inf] * len(runs)
+    for _ in range(repeats):
+        for k, (_, run) in enumerate(runs):
+            best[k] = min(best[k], best_of(1, run)[0])
+    return best
+
+
+def bench_evaluator(params, shape, repeats, variant) -> tuple[list[Result], np.ndarray]:
+    """The evaluator's 8 raw outputs into a reused ``out=`` on all cores and on 1, without
+    the checks, 1 output of the 8, into new arrays; numpy's fill of the same array and
+    the streaming-store fill (the write bound)."""
     points = int(np.prod(shape))
     cores = available_cores()
-    out = np.empty((2, 4, *shape))
-    reference = halfcar.mean_square(MODEL, **params)
+    out = np.empty((len(INPUTS), len(OUTPUTS), *shape))
+    names = {"input": list(INPUTS), "output": list(OUTPUTS)}
+    m = halfcar.model(MODEL)
+    pairs = [m.pair_index(t, y) for t in INPUTS for y in OUTPUTS]
+    reference = halfcar.mean_square(MODEL, **names, **params)
+    flat = out.reshape(len(pairs), *shape)
     runs = [
         (
-            f"halfcar, {cores} threads (default), out=",
-            lambda: halfcar.mean_square(MODEL, out=out, **params),
+            f"halfcar, 8 outputs, {cores} threads, out=",
+            lambda: halfcar.mean_square(MODEL, **names, out=out, **params),
             0,
         ),
         (
-            "halfcar, 1 thread, out=",
-            lambda: halfcar.mean_square(MODEL, out=out, threads=1, **params),
+            "halfcar, 8 outputs, 1 thread, out=",
+            lambda: halfcar.mean_square(MODEL, **names, out=out, threads=1, **params),
             0,
         ),
         (
-            f"halfcar, {cores} threads, out=, 1 output of 8",
+            f"halfcar without the checks, {cores} threads",
+            unchecked_call(variant, MODEL, params, flat, pairs),
+            0,
+        ),
+        (
+            f"halfcar, 1 output of 8, {cores} threads, out=",
             lambda: halfcar.mean_square(
                 MODEL, "heave", "front_deflection", out=out[0, 2], **params
             ),
             0,
         ),
         (
-            f"halfcar, {cores} threads, new array",
-            lambda: halfcar.mean_square(MODEL, **params),
+            f"halfcar, 8 outputs, {cores} threads, new array",
+            lambda: halfcar.mean_square(MODEL, **names, **params),
             None,
         ),
-        (
-            "halfcar, 1 thread, new array",
-            lambda: halfcar.mean_square(MODEL, threads=1, **params),
-            None,
-        ),
-        (f"write bound: fill 8 arrays, {cores} threads", lambda: parallel_fill(out, cores), 0),
-        (
-            "write bound: new 8 arrays, fill",
-            lambda: parallel_fill(np.empty((2, 4, *shape)), cores),
-            None,
-        ),
+        ("numpy out.fill(1.0), the same array", lambda: out.fill(1.0), 0),
+        (f"numpy fill, the same array, {cores} threads", lambda: parallel_fill(out, cores), 0),
+        (f"streaming-store fill, {cores} threads", lambda: stream_fill(out, cores), 0),
     ]
-    # Interleaved, so that the evaluator and the write bound share whatever the
-    # other tenants of a shared machine are doing; the best of each is kept.
-    best = [np.inf] * len(runs)
-    for _ in range(repeats):
-        for k, (_, run, _) in enumerate(runs):
-            best[k] = min(best[k], best_of(1, run)[0])
+    best = interleaved([(name, run) for name, run, _ in runs], repeats)
     results = [
         Result(name, points, seconds, peak_memory(run) if memory is None else memory)
         for (name, run, memory), seconds in zip(runs, best, strict=True)
@@ -300,14 +362,11 @@ def machine() -> str:
     )
 
 
-def object_code() -> str:
+def object_code_summary() -> str:
     """What the compiled kernels hold: AVX-512 / AVX2 / FMA instructions, and which run here."""
     import shutil
 
-    from halfcar import compiled
-
-    path = compiled.__file__.replace("compiled.py", "")
-    library = next(Path(path).glob("_kernels*.so"), None)
+    library = object_code.extension_library()
     if library is None or shutil.which("objdump") is None:
         return "object code: not inspected (no objdump or no built extension)"
     listing = subprocess.run(
@@ -332,9 +391,6 @@ def object_code() -> str:
     return f"object code: {found}; this CPU runs the {here} clone"
 
 
-RIDE_MODEL = "half_car_4dof"
-
-
 def ride_lyapunov(p: dict) -> np.ndarray:
     """All 16 mean squares of the half car on tyres at one point, by two scipy Lyapunov
     solves of the state matrices typed in from MODELS-RIDE.md (tests/reference_ride.py)."""
@@ -351,24 +407,30 @@ def ride_lyapunov(p: dict) -> np.ndarray:
     return values
 
 
-def bench_ride(size: int, repeats: int) -> tuple[list[Result], list[tuple[str, bool]]]:
+def bench_ride(size: int, repeats: int, variant) -> tuple[list[Result], list[tuple[str, bool]]]:
     """half_car_4dof, all 16 mean squares on the same kind of grid, 2 and 1 threads into a
-    reused out=, against scipy's Lyapunov solver per point, in one run."""
+    reused out=, without the checks, the streaming-store fill of the same array, against
+    scipy's Lyapunov solver per point, in one run."""
     params = grid(size, size)
     shape = (size, size)
     points, cores = size * size, available_cores()
     out = np.empty((2, 8, *shape))
     runs = [
-        (f"{RIDE_MODEL}, {cores} threads, out=", {"out": out}),
-        (f"{RIDE_MODEL}, 1 thread, out=", {"out": out, "threads": 1}),
+        (
+            f"{RIDE_MODEL}, {cores} threads, out=",
+            lambda: halfcar.mean_square(RIDE_MODEL, out=out, **params),
+        ),
+        (
+            f"{RIDE_MODEL}, 1 thread, out=",
+            lambda: halfcar.mean_square(RIDE_MODEL, out=out, threads=1, **params),
+        ),
+        (
+            f"{RIDE_MODEL} without the checks, {cores} threads",
+            unchecked_call(variant, RIDE_MODEL, params, out.reshape(16, *shape)),
+        ),
+        (f"streaming-store fill, {cores} threads", lambda: stream_fill(out, cores)),
     ]
-    best = [np.inf] * len(runs)
-    for _ in range(repeats):
-        for k, (_, kwargs) in enumerate(runs):
-            seconds, _ = best_of(
-                1, lambda kw=kwargs: halfcar.mean_square(RIDE_MODEL, **kw, **params)
-            )
-            best[k] = min(best[k], seconds)
+    best = interleaved(runs, repeats)
     reference = halfcar.mean_square(RIDE_MODEL, **params)
     results = [Result(name, points, t, 0) for (name, _), t in zip(runs, best, strict=True)]
     defaults = halfcar.model(RIDE_MODEL).defaults
@@ -394,11 +456,16 @@ def bench_ride(size: int, repeats: int) -> tuple[list[Result], list[tuple[str, b
         relative_difference(values, expected),
     )
     results.append(lyap)
-    default = results[0]
+    default, one, unchecked = results[0], results[1], results[2]
     checks = [
         (
-            f"{RIDE_MODEL}, {cores} threads >= 2.5e7 points/s: {default.rate:.3g}",
-            default.rate >= 2.5e7,
+            f"{RIDE_MODEL}: {cores} threads >= 1.8x 1 thread: {default.rate / one.rate:.2f}x",
+            default.rate >= 1.8 * one.rate,
+        ),
+        (
+            f"{RIDE_MODEL}: the checks cost <= 10 %: "
+            f"{default.seconds / unchecked.seconds - 1:+.0%}",
+            default.seconds <= 1.1 * unchecked.seconds,
         ),
         (
             f"{RIDE_MODEL} >= 1e4x scipy Lyapunov: {default.rate / lyap.rate:.3g}x",
@@ -424,6 +491,123 @@ def table(results: list[Result], evaluator_rate: float) -> str:
     return "\n".join(lines)
 
 
+def small_calls(calls: int, repeats: int) -> list[tuple[str, float]]:
+    """Seconds per call of one point given as Python floats, as an optimiser makes them,
+    and per evaluation of a scipy.optimize.minimize over the damping."""
+    import scipy.optimize
+
+    car = {"c_on1": 2156.0, "c_off1": 196.0, "c_on2": 2156.0, "c_off2": 196.0}
+    m = halfcar.model(MODEL)
+    values = [*(dict(m.defaults, **car)[n] for n in m.parameter_names), 1.0]
+    kernel, slots = selection_kernel(m, list(range(len(m.pairs))))
+    point = getattr(lib, kernel + "_point")
+    c_values, c_sel = ffi.new("double[]", values), ffi.new("int64_t[]", slots)
+    c_out, counts = ffi.new("double[]", len(slots)), ffi.new("int64_t[2]")
+    runs = [
+        ("halfcar.mean_square, every output", lambda: halfcar.mean_square(MODEL, **car)),
+        (
+            "halfcar.rms, 1 output",
+            lambda: halfcar.rms(MODEL, "heave", "front_deflection", **car),
+        ),
+        (
+            "the compiled one-point entry, through cffi",
+            lambda: point(c_values, len(slots), c_sel, c_out, counts),
+        ),
+    ]
+    results = []
+    for name, run in runs:
+        seconds = min(
+            best_of(1, lambda r=run: [r() for _ in range(calls)])[0] for _ in range(repeats)
+        )
+        results.append((name, seconds / calls))
+
+    def objective(x: np.ndarray) -> float:
+        return halfcar.rms(
+            MODEL, "heave", "heave_velocity", c_on1=x[0], c_off1=x[1], c_on2=x[0], c_off2=x[1]
+        )
+
+    start = time.perf_counter()
+    found = scipy.optimize.minimize(objective, x0=[1000.0, 500.0], method="Nelder-Mead")
+    seconds = time.perf_counter() - start
+    results.append(
+        (f"scipy.optimize.minimize over c_on, c_off ({found.nfev} calls)", seconds / found.nfev)
+    )
+    return results
+
+
+def clock_hz(adds: int = 2 * 10**8, repeats: int = 5) -> float | None:
+    """Cycles per second of this core as it runs (csrc/stream_bound.c), None if unknown."""
+    if lib.halfcar_dependent_adds(64) == 0:
+        return None
+    return adds / min(
+        best_of(1, lambda: lib.halfcar_dependent_adds(adds))[0] for _ in range(repeats)
+    )
+
+
+@dataclass
+class Bound:
+    model: str
+    outputs: int
+    loop: object_code.Loop
+    cycles_per_point: float  # the instruction-slot bound of one core
+    slot_rate: float  # points/s on every core at the measured clock
+    write_rate: float  # points/s the streaming stores can write
+    reached: float  # points/s the evaluator reached (default threads, out=)
+
+
+def bound(model: str, pairs: list[int], reached: float, write_bytes_per_s: float, clock: float):
+    """The two bounds of ``model``'s kernel for ``pairs`` on this machine, or None where
+    the object code or the pipes are not known here."""
+    cpuinfo = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
+    pipes, clone = object_code.machine_pipes(cpuinfo), object_code.clone_here(cpuinfo)
+    if pipes is None or clone is None or clock is None:
+        return None
+    kernel, _ = selection_kernel(halfcar.model(model), pairs)
+    loops = object_code.block_kernel_loops(object_code.extension_library(), [kernel], clone)
+    loop = loops[kernel]
+    cycles = pipes.cycles(loop) / loop.points
+    return Bound(
+        model,
+        len(pairs),
+        loop,
+        cycles,
+        clock / cycles * available_cores(),
+        write_bytes_per_s / (8 * len(pairs)),
+        reached,
+    )
+
+
+def bounds_table(found: list[Bound], clock: float) -> str:
+    cpuinfo = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
+    pipes = object_code.machine_pipes(cpuinfo)
+    lines = [
+        f"pipes: {pipes.name}: {pipes.vector} vector pipes, {pipes.multiply} of them multiply, "
+        f"{pipes.loads} loads and {pipes.stores} store per cycle; clock {clock / 1e9:.2f} GHz "
+        f"(measured, 1 core busy); {available_cores()} cores",
+        "| model, kernel | per point: vector / mul+FMA / loads / stores | slot bound: "
+        "cycles/point, points/s | write bound points/s | reached points/s | of slot | of write |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for b in found:
+        n = b.loop.points
+        per_point = (
+            f"{b.loop.vector_operations / n:.1f} / {b.loop.multiply / n:.1f} / "
+            f"{b.loop.loads / n:.1f} / {b.loop.stores / n:.1f}"
+        )
+        lines.append(
+            f"| {b.model}, {b.outputs} outputs | {per_point} | {b.cycles_per_point:.1f}, "
+            f"{b.slot_rate:.3g} | {b.write_rate:.3g} | {b.reached:.3g} | "
+            f"{b.reached / b.slot_rate:.0%} | {b.reached / b.write_rate:.0%} |"
+        )
+    return "\n".join(lines)
+
+
+def small_calls_table(calls: list[tuple[str, float]]) -> str:
+    lines = ["| one-point call | us per call | calls/s |", "|---|---|---|"]
+    lines += [f"| {name} | {seconds * 1e6:.2f} | {1 / seconds:.3g} |" for name, seconds in calls]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--size", type=int, default=2000, help="grid side (default 2000)")
@@ -432,20 +616,24 @@ def main(argv: list[str] | None = None) -> int:
         "--ride-only", action="store_true", help=f"only the {RIDE_MODEL} rows (order 8)"
     )
     args = parser.parse_args(argv)
-    ride, ride_checks = bench_ride(min(args.size, 1000), max(3, args.repeats // 3))
-    if args.ride_only:
-        print(f"machine: {machine()}")
-        print(f"grid: {min(args.size, 1000)} squared points, all 16 mean squares of {RIDE_MODEL}")
-        print(table(ride, ride[0].rate))
-        for text, ok in ride_checks:
-            print(f"  [{'met' if ok else 'MISSED'}] {text}")
-        return 0
-    params = grid(args.size, args.size)
-    shape = (args.size, args.size)
+    cores = available_cores()
     print(f"machine: {machine()}")
-    print(f"grid: {args.size} x {args.size} points, all 8 mean squares of {MODEL}")
-    print(object_code() + "\n")
-    fast, reference = bench_evaluator(params, shape, args.repeats)
+    print(object_code_summary())
+    with tempfile.TemporaryDirectory() as scratch:
+        variant = without_checks(Path(scratch))
+        ride, ride_checks = bench_ride(min(args.size, 1000), max(3, args.repeats // 3), variant)
+        if args.ride_only:
+            print(
+                f"grid: {min(args.size, 1000)} squared points, all 16 mean squares of {RIDE_MODEL}"
+            )
+            print(table(ride, ride[0].rate))
+            for text, ok in ride_checks:
+                print(f"  [{'met' if ok else 'MISSED'}] {text}")
+            return 0
+        params = grid(args.size, args.size)
+        shape = (args.size, args.size)
+        print(f"grid: {args.size} x {args.size} points, the 8 raw-output mean squares of {MODEL}\n")
+        fast, reference = bench_evaluator(params, shape, args.repeats, variant)
     slow = [
         bench_lambdify(params, reference, rows=max(1, args.size // 20)),
         bench_ufuncify(params, reference, rows=max(1, args.size // 100)),
@@ -453,11 +641,30 @@ def main(argv: list[str] | None = None) -> int:
         per_point("python-control norm(p=2)", params, shape, reference, 100, control_h2),
         per_point("scipy.integrate.quad", params, shape, reference, 3, quadrature),
     ]
-    default = fast[0]
+    default, one, unchecked, single, new, fill, _, streamed = fast
     results = fast + slow
     print(table(results, default.rate))
+    calls = small_calls(calls=20000, repeats=5)
+    print("\n" + small_calls_table(calls))
     print(f"\nThe half car on tyres, order 8, all 16 mean squares ({RIDE_MODEL}):")
     print(table(ride, ride[0].rate))
+
+    clock = clock_hz()
+    m = halfcar.model(MODEL)
+    pairs = [m.pair_index(t, y) for t in INPUTS for y in OUTPUTS]
+    bytes_per_s = 8 * len(pairs) * streamed.rate
+    ride_bytes_per_s = 8 * 16 * ride[3].rate
+    found = [
+        b
+        for b in (
+            bound(MODEL, pairs, default.rate, bytes_per_s, clock),
+            bound(RIDE_MODEL, list(range(16)), ride[0].rate, ride_bytes_per_s, clock),
+        )
+        if b is not None
+    ]
+    if found:
+        print("\nBounds (instruction slots from the object code; streaming-store writes):")
+        print(bounds_table(found, clock))
     numpy_s, import_s, first_s = startup()
     print(
         f"\nimport halfcar (median of 9 new processes): {import_s * 1e3:.1f} ms, of which "
@@ -465,20 +672,35 @@ def main(argv: list[str] | None = None) -> int:
         f"{first_s * 1e3:.2f} ms"
     )
 
-    one, new_default, bound, new_bound = fast[1], fast[3], fast[5], fast[6]
     control_rate = next(r for r in slow if r.name.startswith("python-control")).rate
     ufunc_rate = next(r for r in slow if r.name.startswith("sympy ufuncify")).rate
+    scalar = calls[0][1]
     checks = [
-        (f"default threads >= 150e6 points/s: {default.rate:.3g}", default.rate >= 150e6),
-        (f"one thread >= 60e6 points/s: {one.rate:.3g}", one.rate >= 60e6),
+        (
+            f"8 outputs into out= <= 1.0x numpy's out.fill(1.0): "
+            f"{default.seconds / fill.seconds:.2f}x",
+            default.seconds <= fill.seconds,
+        ),
+        (
+            f"the checks cost <= 10 %: {default.seconds / unchecked.seconds - 1:+.0%}",
+            default.seconds <= 1.1 * unchecked.seconds,
+        ),
+        (
+            f"1 output of 8 <= 0.4x all 8: {single.seconds / default.seconds:.2f}x",
+            single.seconds <= 0.4 * default.seconds,
+        ),
+        (
+            f"a one-point call <= 10 us: {scalar * 1e6:.2f} us ({1 / scalar:.3g} calls/s)",
+            scalar <= 10e-6,
+        ),
+        (
+            f"{cores} threads >= 1.8x 1 thread: {default.rate / one.rate:.2f}x",
+            default.rate >= 1.8 * one.rate,
+        ),
         (f">= 100x ufuncify: {default.rate / ufunc_rate:.3g}x", default.rate >= 100 * ufunc_rate),
         (
             f">= 1e5x python-control: {default.rate / control_rate:.3g}x",
             default.rate >= 1e5 * control_rate,
-        ),
-        (
-            f"a call <= 1.25x writing its 8 arrays once: {default.seconds / bound.seconds:.2f}x",
-            default.seconds <= 1.25 * bound.seconds,
         ),
     ]
     checks += ride_checks
@@ -492,8 +714,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  [{'met' if agree else 'MISSED'}] every alternative agrees to 1e-8 relative")
     print(
         f"  [info] into new arrays (page faults: the kernel zeroes them first): "
-        f"{new_default.rate:.3g} points/s, {new_default.seconds / new_bound.seconds:.2f}x "
-        f"the time to fill new arrays"
+        f"{new.rate:.3g} points/s"
     )
     return 0 if agree else 1
 

@@ -201,16 +201,22 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
 }
 
 /* One point, its arguments values[0 .. HC_N_ARGS - 1]: the loop above on a
- * 0-d shape, with less for the caller to set up (a scalar call from Python). */
-int HC_CAT(HC_LOOP_NAME, _point)(const double *values, int64_t n_sel, const int64_t *sel,
-                                 double *out, int64_t *counts)
+ * 0-d shape, with less for the caller to set up (a scalar call from Python,
+ * where every argument and object costs).  Returns how many of its n_sel
+ * results are NaN or +inf (the caller tells which from the results), or -1
+ * if the arguments are inconsistent (nothing is written). */
+int64_t HC_CAT(HC_LOOP_NAME, _point)(const double *values, int64_t n_sel, const int64_t *sel,
+                                     double *out)
 {
     const char *args[HC_N_ARGS];
     const int64_t shape[1] = {1};
     const int64_t strides[HC_N_ARGS] = {0};
+    int64_t counts[2] = {0, 0};
     for (int k = 0; k < HC_N_ARGS; k++)
         args[k] = (const char *)(values + k);
-    return HC_LOOP_NAME(0, shape, args, strides, 0, 1, n_sel, sel, out, 1, 1, counts, NULL, 0);
+    if (HC_LOOP_NAME(0, shape, args, strides, 0, 1, n_sel, sel, out, 1, 1, counts, NULL, 0))
+        return -1;
+    return counts[0] + counts[1];
 }
 
 #undef HC_RANGE_FUNCTION

@@ -36,76 +36,79 @@ double halfcar_integral(int64_t n, const double *d, const double *e);
 /* dst[0 .. count) = value through the kernels' streaming stores
  * (csrc/stream_bound.c): the benchmark's write bound. */
 void halfcar_stream_fill(double *dst, int64_t count, double value);
+/* n dependent one-cycle additions (csrc/stream_bound.c): the benchmark's
+ * clock; returns the count done, 0 where there is no such routine. */
+uint64_t halfcar_dependent_adds(int64_t n);
 
 int half_car_2dof_mean_square(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int half_car_2dof_mean_square_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t half_car_2dof_mean_square_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int half_car_2dof_mean_square_pair0(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int half_car_2dof_mean_square_pair0_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t half_car_2dof_mean_square_pair0_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int half_car_2dof_mean_square_pair1(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int half_car_2dof_mean_square_pair1_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t half_car_2dof_mean_square_pair1_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int half_car_2dof_mean_square_pair2(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int half_car_2dof_mean_square_pair2_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t half_car_2dof_mean_square_pair2_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int half_car_2dof_mean_square_pair3(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int half_car_2dof_mean_square_pair3_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t half_car_2dof_mean_square_pair3_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int half_car_2dof_mean_square_pair4(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int half_car_2dof_mean_square_pair4_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t half_car_2dof_mean_square_pair4_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int half_car_2dof_mean_square_pair5(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int half_car_2dof_mean_square_pair5_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t half_car_2dof_mean_square_pair5_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int half_car_2dof_mean_square_pair6(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int half_car_2dof_mean_square_pair6_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t half_car_2dof_mean_square_pair6_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int half_car_2dof_mean_square_pair7(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int half_car_2dof_mean_square_pair7_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t half_car_2dof_mean_square_pair7_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int half_car_2dof_coefficients(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int half_car_2dof_coefficients_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t half_car_2dof_coefficients_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 int half_car_2dof_arguments_admissible(int64_t ndim, const int64_t *shape,
     const char *const *args, const int64_t *arg_strides);
 void half_car_2dof_state_space(const double *params, double *A, double *B, double *C,
@@ -115,29 +118,29 @@ int quarter_car_1dof_mean_square(int64_t ndim, const int64_t *shape, const char 
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int quarter_car_1dof_mean_square_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t quarter_car_1dof_mean_square_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int quarter_car_1dof_mean_square_pair0(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int quarter_car_1dof_mean_square_pair0_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t quarter_car_1dof_mean_square_pair0_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int quarter_car_1dof_mean_square_pair1(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int quarter_car_1dof_mean_square_pair1_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t quarter_car_1dof_mean_square_pair1_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int quarter_car_1dof_coefficients(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int quarter_car_1dof_coefficients_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t quarter_car_1dof_coefficients_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 int quarter_car_1dof_arguments_admissible(int64_t ndim, const int64_t *shape,
     const char *const *args, const int64_t *arg_strides);
 void quarter_car_1dof_state_space(const double *params, double *A, double *B, double *C,
@@ -147,43 +150,43 @@ int quarter_car_2dof_mean_square(int64_t ndim, const int64_t *shape, const char 
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int quarter_car_2dof_mean_square_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t quarter_car_2dof_mean_square_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int quarter_car_2dof_mean_square_pair0(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int quarter_car_2dof_mean_square_pair0_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t quarter_car_2dof_mean_square_pair0_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int quarter_car_2dof_mean_square_pair1(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int quarter_car_2dof_mean_square_pair1_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t quarter_car_2dof_mean_square_pair1_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int quarter_car_2dof_mean_square_pair2(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int quarter_car_2dof_mean_square_pair2_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t quarter_car_2dof_mean_square_pair2_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int quarter_car_2dof_mean_square_pair3(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int quarter_car_2dof_mean_square_pair3_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t quarter_car_2dof_mean_square_pair3_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int quarter_car_2dof_coefficients(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int quarter_car_2dof_coefficients_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t quarter_car_2dof_coefficients_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 int quarter_car_2dof_arguments_admissible(int64_t ndim, const int64_t *shape,
     const char *const *args, const int64_t *arg_strides);
 void quarter_car_2dof_state_space(const double *params, double *A, double *B, double *C,
@@ -193,15 +196,15 @@ int half_car_4dof_mean_square(int64_t ndim, const int64_t *shape, const char *co
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int half_car_4dof_mean_square_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t half_car_4dof_mean_square_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 
 int half_car_4dof_coefficients(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
-int half_car_4dof_coefficients_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out, int64_t *counts);
+int64_t half_car_4dof_coefficients_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 int half_car_4dof_arguments_admissible(int64_t ndim, const int64_t *shape,
     const char *const *args, const int64_t *arg_strides);
 void half_car_4dof_state_space(const double *params, double *A, double *B, double *C,

@@ -43,6 +43,7 @@ class _Plan:
     kernel: str  # the smallest selection kernel computing them
     local: tuple[int, ...]  # their result slots in that kernel
     c_local: object  # the same as a C array, for the one-point path
+    point: object  # that kernel's one-point entry
 
 
 def selection_kernel(m: Model, selection: Sequence[int]) -> tuple[str, list[int]]:
@@ -66,7 +67,10 @@ def _make_plan(m: Model, input, output) -> _Plan:
     selection = [m.pair_index(m.input_names[i], m.output_names[j]) for i in inputs for j in outputs]
     leading = ((len(inputs),) if input_axis else ()) + ((len(outputs),) if output_axis else ())
     kernel, local = selection_kernel(m, selection)
-    return _Plan(tuple(selection), leading, kernel, tuple(local), ffi.new("int64_t[]", local))
+    c_local = ffi.new("int64_t[]", local)
+    return _Plan(
+        tuple(selection), leading, kernel, tuple(local), c_local, getattr(lib, kernel + "_point")
+    )
 
 
 _PLANS: dict[tuple, _Plan] = {}
@@ -90,43 +94,36 @@ def _hashable(chosen):
     return ("list", *chosen) if isinstance(chosen, list) else chosen
 
 
-# Exact types of the arguments the one-point path takes; anything else (an
-# array, a 0-d array, float32, bool, ...) goes through numpy as before.
-_PLAIN_NUMBERS = (float, int, np.float64)
+# The one-point path takes arguments of exactly these types (float, numpy's
+# float64 and ints numpy would take as int64); anything else (an array, a 0-d
+# array, float32, bool, ...) goes through numpy as before.
 _INT_RANGE = 1 << 63
-
-
-def _plain_value(value) -> float | None:
-    kind = type(value)
-    if kind is float or kind is np.float64:
-        return float(value)
-    if kind is int and -_INT_RANGE <= value < _INT_RANGE:  # as numpy takes it, int64
-        return float(value)
-    return None
+_MISSING = object()
 
 
 def _point_values(m: Model, params: dict, S0) -> list[float] | None:
     """Every argument of a call as a float when the call is one point given as
-    plain Python or numpy float64 numbers (and no unknown names), else None."""
+    plain Python or numpy float64 numbers (and no unknown names), else None.
+    Inline checks: at a few microseconds a call, each function call counts."""
     values, found = [], 0
     for p in m.parameters:
-        given = params.get(p.name, _MISSING)
-        if given is _MISSING:
-            given = p.default
+        value = params.get(p.name, _MISSING)
+        if value is _MISSING:
+            value = p.default
         else:
             found += 1
-        value = _plain_value(given)
-        if value is None:
-            return None
-        values.append(value)
-    scale = _plain_value(S0)
-    if scale is None or found != len(params):
+        kind = type(value)
+        if not (kind is float or kind is np.float64):
+            if kind is not int or not -_INT_RANGE <= value < _INT_RANGE:
+                return None
+        values.append(float(value))
+    kind = type(S0)
+    if found != len(params) or not (
+        kind is float or kind is np.float64 or (kind is int and -_INT_RANGE <= S0 < _INT_RANGE)
+    ):
         return None
-    values.append(scale + 0.0)  # S0 = -0 is the +0 it means, as below
+    values.append(float(S0) + 0.0)  # S0 = -0 is the +0 it means, as below
     return values
-
-
-_MISSING = object()
 
 
 def _mean_square_point(m, plan, values, errors, function) -> np.ndarray:
@@ -134,17 +131,17 @@ def _mean_square_point(m, plan, values, errors, function) -> np.ndarray:
     as any call, without numpy's broadcasting and array set-up (an optimiser's
     call is a few microseconds)."""
     result = np.empty(plan.leading)
-    counts = ffi.new("int64_t[2]")
-    point = getattr(lib, plan.kernel + "_point")
-    point(
+    problems_written = plan.point(
         ffi.new("double[]", values),
         len(plan.local),
         plan.c_local,
         ffi.from_buffer("double[]", result, require_writable=True),
-        counts,
     )
-    nan, inf = counts[0], counts[1]
-    if nan or inf:
+    if problems_written < 0:  # pragma: no cover - the selection is validated
+        raise RuntimeError(f"{plan.kernel}_point rejected its arguments")
+    if problems_written:
+        nan = int(np.isnan(result).sum())
+        inf = problems_written - nan
         names = [*m.parameter_names, "S0"]
         named = [(name, np.float64(v)) for name, v in zip(names, values, strict=True)]
         problems.report(

@@ -9,6 +9,9 @@ outside every model's domain.
 
 from __future__ import annotations
 
+import os
+import shutil
+
 import numpy as np
 import pytest
 
@@ -163,3 +166,34 @@ def test_stream_fill_writes_exactly_its_range() -> None:
     out = np.zeros(5000)
     lib.halfcar_stream_fill(ffi.from_buffer("double[]", out[3:]), 4990, 2.5)
     assert (out[:3] == 0.0).all() and (out[3:4993] == 2.5).all() and (out[4993:] == 0.0).all()
+
+
+@pytest.mark.skipif(
+    shutil.which("cc") is None and not os.environ.get("CI"),
+    reason="needs a C compiler (CI has one: the install compiles)",
+)
+def test_the_build_without_checks_differs_only_by_the_rules(rng, tmp_path) -> None:
+    # benchmarks/throughput.py measures what the rules cost with this build:
+    # on points inside the model and stable it must give the same bits.
+    build_extension = _build_script()
+    variant = build_extension.build_variant(["quarter_car_1dof"], ["HC_NO_CHECKS"], tmp_path)
+    m = halfcar.model("quarter_car_1dof")
+    points = _random_points(m, rng, 1000)
+    arrays = [points[name] for name in m.parameter_names] + [np.float64(1.0)]
+    out = np.empty((2, 1000))
+    counts = dispatch.run(
+        variant.lib.quarter_car_1dof_mean_square, arrays, (1000,), [0, 1], out, 1000, 1, threads=1
+    )
+    assert counts == (0, 0)
+    np.testing.assert_array_equal(out, halfcar.mean_square("quarter_car_1dof", **points)[0])
+
+
+def _build_script():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "csrc" / "build_extension.py"
+    spec = importlib.util.spec_from_file_location("_halfcar_build_script", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
