@@ -527,7 +527,9 @@ def small_calls(calls: int, repeats: int) -> list[tuple[str, float]]:
         )
 
     start = time.perf_counter()
-    found = scipy.optimize.minimize(objective, x0=[1000.0, 500.0], method="Nelder-Mead")
+    found = scipy.optimize.minimize(
+        objective, x0=[1000.0, 500.0], method="Nelder-Mead", bounds=[(50.0, 2e4)] * 2
+    )
     seconds = time.perf_counter() - start
     results.append(
         (f"scipy.optimize.minimize over c_on, c_off ({found.nfev} calls)", seconds / found.nfev)
