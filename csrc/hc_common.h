@@ -116,62 +116,71 @@ static inline uint64_t hc_bits(double x)
     return u;
 }
 
-/* What a block kernel keeps of each point (hc_keep_verdict) so that it
- * can apply hc_checked after its loop, and only in a block where
- * some point needs it:
- *   state[i]  1.0 where point i is computable, else its fallback;
- *   sum[i]    the sum of its raw values: NaN or +inf where one of them is
- *             (each is >= 0 unless negative, NaN or +inf), or where finite
- *             ones overflow it;
- *   signs[i]  the OR of their bit patterns: the sign bit is set where one
- *             is negative (or -0, which the rules leave as it is).
- * Where every state is 1.0, every sum finite and no sign bit set, every
- * result passes hc_checked unchanged: the block's results are final as the
- * loop wrote them.  Otherwise hc_apply_verdict gives each result what
- * hc_checked gives it, so the results are the same bits either way.  In the
- * loop this costs an add and an OR per result instead of compares and
- * selects (which share the pipes of the multiplications), in doubles and
- * 64-bit integers only, so that the loop vectorises at one width. */
+/* What a block kernel keeps of each point (hc_keep_verdict) so that it can
+ * apply hc_checked after its loop, and only in a block where some point
+ * needs it:
+ *   status[i]  1 where D(s) is Hurwitz (the point is computable if also
+ *              admissible), 0 where it is not (+inf), -1 where there is no
+ *              verdict (NaN);
+ *   sum[i]     the sum of its raw values: NaN or +inf where one of them is
+ *              (each is >= 0 unless negative, NaN or +inf), or where finite
+ *              ones overflow it;
+ *   signs[i]   the OR of their bit patterns: the sign bit is set where one
+ *              is negative (or -0, which the rules leave as it is).
+ * With the block's admissible[] (1.0 where every argument is admissible),
+ * that is what hc_checked needs: computable = admissible & status == 1,
+ * fallback = +inf where admissible & status == 0, else NaN.  Where every
+ * point is computable, every sum finite and no sign bit set, every result
+ * passes hc_checked unchanged: the block's results are final as the loop
+ * wrote them.  Otherwise hc_apply_verdict gives each what hc_checked gives
+ * it, so the results are the same bits either way.  In the loop this costs
+ * an add and an OR per result, and a 64-bit store per point, instead of
+ * compares and selects per result (which share the pipes of the
+ * multiplications). */
 typedef struct {
-    double state[HC_BLOCK];
+    int64_t status[HC_BLOCK];
     double sum[HC_BLOCK];
     uint64_t signs[HC_BLOCK];
 } hc_verdict;
 
-/* Point i's state (1.0 where it is computable, else its fallback), the sum
- * of its raw values and the OR of their bit patterns. */
-static inline void hc_keep_verdict(hc_verdict *v, int64_t i, hc_flag computable, double fallback,
-                                   double sum, uint64_t signs)
+static inline void hc_keep_verdict(hc_verdict *v, int64_t i, hc_flag status, double sum,
+                                   uint64_t signs)
 {
 #ifdef HC_NO_CHECKS
-    (void)v, (void)i, (void)computable, (void)fallback, (void)sum, (void)signs;
+    (void)v, (void)i, (void)status, (void)sum, (void)signs;
 #else
-    v->state[i] = computable ? 1.0 : fallback;
+    v->status[i] = status;
     v->sum[i] = sum;
     v->signs[i] = signs;
 #endif
 }
 
 /* Nonzero if some point of the block's first `count` breaks a rule. */
-static inline int hc_verdict_needed(const hc_verdict *v, int64_t count)
+static inline int hc_verdict_needed(const hc_verdict *v, const double *admissible, int64_t count)
 {
 #ifdef HC_NO_CHECKS
-    (void)v, (void)count;
+    (void)v, (void)admissible, (void)count;
     return 0;
 #else
     uint64_t any = 0;
-    for (int64_t i = 0; i < count; i++)
-        any |= ((v->state[i] == 1.0) & (v->sum[i] < INFINITY)) ? v->signs[i] : UINT64_C(1) << 63;
+    for (int64_t i = 0; i < count; i++) {
+        const hc_flag fine = (admissible[i] != 0.0) & (v->status[i] == 1) & (v->sum[i] < INFINITY);
+        any |= fine ? v->signs[i] : UINT64_C(1) << 63;
+    }
     return (any >> 63) != 0;
 #endif
 }
 
 /* result[i] = hc_checked(computable, fallback, result[i]) for the first
- * `count` points, from what hc_keep_verdict kept. */
-static inline void hc_apply_verdict(const hc_verdict *v, int64_t count, double *restrict result)
+ * `count` points, from the block's admissible[] and what hc_keep_verdict kept. */
+static inline void hc_apply_verdict(const hc_verdict *v, const double *admissible, int64_t count,
+                                    double *restrict result)
 {
-    for (int64_t i = 0; i < count; i++)
-        result[i] = hc_checked(v->state[i] == 1.0, v->state[i], result[i]);
+    for (int64_t i = 0; i < count; i++) {
+        const hc_flag inside = admissible[i] != 0.0;
+        const double fallback = (inside & (v->status[i] == 0)) ? INFINITY : NAN;
+        result[i] = hc_checked(inside & (v->status[i] == 1), fallback, result[i]);
+    }
 }
 
 /* HC_NO_CHECKS builds kernels without any of the rules above (no

@@ -78,8 +78,9 @@ static int half_car_2dof_mean_square_plain(int64_t count, const double *const *a
     double *restrict result_7 = results[7];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -94,7 +95,6 @@ static int half_car_2dof_mean_square_plain(int64_t count, const double *const *a
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -120,8 +120,7 @@ static int half_car_2dof_mean_square_plain(int64_t count, const double *const *a
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -254,20 +253,18 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_7[i] = value7;
         sum += value7;
         signs |= hc_bits(value7);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
-    hc_apply_verdict(&verdict, count, result_1);
-    hc_apply_verdict(&verdict, count, result_2);
-    hc_apply_verdict(&verdict, count, result_3);
-    hc_apply_verdict(&verdict, count, result_4);
-    hc_apply_verdict(&verdict, count, result_5);
-    hc_apply_verdict(&verdict, count, result_6);
-    hc_apply_verdict(&verdict, count, result_7);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_4);
+    hc_apply_verdict(&verdict, admissible, count, result_5);
+    hc_apply_verdict(&verdict, admissible, count, result_6);
+    hc_apply_verdict(&verdict, admissible, count, result_7);
     return 1;
 }
 
@@ -296,8 +293,9 @@ static int half_car_2dof_mean_square_fused(int64_t count, const double *const *a
     double *restrict result_7 = results[7];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -312,7 +310,6 @@ static int half_car_2dof_mean_square_fused(int64_t count, const double *const *a
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -338,8 +335,7 @@ static int half_car_2dof_mean_square_fused(int64_t count, const double *const *a
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -472,20 +468,18 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_7[i] = value7;
         sum += value7;
         signs |= hc_bits(value7);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
-    hc_apply_verdict(&verdict, count, result_1);
-    hc_apply_verdict(&verdict, count, result_2);
-    hc_apply_verdict(&verdict, count, result_3);
-    hc_apply_verdict(&verdict, count, result_4);
-    hc_apply_verdict(&verdict, count, result_5);
-    hc_apply_verdict(&verdict, count, result_6);
-    hc_apply_verdict(&verdict, count, result_7);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_4);
+    hc_apply_verdict(&verdict, admissible, count, result_5);
+    hc_apply_verdict(&verdict, admissible, count, result_6);
+    hc_apply_verdict(&verdict, admissible, count, result_7);
     return 1;
 }
 
@@ -523,8 +517,9 @@ static int half_car_2dof_mean_square_pair0_plain(int64_t count, const double *co
     double *restrict result_0 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -539,7 +534,6 @@ static int half_car_2dof_mean_square_pair0_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -565,8 +559,7 @@ static int half_car_2dof_mean_square_pair0_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -608,13 +601,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_0[i] = value0;
         sum += value0;
         signs |= hc_bits(value0);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
     return 1;
 }
 
@@ -636,8 +627,9 @@ static int half_car_2dof_mean_square_pair0_fused(int64_t count, const double *co
     double *restrict result_0 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -652,7 +644,6 @@ static int half_car_2dof_mean_square_pair0_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -678,8 +669,7 @@ static int half_car_2dof_mean_square_pair0_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -721,13 +711,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_0[i] = value0;
         sum += value0;
         signs |= hc_bits(value0);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
     return 1;
 }
 
@@ -765,8 +753,9 @@ static int half_car_2dof_mean_square_pair1_plain(int64_t count, const double *co
     double *restrict result_1 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -781,7 +770,6 @@ static int half_car_2dof_mean_square_pair1_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -807,8 +795,7 @@ static int half_car_2dof_mean_square_pair1_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -844,13 +831,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
     return 1;
 }
 
@@ -872,8 +857,9 @@ static int half_car_2dof_mean_square_pair1_fused(int64_t count, const double *co
     double *restrict result_1 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -888,7 +874,6 @@ static int half_car_2dof_mean_square_pair1_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -914,8 +899,7 @@ static int half_car_2dof_mean_square_pair1_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -951,13 +935,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
     return 1;
 }
 
@@ -995,8 +977,9 @@ static int half_car_2dof_mean_square_pair2_plain(int64_t count, const double *co
     double *restrict result_2 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -1011,7 +994,6 @@ static int half_car_2dof_mean_square_pair2_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1037,8 +1019,7 @@ static int half_car_2dof_mean_square_pair2_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -1079,13 +1060,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_2[i] = value2;
         sum += value2;
         signs |= hc_bits(value2);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
     return 1;
 }
 
@@ -1107,8 +1086,9 @@ static int half_car_2dof_mean_square_pair2_fused(int64_t count, const double *co
     double *restrict result_2 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -1123,7 +1103,6 @@ static int half_car_2dof_mean_square_pair2_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1149,8 +1128,7 @@ static int half_car_2dof_mean_square_pair2_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -1191,13 +1169,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_2[i] = value2;
         sum += value2;
         signs |= hc_bits(value2);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
     return 1;
 }
 
@@ -1235,8 +1211,9 @@ static int half_car_2dof_mean_square_pair3_plain(int64_t count, const double *co
     double *restrict result_3 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -1251,7 +1228,6 @@ static int half_car_2dof_mean_square_pair3_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1277,8 +1253,7 @@ static int half_car_2dof_mean_square_pair3_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -1320,13 +1295,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_3[i] = value3;
         sum += value3;
         signs |= hc_bits(value3);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
     return 1;
 }
 
@@ -1348,8 +1321,9 @@ static int half_car_2dof_mean_square_pair3_fused(int64_t count, const double *co
     double *restrict result_3 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -1364,7 +1338,6 @@ static int half_car_2dof_mean_square_pair3_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1390,8 +1363,7 @@ static int half_car_2dof_mean_square_pair3_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -1433,13 +1405,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_3[i] = value3;
         sum += value3;
         signs |= hc_bits(value3);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
     return 1;
 }
 
@@ -1477,8 +1447,9 @@ static int half_car_2dof_mean_square_pair4_plain(int64_t count, const double *co
     double *restrict result_4 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -1493,7 +1464,6 @@ static int half_car_2dof_mean_square_pair4_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1519,8 +1489,7 @@ static int half_car_2dof_mean_square_pair4_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -1562,13 +1531,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_4[i] = value4;
         sum += value4;
         signs |= hc_bits(value4);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_4);
+    hc_apply_verdict(&verdict, admissible, count, result_4);
     return 1;
 }
 
@@ -1590,8 +1557,9 @@ static int half_car_2dof_mean_square_pair4_fused(int64_t count, const double *co
     double *restrict result_4 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -1606,7 +1574,6 @@ static int half_car_2dof_mean_square_pair4_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1632,8 +1599,7 @@ static int half_car_2dof_mean_square_pair4_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -1675,13 +1641,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_4[i] = value4;
         sum += value4;
         signs |= hc_bits(value4);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_4);
+    hc_apply_verdict(&verdict, admissible, count, result_4);
     return 1;
 }
 
@@ -1719,8 +1683,9 @@ static int half_car_2dof_mean_square_pair5_plain(int64_t count, const double *co
     double *restrict result_5 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -1735,7 +1700,6 @@ static int half_car_2dof_mean_square_pair5_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1761,8 +1725,7 @@ static int half_car_2dof_mean_square_pair5_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -1805,13 +1768,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_5[i] = value5;
         sum += value5;
         signs |= hc_bits(value5);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_5);
+    hc_apply_verdict(&verdict, admissible, count, result_5);
     return 1;
 }
 
@@ -1833,8 +1794,9 @@ static int half_car_2dof_mean_square_pair5_fused(int64_t count, const double *co
     double *restrict result_5 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -1849,7 +1811,6 @@ static int half_car_2dof_mean_square_pair5_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -1875,8 +1836,7 @@ static int half_car_2dof_mean_square_pair5_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -1919,13 +1879,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_5[i] = value5;
         sum += value5;
         signs |= hc_bits(value5);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_5);
+    hc_apply_verdict(&verdict, admissible, count, result_5);
     return 1;
 }
 
@@ -1963,8 +1921,9 @@ static int half_car_2dof_mean_square_pair6_plain(int64_t count, const double *co
     double *restrict result_6 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -1979,7 +1938,6 @@ static int half_car_2dof_mean_square_pair6_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -2005,8 +1963,7 @@ static int half_car_2dof_mean_square_pair6_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -2047,13 +2004,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_6[i] = value6;
         sum += value6;
         signs |= hc_bits(value6);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_6);
+    hc_apply_verdict(&verdict, admissible, count, result_6);
     return 1;
 }
 
@@ -2075,8 +2030,9 @@ static int half_car_2dof_mean_square_pair6_fused(int64_t count, const double *co
     double *restrict result_6 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -2091,7 +2047,6 @@ static int half_car_2dof_mean_square_pair6_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -2117,8 +2072,7 @@ static int half_car_2dof_mean_square_pair6_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -2159,13 +2113,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_6[i] = value6;
         sum += value6;
         signs |= hc_bits(value6);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_6);
+    hc_apply_verdict(&verdict, admissible, count, result_6);
     return 1;
 }
 
@@ -2203,8 +2155,9 @@ static int half_car_2dof_mean_square_pair7_plain(int64_t count, const double *co
     double *restrict result_7 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -2219,7 +2172,6 @@ static int half_car_2dof_mean_square_pair7_plain(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -2245,8 +2197,7 @@ static int half_car_2dof_mean_square_pair7_plain(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -2288,13 +2239,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_7[i] = value7;
         sum += value7;
         signs |= hc_bits(value7);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_7);
+    hc_apply_verdict(&verdict, admissible, count, result_7);
     return 1;
 }
 
@@ -2316,8 +2265,9 @@ static int half_car_2dof_mean_square_pair7_fused(int64_t count, const double *co
     double *restrict result_7 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -2332,7 +2282,6 @@ static int half_car_2dof_mean_square_pair7_fused(int64_t count, const double *co
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -2358,8 +2307,7 @@ static int half_car_2dof_mean_square_pair7_fused(int64_t count, const double *co
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -2401,13 +2349,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_7[i] = value7;
         sum += value7;
         signs |= hc_bits(value7);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_7);
+    hc_apply_verdict(&verdict, admissible, count, result_7);
     return 1;
 }
 

@@ -102,8 +102,9 @@ static int half_car_4dof_mean_square_plain(int64_t count, const double *const *a
     double *restrict result_15 = results[15];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -122,7 +123,6 @@ static int half_car_4dof_mean_square_plain(int64_t count, const double *const *a
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -228,9 +228,8 @@ static int half_car_4dof_mean_square_plain(int64_t count, const double *const *a
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair (csrc/astrom.h). */
         hc_routh routh;
+        /* HC_ROUTH_STABLE, _UNSTABLE or _BROKEN: 1, 0 or -1, as hc_verdict takes it */
         const hc_flag status = hc_routh_prepare(8, 0, d, &routh);
-        const hc_flag computable = inside & (status == HC_ROUTH_STABLE);
-        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -630,28 +629,26 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         result_15[i] = value15;
         sum += value15;
         signs |= hc_bits(value15);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
-    hc_apply_verdict(&verdict, count, result_1);
-    hc_apply_verdict(&verdict, count, result_2);
-    hc_apply_verdict(&verdict, count, result_3);
-    hc_apply_verdict(&verdict, count, result_4);
-    hc_apply_verdict(&verdict, count, result_5);
-    hc_apply_verdict(&verdict, count, result_6);
-    hc_apply_verdict(&verdict, count, result_7);
-    hc_apply_verdict(&verdict, count, result_8);
-    hc_apply_verdict(&verdict, count, result_9);
-    hc_apply_verdict(&verdict, count, result_10);
-    hc_apply_verdict(&verdict, count, result_11);
-    hc_apply_verdict(&verdict, count, result_12);
-    hc_apply_verdict(&verdict, count, result_13);
-    hc_apply_verdict(&verdict, count, result_14);
-    hc_apply_verdict(&verdict, count, result_15);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_4);
+    hc_apply_verdict(&verdict, admissible, count, result_5);
+    hc_apply_verdict(&verdict, admissible, count, result_6);
+    hc_apply_verdict(&verdict, admissible, count, result_7);
+    hc_apply_verdict(&verdict, admissible, count, result_8);
+    hc_apply_verdict(&verdict, admissible, count, result_9);
+    hc_apply_verdict(&verdict, admissible, count, result_10);
+    hc_apply_verdict(&verdict, admissible, count, result_11);
+    hc_apply_verdict(&verdict, admissible, count, result_12);
+    hc_apply_verdict(&verdict, admissible, count, result_13);
+    hc_apply_verdict(&verdict, admissible, count, result_14);
+    hc_apply_verdict(&verdict, admissible, count, result_15);
     return 1;
 }
 
@@ -692,8 +689,9 @@ static int half_car_4dof_mean_square_fused(int64_t count, const double *const *a
     double *restrict result_15 = results[15];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -712,7 +710,6 @@ static int half_car_4dof_mean_square_fused(int64_t count, const double *const *a
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -818,9 +815,8 @@ static int half_car_4dof_mean_square_fused(int64_t count, const double *const *a
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair (csrc/astrom.h). */
         hc_routh routh;
+        /* HC_ROUTH_STABLE, _UNSTABLE or _BROKEN: 1, 0 or -1, as hc_verdict takes it */
         const hc_flag status = hc_routh_prepare(8, 1, d, &routh);
-        const hc_flag computable = inside & (status == HC_ROUTH_STABLE);
-        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -1220,28 +1216,26 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         result_15[i] = value15;
         sum += value15;
         signs |= hc_bits(value15);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
-    hc_apply_verdict(&verdict, count, result_1);
-    hc_apply_verdict(&verdict, count, result_2);
-    hc_apply_verdict(&verdict, count, result_3);
-    hc_apply_verdict(&verdict, count, result_4);
-    hc_apply_verdict(&verdict, count, result_5);
-    hc_apply_verdict(&verdict, count, result_6);
-    hc_apply_verdict(&verdict, count, result_7);
-    hc_apply_verdict(&verdict, count, result_8);
-    hc_apply_verdict(&verdict, count, result_9);
-    hc_apply_verdict(&verdict, count, result_10);
-    hc_apply_verdict(&verdict, count, result_11);
-    hc_apply_verdict(&verdict, count, result_12);
-    hc_apply_verdict(&verdict, count, result_13);
-    hc_apply_verdict(&verdict, count, result_14);
-    hc_apply_verdict(&verdict, count, result_15);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_4);
+    hc_apply_verdict(&verdict, admissible, count, result_5);
+    hc_apply_verdict(&verdict, admissible, count, result_6);
+    hc_apply_verdict(&verdict, admissible, count, result_7);
+    hc_apply_verdict(&verdict, admissible, count, result_8);
+    hc_apply_verdict(&verdict, admissible, count, result_9);
+    hc_apply_verdict(&verdict, admissible, count, result_10);
+    hc_apply_verdict(&verdict, admissible, count, result_11);
+    hc_apply_verdict(&verdict, admissible, count, result_12);
+    hc_apply_verdict(&verdict, admissible, count, result_13);
+    hc_apply_verdict(&verdict, admissible, count, result_14);
+    hc_apply_verdict(&verdict, admissible, count, result_15);
     return 1;
 }
 

@@ -54,8 +54,9 @@ static int quarter_car_1dof_mean_square_plain(int64_t count, const double *const
     double *restrict result_1 = results[1];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -64,7 +65,6 @@ static int quarter_car_1dof_mean_square_plain(int64_t count, const double *const
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -72,8 +72,7 @@ static int quarter_car_1dof_mean_square_plain(int64_t count, const double *const
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const hc_flag computable = inside & hc_is_hurwitz(2, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
@@ -104,14 +103,12 @@ const double d[3] = { d0, d1, d2 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
-    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
     return 1;
 }
 
@@ -128,8 +125,9 @@ static int quarter_car_1dof_mean_square_fused(int64_t count, const double *const
     double *restrict result_1 = results[1];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -138,7 +136,6 @@ static int quarter_car_1dof_mean_square_fused(int64_t count, const double *const
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -146,8 +143,7 @@ static int quarter_car_1dof_mean_square_fused(int64_t count, const double *const
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const hc_flag computable = inside & hc_is_hurwitz(2, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
@@ -178,14 +174,12 @@ const double d[3] = { d0, d1, d2 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
-    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
     return 1;
 }
 
@@ -217,8 +211,9 @@ static int quarter_car_1dof_mean_square_pair0_plain(int64_t count, const double 
     double *restrict result_0 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -227,7 +222,6 @@ static int quarter_car_1dof_mean_square_pair0_plain(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -235,8 +229,7 @@ static int quarter_car_1dof_mean_square_pair0_plain(int64_t count, const double 
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const hc_flag computable = inside & hc_is_hurwitz(2, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
@@ -257,13 +250,11 @@ const double d[3] = { d0, d1, d2 };
         result_0[i] = value0;
         sum += value0;
         signs |= hc_bits(value0);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
     return 1;
 }
 
@@ -279,8 +270,9 @@ static int quarter_car_1dof_mean_square_pair0_fused(int64_t count, const double 
     double *restrict result_0 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -289,7 +281,6 @@ static int quarter_car_1dof_mean_square_pair0_fused(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -297,8 +288,7 @@ static int quarter_car_1dof_mean_square_pair0_fused(int64_t count, const double 
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const hc_flag computable = inside & hc_is_hurwitz(2, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
@@ -319,13 +309,11 @@ const double d[3] = { d0, d1, d2 };
         result_0[i] = value0;
         sum += value0;
         signs |= hc_bits(value0);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
     return 1;
 }
 
@@ -357,8 +345,9 @@ static int quarter_car_1dof_mean_square_pair1_plain(int64_t count, const double 
     double *restrict result_1 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -367,7 +356,6 @@ static int quarter_car_1dof_mean_square_pair1_plain(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -375,8 +363,7 @@ static int quarter_car_1dof_mean_square_pair1_plain(int64_t count, const double 
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const hc_flag computable = inside & hc_is_hurwitz(2, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
@@ -397,13 +384,11 @@ const double d[3] = { d0, d1, d2 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
     return 1;
 }
 
@@ -419,8 +404,9 @@ static int quarter_car_1dof_mean_square_pair1_fused(int64_t count, const double 
     double *restrict result_1 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -429,7 +415,6 @@ static int quarter_car_1dof_mean_square_pair1_fused(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -437,8 +422,7 @@ static int quarter_car_1dof_mean_square_pair1_fused(int64_t count, const double 
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const hc_flag computable = inside & hc_is_hurwitz(2, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
@@ -459,13 +443,11 @@ const double d[3] = { d0, d1, d2 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
     return 1;
 }
 

@@ -62,8 +62,9 @@ static int quarter_car_2dof_mean_square_plain(int64_t count, const double *const
     double *restrict result_3 = results[3];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -74,7 +75,6 @@ static int quarter_car_2dof_mean_square_plain(int64_t count, const double *const
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -89,8 +89,7 @@ static int quarter_car_2dof_mean_square_plain(int64_t count, const double *const
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -149,16 +148,14 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_3[i] = value3;
         sum += value3;
         signs |= hc_bits(value3);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
-    hc_apply_verdict(&verdict, count, result_1);
-    hc_apply_verdict(&verdict, count, result_2);
-    hc_apply_verdict(&verdict, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
     return 1;
 }
 
@@ -179,8 +176,9 @@ static int quarter_car_2dof_mean_square_fused(int64_t count, const double *const
     double *restrict result_3 = results[3];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -191,7 +189,6 @@ static int quarter_car_2dof_mean_square_fused(int64_t count, const double *const
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -206,8 +203,7 @@ static int quarter_car_2dof_mean_square_fused(int64_t count, const double *const
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -266,16 +262,14 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_3[i] = value3;
         sum += value3;
         signs |= hc_bits(value3);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
-    hc_apply_verdict(&verdict, count, result_1);
-    hc_apply_verdict(&verdict, count, result_2);
-    hc_apply_verdict(&verdict, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
     return 1;
 }
 
@@ -309,8 +303,9 @@ static int quarter_car_2dof_mean_square_pair0_plain(int64_t count, const double 
     double *restrict result_0 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -321,7 +316,6 @@ static int quarter_car_2dof_mean_square_pair0_plain(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -336,8 +330,7 @@ static int quarter_car_2dof_mean_square_pair0_plain(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w3 = d0*d1*d4;
@@ -359,13 +352,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_0[i] = value0;
         sum += value0;
         signs |= hc_bits(value0);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
     return 1;
 }
 
@@ -383,8 +374,9 @@ static int quarter_car_2dof_mean_square_pair0_fused(int64_t count, const double 
     double *restrict result_0 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -395,7 +387,6 @@ static int quarter_car_2dof_mean_square_pair0_fused(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -410,8 +401,7 @@ static int quarter_car_2dof_mean_square_pair0_fused(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w3 = d0*d1*d4;
@@ -433,13 +423,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_0[i] = value0;
         sum += value0;
         signs |= hc_bits(value0);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_0);
     return 1;
 }
 
@@ -473,8 +461,9 @@ static int quarter_car_2dof_mean_square_pair1_plain(int64_t count, const double 
     double *restrict result_1 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -485,7 +474,6 @@ static int quarter_car_2dof_mean_square_pair1_plain(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -500,8 +488,7 @@ static int quarter_car_2dof_mean_square_pair1_plain(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w2 = d0*d3*d4;
@@ -524,13 +511,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
     return 1;
 }
 
@@ -548,8 +533,9 @@ static int quarter_car_2dof_mean_square_pair1_fused(int64_t count, const double 
     double *restrict result_1 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -560,7 +546,6 @@ static int quarter_car_2dof_mean_square_pair1_fused(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -575,8 +560,7 @@ static int quarter_car_2dof_mean_square_pair1_fused(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w2 = d0*d3*d4;
@@ -599,13 +583,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
     return 1;
 }
 
@@ -639,8 +621,9 @@ static int quarter_car_2dof_mean_square_pair2_plain(int64_t count, const double 
     double *restrict result_2 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -651,7 +634,6 @@ static int quarter_car_2dof_mean_square_pair2_plain(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -666,8 +648,7 @@ static int quarter_car_2dof_mean_square_pair2_plain(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w3 = d0*d1*d4;
@@ -688,13 +669,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_2[i] = value2;
         sum += value2;
         signs |= hc_bits(value2);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
     return 1;
 }
 
@@ -712,8 +691,9 @@ static int quarter_car_2dof_mean_square_pair2_fused(int64_t count, const double 
     double *restrict result_2 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -724,7 +704,6 @@ static int quarter_car_2dof_mean_square_pair2_fused(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -739,8 +718,7 @@ static int quarter_car_2dof_mean_square_pair2_fused(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w3 = d0*d1*d4;
@@ -761,13 +739,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_2[i] = value2;
         sum += value2;
         signs |= hc_bits(value2);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
     return 1;
 }
 
@@ -801,8 +777,9 @@ static int quarter_car_2dof_mean_square_pair3_plain(int64_t count, const double 
     double *restrict result_3 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -813,7 +790,6 @@ static int quarter_car_2dof_mean_square_pair3_plain(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -828,8 +804,7 @@ static int quarter_car_2dof_mean_square_pair3_plain(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -855,13 +830,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_3[i] = value3;
         sum += value3;
         signs |= hc_bits(value3);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
     return 1;
 }
 
@@ -879,8 +852,9 @@ static int quarter_car_2dof_mean_square_pair3_fused(int64_t count, const double 
     double *restrict result_3 = results[0];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
-     * keeps per point what the rules need (hc_verdict); only a block where
-     * some point needs them pays for them, after the loop. */
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
     hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
@@ -891,7 +865,6 @@ static int quarter_car_2dof_mean_square_pair3_fused(int64_t count, const double 
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const hc_flag inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and every numerator; each common subexpression is
          * computed where it is first needed. */
@@ -906,8 +879,7 @@ static int quarter_car_2dof_mean_square_pair3_fused(int64_t count, const double 
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const hc_flag computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -933,13 +905,11 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_3[i] = value3;
         sum += value3;
         signs |= hc_bits(value3);
-        /* Kept here, not where computed: stored earlier, the loop stops
-         * vectorising (GCC 12). */
-        hc_keep_verdict(&verdict, i, computable, fallback, sum, signs);
+        hc_keep_verdict(&verdict, i, status, sum, signs);
     }
-    if (!hc_verdict_needed(&verdict, count))
+    if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
-    hc_apply_verdict(&verdict, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
     return 1;
 }
 
