@@ -364,29 +364,18 @@ def machine() -> str:
 
 def object_code_summary() -> str:
     """What the compiled kernels hold: AVX-512 / AVX2 / FMA instructions, and which run here."""
-    import shutil
-
-    library = object_code.extension_library()
-    if library is None or shutil.which("objdump") is None:
-        return "object code: not inspected (no objdump or no built extension)"
-    listing = subprocess.run(
-        ["objdump", "-d", "--no-show-raw-insn", str(library)],
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout
+    try:
+        functions = object_code.disassemble(object_code.extension_library())
+    except FileNotFoundError as missing:
+        return f"object code: not inspected ({missing})"
+    instructions = [i for body in functions.values() for i in body]
     counts = {
-        name: listing.count(register)
-        for name, register in (("AVX-512 (zmm)", "%zmm"), ("AVX2 (ymm)", "%ymm"), ("FMA", "vfmadd"))
+        "AVX-512 (zmm)": sum("%zmm" in i.operands for i in instructions),
+        "AVX2 (ymm)": sum("%ymm" in i.operands for i in instructions),
+        "FMA": sum(i.mnemonic.startswith("vfmadd") for i in instructions),
     }
-    flags = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
-    here = (
-        "AVX-512"
-        if " avx512f" in flags
-        else "AVX2+FMA"
-        if " avx2" in flags and " fma" in flags
-        else "baseline"
-    )
+    cpuinfo = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
+    here = object_code.clone_here(cpuinfo) or "baseline"
     found = ", ".join(f"{name} {count} instructions" for name, count in counts.items())
     return f"object code: {found}; this CPU runs the {here} clone"
 
