@@ -241,12 +241,28 @@ def hot_loop(symbol: str, instructions: list[Instruction]) -> Loop:
     )
 
 
-def block_kernel_loops(library: Path, loops: list[str], clone: str) -> dict[str, Loop]:
-    """The hot loop of the fused block kernel of each of ``loops`` (``<model>_mean_square``,
-    ``<model>_coefficients``, ...) in the clone for instruction set ``clone``."""
+# A mean-square kernel's block functions: <loop>_<group>_fused (templates/model_kernel.c.j2).
+_BLOCK = re.compile(r"^(\w+_mean_square(?:_pair\d+)?)_([a-z]+)_fused\.(\w+)$")
+
+
+def block_functions(functions: dict[str, list[Instruction]], clone: str) -> dict[str, str]:
+    """Every fused mean-square block function in the clone for instruction set ``clone``:
+    ``<loop>_<group>`` (``half_car_2dof_mean_square_raw``, ...) -> its symbol."""
+    found = {}
+    for symbol in functions:
+        match = _BLOCK.match(symbol)
+        if match and match.group(3) == CLONES[clone]:
+            found[f"{match.group(1)}_{match.group(2)}"] = symbol
+    return found
+
+
+def block_kernel_loops(library: Path, blocks: list[str], clone: str) -> dict[str, Loop]:
+    """The hot loop of each of the fused block functions ``blocks``
+    (``<model>_mean_square_raw``, ``<model>_coefficients``, ...) in the clone for
+    instruction set ``clone``."""
     functions = disassemble(library)
     found = {}
-    for name in loops:
+    for name in blocks:
         symbol = f"{name}_fused.{CLONES[clone]}"
         if symbol not in functions:
             raise KeyError(f"{symbol} is not in {library}")

@@ -40,6 +40,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path[:0] = [str(ROOT), str(ROOT / "tests"), str(ROOT / "benchmarks"), str(ROOT / "csrc")]
 
 import object_code  # noqa: E402
+from reference_ride import HALF_CAR_4DOF_OUTPUTS  # noqa: E402
 
 import halfcar  # noqa: E402
 from halfcar import dispatch  # noqa: E402
@@ -52,6 +53,14 @@ MODEL = "half_car_2dof"
 INPUTS = ("heave", "pitch")
 OUTPUTS = ("heave_velocity", "pitch_velocity", "front_deflection", "rear_deflection")
 RIDE_MODEL = "half_car_4dof"
+# Its 8 raw outputs, in the rows of the typed-in reference; the weighted ones follow.
+RIDE_OUTPUTS = list(HALF_CAR_4DOF_OUTPUTS)
+# (weighted output, the row of the acceleration it weights in RIDE_OUTPUTS, weighting)
+WEIGHTED = [
+    ("heave_acceleration_wk", 2, "Wk"),
+    ("heave_acceleration_wf", 2, "Wf"),
+    ("pitch_acceleration_we", 3, "We"),
+]
 
 
 @dataclass
@@ -223,7 +232,9 @@ def closed_forms():
     from derive.models import HALF_CAR_2DOF
 
     derived = derive_model(HALF_CAR_2DOF)
-    return list(derived.state_space.parameters), [derived.integral(p) for p in derived.pairs]
+    return list(derived.state_space.parameters), [
+        derived.integral(p) for p in derived.unweighted_pairs
+    ]
 
 
 def bench_lambdify(params, reference, rows) -> Result:
@@ -396,53 +407,57 @@ def ride_lyapunov(p: dict) -> np.ndarray:
     return values
 
 
+def per_point_on_grid(
+    name: str, params: dict, reference: np.ndarray, count: int, solve: Callable
+) -> Result:
+    """``solve`` (all pairs at one point of ``RIDE_MODEL``) timed on ``count`` random points
+    of the grid ``params``, and its largest difference from ``reference`` there."""
+    shape = reference.shape[2:]
+    defaults = halfcar.model(RIDE_MODEL).defaults
+    flat = np.random.default_rng(1).choice(int(np.prod(shape)), count, replace=False)
+    rows, columns = np.unravel_index(flat, shape)
+    samples = [
+        {**defaults, **{k: float(np.broadcast_to(v, shape)[r, c]) for k, v in params.items()}}
+        for r, c in zip(rows, columns, strict=True)
+    ]
+    start = time.perf_counter()
+    values = np.array([solve(p) for p in samples])
+    seconds = time.perf_counter() - start
+    expected = np.moveaxis(reference[:, :, rows, columns], -1, 0)
+    return Result(name, count, seconds, None, relative_difference(values, expected))
+
+
 def bench_ride(size: int, repeats: int, variant) -> tuple[list[Result], list[tuple[str, bool]]]:
-    """half_car_4dof, all 16 mean squares on the same kind of grid, 2 and 1 threads into a
-    reused out=, without the checks, the streaming-store fill of the same array, against
-    scipy's Lyapunov solver per point, in one run."""
+    """half_car_4dof, its 16 raw mean squares on the same kind of grid, 2 and 1 threads
+    into a reused out=, without the checks, the streaming-store fill of the same array,
+    against scipy's Lyapunov solver per point, in one run."""
     params = grid(size, size)
     shape = (size, size)
     points, cores = size * size, available_cores()
-    out = np.empty((2, 8, *shape))
+    out = np.empty((len(INPUTS), len(RIDE_OUTPUTS), *shape))
+    raw = {"input": list(INPUTS), "output": RIDE_OUTPUTS}
+    m = halfcar.model(RIDE_MODEL)
+    pairs = [m.pair_index(t, y) for t in INPUTS for y in RIDE_OUTPUTS]
     runs = [
         (
             f"{RIDE_MODEL}, {cores} threads, out=",
-            lambda: halfcar.mean_square(RIDE_MODEL, out=out, **params),
+            lambda: halfcar.mean_square(RIDE_MODEL, **raw, out=out, **params),
         ),
         (
             f"{RIDE_MODEL}, 1 thread, out=",
-            lambda: halfcar.mean_square(RIDE_MODEL, out=out, threads=1, **params),
+            lambda: halfcar.mean_square(RIDE_MODEL, **raw, out=out, threads=1, **params),
         ),
         (
             f"{RIDE_MODEL} without the checks, {cores} threads",
-            unchecked_call(variant, RIDE_MODEL, params, out.reshape(16, *shape)),
+            unchecked_call(variant, RIDE_MODEL, params, out.reshape(len(pairs), *shape), pairs),
         ),
         (f"streaming-store fill, {cores} threads", lambda: stream_fill(out, cores)),
     ]
     best = interleaved(runs, repeats)
-    reference = halfcar.mean_square(RIDE_MODEL, **params)
+    reference = halfcar.mean_square(RIDE_MODEL, **raw, **params)
     results = [Result(name, points, t, 0) for (name, _), t in zip(runs, best, strict=True)]
-    defaults = halfcar.model(RIDE_MODEL).defaults
-    rng = np.random.default_rng(1)
-    flat = rng.choice(points, 400, replace=False)
-    rows, columns = np.unravel_index(flat, shape)
-    samples = [
-        {
-            **defaults,
-            **{k: float(np.broadcast_to(v, shape)[r, c]) for k, v in params.items()},
-        }
-        for r, c in zip(rows, columns, strict=True)
-    ]
-    start = time.perf_counter()
-    values = np.array([ride_lyapunov(p) for p in samples])
-    seconds = time.perf_counter() - start
-    expected = np.moveaxis(reference[:, :, rows, columns], -1, 0)
-    lyap = Result(
-        f"{RIDE_MODEL}: scipy solve_continuous_lyapunov",
-        len(samples),
-        seconds,
-        None,
-        relative_difference(values, expected),
+    lyap = per_point_on_grid(
+        f"{RIDE_MODEL}: scipy solve_continuous_lyapunov", params, reference, 400, ride_lyapunov
     )
     results.append(lyap)
     default, one, unchecked = results[0], results[1], results[2]
@@ -460,6 +475,95 @@ def bench_ride(size: int, repeats: int, variant) -> tuple[list[Result], list[tup
             f"{RIDE_MODEL} >= 1e4x scipy Lyapunov: {default.rate / lyap.rate:.3g}x",
             default.rate >= 1e4 * lyap.rate,
         ),
+    ]
+    return results, checks
+
+
+def _float_filter(name: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, float]]:
+    """The weighting's second-order sections (tests/reference_weighted.py) in float64."""
+    from reference_weighted import filter_sections
+
+    return [
+        (
+            np.array(A.tolist(), dtype=float),
+            np.array(B.tolist(), dtype=float).ravel(),
+            np.array(C.tolist(), dtype=float).ravel(),
+            float(D),
+        )
+        for A, B, C, D in filter_sections(name)
+    ]
+
+
+def _series(A, b, c, d, sections):
+    """The vehicle ``(A, b, c, d)`` followed by each filter section: ``(A, b, c)``."""
+    for Af, bf, cf, df in sections:
+        n, m = len(A), len(Af)
+        whole = np.zeros((n + m, n + m))
+        whole[:n, :n], whole[n:, :n], whole[n:, n:] = A, np.outer(bf, c), Af
+        A, b, c, d = whole, np.concatenate([b, bf * d]), np.concatenate([df * c, cf]), df * d
+    return A, b, c
+
+
+def weighted_lyapunov(p: dict, filters: dict) -> np.ndarray:
+    """The 6 weighted mean squares at one point: scipy's Lyapunov solver on each order-16
+    (or 14) series system of the typed-in vehicle and the typed-in filter."""
+    import scipy.linalg
+    from reference_ride import half_car_4dof
+
+    values = np.empty((2, len(WEIGHTED)))
+    for i, t in enumerate(("heave", "pitch")):
+        A, B, rows = (np.array(m, dtype=float) for m in half_car_4dof(p, t, number=float))
+        for j, (_, row, w) in enumerate(WEIGHTED):
+            As, bs, cs = _series(A, B, rows[row], 0.0, filters[w])
+            P = scipy.linalg.solve_continuous_lyapunov(As, -np.outer(bs, bs))
+            values[i, j] = 2.0 * np.pi * cs @ P @ cs
+    return values
+
+
+def bench_weighted(size: int, repeats: int) -> tuple[list[Result], list[tuple[str, bool]]]:
+    """half_car_4dof's three ISO 2631-1 weighted outputs for both inputs (6 mean squares),
+    Wk alone, and the seed car's three, against scipy's Lyapunov solver on the series
+    systems; the largest difference is scipy's (tests/reference_weighted.py is the truth)."""
+    params = grid(size, size)
+    shape = (size, size)
+    points, cores = size * size, available_cores()
+    names = [name for name, _, _ in WEIGHTED]
+    out, wk_out = np.empty((2, len(names), *shape)), np.empty((2, 1, *shape))
+    runs = [
+        (f"{RIDE_MODEL} weighted, {cores} threads, out=", RIDE_MODEL, names, out, None),
+        (f"{RIDE_MODEL} weighted, 1 thread, out=", RIDE_MODEL, names, out, 1),
+        (f"{RIDE_MODEL} Wk only, {cores} threads, out=", RIDE_MODEL, names[:1], wk_out, None),
+        (f"{MODEL} weighted, {cores} threads, out=", MODEL, names, out, None),
+    ]
+    best = [np.inf] * len(runs)
+    for _ in range(repeats):
+        for k, (_, model, selected, target, threads) in enumerate(runs):
+            seconds, _ = best_of(
+                1,
+                lambda m=model, y=selected, o=target, n=threads: halfcar.mean_square(
+                    m, None, y, out=o, threads=n, **params
+                ),
+            )
+            best[k] = min(best[k], seconds)
+    results = [Result(name, points, t, 0) for (name, *_), t in zip(runs, best, strict=True)]
+    reference = halfcar.mean_square(RIDE_MODEL, None, names, **params)
+    filters = {w: _float_filter(w) for _, _, w in WEIGHTED}
+    results.append(
+        per_point_on_grid(
+            f"{RIDE_MODEL} weighted: scipy Lyapunov, order 16",
+            params,
+            reference,
+            100,
+            lambda p: weighted_lyapunov(p, filters),
+        )
+    )
+    default = results[0]
+    checks = [
+        (
+            f"{RIDE_MODEL} weighted, both inputs, {cores} threads >= 1e7 points/s: "
+            f"{default.rate:.3g}",
+            default.rate >= 1e7,
+        )
     ]
     return results, checks
 
@@ -554,8 +658,8 @@ def bound(model: str, pairs: list[int], reached: float, write_bytes_per_s: float
     if pipes is None or clone is None or clock is None:
         return None
     kernel, _ = selection_kernel(halfcar.model(model), pairs)
-    loops = object_code.block_kernel_loops(object_code.extension_library(), [kernel], clone)
-    loop = loops[kernel]
+    block = f"{kernel}_raw"  # the raw outputs' group (templates/model_kernel.c.j2)
+    loop = object_code.block_kernel_loops(object_code.extension_library(), [block], clone)[block]
     cycles = pipes.cycles(loop) / loop.points
     return Bound(
         model,
@@ -613,11 +717,16 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as scratch:
         variant = without_checks(Path(scratch))
         ride, ride_checks = bench_ride(min(args.size, 1000), max(3, args.repeats // 3), variant)
+        weighted, weighted_checks = bench_weighted(min(args.size, 1000), max(3, args.repeats // 3))
+        ride_checks += weighted_checks
         if args.ride_only:
             print(
-                f"grid: {min(args.size, 1000)} squared points, all 16 mean squares of {RIDE_MODEL}"
+                f"grid: {min(args.size, 1000)} squared points, the 16 raw mean squares of "
+                f"{RIDE_MODEL}"
             )
             print(table(ride, ride[0].rate))
+            print("\nISO 2631-1 weighted outputs, both inputs:")
+            print(table(weighted, weighted[0].rate))
             for text, ok in ride_checks:
                 print(f"  [{'met' if ok else 'MISSED'}] {text}")
             return 0
@@ -637,19 +746,23 @@ def main(argv: list[str] | None = None) -> int:
     print(table(results, default.rate))
     calls = small_calls(calls=20000, repeats=5)
     print("\n" + small_calls_table(calls))
-    print(f"\nThe half car on tyres, order 8, all 16 mean squares ({RIDE_MODEL}):")
+    print(f"\nThe half car on tyres, order 8, its 16 raw mean squares ({RIDE_MODEL}):")
     print(table(ride, ride[0].rate))
+    print("\nISO 2631-1 weighted outputs (a_w), both inputs:")
+    print(table(weighted, weighted[0].rate))
 
     clock = clock_hz()
     m = halfcar.model(MODEL)
     pairs = [m.pair_index(t, y) for t in INPUTS for y in OUTPUTS]
     bytes_per_s = 8 * len(pairs) * streamed.rate
-    ride_bytes_per_s = 8 * 16 * ride[3].rate
+    ride_model = halfcar.model(RIDE_MODEL)
+    ride_pairs = [ride_model.pair_index(t, y) for t in INPUTS for y in RIDE_OUTPUTS]
+    ride_bytes_per_s = 8 * len(ride_pairs) * ride[3].rate
     found = [
         b
         for b in (
             bound(MODEL, pairs, default.rate, bytes_per_s, clock),
-            bound(RIDE_MODEL, list(range(16)), ride[0].rate, ride_bytes_per_s, clock),
+            bound(RIDE_MODEL, ride_pairs, ride[0].rate, ride_bytes_per_s, clock),
         )
         if b is not None
     ]
@@ -697,7 +810,7 @@ def main(argv: list[str] | None = None) -> int:
     checks += ride_checks
     agree = all(
         r.max_relative_difference is None or r.max_relative_difference < 1e-8
-        for r in results + ride
+        for r in results + ride + [w for w in weighted if "scipy" not in w.name]
     )
     print("\ntargets:")
     for text, ok in checks:

@@ -1,13 +1,21 @@
+#ifndef HC_RESULT_GROUP
+#define HC_RESULT_GROUP(r) 1u
+#endif
+
 /* The loop that walks broadcast arguments by their strides, block by block.
  *
  * Included by each generated kernel file as a template, after it defines:
  *   HC_LOOP_NAME       name of the function to define
  *   HC_BLOCK_FUNCTION  static int f(int64_t count, const double *const *args,
  *                                   const double *admissible,
- *                                   double *const *results): `count` points
- *                      from contiguous arguments to contiguous results, each
- *                      NaN where admissible[i] is 0 (admissible.h); returns
- *                      nonzero if any result it wrote may be NaN or +inf
+ *                                   double *const *results, unsigned groups):
+ *                      `count` points from contiguous arguments to contiguous
+ *                      results, each NaN where admissible[i] is 0
+ *                      (admissible.h); only the results of the groups in the
+ *                      mask `groups` need be written; returns nonzero if any
+ *                      result it wrote may be NaN or +inf
+ *   HC_RESULT_GROUP(r) optional: the mask bit of result r's group (default 1u,
+ *                      one group); a call computes the groups it selects
  *   HC_ARG_DOMAINS     int[HC_N_ARGS]: HC_REAL, HC_POSITIVE or HC_SCALE per argument
  *   HC_MAGNITUDE_LO, HC_MAGNITUDE_HI  the model's admissible magnitudes
  *   HC_N_ARGS          number of scalar arguments of one point
@@ -54,7 +62,7 @@ static void HC_RANGE_FUNCTION(int64_t ndim, const int64_t *shape, const char *co
                               const int64_t *arg_strides, int64_t start, int64_t stop,
                               int64_t n_sel, const int64_t *sel, double *out,
                               int64_t out_stride_sel, int64_t out_stride_point, int64_t *counts,
-                              int stream, int checked)
+                              int stream, int checked, unsigned groups)
 {
     int64_t index[HC_MAX_NDIM] = {0};
     int64_t inner = 1;
@@ -126,7 +134,7 @@ static void HC_RANGE_FUNCTION(int64_t ndim, const int64_t *shape, const char *co
                 hc_admissible_block(HC_N_ARGS, HC_ARG_DOMAINS, HC_MAGNITUDE_LO,
                                     HC_MAGNITUDE_HI, in, step, count, admissible);
 #endif
-            problems = HC_BLOCK_FUNCTION(count, in, admissible, res);
+            problems = HC_BLOCK_FUNCTION(count, in, admissible, res, groups);
             for (int64_t s = 0; s < n_sel; s++) {
                 const double *result = result_buffer[sel[s]];
                 double *target = out + s * out_stride_sel + flat * out_stride_point;
@@ -164,6 +172,7 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
     int64_t total = 1;
     int stream = out_stride_point == 1;
     const int checked = (flags & HC_ARGUMENTS_ADMISSIBLE) != 0;
+    unsigned groups = 0;
 
     if (ndim < 0 || ndim > HC_MAX_NDIM || n_sel < 0 || n_sel > HC_N_RESULTS)
         return -1;
@@ -180,11 +189,14 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
         return -1;
     if (start == stop)
         return 0;
+    for (int64_t s = 0; s < n_sel; s++)
+        groups |= HC_RESULT_GROUP(sel[s]);
     /* Decided on the whole evaluation, so that every thread decides alike. */
     stream &= (double)n_sel * (double)(stop - start) * sizeof(double) >= HC_STREAM_BYTES;
     if (next == NULL) {
         HC_RANGE_FUNCTION(ndim, shape, args, arg_strides, start, stop, n_sel, sel, out,
-                          out_stride_sel, out_stride_point, counts, stream, checked);
+                          out_stride_sel, out_stride_point, counts, stream, checked,
+                              groups);
     } else {
         for (;;) {
             const int64_t first = hc_take_chunk(next, HC_CHUNK);
@@ -192,7 +204,8 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
                 break;
             HC_RANGE_FUNCTION(ndim, shape, args, arg_strides, first,
                               stop - first < HC_CHUNK ? stop : first + HC_CHUNK, n_sel, sel,
-                              out, out_stride_sel, out_stride_point, counts, stream, checked);
+                              out, out_stride_sel, out_stride_point, counts, stream, checked,
+                              groups);
         }
     }
     if (stream)
@@ -220,6 +233,7 @@ int64_t HC_CAT(HC_LOOP_NAME, _point)(const double *values, int64_t n_sel, const 
 }
 
 #undef HC_RANGE_FUNCTION
+#undef HC_RESULT_GROUP
 #undef HC_LOOP_NAME
 #undef HC_BLOCK_FUNCTION
 #undef HC_N_ARGS

@@ -128,30 +128,105 @@ def result_layout(derived: DerivedModel) -> dict:
     ``mean_square``: result ``k`` is the mean square of pair ``pairs[k]``.
     ``coefficients``: ``a_1..a_n`` of pair ``k`` start at result ``a[k]``,
     ``b_1..b_n`` at result ``b`` (templates/model_kernel.c.j2 writes them so).
+    A weighted pair has no ``a`` over ``D(s)`` (``a[k]`` is None): its
+    ``|H|^2`` has the weighting's denominator too.
     """
     n, pairs = derived.order, derived.pairs
+    starts: list[int | None] = []
+    for _, output in pairs:
+        weighted = derived.weighting(output) is not None
+        starts.append(None if weighted else n * sum(s is not None for s in starts))
+    unweighted = sum(s is not None for s in starts)
     return {
         "mean_square": [list(pair) for pair in pairs],
-        "coefficients": {"a": [k * n for k in range(len(pairs))], "b": len(pairs) * n, "n": n},
+        "coefficients": {"a": starts, "b": unweighted * n, "n": n, "results": (unweighted + 1) * n},
     }
+
+
+def _hex(value: sp.Expr) -> str:
+    """A SymPy number as the exact C99 hexadecimal literal of its nearest double."""
+    return float(sp.N(value, 40)).hex()
+
+
+def _linear_combination(terms: list[tuple[sp.Expr, str]]) -> dict[str, str]:
+    """C text of ``sum constant * local``, plain and fused; a constant of 1 is not written."""
+    plain = " + ".join(name if c == 1 else f"{_hex(c)}*{name}" for c, name in terms)
+    fused = None
+    for c, name in terms:
+        if fused is None:
+            fused = name if c == 1 else f"{_hex(c)}*{name}"
+        else:
+            fused = f"fma({_hex(c)}, {name}, {fused})" if c != 1 else f"({fused} + {name})"
+    return {"plain": plain or "0.0", "fused": fused or "0.0"}
+
+
+def _product(left: list[tuple[sp.Expr, ...]], right: list[str | None], size: int) -> list:
+    """Coefficients ``0..size-1`` of a polynomial product, numbers ``left`` times locals
+    ``right`` (None where identically zero), both ascending in ``s``."""
+    coefficients = []
+    for k in range(size):
+        terms = [
+            (left[i], right[k - i])
+            for i in range(len(left))
+            if 0 <= k - i < len(right) and right[k - i] is not None and left[i] != 0
+        ]
+        coefficients.append(_linear_combination(terms))
+    return coefficients
+
+
+def weighting_contexts(derived: DerivedModel) -> list[dict]:
+    """Per weighting: the C name of ``D(s) W_den(s)``'s coefficients and their C text.
+
+    ``D`` is held descending (``d0`` multiplies ``s^n``), as the kernels and
+    Astrom's recursion take it; the weighting's polynomials are ascending.
+    """
+    n = derived.order
+    contexts = []
+    for w in derived.weightings:
+        _, denominator = w.polynomials()
+        order = n + w.order
+        ascending_d = [_d_name(n - j) for j in range(n + 1)]
+        product = _product(list(denominator), ascending_d, order + 1)
+        contexts.append(
+            {
+                "name": w.name,
+                "tag": w.name.lower(),
+                "order": order,
+                "weighting_order": w.order,
+                # descending, for hc_routh_prepare
+                "denominator": list(reversed(product)),
+            }
+        )
+    return contexts
+
+
+def _weighted_numerator(derived: DerivedModel, output: str, pair: int, live: list[bool]) -> list:
+    """The C text of ``W_num(s) (N(s) + D det(sI - A))``, ascending, padded to its order."""
+    w = derived.weighting(output)
+    numerator, _ = w.polynomials()
+    right = [_e_name(pair, j) if alive else None for j, alive in enumerate(live)]
+    return _product(list(numerator), right, derived.order + w.order)
 
 
 def selections(derived: DerivedModel) -> list[tuple[str, list[int]]]:
     """The pair sets that get a mean-square kernel of their own, by C name suffix.
 
-    The first is every pair (suffix ``""``, the kernel every call can use);
-    then each pair alone, so that a call asking for one result computes only
-    what that result needs.  The runtime takes the smallest set holding what
-    a call asks for (:func:`halfcar.evaluate`); to add a set (a group of
-    outputs, say), list it here.
+    The first is every pair (suffix ``""``, the kernel every call can use: its
+    groups, the raw outputs and one per weighting, run only where a call
+    selects one of their pairs); then each pair of the closed form alone, so
+    that a call asking for one result computes only what that result needs.
+    The runtime takes the smallest set holding what a call asks for
+    (:func:`halfcar.evaluate`); to add a set (a group of outputs, say), list
+    it here.
 
-    Only the closed-form models (order <= 4) have pair kernels for now: at
-    order 8 a pair's kernel still builds the whole Routh table, and the
-    sixteen of ``half_car_4dof`` made its file take 27 s to compile instead
-    of 7 s.
+    Pairs of Astrom's recursion (an order above 4, or a weighted output) have
+    no kernel alone for now: such a pair's kernel still builds a whole Routh
+    table, and the sixteen of ``half_car_4dof`` made its file take 27 s to
+    compile instead of 7 s.
     """
     every = list(range(len(derived.pairs)))
-    alone = [(f"_pair{k}", [k]) for k in every] if len(every) > 1 and derived.closed_form else []
+    raw = [k for k, (_, y) in enumerate(derived.pairs) if derived.weighting(y) is None]
+    alone = [(f"_pair{k}", [k]) for k in raw] if len(every) > 1 and derived.closed_form else []
     return [("", every), *alone]
 
 
@@ -175,58 +250,125 @@ def _pruned(groups: list[list[Assignment]], roots: set[str]) -> list[list[Assign
     return kept[::-1]
 
 
-def selection_kernel(context: dict, suffix: str, chosen: list[int]) -> dict:
-    """The mean-square kernel of the pairs ``chosen``: the model's one CSE
-    schedule pruned to what their results need (dead code removed at derive
-    time, not left to the compiler), and their result slots in that order."""
-    n, slot = context["order"], {k: s for s, k in enumerate(chosen)}
-    pairs = [p for out in context["outputs"] for p in out["pairs"] if p["index"] in slot]
+def _pair_roots(pair: dict) -> set[str]:
+    """The locals a pair's mean square reads: its numerator's C text."""
+    if "weighted" in pair:
+        return _names_in(*(c[f] for c in pair["weighted"]["numerator"] for f in ("plain", "fused")))
+    if "weighted_sum" in pair:
+        return _names_in(pair["weighted_sum"]["plain"], pair["weighted_sum"]["fused"])
+    return _names_in(*pair["numerator"])
+
+
+def _selected_group(context: dict, group: dict, slot: dict[int, int]) -> dict | None:
+    """``group`` with only the pairs in ``slot`` (and their result slots), its one CSE
+    schedule pruned to what their results need; None if it has none of them."""
+    n = context["order"]
+    pairs = [p for out in group["outputs"] for p in out["pairs"] if p["index"] in slot]
+    if not pairs:
+        return None
     roots = {_d_name(k) for k in range(n + 1)}
     for p in pairs:
-        if context["closed_form"]:
-            roots |= _names_in(p["weighted_sum"]["plain"], p["weighted_sum"]["fused"])
-        else:
-            roots |= _names_in(*p["numerator"])
-    groups = [context["denominator_code"]]
-    for out in context["outputs"]:
-        groups.append(out["code"])
-        groups.extend(p["combinations"] for p in out["pairs"])
-    pruned = iter(_pruned(groups, roots))
+        roots |= _pair_roots(p)
+    code = [group["denominator_code"]]
+    for out in group["outputs"]:
+        code.append(out["code"])
+        code.extend(p["combinations"] for p in out["pairs"])
+    pruned = iter(_pruned(code, roots))
     denominator_code, outputs = next(pruned), []
-    for out in context["outputs"]:
-        code = next(pruned)
-        kept = []
+    for out in group["outputs"]:
+        out_code, kept = next(pruned), []
         for p in out["pairs"]:
             combinations = next(pruned)
             if p["index"] in slot:
                 kept.append(dict(p, slot=slot[p["index"]], combinations=combinations))
-        if code or kept:
-            outputs.append({"name": out["name"], "code": code, "pairs": kept})
-    kernel = {
-        "suffix": suffix,
-        "pairs": [context["pairs"][k] | {"slot": s} for s, k in enumerate(chosen)],
-        "denominator_code": denominator_code,
-        "outputs": outputs,
-    }
-    if context["closed_form"]:
-        # Only the q_ij some chosen pair's numerator uses (an unused one
-        # would be a compiler warning).
+        if out_code or kept:  # an output's code may define what a later one needs
+            outputs.append(dict(out, code=out_code, pairs=kept))
+    selected = dict(group, denominator_code=denominator_code, outputs=outputs)
+    if context["closed_form"] and group["weighting"] is None:
+        # Only the q_ij and w_k the chosen pairs' numerators use (an unused
+        # one would be a compiler warning).
         used = " ".join(p["weighted_sum"]["plain"] for p in pairs)
-        kernel["quadratic"] = [
+        selected["quadratic"] = [
             q for q in context["quadratic"] if re.search(rf"\b{q['name']}\b", used)
         ]
-        weights = _names_in(*(q["value"] for q in kernel["quadratic"]))
-        kernel["weights"] = [
+        weights = _names_in(*(q["value"] for q in selected["quadratic"]))
+        selected["weights"] = [
             dict(w, name=f"w{k}")
             for k, w in enumerate(context["formulas"]["weights"], start=1)
             if f"w{k}" in weights
         ]
-    return kernel
+    return selected
+
+
+def selection_kernel(context: dict, suffix: str, chosen: list[int]) -> dict:
+    """The mean-square kernel of the pairs ``chosen``: the groups holding them, each
+    group's CSE schedule pruned to what their results need (dead code removed at
+    derive time, not left to the compiler), and their result slots and group
+    mask bits in that order."""
+    slot = {k: s for s, k in enumerate(chosen)}
+    groups = [g for g in (_selected_group(context, g, slot) for g in context["groups"]) if g]
+    mask = {p["index"]: g["mask"] for g in groups for out in g["outputs"] for p in out["pairs"]}
+    return {
+        "suffix": suffix,
+        "pairs": [context["pairs"][k] | {"slot": s, "mask": mask[k]} for s, k in enumerate(chosen)],
+        "groups": groups,
+    }
 
 
 def _c_names(derived: DerivedModel) -> dict[str, str]:
     """Each parameter's name -> its C name, ``p_<name>``."""
     return {str(s): C_PARAMETER_PREFIX + str(s) for s in derived.state_space.parameters}
+
+
+def kernel_groups(derived: DerivedModel, outputs: list[dict]) -> list[dict]:
+    """The mean-square kernel's groups: the raw outputs, then one per weighting.
+
+    A call computes only the groups its selected pairs are in (the strided
+    loop's group mask, csrc/strided_loop.inc): a weighted output's Routh
+    table is of order n + 8 for Wk, and the seed's raw outputs must not pay
+    for it.  Each group has its own CSE pass over the denominator and its
+    outputs' numerators, so its code stands alone.  Group ``k`` has mask bit
+    ``1 << k``; the raw group comes first even where it is empty (the
+    coefficient kernel uses its denominator code).
+    """
+    model = derived.model
+    weightings = {w["name"]: w for w in weighting_contexts(derived)}
+    members = [(None, [y for y, out in enumerate(model.outputs) if out.weighting is None])]
+    members += [
+        (name, [y for y, out in enumerate(model.outputs) if out.weighting == name])
+        for name in weightings
+    ]
+    groups = []
+    for bit, (name, ys) in enumerate(members):
+        denominator_code, *codes = shared_subexpressions(
+            [_denominator_assignments(derived), *(_numerator_assignments(derived, y) for y in ys)],
+            renames=_c_names(derived),
+        )
+        groups.append(
+            {
+                "tag": "raw" if name is None else weightings[name]["tag"],
+                "mask": 1 << bit,
+                "weighting": None if name is None else weightings[name],
+                "denominator_code": denominator_code,
+                "outputs": [outputs[y] | {"code": code} for y, code in zip(ys, codes, strict=True)],
+            }
+        )
+    return groups
+
+
+def _denominator_assignments(derived: DerivedModel) -> list[tuple[str, sp.Expr]]:
+    return [(_d_name(k), cheapest_form(coef)) for k, coef in enumerate(derived.transfer.d)]
+
+
+def _numerator_assignments(derived: DerivedModel, y: int) -> list[tuple[str, sp.Expr]]:
+    """The physical numerators ``u<input>_<y>_<j>`` of output ``y`` (those not identically 0)."""
+    out = derived.model.outputs[y]
+    return [
+        (_u_name(u, y, j), cheapest_form(coef))
+        for u, physical in enumerate(derived.model.inputs)
+        for j, coef in enumerate(derived.transfer.e_physical[(physical.name, out.name)])
+        if coef != 0
+    ]
 
 
 def model_context(derived: DerivedModel) -> dict:
@@ -241,19 +383,6 @@ def model_context(derived: DerivedModel) -> dict:
     Routh table of the shared denominator, built once per point.
     """
     model, n = derived.model, derived.order
-    groups: list[list[tuple[str, sp.Expr]]] = [
-        [(_d_name(k), cheapest_form(coef)) for k, coef in enumerate(derived.transfer.d)]
-    ]
-    for y, out in enumerate(model.outputs):
-        groups.append(
-            [
-                (_u_name(u, y, j), cheapest_form(coef))
-                for u, physical in enumerate(model.inputs)
-                for j, coef in enumerate(derived.transfer.e_physical[(physical.name, out.name)])
-                if coef != 0
-            ]
-        )
-    denominator_code, *physical_code = shared_subexpressions(groups, renames=_c_names(derived))
     outputs = []
     for y, out in enumerate(model.outputs):
         pairs = []
@@ -262,7 +391,7 @@ def model_context(derived: DerivedModel) -> dict:
             numerator = derived.transfer.e[(kind.name, out.name)]
             combinations = [
                 Assignment(_e_name(k, j), *_both(_combination(derived, t, y, j), {}).values())
-                for j in range(n)
+                for j in range(len(numerator))
                 if numerator[j] != 0
             ]
             pair = {
@@ -272,12 +401,26 @@ def model_context(derived: DerivedModel) -> dict:
                 "combinations": combinations,
                 "numerator": [_e_name(k, j) if numerator[j] != 0 else "0.0" for j in range(n)],
             }
-            if derived.closed_form:
+            if out.weighting is not None:
+                live = [coef != 0 for coef in numerator]
+                pair["weighted"] = {
+                    "order": n + derived.weighting(out.name).order,
+                    "numerator": _weighted_numerator(derived, out.name, k, live),
+                }
+            elif derived.closed_form:
                 pair |= pair_formulas(n, k, numerator)
             else:
                 pair["scaled_a"] = scaled_a_formulas(n, k, numerator)
             pairs.append(pair)
-        outputs.append({"name": out.name, "code": physical_code[y], "pairs": pairs})
+        outputs.append(
+            {
+                "name": out.name,
+                "index": y,
+                "weighting": out.weighting,
+                "tag": out.weighting.lower() if out.weighting else None,
+                "pairs": pairs,
+            }
+        )
     parameters = [
         {
             "name": p.name,
@@ -297,8 +440,7 @@ def model_context(derived: DerivedModel) -> dict:
         "parameters": parameters,
         "n_args": len(model.parameters) + 1,
         "pairs": [{"index": k, "input": t, "output": y} for k, (t, y) in enumerate(derived.pairs)],
-        "outputs": outputs,
-        "denominator_code": denominator_code,
+        "groups": kernel_groups(derived, outputs),
         "magnitude": _magnitude(derived),
         "layout": result_layout(derived),
     }
@@ -306,7 +448,12 @@ def model_context(derived: DerivedModel) -> dict:
         context["formulas"] = order_formulas(n)
         # Only the q_ij some pair's numerator uses (an e_j identically zero in
         # every pair leaves its q unused, which the compiler would warn of).
-        used = " ".join(p["weighted_sum"]["plain"] for out in outputs for p in out["pairs"])
+        used = " ".join(
+            p["weighted_sum"]["plain"]
+            for out in outputs
+            for p in out["pairs"]
+            if "weighted_sum" in p
+        )
         context["quadratic"] = [
             q for q in quadratic_coefficients(n) if re.search(rf"\b{q['name']}\b", used)
         ]

@@ -75,32 +75,32 @@ int half_car_2dof_mean_square_pair3(int64_t ndim, const int64_t *shape, const ch
 int64_t half_car_2dof_mean_square_pair3_point(const double *values, int64_t n_sel, const int64_t *sel,
     double *out);
 
-int half_car_2dof_mean_square_pair4(int64_t ndim, const int64_t *shape, const char *const *args,
-    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
-    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
-    int64_t *counts, int64_t *next, int64_t flags);
-int64_t half_car_2dof_mean_square_pair4_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out);
-
-int half_car_2dof_mean_square_pair5(int64_t ndim, const int64_t *shape, const char *const *args,
-    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
-    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
-    int64_t *counts, int64_t *next, int64_t flags);
-int64_t half_car_2dof_mean_square_pair5_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out);
-
-int half_car_2dof_mean_square_pair6(int64_t ndim, const int64_t *shape, const char *const *args,
-    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
-    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
-    int64_t *counts, int64_t *next, int64_t flags);
-int64_t half_car_2dof_mean_square_pair6_point(const double *values, int64_t n_sel, const int64_t *sel,
-    double *out);
-
 int half_car_2dof_mean_square_pair7(int64_t ndim, const int64_t *shape, const char *const *args,
     const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
     const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
     int64_t *counts, int64_t *next, int64_t flags);
 int64_t half_car_2dof_mean_square_pair7_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
+
+int half_car_2dof_mean_square_pair8(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts, int64_t *next, int64_t flags);
+int64_t half_car_2dof_mean_square_pair8_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
+
+int half_car_2dof_mean_square_pair9(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts, int64_t *next, int64_t flags);
+int64_t half_car_2dof_mean_square_pair9_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
+
+int half_car_2dof_mean_square_pair10(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts, int64_t *next, int64_t flags);
+int64_t half_car_2dof_mean_square_pair10_point(const double *values, int64_t n_sel, const int64_t *sel,
     double *out);
 
 int half_car_2dof_coefficients(int64_t ndim, const int64_t *shape, const char *const *args,

@@ -16,6 +16,8 @@
  * Pairs (input type -> output), the order of the results:
  *   0: heave -> heave_velocity
  *   1: heave -> deflection
+ *   2: heave -> heave_acceleration_wk
+ *   3: heave -> heave_acceleration_wf
  *
  * Each block kernel comes twice, the same mathematics written plain and with
  * every product-plus-term fused into fma(); hc_use_fused() picks the fused
@@ -29,20 +31,27 @@
 #include "result_store.h"
 
 /* Argument domains (admissible.h) and the magnitudes within which no
- * intermediate overflows or underflows: polynomials of degree <= 3. */
+ * intermediate overflows or underflows: polynomials of degree <= 1. */
 static const int quarter_car_1dof_domains[5] = { HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_SCALE };
-#define QUARTER_CAR_1DOF_MAGNITUDE_LO 0x1.0000000000000p-333
-#define QUARTER_CAR_1DOF_MAGNITUDE_HI 0x1.0000000000000p+333
+#define QUARTER_CAR_1DOF_MAGNITUDE_LO 0x1.0000000000000p-257
+#define QUARTER_CAR_1DOF_MAGNITUDE_HI 0x1.0000000000000p+257
 
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: the Hurwitz-determinant formula of order 2, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
- * NaN outside the model, +inf where D(s) is not Hurwitz.  Returns nonzero if
- * any result may be NaN or +inf.  count <= HC_BLOCK.
+ * ISO 2631-1 weighted outputs (Wk, Wf): Astrom's recursion on
+ * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
+ * the vehicle's times the weighting's numbers.
+ * NaN outside the model, +inf where D(s) is not Hurwitz.  Each returns
+ * nonzero if any result may be NaN or +inf.  count <= HC_BLOCK.
  *
- * One kernel per pair set of derive.kernel_context.selections: every pair,
- * then each alone, its code pruned to what its results need. */
-static int quarter_car_1dof_mean_square_plain(int64_t count, const double *const *args,
+ * One kernel per pair set of derive.kernel_context.selections (every pair,
+ * then each pair of the closed form alone), and in each one block function
+ * per group of its pairs (the raw outputs, then one per weighting), each
+ * with its own CSE pass pruned to what the kernel's results need: a call
+ * computes only the groups its selection needs (`groups`, a mask of
+ * 1 << group). */
+static int quarter_car_1dof_mean_square_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -66,13 +75,14 @@ static int quarter_car_1dof_mean_square_plain(int64_t count, const double *const
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
@@ -103,7 +113,7 @@ const double d[3] = { d0, d1, d2 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -113,7 +123,7 @@ const double d[3] = { d0, d1, d2 };
 }
 
 HC_SIMD_CLONES
-static int quarter_car_1dof_mean_square_fused(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -137,13 +147,14 @@ static int quarter_car_1dof_mean_square_fused(int64_t count, const double *const
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
@@ -174,7 +185,7 @@ const double d[3] = { d0, d1, d2 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -183,24 +194,404 @@ const double d[3] = { d0, d1, d2 };
     return 1;
 }
 
-static int quarter_car_1dof_mean_square_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+static int quarter_car_1dof_mean_square_wk_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
 {
-    if (hc_use_fused())
-        return quarter_car_1dof_mean_square_fused(count, args, admissible, results);
-    return quarter_car_1dof_mean_square_plain(count, args, admissible, results);
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_2 = results[2];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable): status -1 for hc_verdict. */
+        const double d_wk[11] = {
+            d0,
+            0x1.03fb5f0d90d1ep+10*d0 + d1,
+            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
+            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2,
+            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2,
+            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2,
+            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2,
+            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2,
+            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2,
+            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2,
+            0x1.8cb00c0dfda1ep+42*d2
+        };
+        hc_routh routh_wk;
+        const hc_flag status_wk = hc_routh_prepare_checked(10, 0, d_wk, &routh_wk);
+        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_1 = p_k_s;
+        const double u0_2_2 = p_c_off;
+        /* heave -> heave_acceleration_wk: numerator e2_j (coefficient of s^j) */
+        const double e2_1 = u0_2_1;
+        const double e2_2 = u0_2_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator2[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e2_1,
+            0x1.f6eaacef2d404p+38*e2_2 + 0x1.5c21855bb185ap+35*e2_1,
+            0x1.5c21855bb185ap+35*e2_2 + 0x1.5ec95b99c4c50p+31*e2_1,
+            0x1.5ec95b99c4c50p+31*e2_2 + 0x1.d91e44ae28210p+24*e2_1,
+            0x1.d91e44ae28210p+24*e2_2,
+            0.0,
+            0.0
+        };
+        const double value2 = S0 * hc_routh_integral(10, 0, &routh_wk, numerator2);
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_1dof_mean_square_wk_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_2 = results[2];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable): status -1 for hc_verdict. */
+        const double d_wk[11] = {
+            d0,
+            (0x1.03fb5f0d90d1ep+10*d0 + d1),
+            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
+            fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)),
+            fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0)),
+            fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)),
+            fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0)),
+            fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)),
+            fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0)),
+            fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1),
+            0x1.8cb00c0dfda1ep+42*d2
+        };
+        hc_routh routh_wk;
+        const hc_flag status_wk = hc_routh_prepare_checked(10, 1, d_wk, &routh_wk);
+        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_1 = p_k_s;
+        const double u0_2_2 = p_c_off;
+        /* heave -> heave_acceleration_wk: numerator e2_j (coefficient of s^j) */
+        const double e2_1 = u0_2_1;
+        const double e2_2 = u0_2_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator2[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e2_1,
+            fma(0x1.5c21855bb185ap+35, e2_1, 0x1.f6eaacef2d404p+38*e2_2),
+            fma(0x1.5ec95b99c4c50p+31, e2_1, 0x1.5c21855bb185ap+35*e2_2),
+            fma(0x1.d91e44ae28210p+24, e2_1, 0x1.5ec95b99c4c50p+31*e2_2),
+            0x1.d91e44ae28210p+24*e2_2,
+            0.0,
+            0.0
+        };
+        const double value2 = S0 * hc_routh_integral(10, 1, &routh_wk, numerator2);
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    return 1;
+}
+
+static int quarter_car_1dof_mean_square_wf_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_3 = results[3];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable): status -1 for hc_verdict. */
+        const double d_wf[11] = {
+            d0,
+            0x1.1d773013d64c8p+3*d0 + d1,
+            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
+            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2,
+            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2,
+            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2,
+            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2,
+            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2,
+            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2,
+            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2,
+            0x1.ed9dec27037ccp+1*d2
+        };
+        hc_routh routh_wf;
+        const hc_flag status_wf = hc_routh_prepare_checked(10, 0, d_wf, &routh_wf);
+        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_acceleration_wf: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = p_k_s;
+        const double u0_3_2 = p_c_off;
+        /* heave -> heave_acceleration_wf: numerator e3_j (coefficient of s^j) */
+        const double e3_1 = u0_3_1;
+        const double e3_2 = u0_3_2;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator3[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e3_1,
+            0x1.7d934b825f957p+2*e3_2 + 0x1.2fa5e570aada9p+4*e3_1,
+            0x1.2fa5e570aada9p+4*e3_2 + 0x1.354b18b6b52b4p+5*e3_1,
+            0x1.354b18b6b52b4p+5*e3_2,
+            0.0,
+            0.0,
+            0.0
+        };
+        const double value3 = S0 * hc_routh_integral(10, 0, &routh_wf, numerator3);
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_1dof_mean_square_wf_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_3 = results[3];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 10, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable): status -1 for hc_verdict. */
+        const double d_wf[11] = {
+            d0,
+            (0x1.1d773013d64c8p+3*d0 + d1),
+            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
+            fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)),
+            fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0)),
+            fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)),
+            fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0)),
+            fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)),
+            fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0)),
+            fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1),
+            0x1.ed9dec27037ccp+1*d2
+        };
+        hc_routh routh_wf;
+        const hc_flag status_wf = hc_routh_prepare_checked(10, 1, d_wf, &routh_wf);
+        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_acceleration_wf: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = p_k_s;
+        const double u0_3_2 = p_c_off;
+        /* heave -> heave_acceleration_wf: numerator e3_j (coefficient of s^j) */
+        const double e3_1 = u0_3_1;
+        const double e3_2 = u0_3_2;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator3[10] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e3_1,
+            fma(0x1.2fa5e570aada9p+4, e3_1, 0x1.7d934b825f957p+2*e3_2),
+            fma(0x1.354b18b6b52b4p+5, e3_1, 0x1.2fa5e570aada9p+4*e3_2),
+            0x1.354b18b6b52b4p+5*e3_2,
+            0.0,
+            0.0,
+            0.0
+        };
+        const double value3 = S0 * hc_routh_integral(10, 1, &routh_wf, numerator3);
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_1dof_mean_square_result_groups[4] = {
+    1u, /* heave -> heave_velocity */
+    1u, /* heave -> deflection */
+    2u, /* heave -> heave_acceleration_wk */
+    4u /* heave -> heave_acceleration_wf */
+};
+
+static int quarter_car_1dof_mean_square_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_1dof_mean_square_raw_fused(count, args, admissible, results)
+                          : quarter_car_1dof_mean_square_raw_plain(count, args, admissible, results);
+    if (groups & 2u)
+        problems |= fused ? quarter_car_1dof_mean_square_wk_fused(count, args, admissible, results)
+                          : quarter_car_1dof_mean_square_wk_plain(count, args, admissible, results);
+    if (groups & 4u)
+        problems |= fused ? quarter_car_1dof_mean_square_wf_fused(count, args, admissible, results)
+                          : quarter_car_1dof_mean_square_wf_plain(count, args, admissible, results);
+    return problems;
 }
 
 #define HC_LOOP_NAME quarter_car_1dof_mean_square
 #define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_block
 #define HC_N_ARGS 5
-#define HC_N_RESULTS 2
+#define HC_N_RESULTS 4
+#define HC_RESULT_GROUP(r) quarter_car_1dof_mean_square_result_groups[r]
 #define HC_ARG_DOMAINS quarter_car_1dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI
 #include "strided_loop.inc"
 
-static int quarter_car_1dof_mean_square_pair0_plain(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_pair0_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -223,13 +614,14 @@ static int quarter_car_1dof_mean_square_pair0_plain(int64_t count, const double 
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
@@ -250,7 +642,7 @@ const double d[3] = { d0, d1, d2 };
         result_0[i] = value0;
         sum += value0;
         signs |= hc_bits(value0);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -259,7 +651,7 @@ const double d[3] = { d0, d1, d2 };
 }
 
 HC_SIMD_CLONES
-static int quarter_car_1dof_mean_square_pair0_fused(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_pair0_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -282,13 +674,14 @@ static int quarter_car_1dof_mean_square_pair0_fused(int64_t count, const double 
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
@@ -309,7 +702,7 @@ const double d[3] = { d0, d1, d2 };
         result_0[i] = value0;
         sum += value0;
         signs |= hc_bits(value0);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -317,24 +710,33 @@ const double d[3] = { d0, d1, d2 };
     return 1;
 }
 
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_1dof_mean_square_pair0_result_groups[1] = {
+    1u /* heave -> heave_velocity */
+};
+
 static int quarter_car_1dof_mean_square_pair0_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
-    if (hc_use_fused())
-        return quarter_car_1dof_mean_square_pair0_fused(count, args, admissible, results);
-    return quarter_car_1dof_mean_square_pair0_plain(count, args, admissible, results);
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_1dof_mean_square_pair0_raw_fused(count, args, admissible, results)
+                          : quarter_car_1dof_mean_square_pair0_raw_plain(count, args, admissible, results);
+    return problems;
 }
 
 #define HC_LOOP_NAME quarter_car_1dof_mean_square_pair0
 #define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_pair0_block
 #define HC_N_ARGS 5
 #define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) quarter_car_1dof_mean_square_pair0_result_groups[r]
 #define HC_ARG_DOMAINS quarter_car_1dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI
 #include "strided_loop.inc"
 
-static int quarter_car_1dof_mean_square_pair1_plain(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_pair1_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -357,13 +759,14 @@ static int quarter_car_1dof_mean_square_pair1_plain(int64_t count, const double 
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
@@ -374,7 +777,7 @@ const double d[3] = { d0, d1, d2 };
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
-        /* deflection: numerators u<input>_0_<j> of each physical input */
+        /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
         /* heave -> deflection: numerator e1_j (coefficient of s^j) */
@@ -384,7 +787,7 @@ const double d[3] = { d0, d1, d2 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -393,7 +796,7 @@ const double d[3] = { d0, d1, d2 };
 }
 
 HC_SIMD_CLONES
-static int quarter_car_1dof_mean_square_pair1_fused(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_pair1_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -416,13 +819,14 @@ static int quarter_car_1dof_mean_square_pair1_fused(int64_t count, const double 
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
@@ -433,7 +837,7 @@ const double d[3] = { d0, d1, d2 };
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
-        /* deflection: numerators u<input>_0_<j> of each physical input */
+        /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
         /* heave -> deflection: numerator e1_j (coefficient of s^j) */
@@ -443,7 +847,7 @@ const double d[3] = { d0, d1, d2 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -451,25 +855,34 @@ const double d[3] = { d0, d1, d2 };
     return 1;
 }
 
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_1dof_mean_square_pair1_result_groups[1] = {
+    1u /* heave -> deflection */
+};
+
 static int quarter_car_1dof_mean_square_pair1_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
-    if (hc_use_fused())
-        return quarter_car_1dof_mean_square_pair1_fused(count, args, admissible, results);
-    return quarter_car_1dof_mean_square_pair1_plain(count, args, admissible, results);
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_1dof_mean_square_pair1_raw_fused(count, args, admissible, results)
+                          : quarter_car_1dof_mean_square_pair1_raw_plain(count, args, admissible, results);
+    return problems;
 }
 
 #define HC_LOOP_NAME quarter_car_1dof_mean_square_pair1
 #define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_pair1_block
 #define HC_N_ARGS 5
 #define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) quarter_car_1dof_mean_square_pair1_result_groups[r]
 #define HC_ARG_DOMAINS quarter_car_1dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI
 #include "strided_loop.inc"
 
-/* a_1..a_2 of every pair (paper Eq. 7), then b_1..b_2: monic, so A / d0^2
- * and d / d0.  NaN outside the model. */
+/* a_1..a_2 of every unweighted pair (paper Eq. 7), then b_1..b_2: monic, so
+ * A / d0^2 and d / d0.  NaN outside the model. */
 static int quarter_car_1dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
@@ -550,8 +963,9 @@ const double inv_d0 = 1.0 / d0;
 }
 
 static int quarter_car_1dof_coefficients_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
+    (void)groups; /* one group: every unweighted pair's a, then b */
     if (hc_use_fused())
         return quarter_car_1dof_coefficients_fused(count, args, admissible, results);
     return quarter_car_1dof_coefficients_plain(count, args, admissible, results);

@@ -20,6 +20,8 @@
  *   1: road -> body_acceleration
  *   2: road -> suspension_deflection
  *   3: road -> tyre_load
+ *   4: road -> body_acceleration_wk
+ *   5: road -> body_acceleration_wf
  *
  * Each block kernel comes twice, the same mathematics written plain and with
  * every product-plus-term fused into fma(); hc_use_fused() picks the fused
@@ -41,12 +43,19 @@ static const int quarter_car_2dof_domains[7] = { HC_POSITIVE, HC_POSITIVE, HC_RE
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: paper Eq. 16, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
- * NaN outside the model, +inf where D(s) is not Hurwitz.  Returns nonzero if
- * any result may be NaN or +inf.  count <= HC_BLOCK.
+ * ISO 2631-1 weighted outputs (Wk, Wf): Astrom's recursion on
+ * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
+ * the vehicle's times the weighting's numbers.
+ * NaN outside the model, +inf where D(s) is not Hurwitz.  Each returns
+ * nonzero if any result may be NaN or +inf.  count <= HC_BLOCK.
  *
- * One kernel per pair set of derive.kernel_context.selections: every pair,
- * then each alone, its code pruned to what its results need. */
-static int quarter_car_2dof_mean_square_plain(int64_t count, const double *const *args,
+ * One kernel per pair set of derive.kernel_context.selections (every pair,
+ * then each pair of the closed form alone), and in each one block function
+ * per group of its pairs (the raw outputs, then one per weighting), each
+ * with its own CSE pass pruned to what the kernel's results need: a call
+ * computes only the groups its selection needs (`groups`, a mask of
+ * 1 << group). */
+static int quarter_car_2dof_mean_square_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -76,8 +85,8 @@ static int quarter_car_2dof_mean_square_plain(int64_t count, const double *const
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
@@ -90,6 +99,7 @@ static int quarter_car_2dof_mean_square_plain(int64_t count, const double *const
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -148,7 +158,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_3[i] = value3;
         sum += value3;
         signs |= hc_bits(value3);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -160,7 +170,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
 }
 
 HC_SIMD_CLONES
-static int quarter_car_2dof_mean_square_fused(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -190,8 +200,8 @@ static int quarter_car_2dof_mean_square_fused(int64_t count, const double *const
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
@@ -204,6 +214,7 @@ static int quarter_car_2dof_mean_square_fused(int64_t count, const double *const
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -262,7 +273,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_3[i] = value3;
         sum += value3;
         signs |= hc_bits(value3);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -273,24 +284,450 @@ const double d[5] = { d0, d1, d2, d3, d4 };
     return 1;
 }
 
-static int quarter_car_2dof_mean_square_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+static int quarter_car_2dof_mean_square_wk_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
 {
-    if (hc_use_fused())
-        return quarter_car_2dof_mean_square_fused(count, args, admissible, results);
-    return quarter_car_2dof_mean_square_plain(count, args, admissible, results);
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_4 = results[4];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s*p_m_u;
+        const double d1 = p_c_off*p_m_s + p_c_on*p_m_u;
+        const double d2 = p_k_s*(p_m_s + p_m_u) + p_k_t*p_m_s;
+        const double d3 = p_c_on*p_k_t;
+        const double cse0 = p_k_s*p_k_t;
+        const double d4 = cse0;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable): status -1 for hc_verdict. */
+        const double d_wk[13] = {
+            d0,
+            0x1.03fb5f0d90d1ep+10*d0 + d1,
+            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
+            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2 + d3,
+            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2 + 0x1.03fb5f0d90d1ep+10*d3 + d4,
+            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2 + 0x1.07543f3438cd0p+19*d3 + 0x1.03fb5f0d90d1ep+10*d4,
+            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2 + 0x1.06ce79ab66d0cp+26*d3 + 0x1.07543f3438cd0p+19*d4,
+            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2 + 0x1.f0ef0f83bcfdcp+31*d3 + 0x1.06ce79ab66d0cp+26*d4,
+            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2 + 0x1.61b059bd88274p+36*d3 + 0x1.f0ef0f83bcfdcp+31*d4,
+            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2 + 0x1.43a64dae5747fp+40*d3 + 0x1.61b059bd88274p+36*d4,
+            0x1.8cb00c0dfda1ep+42*d2 + 0x1.f9abb2a166811p+41*d3 + 0x1.43a64dae5747fp+40*d4,
+            0x1.8cb00c0dfda1ep+42*d3 + 0x1.f9abb2a166811p+41*d4,
+            0x1.8cb00c0dfda1ep+42*d4
+        };
+        hc_routh routh_wk;
+        const hc_flag status_wk = hc_routh_prepare_checked(12, 0, d_wk, &routh_wk);
+        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* body_acceleration_wk: numerators u<input>_4_<j> of each physical input */
+        const double u0_4_1 = cse0;
+        const double u0_4_2 = p_c_off*p_k_t;
+        /* road -> body_acceleration_wk: numerator e4_j (coefficient of s^j) */
+        const double e4_1 = u0_4_1;
+        const double e4_2 = u0_4_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator4[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e4_1,
+            0x1.f6eaacef2d404p+38*e4_2 + 0x1.5c21855bb185ap+35*e4_1,
+            0x1.5c21855bb185ap+35*e4_2 + 0x1.5ec95b99c4c50p+31*e4_1,
+            0x1.5ec95b99c4c50p+31*e4_2 + 0x1.d91e44ae28210p+24*e4_1,
+            0x1.d91e44ae28210p+24*e4_2,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        const double value4 = S0 * hc_routh_integral(12, 0, &routh_wk, numerator4);
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_4);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_2dof_mean_square_wk_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_4 = results[4];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s*p_m_u;
+        const double d1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
+        const double d2 = fma(p_k_s, p_m_s + p_m_u, p_k_t*p_m_s);
+        const double d3 = p_c_on*p_k_t;
+        const double cse0 = p_k_s*p_k_t;
+        const double d4 = cse0;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable): status -1 for hc_verdict. */
+        const double d_wk[13] = {
+            d0,
+            (0x1.03fb5f0d90d1ep+10*d0 + d1),
+            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
+            (fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)) + d3),
+            (fma(0x1.03fb5f0d90d1ep+10, d3, fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0))) + d4),
+            fma(0x1.03fb5f0d90d1ep+10, d4, fma(0x1.07543f3438cd0p+19, d3, fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)))),
+            fma(0x1.07543f3438cd0p+19, d4, fma(0x1.06ce79ab66d0cp+26, d3, fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0)))),
+            fma(0x1.06ce79ab66d0cp+26, d4, fma(0x1.f0ef0f83bcfdcp+31, d3, fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)))),
+            fma(0x1.f0ef0f83bcfdcp+31, d4, fma(0x1.61b059bd88274p+36, d3, fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0)))),
+            fma(0x1.61b059bd88274p+36, d4, fma(0x1.43a64dae5747fp+40, d3, fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1))),
+            fma(0x1.43a64dae5747fp+40, d4, fma(0x1.f9abb2a166811p+41, d3, 0x1.8cb00c0dfda1ep+42*d2)),
+            fma(0x1.f9abb2a166811p+41, d4, 0x1.8cb00c0dfda1ep+42*d3),
+            0x1.8cb00c0dfda1ep+42*d4
+        };
+        hc_routh routh_wk;
+        const hc_flag status_wk = hc_routh_prepare_checked(12, 1, d_wk, &routh_wk);
+        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* body_acceleration_wk: numerators u<input>_4_<j> of each physical input */
+        const double u0_4_1 = cse0;
+        const double u0_4_2 = p_c_off*p_k_t;
+        /* road -> body_acceleration_wk: numerator e4_j (coefficient of s^j) */
+        const double e4_1 = u0_4_1;
+        const double e4_2 = u0_4_2;
+        /* Wk(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator4[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.f6eaacef2d404p+38*e4_1,
+            fma(0x1.5c21855bb185ap+35, e4_1, 0x1.f6eaacef2d404p+38*e4_2),
+            fma(0x1.5ec95b99c4c50p+31, e4_1, 0x1.5c21855bb185ap+35*e4_2),
+            fma(0x1.d91e44ae28210p+24, e4_1, 0x1.5ec95b99c4c50p+31*e4_2),
+            0x1.d91e44ae28210p+24*e4_2,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        const double value4 = S0 * hc_routh_integral(12, 1, &routh_wk, numerator4);
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_4);
+    return 1;
+}
+
+static int quarter_car_2dof_mean_square_wf_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_5 = results[5];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s*p_m_u;
+        const double d1 = p_c_off*p_m_s + p_c_on*p_m_u;
+        const double d2 = p_k_s*(p_m_s + p_m_u) + p_k_t*p_m_s;
+        const double d3 = p_c_on*p_k_t;
+        const double cse0 = p_k_s*p_k_t;
+        const double d4 = cse0;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable): status -1 for hc_verdict. */
+        const double d_wf[13] = {
+            d0,
+            0x1.1d773013d64c8p+3*d0 + d1,
+            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
+            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2 + d3,
+            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2 + 0x1.1d773013d64c8p+3*d3 + d4,
+            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2 + 0x1.45688019e6c78p+5*d3 + 0x1.1d773013d64c8p+3*d4,
+            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2 + 0x1.79324d1756e16p+6*d3 + 0x1.45688019e6c78p+5*d4,
+            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2 + 0x1.18024b9f6bcc7p+7*d3 + 0x1.79324d1756e16p+6*d4,
+            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2 + 0x1.ed5a86f08b50fp+6*d3 + 0x1.18024b9f6bcc7p+7*d4,
+            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2 + 0x1.171843d16d8d9p+6*d3 + 0x1.ed5a86f08b50fp+6*d4,
+            0x1.ed9dec27037ccp+1*d2 + 0x1.6c11f69e46d94p+4*d3 + 0x1.171843d16d8d9p+6*d4,
+            0x1.ed9dec27037ccp+1*d3 + 0x1.6c11f69e46d94p+4*d4,
+            0x1.ed9dec27037ccp+1*d4
+        };
+        hc_routh routh_wf;
+        const hc_flag status_wf = hc_routh_prepare_checked(12, 0, d_wf, &routh_wf);
+        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* body_acceleration_wf: numerators u<input>_5_<j> of each physical input */
+        const double u0_5_1 = cse0;
+        const double u0_5_2 = p_c_off*p_k_t;
+        /* road -> body_acceleration_wf: numerator e5_j (coefficient of s^j) */
+        const double e5_1 = u0_5_1;
+        const double e5_2 = u0_5_2;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator5[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e5_1,
+            0x1.7d934b825f957p+2*e5_2 + 0x1.2fa5e570aada9p+4*e5_1,
+            0x1.2fa5e570aada9p+4*e5_2 + 0x1.354b18b6b52b4p+5*e5_1,
+            0x1.354b18b6b52b4p+5*e5_2,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        const double value5 = S0 * hc_routh_integral(12, 0, &routh_wf, numerator5);
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_5);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_2dof_mean_square_wf_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_5 = results[5];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s*p_m_u;
+        const double d1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
+        const double d2 = fma(p_k_s, p_m_s + p_m_u, p_k_t*p_m_s);
+        const double d3 = p_c_on*p_k_t;
+        const double cse0 = p_k_s*p_k_t;
+        const double d4 = cse0;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
+         * 12, descending, and its Routh table.  The product is Hurwitz exactly
+         * where D is (the filter's poles are fixed and stable), so D's verdict
+         * decides: on a marginal car (a damper at 0) the product's rounded
+         * pivots can be tiny and positive, which would give a large finite
+         * number for an infinite one.  Where D is stable but the product's
+         * table is not computable, or a pivot of it cancelled more than 5
+         * digits (a car damped far too lightly, csrc/astrom.h), the result
+         * is NaN (not representable): status -1 for hc_verdict. */
+        const double d_wf[13] = {
+            d0,
+            (0x1.1d773013d64c8p+3*d0 + d1),
+            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
+            (fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)) + d3),
+            (fma(0x1.1d773013d64c8p+3, d3, fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0))) + d4),
+            fma(0x1.1d773013d64c8p+3, d4, fma(0x1.45688019e6c78p+5, d3, fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)))),
+            fma(0x1.45688019e6c78p+5, d4, fma(0x1.79324d1756e16p+6, d3, fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0)))),
+            fma(0x1.79324d1756e16p+6, d4, fma(0x1.18024b9f6bcc7p+7, d3, fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)))),
+            fma(0x1.18024b9f6bcc7p+7, d4, fma(0x1.ed5a86f08b50fp+6, d3, fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0)))),
+            fma(0x1.ed5a86f08b50fp+6, d4, fma(0x1.171843d16d8d9p+6, d3, fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1))),
+            fma(0x1.171843d16d8d9p+6, d4, fma(0x1.6c11f69e46d94p+4, d3, 0x1.ed9dec27037ccp+1*d2)),
+            fma(0x1.6c11f69e46d94p+4, d4, 0x1.ed9dec27037ccp+1*d3),
+            0x1.ed9dec27037ccp+1*d4
+        };
+        hc_routh routh_wf;
+        const hc_flag status_wf = hc_routh_prepare_checked(12, 1, d_wf, &routh_wf);
+        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* body_acceleration_wf: numerators u<input>_5_<j> of each physical input */
+        const double u0_5_1 = cse0;
+        const double u0_5_2 = p_c_off*p_k_t;
+        /* road -> body_acceleration_wf: numerator e5_j (coefficient of s^j) */
+        const double e5_1 = u0_5_1;
+        const double e5_2 = u0_5_2;
+        /* Wf(s) (N(s) + D det(sI - A)), ascending */
+        const double numerator5[12] = {
+            0.0,
+            0.0,
+            0.0,
+            0x1.7d934b825f957p+2*e5_1,
+            fma(0x1.2fa5e570aada9p+4, e5_1, 0x1.7d934b825f957p+2*e5_2),
+            fma(0x1.354b18b6b52b4p+5, e5_1, 0x1.2fa5e570aada9p+4*e5_2),
+            0x1.354b18b6b52b4p+5*e5_2,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0
+        };
+        const double value5 = S0 * hc_routh_integral(12, 1, &routh_wf, numerator5);
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_5);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_2dof_mean_square_result_groups[6] = {
+    1u, /* road -> body_velocity */
+    1u, /* road -> body_acceleration */
+    1u, /* road -> suspension_deflection */
+    1u, /* road -> tyre_load */
+    2u, /* road -> body_acceleration_wk */
+    4u /* road -> body_acceleration_wf */
+};
+
+static int quarter_car_2dof_mean_square_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_2dof_mean_square_raw_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_raw_plain(count, args, admissible, results);
+    if (groups & 2u)
+        problems |= fused ? quarter_car_2dof_mean_square_wk_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_wk_plain(count, args, admissible, results);
+    if (groups & 4u)
+        problems |= fused ? quarter_car_2dof_mean_square_wf_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_wf_plain(count, args, admissible, results);
+    return problems;
 }
 
 #define HC_LOOP_NAME quarter_car_2dof_mean_square
 #define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_block
 #define HC_N_ARGS 7
-#define HC_N_RESULTS 4
+#define HC_N_RESULTS 6
+#define HC_RESULT_GROUP(r) quarter_car_2dof_mean_square_result_groups[r]
 #define HC_ARG_DOMAINS quarter_car_2dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
 #include "strided_loop.inc"
 
-static int quarter_car_2dof_mean_square_pair0_plain(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_pair0_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -317,8 +754,8 @@ static int quarter_car_2dof_mean_square_pair0_plain(int64_t count, const double 
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
@@ -331,6 +768,7 @@ static int quarter_car_2dof_mean_square_pair0_plain(int64_t count, const double 
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w3 = d0*d1*d4;
@@ -352,7 +790,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_0[i] = value0;
         sum += value0;
         signs |= hc_bits(value0);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -361,7 +799,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
 }
 
 HC_SIMD_CLONES
-static int quarter_car_2dof_mean_square_pair0_fused(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_pair0_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -388,8 +826,8 @@ static int quarter_car_2dof_mean_square_pair0_fused(int64_t count, const double 
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
@@ -402,6 +840,7 @@ static int quarter_car_2dof_mean_square_pair0_fused(int64_t count, const double 
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w3 = d0*d1*d4;
@@ -423,7 +862,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_0[i] = value0;
         sum += value0;
         signs |= hc_bits(value0);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -431,24 +870,33 @@ const double d[5] = { d0, d1, d2, d3, d4 };
     return 1;
 }
 
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_2dof_mean_square_pair0_result_groups[1] = {
+    1u /* road -> body_velocity */
+};
+
 static int quarter_car_2dof_mean_square_pair0_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
-    if (hc_use_fused())
-        return quarter_car_2dof_mean_square_pair0_fused(count, args, admissible, results);
-    return quarter_car_2dof_mean_square_pair0_plain(count, args, admissible, results);
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_2dof_mean_square_pair0_raw_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_pair0_raw_plain(count, args, admissible, results);
+    return problems;
 }
 
 #define HC_LOOP_NAME quarter_car_2dof_mean_square_pair0
 #define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_pair0_block
 #define HC_N_ARGS 7
 #define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) quarter_car_2dof_mean_square_pair0_result_groups[r]
 #define HC_ARG_DOMAINS quarter_car_2dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
 #include "strided_loop.inc"
 
-static int quarter_car_2dof_mean_square_pair1_plain(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_pair1_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -475,8 +923,8 @@ static int quarter_car_2dof_mean_square_pair1_plain(int64_t count, const double 
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
@@ -489,6 +937,7 @@ static int quarter_car_2dof_mean_square_pair1_plain(int64_t count, const double 
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w2 = d0*d3*d4;
@@ -511,7 +960,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -520,7 +969,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
 }
 
 HC_SIMD_CLONES
-static int quarter_car_2dof_mean_square_pair1_fused(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_pair1_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -547,8 +996,8 @@ static int quarter_car_2dof_mean_square_pair1_fused(int64_t count, const double 
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
@@ -561,6 +1010,7 @@ static int quarter_car_2dof_mean_square_pair1_fused(int64_t count, const double 
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w2 = d0*d3*d4;
@@ -583,7 +1033,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_1[i] = value1;
         sum += value1;
         signs |= hc_bits(value1);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -591,24 +1041,33 @@ const double d[5] = { d0, d1, d2, d3, d4 };
     return 1;
 }
 
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_2dof_mean_square_pair1_result_groups[1] = {
+    1u /* road -> body_acceleration */
+};
+
 static int quarter_car_2dof_mean_square_pair1_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
-    if (hc_use_fused())
-        return quarter_car_2dof_mean_square_pair1_fused(count, args, admissible, results);
-    return quarter_car_2dof_mean_square_pair1_plain(count, args, admissible, results);
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_2dof_mean_square_pair1_raw_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_pair1_raw_plain(count, args, admissible, results);
+    return problems;
 }
 
 #define HC_LOOP_NAME quarter_car_2dof_mean_square_pair1
 #define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_pair1_block
 #define HC_N_ARGS 7
 #define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) quarter_car_2dof_mean_square_pair1_result_groups[r]
 #define HC_ARG_DOMAINS quarter_car_2dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
 #include "strided_loop.inc"
 
-static int quarter_car_2dof_mean_square_pair2_plain(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_pair2_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -635,8 +1094,8 @@ static int quarter_car_2dof_mean_square_pair2_plain(int64_t count, const double 
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
@@ -649,6 +1108,7 @@ static int quarter_car_2dof_mean_square_pair2_plain(int64_t count, const double 
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w3 = d0*d1*d4;
@@ -659,7 +1119,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
-        /* suspension_deflection: numerators u<input>_0_<j> of each physical input */
+        /* suspension_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
         const double u0_2_1 = -cse2;
         /* road -> suspension_deflection: numerator e2_j (coefficient of s^j) */
@@ -669,7 +1129,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_2[i] = value2;
         sum += value2;
         signs |= hc_bits(value2);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -678,7 +1138,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
 }
 
 HC_SIMD_CLONES
-static int quarter_car_2dof_mean_square_pair2_fused(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_pair2_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -705,8 +1165,8 @@ static int quarter_car_2dof_mean_square_pair2_fused(int64_t count, const double 
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
@@ -719,6 +1179,7 @@ static int quarter_car_2dof_mean_square_pair2_fused(int64_t count, const double 
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w3 = d0*d1*d4;
@@ -729,7 +1190,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
-        /* suspension_deflection: numerators u<input>_0_<j> of each physical input */
+        /* suspension_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
         const double u0_2_1 = -cse2;
         /* road -> suspension_deflection: numerator e2_j (coefficient of s^j) */
@@ -739,7 +1200,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_2[i] = value2;
         sum += value2;
         signs |= hc_bits(value2);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -747,24 +1208,33 @@ const double d[5] = { d0, d1, d2, d3, d4 };
     return 1;
 }
 
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_2dof_mean_square_pair2_result_groups[1] = {
+    1u /* road -> suspension_deflection */
+};
+
 static int quarter_car_2dof_mean_square_pair2_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
-    if (hc_use_fused())
-        return quarter_car_2dof_mean_square_pair2_fused(count, args, admissible, results);
-    return quarter_car_2dof_mean_square_pair2_plain(count, args, admissible, results);
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_2dof_mean_square_pair2_raw_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_pair2_raw_plain(count, args, admissible, results);
+    return problems;
 }
 
 #define HC_LOOP_NAME quarter_car_2dof_mean_square_pair2
 #define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_pair2_block
 #define HC_N_ARGS 7
 #define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) quarter_car_2dof_mean_square_pair2_result_groups[r]
 #define HC_ARG_DOMAINS quarter_car_2dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
 #include "strided_loop.inc"
 
-static int quarter_car_2dof_mean_square_pair3_plain(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_pair3_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -791,8 +1261,8 @@ static int quarter_car_2dof_mean_square_pair3_plain(int64_t count, const double 
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
@@ -805,6 +1275,7 @@ static int quarter_car_2dof_mean_square_pair3_plain(int64_t count, const double 
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
@@ -818,7 +1289,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
-        /* tyre_load: numerators u<input>_0_<j> of each physical input */
+        /* tyre_load: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = -cse3*p_k_t;
         const double u0_3_2 = -cse1*p_k_t;
         const double u0_3_3 = -cse0*p_k_t;
@@ -830,7 +1301,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_3[i] = value3;
         sum += value3;
         signs |= hc_bits(value3);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -839,7 +1310,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
 }
 
 HC_SIMD_CLONES
-static int quarter_car_2dof_mean_square_pair3_fused(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_pair3_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -866,8 +1337,8 @@ static int quarter_car_2dof_mean_square_pair3_fused(int64_t count, const double 
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
-         * pass covers it and every numerator; each common subexpression is
-         * computed where it is first needed. */
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
@@ -880,6 +1351,7 @@ static int quarter_car_2dof_mean_square_pair3_fused(int64_t count, const double 
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
         /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
@@ -893,7 +1365,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
-        /* tyre_load: numerators u<input>_0_<j> of each physical input */
+        /* tyre_load: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = -cse3*p_k_t;
         const double u0_3_2 = -cse1*p_k_t;
         const double u0_3_3 = -cse0*p_k_t;
@@ -905,7 +1377,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         result_3[i] = value3;
         sum += value3;
         signs |= hc_bits(value3);
-        hc_keep_verdict(&verdict, i, status, sum, signs);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
     if (!hc_verdict_needed(&verdict, admissible, count))
         return 0;
@@ -913,25 +1385,34 @@ const double d[5] = { d0, d1, d2, d3, d4 };
     return 1;
 }
 
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_2dof_mean_square_pair3_result_groups[1] = {
+    1u /* road -> tyre_load */
+};
+
 static int quarter_car_2dof_mean_square_pair3_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
-    if (hc_use_fused())
-        return quarter_car_2dof_mean_square_pair3_fused(count, args, admissible, results);
-    return quarter_car_2dof_mean_square_pair3_plain(count, args, admissible, results);
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_2dof_mean_square_pair3_raw_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_pair3_raw_plain(count, args, admissible, results);
+    return problems;
 }
 
 #define HC_LOOP_NAME quarter_car_2dof_mean_square_pair3
 #define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_pair3_block
 #define HC_N_ARGS 7
 #define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) quarter_car_2dof_mean_square_pair3_result_groups[r]
 #define HC_ARG_DOMAINS quarter_car_2dof_domains
 #define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
 #define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
 #include "strided_loop.inc"
 
-/* a_1..a_4 of every pair (paper Eq. 7), then b_1..b_4: monic, so A / d0^2
- * and d / d0.  NaN outside the model. */
+/* a_1..a_4 of every unweighted pair (paper Eq. 7), then b_1..b_4: monic, so
+ * A / d0^2 and d / d0.  NaN outside the model. */
 static int quarter_car_2dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
@@ -1088,8 +1569,9 @@ const double inv_d0 = 1.0 / d0;
 }
 
 static int quarter_car_2dof_coefficients_block(int64_t count, const double *const *args,
-    const double *admissible, double *const *results)
+    const double *admissible, double *const *results, unsigned groups)
 {
+    (void)groups; /* one group: every unweighted pair's a, then b */
     if (hc_use_fused())
         return quarter_car_2dof_coefficients_fused(count, args, admissible, results);
     return quarter_car_2dof_coefficients_plain(count, args, admissible, results);

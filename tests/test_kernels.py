@@ -185,7 +185,8 @@ def test_the_build_without_checks_differs_only_by_the_rules(rng, tmp_path) -> No
         variant.lib.quarter_car_1dof_mean_square, arrays, (1000,), [0, 1], out, 1000, 1, threads=1
     )
     assert counts == (0, 0)
-    np.testing.assert_array_equal(out, halfcar.mean_square("quarter_car_1dof", **points)[0])
+    # pairs 0 and 1: the input type's first two outputs
+    np.testing.assert_array_equal(out, halfcar.mean_square("quarter_car_1dof", **points)[0, :2])
 
 
 def _build_script():

@@ -30,8 +30,6 @@ pytestmark = pytest.mark.skipif(
     reason="needs the x86-64 Linux build and objdump (CI has both)",
 )
 
-LOOPS = [name for m in halfcar.models() for name, _ in halfcar.model(m).selection_kernels]
-
 
 @pytest.fixture(scope="module")
 def functions() -> dict:
@@ -39,9 +37,13 @@ def functions() -> dict:
 
 
 @pytest.mark.parametrize("clone, width", [("AVX-512", 8), ("AVX2+FMA", 4)])
-@pytest.mark.parametrize("loop", LOOPS)
-def test_the_block_loop_is_vectorised_one_register_per_double(functions, loop, clone, width):
-    symbol = f"{loop}_fused.{object_code.CLONES[clone]}"
-    found = object_code.hot_loop(symbol, functions[symbol])
-    assert (found.width, found.points) == (width, width), found
-    assert found.multiply > 0 and found.divide > 0, found
+def test_every_block_loop_is_vectorised_one_register_per_double(functions, clone, width):
+    blocks = object_code.block_functions(functions, clone)
+    loops = [name for m in halfcar.models() for name, _ in halfcar.model(m).selection_kernels]
+    assert {b.rsplit("_", 1)[0] for b in blocks} == set(loops)  # every kernel has its blocks
+    wrong = {}
+    for name, symbol in blocks.items():
+        found = object_code.hot_loop(symbol, functions[symbol])
+        if (found.width, found.points) != (width, width) or not found.multiply:
+            wrong[name] = found
+    assert not wrong, wrong
