@@ -645,14 +645,18 @@ class Bound:
     outputs: int
     loop: object_code.Loop
     cycles_per_point: float  # the instruction-slot bound of one core
-    slot_rate: float  # points/s on every core at the measured clock
-    write_rate: float  # points/s the streaming stores can write
-    reached: float  # points/s the evaluator reached (default threads, out=)
+    slot_rate: float  # points/s of one core at the measured clock
+    write_rate: float  # points/s the streaming stores can write, every core
+    one_thread: float  # points/s the evaluator reached on 1 thread, out=
+    reached: float  # points/s it reached on every core, out=
 
 
-def bound(model: str, pairs: list[int], reached: float, write_bytes_per_s: float, clock: float):
-    """The two bounds of ``model``'s kernel for ``pairs`` on this machine, or None where
-    the object code or the pipes are not known here."""
+def bound(model: str, pairs: list[int], rates: tuple[float, float], write_bytes_per_s, clock):
+    """The two bounds of ``model``'s kernel for ``pairs`` on this machine, beside the
+    ``(1 thread, every core)`` rates reached; None where the object code or the pipes
+    are not known here.  The slot bound is one core's: how many cores' pipes the
+    threads really get is what the 1-thread and all-core rows show (on a machine
+    whose vCPUs share one core's floating point, one)."""
     cpuinfo = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
     pipes, clone = object_code.machine_pipes(cpuinfo), object_code.clone_here(cpuinfo)
     if pipes is None or clone is None or clock is None:
@@ -666,9 +670,9 @@ def bound(model: str, pairs: list[int], reached: float, write_bytes_per_s: float
         len(pairs),
         loop,
         cycles,
-        clock / cycles * available_cores(),
+        clock / cycles,
         write_bytes_per_s / (8 * len(pairs)),
-        reached,
+        *rates,
     )
 
 
@@ -678,10 +682,11 @@ def bounds_table(found: list[Bound], clock: float) -> str:
     lines = [
         f"pipes: {pipes.name}: {pipes.vector} vector pipes, {pipes.multiply} of them multiply, "
         f"{pipes.loads} loads and {pipes.stores} store per cycle; clock {clock / 1e9:.2f} GHz "
-        f"(measured, 1 core busy); {available_cores()} cores",
-        "| model, kernel | per point: vector / mul+FMA / loads / stores | slot bound: "
-        "cycles/point, points/s | write bound points/s | reached points/s | of slot | of write |",
-        "|---|---|---|---|---|---|---|",
+        f"(measured, 1 thread busy)",
+        "| model, outputs | per point: vector / mul+FMA / loads / stores | slot bound of a "
+        "core: cycles/point, points/s | 1 thread reached (of it) | write bound points/s | "
+        f"{available_cores()} threads reached (of it) |",
+        "|---|---|---|---|---|---|",
     ]
     for b in found:
         n = b.loop.points
@@ -690,9 +695,9 @@ def bounds_table(found: list[Bound], clock: float) -> str:
             f"{b.loop.loads / n:.1f} / {b.loop.stores / n:.1f}"
         )
         lines.append(
-            f"| {b.model}, {b.outputs} outputs | {per_point} | {b.cycles_per_point:.1f}, "
-            f"{b.slot_rate:.3g} | {b.write_rate:.3g} | {b.reached:.3g} | "
-            f"{b.reached / b.slot_rate:.0%} | {b.reached / b.write_rate:.0%} |"
+            f"| {b.model}, {b.outputs} | {per_point} | {b.cycles_per_point:.1f}, "
+            f"{b.slot_rate:.3g} | {b.one_thread:.3g} ({b.one_thread / b.slot_rate:.0%}) | "
+            f"{b.write_rate:.3g} | {b.reached:.3g} ({b.reached / b.write_rate:.0%}) |"
         )
     return "\n".join(lines)
 
@@ -761,8 +766,8 @@ def main(argv: list[str] | None = None) -> int:
     found = [
         b
         for b in (
-            bound(MODEL, pairs, default.rate, bytes_per_s, clock),
-            bound(RIDE_MODEL, ride_pairs, ride[0].rate, ride_bytes_per_s, clock),
+            bound(MODEL, pairs, (one.rate, default.rate), bytes_per_s, clock),
+            bound(RIDE_MODEL, ride_pairs, (ride[1].rate, ride[0].rate), ride_bytes_per_s, clock),
         )
         if b is not None
     ]
