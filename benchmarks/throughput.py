@@ -595,7 +595,7 @@ def small_calls(calls: int, repeats: int) -> list[tuple[str, float]]:
     kernel, slots = selection_kernel(m, list(range(len(m.pairs))))
     point = getattr(lib, kernel + "_point")
     c_values, c_sel = ffi.new("double[]", values), ffi.new("int64_t[]", slots)
-    c_out, counts = ffi.new("double[]", len(slots)), ffi.new("int64_t[2]")
+    c_out = ffi.new("double[]", len(slots))
     runs = [
         ("halfcar.mean_square, every output", lambda: halfcar.mean_square(MODEL, **car)),
         (
@@ -604,7 +604,7 @@ def small_calls(calls: int, repeats: int) -> list[tuple[str, float]]:
         ),
         (
             "the compiled one-point entry, through cffi",
-            lambda: point(c_values, len(slots), c_sel, c_out, counts),
+            lambda: point(c_values, len(slots), c_sel, c_out),
         ),
     ]
     results = []
