@@ -25,17 +25,13 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 from reference_exact import ExactHalfCar, corners, relative_errors, wide_domain  # noqa: E402
 from reference_ride import mean_squares, random_cars  # noqa: E402
-from reference_weighted import weighted_mean_square  # noqa: E402
+from reference_weighted import WEIGHTED_OUTPUTS, weighted_mean_square  # noqa: E402
 
 import halfcar  # noqa: E402
 
 SEED_OUTPUTS = [y.name for y in halfcar.model("half_car_2dof").outputs if y.weighting is None]
-# Each weighted output: (name, the raw acceleration it weights, weighting).
-WEIGHTED = [
-    ("heave_acceleration_wk", "heave_acceleration", "Wk"),
-    ("heave_acceleration_wf", "heave_acceleration", "Wf"),
-    ("pitch_acceleration_we", "pitch_acceleration", "We"),
-]
+# The half cars' weighted outputs: (name, the raw acceleration it weights, weighting).
+WEIGHTED = WEIGHTED_OUTPUTS["half_car_4dof"]
 
 
 def seed_mean_squares(cars: dict) -> np.ndarray:

@@ -41,6 +41,7 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests"), str(ROOT / "benchmarks"), str(RO
 
 import object_code  # noqa: E402
 from reference_ride import HALF_CAR_4DOF_OUTPUTS  # noqa: E402
+from reference_weighted import WEIGHTED_OUTPUTS  # noqa: E402
 
 import halfcar  # noqa: E402
 from halfcar import dispatch  # noqa: E402
@@ -56,11 +57,7 @@ RIDE_MODEL = "half_car_4dof"
 # Its 8 raw outputs, in the rows of the typed-in reference; the weighted ones follow.
 RIDE_OUTPUTS = list(HALF_CAR_4DOF_OUTPUTS)
 # (weighted output, the row of the acceleration it weights in RIDE_OUTPUTS, weighting)
-WEIGHTED = [
-    ("heave_acceleration_wk", 2, "Wk"),
-    ("heave_acceleration_wf", 2, "Wf"),
-    ("pitch_acceleration_we", 3, "We"),
-]
+WEIGHTED = [(name, RIDE_OUTPUTS.index(base), w) for name, base, w in WEIGHTED_OUTPUTS[RIDE_MODEL]]
 
 
 @dataclass

@@ -399,18 +399,21 @@ def model_context(derived: DerivedModel) -> dict:
                 "input": kind.name,
                 "output": out.name,
                 "combinations": combinations,
-                "numerator": [_e_name(k, j) if numerator[j] != 0 else "0.0" for j in range(n)],
             }
-            if out.weighting is not None:
+            if out.weighting is not None:  # its numerator has n + 1 terms
                 live = [coef != 0 for coef in numerator]
                 pair["weighted"] = {
                     "order": n + derived.weighting(out.name).order,
                     "numerator": _weighted_numerator(derived, out.name, k, live),
                 }
-            elif derived.closed_form:
-                pair |= pair_formulas(n, k, numerator)
             else:
-                pair["scaled_a"] = scaled_a_formulas(n, k, numerator)
+                pair["numerator"] = [
+                    _e_name(k, j) if numerator[j] != 0 else "0.0" for j in range(n)
+                ]
+                if derived.closed_form:
+                    pair |= pair_formulas(n, k, numerator)
+                else:
+                    pair["scaled_a"] = scaled_a_formulas(n, k, numerator)
             pairs.append(pair)
         outputs.append(
             {

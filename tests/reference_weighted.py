@@ -26,6 +26,26 @@ from derive.weightings import WEIGHTINGS
 
 DIGITS = 50
 
+# Each model's weighted outputs, as the issue names them: (output, the raw
+# acceleration it weights, weighting).
+_HALF_CAR = [
+    ("heave_acceleration_wk", "heave_acceleration", "Wk"),
+    ("heave_acceleration_wf", "heave_acceleration", "Wf"),
+    ("pitch_acceleration_we", "pitch_acceleration", "We"),
+]
+WEIGHTED_OUTPUTS = {
+    "half_car_2dof": _HALF_CAR,
+    "half_car_4dof": _HALF_CAR,
+    "quarter_car_2dof": [
+        ("body_acceleration_wk", "body_acceleration", "Wk"),
+        ("body_acceleration_wf", "body_acceleration", "Wf"),
+    ],
+    "quarter_car_1dof": [
+        ("heave_acceleration_wk", "heave_acceleration", "Wk"),
+        ("heave_acceleration_wf", "heave_acceleration", "Wf"),
+    ],
+}
+
 
 def _section(numerator, denominator):
     """(A, B, C, D) of (n2 s^2 + n1 s + n0) / (s^2 + a1 s + a0), controllable canonical form."""

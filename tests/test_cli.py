@@ -17,18 +17,13 @@ import pytest
 import tomllib
 from conftest import PAPER_DAMPING, SEED_OUTPUTS, half_car
 from reference_models import half_car_matrices, lyapunov_mean_squares
-from reference_weighted import weighted_mean_square
+from reference_weighted import WEIGHTED_OUTPUTS, weighted_mean_square
 
 import halfcar
 from halfcar import problems
 from halfcar.cli import explain, main
 
-# half_car_2dof's weighted outputs: (name, the acceleration it weights, weighting).
-WEIGHTED = [
-    ("heave_acceleration_wk", "heave_acceleration", "Wk"),
-    ("heave_acceleration_wf", "heave_acceleration", "Wf"),
-    ("pitch_acceleration_we", "pitch_acceleration", "We"),
-]
+WEIGHTED = WEIGHTED_OUTPUTS["half_car_2dof"]
 
 
 def _table(text: str) -> dict[tuple[str, str], list[float]]:

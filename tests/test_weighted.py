@@ -16,7 +16,7 @@ import pytest
 from conftest import TABLE2, raw_outputs
 from reference_exact import wide_domain
 from reference_ride import HALF_CAR_WEIGHTED, QUARTER_CAR_2DOF_WEIGHTED, random_cars
-from reference_weighted import filter_sections, vehicle, weighted_mean_square
+from reference_weighted import WEIGHTED_OUTPUTS, filter_sections, vehicle, weighted_mean_square
 from scipy import integrate
 from test_ride_models import SCALE_MODEL, TRUCK
 
@@ -33,27 +33,7 @@ from halfcar.comfort import BANDS, reaction, weighting
 WK_CHECK_VALUES = {0.5: 0.418, 1.0: 0.482, 4.0: 0.967, 6.3: 1.054, 16.0: 0.769, 63.0: 0.186}
 TOLERANCE = 1e-10
 
-# Each model's weighted outputs: (name, the raw acceleration it weights, weighting).
-WEIGHTED = {
-    "half_car_2dof": [
-        ("heave_acceleration_wk", "heave_acceleration", "Wk"),
-        ("heave_acceleration_wf", "heave_acceleration", "Wf"),
-        ("pitch_acceleration_we", "pitch_acceleration", "We"),
-    ],
-    "half_car_4dof": [
-        ("heave_acceleration_wk", "heave_acceleration", "Wk"),
-        ("heave_acceleration_wf", "heave_acceleration", "Wf"),
-        ("pitch_acceleration_we", "pitch_acceleration", "We"),
-    ],
-    "quarter_car_2dof": [
-        ("body_acceleration_wk", "body_acceleration", "Wk"),
-        ("body_acceleration_wf", "body_acceleration", "Wf"),
-    ],
-    "quarter_car_1dof": [
-        ("heave_acceleration_wk", "heave_acceleration", "Wk"),
-        ("heave_acceleration_wf", "heave_acceleration", "Wf"),
-    ],
-}
+WEIGHTED = WEIGHTED_OUTPUTS
 
 
 def _section_response(sections, s: complex) -> complex:
