@@ -208,6 +208,113 @@ def _weighted_numerator(derived: DerivedModel, output: str, pair: int, live: lis
     return _product(list(numerator), right, derived.order + w.order)
 
 
+def selections(derived: DerivedModel) -> list[tuple[str, list[int]]]:
+    """The pair sets that get a mean-square kernel of their own, by C name suffix.
+
+    The first is every pair (suffix ``""``, the kernel every call can use: its
+    groups, the raw outputs and one per weighting, run only where a call
+    selects one of their pairs); then each pair of the closed form alone, so
+    that a call asking for one result computes only what that result needs.
+    The runtime takes the smallest set holding what a call asks for
+    (:func:`halfcar.evaluate`); to add a set (a group of outputs, say), list
+    it here.
+
+    Pairs of Astrom's recursion (an order above 4, or a weighted output) have
+    no kernel alone for now: such a pair's kernel still builds a whole Routh
+    table, and the sixteen of ``half_car_4dof`` made its file take 27 s to
+    compile instead of 7 s.
+    """
+    every = list(range(len(derived.pairs)))
+    raw = [k for k, (_, y) in enumerate(derived.pairs) if derived.weighting(y) is None]
+    alone = [(f"_pair{k}", [k]) for k in raw] if len(every) > 1 and derived.closed_form else []
+    return [("", every), *alone]
+
+
+_IDENTIFIER = re.compile(r"\b[A-Za-z_]\w*\b")
+
+
+def _names_in(*texts: str) -> set[str]:
+    return {name for text in texts for name in _IDENTIFIER.findall(text)}
+
+
+def _pruned(groups: list[list[Assignment]], roots: set[str]) -> list[list[Assignment]]:
+    """``groups`` with only the assignments that ``roots`` need, in their order."""
+    needed, kept = set(roots), []
+    for group in reversed(groups):
+        keep = []
+        for a in reversed(group):
+            if a.target in needed:
+                keep.append(a)
+                needed |= _names_in(a.plain, a.fused)
+        kept.append(keep[::-1])
+    return kept[::-1]
+
+
+def _pair_roots(pair: dict) -> set[str]:
+    """The locals a pair's mean square reads: its numerator's C text."""
+    if "weighted" in pair:
+        return _names_in(*(c[f] for c in pair["weighted"]["numerator"] for f in ("plain", "fused")))
+    if "weighted_sum" in pair:
+        return _names_in(pair["weighted_sum"]["plain"], pair["weighted_sum"]["fused"])
+    return _names_in(*pair["numerator"])
+
+
+def _selected_group(context: dict, group: dict, slot: dict[int, int]) -> dict | None:
+    """``group`` with only the pairs in ``slot`` (and their result slots), its one CSE
+    schedule pruned to what their results need; None if it has none of them."""
+    n = context["order"]
+    pairs = [p for out in group["outputs"] for p in out["pairs"] if p["index"] in slot]
+    if not pairs:
+        return None
+    roots = {_d_name(k) for k in range(n + 1)}
+    for p in pairs:
+        roots |= _pair_roots(p)
+    code = [group["denominator_code"]]
+    for out in group["outputs"]:
+        code.append(out["code"])
+        code.extend(p["combinations"] for p in out["pairs"])
+    pruned = iter(_pruned(code, roots))
+    denominator_code, outputs = next(pruned), []
+    for out in group["outputs"]:
+        out_code, kept = next(pruned), []
+        for p in out["pairs"]:
+            combinations = next(pruned)
+            if p["index"] in slot:
+                kept.append(dict(p, slot=slot[p["index"]], combinations=combinations))
+        if out_code or kept:  # an output's code may define what a later one needs
+            outputs.append(dict(out, code=out_code, pairs=kept))
+    selected = dict(group, denominator_code=denominator_code, outputs=outputs)
+    if context["closed_form"] and group["weighting"] is None:
+        # Only the q_ij and w_k the chosen pairs' numerators use (an unused
+        # one would be a compiler warning).
+        used = " ".join(p["weighted_sum"]["plain"] for p in pairs)
+        selected["quadratic"] = [
+            q for q in context["quadratic"] if re.search(rf"\b{q['name']}\b", used)
+        ]
+        weights = _names_in(*(q["value"] for q in selected["quadratic"]))
+        selected["weights"] = [
+            dict(w, name=f"w{k}")
+            for k, w in enumerate(context["formulas"]["weights"], start=1)
+            if f"w{k}" in weights
+        ]
+    return selected
+
+
+def selection_kernel(context: dict, suffix: str, chosen: list[int]) -> dict:
+    """The mean-square kernel of the pairs ``chosen``: the groups holding them, each
+    group's CSE schedule pruned to what their results need (dead code removed at
+    derive time, not left to the compiler), and their result slots and group
+    mask bits in that order."""
+    slot = {k: s for s, k in enumerate(chosen)}
+    groups = [g for g in (_selected_group(context, g, slot) for g in context["groups"]) if g]
+    mask = {p["index"]: g["mask"] for g in groups for out in g["outputs"] for p in out["pairs"]}
+    return {
+        "suffix": suffix,
+        "pairs": [context["pairs"][k] | {"slot": s, "mask": mask[k]} for s, k in enumerate(chosen)],
+        "groups": groups,
+    }
+
+
 def _c_names(derived: DerivedModel) -> dict[str, str]:
     """Each parameter's name -> its C name, ``p_<name>``."""
     return {str(s): C_PARAMETER_PREFIX + str(s) for s in derived.state_space.parameters}
@@ -292,18 +399,21 @@ def model_context(derived: DerivedModel) -> dict:
                 "input": kind.name,
                 "output": out.name,
                 "combinations": combinations,
-                "numerator": [_e_name(k, j) if numerator[j] != 0 else "0.0" for j in range(n)],
             }
-            if out.weighting is not None:
+            if out.weighting is not None:  # its numerator has n + 1 terms
                 live = [coef != 0 for coef in numerator]
                 pair["weighted"] = {
                     "order": n + derived.weighting(out.name).order,
                     "numerator": _weighted_numerator(derived, out.name, k, live),
                 }
-            elif derived.closed_form:
-                pair |= pair_formulas(n, k, numerator)
             else:
-                pair["scaled_a"] = scaled_a_formulas(n, k, numerator)
+                pair["numerator"] = [
+                    _e_name(k, j) if numerator[j] != 0 else "0.0" for j in range(n)
+                ]
+                if derived.closed_form:
+                    pair |= pair_formulas(n, k, numerator)
+                else:
+                    pair["scaled_a"] = scaled_a_formulas(n, k, numerator)
             pairs.append(pair)
         outputs.append(
             {
@@ -350,4 +460,7 @@ def model_context(derived: DerivedModel) -> dict:
         context["quadratic"] = [
             q for q in quadratic_coefficients(n) if re.search(rf"\b{q['name']}\b", used)
         ]
+    context["mean_square_kernels"] = [
+        selection_kernel(context, suffix, chosen) for suffix, chosen in selections(derived)
+    ]
     return context

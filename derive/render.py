@@ -18,7 +18,7 @@ import sympy as sp
 
 from derive import declaration
 from derive.derivation import DerivedModel
-from derive.kernel_context import model_context, result_layout
+from derive.kernel_context import model_context, result_layout, selections
 from derive.latex import document
 from derive.magnitude import magnitude_range
 from derive.prose import markdown_prose, tex_code, tex_prose
@@ -84,7 +84,12 @@ def manifest_models(derived: list[DerivedModel]) -> dict:
         entry["kernels"] = {
             "mean_square": f"{d.model.name}_mean_square",
             "coefficients": f"{d.model.name}_coefficients",
+            "arguments_admissible": f"{d.model.name}_arguments_admissible",
         }
+        entry["selection_kernels"] = [
+            {"kernel": f"{d.model.name}_mean_square{suffix}", "pairs": chosen}
+            for suffix, chosen in selections(d)
+        ]
         entry["simulation"] = simulation_manifest(d)
         entry["route"] = "closed form (paper Eq. 16)" if d.closed_form else "Astrom's recursion"
         entry["delayed"] = {road.name: road_manifest(d, road) for road in d.model.delayed_inputs}
@@ -115,6 +120,14 @@ def declaration_schema() -> dict:
     }
 
 
+def header_model(derived: DerivedModel) -> dict:
+    """What templates/kernels.h.j2 declares of one model: its name and its loops."""
+    name = derived.model.name
+    loops = [f"{name}_mean_square{suffix}" for suffix, _ in selections(derived)]
+    delayed = [f"{name}_{road.name}_mean_square" for road in derived.model.delayed_inputs]
+    return {"name": name, "loops": [*loops, f"{name}_coefficients", *delayed]}
+
+
 def weightings_manifest() -> dict:
     """The ISO 2631-1 table and each weighting's polynomials (ascending in ``s``), for halfcar."""
     entries = {}
@@ -133,10 +146,7 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     """Every file of ``generated/`` by its name there, rendered from ``derived``."""
     env = environment(templates)
     files: dict[str, str] = {}
-    models = [
-        {"name": d.model.name, "delayed": [road.name for road in d.model.delayed_inputs]}
-        for d in derived
-    ]
+    models = [header_model(d) for d in derived]
     header = env.get_template("kernels.h.j2")
     files["halfcar_kernels.h"] = header.render(models=models, cdef=False)
     files["halfcar_kernels.cdef"] = header.render(models=models, cdef=True)
@@ -172,9 +182,9 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
     ).render(orders=delayed_orders)
 
     sources = {name: _sha256(text) for name, text in sorted(files.items())}
-    # The hand-written C is compiled in too: a change there makes the
-    # manifest, and so the extension, stale.
-    for path in sorted(CSRC.glob("*.[chi]*")):
+    # The hand-written C is compiled in too, with the build script's flags: a
+    # change there makes the manifest, and so the extension, stale.
+    for path in sorted([*CSRC.glob("*.[chi]*"), CSRC / "build_extension.py"]):
         sources[f"csrc/{path.name}"] = _sha256(path.read_text())
     manifest = env.get_template("manifest.json.j2").render(
         models=manifest_models(derived),

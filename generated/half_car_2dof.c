@@ -58,12 +58,16 @@ static const int half_car_2dof_domains[11] = { HC_POSITIVE, HC_POSITIVE, HC_REAL
  * ISO 2631-1 weighted outputs (Wk, Wf, We): Astrom's recursion on
  * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
  * the vehicle's times the weighting's numbers.
- * NaN outside the model, +inf where D(s) is not Hurwitz.
+ * NaN outside the model, +inf where D(s) is not Hurwitz.  Each returns
+ * nonzero if any result may be NaN or +inf.  count <= HC_BLOCK.
  *
- * One block function per group of pairs (the raw outputs, then one per
- * weighting), each with its own CSE pass: a call computes only the groups
- * its selection needs (`groups`, a mask of 1 << group). */
-static void half_car_2dof_mean_square_raw_plain(int64_t count, const double *const *args,
+ * One kernel per pair set of derive.kernel_context.selections (every pair,
+ * then each pair of the closed form alone), and in each one block function
+ * per group of its pairs (the raw outputs, then one per weighting), each
+ * with its own CSE pass pruned to what the kernel's results need: a call
+ * computes only the groups its selection needs (`groups`, a mask of
+ * 1 << group). */
+static int half_car_2dof_mean_square_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -85,6 +89,12 @@ static void half_car_2dof_mean_square_raw_plain(int64_t count, const double *con
     double *restrict result_9 = results[9];
     double *restrict result_3 = results[3];
     double *restrict result_10 = results[10];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -98,7 +108,6 @@ static void half_car_2dof_mean_square_raw_plain(int64_t count, const double *con
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -124,9 +133,9 @@ static void half_car_2dof_mean_square_raw_plain(int64_t count, const double *con
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
-/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
         const double w2 = d0*d3*d4;
@@ -139,6 +148,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
         const double u0_0_0 = cse16*p_l_r;
@@ -160,15 +172,19 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_1 = u0_0_1 + u1_0_1;
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3))));
+        const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3)));
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* pitch -> heave_velocity: numerator e7_j (coefficient of s^j) */
         const double e7_0 = u0_0_0 - u1_0_0;
         const double e7_1 = u0_0_1 - u1_0_1;
         const double e7_2 = u0_0_2 - u1_0_2;
         const double e7_3 = u0_0_3 - u1_0_3;
-        result_7[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3))));
+        const double value7 = S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3)));
+        result_7[i] = value7;
+        sum += value7;
+        signs |= hc_bits(value7);
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
@@ -184,15 +200,19 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3))));
+        const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3)));
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
         /* pitch -> pitch_velocity: numerator e8_j (coefficient of s^j) */
         const double e8_0 = u0_1_0 - u1_1_0;
         const double e8_1 = u0_1_1 - u1_1_1;
         const double e8_2 = u0_1_2 - u1_1_2;
         const double e8_3 = u0_1_3 - u1_1_3;
-        result_8[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e8_0*(q0_0*e8_0 + q0_2*e8_2) + e8_1*(q1_1*e8_1 + q1_3*e8_3) + e8_2*(q2_2*e8_2) + e8_3*(q3_3*e8_3))));
+        const double value8 = S0 * (scale * (e8_0*(q0_0*e8_0 + q0_2*e8_2) + e8_1*(q1_1*e8_1 + q1_3*e8_3) + e8_2*(q2_2*e8_2) + e8_3*(q3_3*e8_3)));
+        result_8[i] = value8;
+        sum += value8;
+        signs |= hc_bits(value8);
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
         const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
@@ -209,15 +229,19 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_1 = u0_2_1 + u1_2_1;
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
-        result_2[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3))));
+        const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3)));
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
         /* pitch -> front_deflection: numerator e9_j (coefficient of s^j) */
         const double e9_0 = u0_2_0;
         const double e9_1 = u0_2_1 - u1_2_1;
         const double e9_2 = u0_2_2 - u1_2_2;
         const double e9_3 = u0_2_3;
-        result_9[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e9_0*(q0_0*e9_0 + q0_2*e9_2) + e9_1*(q1_1*e9_1 + q1_3*e9_3) + e9_2*(q2_2*e9_2) + e9_3*(q3_3*e9_3))));
+        const double value9 = S0 * (scale * (e9_0*(q0_0*e9_0 + q0_2*e9_2) + e9_1*(q1_1*e9_1 + q1_3*e9_3) + e9_2*(q2_2*e9_2) + e9_3*(q3_3*e9_3)));
+        result_9[i] = value9;
+        sum += value9;
+        signs |= hc_bits(value9);
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*p_k_s1;
         const double u0_3_2 = p_c_off1*cse28;
@@ -230,20 +254,36 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_1 = u0_3_1 + u1_3_1;
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
-        result_3[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3))));
+        const double value3 = S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
         /* pitch -> rear_deflection: numerator e10_j (coefficient of s^j) */
         const double e10_0 = -u1_3_0;
         const double e10_1 = u0_3_1 - u1_3_1;
         const double e10_2 = u0_3_2 - u1_3_2;
         const double e10_3 = -u1_3_3;
-        result_10[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e10_0*(q0_0*e10_0 + q0_2*e10_2) + e10_1*(q1_1*e10_1 + q1_3*e10_3) + e10_2*(q2_2*e10_2) + e10_3*(q3_3*e10_3))));
+        const double value10 = S0 * (scale * (e10_0*(q0_0*e10_0 + q0_2*e10_2) + e10_1*(q1_1*e10_1 + q1_3*e10_3) + e10_2*(q2_2*e10_2) + e10_3*(q3_3*e10_3)));
+        result_10[i] = value10;
+        sum += value10;
+        signs |= hc_bits(value10);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_7);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_8);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_9);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_10);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void half_car_2dof_mean_square_raw_fused(int64_t count, const double *const *args,
+static int half_car_2dof_mean_square_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -265,6 +305,12 @@ static void half_car_2dof_mean_square_raw_fused(int64_t count, const double *con
     double *restrict result_9 = results[9];
     double *restrict result_3 = results[3];
     double *restrict result_10 = results[10];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -278,7 +324,6 @@ static void half_car_2dof_mean_square_raw_fused(int64_t count, const double *con
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -304,9 +349,9 @@ static void half_car_2dof_mean_square_raw_fused(int64_t count, const double *con
         const double cse15 = p_k_s1*p_k_s2;
         const double d4 = cse12*cse15;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
-/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
         const double w2 = d0*d3*d4;
@@ -319,6 +364,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse16 = cse11*cse15;
         const double u0_0_0 = cse16*p_l_r;
@@ -340,20 +388,24 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e0_1 = u0_0_1 + u1_0_1;
         const double e0_2 = u0_0_2 + u1_0_2;
         const double e0_3 = u0_0_3 + u1_0_3;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3))))));
+        const double value0 = S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3)))));
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* pitch -> heave_velocity: numerator e7_j (coefficient of s^j) */
-        const double e7_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e7_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e7_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e7_3 = fma(-1, u1_0_3, u0_0_3);
-        result_7[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3))))));
+        const double e7_0 = u0_0_0 - u1_0_0;
+        const double e7_1 = u0_0_1 - u1_0_1;
+        const double e7_2 = u0_0_2 - u1_0_2;
+        const double e7_3 = u0_0_3 - u1_0_3;
+        const double value7 = S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3)))));
+        result_7[i] = value7;
+        sum += value7;
+        signs |= hc_bits(value7);
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
         const double cse23 = p_l_f*p_m_s;
-        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
+        const double u0_1_2 = -cse23*p_k_s1 - cse19;
         const double u0_1_3 = -p_c_off1*cse23;
         const double u1_1_0 = cse16;
         const double u1_1_1 = cse20;
@@ -364,21 +416,25 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e1_1 = u0_1_1 + u1_1_1;
         const double e1_2 = u0_1_2 + u1_1_2;
         const double e1_3 = u0_1_3 + u1_1_3;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3)))));
+        const double value1 = S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3))));
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
         /* pitch -> pitch_velocity: numerator e8_j (coefficient of s^j) */
-        const double e8_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e8_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e8_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e8_3 = fma(-1, u1_1_3, u0_1_3);
-        result_8[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e8_0, fma(q0_2, e8_2, q0_0*e8_0), fma(e8_1, fma(q1_3, e8_3, q1_1*e8_1), fma(e8_2, q2_2*e8_2, e8_3*q3_3*e8_3))))));
+        const double e8_0 = u0_1_0 - u1_1_0;
+        const double e8_1 = u0_1_1 - u1_1_1;
+        const double e8_2 = u0_1_2 - u1_1_2;
+        const double e8_3 = u0_1_3 - u1_1_3;
+        const double value8 = S0 * (scale * (fma(e8_0, fma(q0_2, e8_2, q0_0*e8_0), fma(e8_1, fma(q1_3, e8_3, q1_1*e8_1), fma(e8_2, q2_2*e8_2, e8_3*q3_3*e8_3)))));
+        result_8[i] = value8;
+        sum += value8;
+        signs |= hc_bits(value8);
         /* front_deflection: numerators u<input>_2_<j> of each physical input */
-        const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
-        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
-        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
-        const double cse26 = fma(-1, cse3, -cse6);
-        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse26));
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse9*p_l_f - cse4);
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, -cse8 - cse25 - cse21);
+        const double cse26 = -cse6 - cse3;
+        const double u0_2_2 = fma(p_I_yy, p_c_off1 - cse1, fma(cse2, p_c_off1, cse26));
         const double cse27 = -cse0;
         const double u0_2_3 = cse27;
         const double cse28 = fma(-cse23, p_l_r, p_I_yy);
@@ -389,40 +445,60 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e2_1 = u0_2_1 + u1_2_1;
         const double e2_2 = u0_2_2 + u1_2_2;
         const double e2_3 = u0_2_3;
-        result_2[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3))))));
+        const double value2 = S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3)))));
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
         /* pitch -> front_deflection: numerator e9_j (coefficient of s^j) */
         const double e9_0 = u0_2_0;
-        const double e9_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e9_2 = fma(-1, u1_2_2, u0_2_2);
+        const double e9_1 = u0_2_1 - u1_2_1;
+        const double e9_2 = u0_2_2 - u1_2_2;
         const double e9_3 = u0_2_3;
-        result_9[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e9_0, fma(q0_2, e9_2, q0_0*e9_0), fma(e9_1, fma(q1_3, e9_3, q1_1*e9_1), fma(e9_2, q2_2*e9_2, e9_3*q3_3*e9_3))))));
+        const double value9 = S0 * (scale * (fma(e9_0, fma(q0_2, e9_2, q0_0*e9_0), fma(e9_1, fma(q1_3, e9_3, q1_1*e9_1), fma(e9_2, q2_2*e9_2, e9_3*q3_3*e9_3)))));
+        result_9[i] = value9;
+        sum += value9;
+        signs |= hc_bits(value9);
         /* rear_deflection: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse28*p_k_s1;
         const double u0_3_2 = p_c_off1*cse28;
-        const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
-        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
-        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse26));
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, -cse7 - cse25 - cse18);
+        const double u1_3_2 = fma(p_I_yy, p_c_off2 - cse1, fma(cse5, p_c_off2, cse26));
         const double u1_3_3 = cse27;
         /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
         const double e3_0 = u1_3_0;
         const double e3_1 = u0_3_1 + u1_3_1;
         const double e3_2 = u0_3_2 + u1_3_2;
         const double e3_3 = u1_3_3;
-        result_3[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))))));
+        const double value3 = S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
         /* pitch -> rear_deflection: numerator e10_j (coefficient of s^j) */
         const double e10_0 = -u1_3_0;
-        const double e10_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e10_2 = fma(-1, u1_3_2, u0_3_2);
+        const double e10_1 = u0_3_1 - u1_3_1;
+        const double e10_2 = u0_3_2 - u1_3_2;
         const double e10_3 = -u1_3_3;
-        result_10[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e10_0, fma(q0_2, e10_2, q0_0*e10_0), fma(e10_1, fma(q1_3, e10_3, q1_1*e10_1), fma(e10_2, q2_2*e10_2, e10_3*q3_3*e10_3))))));
+        const double value10 = S0 * (scale * (fma(e10_0, fma(q0_2, e10_2, q0_0*e10_0), fma(e10_1, fma(q1_3, e10_3, q1_1*e10_1), fma(e10_2, q2_2*e10_2, e10_3*q3_3*e10_3)))));
+        result_10[i] = value10;
+        sum += value10;
+        signs |= hc_bits(value10);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_7);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_8);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_9);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_10);
+    return 1;
 }
 
-static void half_car_2dof_mean_square_wk_plain(int64_t count, const double *const *args,
+static int half_car_2dof_mean_square_wk_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -438,6 +514,12 @@ static void half_car_2dof_mean_square_wk_plain(int64_t count, const double *cons
     const double *restrict arg_S0 = args[10];
     double *restrict result_4 = results[4];
     double *restrict result_11 = results[11];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -451,7 +533,6 @@ static void half_car_2dof_mean_square_wk_plain(int64_t count, const double *cons
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -469,8 +550,7 @@ static void half_car_2dof_mean_square_wk_plain(int64_t count, const double *cons
         const double cse7 = p_k_s1*p_k_s2;
         const double d4 = cse4*cse7;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
          * 12, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -479,7 +559,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wk[13] = {
             d0,
             0x1.03fb5f0d90d1ep+10*d0 + d1,
@@ -496,9 +576,12 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.8cb00c0dfda1ep+42*d4
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare_checked(12, 0, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const double fallback_wk = computable ? NAN : fallback;
+        const hc_flag status_wk = hc_routh_prepare_checked(12, 0, d_wk, &routh_wk);
+        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_acceleration_wk: numerators u<input>_4_<j> of each physical input */
         const double cse8 = cse3*p_l_r;
         const double u0_4_1 = cse7*cse8;
@@ -530,8 +613,10 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_4[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(12, 0, &routh_wk, numerator4));
+        const double value4 = S0 * hc_routh_integral(12, 0, &routh_wk, numerator4);
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
         /* pitch -> heave_acceleration_wk: numerator e11_j (coefficient of s^j) */
         const double e11_1 = u0_4_1 - u1_4_1;
         const double e11_2 = u0_4_2 - u1_4_2;
@@ -552,13 +637,21 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_11[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(12, 0, &routh_wk, numerator11));
+        const double value11 = S0 * hc_routh_integral(12, 0, &routh_wk, numerator11);
+        result_11[i] = value11;
+        sum += value11;
+        signs |= hc_bits(value11);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_4);
+    hc_apply_verdict(&verdict, admissible, count, result_11);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void half_car_2dof_mean_square_wk_fused(int64_t count, const double *const *args,
+static int half_car_2dof_mean_square_wk_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -574,6 +667,12 @@ static void half_car_2dof_mean_square_wk_fused(int64_t count, const double *cons
     const double *restrict arg_S0 = args[10];
     double *restrict result_4 = results[4];
     double *restrict result_11 = results[11];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -587,7 +686,6 @@ static void half_car_2dof_mean_square_wk_fused(int64_t count, const double *cons
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -605,8 +703,7 @@ static void half_car_2dof_mean_square_wk_fused(int64_t count, const double *cons
         const double cse7 = p_k_s1*p_k_s2;
         const double d4 = cse4*cse7;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
          * 12, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -615,7 +712,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wk[13] = {
             d0,
             (0x1.03fb5f0d90d1ep+10*d0 + d1),
@@ -632,9 +729,12 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.8cb00c0dfda1ep+42*d4
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare_checked(12, 1, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const double fallback_wk = computable ? NAN : fallback;
+        const hc_flag status_wk = hc_routh_prepare_checked(12, 1, d_wk, &routh_wk);
+        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_acceleration_wk: numerators u<input>_4_<j> of each physical input */
         const double cse8 = cse3*p_l_r;
         const double u0_4_1 = cse7*cse8;
@@ -666,13 +766,15 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_4[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(12, 1, &routh_wk, numerator4));
+        const double value4 = S0 * hc_routh_integral(12, 1, &routh_wk, numerator4);
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
         /* pitch -> heave_acceleration_wk: numerator e11_j (coefficient of s^j) */
-        const double e11_1 = fma(-1, u1_4_1, u0_4_1);
-        const double e11_2 = fma(-1, u1_4_2, u0_4_2);
-        const double e11_3 = fma(-1, u1_4_3, u0_4_3);
-        const double e11_4 = fma(-1, u1_4_4, u0_4_4);
+        const double e11_1 = u0_4_1 - u1_4_1;
+        const double e11_2 = u0_4_2 - u1_4_2;
+        const double e11_3 = u0_4_3 - u1_4_3;
+        const double e11_4 = u0_4_4 - u1_4_4;
         /* Wk(s) (N(s) + D det(sI - A)), ascending */
         const double numerator11[12] = {
             0.0,
@@ -688,12 +790,20 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_11[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(12, 1, &routh_wk, numerator11));
+        const double value11 = S0 * hc_routh_integral(12, 1, &routh_wk, numerator11);
+        result_11[i] = value11;
+        sum += value11;
+        signs |= hc_bits(value11);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_4);
+    hc_apply_verdict(&verdict, admissible, count, result_11);
+    return 1;
 }
 
-static void half_car_2dof_mean_square_wf_plain(int64_t count, const double *const *args,
+static int half_car_2dof_mean_square_wf_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -709,6 +819,12 @@ static void half_car_2dof_mean_square_wf_plain(int64_t count, const double *cons
     const double *restrict arg_S0 = args[10];
     double *restrict result_5 = results[5];
     double *restrict result_12 = results[12];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -722,7 +838,6 @@ static void half_car_2dof_mean_square_wf_plain(int64_t count, const double *cons
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -740,8 +855,7 @@ static void half_car_2dof_mean_square_wf_plain(int64_t count, const double *cons
         const double cse7 = p_k_s1*p_k_s2;
         const double d4 = cse4*cse7;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
          * 12, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -750,7 +864,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wf[13] = {
             d0,
             0x1.1d773013d64c8p+3*d0 + d1,
@@ -767,9 +881,12 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.ed9dec27037ccp+1*d4
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare_checked(12, 0, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const double fallback_wf = computable ? NAN : fallback;
+        const hc_flag status_wf = hc_routh_prepare_checked(12, 0, d_wf, &routh_wf);
+        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_acceleration_wf: numerators u<input>_5_<j> of each physical input */
         const double cse8 = cse3*p_l_r;
         const double u0_5_1 = cse7*cse8;
@@ -801,8 +918,10 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_5[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(12, 0, &routh_wf, numerator5));
+        const double value5 = S0 * hc_routh_integral(12, 0, &routh_wf, numerator5);
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
         /* pitch -> heave_acceleration_wf: numerator e12_j (coefficient of s^j) */
         const double e12_1 = u0_5_1 - u1_5_1;
         const double e12_2 = u0_5_2 - u1_5_2;
@@ -823,13 +942,21 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_12[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(12, 0, &routh_wf, numerator12));
+        const double value12 = S0 * hc_routh_integral(12, 0, &routh_wf, numerator12);
+        result_12[i] = value12;
+        sum += value12;
+        signs |= hc_bits(value12);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_5);
+    hc_apply_verdict(&verdict, admissible, count, result_12);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void half_car_2dof_mean_square_wf_fused(int64_t count, const double *const *args,
+static int half_car_2dof_mean_square_wf_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -845,6 +972,12 @@ static void half_car_2dof_mean_square_wf_fused(int64_t count, const double *cons
     const double *restrict arg_S0 = args[10];
     double *restrict result_5 = results[5];
     double *restrict result_12 = results[12];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -858,7 +991,6 @@ static void half_car_2dof_mean_square_wf_fused(int64_t count, const double *cons
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -876,8 +1008,7 @@ static void half_car_2dof_mean_square_wf_fused(int64_t count, const double *cons
         const double cse7 = p_k_s1*p_k_s2;
         const double d4 = cse4*cse7;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
          * 12, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -886,7 +1017,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wf[13] = {
             d0,
             (0x1.1d773013d64c8p+3*d0 + d1),
@@ -903,9 +1034,12 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.ed9dec27037ccp+1*d4
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare_checked(12, 1, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const double fallback_wf = computable ? NAN : fallback;
+        const hc_flag status_wf = hc_routh_prepare_checked(12, 1, d_wf, &routh_wf);
+        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_acceleration_wf: numerators u<input>_5_<j> of each physical input */
         const double cse8 = cse3*p_l_r;
         const double u0_5_1 = cse7*cse8;
@@ -937,13 +1071,15 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_5[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(12, 1, &routh_wf, numerator5));
+        const double value5 = S0 * hc_routh_integral(12, 1, &routh_wf, numerator5);
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
         /* pitch -> heave_acceleration_wf: numerator e12_j (coefficient of s^j) */
-        const double e12_1 = fma(-1, u1_5_1, u0_5_1);
-        const double e12_2 = fma(-1, u1_5_2, u0_5_2);
-        const double e12_3 = fma(-1, u1_5_3, u0_5_3);
-        const double e12_4 = fma(-1, u1_5_4, u0_5_4);
+        const double e12_1 = u0_5_1 - u1_5_1;
+        const double e12_2 = u0_5_2 - u1_5_2;
+        const double e12_3 = u0_5_3 - u1_5_3;
+        const double e12_4 = u0_5_4 - u1_5_4;
         /* Wf(s) (N(s) + D det(sI - A)), ascending */
         const double numerator12[12] = {
             0.0,
@@ -959,12 +1095,20 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_12[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(12, 1, &routh_wf, numerator12));
+        const double value12 = S0 * hc_routh_integral(12, 1, &routh_wf, numerator12);
+        result_12[i] = value12;
+        sum += value12;
+        signs |= hc_bits(value12);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_5);
+    hc_apply_verdict(&verdict, admissible, count, result_12);
+    return 1;
 }
 
-static void half_car_2dof_mean_square_we_plain(int64_t count, const double *const *args,
+static int half_car_2dof_mean_square_we_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -980,6 +1124,12 @@ static void half_car_2dof_mean_square_we_plain(int64_t count, const double *cons
     const double *restrict arg_S0 = args[10];
     double *restrict result_6 = results[6];
     double *restrict result_13 = results[13];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -993,7 +1143,6 @@ static void half_car_2dof_mean_square_we_plain(int64_t count, const double *cons
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -1011,8 +1160,7 @@ static void half_car_2dof_mean_square_we_plain(int64_t count, const double *cons
         const double cse7 = p_k_s1*p_k_s2;
         const double d4 = cse4*cse7;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
          * 10, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -1021,7 +1169,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_we[11] = {
             d0,
             0x1.c30d568e744ddp+9*d0 + d1,
@@ -1036,9 +1184,12 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.778aeb5b03de9p+26*d4
         };
         hc_routh routh_we;
-        const int status_we = hc_routh_prepare_checked(10, 0, d_we, &routh_we);
-        const int computable_we = computable & (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
-        const double fallback_we = computable ? NAN : fallback;
+        const hc_flag status_we = hc_routh_prepare_checked(10, 0, d_we, &routh_we);
+        const hc_flag product_fine = (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* pitch_acceleration_we: numerators u<input>_6_<j> of each physical input */
         const double cse8 = cse3*cse7;
         const double u0_6_1 = -cse8;
@@ -1068,8 +1219,10 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_6[i] = hc_checked(computable_we, fallback_we,
-            S0 * hc_routh_integral(10, 0, &routh_we, numerator6));
+        const double value6 = S0 * hc_routh_integral(10, 0, &routh_we, numerator6);
+        result_6[i] = value6;
+        sum += value6;
+        signs |= hc_bits(value6);
         /* pitch -> pitch_acceleration_we: numerator e13_j (coefficient of s^j) */
         const double e13_1 = u0_6_1 - u1_6_1;
         const double e13_2 = u0_6_2 - u1_6_2;
@@ -1088,13 +1241,21 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_13[i] = hc_checked(computable_we, fallback_we,
-            S0 * hc_routh_integral(10, 0, &routh_we, numerator13));
+        const double value13 = S0 * hc_routh_integral(10, 0, &routh_we, numerator13);
+        result_13[i] = value13;
+        sum += value13;
+        signs |= hc_bits(value13);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_6);
+    hc_apply_verdict(&verdict, admissible, count, result_13);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void half_car_2dof_mean_square_we_fused(int64_t count, const double *const *args,
+static int half_car_2dof_mean_square_we_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -1110,6 +1271,12 @@ static void half_car_2dof_mean_square_we_fused(int64_t count, const double *cons
     const double *restrict arg_S0 = args[10];
     double *restrict result_6 = results[6];
     double *restrict result_13 = results[13];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1123,7 +1290,6 @@ static void half_car_2dof_mean_square_we_fused(int64_t count, const double *cons
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -1141,8 +1307,7 @@ static void half_car_2dof_mean_square_we_fused(int64_t count, const double *cons
         const double cse7 = p_k_s1*p_k_s2;
         const double d4 = cse4*cse7;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
          * 10, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -1151,7 +1316,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_we[11] = {
             d0,
             (0x1.c30d568e744ddp+9*d0 + d1),
@@ -1166,9 +1331,12 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.778aeb5b03de9p+26*d4
         };
         hc_routh routh_we;
-        const int status_we = hc_routh_prepare_checked(10, 1, d_we, &routh_we);
-        const int computable_we = computable & (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
-        const double fallback_we = computable ? NAN : fallback;
+        const hc_flag status_we = hc_routh_prepare_checked(10, 1, d_we, &routh_we);
+        const hc_flag product_fine = (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* pitch_acceleration_we: numerators u<input>_6_<j> of each physical input */
         const double cse8 = cse3*cse7;
         const double u0_6_1 = -cse8;
@@ -1198,13 +1366,15 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_6[i] = hc_checked(computable_we, fallback_we,
-            S0 * hc_routh_integral(10, 1, &routh_we, numerator6));
+        const double value6 = S0 * hc_routh_integral(10, 1, &routh_we, numerator6);
+        result_6[i] = value6;
+        sum += value6;
+        signs |= hc_bits(value6);
         /* pitch -> pitch_acceleration_we: numerator e13_j (coefficient of s^j) */
-        const double e13_1 = fma(-1, u1_6_1, u0_6_1);
-        const double e13_2 = fma(-1, u1_6_2, u0_6_2);
-        const double e13_3 = fma(-1, u1_6_3, u0_6_3);
-        const double e13_4 = fma(-1, u1_6_4, u0_6_4);
+        const double e13_1 = u0_6_1 - u1_6_1;
+        const double e13_2 = u0_6_2 - u1_6_2;
+        const double e13_3 = u0_6_3 - u1_6_3;
+        const double e13_4 = u0_6_4 - u1_6_4;
         /* We(s) (N(s) + D det(sI - A)), ascending */
         const double numerator13[10] = {
             0.0,
@@ -1218,62 +1388,2032 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_13[i] = hc_checked(computable_we, fallback_we,
-            S0 * hc_routh_integral(10, 1, &routh_we, numerator13));
+        const double value13 = S0 * hc_routh_integral(10, 1, &routh_we, numerator13);
+        result_13[i] = value13;
+        sum += value13;
+        signs |= hc_bits(value13);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_6);
+    hc_apply_verdict(&verdict, admissible, count, result_13);
+    return 1;
 }
 
-/* The group (mask bit) of each result, for the strided loop. */
-static const unsigned half_car_2dof_result_groups[14] = {
-1u, /* heave -> heave_velocity */
-1u, /* heave -> pitch_velocity */
-1u, /* heave -> front_deflection */
-1u, /* heave -> rear_deflection */
-2u, /* heave -> heave_acceleration_wk */
-4u, /* heave -> heave_acceleration_wf */
-8u, /* heave -> pitch_acceleration_we */
-1u, /* pitch -> heave_velocity */
-1u, /* pitch -> pitch_velocity */
-1u, /* pitch -> front_deflection */
-1u, /* pitch -> rear_deflection */
-2u, /* pitch -> heave_acceleration_wk */
-4u, /* pitch -> heave_acceleration_wf */
-8u /* pitch -> pitch_acceleration_we */
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned half_car_2dof_mean_square_result_groups[14] = {
+    1u, /* heave -> heave_velocity */
+    1u, /* heave -> pitch_velocity */
+    1u, /* heave -> front_deflection */
+    1u, /* heave -> rear_deflection */
+    2u, /* heave -> heave_acceleration_wk */
+    4u, /* heave -> heave_acceleration_wf */
+    8u, /* heave -> pitch_acceleration_we */
+    1u, /* pitch -> heave_velocity */
+    1u, /* pitch -> pitch_velocity */
+    1u, /* pitch -> front_deflection */
+    1u, /* pitch -> rear_deflection */
+    2u, /* pitch -> heave_acceleration_wk */
+    4u, /* pitch -> heave_acceleration_wf */
+    8u /* pitch -> pitch_acceleration_we */
 };
 
-static void half_car_2dof_mean_square_block(int64_t count, const double *const *args,
+static int half_car_2dof_mean_square_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results, unsigned groups)
 {
     const int fused = hc_use_fused();
-    if (groups & 1u) {
-        if (fused)
-            half_car_2dof_mean_square_raw_fused(count, args, admissible, results);
-        else
-            half_car_2dof_mean_square_raw_plain(count, args, admissible, results);
-    }
-    if (groups & 2u) {
-        if (fused)
-            half_car_2dof_mean_square_wk_fused(count, args, admissible, results);
-        else
-            half_car_2dof_mean_square_wk_plain(count, args, admissible, results);
-    }
-    if (groups & 4u) {
-        if (fused)
-            half_car_2dof_mean_square_wf_fused(count, args, admissible, results);
-        else
-            half_car_2dof_mean_square_wf_plain(count, args, admissible, results);
-    }
-    if (groups & 8u) {
-        if (fused)
-            half_car_2dof_mean_square_we_fused(count, args, admissible, results);
-        else
-            half_car_2dof_mean_square_we_plain(count, args, admissible, results);
-    }
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? half_car_2dof_mean_square_raw_fused(count, args, admissible, results)
+                          : half_car_2dof_mean_square_raw_plain(count, args, admissible, results);
+    if (groups & 2u)
+        problems |= fused ? half_car_2dof_mean_square_wk_fused(count, args, admissible, results)
+                          : half_car_2dof_mean_square_wk_plain(count, args, admissible, results);
+    if (groups & 4u)
+        problems |= fused ? half_car_2dof_mean_square_wf_fused(count, args, admissible, results)
+                          : half_car_2dof_mean_square_wf_plain(count, args, admissible, results);
+    if (groups & 8u)
+        problems |= fused ? half_car_2dof_mean_square_we_fused(count, args, admissible, results)
+                          : half_car_2dof_mean_square_we_plain(count, args, admissible, results);
+    return problems;
 }
+
+#define HC_LOOP_NAME half_car_2dof_mean_square
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 14
+#define HC_RESULT_GROUP(r) half_car_2dof_mean_square_result_groups[r]
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair0_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_0 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double u0_0_2 = cse18 + cse19*p_l_r;
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(p_c_off2*p_k_s1 + cse13);
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        const double u1_0_2 = cse21 + cse22*p_l_f;
+        const double u1_0_3 = p_I_yy*p_c_off2;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0 + u1_0_0;
+        const double e0_1 = u0_0_1 + u1_0_1;
+        const double e0_2 = u0_0_2 + u1_0_2;
+        const double e0_3 = u0_0_3 + u1_0_3;
+        const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0 + q0_2*e0_2) + e0_1*(q1_1*e0_1 + q1_3*e0_3) + e0_2*(q2_2*e0_2) + e0_3*(q3_3*e0_3)));
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair0_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_0 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double u0_0_2 = fma(cse19, p_l_r, cse18);
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        const double u1_0_2 = fma(cse22, p_l_f, cse21);
+        const double u1_0_3 = p_I_yy*p_c_off2;
+        /* heave -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0 + u1_0_0;
+        const double e0_1 = u0_0_1 + u1_0_1;
+        const double e0_2 = u0_0_2 + u1_0_2;
+        const double e0_3 = u0_0_3 + u1_0_3;
+        const double value0 = S0 * (scale * (fma(e0_0, fma(q0_2, e0_2, q0_0*e0_0), fma(e0_1, fma(q1_3, e0_3, q1_1*e0_1), fma(e0_2, q2_2*e0_2, e0_3*q3_3*e0_3)))));
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned half_car_2dof_mean_square_pair0_result_groups[1] = {
+    1u /* heave -> heave_velocity */
+};
+
+static int half_car_2dof_mean_square_pair0_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? half_car_2dof_mean_square_pair0_raw_fused(count, args, admissible, results)
+                          : half_car_2dof_mean_square_pair0_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair0
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair0_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) half_car_2dof_mean_square_pair0_result_groups[r]
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair1_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_1 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double cse20 = cse11*(p_c_off2*p_k_s1 + cse13);
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_1 = -cse17;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = -cse19 - cse23*p_k_s1;
+        const double u0_1_3 = -p_c_off1*cse23;
+        const double u1_1_1 = cse20;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = cse22 + cse24*p_k_s2;
+        const double u1_1_3 = p_c_off2*cse24;
+        /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
+        const double e1_1 = u0_1_1 + u1_1_1;
+        const double e1_2 = u0_1_2 + u1_1_2;
+        const double e1_3 = u0_1_3 + u1_1_3;
+        const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1 + q1_3*e1_3) + e1_2*(q2_2*e1_2) + e1_3*(q3_3*e1_3)));
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair1_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_1 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_1 = -cse17;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = -cse23*p_k_s1 - cse19;
+        const double u0_1_3 = -p_c_off1*cse23;
+        const double u1_1_1 = cse20;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = fma(cse24, p_k_s2, cse22);
+        const double u1_1_3 = p_c_off2*cse24;
+        /* heave -> pitch_velocity: numerator e1_j (coefficient of s^j) */
+        const double e1_1 = u0_1_1 + u1_1_1;
+        const double e1_2 = u0_1_2 + u1_1_2;
+        const double e1_3 = u0_1_3 + u1_1_3;
+        const double value1 = S0 * (scale * (fma(e1_1, fma(q1_3, e1_3, q1_1*e1_1), fma(e1_2, q2_2*e1_2, e1_3*q3_3*e1_3))));
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned half_car_2dof_mean_square_pair1_result_groups[1] = {
+    1u /* heave -> pitch_velocity */
+};
+
+static int half_car_2dof_mean_square_pair1_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? half_car_2dof_mean_square_pair1_raw_fused(count, args, admissible, results)
+                          : half_car_2dof_mean_square_pair1_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair1
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair1_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) half_car_2dof_mean_square_pair1_result_groups[r]
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair2_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_2 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse21 = p_I_yy*p_k_s2;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double u0_2_1 = p_c_off1*p_c_on2*cse10 - cse21 - cse25 - cse8;
+        const double cse26 = -cse3 - cse6;
+        const double u0_2_2 = p_I_yy*(p_c_off1 - cse1) + p_c_off1*cse2 + cse26;
+        const double cse27 = -cse0;
+        const double u0_2_3 = cse27;
+        const double cse28 = p_I_yy - cse23*p_l_r;
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse28;
+        /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
+        const double e2_0 = u0_2_0;
+        const double e2_1 = u0_2_1 + u1_2_1;
+        const double e2_2 = u0_2_2 + u1_2_2;
+        const double e2_3 = u0_2_3;
+        const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0 + q0_2*e2_2) + e2_1*(q1_1*e2_1 + q1_3*e2_3) + e2_2*(q2_2*e2_2) + e2_3*(q3_3*e2_3)));
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair2_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_2 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse21 = p_I_yy*p_k_s2;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse9*p_l_f - cse4);
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, -cse8 - cse25 - cse21);
+        const double cse26 = -cse6 - cse3;
+        const double u0_2_2 = fma(p_I_yy, p_c_off1 - cse1, fma(cse2, p_c_off1, cse26));
+        const double cse27 = -cse0;
+        const double u0_2_3 = cse27;
+        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse28;
+        /* heave -> front_deflection: numerator e2_j (coefficient of s^j) */
+        const double e2_0 = u0_2_0;
+        const double e2_1 = u0_2_1 + u1_2_1;
+        const double e2_2 = u0_2_2 + u1_2_2;
+        const double e2_3 = u0_2_3;
+        const double value2 = S0 * (scale * (fma(e2_0, fma(q0_2, e2_2, q0_0*e2_0), fma(e2_1, fma(q1_3, e2_3, q1_1*e2_1), fma(e2_2, q2_2*e2_2, e2_3*q3_3*e2_3)))));
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned half_car_2dof_mean_square_pair2_result_groups[1] = {
+    1u /* heave -> front_deflection */
+};
+
+static int half_car_2dof_mean_square_pair2_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? half_car_2dof_mean_square_pair2_raw_fused(count, args, admissible, results)
+                          : half_car_2dof_mean_square_pair2_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair2
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair2_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) half_car_2dof_mean_square_pair2_result_groups[r]
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair3_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_3 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse18 = p_I_yy*p_k_s1;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double cse26 = -cse3 - cse6;
+        const double cse27 = -cse0;
+        const double cse28 = p_I_yy - cse23*p_l_r;
+        /* rear_deflection: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse28;
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = p_c_off2*p_c_on1*cse10 - cse18 - cse25 - cse7;
+        const double u1_3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5 + cse26;
+        const double u1_3_3 = cse27;
+        /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
+        const double e3_0 = u1_3_0;
+        const double e3_1 = u0_3_1 + u1_3_1;
+        const double e3_2 = u0_3_2 + u1_3_2;
+        const double e3_3 = u1_3_3;
+        const double value3 = S0 * (scale * (e3_0*(q0_0*e3_0 + q0_2*e3_2) + e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair3_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_3 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse18 = p_I_yy*p_k_s1;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double cse25 = -p_c_on1*p_c_on2*(-cse9*p_l_f - cse4);
+        const double cse26 = -cse6 - cse3;
+        const double cse27 = -cse0;
+        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
+        /* rear_deflection: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse28;
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, -cse7 - cse25 - cse18);
+        const double u1_3_2 = fma(p_I_yy, p_c_off2 - cse1, fma(cse5, p_c_off2, cse26));
+        const double u1_3_3 = cse27;
+        /* heave -> rear_deflection: numerator e3_j (coefficient of s^j) */
+        const double e3_0 = u1_3_0;
+        const double e3_1 = u0_3_1 + u1_3_1;
+        const double e3_2 = u0_3_2 + u1_3_2;
+        const double e3_3 = u1_3_3;
+        const double value3 = S0 * (scale * (fma(e3_0, fma(q0_2, e3_2, q0_0*e3_0), fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned half_car_2dof_mean_square_pair3_result_groups[1] = {
+    1u /* heave -> rear_deflection */
+};
+
+static int half_car_2dof_mean_square_pair3_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? half_car_2dof_mean_square_pair3_raw_fused(count, args, admissible, results)
+                          : half_car_2dof_mean_square_pair3_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair3
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair3_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) half_car_2dof_mean_square_pair3_result_groups[r]
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair7_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_7 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double u0_0_2 = cse18 + cse19*p_l_r;
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(p_c_off2*p_k_s1 + cse13);
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        const double u1_0_2 = cse21 + cse22*p_l_f;
+        const double u1_0_3 = p_I_yy*p_c_off2;
+        /* pitch -> heave_velocity: numerator e7_j (coefficient of s^j) */
+        const double e7_0 = u0_0_0 - u1_0_0;
+        const double e7_1 = u0_0_1 - u1_0_1;
+        const double e7_2 = u0_0_2 - u1_0_2;
+        const double e7_3 = u0_0_3 - u1_0_3;
+        const double value7 = S0 * (scale * (e7_0*(q0_0*e7_0 + q0_2*e7_2) + e7_1*(q1_1*e7_1 + q1_3*e7_3) + e7_2*(q2_2*e7_2) + e7_3*(q3_3*e7_3)));
+        result_7[i] = value7;
+        sum += value7;
+        signs |= hc_bits(value7);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_7);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair7_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_7 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double u0_0_0 = cse16*p_l_r;
+        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double u0_0_1 = cse17*p_l_r;
+        const double cse18 = p_I_yy*p_k_s1;
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double u0_0_2 = fma(cse19, p_l_r, cse18);
+        const double u0_0_3 = p_I_yy*p_c_off1;
+        const double u1_0_0 = cse16*p_l_f;
+        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double u1_0_1 = cse20*p_l_f;
+        const double cse21 = p_I_yy*p_k_s2;
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        const double u1_0_2 = fma(cse22, p_l_f, cse21);
+        const double u1_0_3 = p_I_yy*p_c_off2;
+        /* pitch -> heave_velocity: numerator e7_j (coefficient of s^j) */
+        const double e7_0 = u0_0_0 - u1_0_0;
+        const double e7_1 = u0_0_1 - u1_0_1;
+        const double e7_2 = u0_0_2 - u1_0_2;
+        const double e7_3 = u0_0_3 - u1_0_3;
+        const double value7 = S0 * (scale * (fma(e7_0, fma(q0_2, e7_2, q0_0*e7_0), fma(e7_1, fma(q1_3, e7_3, q1_1*e7_1), fma(e7_2, q2_2*e7_2, e7_3*q3_3*e7_3)))));
+        result_7[i] = value7;
+        sum += value7;
+        signs |= hc_bits(value7);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_7);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned half_car_2dof_mean_square_pair7_result_groups[1] = {
+    1u /* pitch -> heave_velocity */
+};
+
+static int half_car_2dof_mean_square_pair7_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? half_car_2dof_mean_square_pair7_raw_fused(count, args, admissible, results)
+                          : half_car_2dof_mean_square_pair7_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair7
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair7_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) half_car_2dof_mean_square_pair7_result_groups[r]
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair8_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_8 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double cse17 = cse11*(p_c_off1*p_k_s2 + cse14);
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double cse20 = cse11*(p_c_off2*p_k_s1 + cse13);
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_0 = -cse16;
+        const double u0_1_1 = -cse17;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = -cse19 - cse23*p_k_s1;
+        const double u0_1_3 = -p_c_off1*cse23;
+        const double u1_1_0 = cse16;
+        const double u1_1_1 = cse20;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = cse22 + cse24*p_k_s2;
+        const double u1_1_3 = p_c_off2*cse24;
+        /* pitch -> pitch_velocity: numerator e8_j (coefficient of s^j) */
+        const double e8_0 = u0_1_0 - u1_1_0;
+        const double e8_1 = u0_1_1 - u1_1_1;
+        const double e8_2 = u0_1_2 - u1_1_2;
+        const double e8_3 = u0_1_3 - u1_1_3;
+        const double value8 = S0 * (scale * (e8_0*(q0_0*e8_0 + q0_2*e8_2) + e8_1*(q1_1*e8_1 + q1_3*e8_3) + e8_2*(q2_2*e8_2) + e8_3*(q3_3*e8_3)));
+        result_8[i] = value8;
+        sum += value8;
+        signs |= hc_bits(value8);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_8);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair8_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_8 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse16 = cse11*cse15;
+        const double cse17 = cse11*(fma(p_c_off1, p_k_s2, cse14));
+        const double cse19 = p_c_off1*p_c_on2*cse11;
+        const double cse20 = cse11*(fma(p_c_off2, p_k_s1, cse13));
+        const double cse22 = p_c_off2*p_c_on1*cse11;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_0 = -cse16;
+        const double u0_1_1 = -cse17;
+        const double cse23 = p_l_f*p_m_s;
+        const double u0_1_2 = -cse23*p_k_s1 - cse19;
+        const double u0_1_3 = -p_c_off1*cse23;
+        const double u1_1_0 = cse16;
+        const double u1_1_1 = cse20;
+        const double cse24 = p_l_r*p_m_s;
+        const double u1_1_2 = fma(cse24, p_k_s2, cse22);
+        const double u1_1_3 = p_c_off2*cse24;
+        /* pitch -> pitch_velocity: numerator e8_j (coefficient of s^j) */
+        const double e8_0 = u0_1_0 - u1_1_0;
+        const double e8_1 = u0_1_1 - u1_1_1;
+        const double e8_2 = u0_1_2 - u1_1_2;
+        const double e8_3 = u0_1_3 - u1_1_3;
+        const double value8 = S0 * (scale * (fma(e8_0, fma(q0_2, e8_2, q0_0*e8_0), fma(e8_1, fma(q1_3, e8_3, q1_1*e8_1), fma(e8_2, q2_2*e8_2, e8_3*q3_3*e8_3)))));
+        result_8[i] = value8;
+        sum += value8;
+        signs |= hc_bits(value8);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_8);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned half_car_2dof_mean_square_pair8_result_groups[1] = {
+    1u /* pitch -> pitch_velocity */
+};
+
+static int half_car_2dof_mean_square_pair8_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? half_car_2dof_mean_square_pair8_raw_fused(count, args, admissible, results)
+                          : half_car_2dof_mean_square_pair8_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair8
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair8_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) half_car_2dof_mean_square_pair8_result_groups[r]
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair9_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_9 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse21 = p_I_yy*p_k_s2;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double u0_2_1 = p_c_off1*p_c_on2*cse10 - cse21 - cse25 - cse8;
+        const double cse26 = -cse3 - cse6;
+        const double u0_2_2 = p_I_yy*(p_c_off1 - cse1) + p_c_off1*cse2 + cse26;
+        const double cse27 = -cse0;
+        const double u0_2_3 = cse27;
+        const double cse28 = p_I_yy - cse23*p_l_r;
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse28;
+        /* pitch -> front_deflection: numerator e9_j (coefficient of s^j) */
+        const double e9_0 = u0_2_0;
+        const double e9_1 = u0_2_1 - u1_2_1;
+        const double e9_2 = u0_2_2 - u1_2_2;
+        const double e9_3 = u0_2_3;
+        const double value9 = S0 * (scale * (e9_0*(q0_0*e9_0 + q0_2*e9_2) + e9_1*(q1_1*e9_1 + q1_3*e9_3) + e9_2*(q2_2*e9_2) + e9_3*(q3_3*e9_3)));
+        result_9[i] = value9;
+        sum += value9;
+        signs |= hc_bits(value9);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_9);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair9_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_9 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse21 = p_I_yy*p_k_s2;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse9*p_l_f - cse4);
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, -cse8 - cse25 - cse21);
+        const double cse26 = -cse6 - cse3;
+        const double u0_2_2 = fma(p_I_yy, p_c_off1 - cse1, fma(cse2, p_c_off1, cse26));
+        const double cse27 = -cse0;
+        const double u0_2_3 = cse27;
+        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
+        const double u1_2_1 = cse28*p_k_s2;
+        const double u1_2_2 = p_c_off2*cse28;
+        /* pitch -> front_deflection: numerator e9_j (coefficient of s^j) */
+        const double e9_0 = u0_2_0;
+        const double e9_1 = u0_2_1 - u1_2_1;
+        const double e9_2 = u0_2_2 - u1_2_2;
+        const double e9_3 = u0_2_3;
+        const double value9 = S0 * (scale * (fma(e9_0, fma(q0_2, e9_2, q0_0*e9_0), fma(e9_1, fma(q1_3, e9_3, q1_1*e9_1), fma(e9_2, q2_2*e9_2, e9_3*q3_3*e9_3)))));
+        result_9[i] = value9;
+        sum += value9;
+        signs |= hc_bits(value9);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_9);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned half_car_2dof_mean_square_pair9_result_groups[1] = {
+    1u /* pitch -> front_deflection */
+};
+
+static int half_car_2dof_mean_square_pair9_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? half_car_2dof_mean_square_pair9_raw_fused(count, args, admissible, results)
+                          : half_car_2dof_mean_square_pair9_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair9
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair9_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) half_car_2dof_mean_square_pair9_result_groups[r]
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int half_car_2dof_mean_square_pair10_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_10 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = p_I_yy*cse1 + cse3 + cse6;
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = p_l_f + 2*p_l_r;
+        const double cse10 = cse4 + cse9*p_l_f;
+        const double d2 = p_I_yy*(p_k_s1 + p_k_s2) + p_c_on1*p_c_on2*cse10 + cse7 + cse8;
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse18 = p_I_yy*p_k_s1;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double cse25 = -p_c_on1*p_c_on2*(-cse4 - cse9*p_l_f);
+        const double cse26 = -cse3 - cse6;
+        const double cse27 = -cse0;
+        const double cse28 = p_I_yy - cse23*p_l_r;
+        /* rear_deflection: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse28;
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = p_c_off2*p_c_on1*cse10 - cse18 - cse25 - cse7;
+        const double u1_3_2 = p_I_yy*(p_c_off2 - cse1) + p_c_off2*cse5 + cse26;
+        const double u1_3_3 = cse27;
+        /* pitch -> rear_deflection: numerator e10_j (coefficient of s^j) */
+        const double e10_0 = -u1_3_0;
+        const double e10_1 = u0_3_1 - u1_3_1;
+        const double e10_2 = u0_3_2 - u1_3_2;
+        const double e10_3 = -u1_3_3;
+        const double value10 = S0 * (scale * (e10_0*(q0_0*e10_0 + q0_2*e10_2) + e10_1*(q1_1*e10_1 + q1_3*e10_3) + e10_2*(q2_2*e10_2) + e10_3*(q3_3*e10_3)));
+        result_10[i] = value10;
+        sum += value10;
+        signs |= hc_bits(value10);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_10);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int half_car_2dof_mean_square_pair10_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_I_yy = args[1];
+    const double *restrict arg_k_s1 = args[2];
+    const double *restrict arg_k_s2 = args[3];
+    const double *restrict arg_l_f = args[4];
+    const double *restrict arg_l_r = args[5];
+    const double *restrict arg_c_on1 = args[6];
+    const double *restrict arg_c_off1 = args[7];
+    const double *restrict arg_c_on2 = args[8];
+    const double *restrict arg_c_off2 = args[9];
+    const double *restrict arg_S0 = args[10];
+    double *restrict result_10 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_I_yy = arg_I_yy[i];
+        const double p_k_s1 = arg_k_s1[i];
+        const double p_k_s2 = arg_k_s2[i];
+        const double p_l_f = arg_l_f[i];
+        const double p_l_r = arg_l_r[i];
+        const double p_c_on1 = arg_c_on1[i];
+        const double p_c_off1 = arg_c_off1[i];
+        const double p_c_on2 = arg_c_on2[i];
+        const double p_c_off2 = arg_c_off2[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_I_yy*p_m_s;
+        const double d0 = cse0;
+        const double cse1 = p_c_on1 + p_c_on2;
+        const double cse2 = (p_l_f*p_l_f)*p_m_s;
+        const double cse3 = p_c_on1*cse2;
+        const double cse4 = (p_l_r*p_l_r);
+        const double cse5 = cse4*p_m_s;
+        const double cse6 = p_c_on2*cse5;
+        const double d1 = fma(cse1, p_I_yy, cse3 + cse6);
+        const double cse7 = cse2*p_k_s1;
+        const double cse8 = cse5*p_k_s2;
+        const double cse9 = fma(2, p_l_r, p_l_f);
+        const double cse10 = fma(cse9, p_l_f, cse4);
+        const double d2 = fma(p_I_yy, p_k_s1 + p_k_s2, fma(cse10, p_c_on1*p_c_on2, cse7 + cse8));
+        const double cse11 = p_l_f + p_l_r;
+        const double cse12 = (cse11*cse11);
+        const double cse13 = p_c_on1*p_k_s2;
+        const double cse14 = p_c_on2*p_k_s1;
+        const double d3 = cse12*(cse13 + cse14);
+        const double cse15 = p_k_s1*p_k_s2;
+        const double d4 = cse12*cse15;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q0_2 = -2*w3;
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse18 = p_I_yy*p_k_s1;
+        /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
+        const double cse23 = p_l_f*p_m_s;
+        /* front_deflection: numerators u<input>_2_<j> of each physical input */
+        const double cse25 = -p_c_on1*p_c_on2*(-cse9*p_l_f - cse4);
+        const double cse26 = -cse6 - cse3;
+        const double cse27 = -cse0;
+        const double cse28 = fma(-cse23, p_l_r, p_I_yy);
+        /* rear_deflection: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = cse28*p_k_s1;
+        const double u0_3_2 = p_c_off1*cse28;
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, -cse7 - cse25 - cse18);
+        const double u1_3_2 = fma(p_I_yy, p_c_off2 - cse1, fma(cse5, p_c_off2, cse26));
+        const double u1_3_3 = cse27;
+        /* pitch -> rear_deflection: numerator e10_j (coefficient of s^j) */
+        const double e10_0 = -u1_3_0;
+        const double e10_1 = u0_3_1 - u1_3_1;
+        const double e10_2 = u0_3_2 - u1_3_2;
+        const double e10_3 = -u1_3_3;
+        const double value10 = S0 * (scale * (fma(e10_0, fma(q0_2, e10_2, q0_0*e10_0), fma(e10_1, fma(q1_3, e10_3, q1_1*e10_1), fma(e10_2, q2_2*e10_2, e10_3*q3_3*e10_3)))));
+        result_10[i] = value10;
+        sum += value10;
+        signs |= hc_bits(value10);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_10);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned half_car_2dof_mean_square_pair10_result_groups[1] = {
+    1u /* pitch -> rear_deflection */
+};
+
+static int half_car_2dof_mean_square_pair10_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? half_car_2dof_mean_square_pair10_raw_fused(count, args, admissible, results)
+                          : half_car_2dof_mean_square_pair10_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME half_car_2dof_mean_square_pair10
+#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_pair10_block
+#define HC_N_ARGS 11
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) half_car_2dof_mean_square_pair10_result_groups[r]
+#define HC_ARG_DOMAINS half_car_2dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
 
 /* a_1..a_4 of every unweighted pair (paper Eq. 7), then b_1..b_4: monic, so
  * A / d0^2 and d / d0.  NaN outside the model. */
-static void half_car_2dof_coefficients_plain(int64_t count, const double *const *args,
+static int half_car_2dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -1298,7 +3438,7 @@ static void half_car_2dof_coefficients_plain(int64_t count, const double *const 
         const double p_c_off1 = arg_c_off1[i];
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double cse0 = p_I_yy*p_m_s;
         const double d0 = cse0;
         const double cse1 = p_c_on1 + p_c_on2;
@@ -1439,10 +3579,11 @@ const double inv_d0 = 1.0 / d0;
         results[34][i] = inside ? d3 * inv_d0 : NAN;
         results[35][i] = inside ? d4 * inv_d0 : NAN;
     }
+    return 1; /* NaN outside the model: the loop counts every block */
 }
 
 HC_SIMD_CLONES
-static void half_car_2dof_coefficients_fused(int64_t count, const double *const *args,
+static int half_car_2dof_coefficients_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -1467,7 +3608,7 @@ static void half_car_2dof_coefficients_fused(int64_t count, const double *const 
         const double p_c_off1 = arg_c_off1[i];
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double cse0 = p_I_yy*p_m_s;
         const double d0 = cse0;
         const double cse1 = p_c_on1 + p_c_on2;
@@ -1516,10 +3657,10 @@ const double inv_d0 = 1.0 / d0;
         results[2][i] = inside ? (fma(-2*e0_0, e0_2, (e0_1*e0_1))) * inv_d0_squared : NAN;
         results[3][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
         /* pitch -> heave_velocity */
-        const double e7_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e7_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e7_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e7_3 = fma(-1, u1_0_3, u0_0_3);
+        const double e7_0 = u0_0_0 - u1_0_0;
+        const double e7_1 = u0_0_1 - u1_0_1;
+        const double e7_2 = u0_0_2 - u1_0_2;
+        const double e7_3 = u0_0_3 - u1_0_3;
         results[16][i] = inside ? ((e7_3*e7_3)) * inv_d0_squared : NAN;
         results[17][i] = inside ? (fma(-2*e7_1, e7_3, (e7_2*e7_2))) * inv_d0_squared : NAN;
         results[18][i] = inside ? (fma(-2*e7_0, e7_2, (e7_1*e7_1))) * inv_d0_squared : NAN;
@@ -1527,7 +3668,7 @@ const double inv_d0 = 1.0 / d0;
         const double u0_1_0 = -cse16;
         const double u0_1_1 = -cse17;
         const double cse23 = p_l_f*p_m_s;
-        const double u0_1_2 = fma(-1, cse19, -cse23*p_k_s1);
+        const double u0_1_2 = -cse23*p_k_s1 - cse19;
         const double u0_1_3 = -p_c_off1*cse23;
         const double u1_1_0 = cse16;
         const double u1_1_1 = cse20;
@@ -1543,19 +3684,19 @@ const double inv_d0 = 1.0 / d0;
         results[6][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
         results[7][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> pitch_velocity */
-        const double e8_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e8_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e8_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e8_3 = fma(-1, u1_1_3, u0_1_3);
+        const double e8_0 = u0_1_0 - u1_1_0;
+        const double e8_1 = u0_1_1 - u1_1_1;
+        const double e8_2 = u0_1_2 - u1_1_2;
+        const double e8_3 = u0_1_3 - u1_1_3;
         results[20][i] = inside ? ((e8_3*e8_3)) * inv_d0_squared : NAN;
         results[21][i] = inside ? (fma(-2*e8_1, e8_3, (e8_2*e8_2))) * inv_d0_squared : NAN;
         results[22][i] = inside ? (fma(-2*e8_0, e8_2, (e8_1*e8_1))) * inv_d0_squared : NAN;
         results[23][i] = inside ? ((e8_0*e8_0)) * inv_d0_squared : NAN;
-        const double u0_2_0 = cse12*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
-        const double cse25 = -p_c_on1*p_c_on2*(fma(-1, cse4, -cse9*p_l_f));
-        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, fma(-1, cse21, fma(-1, cse25, -cse8)));
-        const double cse26 = fma(-1, cse3, -cse6);
-        const double u0_2_2 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, p_c_off1, cse26));
+        const double u0_2_0 = cse12*p_k_s2*(p_c_off1 - p_c_on1);
+        const double cse25 = -p_c_on1*p_c_on2*(-cse9*p_l_f - cse4);
+        const double u0_2_1 = fma(cse10, p_c_off1*p_c_on2, -cse8 - cse25 - cse21);
+        const double cse26 = -cse6 - cse3;
+        const double u0_2_2 = fma(p_I_yy, p_c_off1 - cse1, fma(cse2, p_c_off1, cse26));
         const double cse27 = -cse0;
         const double u0_2_3 = cse27;
         const double cse28 = fma(-cse23, p_l_r, p_I_yy);
@@ -1572,8 +3713,8 @@ const double inv_d0 = 1.0 / d0;
         results[11][i] = inside ? ((e2_0*e2_0)) * inv_d0_squared : NAN;
         /* pitch -> front_deflection */
         const double e9_0 = u0_2_0;
-        const double e9_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e9_2 = fma(-1, u1_2_2, u0_2_2);
+        const double e9_1 = u0_2_1 - u1_2_1;
+        const double e9_2 = u0_2_2 - u1_2_2;
         const double e9_3 = u0_2_3;
         results[24][i] = inside ? ((e9_3*e9_3)) * inv_d0_squared : NAN;
         results[25][i] = inside ? (fma(-2*e9_1, e9_3, (e9_2*e9_2))) * inv_d0_squared : NAN;
@@ -1581,9 +3722,9 @@ const double inv_d0 = 1.0 / d0;
         results[27][i] = inside ? ((e9_0*e9_0)) * inv_d0_squared : NAN;
         const double u0_3_1 = cse28*p_k_s1;
         const double u0_3_2 = p_c_off1*cse28;
-        const double u1_3_0 = cse12*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
-        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, fma(-1, cse18, fma(-1, cse25, -cse7)));
-        const double u1_3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2, cse26));
+        const double u1_3_0 = cse12*p_k_s1*(p_c_off2 - p_c_on2);
+        const double u1_3_1 = fma(cse10, p_c_off2*p_c_on1, -cse7 - cse25 - cse18);
+        const double u1_3_2 = fma(p_I_yy, p_c_off2 - cse1, fma(cse5, p_c_off2, cse26));
         const double u1_3_3 = cse27;
         /* heave -> rear_deflection */
         const double e3_0 = u1_3_0;
@@ -1596,8 +3737,8 @@ const double inv_d0 = 1.0 / d0;
         results[15][i] = inside ? ((e3_0*e3_0)) * inv_d0_squared : NAN;
         /* pitch -> rear_deflection */
         const double e10_0 = -u1_3_0;
-        const double e10_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e10_2 = fma(-1, u1_3_2, u0_3_2);
+        const double e10_1 = u0_3_1 - u1_3_1;
+        const double e10_2 = u0_3_2 - u1_3_2;
         const double e10_3 = -u1_3_3;
         results[28][i] = inside ? ((e10_3*e10_3)) * inv_d0_squared : NAN;
         results[29][i] = inside ? (fma(-2*e10_1, e10_3, (e10_2*e10_2))) * inv_d0_squared : NAN;
@@ -1608,27 +3749,25 @@ const double inv_d0 = 1.0 / d0;
         results[34][i] = inside ? d3 * inv_d0 : NAN;
         results[35][i] = inside ? d4 * inv_d0 : NAN;
     }
+    return 1; /* NaN outside the model: the loop counts every block */
 }
 
-static void half_car_2dof_coefficients_block(int64_t count, const double *const *args,
+static int half_car_2dof_coefficients_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results, unsigned groups)
 {
     (void)groups; /* one group: every unweighted pair's a, then b */
     if (hc_use_fused())
-        half_car_2dof_coefficients_fused(count, args, admissible, results);
-    else
-        half_car_2dof_coefficients_plain(count, args, admissible, results);
+        return half_car_2dof_coefficients_fused(count, args, admissible, results);
+    return half_car_2dof_coefficients_plain(count, args, admissible, results);
 }
 
-#define HC_LOOP_NAME half_car_2dof_mean_square
-#define HC_BLOCK_FUNCTION half_car_2dof_mean_square_block
-#define HC_N_ARGS 11
-#define HC_N_RESULTS 14
-#define HC_RESULT_GROUP(r) half_car_2dof_result_groups[r]
-#define HC_ARG_DOMAINS half_car_2dof_domains
-#define HC_MAGNITUDE_LO HALF_CAR_2DOF_MAGNITUDE_LO
-#define HC_MAGNITUDE_HI HALF_CAR_2DOF_MAGNITUDE_HI
-#include "strided_loop.inc"
+/* Whether every element of every argument is admissible (admissible.h). */
+int half_car_2dof_arguments_admissible(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides)
+{
+    return hc_arguments_admissible(11, half_car_2dof_domains, HALF_CAR_2DOF_MAGNITUDE_LO,
+        HALF_CAR_2DOF_MAGNITUDE_HI, ndim, shape, args, arg_strides);
+}
 
 #define HC_LOOP_NAME half_car_2dof_coefficients
 #define HC_BLOCK_FUNCTION half_car_2dof_coefficients_block

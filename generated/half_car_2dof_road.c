@@ -1427,14 +1427,14 @@ static void half_car_2dof_road_raw_fused(half_car_2dof_road_lanes *restrict s)
         const double cse31 = p_c_off1*p_m_s;
         const double cse32 = -cse31*p_l_f;
         const double sf1_3 = cse32;
-        const double cse33 = cse15*p_k_s2*(fma(-1, p_c_on1, p_c_off1));
+        const double cse33 = cse15*p_k_s2*(p_c_off1 - p_c_on1);
         const double sf2_0 = cse33;
         const double cse34 = p_I_yy*p_k_s2;
         const double cse35 = -p_c_on1*p_c_on2*(fma(-cse12, p_l_f, -cse5));
-        const double cse36 = fma(cse13, p_c_off1*p_c_on2, fma(-1, cse11, fma(-1, cse34, -cse35)));
+        const double cse36 = fma(cse13, p_c_off1*p_c_on2, -cse35 - cse34 - cse11);
         const double sf2_1 = cse36;
-        const double cse37 = fma(-1, cse4, -cse7);
-        const double cse38 = fma(p_I_yy, fma(-1, cse1, p_c_off1), fma(cse2, cse31, cse37));
+        const double cse37 = -cse7 - cse4;
+        const double cse38 = fma(p_I_yy, p_c_off1 - cse1, fma(cse2, cse31, cse37));
         const double sf2_2 = cse38;
         const double cse39 = -cse0;
         const double sf2_3 = cse39;
@@ -1448,7 +1448,7 @@ static void half_car_2dof_road_raw_fused(half_car_2dof_road_lanes *restrict s)
         const double cse45 = -cse1*cse44;
         const double a0_0 = cse45;
         const double cse46 = p_c_on1*p_l_f;
-        const double cse47 = fma(-1, cse24, cse46);
+        const double cse47 = cse46 - cse24;
         const double cse48 = cse44*cse47;
         const double a0_1 = cse48;
         const double cse49 = -cse44*p_k_s1;
@@ -1458,7 +1458,7 @@ static void half_car_2dof_road_raw_fused(half_car_2dof_road_lanes *restrict s)
         const double cse51 = 1.0/p_I_yy;
         const double cse52 = cse47*cse51;
         const double a1_0 = cse52;
-        const double cse53 = cse51*(fma(-1, cse3, -cse6));
+        const double cse53 = cse51*(-cse6 - cse3);
         const double a1_1 = cse53;
         const double cse54 = cse51*p_l_f;
         const double cse55 = cse54*p_k_s1;
@@ -1504,9 +1504,9 @@ static void half_car_2dof_road_raw_fused(half_car_2dof_road_lanes *restrict s)
         const double c3_3 = 1;
         const double nf3_1 = cse42;
         const double nf3_2 = cse43;
-        const double nr3_0 = cse15*p_k_s1*(fma(-1, p_c_on2, p_c_off2));
-        const double nr3_1 = fma(cse13, p_c_off2*p_c_on1, fma(-1, cse23, fma(-1, cse35, -cse9)));
-        const double nr3_2 = fma(p_I_yy, fma(-1, cse1, p_c_off2), fma(cse5, p_c_off2*p_m_s, cse37));
+        const double nr3_0 = cse15*p_k_s1*(p_c_off2 - p_c_on2);
+        const double nr3_1 = fma(cse13, p_c_off2*p_c_on1, -cse9 - cse35 - cse23);
+        const double nr3_2 = fma(p_I_yy, p_c_off2 - cse1, fma(cse5, p_c_off2*p_m_s, cse37));
         const double nr3_3 = cse39;
         const double c4_0 = cse45;
         const double c4_1 = cse48;
@@ -2660,13 +2660,16 @@ static void half_car_2dof_road_fused(int64_t count, const double *const *args,
 
 static const unsigned half_car_2dof_road_result_groups[7] = { 1u, 1u, 1u, 1u, 2u, 4u, 8u };
 
-static void half_car_2dof_road_block(int64_t count, const double *const *args,
+/* Says every block may hold NaN or +inf, so the loop always counts them: the
+ * count is a pass over the results, small next to an exponential per point. */
+static int half_car_2dof_road_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results, unsigned groups)
 {
     if (hc_use_fused())
         half_car_2dof_road_fused(count, args, admissible, results, groups);
     else
         half_car_2dof_road_plain(count, args, admissible, results, groups);
+    return 1;
 }
 
 #define HC_LOOP_NAME half_car_2dof_road_mean_square

@@ -70,12 +70,16 @@ static const int half_car_4dof_domains[15] = { HC_POSITIVE, HC_POSITIVE, HC_REAL
  * ISO 2631-1 weighted outputs (Wk, Wf, We): Astrom's recursion on
  * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
  * the vehicle's times the weighting's numbers.
- * NaN outside the model, +inf where D(s) is not Hurwitz.
+ * NaN outside the model, +inf where D(s) is not Hurwitz.  Each returns
+ * nonzero if any result may be NaN or +inf.  count <= HC_BLOCK.
  *
- * One block function per group of pairs (the raw outputs, then one per
- * weighting), each with its own CSE pass: a call computes only the groups
- * its selection needs (`groups`, a mask of 1 << group). */
-static void half_car_4dof_mean_square_raw_plain(int64_t count, const double *const *args,
+ * One kernel per pair set of derive.kernel_context.selections (every pair,
+ * then each pair of the closed form alone), and in each one block function
+ * per group of its pairs (the raw outputs, then one per weighting), each
+ * with its own CSE pass pruned to what the kernel's results need: a call
+ * computes only the groups its selection needs (`groups`, a mask of
+ * 1 << group). */
+static int half_car_4dof_mean_square_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -109,6 +113,12 @@ static void half_car_4dof_mean_square_raw_plain(int64_t count, const double *con
     double *restrict result_17 = results[17];
     double *restrict result_7 = results[7];
     double *restrict result_18 = results[18];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -126,7 +136,6 @@ static void half_car_4dof_mean_square_raw_plain(int64_t count, const double *con
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -231,11 +240,14 @@ static void half_car_4dof_mean_square_raw_plain(int64_t count, const double *con
         const double d8 = cse87*cse89;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict. */
+         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
+         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
         hc_routh routh;
-        const int status = hc_routh_prepare(8, 0, d, &routh);
-        const int computable = inside & (status == HC_ROUTH_STABLE);
-        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const hc_flag status = hc_routh_prepare(8, 0, d, &routh);
+        const hc_flag group_status = status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse90 = cse86*p_l_r;
         const double cse91 = cse89*cse90;
@@ -292,8 +304,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e0_5 = u0_0_5 + u1_0_5;
         const double numerator0[8] = { e0_0, e0_1, e0_2, e0_3, e0_4, e0_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator0));
+        const double value0 = S0 * hc_routh_integral(8, 0, &routh, numerator0);
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* pitch -> heave_velocity: numerator e11_j (coefficient of s^j) */
         const double e11_0 = u0_0_0 - u1_0_0;
         const double e11_1 = u0_0_1 - u1_0_1;
@@ -303,8 +317,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e11_5 = u0_0_5 - u1_0_5;
         const double numerator11[8] = { e11_0, e11_1, e11_2, e11_3, e11_4, e11_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_11[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator11));
+        const double value11 = S0 * hc_routh_integral(8, 0, &routh, numerator11);
+        result_11[i] = value11;
+        sum += value11;
+        signs |= hc_bits(value11);
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse124 = cse86*cse89;
         const double cse125 = -cse124;
@@ -352,8 +368,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e1_5 = u0_1_5 + u1_1_5;
         const double numerator1[8] = { 0.0, e1_1, e1_2, e1_3, e1_4, e1_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator1));
+        const double value1 = S0 * hc_routh_integral(8, 0, &routh, numerator1);
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
         /* pitch -> pitch_velocity: numerator e12_j (coefficient of s^j) */
         const double e12_0 = u0_1_0 - u1_1_0;
         const double e12_1 = u0_1_1 - u1_1_1;
@@ -363,8 +381,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e12_5 = u0_1_5 - u1_1_5;
         const double numerator12[8] = { e12_0, e12_1, e12_2, e12_3, e12_4, e12_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_12[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator12));
+        const double value12 = S0 * hc_routh_integral(8, 0, &routh, numerator12);
+        result_12[i] = value12;
+        sum += value12;
+        signs |= hc_bits(value12);
         /* heave_acceleration: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = cse91;
         const double u0_2_2 = cse95;
@@ -387,8 +407,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e2_6 = u0_2_6 + u1_2_6;
         const double numerator2[8] = { 0.0, e2_1, e2_2, e2_3, e2_4, e2_5, e2_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_2[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator2));
+        const double value2 = S0 * hc_routh_integral(8, 0, &routh, numerator2);
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
         /* pitch -> heave_acceleration: numerator e13_j (coefficient of s^j) */
         const double e13_1 = u0_2_1 - u1_2_1;
         const double e13_2 = u0_2_2 - u1_2_2;
@@ -398,8 +420,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e13_6 = u0_2_6 - u1_2_6;
         const double numerator13[8] = { 0.0, e13_1, e13_2, e13_3, e13_4, e13_5, e13_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_13[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator13));
+        const double value13 = S0 * hc_routh_integral(8, 0, &routh, numerator13);
+        result_13[i] = value13;
+        sum += value13;
+        signs |= hc_bits(value13);
         /* pitch_acceleration: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse125;
         const double u0_3_2 = cse126;
@@ -421,8 +445,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e3_6 = u0_3_6 + u1_3_6;
         const double numerator3[8] = { 0.0, 0.0, e3_2, e3_3, e3_4, e3_5, e3_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_3[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator3));
+        const double value3 = S0 * hc_routh_integral(8, 0, &routh, numerator3);
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
         /* pitch -> pitch_acceleration: numerator e14_j (coefficient of s^j) */
         const double e14_1 = u0_3_1 - u1_3_1;
         const double e14_2 = u0_3_2 - u1_3_2;
@@ -432,8 +458,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e14_6 = u0_3_6 - u1_3_6;
         const double numerator14[8] = { 0.0, e14_1, e14_2, e14_3, e14_4, e14_5, e14_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_14[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator14));
+        const double value14 = S0 * hc_routh_integral(8, 0, &routh, numerator14);
+        result_14[i] = value14;
+        sum += value14;
+        signs |= hc_bits(value14);
         /* front_deflection: numerators u<input>_4_<j> of each physical input */
         const double u0_4_0 = cse83*cse87*(p_c_off1 - p_c_on1);
         const double cse150 = cse23*p_l_f + cse3 + cse6;
@@ -464,8 +492,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e4_5 = u0_4_5;
         const double numerator4[8] = { e4_0, e4_1, e4_2, e4_3, e4_4, e4_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_4[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator4));
+        const double value4 = S0 * hc_routh_integral(8, 0, &routh, numerator4);
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
         /* pitch -> front_deflection: numerator e15_j (coefficient of s^j) */
         const double e15_0 = u0_4_0;
         const double e15_1 = u0_4_1 - u1_4_1;
@@ -475,8 +505,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e15_5 = u0_4_5;
         const double numerator15[8] = { e15_0, e15_1, e15_2, e15_3, e15_4, e15_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_15[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator15));
+        const double value15 = S0 * hc_routh_integral(8, 0, &routh, numerator15);
+        result_15[i] = value15;
+        sum += value15;
+        signs |= hc_bits(value15);
         /* rear_deflection: numerators u<input>_5_<j> of each physical input */
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
@@ -505,8 +537,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e5_5 = u1_5_5;
         const double numerator5[8] = { e5_0, e5_1, e5_2, e5_3, e5_4, e5_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_5[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator5));
+        const double value5 = S0 * hc_routh_integral(8, 0, &routh, numerator5);
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
         /* pitch -> rear_deflection: numerator e16_j (coefficient of s^j) */
         const double e16_0 = -u1_5_0;
         const double e16_1 = u0_5_1 - u1_5_1;
@@ -516,8 +550,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e16_5 = -u1_5_5;
         const double numerator16[8] = { e16_0, e16_1, e16_2, e16_3, e16_4, e16_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_16[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator16));
+        const double value16 = S0 * hc_routh_integral(8, 0, &routh, numerator16);
+        result_16[i] = value16;
+        sum += value16;
+        signs |= hc_bits(value16);
         /* front_tyre_load: numerators u<input>_6_<j> of each physical input */
         const double cse168 = cse157 + cse23*cse59 + cse3*p_m_u1 + cse58;
         const double u0_6_1 = -cse89*(p_I_yy + cse168);
@@ -549,8 +585,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e6_7 = u0_6_7;
         const double numerator6[8] = { 0.0, e6_1, e6_2, e6_3, e6_4, e6_5, e6_6, e6_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_6[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator6));
+        const double value6 = S0 * hc_routh_integral(8, 0, &routh, numerator6);
+        result_6[i] = value6;
+        sum += value6;
+        signs |= hc_bits(value6);
         /* pitch -> front_tyre_load: numerator e17_j (coefficient of s^j) */
         const double e17_1 = u0_6_1 - u1_6_1;
         const double e17_2 = u0_6_2 - u1_6_2;
@@ -561,8 +599,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e17_7 = u0_6_7;
         const double numerator17[8] = { 0.0, e17_1, e17_2, e17_3, e17_4, e17_5, e17_6, e17_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_17[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator17));
+        const double value17 = S0 * hc_routh_integral(8, 0, &routh, numerator17);
+        result_17[i] = value17;
+        sum += value17;
+        signs |= hc_bits(value17);
         /* rear_tyre_load: numerators u<input>_7_<j> of each physical input */
         const double u0_7_1 = cse177;
         const double u0_7_2 = cse160*cse92;
@@ -586,8 +626,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e7_7 = u1_7_7;
         const double numerator7[8] = { 0.0, e7_1, e7_2, e7_3, e7_4, e7_5, e7_6, e7_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_7[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator7));
+        const double value7 = S0 * hc_routh_integral(8, 0, &routh, numerator7);
+        result_7[i] = value7;
+        sum += value7;
+        signs |= hc_bits(value7);
         /* pitch -> rear_tyre_load: numerator e18_j (coefficient of s^j) */
         const double e18_1 = u0_7_1 - u1_7_1;
         const double e18_2 = u0_7_2 - u1_7_2;
@@ -598,13 +640,35 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e18_7 = -u1_7_7;
         const double numerator18[8] = { 0.0, e18_1, e18_2, e18_3, e18_4, e18_5, e18_6, e18_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_18[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 0, &routh, numerator18));
+        const double value18 = S0 * hc_routh_integral(8, 0, &routh, numerator18);
+        result_18[i] = value18;
+        sum += value18;
+        signs |= hc_bits(value18);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_11);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_12);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_13);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_14);
+    hc_apply_verdict(&verdict, admissible, count, result_4);
+    hc_apply_verdict(&verdict, admissible, count, result_15);
+    hc_apply_verdict(&verdict, admissible, count, result_5);
+    hc_apply_verdict(&verdict, admissible, count, result_16);
+    hc_apply_verdict(&verdict, admissible, count, result_6);
+    hc_apply_verdict(&verdict, admissible, count, result_17);
+    hc_apply_verdict(&verdict, admissible, count, result_7);
+    hc_apply_verdict(&verdict, admissible, count, result_18);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void half_car_4dof_mean_square_raw_fused(int64_t count, const double *const *args,
+static int half_car_4dof_mean_square_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -638,6 +702,12 @@ static void half_car_4dof_mean_square_raw_fused(int64_t count, const double *con
     double *restrict result_17 = results[17];
     double *restrict result_7 = results[7];
     double *restrict result_18 = results[18];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -655,7 +725,6 @@ static void half_car_4dof_mean_square_raw_fused(int64_t count, const double *con
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -760,11 +829,14 @@ static void half_car_4dof_mean_square_raw_fused(int64_t count, const double *con
         const double d8 = cse87*cse89;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict. */
+         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
+         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
         hc_routh routh;
-        const int status = hc_routh_prepare(8, 1, d, &routh);
-        const int computable = inside & (status == HC_ROUTH_STABLE);
-        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const hc_flag status = hc_routh_prepare(8, 1, d, &routh);
+        const hc_flag group_status = status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double cse90 = cse86*p_l_r;
         const double cse91 = cse89*cse90;
@@ -821,19 +893,23 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e0_5 = u0_0_5 + u1_0_5;
         const double numerator0[8] = { e0_0, e0_1, e0_2, e0_3, e0_4, e0_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator0));
+        const double value0 = S0 * hc_routh_integral(8, 1, &routh, numerator0);
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* pitch -> heave_velocity: numerator e11_j (coefficient of s^j) */
-        const double e11_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e11_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e11_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e11_3 = fma(-1, u1_0_3, u0_0_3);
-        const double e11_4 = fma(-1, u1_0_4, u0_0_4);
-        const double e11_5 = fma(-1, u1_0_5, u0_0_5);
+        const double e11_0 = u0_0_0 - u1_0_0;
+        const double e11_1 = u0_0_1 - u1_0_1;
+        const double e11_2 = u0_0_2 - u1_0_2;
+        const double e11_3 = u0_0_3 - u1_0_3;
+        const double e11_4 = u0_0_4 - u1_0_4;
+        const double e11_5 = u0_0_5 - u1_0_5;
         const double numerator11[8] = { e11_0, e11_1, e11_2, e11_3, e11_4, e11_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_11[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator11));
+        const double value11 = S0 * hc_routh_integral(8, 1, &routh, numerator11);
+        result_11[i] = value11;
+        sum += value11;
+        signs |= hc_bits(value11);
         /* pitch_velocity: numerators u<input>_1_<j> of each physical input */
         const double cse124 = cse86*cse89;
         const double cse125 = -cse124;
@@ -843,7 +919,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double cse127 = cse50*cse72;
         const double cse128 = -cse35;
         const double cse129 = cse128*p_l_f;
-        const double cse130 = fma(-cse127, cse86, p_k_s1*(fma(-cse67, p_l_f, cse71*(fma(-1, cse98, cse129)))));
+        const double cse130 = fma(-cse127, cse86, p_k_s1*(fma(-cse67, p_l_f, cse71*(cse129 - cse98))));
         const double u0_1_2 = cse130;
         const double cse131 = cse10*p_l_f;
         const double cse132 = cse7*p_k_s1;
@@ -881,19 +957,23 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e1_5 = u0_1_5 + u1_1_5;
         const double numerator1[8] = { 0.0, e1_1, e1_2, e1_3, e1_4, e1_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator1));
+        const double value1 = S0 * hc_routh_integral(8, 1, &routh, numerator1);
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
         /* pitch -> pitch_velocity: numerator e12_j (coefficient of s^j) */
-        const double e12_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e12_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e12_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e12_3 = fma(-1, u1_1_3, u0_1_3);
-        const double e12_4 = fma(-1, u1_1_4, u0_1_4);
-        const double e12_5 = fma(-1, u1_1_5, u0_1_5);
+        const double e12_0 = u0_1_0 - u1_1_0;
+        const double e12_1 = u0_1_1 - u1_1_1;
+        const double e12_2 = u0_1_2 - u1_1_2;
+        const double e12_3 = u0_1_3 - u1_1_3;
+        const double e12_4 = u0_1_4 - u1_1_4;
+        const double e12_5 = u0_1_5 - u1_1_5;
         const double numerator12[8] = { e12_0, e12_1, e12_2, e12_3, e12_4, e12_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_12[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator12));
+        const double value12 = S0 * hc_routh_integral(8, 1, &routh, numerator12);
+        result_12[i] = value12;
+        sum += value12;
+        signs |= hc_bits(value12);
         /* heave_acceleration: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = cse91;
         const double u0_2_2 = cse95;
@@ -916,19 +996,23 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e2_6 = u0_2_6 + u1_2_6;
         const double numerator2[8] = { 0.0, e2_1, e2_2, e2_3, e2_4, e2_5, e2_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_2[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator2));
+        const double value2 = S0 * hc_routh_integral(8, 1, &routh, numerator2);
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
         /* pitch -> heave_acceleration: numerator e13_j (coefficient of s^j) */
-        const double e13_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e13_2 = fma(-1, u1_2_2, u0_2_2);
-        const double e13_3 = fma(-1, u1_2_3, u0_2_3);
-        const double e13_4 = fma(-1, u1_2_4, u0_2_4);
-        const double e13_5 = fma(-1, u1_2_5, u0_2_5);
-        const double e13_6 = fma(-1, u1_2_6, u0_2_6);
+        const double e13_1 = u0_2_1 - u1_2_1;
+        const double e13_2 = u0_2_2 - u1_2_2;
+        const double e13_3 = u0_2_3 - u1_2_3;
+        const double e13_4 = u0_2_4 - u1_2_4;
+        const double e13_5 = u0_2_5 - u1_2_5;
+        const double e13_6 = u0_2_6 - u1_2_6;
         const double numerator13[8] = { 0.0, e13_1, e13_2, e13_3, e13_4, e13_5, e13_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_13[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator13));
+        const double value13 = S0 * hc_routh_integral(8, 1, &routh, numerator13);
+        result_13[i] = value13;
+        sum += value13;
+        signs |= hc_bits(value13);
         /* pitch_acceleration: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = cse125;
         const double u0_3_2 = cse126;
@@ -950,30 +1034,34 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e3_6 = u0_3_6 + u1_3_6;
         const double numerator3[8] = { 0.0, 0.0, e3_2, e3_3, e3_4, e3_5, e3_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_3[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator3));
+        const double value3 = S0 * hc_routh_integral(8, 1, &routh, numerator3);
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
         /* pitch -> pitch_acceleration: numerator e14_j (coefficient of s^j) */
-        const double e14_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e14_2 = fma(-1, u1_3_2, u0_3_2);
-        const double e14_3 = fma(-1, u1_3_3, u0_3_3);
-        const double e14_4 = fma(-1, u1_3_4, u0_3_4);
-        const double e14_5 = fma(-1, u1_3_5, u0_3_5);
-        const double e14_6 = fma(-1, u1_3_6, u0_3_6);
+        const double e14_1 = u0_3_1 - u1_3_1;
+        const double e14_2 = u0_3_2 - u1_3_2;
+        const double e14_3 = u0_3_3 - u1_3_3;
+        const double e14_4 = u0_3_4 - u1_3_4;
+        const double e14_5 = u0_3_5 - u1_3_5;
+        const double e14_6 = u0_3_6 - u1_3_6;
         const double numerator14[8] = { 0.0, e14_1, e14_2, e14_3, e14_4, e14_5, e14_6, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_14[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator14));
+        const double value14 = S0 * hc_routh_integral(8, 1, &routh, numerator14);
+        result_14[i] = value14;
+        sum += value14;
+        signs |= hc_bits(value14);
         /* front_deflection: numerators u<input>_4_<j> of each physical input */
-        const double u0_4_0 = cse83*cse87*(fma(-1, p_c_on1, p_c_off1));
+        const double u0_4_0 = cse83*cse87*(p_c_off1 - p_c_on1);
         const double cse150 = fma(cse23, p_l_f, cse3 + cse6);
         const double cse151 = cse150*cse26;
-        const double u0_4_1 = cse72*(fma(cse150, p_c_off1*p_c_on2, fma(-1, cse113, fma(-cse133, cse6, -cse151))));
+        const double u0_4_1 = cse72*(fma(cse150, p_c_off1*p_c_on2, fma(-cse133, cse6, -cse151) - cse113));
         const double cse152 = -cse53;
-        const double u0_4_2 = fma(p_I_yy, fma(cse73, p_c_off1, fma(-cse73, p_c_on1, -p_c_on2*cse72)), fma(p_c_off1, fma(cse71, cse77, cse76), fma(p_c_on1, fma(cse71, fma(p_l_f, fma(-1, cse55, cse129), cse152), -cse76), -p_c_on2*cse79)));
+        const double u0_4_2 = fma(p_I_yy, fma(cse73, p_c_off1, fma(-cse73, p_c_on1, -p_c_on2*cse72)), fma(p_c_off1, fma(cse71, cse77, cse76), fma(p_c_on1, fma(cse71, fma(p_l_f, cse129 - cse55, cse152), -cse76), -p_c_on2*cse79)));
         const double cse153 = cse150*cse7;
         const double cse154 = p_k_s2*p_m_u2;
         const double cse155 = -p_c_off1*p_c_off2;
-        const double u0_4_3 = p_k_t1*(fma(p_I_yy, fma(-1, cse133, fma(-1, cse154, fma(-1, cse155, fma(-1, cse17, -cse34)))), fma(p_c_off1, fma(cse137, cse23, fma(cse3, cse7, cse28 + cse8)), fma(-cse153, p_c_on1, fma(-cse32, p_k_s2, -cse52)))));
+        const double u0_4_3 = p_k_t1*(fma(p_I_yy, -cse34 - cse17 - cse155 - cse154 - cse133, fma(p_c_off1, fma(cse137, cse23, fma(cse3, cse7, cse28 + cse8)), fma(-cse153, p_c_on1, fma(-cse32, p_k_s2, -cse52)))));
         const double cse156 = p_c_on1*cse3;
         const double cse157 = cse6*p_m_s;
         const double u0_4_4 = p_k_t1*(fma(p_I_yy, fma(p_c_off1, p_m_u2, fma(-p_c_on1, p_m_u2, -cse13)), fma(-cse0, cse156, fma(-cse157, cse7, cse3*cse9))));
@@ -981,8 +1069,8 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double cse158 = fma(-cse141, p_l_f, p_I_yy);
         const double u1_4_1 = cse158*cse83;
         const double cse159 = cse158*p_k_t2;
-        const double u1_4_2 = cse159*(fma(-1, cse84, cse48 + cse65));
-        const double u1_4_3 = cse159*(fma(-1, cse17, cse120));
+        const double u1_4_2 = cse159*(cse48 + cse65 - cse84);
+        const double u1_4_3 = cse159*(cse120 - cse17);
         const double u1_4_4 = cse122*cse158;
         /* heave -> front_deflection: numerator e4_j (coefficient of s^j) */
         const double e4_0 = u0_4_0;
@@ -993,37 +1081,41 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e4_5 = u0_4_5;
         const double numerator4[8] = { e4_0, e4_1, e4_2, e4_3, e4_4, e4_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_4[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator4));
+        const double value4 = S0 * hc_routh_integral(8, 1, &routh, numerator4);
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
         /* pitch -> front_deflection: numerator e15_j (coefficient of s^j) */
         const double e15_0 = u0_4_0;
-        const double e15_1 = fma(-1, u1_4_1, u0_4_1);
-        const double e15_2 = fma(-1, u1_4_2, u0_4_2);
-        const double e15_3 = fma(-1, u1_4_3, u0_4_3);
-        const double e15_4 = fma(-1, u1_4_4, u0_4_4);
+        const double e15_1 = u0_4_1 - u1_4_1;
+        const double e15_2 = u0_4_2 - u1_4_2;
+        const double e15_3 = u0_4_3 - u1_4_3;
+        const double e15_4 = u0_4_4 - u1_4_4;
         const double e15_5 = u0_4_5;
         const double numerator15[8] = { e15_0, e15_1, e15_2, e15_3, e15_4, e15_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_15[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator15));
+        const double value15 = S0 * hc_routh_integral(8, 1, &routh, numerator15);
+        result_15[i] = value15;
+        sum += value15;
+        signs |= hc_bits(value15);
         /* rear_deflection: numerators u<input>_5_<j> of each physical input */
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
         const double cse161 = cse158*p_k_t1;
-        const double u0_5_2 = cse161*(fma(-1, cse85, cse63 + cse70));
-        const double u0_5_3 = cse161*(fma(-1, cse50, cse104));
+        const double u0_5_2 = cse161*(cse63 + cse70 - cse85);
+        const double u0_5_3 = cse161*(cse104 - cse50);
         const double u0_5_4 = cse106*cse158;
-        const double cse162 = fma(-1, p_c_on2, p_c_off2);
+        const double cse162 = p_c_off2 - p_c_on2;
         const double u1_5_0 = cse162*cse88*p_k_s1;
         const double cse163 = p_k_s1*p_m_s;
-        const double u1_5_1 = cse72*(fma(cse150, p_c_off2*p_c_on1, fma(-1, cse151, fma(-cse163, cse3, -cse96))));
+        const double u1_5_1 = cse72*(fma(cse150, p_c_off2*p_c_on1, fma(-cse163, cse3, -cse96) - cse151));
         const double cse164 = p_c_on1*cse72;
         const double cse165 = -cse60*p_l_f;
         const double cse166 = -cse37;
         const double u1_5_2 = fma(p_I_yy, fma(cse75, p_c_off2, fma(-cse75, p_c_on2, -cse164)), fma(p_c_off2, fma(cse74, cse80, cse79), fma(-cse76, p_c_on1, p_c_on2*(fma(cse74, fma(cse166, cse6, cse165), -cse79)))));
         const double cse167 = cse3*cse5;
-        const double u1_5_3 = p_k_t2*(fma(p_I_yy, fma(-1, cse155, fma(-1, cse163, fma(-1, cse29, fma(-1, cse36, -cse50)))), fma(-cse150, p_c_on2*cse2, fma(cse150, cse18, fma(cse162, cse27*cse6, -cse167*p_k_s1)))));
-        const double u1_5_4 = p_k_t2*(fma(p_I_yy, fma(p_c_off2, p_m_u1, fma(-p_c_on2, p_m_u1, fma(-1, cse2, -cse27))), fma(-cse5, p_c_on2*cse6, fma(cse10, cse58, -cse156*cse5))));
+        const double u1_5_3 = p_k_t2*(fma(p_I_yy, -cse50 - cse36 - cse29 - cse163 - cse155, fma(-cse150, p_c_on2*cse2, fma(cse150, cse18, fma(cse162, cse27*cse6, -cse167*p_k_s1)))));
+        const double u1_5_4 = p_k_t2*(fma(p_I_yy, fma(p_c_off2, p_m_u1, fma(-p_c_on2, p_m_u1, -cse27 - cse2)), fma(-cse5, p_c_on2*cse6, fma(cse10, cse58, -cse156*cse5))));
         const double u1_5_5 = -p_I_yy*cse19;
         /* heave -> rear_deflection: numerator e5_j (coefficient of s^j) */
         const double e5_0 = u1_5_0;
@@ -1034,26 +1126,30 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e5_5 = u1_5_5;
         const double numerator5[8] = { e5_0, e5_1, e5_2, e5_3, e5_4, e5_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_5[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator5));
+        const double value5 = S0 * hc_routh_integral(8, 1, &routh, numerator5);
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
         /* pitch -> rear_deflection: numerator e16_j (coefficient of s^j) */
         const double e16_0 = -u1_5_0;
-        const double e16_1 = fma(-1, u1_5_1, u0_5_1);
-        const double e16_2 = fma(-1, u1_5_2, u0_5_2);
-        const double e16_3 = fma(-1, u1_5_3, u0_5_3);
-        const double e16_4 = fma(-1, u1_5_4, u0_5_4);
+        const double e16_1 = u0_5_1 - u1_5_1;
+        const double e16_2 = u0_5_2 - u1_5_2;
+        const double e16_3 = u0_5_3 - u1_5_3;
+        const double e16_4 = u0_5_4 - u1_5_4;
         const double e16_5 = -u1_5_5;
         const double numerator16[8] = { e16_0, e16_1, e16_2, e16_3, e16_4, e16_5, 0.0, 0.0 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_16[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator16));
+        const double value16 = S0 * hc_routh_integral(8, 1, &routh, numerator16);
+        result_16[i] = value16;
+        sum += value16;
+        signs |= hc_bits(value16);
         /* front_tyre_load: numerators u<input>_6_<j> of each physical input */
         const double cse168 = fma(cse23, cse59, fma(cse3, p_m_u1, cse157 + cse58));
         const double u0_6_1 = -cse89*(p_I_yy + cse168);
         const double u0_6_2 = -cse72*(fma(cse92, p_I_yy, fma(cse117, cse150, fma(cse157, cse48, cse168*cse85))));
         const double cse169 = -cse68;
         const double cse170 = fma(-cse14, cse6, p_l_f*(fma(-cse15, p_l_f, -cse24)));
-        const double u0_6_3 = fma(p_I_yy, fma(-1, cse127, fma(-cse31, cse72, p_k_s1*(fma(cse166, cse72, cse169*cse71)))), fma(-cse46, cse71, fma(-cse50, cse79, fma(cse82, fma(-1, cse58, cse165), p_k_s1*(fma(-cse167, cse72, cse170*cse71))))));
+        const double u0_6_3 = fma(p_I_yy, fma(-cse31, cse72, p_k_s1*(fma(cse166, cse72, cse169*cse71))) - cse127, fma(-cse46, cse71, fma(-cse50, cse79, fma(cse82, cse165 - cse58, p_k_s1*(fma(-cse167, cse72, cse170*cse71))))));
         const double cse171 = fma(cse10, p_k_s1, fma(cse48, p_m_s, fma(cse48, p_m_u2, fma(cse70, p_m_u1, cse117 + cse132))));
         const double cse172 = cse11*p_k_s1;
         const double cse173 = cse22*cse23;
@@ -1078,20 +1174,24 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e6_7 = u0_6_7;
         const double numerator6[8] = { 0.0, e6_1, e6_2, e6_3, e6_4, e6_5, e6_6, e6_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_6[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator6));
+        const double value6 = S0 * hc_routh_integral(8, 1, &routh, numerator6);
+        result_6[i] = value6;
+        sum += value6;
+        signs |= hc_bits(value6);
         /* pitch -> front_tyre_load: numerator e17_j (coefficient of s^j) */
-        const double e17_1 = fma(-1, u1_6_1, u0_6_1);
-        const double e17_2 = fma(-1, u1_6_2, u0_6_2);
-        const double e17_3 = fma(-1, u1_6_3, u0_6_3);
+        const double e17_1 = u0_6_1 - u1_6_1;
+        const double e17_2 = u0_6_2 - u1_6_2;
+        const double e17_3 = u0_6_3 - u1_6_3;
         const double e17_4 = u0_6_4;
         const double e17_5 = u0_6_5;
         const double e17_6 = u0_6_6;
         const double e17_7 = u0_6_7;
         const double numerator17[8] = { 0.0, e17_1, e17_2, e17_3, e17_4, e17_5, e17_6, e17_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_17[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator17));
+        const double value17 = S0 * hc_routh_integral(8, 1, &routh, numerator17);
+        result_17[i] = value17;
+        sum += value17;
+        signs |= hc_bits(value17);
         /* rear_tyre_load: numerators u<input>_7_<j> of each physical input */
         const double u0_7_1 = cse177;
         const double u0_7_2 = cse160*cse92;
@@ -1115,24 +1215,48 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e7_7 = u1_7_7;
         const double numerator7[8] = { 0.0, e7_1, e7_2, e7_3, e7_4, e7_5, e7_6, e7_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_7[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator7));
+        const double value7 = S0 * hc_routh_integral(8, 1, &routh, numerator7);
+        result_7[i] = value7;
+        sum += value7;
+        signs |= hc_bits(value7);
         /* pitch -> rear_tyre_load: numerator e18_j (coefficient of s^j) */
-        const double e18_1 = fma(-1, u1_7_1, u0_7_1);
-        const double e18_2 = fma(-1, u1_7_2, u0_7_2);
-        const double e18_3 = fma(-1, u1_7_3, u0_7_3);
+        const double e18_1 = u0_7_1 - u1_7_1;
+        const double e18_2 = u0_7_2 - u1_7_2;
+        const double e18_3 = u0_7_3 - u1_7_3;
         const double e18_4 = -u1_7_4;
         const double e18_5 = -u1_7_5;
         const double e18_6 = -u1_7_6;
         const double e18_7 = -u1_7_7;
         const double numerator18[8] = { 0.0, e18_1, e18_2, e18_3, e18_4, e18_5, e18_6, e18_7 };
         /* S0 last: pi S0 (sum) can be representable where pi (sum) / S0 is not. */
-        result_18[i] = hc_checked(computable, fallback,
-            S0 * hc_routh_integral(8, 1, &routh, numerator18));
+        const double value18 = S0 * hc_routh_integral(8, 1, &routh, numerator18);
+        result_18[i] = value18;
+        sum += value18;
+        signs |= hc_bits(value18);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_11);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_12);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_13);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    hc_apply_verdict(&verdict, admissible, count, result_14);
+    hc_apply_verdict(&verdict, admissible, count, result_4);
+    hc_apply_verdict(&verdict, admissible, count, result_15);
+    hc_apply_verdict(&verdict, admissible, count, result_5);
+    hc_apply_verdict(&verdict, admissible, count, result_16);
+    hc_apply_verdict(&verdict, admissible, count, result_6);
+    hc_apply_verdict(&verdict, admissible, count, result_17);
+    hc_apply_verdict(&verdict, admissible, count, result_7);
+    hc_apply_verdict(&verdict, admissible, count, result_18);
+    return 1;
 }
 
-static void half_car_4dof_mean_square_wk_plain(int64_t count, const double *const *args,
+static int half_car_4dof_mean_square_wk_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -1152,6 +1276,12 @@ static void half_car_4dof_mean_square_wk_plain(int64_t count, const double *cons
     const double *restrict arg_S0 = args[14];
     double *restrict result_8 = results[8];
     double *restrict result_19 = results[19];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1169,7 +1299,6 @@ static void half_car_4dof_mean_square_wk_plain(int64_t count, const double *cons
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -1245,11 +1374,10 @@ static void half_car_4dof_mean_square_wk_plain(int64_t count, const double *cons
         const double d8 = cse57*cse60;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict. */
+         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
+         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
         hc_routh routh;
-        const int status = hc_routh_prepare(8, 0, d, &routh);
-        const int computable = inside & (status == HC_ROUTH_STABLE);
-        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const hc_flag status = hc_routh_prepare(8, 0, d, &routh);
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
          * 16, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -1258,7 +1386,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wk[17] = {
             d0,
             0x1.03fb5f0d90d1ep+10*d0 + d1,
@@ -1279,9 +1407,12 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0x1.8cb00c0dfda1ep+42*d8
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare_checked(16, 0, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const double fallback_wk = computable ? NAN : fallback;
+        const hc_flag status_wk = hc_routh_prepare_checked(16, 0, d_wk, &routh_wk);
+        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_acceleration_wk: numerators u<input>_8_<j> of each physical input */
         const double cse61 = cse56*p_l_r;
         const double u0_8_1 = cse60*cse61;
@@ -1328,8 +1459,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0.0,
             0.0
         };
-        result_8[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(16, 0, &routh_wk, numerator8));
+        const double value8 = S0 * hc_routh_integral(16, 0, &routh_wk, numerator8);
+        result_8[i] = value8;
+        sum += value8;
+        signs |= hc_bits(value8);
         /* pitch -> heave_acceleration_wk: numerator e19_j (coefficient of s^j) */
         const double e19_1 = u0_8_1 - u1_8_1;
         const double e19_2 = u0_8_2 - u1_8_2;
@@ -1356,13 +1489,21 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0.0,
             0.0
         };
-        result_19[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(16, 0, &routh_wk, numerator19));
+        const double value19 = S0 * hc_routh_integral(16, 0, &routh_wk, numerator19);
+        result_19[i] = value19;
+        sum += value19;
+        signs |= hc_bits(value19);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_8);
+    hc_apply_verdict(&verdict, admissible, count, result_19);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void half_car_4dof_mean_square_wk_fused(int64_t count, const double *const *args,
+static int half_car_4dof_mean_square_wk_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -1382,6 +1523,12 @@ static void half_car_4dof_mean_square_wk_fused(int64_t count, const double *cons
     const double *restrict arg_S0 = args[14];
     double *restrict result_8 = results[8];
     double *restrict result_19 = results[19];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1399,7 +1546,6 @@ static void half_car_4dof_mean_square_wk_fused(int64_t count, const double *cons
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -1475,11 +1621,10 @@ static void half_car_4dof_mean_square_wk_fused(int64_t count, const double *cons
         const double d8 = cse57*cse60;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict. */
+         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
+         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
         hc_routh routh;
-        const int status = hc_routh_prepare(8, 1, d, &routh);
-        const int computable = inside & (status == HC_ROUTH_STABLE);
-        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const hc_flag status = hc_routh_prepare(8, 1, d, &routh);
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
          * 16, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -1488,7 +1633,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wk[17] = {
             d0,
             (0x1.03fb5f0d90d1ep+10*d0 + d1),
@@ -1509,9 +1654,12 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0x1.8cb00c0dfda1ep+42*d8
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare_checked(16, 1, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const double fallback_wk = computable ? NAN : fallback;
+        const hc_flag status_wk = hc_routh_prepare_checked(16, 1, d_wk, &routh_wk);
+        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_acceleration_wk: numerators u<input>_8_<j> of each physical input */
         const double cse61 = cse56*p_l_r;
         const double u0_8_1 = cse60*cse61;
@@ -1558,15 +1706,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0.0,
             0.0
         };
-        result_8[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(16, 1, &routh_wk, numerator8));
+        const double value8 = S0 * hc_routh_integral(16, 1, &routh_wk, numerator8);
+        result_8[i] = value8;
+        sum += value8;
+        signs |= hc_bits(value8);
         /* pitch -> heave_acceleration_wk: numerator e19_j (coefficient of s^j) */
-        const double e19_1 = fma(-1, u1_8_1, u0_8_1);
-        const double e19_2 = fma(-1, u1_8_2, u0_8_2);
-        const double e19_3 = fma(-1, u1_8_3, u0_8_3);
-        const double e19_4 = fma(-1, u1_8_4, u0_8_4);
-        const double e19_5 = fma(-1, u1_8_5, u0_8_5);
-        const double e19_6 = fma(-1, u1_8_6, u0_8_6);
+        const double e19_1 = u0_8_1 - u1_8_1;
+        const double e19_2 = u0_8_2 - u1_8_2;
+        const double e19_3 = u0_8_3 - u1_8_3;
+        const double e19_4 = u0_8_4 - u1_8_4;
+        const double e19_5 = u0_8_5 - u1_8_5;
+        const double e19_6 = u0_8_6 - u1_8_6;
         /* Wk(s) (N(s) + D det(sI - A)), ascending */
         const double numerator19[16] = {
             0.0,
@@ -1586,12 +1736,20 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0.0,
             0.0
         };
-        result_19[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(16, 1, &routh_wk, numerator19));
+        const double value19 = S0 * hc_routh_integral(16, 1, &routh_wk, numerator19);
+        result_19[i] = value19;
+        sum += value19;
+        signs |= hc_bits(value19);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_8);
+    hc_apply_verdict(&verdict, admissible, count, result_19);
+    return 1;
 }
 
-static void half_car_4dof_mean_square_wf_plain(int64_t count, const double *const *args,
+static int half_car_4dof_mean_square_wf_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -1611,6 +1769,12 @@ static void half_car_4dof_mean_square_wf_plain(int64_t count, const double *cons
     const double *restrict arg_S0 = args[14];
     double *restrict result_9 = results[9];
     double *restrict result_20 = results[20];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1628,7 +1792,6 @@ static void half_car_4dof_mean_square_wf_plain(int64_t count, const double *cons
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -1704,11 +1867,10 @@ static void half_car_4dof_mean_square_wf_plain(int64_t count, const double *cons
         const double d8 = cse57*cse60;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict. */
+         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
+         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
         hc_routh routh;
-        const int status = hc_routh_prepare(8, 0, d, &routh);
-        const int computable = inside & (status == HC_ROUTH_STABLE);
-        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const hc_flag status = hc_routh_prepare(8, 0, d, &routh);
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
          * 16, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -1717,7 +1879,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wf[17] = {
             d0,
             0x1.1d773013d64c8p+3*d0 + d1,
@@ -1738,9 +1900,12 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0x1.ed9dec27037ccp+1*d8
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare_checked(16, 0, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const double fallback_wf = computable ? NAN : fallback;
+        const hc_flag status_wf = hc_routh_prepare_checked(16, 0, d_wf, &routh_wf);
+        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_acceleration_wf: numerators u<input>_9_<j> of each physical input */
         const double cse61 = cse56*p_l_r;
         const double u0_9_1 = cse60*cse61;
@@ -1787,8 +1952,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0.0,
             0.0
         };
-        result_9[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(16, 0, &routh_wf, numerator9));
+        const double value9 = S0 * hc_routh_integral(16, 0, &routh_wf, numerator9);
+        result_9[i] = value9;
+        sum += value9;
+        signs |= hc_bits(value9);
         /* pitch -> heave_acceleration_wf: numerator e20_j (coefficient of s^j) */
         const double e20_1 = u0_9_1 - u1_9_1;
         const double e20_2 = u0_9_2 - u1_9_2;
@@ -1815,13 +1982,21 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0.0,
             0.0
         };
-        result_20[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(16, 0, &routh_wf, numerator20));
+        const double value20 = S0 * hc_routh_integral(16, 0, &routh_wf, numerator20);
+        result_20[i] = value20;
+        sum += value20;
+        signs |= hc_bits(value20);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_9);
+    hc_apply_verdict(&verdict, admissible, count, result_20);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void half_car_4dof_mean_square_wf_fused(int64_t count, const double *const *args,
+static int half_car_4dof_mean_square_wf_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -1841,6 +2016,12 @@ static void half_car_4dof_mean_square_wf_fused(int64_t count, const double *cons
     const double *restrict arg_S0 = args[14];
     double *restrict result_9 = results[9];
     double *restrict result_20 = results[20];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -1858,7 +2039,6 @@ static void half_car_4dof_mean_square_wf_fused(int64_t count, const double *cons
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -1934,11 +2114,10 @@ static void half_car_4dof_mean_square_wf_fused(int64_t count, const double *cons
         const double d8 = cse57*cse60;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict. */
+         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
+         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
         hc_routh routh;
-        const int status = hc_routh_prepare(8, 1, d, &routh);
-        const int computable = inside & (status == HC_ROUTH_STABLE);
-        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const hc_flag status = hc_routh_prepare(8, 1, d, &routh);
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
          * 16, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -1947,7 +2126,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wf[17] = {
             d0,
             (0x1.1d773013d64c8p+3*d0 + d1),
@@ -1968,9 +2147,12 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0x1.ed9dec27037ccp+1*d8
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare_checked(16, 1, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const double fallback_wf = computable ? NAN : fallback;
+        const hc_flag status_wf = hc_routh_prepare_checked(16, 1, d_wf, &routh_wf);
+        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_acceleration_wf: numerators u<input>_9_<j> of each physical input */
         const double cse61 = cse56*p_l_r;
         const double u0_9_1 = cse60*cse61;
@@ -2017,15 +2199,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0.0,
             0.0
         };
-        result_9[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(16, 1, &routh_wf, numerator9));
+        const double value9 = S0 * hc_routh_integral(16, 1, &routh_wf, numerator9);
+        result_9[i] = value9;
+        sum += value9;
+        signs |= hc_bits(value9);
         /* pitch -> heave_acceleration_wf: numerator e20_j (coefficient of s^j) */
-        const double e20_1 = fma(-1, u1_9_1, u0_9_1);
-        const double e20_2 = fma(-1, u1_9_2, u0_9_2);
-        const double e20_3 = fma(-1, u1_9_3, u0_9_3);
-        const double e20_4 = fma(-1, u1_9_4, u0_9_4);
-        const double e20_5 = fma(-1, u1_9_5, u0_9_5);
-        const double e20_6 = fma(-1, u1_9_6, u0_9_6);
+        const double e20_1 = u0_9_1 - u1_9_1;
+        const double e20_2 = u0_9_2 - u1_9_2;
+        const double e20_3 = u0_9_3 - u1_9_3;
+        const double e20_4 = u0_9_4 - u1_9_4;
+        const double e20_5 = u0_9_5 - u1_9_5;
+        const double e20_6 = u0_9_6 - u1_9_6;
         /* Wf(s) (N(s) + D det(sI - A)), ascending */
         const double numerator20[16] = {
             0.0,
@@ -2045,12 +2229,20 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0.0,
             0.0
         };
-        result_20[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(16, 1, &routh_wf, numerator20));
+        const double value20 = S0 * hc_routh_integral(16, 1, &routh_wf, numerator20);
+        result_20[i] = value20;
+        sum += value20;
+        signs |= hc_bits(value20);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_9);
+    hc_apply_verdict(&verdict, admissible, count, result_20);
+    return 1;
 }
 
-static void half_car_4dof_mean_square_we_plain(int64_t count, const double *const *args,
+static int half_car_4dof_mean_square_we_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -2070,6 +2262,12 @@ static void half_car_4dof_mean_square_we_plain(int64_t count, const double *cons
     const double *restrict arg_S0 = args[14];
     double *restrict result_10 = results[10];
     double *restrict result_21 = results[21];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -2087,7 +2285,6 @@ static void half_car_4dof_mean_square_we_plain(int64_t count, const double *cons
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -2164,11 +2361,10 @@ static void half_car_4dof_mean_square_we_plain(int64_t count, const double *cons
         const double d8 = cse58*cse61;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict. */
+         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
+         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
         hc_routh routh;
-        const int status = hc_routh_prepare(8, 0, d, &routh);
-        const int computable = inside & (status == HC_ROUTH_STABLE);
-        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const hc_flag status = hc_routh_prepare(8, 0, d, &routh);
         /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
          * 14, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -2177,7 +2373,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_we[15] = {
             d0,
             0x1.c30d568e744ddp+9*d0 + d1,
@@ -2196,9 +2392,12 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0x1.778aeb5b03de9p+26*d8
         };
         hc_routh routh_we;
-        const int status_we = hc_routh_prepare_checked(14, 0, d_we, &routh_we);
-        const int computable_we = computable & (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
-        const double fallback_we = computable ? NAN : fallback;
+        const hc_flag status_we = hc_routh_prepare_checked(14, 0, d_we, &routh_we);
+        const hc_flag product_fine = (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* pitch_acceleration_we: numerators u<input>_10_<j> of each physical input */
         const double cse62 = cse57*cse61;
         const double u0_10_1 = -cse62;
@@ -2243,8 +2442,10 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0.0,
             0.0
         };
-        result_10[i] = hc_checked(computable_we, fallback_we,
-            S0 * hc_routh_integral(14, 0, &routh_we, numerator10));
+        const double value10 = S0 * hc_routh_integral(14, 0, &routh_we, numerator10);
+        result_10[i] = value10;
+        sum += value10;
+        signs |= hc_bits(value10);
         /* pitch -> pitch_acceleration_we: numerator e21_j (coefficient of s^j) */
         const double e21_1 = u0_10_1 - u1_10_1;
         const double e21_2 = u0_10_2 - u1_10_2;
@@ -2269,13 +2470,21 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0.0,
             0.0
         };
-        result_21[i] = hc_checked(computable_we, fallback_we,
-            S0 * hc_routh_integral(14, 0, &routh_we, numerator21));
+        const double value21 = S0 * hc_routh_integral(14, 0, &routh_we, numerator21);
+        result_21[i] = value21;
+        sum += value21;
+        signs |= hc_bits(value21);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_10);
+    hc_apply_verdict(&verdict, admissible, count, result_21);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void half_car_4dof_mean_square_we_fused(int64_t count, const double *const *args,
+static int half_car_4dof_mean_square_we_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -2295,6 +2504,12 @@ static void half_car_4dof_mean_square_we_fused(int64_t count, const double *cons
     const double *restrict arg_S0 = args[14];
     double *restrict result_10 = results[10];
     double *restrict result_21 = results[21];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -2312,7 +2527,6 @@ static void half_car_4dof_mean_square_we_fused(int64_t count, const double *cons
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^8 + ... + d8, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -2389,11 +2603,10 @@ static void half_car_4dof_mean_square_we_fused(int64_t count, const double *cons
         const double d8 = cse58*cse61;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict. */
+         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
+         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
         hc_routh routh;
-        const int status = hc_routh_prepare(8, 1, d, &routh);
-        const int computable = inside & (status == HC_ROUTH_STABLE);
-        const double fallback = (inside & (status != HC_ROUTH_BROKEN)) ? INFINITY : NAN;
+        const hc_flag status = hc_routh_prepare(8, 1, d, &routh);
         /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
          * 14, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -2402,7 +2615,7 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_we[15] = {
             d0,
             (0x1.c30d568e744ddp+9*d0 + d1),
@@ -2421,9 +2634,12 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0x1.778aeb5b03de9p+26*d8
         };
         hc_routh routh_we;
-        const int status_we = hc_routh_prepare_checked(14, 1, d_we, &routh_we);
-        const int computable_we = computable & (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
-        const double fallback_we = computable ? NAN : fallback;
+        const hc_flag status_we = hc_routh_prepare_checked(14, 1, d_we, &routh_we);
+        const hc_flag product_fine = (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* pitch_acceleration_we: numerators u<input>_10_<j> of each physical input */
         const double cse62 = cse57*cse61;
         const double u0_10_1 = -cse62;
@@ -2468,15 +2684,17 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0.0,
             0.0
         };
-        result_10[i] = hc_checked(computable_we, fallback_we,
-            S0 * hc_routh_integral(14, 1, &routh_we, numerator10));
+        const double value10 = S0 * hc_routh_integral(14, 1, &routh_we, numerator10);
+        result_10[i] = value10;
+        sum += value10;
+        signs |= hc_bits(value10);
         /* pitch -> pitch_acceleration_we: numerator e21_j (coefficient of s^j) */
-        const double e21_1 = fma(-1, u1_10_1, u0_10_1);
-        const double e21_2 = fma(-1, u1_10_2, u0_10_2);
-        const double e21_3 = fma(-1, u1_10_3, u0_10_3);
-        const double e21_4 = fma(-1, u1_10_4, u0_10_4);
-        const double e21_5 = fma(-1, u1_10_5, u0_10_5);
-        const double e21_6 = fma(-1, u1_10_6, u0_10_6);
+        const double e21_1 = u0_10_1 - u1_10_1;
+        const double e21_2 = u0_10_2 - u1_10_2;
+        const double e21_3 = u0_10_3 - u1_10_3;
+        const double e21_4 = u0_10_4 - u1_10_4;
+        const double e21_5 = u0_10_5 - u1_10_5;
+        const double e21_6 = u0_10_6 - u1_10_6;
         /* We(s) (N(s) + D det(sI - A)), ascending */
         const double numerator21[14] = {
             0.0,
@@ -2494,70 +2712,78 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
             0.0,
             0.0
         };
-        result_21[i] = hc_checked(computable_we, fallback_we,
-            S0 * hc_routh_integral(14, 1, &routh_we, numerator21));
+        const double value21 = S0 * hc_routh_integral(14, 1, &routh_we, numerator21);
+        result_21[i] = value21;
+        sum += value21;
+        signs |= hc_bits(value21);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_10);
+    hc_apply_verdict(&verdict, admissible, count, result_21);
+    return 1;
 }
 
-/* The group (mask bit) of each result, for the strided loop. */
-static const unsigned half_car_4dof_result_groups[22] = {
-1u, /* heave -> heave_velocity */
-1u, /* heave -> pitch_velocity */
-1u, /* heave -> heave_acceleration */
-1u, /* heave -> pitch_acceleration */
-1u, /* heave -> front_deflection */
-1u, /* heave -> rear_deflection */
-1u, /* heave -> front_tyre_load */
-1u, /* heave -> rear_tyre_load */
-2u, /* heave -> heave_acceleration_wk */
-4u, /* heave -> heave_acceleration_wf */
-8u, /* heave -> pitch_acceleration_we */
-1u, /* pitch -> heave_velocity */
-1u, /* pitch -> pitch_velocity */
-1u, /* pitch -> heave_acceleration */
-1u, /* pitch -> pitch_acceleration */
-1u, /* pitch -> front_deflection */
-1u, /* pitch -> rear_deflection */
-1u, /* pitch -> front_tyre_load */
-1u, /* pitch -> rear_tyre_load */
-2u, /* pitch -> heave_acceleration_wk */
-4u, /* pitch -> heave_acceleration_wf */
-8u /* pitch -> pitch_acceleration_we */
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned half_car_4dof_mean_square_result_groups[22] = {
+    1u, /* heave -> heave_velocity */
+    1u, /* heave -> pitch_velocity */
+    1u, /* heave -> heave_acceleration */
+    1u, /* heave -> pitch_acceleration */
+    1u, /* heave -> front_deflection */
+    1u, /* heave -> rear_deflection */
+    1u, /* heave -> front_tyre_load */
+    1u, /* heave -> rear_tyre_load */
+    2u, /* heave -> heave_acceleration_wk */
+    4u, /* heave -> heave_acceleration_wf */
+    8u, /* heave -> pitch_acceleration_we */
+    1u, /* pitch -> heave_velocity */
+    1u, /* pitch -> pitch_velocity */
+    1u, /* pitch -> heave_acceleration */
+    1u, /* pitch -> pitch_acceleration */
+    1u, /* pitch -> front_deflection */
+    1u, /* pitch -> rear_deflection */
+    1u, /* pitch -> front_tyre_load */
+    1u, /* pitch -> rear_tyre_load */
+    2u, /* pitch -> heave_acceleration_wk */
+    4u, /* pitch -> heave_acceleration_wf */
+    8u /* pitch -> pitch_acceleration_we */
 };
 
-static void half_car_4dof_mean_square_block(int64_t count, const double *const *args,
+static int half_car_4dof_mean_square_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results, unsigned groups)
 {
     const int fused = hc_use_fused();
-    if (groups & 1u) {
-        if (fused)
-            half_car_4dof_mean_square_raw_fused(count, args, admissible, results);
-        else
-            half_car_4dof_mean_square_raw_plain(count, args, admissible, results);
-    }
-    if (groups & 2u) {
-        if (fused)
-            half_car_4dof_mean_square_wk_fused(count, args, admissible, results);
-        else
-            half_car_4dof_mean_square_wk_plain(count, args, admissible, results);
-    }
-    if (groups & 4u) {
-        if (fused)
-            half_car_4dof_mean_square_wf_fused(count, args, admissible, results);
-        else
-            half_car_4dof_mean_square_wf_plain(count, args, admissible, results);
-    }
-    if (groups & 8u) {
-        if (fused)
-            half_car_4dof_mean_square_we_fused(count, args, admissible, results);
-        else
-            half_car_4dof_mean_square_we_plain(count, args, admissible, results);
-    }
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? half_car_4dof_mean_square_raw_fused(count, args, admissible, results)
+                          : half_car_4dof_mean_square_raw_plain(count, args, admissible, results);
+    if (groups & 2u)
+        problems |= fused ? half_car_4dof_mean_square_wk_fused(count, args, admissible, results)
+                          : half_car_4dof_mean_square_wk_plain(count, args, admissible, results);
+    if (groups & 4u)
+        problems |= fused ? half_car_4dof_mean_square_wf_fused(count, args, admissible, results)
+                          : half_car_4dof_mean_square_wf_plain(count, args, admissible, results);
+    if (groups & 8u)
+        problems |= fused ? half_car_4dof_mean_square_we_fused(count, args, admissible, results)
+                          : half_car_4dof_mean_square_we_plain(count, args, admissible, results);
+    return problems;
 }
+
+#define HC_LOOP_NAME half_car_4dof_mean_square
+#define HC_BLOCK_FUNCTION half_car_4dof_mean_square_block
+#define HC_N_ARGS 15
+#define HC_N_RESULTS 22
+#define HC_RESULT_GROUP(r) half_car_4dof_mean_square_result_groups[r]
+#define HC_ARG_DOMAINS half_car_4dof_domains
+#define HC_MAGNITUDE_LO HALF_CAR_4DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI HALF_CAR_4DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
 
 /* a_1..a_8 of every unweighted pair (paper Eq. 7), then b_1..b_8: monic, so
  * A / d0^2 and d / d0.  NaN outside the model. */
-static void half_car_4dof_coefficients_plain(int64_t count, const double *const *args,
+static int half_car_4dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -2590,7 +2816,7 @@ static void half_car_4dof_coefficients_plain(int64_t count, const double *const 
         const double p_c_off1 = arg_c_off1[i];
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double cse0 = p_m_s*p_m_u2;
         const double cse1 = p_I_yy*p_m_u1;
         const double d0 = cse0*cse1;
@@ -3121,10 +3347,11 @@ const double inv_d0 = 1.0 / d0;
         results[134][i] = inside ? d7 * inv_d0 : NAN;
         results[135][i] = inside ? d8 * inv_d0 : NAN;
     }
+    return 1; /* NaN outside the model: the loop counts every block */
 }
 
 HC_SIMD_CLONES
-static void half_car_4dof_coefficients_fused(int64_t count, const double *const *args,
+static int half_car_4dof_coefficients_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -3157,7 +3384,7 @@ static void half_car_4dof_coefficients_fused(int64_t count, const double *const 
         const double p_c_off1 = arg_c_off1[i];
         const double p_c_on2 = arg_c_on2[i];
         const double p_c_off2 = arg_c_off2[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double cse0 = p_m_s*p_m_u2;
         const double cse1 = p_I_yy*p_m_u1;
         const double d0 = cse0*cse1;
@@ -3321,12 +3548,12 @@ const double inv_d0 = 1.0 / d0;
         results[6][i] = inside ? (fma(-2*e0_0, e0_2, (e0_1*e0_1))) * inv_d0_squared : NAN;
         results[7][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
         /* pitch -> heave_velocity */
-        const double e11_0 = fma(-1, u1_0_0, u0_0_0);
-        const double e11_1 = fma(-1, u1_0_1, u0_0_1);
-        const double e11_2 = fma(-1, u1_0_2, u0_0_2);
-        const double e11_3 = fma(-1, u1_0_3, u0_0_3);
-        const double e11_4 = fma(-1, u1_0_4, u0_0_4);
-        const double e11_5 = fma(-1, u1_0_5, u0_0_5);
+        const double e11_0 = u0_0_0 - u1_0_0;
+        const double e11_1 = u0_0_1 - u1_0_1;
+        const double e11_2 = u0_0_2 - u1_0_2;
+        const double e11_3 = u0_0_3 - u1_0_3;
+        const double e11_4 = u0_0_4 - u1_0_4;
+        const double e11_5 = u0_0_5 - u1_0_5;
         results[64][i] = inside ? (0) * inv_d0_squared : NAN;
         results[65][i] = inside ? (0) * inv_d0_squared : NAN;
         results[66][i] = inside ? ((e11_5*e11_5)) * inv_d0_squared : NAN;
@@ -3343,7 +3570,7 @@ const double inv_d0 = 1.0 / d0;
         const double cse127 = cse50*cse72;
         const double cse128 = -cse35;
         const double cse129 = cse128*p_l_f;
-        const double cse130 = fma(-cse127, cse86, p_k_s1*(fma(-cse67, p_l_f, cse71*(fma(-1, cse98, cse129)))));
+        const double cse130 = fma(-cse127, cse86, p_k_s1*(fma(-cse67, p_l_f, cse71*(cse129 - cse98))));
         const double u0_1_2 = cse130;
         const double cse131 = cse10*p_l_f;
         const double cse132 = cse7*p_k_s1;
@@ -3388,12 +3615,12 @@ const double inv_d0 = 1.0 / d0;
         results[14][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
         results[15][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> pitch_velocity */
-        const double e12_0 = fma(-1, u1_1_0, u0_1_0);
-        const double e12_1 = fma(-1, u1_1_1, u0_1_1);
-        const double e12_2 = fma(-1, u1_1_2, u0_1_2);
-        const double e12_3 = fma(-1, u1_1_3, u0_1_3);
-        const double e12_4 = fma(-1, u1_1_4, u0_1_4);
-        const double e12_5 = fma(-1, u1_1_5, u0_1_5);
+        const double e12_0 = u0_1_0 - u1_1_0;
+        const double e12_1 = u0_1_1 - u1_1_1;
+        const double e12_2 = u0_1_2 - u1_1_2;
+        const double e12_3 = u0_1_3 - u1_1_3;
+        const double e12_4 = u0_1_4 - u1_1_4;
+        const double e12_5 = u0_1_5 - u1_1_5;
         results[72][i] = inside ? (0) * inv_d0_squared : NAN;
         results[73][i] = inside ? (0) * inv_d0_squared : NAN;
         results[74][i] = inside ? ((e12_5*e12_5)) * inv_d0_squared : NAN;
@@ -3430,12 +3657,12 @@ const double inv_d0 = 1.0 / d0;
         results[22][i] = inside ? ((e2_1*e2_1)) * inv_d0_squared : NAN;
         results[23][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> heave_acceleration */
-        const double e13_1 = fma(-1, u1_2_1, u0_2_1);
-        const double e13_2 = fma(-1, u1_2_2, u0_2_2);
-        const double e13_3 = fma(-1, u1_2_3, u0_2_3);
-        const double e13_4 = fma(-1, u1_2_4, u0_2_4);
-        const double e13_5 = fma(-1, u1_2_5, u0_2_5);
-        const double e13_6 = fma(-1, u1_2_6, u0_2_6);
+        const double e13_1 = u0_2_1 - u1_2_1;
+        const double e13_2 = u0_2_2 - u1_2_2;
+        const double e13_3 = u0_2_3 - u1_2_3;
+        const double e13_4 = u0_2_4 - u1_2_4;
+        const double e13_5 = u0_2_5 - u1_2_5;
+        const double e13_6 = u0_2_6 - u1_2_6;
         results[80][i] = inside ? (0) * inv_d0_squared : NAN;
         results[81][i] = inside ? ((e13_6*e13_6)) * inv_d0_squared : NAN;
         results[82][i] = inside ? (fma(-2*e13_4, e13_6, (e13_5*e13_5))) * inv_d0_squared : NAN;
@@ -3471,12 +3698,12 @@ const double inv_d0 = 1.0 / d0;
         results[30][i] = inside ? (0) * inv_d0_squared : NAN;
         results[31][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> pitch_acceleration */
-        const double e14_1 = fma(-1, u1_3_1, u0_3_1);
-        const double e14_2 = fma(-1, u1_3_2, u0_3_2);
-        const double e14_3 = fma(-1, u1_3_3, u0_3_3);
-        const double e14_4 = fma(-1, u1_3_4, u0_3_4);
-        const double e14_5 = fma(-1, u1_3_5, u0_3_5);
-        const double e14_6 = fma(-1, u1_3_6, u0_3_6);
+        const double e14_1 = u0_3_1 - u1_3_1;
+        const double e14_2 = u0_3_2 - u1_3_2;
+        const double e14_3 = u0_3_3 - u1_3_3;
+        const double e14_4 = u0_3_4 - u1_3_4;
+        const double e14_5 = u0_3_5 - u1_3_5;
+        const double e14_6 = u0_3_6 - u1_3_6;
         results[88][i] = inside ? (0) * inv_d0_squared : NAN;
         results[89][i] = inside ? ((e14_6*e14_6)) * inv_d0_squared : NAN;
         results[90][i] = inside ? (fma(-2*e14_4, e14_6, (e14_5*e14_5))) * inv_d0_squared : NAN;
@@ -3485,16 +3712,16 @@ const double inv_d0 = 1.0 / d0;
         results[93][i] = inside ? (fma(-2*e14_1, e14_3, (e14_2*e14_2))) * inv_d0_squared : NAN;
         results[94][i] = inside ? ((e14_1*e14_1)) * inv_d0_squared : NAN;
         results[95][i] = inside ? (0) * inv_d0_squared : NAN;
-        const double u0_4_0 = cse83*cse87*(fma(-1, p_c_on1, p_c_off1));
+        const double u0_4_0 = cse83*cse87*(p_c_off1 - p_c_on1);
         const double cse150 = fma(cse23, p_l_f, cse3 + cse6);
         const double cse151 = cse150*cse26;
-        const double u0_4_1 = cse72*(fma(cse150, p_c_off1*p_c_on2, fma(-1, cse113, fma(-cse133, cse6, -cse151))));
+        const double u0_4_1 = cse72*(fma(cse150, p_c_off1*p_c_on2, fma(-cse133, cse6, -cse151) - cse113));
         const double cse152 = -cse53;
-        const double u0_4_2 = fma(p_I_yy, fma(cse73, p_c_off1, fma(-cse73, p_c_on1, -p_c_on2*cse72)), fma(p_c_off1, fma(cse71, cse77, cse76), fma(p_c_on1, fma(cse71, fma(p_l_f, fma(-1, cse55, cse129), cse152), -cse76), -p_c_on2*cse79)));
+        const double u0_4_2 = fma(p_I_yy, fma(cse73, p_c_off1, fma(-cse73, p_c_on1, -p_c_on2*cse72)), fma(p_c_off1, fma(cse71, cse77, cse76), fma(p_c_on1, fma(cse71, fma(p_l_f, cse129 - cse55, cse152), -cse76), -p_c_on2*cse79)));
         const double cse153 = cse150*cse7;
         const double cse154 = p_k_s2*p_m_u2;
         const double cse155 = -p_c_off1*p_c_off2;
-        const double u0_4_3 = p_k_t1*(fma(p_I_yy, fma(-1, cse133, fma(-1, cse154, fma(-1, cse155, fma(-1, cse17, -cse34)))), fma(p_c_off1, fma(cse137, cse23, fma(cse3, cse7, cse28 + cse8)), fma(-cse153, p_c_on1, fma(-cse32, p_k_s2, -cse52)))));
+        const double u0_4_3 = p_k_t1*(fma(p_I_yy, -cse34 - cse17 - cse155 - cse154 - cse133, fma(p_c_off1, fma(cse137, cse23, fma(cse3, cse7, cse28 + cse8)), fma(-cse153, p_c_on1, fma(-cse32, p_k_s2, -cse52)))));
         const double cse156 = p_c_on1*cse3;
         const double cse157 = cse6*p_m_s;
         const double u0_4_4 = p_k_t1*(fma(p_I_yy, fma(p_c_off1, p_m_u2, fma(-p_c_on1, p_m_u2, -cse13)), fma(-cse0, cse156, fma(-cse157, cse7, cse3*cse9))));
@@ -3502,8 +3729,8 @@ const double inv_d0 = 1.0 / d0;
         const double cse158 = fma(-cse141, p_l_f, p_I_yy);
         const double u1_4_1 = cse158*cse83;
         const double cse159 = cse158*p_k_t2;
-        const double u1_4_2 = cse159*(fma(-1, cse84, cse48 + cse65));
-        const double u1_4_3 = cse159*(fma(-1, cse17, cse120));
+        const double u1_4_2 = cse159*(cse48 + cse65 - cse84);
+        const double u1_4_3 = cse159*(cse120 - cse17);
         const double u1_4_4 = cse122*cse158;
         /* heave -> front_deflection */
         const double e4_0 = u0_4_0;
@@ -3522,10 +3749,10 @@ const double inv_d0 = 1.0 / d0;
         results[39][i] = inside ? ((e4_0*e4_0)) * inv_d0_squared : NAN;
         /* pitch -> front_deflection */
         const double e15_0 = u0_4_0;
-        const double e15_1 = fma(-1, u1_4_1, u0_4_1);
-        const double e15_2 = fma(-1, u1_4_2, u0_4_2);
-        const double e15_3 = fma(-1, u1_4_3, u0_4_3);
-        const double e15_4 = fma(-1, u1_4_4, u0_4_4);
+        const double e15_1 = u0_4_1 - u1_4_1;
+        const double e15_2 = u0_4_2 - u1_4_2;
+        const double e15_3 = u0_4_3 - u1_4_3;
+        const double e15_4 = u0_4_4 - u1_4_4;
         const double e15_5 = u0_4_5;
         results[96][i] = inside ? (0) * inv_d0_squared : NAN;
         results[97][i] = inside ? (0) * inv_d0_squared : NAN;
@@ -3538,20 +3765,20 @@ const double inv_d0 = 1.0 / d0;
         const double cse160 = cse158*cse72;
         const double u0_5_1 = cse160*p_k_s1;
         const double cse161 = cse158*p_k_t1;
-        const double u0_5_2 = cse161*(fma(-1, cse85, cse63 + cse70));
-        const double u0_5_3 = cse161*(fma(-1, cse50, cse104));
+        const double u0_5_2 = cse161*(cse63 + cse70 - cse85);
+        const double u0_5_3 = cse161*(cse104 - cse50);
         const double u0_5_4 = cse106*cse158;
-        const double cse162 = fma(-1, p_c_on2, p_c_off2);
+        const double cse162 = p_c_off2 - p_c_on2;
         const double u1_5_0 = cse162*cse88*p_k_s1;
         const double cse163 = p_k_s1*p_m_s;
-        const double u1_5_1 = cse72*(fma(cse150, p_c_off2*p_c_on1, fma(-1, cse151, fma(-cse163, cse3, -cse96))));
+        const double u1_5_1 = cse72*(fma(cse150, p_c_off2*p_c_on1, fma(-cse163, cse3, -cse96) - cse151));
         const double cse164 = p_c_on1*cse72;
         const double cse165 = -cse60*p_l_f;
         const double cse166 = -cse37;
         const double u1_5_2 = fma(p_I_yy, fma(cse75, p_c_off2, fma(-cse75, p_c_on2, -cse164)), fma(p_c_off2, fma(cse74, cse80, cse79), fma(-cse76, p_c_on1, p_c_on2*(fma(cse74, fma(cse166, cse6, cse165), -cse79)))));
         const double cse167 = cse3*cse5;
-        const double u1_5_3 = p_k_t2*(fma(p_I_yy, fma(-1, cse155, fma(-1, cse163, fma(-1, cse29, fma(-1, cse36, -cse50)))), fma(-cse150, p_c_on2*cse2, fma(cse150, cse18, fma(cse162, cse27*cse6, -cse167*p_k_s1)))));
-        const double u1_5_4 = p_k_t2*(fma(p_I_yy, fma(p_c_off2, p_m_u1, fma(-p_c_on2, p_m_u1, fma(-1, cse2, -cse27))), fma(-cse5, p_c_on2*cse6, fma(cse10, cse58, -cse156*cse5))));
+        const double u1_5_3 = p_k_t2*(fma(p_I_yy, -cse50 - cse36 - cse29 - cse163 - cse155, fma(-cse150, p_c_on2*cse2, fma(cse150, cse18, fma(cse162, cse27*cse6, -cse167*p_k_s1)))));
+        const double u1_5_4 = p_k_t2*(fma(p_I_yy, fma(p_c_off2, p_m_u1, fma(-p_c_on2, p_m_u1, -cse27 - cse2)), fma(-cse5, p_c_on2*cse6, fma(cse10, cse58, -cse156*cse5))));
         const double u1_5_5 = -p_I_yy*cse19;
         /* heave -> rear_deflection */
         const double e5_0 = u1_5_0;
@@ -3570,10 +3797,10 @@ const double inv_d0 = 1.0 / d0;
         results[47][i] = inside ? ((e5_0*e5_0)) * inv_d0_squared : NAN;
         /* pitch -> rear_deflection */
         const double e16_0 = -u1_5_0;
-        const double e16_1 = fma(-1, u1_5_1, u0_5_1);
-        const double e16_2 = fma(-1, u1_5_2, u0_5_2);
-        const double e16_3 = fma(-1, u1_5_3, u0_5_3);
-        const double e16_4 = fma(-1, u1_5_4, u0_5_4);
+        const double e16_1 = u0_5_1 - u1_5_1;
+        const double e16_2 = u0_5_2 - u1_5_2;
+        const double e16_3 = u0_5_3 - u1_5_3;
+        const double e16_4 = u0_5_4 - u1_5_4;
         const double e16_5 = -u1_5_5;
         results[104][i] = inside ? (0) * inv_d0_squared : NAN;
         results[105][i] = inside ? (0) * inv_d0_squared : NAN;
@@ -3588,7 +3815,7 @@ const double inv_d0 = 1.0 / d0;
         const double u0_6_2 = -cse72*(fma(cse92, p_I_yy, fma(cse117, cse150, fma(cse157, cse48, cse168*cse85))));
         const double cse169 = -cse68;
         const double cse170 = fma(-cse14, cse6, p_l_f*(fma(-cse15, p_l_f, -cse24)));
-        const double u0_6_3 = fma(p_I_yy, fma(-1, cse127, fma(-cse31, cse72, p_k_s1*(fma(cse166, cse72, cse169*cse71)))), fma(-cse46, cse71, fma(-cse50, cse79, fma(cse82, fma(-1, cse58, cse165), p_k_s1*(fma(-cse167, cse72, cse170*cse71))))));
+        const double u0_6_3 = fma(p_I_yy, fma(-cse31, cse72, p_k_s1*(fma(cse166, cse72, cse169*cse71))) - cse127, fma(-cse46, cse71, fma(-cse50, cse79, fma(cse82, cse165 - cse58, p_k_s1*(fma(-cse167, cse72, cse170*cse71))))));
         const double cse171 = fma(cse10, p_k_s1, fma(cse48, p_m_s, fma(cse48, p_m_u2, fma(cse70, p_m_u1, cse117 + cse132))));
         const double cse172 = cse11*p_k_s1;
         const double cse173 = cse22*cse23;
@@ -3620,9 +3847,9 @@ const double inv_d0 = 1.0 / d0;
         results[54][i] = inside ? ((e6_1*e6_1)) * inv_d0_squared : NAN;
         results[55][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> front_tyre_load */
-        const double e17_1 = fma(-1, u1_6_1, u0_6_1);
-        const double e17_2 = fma(-1, u1_6_2, u0_6_2);
-        const double e17_3 = fma(-1, u1_6_3, u0_6_3);
+        const double e17_1 = u0_6_1 - u1_6_1;
+        const double e17_2 = u0_6_2 - u1_6_2;
+        const double e17_3 = u0_6_3 - u1_6_3;
         const double e17_4 = u0_6_4;
         const double e17_5 = u0_6_5;
         const double e17_6 = u0_6_6;
@@ -3664,9 +3891,9 @@ const double inv_d0 = 1.0 / d0;
         results[62][i] = inside ? ((e7_1*e7_1)) * inv_d0_squared : NAN;
         results[63][i] = inside ? (0) * inv_d0_squared : NAN;
         /* pitch -> rear_tyre_load */
-        const double e18_1 = fma(-1, u1_7_1, u0_7_1);
-        const double e18_2 = fma(-1, u1_7_2, u0_7_2);
-        const double e18_3 = fma(-1, u1_7_3, u0_7_3);
+        const double e18_1 = u0_7_1 - u1_7_1;
+        const double e18_2 = u0_7_2 - u1_7_2;
+        const double e18_3 = u0_7_3 - u1_7_3;
         const double e18_4 = -u1_7_4;
         const double e18_5 = -u1_7_5;
         const double e18_6 = -u1_7_6;
@@ -3688,27 +3915,25 @@ const double inv_d0 = 1.0 / d0;
         results[134][i] = inside ? d7 * inv_d0 : NAN;
         results[135][i] = inside ? d8 * inv_d0 : NAN;
     }
+    return 1; /* NaN outside the model: the loop counts every block */
 }
 
-static void half_car_4dof_coefficients_block(int64_t count, const double *const *args,
+static int half_car_4dof_coefficients_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results, unsigned groups)
 {
     (void)groups; /* one group: every unweighted pair's a, then b */
     if (hc_use_fused())
-        half_car_4dof_coefficients_fused(count, args, admissible, results);
-    else
-        half_car_4dof_coefficients_plain(count, args, admissible, results);
+        return half_car_4dof_coefficients_fused(count, args, admissible, results);
+    return half_car_4dof_coefficients_plain(count, args, admissible, results);
 }
 
-#define HC_LOOP_NAME half_car_4dof_mean_square
-#define HC_BLOCK_FUNCTION half_car_4dof_mean_square_block
-#define HC_N_ARGS 15
-#define HC_N_RESULTS 22
-#define HC_RESULT_GROUP(r) half_car_4dof_result_groups[r]
-#define HC_ARG_DOMAINS half_car_4dof_domains
-#define HC_MAGNITUDE_LO HALF_CAR_4DOF_MAGNITUDE_LO
-#define HC_MAGNITUDE_HI HALF_CAR_4DOF_MAGNITUDE_HI
-#include "strided_loop.inc"
+/* Whether every element of every argument is admissible (admissible.h). */
+int half_car_4dof_arguments_admissible(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides)
+{
+    return hc_arguments_admissible(15, half_car_4dof_domains, HALF_CAR_4DOF_MAGNITUDE_LO,
+        HALF_CAR_4DOF_MAGNITUDE_HI, ndim, shape, args, arg_strides);
+}
 
 #define HC_LOOP_NAME half_car_4dof_coefficients
 #define HC_BLOCK_FUNCTION half_car_4dof_coefficients_block

@@ -2228,7 +2228,7 @@ static void half_car_4dof_road_raw_fused(half_car_4dof_road_lanes *restrict s)
         const double cse125 = cse56*cse80;
         const double cse126 = -cse36;
         const double cse127 = cse126*p_l_f;
-        const double cse128 = fma(-cse125, cse97, p_k_s1*(fma(-cse74, p_l_f, cse82*(fma(-1, cse112, cse127)))));
+        const double cse128 = fma(-cse125, cse97, p_k_s1*(fma(-cse74, p_l_f, cse82*(cse127 - cse112))));
         const double sf1_2 = cse128;
         const double cse129 = cse11*p_l_f;
         const double cse130 = cse8*p_k_s1;
@@ -2241,18 +2241,18 @@ static void half_car_4dof_road_raw_fused(half_car_4dof_road_lanes *restrict s)
         const double sf1_4 = cse135;
         const double cse136 = -cse10*p_k_t1*p_l_f;
         const double sf1_5 = cse136;
-        const double cse137 = cse92*cse98*(fma(-1, p_c_on1, p_c_off1));
+        const double cse137 = cse92*cse98*(p_c_off1 - p_c_on1);
         const double sf2_0 = cse137;
         const double cse138 = p_I_yy*p_k_s2;
         const double cse139 = fma(cse24, p_l_f, cse3 + cse7);
         const double cse140 = cse139*cse28;
-        const double cse141 = cse80*(fma(cse139, p_c_off1*p_c_on2, fma(-cse131, cse7, fma(-1, cse138, -cse140))));
+        const double cse141 = cse80*(fma(cse139, p_c_off1*p_c_on2, fma(-cse131, cse7, -cse140 - cse138)));
         const double sf2_1 = cse141;
         const double cse142 = p_c_on2*cse7;
         const double cse143 = p_c_on2*cse80;
         const double cse144 = fma(cse82, cse87, cse86);
         const double cse145 = -cse61;
-        const double cse146 = fma(p_I_yy, fma(cse83, p_c_off1, fma(-cse83, p_c_on1, -cse143)), fma(cse144, p_c_off1, fma(p_c_on1, fma(cse82, fma(p_l_f, fma(-1, cse63, cse127), cse145), -cse86), -cse142*cse74)));
+        const double cse146 = fma(p_I_yy, fma(cse83, p_c_off1, fma(-cse83, p_c_on1, -cse143)), fma(cse144, p_c_off1, fma(p_c_on1, fma(cse82, fma(p_l_f, cse127 - cse63, cse145), -cse86), -cse142*cse74)));
         const double sf2_2 = cse146;
         const double cse147 = -p_c_off1*p_c_off2;
         const double cse148 = p_k_s2*p_m_u2;
@@ -2260,12 +2260,12 @@ static void half_car_4dof_road_raw_fused(half_car_4dof_road_lanes *restrict s)
         const double cse150 = cse11*cse59;
         const double cse151 = cse139*cse8;
         const double cse152 = fma(cse151, p_c_on1, fma(cse33, p_k_s2, cse150));
-        const double cse153 = p_k_t1*(fma(p_I_yy, fma(-1, cse147, -cse149), fma(p_c_off1, fma(cse134, cse24, fma(cse3, cse8, cse76 + cse9)), -cse152)));
+        const double cse153 = p_k_t1*(fma(p_I_yy, -cse149 - cse147, fma(p_c_off1, fma(cse134, cse24, fma(cse3, cse8, cse76 + cse9)), -cse152)));
         const double sf2_3 = cse153;
         const double cse154 = cse0*cse59;
         const double cse155 = cse29*cse8;
         const double cse156 = fma(p_c_on1, p_m_u2, cse14);
-        const double cse157 = p_k_t1*(fma(p_I_yy, fma(p_c_off1, p_m_u2, -cse156), fma(cse10, cse3, fma(-1, cse154, -cse155))));
+        const double cse157 = p_k_t1*(fma(p_I_yy, fma(p_c_off1, p_m_u2, -cse156), fma(cse10, cse3, -cse155 - cse154)));
         const double sf2_4 = cse157;
         const double cse158 = p_I_yy*cse17;
         const double cse159 = -cse158;
@@ -2276,9 +2276,9 @@ static void half_car_4dof_road_raw_fused(half_car_4dof_road_lanes *restrict s)
         const double cse163 = cse162*cse80;
         const double sf3_1 = cse163;
         const double cse164 = cse161*p_k_t1;
-        const double cse165 = cse164*(fma(-1, cse96, cse115));
+        const double cse165 = cse164*(cse115 - cse96);
         const double sf3_2 = cse165;
-        const double cse166 = cse164*(fma(-1, cse56, cse118));
+        const double cse166 = cse164*(cse118 - cse56);
         const double sf3_3 = cse166;
         const double cse167 = cse120*cse161;
         const double sf3_4 = cse167;
@@ -2302,7 +2302,7 @@ static void half_car_4dof_road_raw_fused(half_car_4dof_road_lanes *restrict s)
         const double cse174 = fma(cse105, p_I_yy, fma(cse139, cse173, fma(cse171, cse96, cse29*cse51)));
         const double sf6_2 = -cse174*p_k_t2;
         const double cse175 = -cse68*p_l_f;
-        const double cse176 = cse28*(fma(-1, cse66, cse175));
+        const double cse176 = cse28*(cse175 - cse66);
         const double cse177 = -cse38;
         const double cse178 = -cse75;
         const double cse179 = cse178*p_k_s2;
@@ -2311,8 +2311,8 @@ static void half_car_4dof_road_raw_fused(half_car_4dof_road_lanes *restrict s)
         const double cse182 = p_l_f*(fma(-cse16, p_l_f, -cse25));
         const double cse183 = cse181 + cse182;
         const double cse184 = cse183*p_k_s2;
-        const double sf6_3 = fma(p_I_yy, fma(-cse32, p_k_t2, fma(-1, cse72, p_k_s1*(fma(cse177, p_k_t2, cse179)))), fma(cse176, p_k_t2, fma(-cse49, p_k_s2, fma(-1, cse58, p_k_s1*(cse180 + cse184)))));
-        const double sf6_4 = fma(p_I_yy, fma(p_c_off1, fma(cse126, p_k_s2, -cse35), fma(-cse41, p_c_on1, fma(-cse43, p_c_on2, cse177*cse84))), fma(p_c_on1, fma(p_k_s2, fma(-1, cse22, cse182), cse180), fma(p_c_on2, fma(-1, cse49, p_k_s1*(fma(-cse26, p_l_f, cse181))), fma(-1, cse52, -cse54))));
+        const double sf6_3 = fma(p_I_yy, fma(-cse32, p_k_t2, p_k_s1*(fma(cse177, p_k_t2, cse179)) - cse72), fma(cse176, p_k_t2, fma(-cse49, p_k_s2, p_k_s1*(cse180 + cse184) - cse58)));
+        const double sf6_4 = fma(p_I_yy, fma(p_c_off1, fma(cse126, p_k_s2, -cse35), fma(-cse41, p_c_on1, fma(-cse43, p_c_on2, cse177*cse84))), fma(p_c_on1, fma(p_k_s2, cse182 - cse22, cse180), fma(p_c_on2, p_k_s1*(fma(-cse26, p_l_f, cse181)) - cse49, -cse54 - cse52)));
         const double cse185 = p_c_off1*cse11;
         const double cse186 = cse12*p_k_s1;
         const double cse187 = cse6*p_k_s2;
@@ -2328,10 +2328,10 @@ static void half_car_4dof_road_raw_fused(half_car_4dof_road_lanes *restrict s)
         const double sf7_2 = cse169;
         const double sf7_3 = cse170;
         const double cse193 = 1.0/p_m_s;
-        const double cse194 = cse193*(fma(-1, p_c_on1, -p_c_on2));
+        const double cse194 = cse193*(-p_c_on2 - p_c_on1);
         const double a0_0 = cse194;
         const double cse195 = p_c_on1*p_l_f;
-        const double cse196 = fma(-1, cse110, cse195);
+        const double cse196 = cse195 - cse110;
         const double cse197 = cse193*cse196;
         const double a0_1 = cse197;
         const double cse198 = -cse193*p_k_s1;
@@ -2345,7 +2345,7 @@ static void half_car_4dof_road_raw_fused(half_car_4dof_road_lanes *restrict s)
         const double cse202 = 1.0/p_I_yy;
         const double cse203 = cse196*cse202;
         const double a1_0 = cse203;
-        const double cse204 = cse202*(fma(-1, cse142, -cse59));
+        const double cse204 = cse202*(-cse59 - cse142);
         const double a1_1 = cse204;
         const double cse205 = cse202*p_l_f;
         const double cse206 = cse205*p_k_s1;
@@ -2470,27 +2470,27 @@ static void half_car_4dof_road_raw_fused(half_car_4dof_road_lanes *restrict s)
         const double nf4_5 = cse159;
         const double nr4_1 = cse161*cse92;
         const double cse234 = cse161*p_k_t2;
-        const double nr4_2 = cse234*(fma(-1, cse95, cse221));
-        const double nr4_3 = cse234*(fma(-1, cse18, cse223));
+        const double nr4_2 = cse234*(cse221 - cse95);
+        const double nr4_3 = cse234*(cse223 - cse18);
         const double nr4_4 = cse161*cse225;
         const double c5_3 = 1;
         const double nf5_1 = cse163;
         const double nf5_2 = cse165;
         const double nf5_3 = cse166;
         const double nf5_4 = cse167;
-        const double cse235 = fma(-1, p_c_on2, p_c_off2);
+        const double cse235 = p_c_off2 - p_c_on2;
         const double nr5_0 = cse235*cse99*p_k_s1;
         const double cse236 = p_k_s1*p_m_s;
-        const double nr5_1 = cse80*(fma(cse139, p_c_off2*p_c_on1, fma(-1, cse109, fma(-1, cse140, -cse236*cse3))));
+        const double nr5_1 = cse80*(fma(cse139, p_c_off2*p_c_on1, -cse236*cse3 - cse140 - cse109));
         const double nr5_2 = fma(p_I_yy, fma(cse81, p_c_off2, fma(-cse80, p_c_on1, -p_c_on2*cse81)), fma(p_c_off2, fma(cse79, cse90, cse89), fma(p_c_on2, fma(cse79, fma(cse177, cse7, cse175), -cse89), -cse59*cse74)));
         const double cse237 = cse3*cse6;
-        const double nr5_3 = p_k_t2*(fma(p_I_yy, fma(-1, cse147, fma(-1, cse236, fma(-1, cse37, fma(-1, cse56, -p_k_s1*p_m_u1)))), fma(cse235, p_c_off1*cse29, fma(-cse139, p_c_on2*cse190, fma(cse139, cse19, -cse237*p_k_s1)))));
+        const double nr5_3 = p_k_t2*(fma(p_I_yy, -p_k_s1*p_m_u1 - cse56 - cse37 - cse236 - cse147, fma(cse235, p_c_off1*cse29, fma(-cse139, p_c_on2*cse190, fma(cse139, cse19, -cse237*p_k_s1)))));
         const double nr5_4 = p_k_t2*(fma(p_I_yy, fma(-p_c_off1, p_m_s, fma(p_c_off2, p_m_u1, fma(-p_c_on2, p_m_u1, -cse190))), fma(cse11, cse66, fma(-cse142, cse6, -cse59*cse6))));
         const double nr5_5 = -p_I_yy*cse20;
         const double c6_6 = p_k_t1;
         const double nf6_1 = -cse172*cse82;
         const double nf6_2 = -cse174*cse80;
-        const double nf6_3 = fma(p_I_yy, fma(-1, cse125, fma(-cse32, cse80, p_k_s1*(fma(cse177, cse80, cse178*cse82)))), fma(cse176, cse80, fma(-cse49, cse82, fma(-cse56, cse89, p_k_s1*(fma(cse183, cse82, -cse237*cse80))))));
+        const double nf6_3 = fma(p_I_yy, fma(-cse32, cse80, p_k_s1*(fma(cse177, cse80, cse178*cse82))) - cse125, fma(cse176, cse80, fma(-cse49, cse82, fma(-cse56, cse89, p_k_s1*(fma(cse183, cse82, -cse237*cse80))))));
         const double cse238 = fma(cse51, p_m_s, fma(cse51, p_m_u2, fma(cse84, p_m_u1, cse130 + cse173 + cse53)));
         const double cse239 = cse23*cse24;
         const double nf6_4 = -p_k_t1*(fma(p_I_yy, fma(cse35, p_c_off1, fma(cse40, p_c_on1, fma(cse40, p_c_on2, cse238))), fma(p_c_on2, fma(cse186, cse3, fma(cse22, p_k_s1, fma(cse239, p_k_s1, fma(cse31, cse7, cse49)))), fma(cse190, fma(cse131, cse3, fma(cse132, cse24, fma(cse148, cse3, fma(cse3, cse35, cse61*p_k_s2)))), cse55))));
@@ -3688,7 +3688,7 @@ static void half_car_4dof_road_we_fused(half_car_4dof_road_lanes *restrict s)
         const double cse8 = p_l_f*p_m_s;
         const double cse9 = cse8*p_k_t2;
         const double cse10 = p_l_r*p_m_u2;
-        const double nf10_3 = fma(-cse0, p_c_on2*cse7*p_k_t2, p_k_s1*(fma(cse1, fma(-1, cse10, p_l_f*(fma(-1, p_m_s, -p_m_u2))), -cse9*p_k_t1)));
+        const double nf10_3 = fma(-cse0, p_c_on2*cse7*p_k_t2, p_k_s1*(fma(cse1, p_l_f*(-p_m_u2 - p_m_s) - cse10, -cse9*p_k_t1)));
         const double cse11 = p_c_off2*p_k_s1;
         const double cse12 = p_k_s2*p_l_f;
         const double nf10_4 = -p_k_t1*(fma(p_c_off1, fma(cse10, p_k_s2, fma(cse12, p_m_s, fma(cse12, p_m_u2, cse9))), fma(cse0, cse4*p_m_u2, cse11*cse8)));
@@ -4048,13 +4048,16 @@ static void half_car_4dof_road_fused(int64_t count, const double *const *args,
 
 static const unsigned half_car_4dof_road_result_groups[11] = { 1u, 1u, 1u, 1u, 1u, 1u, 1u, 1u, 2u, 4u, 8u };
 
-static void half_car_4dof_road_block(int64_t count, const double *const *args,
+/* Says every block may hold NaN or +inf, so the loop always counts them: the
+ * count is a pass over the results, small next to an exponential per point. */
+static int half_car_4dof_road_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results, unsigned groups)
 {
     if (hc_use_fused())
         half_car_4dof_road_fused(count, args, admissible, results, groups);
     else
         half_car_4dof_road_plain(count, args, admissible, results, groups);
+    return 1;
 }
 
 #define HC_LOOP_NAME half_car_4dof_road_mean_square

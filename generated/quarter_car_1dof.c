@@ -42,12 +42,16 @@ static const int quarter_car_1dof_domains[5] = { HC_POSITIVE, HC_REAL, HC_REAL, 
  * ISO 2631-1 weighted outputs (Wk, Wf): Astrom's recursion on
  * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
  * the vehicle's times the weighting's numbers.
- * NaN outside the model, +inf where D(s) is not Hurwitz.
+ * NaN outside the model, +inf where D(s) is not Hurwitz.  Each returns
+ * nonzero if any result may be NaN or +inf.  count <= HC_BLOCK.
  *
- * One block function per group of pairs (the raw outputs, then one per
- * weighting), each with its own CSE pass: a call computes only the groups
- * its selection needs (`groups`, a mask of 1 << group). */
-static void quarter_car_1dof_mean_square_raw_plain(int64_t count, const double *const *args,
+ * One kernel per pair set of derive.kernel_context.selections (every pair,
+ * then each pair of the closed form alone), and in each one block function
+ * per group of its pairs (the raw outputs, then one per weighting), each
+ * with its own CSE pass pruned to what the kernel's results need: a call
+ * computes only the groups its selection needs (`groups`, a mask of
+ * 1 << group). */
+static int quarter_car_1dof_mean_square_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -57,6 +61,12 @@ static void quarter_car_1dof_mean_square_raw_plain(int64_t count, const double *
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
     double *restrict result_1 = results[1];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -64,7 +74,6 @@ static void quarter_car_1dof_mean_square_raw_plain(int64_t count, const double *
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -72,36 +81,49 @@ static void quarter_car_1dof_mean_square_raw_plain(int64_t count, const double *
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const int computable = inside & hc_is_hurwitz(2, d);
-        const double fallback = inside ? INFINITY : NAN;
-/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
         const double w2 = d0;
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
         /* road -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1))));
+        const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* deflection: numerators u<input>_1_<j> of each physical input */
         const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
         /* road -> deflection: numerator e1_j (coefficient of s^j) */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1))));
+        const double value1 = S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1)));
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void quarter_car_1dof_mean_square_raw_fused(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -111,6 +133,12 @@ static void quarter_car_1dof_mean_square_raw_fused(int64_t count, const double *
     const double *restrict arg_S0 = args[4];
     double *restrict result_0 = results[0];
     double *restrict result_1 = results[1];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -118,7 +146,6 @@ static void quarter_car_1dof_mean_square_raw_fused(int64_t count, const double *
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -126,35 +153,48 @@ static void quarter_car_1dof_mean_square_raw_fused(int64_t count, const double *
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const int computable = inside & hc_is_hurwitz(2, d);
-        const double fallback = inside ? INFINITY : NAN;
-/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (d0*d1*d2);
         const double w1 = d2;
         const double w2 = d0;
         /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
         const double q0_0 = w2;
         const double q1_1 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = p_k_s;
         const double u0_0_1 = p_c_off;
         /* road -> heave_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1))));
+        const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* deflection: numerators u<input>_1_<j> of each physical input */
-        const double u0_1_0 = fma(-1, p_c_on, p_c_off);
+        const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
         /* road -> deflection: numerator e1_j (coefficient of s^j) */
         const double e1_0 = u0_1_0;
         const double e1_1 = u0_1_1;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1))));
+        const double value1 = S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1)));
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    return 1;
 }
 
-static void quarter_car_1dof_mean_square_wk_plain(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_wk_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -163,6 +203,12 @@ static void quarter_car_1dof_mean_square_wk_plain(int64_t count, const double *c
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
     double *restrict result_2 = results[2];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -170,7 +216,6 @@ static void quarter_car_1dof_mean_square_wk_plain(int64_t count, const double *c
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -178,8 +223,7 @@ static void quarter_car_1dof_mean_square_wk_plain(int64_t count, const double *c
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const int computable = inside & hc_is_hurwitz(2, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
          * 10, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -188,7 +232,7 @@ const double d[3] = { d0, d1, d2 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wk[11] = {
             d0,
             0x1.03fb5f0d90d1ep+10*d0 + d1,
@@ -203,9 +247,12 @@ const double d[3] = { d0, d1, d2 };
             0x1.8cb00c0dfda1ep+42*d2
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare_checked(10, 0, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const double fallback_wk = computable ? NAN : fallback;
+        const hc_flag status_wk = hc_routh_prepare_checked(10, 0, d_wk, &routh_wk);
+        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = p_k_s;
         const double u0_2_2 = p_c_off;
@@ -225,13 +272,20 @@ const double d[3] = { d0, d1, d2 };
             0.0,
             0.0
         };
-        result_2[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(10, 0, &routh_wk, numerator2));
+        const double value2 = S0 * hc_routh_integral(10, 0, &routh_wk, numerator2);
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void quarter_car_1dof_mean_square_wk_fused(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_wk_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -240,6 +294,12 @@ static void quarter_car_1dof_mean_square_wk_fused(int64_t count, const double *c
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
     double *restrict result_2 = results[2];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -247,7 +307,6 @@ static void quarter_car_1dof_mean_square_wk_fused(int64_t count, const double *c
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -255,8 +314,7 @@ static void quarter_car_1dof_mean_square_wk_fused(int64_t count, const double *c
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const int computable = inside & hc_is_hurwitz(2, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
          * 10, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -265,7 +323,7 @@ const double d[3] = { d0, d1, d2 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wk[11] = {
             d0,
             (0x1.03fb5f0d90d1ep+10*d0 + d1),
@@ -280,9 +338,12 @@ const double d[3] = { d0, d1, d2 };
             0x1.8cb00c0dfda1ep+42*d2
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare_checked(10, 1, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const double fallback_wk = computable ? NAN : fallback;
+        const hc_flag status_wk = hc_routh_prepare_checked(10, 1, d_wk, &routh_wk);
+        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_acceleration_wk: numerators u<input>_2_<j> of each physical input */
         const double u0_2_1 = p_k_s;
         const double u0_2_2 = p_c_off;
@@ -302,12 +363,19 @@ const double d[3] = { d0, d1, d2 };
             0.0,
             0.0
         };
-        result_2[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(10, 1, &routh_wk, numerator2));
+        const double value2 = S0 * hc_routh_integral(10, 1, &routh_wk, numerator2);
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    return 1;
 }
 
-static void quarter_car_1dof_mean_square_wf_plain(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_wf_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -316,6 +384,12 @@ static void quarter_car_1dof_mean_square_wf_plain(int64_t count, const double *c
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
     double *restrict result_3 = results[3];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -323,7 +397,6 @@ static void quarter_car_1dof_mean_square_wf_plain(int64_t count, const double *c
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -331,8 +404,7 @@ static void quarter_car_1dof_mean_square_wf_plain(int64_t count, const double *c
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const int computable = inside & hc_is_hurwitz(2, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
          * 10, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -341,7 +413,7 @@ const double d[3] = { d0, d1, d2 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wf[11] = {
             d0,
             0x1.1d773013d64c8p+3*d0 + d1,
@@ -356,9 +428,12 @@ const double d[3] = { d0, d1, d2 };
             0x1.ed9dec27037ccp+1*d2
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare_checked(10, 0, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const double fallback_wf = computable ? NAN : fallback;
+        const hc_flag status_wf = hc_routh_prepare_checked(10, 0, d_wf, &routh_wf);
+        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_acceleration_wf: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = p_k_s;
         const double u0_3_2 = p_c_off;
@@ -378,13 +453,20 @@ const double d[3] = { d0, d1, d2 };
             0.0,
             0.0
         };
-        result_3[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(10, 0, &routh_wf, numerator3));
+        const double value3 = S0 * hc_routh_integral(10, 0, &routh_wf, numerator3);
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void quarter_car_1dof_mean_square_wf_fused(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_wf_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -393,6 +475,12 @@ static void quarter_car_1dof_mean_square_wf_fused(int64_t count, const double *c
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
     double *restrict result_3 = results[3];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -400,7 +488,6 @@ static void quarter_car_1dof_mean_square_wf_fused(int64_t count, const double *c
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -408,8 +495,7 @@ static void quarter_car_1dof_mean_square_wf_fused(int64_t count, const double *c
         const double d1 = p_c_on;
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
-        const int computable = inside & hc_is_hurwitz(2, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
          * 10, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -418,7 +504,7 @@ const double d[3] = { d0, d1, d2 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wf[11] = {
             d0,
             (0x1.1d773013d64c8p+3*d0 + d1),
@@ -433,9 +519,12 @@ const double d[3] = { d0, d1, d2 };
             0x1.ed9dec27037ccp+1*d2
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare_checked(10, 1, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const double fallback_wf = computable ? NAN : fallback;
+        const hc_flag status_wf = hc_routh_prepare_checked(10, 1, d_wf, &routh_wf);
+        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* heave_acceleration_wf: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = p_k_s;
         const double u0_3_2 = p_c_off;
@@ -455,46 +544,346 @@ const double d[3] = { d0, d1, d2 };
             0.0,
             0.0
         };
-        result_3[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(10, 1, &routh_wf, numerator3));
+        const double value3 = S0 * hc_routh_integral(10, 1, &routh_wf, numerator3);
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    return 1;
 }
 
-/* The group (mask bit) of each result, for the strided loop. */
-static const unsigned quarter_car_1dof_result_groups[4] = {
-1u, /* road -> heave_velocity */
-1u, /* road -> deflection */
-2u, /* road -> heave_acceleration_wk */
-4u /* road -> heave_acceleration_wf */
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_1dof_mean_square_result_groups[4] = {
+    1u, /* road -> heave_velocity */
+    1u, /* road -> deflection */
+    2u, /* road -> heave_acceleration_wk */
+    4u /* road -> heave_acceleration_wf */
 };
 
-static void quarter_car_1dof_mean_square_block(int64_t count, const double *const *args,
+static int quarter_car_1dof_mean_square_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results, unsigned groups)
 {
     const int fused = hc_use_fused();
-    if (groups & 1u) {
-        if (fused)
-            quarter_car_1dof_mean_square_raw_fused(count, args, admissible, results);
-        else
-            quarter_car_1dof_mean_square_raw_plain(count, args, admissible, results);
-    }
-    if (groups & 2u) {
-        if (fused)
-            quarter_car_1dof_mean_square_wk_fused(count, args, admissible, results);
-        else
-            quarter_car_1dof_mean_square_wk_plain(count, args, admissible, results);
-    }
-    if (groups & 4u) {
-        if (fused)
-            quarter_car_1dof_mean_square_wf_fused(count, args, admissible, results);
-        else
-            quarter_car_1dof_mean_square_wf_plain(count, args, admissible, results);
-    }
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_1dof_mean_square_raw_fused(count, args, admissible, results)
+                          : quarter_car_1dof_mean_square_raw_plain(count, args, admissible, results);
+    if (groups & 2u)
+        problems |= fused ? quarter_car_1dof_mean_square_wk_fused(count, args, admissible, results)
+                          : quarter_car_1dof_mean_square_wk_plain(count, args, admissible, results);
+    if (groups & 4u)
+        problems |= fused ? quarter_car_1dof_mean_square_wf_fused(count, args, admissible, results)
+                          : quarter_car_1dof_mean_square_wf_plain(count, args, admissible, results);
+    return problems;
 }
+
+#define HC_LOOP_NAME quarter_car_1dof_mean_square
+#define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_block
+#define HC_N_ARGS 5
+#define HC_N_RESULTS 4
+#define HC_RESULT_GROUP(r) quarter_car_1dof_mean_square_result_groups[r]
+#define HC_ARG_DOMAINS quarter_car_1dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int quarter_car_1dof_mean_square_pair0_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_0 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (d0*d1*d2);
+        const double w1 = d2;
+        const double w2 = d0;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w2;
+        const double q1_1 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double u0_0_0 = p_k_s;
+        const double u0_0_1 = p_c_off;
+        /* road -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
+        const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_1dof_mean_square_pair0_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_0 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (d0*d1*d2);
+        const double w1 = d2;
+        const double w2 = d0;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w2;
+        const double q1_1 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* heave_velocity: numerators u<input>_0_<j> of each physical input */
+        const double u0_0_0 = p_k_s;
+        const double u0_0_1 = p_c_off;
+        /* road -> heave_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
+        const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_1dof_mean_square_pair0_result_groups[1] = {
+    1u /* road -> heave_velocity */
+};
+
+static int quarter_car_1dof_mean_square_pair0_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_1dof_mean_square_pair0_raw_fused(count, args, admissible, results)
+                          : quarter_car_1dof_mean_square_pair0_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME quarter_car_1dof_mean_square_pair0
+#define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_pair0_block
+#define HC_N_ARGS 5
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) quarter_car_1dof_mean_square_pair0_result_groups[r]
+#define HC_ARG_DOMAINS quarter_car_1dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int quarter_car_1dof_mean_square_pair1_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_1 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (d0*d1*d2);
+        const double w1 = d2;
+        const double w2 = d0;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w2;
+        const double q1_1 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* deflection: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_0 = p_c_off - p_c_on;
+        const double u0_1_1 = -p_m_s;
+        /* road -> deflection: numerator e1_j (coefficient of s^j) */
+        const double e1_0 = u0_1_0;
+        const double e1_1 = u0_1_1;
+        const double value1 = S0 * (scale * (e1_0*(q0_0*e1_0) + e1_1*(q1_1*e1_1)));
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_1dof_mean_square_pair1_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_k_s = args[1];
+    const double *restrict arg_c_on = args[2];
+    const double *restrict arg_c_off = args[3];
+    const double *restrict arg_S0 = args[4];
+    double *restrict result_1 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^2 + ... + d2, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double d0 = p_m_s;
+        const double d1 = p_c_on;
+        const double d2 = p_k_s;
+const double d[3] = { d0, d1, d2 };
+        const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (d0*d1*d2);
+        const double w1 = d2;
+        const double w2 = d0;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w2;
+        const double q1_1 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* deflection: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_0 = p_c_off - p_c_on;
+        const double u0_1_1 = -p_m_s;
+        /* road -> deflection: numerator e1_j (coefficient of s^j) */
+        const double e1_0 = u0_1_0;
+        const double e1_1 = u0_1_1;
+        const double value1 = S0 * (scale * (fma(e1_0, q0_0*e1_0, e1_1*q1_1*e1_1)));
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_1dof_mean_square_pair1_result_groups[1] = {
+    1u /* road -> deflection */
+};
+
+static int quarter_car_1dof_mean_square_pair1_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_1dof_mean_square_pair1_raw_fused(count, args, admissible, results)
+                          : quarter_car_1dof_mean_square_pair1_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME quarter_car_1dof_mean_square_pair1
+#define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_pair1_block
+#define HC_N_ARGS 5
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) quarter_car_1dof_mean_square_pair1_result_groups[r]
+#define HC_ARG_DOMAINS quarter_car_1dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
 
 /* a_1..a_2 of every unweighted pair (paper Eq. 7), then b_1..b_2: monic, so
  * A / d0^2 and d / d0.  NaN outside the model. */
-static void quarter_car_1dof_coefficients_plain(int64_t count, const double *const *args,
+static int quarter_car_1dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -507,7 +896,7 @@ static void quarter_car_1dof_coefficients_plain(int64_t count, const double *con
         const double p_k_s = arg_k_s[i];
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
@@ -530,10 +919,11 @@ const double inv_d0 = 1.0 / d0;
         results[4][i] = inside ? d1 * inv_d0 : NAN;
         results[5][i] = inside ? d2 * inv_d0 : NAN;
     }
+    return 1; /* NaN outside the model: the loop counts every block */
 }
 
 HC_SIMD_CLONES
-static void quarter_car_1dof_coefficients_fused(int64_t count, const double *const *args,
+static int quarter_car_1dof_coefficients_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -546,7 +936,7 @@ static void quarter_car_1dof_coefficients_fused(int64_t count, const double *con
         const double p_k_s = arg_k_s[i];
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double d0 = p_m_s;
         const double d1 = p_c_on;
         const double d2 = p_k_s;
@@ -559,7 +949,7 @@ const double inv_d0 = 1.0 / d0;
         const double e0_1 = u0_0_1;
         results[0][i] = inside ? ((e0_1*e0_1)) * inv_d0_squared : NAN;
         results[1][i] = inside ? ((e0_0*e0_0)) * inv_d0_squared : NAN;
-        const double u0_1_0 = fma(-1, p_c_on, p_c_off);
+        const double u0_1_0 = p_c_off - p_c_on;
         const double u0_1_1 = -p_m_s;
         /* road -> deflection */
         const double e1_0 = u0_1_0;
@@ -569,27 +959,25 @@ const double inv_d0 = 1.0 / d0;
         results[4][i] = inside ? d1 * inv_d0 : NAN;
         results[5][i] = inside ? d2 * inv_d0 : NAN;
     }
+    return 1; /* NaN outside the model: the loop counts every block */
 }
 
-static void quarter_car_1dof_coefficients_block(int64_t count, const double *const *args,
+static int quarter_car_1dof_coefficients_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results, unsigned groups)
 {
     (void)groups; /* one group: every unweighted pair's a, then b */
     if (hc_use_fused())
-        quarter_car_1dof_coefficients_fused(count, args, admissible, results);
-    else
-        quarter_car_1dof_coefficients_plain(count, args, admissible, results);
+        return quarter_car_1dof_coefficients_fused(count, args, admissible, results);
+    return quarter_car_1dof_coefficients_plain(count, args, admissible, results);
 }
 
-#define HC_LOOP_NAME quarter_car_1dof_mean_square
-#define HC_BLOCK_FUNCTION quarter_car_1dof_mean_square_block
-#define HC_N_ARGS 5
-#define HC_N_RESULTS 4
-#define HC_RESULT_GROUP(r) quarter_car_1dof_result_groups[r]
-#define HC_ARG_DOMAINS quarter_car_1dof_domains
-#define HC_MAGNITUDE_LO QUARTER_CAR_1DOF_MAGNITUDE_LO
-#define HC_MAGNITUDE_HI QUARTER_CAR_1DOF_MAGNITUDE_HI
-#include "strided_loop.inc"
+/* Whether every element of every argument is admissible (admissible.h). */
+int quarter_car_1dof_arguments_admissible(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides)
+{
+    return hc_arguments_admissible(5, quarter_car_1dof_domains, QUARTER_CAR_1DOF_MAGNITUDE_LO,
+        QUARTER_CAR_1DOF_MAGNITUDE_HI, ndim, shape, args, arg_strides);
+}
 
 #define HC_LOOP_NAME quarter_car_1dof_coefficients
 #define HC_BLOCK_FUNCTION quarter_car_1dof_coefficients_block

@@ -46,12 +46,16 @@ static const int quarter_car_2dof_domains[7] = { HC_POSITIVE, HC_POSITIVE, HC_RE
  * ISO 2631-1 weighted outputs (Wk, Wf): Astrom's recursion on
  * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
  * the vehicle's times the weighting's numbers.
- * NaN outside the model, +inf where D(s) is not Hurwitz.
+ * NaN outside the model, +inf where D(s) is not Hurwitz.  Each returns
+ * nonzero if any result may be NaN or +inf.  count <= HC_BLOCK.
  *
- * One block function per group of pairs (the raw outputs, then one per
- * weighting), each with its own CSE pass: a call computes only the groups
- * its selection needs (`groups`, a mask of 1 << group). */
-static void quarter_car_2dof_mean_square_raw_plain(int64_t count, const double *const *args,
+ * One kernel per pair set of derive.kernel_context.selections (every pair,
+ * then each pair of the closed form alone), and in each one block function
+ * per group of its pairs (the raw outputs, then one per weighting), each
+ * with its own CSE pass pruned to what the kernel's results need: a call
+ * computes only the groups its selection needs (`groups`, a mask of
+ * 1 << group). */
+static int quarter_car_2dof_mean_square_raw_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -65,6 +69,12 @@ static void quarter_car_2dof_mean_square_raw_plain(int64_t count, const double *
     double *restrict result_1 = results[1];
     double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -74,7 +84,6 @@ static void quarter_car_2dof_mean_square_raw_plain(int64_t count, const double *
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -89,9 +98,9 @@ static void quarter_car_2dof_mean_square_raw_plain(int64_t count, const double *
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
-/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
         const double w1 = -d4*(d1*d4 - d2*d3);
         const double w2 = d0*d3*d4;
@@ -103,6 +112,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = cse4;
         const double cse5 = p_c_off*p_k_t;
@@ -110,24 +122,30 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* road -> body_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1))));
+        const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* body_acceleration: numerators u<input>_1_<j> of each physical input */
         const double u0_1_1 = cse4;
         const double u0_1_2 = cse5;
         /* road -> body_acceleration: numerator e1_j (coefficient of s^j) */
         const double e1_1 = u0_1_1;
         const double e1_2 = u0_1_2;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e1_1*(q1_1*e1_1) + e1_2*(q2_2*e1_2))));
+        const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1) + e1_2*(q2_2*e1_2)));
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
         /* suspension_deflection: numerators u<input>_2_<j> of each physical input */
         const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
         const double u0_2_1 = -cse2;
         /* road -> suspension_deflection: numerator e2_j (coefficient of s^j) */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1;
-        result_2[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e2_0*(q0_0*e2_0) + e2_1*(q1_1*e2_1))));
+        const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0) + e2_1*(q1_1*e2_1)));
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
         /* tyre_load: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = -cse3*p_k_t;
         const double u0_3_2 = -cse1*p_k_t;
@@ -136,13 +154,23 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_1 = u0_3_1;
         const double e3_2 = u0_3_2;
         const double e3_3 = u0_3_3;
-        result_3[i] = hc_checked(computable, fallback,
-            S0 * (scale * (e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3))));
+        const double value3 = S0 * (scale * (e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void quarter_car_2dof_mean_square_raw_fused(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_raw_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -156,6 +184,12 @@ static void quarter_car_2dof_mean_square_raw_fused(int64_t count, const double *
     double *restrict result_1 = results[1];
     double *restrict result_2 = results[2];
     double *restrict result_3 = results[3];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -165,7 +199,6 @@ static void quarter_car_2dof_mean_square_raw_fused(int64_t count, const double *
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -180,9 +213,9 @@ static void quarter_car_2dof_mean_square_raw_fused(int64_t count, const double *
         const double cse4 = p_k_s*p_k_t;
         const double d4 = cse4;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
-/* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
         const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
         const double w1 = -d4*(fma(d1, d4, -d2*d3));
         const double w2 = d0*d3*d4;
@@ -194,6 +227,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double q1_3 = -2*w2;
         const double q2_2 = w2;
         const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* body_velocity: numerators u<input>_0_<j> of each physical input */
         const double u0_0_0 = cse4;
         const double cse5 = p_c_off*p_k_t;
@@ -201,24 +237,30 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* road -> body_velocity: numerator e0_j (coefficient of s^j) */
         const double e0_0 = u0_0_0;
         const double e0_1 = u0_0_1;
-        result_0[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1))));
+        const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
         /* body_acceleration: numerators u<input>_1_<j> of each physical input */
         const double u0_1_1 = cse4;
         const double u0_1_2 = cse5;
         /* road -> body_acceleration: numerator e1_j (coefficient of s^j) */
         const double e1_1 = u0_1_1;
         const double e1_2 = u0_1_2;
-        result_1[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e1_1, q1_1*e1_1, e1_2*q2_2*e1_2))));
+        const double value1 = S0 * (scale * (fma(e1_1, q1_1*e1_1, e1_2*q2_2*e1_2)));
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
         /* suspension_deflection: numerators u<input>_2_<j> of each physical input */
-        const double u0_2_0 = p_k_t*(fma(-1, p_c_on, p_c_off));
+        const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
         const double u0_2_1 = -cse2;
         /* road -> suspension_deflection: numerator e2_j (coefficient of s^j) */
         const double e2_0 = u0_2_0;
         const double e2_1 = u0_2_1;
-        result_2[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e2_0, q0_0*e2_0, e2_1*q1_1*e2_1))));
+        const double value2 = S0 * (scale * (fma(e2_0, q0_0*e2_0, e2_1*q1_1*e2_1)));
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
         /* tyre_load: numerators u<input>_3_<j> of each physical input */
         const double u0_3_1 = -cse3*p_k_t;
         const double u0_3_2 = -cse1*p_k_t;
@@ -227,12 +269,22 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         const double e3_1 = u0_3_1;
         const double e3_2 = u0_3_2;
         const double e3_3 = u0_3_3;
-        result_3[i] = hc_checked(computable, fallback,
-            S0 * (scale * (fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3)))));
+        const double value3 = S0 * (scale * (fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))));
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    return 1;
 }
 
-static void quarter_car_2dof_mean_square_wk_plain(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_wk_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -243,6 +295,12 @@ static void quarter_car_2dof_mean_square_wk_plain(int64_t count, const double *c
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_4 = results[4];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -252,7 +310,6 @@ static void quarter_car_2dof_mean_square_wk_plain(int64_t count, const double *c
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -263,8 +320,7 @@ static void quarter_car_2dof_mean_square_wk_plain(int64_t count, const double *c
         const double cse0 = p_k_s*p_k_t;
         const double d4 = cse0;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
          * 12, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -273,7 +329,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wk[13] = {
             d0,
             0x1.03fb5f0d90d1ep+10*d0 + d1,
@@ -290,9 +346,12 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.8cb00c0dfda1ep+42*d4
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare_checked(12, 0, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const double fallback_wk = computable ? NAN : fallback;
+        const hc_flag status_wk = hc_routh_prepare_checked(12, 0, d_wk, &routh_wk);
+        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* body_acceleration_wk: numerators u<input>_4_<j> of each physical input */
         const double u0_4_1 = cse0;
         const double u0_4_2 = p_c_off*p_k_t;
@@ -314,13 +373,20 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_4[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(12, 0, &routh_wk, numerator4));
+        const double value4 = S0 * hc_routh_integral(12, 0, &routh_wk, numerator4);
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_4);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void quarter_car_2dof_mean_square_wk_fused(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_wk_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -331,6 +397,12 @@ static void quarter_car_2dof_mean_square_wk_fused(int64_t count, const double *c
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_4 = results[4];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -340,7 +412,6 @@ static void quarter_car_2dof_mean_square_wk_fused(int64_t count, const double *c
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -351,8 +422,7 @@ static void quarter_car_2dof_mean_square_wk_fused(int64_t count, const double *c
         const double cse0 = p_k_s*p_k_t;
         const double d4 = cse0;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
          * 12, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -361,7 +431,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wk[13] = {
             d0,
             (0x1.03fb5f0d90d1ep+10*d0 + d1),
@@ -378,9 +448,12 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.8cb00c0dfda1ep+42*d4
         };
         hc_routh routh_wk;
-        const int status_wk = hc_routh_prepare_checked(12, 1, d_wk, &routh_wk);
-        const int computable_wk = computable & (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const double fallback_wk = computable ? NAN : fallback;
+        const hc_flag status_wk = hc_routh_prepare_checked(12, 1, d_wk, &routh_wk);
+        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* body_acceleration_wk: numerators u<input>_4_<j> of each physical input */
         const double u0_4_1 = cse0;
         const double u0_4_2 = p_c_off*p_k_t;
@@ -402,12 +475,19 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_4[i] = hc_checked(computable_wk, fallback_wk,
-            S0 * hc_routh_integral(12, 1, &routh_wk, numerator4));
+        const double value4 = S0 * hc_routh_integral(12, 1, &routh_wk, numerator4);
+        result_4[i] = value4;
+        sum += value4;
+        signs |= hc_bits(value4);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_4);
+    return 1;
 }
 
-static void quarter_car_2dof_mean_square_wf_plain(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_wf_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -418,6 +498,12 @@ static void quarter_car_2dof_mean_square_wf_plain(int64_t count, const double *c
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_5 = results[5];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -427,7 +513,6 @@ static void quarter_car_2dof_mean_square_wf_plain(int64_t count, const double *c
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -438,8 +523,7 @@ static void quarter_car_2dof_mean_square_wf_plain(int64_t count, const double *c
         const double cse0 = p_k_s*p_k_t;
         const double d4 = cse0;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
          * 12, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -448,7 +532,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wf[13] = {
             d0,
             0x1.1d773013d64c8p+3*d0 + d1,
@@ -465,9 +549,12 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.ed9dec27037ccp+1*d4
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare_checked(12, 0, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const double fallback_wf = computable ? NAN : fallback;
+        const hc_flag status_wf = hc_routh_prepare_checked(12, 0, d_wf, &routh_wf);
+        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* body_acceleration_wf: numerators u<input>_5_<j> of each physical input */
         const double u0_5_1 = cse0;
         const double u0_5_2 = p_c_off*p_k_t;
@@ -489,13 +576,20 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_5[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(12, 0, &routh_wf, numerator5));
+        const double value5 = S0 * hc_routh_integral(12, 0, &routh_wf, numerator5);
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_5);
+    return 1;
 }
 
 HC_SIMD_CLONES
-static void quarter_car_2dof_mean_square_wf_fused(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_wf_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -506,6 +600,12 @@ static void quarter_car_2dof_mean_square_wf_fused(int64_t count, const double *c
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
     double *restrict result_5 = results[5];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
     HC_INDEPENDENT_ITERATIONS
     for (int64_t i = 0; i < count; i++) {
         const double p_m_s = arg_m_s[i];
@@ -515,7 +615,6 @@ static void quarter_car_2dof_mean_square_wf_fused(int64_t count, const double *c
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
         const double S0 = arg_S0[i];
-        const int inside = admissible[i] != 0.0;
 /* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
          * pass covers it and the group's numerators; each common subexpression
          * is computed where it is first needed. */
@@ -526,8 +625,7 @@ static void quarter_car_2dof_mean_square_wf_fused(int64_t count, const double *c
         const double cse0 = p_k_s*p_k_t;
         const double d4 = cse0;
 const double d[5] = { d0, d1, d2, d3, d4 };
-        const int computable = inside & hc_is_hurwitz(4, d);
-        const double fallback = inside ? INFINITY : NAN;
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
         /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
          * 12, descending, and its Routh table.  The product is Hurwitz exactly
          * where D is (the filter's poles are fixed and stable), so D's verdict
@@ -536,7 +634,7 @@ const double d[5] = { d0, d1, d2, d3, d4 };
          * number for an infinite one.  Where D is stable but the product's
          * table is not computable, or a pivot of it cancelled more than 5
          * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable). */
+         * is NaN (not representable): status -1 for hc_verdict. */
         const double d_wf[13] = {
             d0,
             (0x1.1d773013d64c8p+3*d0 + d1),
@@ -553,9 +651,12 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0x1.ed9dec27037ccp+1*d4
         };
         hc_routh routh_wf;
-        const int status_wf = hc_routh_prepare_checked(12, 1, d_wf, &routh_wf);
-        const int computable_wf = computable & (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const double fallback_wf = computable ? NAN : fallback;
+        const hc_flag status_wf = hc_routh_prepare_checked(12, 1, d_wf, &routh_wf);
+        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
+        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
         /* body_acceleration_wf: numerators u<input>_5_<j> of each physical input */
         const double u0_5_1 = cse0;
         const double u0_5_2 = p_c_off*p_k_t;
@@ -577,48 +678,742 @@ const double d[5] = { d0, d1, d2, d3, d4 };
             0.0,
             0.0
         };
-        result_5[i] = hc_checked(computable_wf, fallback_wf,
-            S0 * hc_routh_integral(12, 1, &routh_wf, numerator5));
+        const double value5 = S0 * hc_routh_integral(12, 1, &routh_wf, numerator5);
+        result_5[i] = value5;
+        sum += value5;
+        signs |= hc_bits(value5);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
     }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_5);
+    return 1;
 }
 
-/* The group (mask bit) of each result, for the strided loop. */
-static const unsigned quarter_car_2dof_result_groups[6] = {
-1u, /* road -> body_velocity */
-1u, /* road -> body_acceleration */
-1u, /* road -> suspension_deflection */
-1u, /* road -> tyre_load */
-2u, /* road -> body_acceleration_wk */
-4u /* road -> body_acceleration_wf */
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_2dof_mean_square_result_groups[6] = {
+    1u, /* road -> body_velocity */
+    1u, /* road -> body_acceleration */
+    1u, /* road -> suspension_deflection */
+    1u, /* road -> tyre_load */
+    2u, /* road -> body_acceleration_wk */
+    4u /* road -> body_acceleration_wf */
 };
 
-static void quarter_car_2dof_mean_square_block(int64_t count, const double *const *args,
+static int quarter_car_2dof_mean_square_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results, unsigned groups)
 {
     const int fused = hc_use_fused();
-    if (groups & 1u) {
-        if (fused)
-            quarter_car_2dof_mean_square_raw_fused(count, args, admissible, results);
-        else
-            quarter_car_2dof_mean_square_raw_plain(count, args, admissible, results);
-    }
-    if (groups & 2u) {
-        if (fused)
-            quarter_car_2dof_mean_square_wk_fused(count, args, admissible, results);
-        else
-            quarter_car_2dof_mean_square_wk_plain(count, args, admissible, results);
-    }
-    if (groups & 4u) {
-        if (fused)
-            quarter_car_2dof_mean_square_wf_fused(count, args, admissible, results);
-        else
-            quarter_car_2dof_mean_square_wf_plain(count, args, admissible, results);
-    }
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_2dof_mean_square_raw_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_raw_plain(count, args, admissible, results);
+    if (groups & 2u)
+        problems |= fused ? quarter_car_2dof_mean_square_wk_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_wk_plain(count, args, admissible, results);
+    if (groups & 4u)
+        problems |= fused ? quarter_car_2dof_mean_square_wf_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_wf_plain(count, args, admissible, results);
+    return problems;
 }
+
+#define HC_LOOP_NAME quarter_car_2dof_mean_square
+#define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_block
+#define HC_N_ARGS 7
+#define HC_N_RESULTS 6
+#define HC_RESULT_GROUP(r) quarter_car_2dof_mean_square_result_groups[r]
+#define HC_ARG_DOMAINS quarter_car_2dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int quarter_car_2dof_mean_square_pair0_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_0 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q1_1 = w3;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* body_velocity: numerators u<input>_0_<j> of each physical input */
+        const double u0_0_0 = cse4;
+        const double cse5 = p_c_off*p_k_t;
+        const double u0_0_1 = cse5;
+        /* road -> body_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
+        const double value0 = S0 * (scale * (e0_0*(q0_0*e0_0) + e0_1*(q1_1*e0_1)));
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_2dof_mean_square_pair0_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_0 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q1_1 = w3;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* body_velocity: numerators u<input>_0_<j> of each physical input */
+        const double u0_0_0 = cse4;
+        const double cse5 = p_c_off*p_k_t;
+        const double u0_0_1 = cse5;
+        /* road -> body_velocity: numerator e0_j (coefficient of s^j) */
+        const double e0_0 = u0_0_0;
+        const double e0_1 = u0_0_1;
+        const double value0 = S0 * (scale * (fma(e0_0, q0_0*e0_0, e0_1*q1_1*e0_1)));
+        result_0[i] = value0;
+        sum += value0;
+        signs |= hc_bits(value0);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_0);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_2dof_mean_square_pair0_result_groups[1] = {
+    1u /* road -> body_velocity */
+};
+
+static int quarter_car_2dof_mean_square_pair0_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_2dof_mean_square_pair0_raw_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_pair0_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME quarter_car_2dof_mean_square_pair0
+#define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_pair0_block
+#define HC_N_ARGS 7
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) quarter_car_2dof_mean_square_pair0_result_groups[r]
+#define HC_ARG_DOMAINS quarter_car_2dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int quarter_car_2dof_mean_square_pair1_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_1 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q1_1 = w3;
+        const double q2_2 = w2;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* body_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse5 = p_c_off*p_k_t;
+        /* body_acceleration: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_1 = cse4;
+        const double u0_1_2 = cse5;
+        /* road -> body_acceleration: numerator e1_j (coefficient of s^j) */
+        const double e1_1 = u0_1_1;
+        const double e1_2 = u0_1_2;
+        const double value1 = S0 * (scale * (e1_1*(q1_1*e1_1) + e1_2*(q2_2*e1_2)));
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_2dof_mean_square_pair1_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_1 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q1_1 = w3;
+        const double q2_2 = w2;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* body_velocity: numerators u<input>_0_<j> of each physical input */
+        const double cse5 = p_c_off*p_k_t;
+        /* body_acceleration: numerators u<input>_1_<j> of each physical input */
+        const double u0_1_1 = cse4;
+        const double u0_1_2 = cse5;
+        /* road -> body_acceleration: numerator e1_j (coefficient of s^j) */
+        const double e1_1 = u0_1_1;
+        const double e1_2 = u0_1_2;
+        const double value1 = S0 * (scale * (fma(e1_1, q1_1*e1_1, e1_2*q2_2*e1_2)));
+        result_1[i] = value1;
+        sum += value1;
+        signs |= hc_bits(value1);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_1);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_2dof_mean_square_pair1_result_groups[1] = {
+    1u /* road -> body_acceleration */
+};
+
+static int quarter_car_2dof_mean_square_pair1_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_2dof_mean_square_pair1_raw_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_pair1_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME quarter_car_2dof_mean_square_pair1
+#define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_pair1_block
+#define HC_N_ARGS 7
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) quarter_car_2dof_mean_square_pair1_result_groups[r]
+#define HC_ARG_DOMAINS quarter_car_2dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int quarter_car_2dof_mean_square_pair2_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_2 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(d0*d3 - d1*d2);
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q1_1 = w3;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* suspension_deflection: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
+        const double u0_2_1 = -cse2;
+        /* road -> suspension_deflection: numerator e2_j (coefficient of s^j) */
+        const double e2_0 = u0_2_0;
+        const double e2_1 = u0_2_1;
+        const double value2 = S0 * (scale * (e2_0*(q0_0*e2_0) + e2_1*(q1_1*e2_1)));
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_2dof_mean_square_pair2_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_2 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w3 = d0*d1*d4;
+        const double w4 = -d0*(fma(d0, d3, -d1*d2));
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q0_0 = w4;
+        const double q1_1 = w3;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* suspension_deflection: numerators u<input>_2_<j> of each physical input */
+        const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
+        const double u0_2_1 = -cse2;
+        /* road -> suspension_deflection: numerator e2_j (coefficient of s^j) */
+        const double e2_0 = u0_2_0;
+        const double e2_1 = u0_2_1;
+        const double value2 = S0 * (scale * (fma(e2_0, q0_0*e2_0, e2_1*q1_1*e2_1)));
+        result_2[i] = value2;
+        sum += value2;
+        signs |= hc_bits(value2);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_2);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_2dof_mean_square_pair2_result_groups[1] = {
+    1u /* road -> suspension_deflection */
+};
+
+static int quarter_car_2dof_mean_square_pair2_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_2dof_mean_square_pair2_raw_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_pair2_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME quarter_car_2dof_mean_square_pair2
+#define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_pair2_block
+#define HC_N_ARGS 7
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) quarter_car_2dof_mean_square_pair2_result_groups[r]
+#define HC_ARG_DOMAINS quarter_car_2dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
+
+static int quarter_car_2dof_mean_square_pair3_raw_plain(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_3 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(d0*(d3*d3) + (d1*d1)*d4 - d1*d2*d3));
+        const double w1 = -d4*(d1*d4 - d2*d3);
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* tyre_load: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = -cse3*p_k_t;
+        const double u0_3_2 = -cse1*p_k_t;
+        const double u0_3_3 = -cse0*p_k_t;
+        /* road -> tyre_load: numerator e3_j (coefficient of s^j) */
+        const double e3_1 = u0_3_1;
+        const double e3_2 = u0_3_2;
+        const double e3_3 = u0_3_3;
+        const double value3 = S0 * (scale * (e3_1*(q1_1*e3_1 + q1_3*e3_3) + e3_2*(q2_2*e3_2) + e3_3*(q3_3*e3_3)));
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    return 1;
+}
+
+HC_SIMD_CLONES
+static int quarter_car_2dof_mean_square_pair3_raw_fused(int64_t count, const double *const *args,
+    const double *restrict admissible, double *const *results)
+{
+    const double *restrict arg_m_s = args[0];
+    const double *restrict arg_m_u = args[1];
+    const double *restrict arg_k_s = args[2];
+    const double *restrict arg_k_t = args[3];
+    const double *restrict arg_c_on = args[4];
+    const double *restrict arg_c_off = args[5];
+    const double *restrict arg_S0 = args[6];
+    double *restrict result_3 = results[0];
+    /* The result rules (hc_checked) cost compares and selects per result,
+     * in the pipes of the multiplications.  The loop writes raw values and
+     * keeps per point what the rules need (hc_verdict: the stability status,
+     * with admissible[] after the loop); only a block where some point needs
+     * the rules pays for them, after the loop. */
+    hc_verdict verdict;
+    HC_INDEPENDENT_ITERATIONS
+    for (int64_t i = 0; i < count; i++) {
+        const double p_m_s = arg_m_s[i];
+        const double p_m_u = arg_m_u[i];
+        const double p_k_s = arg_k_s[i];
+        const double p_k_t = arg_k_t[i];
+        const double p_c_on = arg_c_on[i];
+        const double p_c_off = arg_c_off[i];
+        const double S0 = arg_S0[i];
+/* D(s) = d0 s^4 + ... + d4, a polynomial in the parameters.  One CSE
+         * pass covers it and the group's numerators; each common subexpression
+         * is computed where it is first needed. */
+        const double cse0 = p_m_s*p_m_u;
+        const double d0 = cse0;
+        const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
+        const double d1 = cse1;
+        const double cse2 = p_k_t*p_m_s;
+        const double cse3 = p_k_s*(p_m_s + p_m_u);
+        const double d2 = cse2 + cse3;
+        const double d3 = p_c_on*p_k_t;
+        const double cse4 = p_k_s*p_k_t;
+        const double d4 = cse4;
+const double d[5] = { d0, d1, d2, d3, d4 };
+        const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
+        const hc_flag group_status = status;
+        /* S0 last: pi S0 P / Q can be representable where pi S0 / Q is not. */
+        const double scale = HC_PI / (-d0*d4*(fma(d0, (d3*d3), fma(d4, (d1*d1), -d1*d2*d3))));
+        const double w1 = -d4*(fma(d1, d4, -d2*d3));
+        const double w2 = d0*d3*d4;
+        const double w3 = d0*d1*d4;
+        /* sum_k w_k A_k = sum_i e_i (q_ii e_i + sum_(j>i) q_ij e_j), per pair below */
+        const double q1_1 = w3;
+        const double q1_3 = -2*w2;
+        const double q2_2 = w2;
+        const double q3_3 = w1;
+        /* -0.0 + x is x: the first value's add folds away. */
+        double sum = -0.0;
+        uint64_t signs = 0;
+        /* tyre_load: numerators u<input>_3_<j> of each physical input */
+        const double u0_3_1 = -cse3*p_k_t;
+        const double u0_3_2 = -cse1*p_k_t;
+        const double u0_3_3 = -cse0*p_k_t;
+        /* road -> tyre_load: numerator e3_j (coefficient of s^j) */
+        const double e3_1 = u0_3_1;
+        const double e3_2 = u0_3_2;
+        const double e3_3 = u0_3_3;
+        const double value3 = S0 * (scale * (fma(e3_1, fma(q1_3, e3_3, q1_1*e3_1), fma(e3_2, q2_2*e3_2, e3_3*q3_3*e3_3))));
+        result_3[i] = value3;
+        sum += value3;
+        signs |= hc_bits(value3);
+        hc_keep_verdict(&verdict, i, group_status, sum, signs);
+    }
+    if (!hc_verdict_needed(&verdict, admissible, count))
+        return 0;
+    hc_apply_verdict(&verdict, admissible, count, result_3);
+    return 1;
+}
+
+/* The group (mask bit) of each result of the kernel, for the strided loop. */
+static const unsigned quarter_car_2dof_mean_square_pair3_result_groups[1] = {
+    1u /* road -> tyre_load */
+};
+
+static int quarter_car_2dof_mean_square_pair3_block(int64_t count, const double *const *args,
+    const double *admissible, double *const *results, unsigned groups)
+{
+    const int fused = hc_use_fused();
+    int problems = 0;
+    if (groups & 1u)
+        problems |= fused ? quarter_car_2dof_mean_square_pair3_raw_fused(count, args, admissible, results)
+                          : quarter_car_2dof_mean_square_pair3_raw_plain(count, args, admissible, results);
+    return problems;
+}
+
+#define HC_LOOP_NAME quarter_car_2dof_mean_square_pair3
+#define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_pair3_block
+#define HC_N_ARGS 7
+#define HC_N_RESULTS 1
+#define HC_RESULT_GROUP(r) quarter_car_2dof_mean_square_pair3_result_groups[r]
+#define HC_ARG_DOMAINS quarter_car_2dof_domains
+#define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
+#define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
+#include "strided_loop.inc"
 
 /* a_1..a_4 of every unweighted pair (paper Eq. 7), then b_1..b_4: monic, so
  * A / d0^2 and d / d0.  NaN outside the model. */
-static void quarter_car_2dof_coefficients_plain(int64_t count, const double *const *args,
+static int quarter_car_2dof_coefficients_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -635,7 +1430,7 @@ static void quarter_car_2dof_coefficients_plain(int64_t count, const double *con
         const double p_k_t = arg_k_t[i];
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = p_c_off*p_m_s + p_c_on*p_m_u;
@@ -692,10 +1487,11 @@ const double inv_d0 = 1.0 / d0;
         results[18][i] = inside ? d3 * inv_d0 : NAN;
         results[19][i] = inside ? d4 * inv_d0 : NAN;
     }
+    return 1; /* NaN outside the model: the loop counts every block */
 }
 
 HC_SIMD_CLONES
-static void quarter_car_2dof_coefficients_fused(int64_t count, const double *const *args,
+static int quarter_car_2dof_coefficients_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results)
 {
     const double *restrict arg_m_s = args[0];
@@ -712,7 +1508,7 @@ static void quarter_car_2dof_coefficients_fused(int64_t count, const double *con
         const double p_k_t = arg_k_t[i];
         const double p_c_on = arg_c_on[i];
         const double p_c_off = arg_c_off[i];
-        const int inside = admissible[i] != 0.0;
+        const hc_flag inside = admissible[i] != 0.0;
         const double cse0 = p_m_s*p_m_u;
         const double d0 = cse0;
         const double cse1 = fma(p_c_off, p_m_s, p_c_on*p_m_u);
@@ -744,7 +1540,7 @@ const double inv_d0 = 1.0 / d0;
         results[5][i] = inside ? ((e1_2*e1_2)) * inv_d0_squared : NAN;
         results[6][i] = inside ? ((e1_1*e1_1)) * inv_d0_squared : NAN;
         results[7][i] = inside ? (0) * inv_d0_squared : NAN;
-        const double u0_2_0 = p_k_t*(fma(-1, p_c_on, p_c_off));
+        const double u0_2_0 = p_k_t*(p_c_off - p_c_on);
         const double u0_2_1 = -cse2;
         /* road -> suspension_deflection */
         const double e2_0 = u0_2_0;
@@ -769,27 +1565,25 @@ const double inv_d0 = 1.0 / d0;
         results[18][i] = inside ? d3 * inv_d0 : NAN;
         results[19][i] = inside ? d4 * inv_d0 : NAN;
     }
+    return 1; /* NaN outside the model: the loop counts every block */
 }
 
-static void quarter_car_2dof_coefficients_block(int64_t count, const double *const *args,
+static int quarter_car_2dof_coefficients_block(int64_t count, const double *const *args,
     const double *admissible, double *const *results, unsigned groups)
 {
     (void)groups; /* one group: every unweighted pair's a, then b */
     if (hc_use_fused())
-        quarter_car_2dof_coefficients_fused(count, args, admissible, results);
-    else
-        quarter_car_2dof_coefficients_plain(count, args, admissible, results);
+        return quarter_car_2dof_coefficients_fused(count, args, admissible, results);
+    return quarter_car_2dof_coefficients_plain(count, args, admissible, results);
 }
 
-#define HC_LOOP_NAME quarter_car_2dof_mean_square
-#define HC_BLOCK_FUNCTION quarter_car_2dof_mean_square_block
-#define HC_N_ARGS 7
-#define HC_N_RESULTS 6
-#define HC_RESULT_GROUP(r) quarter_car_2dof_result_groups[r]
-#define HC_ARG_DOMAINS quarter_car_2dof_domains
-#define HC_MAGNITUDE_LO QUARTER_CAR_2DOF_MAGNITUDE_LO
-#define HC_MAGNITUDE_HI QUARTER_CAR_2DOF_MAGNITUDE_HI
-#include "strided_loop.inc"
+/* Whether every element of every argument is admissible (admissible.h). */
+int quarter_car_2dof_arguments_admissible(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides)
+{
+    return hc_arguments_admissible(7, quarter_car_2dof_domains, QUARTER_CAR_2DOF_MAGNITUDE_LO,
+        QUARTER_CAR_2DOF_MAGNITUDE_HI, ndim, shape, args, arg_strides);
+}
 
 #define HC_LOOP_NAME quarter_car_2dof_coefficients
 #define HC_BLOCK_FUNCTION quarter_car_2dof_coefficients_block

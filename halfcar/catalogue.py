@@ -67,11 +67,13 @@ class Model:
         ``(low, high)``: nonzero parameter magnitudes outside it give NaN,
         since the kernels could not rule out overflow or underflow
         (:mod:`halfcar.problems`).
-    kernels, pairs, coefficient_layout, delayed_kernels
+    kernels, pairs, coefficient_layout, selection_kernels, delayed_kernels
         The manifest's contract with the compiled kernels: their names, the
         (input type, output) of each mean-square result, where the
-        coefficient kernel writes each pair's ``a`` and the shared ``b``, and
-        per delayed input its kernel and the output of each of its results.
+        coefficient kernel writes each pair's ``a`` and the shared ``b``, the
+        mean-square kernels of pair subsets (name, pair indices in their
+        result order; the first is every pair), and per delayed input its
+        kernel and the output of each of its results.
     """
 
     name: str
@@ -88,6 +90,7 @@ class Model:
     kernels: dict[str, str]
     pairs: tuple[tuple[str, str], ...]
     coefficient_layout: dict
+    selection_kernels: tuple[tuple[str, tuple[int, ...]], ...]
     delayed_inputs: tuple[DelayedInput, ...] = ()
     delayed_kernels: dict = field(default_factory=dict)
 
@@ -178,6 +181,9 @@ def _build(name: str, entry: dict) -> Model:
         kernels=dict(entry["kernels"]),
         pairs=tuple((t, y) for t, y in entry["layout"]["mean_square"]),
         coefficient_layout=dict(entry["layout"]["coefficients"]),
+        selection_kernels=tuple(
+            (k["kernel"], tuple(k["pairs"])) for k in entry["selection_kernels"]
+        ),
         delayed_inputs=tuple(
             DelayedInput(
                 **{

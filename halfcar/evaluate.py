@@ -11,6 +11,7 @@ the model's domain, +inf where the system is not asymptotically stable.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -23,9 +24,9 @@ from halfcar.arguments import (
     resolve_parameters,
     select,
 )
-from halfcar.catalogue import Model
+from halfcar.catalogue import DelayedInput, Model
 from halfcar.catalogue import model as find_model
-from halfcar.compiled import lib
+from halfcar.compiled import ffi, lib
 from halfcar.problems import check_errors
 
 
@@ -83,39 +84,193 @@ def _runs(m: Model, chosen: list[str]) -> list[tuple[int, int]]:
     return runs
 
 
+@dataclass(frozen=True)
+class _Run:
+    """One kernel call of a plan: the rows of selected inputs it fills."""
+
+    kernel: str  # the smallest kernel computing them
+    local: tuple[int, ...]  # their result slots in that kernel, in the call's order
+    rows: tuple[int, int]  # the selected inputs [start, stop) it fills
+    delayed: DelayedInput | None  # the delayed input it evaluates, or None
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """What a call's input and output selection come to, worked out once per selection."""
+
+    inputs: tuple[str, ...]  # the selected inputs (input types, delayed inputs)
+    n_outputs: int  # the selected outputs
+    leading: tuple[int, ...]  # the result's axes before the broadcast shape
+    runs: tuple[_Run, ...]  # the kernel calls that fill the result
+    c_local: object  # a single ordinary run's slots as a C array, for the one-point path
+    point: object  # that run's one-point entry; None where the plan is not one such run
+
+
+def selection_kernel(m: Model, selection: Sequence[int]) -> tuple[str, list[int]]:
+    """The mean-square kernel with the fewest pairs that include ``selection``, and
+    the result slot of each selected pair in it.
+
+    Every model has the kernel of all its pairs; closed-form models also one per
+    pair (``derive.kernel_context.selections``), whose code computes only what
+    that pair needs.
+    """
+    wanted = set(selection)
+    name, pairs = min(
+        (k for k in m.selection_kernels if wanted <= set(k[1])), key=lambda k: len(k[1])
+    )
+    return name, [pairs.index(k) for k in selection]
+
+
+def _make_run(m: Model, chosen: list[str], start: int, stop: int, outputs: list[int]) -> _Run:
+    road = m.delayed(chosen[start])
+    if road is None:
+        names = chosen[start:stop]
+        selection = [m.pair_index(name, m.output_names[j]) for name in names for j in outputs]
+        kernel, local = selection_kernel(m, selection)
+    else:
+        entry = m.delayed_kernels[road.name]
+        kernel = entry["kernel"]
+        local = [entry["outputs"].index(m.output_names[j]) for j in outputs]
+    return _Run(kernel, tuple(local), (start, stop), road)
+
+
+def _make_plan(m: Model, input, output) -> _Plan:
+    chosen, input_axis = _select_inputs(m, input)
+    outputs, output_axis = select("output", m.output_names, output, m.name)
+    leading = ((len(chosen),) if input_axis else ()) + ((len(outputs),) if output_axis else ())
+    runs = tuple(_make_run(m, chosen, start, stop, outputs) for start, stop in _runs(m, chosen))
+    c_local = point = None
+    if len(runs) == 1 and runs[0].delayed is None:
+        c_local = ffi.new("int64_t[]", list(runs[0].local))
+        point = getattr(lib, runs[0].kernel + "_point")
+    return _Plan(tuple(chosen), len(outputs), leading, runs, c_local, point)
+
+
+_PLANS: dict[tuple, _Plan] = {}
+
+
+def _plan(m: Model, input, output) -> _Plan:
+    """:func:`_make_plan`, remembered for selections given as names, lists or None."""
+    try:
+        key = (m.name, m.definition_hash, _hashable(input), _hashable(output))
+        hash(key)
+    except TypeError:  # e.g. an array of names: worked out every time
+        return _make_plan(m, input, output)
+    plan = _PLANS.get(key)
+    if plan is None:
+        plan = _PLANS[key] = _make_plan(m, input, output)
+    return plan
+
+
+def _hashable(chosen):
+    # A list selects like the tuple of its names; a str or None is itself.
+    return ("list", *chosen) if isinstance(chosen, list) else chosen
+
+
+# The one-point path takes arguments of exactly these types (float, numpy's
+# float64 and ints numpy would take as int64); anything else (an array, a 0-d
+# array, float32, bool, ...) goes through numpy as before.
+_INT_RANGE = 1 << 63
+_MISSING = object()
+
+
+def _point_values(m: Model, params: dict, S0) -> list[float] | None:
+    """Every argument of a call as a float when the call is one point given as
+    plain Python or numpy float64 numbers (and no unknown names), else None.
+    Inline checks: at a few microseconds a call, each function call counts."""
+    values, found = [], 0
+    for p in m.parameters:
+        value = params.get(p.name, _MISSING)
+        if value is _MISSING:
+            value = p.default
+        else:
+            found += 1
+        kind = type(value)
+        if not (kind is float or kind is np.float64):
+            if kind is not int or not -_INT_RANGE <= value < _INT_RANGE:
+                return None
+        values.append(float(value))
+    kind = type(S0)
+    if found != len(params) or not (
+        kind is float or kind is np.float64 or (kind is int and -_INT_RANGE <= S0 < _INT_RANGE)
+    ):
+        return None
+    values.append(float(S0) + 0.0)  # S0 = -0 is the +0 it means, as below
+    return values
+
+
+def _mean_square_point(m, plan, values, errors, function) -> np.ndarray:
+    """One point through the kernel's one-point entry: the same loop and rules
+    as any call, without numpy's broadcasting and array set-up (an optimiser's
+    call is a few microseconds)."""
+    result = np.empty(plan.leading)
+    problems_written = plan.point(
+        ffi.new("double[]", values),
+        len(plan.runs[0].local),
+        plan.c_local,
+        ffi.from_buffer("double[]", result, require_writable=True),
+    )
+    if problems_written < 0:  # pragma: no cover - the selection is validated
+        raise RuntimeError(f"{plan.runs[0].kernel}_point rejected its arguments")
+    if problems_written:
+        nan = int(np.isnan(result).sum())
+        inf = problems_written - nan
+        names = [*m.parameter_names, "S0"]
+        named = [(name, np.float64(v)) for name, v in zip(names, values, strict=True)]
+        problems.report(
+            m,
+            function,
+            errors,
+            nan,
+            inf,
+            result.size,
+            lambda: problems.first_problem(m, named, (), result),
+            stacklevel=5,
+        )
+    return result
+
+
 def _mean_square(model, input, output, S0, out, threads, errors, params, function):
     """The work of :func:`mean_square`, reporting problems as ``function``."""
     check_errors(errors)
     m = find_model(model)
-    chosen, input_axis = _select_inputs(m, input)
-    outputs, output_axis = select("output", m.output_names, output, m.name)
+    plan = _plan(m, input, output)
+    if out is None and plan.point is not None:
+        values = _point_values(m, params, S0)
+        if values is not None:
+            if threads is not None:
+                dispatch.thread_count(threads, 1)  # the same checks of its value
+            return _mean_square_point(m, plan, values, errors, function)
     params = dict(params)
-    own = _own_parameters(m, chosen, params)
+    own = _own_parameters(m, list(plan.inputs), params)
     # + 0.0 makes S0 = -0 the +0 it means, so no mean square or RMS is -0.
     S0_argument = [("S0", as_float64("S0", S0) + 0.0)]
     model_arguments = resolve_parameters(m, params)
     named = model_arguments + list(own.items()) + S0_argument
     shape = broadcast_shape(named)
-    leading = ((len(chosen),) if input_axis else ()) + ((len(outputs),) if output_axis else ())
-    result = output_array(out, leading + shape)
+    result = output_array(out, plan.leading + shape)
     points = int(np.prod(shape, dtype=np.int64))
-    rows = result.reshape(len(chosen), len(outputs), points)
+    rows = result.reshape(len(plan.inputs), plan.n_outputs, points)  # a view: out is contiguous
     nan = inf = 0
-    for start, stop in _runs(m, chosen):
-        road = m.delayed(chosen[start])
-        if road is None:
-            kernel = getattr(lib, m.kernels["mean_square"])
+    for run in plan.runs:
+        if run.delayed is None:
             arguments = model_arguments + S0_argument
-            names = chosen[start:stop]
-            selection = [m.pair_index(name, m.output_names[j]) for name in names for j in outputs]
+            admissible = getattr(lib, m.kernels["arguments_admissible"])
         else:
-            entry = m.delayed_kernels[road.name]
-            kernel = getattr(lib, entry["kernel"])
-            mine = [(p.name, own[p.name]) for p in road.parameters]
+            mine = [(p.name, own[p.name]) for p in run.delayed.parameters]
             arguments = model_arguments + mine + S0_argument
-            selection = [entry["outputs"].index(m.output_names[j]) for j in outputs]
-        arrays, target = [a for _, a in arguments], rows[start:stop]
-        counts = dispatch.run(kernel, arrays, shape, selection, target, points, 1, threads)
+            admissible = None  # the kernel checks each block, speed's domain included
+        counts = dispatch.run(
+            getattr(lib, run.kernel),
+            [a for _, a in arguments],
+            shape,
+            list(run.local),
+            rows[run.rows[0] : run.rows[1]],
+            points,
+            1,
+            threads,
+            admissible=admissible,
+        )
         nan, inf = nan + counts[0], inf + counts[1]
     problems.report(
         m,
@@ -275,7 +430,10 @@ def coefficients(
     selection = [layout["a"][pair] + k for k in range(n)] + [layout["b"] + k for k in range(n)]
     result = np.empty((*shape, 2 * n), dtype=np.float64)
     kernel = getattr(lib, m.kernels["coefficients"])
-    nan, inf = dispatch.run(kernel, arrays, shape, selection, result, 1, 2 * n, threads=1)
+    admissible = getattr(lib, m.kernels["arguments_admissible"])
+    nan, inf = dispatch.run(
+        kernel, arrays, shape, selection, result, 1, 2 * n, threads=1, admissible=admissible
+    )
     problems.report(
         m,
         "coefficients",
