@@ -3,19 +3,32 @@
 ``pip install .`` runs :func:`setuptools_ffibuilder` through setuptools'
 ``cffi_modules`` (setup.py);
 ``python -m derive`` calls :func:`make_ffibuilder` on freshly rendered sources
-in a scratch folder before it replaces anything.  The kernels are the files of
-``generated/`` (rendered from templates/) plus the hand-written headers here.
+in a scratch folder before it replaces anything, and builds it with
+:func:`build`.  The kernels are the files of ``generated/`` (rendered from
+templates/) plus the hand-written headers here.
+
+Both compile the sources side by side (:class:`ParallelBuildExt`): the
+kernel files are large, each takes the compiler seconds to tens of seconds
+at -O3, and setuptools would compile them one after another.
 """
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
+import os
 import platform
 import re
+import shutil
+import subprocess
 import sys
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from cffi import FFI
+from setuptools import Distribution
+from setuptools.command.build_ext import build_ext
 
 CSRC = Path(__file__).resolve().parent
 ROOT = CSRC.parent
@@ -75,6 +88,143 @@ def make_ffibuilder(generated: Path = GENERATED, relative_to: Path | None = None
         libraries=[] if sys.platform == "win32" else ["m"],
     )
     return ffi
+
+
+def build_jobs() -> int:
+    """Compiler processes to run at once: ``HALFCAR_BUILD_JOBS``, else the usable cores."""
+    chosen = os.environ.get("HALFCAR_BUILD_JOBS", "").strip()
+    if chosen:
+        if not chosen.isdigit() or int(chosen) < 1:
+            raise ValueError(f"HALFCAR_BUILD_JOBS must be a positive integer, got {chosen!r}")
+        return int(chosen)
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+_OBJECT_SUFFIX = ".halfcar-object"
+
+
+def _object_key(compiler, src: str, cc_args: list[str], extra_postargs: list[str]) -> str | None:
+    """SHA-256 of what the object of ``src`` depends on: the command and the
+    preprocessed source (``-E -P``: comments and line numbers left out, every
+    header in), as ccache's preprocessor mode keys it.  None if it cannot be
+    preprocessed here (the object is then compiled, not cached)."""
+    command = [*compiler.compiler_so, *[a for a in cc_args if a != "-c"]]
+    try:
+        preprocessed = subprocess.run(
+            [*command, "-E", "-P", src, *extra_postargs], capture_output=True, timeout=120
+        )
+        version = subprocess.run(
+            [compiler.compiler_so[0], "--version"], capture_output=True, timeout=30
+        )
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    if preprocessed.returncode != 0 or version.returncode != 0:
+        return None
+    digest = hashlib.sha256()
+    for part in (version.stdout, "\0".join(command + extra_postargs).encode()):
+        digest.update(part + b"\0")
+    digest.update(preprocessed.stdout)
+    return digest.hexdigest()
+
+
+def _compile_cached(compile_one, folder: Path, compiler, obj, src, ext, cc_args, extra, pp):
+    """``compile_one`` (the compiler's own ``_compile``), or the object it made
+    before from the same preprocessed source and command, copied from ``folder``."""
+    key = _object_key(compiler, src, cc_args, extra)
+    kept = folder / f"{key}{_OBJECT_SUFFIX}" if key else None
+    if kept is not None:
+        try:
+            shutil.copyfile(kept, obj)
+            os.utime(kept)  # recently used: kept longest
+            return
+        except OSError:
+            pass
+    compile_one(obj, src, ext, cc_args, extra, pp)
+    if kept is None:
+        return
+    try:  # filed atomically; skipped where the cache cannot be written
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".", suffix=_OBJECT_SUFFIX + ".tmp")
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(Path(obj).read_bytes())
+        os.replace(tmp, kept)
+    except OSError:
+        return
+
+
+def compile_in_parallel(compiler, jobs: int, object_cache: Path | None = None) -> None:
+    """Make ``compiler.compile`` (a setuptools CCompiler) run its sources' compiler
+    processes ``jobs`` at a time, and, given ``object_cache``, take an object made
+    before from the same preprocessed source and command from that folder.
+
+    ``CCompiler.compile`` calls ``self._compile`` once per source, in order; here
+    those calls are handed to a thread pool and waited for before ``compile``
+    returns, so the first failure still raises its ``CompileError``.  A
+    compiler without ``_compile`` (MSVC overrides ``compile`` whole) is left as
+    it is.
+    """
+    if getattr(compiler, "_halfcar_parallel", False) or not hasattr(compiler, "_compile"):
+        return
+    serial_compile = compiler._compile
+    sequential = compiler.compile
+
+    def compile_one(obj, src, ext, cc_args, extra_postargs, pp_opts):
+        if object_cache is None:
+            return serial_compile(obj, src, ext, cc_args, extra_postargs, pp_opts)
+        return _compile_cached(
+            serial_compile, object_cache, compiler, obj, src, ext, cc_args, extra_postargs, pp_opts
+        )
+
+    def compile(*args, **kwargs):
+        with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+            futures = []
+            compiler._compile = lambda *a: futures.append(pool.submit(compile_one, *a))
+            try:
+                objects = sequential(*args, **kwargs)
+            finally:
+                compiler._compile = serial_compile
+            for future in futures:
+                future.result()
+        return objects
+
+    compiler.compile = compile
+    compiler._halfcar_parallel = True
+
+
+class ParallelBuildExt(build_ext):
+    """setuptools' ``build_ext``, compiling each extension's sources side by side
+    (:func:`compile_in_parallel`, :func:`build_jobs` at a time).  ``object_cache``
+    (a folder, or None) is set by :func:`build`; ``pip install`` leaves it None."""
+
+    object_cache: Path | None = None
+
+    def build_extension(self, ext) -> None:
+        compile_in_parallel(self.compiler, build_jobs(), self.object_cache)
+        super().build_extension(ext)
+
+
+def build(ffi: FFI, tmpdir: Path, object_cache: Path | None = None) -> Path:
+    """Compile ``ffi``'s module in ``tmpdir`` as ``ffi.compile`` would, but with
+    :class:`ParallelBuildExt`; returns the built module's path.
+
+    Raises
+    ------
+    setuptools.errors.CompileError, LinkError
+        If the compiler or linker fails (its messages are on stderr).
+    """
+    tmpdir.mkdir(parents=True, exist_ok=True)
+    ext = ffi.distutils_extension(str(tmpdir), verbose=False)
+    dist = Distribution({"ext_modules": [ext], "cmdclass": {"build_ext": ParallelBuildExt}})
+    command = dist.get_command_obj("build_ext")
+    command.build_lib = command.build_temp = str(tmpdir)
+    command.force = True
+    command.object_cache = object_cache
+    dist.run_command("build_ext")
+    [built] = command.get_outputs()
+    return Path(built)
 
 
 def setuptools_ffibuilder() -> FFI:

@@ -12,6 +12,11 @@ The cache is ``$HALFCAR_CACHE/build`` or ``~/.cache/halfcar-rms/build`` (under
 ``$XDG_CACHE_HOME`` where set); ``HALFCAR_CACHE=off`` turns it off
 (:func:`derive.step_cache.folder`).  It holds the :data:`KEEP` most recently
 used builds; only files it wrote are ever removed.
+
+Beside it, ``objects`` keeps compiled objects by their preprocessed source
+and command (csrc/build_extension.py), so a build that changes one model's
+file, or only comments, compiles that file alone; it holds the
+:data:`KEEP_OBJECTS` most recently used.
 """
 
 from __future__ import annotations
@@ -29,7 +34,9 @@ from pathlib import Path
 from derive.step_cache import folder, prune
 
 KEEP = 8
+KEEP_OBJECTS = 96  # about five builds' objects
 _SUFFIX = ".halfcar-build"
+_OBJECT_SUFFIX = ".halfcar-object"  # as csrc/build_extension.py names them
 
 
 def _compiler() -> str:
@@ -88,3 +95,18 @@ def store(build_key: str, built: Path) -> None:
         prune(where, _SUFFIX, KEEP)
     except OSError:
         return
+
+
+def objects() -> Path | None:
+    """The folder of compiled objects for the build to use, or None when caching is off."""
+    return folder("objects")
+
+
+def prune_objects() -> None:
+    """Keep the :data:`KEEP_OBJECTS` most recently used objects."""
+    where = objects()
+    if where is not None and where.is_dir():
+        try:
+            prune(where, _OBJECT_SUFFIX, KEEP_OBJECTS)
+        except OSError:
+            return

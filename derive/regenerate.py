@@ -119,9 +119,11 @@ def compile_extension(files: dict[str, str], scratch: Path) -> tuple[Path, bool]
     spec = importlib.util.spec_from_file_location("_halfcar_build", CSRC / "build_extension.py")
     build = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(build)
-    built = Path(
-        build.make_ffibuilder(sources).compile(tmpdir=str(scratch / "build"), verbose=False)
-    )
+    try:
+        ffi = build.make_ffibuilder(sources)
+        built = build.build(ffi, scratch / "build", build_cache.objects())
+    finally:
+        build_cache.prune_objects()
     # Load it before anything is replaced: an unresolved symbol fails here.
     if compiled_manifest(built) != files["manifest.json"]:
         raise RuntimeError(f"the extension built in {scratch} carries another manifest")
