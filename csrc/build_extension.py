@@ -116,6 +116,9 @@ def _object_key(compiler, src: str, cc_args: list[str], extra_postargs: list[str
         preprocessed = subprocess.run(
             [*command, "-E", "-P", src, *extra_postargs], capture_output=True, timeout=120
         )
+        # The include folders are scratch folders, named anew by each build:
+        # what they held is in the preprocessed text, their names are not.
+        command = [a for a in command if not a.startswith("-I")]
         version = subprocess.run(
             [compiler.compiler_so[0], "--version"], capture_output=True, timeout=30
         )

@@ -2140,7 +2140,7 @@ const char *halfcar_manifest_json(void)
         "    \"csrc/admissible.h\": \"a225613b0e713a154de8628d91bff5d8f2999b09dbe919429da8dfd0edc8b724\",\n"
         "    \"csrc/astrom.h\": \"7014e033f628dde37b1b2864e144cd8ebee582b9d15ef7a1f664a9b95503e16e\",\n"
         "    \"csrc/astrom_entry.c\": \"ebdc14a8bd4ec1671ce7e9979d8f14012868ee3cb7ada49c639e603fc092efe9\",\n"
-        "    \"csrc/build_extension.py\": \"218c30a5d808d18a4711afec1bc7923ffe91c04401a7d5a59c20c34935c2e6c1\",\n"
+        "    \"csrc/build_extension.py\": \"55306623cc368150f168ff2bd9cb5a2f29df607a61b416e729a1efc9e75660c5\",\n"
         "    \"csrc/elementary.h\": \"cf2d4d20cdfd2133d961a1d53ae32ee53b496b312a969ed0f76dc196ea600119\",\n"
         "    \"csrc/expm.h\": \"99c4ae5ae07c7d80ff5dad03ec8ea9a043d24bc066b751b4e1191abe1f94ad23\",\n"
         "    \"csrc/hc_common.h\": \"5841f8f126970825ab5f2daffbde05525e200116ecc41ab73fa1e9a3d0b261f6\",\n"
