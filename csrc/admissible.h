@@ -66,10 +66,12 @@ static void hc_admissible_block(int n_args, const int *domains, double lo, doubl
  * skip the per-block pass (HC_ARGUMENTS_ADMISSIBLE in strided_loop.inc).
  * Each argument is walked over its own elements only (its dimensions of
  * nonzero stride), not over the broadcast shape: a 2000 x 2000 grid built
- * from two axes is 4000 checks, not 4e6.  Stops at the first bad element. */
-static int hc_arguments_admissible(int n_args, const int *domains, double lo, double hi,
-                                   int64_t ndim, const int64_t *shape,
-                                   const char *const *args, const int64_t *strides)
+ * from two axes is 4000 checks, not 4e6.  Stops at the first bad element.
+ * (Unused in a kernel file without <model>_arguments_admissible: the road's.) */
+HC_MAYBE_UNUSED static int hc_arguments_admissible(int n_args, const int *domains, double lo,
+                                                   double hi, int64_t ndim, const int64_t *shape,
+                                                   const char *const *args,
+                                                   const int64_t *strides)
 {
     for (int64_t d = 0; d < ndim; d++)
         if (shape[d] == 0)

@@ -14,8 +14,10 @@ at -O3, and setuptools would compile them one after another.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
+import io
 import os
 import platform
 import re
@@ -23,6 +25,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -165,7 +168,8 @@ def compile_in_parallel(compiler, jobs: int, object_cache: Path | None = None) -
 
     ``CCompiler.compile`` calls ``self._compile`` once per source, in order; here
     those calls are handed to a thread pool and waited for before ``compile``
-    returns, so the first failure still raises its ``CompileError``.  A
+    returns, so the first failure still raises its ``CompileError`` (and the
+    sources not yet started are skipped, as the serial loop would).  A
     compiler without ``_compile`` (MSVC overrides ``compile`` whole) is left as
     it is.
     """
@@ -182,9 +186,20 @@ def compile_in_parallel(compiler, jobs: int, object_cache: Path | None = None) -
         )
 
     def compile(*args, **kwargs):
+        failed = threading.Event()
+
+        def unless_failed(*a):
+            if failed.is_set():  # as the serial loop would: stop at the first failure
+                return
+            try:
+                compile_one(*a)
+            except BaseException:
+                failed.set()
+                raise
+
         with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
             futures = []
-            compiler._compile = lambda *a: futures.append(pool.submit(compile_one, *a))
+            compiler._compile = lambda *a: futures.append(pool.submit(unless_failed, *a))
             try:
                 objects = sequential(*args, **kwargs)
             finally:
@@ -219,7 +234,8 @@ def build(ffi: FFI, tmpdir: Path, object_cache: Path | None = None) -> Path:
         If the compiler or linker fails (its messages are on stderr).
     """
     tmpdir.mkdir(parents=True, exist_ok=True)
-    ext = ffi.distutils_extension(str(tmpdir), verbose=False)
+    with contextlib.redirect_stdout(io.StringIO()):  # cffi prints "generating ..."
+        ext = ffi.distutils_extension(str(tmpdir), verbose=False)
     dist = Distribution({"ext_modules": [ext], "cmdclass": {"build_ext": ParallelBuildExt}})
     command = dist.get_command_obj("build_ext")
     command.build_lib = command.build_temp = str(tmpdir)

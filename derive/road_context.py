@@ -160,7 +160,6 @@ def road_context(derived: DerivedModel, road: DelayedInput) -> dict:
     model, ss, tf, n = derived.model, derived.state_space, derived.transfer, derived.order
     front, rear, delay = _split(derived, road)
     front_index = [u.name for u in model.inputs].index(front)
-    rear_index = [u.name for u in model.inputs].index(rear)
     renames = _c_names(derived, road)
     # The base group: everything every output needs, and the raw outputs.
     base: list[list[tuple[str, sp.Expr]]] = [
@@ -211,11 +210,12 @@ def road_context(derived: DerivedModel, road: DelayedInput) -> dict:
         c_names = [f"c{y}_{j}" if row[0, j] != 0 else "0.0" for j in range(n)]
         feed = {}
         if weighted:
-            for side, k in (("f", front_index), ("r", rear_index)):
-                value = sp.cancel(ss.D[out.name][0, k])
-                feed[side] = f"feed{side}{y}" if value != 0 else "0.0"
-                if value != 0:
-                    c_assign.append((f"feed{side}{y}", value))
+            # The front's alone: the rear's is in its numerator (N + D det(sI - A)),
+            # and only the front's meets the poles' delay factors e^(p_k tau).
+            value = sp.cancel(ss.D[out.name][0, front_index])
+            feed["f"] = f"feedf{y}" if value != 0 else "0.0"
+            if value != 0:
+                c_assign.append((f"feedf{y}", value))
         # Rows and feed-throughs in the base group: the exponential's rows are needed
         # before the weighted groups run (they use c expm(A tau)).
         base.append(c_assign)

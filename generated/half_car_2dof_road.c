@@ -74,17 +74,17 @@ static void half_car_2dof_road_raw_plain(half_car_2dof_road_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_c_on1 = s->in[6][l];
-        const double p_c_off1 = s->in[7][l];
-        const double p_c_on2 = s->in[8][l];
-        const double p_c_off2 = s->in[9][l];
-        const double p_speed = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[10][l];
         const double cse0 = p_I_yy*p_m_s;
         const double d0 = cse0;
         const double cse1 = p_c_on1 + p_c_on2;
@@ -168,17 +168,16 @@ static void half_car_2dof_road_raw_plain(half_car_2dof_road_lanes *restrict s)
         const double cse54 = cse51*p_l_f;
         const double cse55 = cse54*p_k_s1;
         const double a1_2 = cse55;
-        const double cse56 = cse51*p_l_r;
-        const double cse57 = -cse56*p_k_s2;
-        const double a1_3 = cse57;
+        const double cse56 = -cse51*p_k_s2*p_l_r;
+        const double a1_3 = cse56;
         const double a2_0 = 1;
         const double a2_1 = -p_l_f;
         const double a3_0 = 1;
         const double a3_1 = p_l_r;
-        const double cse58 = p_c_off1*cse44;
-        const double bf0 = cse58;
-        const double cse59 = -p_c_off1*cse54;
-        const double bf1 = cse59;
+        const double cse57 = p_c_off1*cse44;
+        const double bf0 = cse57;
+        const double cse58 = -p_c_off1*cse54;
+        const double bf1 = cse58;
         const double bf2 = -1;
         const double c0_0 = 1;
         const double nf0_0 = cse20;
@@ -186,8 +185,8 @@ static void half_car_2dof_road_raw_plain(half_car_2dof_road_lanes *restrict s)
         const double nf0_2 = cse26;
         const double nf0_3 = cse27;
         const double nr0_0 = cse19*p_l_f;
-        const double cse60 = cse14*(p_c_off2*p_k_s1 + cse16);
-        const double nr0_1 = cse60*p_l_f;
+        const double cse59 = cse14*(p_c_off2*p_k_s1 + cse16);
+        const double nr0_1 = cse59*p_l_f;
         const double nr0_2 = p_c_off2*cse14*cse46 + cse34;
         const double nr0_3 = p_I_yy*p_c_off2;
         const double c1_1 = 1;
@@ -196,7 +195,7 @@ static void half_car_2dof_road_raw_plain(half_car_2dof_road_lanes *restrict s)
         const double nf1_2 = cse30;
         const double nf1_3 = cse32;
         const double nr1_0 = cse19;
-        const double nr1_1 = cse60;
+        const double nr1_1 = cse59;
         const double nr1_2 = p_c_off2*p_c_on1*cse14 + cse10*p_l_r;
         const double nr1_3 = p_c_off2*cse40;
         const double c2_2 = 1;
@@ -217,22 +216,17 @@ static void half_car_2dof_road_raw_plain(half_car_2dof_road_lanes *restrict s)
         const double c4_1 = cse48;
         const double c4_2 = cse49;
         const double c4_3 = cse50;
-        const double feedf4 = cse58;
-        const double cse61 = p_c_off2*cse44;
-        const double feedr4 = cse61;
+        const double feedf4 = cse57;
         const double c5_0 = cse45;
         const double c5_1 = cse48;
         const double c5_2 = cse49;
         const double c5_3 = cse50;
-        const double feedf5 = cse58;
-        const double feedr5 = cse61;
+        const double feedf5 = cse57;
         const double c6_0 = cse52;
         const double c6_1 = cse53;
         const double c6_2 = cse55;
-        const double c6_3 = cse57;
-        const double feedf6 = cse59;
-        const double feedr6 = p_c_off2*cse56;
-        (void)p_speed;
+        const double c6_3 = cse56;
+        const double feedf6 = cse58;
         const double dd[5] = { d0, d1, d2, d3, d4 };
         hc_routh routh;
         const int status = hc_routh_prepare(4, 0, dd, &routh);
@@ -447,17 +441,17 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
     static const double power3_im[5] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_c_on1 = s->in[6][l];
-        const double p_c_off1 = s->in[7][l];
-        const double p_c_on2 = s->in[8][l];
-        const double p_c_off2 = s->in[9][l];
-        const double p_speed = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[10][l];
         const double cse0 = p_l_f + p_l_r;
         const double cse1 = cse0*p_l_r;
         const double cse2 = p_k_s1*p_k_s2;
@@ -470,7 +464,6 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
         const double nr4_2 = cse3*(p_c_off2*p_k_s1 + p_c_on1*p_k_s2);
         const double nr4_3 = p_I_yy*p_k_s2 + p_c_off2*p_c_on1*cse3;
         const double nr4_4 = p_I_yy*p_c_off2;
-        (void)p_speed;
         /* D W_den, descending: D's coefficients reversed times W_den's. */
         double ascending[5], product[13], dw[13];
         HC_UNROLL
@@ -740,17 +733,17 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
     static const double power3_im[5] = { 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_c_on1 = s->in[6][l];
-        const double p_c_off1 = s->in[7][l];
-        const double p_c_on2 = s->in[8][l];
-        const double p_c_off2 = s->in[9][l];
-        const double p_speed = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[10][l];
         const double cse0 = p_l_f + p_l_r;
         const double cse1 = cse0*p_l_r;
         const double cse2 = p_k_s1*p_k_s2;
@@ -763,7 +756,6 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
         const double nr5_2 = cse3*(p_c_off2*p_k_s1 + p_c_on1*p_k_s2);
         const double nr5_3 = p_I_yy*p_k_s2 + p_c_off2*p_c_on1*cse3;
         const double nr5_4 = p_I_yy*p_c_off2;
-        (void)p_speed;
         /* D W_den, descending: D's coefficients reversed times W_den's. */
         double ascending[5], product[13], dw[13];
         HC_UNROLL
@@ -1034,17 +1026,17 @@ static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
     static const double power2_im[5] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_c_on1 = s->in[6][l];
-        const double p_c_off1 = s->in[7][l];
-        const double p_c_on2 = s->in[8][l];
-        const double p_c_off2 = s->in[9][l];
-        const double p_speed = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[10][l];
         const double cse0 = p_l_f + p_l_r;
         const double cse1 = cse0*p_k_s1*p_k_s2;
         const double nf6_1 = -cse1;
@@ -1057,7 +1049,6 @@ static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
         const double cse3 = p_l_r*p_m_s;
         const double nr6_3 = p_c_off2*p_c_on1*cse0 + cse3*p_k_s2;
         const double nr6_4 = p_c_off2*cse3;
-        (void)p_speed;
         /* D W_den, descending: D's coefficients reversed times W_den's. */
         double ascending[5], product[11], dw[11];
         HC_UNROLL
@@ -1369,17 +1360,17 @@ static void half_car_2dof_road_raw_fused(half_car_2dof_road_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_c_on1 = s->in[6][l];
-        const double p_c_off1 = s->in[7][l];
-        const double p_c_on2 = s->in[8][l];
-        const double p_c_off2 = s->in[9][l];
-        const double p_speed = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[10][l];
         const double cse0 = p_I_yy*p_m_s;
         const double d0 = cse0;
         const double cse1 = p_c_on1 + p_c_on2;
@@ -1463,17 +1454,16 @@ static void half_car_2dof_road_raw_fused(half_car_2dof_road_lanes *restrict s)
         const double cse54 = cse51*p_l_f;
         const double cse55 = cse54*p_k_s1;
         const double a1_2 = cse55;
-        const double cse56 = cse51*p_l_r;
-        const double cse57 = -cse56*p_k_s2;
-        const double a1_3 = cse57;
+        const double cse56 = -cse51*p_k_s2*p_l_r;
+        const double a1_3 = cse56;
         const double a2_0 = 1;
         const double a2_1 = -p_l_f;
         const double a3_0 = 1;
         const double a3_1 = p_l_r;
-        const double cse58 = p_c_off1*cse44;
-        const double bf0 = cse58;
-        const double cse59 = -p_c_off1*cse54;
-        const double bf1 = cse59;
+        const double cse57 = p_c_off1*cse44;
+        const double bf0 = cse57;
+        const double cse58 = -p_c_off1*cse54;
+        const double bf1 = cse58;
         const double bf2 = -1;
         const double c0_0 = 1;
         const double nf0_0 = cse20;
@@ -1481,8 +1471,8 @@ static void half_car_2dof_road_raw_fused(half_car_2dof_road_lanes *restrict s)
         const double nf0_2 = cse26;
         const double nf0_3 = cse27;
         const double nr0_0 = cse19*p_l_f;
-        const double cse60 = cse14*(fma(p_c_off2, p_k_s1, cse16));
-        const double nr0_1 = cse60*p_l_f;
+        const double cse59 = cse14*(fma(p_c_off2, p_k_s1, cse16));
+        const double nr0_1 = cse59*p_l_f;
         const double nr0_2 = fma(cse14, p_c_off2*cse46, cse34);
         const double nr0_3 = p_I_yy*p_c_off2;
         const double c1_1 = 1;
@@ -1491,7 +1481,7 @@ static void half_car_2dof_road_raw_fused(half_car_2dof_road_lanes *restrict s)
         const double nf1_2 = cse30;
         const double nf1_3 = cse32;
         const double nr1_0 = cse19;
-        const double nr1_1 = cse60;
+        const double nr1_1 = cse59;
         const double nr1_2 = fma(cse14, p_c_off2*p_c_on1, cse10*p_l_r);
         const double nr1_3 = p_c_off2*cse40;
         const double c2_2 = 1;
@@ -1512,22 +1502,17 @@ static void half_car_2dof_road_raw_fused(half_car_2dof_road_lanes *restrict s)
         const double c4_1 = cse48;
         const double c4_2 = cse49;
         const double c4_3 = cse50;
-        const double feedf4 = cse58;
-        const double cse61 = p_c_off2*cse44;
-        const double feedr4 = cse61;
+        const double feedf4 = cse57;
         const double c5_0 = cse45;
         const double c5_1 = cse48;
         const double c5_2 = cse49;
         const double c5_3 = cse50;
-        const double feedf5 = cse58;
-        const double feedr5 = cse61;
+        const double feedf5 = cse57;
         const double c6_0 = cse52;
         const double c6_1 = cse53;
         const double c6_2 = cse55;
-        const double c6_3 = cse57;
-        const double feedf6 = cse59;
-        const double feedr6 = p_c_off2*cse56;
-        (void)p_speed;
+        const double c6_3 = cse56;
+        const double feedf6 = cse58;
         const double dd[5] = { d0, d1, d2, d3, d4 };
         hc_routh routh;
         const int status = hc_routh_prepare(4, 1, dd, &routh);
@@ -1742,17 +1727,17 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
     static const double power3_im[5] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_c_on1 = s->in[6][l];
-        const double p_c_off1 = s->in[7][l];
-        const double p_c_on2 = s->in[8][l];
-        const double p_c_off2 = s->in[9][l];
-        const double p_speed = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[10][l];
         const double cse0 = p_l_f + p_l_r;
         const double cse1 = cse0*p_l_r;
         const double cse2 = p_k_s1*p_k_s2;
@@ -1765,7 +1750,6 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
         const double nr4_2 = cse3*(fma(p_c_off2, p_k_s1, p_c_on1*p_k_s2));
         const double nr4_3 = fma(p_I_yy, p_k_s2, p_c_off2*p_c_on1*cse3);
         const double nr4_4 = p_I_yy*p_c_off2;
-        (void)p_speed;
         /* D W_den, descending: D's coefficients reversed times W_den's. */
         double ascending[5], product[13], dw[13];
         HC_UNROLL
@@ -2035,17 +2019,17 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
     static const double power3_im[5] = { 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_c_on1 = s->in[6][l];
-        const double p_c_off1 = s->in[7][l];
-        const double p_c_on2 = s->in[8][l];
-        const double p_c_off2 = s->in[9][l];
-        const double p_speed = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[10][l];
         const double cse0 = p_l_f + p_l_r;
         const double cse1 = cse0*p_l_r;
         const double cse2 = p_k_s1*p_k_s2;
@@ -2058,7 +2042,6 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
         const double nr5_2 = cse3*(fma(p_c_off2, p_k_s1, p_c_on1*p_k_s2));
         const double nr5_3 = fma(p_I_yy, p_k_s2, p_c_off2*p_c_on1*cse3);
         const double nr5_4 = p_I_yy*p_c_off2;
-        (void)p_speed;
         /* D W_den, descending: D's coefficients reversed times W_den's. */
         double ascending[5], product[13], dw[13];
         HC_UNROLL
@@ -2329,17 +2312,17 @@ static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
     static const double power2_im[5] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_c_on1 = s->in[6][l];
-        const double p_c_off1 = s->in[7][l];
-        const double p_c_on2 = s->in[8][l];
-        const double p_c_off2 = s->in[9][l];
-        const double p_speed = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[10][l];
         const double cse0 = p_l_f + p_l_r;
         const double cse1 = cse0*p_k_s1*p_k_s2;
         const double nf6_1 = -cse1;
@@ -2352,7 +2335,6 @@ static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
         const double cse3 = p_l_r*p_m_s;
         const double nr6_3 = fma(cse0, p_c_off2*p_c_on1, cse3*p_k_s2);
         const double nr6_4 = p_c_off2*cse3;
-        (void)p_speed;
         /* D W_den, descending: D's coefficients reversed times W_den's. */
         double ascending[5], product[11], dw[11];
         HC_UNROLL

@@ -82,21 +82,21 @@ static void half_car_4dof_road_raw_plain(half_car_4dof_road_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_m_u1 = s->in[6][l];
-        const double p_m_u2 = s->in[7][l];
-        const double p_k_t1 = s->in[8][l];
-        const double p_k_t2 = s->in[9][l];
-        const double p_c_on1 = s->in[10][l];
-        const double p_c_off1 = s->in[11][l];
-        const double p_c_on2 = s->in[12][l];
-        const double p_c_off2 = s->in[13][l];
-        const double p_speed = s->in[14][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_m_u1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_m_u2 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_k_t1 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_k_t2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[11][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[12][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[13][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[14][l];
         const double cse0 = p_m_s*p_m_u2;
         const double cse1 = p_I_yy*p_m_u1;
         const double cse2 = cse0*cse1;
@@ -547,7 +547,6 @@ static void half_car_4dof_road_raw_plain(half_car_4dof_road_lanes *restrict s)
         const double c10_3 = cse208;
         const double c10_4 = cse209;
         const double c10_5 = cse210;
-        (void)p_speed;
         const double dd[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         hc_routh routh;
         const int status = hc_routh_prepare(8, 0, dd, &routh);
@@ -1034,21 +1033,21 @@ static void half_car_4dof_road_wk_plain(half_car_4dof_road_lanes *restrict s)
     static const double power3_im[9] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130, -0x1.f7d1a728626c3p+45, 0x1.b5306eafddc43p+55, -0x1.7b5f04f87ab8bp+64, 0x1.7b5f04f87ab8bp-92 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_m_u1 = s->in[6][l];
-        const double p_m_u2 = s->in[7][l];
-        const double p_k_t1 = s->in[8][l];
-        const double p_k_t2 = s->in[9][l];
-        const double p_c_on1 = s->in[10][l];
-        const double p_c_off1 = s->in[11][l];
-        const double p_c_on2 = s->in[12][l];
-        const double p_c_off2 = s->in[13][l];
-        const double p_speed = s->in[14][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_m_u1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_m_u2 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_k_t1 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_k_t2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[11][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[12][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[13][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[14][l];
         const double cse0 = p_l_f + p_l_r;
         const double cse1 = cse0*p_l_r;
         const double cse2 = p_k_t1*p_k_t2;
@@ -1084,7 +1083,6 @@ static void half_car_4dof_road_wk_plain(half_car_4dof_road_lanes *restrict s)
         const double cse22 = p_c_off2*p_m_u1;
         const double nr8_5 = p_k_t2*(p_I_yy*(cse14 + cse20) + cse19*cse22);
         const double nr8_6 = p_I_yy*cse22*p_k_t2;
-        (void)p_speed;
         /* D W_den, descending: D's coefficients reversed times W_den's. */
         double ascending[9], product[17], dw[17];
         HC_UNROLL
@@ -1354,21 +1352,21 @@ static void half_car_4dof_road_wf_plain(half_car_4dof_road_lanes *restrict s)
     static const double power3_im[9] = { 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160, -0x1.579a65e92d205p+9, 0x1.e0e01743003c0p+11, -0x1.507e967534c93p+13, 0x1.507e967534c93p-151 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_m_u1 = s->in[6][l];
-        const double p_m_u2 = s->in[7][l];
-        const double p_k_t1 = s->in[8][l];
-        const double p_k_t2 = s->in[9][l];
-        const double p_c_on1 = s->in[10][l];
-        const double p_c_off1 = s->in[11][l];
-        const double p_c_on2 = s->in[12][l];
-        const double p_c_off2 = s->in[13][l];
-        const double p_speed = s->in[14][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_m_u1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_m_u2 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_k_t1 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_k_t2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[11][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[12][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[13][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[14][l];
         const double cse0 = p_l_f + p_l_r;
         const double cse1 = cse0*p_l_r;
         const double cse2 = p_k_t1*p_k_t2;
@@ -1404,7 +1402,6 @@ static void half_car_4dof_road_wf_plain(half_car_4dof_road_lanes *restrict s)
         const double cse22 = p_c_off2*p_m_u1;
         const double nr9_5 = p_k_t2*(p_I_yy*(cse14 + cse20) + cse19*cse22);
         const double nr9_6 = p_I_yy*cse22*p_k_t2;
-        (void)p_speed;
         /* D W_den, descending: D's coefficients reversed times W_den's. */
         double ascending[9], product[17], dw[17];
         HC_UNROLL
@@ -1675,21 +1672,21 @@ static void half_car_4dof_road_we_plain(half_car_4dof_road_lanes *restrict s)
     static const double power2_im[9] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0, -0x1.f7d1a728626c3p+45, 0x1.b5306eafddc43p+55, -0x1.7b5f04f87ab8bp+64, 0x0.0p+0 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_m_u1 = s->in[6][l];
-        const double p_m_u2 = s->in[7][l];
-        const double p_k_t1 = s->in[8][l];
-        const double p_k_t2 = s->in[9][l];
-        const double p_c_on1 = s->in[10][l];
-        const double p_c_off1 = s->in[11][l];
-        const double p_c_on2 = s->in[12][l];
-        const double p_c_off2 = s->in[13][l];
-        const double p_speed = s->in[14][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_m_u1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_m_u2 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_k_t1 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_k_t2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[11][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[12][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[13][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[14][l];
         const double cse0 = p_l_f + p_l_r;
         const double cse1 = p_k_s2*p_k_t1;
         const double cse2 = cse0*cse1*p_k_s1*p_k_t2;
@@ -1723,7 +1720,6 @@ static void half_car_4dof_road_we_plain(half_car_4dof_road_lanes *restrict s)
         const double cse20 = p_c_off2*cse15;
         const double nr10_5 = p_k_t2*(p_c_off1*cse20 + cse15*p_k_s2*p_m_u1 + cse16*cse19);
         const double nr10_6 = cse20*p_k_t2*p_m_u1;
-        (void)p_speed;
         /* D W_den, descending: D's coefficients reversed times W_den's. */
         double ascending[9], product[15], dw[15];
         HC_UNROLL
@@ -2067,21 +2063,21 @@ static void half_car_4dof_road_raw_fused(half_car_4dof_road_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_m_u1 = s->in[6][l];
-        const double p_m_u2 = s->in[7][l];
-        const double p_k_t1 = s->in[8][l];
-        const double p_k_t2 = s->in[9][l];
-        const double p_c_on1 = s->in[10][l];
-        const double p_c_off1 = s->in[11][l];
-        const double p_c_on2 = s->in[12][l];
-        const double p_c_off2 = s->in[13][l];
-        const double p_speed = s->in[14][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_m_u1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_m_u2 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_k_t1 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_k_t2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[11][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[12][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[13][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[14][l];
         const double cse0 = p_m_s*p_m_u2;
         const double cse1 = p_I_yy*p_m_u1;
         const double cse2 = cse0*cse1;
@@ -2532,7 +2528,6 @@ static void half_car_4dof_road_raw_fused(half_car_4dof_road_lanes *restrict s)
         const double c10_3 = cse208;
         const double c10_4 = cse209;
         const double c10_5 = cse210;
-        (void)p_speed;
         const double dd[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         hc_routh routh;
         const int status = hc_routh_prepare(8, 1, dd, &routh);
@@ -3019,21 +3014,21 @@ static void half_car_4dof_road_wk_fused(half_car_4dof_road_lanes *restrict s)
     static const double power3_im[9] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130, -0x1.f7d1a728626c3p+45, 0x1.b5306eafddc43p+55, -0x1.7b5f04f87ab8bp+64, 0x1.7b5f04f87ab8bp-92 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_m_u1 = s->in[6][l];
-        const double p_m_u2 = s->in[7][l];
-        const double p_k_t1 = s->in[8][l];
-        const double p_k_t2 = s->in[9][l];
-        const double p_c_on1 = s->in[10][l];
-        const double p_c_off1 = s->in[11][l];
-        const double p_c_on2 = s->in[12][l];
-        const double p_c_off2 = s->in[13][l];
-        const double p_speed = s->in[14][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_m_u1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_m_u2 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_k_t1 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_k_t2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[11][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[12][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[13][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[14][l];
         const double cse0 = p_l_f + p_l_r;
         const double cse1 = cse0*p_l_r;
         const double cse2 = p_k_t1*p_k_t2;
@@ -3069,7 +3064,6 @@ static void half_car_4dof_road_wk_fused(half_car_4dof_road_lanes *restrict s)
         const double cse22 = p_c_off2*p_m_u1;
         const double nr8_5 = p_k_t2*(fma(p_I_yy, cse14 + cse20, cse19*cse22));
         const double nr8_6 = p_I_yy*cse22*p_k_t2;
-        (void)p_speed;
         /* D W_den, descending: D's coefficients reversed times W_den's. */
         double ascending[9], product[17], dw[17];
         HC_UNROLL
@@ -3339,21 +3333,21 @@ static void half_car_4dof_road_wf_fused(half_car_4dof_road_lanes *restrict s)
     static const double power3_im[9] = { 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160, -0x1.579a65e92d205p+9, 0x1.e0e01743003c0p+11, -0x1.507e967534c93p+13, 0x1.507e967534c93p-151 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_m_u1 = s->in[6][l];
-        const double p_m_u2 = s->in[7][l];
-        const double p_k_t1 = s->in[8][l];
-        const double p_k_t2 = s->in[9][l];
-        const double p_c_on1 = s->in[10][l];
-        const double p_c_off1 = s->in[11][l];
-        const double p_c_on2 = s->in[12][l];
-        const double p_c_off2 = s->in[13][l];
-        const double p_speed = s->in[14][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_m_u1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_m_u2 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_k_t1 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_k_t2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[11][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[12][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[13][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[14][l];
         const double cse0 = p_l_f + p_l_r;
         const double cse1 = cse0*p_l_r;
         const double cse2 = p_k_t1*p_k_t2;
@@ -3389,7 +3383,6 @@ static void half_car_4dof_road_wf_fused(half_car_4dof_road_lanes *restrict s)
         const double cse22 = p_c_off2*p_m_u1;
         const double nr9_5 = p_k_t2*(fma(p_I_yy, cse14 + cse20, cse19*cse22));
         const double nr9_6 = p_I_yy*cse22*p_k_t2;
-        (void)p_speed;
         /* D W_den, descending: D's coefficients reversed times W_den's. */
         double ascending[9], product[17], dw[17];
         HC_UNROLL
@@ -3660,21 +3653,21 @@ static void half_car_4dof_road_we_fused(half_car_4dof_road_lanes *restrict s)
     static const double power2_im[9] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0, -0x1.f7d1a728626c3p+45, 0x1.b5306eafddc43p+55, -0x1.7b5f04f87ab8bp+64, 0x0.0p+0 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
-        const double p_m_s = s->in[0][l];
-        const double p_I_yy = s->in[1][l];
-        const double p_k_s1 = s->in[2][l];
-        const double p_k_s2 = s->in[3][l];
-        const double p_l_f = s->in[4][l];
-        const double p_l_r = s->in[5][l];
-        const double p_m_u1 = s->in[6][l];
-        const double p_m_u2 = s->in[7][l];
-        const double p_k_t1 = s->in[8][l];
-        const double p_k_t2 = s->in[9][l];
-        const double p_c_on1 = s->in[10][l];
-        const double p_c_off1 = s->in[11][l];
-        const double p_c_on2 = s->in[12][l];
-        const double p_c_off2 = s->in[13][l];
-        const double p_speed = s->in[14][l];
+        HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
+        HC_MAYBE_UNUSED const double p_I_yy = s->in[1][l];
+        HC_MAYBE_UNUSED const double p_k_s1 = s->in[2][l];
+        HC_MAYBE_UNUSED const double p_k_s2 = s->in[3][l];
+        HC_MAYBE_UNUSED const double p_l_f = s->in[4][l];
+        HC_MAYBE_UNUSED const double p_l_r = s->in[5][l];
+        HC_MAYBE_UNUSED const double p_m_u1 = s->in[6][l];
+        HC_MAYBE_UNUSED const double p_m_u2 = s->in[7][l];
+        HC_MAYBE_UNUSED const double p_k_t1 = s->in[8][l];
+        HC_MAYBE_UNUSED const double p_k_t2 = s->in[9][l];
+        HC_MAYBE_UNUSED const double p_c_on1 = s->in[10][l];
+        HC_MAYBE_UNUSED const double p_c_off1 = s->in[11][l];
+        HC_MAYBE_UNUSED const double p_c_on2 = s->in[12][l];
+        HC_MAYBE_UNUSED const double p_c_off2 = s->in[13][l];
+        HC_MAYBE_UNUSED const double p_speed = s->in[14][l];
         const double cse0 = p_l_f + p_l_r;
         const double cse1 = p_k_s2*p_k_t1;
         const double cse2 = cse0*cse1*p_k_s1*p_k_t2;
@@ -3708,7 +3701,6 @@ static void half_car_4dof_road_we_fused(half_car_4dof_road_lanes *restrict s)
         const double cse20 = p_c_off2*cse15;
         const double nr10_5 = p_k_t2*(fma(cse20, p_c_off1, fma(cse15, p_k_s2*p_m_u1, cse16*cse19)));
         const double nr10_6 = cse20*p_k_t2*p_m_u1;
-        (void)p_speed;
         /* D W_den, descending: D's coefficients reversed times W_den's. */
         double ascending[9], product[15], dw[15];
         HC_UNROLL
