@@ -34,7 +34,7 @@ def _scalar_if_0d(result: np.ndarray) -> np.ndarray | np.float64:
     return result[()] if result.ndim == 0 else result
 
 
-def _select_inputs(m: Model, input) -> tuple[list[str], bool]:
+def select_inputs(m: Model, input) -> tuple[list[str], bool]:
     """The selected input names (input types and delayed inputs) and whether they form an axis.
 
     None selects the input types; a delayed input (``road``) is selected by name.
@@ -46,17 +46,27 @@ def _select_inputs(m: Model, input) -> tuple[list[str], bool]:
     return [names[i] for i in indices], axis
 
 
-def _own_parameters(m: Model, chosen: list[str], params: dict) -> dict[str, np.ndarray]:
-    """The selected delayed inputs' own parameters (``speed``), taken out of ``params``."""
+def own_parameters(m: Model, chosen: list[str], params: dict) -> dict[str, object]:
+    """The selected delayed inputs' own parameters (``speed``), taken out of ``params``
+    as given (defaults filled in), for the caller to convert.
+
+    Raises
+    ------
+    TypeError
+        A selected delayed input's parameter without a default is missing, or
+        a delayed input's parameter is given while that input is not selected.
+    """
     own = {}
     for d in m.delayed_inputs:
         for p in d.parameters:
             if p.name not in params:
                 if d.name in chosen and p.default is None:
                     raise TypeError(
-                        f"the {d.name} input of model {m.name!r} needs {p.name} [{p.unit}] "
-                        f"({p.description})"
+                        f"the {d.name} input of model {m.name!r} needs {p.name} [{p.unit}]: "
+                        f"{p.description}"
                     )
+                if d.name in chosen:
+                    own[p.name] = p.default
                 continue
             value = params.pop(p.name)
             if d.name not in chosen:
@@ -64,7 +74,7 @@ def _own_parameters(m: Model, chosen: list[str], params: dict) -> dict[str, np.n
                     f"{p.name} is a parameter of the {d.name} input of model {m.name!r} "
                     f"only; select input={d.name!r} to use it"
                 )
-            own[p.name] = as_float64(p.name, value)
+            own[p.name] = value
     return own
 
 
@@ -135,7 +145,7 @@ def _make_run(m: Model, chosen: list[str], start: int, stop: int, outputs: list[
 
 
 def _make_plan(m: Model, input, output) -> _Plan:
-    chosen, input_axis = _select_inputs(m, input)
+    chosen, input_axis = select_inputs(m, input)
     outputs, output_axis = select("output", m.output_names, output, m.name)
     leading = ((len(chosen),) if input_axis else ()) + ((len(outputs),) if output_axis else ())
     runs = tuple(_make_run(m, chosen, start, stop, outputs) for start, stop in _runs(m, chosen))
@@ -242,7 +252,10 @@ def _mean_square(model, input, output, S0, out, threads, errors, params, functio
                 dispatch.thread_count(threads, 1)  # the same checks of its value
             return _mean_square_point(m, plan, values, errors, function)
     params = dict(params)
-    own = _own_parameters(m, list(plan.inputs), params)
+    own = {
+        name: as_float64(name, value)
+        for name, value in own_parameters(m, list(plan.inputs), params).items()
+    }
     # + 0.0 makes S0 = -0 the +0 it means, so no mean square or RMS is -0.
     S0_argument = [("S0", as_float64("S0", S0) + 0.0)]
     model_arguments = resolve_parameters(m, params)

@@ -1,6 +1,6 @@
 """Labelled sweeps: xarray Datasets, bounded memory with dask, progress with tqdm.
 
-A sweep evaluates every (input type, output) pair over the outer product of
+A sweep evaluates every (input, output) pair over the outer product of
 the swept parameters and returns an :class:`xarray.Dataset` with named,
 unit-carrying dimensions.  Eager sweeps compute in place in one array; with
 ``chunks=`` the Dataset is lazy and dask-backed, each block computed by the
@@ -85,10 +85,15 @@ def _as_labelled(name: str, value: object, unit: str) -> xr.DataArray:
     return labelled.rename(name)
 
 
-def _labelled_arguments(m: Model, S0: object, params: dict) -> dict[str, xr.DataArray]:
+def _labelled_arguments(
+    m: Model, S0: object, params: dict, input_names: list[str]
+) -> dict[str, xr.DataArray]:
+    params = dict(params)
+    # The selected delayed inputs' own parameters (speed), by mean_square's rules.
+    own = evaluate.own_parameters(m, input_names, params)
     check_names(m, params)
     units = m.units
-    given = {p.name: params.get(p.name, p.default) for p in m.parameters} | {"S0": S0}
+    given = {p.name: params.get(p.name, p.default) for p in m.parameters} | own | {"S0": S0}
     labelled = {name: _as_labelled(name, value, units[name]) for name, value in given.items()}
     for name, array in labelled.items():
         taken = sorted(set(array.dims) & set(RESULT_DIMS))
@@ -143,8 +148,10 @@ def sweep(
     model
         Model name.
     input, output
-        As for :func:`halfcar.mean_square`: None keeps every one as a dimension;
-        a name selects one (a scalar coordinate).
+        As for :func:`halfcar.mean_square`: None keeps every one as a dimension
+        (for ``input``, every input type); a name selects one (a scalar
+        coordinate).  A half car's ``road`` input (the rear axle meeting the
+        front's profile a wheelbase later) is selected by name, with ``speed``.
     S0
         Input velocity density [(m/s)^2 per rad/s], swept like a parameter.
     chunks
@@ -164,7 +171,9 @@ def sweep(
         The model's parameters: a scalar; a 1-D sequence, which becomes a
         dimension named after the parameter; or an :class:`xarray.DataArray`,
         which brings its own dimensions, so parameters sharing a dimension
-        (``c_on1=2.2 * cs, c_off1=0.2 * cs``) are tied on one axis.
+        (``c_on1=2.2 * cs, c_off1=0.2 * cs``) are tied on one axis.  With the
+        ``road`` input selected, also ``speed`` [m/s], swept alike (the same
+        axis as an ISO 8608 ``S0`` ties the two).
 
     Returns
     -------
@@ -177,12 +186,11 @@ def sweep(
     """
     check_errors(errors)
     m = find_model(model)
-    inputs, input_axis = select("input", m.input_names, input, m.name)
+    input_names, input_axis = evaluate.select_inputs(m, input)
     outputs, output_axis = select("output", m.output_names, output, m.name)
-    arguments = _labelled_arguments(m, S0, params)
+    arguments = _labelled_arguments(m, S0, params, input_names)
     dims, sizes = _swept_dims(arguments)
     shape = tuple(sizes[d] for d in dims)
-    input_names = [m.input_names[i] for i in inputs]
     output_names = [m.output_names[j] for j in outputs]
     if chunks is None or 0 in shape:  # nothing to stream in an empty sweep
         values = _eager(m, input_names, output_names, arguments, dims, shape, progress, errors)

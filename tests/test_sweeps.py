@@ -209,6 +209,33 @@ def test_iso_road_as_S0() -> None:
     np.testing.assert_allclose(ds.mean_square.values, expected, rtol=1e-15)
 
 
+def test_a_road_sweep_ties_the_speed_of_S0_and_of_the_wheelbase_delay() -> None:
+    # One speed axis drives both the ISO 8608 density and the rear axle's delay.
+    speed = halfcar.axis("speed", [5.0, 20.0, 60.0], "m/s")
+    car = dict(c_on1=1700.0, c_off1=1700.0, c_on2=1300.0, c_off2=1300.0)
+    outputs = ["heave_acceleration_wk", "front_deflection"]
+    S0 = halfcar.road.iso8608("C", speed)
+    ds = halfcar.sweep(
+        "half_car_4dof", input=["heave", "road"], output=outputs, S0=S0, speed=speed, **car
+    )
+    assert ds.mean_square.dims == ("input", "output", "speed")
+    assert ds.speed.attrs["units"] == "m/s"
+    road = halfcar.mean_square(
+        "half_car_4dof", "road", outputs, S0.values, speed=speed.values, **car
+    )
+    heave = halfcar.mean_square("half_car_4dof", "heave", outputs, S0.values, **car)
+    np.testing.assert_array_equal(ds.mean_square.sel(input="road").values, road)
+    np.testing.assert_array_equal(ds.mean_square.sel(input="heave").values, heave)
+    lazy = halfcar.sweep(
+        "half_car_4dof", input="road", output=outputs, S0=S0, speed=speed, chunks=2, **car
+    )
+    np.testing.assert_array_equal(lazy.mean_square.values, road)
+    with pytest.raises(TypeError, match="select input='road'"):
+        halfcar.sweep("half_car_4dof", input="heave", speed=speed, **car)
+    with pytest.raises(TypeError, match="needs speed"):
+        halfcar.sweep("half_car_4dof", input="road", **car)
+
+
 def test_lazy_sweep_equals_the_eager_one() -> None:
     pytest.importorskip("dask")
     lazy = halfcar.sweep(
