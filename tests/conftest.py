@@ -71,8 +71,15 @@ def derive_caches(tmp_path_factory: pytest.TempPathFactory) -> Path:
     The regeneration tests derive and build the same things many times over in
     copies of the tree; each distinct derivation step and build is done once.
     Set in the environment, so `python -m derive` in a subprocess uses it too.
+    Under pytest-xdist every worker of the run shares it (the caches write each
+    entry atomically), so a model derived or an object compiled by one worker
+    is not redone by the other.
     """
-    folder = tmp_path_factory.mktemp("halfcar-cache")
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        base = base.parent  # the run's folder, above each worker's own
+    folder = base / "halfcar-cache"
+    folder.mkdir(exist_ok=True)
     previous = os.environ.get("HALFCAR_CACHE")
     os.environ["HALFCAR_CACHE"] = str(folder)
     yield folder
