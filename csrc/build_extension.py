@@ -138,19 +138,20 @@ def _object_key(compiler, src: str, cc_args: list[str], extra_postargs: list[str
 
 def _compile_cached(compile_one, folder: Path, compiler, obj, src, ext, cc_args, extra, pp):
     """``compile_one`` (the compiler's own ``_compile``), or the object it made
-    before from the same preprocessed source and command, copied from ``folder``."""
+    before from the same preprocessed source and command, copied from ``folder``.
+    Returns True where the object came from ``folder``."""
     key = _object_key(compiler, src, cc_args, extra)
     kept = folder / f"{key}{_OBJECT_SUFFIX}" if key else None
     if kept is not None:
         try:
             shutil.copyfile(kept, obj)
             os.utime(kept)  # recently used: kept longest
-            return
+            return True
         except OSError:
             pass
     compile_one(obj, src, ext, cc_args, extra, pp)
     if kept is None:
-        return
+        return False
     try:  # filed atomically; skipped where the cache cannot be written
         folder.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=".", suffix=_OBJECT_SUFFIX + ".tmp")
@@ -158,10 +159,13 @@ def _compile_cached(compile_one, folder: Path, compiler, obj, src, ext, cc_args,
             handle.write(Path(obj).read_bytes())
         os.replace(tmp, kept)
     except OSError:
-        return
+        pass
+    return False
 
 
-def compile_in_parallel(compiler, jobs: int, object_cache: Path | None = None) -> None:
+def compile_in_parallel(
+    compiler, jobs: int, object_cache: Path | None = None, tally: dict | None = None
+) -> None:
     """Make ``compiler.compile`` (a setuptools CCompiler) run its sources' compiler
     processes ``jobs`` at a time, and, given ``object_cache``, take an object made
     before from the same preprocessed source and command from that folder.
@@ -171,19 +175,36 @@ def compile_in_parallel(compiler, jobs: int, object_cache: Path | None = None) -
     returns, so the first failure still raises its ``CompileError`` (and the
     sources not yet started are skipped, as the serial loop would).  A
     compiler without ``_compile`` (MSVC overrides ``compile`` whole) is left as
-    it is.
+    it is.  ``tally``, where given, counts the objects ``"compiled"`` and those
+    taken ``"cached"``.
     """
     if getattr(compiler, "_halfcar_parallel", False) or not hasattr(compiler, "_compile"):
         return
     serial_compile = compiler._compile
     sequential = compiler.compile
 
+    counts = tally if tally is not None else {}
+    counts.update(compiled=0, cached=0)
+    lock = threading.Lock()
+
     def compile_one(obj, src, ext, cc_args, extra_postargs, pp_opts):
+        cached = False
         if object_cache is None:
-            return serial_compile(obj, src, ext, cc_args, extra_postargs, pp_opts)
-        return _compile_cached(
-            serial_compile, object_cache, compiler, obj, src, ext, cc_args, extra_postargs, pp_opts
-        )
+            serial_compile(obj, src, ext, cc_args, extra_postargs, pp_opts)
+        else:
+            cached = _compile_cached(
+                serial_compile,
+                object_cache,
+                compiler,
+                obj,
+                src,
+                ext,
+                cc_args,
+                extra_postargs,
+                pp_opts,
+            )
+        with lock:
+            counts["cached" if cached else "compiled"] += 1
 
     def compile(*args, **kwargs):
         failed = threading.Event()
@@ -218,15 +239,17 @@ class ParallelBuildExt(build_ext):
     (a folder, or None) is set by :func:`build`; ``pip install`` leaves it None."""
 
     object_cache: Path | None = None
+    tally: dict | None = None
 
     def build_extension(self, ext) -> None:
-        compile_in_parallel(self.compiler, build_jobs(), self.object_cache)
+        compile_in_parallel(self.compiler, build_jobs(), self.object_cache, self.tally)
         super().build_extension(ext)
 
 
-def build(ffi: FFI, tmpdir: Path, object_cache: Path | None = None) -> Path:
+def build(ffi: FFI, tmpdir: Path, object_cache: Path | None = None) -> tuple[Path, dict]:
     """Compile ``ffi``'s module in ``tmpdir`` as ``ffi.compile`` would, but with
-    :class:`ParallelBuildExt`; returns the built module's path.
+    :class:`ParallelBuildExt`; returns the built module's path and how many
+    objects were ``"compiled"`` and how many taken ``"cached"`` from ``object_cache``.
 
     Raises
     ------
@@ -241,9 +264,10 @@ def build(ffi: FFI, tmpdir: Path, object_cache: Path | None = None) -> Path:
     command.build_lib = command.build_temp = str(tmpdir)
     command.force = True
     command.object_cache = object_cache
+    command.tally = {}
     dist.run_command("build_ext")
     [built] = command.get_outputs()
-    return Path(built)
+    return Path(built), command.tally
 
 
 def setuptools_ffibuilder() -> FFI:

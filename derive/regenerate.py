@@ -99,17 +99,18 @@ def _shadowing_extensions() -> list[Path]:
     return [PACKAGE / n for n in sorted(names - {_extension_name()}) if (PACKAGE / n).exists()]
 
 
-def compile_extension(files: dict[str, str], scratch: Path) -> tuple[Path, bool]:
+def compile_extension(files: dict[str, str], scratch: Path) -> tuple[Path, str]:
     """Compile ``halfcar._kernels`` from rendered ``files``: the built module, and
-    whether it came from :mod:`derive.build_cache` (a build of the very same
-    inputs) rather than the compiler.  Either way it is loaded and checked here.
+    where it came from, in words: :mod:`derive.build_cache` (a build of the very
+    same inputs), or the compiler, with how many objects it compiled and how
+    many it took from the object cache.  Either way it is loaded and checked here.
     """
     build_key = build_cache.key(files, sorted(p for p in CSRC.iterdir() if p.is_file()))
     built = build_cache.fetch(build_key, scratch)
     if built is not None:
         try:
             if compiled_manifest(built) == files["manifest.json"]:
-                return built, True
+                return built, "the same build, from the build cache"
         except OSError:  # a damaged cache entry: build anew
             pass
     sources = scratch / "generated"
@@ -121,14 +122,18 @@ def compile_extension(files: dict[str, str], scratch: Path) -> tuple[Path, bool]
     spec.loader.exec_module(build)
     try:
         ffi = build.make_ffibuilder(sources)
-        built = build.build(ffi, scratch / "build", build_cache.objects())
+        built, tally = build.build(ffi, scratch / "build", build_cache.objects())
     finally:
         build_cache.prune_objects()
     # Load it before anything is replaced: an unresolved symbol fails here.
     if compiled_manifest(built) != files["manifest.json"]:
         raise RuntimeError(f"the extension built in {scratch} carries another manifest")
     build_cache.store(build_key, built)
-    return built, False
+    total = tally["compiled"] + tally["cached"]
+    return (
+        built,
+        f"compiled {tally['compiled']} of {total} objects, {tally['cached']} from the object cache",
+    )
 
 
 def compiled_manifest(path: Path) -> str:
@@ -192,10 +197,10 @@ def regenerate(build: bool = True, out=sys.stdout) -> int:
     """Re-derive, re-render, rebuild and report; the exit status of ``python -m derive``."""
     files = render_tree()
     p = plan(files)
-    built, cached = None, False
+    built, origin = None, ""
     if build and (p.stale or not extension_matches(files["manifest.json"])):
         with tempfile.TemporaryDirectory(prefix="halfcar-build-") as scratch:
-            built_in_scratch, cached = compile_extension(files, Path(scratch))
+            built_in_scratch, origin = compile_extension(files, Path(scratch))
             kept = Path(tempfile.mkdtemp(prefix="halfcar-ext-")) / built_in_scratch.name
             shutil.copy2(built_in_scratch, kept)
             built = kept
@@ -206,8 +211,7 @@ def regenerate(build: bool = True, out=sys.stdout) -> int:
     if not p.stale:
         print("generated/ is up to date", file=out)
     if built is not None:
-        source = " (the same build, from the build cache)" if cached else ""
-        print(f"rebuilt  halfcar/{_extension_name()}{source}", file=out)
+        print(f"rebuilt  halfcar/{_extension_name()} ({origin})", file=out)
         shutil.rmtree(built.parent, ignore_errors=True)
     return 0
 

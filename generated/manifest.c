@@ -2140,7 +2140,7 @@ const char *halfcar_manifest_json(void)
         "    \"csrc/admissible.h\": \"7b47b3d491c0bc8fa1a5a88e691857e414309e3cdf8310d3786712d0861b193f\",\n"
         "    \"csrc/astrom.h\": \"7014e033f628dde37b1b2864e144cd8ebee582b9d15ef7a1f664a9b95503e16e\",\n"
         "    \"csrc/astrom_entry.c\": \"ebdc14a8bd4ec1671ce7e9979d8f14012868ee3cb7ada49c639e603fc092efe9\",\n"
-        "    \"csrc/build_extension.py\": \"4b7f78e6527dd8c8efaf8d453568013d6051aa554b957a62116d6aa8ef858b61\",\n"
+        "    \"csrc/build_extension.py\": \"08e2cb8d08681f8644c97580c54d890082e336b00194885bd02db81aacaead82\",\n"
         "    \"csrc/elementary.h\": \"cf2d4d20cdfd2133d961a1d53ae32ee53b496b312a969ed0f76dc196ea600119\",\n"
         "    \"csrc/expm.h\": \"99c4ae5ae07c7d80ff5dad03ec8ea9a043d24bc066b751b4e1191abe1f94ad23\",\n"
         "    \"csrc/hc_common.h\": \"5841f8f126970825ab5f2daffbde05525e200116ecc41ab73fa1e9a3d0b261f6\",\n"

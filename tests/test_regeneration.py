@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -115,6 +116,27 @@ def test_regeneration_writes_only_what_changed_and_builds(tree: Path) -> None:
     assert "changed  generated/halfcar_kernels.h" in result.stdout
     assert [p.name for p in (tree / "halfcar").iterdir()][0].startswith("_kernels")
     assert run_derive(tree, "--check").returncode == 0
+
+
+def test_a_change_only_to_comments_compiles_only_the_manifest(
+    tree: Path, derive_caches: Path
+) -> None:
+    # Objects are filed by their preprocessed source (comments left out) and
+    # command (csrc/build_extension.py): a new extension from the same objects,
+    # but for manifest.c, which carries the hash of every generated file.
+    change_header_template(tree)
+    assert run_derive(tree).returncode == 0
+    assert any((derive_caches / "objects").iterdir())
+    template = tree / "templates" / "kernels.h.j2"
+    template.write_text(template.read_text().replace("Do not edit.", "Do not edit it."))
+    result = run_derive(tree)
+    assert result.returncode == 0, result.stderr
+    assert re.search(
+        r"rebuilt  halfcar/\S+ \(compiled 1 of (\d+) objects, (\d+) from", result.stdout
+    ), result.stdout
+    assert run_derive(tree, "--check").returncode == 0
+    manifest = (tree / "generated" / "manifest.c").read_text()
+    assert "halfcar_kernels.h" in manifest
 
 
 @pytest.fixture
