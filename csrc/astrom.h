@@ -37,7 +37,7 @@
 
 #include "hc_common.h"
 
-/* The largest order the recursion takes (the ISO 2631 weightings add 8). */
+/* The largest order the recursion takes (the road kernel's weighted outputs: n + 8). */
 #define HC_ASTROM_MAX_ORDER 32
 
 #if defined(__GNUC__)
@@ -60,17 +60,6 @@ HC_ALWAYS_INLINE double hc_multiply_add(int fused, double a, double b, double c)
     return fused ? fma(a, b, c) : a * b + c;
 }
 
-/* hc_routh_prepare_checked sets `lossy` where a pivot of the table keeps fewer
- * than 1 / HC_ROUTH_LOSS_LIMIT of its terms' magnitude, i.e. where the
- * subtraction that made it cancelled more than 5 digits.  The Routh table of
- * a weighted output's D(s) W_den(s) does that on a car damped far more
- * lightly than any real one: the filter's large coefficients swamp D's small
- * odd ones, and the damping survives only as such a cancellation.  Measured
- * (benchmarks/accuracy.py), the result's error is then about 1e-13 times the
- * ratio, so this limit keeps a weighted result to about 1e-8 (Wf, whose
- * pivots cancel less, to about 1e-7 on the lightest cars). */
-#define HC_ROUTH_LOSS_LIMIT 1e5
-
 /* What hc_routh_prepare found. */
 #define HC_ROUTH_STABLE 1   /* D Hurwitz: every pivot positive */
 #define HC_ROUTH_UNSTABLE 0 /* a pivot <= 0: not asymptotically stable */
@@ -82,7 +71,6 @@ typedef struct {
     double inverse[HC_ASTROM_MAX_ORDER];      /* 1 / a_1, level n - k */
     double odd[HC_ASTROM_MAX_ORDER][HC_ASTROM_MAX_ORDER / 2 + 1]; /* a_1, a_3, ... */
     double numerator_scale[HC_ASTROM_MAX_ORDER]; /* factor of e[j] */
-    hc_flag lossy; /* hc_routh_prepare_checked only: a pivot lost > 5 digits */
 } hc_routh;
 
 HC_ALWAYS_INLINE double hc_from_bits(uint64_t u)
@@ -123,24 +111,20 @@ HC_ALWAYS_INLINE double hc_power_of_two(double k)
     return hc_from_bits((integer + 1023) << 52);
 }
 
-/* Build D's Routh table into r; HC_ROUTH_STABLE, _UNSTABLE or _BROKEN.
- * fused: products-plus-terms as fma() (the fused kernels), else plain.
- * check_loss (a compile-time constant): also set r->lossy (see above). */
-HC_ALWAYS_INLINE hc_flag hc_routh_build(const int n, const int fused, const int check_loss,
-                                        const double *d, hc_routh *r)
+/* The scaling of D and its numerators (see the top of this file): a[k] = d[k]
+ * 2^(-first - m k) (k = 0..n), numerator_scale[j] = 2^(-first + m (j - n)) for
+ * j < terms, so that a numerator's coefficient e[j] s^j over D becomes
+ * e[j] numerator_scale[j] sigma^j over sum a[k] sigma^(n - k), s = 2^m sigma.
+ * Returns m (2^m is the time scale) and sets *first.  Exact: powers of two only. */
+HC_ALWAYS_INLINE double hc_time_scaling(const int n, const int terms, const double *d, double *a,
+                                        double *numerator_scale, double *first_exponent)
 {
-    double a[HC_ASTROM_MAX_ORDER + 1] = {0.0};
-    /* No selects between doubles here: they would become branches on a
-     * comparison that "could trap", which stops the vectoriser.  Where d[0]
-     * or d[n] is not positive the scale factors may be garbage, but then the
-     * verdict is "not Hurwitz" whatever the table holds. */
-    const hc_flag leading = d[0] > 0.0, trailing = d[n] > 0.0;
     const double first = hc_binary_exponent(d[0]);
     const double last = hc_binary_exponent(d[n]);
     const double m = hc_round((last - first) / n);
     const double down = hc_power_of_two(-m), up = hc_power_of_two(m);
-    hc_flag stable = leading & trailing, broken = 0, lossy = 0;
     double factor = hc_power_of_two(-first);
+    *first_exponent = first;
     HC_UNROLL
     for (int k = 0; k <= n; k++) {
         a[k] = d[k] * factor; /* d_k 2^(-first - m k) */
@@ -148,11 +132,27 @@ HC_ALWAYS_INLINE hc_flag hc_routh_build(const int n, const int fused, const int 
     }
     factor = hc_power_of_two(-first) * hc_power_of_two(-m * n);
     HC_UNROLL
-    for (int j = 0; j < n; j++) {
-        r->numerator_scale[j] = factor; /* 2^(-first + m (j - n)) */
+    for (int j = 0; j < terms; j++) {
+        numerator_scale[j] = factor; /* 2^(-first + m (j - n)) */
         factor *= up;
     }
-    r->time_scale = up;
+    return m;
+}
+
+/* Build D's Routh table into r; HC_ROUTH_STABLE, _UNSTABLE or _BROKEN.
+ * fused: products-plus-terms as fma() (the fused kernels), else plain. */
+HC_ALWAYS_INLINE hc_flag hc_routh_prepare(const int n, const int fused, const double *d,
+                                          hc_routh *r)
+{
+    double a[HC_ASTROM_MAX_ORDER + 1] = {0.0};
+    /* No selects between doubles here: they would become branches on a
+     * comparison that "could trap", which stops the vectoriser.  Where d[0]
+     * or d[n] is not positive the scale factors may be garbage, but then the
+     * verdict is "not Hurwitz" whatever the table holds. */
+    const hc_flag leading = d[0] > 0.0, trailing = d[n] > 0.0;
+    hc_flag stable = leading & trailing, broken = 0;
+    double first;
+    r->time_scale = hc_power_of_two(hc_time_scaling(n, n, d, a, r->numerator_scale, &first));
     /* a_0 of level k - 1 is a_1 of level k: one division per level. */
     double inverse_above = 1.0 / a[0];
     HC_UNROLL
@@ -176,26 +176,10 @@ HC_ALWAYS_INLINE hc_flag hc_routh_build(const int n, const int fused, const int 
                 next = a[i + 2];
             const double updated =
                 (i % 2 == 0) ? a[i + 1] : hc_multiply_add(fused, -alpha, next, a[i + 1]);
-            if (check_loss && i == 1) /* the next level's pivot */
-                lossy |= fabs(updated) * HC_ROUTH_LOSS_LIMIT < fabs(a[i + 1]) + fabs(alpha * next);
             a[i] = updated;
         }
     }
-    r->lossy = lossy;
     return stable - broken; /* broken clears stable: 1, 0 or -1, with no branch */
-}
-
-HC_ALWAYS_INLINE hc_flag hc_routh_prepare(const int n, const int fused, const double *d,
-                                          hc_routh *r)
-{
-    return hc_routh_build(n, fused, 0, d, r);
-}
-
-/* hc_routh_prepare, and r->lossy where a pivot cancelled more than 5 digits. */
-HC_ALWAYS_INLINE hc_flag hc_routh_prepare_checked(const int n, const int fused, const double *d,
-                                                  hc_routh *r)
-{
-    return hc_routh_build(n, fused, 1, d, r);
 }
 
 /* pi * sum_k beta_k^2 / alpha_k for N with coefficients e[0..n-1] (of s^0..s^(n-1)),

@@ -20,6 +20,7 @@ from derive import spectral
 from derive.c_code import Assignment, c_expression, cheapest_form, shared_subexpressions
 from derive.derivation import C_PARAMETER_PREFIX, DerivedModel
 from derive.magnitude import magnitude_range
+from derive.weighting_poles import pole_constants, residue_sum
 
 
 def _d_name(k: int) -> str:
@@ -143,69 +144,28 @@ def result_layout(derived: DerivedModel) -> dict:
     }
 
 
-def _hex(value: sp.Expr) -> str:
-    """A SymPy number as the exact C99 hexadecimal literal of its nearest double."""
-    return float(sp.N(value, 40)).hex()
-
-
-def _linear_combination(terms: list[tuple[sp.Expr, str]]) -> dict[str, str]:
-    """C text of ``sum constant * local``, plain and fused; a constant of 1 is not written."""
-    plain = " + ".join(name if c == 1 else f"{_hex(c)}*{name}" for c, name in terms)
-    fused = None
-    for c, name in terms:
-        if fused is None:
-            fused = name if c == 1 else f"{_hex(c)}*{name}"
-        else:
-            fused = f"fma({_hex(c)}, {name}, {fused})" if c != 1 else f"({fused} + {name})"
-    return {"plain": plain or "0.0", "fused": fused or "0.0"}
-
-
-def _product(left: list[tuple[sp.Expr, ...]], right: list[str | None], size: int) -> list:
-    """Coefficients ``0..size-1`` of a polynomial product, numbers ``left`` times locals
-    ``right`` (None where identically zero), both ascending in ``s``."""
-    coefficients = []
-    for k in range(size):
-        terms = [
-            (left[i], right[k - i])
-            for i in range(len(left))
-            if 0 <= k - i < len(right) and right[k - i] is not None and left[i] != 0
-        ]
-        coefficients.append(_linear_combination(terms))
-    return coefficients
-
-
 def weighting_contexts(derived: DerivedModel) -> list[dict]:
-    """Per weighting: the C name of ``D(s) W_den(s)``'s coefficients and their C text.
-
-    ``D`` is held descending (``d0`` multiplies ``s^n``), as the kernels and
-    Astrom's recursion take it; the weighting's polynomials are ascending.
+    """Per weighting: its fixed poles in the upper half plane with the residues ``g_k`` of
+    ``W(s) W(-s)`` and the powers ``p_k^0..p_k^n``, and ``sum_k g_k`` over every pole, as C
+    literals: what the residue route (``csrc/residues.h``) needs of the weighting.
     """
-    n = derived.order
-    contexts = []
+    n, contexts = derived.order, []
     for w in derived.weightings:
-        _, denominator = w.polynomials()
-        order = n + w.order
-        ascending_d = [_d_name(n - j) for j in range(n + 1)]
-        product = _product(list(denominator), ascending_d, order + 1)
+        poles = pole_constants(w, n)
         contexts.append(
             {
                 "name": w.name,
                 "tag": w.name.lower(),
-                "order": order,
+                "order": n,
                 "weighting_order": w.order,
-                # descending, for hc_routh_prepare
-                "denominator": list(reversed(product)),
+                "poles": poles,
+                # p_k^j at [k (n + 1) + j], as hc_split_pole_weights reads them
+                "power_re": [z[0] for p in poles for z in p["powers"]],
+                "power_im": [z[1] for p in poles for z in p["powers"]],
+                "residue_sum": residue_sum(w),
             }
         )
     return contexts
-
-
-def _weighted_numerator(derived: DerivedModel, output: str, pair: int, live: list[bool]) -> list:
-    """The C text of ``W_num(s) (N(s) + D det(sI - A))``, ascending, padded to its order."""
-    w = derived.weighting(output)
-    numerator, _ = w.polynomials()
-    right = [_e_name(pair, j) if alive else None for j, alive in enumerate(live)]
-    return _product(list(numerator), right, derived.order + w.order)
 
 
 def selections(derived: DerivedModel) -> list[tuple[str, list[int]]]:
@@ -219,10 +179,10 @@ def selections(derived: DerivedModel) -> list[tuple[str, list[int]]]:
     (:func:`halfcar.evaluate`); to add a set (a group of outputs, say), list
     it here.
 
-    Pairs of Astrom's recursion (an order above 4, or a weighted output) have
-    no kernel alone for now: such a pair's kernel still builds a whole Routh
-    table, and the sixteen of ``half_car_4dof`` made its file take 27 s to
-    compile instead of 7 s.
+    Pairs of Astrom's recursion (an order above 4) and weighted pairs have no
+    kernel alone for now: such a pair's kernel still builds a whole Routh
+    table or factorisation, and the sixteen of ``half_car_4dof`` made its file
+    take 27 s to compile instead of 7 s.
     """
     every = list(range(len(derived.pairs)))
     raw = [k for k, (_, y) in enumerate(derived.pairs) if derived.weighting(y) is None]
@@ -253,7 +213,7 @@ def _pruned(groups: list[list[Assignment]], roots: set[str]) -> list[list[Assign
 def _pair_roots(pair: dict) -> set[str]:
     """The locals a pair's mean square reads: its numerator's C text."""
     if "weighted" in pair:
-        return _names_in(*(c[f] for c in pair["weighted"]["numerator"] for f in ("plain", "fused")))
+        return _names_in(*pair["weighted"]["numerator"])
     if "weighted_sum" in pair:
         return _names_in(pair["weighted_sum"]["plain"], pair["weighted_sum"]["fused"])
     return _names_in(*pair["numerator"])
@@ -324,12 +284,13 @@ def kernel_groups(derived: DerivedModel, outputs: list[dict]) -> list[dict]:
     """The mean-square kernel's groups: the raw outputs, then one per weighting.
 
     A call computes only the groups its selected pairs are in (the strided
-    loop's group mask, csrc/strided_loop.inc): a weighted output's Routh
-    table is of order n + 8 for Wk, and the seed's raw outputs must not pay
-    for it.  Each group has its own CSE pass over the denominator and its
-    outputs' numerators, so its code stands alone.  Group ``k`` has mask bit
-    ``1 << k``; the raw group comes first even where it is empty (the
-    coefficient kernel uses its denominator code).
+    loop's group mask, csrc/strided_loop.inc): a weighting's group factors
+    D's Hurwitz matrix and sums over the weighting's poles (csrc/residues.h),
+    and the seed's raw outputs must not pay for it.  Each group has its own
+    CSE pass over the denominator and its outputs' numerators, so its code
+    stands alone.  Group ``k`` has mask bit ``1 << k``; the raw group comes
+    first even where it is empty (the coefficient kernel uses its
+    denominator code).
     """
     model = derived.model
     weightings = {w["name"]: w for w in weighting_contexts(derived)}
@@ -401,10 +362,12 @@ def model_context(derived: DerivedModel) -> dict:
                 "combinations": combinations,
             }
             if out.weighting is not None:  # its numerator has n + 1 terms
-                live = [coef != 0 for coef in numerator]
                 pair["weighted"] = {
-                    "order": n + derived.weighting(out.name).order,
-                    "numerator": _weighted_numerator(derived, out.name, k, live),
+                    "numerator": [
+                        _e_name(k, j) if numerator[j] != 0 else "0.0" for j in range(n + 1)
+                    ],
+                    # e_n = D d_0: the feed-through, where it is not identically 0
+                    "feed": numerator[n] != 0,
                 }
             else:
                 pair["numerator"] = [

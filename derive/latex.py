@@ -515,21 +515,24 @@ _ASTROM_STEPS = (
 
 
 def _mean_square_section(n: int, weighted: bool = False) -> Section:
-    """Paper Eq. 16 at order 4 (the closed form), Astrom's recursion above and for the
-    weighted outputs."""
+    """Paper Eq. 16 at order 4 (the closed form), Astrom's recursion above; the weighted
+    outputs by residues at the weighting's poles."""
     text = (
         "$E[y^2] = S_0$ times this integral, $S_0$ the two-sided density of the input "
         "velocity per rad/s; valid where $D$ is Hurwitz (else infinite). "
     )
     if weighted:
         text += (
-            "A weighted output's integral is the same one over $D(s) W_{\\mathrm{den}}(s)$ "
-            "and $W_{\\mathrm{num}}(s) (N(s) + D \\det(sI - A))$, of order $n$ plus the "
-            "weighting's, by Astrom's recursion (below) whatever the order of the model; its "
-            "Routh table is the product's, one per weighting and point. Whether it is finite "
-            "is $D$'s verdict, as the weighting's poles are fixed and stable; where a pivot of "
-            "the product's table cancels more than 5 digits (a car damped far too lightly "
-            "for the recursion to hold 7) the result is NaN. "
+            "A weighted output's integral, of $|W(j\\omega)|^2$ times the vehicle's "
+            "$|H(j\\omega)|^2$ with $H = N/D + D_f$ ($D_f$ the feed-through), comes from the "
+            "residues at the weighting's fixed poles $p_k$: with $g_k$ the residue of "
+            "$W(s) W(-s)$ at $p_k$ and $H(s) H(-s) = \\Phi_+(s) + \\Phi_+(-s) + D_f^2$, "
+            "$\\Phi_+$ stable and strictly proper, it is "
+            "$2 \\pi \\sum_k g_k (2 \\Phi_+(-p_k) + D_f^2)$. The numerator of $\\Phi_+$ "
+            "solves a linear system whose matrix is $D$'s Hurwitz matrix, factored once per "
+            "point by Routh's elimination; nothing of order $n$ plus the weighting's is formed. "
+            "Whether it is finite is $D$'s verdict (that elimination's pivots are its Routh "
+            "pivots). "
         )
     if not spectral.closed_form(n):
         return Section(
@@ -538,7 +541,7 @@ def _mean_square_section(n: int, weighted: bool = False) -> Section:
             "coefficients above, rather than a closed form of the Hurwitz-determinant kind "
             "(paper Eq. 16 is its order-4 case). "
             # Braced, so that s^{n-1} stays one exponent: s^{11}, not s^11.
-            + _ASTROM_STEPS.replace("{n}", f"{{{n}}}").replace("{n-1}", f"{{{n - 1}}}"),
+             + _ASTROM_STEPS.replace("{n}", f"{{{n}}}").replace("{n-1}", f"{{{n - 1}}}"),
         )
     a, b = spectral.a_symbols(n), spectral.b_symbols(n)
     P, Q = spectral.integral(a, b)

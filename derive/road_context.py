@@ -34,7 +34,6 @@ does the rest per point.
 
 from __future__ import annotations
 
-import mpmath
 import sympy as sp
 
 from derive.c_code import cheapest_form, shared_subexpressions
@@ -42,11 +41,8 @@ from derive.declaration import DelayedInput
 from derive.derivation import C_PARAMETER_PREFIX, DerivedModel
 from derive.kernel_context import magnitude_literals
 from derive.state_space import ModelError, namespace, parse
+from derive.weighting_poles import hex_literal, pole_constants
 
-_DIGITS = 50
-# A filter pole's damping below which the kernel's e^(p tau) could not be
-# taken as 0 where its sine argument leaves the reduced range (elementary.h).
-_LEAST_POLE_DAMPING = 1e-3
 # HC_EXPM_MAX_ORDER of csrc/expm.h: the exact route for a weighting's poles
 # takes an exponential of order n + (the weighting's order).
 _EXPM_MAX_ORDER = 16
@@ -98,60 +94,15 @@ def _named(prefix: str, coefficients, size: int) -> tuple[list[tuple[str, sp.Exp
     return assignments, names
 
 
-def _hex(value) -> str:
-    """The exact C99 hexadecimal literal of the double nearest ``value`` (mpmath or SymPy)."""
-    return float(mpmath.mpf(value) if not isinstance(value, sp.Basic) else sp.N(value, 40)).hex()
-
-
-def _poles(weighting, order: int) -> list[dict]:
-    """The weighting's poles in the upper half plane, with ``rho_k`` and ``p_k^j`` (j <= order).
-
-    ``rho_k = Res_(p_k) W(s) W(-s) = W_num(p_k) / W_den'(p_k) * W(-p_k)``, at
-    :data:`_DIGITS` digits from the exact polynomials.  Every pole of the ISO
-    2631-1 weightings is complex: a real one is refused (it would need a
-    different sum).
-    """
-    numerator, denominator = weighting.polynomials()
-    with mpmath.workdps(_DIGITS):
-        num = [mpmath.mpf(sp.N(c, _DIGITS + 10)) for c in numerator]
-        den = [mpmath.mpf(sp.N(c, _DIGITS + 10)) for c in denominator]
-        roots = mpmath.polyroots(list(reversed(den)), maxsteps=200, extraprec=200)
-
-        def value(coefs, s):
-            return mpmath.polyval(list(reversed(coefs)), s)
-
-        slope = [j * den[j] for j in range(1, len(den))]
-        poles = []
-        for p in sorted(roots, key=lambda r: (float(abs(r)), float(mpmath.im(r)))):
-            if abs(mpmath.im(p)) < mpmath.mpf(10) ** -30:
-                raise ValueError(f"{weighting.name} has a real pole {p}: not supported")
-            if mpmath.im(p) < 0:
-                continue
-            if not (mpmath.re(p) < -_LEAST_POLE_DAMPING * abs(p)):
-                raise ValueError(f"{weighting.name} has a pole {p} too close to the axis")
-            rho = value(num, p) / value(slope, p) * value(num, -p) / value(den, -p)
-            powers = [p**j for j in range(order + 1)]
-            poles.append(
-                {
-                    "re": _hex(mpmath.re(p)),
-                    "im": _hex(mpmath.im(p)),
-                    "rho_re": _hex(mpmath.re(rho)),
-                    "rho_im": _hex(mpmath.im(rho)),
-                    "powers": [(_hex(mpmath.re(z)), _hex(mpmath.im(z))) for z in powers],
-                }
-            )
-    return poles
-
-
 def _weighting_constants(weighting, order: int) -> dict:
     numerator, denominator = weighting.polynomials()
     return {
         "name": weighting.name,
         "tag": weighting.name.lower(),
         "order": weighting.order,
-        "numerator": [_hex(c) for c in numerator],
-        "denominator": [_hex(c) for c in denominator],
-        "poles": _poles(weighting, order),
+        "numerator": [hex_literal(c) for c in numerator],
+        "denominator": [hex_literal(c) for c in denominator],
+        "poles": pole_constants(weighting, order),
     }
 
 

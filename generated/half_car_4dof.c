@@ -56,6 +56,7 @@
 #include "admissible.h"
 #include "hurwitz.h"
 #include "astrom.h"
+#include "residues.h"
 #include "result_store.h"
 
 /* Argument domains (admissible.h) and the magnitudes within which no
@@ -67,9 +68,9 @@ static const int half_car_4dof_domains[15] = { HC_POSITIVE, HC_POSITIVE, HC_REAL
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Astrom's recursion (csrc/astrom.h) on D(s) = d0 s^8 + ... + d8 and each
  * pair's N(s) = e_0 + ... + e_7 s^7: S0 pi sum_k beta_k^2 / alpha_k.
- * ISO 2631-1 weighted outputs (Wk, Wf, We): Astrom's recursion on
- * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
- * the vehicle's times the weighting's numbers.
+ * ISO 2631-1 weighted outputs (Wk, Wf, We): by the residues at the
+ * weighting's fixed poles (csrc/residues.h), from D's Hurwitz matrix factored
+ * once per point and group and N(s) + D det(sI - A); nothing of order n + m.
  * NaN outside the model, +inf where D(s) is not Hurwitz.  Each returns
  * nonzero if any result may be NaN or +inf.  count <= HC_BLOCK.
  *
@@ -239,9 +240,8 @@ static int half_car_4dof_mean_square_raw_plain(int64_t count, const double *cons
         const double cse89 = cse71*cse74;
         const double d8 = cse87*cse89;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
-        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
-         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
+        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h).
+         * HC_ROUTH_STABLE, _UNSTABLE or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
         hc_routh routh;
         const hc_flag status = hc_routh_prepare(8, 0, d, &routh);
         const hc_flag group_status = status;
@@ -828,9 +828,8 @@ static int half_car_4dof_mean_square_raw_fused(int64_t count, const double *cons
         const double cse89 = cse71*cse74;
         const double d8 = cse87*cse89;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
-        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
-         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
+        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h).
+         * HC_ROUTH_STABLE, _UNSTABLE or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
         hc_routh routh;
         const hc_flag status = hc_routh_prepare(8, 1, d, &routh);
         const hc_flag group_status = status;
@@ -1274,6 +1273,12 @@ static int half_car_4dof_mean_square_wk_plain(int64_t count, const double *const
     const double *restrict arg_c_on2 = args[12];
     const double *restrict arg_c_off2 = args[13];
     const double *restrict arg_S0 = args[14];
+    /* ISO 2631-1 Wk: its 4 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^8 (derive/weighting_poles.py) */
+    static const double g_re[4] = { -0x1.c2bb8e5537555p-4, -0x1.d27928a302ad1p+0, 0x1.89b1a744f5fcep+4, -0x1.bff488a48efdcp+0 };
+    static const double g_im[4] = { 0x1.cc922bd57434cp-4, 0x1.d02850b00b121p+1, -0x1.6afb10b1ce18ep-1, -0x1.b8e3da8f70c62p+0 };
+    static const double power_re[36] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.1b9ff6b6c2b11p+6, 0x0.0p+0, -0x1.bfe1e6897d011p+8, 0x1.8dfa5374eac0dp+10, 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.1f01a2a0794a6p+13, -0x1.07034b9a468a2p+17, -0x1.d1eead1ea6b03p+19, 0x1.37c9e1877edf4p+26, -0x1.5df10b1d5308ap+30, -0x1.0da199d8d7fc0p+31, 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.68d3a63062617p+17, -0x1.f63fb07469830p+24, 0x1.61518eea04ddbp+31, -0x1.360b721700ae7p+37, 0x1.1f64bb80980c9p+41, 0x1.46f7ac71dee98p+49, 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37, 0x1.f7d1a728626c3p+45, -0x1.79dd3d5e49d12p-111, -0x1.7b5f04f87ab8bp+64, 0x1.493315b780e83p+74 };
+    static const double power_im[36] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x0.0p+0, -0x1.1b9ff6b6c2b11p+6, 0x1.f80b79293be1ap+7, -0x1.bfe1e6897d011p+8, 0x0.0p+0, 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x1.945beddb63a79p+10, 0x1.16ef028442b72p+17, -0x1.eab7508389645p+21, 0x1.c555a4e48822cp+24, 0x1.04c9c73809258p+30, -0x1.1e9322c306770p+35, 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x1.b55e8874afc00p+18, -0x1.2348c28e21083p+24, -0x1.6d18d2a7724f7p+28, 0x1.343b445e42ce6p+37, -0x1.09d6f049203bap+44, 0x1.1dbc929888440p+50, 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130, -0x1.f7d1a728626c3p+45, 0x1.b5306eafddc43p+55, -0x1.7b5f04f87ab8bp+64, 0x1.7b5f04f87ab8bp-92 };
     double *restrict result_8 = results[8];
     double *restrict result_19 = results[19];
     /* The result rules (hc_checked) cost compares and selects per result,
@@ -1373,43 +1378,21 @@ static int half_car_4dof_mean_square_wk_plain(int64_t count, const double *const
         const double cse60 = cse50*cse52;
         const double d8 = cse57*cse60;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
-        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
-         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
-        hc_routh routh;
-        const hc_flag status = hc_routh_prepare(8, 0, d, &routh);
-        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 16, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_wk[17] = {
-            d0,
-            0x1.03fb5f0d90d1ep+10*d0 + d1,
-            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
-            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2 + d3,
-            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2 + 0x1.03fb5f0d90d1ep+10*d3 + d4,
-            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2 + 0x1.07543f3438cd0p+19*d3 + 0x1.03fb5f0d90d1ep+10*d4 + d5,
-            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2 + 0x1.06ce79ab66d0cp+26*d3 + 0x1.07543f3438cd0p+19*d4 + 0x1.03fb5f0d90d1ep+10*d5 + d6,
-            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2 + 0x1.f0ef0f83bcfdcp+31*d3 + 0x1.06ce79ab66d0cp+26*d4 + 0x1.07543f3438cd0p+19*d5 + 0x1.03fb5f0d90d1ep+10*d6 + d7,
-            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2 + 0x1.61b059bd88274p+36*d3 + 0x1.f0ef0f83bcfdcp+31*d4 + 0x1.06ce79ab66d0cp+26*d5 + 0x1.07543f3438cd0p+19*d6 + 0x1.03fb5f0d90d1ep+10*d7 + d8,
-            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2 + 0x1.43a64dae5747fp+40*d3 + 0x1.61b059bd88274p+36*d4 + 0x1.f0ef0f83bcfdcp+31*d5 + 0x1.06ce79ab66d0cp+26*d6 + 0x1.07543f3438cd0p+19*d7 + 0x1.03fb5f0d90d1ep+10*d8,
-            0x1.8cb00c0dfda1ep+42*d2 + 0x1.f9abb2a166811p+41*d3 + 0x1.43a64dae5747fp+40*d4 + 0x1.61b059bd88274p+36*d5 + 0x1.f0ef0f83bcfdcp+31*d6 + 0x1.06ce79ab66d0cp+26*d7 + 0x1.07543f3438cd0p+19*d8,
-            0x1.8cb00c0dfda1ep+42*d3 + 0x1.f9abb2a166811p+41*d4 + 0x1.43a64dae5747fp+40*d5 + 0x1.61b059bd88274p+36*d6 + 0x1.f0ef0f83bcfdcp+31*d7 + 0x1.06ce79ab66d0cp+26*d8,
-            0x1.8cb00c0dfda1ep+42*d4 + 0x1.f9abb2a166811p+41*d5 + 0x1.43a64dae5747fp+40*d6 + 0x1.61b059bd88274p+36*d7 + 0x1.f0ef0f83bcfdcp+31*d8,
-            0x1.8cb00c0dfda1ep+42*d5 + 0x1.f9abb2a166811p+41*d6 + 0x1.43a64dae5747fp+40*d7 + 0x1.61b059bd88274p+36*d8,
-            0x1.8cb00c0dfda1ep+42*d6 + 0x1.f9abb2a166811p+41*d7 + 0x1.43a64dae5747fp+40*d8,
-            0x1.8cb00c0dfda1ep+42*d7 + 0x1.f9abb2a166811p+41*d8,
-            0x1.8cb00c0dfda1ep+42*d8
-        };
-        hc_routh routh_wk;
-        const hc_flag status_wk = hc_routh_prepare_checked(16, 0, d_wk, &routh_wk);
-        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 Wk (order 8) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(8, 0, d, &split);
+        const double ascending[9] = { d8, d7, d6, d5, d4, d3, d2, d1, d0 };
+        double weights[8], solved[8];
+        hc_split_pole_weights(8, 4, 0, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(8, 0, &split, weights, solved);
+        /* D's verdict from the same pivots as its Routh table's (hc_routh_prepare). */
+        const hc_flag group_status = split_status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -1440,26 +1423,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e8_4 = u0_8_4 + u1_8_4;
         const double e8_5 = u0_8_5 + u1_8_5;
         const double e8_6 = u0_8_6 + u1_8_6;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator8[16] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e8_1,
-            0x1.f6eaacef2d404p+38*e8_2 + 0x1.5c21855bb185ap+35*e8_1,
-            0x1.f6eaacef2d404p+38*e8_3 + 0x1.5c21855bb185ap+35*e8_2 + 0x1.5ec95b99c4c50p+31*e8_1,
-            0x1.f6eaacef2d404p+38*e8_4 + 0x1.5c21855bb185ap+35*e8_3 + 0x1.5ec95b99c4c50p+31*e8_2 + 0x1.d91e44ae28210p+24*e8_1,
-            0x1.f6eaacef2d404p+38*e8_5 + 0x1.5c21855bb185ap+35*e8_4 + 0x1.5ec95b99c4c50p+31*e8_3 + 0x1.d91e44ae28210p+24*e8_2,
-            0x1.f6eaacef2d404p+38*e8_6 + 0x1.5c21855bb185ap+35*e8_5 + 0x1.5ec95b99c4c50p+31*e8_4 + 0x1.d91e44ae28210p+24*e8_3,
-            0x1.5c21855bb185ap+35*e8_6 + 0x1.5ec95b99c4c50p+31*e8_5 + 0x1.d91e44ae28210p+24*e8_4,
-            0x1.5ec95b99c4c50p+31*e8_6 + 0x1.d91e44ae28210p+24*e8_5,
-            0x1.d91e44ae28210p+24*e8_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value8 = S0 * hc_routh_integral(16, 0, &routh_wk, numerator8);
+        /* N(s) + D det(sI - A), ascending; Wk by its poles' residues */
+        const double numerator8[9] = { 0.0, e8_1, e8_2, e8_3, e8_4, e8_5, e8_6, 0.0, 0.0 };
+        const double value8 = S0 * hc_split_integral(8, 0, 0, &split, weights, solved, 0x1.4ec810a227aaep+5, 0.0, numerator8);
         result_8[i] = value8;
         sum += value8;
         signs |= hc_bits(value8);
@@ -1470,26 +1436,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e19_4 = u0_8_4 - u1_8_4;
         const double e19_5 = u0_8_5 - u1_8_5;
         const double e19_6 = u0_8_6 - u1_8_6;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator19[16] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e19_1,
-            0x1.f6eaacef2d404p+38*e19_2 + 0x1.5c21855bb185ap+35*e19_1,
-            0x1.f6eaacef2d404p+38*e19_3 + 0x1.5c21855bb185ap+35*e19_2 + 0x1.5ec95b99c4c50p+31*e19_1,
-            0x1.f6eaacef2d404p+38*e19_4 + 0x1.5c21855bb185ap+35*e19_3 + 0x1.5ec95b99c4c50p+31*e19_2 + 0x1.d91e44ae28210p+24*e19_1,
-            0x1.f6eaacef2d404p+38*e19_5 + 0x1.5c21855bb185ap+35*e19_4 + 0x1.5ec95b99c4c50p+31*e19_3 + 0x1.d91e44ae28210p+24*e19_2,
-            0x1.f6eaacef2d404p+38*e19_6 + 0x1.5c21855bb185ap+35*e19_5 + 0x1.5ec95b99c4c50p+31*e19_4 + 0x1.d91e44ae28210p+24*e19_3,
-            0x1.5c21855bb185ap+35*e19_6 + 0x1.5ec95b99c4c50p+31*e19_5 + 0x1.d91e44ae28210p+24*e19_4,
-            0x1.5ec95b99c4c50p+31*e19_6 + 0x1.d91e44ae28210p+24*e19_5,
-            0x1.d91e44ae28210p+24*e19_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value19 = S0 * hc_routh_integral(16, 0, &routh_wk, numerator19);
+        /* N(s) + D det(sI - A), ascending; Wk by its poles' residues */
+        const double numerator19[9] = { 0.0, e19_1, e19_2, e19_3, e19_4, e19_5, e19_6, 0.0, 0.0 };
+        const double value19 = S0 * hc_split_integral(8, 0, 0, &split, weights, solved, 0x1.4ec810a227aaep+5, 0.0, numerator19);
         result_19[i] = value19;
         sum += value19;
         signs |= hc_bits(value19);
@@ -1521,6 +1470,12 @@ static int half_car_4dof_mean_square_wk_fused(int64_t count, const double *const
     const double *restrict arg_c_on2 = args[12];
     const double *restrict arg_c_off2 = args[13];
     const double *restrict arg_S0 = args[14];
+    /* ISO 2631-1 Wk: its 4 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^8 (derive/weighting_poles.py) */
+    static const double g_re[4] = { -0x1.c2bb8e5537555p-4, -0x1.d27928a302ad1p+0, 0x1.89b1a744f5fcep+4, -0x1.bff488a48efdcp+0 };
+    static const double g_im[4] = { 0x1.cc922bd57434cp-4, 0x1.d02850b00b121p+1, -0x1.6afb10b1ce18ep-1, -0x1.b8e3da8f70c62p+0 };
+    static const double power_re[36] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.1b9ff6b6c2b11p+6, 0x0.0p+0, -0x1.bfe1e6897d011p+8, 0x1.8dfa5374eac0dp+10, 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.1f01a2a0794a6p+13, -0x1.07034b9a468a2p+17, -0x1.d1eead1ea6b03p+19, 0x1.37c9e1877edf4p+26, -0x1.5df10b1d5308ap+30, -0x1.0da199d8d7fc0p+31, 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.68d3a63062617p+17, -0x1.f63fb07469830p+24, 0x1.61518eea04ddbp+31, -0x1.360b721700ae7p+37, 0x1.1f64bb80980c9p+41, 0x1.46f7ac71dee98p+49, 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37, 0x1.f7d1a728626c3p+45, -0x1.79dd3d5e49d12p-111, -0x1.7b5f04f87ab8bp+64, 0x1.493315b780e83p+74 };
+    static const double power_im[36] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x0.0p+0, -0x1.1b9ff6b6c2b11p+6, 0x1.f80b79293be1ap+7, -0x1.bfe1e6897d011p+8, 0x0.0p+0, 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x1.945beddb63a79p+10, 0x1.16ef028442b72p+17, -0x1.eab7508389645p+21, 0x1.c555a4e48822cp+24, 0x1.04c9c73809258p+30, -0x1.1e9322c306770p+35, 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x1.b55e8874afc00p+18, -0x1.2348c28e21083p+24, -0x1.6d18d2a7724f7p+28, 0x1.343b445e42ce6p+37, -0x1.09d6f049203bap+44, 0x1.1dbc929888440p+50, 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130, -0x1.f7d1a728626c3p+45, 0x1.b5306eafddc43p+55, -0x1.7b5f04f87ab8bp+64, 0x1.7b5f04f87ab8bp-92 };
     double *restrict result_8 = results[8];
     double *restrict result_19 = results[19];
     /* The result rules (hc_checked) cost compares and selects per result,
@@ -1620,43 +1575,21 @@ static int half_car_4dof_mean_square_wk_fused(int64_t count, const double *const
         const double cse60 = cse50*cse52;
         const double d8 = cse57*cse60;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
-        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
-         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
-        hc_routh routh;
-        const hc_flag status = hc_routh_prepare(8, 1, d, &routh);
-        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 16, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_wk[17] = {
-            d0,
-            (0x1.03fb5f0d90d1ep+10*d0 + d1),
-            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
-            (fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)) + d3),
-            (fma(0x1.03fb5f0d90d1ep+10, d3, fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0))) + d4),
-            (fma(0x1.03fb5f0d90d1ep+10, d4, fma(0x1.07543f3438cd0p+19, d3, fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)))) + d5),
-            (fma(0x1.03fb5f0d90d1ep+10, d5, fma(0x1.07543f3438cd0p+19, d4, fma(0x1.06ce79ab66d0cp+26, d3, fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0))))) + d6),
-            (fma(0x1.03fb5f0d90d1ep+10, d6, fma(0x1.07543f3438cd0p+19, d5, fma(0x1.06ce79ab66d0cp+26, d4, fma(0x1.f0ef0f83bcfdcp+31, d3, fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)))))) + d7),
-            (fma(0x1.03fb5f0d90d1ep+10, d7, fma(0x1.07543f3438cd0p+19, d6, fma(0x1.06ce79ab66d0cp+26, d5, fma(0x1.f0ef0f83bcfdcp+31, d4, fma(0x1.61b059bd88274p+36, d3, fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0))))))) + d8),
-            fma(0x1.03fb5f0d90d1ep+10, d8, fma(0x1.07543f3438cd0p+19, d7, fma(0x1.06ce79ab66d0cp+26, d6, fma(0x1.f0ef0f83bcfdcp+31, d5, fma(0x1.61b059bd88274p+36, d4, fma(0x1.43a64dae5747fp+40, d3, fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1))))))),
-            fma(0x1.07543f3438cd0p+19, d8, fma(0x1.06ce79ab66d0cp+26, d7, fma(0x1.f0ef0f83bcfdcp+31, d6, fma(0x1.61b059bd88274p+36, d5, fma(0x1.43a64dae5747fp+40, d4, fma(0x1.f9abb2a166811p+41, d3, 0x1.8cb00c0dfda1ep+42*d2)))))),
-            fma(0x1.06ce79ab66d0cp+26, d8, fma(0x1.f0ef0f83bcfdcp+31, d7, fma(0x1.61b059bd88274p+36, d6, fma(0x1.43a64dae5747fp+40, d5, fma(0x1.f9abb2a166811p+41, d4, 0x1.8cb00c0dfda1ep+42*d3))))),
-            fma(0x1.f0ef0f83bcfdcp+31, d8, fma(0x1.61b059bd88274p+36, d7, fma(0x1.43a64dae5747fp+40, d6, fma(0x1.f9abb2a166811p+41, d5, 0x1.8cb00c0dfda1ep+42*d4)))),
-            fma(0x1.61b059bd88274p+36, d8, fma(0x1.43a64dae5747fp+40, d7, fma(0x1.f9abb2a166811p+41, d6, 0x1.8cb00c0dfda1ep+42*d5))),
-            fma(0x1.43a64dae5747fp+40, d8, fma(0x1.f9abb2a166811p+41, d7, 0x1.8cb00c0dfda1ep+42*d6)),
-            fma(0x1.f9abb2a166811p+41, d8, 0x1.8cb00c0dfda1ep+42*d7),
-            0x1.8cb00c0dfda1ep+42*d8
-        };
-        hc_routh routh_wk;
-        const hc_flag status_wk = hc_routh_prepare_checked(16, 1, d_wk, &routh_wk);
-        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 Wk (order 8) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(8, 1, d, &split);
+        const double ascending[9] = { d8, d7, d6, d5, d4, d3, d2, d1, d0 };
+        double weights[8], solved[8];
+        hc_split_pole_weights(8, 4, 1, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(8, 1, &split, weights, solved);
+        /* D's verdict from the same pivots as its Routh table's (hc_routh_prepare). */
+        const hc_flag group_status = split_status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -1687,26 +1620,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e8_4 = u0_8_4 + u1_8_4;
         const double e8_5 = u0_8_5 + u1_8_5;
         const double e8_6 = u0_8_6 + u1_8_6;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator8[16] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e8_1,
-            fma(0x1.5c21855bb185ap+35, e8_1, 0x1.f6eaacef2d404p+38*e8_2),
-            fma(0x1.5ec95b99c4c50p+31, e8_1, fma(0x1.5c21855bb185ap+35, e8_2, 0x1.f6eaacef2d404p+38*e8_3)),
-            fma(0x1.d91e44ae28210p+24, e8_1, fma(0x1.5ec95b99c4c50p+31, e8_2, fma(0x1.5c21855bb185ap+35, e8_3, 0x1.f6eaacef2d404p+38*e8_4))),
-            fma(0x1.d91e44ae28210p+24, e8_2, fma(0x1.5ec95b99c4c50p+31, e8_3, fma(0x1.5c21855bb185ap+35, e8_4, 0x1.f6eaacef2d404p+38*e8_5))),
-            fma(0x1.d91e44ae28210p+24, e8_3, fma(0x1.5ec95b99c4c50p+31, e8_4, fma(0x1.5c21855bb185ap+35, e8_5, 0x1.f6eaacef2d404p+38*e8_6))),
-            fma(0x1.d91e44ae28210p+24, e8_4, fma(0x1.5ec95b99c4c50p+31, e8_5, 0x1.5c21855bb185ap+35*e8_6)),
-            fma(0x1.d91e44ae28210p+24, e8_5, 0x1.5ec95b99c4c50p+31*e8_6),
-            0x1.d91e44ae28210p+24*e8_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value8 = S0 * hc_routh_integral(16, 1, &routh_wk, numerator8);
+        /* N(s) + D det(sI - A), ascending; Wk by its poles' residues */
+        const double numerator8[9] = { 0.0, e8_1, e8_2, e8_3, e8_4, e8_5, e8_6, 0.0, 0.0 };
+        const double value8 = S0 * hc_split_integral(8, 1, 0, &split, weights, solved, 0x1.4ec810a227aaep+5, 0.0, numerator8);
         result_8[i] = value8;
         sum += value8;
         signs |= hc_bits(value8);
@@ -1717,26 +1633,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e19_4 = u0_8_4 - u1_8_4;
         const double e19_5 = u0_8_5 - u1_8_5;
         const double e19_6 = u0_8_6 - u1_8_6;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator19[16] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e19_1,
-            fma(0x1.5c21855bb185ap+35, e19_1, 0x1.f6eaacef2d404p+38*e19_2),
-            fma(0x1.5ec95b99c4c50p+31, e19_1, fma(0x1.5c21855bb185ap+35, e19_2, 0x1.f6eaacef2d404p+38*e19_3)),
-            fma(0x1.d91e44ae28210p+24, e19_1, fma(0x1.5ec95b99c4c50p+31, e19_2, fma(0x1.5c21855bb185ap+35, e19_3, 0x1.f6eaacef2d404p+38*e19_4))),
-            fma(0x1.d91e44ae28210p+24, e19_2, fma(0x1.5ec95b99c4c50p+31, e19_3, fma(0x1.5c21855bb185ap+35, e19_4, 0x1.f6eaacef2d404p+38*e19_5))),
-            fma(0x1.d91e44ae28210p+24, e19_3, fma(0x1.5ec95b99c4c50p+31, e19_4, fma(0x1.5c21855bb185ap+35, e19_5, 0x1.f6eaacef2d404p+38*e19_6))),
-            fma(0x1.d91e44ae28210p+24, e19_4, fma(0x1.5ec95b99c4c50p+31, e19_5, 0x1.5c21855bb185ap+35*e19_6)),
-            fma(0x1.d91e44ae28210p+24, e19_5, 0x1.5ec95b99c4c50p+31*e19_6),
-            0x1.d91e44ae28210p+24*e19_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value19 = S0 * hc_routh_integral(16, 1, &routh_wk, numerator19);
+        /* N(s) + D det(sI - A), ascending; Wk by its poles' residues */
+        const double numerator19[9] = { 0.0, e19_1, e19_2, e19_3, e19_4, e19_5, e19_6, 0.0, 0.0 };
+        const double value19 = S0 * hc_split_integral(8, 1, 0, &split, weights, solved, 0x1.4ec810a227aaep+5, 0.0, numerator19);
         result_19[i] = value19;
         sum += value19;
         signs |= hc_bits(value19);
@@ -1767,6 +1666,12 @@ static int half_car_4dof_mean_square_wf_plain(int64_t count, const double *const
     const double *restrict arg_c_on2 = args[12];
     const double *restrict arg_c_off2 = args[13];
     const double *restrict arg_S0 = args[14];
+    /* ISO 2631-1 Wf: its 4 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^8 (derive/weighting_poles.py) */
+    static const double g_re[4] = { 0x1.b844a1d2d9907p-5, -0x1.61f80ed62e6d4p-3, 0x1.648161000c4ddp-2, -0x1.003cf543b415fp-6 };
+    static const double g_im[4] = { 0x1.c0ccec224a40ep-8, 0x1.015d830391dc7p-3, -0x1.13ce6b80b607ep-2, 0x1.408027b6864cep-6 };
+    static const double power_re[36] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.6fd613e96baefp-4, -0x1.057b0484d5130p-4, 0x1.73c0b5d0a9fd4p-6, 0x1.a238cc8abf3cfp-171, -0x1.77b604a6c0ca7p-8, 0x1.0b1412543231ep-8, 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.c8699291f9b20p-3, -0x1.20a482a640744p-3, 0x1.741eb42be7601p-6, 0x1.35accc885d523p-5, -0x1.3cabf4d0e665fp-5, 0x1.f9d597cd0d53cp-7, 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.db4f49e688391p+1, -0x1.33da28c81367dp+2, -0x1.818783952883fp-2, 0x1.91cd83b3d841ap+3, -0x1.6015a25ef109ap+4, 0x1.26c2e0cffd144p+3, 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165, 0x1.5edca728b16c9p+5, -0x1.eb08bbd16022dp+7, 0x1.579a65e92d205p+9, -0x1.01b3cc6ee1d84p-155, -0x1.507e967534c93p+13, 0x1.d6ed4060b6d38p+15 };
+    static const double power_im[36] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x1.6fd613e96baefp-4, 0x1.13e08eef10c33p-169, -0x1.73c0b5d0a9fd4p-6, 0x1.0843c00e47461p-6, -0x1.77b604a6c0ca7p-8, -0x1.19c8837d1097dp-172, 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x1.be220f7e180d9p-4, 0x1.1086f4b0cdbe9p-4, -0x1.862b29e21d11ap-4, 0x1.8db2537f636b1p-5, -0x1.1243bb1254fb7p-11, -0x1.3346f4d12d1c2p-6, 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x1.1c3a363c1aed0p+0, 0x1.ddacfd6ac74abp+1, -0x1.31c84dba1d22fp+3, 0x1.07dc055267c21p+3, 0x1.108bf34c28500p+3, -0x1.1f36c2a79a704p+5, 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160, -0x1.579a65e92d205p+9, 0x1.e0e01743003c0p+11, -0x1.507e967534c93p+13, 0x1.507e967534c93p-151 };
     double *restrict result_9 = results[9];
     double *restrict result_20 = results[20];
     /* The result rules (hc_checked) cost compares and selects per result,
@@ -1866,43 +1771,21 @@ static int half_car_4dof_mean_square_wf_plain(int64_t count, const double *const
         const double cse60 = cse50*cse52;
         const double d8 = cse57*cse60;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
-        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
-         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
-        hc_routh routh;
-        const hc_flag status = hc_routh_prepare(8, 0, d, &routh);
-        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 16, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_wf[17] = {
-            d0,
-            0x1.1d773013d64c8p+3*d0 + d1,
-            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
-            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2 + d3,
-            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2 + 0x1.1d773013d64c8p+3*d3 + d4,
-            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2 + 0x1.45688019e6c78p+5*d3 + 0x1.1d773013d64c8p+3*d4 + d5,
-            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2 + 0x1.79324d1756e16p+6*d3 + 0x1.45688019e6c78p+5*d4 + 0x1.1d773013d64c8p+3*d5 + d6,
-            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2 + 0x1.18024b9f6bcc7p+7*d3 + 0x1.79324d1756e16p+6*d4 + 0x1.45688019e6c78p+5*d5 + 0x1.1d773013d64c8p+3*d6 + d7,
-            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2 + 0x1.ed5a86f08b50fp+6*d3 + 0x1.18024b9f6bcc7p+7*d4 + 0x1.79324d1756e16p+6*d5 + 0x1.45688019e6c78p+5*d6 + 0x1.1d773013d64c8p+3*d7 + d8,
-            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2 + 0x1.171843d16d8d9p+6*d3 + 0x1.ed5a86f08b50fp+6*d4 + 0x1.18024b9f6bcc7p+7*d5 + 0x1.79324d1756e16p+6*d6 + 0x1.45688019e6c78p+5*d7 + 0x1.1d773013d64c8p+3*d8,
-            0x1.ed9dec27037ccp+1*d2 + 0x1.6c11f69e46d94p+4*d3 + 0x1.171843d16d8d9p+6*d4 + 0x1.ed5a86f08b50fp+6*d5 + 0x1.18024b9f6bcc7p+7*d6 + 0x1.79324d1756e16p+6*d7 + 0x1.45688019e6c78p+5*d8,
-            0x1.ed9dec27037ccp+1*d3 + 0x1.6c11f69e46d94p+4*d4 + 0x1.171843d16d8d9p+6*d5 + 0x1.ed5a86f08b50fp+6*d6 + 0x1.18024b9f6bcc7p+7*d7 + 0x1.79324d1756e16p+6*d8,
-            0x1.ed9dec27037ccp+1*d4 + 0x1.6c11f69e46d94p+4*d5 + 0x1.171843d16d8d9p+6*d6 + 0x1.ed5a86f08b50fp+6*d7 + 0x1.18024b9f6bcc7p+7*d8,
-            0x1.ed9dec27037ccp+1*d5 + 0x1.6c11f69e46d94p+4*d6 + 0x1.171843d16d8d9p+6*d7 + 0x1.ed5a86f08b50fp+6*d8,
-            0x1.ed9dec27037ccp+1*d6 + 0x1.6c11f69e46d94p+4*d7 + 0x1.171843d16d8d9p+6*d8,
-            0x1.ed9dec27037ccp+1*d7 + 0x1.6c11f69e46d94p+4*d8,
-            0x1.ed9dec27037ccp+1*d8
-        };
-        hc_routh routh_wf;
-        const hc_flag status_wf = hc_routh_prepare_checked(16, 0, d_wf, &routh_wf);
-        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 Wf (order 8) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(8, 0, d, &split);
+        const double ascending[9] = { d8, d7, d6, d5, d4, d3, d2, d1, d0 };
+        double weights[8], solved[8];
+        hc_split_pole_weights(8, 4, 0, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(8, 0, &split, weights, solved);
+        /* D's verdict from the same pivots as its Routh table's (hc_routh_prepare). */
+        const hc_flag group_status = split_status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -1933,26 +1816,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e9_4 = u0_9_4 + u1_9_4;
         const double e9_5 = u0_9_5 + u1_9_5;
         const double e9_6 = u0_9_6 + u1_9_6;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator9[16] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e9_1,
-            0x1.7d934b825f957p+2*e9_2 + 0x1.2fa5e570aada9p+4*e9_1,
-            0x1.7d934b825f957p+2*e9_3 + 0x1.2fa5e570aada9p+4*e9_2 + 0x1.354b18b6b52b4p+5*e9_1,
-            0x1.7d934b825f957p+2*e9_4 + 0x1.2fa5e570aada9p+4*e9_3 + 0x1.354b18b6b52b4p+5*e9_2,
-            0x1.7d934b825f957p+2*e9_5 + 0x1.2fa5e570aada9p+4*e9_4 + 0x1.354b18b6b52b4p+5*e9_3,
-            0x1.7d934b825f957p+2*e9_6 + 0x1.2fa5e570aada9p+4*e9_5 + 0x1.354b18b6b52b4p+5*e9_4,
-            0x1.2fa5e570aada9p+4*e9_6 + 0x1.354b18b6b52b4p+5*e9_5,
-            0x1.354b18b6b52b4p+5*e9_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value9 = S0 * hc_routh_integral(16, 0, &routh_wf, numerator9);
+        /* N(s) + D det(sI - A), ascending; Wf by its poles' residues */
+        const double numerator9[9] = { 0.0, e9_1, e9_2, e9_3, e9_4, e9_5, e9_6, 0.0, 0.0 };
+        const double value9 = S0 * hc_split_integral(8, 0, 0, &split, weights, solved, 0x1.b5143cf62a0fbp-2, 0.0, numerator9);
         result_9[i] = value9;
         sum += value9;
         signs |= hc_bits(value9);
@@ -1963,26 +1829,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e20_4 = u0_9_4 - u1_9_4;
         const double e20_5 = u0_9_5 - u1_9_5;
         const double e20_6 = u0_9_6 - u1_9_6;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator20[16] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e20_1,
-            0x1.7d934b825f957p+2*e20_2 + 0x1.2fa5e570aada9p+4*e20_1,
-            0x1.7d934b825f957p+2*e20_3 + 0x1.2fa5e570aada9p+4*e20_2 + 0x1.354b18b6b52b4p+5*e20_1,
-            0x1.7d934b825f957p+2*e20_4 + 0x1.2fa5e570aada9p+4*e20_3 + 0x1.354b18b6b52b4p+5*e20_2,
-            0x1.7d934b825f957p+2*e20_5 + 0x1.2fa5e570aada9p+4*e20_4 + 0x1.354b18b6b52b4p+5*e20_3,
-            0x1.7d934b825f957p+2*e20_6 + 0x1.2fa5e570aada9p+4*e20_5 + 0x1.354b18b6b52b4p+5*e20_4,
-            0x1.2fa5e570aada9p+4*e20_6 + 0x1.354b18b6b52b4p+5*e20_5,
-            0x1.354b18b6b52b4p+5*e20_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value20 = S0 * hc_routh_integral(16, 0, &routh_wf, numerator20);
+        /* N(s) + D det(sI - A), ascending; Wf by its poles' residues */
+        const double numerator20[9] = { 0.0, e20_1, e20_2, e20_3, e20_4, e20_5, e20_6, 0.0, 0.0 };
+        const double value20 = S0 * hc_split_integral(8, 0, 0, &split, weights, solved, 0x1.b5143cf62a0fbp-2, 0.0, numerator20);
         result_20[i] = value20;
         sum += value20;
         signs |= hc_bits(value20);
@@ -2014,6 +1863,12 @@ static int half_car_4dof_mean_square_wf_fused(int64_t count, const double *const
     const double *restrict arg_c_on2 = args[12];
     const double *restrict arg_c_off2 = args[13];
     const double *restrict arg_S0 = args[14];
+    /* ISO 2631-1 Wf: its 4 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^8 (derive/weighting_poles.py) */
+    static const double g_re[4] = { 0x1.b844a1d2d9907p-5, -0x1.61f80ed62e6d4p-3, 0x1.648161000c4ddp-2, -0x1.003cf543b415fp-6 };
+    static const double g_im[4] = { 0x1.c0ccec224a40ep-8, 0x1.015d830391dc7p-3, -0x1.13ce6b80b607ep-2, 0x1.408027b6864cep-6 };
+    static const double power_re[36] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.6fd613e96baefp-4, -0x1.057b0484d5130p-4, 0x1.73c0b5d0a9fd4p-6, 0x1.a238cc8abf3cfp-171, -0x1.77b604a6c0ca7p-8, 0x1.0b1412543231ep-8, 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.c8699291f9b20p-3, -0x1.20a482a640744p-3, 0x1.741eb42be7601p-6, 0x1.35accc885d523p-5, -0x1.3cabf4d0e665fp-5, 0x1.f9d597cd0d53cp-7, 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.db4f49e688391p+1, -0x1.33da28c81367dp+2, -0x1.818783952883fp-2, 0x1.91cd83b3d841ap+3, -0x1.6015a25ef109ap+4, 0x1.26c2e0cffd144p+3, 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165, 0x1.5edca728b16c9p+5, -0x1.eb08bbd16022dp+7, 0x1.579a65e92d205p+9, -0x1.01b3cc6ee1d84p-155, -0x1.507e967534c93p+13, 0x1.d6ed4060b6d38p+15 };
+    static const double power_im[36] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x1.6fd613e96baefp-4, 0x1.13e08eef10c33p-169, -0x1.73c0b5d0a9fd4p-6, 0x1.0843c00e47461p-6, -0x1.77b604a6c0ca7p-8, -0x1.19c8837d1097dp-172, 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x1.be220f7e180d9p-4, 0x1.1086f4b0cdbe9p-4, -0x1.862b29e21d11ap-4, 0x1.8db2537f636b1p-5, -0x1.1243bb1254fb7p-11, -0x1.3346f4d12d1c2p-6, 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x1.1c3a363c1aed0p+0, 0x1.ddacfd6ac74abp+1, -0x1.31c84dba1d22fp+3, 0x1.07dc055267c21p+3, 0x1.108bf34c28500p+3, -0x1.1f36c2a79a704p+5, 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160, -0x1.579a65e92d205p+9, 0x1.e0e01743003c0p+11, -0x1.507e967534c93p+13, 0x1.507e967534c93p-151 };
     double *restrict result_9 = results[9];
     double *restrict result_20 = results[20];
     /* The result rules (hc_checked) cost compares and selects per result,
@@ -2113,43 +1968,21 @@ static int half_car_4dof_mean_square_wf_fused(int64_t count, const double *const
         const double cse60 = cse50*cse52;
         const double d8 = cse57*cse60;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
-        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
-         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
-        hc_routh routh;
-        const hc_flag status = hc_routh_prepare(8, 1, d, &routh);
-        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 16, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_wf[17] = {
-            d0,
-            (0x1.1d773013d64c8p+3*d0 + d1),
-            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
-            (fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)) + d3),
-            (fma(0x1.1d773013d64c8p+3, d3, fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0))) + d4),
-            (fma(0x1.1d773013d64c8p+3, d4, fma(0x1.45688019e6c78p+5, d3, fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)))) + d5),
-            (fma(0x1.1d773013d64c8p+3, d5, fma(0x1.45688019e6c78p+5, d4, fma(0x1.79324d1756e16p+6, d3, fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0))))) + d6),
-            (fma(0x1.1d773013d64c8p+3, d6, fma(0x1.45688019e6c78p+5, d5, fma(0x1.79324d1756e16p+6, d4, fma(0x1.18024b9f6bcc7p+7, d3, fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)))))) + d7),
-            (fma(0x1.1d773013d64c8p+3, d7, fma(0x1.45688019e6c78p+5, d6, fma(0x1.79324d1756e16p+6, d5, fma(0x1.18024b9f6bcc7p+7, d4, fma(0x1.ed5a86f08b50fp+6, d3, fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0))))))) + d8),
-            fma(0x1.1d773013d64c8p+3, d8, fma(0x1.45688019e6c78p+5, d7, fma(0x1.79324d1756e16p+6, d6, fma(0x1.18024b9f6bcc7p+7, d5, fma(0x1.ed5a86f08b50fp+6, d4, fma(0x1.171843d16d8d9p+6, d3, fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1))))))),
-            fma(0x1.45688019e6c78p+5, d8, fma(0x1.79324d1756e16p+6, d7, fma(0x1.18024b9f6bcc7p+7, d6, fma(0x1.ed5a86f08b50fp+6, d5, fma(0x1.171843d16d8d9p+6, d4, fma(0x1.6c11f69e46d94p+4, d3, 0x1.ed9dec27037ccp+1*d2)))))),
-            fma(0x1.79324d1756e16p+6, d8, fma(0x1.18024b9f6bcc7p+7, d7, fma(0x1.ed5a86f08b50fp+6, d6, fma(0x1.171843d16d8d9p+6, d5, fma(0x1.6c11f69e46d94p+4, d4, 0x1.ed9dec27037ccp+1*d3))))),
-            fma(0x1.18024b9f6bcc7p+7, d8, fma(0x1.ed5a86f08b50fp+6, d7, fma(0x1.171843d16d8d9p+6, d6, fma(0x1.6c11f69e46d94p+4, d5, 0x1.ed9dec27037ccp+1*d4)))),
-            fma(0x1.ed5a86f08b50fp+6, d8, fma(0x1.171843d16d8d9p+6, d7, fma(0x1.6c11f69e46d94p+4, d6, 0x1.ed9dec27037ccp+1*d5))),
-            fma(0x1.171843d16d8d9p+6, d8, fma(0x1.6c11f69e46d94p+4, d7, 0x1.ed9dec27037ccp+1*d6)),
-            fma(0x1.6c11f69e46d94p+4, d8, 0x1.ed9dec27037ccp+1*d7),
-            0x1.ed9dec27037ccp+1*d8
-        };
-        hc_routh routh_wf;
-        const hc_flag status_wf = hc_routh_prepare_checked(16, 1, d_wf, &routh_wf);
-        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 Wf (order 8) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(8, 1, d, &split);
+        const double ascending[9] = { d8, d7, d6, d5, d4, d3, d2, d1, d0 };
+        double weights[8], solved[8];
+        hc_split_pole_weights(8, 4, 1, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(8, 1, &split, weights, solved);
+        /* D's verdict from the same pivots as its Routh table's (hc_routh_prepare). */
+        const hc_flag group_status = split_status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -2180,26 +2013,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e9_4 = u0_9_4 + u1_9_4;
         const double e9_5 = u0_9_5 + u1_9_5;
         const double e9_6 = u0_9_6 + u1_9_6;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator9[16] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e9_1,
-            fma(0x1.2fa5e570aada9p+4, e9_1, 0x1.7d934b825f957p+2*e9_2),
-            fma(0x1.354b18b6b52b4p+5, e9_1, fma(0x1.2fa5e570aada9p+4, e9_2, 0x1.7d934b825f957p+2*e9_3)),
-            fma(0x1.354b18b6b52b4p+5, e9_2, fma(0x1.2fa5e570aada9p+4, e9_3, 0x1.7d934b825f957p+2*e9_4)),
-            fma(0x1.354b18b6b52b4p+5, e9_3, fma(0x1.2fa5e570aada9p+4, e9_4, 0x1.7d934b825f957p+2*e9_5)),
-            fma(0x1.354b18b6b52b4p+5, e9_4, fma(0x1.2fa5e570aada9p+4, e9_5, 0x1.7d934b825f957p+2*e9_6)),
-            fma(0x1.354b18b6b52b4p+5, e9_5, 0x1.2fa5e570aada9p+4*e9_6),
-            0x1.354b18b6b52b4p+5*e9_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value9 = S0 * hc_routh_integral(16, 1, &routh_wf, numerator9);
+        /* N(s) + D det(sI - A), ascending; Wf by its poles' residues */
+        const double numerator9[9] = { 0.0, e9_1, e9_2, e9_3, e9_4, e9_5, e9_6, 0.0, 0.0 };
+        const double value9 = S0 * hc_split_integral(8, 1, 0, &split, weights, solved, 0x1.b5143cf62a0fbp-2, 0.0, numerator9);
         result_9[i] = value9;
         sum += value9;
         signs |= hc_bits(value9);
@@ -2210,26 +2026,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e20_4 = u0_9_4 - u1_9_4;
         const double e20_5 = u0_9_5 - u1_9_5;
         const double e20_6 = u0_9_6 - u1_9_6;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator20[16] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e20_1,
-            fma(0x1.2fa5e570aada9p+4, e20_1, 0x1.7d934b825f957p+2*e20_2),
-            fma(0x1.354b18b6b52b4p+5, e20_1, fma(0x1.2fa5e570aada9p+4, e20_2, 0x1.7d934b825f957p+2*e20_3)),
-            fma(0x1.354b18b6b52b4p+5, e20_2, fma(0x1.2fa5e570aada9p+4, e20_3, 0x1.7d934b825f957p+2*e20_4)),
-            fma(0x1.354b18b6b52b4p+5, e20_3, fma(0x1.2fa5e570aada9p+4, e20_4, 0x1.7d934b825f957p+2*e20_5)),
-            fma(0x1.354b18b6b52b4p+5, e20_4, fma(0x1.2fa5e570aada9p+4, e20_5, 0x1.7d934b825f957p+2*e20_6)),
-            fma(0x1.354b18b6b52b4p+5, e20_5, 0x1.2fa5e570aada9p+4*e20_6),
-            0x1.354b18b6b52b4p+5*e20_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value20 = S0 * hc_routh_integral(16, 1, &routh_wf, numerator20);
+        /* N(s) + D det(sI - A), ascending; Wf by its poles' residues */
+        const double numerator20[9] = { 0.0, e20_1, e20_2, e20_3, e20_4, e20_5, e20_6, 0.0, 0.0 };
+        const double value20 = S0 * hc_split_integral(8, 1, 0, &split, weights, solved, 0x1.b5143cf62a0fbp-2, 0.0, numerator20);
         result_20[i] = value20;
         sum += value20;
         signs |= hc_bits(value20);
@@ -2260,6 +2059,12 @@ static int half_car_4dof_mean_square_we_plain(int64_t count, const double *const
     const double *restrict arg_c_on2 = args[12];
     const double *restrict arg_c_off2 = args[13];
     const double *restrict arg_S0 = args[14];
+    /* ISO 2631-1 We: its 3 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^8 (derive/weighting_poles.py) */
+    static const double g_re[3] = { -0x1.f87abeb9b9d15p-2, 0x1.0307d6a8f32efp+1, -0x1.6bfa7c816168ep-7 };
+    static const double g_im[3] = { 0x1.b33c4a2d4c9f4p-2, -0x1.b379c2c1f77bfp-6, -0x1.6bf18866bcc89p-7 };
+    static const double power_re[27] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, -0x1.5536a203cdd12p-165, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.1b9ff6b6c2b11p+6, 0x1.3f13f58d9b073p-158, -0x1.bfe1e6897d011p+8, 0x1.8dfa5374eac0dp+10, 0x1.0000000000000p+0, -0x1.3f255b097a1c2p+2, 0x1.482946e4ac44fp+3, 0x1.7a5ab1c499f33p+6, -0x1.510daf3858382p+10, 0x1.2f7f9434d9f8bp+13, -0x1.54e5d3d1d2cb8p+15, 0x1.94786a6dc8fcap+15, 0x1.2681911082c97p+20, 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x0.0p+0, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37, 0x1.f7d1a728626c3p+45, 0x0.0p+0, -0x1.7b5f04f87ab8bp+64, 0x1.493315b780e83p+74 };
+    static const double power_im[27] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x1.0d694b95765eap-161, -0x1.1b9ff6b6c2b11p+6, 0x1.f80b79293be1ap+7, -0x1.bfe1e6897d011p+8, -0x1.4fe96ce71dc0dp-155, 0x0.0p+0, 0x1.e948771ba9ad7p+1, -0x1.30fc58f1c759fp+5, 0x1.ca9d6b59ccb7dp+7, -0x1.86f47ed574713p+9, -0x1.399dabe7fb14dp+10, 0x1.52e77528b0b24p+15, -0x1.7622cfb1fd540p+18, 0x1.015e607c4f04bp+21, 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0, -0x1.f7d1a728626c3p+45, 0x1.b5306eafddc43p+55, -0x1.7b5f04f87ab8bp+64, 0x0.0p+0 };
     double *restrict result_10 = results[10];
     double *restrict result_21 = results[21];
     /* The result rules (hc_checked) cost compares and selects per result,
@@ -2360,41 +2165,21 @@ static int half_car_4dof_mean_square_we_plain(int64_t count, const double *const
         const double cse61 = cse51*cse53;
         const double d8 = cse58*cse61;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
-        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
-         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
-        hc_routh routh;
-        const hc_flag status = hc_routh_prepare(8, 0, d, &routh);
-        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
-         * 14, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_we[15] = {
-            d0,
-            0x1.c30d568e744ddp+9*d0 + d1,
-            0x1.8d596f835cf9ap+18*d0 + 0x1.c30d568e744ddp+9*d1 + d2,
-            0x1.4a604bdec8f60p+22*d0 + 0x1.8d596f835cf9ap+18*d1 + 0x1.c30d568e744ddp+9*d2 + d3,
-            0x1.ec29d9edfa68bp+24*d0 + 0x1.4a604bdec8f60p+22*d1 + 0x1.8d596f835cf9ap+18*d2 + 0x1.c30d568e744ddp+9*d3 + d4,
-            0x1.3308d0510adc4p+26*d0 + 0x1.ec29d9edfa68bp+24*d1 + 0x1.4a604bdec8f60p+22*d2 + 0x1.8d596f835cf9ap+18*d3 + 0x1.c30d568e744ddp+9*d4 + d5,
-            0x1.778aeb5b03de9p+26*d0 + 0x1.3308d0510adc4p+26*d1 + 0x1.ec29d9edfa68bp+24*d2 + 0x1.4a604bdec8f60p+22*d3 + 0x1.8d596f835cf9ap+18*d4 + 0x1.c30d568e744ddp+9*d5 + d6,
-            0x1.778aeb5b03de9p+26*d1 + 0x1.3308d0510adc4p+26*d2 + 0x1.ec29d9edfa68bp+24*d3 + 0x1.4a604bdec8f60p+22*d4 + 0x1.8d596f835cf9ap+18*d5 + 0x1.c30d568e744ddp+9*d6 + d7,
-            0x1.778aeb5b03de9p+26*d2 + 0x1.3308d0510adc4p+26*d3 + 0x1.ec29d9edfa68bp+24*d4 + 0x1.4a604bdec8f60p+22*d5 + 0x1.8d596f835cf9ap+18*d6 + 0x1.c30d568e744ddp+9*d7 + d8,
-            0x1.778aeb5b03de9p+26*d3 + 0x1.3308d0510adc4p+26*d4 + 0x1.ec29d9edfa68bp+24*d5 + 0x1.4a604bdec8f60p+22*d6 + 0x1.8d596f835cf9ap+18*d7 + 0x1.c30d568e744ddp+9*d8,
-            0x1.778aeb5b03de9p+26*d4 + 0x1.3308d0510adc4p+26*d5 + 0x1.ec29d9edfa68bp+24*d6 + 0x1.4a604bdec8f60p+22*d7 + 0x1.8d596f835cf9ap+18*d8,
-            0x1.778aeb5b03de9p+26*d5 + 0x1.3308d0510adc4p+26*d6 + 0x1.ec29d9edfa68bp+24*d7 + 0x1.4a604bdec8f60p+22*d8,
-            0x1.778aeb5b03de9p+26*d6 + 0x1.3308d0510adc4p+26*d7 + 0x1.ec29d9edfa68bp+24*d8,
-            0x1.778aeb5b03de9p+26*d7 + 0x1.3308d0510adc4p+26*d8,
-            0x1.778aeb5b03de9p+26*d8
-        };
-        hc_routh routh_we;
-        const hc_flag status_we = hc_routh_prepare_checked(14, 0, d_we, &routh_we);
-        const hc_flag product_fine = (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 We (order 6) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(8, 0, d, &split);
+        const double ascending[9] = { d8, d7, d6, d5, d4, d3, d2, d1, d0 };
+        double weights[8], solved[8];
+        hc_split_pole_weights(8, 3, 0, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(8, 0, &split, weights, solved);
+        /* D's verdict from the same pivots as its Routh table's (hc_routh_prepare). */
+        const hc_flag group_status = split_status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -2425,24 +2210,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e10_4 = u0_10_4 + u1_10_4;
         const double e10_5 = u0_10_5 + u1_10_5;
         const double e10_6 = u0_10_6 + u1_10_6;
-        /* We(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator10[14] = {
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0x1.dba15d2181672p+23*e10_2,
-            0x1.dba15d2181672p+23*e10_3 + 0x1.2ecbb1134ce1fp+21*e10_2,
-            0x1.dba15d2181672p+23*e10_4 + 0x1.2ecbb1134ce1fp+21*e10_3,
-            0x1.dba15d2181672p+23*e10_5 + 0x1.2ecbb1134ce1fp+21*e10_4,
-            0x1.dba15d2181672p+23*e10_6 + 0x1.2ecbb1134ce1fp+21*e10_5,
-            0x1.2ecbb1134ce1fp+21*e10_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value10 = S0 * hc_routh_integral(14, 0, &routh_we, numerator10);
+        /* N(s) + D det(sI - A), ascending; We by its poles' residues */
+        const double numerator10[9] = { 0.0, 0.0, e10_2, e10_3, e10_4, e10_5, e10_6, 0.0, 0.0 };
+        const double value10 = S0 * hc_split_integral(8, 0, 0, &split, weights, solved, 0x1.851908aa7526bp+1, 0.0, numerator10);
         result_10[i] = value10;
         sum += value10;
         signs |= hc_bits(value10);
@@ -2453,24 +2223,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e21_4 = u0_10_4 - u1_10_4;
         const double e21_5 = u0_10_5 - u1_10_5;
         const double e21_6 = u0_10_6 - u1_10_6;
-        /* We(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator21[14] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.dba15d2181672p+23*e21_1,
-            0x1.dba15d2181672p+23*e21_2 + 0x1.2ecbb1134ce1fp+21*e21_1,
-            0x1.dba15d2181672p+23*e21_3 + 0x1.2ecbb1134ce1fp+21*e21_2,
-            0x1.dba15d2181672p+23*e21_4 + 0x1.2ecbb1134ce1fp+21*e21_3,
-            0x1.dba15d2181672p+23*e21_5 + 0x1.2ecbb1134ce1fp+21*e21_4,
-            0x1.dba15d2181672p+23*e21_6 + 0x1.2ecbb1134ce1fp+21*e21_5,
-            0x1.2ecbb1134ce1fp+21*e21_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value21 = S0 * hc_routh_integral(14, 0, &routh_we, numerator21);
+        /* N(s) + D det(sI - A), ascending; We by its poles' residues */
+        const double numerator21[9] = { 0.0, e21_1, e21_2, e21_3, e21_4, e21_5, e21_6, 0.0, 0.0 };
+        const double value21 = S0 * hc_split_integral(8, 0, 0, &split, weights, solved, 0x1.851908aa7526bp+1, 0.0, numerator21);
         result_21[i] = value21;
         sum += value21;
         signs |= hc_bits(value21);
@@ -2502,6 +2257,12 @@ static int half_car_4dof_mean_square_we_fused(int64_t count, const double *const
     const double *restrict arg_c_on2 = args[12];
     const double *restrict arg_c_off2 = args[13];
     const double *restrict arg_S0 = args[14];
+    /* ISO 2631-1 We: its 3 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^8 (derive/weighting_poles.py) */
+    static const double g_re[3] = { -0x1.f87abeb9b9d15p-2, 0x1.0307d6a8f32efp+1, -0x1.6bfa7c816168ep-7 };
+    static const double g_im[3] = { 0x1.b33c4a2d4c9f4p-2, -0x1.b379c2c1f77bfp-6, -0x1.6bf18866bcc89p-7 };
+    static const double power_re[27] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, -0x1.5536a203cdd12p-165, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.1b9ff6b6c2b11p+6, 0x1.3f13f58d9b073p-158, -0x1.bfe1e6897d011p+8, 0x1.8dfa5374eac0dp+10, 0x1.0000000000000p+0, -0x1.3f255b097a1c2p+2, 0x1.482946e4ac44fp+3, 0x1.7a5ab1c499f33p+6, -0x1.510daf3858382p+10, 0x1.2f7f9434d9f8bp+13, -0x1.54e5d3d1d2cb8p+15, 0x1.94786a6dc8fcap+15, 0x1.2681911082c97p+20, 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x0.0p+0, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37, 0x1.f7d1a728626c3p+45, 0x0.0p+0, -0x1.7b5f04f87ab8bp+64, 0x1.493315b780e83p+74 };
+    static const double power_im[27] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x1.0d694b95765eap-161, -0x1.1b9ff6b6c2b11p+6, 0x1.f80b79293be1ap+7, -0x1.bfe1e6897d011p+8, -0x1.4fe96ce71dc0dp-155, 0x0.0p+0, 0x1.e948771ba9ad7p+1, -0x1.30fc58f1c759fp+5, 0x1.ca9d6b59ccb7dp+7, -0x1.86f47ed574713p+9, -0x1.399dabe7fb14dp+10, 0x1.52e77528b0b24p+15, -0x1.7622cfb1fd540p+18, 0x1.015e607c4f04bp+21, 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0, -0x1.f7d1a728626c3p+45, 0x1.b5306eafddc43p+55, -0x1.7b5f04f87ab8bp+64, 0x0.0p+0 };
     double *restrict result_10 = results[10];
     double *restrict result_21 = results[21];
     /* The result rules (hc_checked) cost compares and selects per result,
@@ -2602,41 +2363,21 @@ static int half_car_4dof_mean_square_we_fused(int64_t count, const double *const
         const double cse61 = cse51*cse53;
         const double d8 = cse58*cse61;
 const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
-        /* The Routh table of D, shared by every pair of the group (csrc/astrom.h);
-         * a weighted group needs only its verdict.  HC_ROUTH_STABLE, _UNSTABLE
-         * or _BROKEN: 1, 0 or -1, as hc_verdict takes it. */
-        hc_routh routh;
-        const hc_flag status = hc_routh_prepare(8, 1, d, &routh);
-        /* ISO 2631-1 We: D(s) times the weighting's denominator (order 6), order
-         * 14, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_we[15] = {
-            d0,
-            (0x1.c30d568e744ddp+9*d0 + d1),
-            (fma(0x1.c30d568e744ddp+9, d1, 0x1.8d596f835cf9ap+18*d0) + d2),
-            (fma(0x1.c30d568e744ddp+9, d2, fma(0x1.8d596f835cf9ap+18, d1, 0x1.4a604bdec8f60p+22*d0)) + d3),
-            (fma(0x1.c30d568e744ddp+9, d3, fma(0x1.8d596f835cf9ap+18, d2, fma(0x1.4a604bdec8f60p+22, d1, 0x1.ec29d9edfa68bp+24*d0))) + d4),
-            (fma(0x1.c30d568e744ddp+9, d4, fma(0x1.8d596f835cf9ap+18, d3, fma(0x1.4a604bdec8f60p+22, d2, fma(0x1.ec29d9edfa68bp+24, d1, 0x1.3308d0510adc4p+26*d0)))) + d5),
-            (fma(0x1.c30d568e744ddp+9, d5, fma(0x1.8d596f835cf9ap+18, d4, fma(0x1.4a604bdec8f60p+22, d3, fma(0x1.ec29d9edfa68bp+24, d2, fma(0x1.3308d0510adc4p+26, d1, 0x1.778aeb5b03de9p+26*d0))))) + d6),
-            (fma(0x1.c30d568e744ddp+9, d6, fma(0x1.8d596f835cf9ap+18, d5, fma(0x1.4a604bdec8f60p+22, d4, fma(0x1.ec29d9edfa68bp+24, d3, fma(0x1.3308d0510adc4p+26, d2, 0x1.778aeb5b03de9p+26*d1))))) + d7),
-            (fma(0x1.c30d568e744ddp+9, d7, fma(0x1.8d596f835cf9ap+18, d6, fma(0x1.4a604bdec8f60p+22, d5, fma(0x1.ec29d9edfa68bp+24, d4, fma(0x1.3308d0510adc4p+26, d3, 0x1.778aeb5b03de9p+26*d2))))) + d8),
-            fma(0x1.c30d568e744ddp+9, d8, fma(0x1.8d596f835cf9ap+18, d7, fma(0x1.4a604bdec8f60p+22, d6, fma(0x1.ec29d9edfa68bp+24, d5, fma(0x1.3308d0510adc4p+26, d4, 0x1.778aeb5b03de9p+26*d3))))),
-            fma(0x1.8d596f835cf9ap+18, d8, fma(0x1.4a604bdec8f60p+22, d7, fma(0x1.ec29d9edfa68bp+24, d6, fma(0x1.3308d0510adc4p+26, d5, 0x1.778aeb5b03de9p+26*d4)))),
-            fma(0x1.4a604bdec8f60p+22, d8, fma(0x1.ec29d9edfa68bp+24, d7, fma(0x1.3308d0510adc4p+26, d6, 0x1.778aeb5b03de9p+26*d5))),
-            fma(0x1.ec29d9edfa68bp+24, d8, fma(0x1.3308d0510adc4p+26, d7, 0x1.778aeb5b03de9p+26*d6)),
-            fma(0x1.3308d0510adc4p+26, d8, 0x1.778aeb5b03de9p+26*d7),
-            0x1.778aeb5b03de9p+26*d8
-        };
-        hc_routh routh_we;
-        const hc_flag status_we = hc_routh_prepare_checked(14, 1, d_we, &routh_we);
-        const hc_flag product_fine = (status_we == HC_ROUTH_STABLE) & !routh_we.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 We (order 6) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(8, 1, d, &split);
+        const double ascending[9] = { d8, d7, d6, d5, d4, d3, d2, d1, d0 };
+        double weights[8], solved[8];
+        hc_split_pole_weights(8, 3, 1, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(8, 1, &split, weights, solved);
+        /* D's verdict from the same pivots as its Routh table's (hc_routh_prepare). */
+        const hc_flag group_status = split_status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -2667,24 +2408,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e10_4 = u0_10_4 + u1_10_4;
         const double e10_5 = u0_10_5 + u1_10_5;
         const double e10_6 = u0_10_6 + u1_10_6;
-        /* We(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator10[14] = {
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0x1.dba15d2181672p+23*e10_2,
-            fma(0x1.2ecbb1134ce1fp+21, e10_2, 0x1.dba15d2181672p+23*e10_3),
-            fma(0x1.2ecbb1134ce1fp+21, e10_3, 0x1.dba15d2181672p+23*e10_4),
-            fma(0x1.2ecbb1134ce1fp+21, e10_4, 0x1.dba15d2181672p+23*e10_5),
-            fma(0x1.2ecbb1134ce1fp+21, e10_5, 0x1.dba15d2181672p+23*e10_6),
-            0x1.2ecbb1134ce1fp+21*e10_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value10 = S0 * hc_routh_integral(14, 1, &routh_we, numerator10);
+        /* N(s) + D det(sI - A), ascending; We by its poles' residues */
+        const double numerator10[9] = { 0.0, 0.0, e10_2, e10_3, e10_4, e10_5, e10_6, 0.0, 0.0 };
+        const double value10 = S0 * hc_split_integral(8, 1, 0, &split, weights, solved, 0x1.851908aa7526bp+1, 0.0, numerator10);
         result_10[i] = value10;
         sum += value10;
         signs |= hc_bits(value10);
@@ -2695,24 +2421,9 @@ const double d[9] = { d0, d1, d2, d3, d4, d5, d6, d7, d8 };
         const double e21_4 = u0_10_4 - u1_10_4;
         const double e21_5 = u0_10_5 - u1_10_5;
         const double e21_6 = u0_10_6 - u1_10_6;
-        /* We(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator21[14] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.dba15d2181672p+23*e21_1,
-            fma(0x1.2ecbb1134ce1fp+21, e21_1, 0x1.dba15d2181672p+23*e21_2),
-            fma(0x1.2ecbb1134ce1fp+21, e21_2, 0x1.dba15d2181672p+23*e21_3),
-            fma(0x1.2ecbb1134ce1fp+21, e21_3, 0x1.dba15d2181672p+23*e21_4),
-            fma(0x1.2ecbb1134ce1fp+21, e21_4, 0x1.dba15d2181672p+23*e21_5),
-            fma(0x1.2ecbb1134ce1fp+21, e21_5, 0x1.dba15d2181672p+23*e21_6),
-            0x1.2ecbb1134ce1fp+21*e21_6,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value21 = S0 * hc_routh_integral(14, 1, &routh_we, numerator21);
+        /* N(s) + D det(sI - A), ascending; We by its poles' residues */
+        const double numerator21[9] = { 0.0, e21_1, e21_2, e21_3, e21_4, e21_5, e21_6, 0.0, 0.0 };
+        const double value21 = S0 * hc_split_integral(8, 1, 0, &split, weights, solved, 0x1.851908aa7526bp+1, 0.0, numerator21);
         result_21[i] = value21;
         sum += value21;
         signs |= hc_bits(value21);

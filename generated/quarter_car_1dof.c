@@ -28,6 +28,7 @@
 #include "admissible.h"
 #include "hurwitz.h"
 #include "astrom.h"
+#include "residues.h"
 #include "result_store.h"
 
 /* Argument domains (admissible.h) and the magnitudes within which no
@@ -39,9 +40,9 @@ static const int quarter_car_1dof_domains[5] = { HC_POSITIVE, HC_REAL, HC_REAL, 
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: the Hurwitz-determinant formula of order 2, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
- * ISO 2631-1 weighted outputs (Wk, Wf): Astrom's recursion on
- * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
- * the vehicle's times the weighting's numbers.
+ * ISO 2631-1 weighted outputs (Wk, Wf): by the residues at the
+ * weighting's fixed poles (csrc/residues.h), from D's Hurwitz matrix factored
+ * once per point and group and N(s) + D det(sI - A); nothing of order n + m.
  * NaN outside the model, +inf where D(s) is not Hurwitz.  Each returns
  * nonzero if any result may be NaN or +inf.  count <= HC_BLOCK.
  *
@@ -202,6 +203,12 @@ static int quarter_car_1dof_mean_square_wk_plain(int64_t count, const double *co
     const double *restrict arg_c_on = args[2];
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
+    /* ISO 2631-1 Wk: its 4 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^2 (derive/weighting_poles.py) */
+    static const double g_re[4] = { -0x1.c2bb8e5537555p-4, -0x1.d27928a302ad1p+0, 0x1.89b1a744f5fcep+4, -0x1.bff488a48efdcp+0 };
+    static const double g_im[4] = { 0x1.cc922bd57434cp-4, 0x1.d02850b00b121p+1, -0x1.6afb10b1ce18ep-1, -0x1.b8e3da8f70c62p+0 };
+    static const double power_re[12] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150 };
+    static const double power_im[12] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18 };
     double *restrict result_2 = results[2];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
@@ -224,32 +231,21 @@ static int quarter_car_1dof_mean_square_wk_plain(int64_t count, const double *co
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
-        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 10, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_wk[11] = {
-            d0,
-            0x1.03fb5f0d90d1ep+10*d0 + d1,
-            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
-            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2,
-            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2,
-            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2,
-            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2,
-            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2,
-            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2,
-            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2,
-            0x1.8cb00c0dfda1ep+42*d2
-        };
-        hc_routh routh_wk;
-        const hc_flag status_wk = hc_routh_prepare_checked(10, 0, d_wk, &routh_wk);
-        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 Wk (order 8) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(2, 0, d, &split);
+        const double ascending[3] = { d2, d1, d0 };
+        double weights[2], solved[2];
+        hc_split_pole_weights(2, 4, 0, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(2, 0, &split, weights, solved);
+        const double inverse_d0 = 1.0 / d0; /* the feed-through is e_n / d0 */
+        const hc_flag group_status = status == 1 ? (split_status == HC_ROUTH_STABLE ? 1 : -1) : status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -259,20 +255,9 @@ const double d[3] = { d0, d1, d2 };
         /* road -> heave_acceleration_wk: numerator e2_j (coefficient of s^j) */
         const double e2_1 = u0_2_1;
         const double e2_2 = u0_2_2;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator2[10] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e2_1,
-            0x1.f6eaacef2d404p+38*e2_2 + 0x1.5c21855bb185ap+35*e2_1,
-            0x1.5c21855bb185ap+35*e2_2 + 0x1.5ec95b99c4c50p+31*e2_1,
-            0x1.5ec95b99c4c50p+31*e2_2 + 0x1.d91e44ae28210p+24*e2_1,
-            0x1.d91e44ae28210p+24*e2_2,
-            0.0,
-            0.0
-        };
-        const double value2 = S0 * hc_routh_integral(10, 0, &routh_wk, numerator2);
+        /* N(s) + D det(sI - A), ascending; Wk by its poles' residues */
+        const double numerator2[3] = { 0.0, e2_1, e2_2 };
+        const double value2 = S0 * hc_split_integral(2, 0, 1, &split, weights, solved, 0x1.4ec810a227aaep+5, inverse_d0, numerator2);
         result_2[i] = value2;
         sum += value2;
         signs |= hc_bits(value2);
@@ -293,6 +278,12 @@ static int quarter_car_1dof_mean_square_wk_fused(int64_t count, const double *co
     const double *restrict arg_c_on = args[2];
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
+    /* ISO 2631-1 Wk: its 4 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^2 (derive/weighting_poles.py) */
+    static const double g_re[4] = { -0x1.c2bb8e5537555p-4, -0x1.d27928a302ad1p+0, 0x1.89b1a744f5fcep+4, -0x1.bff488a48efdcp+0 };
+    static const double g_im[4] = { 0x1.cc922bd57434cp-4, 0x1.d02850b00b121p+1, -0x1.6afb10b1ce18ep-1, -0x1.b8e3da8f70c62p+0 };
+    static const double power_re[12] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150 };
+    static const double power_im[12] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18 };
     double *restrict result_2 = results[2];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
@@ -315,32 +306,21 @@ static int quarter_car_1dof_mean_square_wk_fused(int64_t count, const double *co
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
-        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 10, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_wk[11] = {
-            d0,
-            (0x1.03fb5f0d90d1ep+10*d0 + d1),
-            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
-            fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)),
-            fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0)),
-            fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)),
-            fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0)),
-            fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)),
-            fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0)),
-            fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1),
-            0x1.8cb00c0dfda1ep+42*d2
-        };
-        hc_routh routh_wk;
-        const hc_flag status_wk = hc_routh_prepare_checked(10, 1, d_wk, &routh_wk);
-        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 Wk (order 8) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(2, 1, d, &split);
+        const double ascending[3] = { d2, d1, d0 };
+        double weights[2], solved[2];
+        hc_split_pole_weights(2, 4, 1, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(2, 1, &split, weights, solved);
+        const double inverse_d0 = 1.0 / d0; /* the feed-through is e_n / d0 */
+        const hc_flag group_status = status == 1 ? (split_status == HC_ROUTH_STABLE ? 1 : -1) : status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -350,20 +330,9 @@ const double d[3] = { d0, d1, d2 };
         /* road -> heave_acceleration_wk: numerator e2_j (coefficient of s^j) */
         const double e2_1 = u0_2_1;
         const double e2_2 = u0_2_2;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator2[10] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e2_1,
-            fma(0x1.5c21855bb185ap+35, e2_1, 0x1.f6eaacef2d404p+38*e2_2),
-            fma(0x1.5ec95b99c4c50p+31, e2_1, 0x1.5c21855bb185ap+35*e2_2),
-            fma(0x1.d91e44ae28210p+24, e2_1, 0x1.5ec95b99c4c50p+31*e2_2),
-            0x1.d91e44ae28210p+24*e2_2,
-            0.0,
-            0.0
-        };
-        const double value2 = S0 * hc_routh_integral(10, 1, &routh_wk, numerator2);
+        /* N(s) + D det(sI - A), ascending; Wk by its poles' residues */
+        const double numerator2[3] = { 0.0, e2_1, e2_2 };
+        const double value2 = S0 * hc_split_integral(2, 1, 1, &split, weights, solved, 0x1.4ec810a227aaep+5, inverse_d0, numerator2);
         result_2[i] = value2;
         sum += value2;
         signs |= hc_bits(value2);
@@ -383,6 +352,12 @@ static int quarter_car_1dof_mean_square_wf_plain(int64_t count, const double *co
     const double *restrict arg_c_on = args[2];
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
+    /* ISO 2631-1 Wf: its 4 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^2 (derive/weighting_poles.py) */
+    static const double g_re[4] = { 0x1.b844a1d2d9907p-5, -0x1.61f80ed62e6d4p-3, 0x1.648161000c4ddp-2, -0x1.003cf543b415fp-6 };
+    static const double g_im[4] = { 0x1.c0ccec224a40ep-8, 0x1.015d830391dc7p-3, -0x1.13ce6b80b607ep-2, 0x1.408027b6864cep-6 };
+    static const double power_re[12] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165 };
+    static const double power_im[12] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3 };
     double *restrict result_3 = results[3];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
@@ -405,32 +380,21 @@ static int quarter_car_1dof_mean_square_wf_plain(int64_t count, const double *co
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
-        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 10, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_wf[11] = {
-            d0,
-            0x1.1d773013d64c8p+3*d0 + d1,
-            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
-            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2,
-            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2,
-            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2,
-            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2,
-            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2,
-            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2,
-            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2,
-            0x1.ed9dec27037ccp+1*d2
-        };
-        hc_routh routh_wf;
-        const hc_flag status_wf = hc_routh_prepare_checked(10, 0, d_wf, &routh_wf);
-        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 Wf (order 8) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(2, 0, d, &split);
+        const double ascending[3] = { d2, d1, d0 };
+        double weights[2], solved[2];
+        hc_split_pole_weights(2, 4, 0, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(2, 0, &split, weights, solved);
+        const double inverse_d0 = 1.0 / d0; /* the feed-through is e_n / d0 */
+        const hc_flag group_status = status == 1 ? (split_status == HC_ROUTH_STABLE ? 1 : -1) : status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -440,20 +404,9 @@ const double d[3] = { d0, d1, d2 };
         /* road -> heave_acceleration_wf: numerator e3_j (coefficient of s^j) */
         const double e3_1 = u0_3_1;
         const double e3_2 = u0_3_2;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator3[10] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e3_1,
-            0x1.7d934b825f957p+2*e3_2 + 0x1.2fa5e570aada9p+4*e3_1,
-            0x1.2fa5e570aada9p+4*e3_2 + 0x1.354b18b6b52b4p+5*e3_1,
-            0x1.354b18b6b52b4p+5*e3_2,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value3 = S0 * hc_routh_integral(10, 0, &routh_wf, numerator3);
+        /* N(s) + D det(sI - A), ascending; Wf by its poles' residues */
+        const double numerator3[3] = { 0.0, e3_1, e3_2 };
+        const double value3 = S0 * hc_split_integral(2, 0, 1, &split, weights, solved, 0x1.b5143cf62a0fbp-2, inverse_d0, numerator3);
         result_3[i] = value3;
         sum += value3;
         signs |= hc_bits(value3);
@@ -474,6 +427,12 @@ static int quarter_car_1dof_mean_square_wf_fused(int64_t count, const double *co
     const double *restrict arg_c_on = args[2];
     const double *restrict arg_c_off = args[3];
     const double *restrict arg_S0 = args[4];
+    /* ISO 2631-1 Wf: its 4 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^2 (derive/weighting_poles.py) */
+    static const double g_re[4] = { 0x1.b844a1d2d9907p-5, -0x1.61f80ed62e6d4p-3, 0x1.648161000c4ddp-2, -0x1.003cf543b415fp-6 };
+    static const double g_im[4] = { 0x1.c0ccec224a40ep-8, 0x1.015d830391dc7p-3, -0x1.13ce6b80b607ep-2, 0x1.408027b6864cep-6 };
+    static const double power_re[12] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165 };
+    static const double power_im[12] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3 };
     double *restrict result_3 = results[3];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
@@ -496,32 +455,21 @@ static int quarter_car_1dof_mean_square_wf_fused(int64_t count, const double *co
         const double d2 = p_k_s;
 const double d[3] = { d0, d1, d2 };
         const hc_flag status = hc_is_hurwitz(2, d); /* 1 or 0: hc_verdict */
-        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 10, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_wf[11] = {
-            d0,
-            (0x1.1d773013d64c8p+3*d0 + d1),
-            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
-            fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)),
-            fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0)),
-            fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)),
-            fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0)),
-            fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)),
-            fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0)),
-            fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1),
-            0x1.ed9dec27037ccp+1*d2
-        };
-        hc_routh routh_wf;
-        const hc_flag status_wf = hc_routh_prepare_checked(10, 1, d_wf, &routh_wf);
-        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 Wf (order 8) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(2, 1, d, &split);
+        const double ascending[3] = { d2, d1, d0 };
+        double weights[2], solved[2];
+        hc_split_pole_weights(2, 4, 1, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(2, 1, &split, weights, solved);
+        const double inverse_d0 = 1.0 / d0; /* the feed-through is e_n / d0 */
+        const hc_flag group_status = status == 1 ? (split_status == HC_ROUTH_STABLE ? 1 : -1) : status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -531,20 +479,9 @@ const double d[3] = { d0, d1, d2 };
         /* road -> heave_acceleration_wf: numerator e3_j (coefficient of s^j) */
         const double e3_1 = u0_3_1;
         const double e3_2 = u0_3_2;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator3[10] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e3_1,
-            fma(0x1.2fa5e570aada9p+4, e3_1, 0x1.7d934b825f957p+2*e3_2),
-            fma(0x1.354b18b6b52b4p+5, e3_1, 0x1.2fa5e570aada9p+4*e3_2),
-            0x1.354b18b6b52b4p+5*e3_2,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value3 = S0 * hc_routh_integral(10, 1, &routh_wf, numerator3);
+        /* N(s) + D det(sI - A), ascending; Wf by its poles' residues */
+        const double numerator3[3] = { 0.0, e3_1, e3_2 };
+        const double value3 = S0 * hc_split_integral(2, 1, 1, &split, weights, solved, 0x1.b5143cf62a0fbp-2, inverse_d0, numerator3);
         result_3[i] = value3;
         sum += value3;
         signs |= hc_bits(value3);

@@ -32,6 +32,7 @@
 #include "admissible.h"
 #include "hurwitz.h"
 #include "astrom.h"
+#include "residues.h"
 #include "result_store.h"
 
 /* Argument domains (admissible.h) and the magnitudes within which no
@@ -43,9 +44,9 @@ static const int quarter_car_2dof_domains[7] = { HC_POSITIVE, HC_POSITIVE, HC_RE
 /* Mean squares of `count` points; args[k] and results[r] are contiguous.
  * Closed form: paper Eq. 16, multiplied through by d0 so that
  * it is a ratio of polynomials: pi S0 sum_k w_k A_k / Q with A_k = d0^2 a_k.
- * ISO 2631-1 weighted outputs (Wk, Wf): Astrom's recursion on
- * D(s) W_den(s) and W_num(s) (N(s) + D det(sI - A)), whose coefficients are
- * the vehicle's times the weighting's numbers.
+ * ISO 2631-1 weighted outputs (Wk, Wf): by the residues at the
+ * weighting's fixed poles (csrc/residues.h), from D's Hurwitz matrix factored
+ * once per point and group and N(s) + D det(sI - A); nothing of order n + m.
  * NaN outside the model, +inf where D(s) is not Hurwitz.  Each returns
  * nonzero if any result may be NaN or +inf.  count <= HC_BLOCK.
  *
@@ -294,6 +295,12 @@ static int quarter_car_2dof_mean_square_wk_plain(int64_t count, const double *co
     const double *restrict arg_c_on = args[4];
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
+    /* ISO 2631-1 Wk: its 4 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^4 (derive/weighting_poles.py) */
+    static const double g_re[4] = { -0x1.c2bb8e5537555p-4, -0x1.d27928a302ad1p+0, 0x1.89b1a744f5fcep+4, -0x1.bff488a48efdcp+0 };
+    static const double g_im[4] = { 0x1.cc922bd57434cp-4, 0x1.d02850b00b121p+1, -0x1.6afb10b1ce18ep-1, -0x1.b8e3da8f70c62p+0 };
+    static const double power_re[20] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.1f01a2a0794a6p+13, -0x1.07034b9a468a2p+17, 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.68d3a63062617p+17, -0x1.f63fb07469830p+24, 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
+    static const double power_im[20] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x0.0p+0, 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x1.945beddb63a79p+10, 0x1.16ef028442b72p+17, 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x1.b55e8874afc00p+18, -0x1.2348c28e21083p+24, 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130 };
     double *restrict result_4 = results[4];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
@@ -321,34 +328,20 @@ static int quarter_car_2dof_mean_square_wk_plain(int64_t count, const double *co
         const double d4 = cse0;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
-        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_wk[13] = {
-            d0,
-            0x1.03fb5f0d90d1ep+10*d0 + d1,
-            0x1.07543f3438cd0p+19*d0 + 0x1.03fb5f0d90d1ep+10*d1 + d2,
-            0x1.06ce79ab66d0cp+26*d0 + 0x1.07543f3438cd0p+19*d1 + 0x1.03fb5f0d90d1ep+10*d2 + d3,
-            0x1.f0ef0f83bcfdcp+31*d0 + 0x1.06ce79ab66d0cp+26*d1 + 0x1.07543f3438cd0p+19*d2 + 0x1.03fb5f0d90d1ep+10*d3 + d4,
-            0x1.61b059bd88274p+36*d0 + 0x1.f0ef0f83bcfdcp+31*d1 + 0x1.06ce79ab66d0cp+26*d2 + 0x1.07543f3438cd0p+19*d3 + 0x1.03fb5f0d90d1ep+10*d4,
-            0x1.43a64dae5747fp+40*d0 + 0x1.61b059bd88274p+36*d1 + 0x1.f0ef0f83bcfdcp+31*d2 + 0x1.06ce79ab66d0cp+26*d3 + 0x1.07543f3438cd0p+19*d4,
-            0x1.f9abb2a166811p+41*d0 + 0x1.43a64dae5747fp+40*d1 + 0x1.61b059bd88274p+36*d2 + 0x1.f0ef0f83bcfdcp+31*d3 + 0x1.06ce79ab66d0cp+26*d4,
-            0x1.8cb00c0dfda1ep+42*d0 + 0x1.f9abb2a166811p+41*d1 + 0x1.43a64dae5747fp+40*d2 + 0x1.61b059bd88274p+36*d3 + 0x1.f0ef0f83bcfdcp+31*d4,
-            0x1.8cb00c0dfda1ep+42*d1 + 0x1.f9abb2a166811p+41*d2 + 0x1.43a64dae5747fp+40*d3 + 0x1.61b059bd88274p+36*d4,
-            0x1.8cb00c0dfda1ep+42*d2 + 0x1.f9abb2a166811p+41*d3 + 0x1.43a64dae5747fp+40*d4,
-            0x1.8cb00c0dfda1ep+42*d3 + 0x1.f9abb2a166811p+41*d4,
-            0x1.8cb00c0dfda1ep+42*d4
-        };
-        hc_routh routh_wk;
-        const hc_flag status_wk = hc_routh_prepare_checked(12, 0, d_wk, &routh_wk);
-        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 Wk (order 8) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(4, 0, d, &split);
+        const double ascending[5] = { d4, d3, d2, d1, d0 };
+        double weights[4], solved[4];
+        hc_split_pole_weights(4, 4, 0, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(4, 0, &split, weights, solved);
+        const hc_flag group_status = status == 1 ? (split_status == HC_ROUTH_STABLE ? 1 : -1) : status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -358,22 +351,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* road -> body_acceleration_wk: numerator e4_j (coefficient of s^j) */
         const double e4_1 = u0_4_1;
         const double e4_2 = u0_4_2;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator4[12] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e4_1,
-            0x1.f6eaacef2d404p+38*e4_2 + 0x1.5c21855bb185ap+35*e4_1,
-            0x1.5c21855bb185ap+35*e4_2 + 0x1.5ec95b99c4c50p+31*e4_1,
-            0x1.5ec95b99c4c50p+31*e4_2 + 0x1.d91e44ae28210p+24*e4_1,
-            0x1.d91e44ae28210p+24*e4_2,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value4 = S0 * hc_routh_integral(12, 0, &routh_wk, numerator4);
+        /* N(s) + D det(sI - A), ascending; Wk by its poles' residues */
+        const double numerator4[5] = { 0.0, e4_1, e4_2, 0.0, 0.0 };
+        const double value4 = S0 * hc_split_integral(4, 0, 0, &split, weights, solved, 0x1.4ec810a227aaep+5, 0.0, numerator4);
         result_4[i] = value4;
         sum += value4;
         signs |= hc_bits(value4);
@@ -396,6 +376,12 @@ static int quarter_car_2dof_mean_square_wk_fused(int64_t count, const double *co
     const double *restrict arg_c_on = args[4];
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
+    /* ISO 2631-1 Wk: its 4 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^4 (derive/weighting_poles.py) */
+    static const double g_re[4] = { -0x1.c2bb8e5537555p-4, -0x1.d27928a302ad1p+0, 0x1.89b1a744f5fcep+4, -0x1.bff488a48efdcp+0 };
+    static const double g_im[4] = { 0x1.cc922bd57434cp-4, 0x1.d02850b00b121p+1, -0x1.6afb10b1ce18ep-1, -0x1.b8e3da8f70c62p+0 };
+    static const double power_re[20] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.1f01a2a0794a6p+13, -0x1.07034b9a468a2p+17, 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.68d3a63062617p+17, -0x1.f63fb07469830p+24, 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
+    static const double power_im[20] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x0.0p+0, 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x1.945beddb63a79p+10, 0x1.16ef028442b72p+17, 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x1.b55e8874afc00p+18, -0x1.2348c28e21083p+24, 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130 };
     double *restrict result_4 = results[4];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
@@ -423,34 +409,20 @@ static int quarter_car_2dof_mean_square_wk_fused(int64_t count, const double *co
         const double d4 = cse0;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
-        /* ISO 2631-1 Wk: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_wk[13] = {
-            d0,
-            (0x1.03fb5f0d90d1ep+10*d0 + d1),
-            (fma(0x1.03fb5f0d90d1ep+10, d1, 0x1.07543f3438cd0p+19*d0) + d2),
-            (fma(0x1.03fb5f0d90d1ep+10, d2, fma(0x1.07543f3438cd0p+19, d1, 0x1.06ce79ab66d0cp+26*d0)) + d3),
-            (fma(0x1.03fb5f0d90d1ep+10, d3, fma(0x1.07543f3438cd0p+19, d2, fma(0x1.06ce79ab66d0cp+26, d1, 0x1.f0ef0f83bcfdcp+31*d0))) + d4),
-            fma(0x1.03fb5f0d90d1ep+10, d4, fma(0x1.07543f3438cd0p+19, d3, fma(0x1.06ce79ab66d0cp+26, d2, fma(0x1.f0ef0f83bcfdcp+31, d1, 0x1.61b059bd88274p+36*d0)))),
-            fma(0x1.07543f3438cd0p+19, d4, fma(0x1.06ce79ab66d0cp+26, d3, fma(0x1.f0ef0f83bcfdcp+31, d2, fma(0x1.61b059bd88274p+36, d1, 0x1.43a64dae5747fp+40*d0)))),
-            fma(0x1.06ce79ab66d0cp+26, d4, fma(0x1.f0ef0f83bcfdcp+31, d3, fma(0x1.61b059bd88274p+36, d2, fma(0x1.43a64dae5747fp+40, d1, 0x1.f9abb2a166811p+41*d0)))),
-            fma(0x1.f0ef0f83bcfdcp+31, d4, fma(0x1.61b059bd88274p+36, d3, fma(0x1.43a64dae5747fp+40, d2, fma(0x1.f9abb2a166811p+41, d1, 0x1.8cb00c0dfda1ep+42*d0)))),
-            fma(0x1.61b059bd88274p+36, d4, fma(0x1.43a64dae5747fp+40, d3, fma(0x1.f9abb2a166811p+41, d2, 0x1.8cb00c0dfda1ep+42*d1))),
-            fma(0x1.43a64dae5747fp+40, d4, fma(0x1.f9abb2a166811p+41, d3, 0x1.8cb00c0dfda1ep+42*d2)),
-            fma(0x1.f9abb2a166811p+41, d4, 0x1.8cb00c0dfda1ep+42*d3),
-            0x1.8cb00c0dfda1ep+42*d4
-        };
-        hc_routh routh_wk;
-        const hc_flag status_wk = hc_routh_prepare_checked(12, 1, d_wk, &routh_wk);
-        const hc_flag product_fine = (status_wk == HC_ROUTH_STABLE) & !routh_wk.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 Wk (order 8) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(4, 1, d, &split);
+        const double ascending[5] = { d4, d3, d2, d1, d0 };
+        double weights[4], solved[4];
+        hc_split_pole_weights(4, 4, 1, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(4, 1, &split, weights, solved);
+        const hc_flag group_status = status == 1 ? (split_status == HC_ROUTH_STABLE ? 1 : -1) : status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -460,22 +432,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* road -> body_acceleration_wk: numerator e4_j (coefficient of s^j) */
         const double e4_1 = u0_4_1;
         const double e4_2 = u0_4_2;
-        /* Wk(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator4[12] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.f6eaacef2d404p+38*e4_1,
-            fma(0x1.5c21855bb185ap+35, e4_1, 0x1.f6eaacef2d404p+38*e4_2),
-            fma(0x1.5ec95b99c4c50p+31, e4_1, 0x1.5c21855bb185ap+35*e4_2),
-            fma(0x1.d91e44ae28210p+24, e4_1, 0x1.5ec95b99c4c50p+31*e4_2),
-            0x1.d91e44ae28210p+24*e4_2,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value4 = S0 * hc_routh_integral(12, 1, &routh_wk, numerator4);
+        /* N(s) + D det(sI - A), ascending; Wk by its poles' residues */
+        const double numerator4[5] = { 0.0, e4_1, e4_2, 0.0, 0.0 };
+        const double value4 = S0 * hc_split_integral(4, 1, 0, &split, weights, solved, 0x1.4ec810a227aaep+5, 0.0, numerator4);
         result_4[i] = value4;
         sum += value4;
         signs |= hc_bits(value4);
@@ -497,6 +456,12 @@ static int quarter_car_2dof_mean_square_wf_plain(int64_t count, const double *co
     const double *restrict arg_c_on = args[4];
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
+    /* ISO 2631-1 Wf: its 4 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^4 (derive/weighting_poles.py) */
+    static const double g_re[4] = { 0x1.b844a1d2d9907p-5, -0x1.61f80ed62e6d4p-3, 0x1.648161000c4ddp-2, -0x1.003cf543b415fp-6 };
+    static const double g_im[4] = { 0x1.c0ccec224a40ep-8, 0x1.015d830391dc7p-3, -0x1.13ce6b80b607ep-2, 0x1.408027b6864cep-6 };
+    static const double power_re[20] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.6fd613e96baefp-4, -0x1.057b0484d5130p-4, 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.c8699291f9b20p-3, -0x1.20a482a640744p-3, 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.db4f49e688391p+1, -0x1.33da28c81367dp+2, 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165, 0x1.5edca728b16c9p+5, -0x1.eb08bbd16022dp+7 };
+    static const double power_im[20] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x1.6fd613e96baefp-4, 0x1.13e08eef10c33p-169, 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x1.be220f7e180d9p-4, 0x1.1086f4b0cdbe9p-4, 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x1.1c3a363c1aed0p+0, 0x1.ddacfd6ac74abp+1, 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160 };
     double *restrict result_5 = results[5];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
@@ -524,34 +489,20 @@ static int quarter_car_2dof_mean_square_wf_plain(int64_t count, const double *co
         const double d4 = cse0;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
-        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_wf[13] = {
-            d0,
-            0x1.1d773013d64c8p+3*d0 + d1,
-            0x1.45688019e6c78p+5*d0 + 0x1.1d773013d64c8p+3*d1 + d2,
-            0x1.79324d1756e16p+6*d0 + 0x1.45688019e6c78p+5*d1 + 0x1.1d773013d64c8p+3*d2 + d3,
-            0x1.18024b9f6bcc7p+7*d0 + 0x1.79324d1756e16p+6*d1 + 0x1.45688019e6c78p+5*d2 + 0x1.1d773013d64c8p+3*d3 + d4,
-            0x1.ed5a86f08b50fp+6*d0 + 0x1.18024b9f6bcc7p+7*d1 + 0x1.79324d1756e16p+6*d2 + 0x1.45688019e6c78p+5*d3 + 0x1.1d773013d64c8p+3*d4,
-            0x1.171843d16d8d9p+6*d0 + 0x1.ed5a86f08b50fp+6*d1 + 0x1.18024b9f6bcc7p+7*d2 + 0x1.79324d1756e16p+6*d3 + 0x1.45688019e6c78p+5*d4,
-            0x1.6c11f69e46d94p+4*d0 + 0x1.171843d16d8d9p+6*d1 + 0x1.ed5a86f08b50fp+6*d2 + 0x1.18024b9f6bcc7p+7*d3 + 0x1.79324d1756e16p+6*d4,
-            0x1.ed9dec27037ccp+1*d0 + 0x1.6c11f69e46d94p+4*d1 + 0x1.171843d16d8d9p+6*d2 + 0x1.ed5a86f08b50fp+6*d3 + 0x1.18024b9f6bcc7p+7*d4,
-            0x1.ed9dec27037ccp+1*d1 + 0x1.6c11f69e46d94p+4*d2 + 0x1.171843d16d8d9p+6*d3 + 0x1.ed5a86f08b50fp+6*d4,
-            0x1.ed9dec27037ccp+1*d2 + 0x1.6c11f69e46d94p+4*d3 + 0x1.171843d16d8d9p+6*d4,
-            0x1.ed9dec27037ccp+1*d3 + 0x1.6c11f69e46d94p+4*d4,
-            0x1.ed9dec27037ccp+1*d4
-        };
-        hc_routh routh_wf;
-        const hc_flag status_wf = hc_routh_prepare_checked(12, 0, d_wf, &routh_wf);
-        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 Wf (order 8) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(4, 0, d, &split);
+        const double ascending[5] = { d4, d3, d2, d1, d0 };
+        double weights[4], solved[4];
+        hc_split_pole_weights(4, 4, 0, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(4, 0, &split, weights, solved);
+        const hc_flag group_status = status == 1 ? (split_status == HC_ROUTH_STABLE ? 1 : -1) : status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -561,22 +512,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* road -> body_acceleration_wf: numerator e5_j (coefficient of s^j) */
         const double e5_1 = u0_5_1;
         const double e5_2 = u0_5_2;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator5[12] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e5_1,
-            0x1.7d934b825f957p+2*e5_2 + 0x1.2fa5e570aada9p+4*e5_1,
-            0x1.2fa5e570aada9p+4*e5_2 + 0x1.354b18b6b52b4p+5*e5_1,
-            0x1.354b18b6b52b4p+5*e5_2,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value5 = S0 * hc_routh_integral(12, 0, &routh_wf, numerator5);
+        /* N(s) + D det(sI - A), ascending; Wf by its poles' residues */
+        const double numerator5[5] = { 0.0, e5_1, e5_2, 0.0, 0.0 };
+        const double value5 = S0 * hc_split_integral(4, 0, 0, &split, weights, solved, 0x1.b5143cf62a0fbp-2, 0.0, numerator5);
         result_5[i] = value5;
         sum += value5;
         signs |= hc_bits(value5);
@@ -599,6 +537,12 @@ static int quarter_car_2dof_mean_square_wf_fused(int64_t count, const double *co
     const double *restrict arg_c_on = args[4];
     const double *restrict arg_c_off = args[5];
     const double *restrict arg_S0 = args[6];
+    /* ISO 2631-1 Wf: its 4 poles p_k of the upper half plane, the
+     * residues g_k of W(s) W(-s) there and p_k^0..p_k^4 (derive/weighting_poles.py) */
+    static const double g_re[4] = { 0x1.b844a1d2d9907p-5, -0x1.61f80ed62e6d4p-3, 0x1.648161000c4ddp-2, -0x1.003cf543b415fp-6 };
+    static const double g_im[4] = { 0x1.c0ccec224a40ep-8, 0x1.015d830391dc7p-3, -0x1.13ce6b80b607ep-2, 0x1.408027b6864cep-6 };
+    static const double power_re[20] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.6fd613e96baefp-4, -0x1.057b0484d5130p-4, 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.c8699291f9b20p-3, -0x1.20a482a640744p-3, 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.db4f49e688391p+1, -0x1.33da28c81367dp+2, 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165, 0x1.5edca728b16c9p+5, -0x1.eb08bbd16022dp+7 };
+    static const double power_im[20] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x1.6fd613e96baefp-4, 0x1.13e08eef10c33p-169, 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x1.be220f7e180d9p-4, 0x1.1086f4b0cdbe9p-4, 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x1.1c3a363c1aed0p+0, 0x1.ddacfd6ac74abp+1, 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160 };
     double *restrict result_5 = results[5];
     /* The result rules (hc_checked) cost compares and selects per result,
      * in the pipes of the multiplications.  The loop writes raw values and
@@ -626,34 +570,20 @@ static int quarter_car_2dof_mean_square_wf_fused(int64_t count, const double *co
         const double d4 = cse0;
 const double d[5] = { d0, d1, d2, d3, d4 };
         const hc_flag status = hc_is_hurwitz(4, d); /* 1 or 0: hc_verdict */
-        /* ISO 2631-1 Wf: D(s) times the weighting's denominator (order 8), order
-         * 12, descending, and its Routh table.  The product is Hurwitz exactly
-         * where D is (the filter's poles are fixed and stable), so D's verdict
-         * decides: on a marginal car (a damper at 0) the product's rounded
-         * pivots can be tiny and positive, which would give a large finite
-         * number for an infinite one.  Where D is stable but the product's
-         * table is not computable, or a pivot of it cancelled more than 5
-         * digits (a car damped far too lightly, csrc/astrom.h), the result
-         * is NaN (not representable): status -1 for hc_verdict. */
-        const double d_wf[13] = {
-            d0,
-            (0x1.1d773013d64c8p+3*d0 + d1),
-            (fma(0x1.1d773013d64c8p+3, d1, 0x1.45688019e6c78p+5*d0) + d2),
-            (fma(0x1.1d773013d64c8p+3, d2, fma(0x1.45688019e6c78p+5, d1, 0x1.79324d1756e16p+6*d0)) + d3),
-            (fma(0x1.1d773013d64c8p+3, d3, fma(0x1.45688019e6c78p+5, d2, fma(0x1.79324d1756e16p+6, d1, 0x1.18024b9f6bcc7p+7*d0))) + d4),
-            fma(0x1.1d773013d64c8p+3, d4, fma(0x1.45688019e6c78p+5, d3, fma(0x1.79324d1756e16p+6, d2, fma(0x1.18024b9f6bcc7p+7, d1, 0x1.ed5a86f08b50fp+6*d0)))),
-            fma(0x1.45688019e6c78p+5, d4, fma(0x1.79324d1756e16p+6, d3, fma(0x1.18024b9f6bcc7p+7, d2, fma(0x1.ed5a86f08b50fp+6, d1, 0x1.171843d16d8d9p+6*d0)))),
-            fma(0x1.79324d1756e16p+6, d4, fma(0x1.18024b9f6bcc7p+7, d3, fma(0x1.ed5a86f08b50fp+6, d2, fma(0x1.171843d16d8d9p+6, d1, 0x1.6c11f69e46d94p+4*d0)))),
-            fma(0x1.18024b9f6bcc7p+7, d4, fma(0x1.ed5a86f08b50fp+6, d3, fma(0x1.171843d16d8d9p+6, d2, fma(0x1.6c11f69e46d94p+4, d1, 0x1.ed9dec27037ccp+1*d0)))),
-            fma(0x1.ed5a86f08b50fp+6, d4, fma(0x1.171843d16d8d9p+6, d3, fma(0x1.6c11f69e46d94p+4, d2, 0x1.ed9dec27037ccp+1*d1))),
-            fma(0x1.171843d16d8d9p+6, d4, fma(0x1.6c11f69e46d94p+4, d3, 0x1.ed9dec27037ccp+1*d2)),
-            fma(0x1.6c11f69e46d94p+4, d4, 0x1.ed9dec27037ccp+1*d3),
-            0x1.ed9dec27037ccp+1*d4
-        };
-        hc_routh routh_wf;
-        const hc_flag status_wf = hc_routh_prepare_checked(12, 1, d_wf, &routh_wf);
-        const hc_flag product_fine = (status_wf == HC_ROUTH_STABLE) & !routh_wf.lossy;
-        const hc_flag group_status = status == 1 ? (product_fine ? 1 : -1) : status;
+        /* ISO 2631-1 Wf (order 8) by the residues at its fixed poles
+         * (csrc/residues.h): D's Hurwitz matrix factored (Routh's pivots), then
+         * the weighting's y' = H^-1 b; each pair below is a quadratic form of its
+         * numerator.  Whether the result is finite is D's verdict; where D is
+         * Hurwitz by it but a pivot of the factors is not positive and finite
+         * (a car on the edge of stability, rounded), the result is NaN (not
+         * representable): status -1 for hc_verdict. */
+        hc_split split;
+        const hc_flag split_status = hc_split_prepare(4, 1, d, &split);
+        const double ascending[5] = { d4, d3, d2, d1, d0 };
+        double weights[4], solved[4];
+        hc_split_pole_weights(4, 4, 1, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(4, 1, &split, weights, solved);
+        const hc_flag group_status = status == 1 ? (split_status == HC_ROUTH_STABLE ? 1 : -1) : status;
         /* -0.0 + x is x: the first value's add folds away. */
         double sum = -0.0;
         uint64_t signs = 0;
@@ -663,22 +593,9 @@ const double d[5] = { d0, d1, d2, d3, d4 };
         /* road -> body_acceleration_wf: numerator e5_j (coefficient of s^j) */
         const double e5_1 = u0_5_1;
         const double e5_2 = u0_5_2;
-        /* Wf(s) (N(s) + D det(sI - A)), ascending */
-        const double numerator5[12] = {
-            0.0,
-            0.0,
-            0.0,
-            0x1.7d934b825f957p+2*e5_1,
-            fma(0x1.2fa5e570aada9p+4, e5_1, 0x1.7d934b825f957p+2*e5_2),
-            fma(0x1.354b18b6b52b4p+5, e5_1, 0x1.2fa5e570aada9p+4*e5_2),
-            0x1.354b18b6b52b4p+5*e5_2,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0
-        };
-        const double value5 = S0 * hc_routh_integral(12, 1, &routh_wf, numerator5);
+        /* N(s) + D det(sI - A), ascending; Wf by its poles' residues */
+        const double numerator5[5] = { 0.0, e5_1, e5_2, 0.0, 0.0 };
+        const double value5 = S0 * hc_split_integral(4, 1, 0, &split, weights, solved, 0x1.b5143cf62a0fbp-2, 0.0, numerator5);
         result_5[i] = value5;
         sum += value5;
         signs |= hc_bits(value5);

@@ -134,7 +134,7 @@ def causes(m: Model, values: dict[str, float], results: ArrayLike) -> list[Cause
                 "overflow",
                 (),
                 "the mean square overflows the double range (a weighted output: or the "
-                "car is damped too lightly to hold 7 digits)",
+                "car is too close to the edge of stability for its verdict)",
             )
         )
     return found

@@ -160,30 +160,6 @@ def test_a_car_without_damping_is_infinite_not_large() -> None:
         assert np.all(np.isposinf(ms)), model
 
 
-def test_a_car_damped_far_too_lightly_is_nan_not_wrong() -> None:
-    # Table 2's car on tyres with every damper at c [N s/m]: at 1 N s/m (a damping
-    # ratio near 2e-4) Wk still holds 1e-9; at 1e-6 the recursion on D(s) W_den(s)
-    # would be off by 5e-4 and at 3e-9 by a factor 2: NaN instead, with its cause.
-    m = halfcar.model("half_car_4dof")
-    for c, finite in ((1.0, True), (1e-6, False), (3e-9, False)):
-        car = dict(m.defaults, c_on1=c, c_off1=c, c_on2=c, c_off2=c)
-        value = halfcar.mean_square(
-            "half_car_4dof", "heave", "heave_acceleration_wk", errors="ignore", **car
-        )
-        if finite:
-            exact = weighted_mean_square("half_car_4dof", car, "heave", "heave_acceleration", "Wk")
-            assert float(value) == pytest.approx(float(exact), rel=1e-9)
-        else:
-            assert np.isnan(value), c
-            with pytest.raises(ValueError, match="damped too lightly"):
-                halfcar.mean_square(
-                    "half_car_4dof", "heave", "heave_acceleration_wk", errors="raise", **car
-                )
-    # The raw outputs of the same car are finite: the limit is the weighted route's.
-    raw = halfcar.mean_square("half_car_4dof", "heave", "heave_velocity", **car)
-    assert np.isfinite(raw)
-
-
 def test_a_w_is_in_the_accelerations_unit() -> None:
     for name in ("half_car_2dof", "half_car_4dof", "quarter_car_2dof", "quarter_car_1dof"):
         m = halfcar.model(name)
