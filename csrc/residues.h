@@ -95,19 +95,40 @@ HC_ALWAYS_INLINE hc_flag hc_split_prepare(const int n, const int fused, const do
         stable &= (pivot > 0.0) & number;
         const double inverse = 1.0 / pivot;
         r->inverse[k] = inverse;
+        /* Inner loops over 0..n-1, their ranges as conditions: a loop whose
+         * bounds depend on k's is not always unrolled (n = 2), and one left
+         * rolled stops the block loop's vectorisation. */
         HC_UNROLL
-        for (int i = k + 1; i < n; i++) {
-            if (!HC_HURWITZ_ENTRY(n, i, k))
+        for (int i = 0; i < n; i++) {
+            if (i <= k || !HC_HURWITZ_ENTRY(n, i, k))
                 continue;
             const double multiplier = r->lu[i][k] * inverse;
             r->lu[i][k] = multiplier;
             HC_UNROLL
-            for (int j = k + 1; j < n; j++)
-                if (HC_HURWITZ_ENTRY(n, k, j))
+            for (int j = 0; j < n; j++)
+                if (j > k && HC_HURWITZ_ENTRY(n, k, j))
                     r->lu[i][j] = hc_multiply_add(fused, -multiplier, r->lu[k][j], r->lu[i][j]);
         }
     }
     return stable - broken; /* broken clears stable: 1, 0 or -1, with no branch */
+}
+
+/* N(p) = sum_j e[j] p^j at a fixed complex p, from p^j = (re[j], im[j]); with
+ * sign -1 at -p, (-p)^j = (-1)^j p^j.  The road kernel's pole terms use it too
+ * (wheelbase_delay.h). */
+HC_ALWAYS_INLINE void hc_poly_at(const int size, const int fused, const double *e, const double *re,
+                                 const double *im, const double sign, double *value_re,
+                                 double *value_im)
+{
+    double x = 0.0, y = 0.0, flip = 1.0;
+    HC_UNROLL
+    for (int j = 0; j < size; j++) {
+        x = hc_multiply_add(fused, e[j] * flip, re[j], x);
+        y = hc_multiply_add(fused, e[j] * flip, im[j], y);
+        flip *= sign;
+    }
+    *value_re = x;
+    *value_im = y;
 }
 
 /* b_i = sum_k Re(g_k p_k^(n-1-i) / D(-p_k)), scaled as H is, over the `poles`
@@ -124,13 +145,8 @@ HC_ALWAYS_INLINE void hc_split_pole_weights(const int n, const int poles, const 
     HC_UNROLL
     for (int k = 0; k < poles; k++) {
         const double *re = power_re + k * (n + 1), *im = power_im + k * (n + 1);
-        double x = 0.0, y = 0.0, flip = 1.0; /* D(-p_k) */
-        HC_UNROLL
-        for (int j = 0; j <= n; j++) {
-            x = hc_multiply_add(fused, ascending[j] * flip, re[j], x);
-            y = hc_multiply_add(fused, ascending[j] * flip, im[j], y);
-            flip = -flip;
-        }
+        double x, y; /* D(-p_k) */
+        hc_poly_at(n + 1, fused, ascending, re, im, -1.0, &x, &y);
         /* w = g_k / D(-p_k) */
         const double size = 1.0 / (x * x + y * y);
         const double w_re = (g_re[k] * x + g_im[k] * y) * size;
@@ -155,16 +171,16 @@ HC_ALWAYS_INLINE void hc_split_solve(const int n, const int fused, const hc_spli
     HC_UNROLL
     for (int k = 0; k < n; k++) {
         HC_UNROLL
-        for (int i = k + 1; i < n; i++)
-            if (HC_HURWITZ_ENTRY(n, i, k))
+        for (int i = 0; i < n; i++) /* over 0..n-1: see hc_split_prepare */
+            if (i > k && HC_HURWITZ_ENTRY(n, i, k))
                 y[i] = hc_multiply_add(fused, -r->lu[i][k], y[k], y[i]);
     }
     HC_UNROLL
     for (int k = n - 1; k >= 0; k--) {
         double total = y[k];
         HC_UNROLL
-        for (int j = k + 1; j < n; j++)
-            if (HC_HURWITZ_ENTRY(n, k, j))
+        for (int j = 0; j < n; j++)
+            if (j > k && HC_HURWITZ_ENTRY(n, k, j))
                 total = hc_multiply_add(fused, -r->lu[k][j], y[j], total);
         y[k] = total * r->inverse[k];
     }
@@ -193,8 +209,9 @@ HC_ALWAYS_INLINE double hc_split_integral(const int n, const int fused, const in
     for (int i = 0; i < n; i++) {
         double inner = y[n - 1 - i] * N[i];
         HC_UNROLL
-        for (int j = i + 2; j < n; j += 2)
-            inner = hc_multiply_add(fused, 2.0 * y[n - 1 - (i + j) / 2], N[j], inner);
+        for (int j = 0; j < n; j++) /* over 0..n-1: see hc_split_prepare */
+            if (j > i && (j - i) % 2 == 0)
+                inner = hc_multiply_add(fused, 2.0 * y[n - 1 - (i + j) / 2], N[j], inner);
         form = hc_multiply_add(fused, (i % 2 == 0) ? N[i] : -N[i], inner, form);
     }
     double total = 2.0 * form;

@@ -24,6 +24,7 @@
 
 #include "elementary.h"
 #include "expm.h"
+#include "residues.h"
 
 /* The road kernels' steps stay separate functions: one function holding
  * them all takes the compiler minutes (its optimisers are superlinear in a
@@ -100,23 +101,6 @@ HC_ALWAYS_INLINE void hc_poly_times(const int na, const int nb, const int fused,
         for (int j = 0; j < nb; j++)
             out[i + j] = hc_multiply_add(fused, a[i], b[j], out[i + j]);
     }
-}
-
-/* N(p) = sum_j e[j] p^j at a fixed complex p, from p^j = (re[j], im[j]); with
- * sign -1 at -p, (-p)^j = (-1)^j p^j. */
-HC_ALWAYS_INLINE void hc_poly_at(const int size, const int fused, const double *e, const double *re,
-                                 const double *im, const double sign, double *value_re,
-                                 double *value_im)
-{
-    double x = 0.0, y = 0.0, flip = 1.0;
-    HC_UNROLL
-    for (int j = 0; j < size; j++) {
-        x = hc_multiply_add(fused, e[j] * flip, re[j], x);
-        y = hc_multiply_add(fused, e[j] * flip, im[j], y);
-        flip *= sign;
-    }
-    *value_re = x;
-    *value_im = y;
 }
 
 /* The top-right block of expm([[A, B], [0, P]] tau), B = b_f e1^T on each
