@@ -116,13 +116,13 @@ def weighted_spread(model: str, cars_per_step: int = 3) -> None:
 
 def weighted_low_damping() -> None:
     """Relative error of each weighted output of Table 2's car (heave input) with every
-    damper at ``c``, for both half cars: NaN where the kernels refuse (csrc/astrom.h)."""
-    print("\nTable 2's car, heave input, every damper at c [N s/m]: relative error, NaN = refused")
+    damper at ``c``, for both half cars, down to damping ratios near 1e-16."""
+    print("\nTable 2's car, heave input, every damper at c [N s/m]: relative error")
     models = ("half_car_4dof", "half_car_2dof")
     head = " | ".join(f"`{m}` {name[-2:].capitalize()}" for m in models for name, _, _ in WEIGHTED)
     print(f"| c | {head} |")
     print("|" + " --- |" * (1 + len(models) * len(WEIGHTED)))
-    for c in (100.0, 10.0, 1.0, 0.1, 0.01, 1e-4, 1e-6):
+    for c in (100.0, 10.0, 1.0, 0.1, 0.01, 1e-4, 1e-6, 1e-9, 1e-12):
         cells = []
         for model in models:
             car = dict(halfcar.model(model).defaults, c_on1=c, c_off1=c, c_on2=c, c_off2=c)

@@ -19,11 +19,10 @@ NaN, outside the model's domain:
     stiffness, or a semi-active law that destabilises the body.
 NaN, not representable:
     a stable point whose mean square overflows the double range (or that
-    rounding would make negative); for an ISO 2631-1 weighted output also a
-    car damped so lightly (far below any real damper: a damping ratio of
-    about 1e-4 for Table 2's car on tyres) that the recursion on
-    ``D(s) W_den(s)`` would cancel more than 5 digits in a pivot, so could
-    not hold about 7 (``csrc/astrom.h``).
+    rounding would make negative); for an ISO 2631-1 weighted output of an
+    order-4 model also a point its Routh-Hurwitz test calls stable but whose
+    Routh elimination (``csrc/residues.h``) rounds a pivot to zero or below:
+    a car on the edge of stability.
 Otherwise a finite value >= 0 (possibly 0 or subnormal where ``S0`` is).
 
 Per call
