@@ -474,9 +474,10 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
         for (int k = 0; k <= 12; k++)
             dw[k] = product[12 - k];
         hc_routh routh_w;
-        const int status_w = hc_routh_prepare(12, 0, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is). */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const int status_w = hc_routh_prepare_checked(12, 0, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is); a
+         * table that cancelled more than 5 digits in a pivot gives NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
         const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
@@ -766,9 +767,10 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
         for (int k = 0; k <= 12; k++)
             dw[k] = product[12 - k];
         hc_routh routh_w;
-        const int status_w = hc_routh_prepare(12, 0, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is). */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const int status_w = hc_routh_prepare_checked(12, 0, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is); a
+         * table that cancelled more than 5 digits in a pivot gives NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
         const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
@@ -1059,9 +1061,10 @@ static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
         for (int k = 0; k <= 10; k++)
             dw[k] = product[10 - k];
         hc_routh routh_w;
-        const int status_w = hc_routh_prepare(10, 0, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is). */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const int status_w = hc_routh_prepare_checked(10, 0, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is); a
+         * table that cancelled more than 5 digits in a pivot gives NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
         const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
@@ -1760,9 +1763,10 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
         for (int k = 0; k <= 12; k++)
             dw[k] = product[12 - k];
         hc_routh routh_w;
-        const int status_w = hc_routh_prepare(12, 1, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is). */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const int status_w = hc_routh_prepare_checked(12, 1, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is); a
+         * table that cancelled more than 5 digits in a pivot gives NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
         const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
@@ -2052,9 +2056,10 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
         for (int k = 0; k <= 12; k++)
             dw[k] = product[12 - k];
         hc_routh routh_w;
-        const int status_w = hc_routh_prepare(12, 1, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is). */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const int status_w = hc_routh_prepare_checked(12, 1, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is); a
+         * table that cancelled more than 5 digits in a pivot gives NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
         const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
@@ -2345,9 +2350,10 @@ static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
         for (int k = 0; k <= 10; k++)
             dw[k] = product[10 - k];
         hc_routh routh_w;
-        const int status_w = hc_routh_prepare(10, 1, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is). */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const int status_w = hc_routh_prepare_checked(10, 1, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is); a
+         * table that cancelled more than 5 digits in a pivot gives NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
         const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */

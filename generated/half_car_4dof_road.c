@@ -1093,9 +1093,10 @@ static void half_car_4dof_road_wk_plain(half_car_4dof_road_lanes *restrict s)
         for (int k = 0; k <= 16; k++)
             dw[k] = product[16 - k];
         hc_routh routh_w;
-        const int status_w = hc_routh_prepare(16, 0, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is). */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const int status_w = hc_routh_prepare_checked(16, 0, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is); a
+         * table that cancelled more than 5 digits in a pivot gives NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
         const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
@@ -1412,9 +1413,10 @@ static void half_car_4dof_road_wf_plain(half_car_4dof_road_lanes *restrict s)
         for (int k = 0; k <= 16; k++)
             dw[k] = product[16 - k];
         hc_routh routh_w;
-        const int status_w = hc_routh_prepare(16, 0, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is). */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const int status_w = hc_routh_prepare_checked(16, 0, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is); a
+         * table that cancelled more than 5 digits in a pivot gives NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
         const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
@@ -1730,9 +1732,10 @@ static void half_car_4dof_road_we_plain(half_car_4dof_road_lanes *restrict s)
         for (int k = 0; k <= 14; k++)
             dw[k] = product[14 - k];
         hc_routh routh_w;
-        const int status_w = hc_routh_prepare(14, 0, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is). */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const int status_w = hc_routh_prepare_checked(14, 0, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is); a
+         * table that cancelled more than 5 digits in a pivot gives NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
         const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
@@ -3074,9 +3077,10 @@ static void half_car_4dof_road_wk_fused(half_car_4dof_road_lanes *restrict s)
         for (int k = 0; k <= 16; k++)
             dw[k] = product[16 - k];
         hc_routh routh_w;
-        const int status_w = hc_routh_prepare(16, 1, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is). */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const int status_w = hc_routh_prepare_checked(16, 1, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is); a
+         * table that cancelled more than 5 digits in a pivot gives NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
         const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
@@ -3393,9 +3397,10 @@ static void half_car_4dof_road_wf_fused(half_car_4dof_road_lanes *restrict s)
         for (int k = 0; k <= 16; k++)
             dw[k] = product[16 - k];
         hc_routh routh_w;
-        const int status_w = hc_routh_prepare(16, 1, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is). */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const int status_w = hc_routh_prepare_checked(16, 1, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is); a
+         * table that cancelled more than 5 digits in a pivot gives NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
         const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
@@ -3711,9 +3716,10 @@ static void half_car_4dof_road_we_fused(half_car_4dof_road_lanes *restrict s)
         for (int k = 0; k <= 14; k++)
             dw[k] = product[14 - k];
         hc_routh routh_w;
-        const int status_w = hc_routh_prepare(14, 1, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is). */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
+        const int status_w = hc_routh_prepare_checked(14, 1, dw, &routh_w);
+        /* D's verdict decides (the product is Hurwitz exactly where D is); a
+         * table that cancelled more than 5 digits in a pivot gives NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
         const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */

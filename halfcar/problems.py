@@ -19,10 +19,13 @@ NaN, outside the model's domain:
     stiffness, or a semi-active law that destabilises the body.
 NaN, not representable:
     a stable point whose mean square overflows the double range (or that
-    rounding would make negative); for an ISO 2631-1 weighted output of an
-    order-4 model also a point its Routh-Hurwitz test calls stable but whose
+    rounding would make negative); for an ISO 2631-1 weighted output of a
+    closed-form model (order 4 or less) also a point its Routh-Hurwitz test calls stable but whose
     Routh elimination (``csrc/residues.h``) rounds a pivot to zero or below:
-    a car on the edge of stability.
+    a car on the edge of stability; and for a weighted output under the
+    ``road`` input a car damped so lightly (far below any real damper) that
+    the Routh table of ``D(s) W_den(s)`` would cancel more than 5 digits in
+    a pivot, so could not hold about 6 (``csrc/astrom.h``).
 Otherwise a finite value >= 0 (possibly 0 or subnormal where ``S0`` is).
 
 Per call
@@ -133,7 +136,8 @@ def causes(m: Model, values: dict[str, float], results: ArrayLike) -> list[Cause
                 "overflow",
                 (),
                 "the mean square overflows the double range (a weighted output: or the "
-                "car is too close to the edge of stability for its verdict)",
+                "car is too close to the edge of stability for its verdict, or, under the "
+                "road input, damped too lightly to hold 6 digits)",
             )
         )
     return found

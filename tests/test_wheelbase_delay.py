@@ -270,3 +270,26 @@ def test_a_vehicle_pole_on_a_filter_pole_takes_the_exact_route() -> None:
             "half_car_2dof", "road", "heave_acceleration_wk", speed=speeds, **nearby
         )
         np.testing.assert_allclose(computed, reference, rtol=1e-10, atol=0)
+
+
+@pytest.mark.parametrize("c", [1.0, 1e-6, 1e-12])
+def test_a_lightly_damped_car_gives_a_weighted_road_result_that_holds_or_nan(c: float) -> None:
+    # The road kernel's weighted outputs come from the Routh table of
+    # D(s) W_den(s), whose pivots cancel like 1/zeta on lightly damped cars:
+    # where one would cancel more than 5 digits the result is NaN, never a
+    # plausible wrong number (at c = 1e-12 the table alone is off by 100 %).
+    m = halfcar.model("half_car_2dof")
+    car = dict(m.defaults, c_on1=c, c_off1=c, c_on2=c, c_off2=c)
+    for output in (y for y in m.outputs if y.weighting):
+        got = float(halfcar.mean_square(m, "road", output.name, speed=20.0, errors="ignore", **car))
+        (reference,) = weighted_mean_squares(
+            m.name, car, [20.0], output.name, output.weighting, digits=40
+        )
+        if c == 1.0:
+            assert abs(got - reference) <= 1e-10 * reference, output.name
+        else:
+            assert np.isnan(got) or abs(got - reference) <= 2e-6 * reference, (
+                output.name,
+                got,
+                reference,
+            )
