@@ -111,9 +111,12 @@ _OBJECT_SUFFIX = ".halfcar-object"
 
 def _object_key(compiler, src: str, cc_args: list[str], extra_postargs: list[str]) -> str | None:
     """SHA-256 of what the object of ``src`` depends on: the command and the
-    preprocessed source (``-E -P``: comments and line numbers left out, every
-    header in), as ccache's preprocessor mode keys it.  None if it cannot be
-    preprocessed here (the object is then compiled, not cached)."""
+    preprocessed source (``-E -P``: every header in, comments and line markers
+    left out, so that a change to comments alone misses nothing; ccache's
+    preprocessor mode keeps the markers).  A hit's debug line numbers are thus
+    those of the build that compiled it; the scratch sources they name are
+    gone after any build.  None if it cannot be preprocessed here (the
+    object is then compiled, not cached)."""
     command = [*compiler.compiler_so, *[a for a in cc_args if a != "-c"]]
     try:
         preprocessed = subprocess.run(
@@ -145,10 +148,14 @@ def _compile_cached(compile_one, folder: Path, compiler, obj, src, ext, cc_args,
     if kept is not None:
         try:
             shutil.copyfile(kept, obj)
-            os.utime(kept)  # recently used: kept longest
-            return True
         except OSError:
             pass
+        else:
+            try:
+                os.utime(kept)  # recently used: kept longest
+            except OSError:  # a read-only cache: the object is still good
+                pass
+            return True
     compile_one(obj, src, ext, cc_args, extra, pp)
     if kept is None:
         return False
@@ -173,12 +180,15 @@ def compile_in_parallel(
     ``CCompiler.compile`` calls ``self._compile`` once per source, in order; here
     those calls are handed to a thread pool and waited for before ``compile``
     returns, so the first failure still raises its ``CompileError`` (and the
-    sources not yet started are skipped, as the serial loop would).  A
-    compiler without ``_compile`` (MSVC overrides ``compile`` whole) is left as
-    it is.  ``tally``, where given, counts the objects ``"compiled"`` and those
+    sources not yet started are skipped, as the serial loop would).  Other
+    than Unix-like compilers (MSVC overrides ``compile`` whole) are left as
+    they are.  ``tally``, where given, counts the objects ``"compiled"`` and those
     taken ``"cached"``.
     """
-    if getattr(compiler, "_halfcar_parallel", False) or not hasattr(compiler, "_compile"):
+    # Only the Unix-like compilers' compile() is the loop over _compile (every
+    # CCompiler has a _compile, MSVC's a stub it never calls).
+    unix_like = getattr(compiler, "compiler_type", "") in ("unix", "mingw32", "cygwin")
+    if getattr(compiler, "_halfcar_parallel", False) or not unix_like:
         return
     serial_compile = compiler._compile
     sequential = compiler.compile

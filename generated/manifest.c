@@ -2140,7 +2140,7 @@ const char *halfcar_manifest_json(void)
         "    \"csrc/admissible.h\": \"7b47b3d491c0bc8fa1a5a88e691857e414309e3cdf8310d3786712d0861b193f\",\n"
         "    \"csrc/astrom.h\": \"0fd4e3ef719d675f1cd564dd6b0aab36bef7f67263540c2f4937b41a5fa9bb71\",\n"
         "    \"csrc/astrom_entry.c\": \"ebdc14a8bd4ec1671ce7e9979d8f14012868ee3cb7ada49c639e603fc092efe9\",\n"
-        "    \"csrc/build_extension.py\": \"08e2cb8d08681f8644c97580c54d890082e336b00194885bd02db81aacaead82\",\n"
+        "    \"csrc/build_extension.py\": \"943ff2c3ae7039e27a67a7e6f06ec34df290cb52053b86a6bf95ed1f1ad7d43d\",\n"
         "    \"csrc/elementary.h\": \"cf2d4d20cdfd2133d961a1d53ae32ee53b496b312a969ed0f76dc196ea600119\",\n"
         "    \"csrc/expm.h\": \"99c4ae5ae07c7d80ff5dad03ec8ea9a043d24bc066b751b4e1191abe1f94ad23\",\n"
         "    \"csrc/hc_common.h\": \"5841f8f126970825ab5f2daffbde05525e200116ecc41ab73fa1e9a3d0b261f6\",\n"

@@ -246,6 +246,8 @@ def _input_density(args: argparse.Namespace) -> tuple[float, str]:
     if args.S0 is not None:
         _usage_error("rms", "give --S0 or --road, not both")
     speed = 20.0 if args.speed is None else args.speed
+    if not speed > 0.0 or speed == float("inf"):  # NaN fails the first test
+        _usage_error("rms", f"--speed must be a finite speed > 0 in m/s, got {speed:g}")
     try:
         S0 = float(iso8608(args.road, speed))
     except ValueError as exc:

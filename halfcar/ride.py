@@ -292,7 +292,10 @@ def text(report: Report) -> str:
 
 
 def _words(reaction, a_w: float) -> str:
-    return "no verdict (NaN)" if np.isnan(a_w) else reaction(a_w)
+    # +inf is an unstable car, not an uncomfortable one: no band applies.
+    if np.isnan(a_w):
+        return "no verdict (NaN)"
+    return "no verdict (+inf: not stable)" if np.isinf(a_w) else reaction(a_w)
 
 
 def to_json(report: Report) -> dict:

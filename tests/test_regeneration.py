@@ -119,13 +119,14 @@ def test_regeneration_writes_only_what_changed_and_builds(tree: Path) -> None:
 
 
 def test_a_change_only_to_comments_compiles_only_the_manifest(
-    tree: Path, derive_caches: Path
+    tree: Path, derive_caches: Path, tmp_path_factory, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     # Objects are filed by their preprocessed source (comments left out) and
     # command (csrc/build_extension.py): a new extension from the same objects,
     # but for manifest.c, which carries the hash of every generated file.
     change_header_template(tree)
     assert run_derive(tree).returncode == 0
+    derive_caches = private_cache(derive_caches, tmp_path_factory.mktemp("cache"), monkeypatch)
     assert any((derive_caches / "objects").iterdir())
     template = tree / "templates" / "kernels.h.j2"
     template.write_text(template.read_text().replace("Do not edit.", "Do not edit it."))
@@ -192,11 +193,21 @@ def test_generated_newer_than_the_extension_stops_the_import(built_tree: Path) -
     assert import_halfcar(built_tree).returncode == 0
 
 
+def private_cache(derive_caches: Path, folder: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A copy of the session's caches that only this test uses (``HALFCAR_CACHE``
+    for its subprocesses): the session's is shared with other pytest-xdist
+    workers, which may add, prune or mend entries while the test looks."""
+    shutil.copytree(derive_caches, folder, ignore=shutil.ignore_patterns(".*"))
+    monkeypatch.setenv("HALFCAR_CACHE", str(folder))
+    return folder
+
+
 def test_a_cached_build_is_checked_and_a_damaged_one_rebuilt(
-    built_tree: Path, derive_caches: Path
+    built_tree: Path, derive_caches: Path, tmp_path_factory, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     change_header_template(built_tree)  # as other tests do: built once a session
     assert run_derive(built_tree).returncode == 0
+    derive_caches = private_cache(derive_caches, tmp_path_factory.mktemp("cache"), monkeypatch)
     extension = extension_bytes(built_tree)
     for path in extension_bytes(built_tree):
         (built_tree / "halfcar" / path).unlink()
