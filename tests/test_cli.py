@@ -126,7 +126,9 @@ def test_road_and_speed_set_S0_from_iso_8608(capsys: pytest.CaptureFixture) -> N
         (["rms", "--road", "C", "--S0", "1"], "give --S0 or --road, not both"),
         (["rms", "--speed", "20"], "--speed needs --road"),
         (["rms", "--road", "Z"], "ISO 8608 road class must be one of A, B, C"),
-        (["rms", "--road", "C", "--speed", "-1"], "speed must be finite and >= 0"),
+        (["rms", "--road", "C", "--speed", "-1"], "--speed must be a finite speed > 0"),
+        (["rms", "--road", "C", "--speed", "0"], "--speed must be a finite speed > 0"),
+        (["rms", "--road", "C", "--speed", "nan"], "--speed must be a finite speed > 0"),
     ):
         assert message in usage_error(argv, capsys)
 

@@ -197,7 +197,7 @@ def private_cache(derive_caches: Path, folder: Path, monkeypatch: pytest.MonkeyP
     """A copy of the session's caches that only this test uses (``HALFCAR_CACHE``
     for its subprocesses): the session's is shared with other pytest-xdist
     workers, which may add, prune or mend entries while the test looks."""
-    shutil.copytree(derive_caches, folder, ignore=shutil.ignore_patterns(".*"))
+    shutil.copytree(derive_caches, folder, ignore=shutil.ignore_patterns(".*"), dirs_exist_ok=True)
     monkeypatch.setenv("HALFCAR_CACHE", str(folder))
     return folder
 
