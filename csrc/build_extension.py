@@ -106,7 +106,8 @@ def build_jobs() -> int:
         return os.cpu_count() or 1
 
 
-_OBJECT_SUFFIX = ".halfcar-object"
+# How the cached objects are named (derive/build_cache.py prunes them by it).
+OBJECT_SUFFIX = ".halfcar-object"
 
 
 def _object_key(compiler, src: str, cc_args: list[str], extra_postargs: list[str]) -> str | None:
@@ -144,7 +145,7 @@ def _compile_cached(compile_one, folder: Path, compiler, obj, src, ext, cc_args,
     before from the same preprocessed source and command, copied from ``folder``.
     Returns True where the object came from ``folder``."""
     key = _object_key(compiler, src, cc_args, extra)
-    kept = folder / f"{key}{_OBJECT_SUFFIX}" if key else None
+    kept = folder / f"{key}{OBJECT_SUFFIX}" if key else None
     if kept is not None:
         try:
             shutil.copyfile(kept, obj)
@@ -161,7 +162,7 @@ def _compile_cached(compile_one, folder: Path, compiler, obj, src, ext, cc_args,
         return False
     try:  # filed atomically; skipped where the cache cannot be written
         folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".", suffix=_OBJECT_SUFFIX + ".tmp")
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".", suffix=OBJECT_SUFFIX + ".tmp")
         with os.fdopen(fd, "wb") as handle:
             handle.write(Path(obj).read_bytes())
         os.replace(tmp, kept)

@@ -36,7 +36,6 @@ from derive.step_cache import folder, prune
 KEEP = 8
 KEEP_OBJECTS = 96  # about five builds' objects
 _SUFFIX = ".halfcar-build"
-_OBJECT_SUFFIX = ".halfcar-object"  # as csrc/build_extension.py names them
 
 
 def _compiler() -> str:
@@ -102,11 +101,12 @@ def objects() -> Path | None:
     return folder("objects")
 
 
-def prune_objects() -> None:
-    """Keep the :data:`KEEP_OBJECTS` most recently used objects."""
+def prune_objects(suffix: str) -> None:
+    """Keep the :data:`KEEP_OBJECTS` most recently used objects (files named
+    ``*suffix``, the build script's ``OBJECT_SUFFIX``)."""
     where = objects()
     if where is not None and where.is_dir():
         try:
-            prune(where, _OBJECT_SUFFIX, KEEP_OBJECTS)
+            prune(where, suffix, KEEP_OBJECTS)
         except OSError:
             return

@@ -124,7 +124,7 @@ def compile_extension(files: dict[str, str], scratch: Path) -> tuple[Path, str]:
         ffi = build.make_ffibuilder(sources)
         built, tally = build.build(ffi, scratch / "build", build_cache.objects())
     finally:
-        build_cache.prune_objects()
+        build_cache.prune_objects(build.OBJECT_SUFFIX)
     # Load it before anything is replaced: an unresolved symbol fails here.
     if compiled_manifest(built) != files["manifest.json"]:
         raise RuntimeError(f"the extension built in {scratch} carries another manifest")

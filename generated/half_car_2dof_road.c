@@ -67,6 +67,9 @@ typedef struct {
     hc_lanes we_ep_re[3], we_ep_im[3], we_risky, we_spectrum[1];
 } half_car_2dof_road_lanes;
 
+/* The group (mask bit) of each output: the road blocks and the strided loop. */
+static const unsigned half_car_2dof_road_result_groups[7] = { 1u, 1u, 1u, 1u, 2u, 4u, 8u };
+
 /* D, its Routh table and verdict, A, b_f, tau, every output's row c and the
  * raw outputs' J and v, per lane. */
 HC_NOINLINE 
@@ -1266,11 +1269,10 @@ static void half_car_2dof_road_we_exact_plain(half_car_2dof_road_lanes *restrict
 static void half_car_2dof_road_plain(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results, unsigned groups)
 {
-    static const unsigned output_groups[7] = { 1u, 1u, 1u, 1u, 2u, 4u, 8u };
     half_car_2dof_road_lanes lanes_of_group, *s = &lanes_of_group;
     int wanted[7];
     for (int k = 0; k < 7; k++)
-        wanted[k] = (groups & output_groups[k]) != 0;
+        wanted[k] = (groups & half_car_2dof_road_result_groups[k]) != 0;
     for (int64_t base = 0; base < count; base += HC_LANES) {
         const int64_t lanes = count - base < HC_LANES ? count - base : HC_LANES;
         /* The group's arguments; a short last group repeats its first point. */
@@ -2556,11 +2558,10 @@ HC_SIMD_CLONES
 static void half_car_2dof_road_fused(int64_t count, const double *const *args,
     const double *restrict admissible, double *const *results, unsigned groups)
 {
-    static const unsigned output_groups[7] = { 1u, 1u, 1u, 1u, 2u, 4u, 8u };
     half_car_2dof_road_lanes lanes_of_group, *s = &lanes_of_group;
     int wanted[7];
     for (int k = 0; k < 7; k++)
-        wanted[k] = (groups & output_groups[k]) != 0;
+        wanted[k] = (groups & half_car_2dof_road_result_groups[k]) != 0;
     for (int64_t base = 0; base < count; base += HC_LANES) {
         const int64_t lanes = count - base < HC_LANES ? count - base : HC_LANES;
         /* The group's arguments; a short last group repeats its first point. */
@@ -2645,8 +2646,6 @@ static void half_car_2dof_road_fused(int64_t count, const double *const *args,
         }
     }
 }
-
-static const unsigned half_car_2dof_road_result_groups[7] = { 1u, 1u, 1u, 1u, 2u, 4u, 8u };
 
 /* Says every block may hold NaN or +inf, so the loop always counts them: the
  * count is a pass over the results, small next to an exponential per point. */

@@ -20,6 +20,7 @@ argparse does.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import signal
 import sys
@@ -32,7 +33,7 @@ import numpy as np
 
 from halfcar import problems
 from halfcar.catalogue import Model, model, models
-from halfcar.comfort import reaction
+from halfcar.comfort import verdict
 from halfcar.evaluate import mean_square
 from halfcar.road import CLASSES, iso8608
 from halfcar.staging import MARKER
@@ -168,13 +169,7 @@ def _comfort_lines(m: Model, columns: list[tuple[str, dict]], values: list) -> l
         for j, y in wk:
             for (label, _), v in zip(columns, values, strict=True):
                 a_w = float(np.sqrt(v[i, j]))
-                words = (
-                    reaction(a_w)
-                    if np.isfinite(a_w)
-                    else "no verdict (+inf: not stable)"
-                    if a_w > 0
-                    else "no verdict (NaN)"
-                )
+                words = verdict(a_w)
                 lines.append(
                     f"{t.name:8s} {y.name:{output_width}s} {label:>{case_width}s} "
                     f"{a_w:11.4g} {y.unit}  {words}"
@@ -246,7 +241,7 @@ def _input_density(args: argparse.Namespace) -> tuple[float, str]:
     if args.S0 is not None:
         _usage_error("rms", "give --S0 or --road, not both")
     speed = 20.0 if args.speed is None else args.speed
-    if not speed > 0.0 or speed == float("inf"):  # NaN fails the first test
+    if not (math.isfinite(speed) and speed > 0.0):
         _usage_error("rms", f"--speed must be a finite speed > 0 in m/s, got {speed:g}")
     try:
         S0 = float(iso8608(args.road, speed))

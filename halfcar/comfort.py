@@ -45,8 +45,8 @@ def reaction(a_w: ArrayLike) -> str | np.ndarray:
     a_w : float or array_like
         Overall frequency-weighted RMS acceleration [m/s^2]: the RMS of a
         ``*_wk`` output for vertical vibration.  +inf is "extremely
-        uncomfortable" (the command line prints no verdict for an unstable
-        car instead).
+        uncomfortable" (reports print :func:`verdict`'s "no verdict" for an
+        unstable car instead).
 
     Returns
     -------
@@ -70,6 +70,15 @@ def reaction(a_w: ArrayLike) -> str | np.ndarray:
     if values.ndim:
         return np.vectorize(_words, otypes=[object])(values)
     return _words(float(values))
+
+
+def verdict(a_w: float) -> str:
+    """:func:`reaction`'s words for one ``a_w`` [m/s^2] as a report prints them:
+    "no verdict (+inf: not stable)" for +inf (an unstable car, not an
+    uncomfortable one) and "no verdict (NaN)" for NaN."""
+    if math.isnan(a_w):
+        return "no verdict (NaN)"
+    return "no verdict (+inf: not stable)" if math.isinf(a_w) else reaction(a_w)
 
 
 def _words(value: float) -> str:

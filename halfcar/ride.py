@@ -251,7 +251,7 @@ GROUP_TITLES = {
 
 def text(report: Report) -> str:
     """The report as tables: per quantity, one row per speed and one column per car."""
-    from halfcar.comfort import reaction
+    from halfcar.comfort import verdict
 
     m = report.model
     lines = [
@@ -285,22 +285,15 @@ def text(report: Report) -> str:
                     ", ".join("within" if w else "EXCEEDS" for w in within),
                 )
             if kind == "comfort" and unit == "m/s^2":
-                words = [_words(reaction, float(v[k])) for v in values]
+                words = [verdict(float(v[k])) for v in values]
                 extra = "  " + "; ".join(words)
             lines.append(f"    {speed:10.4g} {report.S0[k]:11.4g}{cells}{extra}")
     return "\n".join(lines)
 
 
-def _words(reaction, a_w: float) -> str:
-    # +inf is an unstable car, not an uncomfortable one: no band applies.
-    if np.isnan(a_w):
-        return "no verdict (NaN)"
-    return "no verdict (+inf: not stable)" if np.isinf(a_w) else reaction(a_w)
-
-
 def to_json(report: Report) -> dict:
     """The report as JSON-ready data (lists over the speeds; NaN and inf as null)."""
-    from halfcar.comfort import reaction
+    from halfcar.comfort import verdict
 
     def listed(values) -> list:
         return [float(v) if np.isfinite(v) else None for v in np.asarray(values, dtype=float)]
@@ -311,7 +304,7 @@ def to_json(report: Report) -> dict:
         comfort = {}
         if column.heave_a_w is not None:
             comfort["heave_a_w"] = listed(column.heave_a_w)
-            comfort["heave_reaction"] = [_words(reaction, float(v)) for v in column.heave_a_w]
+            comfort["heave_reaction"] = [verdict(float(v)) for v in column.heave_a_w]
         if column.pitch_a_w is not None:
             comfort["pitch_a_w"] = listed(column.pitch_a_w)
         entry["comfort"] = comfort
