@@ -193,8 +193,20 @@ def _describe_parameters(m: Model, columns: list[tuple[str, dict]]) -> str:
     return "\n".join(lines)
 
 
+DEFAULT_MODEL = "half_car_2dof"
+"""``halfcar rms``'s model without one named: the seed's."""
+
+
+def _rms_model(args: argparse.Namespace) -> Model:
+    """The model named by ``halfcar rms MODEL`` or ``--model MODEL``, else the seed's."""
+    given = [name for name in (args.model, args.model_option) if name is not None]
+    if len(set(given)) > 1:
+        _usage_error("rms", f"two models named: {given[0]} and --model {given[1]}")
+    return _find_model("rms", given[0] if given else DEFAULT_MODEL)
+
+
 def _command_rms(args: argparse.Namespace) -> int:
-    m = _find_model("rms", args.model)
+    m = _rms_model(args)
     overrides = dict(args.set)
     unknown = sorted(set(overrides) - set(m.parameter_names))
     if unknown:
@@ -381,6 +393,8 @@ def _command_ride(args: argparse.Namespace) -> int:
     if args.travel is not None and not (np.isfinite(args.travel) and args.travel > 0):
         _usage_error("ride", f"--travel must be a length > 0 in m, got {args.travel:g}")
     columns = _ride_columns(m, args)
+    if args.plot is not None:
+        _check_plot_target(args)
     report = ride.evaluate(m, args.road, speeds, columns, args.travel)
     found = _ride_problems(m, report)
     if args.json:
@@ -397,10 +411,9 @@ def _command_ride(args: argparse.Namespace) -> int:
     return 0
 
 
-def _ride_plots(report, columns: list[tuple[str, dict]], overrides: dict, args) -> int:
+def _import_ride_figures():
     try:
         from halfcar import ride_figures
-        from halfcar.staging import OutputError, staged_folder
     except ModuleNotFoundError as exc:
         from halfcar.extras import install_hint, needs
 
@@ -409,6 +422,24 @@ def _ride_plots(report, columns: list[tuple[str, dict]], overrides: dict, args) 
         raise SystemExit(
             f"halfcar ride --plot needs {exc.name}, which is not installed: {install_hint('paper')}"
         ) from None
+    return ride_figures
+
+
+def _check_plot_target(args: argparse.Namespace) -> None:
+    """Refuse a --plot folder, or a missing plotting library, before any computing."""
+    from halfcar.staging import OutputError, check_folder_target
+
+    _import_ride_figures()
+    try:
+        check_folder_target(args.plot, "halfcar ride", args.overwrite)
+    except OutputError as exc:
+        raise SystemExit(f"halfcar ride: {exc}") from None
+
+
+def _ride_plots(report, columns: list[tuple[str, dict]], overrides: dict, args) -> int:
+    from halfcar.staging import OutputError, staged_folder
+
+    ride_figures = _import_ride_figures()
     target = Path(args.plot)
     try:
         with staged_folder(target, "halfcar ride", args.overwrite) as folder:
@@ -436,11 +467,14 @@ def parser() -> argparse.ArgumentParser:
         "and without the required damping in --set, every case of the model is "
         "evaluated.",
     )
+    # The model is positional, as for `ride` and `equations`; --model is kept
+    # for the commands already written with it.
     rms.add_argument(
-        "--model",
-        default="half_car_2dof",
-        help=f"model name, one of {', '.join(models())} (default: %(default)s)",
+        "model",
+        nargs="?",
+        help=f"model name, one of {', '.join(models())} (default: {DEFAULT_MODEL})",
     )
+    rms.add_argument("--model", dest="model_option", metavar="MODEL", help="the same, by name")
     rms.add_argument(
         "--case",
         action="append",

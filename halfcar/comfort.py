@@ -26,7 +26,10 @@ from halfcar.compiled import MANIFEST
 
 #: ISO 2631-1 Annex C: the likely reaction to an overall weighted RMS
 #: acceleration ``a_w`` [m/s^2] of public transport.  The bands overlap in
-#: the standard: ``(lowest, highest, words)``, the ends open at 0 and inf.
+#: the standard: ``(lowest, highest, words)``.  As the standard words them,
+#: the first is "less than 0.315" and the last "greater than 2", and each
+#: band between holds both its ends ("0.5 m/s^2 to 1 m/s^2"): 0.315 is "a
+#: little uncomfortable" and 0.5 both that and "fairly uncomfortable".
 BANDS: tuple[tuple[float, float, str], ...] = (
     (0.0, 0.315, "not uncomfortable"),
     (0.315, 0.63, "a little uncomfortable"),
@@ -82,13 +85,18 @@ def verdict(a_w: float) -> str:
 
 
 def _words(value: float) -> str:
-    words = [name for low, high, name in BANDS if _inside(value, low, high)]
+    words = [name for k, (low, high, name) in enumerate(BANDS) if _inside(value, k, low, high)]
     return words[0] if len(words) == 1 else f"{words[0]} to {words[-1]}"
 
 
-def _inside(value: float, low: float, high: float) -> bool:
-    """Closed at the top, open at the bottom, except the first band, which holds 0."""
-    return (low < value or low == 0.0) and value <= high
+def _inside(value: float, band: int, low: float, high: float) -> bool:
+    """Annex C's wording: "less than" the first band's top, "greater than"
+    the last band's bottom (+inf included), both ends of every band between."""
+    if band == 0:
+        return value < high
+    if band == len(BANDS) - 1:
+        return value > low
+    return low <= value <= high
 
 
 @dataclass(frozen=True)

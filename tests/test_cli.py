@@ -169,7 +169,12 @@ def test_bad_arguments_exit_with_a_message(capsys: pytest.CaptureFixture) -> Non
 
 @pytest.mark.parametrize(
     "argv",
-    [["rms", "--model", "full_car"], ["equations", "full_car"], ["equations", "full_car", "--pdf"]],
+    [
+        ["rms", "--model", "full_car"],
+        ["rms", "full_car"],
+        ["equations", "full_car"],
+        ["equations", "full_car", "--pdf"],
+    ],
 )
 def test_an_unknown_model_is_one_line_and_exit_2(
     argv: list[str], capsys: pytest.CaptureFixture
@@ -181,6 +186,20 @@ def test_an_unknown_model_is_one_line_and_exit_2(
     assert err.count("\n") == 1, err
     assert err.startswith(f"halfcar {argv[0]}: error: unknown model 'full_car'")
     assert "valid models: half_car_2dof, quarter_car_1dof" in err
+
+
+def test_rms_takes_the_model_as_ride_and_equations_do(capsys: pytest.CaptureFixture) -> None:
+    # `halfcar rms MODEL` and `halfcar rms --model MODEL` are one command.
+    argv = ["--case", "passive_typical", "--S0", "2"]
+    assert main(["rms", "half_car_4dof", *argv]) == 0
+    positional = _table(capsys.readouterr().out)
+    assert main(["rms", "--model", "half_car_4dof", *argv]) == 0
+    assert _table(capsys.readouterr().out) == positional
+    damping = halfcar.model("half_car_4dof").case("passive_typical").values
+    expected = halfcar.rms("half_car_4dof", "heave", "front_tyre_load", S0=2.0, **damping)
+    assert positional[("heave", "front_tyre_load")][0] == pytest.approx(float(expected), rel=1e-3)
+    message = usage_error(["rms", "half_car_4dof", "--model", "half_car_2dof"], capsys)
+    assert "two models named: half_car_4dof and --model half_car_2dof" in message
 
 
 def test_an_unknown_model_is_a_value_error_in_the_api() -> None:

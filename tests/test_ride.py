@@ -155,3 +155,30 @@ def test_plots_are_written(tmp_path, capsys) -> None:
     names = sorted(p.name for p in target.iterdir())
     for stem in ("comfort_vs_speed", "road_holding_vs_speed", "tradeoff_carpet"):
         assert f"{stem}.png" in names and f"{stem}.svg" in names
+
+
+def test_a_refused_plot_folder_is_said_before_any_computing(tmp_path, capsys) -> None:
+    pytest.importorskip("matplotlib")
+    foreign = tmp_path / "mine"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("not halfcar's")
+    missing_parent = tmp_path / "no" / "such" / "folder"
+    for target in (foreign, missing_parent):
+        with pytest.raises(SystemExit) as exc:
+            main(
+                [
+                    "ride",
+                    "half_car_4dof",
+                    "--road",
+                    "C",
+                    "--speed",
+                    "5:40:36",
+                    "--plot",
+                    str(target),
+                ]
+            )
+        captured = capsys.readouterr()
+        assert str(exc.value.code).startswith("halfcar ride: ")
+        assert captured.out == ""  # no report: nothing was computed
+    assert [p.name for p in foreign.iterdir()] == ["notes.txt"]
+    assert not missing_parent.parent.exists()

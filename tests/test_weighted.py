@@ -207,6 +207,14 @@ def test_raw_feed_through_stays_refused_and_a_weighting_must_be_known() -> None:
     [
         (0.0, "not uncomfortable"),
         (0.2, "not uncomfortable"),
+        # Annex C's words at the ends: "less than 0.315", "0.315 to 0.63",
+        # "0.5 to 1", ..., "greater than 2".
+        (0.315, "a little uncomfortable"),
+        (0.5, "a little uncomfortable to fairly uncomfortable"),
+        (0.63, "a little uncomfortable to fairly uncomfortable"),
+        (1.0, "fairly uncomfortable to uncomfortable"),
+        (2.0, "very uncomfortable"),
+        (2.5, "very uncomfortable to extremely uncomfortable"),
         (0.4, "a little uncomfortable"),
         (0.55, "a little uncomfortable to fairly uncomfortable"),
         (0.7, "fairly uncomfortable"),

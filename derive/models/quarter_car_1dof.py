@@ -40,7 +40,7 @@ MODEL = Model(
             "m_s",
             "m_s",
             "kg",
-            "sprung mass on the corner (default: front axle share of Table 2)",
+            "sprung mass on the corner, the front axle's share of Table 2's",
             467.7,
             "positive",
         ),
