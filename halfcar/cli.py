@@ -360,8 +360,13 @@ RIDE_ZETA = 0.3
 """``halfcar ride``'s damping ratio without --case or --zeta (a passenger car's)."""
 
 
-def _ride_problems(m: Model, report) -> list[str]:
-    """One line per cause of a NaN or +inf number of the report, with the speeds it occurs at."""
+def _ride_problems(m: Model, report, derived: frozenset[str] = frozenset()) -> list[str]:
+    """One line per cause of a NaN or +inf number of the report, with the speeds it occurs at.
+
+    ``derived`` names the dampers --zeta set: one that is not finite only
+    because a parameter it derives from is outside its domain (m_s < 0) is
+    not a cause of its own, so only that parameter's line is given.
+    """
     found: dict[str, list[str]] = {}
     for column in report.columns:
         for k, speed in enumerate(report.speeds):
@@ -371,7 +376,9 @@ def _ride_problems(m: Model, report) -> list[str]:
             values = {**m.defaults, **column.parameters, "S0": float(report.S0[k])}
             if "road" in m.delayed_names:
                 values["speed"] = float(speed)
-            for cause in problems.causes(m, values, results):
+            causes = problems.causes(m, values, results)
+            own = [c for c in causes if not (c.parameters and set(c.parameters) <= derived)]
+            for cause in own or causes:
                 line = _cause_line(m, cause, values)
                 found.setdefault(line, []).append(f"{column.label} at {speed:g} m/s")
     return [f"{line} ({', '.join(where)})" for line, where in found.items()]
@@ -396,7 +403,10 @@ def _command_ride(args: argparse.Namespace) -> int:
     if args.plot is not None:
         _check_plot_target(args)
     report = ride.evaluate(m, args.road, speeds, columns, args.travel)
-    found = _ride_problems(m, report)
+    set_by_zeta = (
+        set() if args.case else set(columns[0][1]) - set(m.defaults) - dict(args.set).keys()
+    )
+    found = _ride_problems(m, report, frozenset(set_by_zeta))
     if args.json:
         print(json.dumps(ride.to_json(report), indent=2))
     else:

@@ -119,7 +119,9 @@ def damping(m: Model, zeta, system: str, params: dict | None = None) -> dict[str
     share ``m_i`` of the sprung mass (all of it on a quarter car); ``system``
     "passive" (``c_on = c_off = c_s``) or "semi_active" (2.2 ``c_s`` and 0.2 ``c_s``).
     ``params`` overrides the model's defaults (``m_s``, ``k_s1``, ...); ``zeta``
-    broadcasts against them.
+    broadcasts against them.  Where a spring rate or a mass share is negative
+    the damping is NaN (no damping ratio defines it), without a warning: the
+    evaluation then names that parameter as the cause.
     """
     if system not in SYSTEMS:
         raise ValueError(f"system must be one of {', '.join(SYSTEMS)}, got {system!r}")
@@ -134,7 +136,8 @@ def damping(m: Model, zeta, system: str, params: dict | None = None) -> dict[str
         corners = {"": (values["k_s"], np.asarray(values["m_s"], dtype=float))}
     result = {}
     for suffix, (k, share) in corners.items():
-        c_s = 2.0 * zeta * np.sqrt(np.asarray(k, dtype=float) * share)
+        with np.errstate(invalid="ignore"):
+            c_s = 2.0 * zeta * np.sqrt(np.asarray(k, dtype=float) * share)
         result[f"c_on{suffix}"] = on * c_s
         result[f"c_off{suffix}"] = off * c_s
     return result

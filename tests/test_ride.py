@@ -182,3 +182,12 @@ def test_a_refused_plot_folder_is_said_before_any_computing(tmp_path, capsys) ->
         assert captured.out == ""  # no report: nothing was computed
     assert [p.name for p in foreign.iterdir()] == ["notes.txt"]
     assert not missing_parent.parent.exists()
+
+
+def test_a_bad_mass_is_the_one_cause_not_the_dampers_zeta_derives_from_it(capsys) -> None:
+    code, _, err = _run(
+        capsys, "ride", "half_car_4dof", "--road", "C", "--speed", "20", "--set", "m_s=-730"
+    )
+    assert code == 1
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("halfcar ride: m_s = -730 kg: must be > 0; NaN")
