@@ -60,16 +60,6 @@ HC_ALWAYS_INLINE double hc_multiply_add(int fused, double a, double b, double c)
     return fused ? fma(a, b, c) : a * b + c;
 }
 
-/* hc_routh_prepare_checked sets `lossy` where a pivot of the table keeps fewer
- * than 1 / HC_ROUTH_LOSS_LIMIT of its terms' magnitude, i.e. where the
- * subtraction that made it cancelled more than 5 digits.  The Routh table of
- * the road kernel's D(s) W_den(s) (templates/road_kernel.c.j2; the other
- * kernels take weighted outputs by residues, csrc/residues.h) does that on a
- * car damped far more lightly than any real one: the filter's large
- * coefficients swamp D's small odd ones, and the damping survives only as
- * such a cancellation, so that the result's error grows like the ratio. */
-#define HC_ROUTH_LOSS_LIMIT 1e5
-
 /* What hc_routh_prepare found. */
 #define HC_ROUTH_STABLE 1   /* D Hurwitz: every pivot positive */
 #define HC_ROUTH_UNSTABLE 0 /* a pivot <= 0: not asymptotically stable */
@@ -81,7 +71,6 @@ typedef struct {
     double inverse[HC_ASTROM_MAX_ORDER];      /* 1 / a_1, level n - k */
     double odd[HC_ASTROM_MAX_ORDER][HC_ASTROM_MAX_ORDER / 2 + 1]; /* a_1, a_3, ... */
     double numerator_scale[HC_ASTROM_MAX_ORDER]; /* factor of e[j] */
-    hc_flag lossy; /* hc_routh_prepare_checked only: a pivot lost > 5 digits */
 } hc_routh;
 
 HC_ALWAYS_INLINE double hc_from_bits(uint64_t u)
@@ -151,10 +140,9 @@ HC_ALWAYS_INLINE double hc_time_scaling(const int n, const int terms, const doub
 }
 
 /* Build D's Routh table into r; HC_ROUTH_STABLE, _UNSTABLE or _BROKEN.
- * fused: products-plus-terms as fma() (the fused kernels), else plain.
- * check_loss (a compile-time constant): also set r->lossy (see above). */
-HC_ALWAYS_INLINE hc_flag hc_routh_build(const int n, const int fused, const int check_loss,
-                                        const double *d, hc_routh *r)
+ * fused: products-plus-terms as fma() (the fused kernels), else plain. */
+HC_ALWAYS_INLINE hc_flag hc_routh_prepare(const int n, const int fused, const double *d,
+                                          hc_routh *r)
 {
     double a[HC_ASTROM_MAX_ORDER + 1] = {0.0};
     /* No selects between doubles here: they would become branches on a
@@ -162,7 +150,7 @@ HC_ALWAYS_INLINE hc_flag hc_routh_build(const int n, const int fused, const int 
      * or d[n] is not positive the scale factors may be garbage, but then the
      * verdict is "not Hurwitz" whatever the table holds. */
     const hc_flag leading = d[0] > 0.0, trailing = d[n] > 0.0;
-    hc_flag stable = leading & trailing, broken = 0, lossy = 0;
+    hc_flag stable = leading & trailing, broken = 0;
     double first;
     r->time_scale = hc_power_of_two(hc_time_scaling(n, n, d, a, r->numerator_scale, &first));
     /* a_0 of level k - 1 is a_1 of level k: one division per level. */
@@ -186,28 +174,10 @@ HC_ALWAYS_INLINE hc_flag hc_routh_build(const int n, const int fused, const int 
             double next = 0.0;
             if (i + 2 <= k)
                 next = a[i + 2];
-            const double updated =
-                (i % 2 == 0) ? a[i + 1] : hc_multiply_add(fused, -alpha, next, a[i + 1]);
-            if (check_loss && i == 1) /* the next level's pivot */
-                lossy |= fabs(updated) * HC_ROUTH_LOSS_LIMIT < fabs(a[i + 1]) + fabs(alpha * next);
-            a[i] = updated;
+            a[i] = (i % 2 == 0) ? a[i + 1] : hc_multiply_add(fused, -alpha, next, a[i + 1]);
         }
     }
-    r->lossy = lossy;
     return stable - broken; /* broken clears stable: 1, 0 or -1, with no branch */
-}
-
-HC_ALWAYS_INLINE hc_flag hc_routh_prepare(const int n, const int fused, const double *d,
-                                          hc_routh *r)
-{
-    return hc_routh_build(n, fused, 0, d, r);
-}
-
-/* hc_routh_prepare, and r->lossy where a pivot cancelled more than 5 digits. */
-HC_ALWAYS_INLINE hc_flag hc_routh_prepare_checked(const int n, const int fused, const double *d,
-                                                  hc_routh *r)
-{
-    return hc_routh_build(n, fused, 1, d, r);
 }
 
 /* pi * sum_k beta_k^2 / alpha_k for N with coefficients e[0..n-1] (of s^0..s^(n-1)),

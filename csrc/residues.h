@@ -229,4 +229,49 @@ HC_ALWAYS_INLINE double hc_split_integral(const int n, const int fused, const in
     return feed ? hc_multiply_add(fused, 2.0 * HC_PI * g_sum * f, f, value) : value;
 }
 
+/* The cross term integral |W(jw)|^2 Re((P/D)(jw) conj((Q/D)(jw))) dw of two
+ * responses over D, P strictly proper (p[0..n-1]) and Q with the
+ * feed-through term q[n] = f d[0] (`feed` as in hc_split_integral): the
+ * symmetric bilinear form of which
+ * hc_split_integral is the quadratic one, hc_split_cross(n, .., e, e) =
+ * hc_split_integral(n, .., e) for a strictly proper e.  From the quadratic
+ * form's terms, 2 F(N, N) + 4 f L(N) + g_sum f^2, by polarisation with P's
+ * feed-through 0: 2 F(P, Q_s) + 2 f L(P), Q_s = Q - f D.  The road kernels'
+ * weighted cross spectra take it (templates/road_kernel.c.j2). */
+HC_ALWAYS_INLINE double hc_split_cross(const int n, const int fused, const int feed,
+                                       const hc_split *r, const double *b, const double *y,
+                                       const double inverse_d0, const double *p, const double *q)
+{
+    double P[HC_ASTROM_MAX_ORDER], Q[HC_ASTROM_MAX_ORDER];
+    const double f = feed ? q[n] * inverse_d0 : 0.0;
+    HC_UNROLL
+    for (int j = 0; j < n; j++) {
+        P[j] = p[j] * r->numerator_scale[j];
+        Q[j] = feed ? hc_multiply_add(fused, -f, r->a[n - j], q[j] * r->numerator_scale[j])
+                    : q[j] * r->numerator_scale[j];
+    }
+    /* F(P, Q) = sum_(a + b even) (-1)^a P_a Q_b y_((a+b)/2) */
+    double form = 0.0;
+    HC_UNROLL
+    for (int i = 0; i < n; i++) {
+        double inner = 0.0;
+        HC_UNROLL
+        for (int j = 0; j < n; j++)
+            if ((i + j) % 2 == 0)
+                inner = hc_multiply_add(fused, y[n - 1 - (i + j) / 2], Q[j], inner);
+        form = hc_multiply_add(fused, (i % 2 == 0) ? P[i] : -P[i], inner, form);
+    }
+    double total = 2.0 * form;
+    if (feed) {
+        /* 2 f L(P), L(P) = sum_k g_k P(-p_k) / D(-p_k) / 2, scaled */
+        double linear = 0.0;
+        HC_UNROLL
+        for (int j = 0; j < n; j++)
+            linear = hc_multiply_add(fused, (j % 2 == 0) ? b[n - 1 - j] : -b[n - 1 - j], P[j],
+                                     linear);
+        total = hc_multiply_add(fused, 2.0 * f, linear, total);
+    }
+    return 2.0 * HC_PI * r->time_scale * total;
+}
+
 #endif

@@ -7,6 +7,7 @@ One CSE pass per model shares the subexpressions of every transfer function.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import sympy as sp
@@ -182,15 +183,25 @@ def _cse_index(symbol: sp.Symbol) -> int:
     return int(str(symbol).lstrip("abcdefghijklmnopqrstuvwxyz_"))
 
 
+@functools.cache
+def factored(polynomial: sp.Expr) -> sp.Expr:
+    """``sp.factor(polynomial)``, remembered per process: the C kernels and the
+    LaTeX documents factor the same polynomials, several times each."""
+    return sp.factor(polynomial)
+
+
+@functools.cache
 def cheapest_form(expr: sp.Expr) -> sp.Expr:
     """The form of a polynomial with the fewest operations: expanded, factored,
     Horner, or collected by parameter; ties keep the earlier (simpler) form.
 
     Fewer operations means fewer roundings as well as less work per point.
+    Remembered per process: every kernel group and the road kernel of a
+    model take the same denominator, and factoring it is most of the cost.
     """
     expanded = sp.expand(expr)
     symbols = sorted(expanded.free_symbols, key=str)
-    candidates = [expanded, sp.factor(expanded)]
+    candidates = [expanded, factored(expanded)]
     if symbols:
         candidates.append(sp.horner(expanded, *symbols))
         candidates.append(sp.factor_terms(sp.collect(expanded, symbols)))

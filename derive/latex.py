@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from derive import spectral
+from derive.c_code import factored
 from derive.derivation import DerivedModel
 from derive.state_space import DOT, definitions, namespace, parse
 
@@ -152,14 +153,14 @@ def _display(expr: sp.Expr) -> sp.Expr:
     numerator = min(
         (
             sp.expand(numerator),
-            sp.factor(numerator),
+            factored(sp.expand(numerator)),
             sp.factor_terms(
                 sp.collect(sp.expand(numerator), sorted(numerator.free_symbols, key=str))
             ),
         ),
         key=sp.count_ops,
     )
-    return numerator / sp.factor(denominator)
+    return numerator / factored(sp.expand(denominator))
 
 
 def _symbol_names(derived: DerivedModel) -> dict[sp.Symbol, str]:

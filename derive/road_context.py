@@ -19,7 +19,8 @@ such: ``v = 2 pi X_fr c^T``).  Weighted outputs: closing the contour of
 
     C = c expm(A tau) Z + 2 pi sum_k rho_k H_r(-p_k) (e^(p_k tau) H_f(p_k) - c expm(A tau) s_f(p_k))
 
-with ``Z_i`` the weighted cross spectrum (the Routh table of ``D W_den``),
+with ``Z_i`` the weighted cross spectrum (a bilinear form by the residues at
+the weighting's poles, ``csrc/residues.h``, as ``J_f`` and ``J_r`` are),
 ``s_f(p) = (p I - A)^-1 b_f`` and ``rho_k = Res_(p_k) W(s) W(-s)``, derive-time
 numbers like ``p_k`` and its powers.  The bracket is ``c Phi(p_k) b_f + e^(p_k
 tau) d_f``, ``Phi(p) = integral_0^tau e^(A (tau - u)) e^(p u) du``, which the
@@ -41,7 +42,7 @@ from derive.declaration import DelayedInput
 from derive.derivation import C_PARAMETER_PREFIX, DerivedModel
 from derive.kernel_context import magnitude_literals
 from derive.state_space import ModelError, namespace, parse
-from derive.weighting_poles import hex_literal, pole_constants
+from derive.weighting_poles import pole_constants, residue_sum
 
 # HC_EXPM_MAX_ORDER of csrc/expm.h: the exact route for a weighting's poles
 # takes an exponential of order n + (the weighting's order).
@@ -95,14 +96,17 @@ def _named(prefix: str, coefficients, size: int) -> tuple[list[tuple[str, sp.Exp
 
 
 def _weighting_constants(weighting, order: int) -> dict:
-    numerator, denominator = weighting.polynomials()
+    """A weighting's poles of the upper half plane, with ``rho_k`` and ``p_k^0..p_k^order``
+    (each and flat, as csrc/residues.h takes them), and ``sum_k rho_k``."""
+    poles = pole_constants(weighting, order)
     return {
         "name": weighting.name,
         "tag": weighting.name.lower(),
         "order": weighting.order,
-        "numerator": [hex_literal(c) for c in numerator],
-        "denominator": [hex_literal(c) for c in denominator],
-        "poles": pole_constants(weighting, order),
+        "poles": poles,
+        "power_re": [z[0] for p in poles for z in p["powers"]],
+        "power_im": [z[1] for p in poles for z in p["powers"]],
+        "residue_sum": residue_sum(weighting),
     }
 
 

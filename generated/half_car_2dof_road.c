@@ -426,22 +426,19 @@ static void half_car_2dof_road_raw_plain(half_car_2dof_road_lanes *restrict s)
 }
 
 /* ISO 2631-1 Wk, its outputs' whole mean squares but for the rare exact
- * route: J from the Routh table of D(s) W_den(s) (order 12), r Z = the
- * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
- * output from the rear, and the terms at the weighting's 8 fixed poles. */
+ * route, by the residues at the weighting's 8 fixed poles (csrc/residues.h):
+ * D's Hurwitz matrix factored and the weighting's y' = H^-1 b, then per output
+ * J_f and J_r (quadratic forms of each axle's numerator), r Z (the bilinear
+ * form of r x from the front, r = c expm(A tau), with the output from the rear)
+ * and the terms at the poles (derive/road_context.py). */
 HC_NOINLINE 
 static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
 {
-    static const double numerator_w[6] = { 0x0.0p+0, 0x0.0p+0, 0x1.f6eaacef2d404p+38, 0x1.5c21855bb185ap+35, 0x1.5ec95b99c4c50p+31, 0x1.d91e44ae28210p+24 };
-    static const double denominator_w[9] = { 0x1.8cb00c0dfda1ep+42, 0x1.f9abb2a166811p+41, 0x1.43a64dae5747fp+40, 0x1.61b059bd88274p+36, 0x1.f0ef0f83bcfdcp+31, 0x1.06ce79ab66d0cp+26, 0x1.07543f3438cd0p+19, 0x1.03fb5f0d90d1ep+10, 0x1.0000000000000p+0 };
-    static const double power0_re[5] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5 };
-    static const double power0_im[5] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x0.0p+0 };
-    static const double power1_re[5] = { 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.1f01a2a0794a6p+13, -0x1.07034b9a468a2p+17 };
-    static const double power1_im[5] = { 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x1.945beddb63a79p+10, 0x1.16ef028442b72p+17 };
-    static const double power2_re[5] = { 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.68d3a63062617p+17, -0x1.f63fb07469830p+24 };
-    static const double power2_im[5] = { 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x1.b55e8874afc00p+18, -0x1.2348c28e21083p+24 };
-    static const double power3_re[5] = { 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
-    static const double power3_im[5] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130 };
+    /* p_k of the upper half plane, g_k = Res_(p_k) W(s) W(-s), p_k^0..p_k^4 (derive/weighting_poles.py) */
+    static const double g_re[4] = { -0x1.c2bb8e5537555p-4, -0x1.d27928a302ad1p+0, 0x1.89b1a744f5fcep+4, -0x1.bff488a48efdcp+0 };
+    static const double g_im[4] = { 0x1.cc922bd57434cp-4, 0x1.d02850b00b121p+1, -0x1.6afb10b1ce18ep-1, -0x1.b8e3da8f70c62p+0 };
+    static const double power_re[20] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.1f01a2a0794a6p+13, -0x1.07034b9a468a2p+17, 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.68d3a63062617p+17, -0x1.f63fb07469830p+24, 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
+    static const double power_im[20] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x0.0p+0, 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x1.945beddb63a79p+10, 0x1.16ef028442b72p+17, 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x1.b55e8874afc00p+18, -0x1.2348c28e21083p+24, 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
         HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
@@ -467,31 +464,33 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
         const double nr4_2 = cse3*(p_c_off2*p_k_s1 + p_c_on1*p_k_s2);
         const double nr4_3 = p_I_yy*p_k_s2 + p_c_off2*p_c_on1*cse3;
         const double nr4_4 = p_I_yy*p_c_off2;
-        /* D W_den, descending: D's coefficients reversed times W_den's. */
-        double ascending[5], product[13], dw[13];
+        double descending[5], ascending[5];
         HC_UNROLL
-        for (int k = 0; k <= 4; k++)
+        for (int k = 0; k <= 4; k++) {
+            descending[k] = s->d[k][l];
             ascending[k] = s->d[4 - k][l];
-        hc_poly_times(5, 9, 0, ascending, denominator_w, product);
-        HC_UNROLL
-        for (int k = 0; k <= 12; k++)
-            dw[k] = product[12 - k];
-        hc_routh routh_w;
-        const int status_w = hc_routh_prepare_checked(12, 0, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is); a
-         * table that cancelled more than 5 digits in a pivot gives NaN. */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
+        }
+        hc_split split;
+        const hc_flag status_w = hc_split_prepare(4, 0, descending, &split);
+        double weights[4], solved[4];
+        hc_split_pole_weights(4, 4, 0, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(4, 0, &split, weights, solved);
+        HC_MAYBE_UNUSED const double inverse_d0 = 1.0 / descending[0]; /* a feed-through is e_n / d0 */
+        /* D's verdict decides, from the same pivots as the raw step's table; where
+         * that says Hurwitz but a pivot here is not positive and finite (a car on
+         * the edge of stability, rounded), NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
-        const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
         double inverse_re[4], inverse_im[4], minus_re[4], minus_im[4];
         {
+            const double *re = power_re + 0, *im = power_im + 0;
             double x, y, size;
-            hc_poly_at(5, 0, ascending, power0_re, power0_im, 1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[0] = x * size;
             inverse_im[0] = -y * size;
-            hc_poly_at(5, 0, ascending, power0_re, power0_im, -1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[0] = x * size;
             minus_im[0] = -y * size;
@@ -503,12 +502,13 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
             s->wk_ep_im[0][l] = growth * sine;
         }
         {
+            const double *re = power_re + 5, *im = power_im + 5;
             double x, y, size;
-            hc_poly_at(5, 0, ascending, power1_re, power1_im, 1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[1] = x * size;
             inverse_im[1] = -y * size;
-            hc_poly_at(5, 0, ascending, power1_re, power1_im, -1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[1] = x * size;
             minus_im[1] = -y * size;
@@ -520,12 +520,13 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
             s->wk_ep_im[1][l] = growth * sine;
         }
         {
+            const double *re = power_re + 10, *im = power_im + 10;
             double x, y, size;
-            hc_poly_at(5, 0, ascending, power2_re, power2_im, 1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[2] = x * size;
             inverse_im[2] = -y * size;
-            hc_poly_at(5, 0, ascending, power2_re, power2_im, -1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[2] = x * size;
             minus_im[2] = -y * size;
@@ -537,12 +538,13 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
             s->wk_ep_im[2][l] = growth * sine;
         }
         {
+            const double *re = power_re + 15, *im = power_im + 15;
             double x, y, size;
-            hc_poly_at(5, 0, ascending, power3_re, power3_im, 1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[3] = x * size;
             inverse_im[3] = -y * size;
-            hc_poly_at(5, 0, ascending, power3_re, power3_im, -1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[3] = x * size;
             minus_im[3] = -y * size;
@@ -554,25 +556,13 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
             s->wk_ep_im[3][l] = growth * sine;
         }
         {
-            /* heave_acceleration_wk: W_num (N + D det(sI - A)) from each axle, order 12 */
+            /* heave_acceleration_wk: N + D det(sI - A) from each axle, ascending */
             const double front[5] = { 0.0, nf4_1, nf4_2, nf4_3, nf4_4 };
             const double rear[5] = { 0.0, nr4_1, nr4_2, nr4_3, nr4_4 };
-            double front_w[12], rear_w[12], mine[12];
-            hc_poly_times(5, 6, 0, front, numerator_w, front_w);
-            hc_poly_times(5, 6, 0, rear, numerator_w, rear_w);
-            front_w[10] = 0.0;
-            rear_w[10] = 0.0;
-            front_w[11] = 0.0;
-            rear_w[11] = 0.0;
-            hc_routh_projections(12, 0, &routh_w, rear_w, mine);
-            double rear_total = 0.0;
-            HC_UNROLL
-            for (int k = 0; k < 12; k++)
-                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh_w.weight[k], rear_total);
-            const double direct = 1.0 * hc_routh_integral(12, 0, &routh_w, front_w)
-                + 1.0 * (unit_w * rear_total);
+            const double direct = 1.0 * hc_split_integral(4, 0, 1, &split, weights, solved, 0x1.4ec810a227aaep+5, inverse_d0, front)
+                + 1.0 * hc_split_integral(4, 0, 1, &split, weights, solved, 0x1.4ec810a227aaep+5, inverse_d0, rear);
             /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
-            double mixed[4], mixed_w[12], projected[12];
+            double mixed[4];
             HC_UNROLL
             for (int j = 0; j < 4; j++) {
                 double total = 0.0;
@@ -581,105 +571,101 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
                     total = hc_multiply_add(0, s->propagated[16 + i][l], s->state_front[i * 4 + j][l], total);
                 mixed[j] = total;
             }
-            hc_poly_times(4, 6, 0, mixed, numerator_w, mixed_w);
-            mixed_w[9] = 0.0;
-            mixed_w[10] = 0.0;
-            mixed_w[11] = 0.0;
-            hc_routh_projections(12, 0, &routh_w, mixed_w, projected);
-            double spectrum = 0.0;
-            HC_UNROLL
-            for (int k = 0; k < 12; k++)
-                spectrum = hc_multiply_add(0, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            const double spectrum = hc_split_cross(4, 0, 1, &split, weights, solved, inverse_d0, mixed, rear);
             /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
              * and how large its parts are against the result (where they cancel, the
              * exact route instead: risky). */
-            s->wk_spectrum[0][l] = unit_w * spectrum;
-            double total = unit_w * spectrum, size = 0.0;
+            s->wk_spectrum[0][l] = spectrum;
+            double total = spectrum, size = 0.0;
             {
                 const int k = 0;
+                const double *re = power_re + 0, *im = power_im + 0;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 0, front, power0_re, power0_im, 1.0, &x, &y);
+                hc_poly_at(5, 0, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 0, rear, power0_re, power0_im, -1.0, &x, &y);
+                hc_poly_at(5, 0, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 0, mixed, power0_re, power0_im, 1.0, &x, &y);
+                hc_poly_at(4, 0, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.c2bb8e5537555p-4, rho_im = 2.0 * HC_PI * 0x1.cc922bd57434cp-4;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 1;
+                const double *re = power_re + 5, *im = power_im + 5;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 0, front, power1_re, power1_im, 1.0, &x, &y);
+                hc_poly_at(5, 0, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 0, rear, power1_re, power1_im, -1.0, &x, &y);
+                hc_poly_at(5, 0, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 0, mixed, power1_re, power1_im, 1.0, &x, &y);
+                hc_poly_at(4, 0, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.d27928a302ad1p+0, rho_im = 2.0 * HC_PI * 0x1.d02850b00b121p+1;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 2;
+                const double *re = power_re + 10, *im = power_im + 10;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 0, front, power2_re, power2_im, 1.0, &x, &y);
+                hc_poly_at(5, 0, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 0, rear, power2_re, power2_im, -1.0, &x, &y);
+                hc_poly_at(5, 0, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 0, mixed, power2_re, power2_im, 1.0, &x, &y);
+                hc_poly_at(4, 0, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * 0x1.89b1a744f5fcep+4, rho_im = 2.0 * HC_PI * -0x1.6afb10b1ce18ep-1;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 3;
+                const double *re = power_re + 15, *im = power_im + 15;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 0, front, power3_re, power3_im, 1.0, &x, &y);
+                hc_poly_at(5, 0, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 0, rear, power3_re, power3_im, -1.0, &x, &y);
+                hc_poly_at(5, 0, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 0, mixed, power3_re, power3_im, 1.0, &x, &y);
+                hc_poly_at(4, 0, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.bff488a48efdcp+0, rho_im = 2.0 * HC_PI * -0x1.b8e3da8f70c62p+0;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -719,22 +705,19 @@ static void half_car_2dof_road_wk_exact_plain(half_car_2dof_road_lanes *restrict
 }
 
 /* ISO 2631-1 Wf, its outputs' whole mean squares but for the rare exact
- * route: J from the Routh table of D(s) W_den(s) (order 12), r Z = the
- * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
- * output from the rear, and the terms at the weighting's 8 fixed poles. */
+ * route, by the residues at the weighting's 8 fixed poles (csrc/residues.h):
+ * D's Hurwitz matrix factored and the weighting's y' = H^-1 b, then per output
+ * J_f and J_r (quadratic forms of each axle's numerator), r Z (the bilinear
+ * form of r x from the front, r = c expm(A tau), with the output from the rear)
+ * and the terms at the poles (derive/road_context.py). */
 HC_NOINLINE 
 static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
 {
-    static const double numerator_w[5] = { 0x0.0p+0, 0x0.0p+0, 0x1.7d934b825f957p+2, 0x1.2fa5e570aada9p+4, 0x1.354b18b6b52b4p+5 };
-    static const double denominator_w[9] = { 0x1.ed9dec27037ccp+1, 0x1.6c11f69e46d94p+4, 0x1.171843d16d8d9p+6, 0x1.ed5a86f08b50fp+6, 0x1.18024b9f6bcc7p+7, 0x1.79324d1756e16p+6, 0x1.45688019e6c78p+5, 0x1.1d773013d64c8p+3, 0x1.0000000000000p+0 };
-    static const double power0_re[5] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.6fd613e96baefp-4, -0x1.057b0484d5130p-4 };
-    static const double power0_im[5] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x1.6fd613e96baefp-4, 0x1.13e08eef10c33p-169 };
-    static const double power1_re[5] = { 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.c8699291f9b20p-3, -0x1.20a482a640744p-3 };
-    static const double power1_im[5] = { 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x1.be220f7e180d9p-4, 0x1.1086f4b0cdbe9p-4 };
-    static const double power2_re[5] = { 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.db4f49e688391p+1, -0x1.33da28c81367dp+2 };
-    static const double power2_im[5] = { 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x1.1c3a363c1aed0p+0, 0x1.ddacfd6ac74abp+1 };
-    static const double power3_re[5] = { 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165, 0x1.5edca728b16c9p+5, -0x1.eb08bbd16022dp+7 };
-    static const double power3_im[5] = { 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160 };
+    /* p_k of the upper half plane, g_k = Res_(p_k) W(s) W(-s), p_k^0..p_k^4 (derive/weighting_poles.py) */
+    static const double g_re[4] = { 0x1.b844a1d2d9907p-5, -0x1.61f80ed62e6d4p-3, 0x1.648161000c4ddp-2, -0x1.003cf543b415fp-6 };
+    static const double g_im[4] = { 0x1.c0ccec224a40ep-8, 0x1.015d830391dc7p-3, -0x1.13ce6b80b607ep-2, 0x1.408027b6864cep-6 };
+    static const double power_re[20] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.6fd613e96baefp-4, -0x1.057b0484d5130p-4, 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.c8699291f9b20p-3, -0x1.20a482a640744p-3, 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.db4f49e688391p+1, -0x1.33da28c81367dp+2, 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165, 0x1.5edca728b16c9p+5, -0x1.eb08bbd16022dp+7 };
+    static const double power_im[20] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x1.6fd613e96baefp-4, 0x1.13e08eef10c33p-169, 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x1.be220f7e180d9p-4, 0x1.1086f4b0cdbe9p-4, 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x1.1c3a363c1aed0p+0, 0x1.ddacfd6ac74abp+1, 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
         HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
@@ -760,31 +743,33 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
         const double nr5_2 = cse3*(p_c_off2*p_k_s1 + p_c_on1*p_k_s2);
         const double nr5_3 = p_I_yy*p_k_s2 + p_c_off2*p_c_on1*cse3;
         const double nr5_4 = p_I_yy*p_c_off2;
-        /* D W_den, descending: D's coefficients reversed times W_den's. */
-        double ascending[5], product[13], dw[13];
+        double descending[5], ascending[5];
         HC_UNROLL
-        for (int k = 0; k <= 4; k++)
+        for (int k = 0; k <= 4; k++) {
+            descending[k] = s->d[k][l];
             ascending[k] = s->d[4 - k][l];
-        hc_poly_times(5, 9, 0, ascending, denominator_w, product);
-        HC_UNROLL
-        for (int k = 0; k <= 12; k++)
-            dw[k] = product[12 - k];
-        hc_routh routh_w;
-        const int status_w = hc_routh_prepare_checked(12, 0, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is); a
-         * table that cancelled more than 5 digits in a pivot gives NaN. */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
+        }
+        hc_split split;
+        const hc_flag status_w = hc_split_prepare(4, 0, descending, &split);
+        double weights[4], solved[4];
+        hc_split_pole_weights(4, 4, 0, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(4, 0, &split, weights, solved);
+        HC_MAYBE_UNUSED const double inverse_d0 = 1.0 / descending[0]; /* a feed-through is e_n / d0 */
+        /* D's verdict decides, from the same pivots as the raw step's table; where
+         * that says Hurwitz but a pivot here is not positive and finite (a car on
+         * the edge of stability, rounded), NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
-        const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
         double inverse_re[4], inverse_im[4], minus_re[4], minus_im[4];
         {
+            const double *re = power_re + 0, *im = power_im + 0;
             double x, y, size;
-            hc_poly_at(5, 0, ascending, power0_re, power0_im, 1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[0] = x * size;
             inverse_im[0] = -y * size;
-            hc_poly_at(5, 0, ascending, power0_re, power0_im, -1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[0] = x * size;
             minus_im[0] = -y * size;
@@ -796,12 +781,13 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
             s->wf_ep_im[0][l] = growth * sine;
         }
         {
+            const double *re = power_re + 5, *im = power_im + 5;
             double x, y, size;
-            hc_poly_at(5, 0, ascending, power1_re, power1_im, 1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[1] = x * size;
             inverse_im[1] = -y * size;
-            hc_poly_at(5, 0, ascending, power1_re, power1_im, -1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[1] = x * size;
             minus_im[1] = -y * size;
@@ -813,12 +799,13 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
             s->wf_ep_im[1][l] = growth * sine;
         }
         {
+            const double *re = power_re + 10, *im = power_im + 10;
             double x, y, size;
-            hc_poly_at(5, 0, ascending, power2_re, power2_im, 1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[2] = x * size;
             inverse_im[2] = -y * size;
-            hc_poly_at(5, 0, ascending, power2_re, power2_im, -1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[2] = x * size;
             minus_im[2] = -y * size;
@@ -830,12 +817,13 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
             s->wf_ep_im[2][l] = growth * sine;
         }
         {
+            const double *re = power_re + 15, *im = power_im + 15;
             double x, y, size;
-            hc_poly_at(5, 0, ascending, power3_re, power3_im, 1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[3] = x * size;
             inverse_im[3] = -y * size;
-            hc_poly_at(5, 0, ascending, power3_re, power3_im, -1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[3] = x * size;
             minus_im[3] = -y * size;
@@ -847,27 +835,13 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
             s->wf_ep_im[3][l] = growth * sine;
         }
         {
-            /* heave_acceleration_wf: W_num (N + D det(sI - A)) from each axle, order 12 */
+            /* heave_acceleration_wf: N + D det(sI - A) from each axle, ascending */
             const double front[5] = { 0.0, nf5_1, nf5_2, nf5_3, nf5_4 };
             const double rear[5] = { 0.0, nr5_1, nr5_2, nr5_3, nr5_4 };
-            double front_w[12], rear_w[12], mine[12];
-            hc_poly_times(5, 5, 0, front, numerator_w, front_w);
-            hc_poly_times(5, 5, 0, rear, numerator_w, rear_w);
-            front_w[9] = 0.0;
-            rear_w[9] = 0.0;
-            front_w[10] = 0.0;
-            rear_w[10] = 0.0;
-            front_w[11] = 0.0;
-            rear_w[11] = 0.0;
-            hc_routh_projections(12, 0, &routh_w, rear_w, mine);
-            double rear_total = 0.0;
-            HC_UNROLL
-            for (int k = 0; k < 12; k++)
-                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh_w.weight[k], rear_total);
-            const double direct = 1.0 * hc_routh_integral(12, 0, &routh_w, front_w)
-                + 1.0 * (unit_w * rear_total);
+            const double direct = 1.0 * hc_split_integral(4, 0, 1, &split, weights, solved, 0x1.b5143cf62a0fbp-2, inverse_d0, front)
+                + 1.0 * hc_split_integral(4, 0, 1, &split, weights, solved, 0x1.b5143cf62a0fbp-2, inverse_d0, rear);
             /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
-            double mixed[4], mixed_w[12], projected[12];
+            double mixed[4];
             HC_UNROLL
             for (int j = 0; j < 4; j++) {
                 double total = 0.0;
@@ -876,106 +850,101 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
                     total = hc_multiply_add(0, s->propagated[20 + i][l], s->state_front[i * 4 + j][l], total);
                 mixed[j] = total;
             }
-            hc_poly_times(4, 5, 0, mixed, numerator_w, mixed_w);
-            mixed_w[8] = 0.0;
-            mixed_w[9] = 0.0;
-            mixed_w[10] = 0.0;
-            mixed_w[11] = 0.0;
-            hc_routh_projections(12, 0, &routh_w, mixed_w, projected);
-            double spectrum = 0.0;
-            HC_UNROLL
-            for (int k = 0; k < 12; k++)
-                spectrum = hc_multiply_add(0, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            const double spectrum = hc_split_cross(4, 0, 1, &split, weights, solved, inverse_d0, mixed, rear);
             /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
              * and how large its parts are against the result (where they cancel, the
              * exact route instead: risky). */
-            s->wf_spectrum[0][l] = unit_w * spectrum;
-            double total = unit_w * spectrum, size = 0.0;
+            s->wf_spectrum[0][l] = spectrum;
+            double total = spectrum, size = 0.0;
             {
                 const int k = 0;
+                const double *re = power_re + 0, *im = power_im + 0;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 0, front, power0_re, power0_im, 1.0, &x, &y);
+                hc_poly_at(5, 0, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 0, rear, power0_re, power0_im, -1.0, &x, &y);
+                hc_poly_at(5, 0, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 0, mixed, power0_re, power0_im, 1.0, &x, &y);
+                hc_poly_at(4, 0, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * 0x1.b844a1d2d9907p-5, rho_im = 2.0 * HC_PI * 0x1.c0ccec224a40ep-8;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 1;
+                const double *re = power_re + 5, *im = power_im + 5;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 0, front, power1_re, power1_im, 1.0, &x, &y);
+                hc_poly_at(5, 0, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 0, rear, power1_re, power1_im, -1.0, &x, &y);
+                hc_poly_at(5, 0, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 0, mixed, power1_re, power1_im, 1.0, &x, &y);
+                hc_poly_at(4, 0, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.61f80ed62e6d4p-3, rho_im = 2.0 * HC_PI * 0x1.015d830391dc7p-3;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 2;
+                const double *re = power_re + 10, *im = power_im + 10;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 0, front, power2_re, power2_im, 1.0, &x, &y);
+                hc_poly_at(5, 0, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 0, rear, power2_re, power2_im, -1.0, &x, &y);
+                hc_poly_at(5, 0, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 0, mixed, power2_re, power2_im, 1.0, &x, &y);
+                hc_poly_at(4, 0, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * 0x1.648161000c4ddp-2, rho_im = 2.0 * HC_PI * -0x1.13ce6b80b607ep-2;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 3;
+                const double *re = power_re + 15, *im = power_im + 15;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 0, front, power3_re, power3_im, 1.0, &x, &y);
+                hc_poly_at(5, 0, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 0, rear, power3_re, power3_im, -1.0, &x, &y);
+                hc_poly_at(5, 0, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 0, mixed, power3_re, power3_im, 1.0, &x, &y);
+                hc_poly_at(4, 0, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.003cf543b415fp-6, rho_im = 2.0 * HC_PI * 0x1.408027b6864cep-6;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -1015,20 +984,19 @@ static void half_car_2dof_road_wf_exact_plain(half_car_2dof_road_lanes *restrict
 }
 
 /* ISO 2631-1 We, its outputs' whole mean squares but for the rare exact
- * route: J from the Routh table of D(s) W_den(s) (order 10), r Z = the
- * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
- * output from the rear, and the terms at the weighting's 6 fixed poles. */
+ * route, by the residues at the weighting's 6 fixed poles (csrc/residues.h):
+ * D's Hurwitz matrix factored and the weighting's y' = H^-1 b, then per output
+ * J_f and J_r (quadratic forms of each axle's numerator), r Z (the bilinear
+ * form of r x from the front, r = c expm(A tau), with the output from the rear)
+ * and the terms at the poles (derive/road_context.py). */
 HC_NOINLINE 
 static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
 {
-    static const double numerator_w[4] = { 0x0.0p+0, 0x0.0p+0, 0x1.dba15d2181672p+23, 0x1.2ecbb1134ce1fp+21 };
-    static const double denominator_w[7] = { 0x1.778aeb5b03de9p+26, 0x1.3308d0510adc4p+26, 0x1.ec29d9edfa68bp+24, 0x1.4a604bdec8f60p+22, 0x1.8d596f835cf9ap+18, 0x1.c30d568e744ddp+9, 0x1.0000000000000p+0 };
-    static const double power0_re[5] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, -0x1.5536a203cdd12p-165, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5 };
-    static const double power0_im[5] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x1.0d694b95765eap-161 };
-    static const double power1_re[5] = { 0x1.0000000000000p+0, -0x1.3f255b097a1c2p+2, 0x1.482946e4ac44fp+3, 0x1.7a5ab1c499f33p+6, -0x1.510daf3858382p+10 };
-    static const double power1_im[5] = { 0x0.0p+0, 0x1.e948771ba9ad7p+1, -0x1.30fc58f1c759fp+5, 0x1.ca9d6b59ccb7dp+7, -0x1.86f47ed574713p+9 };
-    static const double power2_re[5] = { 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x0.0p+0, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
-    static const double power2_im[5] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0 };
+    /* p_k of the upper half plane, g_k = Res_(p_k) W(s) W(-s), p_k^0..p_k^4 (derive/weighting_poles.py) */
+    static const double g_re[3] = { -0x1.f87abeb9b9d15p-2, 0x1.0307d6a8f32efp+1, -0x1.6bfa7c816168ep-7 };
+    static const double g_im[3] = { 0x1.b33c4a2d4c9f4p-2, -0x1.b379c2c1f77bfp-6, -0x1.6bf18866bcc89p-7 };
+    static const double power_re[15] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, -0x1.5536a203cdd12p-165, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.0000000000000p+0, -0x1.3f255b097a1c2p+2, 0x1.482946e4ac44fp+3, 0x1.7a5ab1c499f33p+6, -0x1.510daf3858382p+10, 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x0.0p+0, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
+    static const double power_im[15] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x1.0d694b95765eap-161, 0x0.0p+0, 0x1.e948771ba9ad7p+1, -0x1.30fc58f1c759fp+5, 0x1.ca9d6b59ccb7dp+7, -0x1.86f47ed574713p+9, 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
         HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
@@ -1054,31 +1022,33 @@ static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
         const double cse3 = p_l_r*p_m_s;
         const double nr6_3 = p_c_off2*p_c_on1*cse0 + cse3*p_k_s2;
         const double nr6_4 = p_c_off2*cse3;
-        /* D W_den, descending: D's coefficients reversed times W_den's. */
-        double ascending[5], product[11], dw[11];
+        double descending[5], ascending[5];
         HC_UNROLL
-        for (int k = 0; k <= 4; k++)
+        for (int k = 0; k <= 4; k++) {
+            descending[k] = s->d[k][l];
             ascending[k] = s->d[4 - k][l];
-        hc_poly_times(5, 7, 0, ascending, denominator_w, product);
-        HC_UNROLL
-        for (int k = 0; k <= 10; k++)
-            dw[k] = product[10 - k];
-        hc_routh routh_w;
-        const int status_w = hc_routh_prepare_checked(10, 0, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is); a
-         * table that cancelled more than 5 digits in a pivot gives NaN. */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
+        }
+        hc_split split;
+        const hc_flag status_w = hc_split_prepare(4, 0, descending, &split);
+        double weights[4], solved[4];
+        hc_split_pole_weights(4, 3, 0, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(4, 0, &split, weights, solved);
+        HC_MAYBE_UNUSED const double inverse_d0 = 1.0 / descending[0]; /* a feed-through is e_n / d0 */
+        /* D's verdict decides, from the same pivots as the raw step's table; where
+         * that says Hurwitz but a pivot here is not positive and finite (a car on
+         * the edge of stability, rounded), NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
-        const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
         double inverse_re[3], inverse_im[3], minus_re[3], minus_im[3];
         {
+            const double *re = power_re + 0, *im = power_im + 0;
             double x, y, size;
-            hc_poly_at(5, 0, ascending, power0_re, power0_im, 1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[0] = x * size;
             inverse_im[0] = -y * size;
-            hc_poly_at(5, 0, ascending, power0_re, power0_im, -1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[0] = x * size;
             minus_im[0] = -y * size;
@@ -1090,12 +1060,13 @@ static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
             s->we_ep_im[0][l] = growth * sine;
         }
         {
+            const double *re = power_re + 5, *im = power_im + 5;
             double x, y, size;
-            hc_poly_at(5, 0, ascending, power1_re, power1_im, 1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[1] = x * size;
             inverse_im[1] = -y * size;
-            hc_poly_at(5, 0, ascending, power1_re, power1_im, -1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[1] = x * size;
             minus_im[1] = -y * size;
@@ -1107,12 +1078,13 @@ static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
             s->we_ep_im[1][l] = growth * sine;
         }
         {
+            const double *re = power_re + 10, *im = power_im + 10;
             double x, y, size;
-            hc_poly_at(5, 0, ascending, power2_re, power2_im, 1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[2] = x * size;
             inverse_im[2] = -y * size;
-            hc_poly_at(5, 0, ascending, power2_re, power2_im, -1.0, &x, &y);
+            hc_poly_at(5, 0, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[2] = x * size;
             minus_im[2] = -y * size;
@@ -1124,25 +1096,13 @@ static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
             s->we_ep_im[2][l] = growth * sine;
         }
         {
-            /* pitch_acceleration_we: W_num (N + D det(sI - A)) from each axle, order 10 */
+            /* pitch_acceleration_we: N + D det(sI - A) from each axle, ascending */
             const double front[5] = { 0.0, nf6_1, nf6_2, nf6_3, nf6_4 };
             const double rear[5] = { 0.0, nr6_1, nr6_2, nr6_3, nr6_4 };
-            double front_w[10], rear_w[10], mine[10];
-            hc_poly_times(5, 4, 0, front, numerator_w, front_w);
-            hc_poly_times(5, 4, 0, rear, numerator_w, rear_w);
-            front_w[8] = 0.0;
-            rear_w[8] = 0.0;
-            front_w[9] = 0.0;
-            rear_w[9] = 0.0;
-            hc_routh_projections(10, 0, &routh_w, rear_w, mine);
-            double rear_total = 0.0;
-            HC_UNROLL
-            for (int k = 0; k < 10; k++)
-                rear_total = hc_multiply_add(0, mine[k], mine[k] * routh_w.weight[k], rear_total);
-            const double direct = 1.0 * hc_routh_integral(10, 0, &routh_w, front_w)
-                + 1.0 * (unit_w * rear_total);
+            const double direct = 1.0 * hc_split_integral(4, 0, 1, &split, weights, solved, 0x1.851908aa7526bp+1, inverse_d0, front)
+                + 1.0 * hc_split_integral(4, 0, 1, &split, weights, solved, 0x1.851908aa7526bp+1, inverse_d0, rear);
             /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
-            double mixed[4], mixed_w[10], projected[10];
+            double mixed[4];
             HC_UNROLL
             for (int j = 0; j < 4; j++) {
                 double total = 0.0;
@@ -1151,83 +1111,78 @@ static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
                     total = hc_multiply_add(0, s->propagated[24 + i][l], s->state_front[i * 4 + j][l], total);
                 mixed[j] = total;
             }
-            hc_poly_times(4, 4, 0, mixed, numerator_w, mixed_w);
-            mixed_w[7] = 0.0;
-            mixed_w[8] = 0.0;
-            mixed_w[9] = 0.0;
-            hc_routh_projections(10, 0, &routh_w, mixed_w, projected);
-            double spectrum = 0.0;
-            HC_UNROLL
-            for (int k = 0; k < 10; k++)
-                spectrum = hc_multiply_add(0, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            const double spectrum = hc_split_cross(4, 0, 1, &split, weights, solved, inverse_d0, mixed, rear);
             /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
              * and how large its parts are against the result (where they cancel, the
              * exact route instead: risky). */
-            s->we_spectrum[0][l] = unit_w * spectrum;
-            double total = unit_w * spectrum, size = 0.0;
+            s->we_spectrum[0][l] = spectrum;
+            double total = spectrum, size = 0.0;
             {
                 const int k = 0;
+                const double *re = power_re + 0, *im = power_im + 0;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 0, front, power0_re, power0_im, 1.0, &x, &y);
+                hc_poly_at(5, 0, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 0, rear, power0_re, power0_im, -1.0, &x, &y);
+                hc_poly_at(5, 0, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 0, mixed, power0_re, power0_im, 1.0, &x, &y);
+                hc_poly_at(4, 0, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.f87abeb9b9d15p-2, rho_im = 2.0 * HC_PI * 0x1.b33c4a2d4c9f4p-2;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 1;
+                const double *re = power_re + 5, *im = power_im + 5;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 0, front, power1_re, power1_im, 1.0, &x, &y);
+                hc_poly_at(5, 0, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 0, rear, power1_re, power1_im, -1.0, &x, &y);
+                hc_poly_at(5, 0, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 0, mixed, power1_re, power1_im, 1.0, &x, &y);
+                hc_poly_at(4, 0, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * 0x1.0307d6a8f32efp+1, rho_im = 2.0 * HC_PI * -0x1.b379c2c1f77bfp-6;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 2;
+                const double *re = power_re + 10, *im = power_im + 10;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 0, front, power2_re, power2_im, 1.0, &x, &y);
+                hc_poly_at(5, 0, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 0, rear, power2_re, power2_im, -1.0, &x, &y);
+                hc_poly_at(5, 0, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 0, mixed, power2_re, power2_im, 1.0, &x, &y);
+                hc_poly_at(4, 0, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.6bfa7c816168ep-7, rho_im = 2.0 * HC_PI * -0x1.6bf18866bcc89p-7;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
@@ -1714,22 +1669,19 @@ static void half_car_2dof_road_raw_fused(half_car_2dof_road_lanes *restrict s)
 }
 
 /* ISO 2631-1 Wk, its outputs' whole mean squares but for the rare exact
- * route: J from the Routh table of D(s) W_den(s) (order 12), r Z = the
- * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
- * output from the rear, and the terms at the weighting's 8 fixed poles. */
+ * route, by the residues at the weighting's 8 fixed poles (csrc/residues.h):
+ * D's Hurwitz matrix factored and the weighting's y' = H^-1 b, then per output
+ * J_f and J_r (quadratic forms of each axle's numerator), r Z (the bilinear
+ * form of r x from the front, r = c expm(A tau), with the output from the rear)
+ * and the terms at the poles (derive/road_context.py). */
 HC_NOINLINE HC_SIMD_CLONES
 static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
 {
-    static const double numerator_w[6] = { 0x0.0p+0, 0x0.0p+0, 0x1.f6eaacef2d404p+38, 0x1.5c21855bb185ap+35, 0x1.5ec95b99c4c50p+31, 0x1.d91e44ae28210p+24 };
-    static const double denominator_w[9] = { 0x1.8cb00c0dfda1ep+42, 0x1.f9abb2a166811p+41, 0x1.43a64dae5747fp+40, 0x1.61b059bd88274p+36, 0x1.f0ef0f83bcfdcp+31, 0x1.06ce79ab66d0cp+26, 0x1.07543f3438cd0p+19, 0x1.03fb5f0d90d1ep+10, 0x1.0000000000000p+0 };
-    static const double power0_re[5] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5 };
-    static const double power0_im[5] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x0.0p+0 };
-    static const double power1_re[5] = { 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.1f01a2a0794a6p+13, -0x1.07034b9a468a2p+17 };
-    static const double power1_im[5] = { 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x1.945beddb63a79p+10, 0x1.16ef028442b72p+17 };
-    static const double power2_re[5] = { 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.68d3a63062617p+17, -0x1.f63fb07469830p+24 };
-    static const double power2_im[5] = { 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x1.b55e8874afc00p+18, -0x1.2348c28e21083p+24 };
-    static const double power3_re[5] = { 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
-    static const double power3_im[5] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130 };
+    /* p_k of the upper half plane, g_k = Res_(p_k) W(s) W(-s), p_k^0..p_k^4 (derive/weighting_poles.py) */
+    static const double g_re[4] = { -0x1.c2bb8e5537555p-4, -0x1.d27928a302ad1p+0, 0x1.89b1a744f5fcep+4, -0x1.bff488a48efdcp+0 };
+    static const double g_im[4] = { 0x1.cc922bd57434cp-4, 0x1.d02850b00b121p+1, -0x1.6afb10b1ce18ep-1, -0x1.b8e3da8f70c62p+0 };
+    static const double power_re[20] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, 0x0.0p+0, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.0000000000000p+0, -0x1.7216261f2c9dbp+3, -0x1.5f13cc2f164f1p+7, 0x1.1f01a2a0794a6p+13, -0x1.07034b9a468a2p+17, 0x1.0000000000000p+0, -0x1.f2aa5e3ececbfp+5, 0x1.9096630a244a2p+10, 0x1.68d3a63062617p+17, -0x1.f63fb07469830p+24, 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x1.bc49cd9f9ea85p-150, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
+    static const double power_im[20] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x0.0p+0, 0x0.0p+0, 0x1.1963310d8bf86p+4, -0x1.96c9b552c8cc5p+8, 0x1.945beddb63a79p+10, 0x1.16ef028442b72p+17, 0x0.0p+0, 0x1.7e409d0d9c8f8p+5, -0x1.744c0a9323d95p+12, 0x1.b55e8874afc00p+18, -0x1.2348c28e21083p+24, 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, -0x1.4e8b8c7fff1a7p-130 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
         HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
@@ -1755,31 +1707,33 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
         const double nr4_2 = cse3*(fma(p_c_off2, p_k_s1, p_c_on1*p_k_s2));
         const double nr4_3 = fma(p_I_yy, p_k_s2, p_c_off2*p_c_on1*cse3);
         const double nr4_4 = p_I_yy*p_c_off2;
-        /* D W_den, descending: D's coefficients reversed times W_den's. */
-        double ascending[5], product[13], dw[13];
+        double descending[5], ascending[5];
         HC_UNROLL
-        for (int k = 0; k <= 4; k++)
+        for (int k = 0; k <= 4; k++) {
+            descending[k] = s->d[k][l];
             ascending[k] = s->d[4 - k][l];
-        hc_poly_times(5, 9, 1, ascending, denominator_w, product);
-        HC_UNROLL
-        for (int k = 0; k <= 12; k++)
-            dw[k] = product[12 - k];
-        hc_routh routh_w;
-        const int status_w = hc_routh_prepare_checked(12, 1, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is); a
-         * table that cancelled more than 5 digits in a pivot gives NaN. */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
+        }
+        hc_split split;
+        const hc_flag status_w = hc_split_prepare(4, 1, descending, &split);
+        double weights[4], solved[4];
+        hc_split_pole_weights(4, 4, 1, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(4, 1, &split, weights, solved);
+        HC_MAYBE_UNUSED const double inverse_d0 = 1.0 / descending[0]; /* a feed-through is e_n / d0 */
+        /* D's verdict decides, from the same pivots as the raw step's table; where
+         * that says Hurwitz but a pivot here is not positive and finite (a car on
+         * the edge of stability, rounded), NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
-        const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
         double inverse_re[4], inverse_im[4], minus_re[4], minus_im[4];
         {
+            const double *re = power_re + 0, *im = power_im + 0;
             double x, y, size;
-            hc_poly_at(5, 1, ascending, power0_re, power0_im, 1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[0] = x * size;
             inverse_im[0] = -y * size;
-            hc_poly_at(5, 1, ascending, power0_re, power0_im, -1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[0] = x * size;
             minus_im[0] = -y * size;
@@ -1791,12 +1745,13 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
             s->wk_ep_im[0][l] = growth * sine;
         }
         {
+            const double *re = power_re + 5, *im = power_im + 5;
             double x, y, size;
-            hc_poly_at(5, 1, ascending, power1_re, power1_im, 1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[1] = x * size;
             inverse_im[1] = -y * size;
-            hc_poly_at(5, 1, ascending, power1_re, power1_im, -1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[1] = x * size;
             minus_im[1] = -y * size;
@@ -1808,12 +1763,13 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
             s->wk_ep_im[1][l] = growth * sine;
         }
         {
+            const double *re = power_re + 10, *im = power_im + 10;
             double x, y, size;
-            hc_poly_at(5, 1, ascending, power2_re, power2_im, 1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[2] = x * size;
             inverse_im[2] = -y * size;
-            hc_poly_at(5, 1, ascending, power2_re, power2_im, -1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[2] = x * size;
             minus_im[2] = -y * size;
@@ -1825,12 +1781,13 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
             s->wk_ep_im[2][l] = growth * sine;
         }
         {
+            const double *re = power_re + 15, *im = power_im + 15;
             double x, y, size;
-            hc_poly_at(5, 1, ascending, power3_re, power3_im, 1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[3] = x * size;
             inverse_im[3] = -y * size;
-            hc_poly_at(5, 1, ascending, power3_re, power3_im, -1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[3] = x * size;
             minus_im[3] = -y * size;
@@ -1842,25 +1799,13 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
             s->wk_ep_im[3][l] = growth * sine;
         }
         {
-            /* heave_acceleration_wk: W_num (N + D det(sI - A)) from each axle, order 12 */
+            /* heave_acceleration_wk: N + D det(sI - A) from each axle, ascending */
             const double front[5] = { 0.0, nf4_1, nf4_2, nf4_3, nf4_4 };
             const double rear[5] = { 0.0, nr4_1, nr4_2, nr4_3, nr4_4 };
-            double front_w[12], rear_w[12], mine[12];
-            hc_poly_times(5, 6, 1, front, numerator_w, front_w);
-            hc_poly_times(5, 6, 1, rear, numerator_w, rear_w);
-            front_w[10] = 0.0;
-            rear_w[10] = 0.0;
-            front_w[11] = 0.0;
-            rear_w[11] = 0.0;
-            hc_routh_projections(12, 1, &routh_w, rear_w, mine);
-            double rear_total = 0.0;
-            HC_UNROLL
-            for (int k = 0; k < 12; k++)
-                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh_w.weight[k], rear_total);
-            const double direct = 1.0 * hc_routh_integral(12, 1, &routh_w, front_w)
-                + 1.0 * (unit_w * rear_total);
+            const double direct = 1.0 * hc_split_integral(4, 1, 1, &split, weights, solved, 0x1.4ec810a227aaep+5, inverse_d0, front)
+                + 1.0 * hc_split_integral(4, 1, 1, &split, weights, solved, 0x1.4ec810a227aaep+5, inverse_d0, rear);
             /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
-            double mixed[4], mixed_w[12], projected[12];
+            double mixed[4];
             HC_UNROLL
             for (int j = 0; j < 4; j++) {
                 double total = 0.0;
@@ -1869,105 +1814,101 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
                     total = hc_multiply_add(1, s->propagated[16 + i][l], s->state_front[i * 4 + j][l], total);
                 mixed[j] = total;
             }
-            hc_poly_times(4, 6, 1, mixed, numerator_w, mixed_w);
-            mixed_w[9] = 0.0;
-            mixed_w[10] = 0.0;
-            mixed_w[11] = 0.0;
-            hc_routh_projections(12, 1, &routh_w, mixed_w, projected);
-            double spectrum = 0.0;
-            HC_UNROLL
-            for (int k = 0; k < 12; k++)
-                spectrum = hc_multiply_add(1, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            const double spectrum = hc_split_cross(4, 1, 1, &split, weights, solved, inverse_d0, mixed, rear);
             /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
              * and how large its parts are against the result (where they cancel, the
              * exact route instead: risky). */
-            s->wk_spectrum[0][l] = unit_w * spectrum;
-            double total = unit_w * spectrum, size = 0.0;
+            s->wk_spectrum[0][l] = spectrum;
+            double total = spectrum, size = 0.0;
             {
                 const int k = 0;
+                const double *re = power_re + 0, *im = power_im + 0;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 1, front, power0_re, power0_im, 1.0, &x, &y);
+                hc_poly_at(5, 1, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 1, rear, power0_re, power0_im, -1.0, &x, &y);
+                hc_poly_at(5, 1, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 1, mixed, power0_re, power0_im, 1.0, &x, &y);
+                hc_poly_at(4, 1, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.c2bb8e5537555p-4, rho_im = 2.0 * HC_PI * 0x1.cc922bd57434cp-4;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 1;
+                const double *re = power_re + 5, *im = power_im + 5;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 1, front, power1_re, power1_im, 1.0, &x, &y);
+                hc_poly_at(5, 1, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 1, rear, power1_re, power1_im, -1.0, &x, &y);
+                hc_poly_at(5, 1, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 1, mixed, power1_re, power1_im, 1.0, &x, &y);
+                hc_poly_at(4, 1, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.d27928a302ad1p+0, rho_im = 2.0 * HC_PI * 0x1.d02850b00b121p+1;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 2;
+                const double *re = power_re + 10, *im = power_im + 10;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 1, front, power2_re, power2_im, 1.0, &x, &y);
+                hc_poly_at(5, 1, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 1, rear, power2_re, power2_im, -1.0, &x, &y);
+                hc_poly_at(5, 1, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 1, mixed, power2_re, power2_im, 1.0, &x, &y);
+                hc_poly_at(4, 1, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * 0x1.89b1a744f5fcep+4, rho_im = 2.0 * HC_PI * -0x1.6afb10b1ce18ep-1;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 3;
+                const double *re = power_re + 15, *im = power_im + 15;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 1, front, power3_re, power3_im, 1.0, &x, &y);
+                hc_poly_at(5, 1, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 1, rear, power3_re, power3_im, -1.0, &x, &y);
+                hc_poly_at(5, 1, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 1, mixed, power3_re, power3_im, 1.0, &x, &y);
+                hc_poly_at(4, 1, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.bff488a48efdcp+0, rho_im = 2.0 * HC_PI * -0x1.b8e3da8f70c62p+0;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -2007,22 +1948,19 @@ static void half_car_2dof_road_wk_exact_fused(half_car_2dof_road_lanes *restrict
 }
 
 /* ISO 2631-1 Wf, its outputs' whole mean squares but for the rare exact
- * route: J from the Routh table of D(s) W_den(s) (order 12), r Z = the
- * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
- * output from the rear, and the terms at the weighting's 8 fixed poles. */
+ * route, by the residues at the weighting's 8 fixed poles (csrc/residues.h):
+ * D's Hurwitz matrix factored and the weighting's y' = H^-1 b, then per output
+ * J_f and J_r (quadratic forms of each axle's numerator), r Z (the bilinear
+ * form of r x from the front, r = c expm(A tau), with the output from the rear)
+ * and the terms at the poles (derive/road_context.py). */
 HC_NOINLINE HC_SIMD_CLONES
 static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
 {
-    static const double numerator_w[5] = { 0x0.0p+0, 0x0.0p+0, 0x1.7d934b825f957p+2, 0x1.2fa5e570aada9p+4, 0x1.354b18b6b52b4p+5 };
-    static const double denominator_w[9] = { 0x1.ed9dec27037ccp+1, 0x1.6c11f69e46d94p+4, 0x1.171843d16d8d9p+6, 0x1.ed5a86f08b50fp+6, 0x1.18024b9f6bcc7p+7, 0x1.79324d1756e16p+6, 0x1.45688019e6c78p+5, 0x1.1d773013d64c8p+3, 0x1.0000000000000p+0 };
-    static const double power0_re[5] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.6fd613e96baefp-4, -0x1.057b0484d5130p-4 };
-    static const double power0_im[5] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x1.6fd613e96baefp-4, 0x1.13e08eef10c33p-169 };
-    static const double power1_re[5] = { 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.c8699291f9b20p-3, -0x1.20a482a640744p-3 };
-    static const double power1_im[5] = { 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x1.be220f7e180d9p-4, 0x1.1086f4b0cdbe9p-4 };
-    static const double power2_re[5] = { 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.db4f49e688391p+1, -0x1.33da28c81367dp+2 };
-    static const double power2_im[5] = { 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x1.1c3a363c1aed0p+0, 0x1.ddacfd6ac74abp+1 };
-    static const double power3_re[5] = { 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165, 0x1.5edca728b16c9p+5, -0x1.eb08bbd16022dp+7 };
-    static const double power3_im[5] = { 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160 };
+    /* p_k of the upper half plane, g_k = Res_(p_k) W(s) W(-s), p_k^0..p_k^4 (derive/weighting_poles.py) */
+    static const double g_re[4] = { 0x1.b844a1d2d9907p-5, -0x1.61f80ed62e6d4p-3, 0x1.648161000c4ddp-2, -0x1.003cf543b415fp-6 };
+    static const double g_im[4] = { 0x1.c0ccec224a40ep-8, 0x1.015d830391dc7p-3, -0x1.13ce6b80b607ep-2, 0x1.408027b6864cep-6 };
+    static const double power_re[20] = { 0x1.0000000000000p+0, -0x1.6bf6022630df1p-2, -0x1.10f8819ca4a75p-168, 0x1.6fd613e96baefp-4, -0x1.057b0484d5130p-4, 0x1.0000000000000p+0, -0x1.921fb54442d18p-2, -0x1.61ba03e1cc922p-4, 0x1.c8699291f9b20p-3, -0x1.20a482a640744p-3, 0x1.0000000000000p+0, -0x1.d395fc73181d5p-1, -0x1.9942a383d08fdp-1, 0x1.db4f49e688391p+1, -0x1.33da28c81367dp+2, 0x1.0000000000000p+0, -0x1.66462a1d981b9p+1, 0x1.66462a1d981b9p-165, 0x1.5edca728b16c9p+5, -0x1.eb08bbd16022dp+7 };
+    static const double power_im[20] = { 0x0.0p+0, 0x1.6bf6022630df1p-2, -0x1.02b9cb4038019p-2, 0x1.6fd613e96baefp-4, 0x1.13e08eef10c33p-169, 0x0.0p+0, 0x1.f640a671b495fp-2, -0x1.8a77dd6a2ba55p-2, 0x1.be220f7e180d9p-4, 0x1.1086f4b0cdbe9p-4, 0x0.0p+0, 0x1.472d2ec82ae58p+0, -0x1.2acb8e2379762p+1, 0x1.1c3a363c1aed0p+0, 0x1.ddacfd6ac74abp+1, 0x0.0p+0, 0x1.66462a1d981b9p+1, -0x1.f5685105d48a0p+3, 0x1.5edca728b16c9p+5, -0x1.5edca728b16c9p-160 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
         HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
@@ -2048,31 +1986,33 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
         const double nr5_2 = cse3*(fma(p_c_off2, p_k_s1, p_c_on1*p_k_s2));
         const double nr5_3 = fma(p_I_yy, p_k_s2, p_c_off2*p_c_on1*cse3);
         const double nr5_4 = p_I_yy*p_c_off2;
-        /* D W_den, descending: D's coefficients reversed times W_den's. */
-        double ascending[5], product[13], dw[13];
+        double descending[5], ascending[5];
         HC_UNROLL
-        for (int k = 0; k <= 4; k++)
+        for (int k = 0; k <= 4; k++) {
+            descending[k] = s->d[k][l];
             ascending[k] = s->d[4 - k][l];
-        hc_poly_times(5, 9, 1, ascending, denominator_w, product);
-        HC_UNROLL
-        for (int k = 0; k <= 12; k++)
-            dw[k] = product[12 - k];
-        hc_routh routh_w;
-        const int status_w = hc_routh_prepare_checked(12, 1, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is); a
-         * table that cancelled more than 5 digits in a pivot gives NaN. */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
+        }
+        hc_split split;
+        const hc_flag status_w = hc_split_prepare(4, 1, descending, &split);
+        double weights[4], solved[4];
+        hc_split_pole_weights(4, 4, 1, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(4, 1, &split, weights, solved);
+        HC_MAYBE_UNUSED const double inverse_d0 = 1.0 / descending[0]; /* a feed-through is e_n / d0 */
+        /* D's verdict decides, from the same pivots as the raw step's table; where
+         * that says Hurwitz but a pivot here is not positive and finite (a car on
+         * the edge of stability, rounded), NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
-        const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
         double inverse_re[4], inverse_im[4], minus_re[4], minus_im[4];
         {
+            const double *re = power_re + 0, *im = power_im + 0;
             double x, y, size;
-            hc_poly_at(5, 1, ascending, power0_re, power0_im, 1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[0] = x * size;
             inverse_im[0] = -y * size;
-            hc_poly_at(5, 1, ascending, power0_re, power0_im, -1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[0] = x * size;
             minus_im[0] = -y * size;
@@ -2084,12 +2024,13 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
             s->wf_ep_im[0][l] = growth * sine;
         }
         {
+            const double *re = power_re + 5, *im = power_im + 5;
             double x, y, size;
-            hc_poly_at(5, 1, ascending, power1_re, power1_im, 1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[1] = x * size;
             inverse_im[1] = -y * size;
-            hc_poly_at(5, 1, ascending, power1_re, power1_im, -1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[1] = x * size;
             minus_im[1] = -y * size;
@@ -2101,12 +2042,13 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
             s->wf_ep_im[1][l] = growth * sine;
         }
         {
+            const double *re = power_re + 10, *im = power_im + 10;
             double x, y, size;
-            hc_poly_at(5, 1, ascending, power2_re, power2_im, 1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[2] = x * size;
             inverse_im[2] = -y * size;
-            hc_poly_at(5, 1, ascending, power2_re, power2_im, -1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[2] = x * size;
             minus_im[2] = -y * size;
@@ -2118,12 +2060,13 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
             s->wf_ep_im[2][l] = growth * sine;
         }
         {
+            const double *re = power_re + 15, *im = power_im + 15;
             double x, y, size;
-            hc_poly_at(5, 1, ascending, power3_re, power3_im, 1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[3] = x * size;
             inverse_im[3] = -y * size;
-            hc_poly_at(5, 1, ascending, power3_re, power3_im, -1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[3] = x * size;
             minus_im[3] = -y * size;
@@ -2135,27 +2078,13 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
             s->wf_ep_im[3][l] = growth * sine;
         }
         {
-            /* heave_acceleration_wf: W_num (N + D det(sI - A)) from each axle, order 12 */
+            /* heave_acceleration_wf: N + D det(sI - A) from each axle, ascending */
             const double front[5] = { 0.0, nf5_1, nf5_2, nf5_3, nf5_4 };
             const double rear[5] = { 0.0, nr5_1, nr5_2, nr5_3, nr5_4 };
-            double front_w[12], rear_w[12], mine[12];
-            hc_poly_times(5, 5, 1, front, numerator_w, front_w);
-            hc_poly_times(5, 5, 1, rear, numerator_w, rear_w);
-            front_w[9] = 0.0;
-            rear_w[9] = 0.0;
-            front_w[10] = 0.0;
-            rear_w[10] = 0.0;
-            front_w[11] = 0.0;
-            rear_w[11] = 0.0;
-            hc_routh_projections(12, 1, &routh_w, rear_w, mine);
-            double rear_total = 0.0;
-            HC_UNROLL
-            for (int k = 0; k < 12; k++)
-                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh_w.weight[k], rear_total);
-            const double direct = 1.0 * hc_routh_integral(12, 1, &routh_w, front_w)
-                + 1.0 * (unit_w * rear_total);
+            const double direct = 1.0 * hc_split_integral(4, 1, 1, &split, weights, solved, 0x1.b5143cf62a0fbp-2, inverse_d0, front)
+                + 1.0 * hc_split_integral(4, 1, 1, &split, weights, solved, 0x1.b5143cf62a0fbp-2, inverse_d0, rear);
             /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
-            double mixed[4], mixed_w[12], projected[12];
+            double mixed[4];
             HC_UNROLL
             for (int j = 0; j < 4; j++) {
                 double total = 0.0;
@@ -2164,106 +2093,101 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
                     total = hc_multiply_add(1, s->propagated[20 + i][l], s->state_front[i * 4 + j][l], total);
                 mixed[j] = total;
             }
-            hc_poly_times(4, 5, 1, mixed, numerator_w, mixed_w);
-            mixed_w[8] = 0.0;
-            mixed_w[9] = 0.0;
-            mixed_w[10] = 0.0;
-            mixed_w[11] = 0.0;
-            hc_routh_projections(12, 1, &routh_w, mixed_w, projected);
-            double spectrum = 0.0;
-            HC_UNROLL
-            for (int k = 0; k < 12; k++)
-                spectrum = hc_multiply_add(1, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            const double spectrum = hc_split_cross(4, 1, 1, &split, weights, solved, inverse_d0, mixed, rear);
             /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
              * and how large its parts are against the result (where they cancel, the
              * exact route instead: risky). */
-            s->wf_spectrum[0][l] = unit_w * spectrum;
-            double total = unit_w * spectrum, size = 0.0;
+            s->wf_spectrum[0][l] = spectrum;
+            double total = spectrum, size = 0.0;
             {
                 const int k = 0;
+                const double *re = power_re + 0, *im = power_im + 0;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 1, front, power0_re, power0_im, 1.0, &x, &y);
+                hc_poly_at(5, 1, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 1, rear, power0_re, power0_im, -1.0, &x, &y);
+                hc_poly_at(5, 1, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 1, mixed, power0_re, power0_im, 1.0, &x, &y);
+                hc_poly_at(4, 1, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * 0x1.b844a1d2d9907p-5, rho_im = 2.0 * HC_PI * 0x1.c0ccec224a40ep-8;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 1;
+                const double *re = power_re + 5, *im = power_im + 5;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 1, front, power1_re, power1_im, 1.0, &x, &y);
+                hc_poly_at(5, 1, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 1, rear, power1_re, power1_im, -1.0, &x, &y);
+                hc_poly_at(5, 1, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 1, mixed, power1_re, power1_im, 1.0, &x, &y);
+                hc_poly_at(4, 1, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.61f80ed62e6d4p-3, rho_im = 2.0 * HC_PI * 0x1.015d830391dc7p-3;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 2;
+                const double *re = power_re + 10, *im = power_im + 10;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 1, front, power2_re, power2_im, 1.0, &x, &y);
+                hc_poly_at(5, 1, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 1, rear, power2_re, power2_im, -1.0, &x, &y);
+                hc_poly_at(5, 1, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 1, mixed, power2_re, power2_im, 1.0, &x, &y);
+                hc_poly_at(4, 1, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * 0x1.648161000c4ddp-2, rho_im = 2.0 * HC_PI * -0x1.13ce6b80b607ep-2;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 3;
+                const double *re = power_re + 15, *im = power_im + 15;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 1, front, power3_re, power3_im, 1.0, &x, &y);
+                hc_poly_at(5, 1, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 1, rear, power3_re, power3_im, -1.0, &x, &y);
+                hc_poly_at(5, 1, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 1, mixed, power3_re, power3_im, 1.0, &x, &y);
+                hc_poly_at(4, 1, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.003cf543b415fp-6, rho_im = 2.0 * HC_PI * 0x1.408027b6864cep-6;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -2303,20 +2227,19 @@ static void half_car_2dof_road_wf_exact_fused(half_car_2dof_road_lanes *restrict
 }
 
 /* ISO 2631-1 We, its outputs' whole mean squares but for the rare exact
- * route: J from the Routh table of D(s) W_den(s) (order 10), r Z = the
- * weighted cross spectrum of r x from the front (r = c expm(A tau)) with the
- * output from the rear, and the terms at the weighting's 6 fixed poles. */
+ * route, by the residues at the weighting's 6 fixed poles (csrc/residues.h):
+ * D's Hurwitz matrix factored and the weighting's y' = H^-1 b, then per output
+ * J_f and J_r (quadratic forms of each axle's numerator), r Z (the bilinear
+ * form of r x from the front, r = c expm(A tau), with the output from the rear)
+ * and the terms at the poles (derive/road_context.py). */
 HC_NOINLINE HC_SIMD_CLONES
 static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
 {
-    static const double numerator_w[4] = { 0x0.0p+0, 0x0.0p+0, 0x1.dba15d2181672p+23, 0x1.2ecbb1134ce1fp+21 };
-    static const double denominator_w[7] = { 0x1.778aeb5b03de9p+26, 0x1.3308d0510adc4p+26, 0x1.ec29d9edfa68bp+24, 0x1.4a604bdec8f60p+22, 0x1.8d596f835cf9ap+18, 0x1.c30d568e744ddp+9, 0x1.0000000000000p+0 };
-    static const double power0_re[5] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, -0x1.5536a203cdd12p-165, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5 };
-    static const double power0_im[5] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x1.0d694b95765eap-161 };
-    static const double power1_re[5] = { 0x1.0000000000000p+0, -0x1.3f255b097a1c2p+2, 0x1.482946e4ac44fp+3, 0x1.7a5ab1c499f33p+6, -0x1.510daf3858382p+10 };
-    static const double power1_im[5] = { 0x0.0p+0, 0x1.e948771ba9ad7p+1, -0x1.30fc58f1c759fp+5, 0x1.ca9d6b59ccb7dp+7, -0x1.86f47ed574713p+9 };
-    static const double power2_re[5] = { 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x0.0p+0, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
-    static const double power2_im[5] = { 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0 };
+    /* p_k of the upper half plane, g_k = Res_(p_k) W(s) W(-s), p_k^0..p_k^4 (derive/weighting_poles.py) */
+    static const double g_re[3] = { -0x1.f87abeb9b9d15p-2, 0x1.0307d6a8f32efp+1, -0x1.6bfa7c816168ep-7 };
+    static const double g_im[3] = { 0x1.b33c4a2d4c9f4p-2, -0x1.b379c2c1f77bfp-6, -0x1.6bf18866bcc89p-7 };
+    static const double power_re[15] = { 0x1.0000000000000p+0, -0x1.c6f382afbd16dp+0, -0x1.5536a203cdd12p-165, 0x1.67370f71f328ep+3, -0x1.3f30ab042619bp+5, 0x1.0000000000000p+0, -0x1.3f255b097a1c2p+2, 0x1.482946e4ac44fp+3, 0x1.7a5ab1c499f33p+6, -0x1.510daf3858382p+10, 0x1.0000000000000p+0, -0x1.bc49cd9f9ea85p+8, 0x0.0p+0, 0x1.4e8b8c7fff1a7p+27, -0x1.224d3d17b33b3p+37 };
+    static const double power_im[15] = { 0x0.0p+0, 0x1.c6f382afbd16dp+0, -0x1.94424d9457827p+2, 0x1.67370f71f328ep+3, 0x1.0d694b95765eap-161, 0x0.0p+0, 0x1.e948771ba9ad7p+1, -0x1.30fc58f1c759fp+5, 0x1.ca9d6b59ccb7dp+7, -0x1.86f47ed574713p+9, 0x0.0p+0, 0x1.bc49cd9f9ea85p+8, -0x1.81880b444c44ap+18, 0x1.4e8b8c7fff1a7p+27, 0x0.0p+0 };
     HC_INDEPENDENT_ITERATIONS
     for (int l = 0; l < HC_LANES; l++) {
         HC_MAYBE_UNUSED const double p_m_s = s->in[0][l];
@@ -2342,31 +2265,33 @@ static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
         const double cse3 = p_l_r*p_m_s;
         const double nr6_3 = fma(cse0, p_c_off2*p_c_on1, cse3*p_k_s2);
         const double nr6_4 = p_c_off2*cse3;
-        /* D W_den, descending: D's coefficients reversed times W_den's. */
-        double ascending[5], product[11], dw[11];
+        double descending[5], ascending[5];
         HC_UNROLL
-        for (int k = 0; k <= 4; k++)
+        for (int k = 0; k <= 4; k++) {
+            descending[k] = s->d[k][l];
             ascending[k] = s->d[4 - k][l];
-        hc_poly_times(5, 7, 1, ascending, denominator_w, product);
-        HC_UNROLL
-        for (int k = 0; k <= 10; k++)
-            dw[k] = product[10 - k];
-        hc_routh routh_w;
-        const int status_w = hc_routh_prepare_checked(10, 1, dw, &routh_w);
-        /* D's verdict decides (the product is Hurwitz exactly where D is); a
-         * table that cancelled more than 5 digits in a pivot gives NaN. */
-        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE) & !routh_w.lossy;
+        }
+        hc_split split;
+        const hc_flag status_w = hc_split_prepare(4, 1, descending, &split);
+        double weights[4], solved[4];
+        hc_split_pole_weights(4, 3, 1, &split, ascending, g_re, g_im, power_re, power_im, weights);
+        hc_split_solve(4, 1, &split, weights, solved);
+        HC_MAYBE_UNUSED const double inverse_d0 = 1.0 / descending[0]; /* a feed-through is e_n / d0 */
+        /* D's verdict decides, from the same pivots as the raw step's table; where
+         * that says Hurwitz but a pivot here is not positive and finite (a car on
+         * the edge of stability, rounded), NaN. */
+        const int computable_w = (s->use[l] != 0.0) & (status_w == HC_ROUTH_STABLE);
         const double verdict_w = hc_pick(s->use[l] != 0.0, NAN, s->fallback[l]);
-        const double unit_w = HC_PI * routh_w.time_scale;
         /* 1 / D(p_k) and 1 / D(-p_k); e^(p_k tau) */
         double inverse_re[3], inverse_im[3], minus_re[3], minus_im[3];
         {
+            const double *re = power_re + 0, *im = power_im + 0;
             double x, y, size;
-            hc_poly_at(5, 1, ascending, power0_re, power0_im, 1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[0] = x * size;
             inverse_im[0] = -y * size;
-            hc_poly_at(5, 1, ascending, power0_re, power0_im, -1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[0] = x * size;
             minus_im[0] = -y * size;
@@ -2378,12 +2303,13 @@ static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
             s->we_ep_im[0][l] = growth * sine;
         }
         {
+            const double *re = power_re + 5, *im = power_im + 5;
             double x, y, size;
-            hc_poly_at(5, 1, ascending, power1_re, power1_im, 1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[1] = x * size;
             inverse_im[1] = -y * size;
-            hc_poly_at(5, 1, ascending, power1_re, power1_im, -1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[1] = x * size;
             minus_im[1] = -y * size;
@@ -2395,12 +2321,13 @@ static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
             s->we_ep_im[1][l] = growth * sine;
         }
         {
+            const double *re = power_re + 10, *im = power_im + 10;
             double x, y, size;
-            hc_poly_at(5, 1, ascending, power2_re, power2_im, 1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, 1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             inverse_re[2] = x * size;
             inverse_im[2] = -y * size;
-            hc_poly_at(5, 1, ascending, power2_re, power2_im, -1.0, &x, &y);
+            hc_poly_at(5, 1, ascending, re, im, -1.0, &x, &y);
             size = 1.0 / (x * x + y * y);
             minus_re[2] = x * size;
             minus_im[2] = -y * size;
@@ -2412,25 +2339,13 @@ static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
             s->we_ep_im[2][l] = growth * sine;
         }
         {
-            /* pitch_acceleration_we: W_num (N + D det(sI - A)) from each axle, order 10 */
+            /* pitch_acceleration_we: N + D det(sI - A) from each axle, ascending */
             const double front[5] = { 0.0, nf6_1, nf6_2, nf6_3, nf6_4 };
             const double rear[5] = { 0.0, nr6_1, nr6_2, nr6_3, nr6_4 };
-            double front_w[10], rear_w[10], mine[10];
-            hc_poly_times(5, 4, 1, front, numerator_w, front_w);
-            hc_poly_times(5, 4, 1, rear, numerator_w, rear_w);
-            front_w[8] = 0.0;
-            rear_w[8] = 0.0;
-            front_w[9] = 0.0;
-            rear_w[9] = 0.0;
-            hc_routh_projections(10, 1, &routh_w, rear_w, mine);
-            double rear_total = 0.0;
-            HC_UNROLL
-            for (int k = 0; k < 10; k++)
-                rear_total = hc_multiply_add(1, mine[k], mine[k] * routh_w.weight[k], rear_total);
-            const double direct = 1.0 * hc_routh_integral(10, 1, &routh_w, front_w)
-                + 1.0 * (unit_w * rear_total);
+            const double direct = 1.0 * hc_split_integral(4, 1, 1, &split, weights, solved, 0x1.851908aa7526bp+1, inverse_d0, front)
+                + 1.0 * hc_split_integral(4, 1, 1, &split, weights, solved, 0x1.851908aa7526bp+1, inverse_d0, rear);
             /* r x from the front, r = c expm(A tau): numerator sum_i r_i N_f,i */
-            double mixed[4], mixed_w[10], projected[10];
+            double mixed[4];
             HC_UNROLL
             for (int j = 0; j < 4; j++) {
                 double total = 0.0;
@@ -2439,83 +2354,78 @@ static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
                     total = hc_multiply_add(1, s->propagated[24 + i][l], s->state_front[i * 4 + j][l], total);
                 mixed[j] = total;
             }
-            hc_poly_times(4, 4, 1, mixed, numerator_w, mixed_w);
-            mixed_w[7] = 0.0;
-            mixed_w[8] = 0.0;
-            mixed_w[9] = 0.0;
-            hc_routh_projections(10, 1, &routh_w, mixed_w, projected);
-            double spectrum = 0.0;
-            HC_UNROLL
-            for (int k = 0; k < 10; k++)
-                spectrum = hc_multiply_add(1, projected[k] * routh_w.weight[k], mine[k], spectrum);
+            const double spectrum = hc_split_cross(4, 1, 1, &split, weights, solved, inverse_d0, mixed, rear);
             /* The poles: q_k = 2 pi rho_k H_r(-p_k), the bracket e^(p_k tau) H_f(p_k) - r s_f(p_k),
              * and how large its parts are against the result (where they cancel, the
              * exact route instead: risky). */
-            s->we_spectrum[0][l] = unit_w * spectrum;
-            double total = unit_w * spectrum, size = 0.0;
+            s->we_spectrum[0][l] = spectrum;
+            double total = spectrum, size = 0.0;
             {
                 const int k = 0;
+                const double *re = power_re + 0, *im = power_im + 0;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 1, front, power0_re, power0_im, 1.0, &x, &y);
+                hc_poly_at(5, 1, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 1, rear, power0_re, power0_im, -1.0, &x, &y);
+                hc_poly_at(5, 1, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 1, mixed, power0_re, power0_im, 1.0, &x, &y);
+                hc_poly_at(4, 1, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.f87abeb9b9d15p-2, rho_im = 2.0 * HC_PI * 0x1.b33c4a2d4c9f4p-2;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 1;
+                const double *re = power_re + 5, *im = power_im + 5;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 1, front, power1_re, power1_im, 1.0, &x, &y);
+                hc_poly_at(5, 1, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 1, rear, power1_re, power1_im, -1.0, &x, &y);
+                hc_poly_at(5, 1, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 1, mixed, power1_re, power1_im, 1.0, &x, &y);
+                hc_poly_at(4, 1, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * 0x1.0307d6a8f32efp+1, rho_im = 2.0 * HC_PI * -0x1.b379c2c1f77bfp-6;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
             {
                 const int k = 2;
+                const double *re = power_re + 10, *im = power_im + 10;
                 double x, y, hf_re, hf_im, hr_re, hr_im, rs_re, rs_im;
-                hc_poly_at(5, 1, front, power2_re, power2_im, 1.0, &x, &y);
+                hc_poly_at(5, 1, front, re, im, 1.0, &x, &y);
                 hf_re = x * inverse_re[k] - y * inverse_im[k];
                 hf_im = x * inverse_im[k] + y * inverse_re[k];
-                hc_poly_at(5, 1, rear, power2_re, power2_im, -1.0, &x, &y);
+                hc_poly_at(5, 1, rear, re, im, -1.0, &x, &y);
                 hr_re = x * minus_re[k] - y * minus_im[k];
                 hr_im = x * minus_im[k] + y * minus_re[k];
-                hc_poly_at(4, 1, mixed, power2_re, power2_im, 1.0, &x, &y);
+                hc_poly_at(4, 1, mixed, re, im, 1.0, &x, &y);
                 rs_re = x * inverse_re[k] - y * inverse_im[k];
                 rs_im = x * inverse_im[k] + y * inverse_re[k];
-                const double rho_re = 2.0 * HC_PI * -0x1.6bfa7c816168ep-7, rho_im = 2.0 * HC_PI * -0x1.6bf18866bcc89p-7;
+                const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re = ep_re * hf_re - ep_im * hf_im, g_im = ep_re * hf_im + ep_im * hf_re;
+                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re - rs_re) - q_im * (g_im - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re) + fabs(g_im) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }

@@ -20,12 +20,11 @@ NaN, outside the model's domain:
 NaN, not representable:
     a stable point whose mean square overflows the double range (or that
     rounding would make negative); for an ISO 2631-1 weighted output of a
-    closed-form model (order 4 or less) also a point its Routh-Hurwitz test calls stable but whose
-    Routh elimination (``csrc/residues.h``) rounds a pivot to zero or below:
-    a car on the edge of stability; and for a weighted output under the
-    ``road`` input a car damped so lightly (far below any real damper) that
-    the Routh table of ``D(s) W_den(s)`` would cancel more than 5 digits in
-    a pivot, so could not hold about 6 (``csrc/astrom.h``).
+    closed-form model (order 4 or less), or of any model under the ``road``
+    input, also a point that D's other test (its Routh-Hurwitz test, the
+    Routh table of the raw outputs) calls stable but whose Routh elimination
+    (``csrc/residues.h``) rounds a pivot to zero or below: a car on the edge
+    of stability.
 Otherwise a finite value >= 0 (possibly 0 or subnormal where ``S0`` is).
 
 Per call
@@ -136,8 +135,7 @@ def causes(m: Model, values: dict[str, float], results: ArrayLike) -> list[Cause
                 "overflow",
                 (),
                 "the mean square overflows the double range (a weighted output: or the "
-                "car is too close to the edge of stability for its verdict, or, under the "
-                "road input, damped too lightly to hold 6 digits)",
+                "car is too close to the edge of stability for its verdict)",
             )
         )
     return found

@@ -303,8 +303,7 @@ def test_overflow_is_named_in_the_cases_it_happens(
     assert code == 1
     assert err == [
         "halfcar rms: the mean square overflows the double range (a weighted output: or "
-        "the car is too close to the edge of stability for its verdict, or, under the road "
-        "input, damped too lightly to hold 6 digits); NaN in "
+        "the car is too close to the edge of stability for its verdict); NaN in "
         + ("case " if len(overflowing) == 1 else "cases ")
         + ", ".join(overflowing)
     ]

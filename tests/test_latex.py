@@ -294,16 +294,26 @@ def test_every_emitted_expression_parses_back_to_its_sympy_expression(declaratio
             symbols |= {
                 x: sp.latex(x) for x in eq.expr.free_symbols - symbols.keys() if x.name != "s"
             }
+    # One parse per distinct text (a third of the equations repeat one, and
+    # antlr's parser is the test's cost); each equation is still compared
+    # with its own expression, so a text shown for two expressions fails.
+    parse = functools.cache(lambda text: _round_trip(text, symbols))
     checked = 0
     for section in doc.sections:
         for eq in section.equations:
-            parsed = _round_trip(" ".join(eq.lines), symbols)
-            difference = sp.simplify(parsed - eq.expr)
-            assert difference == 0, f"{section.title}: {eq.lhs} = {' '.join(eq.lines)}"
+            parsed = parse(" ".join(eq.lines))
+            assert _equal(parsed, eq.expr), f"{section.title}: {eq.lhs} = {' '.join(eq.lines)}"
             if eq.lhs_expr is not None:  # a defined name too: F_{1}, not F1
-                assert sp.simplify(_round_trip(eq.lhs, symbols) - eq.lhs_expr) == 0
+                assert _equal(parse(eq.lhs), eq.lhs_expr)
             checked += 1
     assert checked > 10
+
+
+def _equal(a: sp.Expr, b: sp.Expr) -> bool:
+    """Whether two expressions are equal: ``cancel`` decides it for rational
+    functions (exactly, and quickly), ``simplify`` for the rest."""
+    difference = a - b
+    return sp.cancel(difference) == 0 or sp.simplify(difference) == 0
 
 
 def _aligned_bodies(text: str) -> list[str]:

@@ -272,24 +272,25 @@ def test_a_vehicle_pole_on_a_filter_pole_takes_the_exact_route() -> None:
         np.testing.assert_allclose(computed, reference, rtol=1e-10, atol=0)
 
 
+# The largest relative error a weighted road output may have on a lightly
+# damped car, by model: the residue route forms nothing of order n + m, so
+# no digits go like 1/zeta (before it, a Routh table of D W_den lost 100 % at
+# 1e-12); half_car_4dof's Wk reaches 1e-8, as its heave and pitch inputs do.
+LIGHT_DAMPING_TOLERANCE = {"half_car_2dof": 1e-12, "half_car_4dof": 3e-8}
+
+
+@pytest.mark.parametrize("model", sorted(LIGHT_DAMPING_TOLERANCE))
 @pytest.mark.parametrize("c", [1.0, 1e-6, 1e-12])
-def test_a_lightly_damped_car_gives_a_weighted_road_result_that_holds_or_nan(c: float) -> None:
-    # The road kernel's weighted outputs come from the Routh table of
-    # D(s) W_den(s), whose pivots cancel like 1/zeta on lightly damped cars:
-    # where one would cancel more than 5 digits the result is NaN, never a
-    # plausible wrong number (at c = 1e-12 the table alone is off by 100 %).
-    m = halfcar.model("half_car_2dof")
+def test_a_lightly_damped_car_gives_weighted_road_results_that_hold(model: str, c: float) -> None:
+    m = halfcar.model(model)
     car = dict(m.defaults, c_on1=c, c_off1=c, c_on2=c, c_off2=c)
     for output in (y for y in m.outputs if y.weighting):
-        got = float(halfcar.mean_square(m, "road", output.name, speed=20.0, errors="ignore", **car))
+        got = float(halfcar.mean_square(m, "road", output.name, speed=20.0, **car))
         (reference,) = weighted_mean_squares(
             m.name, car, [20.0], output.name, output.weighting, digits=40
         )
-        if c == 1.0:
-            assert abs(got - reference) <= 1e-10 * reference, output.name
-        else:
-            assert np.isnan(got) or abs(got - reference) <= 2e-6 * reference, (
-                output.name,
-                got,
-                reference,
-            )
+        assert abs(got - reference) <= LIGHT_DAMPING_TOLERANCE[model] * reference, (
+            output.name,
+            got,
+            reference,
+        )
