@@ -186,6 +186,31 @@ HC_ALWAYS_INLINE void hc_split_solve(const int n, const int fused, const hc_spli
     }
 }
 
+/* N = e - f D, scaled as H's factors are: the strictly proper part of a
+ * numerator e[0..n] over D whose e[n] = f d[0] (f read only where `feed`, a
+ * compile-time constant; without it e[n] is 0 and N = e). */
+HC_ALWAYS_INLINE void hc_split_strict(const int n, const int fused, const int feed,
+                                      const hc_split *r, const double f, const double *e,
+                                      double *N)
+{
+    HC_UNROLL
+    for (int j = 0; j < n; j++)
+        N[j] = feed ? hc_multiply_add(fused, -f, r->a[n - j], e[j] * r->numerator_scale[j])
+                    : e[j] * r->numerator_scale[j];
+}
+
+/* L(N) = sum_j (-1)^j b[n-1-j] N_j = sum_k Re(g_k N(-p_k) / D(-p_k)) over the
+ * poles of the upper half plane (half the sum over every pole), scaled. */
+HC_ALWAYS_INLINE double hc_split_linear(const int n, const int fused, const double *b,
+                                        const double *N)
+{
+    double total = 0.0;
+    HC_UNROLL
+    for (int j = 0; j < n; j++)
+        total = hc_multiply_add(fused, (j % 2 == 0) ? b[n - 1 - j] : -b[n - 1 - j], N[j], total);
+    return total;
+}
+
 /* integral |W(jw) H(jw)|^2 dw for the numerator e[0..n] over D (ascending,
  * e[n] = f d[0] the feed-through's term; `feed`, a compile-time constant,
  * says whether it can be nonzero), from b and y' = H^-1 b of the weighting
@@ -198,12 +223,8 @@ HC_ALWAYS_INLINE double hc_split_integral(const int n, const int fused, const in
 {
     double N[HC_ASTROM_MAX_ORDER];
     const double f = feed ? e[n] * inverse_d0 : 0.0;
-    /* N = e - f D, scaled: strictly proper */
-    HC_UNROLL
-    for (int j = 0; j < n; j++)
-        N[j] = feed ? hc_multiply_add(fused, -f, r->a[n - j], e[j] * r->numerator_scale[j])
-                    : e[j] * r->numerator_scale[j];
-    /* y . r = sum_a (-1)^a N_a (y_a N_a + 2 sum_(b > a, b - a even) y_((a+b)/2) N_b) */
+    hc_split_strict(n, fused, feed, r, f, e, N);
+    /* F(N, N) = y . r = sum_a (-1)^a N_a (y_a N_a + 2 sum_(b > a, b - a even) y_((a+b)/2) N_b) */
     double form = 0.0;
     HC_UNROLL
     for (int i = 0; i < n; i++) {
@@ -215,15 +236,8 @@ HC_ALWAYS_INLINE double hc_split_integral(const int n, const int fused, const in
         form = hc_multiply_add(fused, (i % 2 == 0) ? N[i] : -N[i], inner, form);
     }
     double total = 2.0 * form;
-    if (feed) {
-        /* 2 f sum_k g_k N(-p_k) / D(-p_k), scaled */
-        double cross = 0.0;
-        HC_UNROLL
-        for (int j = 0; j < n; j++)
-            cross = hc_multiply_add(fused, (j % 2 == 0) ? b[n - 1 - j] : -b[n - 1 - j], N[j],
-                                    cross);
-        total = hc_multiply_add(fused, 4.0 * f, cross, total);
-    }
+    if (feed) /* 4 f L(N) = 2 f sum_k g_k N(-p_k) / D(-p_k) */
+        total = hc_multiply_add(fused, 4.0 * f, hc_split_linear(n, fused, b, N), total);
     /* 2 pi sum_k g_k (2 Phi+(-p_k) + f^2); the scaled sums carry 1 / 2^m. */
     const double value = 2.0 * HC_PI * r->time_scale * total;
     return feed ? hc_multiply_add(fused, 2.0 * HC_PI * g_sum * f, f, value) : value;
@@ -232,24 +246,20 @@ HC_ALWAYS_INLINE double hc_split_integral(const int n, const int fused, const in
 /* The cross term integral |W(jw)|^2 Re((P/D)(jw) conj((Q/D)(jw))) dw of two
  * responses over D, P strictly proper (p[0..n-1]) and Q with the
  * feed-through term q[n] = f d[0] (`feed` as in hc_split_integral): the
- * symmetric bilinear form of which
- * hc_split_integral is the quadratic one, hc_split_cross(n, .., e, e) =
- * hc_split_integral(n, .., e) for a strictly proper e.  From the quadratic
- * form's terms, 2 F(N, N) + 4 f L(N) + g_sum f^2, by polarisation with P's
- * feed-through 0: 2 F(P, Q_s) + 2 f L(P), Q_s = Q - f D.  The road kernels'
- * weighted cross spectra take it (templates/road_kernel.c.j2). */
+ * symmetric bilinear form whose quadratic form hc_split_integral is
+ * (hc_split_cross(n, .., e, e) = hc_split_integral(n, .., e) for a strictly
+ * proper e).  hc_split_integral is 2 F(N, N) + 4 f L(N) + g_sum f^2 (times
+ * 2 pi 2^m); polarised with P's feed-through 0 it gives 2 F(P, Q_s) +
+ * 2 f L(P), Q_s = Q - f D.  The road kernels' weighted cross spectra take it
+ * (templates/road_kernel.c.j2). */
 HC_ALWAYS_INLINE double hc_split_cross(const int n, const int fused, const int feed,
                                        const hc_split *r, const double *b, const double *y,
                                        const double inverse_d0, const double *p, const double *q)
 {
     double P[HC_ASTROM_MAX_ORDER], Q[HC_ASTROM_MAX_ORDER];
     const double f = feed ? q[n] * inverse_d0 : 0.0;
-    HC_UNROLL
-    for (int j = 0; j < n; j++) {
-        P[j] = p[j] * r->numerator_scale[j];
-        Q[j] = feed ? hc_multiply_add(fused, -f, r->a[n - j], q[j] * r->numerator_scale[j])
-                    : q[j] * r->numerator_scale[j];
-    }
+    hc_split_strict(n, fused, 0, r, 0.0, p, P);
+    hc_split_strict(n, fused, feed, r, f, q, Q);
     /* F(P, Q) = sum_(a + b even) (-1)^a P_a Q_b y_((a+b)/2) */
     double form = 0.0;
     HC_UNROLL
@@ -262,15 +272,8 @@ HC_ALWAYS_INLINE double hc_split_cross(const int n, const int fused, const int f
         form = hc_multiply_add(fused, (i % 2 == 0) ? P[i] : -P[i], inner, form);
     }
     double total = 2.0 * form;
-    if (feed) {
-        /* 2 f L(P), L(P) = sum_k g_k P(-p_k) / D(-p_k) / 2, scaled */
-        double linear = 0.0;
-        HC_UNROLL
-        for (int j = 0; j < n; j++)
-            linear = hc_multiply_add(fused, (j % 2 == 0) ? b[n - 1 - j] : -b[n - 1 - j], P[j],
-                                     linear);
-        total = hc_multiply_add(fused, 2.0 * f, linear, total);
-    }
+    if (feed)
+        total = hc_multiply_add(fused, 2.0 * f, hc_split_linear(n, fused, b, P), total);
     return 2.0 * HC_PI * r->time_scale * total;
 }
 

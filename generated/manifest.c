@@ -2145,7 +2145,7 @@ const char *halfcar_manifest_json(void)
         "    \"csrc/expm.h\": \"99c4ae5ae07c7d80ff5dad03ec8ea9a043d24bc066b751b4e1191abe1f94ad23\",\n"
         "    \"csrc/hc_common.h\": \"5841f8f126970825ab5f2daffbde05525e200116ecc41ab73fa1e9a3d0b261f6\",\n"
         "    \"csrc/hurwitz.h\": \"368aff4fb0661fb24d5f31c8e23e3fea7f5c186e7b7580a39c543e140361f77f\",\n"
-        "    \"csrc/residues.h\": \"82d1176953784c181b7c0d7c84bf28c043caf8621bb5837ae9c25758ccc17991\",\n"
+        "    \"csrc/residues.h\": \"0ed1b2c2ccdfd5b3d3035ce72005211623aa7897eecbe52f6feb914a543eb2d7\",\n"
         "    \"csrc/result_store.h\": \"c40898e1d026e2facdec3080ffb6db643f71cabc3683229a7444eec0ccde22f3\",\n"
         "    \"csrc/simulate.c\": \"4b9c839baa4f1d4b0599bc5b654202e7d33266c7537f14d4fb45aa1c1dba616d\",\n"
         "    \"csrc/stream_bound.c\": \"55389ad4f3326baf967352dce957550ab6fc76275347e1d08caea3c8d3c7e16b\",\n"
