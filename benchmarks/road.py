@@ -12,7 +12,7 @@ with scipy, ``A``, ``B``, ``C`` from :func:`halfcar.simulation.state_space`,
 ``scipy.linalg.solve_continuous_lyapunov`` for ``X_ff + X_rr``,
 ``scipy.linalg.solve_sylvester`` for ``X_fr`` and ``scipy.linalg.expm``
 (on a subsample, its results checked against the kernel's).  Prints points
-per second and the ratios, with the issue's targets (1e6 points/s on 2
+per second and the ratios, the matrix exponential's products per point, with the issue's targets (1e6 points/s on 2
 threads, 100 times scipy).  Timings on a shared machine are noisy: they are
 reported, never asserted.
 """
@@ -76,6 +76,25 @@ def scipy_per_point(points: dict[str, np.ndarray], count: int) -> np.ndarray:
     return result
 
 
+def squarings(points: dict[str, np.ndarray], count: int) -> tuple[float, float]:
+    """The exponential's squarings per point over the first ``count`` points (a multiple
+    of 8): each point's own, and its block of 8's (csrc/expm.h squares a block as often
+    as its most-scaled point), s = floor(log2 |A tau|_1) + 1 after balancing, as the
+    kernel takes it (scipy's balancing for csrc/expm.h's: both are Parlett-Reinsch's
+    without permutations, so they may differ by a power of two here and there)."""
+    import scipy.linalg
+
+    m = halfcar.model(MODEL)
+    own = np.empty(count)
+    for i in range(count):
+        values = np.array([points[p.name][i] for p in m.parameters])
+        balanced, _ = scipy.linalg.matrix_balance(state_space(m, values)["A"], permute=False)
+        tau = (points["l_f"][i] + points["l_r"][i]) / points["speed"][i]
+        norm = np.abs(balanced).sum(axis=0).max() * tau
+        own[i] = np.floor(np.log2(norm)) + 1 if norm >= 1 else 0
+    return float(own.mean()), float(own.reshape(-1, 8).max(axis=1).mean())
+
+
 def best_of(repeats: int, run) -> tuple[float, object]:
     best, value = np.inf, None
     for _ in range(repeats):
@@ -114,6 +133,11 @@ def main(argv: list[str] | None = None) -> int:
         label = f"halfcar, {threads} thread{'s' if threads > 1 else ''}"
         print(f"{label:40s} {rate:12.4g} {rate / scipy_rate:8.3g}")
     print(f"largest relative difference from scipy on {finite.sum()} points: {worst:.2g}")
+    alone, blocks = squarings(sub, args.scipy_points // 8 * 8)
+    print(
+        f"matrix products of the exponential per point: 7 + squarings, {alone:.2f} a point "
+        f"alone, {blocks:.2f} for its block of 8"
+    )
     print(
         f"targets: 1e6 points/s on 2 threads: {'met' if rates[2] >= 1e6 else 'NOT met'}; "
         f"100 x scipy: {'met' if rates[2] >= 100 * scipy_rate else 'NOT met'}"

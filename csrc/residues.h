@@ -27,7 +27,8 @@
  * feed-through's term sum_k g_k N(-p_k) / D(-p_k) = sum_j (-1)^j b[n-1-j] N_j.
  * H's factors depend on D alone: hc_split_prepare factors it once per point,
  * hc_split_pole_weights and hc_split_solve make y' once per weighting, and
- * each output costs hc_split_integral, a quadratic form of its numerator.
+ * each output costs hc_split_integral, a quadratic form of its numerator (a
+ * cross term of two responses, hc_split_cross, the bilinear form).
  * Nothing of order n + m is formed.
  *
  * The factorisation is Gaussian elimination without pivoting in H's own

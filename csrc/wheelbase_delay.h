@@ -6,7 +6,8 @@
  *
  *   E[y^2] = S0 (J_f + J_r) + 2 S0 c expm(A tau) v,
  *
- * J_f, J_r the integrals of |H_f|^2, |H_r|^2 (Astrom's recursion, astrom.h)
+ * J_f, J_r the integrals of |H_f|^2, |H_r|^2 (Astrom's recursion, astrom.h;
+ * for a weighted output the residues at its weighting's poles, residues.h)
  * and v = 2 pi X_fr c^T, X_fr the solution of A X + X A^T + b_f b_r^T = 0.
  * The entries of v are cross spectra, v_i = integral Re(N_f,i conj(N_r)) /
  * |D|^2 dw (state i from the front, the output from the rear), which the
@@ -84,22 +85,6 @@ HC_ALWAYS_INLINE void hc_delay_rows(const int n, const int n_rows, const int fus
             for (int l = 0; l < HC_LANES; l++)
                 r[k * n + j][l] = total[l] * down[j][l];
         }
-    }
-}
-
-/* out = a b for ascending coefficient arrays, a (na, per point) times b
- * (nb, constants): out has na + nb - 1 entries. */
-HC_ALWAYS_INLINE void hc_poly_times(const int na, const int nb, const int fused, const double *a,
-                                    const double *b, double *out)
-{
-    HC_UNROLL
-    for (int k = 0; k < na + nb - 1; k++)
-        out[k] = 0.0;
-    HC_UNROLL
-    for (int i = 0; i < na; i++) {
-        HC_UNROLL
-        for (int j = 0; j < nb; j++)
-            out[i + j] = hc_multiply_add(fused, a[i], b[j], out[i + j]);
     }
 }
 

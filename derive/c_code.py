@@ -186,7 +186,11 @@ def _cse_index(symbol: sp.Symbol) -> int:
 @functools.cache
 def factored(polynomial: sp.Expr) -> sp.Expr:
     """``sp.factor(polynomial)``, remembered per process: the C kernels and the
-    LaTeX documents factor the same polynomials, several times each."""
+    LaTeX documents factor the same polynomials, several times each.
+
+    The key is the expression itself; SymPy >= 1.13 (pyproject.toml) keeps
+    ``Float(2.0)`` and ``Integer(2)`` apart there, and the derivation's
+    polynomials are exact (no Floats) in any case."""
     return sp.factor(polynomial)
 
 

@@ -82,11 +82,16 @@ def _c_names(derived: DerivedModel, road: DelayedInput) -> dict[str, str]:
     return {name: C_PARAMETER_PREFIX + name for name in names}
 
 
+def _coefficient(coefficients, j: int) -> sp.Expr:
+    """Coefficient ``j`` of a list that leaves out trailing zeros."""
+    return coefficients[j] if j < len(coefficients) else sp.Integer(0)
+
+
 def _named(prefix: str, coefficients, size: int) -> tuple[list[tuple[str, sp.Expr]], list[str]]:
     """Assignments ``prefix_j = coefficient j`` for the nonzero ones, and the C names (``0.0``)."""
     assignments, names = [], []
     for j in range(size):
-        coef = coefficients[j] if j < len(coefficients) else sp.Integer(0)
+        coef = _coefficient(coefficients, j)
         if coef == 0:
             names.append("0.0")
             continue
@@ -180,6 +185,10 @@ def road_context(derived: DerivedModel, road: DelayedInput) -> dict:
             "name": out.name,
             "front": f_names,
             "rear": r_names,
+            # Whether a weighted output's numerator from each axle has the
+            # feed-through term e_n = f d0 (csrc/residues.h takes it apart).
+            "feed_front": weighted and _coefficient(tf.e_physical[(front, out.name)], n) != 0,
+            "feed_rear": weighted and _coefficient(tf.e_physical[(rear, out.name)], n) != 0,
             "c": c_names,
             "feed": feed,
             "mask": group["mask"],

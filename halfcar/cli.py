@@ -350,6 +350,18 @@ def _ride_columns(m: Model, args: argparse.Namespace) -> list[tuple[str, dict]]:
     zeta = RIDE_ZETA if args.zeta is None else args.zeta
     if not (np.isfinite(zeta) and zeta > 0):
         _usage_error("ride", f"--zeta must be a damping ratio > 0, got {zeta:g}")
+    undamped = [
+        f"{_quantity(m, c.spring, float(c.spring_rate))} on {float(c.mass):g} kg of m_s"
+        for c in ride.corners(m, overrides)
+        if not float(c.spring_rate) * float(c.mass) >= 0
+    ]
+    if undamped:
+        _usage_error(
+            "ride",
+            "--zeta sets c_s = 2 zeta sqrt(k m) on each axle's spring and share of the sprung "
+            f"mass, which needs k m >= 0: not so for {'; '.join(undamped)}; give the dampers "
+            "with --set or --case",
+        )
     return [
         (ride.SYSTEM_LABELS[system], {**ride.damping(m, zeta, system, overrides), **overrides})
         for system in ride.SYSTEMS
@@ -360,13 +372,8 @@ RIDE_ZETA = 0.3
 """``halfcar ride``'s damping ratio without --case or --zeta (a passenger car's)."""
 
 
-def _ride_problems(m: Model, report, derived: frozenset[str] = frozenset()) -> list[str]:
-    """One line per cause of a NaN or +inf number of the report, with the speeds it occurs at.
-
-    ``derived`` names the dampers --zeta set: one that is not finite only
-    because a parameter it derives from is outside its domain (m_s < 0) is
-    not a cause of its own, so only that parameter's line is given.
-    """
+def _ride_problems(m: Model, report) -> list[str]:
+    """One line per cause of a NaN or +inf number of the report, with the speeds it occurs at."""
     found: dict[str, list[str]] = {}
     for column in report.columns:
         for k, speed in enumerate(report.speeds):
@@ -376,9 +383,7 @@ def _ride_problems(m: Model, report, derived: frozenset[str] = frozenset()) -> l
             values = {**m.defaults, **column.parameters, "S0": float(report.S0[k])}
             if "road" in m.delayed_names:
                 values["speed"] = float(speed)
-            causes = problems.causes(m, values, results)
-            own = [c for c in causes if not (c.parameters and set(c.parameters) <= derived)]
-            for cause in own or causes:
+            for cause in problems.causes(m, values, results):
                 line = _cause_line(m, cause, values)
                 found.setdefault(line, []).append(f"{column.label} at {speed:g} m/s")
     return [f"{line} ({', '.join(where)})" for line, where in found.items()]
@@ -403,10 +408,7 @@ def _command_ride(args: argparse.Namespace) -> int:
     if args.plot is not None:
         _check_plot_target(args)
     report = ride.evaluate(m, args.road, speeds, columns, args.travel)
-    set_by_zeta = (
-        set() if args.case else set(columns[0][1]) - set(m.defaults) - dict(args.set).keys()
-    )
-    found = _ride_problems(m, report, frozenset(set_by_zeta))
+    found = _ride_problems(m, report)
     if args.json:
         print(json.dumps(ride.to_json(report), indent=2))
     else:

@@ -112,34 +112,51 @@ def static_loads(m: Model, params: dict) -> dict[str, np.ndarray]:
     return {}
 
 
+@dataclass(frozen=True)
+class Corner:
+    """One damper position of a model: what the seed's damping ratio is taken on."""
+
+    suffix: str  # of its dampers' names: "1", "2" or "" (c_on1, c_off1, ...)
+    spring: str  # the spring's parameter name
+    spring_rate: np.ndarray  # [N/m]
+    mass: np.ndarray  # its static share of the sprung mass [kg]
+
+
+def corners(m: Model, params: dict | None = None) -> list[Corner]:
+    """Each damper position of ``m``: its spring rate and mass share (all of ``m_s`` on a
+    quarter car; ``m_s l_r / (l_f + l_r)`` in front and ``m_s l_f / (l_f + l_r)`` behind on a
+    half car), from ``params`` over the model's defaults."""
+    values = {**m.defaults, **(params or {})}
+    if "c_on1" in m.parameter_names:
+        shares = axle_masses(values["m_s"], values["l_f"], values["l_r"])
+        return [
+            Corner(str(i + 1), f"k_s{i + 1}", np.asarray(values[f"k_s{i + 1}"], float), share)
+            for i, share in enumerate(shares)
+        ]
+    return [Corner("", "k_s", np.asarray(values["k_s"], float), np.asarray(values["m_s"], float))]
+
+
 def damping(m: Model, zeta, system: str, params: dict | None = None) -> dict[str, np.ndarray]:
     """``c_on``/``c_off`` of every damper of ``m`` from a damping ratio ``zeta`` [-].
 
     The seed's conventions: ``c_s = 2 zeta sqrt(k_s m_i)`` per axle on its static
-    share ``m_i`` of the sprung mass (all of it on a quarter car); ``system``
-    "passive" (``c_on = c_off = c_s``) or "semi_active" (2.2 ``c_s`` and 0.2 ``c_s``).
-    ``params`` overrides the model's defaults (``m_s``, ``k_s1``, ...); ``zeta``
-    broadcasts against them.  Where a spring rate or a mass share is negative
-    the damping is NaN (no damping ratio defines it), without a warning: the
-    evaluation then names that parameter as the cause.
+    share ``m_i`` of the sprung mass (all of it on a quarter car, :func:`corners`);
+    ``system`` "passive" (``c_on = c_off = c_s``) or "semi_active" (2.2 ``c_s`` and
+    0.2 ``c_s``).  ``params`` overrides the model's defaults (``m_s``, ``k_s1``, ...);
+    ``zeta`` broadcasts against them.  Where ``k_s m_i < 0`` no damping ratio
+    defines the damping: it is NaN there, without a warning (``halfcar ride``
+    refuses such a car for ``--zeta``).
     """
     if system not in SYSTEMS:
         raise ValueError(f"system must be one of {', '.join(SYSTEMS)}, got {system!r}")
     on, off = (1.0, 1.0) if system == "passive" else (ON_RATIO, OFF_RATIO)
-    values = {**m.defaults, **(params or {})}
     zeta = np.asarray(zeta, dtype=float)
-    if "c_on1" in m.parameter_names:
-        shares = axle_masses(values["m_s"], values["l_f"], values["l_r"])
-        springs = (values["k_s1"], values["k_s2"])
-        corners = {"1": (springs[0], shares[0]), "2": (springs[1], shares[1])}
-    else:
-        corners = {"": (values["k_s"], np.asarray(values["m_s"], dtype=float))}
     result = {}
-    for suffix, (k, share) in corners.items():
+    for corner in corners(m, params):
         with np.errstate(invalid="ignore"):
-            c_s = 2.0 * zeta * np.sqrt(np.asarray(k, dtype=float) * share)
-        result[f"c_on{suffix}"] = on * c_s
-        result[f"c_off{suffix}"] = off * c_s
+            c_s = 2.0 * zeta * np.sqrt(corner.spring_rate * corner.mass)
+        result[f"c_on{corner.suffix}"] = on * c_s
+        result[f"c_off{corner.suffix}"] = off * c_s
     return result
 
 

@@ -184,10 +184,35 @@ def test_a_refused_plot_folder_is_said_before_any_computing(tmp_path, capsys) ->
     assert not missing_parent.parent.exists()
 
 
-def test_a_bad_mass_is_the_one_cause_not_the_dampers_zeta_derives_from_it(capsys) -> None:
+@pytest.mark.parametrize(
+    "model, setting, named",
+    [
+        ("half_car_4dof", "m_s=-730", "k_s1 = 17500 N/m on -467.729 kg of m_s"),
+        ("half_car_4dof", "k_s1=-20000", "k_s1 = -20000 N/m on 467.729 kg of m_s"),
+        ("quarter_car_2dof", "k_s=-20000", "k_s = -20000 N/m on 467.73 kg of m_s"),
+    ],
+)
+def test_zeta_refuses_a_car_no_damping_ratio_can_damp(capsys, model, setting, named) -> None:
+    # c_s = 2 zeta sqrt(k m) has no value where k m < 0: a usage error naming
+    # the spring and the mass share, not NaN dampers blamed for the result.
+    with pytest.raises(SystemExit) as exc:
+        main(["ride", model, "--road", "C", "--speed", "20", "--set", setting])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("halfcar ride: error: --zeta sets c_s = 2 zeta sqrt(k m)"), err
+    assert named in err and "give the dampers with --set or --case" in err
+    # The same car with its dampers given is evaluated (and explained) as usual.
     code, _, err = _run(
-        capsys, "ride", "half_car_4dof", "--road", "C", "--speed", "20", "--set", "m_s=-730"
+        capsys,
+        "ride",
+        model,
+        "--road",
+        "C",
+        "--speed",
+        "20",
+        "--case",
+        "passive_typical",
+        "--set",
+        setting,
     )
-    assert code == 1
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("halfcar ride: m_s = -730 kg: must be > 0; NaN")
+    assert code == 1 and err

@@ -150,7 +150,7 @@ def test_rms_is_a_w_under_an_iso_8608_road() -> None:
 
 def test_a_car_without_damping_is_infinite_not_large() -> None:
     # At c = 0 the car is marginally stable: its weighted mean square is
-    # infinite, though the rounded Routh pivots of D(s) W_den(s) are not all 0.
+    # infinite, though rounding may leave some of D's Routh pivots not quite 0.
     for c in (0.0, -1.0):
         result = halfcar.mean_square("quarter_car_1dof", c_on=c, c_off=0.0, errors="ignore")
         assert np.all(np.isposinf(result)), result

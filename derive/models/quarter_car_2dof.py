@@ -35,7 +35,7 @@ MODEL = Model(
             "m_s",
             "m_s",
             "kg",
-            "sprung mass on the corner, the front axle's share of Table 2's",
+            "sprung mass on the corner, the front axle's share of Table 2's sprung mass",
             467.73,
             "positive",
         ),
