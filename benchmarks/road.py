@@ -12,9 +12,9 @@ with scipy, ``A``, ``B``, ``C`` from :func:`halfcar.simulation.state_space`,
 ``scipy.linalg.solve_continuous_lyapunov`` for ``X_ff + X_rr``,
 ``scipy.linalg.solve_sylvester`` for ``X_fr`` and ``scipy.linalg.expm``
 (on a subsample, its results checked against the kernel's).  Prints points
-per second and the ratios, the matrix exponential's products per point, with the issue's targets (1e6 points/s on 2
-threads, 100 times scipy).  Timings on a shared machine are noisy: they are
-reported, never asserted.
+per second and the ratios, the matrix exponential's products per point, and
+the issue's targets (1e6 points/s on 2 threads, 100 times scipy).  Timings
+on a shared machine are noisy: they are reported, never asserted.
 """
 
 from __future__ import annotations

@@ -97,9 +97,26 @@ def _columns(m: Model, cases: list[str], overrides: dict[str, float]) -> list[tu
     return columns
 
 
-def _evaluate(m: Model, columns: list[tuple[str, dict]], S0: float) -> list[np.ndarray]:
-    """Mean squares (input, output) of each column; NaN and +inf are explained separately."""
-    return [mean_square(m, S0=S0, errors="ignore", **params) for _, params in columns]
+def _input_rows(m: Model, speed: float | None) -> list[str]:
+    """The input types ``halfcar rms`` tabulates: the model's, and with a road's speed
+    its delayed ``road`` input (the rear axle a wheelbase behind the front)."""
+    road = speed is not None and "road" in m.delayed_names
+    return [t.name for t in m.inputs] + (["road"] if road else [])
+
+
+def _evaluate(
+    m: Model, columns: list[tuple[str, dict]], S0: float, speed: float | None
+) -> list[np.ndarray]:
+    """Mean squares (input row, output) of each column (rows: :func:`_input_rows`);
+    NaN and +inf are explained separately."""
+    results = []
+    for _, params in columns:
+        rows = mean_square(m, S0=S0, errors="ignore", **params)
+        if "road" in _input_rows(m, speed):
+            road = mean_square(m, "road", S0=S0, speed=speed, errors="ignore", **params)
+            rows = np.vstack([rows, road])
+        results.append(rows)
+    return results
 
 
 def _quantity(m: Model, name: str, value: float) -> str:
@@ -121,7 +138,11 @@ def _where(labels: list[str], total: int) -> str:
 
 
 def explain(
-    m: Model, columns: list[tuple[str, dict]], S0: float, results: list[np.ndarray]
+    m: Model,
+    columns: list[tuple[str, dict]],
+    S0: float,
+    results: list[np.ndarray],
+    speed: float | None = None,
 ) -> list[str]:
     """One line per cause of a NaN or +inf result over all columns, saying where it occurs.
 
@@ -131,12 +152,16 @@ def explain(
     found: dict[str, list[str]] = {}
     for (label, params), result in zip(columns, results, strict=True):
         values = {**m.defaults, **params, "S0": S0}
+        if speed is not None and "road" in m.delayed_names:
+            values["speed"] = speed
         for cause in problems.causes(m, values, result):
             found.setdefault(_cause_line(m, cause, values), []).append(label)
     return [f"{line} in {_where(labels, len(columns))}" for line, labels in found.items()]
 
 
-def _format_table(m: Model, columns: list[tuple[str, dict]], values: list, square: bool) -> str:
+def _format_table(
+    m: Model, rows: list[str], columns: list[tuple[str, dict]], values: list, square: bool
+) -> str:
     if not square:
         values = [np.sqrt(v) for v in values]
     labels = [label for label, _ in columns]
@@ -146,15 +171,17 @@ def _format_table(m: Model, columns: list[tuple[str, dict]], values: list, squar
         f" {label:>{w}s}" for label, w in zip(labels, widths, strict=True)
     )
     lines = [head, "-" * len(head)]
-    for i, t in enumerate(m.inputs):
+    for i, t in enumerate(rows):
         for j, y in enumerate(m.outputs):
             unit = squared(y.unit) if square else y.unit
             cells = "".join(f" {v[i, j]:>{w}.6g}" for v, w in zip(values, widths, strict=True))
-            lines.append(f"{t.name:8s} {y.name:{width}s} {unit:10s}{cells}")
+            lines.append(f"{t:8s} {y.name:{width}s} {unit:10s}{cells}")
     return "\n".join(lines)
 
 
-def _comfort_lines(m: Model, columns: list[tuple[str, dict]], values: list) -> list[str]:
+def _comfort_lines(
+    m: Model, rows: list[str], columns: list[tuple[str, dict]], values: list
+) -> list[str]:
     """ISO 2631-1 Annex C's words for each Wk-weighted RMS (vertical ``a_w`` in m/s^2).
 
     Annex C's bands are for vertical comfort, so only Wk outputs get them;
@@ -165,13 +192,13 @@ def _comfort_lines(m: Model, columns: list[tuple[str, dict]], values: list) -> l
     output_width = max((len(y.name) for _, y in wk), default=0)
     case_width = max(len(label) for label, _ in columns)
     lines = []
-    for i, t in enumerate(m.inputs):
+    for i, t in enumerate(rows):
         for j, y in wk:
             for (label, _), v in zip(columns, values, strict=True):
                 a_w = float(np.sqrt(v[i, j]))
                 words = verdict(a_w)
                 lines.append(
-                    f"{t.name:8s} {y.name:{output_width}s} {label:>{case_width}s} "
+                    f"{t:8s} {y.name:{output_width}s} {label:>{case_width}s} "
                     f"{a_w:11.4g} {y.unit}  {words}"
                 )
     return lines
@@ -197,16 +224,29 @@ DEFAULT_MODEL = "half_car_2dof"
 """``halfcar rms``'s model without one named: the seed's."""
 
 
-def _rms_model(args: argparse.Namespace) -> Model:
-    """The model named by ``halfcar rms MODEL`` or ``--model MODEL``, else the seed's."""
+def _add_model_argument(command: argparse.ArgumentParser, default: str | None) -> None:
+    """The model, positional (``halfcar ride MODEL``) or as ``--model MODEL``: every
+    command takes both, so neither spelling is a trap."""
+    shown = f" (default: {default})" if default else ""
+    command.add_argument(
+        "model", nargs="?", help=f"model name, one of {', '.join(models())}{shown}"
+    )
+    command.add_argument("--model", dest="model_option", metavar="MODEL", help="the same, by name")
+
+
+def _chosen_model(command: str, args: argparse.Namespace, default: str | None = None) -> Model:
+    """The model named by ``MODEL`` or ``--model MODEL`` (one of them, or both alike), else
+    ``default``; a usage error without one."""
     given = [name for name in (args.model, args.model_option) if name is not None]
     if len(set(given)) > 1:
-        _usage_error("rms", f"two models named: {given[0]} and --model {given[1]}")
-    return _find_model("rms", given[0] if given else DEFAULT_MODEL)
+        _usage_error(command, f"two models named: {given[0]} and --model {given[1]}")
+    if not given and default is None:
+        _usage_error(command, f"name a model, one of {', '.join(models())}")
+    return _find_model(command, given[0] if given else default)
 
 
 def _command_rms(args: argparse.Namespace) -> int:
-    m = _rms_model(args)
+    m = _chosen_model("rms", args, DEFAULT_MODEL)
     overrides = dict(args.set)
     unknown = sorted(set(overrides) - set(m.parameter_names))
     if unknown:
@@ -216,9 +256,10 @@ def _command_rms(args: argparse.Namespace) -> int:
             f"valid: {', '.join(m.parameter_names)}",
         )
     columns = _columns(m, args.case, overrides)
-    S0, source = _input_density(args)
-    results = _evaluate(m, columns, S0)
-    problems_found = [] if args.errors == "ignore" else explain(m, columns, S0, results)
+    S0, source, speed = _input_density(args)
+    rows = _input_rows(m, speed)
+    results = _evaluate(m, columns, S0, speed)
+    problems_found = [] if args.errors == "ignore" else explain(m, columns, S0, results, speed)
     if problems_found and args.errors == "raise":
         for line in problems_found:
             print(f"halfcar rms: {line}", file=sys.stderr)
@@ -227,9 +268,15 @@ def _command_rms(args: argparse.Namespace) -> int:
     print(_describe_parameters(m, columns))
     print(f"{_quantity(m, 'S0', S0)} (two-sided white input velocity{source})\n")
     print(f"{what} responses")
-    print(_format_table(m, columns, results, args.mean_square))
+    print(_format_table(m, rows, columns, results, args.mean_square))
+    if "road" in rows and len(rows) > 1:
+        print(
+            "\nThe rows' inputs: heave and pitch put this road's S0 under both axles in phase\n"
+            "and in anti-phase; road puts the rear axle a wheelbase behind the front, as on a\n"
+            "real road (and in halfcar ride)."
+        )
     # Annex C's reactions are to a_w, an RMS, under a real input.
-    comfort = [] if args.mean_square else _comfort_lines(m, columns, results)
+    comfort = [] if args.mean_square else _comfort_lines(m, rows, columns, results)
     if comfort and not source and args.S0 is None:
         print(
             "\nISO 2631-1 comfort: the a_w above are for the paper's unit input S0, not a "
@@ -244,12 +291,13 @@ def _command_rms(args: argparse.Namespace) -> int:
     return RESULT_ERROR if problems_found else 0
 
 
-def _input_density(args: argparse.Namespace) -> tuple[float, str]:
-    """``S0`` [(m/s)^2 per rad/s] from ``--S0``, or from ``--road`` and ``--speed``."""
+def _input_density(args: argparse.Namespace) -> tuple[float, str, float | None]:
+    """``S0`` [(m/s)^2 per rad/s] from ``--S0``, or from ``--road`` and ``--speed``; its
+    description; the speed [m/s] (None without a road)."""
     if args.road is None:
         if args.speed is not None:
             _usage_error("rms", "--speed needs --road (an ISO 8608 class)")
-        return (1.0 if args.S0 is None else args.S0), ""
+        return (1.0 if args.S0 is None else args.S0), "", None
     if args.S0 is not None:
         _usage_error("rms", "give --S0 or --road, not both")
     speed = 20.0 if args.speed is None else args.speed
@@ -259,7 +307,7 @@ def _input_density(args: argparse.Namespace) -> tuple[float, str]:
         S0 = float(iso8608(args.road, speed))
     except ValueError as exc:
         _usage_error("rms", str(exc))
-    return S0, f": ISO 8608 class {args.road.upper()} road at {speed:g} m/s"
+    return S0, f": ISO 8608 class {args.road.upper()} road at {speed:g} m/s", speed
 
 
 def _command_paper(args: argparse.Namespace) -> int:
@@ -285,7 +333,7 @@ def _command_paper(args: argparse.Namespace) -> int:
 
 
 def _command_equations(args: argparse.Namespace) -> int:
-    m = _find_model("equations", args.model)
+    m = _chosen_model("equations", args)
     if not args.pdf:
         if args.out is not None or args.overwrite:
             _usage_error("equations", "--out and --overwrite need --pdf (Markdown goes to stdout)")
@@ -315,10 +363,10 @@ def _command_models(args: argparse.Namespace) -> int:
         for p in m.parameters:
             default = "required" if p.default is None else f"default {p.default:g}"
             print(f"  {p.name:8s} [{p.unit}] {p.description} ({default})")
-        print(f"  inputs:  {', '.join(m.input_names)}")
+        print(f"  inputs:  {', '.join((*m.input_names, *m.delayed_names))}")
         for d in m.delayed_inputs:
             own = ", ".join(f"{p.name} [{p.unit}]" for p in d.parameters)
-            print(f"  {d.name} ({own}): {d.description}")
+            print(f"    {d.name}, with {own}: {d.description}")
         print(f"  outputs: {', '.join(m.output_names)}")
         print(f"  cases:   {', '.join(c.name for c in m.cases)}")
     return 0
@@ -395,7 +443,9 @@ def _command_ride(args: argparse.Namespace) -> int:
     from halfcar import ride
     from halfcar.road import class_roughness
 
-    m = _find_model("ride", args.model)
+    m = _chosen_model("ride", args)
+    if args.overwrite and args.plot is None:
+        _usage_error("ride", "--overwrite needs --plot (it replaces the --plot folder)")
     try:
         speeds = ride.speeds_from(args.speed)
         class_roughness(args.road)
@@ -477,16 +527,10 @@ def parser() -> argparse.ArgumentParser:
         help="print RMS responses (default: Table 2's car, each of the paper's damping cases)",
         description="Evaluate the RMS of every (input type, output) pair. Without --case "
         "and without the required damping in --set, every case of the model is "
-        "evaluated.",
+        "evaluated. With --road and --speed a half car's road input (the rear axle a "
+        "wheelbase behind the front) is evaluated too.",
     )
-    # The model is positional, as for `ride` and `equations`; --model is kept
-    # for the commands already written with it.
-    rms.add_argument(
-        "model",
-        nargs="?",
-        help=f"model name, one of {', '.join(models())} (default: {DEFAULT_MODEL})",
-    )
-    rms.add_argument("--model", dest="model_option", metavar="MODEL", help="the same, by name")
+    _add_model_argument(rms, DEFAULT_MODEL)
     rms.add_argument(
         "--case",
         action="append",
@@ -552,7 +596,7 @@ def parser() -> argparse.ArgumentParser:
         description="The parameter table, equations of motion, state space, transfer "
         "function coefficients and mean-square closed form of a model.",
     )
-    equations.add_argument("model", help=f"model name, one of {', '.join(models())}")
+    _add_model_argument(equations, None)
     equations.add_argument(
         "--pdf",
         action="store_true",
@@ -576,7 +620,7 @@ def parser() -> argparse.ArgumentParser:
         "per axle (3 sigma against --travel). Without --case, passive and semi-active "
         "damping at --zeta are compared.",
     )
-    ride.add_argument("model", help=f"model name, one of {', '.join(models())}")
+    _add_model_argument(ride, None)
     ride.add_argument(
         "--road", required=True, metavar="CLASS", help="ISO 8608 road class, A (best) to H"
     )

@@ -22,6 +22,7 @@ from reference_weighted import WEIGHTED_OUTPUTS, weighted_mean_square
 import halfcar
 from halfcar import problems
 from halfcar.cli import explain, main
+from halfcar.comfort import reaction
 
 WEIGHTED = WEIGHTED_OUTPUTS["half_car_2dof"]
 
@@ -32,7 +33,7 @@ def _table(text: str) -> dict[tuple[str, str], list[float]]:
     block = text.split(" responses\n", 1)[1].split("\n\n", 1)[0]
     for line in block.splitlines():
         parts = line.split()
-        if len(parts) > 3 and parts[0] in ("heave", "pitch"):
+        if len(parts) > 3 and parts[0] in ("heave", "pitch", "road"):
             rows[(parts[0], parts[1])] = [float(x) for x in parts[3:]]
     return rows
 
@@ -172,6 +173,7 @@ def test_bad_arguments_exit_with_a_message(capsys: pytest.CaptureFixture) -> Non
     [
         ["rms", "--model", "full_car"],
         ["rms", "full_car"],
+        ["ride", "full_car", "--road", "C", "--speed", "20"],
         ["equations", "full_car"],
         ["equations", "full_car", "--pdf"],
     ],
@@ -188,6 +190,24 @@ def test_an_unknown_model_is_one_line_and_exit_2(
     assert "valid models: half_car_2dof, quarter_car_1dof" in err
 
 
+def test_a_road_and_speed_add_the_road_input_as_ride_takes_it(capsys) -> None:
+    argv = ["rms", "half_car_4dof", "--case", "semi_active_typical", "--road", "C", "--speed", "20"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    rows = _table(out)
+    damping = halfcar.model("half_car_4dof").case("semi_active_typical").values
+    S0 = halfcar.road.iso8608("C", 20.0)
+    for output in ("heave_acceleration_wk", "rear_tyre_load", "front_deflection"):
+        expected = halfcar.rms("half_car_4dof", "road", output, S0=S0, speed=20.0, **damping)
+        assert rows[("road", output)][0] == pytest.approx(float(expected), rel=1e-5)
+    a_w = halfcar.rms("half_car_4dof", "road", "heave_acceleration_wk", S0=S0, speed=20, **damping)
+    line = _comfort(out)[("road", "heave_acceleration_wk", "semi_active_typical")]
+    assert line == (pytest.approx(float(a_w), rel=1e-3), reaction(float(a_w)))
+    # Without a road there is no speed, so no road row.
+    assert main(["rms", "half_car_4dof", "--case", "semi_active_typical"]) == 0
+    assert not any(t == "road" for t, _ in _table(capsys.readouterr().out))
+
+
 def test_rms_takes_the_model_as_ride_and_equations_do(capsys: pytest.CaptureFixture) -> None:
     # `halfcar rms MODEL` and `halfcar rms --model MODEL` are one command.
     argv = ["--case", "passive_typical", "--S0", "2"]
@@ -200,6 +220,18 @@ def test_rms_takes_the_model_as_ride_and_equations_do(capsys: pytest.CaptureFixt
     assert positional[("heave", "front_tyre_load")][0] == pytest.approx(float(expected), rel=1e-3)
     message = usage_error(["rms", "half_car_4dof", "--model", "half_car_2dof"], capsys)
     assert "two models named: half_car_4dof and --model half_car_2dof" in message
+    # ride and equations take both spellings too, and need one.
+    assert main(["equations", "--model", "quarter_car_1dof"]) == 0
+    assert capsys.readouterr().out == halfcar.model("quarter_car_1dof").markdown()
+    ride = ["ride", "--road", "C", "--speed", "20"]
+    assert "name a model, one of half_car_2dof" in usage_error(ride, capsys)
+    assert main([*ride, "--model", "quarter_car_2dof", "--json"]) == 0
+    by_option = capsys.readouterr().out
+    assert main([*ride, "quarter_car_2dof", "--json"]) == 0
+    assert capsys.readouterr().out == by_option
+    assert "--overwrite needs --plot" in usage_error(
+        [*ride, "half_car_4dof", "--overwrite"], capsys
+    )
 
 
 def test_an_unknown_model_is_a_value_error_in_the_api() -> None:

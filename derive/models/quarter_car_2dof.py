@@ -35,7 +35,7 @@ MODEL = Model(
             "m_s",
             "m_s",
             "kg",
-            "sprung mass on the corner, the front axle's share of Table 2's sprung mass",
+            "the corner's sprung mass: Table 2's front axle share",
             467.73,
             "positive",
         ),
