@@ -20,6 +20,7 @@ argparse does.
 from __future__ import annotations
 
 import argparse
+import importlib
 import math
 import os
 import signal
@@ -310,18 +311,25 @@ def _input_density(args: argparse.Namespace) -> tuple[float, str, float | None]:
     return S0, f": ISO 8608 class {args.road.upper()} road at {speed:g} m/s", speed
 
 
-def _command_paper(args: argparse.Namespace) -> int:
+def _import_optional(what: str, module: str, extra: str = "paper"):
+    """Import ``module``, which needs ``extra``'s packages, or exit saying which to install
+    (``what`` names the command); a missing module of the project's own is an error."""
     try:
-        from halfcar.paper import reproduce
-        from halfcar.staging import OutputError
+        return importlib.import_module(module)
     except ModuleNotFoundError as exc:
         from halfcar.extras import install_hint, needs
 
-        if not needs("paper", exc.name):
+        if not needs(extra, exc.name):
             raise
         raise SystemExit(
-            f"halfcar paper needs {exc.name}, which is not installed: {install_hint('paper')}"
+            f"{what} needs {exc.name}, which is not installed: {install_hint(extra)}"
         ) from None
+
+
+def _command_paper(args: argparse.Namespace) -> int:
+    from halfcar.staging import OutputError
+
+    reproduce = _import_optional("halfcar paper", "halfcar.paper").reproduce
     try:
         written = reproduce(args.out, overwrite=args.overwrite)
     except OutputError as exc:
@@ -473,25 +481,11 @@ def _command_ride(args: argparse.Namespace) -> int:
     return 0
 
 
-def _import_ride_figures():
-    try:
-        from halfcar import ride_figures
-    except ModuleNotFoundError as exc:
-        from halfcar.extras import install_hint, needs
-
-        if not needs("paper", exc.name):
-            raise
-        raise SystemExit(
-            f"halfcar ride --plot needs {exc.name}, which is not installed: {install_hint('paper')}"
-        ) from None
-    return ride_figures
-
-
 def _check_plot_target(args: argparse.Namespace) -> None:
     """Refuse a --plot folder, or a missing plotting library, before any computing."""
     from halfcar.staging import OutputError, check_folder_target
 
-    _import_ride_figures()
+    _import_optional("halfcar ride --plot", "halfcar.ride_figures")
     try:
         check_folder_target(args.plot, "halfcar ride", args.overwrite)
     except OutputError as exc:
@@ -501,7 +495,7 @@ def _check_plot_target(args: argparse.Namespace) -> None:
 def _ride_plots(report, columns: list[tuple[str, dict]], overrides: dict, args) -> int:
     from halfcar.staging import OutputError, staged_folder
 
-    ride_figures = _import_ride_figures()
+    ride_figures = _import_optional("halfcar ride --plot", "halfcar.ride_figures")
     target = Path(args.plot)
     try:
         with staged_folder(target, "halfcar ride", args.overwrite) as folder:

@@ -216,3 +216,27 @@ def test_zeta_refuses_a_car_no_damping_ratio_can_damp(capsys, model, setting, na
         setting,
     )
     assert code == 1 and err
+
+
+def test_plots_without_matplotlib_say_what_to_install_before_computing(
+    tmp_path, capsys, monkeypatch
+) -> None:
+    import importlib
+
+    real = importlib.import_module
+
+    def without_matplotlib(name: str, *args):
+        if name == "halfcar.ride_figures":
+            raise ModuleNotFoundError("No module named 'matplotlib'", name="matplotlib")
+        return real(name, *args)
+
+    monkeypatch.setattr(importlib, "import_module", without_matplotlib)
+    with pytest.raises(SystemExit) as exc:
+        main(
+            ["ride", "half_car_4dof", "--road", "C", "--speed", "20", "--plot", str(tmp_path / "p")]
+        )
+    message = str(exc.value.code)
+    assert message.startswith("halfcar ride --plot needs matplotlib, which is not installed: ")
+    assert "pip install" in message
+    assert capsys.readouterr().out == ""  # refused before any computing
+    assert not (tmp_path / "p").exists()
