@@ -37,7 +37,7 @@
 
 #include "hc_common.h"
 
-/* The largest order the recursion takes (the road kernel's weighted outputs: n + 8). */
+/* The largest model order Astrom's recursion and the residue route (residues.h) take. */
 #define HC_ASTROM_MAX_ORDER 32
 
 #if defined(__GNUC__)

@@ -20,7 +20,7 @@ from derive import spectral
 from derive.c_code import Assignment, c_expression, cheapest_form, shared_subexpressions
 from derive.derivation import C_PARAMETER_PREFIX, DerivedModel
 from derive.magnitude import magnitude_range
-from derive.weighting_poles import pole_constants, residue_sum
+from derive.weighting_poles import residue_constants
 
 
 def _d_name(k: int) -> str:
@@ -145,27 +145,10 @@ def result_layout(derived: DerivedModel) -> dict:
 
 
 def weighting_contexts(derived: DerivedModel) -> list[dict]:
-    """Per weighting: its fixed poles in the upper half plane with the residues ``g_k`` of
-    ``W(s) W(-s)`` and the powers ``p_k^0..p_k^n``, and ``sum_k g_k`` over every pole, as C
-    literals: what the residue route (``csrc/residues.h``) needs of the weighting.
-    """
-    n, contexts = derived.order, []
-    for w in derived.weightings:
-        poles = pole_constants(w, n)
-        contexts.append(
-            {
-                "name": w.name,
-                "tag": w.name.lower(),
-                "order": n,
-                "weighting_order": w.order,
-                "poles": poles,
-                # p_k^j at [k (n + 1) + j], as hc_split_pole_weights reads them
-                "power_re": [z[0] for p in poles for z in p["powers"]],
-                "power_im": [z[1] for p in poles for z in p["powers"]],
-                "residue_sum": residue_sum(w),
-            }
-        )
-    return contexts
+    """Per weighting, what the residue route needs of it (:func:`residue_constants`) for
+    the model's order ``n``."""
+    n = derived.order
+    return [residue_constants(w, n) | {"order": n} for w in derived.weightings]
 
 
 def selections(derived: DerivedModel) -> list[tuple[str, list[int]]]:

@@ -150,13 +150,12 @@ def break_lines(expr: sp.Expr, names: dict, width: int = LINE_WIDTH) -> tuple[st
 def _display(expr: sp.Expr) -> sp.Expr:
     """A readable form: each polynomial factored where that is shorter."""
     numerator, denominator = sp.fraction(sp.cancel(expr))
+    expanded = sp.expand(numerator)
     numerator = min(
         (
-            sp.expand(numerator),
-            factored(sp.expand(numerator)),
-            sp.factor_terms(
-                sp.collect(sp.expand(numerator), sorted(numerator.free_symbols, key=str))
-            ),
+            expanded,
+            factored(expanded),
+            sp.factor_terms(sp.collect(expanded, sorted(numerator.free_symbols, key=str))),
         ),
         key=sp.count_ops,
     )

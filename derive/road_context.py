@@ -42,7 +42,7 @@ from derive.declaration import DelayedInput
 from derive.derivation import C_PARAMETER_PREFIX, DerivedModel
 from derive.kernel_context import magnitude_literals
 from derive.state_space import ModelError, namespace, parse
-from derive.weighting_poles import pole_constants, residue_sum
+from derive.weighting_poles import residue_constants
 
 # HC_EXPM_MAX_ORDER of csrc/expm.h: the exact route for a weighting's poles
 # takes an exponential of order n + (the weighting's order).
@@ -100,21 +100,6 @@ def _named(prefix: str, coefficients, size: int) -> tuple[list[tuple[str, sp.Exp
     return assignments, names
 
 
-def _weighting_constants(weighting, order: int) -> dict:
-    """A weighting's poles of the upper half plane, with ``rho_k`` and ``p_k^0..p_k^order``
-    (each and flat, as csrc/residues.h takes them), and ``sum_k rho_k``."""
-    poles = pole_constants(weighting, order)
-    return {
-        "name": weighting.name,
-        "tag": weighting.name.lower(),
-        "order": weighting.order,
-        "poles": poles,
-        "power_re": [z[0] for p in poles for z in p["powers"]],
-        "power_im": [z[1] for p in poles for z in p["powers"]],
-        "residue_sum": residue_sum(weighting),
-    }
-
-
 def road_context(derived: DerivedModel, road: DelayedInput) -> dict:
     """Template context of ``<model>_road.c`` (templates/road_kernel.c.j2)."""
     model, ss, tf, n = derived.model, derived.state_space, derived.transfer, derived.order
@@ -152,7 +137,7 @@ def road_context(derived: DerivedModel, road: DelayedInput) -> dict:
             {
                 "tag": w.name.lower(),
                 "mask": 1 << len(groups),
-                "weighting": _weighting_constants(w, n),
+                "weighting": residue_constants(w, n),
                 "outputs": [],
                 "statements": [],
             }

@@ -53,27 +53,40 @@ def _residues(weighting: Weighting) -> list[tuple[mpmath.mpc, mpmath.mpc]]:
     return residues
 
 
-def pole_constants(weighting: Weighting, order: int) -> list[dict]:
+def _pole_constants(residues, order: int) -> list[dict]:
     """The poles in the upper half plane, with ``rho_k`` and ``p_k^j`` (j <= order), as
     hexadecimal literals (``re``, ``im``, ``rho_re``, ``rho_im``, ``powers``)."""
-    with mpmath.workdps(DIGITS):
-        return [
-            {
-                "re": hex_literal(mpmath.re(p)),
-                "im": hex_literal(mpmath.im(p)),
-                "rho_re": hex_literal(mpmath.re(rho)),
-                "rho_im": hex_literal(mpmath.im(rho)),
-                "powers": [
-                    (hex_literal(mpmath.re(p**j)), hex_literal(mpmath.im(p**j)))
-                    for j in range(order + 1)
-                ],
-            }
-            for p, rho in _residues(weighting)
-        ]
+    return [
+        {
+            "re": hex_literal(mpmath.re(p)),
+            "im": hex_literal(mpmath.im(p)),
+            "rho_re": hex_literal(mpmath.re(rho)),
+            "rho_im": hex_literal(mpmath.im(rho)),
+            "powers": [
+                (hex_literal(mpmath.re(p**j)), hex_literal(mpmath.im(p**j)))
+                for j in range(order + 1)
+            ],
+        }
+        for p, rho in residues
+    ]
 
 
-def residue_sum(weighting: Weighting) -> str:
-    """``sum_k rho_k`` over every pole (each conjugate pair gives ``2 Re rho_k``), as a
-    literal: ``integral |W(jw)|^2 dw / (2 pi)``, what a feed-through contributes."""
+def residue_constants(weighting: Weighting, order: int) -> dict:
+    """What the residue route (``csrc/residues.h``) needs of a weighting for a model of
+    ``order``: its name and C tag, its own order, the poles (:func:`_pole_constants`),
+    their powers flat (``p_k^j`` at ``[k (order + 1) + j]``, as ``hc_split_pole_weights``
+    reads them) and ``sum_k rho_k`` over every pole (each conjugate pair gives
+    ``2 Re rho_k``): ``integral |W(jw)|^2 dw / (2 pi)``, what a feed-through contributes."""
     with mpmath.workdps(DIGITS):
-        return hex_literal(mpmath.fsum(2 * mpmath.re(rho) for _, rho in _residues(weighting)))
+        residues = _residues(weighting)
+        poles = _pole_constants(residues, order)
+        total = hex_literal(mpmath.fsum(2 * mpmath.re(rho) for _, rho in residues))
+    return {
+        "name": weighting.name,
+        "tag": weighting.name.lower(),
+        "weighting_order": weighting.order,
+        "poles": poles,
+        "power_re": [z[0] for p in poles for z in p["powers"]],
+        "power_im": [z[1] for p in poles for z in p["powers"]],
+        "residue_sum": total,
+    }

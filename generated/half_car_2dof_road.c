@@ -593,10 +593,10 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -616,10 +616,10 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -639,10 +639,10 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -662,10 +662,10 @@ static void half_car_2dof_road_wk_plain(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -872,10 +872,10 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -895,10 +895,10 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -918,10 +918,10 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -941,10 +941,10 @@ static void half_car_2dof_road_wf_plain(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -1133,10 +1133,10 @@ static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
@@ -1156,10 +1156,10 @@ static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
@@ -1179,10 +1179,10 @@ static void half_car_2dof_road_we_plain(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
@@ -1836,10 +1836,10 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -1859,10 +1859,10 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -1882,10 +1882,10 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -1905,10 +1905,10 @@ static void half_car_2dof_road_wk_fused(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -2115,10 +2115,10 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -2138,10 +2138,10 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -2161,10 +2161,10 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -2184,10 +2184,10 @@ static void half_car_2dof_road_wf_fused(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -2376,10 +2376,10 @@ static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
@@ -2399,10 +2399,10 @@ static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
@@ -2422,10 +2422,10 @@ static void half_car_2dof_road_we_fused(half_car_2dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }

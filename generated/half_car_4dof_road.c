@@ -1212,10 +1212,10 @@ static void half_car_4dof_road_wk_plain(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -1235,10 +1235,10 @@ static void half_car_4dof_road_wk_plain(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -1258,10 +1258,10 @@ static void half_car_4dof_road_wk_plain(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -1281,10 +1281,10 @@ static void half_car_4dof_road_wk_plain(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -1518,10 +1518,10 @@ static void half_car_4dof_road_wf_plain(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -1541,10 +1541,10 @@ static void half_car_4dof_road_wf_plain(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -1564,10 +1564,10 @@ static void half_car_4dof_road_wf_plain(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -1587,10 +1587,10 @@ static void half_car_4dof_road_wf_plain(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -1804,10 +1804,10 @@ static void half_car_4dof_road_we_plain(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
@@ -1827,10 +1827,10 @@ static void half_car_4dof_road_we_plain(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
@@ -1850,10 +1850,10 @@ static void half_car_4dof_road_we_plain(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
@@ -3150,10 +3150,10 @@ static void half_car_4dof_road_wk_fused(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -3173,10 +3173,10 @@ static void half_car_4dof_road_wk_fused(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -3196,10 +3196,10 @@ static void half_car_4dof_road_wk_fused(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -3219,10 +3219,10 @@ static void half_car_4dof_road_wk_fused(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wk_ep_re[k][l], ep_im = s->wk_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wk_q_re[0 + k][l] = q_re;
                 s->wk_q_im[0 + k][l] = q_im;
             }
@@ -3456,10 +3456,10 @@ static void half_car_4dof_road_wf_fused(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -3479,10 +3479,10 @@ static void half_car_4dof_road_wf_fused(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -3502,10 +3502,10 @@ static void half_car_4dof_road_wf_fused(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -3525,10 +3525,10 @@ static void half_car_4dof_road_wf_fused(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->wf_ep_re[k][l], ep_im = s->wf_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->wf_q_re[0 + k][l] = q_re;
                 s->wf_q_im[0 + k][l] = q_im;
             }
@@ -3742,10 +3742,10 @@ static void half_car_4dof_road_we_fused(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
@@ -3765,10 +3765,10 @@ static void half_car_4dof_road_we_fused(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }
@@ -3788,10 +3788,10 @@ static void half_car_4dof_road_we_fused(half_car_4dof_road_lanes *restrict s)
                 const double rho_re = 2.0 * HC_PI * g_re[k], rho_im = 2.0 * HC_PI * g_im[k];
                 const double q_re = rho_re * hr_re - rho_im * hr_im, q_im = rho_re * hr_im + rho_im * hr_re;
                 const double ep_re = s->we_ep_re[k][l], ep_im = s->we_ep_im[k][l];
-                const double g_re_k = ep_re * hf_re - ep_im * hf_im, g_im_k = ep_re * hf_im + ep_im * hf_re;
+                const double delayed_re = ep_re * hf_re - ep_im * hf_im, delayed_im = ep_re * hf_im + ep_im * hf_re;
                 /* 2 Re(q_k (g - r s_f)): the pole and its conjugate */
-                total += 2.0 * (q_re * (g_re_k - rs_re) - q_im * (g_im_k - rs_im));
-                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(g_re_k) + fabs(g_im_k) + fabs(rs_re) + fabs(rs_im));
+                total += 2.0 * (q_re * (delayed_re - rs_re) - q_im * (delayed_im - rs_im));
+                size += 2.0 * (fabs(q_re) + fabs(q_im)) * (fabs(delayed_re) + fabs(delayed_im) + fabs(rs_re) + fabs(rs_im));
                 s->we_q_re[0 + k][l] = q_re;
                 s->we_q_im[0 + k][l] = q_im;
             }

@@ -106,17 +106,17 @@ def _input_rows(m: Model, speed: float | None) -> list[str]:
 
 
 def _evaluate(
-    m: Model, columns: list[tuple[str, dict]], S0: float, speed: float | None
+    m: Model, rows: list[str], columns: list[tuple[str, dict]], S0: float, speed: float | None
 ) -> list[np.ndarray]:
-    """Mean squares (input row, output) of each column (rows: :func:`_input_rows`);
-    NaN and +inf are explained separately."""
+    """Mean squares (input row, output) of each column, ``rows`` from :func:`_input_rows`
+    (the road's at ``speed``); NaN and +inf are explained separately."""
     results = []
     for _, params in columns:
-        rows = mean_square(m, S0=S0, errors="ignore", **params)
-        if "road" in _input_rows(m, speed):
+        values = mean_square(m, S0=S0, errors="ignore", **params)
+        if "road" in rows:
             road = mean_square(m, "road", S0=S0, speed=speed, errors="ignore", **params)
-            rows = np.vstack([rows, road])
-        results.append(rows)
+            values = np.vstack([values, road])
+        results.append(values)
     return results
 
 
@@ -148,12 +148,13 @@ def explain(
     """One line per cause of a NaN or +inf result over all columns, saying where it occurs.
 
     E.g. ``m_s = -730 kg: must be > 0; NaN in all 6 cases``.  The rules are
-    :func:`halfcar.problems.causes`.
+    :func:`halfcar.problems.causes`.  ``speed`` [m/s], where ``results`` have the
+    road input's row, is that input's parameter.
     """
     found: dict[str, list[str]] = {}
     for (label, params), result in zip(columns, results, strict=True):
         values = {**m.defaults, **params, "S0": S0}
-        if speed is not None and "road" in m.delayed_names:
+        if speed is not None:  # the road input's, where results has its row
             values["speed"] = speed
         for cause in problems.causes(m, values, result):
             found.setdefault(_cause_line(m, cause, values), []).append(label)
@@ -259,8 +260,9 @@ def _command_rms(args: argparse.Namespace) -> int:
     columns = _columns(m, args.case, overrides)
     S0, source, speed = _input_density(args)
     rows = _input_rows(m, speed)
-    results = _evaluate(m, columns, S0, speed)
-    problems_found = [] if args.errors == "ignore" else explain(m, columns, S0, results, speed)
+    results = _evaluate(m, rows, columns, S0, speed)
+    road_speed = speed if "road" in rows else None
+    problems_found = [] if args.errors == "ignore" else explain(m, columns, S0, results, road_speed)
     if problems_found and args.errors == "raise":
         for line in problems_found:
             print(f"halfcar rms: {line}", file=sys.stderr)
