@@ -6,7 +6,7 @@
 #include <math.h>
 #include <stdint.h>
 
-double halfcar_integral(int64_t n, const double *d, const double *e);
+#include "halfcar_api.h"
 
 /* The kernels' bound on every coefficient (magnitude.py, ASTROM_EXPONENT). */
 static int hc_representable(double x)

@@ -27,7 +27,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "halfcar_kernels.h"
+#include "halfcar_api.h"
 
 #define HC_SIM_MAX_ORDER 64
 #define HC_SIM_MAX_DAMPERS 16

@@ -11,11 +11,9 @@
  */
 #include <stdint.h>
 
+#include "halfcar_api.h"
 #include "hc_common.h"
 #include "result_store.h"
-
-void halfcar_stream_fill(double *dst, int64_t count, double value);
-uint64_t halfcar_dependent_adds(int64_t n);
 
 void halfcar_stream_fill(double *dst, int64_t count, double value)
 {

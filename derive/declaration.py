@@ -154,6 +154,12 @@ class Damper:
     deflection
         The damper's deflection as an expression in the states (``x3``): its
         time derivative is the relative velocity ``v_12`` across it.
+    spring
+        The stiffness parameter of the spring beside it (``k_s1``), or None:
+        the damping ratio ``c_s = 2 zeta sqrt(k m)`` is taken on it and on the
+        mass ``m`` its static force carries (derived, :mod:`derive.statics`).
+    travel
+        The output that reports this suspension's deflection (its travel), or None.
     """
 
     name: str
@@ -161,6 +167,46 @@ class Damper:
     c_off: str
     corner_velocity: str
     deflection: str
+    spring: str | None = None
+    travel: str | None = None
+
+
+@dataclass(frozen=True)
+class Mass:
+    """A body gravity acts on: static loads follow from these (:mod:`derive.statics`).
+
+    Attributes
+    ----------
+    name
+        What it is (``body``, ``front wheel``, ``occupant``).
+    parameter
+        The name of its mass parameter (``m_s``).
+    velocity
+        The state that is the absolute vertical velocity of its centre of
+        gravity, positive up (``x1``): gravity adds ``-g`` to its derivative.
+    """
+
+    name: str
+    parameter: str
+    velocity: str
+
+
+@dataclass(frozen=True)
+class Tyre:
+    """A tyre: where the car meets the road, for road holding.
+
+    Attributes
+    ----------
+    name
+        Its position (``front``, ``rear``, ``corner``), as its damper's where it has one.
+    load
+        The output that is its dynamic force in N (``front_tyre_load``); its
+        static load is derived from the equations with gravity on every
+        declared :class:`Mass`.
+    """
+
+    name: str
+    load: str
 
 
 @dataclass(frozen=True)
@@ -174,7 +220,17 @@ class Case:
 
 @dataclass(frozen=True)
 class Model:
-    """A linear model declared as data; see the module docstring for the syntax."""
+    """A linear model declared as data; see the module docstring for the syntax.
+
+    Besides its equations, a model says what each thing is (its roles), and
+    every command, report and test reads them rather than names: its
+    ``dampers`` (with the spring beside each and the output of its travel),
+    its ``masses`` (what gravity acts on), its ``tyres`` (which output is
+    whose dynamic load), ``comfort`` (the Wk-weighted output where the
+    occupant sits: the seat, or the body where there is none) and ``road``
+    (the input that is a road under the vehicle: an input type or a delayed
+    input).
+    """
 
     name: str
     title: str
@@ -190,6 +246,10 @@ class Model:
     cases: tuple[Case, ...] = ()
     dampers: tuple[Damper, ...] = ()
     delayed_inputs: tuple[DelayedInput, ...] = ()
+    masses: tuple[Mass, ...] = ()
+    tyres: tuple[Tyre, ...] = ()
+    comfort: str | None = None
+    road: str | None = None
 
     def to_dict(self) -> dict:
         """The declaration as JSON-ready data, in declaration order."""

@@ -161,6 +161,56 @@ def _check_names(model: Model) -> None:
             raise ModelError(model, f"case {case.name}", f"unknown parameters {unknown}")
 
 
+def _check_roles(model: Model) -> None:
+    """Every role names something of the model's that can play it (derive.declaration.Model)."""
+    parameters = {p.name for p in model.parameters}
+    states = {s.name for s in model.states}
+    outputs = {y.name: y for y in model.outputs}
+    raw = {name for name, y in outputs.items() if y.weighting is None}
+    inputs = {t.name for t in model.input_types}
+    delayed = {d.name for d in model.delayed_inputs}
+
+    def need(what: str, name: str | None, valid: set[str], kind: str) -> None:
+        if name is not None and name not in valid:
+            listed = ", ".join(sorted(valid)) or "none"
+            raise ModelError(model, what, f"{name!r} is not {kind} (valid: {listed})")
+
+    if inputs & delayed:
+        raise ModelError(
+            model,
+            "inputs",
+            f"{sorted(inputs & delayed)} name both an input type and a delayed input; "
+            "an input name must say which it is",
+        )
+    need("road", model.road, inputs | delayed, "an input type or a delayed input")
+    wk = {name for name, y in outputs.items() if y.weighting == "Wk"}
+    need(
+        "comfort",
+        model.comfort,
+        wk,
+        "a Wk-weighted output (ISO 2631-1 measures seated comfort by Wk)",
+    )
+    for group, roles in (("mass", model.masses), ("tyre", model.tyres), ("damper", model.dampers)):
+        names = [r.name for r in roles]
+        duplicated = sorted({n for n in names if names.count(n) > 1})
+        if duplicated:
+            raise ModelError(model, f"{group}s", f"duplicated names {duplicated}")
+    for mass in model.masses:
+        need(f"mass {mass.name!r}", mass.parameter, parameters, "a parameter")
+        need(f"mass {mass.name!r} velocity", mass.velocity, states, "a state")
+    velocities = [mass.velocity for mass in model.masses]
+    shared = sorted({v for v in velocities if velocities.count(v) > 1})
+    if shared:
+        raise ModelError(model, "masses", f"two masses move with the same state {shared}")
+    for tyre in model.tyres:
+        need(f"tyre {tyre.name!r} load", tyre.load, raw, "an unweighted output")
+    for damper in model.dampers:
+        need(f"damper {damper.name!r}", damper.c_on, parameters, "a parameter")
+        need(f"damper {damper.name!r}", damper.c_off, parameters, "a parameter")
+        need(f"damper {damper.name!r} spring", damper.spring, parameters, "a parameter")
+        need(f"damper {damper.name!r} travel", damper.travel, raw, "an unweighted output")
+
+
 def derive_model(model: Model) -> DerivedModel:
     """Derive ``model``'s state space and transfer functions.
 
@@ -172,5 +222,6 @@ def derive_model(model: Model) -> DerivedModel:
         badly named.
     """
     _check_names(model)
+    _check_roles(model)
     ss = state_space(model)
     return DerivedModel(model=model, state_space=ss, transfer=transfer_functions(model, ss))

@@ -24,6 +24,7 @@ from derive.magnitude import magnitude_range
 from derive.prose import markdown_prose, tex_code, tex_prose
 from derive.road_context import road_context, road_manifest
 from derive.simulation_context import simulation_context, simulation_manifest
+from derive.statics import GRAVITY, python_text, statics
 from derive.step_cache import cached
 from derive.weightings import WEIGHTINGS
 
@@ -94,8 +95,20 @@ def manifest_models(derived: list[DerivedModel]) -> dict:
         entry["route"] = "closed form (paper Eq. 16)" if d.closed_form else "Astrom's recursion"
         entry["delayed"] = {road.name: road_manifest(d, road) for road in d.model.delayed_inputs}
         entry["layout"] = result_layout(d)
+        entry["statics"] = statics_manifest(d)
         entries[d.model.name] = entry
     return entries
+
+
+def statics_manifest(derived: DerivedModel) -> dict:
+    """Each tyre's static load [N] and each spring's carried mass [kg] (derive.statics),
+    as arithmetic in the parameters that the runtime evaluates (halfcar.expressions)."""
+    found = cached("statics", derived.model, lambda: statics(derived))
+    return {
+        "gravity": GRAVITY,
+        "tyre_loads": {name: python_text(e) for name, e in found.tyre_loads.items()},
+        "carried_masses": {name: python_text(e) for name, e in found.carried_masses.items()},
+    }
 
 
 # The declaration's classes the runtime describes its models with.
@@ -105,6 +118,9 @@ RUNTIME_CLASSES = (
     declaration.DelayedInput,
     declaration.Output,
     declaration.Case,
+    declaration.Damper,
+    declaration.Mass,
+    declaration.Tyre,
 )
 
 
@@ -125,7 +141,11 @@ def header_model(derived: DerivedModel) -> dict:
     name = derived.model.name
     loops = [f"{name}_mean_square{suffix}" for suffix, _ in selections(derived)]
     delayed = [f"{name}_{road.name}_mean_square" for road in derived.model.delayed_inputs]
-    return {"name": name, "loops": [*loops, f"{name}_coefficients", *delayed]}
+    return {
+        "name": name,
+        "loops": [*loops, f"{name}_coefficients", *delayed],
+        "delayed": bool(delayed),
+    }
 
 
 def weightings_manifest() -> dict:
@@ -142,16 +162,32 @@ def weightings_manifest() -> dict:
     return entries
 
 
+def api_declarations(path: Path = CSRC / "halfcar_api.h") -> str:
+    """The declarations between csrc/halfcar_api.h's cffi markers, for the cdef."""
+    text = path.read_text()
+    begin, end = "/* cffi: begin */\n", "/* cffi: end */\n"
+    if text.count(begin) != 1 or text.count(end) != 1:
+        raise ValueError(f"{path} must hold one {begin.strip()} and one {end.strip()} marker")
+    return text.split(begin)[1].split(end)[0].rstrip("\n")
+
+
 def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict[str, str]:
-    """Every file of ``generated/`` by its name there, rendered from ``derived``."""
+    """Every file of ``generated/`` by its name there, rendered from ``derived``.
+
+    Each model's sources include only its own header (``<model>.h``), so that a
+    model added or changed recompiles only its own files and the few that list
+    every model (the umbrella header's users: the cffi module, documents.c,
+    manifest.c).
+    """
     env = environment(templates)
     files: dict[str, str] = {}
     models = [header_model(d) for d in derived]
     header = env.get_template("kernels.h.j2")
     files["halfcar_kernels.h"] = header.render(models=models, cdef=False)
-    files["halfcar_kernels.cdef"] = header.render(models=models, cdef=True)
+    files["halfcar_kernels.cdef"] = header.render(models=models, cdef=True, api=api_declarations())
+    for m in models:
+        files[f"{m['name']}.h"] = env.get_template("model_header.h.j2").render(m=m)
     kernel = env.get_template("model_kernel.c.j2")
-    documents = []
     for d in derived:
         # What the templates are given is SymPy work on the model alone: cached.
         context = cached("kernel context", d.model, lambda d=d: model_context(d))
@@ -168,18 +204,20 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
         markdown = env.get_template("document.md.j2").render(doc=doc)
         files[f"{d.model.name}.tex"] = tex
         files[f"{d.model.name}.md"] = markdown
-        documents.append(
-            {
+        files[f"{d.model.name}_document.c"] = env.get_template("model_document.c.j2").render(
+            d={
                 "name": d.model.name,
                 "latex_lines": tex.splitlines(keepends=True),
                 "markdown_lines": markdown.splitlines(keepends=True),
             }
         )
-    files["documents.c"] = env.get_template("documents.c.j2").render(documents=documents)
-    delayed_orders = sorted({d.order for d in derived if d.model.delayed_inputs})
-    files["wheelbase_delay_instances.c"] = env.get_template(
-        "wheelbase_delay_instances.c.j2"
-    ).render(orders=delayed_orders)
+    names = [d.model.name for d in derived]
+    files["documents.c"] = env.get_template("documents.c.j2").render(names=names)
+    # One file per order, so a model of a new order compiles only its own.
+    for n in sorted({d.order for d in derived if d.model.delayed_inputs}):
+        files[f"wheelbase_delay_order{n}.c"] = env.get_template(
+            "wheelbase_delay_instances.c.j2"
+        ).render(order=n)
 
     sources = {name: _sha256(text) for name, text in sorted(files.items())}
     # The hand-written C is compiled in too, with the build script's flags: a

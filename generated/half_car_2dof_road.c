@@ -34,7 +34,7 @@
  *   5: heave_acceleration_wf (4)
  *   6: pitch_acceleration_we (8)
  */
-#include "halfcar_kernels.h"
+#include "half_car_2dof.h"
 #include "hc_common.h"
 #include "admissible.h"
 #include "astrom.h"

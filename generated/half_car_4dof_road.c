@@ -42,7 +42,7 @@
  *   9: heave_acceleration_wf (4)
  *   10: pitch_acceleration_we (8)
  */
-#include "halfcar_kernels.h"
+#include "half_car_4dof.h"
 #include "hc_common.h"
 #include "admissible.h"
 #include "astrom.h"

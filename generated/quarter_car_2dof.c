@@ -27,7 +27,7 @@
  * every product-plus-term fused into fma(); hc_use_fused() picks the fused
  * one where the machine has FMA instructions (hc_common.h).
  */
-#include "halfcar_kernels.h"
+#include "quarter_car_2dof.h"
 #include "hc_common.h"
 #include "admissible.h"
 #include "hurwitz.h"

@@ -11,7 +11,7 @@
  * deflection, relative (v_12 = relative x + relative_input u, the
  * deflection's rate), and relative_input over the physical inputs.
  */
-#include "halfcar_kernels.h"
+#include "quarter_car_2dof.h"
 
 void quarter_car_2dof_state_space(const double *params, double *A, double *B, double *C,
     double *corner, double *deflection, double *relative, double *relative_input)

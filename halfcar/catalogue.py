@@ -9,7 +9,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, make_dataclass
 
+import numpy as np
+
 from halfcar.compiled import MANIFEST
+from halfcar.expressions import evaluate
 from halfcar.units import S0_UNIT
 
 
@@ -36,6 +39,9 @@ InputType = _declared("InputType")
 DelayedInput = _declared("DelayedInput")
 Output = _declared("Output")
 Case = _declared("Case")
+Damper = _declared("Damper")
+Mass = _declared("Mass")
+Tyre = _declared("Tyre")
 
 
 @dataclass(frozen=True)
@@ -67,6 +73,20 @@ class Model:
         ``(low, high)``: nonzero parameter magnitudes outside it give NaN,
         since the kernels could not rule out overflow or underflow
         (:mod:`halfcar.problems`).
+    dampers, masses, tyres
+        The declaration's roles: each semi-active damper (its parameters, the
+        spring beside it, the output of its travel), each mass gravity acts
+        on, each tyre (the output of its dynamic load).
+    comfort
+        The Wk-weighted output where the occupant sits (a seat, or the body
+        where there is none), or None: the model's ISO 2631-1 comfort figure.
+    road
+        The input that is a road under the vehicle (an input type or a
+        delayed input), or None.
+    statics
+        The manifest's static equilibrium: ``gravity`` [m/s^2], and per tyre
+        its static load [N] and per damper its spring's carried mass [kg], as
+        expressions of the parameters (:meth:`static_loads`, :meth:`carried_masses`).
     kernels, pairs, coefficient_layout, selection_kernels, delayed_kernels
         The manifest's contract with the compiled kernels: their names, the
         (input type, output) of each mean-square result, where the
@@ -93,6 +113,12 @@ class Model:
     selection_kernels: tuple[tuple[str, tuple[int, ...]], ...]
     delayed_inputs: tuple[DelayedInput, ...] = ()
     delayed_kernels: dict = field(default_factory=dict)
+    dampers: tuple[Damper, ...] = ()
+    masses: tuple[Mass, ...] = ()
+    tyres: tuple[Tyre, ...] = ()
+    comfort: str | None = None
+    road: str | None = None
+    statics: dict = field(default_factory=dict)
 
     def pair_index(self, input_name: str, output_name: str) -> int:
         """The kernels' result index of (input type, output), from the manifest's layout."""
@@ -133,6 +159,30 @@ class Model:
     def defaults(self) -> dict[str, float]:
         """Default values of the parameters that have one, by name."""
         return {p.name: p.default for p in self.parameters if p.default is not None}
+
+    def static_loads(self, **params) -> dict[str, np.ndarray]:
+        """Each tyre's static load [N] under gravity, compressive positive, by tyre name.
+
+        Derived from the equations with gravity on every declared mass
+        (``derive/statics.py``); ``params`` override the defaults and
+        broadcast as numpy does.  Empty for a model without tyres.
+        """
+        return self._static("tyre_loads", params)
+
+    def carried_masses(self, **params) -> dict[str, np.ndarray]:
+        """The mass [kg] each damper's spring holds up at rest (its static force over
+        ``g``), by damper name, for the dampers that declare a spring."""
+        return self._static("carried_masses", params)
+
+    def _static(self, kind: str, params: dict) -> dict[str, np.ndarray]:
+        values = {**self.defaults, **params}
+        found = {}
+        for name, text in self.statics.get(kind, {}).items():
+            try:
+                found[name] = evaluate(text, values)
+            except KeyError as exc:
+                raise TypeError(f"model {self.name!r}: {exc.args[0]}") from None
+        return found
 
     def markdown(self) -> str:
         """The derived equations as Markdown with ``$$`` math (generated/<model>.md)."""
@@ -196,6 +246,12 @@ def _build(name: str, entry: dict) -> Model:
             for d in entry.get("delayed_inputs", ())
         ),
         delayed_kernels={name: dict(k) for name, k in entry.get("delayed", {}).items()},
+        dampers=tuple(Damper(**d) for d in entry["dampers"]),
+        masses=tuple(Mass(**w) for w in entry["masses"]),
+        tyres=tuple(Tyre(**t) for t in entry["tyres"]),
+        comfort=entry["comfort"],
+        road=entry["road"],
+        statics=entry["statics"],
     )
 
 

@@ -10,6 +10,7 @@ from derive.declaration import (
     Damper,
     DelayedInput,
     InputType,
+    Mass,
     Model,
     Output,
     Parameter,
@@ -26,6 +27,9 @@ HEAVE_ACCELERATION = Output(
 PITCH_ACCELERATION = Output(
     "pitch_acceleration", "dot(x2)", r"\dot{x}_2", "rad/s^2", "pitch angular acceleration"
 )
+
+# The sprung mass, shared by every half car: x1 is its centre's vertical velocity.
+BODY = Mass("body", "m_s", "x1")
 
 # The paper's frequency-response damping cases (Section 2): passive c_s and
 # semi-active c_on = 2.2 c_s, c_off = 0.2 c_s, the same front and rear.
@@ -161,8 +165,28 @@ MODEL = Model(
     # The switching dampers of paper Eq. 5: v_1 is the body corner's velocity,
     # v_12 the rate of the suspension deflection (paper Eq. 3-4).
     dampers=(
-        Damper("front", "c_on1", "c_off1", corner_velocity="x1 - l_f*x2", deflection="x3"),
-        Damper("rear", "c_on2", "c_off2", corner_velocity="x1 + l_r*x2", deflection="x4"),
+        Damper(
+            "front",
+            "c_on1",
+            "c_off1",
+            corner_velocity="x1 - l_f*x2",
+            deflection="x3",
+            spring="k_s1",
+            travel="front_deflection",
+        ),
+        Damper(
+            "rear",
+            "c_on2",
+            "c_off2",
+            corner_velocity="x1 + l_r*x2",
+            deflection="x4",
+            spring="k_s2",
+            travel="rear_deflection",
+        ),
     ),
     delayed_inputs=(ROAD,),
+    masses=(BODY,),
+    # No seat: comfort is the body's, at its centre of gravity.
+    comfort="heave_acceleration_wk",
+    road="road",
 )

@@ -11,6 +11,7 @@ from derive.declaration import (
     Case,
     Damper,
     InputType,
+    Mass,
     Model,
     Output,
     Parameter,
@@ -71,5 +72,18 @@ MODEL = Model(
         "dot(x2) = x1 - v_in",
     ),
     cases=CORNER_CASES,
-    dampers=(Damper("corner", "c_on", "c_off", corner_velocity="x1", deflection="x2"),),
+    dampers=(
+        Damper(
+            "corner",
+            "c_on",
+            "c_off",
+            corner_velocity="x1",
+            deflection="x2",
+            spring="k_s",
+            travel="deflection",
+        ),
+    ),
+    masses=(Mass("body", "m_s", "x1"),),
+    comfort="heave_acceleration_wk",
+    road="road",
 )

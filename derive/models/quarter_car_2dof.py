@@ -12,11 +12,13 @@ tyre stiffness is the seed's ``k_t`` behind its ``r_k``.
 from derive.declaration import (
     Damper,
     InputType,
+    Mass,
     Model,
     Output,
     Parameter,
     PhysicalInput,
     State,
+    Tyre,
 )
 from derive.models.quarter_car_1dof import CORNER_CASES
 from derive.weightings import weighted
@@ -24,6 +26,19 @@ from derive.weightings import weighted
 BODY_ACCELERATION = Output(
     "body_acceleration", "dot(x1)", r"\dot{x}_1", "m/s^2", "sprung mass vertical acceleration"
 )
+
+# The corner's suspension and the masses gravity loads it with, shared by
+# the quarter cars on a tyre.
+CORNER_DAMPER = Damper(
+    "corner",
+    "c_on",
+    "c_off",
+    corner_velocity="x1",
+    deflection="x2",
+    spring="k_s",
+    travel="suspension_deflection",
+)
+CORNER_MASSES = (Mass("body", "m_s", "x1"), Mass("wheel", "m_u", "x3"))
 
 MODEL = Model(
     name="quarter_car_2dof",
@@ -78,5 +93,9 @@ MODEL = Model(
     cases=CORNER_CASES,
     # The switching damper of paper Eq. 5 on the corner: v_12 = x1 - x3 is the
     # deflection's rate, a difference of states here (the wheel is a mass).
-    dampers=(Damper("corner", "c_on", "c_off", corner_velocity="x1", deflection="x2"),),
+    dampers=(CORNER_DAMPER,),
+    masses=CORNER_MASSES,
+    tyres=(Tyre("corner", "tyre_load"),),
+    comfort="body_acceleration_wk",
+    road="road",
 )

@@ -1,0 +1,71 @@
+"""Arithmetic expressions of a model's parameters, from the manifest, evaluated over numpy arrays.
+
+``python -m derive`` solves some quantities once, symbolically (a tyre's
+static load, ``derive/statics.py``), and writes each into the manifest as
+text such as ``9.81*(l_r*m_s + m_u1*(l_f + l_r))/(l_f + l_r)``.  This module
+evaluates such text with numpy broadcasting, without SymPy: it admits
+numbers, parameter names, ``+ - * / **`` and parentheses, nothing else (no
+calls, no attributes), so a manifest cannot run code.
+"""
+
+from __future__ import annotations
+
+import ast
+import operator
+from collections.abc import Mapping
+from functools import cache
+
+import numpy as np
+
+_BINARY = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.Pow: operator.pow,
+}
+_UNARY = {ast.USub: operator.neg, ast.UAdd: operator.pos}
+
+
+@cache
+def _parsed(text: str) -> ast.expr:
+    """The checked syntax tree of ``text``; ValueError for anything but arithmetic."""
+    tree = ast.parse(text, mode="eval").body
+    for node in ast.walk(tree):
+        allowed = (ast.BinOp, ast.UnaryOp, ast.Name, ast.Constant, ast.Load)
+        allowed += tuple(_BINARY) + tuple(_UNARY)
+        if not isinstance(node, allowed):
+            raise ValueError(f"not plain arithmetic: {type(node).__name__} in {text!r}")
+        if isinstance(node, ast.Constant) and not isinstance(node.value, int | float):
+            raise ValueError(f"not a number: {node.value!r} in {text!r}")
+    return tree
+
+
+def names(text: str) -> set[str]:
+    """The names ``text`` uses."""
+    return {node.id for node in ast.walk(_parsed(text)) if isinstance(node, ast.Name)}
+
+
+def evaluate(text: str, values: Mapping[str, object]) -> np.ndarray:
+    """``text`` at ``values`` (name -> number or array), broadcast as numpy does.
+
+    Raises
+    ------
+    KeyError
+        Naming a name ``text`` uses that ``values`` lacks.
+    """
+
+    def walk(node: ast.expr) -> np.ndarray:
+        if isinstance(node, ast.Constant):
+            return np.float64(node.value)
+        if isinstance(node, ast.Name):
+            return np.asarray(values[node.id], dtype=float)
+        if isinstance(node, ast.UnaryOp):
+            return _UNARY[type(node.op)](walk(node.operand))
+        return _BINARY[type(node.op)](walk(node.left), walk(node.right))
+
+    missing = sorted(names(text) - set(values))
+    if missing:
+        raise KeyError(f"no value for {', '.join(missing)} in {text!r}")
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return np.asarray(walk(_parsed(text)), dtype=float)
