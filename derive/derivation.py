@@ -222,6 +222,6 @@ def derive_model(model: Model) -> DerivedModel:
         badly named.
     """
     _check_names(model)
-    _check_roles(model)
     ss = state_space(model)
+    _check_roles(model)
     return DerivedModel(model=model, state_space=ss, transfer=transfer_functions(model, ss))

@@ -2736,7 +2736,7 @@ const char *halfcar_manifest_json(void)
         "    \"half_car_4dof_road.c\": \"a1f2dbe33d2ff31556a6d83638468be929a03cdb9372b536c162d8e7e1aa6528\",\n"
         "    \"half_car_4dof_state_space.c\": \"b604d377e304d1d0c84cfef1e945f7f2d78bc9d70b27449bb4cee83497cecb1e\",\n"
         "    \"halfcar_kernels.cdef\": \"9e4bef30d98722c31496a0fbe99fa8a93b5ca1eda8d8515460a44c72d08ac14e\",\n"
-        "    \"halfcar_kernels.h\": \"aa90a0fdacc51dbeab73c80d22ef6aaca16a145aa2c6ac0ee643e44abe2d6c39\",\n"
+        "    \"halfcar_kernels.h\": \"4902819b1c6589b510bd84176623ff502dcbe717afe8a50243a24a3344bc227e\",\n"
         "    \"quarter_car_1dof.c\": \"e273668f0e08a977f9113c9fbccbf80638fd6562314b03b0b14c9d7e7dc97a77\",\n"
         "    \"quarter_car_1dof.h\": \"5ce8269aaaec225568a7355c4e2133926b491b4047130cbd36a267bdc4792295\",\n"
         "    \"quarter_car_1dof.md\": \"b362531d542dae79a4e754a489b0f93fb3884b74ad6448196154668fd90d3d5c\",\n"

@@ -143,6 +143,26 @@ class Model:
         """The delayed input called ``name``, or None if ``name`` is not one."""
         return next((d for d in self.delayed_inputs if d.name == name), None)
 
+    def speed_parameter(self, input_name: str) -> str | None:
+        """The parameter in m/s (the driving speed) that the delayed input ``input_name``
+        takes, or None where ``input_name`` is an input type (no speed).
+
+        Raises
+        ------
+        ValueError
+            Where the delayed input has no speed, or several parameters in m/s.
+        """
+        road = self.delayed(input_name)
+        if road is None:
+            return None
+        speeds = [p.name for p in road.parameters if p.unit == "m/s"]
+        if len(speeds) != 1:
+            raise ValueError(
+                f"model {self.name!r}: the delayed input {input_name!r} takes "
+                f"{len(speeds)} parameters in m/s, so none of them is its one speed"
+            )
+        return speeds[0]
+
     @property
     def output_names(self) -> tuple[str, ...]:
         """Output names in result order."""

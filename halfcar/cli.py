@@ -99,10 +99,16 @@ def _columns(m: Model, cases: list[str], overrides: dict[str, float]) -> list[tu
 
 
 def _input_rows(m: Model, speed: float | None) -> list[str]:
-    """The input types ``halfcar rms`` tabulates: the model's, and with a road's speed
-    its delayed ``road`` input (the rear axle a wheelbase behind the front)."""
-    road = speed is not None and "road" in m.delayed_names
-    return [t.name for t in m.inputs] + (["road"] if road else [])
+    """The inputs ``halfcar rms`` tabulates: the model's input types and, with a road's
+    speed, the road input it declares where that is a delayed one (a half car's rear axle
+    a wheelbase behind the front)."""
+    delayed = speed is not None and m.road is not None and m.delayed(m.road) is not None
+    return [*m.input_names, *([m.road] if delayed else [])]
+
+
+def _delayed_rows(m: Model, rows: list[str], speed: float | None) -> dict[str, dict]:
+    """Each delayed input among ``rows`` with its own parameters (its speed) at ``speed``."""
+    return {name: {m.speed_parameter(name): speed} for name in rows if m.delayed(name)}
 
 
 def _evaluate(
@@ -113,9 +119,9 @@ def _evaluate(
     results = []
     for _, params in columns:
         values = mean_square(m, S0=S0, errors="ignore", **params)
-        if "road" in rows:
-            road = mean_square(m, "road", S0=S0, speed=speed, errors="ignore", **params)
-            values = np.vstack([values, road])
+        for name, own in _delayed_rows(m, rows, speed).items():
+            delayed = mean_square(m, name, S0=S0, errors="ignore", **own, **params)
+            values = np.vstack([values, delayed])
         results.append(values)
     return results
 
@@ -143,19 +149,17 @@ def explain(
     columns: list[tuple[str, dict]],
     S0: float,
     results: list[np.ndarray],
-    speed: float | None = None,
+    own: dict[str, float] | None = None,
 ) -> list[str]:
     """One line per cause of a NaN or +inf result over all columns, saying where it occurs.
 
     E.g. ``m_s = -730 kg: must be > 0; NaN in all 6 cases``.  The rules are
-    :func:`halfcar.problems.causes`.  ``speed`` [m/s], where ``results`` have the
-    road input's row, is that input's parameter.
+    :func:`halfcar.problems.causes`.  ``own``, where ``results`` have a delayed
+    input's row, are that input's parameters (its speed).
     """
     found: dict[str, list[str]] = {}
     for (label, params), result in zip(columns, results, strict=True):
-        values = {**m.defaults, **params, "S0": S0}
-        if speed is not None:  # the road input's, where results has its row
-            values["speed"] = speed
+        values = {**m.defaults, **params, "S0": S0, **(own or {})}
         for cause in problems.causes(m, values, result):
             found.setdefault(_cause_line(m, cause, values), []).append(label)
     return [f"{line} in {_where(labels, len(columns))}" for line, labels in found.items()]
@@ -261,8 +265,8 @@ def _command_rms(args: argparse.Namespace) -> int:
     S0, source, speed = _input_density(args)
     rows = _input_rows(m, speed)
     results = _evaluate(m, rows, columns, S0, speed)
-    road_speed = speed if "road" in rows else None
-    problems_found = [] if args.errors == "ignore" else explain(m, columns, S0, results, road_speed)
+    own = {k: v for d in _delayed_rows(m, rows, speed).values() for k, v in d.items()}
+    problems_found = [] if args.errors == "ignore" else explain(m, columns, S0, results, own)
     if problems_found and args.errors == "raise":
         for line in problems_found:
             print(f"halfcar rms: {line}", file=sys.stderr)
@@ -272,12 +276,11 @@ def _command_rms(args: argparse.Namespace) -> int:
     print(f"{_quantity(m, 'S0', S0)} (two-sided white input velocity{source})\n")
     print(f"{what} responses")
     print(_format_table(m, rows, columns, results, args.mean_square))
-    if "road" in rows and len(rows) > 1:
-        print(
-            "\nThe rows' inputs: heave and pitch put this road's S0 under both axles in phase\n"
-            "and in anti-phase; road puts the rear axle a wheelbase behind the front, as on a\n"
-            "real road (and in halfcar ride)."
-        )
+    if own and len(rows) > 1:
+        print("\nThe rows' inputs, each with this S0 (the road input as halfcar ride takes it):")
+        for t in (*m.inputs, *m.delayed_inputs):
+            if t.name in rows:
+                print(f"  {t.name}: {t.description}")
     # Annex C's reactions are to a_w, an RMS, under a real input.
     comfort = [] if args.mean_square else _comfort_lines(m, rows, columns, results)
     if comfort and not source and args.S0 is None:
@@ -408,17 +411,21 @@ def _ride_columns(m: Model, args: argparse.Namespace) -> list[tuple[str, dict]]:
     zeta = RIDE_ZETA if args.zeta is None else args.zeta
     if not (np.isfinite(zeta) and zeta > 0):
         _usage_error("ride", f"--zeta must be a damping ratio > 0, got {zeta:g}")
+    try:
+        corners = ride.corners(m, overrides)
+    except ValueError as exc:
+        _usage_error("ride", f"{exc}: --zeta cannot set its damping; give --case or --set")
     undamped = [
-        f"{_quantity(m, c.spring, float(c.spring_rate))} on {float(c.mass):g} kg of m_s"
-        for c in ride.corners(m, overrides)
+        f"{_quantity(m, c.damper.spring, float(c.spring_rate))} carrying {float(c.mass):g} kg"
+        for c in corners
         if not float(c.spring_rate) * float(c.mass) >= 0
     ]
     if undamped:
         _usage_error(
             "ride",
-            "--zeta sets c_s = 2 zeta sqrt(k m) on each axle's spring and share of the sprung "
-            f"mass, which needs k m >= 0: not so for {'; '.join(undamped)}; give the dampers "
-            "with --set or --case",
+            "--zeta sets c_s = 2 zeta sqrt(k m) on each damper's spring k and the mass m it "
+            f"carries at rest, which needs k m >= 0: not so for {'; '.join(undamped)}; give the "
+            "dampers with --set or --case",
         )
     return [
         (ride.SYSTEM_LABELS[system], {**ride.damping(m, zeta, system, overrides), **overrides})
@@ -439,8 +446,8 @@ def _ride_problems(m: Model, report) -> list[str]:
             if np.all(np.isfinite(results)):
                 continue
             values = {**m.defaults, **column.parameters, "S0": float(report.S0[k])}
-            if "road" in m.delayed_names:
-                values["speed"] = float(speed)
+            if (name := m.speed_parameter(m.road)) is not None:
+                values[name] = float(speed)
             for cause in problems.causes(m, values, results):
                 line = _cause_line(m, cause, values)
                 found.setdefault(line, []).append(f"{column.label} at {speed:g} m/s")

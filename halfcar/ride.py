@@ -1,27 +1,28 @@
 """A car on a real road: comfort, road holding and suspension travel (``halfcar ride``).
 
 For one model on an ISO 8608 road (:mod:`halfcar.road`) at one or more
-speeds, under the ``road`` input (the rear axle meets the profile the front
-met a wheelbase earlier, exactly; a quarter car's single input):
+speeds, under the input the model declares as its road (a half car's rear
+axle meets the profile the front met a wheelbase earlier, exactly; a
+quarter car's single input):
 
-- **comfort**: the ISO 2631-1 frequency-weighted RMS accelerations ``a_w``,
-  Wk on heave (m/s^2) and We on pitch (rad/s^2), with Annex C's reaction to
-  the vertical one (:func:`halfcar.comfort.reaction`);
-- **road holding**: per axle with a tyre, the RMS dynamic tyre load over the
-  static load (MODELS-RIDE.md: front ``g (m_s l_r/(l_f + l_r) + m_u1)``, rear
-  ``g (m_s l_f/(l_f + l_r) + m_u2)``); at 1/3 a Gaussian load leaves the tyre
-  unloaded about 0.13 % of the time;
-- **suspension travel**: per axle the RMS deflection, and ``3 sigma``
-  against a travel limit when one is given.
+- **comfort**: the ISO 2631-1 frequency-weighted RMS acceleration ``a_w``
+  at the model's comfort point (Wk, m/s^2: the seat, or the body where there
+  is none), with Annex C's reaction (:func:`halfcar.comfort.reaction`), and
+  every We-weighted rotational ``a_w`` (rad/s^2);
+- **road holding**: per tyre, the RMS dynamic tyre load over its static
+  load, derived from the equations with gravity on every declared mass; at
+  1/3 a Gaussian load leaves the tyre unloaded about 0.13 % of the time;
+- **suspension travel**: per damper the RMS deflection of its suspension,
+  and ``3 sigma`` against a travel limit when one is given.
 
-Which outputs answer which question follows from the declaration: the
-weighted outputs by their weighting, the tyre loads and deflections by their
-names (``front_``/``rear_`` per axle, or one of each on a quarter car).
+Which outputs answer which question is the declaration's (its ``comfort``,
+``tyres`` and each damper's ``travel``), never a name.
 
 Damping from a damping ratio follows the seed's conventions
-(:mod:`halfcar.parameterisation`): per axle ``c_s = 2 zeta sqrt(k_s m_i)``
-on the axle's static share ``m_i`` of the sprung mass; passive
-``c_on = c_off = c_s``, semi-active ``c_on = 2.2 c_s``, ``c_off = 0.2 c_s``.
+(:mod:`halfcar.parameterisation`): per damper ``c_s = 2 zeta sqrt(k m)`` on
+the spring beside it and the mass that spring carries at rest (Table 2's
+axle shares on the seed's car); passive ``c_on = c_off = c_s``, semi-active
+``c_on = 2.2 c_s``, ``c_off = 0.2 c_s``.
 """
 
 from __future__ import annotations
@@ -30,122 +31,111 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from halfcar.catalogue import Model
+from halfcar.catalogue import Damper, Model
 from halfcar.evaluate import rms
-from halfcar.parameterisation import OFF_RATIO, ON_RATIO, axle_masses
+from halfcar.parameterisation import OFF_RATIO, ON_RATIO
 from halfcar.road import iso8608
 
-GRAVITY = 9.81  # m/s^2 (MODELS-RIDE.md)
 SYSTEMS = ("passive", "semi_active")
 SYSTEM_LABELS = {"passive": "passive", "semi_active": "semi-active"}
 
 
 @dataclass(frozen=True)
 class Roles:
-    """The outputs of a model that answer each question, by name.
+    """The outputs of a model that answer each question, from its declared roles.
 
     Attributes
     ----------
-    heave, pitch
-        The Wk-weighted vertical and We-weighted pitch acceleration, or None.
-    tyre_loads, deflections
-        Axle (``"front"``, ``"rear"``, or ``"axle"`` on a quarter car) -> output.
+    comfort
+        The Wk-weighted output at the comfort point (the seat, or the body), or None.
+    rotational
+        The We-weighted (rotational) outputs, in the model's order.
+    tyre_loads
+        Tyre name -> the output of its dynamic load.
+    deflections
+        Damper name -> the output of its suspension's travel.
     """
 
-    heave: str | None
-    pitch: str | None
+    comfort: str | None
+    rotational: tuple[str, ...]
     tyre_loads: dict[str, str]
     deflections: dict[str, str]
 
     @property
     def outputs(self) -> list[str]:
         """Every output the report needs, once each."""
-        named = [self.heave, self.pitch, *self.tyre_loads.values(), *self.deflections.values()]
+        named = [self.comfort, *self.rotational, *self.tyre_loads.values()]
+        named += self.deflections.values()
         return list(dict.fromkeys(name for name in named if name is not None))
 
 
-def _axle(name: str, kind: str) -> str | None:
-    """The axle an output ``kind`` (``tyre_load``, ``deflection``) belongs to, from its name."""
-    for axle in ("front", "rear"):
-        if name == f"{axle}_{kind}":
-            return axle
-    if name in (kind, f"suspension_{kind}"):
-        return "axle"
-    return None
-
-
 def roles(m: Model) -> Roles:
-    """Which of ``m``'s outputs give comfort, road holding and travel."""
-    heave = next((y.name for y in m.outputs if y.weighting == "Wk"), None)
-    pitch = next(
-        (y.name for y in m.outputs if y.weighting == "We" and y.name.startswith("pitch")), None
-    )
-    tyres, deflections = {}, {}
-    for y in m.outputs:
-        if y.weighting is not None:
-            continue
-        if (axle := _axle(y.name, "tyre_load")) is not None:
-            tyres[axle] = y.name
-        if (axle := _axle(y.name, "deflection")) is not None:
-            deflections[axle] = y.name
-    return Roles(heave, pitch, tyres, deflections)
+    """Which of ``m``'s outputs give comfort, road holding and travel (its declaration says)."""
+    rotational = tuple(y.name for y in m.outputs if y.weighting == "We")
+    tyres = {t.name: t.load for t in m.tyres}
+    deflections = {d.name: d.travel for d in m.dampers if d.travel is not None}
+    return Roles(m.comfort, rotational, tyres, deflections)
 
 
 def road_input(m: Model) -> str:
-    """The name of ``m``'s road input: the half cars' delayed one, or a quarter car's only one."""
-    if "road" in m.delayed_names or "road" in m.input_names:
-        return "road"
-    raise ValueError(f"model {m.name!r} has no road input (inputs: {', '.join(m.input_names)})")
+    """The name of the input ``m`` declares as its road (a delayed one, or an input type)."""
+    if m.road is None:
+        inputs = ", ".join((*m.input_names, *m.delayed_names))
+        raise ValueError(f"model {m.name!r} declares no road input (its inputs: {inputs})")
+    return m.road
 
 
 def static_loads(m: Model, params: dict) -> dict[str, np.ndarray]:
-    """Static tyre load per axle [N] (MODELS-RIDE.md), from the model's parameters and defaults."""
-    values = {**m.defaults, **params}
-    if "m_u1" in values:
-        front, rear = axle_masses(values["m_s"], values["l_f"], values["l_r"])
-        return {
-            "front": GRAVITY * (front + np.asarray(values["m_u1"], dtype=float)),
-            "rear": GRAVITY * (rear + np.asarray(values["m_u2"], dtype=float)),
-        }
-    if "m_u" in values:
-        return {"axle": GRAVITY * np.asarray(values["m_s"] + values["m_u"], dtype=float)}
-    return {}
+    """Static load per tyre [N] (derived from the equations with gravity on every declared
+    mass), from ``params`` over the model's defaults."""
+    return m.static_loads(**params)
 
 
 @dataclass(frozen=True)
 class Corner:
-    """One damper position of a model: what the seed's damping ratio is taken on."""
+    """One damper of a model and what the seed's damping ratio is taken on."""
 
-    suffix: str  # of its dampers' names: "1", "2" or "" (c_on1, c_off1, ...)
-    spring: str  # the spring's parameter name
-    spring_rate: np.ndarray  # [N/m]
-    mass: np.ndarray  # its static share of the sprung mass [kg]
+    damper: Damper
+    spring_rate: np.ndarray  # of the spring beside it [N/m]
+    mass: np.ndarray  # the mass its spring carries at rest [kg]
 
 
 def corners(m: Model, params: dict | None = None) -> list[Corner]:
-    """Each damper position of ``m``: its spring rate and mass share (all of ``m_s`` on a
-    quarter car; ``m_s l_r / (l_f + l_r)`` in front and ``m_s l_f / (l_f + l_r)`` behind on a
-    half car), from ``params`` over the model's defaults."""
+    """Each damper of ``m`` with its spring's rate and the mass that spring carries at rest
+    (Table 2's axle shares ``m_s l_r / (l_f + l_r)`` and ``m_s l_f / (l_f + l_r)`` on the
+    seed's car), from ``params`` over the model's defaults.
+
+    Raises
+    ------
+    ValueError
+        Where ``m`` has no dampers, or a damper declares no spring beside it.
+    """
+    if not m.dampers:
+        raise ValueError(f"model {m.name!r} declares no dampers")
     values = {**m.defaults, **(params or {})}
-    if "c_on1" in m.parameter_names:
-        shares = axle_masses(values["m_s"], values["l_f"], values["l_r"])
-        return [
-            Corner(str(i + 1), f"k_s{i + 1}", np.asarray(values[f"k_s{i + 1}"], float), share)
-            for i, share in enumerate(shares)
-        ]
-    return [Corner("", "k_s", np.asarray(values["k_s"], float), np.asarray(values["m_s"], float))]
+    carried = m.carried_masses(**values)
+    found = []
+    for damper in m.dampers:
+        if damper.spring is None:
+            raise ValueError(
+                f"model {m.name!r}: damper {damper.name!r} declares no spring beside it, so no "
+                "damping ratio defines its damping"
+            )
+        rate = np.asarray(values[damper.spring], dtype=float)
+        found.append(Corner(damper, rate, carried[damper.name]))
+    return found
 
 
 def damping(m: Model, zeta, system: str, params: dict | None = None) -> dict[str, np.ndarray]:
     """``c_on``/``c_off`` of every damper of ``m`` from a damping ratio ``zeta`` [-].
 
-    The seed's conventions: ``c_s = 2 zeta sqrt(k_s m_i)`` per axle on its static
-    share ``m_i`` of the sprung mass (all of it on a quarter car, :func:`corners`);
-    ``system`` "passive" (``c_on = c_off = c_s``) or "semi_active" (2.2 ``c_s`` and
-    0.2 ``c_s``).  ``params`` overrides the model's defaults (``m_s``, ``k_s1``, ...);
-    ``zeta`` broadcasts against them.  Where ``k_s m_i < 0`` no damping ratio
-    defines the damping: it is NaN there, without a warning (``halfcar ride``
-    refuses such a car for ``--zeta``).
+    The seed's conventions: ``c_s = 2 zeta sqrt(k m)`` per damper on the rate
+    ``k`` of the spring beside it and the mass ``m`` that spring carries at rest
+    (:func:`corners`); ``system`` "passive" (``c_on = c_off = c_s``) or
+    "semi_active" (2.2 ``c_s`` and 0.2 ``c_s``).  ``params`` overrides the
+    model's defaults; ``zeta`` broadcasts against them.  Where ``k m < 0`` no
+    damping ratio defines the damping: it is NaN there, without a warning
+    (``halfcar ride`` refuses such a car for ``--zeta``).
     """
     if system not in SYSTEMS:
         raise ValueError(f"system must be one of {', '.join(SYSTEMS)}, got {system!r}")
@@ -155,8 +145,8 @@ def damping(m: Model, zeta, system: str, params: dict | None = None) -> dict[str
     for corner in corners(m, params):
         with np.errstate(invalid="ignore"):
             c_s = 2.0 * zeta * np.sqrt(corner.spring_rate * corner.mass)
-        result[f"c_on{corner.suffix}"] = on * c_s
-        result[f"c_off{corner.suffix}"] = off * c_s
+        result[corner.damper.c_on] = on * c_s
+        result[corner.damper.c_off] = off * c_s
     return result
 
 
@@ -166,8 +156,9 @@ class Column:
 
     label: str
     parameters: dict
-    heave_a_w: np.ndarray | None = None
-    pitch_a_w: np.ndarray | None = None
+    comfort_a_w: np.ndarray | None = None
+    rotational_a_w: dict[str, np.ndarray] = field(default_factory=dict)
+    static_loads: dict[str, np.ndarray] = field(default_factory=dict)  # [N], per tyre
     road_holding: dict[str, np.ndarray] = field(default_factory=dict)
     travel: dict[str, np.ndarray] = field(default_factory=dict)
     raw: np.ndarray | None = None  # RMS of roles.outputs, (outputs, speeds)
@@ -198,7 +189,8 @@ def evaluate(
     S0 = np.asarray(iso8608(road_class, speeds), dtype=float)
     r = roles(m)
     road = road_input(m)
-    own = {"speed": speeds} if road in m.delayed_names else {}
+    speed = m.speed_parameter(road)
+    own = {} if speed is None else {speed: speeds}
     report = Report(m, road_class.upper(), speeds, S0, r, [], travel_limit)
     for label, params in columns:
         raw = np.asarray(
@@ -209,10 +201,13 @@ def evaluate(
         raw = np.broadcast_to(raw, (len(r.outputs), *shape))
         value = dict(zip(r.outputs, raw, strict=True))
         column = Column(label, dict(params), raw=raw)
-        column.heave_a_w = value.get(r.heave)
-        column.pitch_a_w = value.get(r.pitch)
-        loads = static_loads(m, params)
-        column.road_holding = {a: value[y] / loads[a] for a, y in r.tyre_loads.items()}
+        column.comfort_a_w = value.get(r.comfort)
+        column.rotational_a_w = {y: value[y] for y in r.rotational}
+        column.static_loads = static_loads(m, params)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            column.road_holding = {
+                t: value[y] / column.static_loads[t] for t, y in r.tyre_loads.items()
+            }
         column.travel = {a: value[y] for a, y in r.deflections.items()}
         report.columns.append(column)
     return report
@@ -246,14 +241,19 @@ def speeds_from(text: str) -> np.ndarray:
 def _quantities(report: Report) -> list[tuple[str, str, str, list[np.ndarray]]]:
     """(group, name, unit, one array per column) of every number the report shows."""
     r, cols = report.roles, report.columns
+    units = report.model.units
     rows = []
-    if r.heave is not None:
-        rows.append(("comfort", f"heave a_w ({r.heave})", "m/s^2", [c.heave_a_w for c in cols]))
-    if r.pitch is not None:
-        rows.append(("comfort", f"pitch a_w ({r.pitch})", "rad/s^2", [c.pitch_a_w for c in cols]))
-    for axle in r.tyre_loads:
-        name = f"{axle} RMS dynamic / static tyre load"
-        rows.append(("road holding", name, "-", [c.road_holding[axle] for c in cols]))
+    if r.comfort is not None:
+        rows.append(
+            ("comfort", f"a_w ({r.comfort})", units[r.comfort], [c.comfort_a_w for c in cols])
+        )
+    for name in r.rotational:
+        rows.append(
+            ("comfort", f"a_w ({name})", units[name], [c.rotational_a_w[name] for c in cols])
+        )
+    for tyre in r.tyre_loads:
+        name = f"{tyre} RMS dynamic / static tyre load"
+        rows.append(("road holding", name, "-", [c.road_holding[tyre] for c in cols]))
     for axle in r.deflections:
         rows.append(("travel", f"{axle} RMS deflection", "m", [c.travel[axle] for c in cols]))
         if report.travel_limit is not None:
@@ -269,14 +269,36 @@ GROUP_TITLES = {
 }
 
 
+def _delay_note(m: Model) -> str:
+    """How the road input reaches the axles, for the report's first line."""
+    if m.delayed(m.road) is None:
+        return ""
+    return " (each axle meets the profile the one before met, delayed by its distance)"
+
+
+def _static_lines(report: Report) -> list[str]:
+    """Each column's static tyre loads [N] (derived with gravity on every declared mass)."""
+    found = {}
+    for column in report.columns:
+        loads = ", ".join(
+            f"{tyre} {float(load):.5g} N" if np.size(load) == 1 else f"{tyre} (varies)"
+            for tyre, load in column.static_loads.items()
+        )
+        if loads:
+            found.setdefault(loads, []).append(column.label)
+    if len(found) == 1:  # the same for every car
+        return [f"  static tyre load: {loads}" for loads in found]
+    return [f"  static tyre load, {', '.join(labels)}: {loads}" for loads, labels in found.items()]
+
+
 def text(report: Report) -> str:
     """The report as tables: per quantity, one row per speed and one column per car."""
     from halfcar.comfort import verdict
 
     m = report.model
     lines = [
-        f"{m.name} on an ISO 8608 class {report.road_class} road, under its road input"
-        + (" (the rear axle a wheelbase behind the front)" if "road" in m.delayed_names else ""),
+        f"{m.name} on an ISO 8608 class {report.road_class} road, under its {m.road} input"
+        + _delay_note(m),
     ]
     for column in report.columns:
         given = ", ".join(
@@ -290,6 +312,8 @@ def text(report: Report) -> str:
         if kind != group:
             group = kind
             lines += ["", GROUP_TITLES[kind]]
+            if kind == "road holding":
+                lines += _static_lines(report)
         lines.append(f"  {name} [{unit}]")
         head = f"    {'speed m/s':>10s} {'S0':>11s}" + "".join(
             f" {label:>{w}s}" for label, w in zip(labels, widths, strict=True)
@@ -304,58 +328,66 @@ def text(report: Report) -> str:
                     report.travel_limit,
                     ", ".join("within" if w else "EXCEEDS" for w in within),
                 )
-            if kind == "comfort" and unit == "m/s^2":
+            if kind == "comfort" and name == f"a_w ({report.roles.comfort})":
                 words = [verdict(float(v[k])) for v in values]
                 extra = "  " + "; ".join(words)
             lines.append(f"    {speed:10.4g} {report.S0[k]:11.4g}{cells}{extra}")
     return "\n".join(lines)
 
 
-def to_json(report: Report) -> dict:
-    """The report as JSON-ready data (lists over the speeds; NaN and inf as null)."""
+def _listed(values) -> list:
+    """An array as a JSON list, NaN and inf as null."""
+    return [float(v) if np.isfinite(v) else None for v in np.asarray(values, dtype=float).ravel()]
+
+
+def _json_column(report: Report, column: Column) -> dict:
     from halfcar.comfort import verdict
 
-    def listed(values) -> list:
-        return [float(v) if np.isfinite(v) else None for v in np.asarray(values, dtype=float)]
+    entry = {"parameters": {k: float(v) for k, v in column.parameters.items()}}
+    comfort = {}
+    if column.comfort_a_w is not None:
+        comfort["a_w"] = _listed(column.comfort_a_w)
+        comfort["reaction"] = [verdict(float(v)) for v in column.comfort_a_w]
+    comfort["rotational_a_w"] = {y: _listed(v) for y, v in column.rotational_a_w.items()}
+    entry["comfort"] = comfort
+    entry["static_load"] = {
+        t: (_listed(v)[0] if np.size(v) == 1 else _listed(v))
+        for t, v in column.static_loads.items()
+    }
+    entry["road_holding"] = {t: _listed(v) for t, v in column.road_holding.items()}
+    travel = {}
+    for axle, value in column.travel.items():
+        travel[axle] = {"rms": _listed(value), "three_sigma": _listed(3.0 * value)}
+        if report.travel_limit is not None:
+            travel[axle]["within_limit"] = [bool(3.0 * v <= report.travel_limit) for v in value]
+    entry["travel"] = travel
+    return entry
 
-    columns = {}
-    for column in report.columns:
-        entry = {"parameters": {k: float(v) for k, v in column.parameters.items()}}
-        comfort = {}
-        if column.heave_a_w is not None:
-            comfort["heave_a_w"] = listed(column.heave_a_w)
-            comfort["heave_reaction"] = [verdict(float(v)) for v in column.heave_a_w]
-        if column.pitch_a_w is not None:
-            comfort["pitch_a_w"] = listed(column.pitch_a_w)
-        entry["comfort"] = comfort
-        entry["road_holding"] = {a: listed(v) for a, v in column.road_holding.items()}
-        travel = {}
-        for axle, value in column.travel.items():
-            travel[axle] = {"rms": listed(value), "three_sigma": listed(3.0 * value)}
-            if report.travel_limit is not None:
-                travel[axle]["within_limit"] = [bool(3.0 * v <= report.travel_limit) for v in value]
-        entry["travel"] = travel
-        columns[column.label] = entry
+
+def to_json(report: Report) -> dict:
+    """The report as JSON-ready data (lists over the speeds; NaN and inf as null)."""
     r = report.roles
     return {
         "model": report.model.name,
         "road_class": report.road_class,
-        "speeds": listed(report.speeds),
-        "S0": listed(report.S0),
+        "road_input": report.model.road,
+        "speeds": _listed(report.speeds),
+        "S0": _listed(report.S0),
         "travel_limit": report.travel_limit,
         "outputs": {
-            "heave": r.heave,
-            "pitch": r.pitch,
+            "comfort": r.comfort,
+            "rotational": list(r.rotational),
             "tyre_loads": r.tyre_loads,
             "deflections": r.deflections,
         },
         "units": {
             "speeds": "m/s",
             "S0": "(m/s)^2 per rad/s",
-            "heave_a_w": "m/s^2",
-            "pitch_a_w": "rad/s^2",
+            "a_w": "m/s^2",
+            "rotational_a_w": "rad/s^2",
+            "static_load": "N",
             "road_holding": "-",
             "travel": "m",
         },
-        "columns": columns,
+        "columns": {column.label: _json_column(report, column) for column in report.columns},
     }

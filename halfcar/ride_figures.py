@@ -5,10 +5,10 @@ Drawn as :mod:`halfcar.paper.figures` draws: on a bare
 without a date or software stamp, with a fixed SVG id salt, so the same
 numbers give the same bytes.
 
-- ``comfort_vs_speed``: the Wk-weighted heave ``a_w`` over ISO 2631-1
-  Annex C's comfort bands, and the We-weighted pitch ``a_w``;
+- ``comfort_vs_speed``: the Wk-weighted ``a_w`` at the model's comfort point
+  over ISO 2631-1 Annex C's comfort bands, and each We-weighted rotational ``a_w``;
 - ``road_holding_vs_speed`` (models with tyres): RMS dynamic over static tyre
-  load per axle, with the 1/3 line (a Gaussian load then leaves the tyre
+  load per tyre, with the 1/3 line (a Gaussian load then leaves the tyre
   unloaded about 0.13 % of the time);
 - ``tradeoff_carpet``: comfort against road holding (the worse axle) at the
   chosen speed, over the damping ratio and the spring rate, for passive and
@@ -32,7 +32,8 @@ FORMATS = ("png", "svg")
 DPI = 110
 STYLES = {"passive": "-", "semi_active": "--"}
 COLOURS = {"passive": "tab:blue", "semi_active": "tab:red"}
-AXLE_COLOURS = {"front": "tab:green", "rear": "tab:purple", "axle": "tab:green"}
+# Per tyre, in the model's order.
+TYRE_COLOURS = ("tab:green", "tab:purple", "tab:olive", "tab:brown")
 BAND_COLOURS = ("#e8f5e9", "#f1f8e9", "#fffde7", "#fff3e0", "#fbe9e7", "#fce4ec")
 # The carpet's grid: damping ratios and spring-rate factors on the car's springs.
 CARPET_ZETA = np.geomspace(0.05, 1.2, 24)
@@ -71,27 +72,26 @@ def _speed_report(report: ride.Report, columns: list[tuple[str, dict]]) -> ride.
 
 
 def comfort_figure(report: ride.Report, chosen: np.ndarray) -> Figure:
-    """a_w (Wk heave, We pitch) against speed, the heave panel over Annex C's bands."""
-    panels = [
-        (k, name) for k, name in (("heave", report.roles.heave), ("pitch", report.roles.pitch))
-    ]
-    panels = [(k, name) for k, name in panels if name is not None]
+    """a_w against speed: the comfort point's (Wk) over Annex C's bands, each rotational (We)."""
+    r = report.roles
+    panels = [(True, r.comfort)] if r.comfort is not None else []
+    panels += [(False, name) for name in r.rotational]
     fig = Figure(figsize=(6.0 * len(panels), 4.6))
     axes = fig.subplots(1, len(panels), squeeze=False)[0]
-    for ax, (kind, name) in zip(axes, panels, strict=True):
+    for ax, (vertical, name) in zip(axes, panels, strict=True):
         top = 0.0
         for column in report.columns:
-            values = column.heave_a_w if kind == "heave" else column.pitch_a_w
+            values = column.comfort_a_w if vertical else column.rotational_a_w[name]
             ax.plot(report.speeds, values, label=column.label, **_column_style(column.label))
             top = max(top, float(np.nanmax(values)))
             marked = np.isin(report.speeds, chosen)
             ax.plot(report.speeds[marked], values[marked], "o", **_column_style(column.label))
         ax.set_ylim(0.0, 1.15 * top if top > 0 else 1.0)
-        if kind == "heave":
+        if vertical:
             _comfort_bands(ax)
-            ax.set_ylabel("Wk-weighted heave a_w [m/s$^2$]")
+            ax.set_ylabel("Wk-weighted a_w [m/s$^2$]")
         else:
-            ax.set_ylabel("We-weighted pitch a_w [rad/s$^2$]")
+            ax.set_ylabel("We-weighted a_w [rad/s$^2$]")
         ax.set_xlabel("speed [m/s]")
         ax.set_title(name, fontsize=10)
         ax.grid(True, alpha=0.3)
@@ -128,16 +128,17 @@ def road_holding_figure(report: ride.Report, chosen: np.ndarray) -> Figure:
     ax = fig.subplots()
     for column in report.columns:
         style = _column_style(column.label)
-        for axle, values in column.road_holding.items():
+        for k, (tyre, values) in enumerate(column.road_holding.items()):
+            colour = TYRE_COLOURS[k % len(TYRE_COLOURS)]
             ax.plot(
                 report.speeds,
                 values,
                 linestyle=style["linestyle"],
-                color=AXLE_COLOURS[axle],
-                label=f"{column.label}, {axle}",
+                color=colour,
+                label=f"{column.label}, {tyre}",
             )
             marked = np.isin(report.speeds, chosen)
-            ax.plot(report.speeds[marked], values[marked], "o", color=AXLE_COLOURS[axle])
+            ax.plot(report.speeds[marked], values[marked], "o", color=colour)
     ax.axhline(1.0 / 3.0, color="black", linewidth=0.8, linestyle=":")
     ax.text(
         report.speeds[0],
@@ -159,7 +160,7 @@ def road_holding_figure(report: ride.Report, chosen: np.ndarray) -> Figure:
 def carpet_figure(m: Model, report: ride.Report, speed: float, overrides: dict) -> Figure:
     """Comfort against road holding over damping ratio x spring rate, passive and semi-active."""
     r = report.roles
-    springs = [name for name in m.parameter_names if name.startswith("k_s")]
+    springs = [c.damper.spring for c in ride.corners(m, overrides)]
     base = {**m.defaults, **overrides}
     scale = np.asarray(CARPET_SPRINGS)[None, :]
     zeta = CARPET_ZETA[:, None]
@@ -173,7 +174,7 @@ def carpet_figure(m: Model, report: ride.Report, speed: float, overrides: dict) 
         label = ride.SYSTEM_LABELS[system]
         grid = ride.evaluate(m, report.road_class, speed, [(label, params)], report.travel_limit)
         column = grid.columns[0]
-        y = column.heave_a_w  # (damping ratios, spring factors)
+        y = column.comfort_a_w  # (damping ratios, spring factors)
         travel = np.max(np.stack(list(column.travel.values())), axis=0)
         x = np.max(np.stack(list(column.road_holding.values())), axis=0) if tyres else travel
         colour = COLOURS[system]
@@ -199,11 +200,11 @@ def carpet_figure(m: Model, report: ride.Report, speed: float, overrides: dict) 
     if exceeded is not None:
         exceeded.set_label(f"3σ travel > {report.travel_limit:g} m")
     ax.set_xlabel(
-        "RMS dynamic / static tyre load, worse axle [-]"
+        "RMS dynamic / static tyre load, worst tyre [-]"
         if tyres
-        else "RMS suspension deflection, worse axle [m]"
+        else "RMS suspension deflection, worst suspension [m]"
     )
-    ax.set_ylabel("Wk-weighted heave a_w [m/s$^2$]")
+    ax.set_ylabel(f"Wk-weighted a_w, {r.comfort} [m/s$^2$]")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")
     limit = f", travel limit {report.travel_limit:g} m" if report.travel_limit else ""
@@ -221,9 +222,13 @@ def write(
     """Every figure of the report into ``folder``; the paths written."""
     chosen = report.speeds
     over_speed = _speed_report(report, columns)
-    written = save(comfort_figure(over_speed, chosen), folder / "comfort_vs_speed")
+    written = []
+    if report.roles.comfort is not None or report.roles.rotational:
+        written += save(comfort_figure(over_speed, chosen), folder / "comfort_vs_speed")
     if report.roles.tyre_loads:
         written += save(road_holding_figure(over_speed, chosen), folder / "road_holding_vs_speed")
+    if report.roles.comfort is None or not report.roles.deflections:
+        return written  # no comfort figure, or no travel to trade it against
     speed = float(np.median(report.speeds))
     written += save(
         carpet_figure(report.model, report, speed, overrides), folder / "tradeoff_carpet"

@@ -1,7 +1,7 @@
 """50-digit references for the ride models on tyres, typed in from MODELS-RIDE.md.
 
-Nothing here uses the derivation: the state matrices of ``quarter_car_2dof``
-and ``half_car_4dof`` are written out by hand from the equations of motion,
+Nothing here uses the derivation: the state matrices of ``quarter_car_2dof``,
+``quarter_car_3dof`` and ``half_car_4dof`` are written out by hand from the equations of motion,
 each output is a row ``C`` of states (an acceleration is its state's row of
 ``A``, as neither model feeds the road through to the body), and the mean
 square ``2 pi S0 C P C^T`` comes from the Lyapunov equation
@@ -17,6 +17,7 @@ DIGITS = 50
 
 # MODELS-RIDE.md defaults, typed in.
 QUARTER_CAR_2DOF = {"m_s": 467.73, "m_u": 40.0, "k_s": 17500.0, "k_t": 175000.0}
+QUARTER_CAR_3DOF = {**QUARTER_CAR_2DOF, "m_p": 75.0, "k_p": 50000.0, "c_p": 1000.0}
 HALF_CAR_4DOF = {
     "m_s": 730.0,
     "I_yy": 2460.0,
@@ -34,6 +35,11 @@ QUARTER_CAR_2DOF_OUTPUTS = (
     "body_acceleration",
     "suspension_deflection",
     "tyre_load",
+)
+QUARTER_CAR_3DOF_OUTPUTS = (
+    *QUARTER_CAR_2DOF_OUTPUTS,
+    "seat_acceleration",
+    "seat_deflection",
 )
 # The ISO 2631-1 weighted outputs each model adds after its raw ones (issue 11).
 QUARTER_CAR_2DOF_WEIGHTED = ("body_acceleration_wk", "body_acceleration_wf")
@@ -108,8 +114,37 @@ def half_car_4dof(p: dict, input_type: str, number=mpmath.mpf):
     return A, B, [rows[name] for name in HALF_CAR_4DOF_OUTPUTS]
 
 
+def quarter_car_3dof(p: dict, input_type: str = "road", number=mpmath.mpf):
+    """A (rows), B and the output rows C of the quarter car with a seated occupant
+    (states x1..x6, MODELS-RIDE.md), in ``number``."""
+    q = {k: number(v) for k, v in p.items()}
+    ms, mu, mp, kt = q["m_s"], q["m_u"], q["m_p"], q["k_t"]
+    dF = [q["c_on"], q["k_s"], -q["c_off"], 0, 0, 0]  # F = k_s x2 + c_on x1 - c_off x3
+    dFp = [-q["c_p"], 0, 0, 0, q["c_p"], q["k_p"]]  # Fp = k_p x6 + c_p (x5 - x1)
+    A = [[number(0)] * 6 for _ in range(6)]
+    for j in range(6):
+        A[0][j] = (-dF[j] + dFp[j]) / ms
+        A[2][j] = dF[j] / mu
+        A[4][j] = -dFp[j] / mp
+    A[2][3] -= kt / mu
+    A[1][0], A[1][2] = 1, -1
+    A[3][2] = 1
+    A[5][4], A[5][0] = 1, -1
+    B = [0, 0, 0, -1, 0, 0]
+    rows = {
+        "body_velocity": [1, 0, 0, 0, 0, 0],
+        "body_acceleration": list(A[0]),
+        "suspension_deflection": [0, 1, 0, 0, 0, 0],
+        "tyre_load": [0, 0, 0, kt, 0, 0],
+        "seat_acceleration": list(A[4]),
+        "seat_deflection": [0, 0, 0, 0, 0, 1],
+    }
+    return A, B, [rows[name] for name in QUARTER_CAR_3DOF_OUTPUTS]
+
+
 MODELS = {
     "quarter_car_2dof": (quarter_car_2dof, ("road",)),
+    "quarter_car_3dof": (quarter_car_3dof, ("road",)),
     "half_car_4dof": (half_car_4dof, ("heave", "pitch")),
 }
 

@@ -158,11 +158,11 @@ def vehicle(model: str, car: dict, input_type: str, output: str):
         return A, B, A[0:1, :], B[0]
     matrices, _ = reference_ride.MODELS[model]
     A, B, rows = matrices(car, input_type)
-    names = (
-        reference_ride.HALF_CAR_4DOF_OUTPUTS
-        if model == "half_car_4dof"
-        else reference_ride.QUARTER_CAR_2DOF_OUTPUTS
-    )
+    names = {
+        "half_car_4dof": reference_ride.HALF_CAR_4DOF_OUTPUTS,
+        "quarter_car_2dof": reference_ride.QUARTER_CAR_2DOF_OUTPUTS,
+        "quarter_car_3dof": reference_ride.QUARTER_CAR_3DOF_OUTPUTS,
+    }[model]
     return mpmath.matrix(A), mpmath.matrix(B), mpmath.matrix([rows[names.index(output)]]), 0
 
 

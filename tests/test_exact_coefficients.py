@@ -15,33 +15,24 @@ import halfcar
 from derive import spectral
 from derive.models import MODELS
 
-# Parameter values near Table 2's, each an exact binary fraction.
-DYADIC = {
-    "m_s": sp.Rational(5841, 8),
-    "I_yy": sp.Rational(19681, 8),
-    "k_s1": sp.Rational(17500),
-    "k_s2": sp.Rational(35001, 2),
-    "l_f": sp.Rational(1035, 1024),
-    "l_r": sp.Rational(1847, 1024),
-    "c_on1": sp.Rational(8625, 4),
-    "c_off1": sp.Rational(785, 4),
-    "c_on2": sp.Rational(1961, 2),
-    "c_off2": sp.Rational(3921, 4),
-    "k_s": sp.Rational(17500),
-    "c_on": sp.Rational(8625, 4),
-    "c_off": sp.Rational(785, 4),
-    "m_u": sp.Rational(321, 8),
-    "k_t": sp.Rational(175001),
-    "m_u1": sp.Rational(321, 8),
-    "m_u2": sp.Rational(645, 16),
-    "k_t1": sp.Rational(175001),
-    "k_t2": sp.Rational(349999, 2),
-}
+
+def _base_point(model) -> dict[str, sp.Rational]:
+    """Each parameter at its default, a damper at its value in the model's first case (or
+    1000 N s/m), nudged off round numbers and rounded to a short binary fraction, so that
+    the float64 the kernel receives is exactly the rational SymPy evaluates at."""
+    values = {p.name: p.default for p in model.parameters}
+    values |= model.cases[0].values if model.cases else {}
+    point = {}
+    for k, p in enumerate(model.parameters):
+        value = 1000.0 if values[p.name] is None else values[p.name]
+        nudged = value * (1.0 + 0.01 * ((k % 5) - 2))
+        point[p.name] = sp.Rational(round(nudged * 1024), 1024)
+    return point
 
 
 def _exact_points(derived):
     """(SymPy substitutions, float keyword arguments) of two exact points."""
-    base = {p.name: DYADIC[p.name] for p in derived.model.parameters}
+    base = _base_point(derived.model)
     scaled = {name: value * sp.Rational(3, 4) for name, value in base.items()}
     for point in (base, scaled):
         subs = {derived.symbols[name]: value for name, value in point.items()}

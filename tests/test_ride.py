@@ -40,18 +40,17 @@ def test_the_three_groups_agree_with_the_api(capsys) -> None:
     S0 = iso8608("C", 20.0)
     expect = {y: float(halfcar.rms(m, "road", y, S0=S0, speed=20.0, **car)) for y in m.output_names}
     column = report["columns"]["semi-active"]
-    assert column["comfort"]["heave_a_w"][0] == pytest.approx(
-        expect["heave_acceleration_wk"], rel=1e-14
-    )
-    assert column["comfort"]["pitch_a_w"][0] == pytest.approx(
+    assert column["comfort"]["a_w"][0] == pytest.approx(expect["heave_acceleration_wk"], rel=1e-14)
+    assert column["comfort"]["rotational_a_w"]["pitch_acceleration_we"][0] == pytest.approx(
         expect["pitch_acceleration_we"], rel=1e-14
     )
-    assert column["comfort"]["heave_reaction"][0] == reaction(expect["heave_acceleration_wk"])
+    assert column["comfort"]["reaction"][0] == reaction(expect["heave_acceleration_wk"])
     d = m.defaults
     static = {
         "front": G * (d["m_s"] * d["l_r"] / (d["l_f"] + d["l_r"]) + d["m_u1"]),
         "rear": G * (d["m_s"] * d["l_f"] / (d["l_f"] + d["l_r"]) + d["m_u2"]),
     }
+    assert column["static_load"] == pytest.approx(static, rel=1e-14)
     for axle in ("front", "rear"):
         holding = column["road_holding"][axle][0]
         assert holding == pytest.approx(expect[f"{axle}_tyre_load"] / static[axle], rel=1e-14)
@@ -80,7 +79,8 @@ def test_a_speed_sweep_and_a_car_without_tyres(capsys) -> None:
     np.testing.assert_allclose(report["speeds"], np.linspace(5, 40, 8))
     assert report["outputs"]["tyre_loads"] == {}
     assert all(not c["road_holding"] for c in report["columns"].values())
-    assert len(report["columns"]["passive"]["comfort"]["heave_a_w"]) == 8
+    assert len(report["columns"]["passive"]["comfort"]["a_w"]) == 8
+    assert all(c["static_load"] == {} for c in report["columns"].values())
 
 
 def test_a_quarter_car_rides_its_single_input(capsys) -> None:
@@ -93,7 +93,8 @@ def test_a_quarter_car_rides_its_single_input(capsys) -> None:
     car = ride.damping(halfcar.model("quarter_car_2dof"), 0.3, "passive")
     expect = halfcar.rms("quarter_car_2dof", "road", "tyre_load", S0=iso8608("D", 15.0), **car)
     static = G * (467.73 + 40.0)
-    assert column["road_holding"]["axle"][0] == pytest.approx(float(expect) / static, rel=1e-12)
+    assert column["static_load"]["corner"] == pytest.approx(static, rel=1e-14)
+    assert column["road_holding"]["corner"][0] == pytest.approx(float(expect) / static, rel=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -187,9 +188,9 @@ def test_a_refused_plot_folder_is_said_before_any_computing(tmp_path, capsys) ->
 @pytest.mark.parametrize(
     "model, setting, named",
     [
-        ("half_car_4dof", "m_s=-730", "k_s1 = 17500 N/m on -467.729 kg of m_s"),
-        ("half_car_4dof", "k_s1=-20000", "k_s1 = -20000 N/m on 467.729 kg of m_s"),
-        ("quarter_car_2dof", "k_s=-20000", "k_s = -20000 N/m on 467.73 kg of m_s"),
+        ("half_car_4dof", "m_s=-730", "k_s1 = 17500 N/m carrying -467.729 kg"),
+        ("half_car_4dof", "k_s1=-20000", "k_s1 = -20000 N/m carrying 467.729 kg"),
+        ("quarter_car_2dof", "k_s=-20000", "k_s = -20000 N/m carrying 467.73 kg"),
     ],
 )
 def test_zeta_refuses_a_car_no_damping_ratio_can_damp(capsys, model, setting, named) -> None:

@@ -261,12 +261,24 @@ def test_parameters_named_like_template_locals_compile(declaration, names, tmp_p
         ),
         outputs=tuple(replace(y, expression=renamed(y.expression)) for y in declaration.outputs),
         cases=(),
+        dampers=tuple(
+            replace(
+                d,
+                c_on=names.get(d.c_on, d.c_on),
+                c_off=names.get(d.c_off, d.c_off),
+                spring=names.get(d.spring, d.spring),
+            )
+            for d in declaration.dampers
+        ),
+        masses=tuple(
+            replace(w, parameter=names.get(w.parameter, w.parameter)) for w in declaration.masses
+        ),
     )
     derived = derive_model(model)
     assert derived.closed_form == (declaration.order <= 4)
     env = environment()
-    header = env.get_template("kernels.h.j2").render(models=[header_model(derived)], cdef=False)
-    (tmp_path / "halfcar_kernels.h").write_text(header)
+    header = env.get_template("model_header.h.j2").render(m=header_model(derived))
+    (tmp_path / f"{model.name}.h").write_text(header)
     kernel = env.get_template("model_kernel.c.j2").render(**model_context(derived))
     (tmp_path / f"{model.name}.c").write_text(kernel)
     command = [GCC, "-std=c99", "-fsyntax-only", "-Wall", f"-I{ROOT / 'csrc'}", f"-I{tmp_path}"]

@@ -1,0 +1,278 @@
+"""Every command and API entry on every model of the manifest, against independent references.
+
+Generated from the manifest: nothing here names a model, a parameter or an
+output.  A model's parameters come from its first declared case (else its
+defaults, with the dampers its roles give at a damping ratio of 0.3); its
+roles (road input, tyres, masses, dampers, comfort point) say what each
+command reports.
+
+The references are independent of the mean-square route under test (Eq. 16,
+Astrom's recursion, the residues, the delayed road's exponential): a scipy
+Lyapunov solve of the model's state space at the point (its compiled
+``<model>_state_space``, which the per-model tests hold against matrices
+typed in from the equations), with the road's delay by the matrix
+exponential; the static loads by a numeric solve of that state matrix under
+gravity, and their sum against gravity on every declared mass.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import expm, solve_continuous_lyapunov, solve_sylvester
+
+import halfcar
+from halfcar import cli, ride
+from halfcar.arguments import resolve_parameters
+from halfcar.expressions import evaluate
+from halfcar.simulation import simulated_outputs, state_space
+
+MODELS = halfcar.models()
+GRAVITY = 9.81  # m/s^2, as the ride references take it
+SPEED = 20.0  # m/s
+ROAD_CLASS = "C"
+
+
+def point(name: str) -> dict[str, float]:
+    """The test's car of model ``name``: its first case, else defaults and zeta = 0.3."""
+    m = halfcar.model(name)
+    if m.cases:
+        return dict(m.cases[0].values)
+    try:
+        return {k: float(v) for k, v in ride.damping(m, 0.3, "passive").items()}
+    except ValueError:  # no dampers, or none with a spring: the defaults are the car
+        return {}
+
+
+def matrices(name: str, params: dict) -> dict[str, np.ndarray]:
+    """The compiled state space at ``params`` over the defaults."""
+    m = halfcar.model(name)
+    values = [float(v) for _, v in resolve_parameters(m, params)]
+    return state_space(m, np.array(values))
+
+
+def physical_inputs(name: str) -> list[str]:
+    from halfcar.simulation import _entry
+
+    return [u["name"] for u in _entry(halfcar.model(name))["inputs"]]
+
+
+def lyapunov_mean_squares(name: str, params: dict, input_name: str, S0: float) -> np.ndarray:
+    """Mean squares of the simulated (raw) outputs under ``input_name``, by Lyapunov.
+
+    An input type drives ``b = B pattern``; a delayed input two groups, the
+    undelayed inputs ``b_f`` and those that lag by ``tau`` (``b_r``):
+    ``E[y^2] = 2 pi S0 c (X_ff + X_rr + E X_fr + (E X_fr)^T) c^T`` with
+    ``E = expm(A tau)`` and ``A X_ij + X_ij A^T + b_i b_j^T = 0``.
+    """
+    m = halfcar.model(name)
+    s = matrices(name, params)
+    A, B, C = s["A"], s["B"], s["C"]
+    inputs = physical_inputs(name)
+    road = m.delayed(input_name)
+    if road is None:
+        pattern = m.inputs[m.input_names.index(input_name)].pattern
+        b = B @ np.array([pattern.get(u, 0) for u in inputs], dtype=float)
+        X = solve_continuous_lyapunov(A, -np.outer(b, b))
+    else:
+        values = {**m.defaults, **params, m.speed_parameter(input_name): SPEED}
+        delays = {u: float(evaluate(road.delay[u], values)) for u in road.delay}
+        assert len(set(delays.values())) == 1, "the reference takes one delay"
+        tau = next(iter(delays.values()))
+        weight = {u: road.pattern.get(u, 0) for u in inputs}
+        b_f = sum(weight[u] * B[:, k] for k, u in enumerate(inputs) if u not in delays)
+        b_r = sum(weight[u] * B[:, k] for k, u in enumerate(inputs) if u in delays)
+        X_ff = solve_continuous_lyapunov(A, -np.outer(b_f, b_f))
+        X_rr = solve_continuous_lyapunov(A, -np.outer(b_r, b_r))
+        X_fr = solve_sylvester(A, A.T, -np.outer(b_f, b_r))
+        E = expm(A * tau)
+        X = X_ff + X_rr + E @ X_fr + (E @ X_fr).T
+    return 2.0 * np.pi * S0 * np.einsum("ij,jk,ik->i", C, X, C)
+
+
+def static_reference(name: str, params: dict) -> dict[str, float]:
+    """Each tyre's static load [N]: the compiled ``A`` solved at rest with ``-g`` on the
+    derivative of each declared mass's velocity state."""
+    m = halfcar.model(name)
+    s = matrices(name, params)
+    from halfcar.simulation import _entry
+
+    states = [x["name"] for x in _entry(m)["states"]]
+    gravity = np.zeros(m.order)
+    for mass in m.masses:
+        gravity[states.index(mass.velocity)] = -GRAVITY
+    x = np.linalg.solve(s["A"], -gravity)
+    rows = dict(zip(simulated_outputs(m), s["C"], strict=True))
+    return {t.name: abs(float(rows[t.load] @ x)) for t in m.tyres}
+
+
+def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
+    try:
+        status = cli.main(list(argv))
+    except SystemExit as exc:
+        status = exc.code if isinstance(exc.code, int) else 2
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_every_input_and_raw_output_matches_a_lyapunov_solve(name: str) -> None:
+    m = halfcar.model(name)
+    params = point(name)
+    outputs = simulated_outputs(m)
+    for input_name in m.input_names:
+        computed = halfcar.mean_square(name, input_name, outputs, S0=0.7, **params)
+        reference = lyapunov_mean_squares(name, params, input_name, 0.7)
+        np.testing.assert_allclose(computed, reference, rtol=1e-9, err_msg=input_name)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_the_road_input_matches_lyapunov_and_the_exponential(name: str) -> None:
+    m = halfcar.model(name)
+    if m.road is None:
+        pytest.skip(f"{name} declares no road input")
+    params = point(name)
+    own = {} if m.delayed(m.road) is None else {m.speed_parameter(m.road): SPEED}
+    outputs = simulated_outputs(m)
+    computed = halfcar.mean_square(name, m.road, outputs, S0=1.3, **own, **params)
+    reference = lyapunov_mean_squares(name, params, m.road, 1.3)
+    np.testing.assert_allclose(computed, reference, rtol=1e-9)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_static_tyre_loads_solve_the_statics_and_balance_gravity(name: str) -> None:
+    m = halfcar.model(name)
+    if not m.tyres:
+        assert m.static_loads() == {}
+        pytest.skip(f"{name} has no tyres")
+    params = point(name)
+    loads = {k: float(v) for k, v in m.static_loads(**params).items()}
+    reference = static_reference(name, params)
+    assert loads == pytest.approx(reference, rel=1e-12)
+    values = {**m.defaults, **params}
+    total = GRAVITY * sum(values[mass.parameter] for mass in m.masses)
+    assert sum(loads.values()) == pytest.approx(total, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_halfcar_rms_prints_the_mean_squares_of_every_input(name: str, capsys) -> None:
+    m = halfcar.model(name)
+    status, out, err = run_cli(capsys, "rms", name, "--road", ROAD_CLASS, "--speed", str(SPEED))
+    assert status == 0, err
+    S0 = halfcar.road.iso8608(ROAD_CLASS, SPEED)
+    rows = list(m.input_names)
+    if m.road is not None and m.delayed(m.road) is not None:
+        rows.append(m.road)
+    params = dict(m.cases[0].values) if m.cases else {}
+    outputs = simulated_outputs(m)
+    for input_name in rows:
+        expected = np.sqrt(lyapunov_mean_squares(name, params, input_name, S0))
+        for output, value in zip(outputs, expected, strict=True):
+            line = next(
+                line for line in out.splitlines() if line.split()[:2] == [input_name, output]
+            )
+            printed = float(line.split()[3])  # the first case's column
+            assert printed == pytest.approx(value, rel=1e-5), line
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_halfcar_ride_reports_the_declared_roles(name: str, capsys) -> None:
+    m = halfcar.model(name)
+    status, out, err = run_cli(
+        capsys, "ride", name, "--road", ROAD_CLASS, "--speed", str(SPEED), "--json"
+    )
+    if m.road is None:
+        assert status == 2 and "declares no road input" in err
+        return
+    if not m.dampers:
+        assert status == 2 and "declares no dampers" in err
+        return
+    assert status == 0, err
+    report = json.loads(out)
+    assert report["road_input"] == m.road
+    assert report["outputs"]["comfort"] == m.comfort
+    S0 = halfcar.road.iso8608(ROAD_CLASS, SPEED)
+    raw = simulated_outputs(m)
+    for column in report["columns"].values():
+        params = column["parameters"]
+        reference = dict(zip(raw, lyapunov_mean_squares(name, params, m.road, S0), strict=True))
+        statics = static_reference(name, params)
+        assert column["static_load"] == pytest.approx(statics, rel=1e-12)
+        for tyre in m.tyres:
+            expected = math.sqrt(reference[tyre.load]) / statics[tyre.name]
+            assert column["road_holding"][tyre.name][0] == pytest.approx(expected, rel=1e-9)
+        for damper in m.dampers:
+            if damper.travel is not None:
+                expected = math.sqrt(reference[damper.travel])
+                got = column["travel"][damper.name]["rms"][0]
+                assert got == pytest.approx(expected, rel=1e-9)
+        if m.comfort is not None:
+            a_w = column["comfort"]["a_w"][0]
+            assert a_w > 0 and column["comfort"]["reaction"][0]
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_halfcar_equations_prints_the_models_document(name: str, capsys) -> None:
+    m = halfcar.model(name)
+    status, out, _ = run_cli(capsys, "equations", name)
+    assert status == 0
+    assert m.title in out
+    for output in m.outputs:  # each output's equation or its weighting's line
+        assert output.name.replace("_", " ") in out or f"`{output.name}`" in out, output.name
+
+
+def test_halfcar_models_lists_every_model_and_its_parameters(capsys) -> None:
+    status, out, _ = run_cli(capsys, "models")
+    assert status == 0
+    for name in MODELS:
+        m = halfcar.model(name)
+        assert f"{name} (order {m.order})" in out
+        for p in m.parameters:
+            assert f"  {p.name:8s} [{p.unit}]" in out
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_frequency_response_matches_the_state_space(name: str) -> None:
+    m = halfcar.model(name)
+    params = point(name)
+    s = matrices(name, params)
+    omega = np.array([0.7, 3.0, 11.0, 40.0])
+    pattern = m.inputs[0].pattern
+    b = s["B"] @ np.array([pattern.get(u, 0) for u in physical_inputs(name)], dtype=float)
+    for output, c in zip(simulated_outputs(m), s["C"], strict=True):
+        expected = [abs(c @ np.linalg.solve(1j * w * np.eye(m.order) - s["A"], b)) for w in omega]
+        gain = halfcar.frequency_response.magnitude(name, m.input_names[0], output, omega, **params)
+        np.testing.assert_allclose(gain, expected, rtol=1e-9, err_msg=output)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_a_linear_simulation_agrees_with_the_exact_mean_square(name: str) -> None:
+    m = halfcar.model(name)
+    params = point(name)
+    result = halfcar.simulate(
+        name, m.input_names[0], duration=20.0, dt=2e-3, realisations=16, seed=1, **params
+    )
+    exact = lyapunov_mean_squares(name, params, m.input_names[0], 1.0)
+    estimate, se = result.mean_square.values, result.mean_square_se.values
+    assert np.all(np.abs(estimate - exact) <= 5.0 * se + 2e-2 * exact)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_a_sweep_labels_every_parameter_with_its_unit(name: str) -> None:
+    m = halfcar.model(name)
+    params = point(name)
+    swept = m.parameters[0]
+    base = {**m.defaults, **params}[swept.name]
+    grid = np.array([0.8, 1.25]) * base
+    ds = halfcar.sweep(name, input=m.input_names[0], **{**params, swept.name: grid})
+    assert ds[swept.name].attrs["units"] == swept.unit
+    outputs = simulated_outputs(m)
+    for k, value in enumerate(grid):
+        reference = lyapunov_mean_squares(
+            name, {**params, swept.name: value}, m.input_names[0], 1.0
+        )
+        got = ds.mean_square.sel(output=outputs).isel({swept.name: k}).values
+        np.testing.assert_allclose(got, reference, rtol=1e-9)
