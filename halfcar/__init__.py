@@ -6,7 +6,7 @@ neither SymPy nor Jinja2.
 
 >>> import halfcar
 >>> halfcar.models()
-('half_car_2dof', 'quarter_car_1dof', 'quarter_car_2dof', 'half_car_4dof')
+('half_car_2dof', 'quarter_car_1dof', 'quarter_car_2dof', 'half_car_4dof', 'quarter_car_3dof')
 >>> halfcar.rms("half_car_2dof", "heave", "heave_velocity",
 ...             c_on1=980, c_off1=980, c_on2=980, c_off2=980)  # doctest: +ELLIPSIS
 np.float64(...)

@@ -271,9 +271,8 @@ GROUP_TITLES = {
 
 def _delay_note(m: Model) -> str:
     """How the road input reaches the axles, for the report's first line."""
-    if m.delayed(m.road) is None:
-        return ""
-    return " (each axle meets the profile the one before met, delayed by its distance)"
+    road = m.delayed(m.road)
+    return "" if road is None else f" ({road.description})"
 
 
 def _static_lines(report: Report) -> list[str]:

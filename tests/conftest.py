@@ -97,3 +97,40 @@ def rng() -> np.random.Generator:
 @pytest.fixture(scope="session")
 def half_car_model() -> halfcar.Model:
     return halfcar.model("half_car_2dof")
+
+
+@pytest.fixture(scope="session")
+def warm_objects(derive_caches: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The session's object cache holding every object of the committed tree, compiled once.
+
+    The tests that build copies of the tree then take the shipped models'
+    objects from the cache instead of each compiling them; the first worker to
+    ask builds under a lock while the others wait, so no object is compiled
+    twice at once.  Returns the cache folder.
+    """
+    import fcntl
+    import shutil
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parent.parent
+    marker = derive_caches / ".objects-warm"
+    with open(derive_caches / ".objects.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not marker.exists():
+            copy = tmp_path_factory.mktemp("warm-objects")
+            for name in ("derive", "templates", "generated", "csrc"):
+                shutil.copytree(
+                    root / name, copy / name, ignore=shutil.ignore_patterns("__pycache__")
+                )
+            (copy / "halfcar").mkdir()
+            result = subprocess.run(
+                [sys.executable, "-m", "derive"],
+                cwd=copy,
+                capture_output=True,
+                text=True,
+                timeout=900,
+            )
+            assert result.returncode == 0, result.stdout + result.stderr
+            marker.touch()
+    return derive_caches

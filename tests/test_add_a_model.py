@@ -121,7 +121,7 @@ def run(root: Path, *argv: str) -> subprocess.CompletedProcess:
 
 
 @pytest.fixture
-def scratch(tmp_path: Path) -> Path:
+def scratch(tmp_path: Path, warm_objects: Path) -> Path:
     """A copy of the tree whose extension is built there from the session's object cache."""
     for name in TREE:
         shutil.copytree(ROOT / name, tmp_path / name, ignore=shutil.ignore_patterns("__pycache__"))

@@ -276,3 +276,27 @@ def test_a_sweep_labels_every_parameter_with_its_unit(name: str) -> None:
         )
         got = ds.mean_square.sel(output=outputs).isel({swept.name: k}).values
         np.testing.assert_allclose(got, reference, rtol=1e-9)
+
+
+def test_a_model_without_roles_gets_messages_not_tracebacks() -> None:
+    from dataclasses import replace
+
+    from halfcar.ride_figures import comfort_figure
+
+    shipped = halfcar.model(MODELS[0])
+    bare = replace(shipped, dampers=(), tyres=(), comfort=None, road=None, cases=())
+    with pytest.raises(ValueError, match="declares no road input"):
+        ride.road_input(bare)
+    with pytest.raises(ValueError, match="declares no dampers"):
+        ride.damping(bare, 0.3, "passive")
+    springless = replace(shipped, dampers=tuple(replace(d, spring=None) for d in shipped.dampers))
+    with pytest.raises(ValueError, match="declares no spring beside it"):
+        ride.corners(springless)
+    # A road but nothing to report on it: an empty report, no figure panels asked for.
+    quiet = replace(bare, road=shipped.road)
+    params = point(shipped.name)
+    report = ride.evaluate(quiet, ROAD_CLASS, [SPEED], [("given", params)])
+    assert report.roles.comfort is None and report.columns[0].road_holding == {}
+    assert report.roles.outputs == list(report.roles.rotational)
+    if report.roles.rotational:
+        assert comfort_figure(report, report.speeds).axes

@@ -32,8 +32,9 @@ def run_derive(
 
 
 @pytest.fixture
-def tree(tmp_path: Path) -> Path:
-    """A copy of the pipeline's folders, to edit without touching the checkout."""
+def tree(tmp_path: Path, warm_objects: Path) -> Path:
+    """A copy of the pipeline's folders, to edit without touching the checkout (its builds
+    take the committed tree's objects from the session's cache)."""
     for name in TREE:
         shutil.copytree(ROOT / name, tmp_path / name, ignore=shutil.ignore_patterns("__pycache__"))
     (tmp_path / "halfcar").mkdir()
@@ -141,7 +142,7 @@ def test_a_change_only_to_comments_compiles_only_the_manifest(
 
 
 @pytest.fixture
-def built_tree(tmp_path: Path) -> Path:
+def built_tree(tmp_path: Path, warm_objects: Path) -> Path:
     """A copy with the runtime package and its built extension, importable from there."""
     for name in (*TREE, "halfcar"):
         shutil.copytree(ROOT / name, tmp_path / name, ignore=shutil.ignore_patterns("__pycache__"))
