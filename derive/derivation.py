@@ -13,6 +13,7 @@ import keyword
 import re
 from dataclasses import dataclass
 from functools import cached_property
+from pathlib import Path
 
 import sympy as sp
 
@@ -41,6 +42,13 @@ API_KEYWORDS = (
     "chunks",
     "progress",
 )
+
+
+# A model's header is generated/<name>.h: no name of a hand-written or shared
+# header may be a model's.
+RESERVED_FILE_NAMES = frozenset(
+    path.stem for path in (Path(__file__).resolve().parent.parent / "csrc").glob("*.h")
+) | {"halfcar_kernels", "documents", "manifest"}
 
 
 @dataclass(frozen=True)
@@ -125,6 +133,10 @@ def _check_names(model: Model) -> None:
     }
     if not _IDENTIFIER.match(model.name) or keyword.iskeyword(model.name):
         raise ModelError(model, "name", "must be an identifier")
+    if model.name in RESERVED_FILE_NAMES:
+        raise ModelError(
+            model, "name", "is a header's name in csrc/ or generated/; its own would shadow it"
+        )
     for group, names in groups.items():
         for name in names:
             if not _IDENTIFIER.match(name) or keyword.iskeyword(name):
@@ -183,6 +195,14 @@ def _check_roles(model: Model) -> None:
             "an input name must say which it is",
         )
     need("road", model.road, inputs | delayed, "an input type or a delayed input")
+    for road in model.delayed_inputs:
+        speeds = [p.name for p in road.parameters if p.unit == "m/s"]
+        if len(speeds) != 1:
+            raise ModelError(
+                model,
+                f"delayed input {road.name!r}",
+                f"takes {len(speeds)} parameters in m/s; it must take one, its driving speed",
+            )
     wk = {name for name, y in outputs.items() if y.weighting == "Wk"}
     need(
         "comfort",

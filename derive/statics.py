@@ -10,9 +10,9 @@ deflections give the loads.  Solved symbolically, once, at derive time: the
 manifest carries each load as an expression of the parameters, which the
 runtime evaluates over numpy arrays (``halfcar.expressions``).
 
-A state matrix that is singular (a mode at ``s = 0``, as a full car's warp)
-leaves the equilibrium undetermined; such a model is refused here, naming
-the cause.
+A state matrix that is singular (a mode at ``s = 0``: more deflection
+states than positions, as where four corners hold one rigid body) leaves
+the equilibrium undetermined; such a model is refused here, naming the cause.
 """
 
 from __future__ import annotations

@@ -190,11 +190,21 @@ class Model:
         return self._static("tyre_loads", params)
 
     def carried_masses(self, **params) -> dict[str, np.ndarray]:
-        """The mass [kg] each damper's spring holds up at rest (its static force over
-        ``g``), by damper name, for the dampers that declare a spring."""
+        """The mass [kg] each damper's spring carries at rest, by damper name.
+
+        The spring's static force over ``g``, for the dampers that declare a
+        spring; ``params`` as for :meth:`static_loads`.
+        """
         return self._static("carried_masses", params)
 
     def _static(self, kind: str, params: dict) -> dict[str, np.ndarray]:
+        """The manifest's static ``kind`` evaluated at ``params`` over the defaults."""
+        unknown = sorted(set(params) - set(self.parameter_names))
+        if unknown:
+            raise TypeError(
+                f"unknown parameters {', '.join(unknown)} for model {self.name!r}; "
+                f"valid: {', '.join(self.parameter_names)}"
+            )
         values = {**self.defaults, **params}
         found = {}
         for name, text in self.statics.get(kind, {}).items():

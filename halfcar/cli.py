@@ -414,7 +414,9 @@ def _ride_columns(m: Model, args: argparse.Namespace) -> list[tuple[str, dict]]:
     try:
         corners = ride.corners(m, overrides)
     except ValueError as exc:
-        _usage_error("ride", f"{exc}: --zeta cannot set its damping; give --case or --set")
+        _usage_error(
+            "ride", f"{exc}: --zeta cannot set its damping; give --case (and --set to change it)"
+        )
     undamped = [
         f"{_quantity(m, c.damper.spring, float(c.spring_rate))} carrying {float(c.mass):g} kg"
         for c in corners

@@ -30,7 +30,10 @@ _UNARY = {ast.USub: operator.neg, ast.UAdd: operator.pos}
 @cache
 def _parsed(text: str) -> ast.expr:
     """The checked syntax tree of ``text``; ValueError for anything but arithmetic."""
-    tree = ast.parse(text, mode="eval").body
+    try:
+        tree = ast.parse(text, mode="eval").body
+    except SyntaxError as exc:
+        raise ValueError(f"not an expression: {text!r} ({exc.msg})") from None
     for node in ast.walk(tree):
         allowed = (ast.BinOp, ast.UnaryOp, ast.Name, ast.Constant, ast.Load)
         allowed += tuple(_BINARY) + tuple(_UNARY)

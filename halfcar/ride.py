@@ -113,6 +113,13 @@ def corners(m: Model, params: dict | None = None) -> list[Corner]:
     if not m.dampers:
         raise ValueError(f"model {m.name!r} declares no dampers")
     values = {**m.defaults, **(params or {})}
+    needed = {d.spring for d in m.dampers if d.spring is not None}
+    needed |= {w.parameter for w in m.masses}
+    missing = sorted(needed - set(values))
+    if missing:
+        raise ValueError(
+            f"model {m.name!r}: the damping ratio needs {', '.join(missing)}, which have no default"
+        )
     carried = m.carried_masses(**values)
     found = []
     for damper in m.dampers:

@@ -32,7 +32,7 @@ FORMATS = ("png", "svg")
 DPI = 110
 STYLES = {"passive": "-", "semi_active": "--"}
 COLOURS = {"passive": "tab:blue", "semi_active": "tab:red"}
-# Per tyre, in the model's order.
+# Per tyre, in the model's order: a model may have any number of tyres.
 TYRE_COLOURS = ("tab:green", "tab:purple", "tab:olive", "tab:brown")
 BAND_COLOURS = ("#e8f5e9", "#f1f8e9", "#fffde7", "#fff3e0", "#fbe9e7", "#fce4ec")
 # The carpet's grid: damping ratios and spring-rate factors on the car's springs.
@@ -227,6 +227,10 @@ def write(
         written += save(comfort_figure(over_speed, chosen), folder / "comfort_vs_speed")
     if report.roles.tyre_loads:
         written += save(road_holding_figure(over_speed, chosen), folder / "road_holding_vs_speed")
+    try:
+        ride.corners(report.model, overrides)
+    except ValueError:  # no damping ratio defines its dampers: no carpet over it
+        return written
     if report.roles.comfort is None or not report.roles.deflections:
         return written  # no comfort figure, or no travel to trade it against
     speed = float(np.median(report.speeds))

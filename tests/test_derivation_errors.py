@@ -6,7 +6,7 @@ from dataclasses import replace
 
 import pytest
 
-from derive.declaration import Output
+from derive.declaration import InputType, Mass, Output, Tyre
 from derive.derivation import derive_model
 from derive.models import HALF_CAR_2DOF, QUARTER_CAR_1DOF, QUARTER_CAR_2DOF
 from derive.state_space import ModelError
@@ -100,3 +100,34 @@ def test_parameter_named_like_an_api_keyword(keyword: str) -> None:
         r"halfcar.mean_square",
     ):
         derive_model(model)
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"road": "nowhere"}, r"road: 'nowhere' is not an input type or a delayed input"),
+        ({"comfort": "heave_velocity"}, r"comfort: 'heave_velocity' is not a Wk-weighted output"),
+        ({"masses": (Mass("body", "m_x", "x1"),)}, r"mass 'body': 'm_x' is not a parameter"),
+        ({"masses": (Mass("body", "m_s", "F"),)}, r"mass 'body' velocity: 'F' is not a state"),
+        (
+            {"tyres": (Tyre("corner", "heave_acceleration_wk"),)},
+            r"tyre 'corner' load: 'heave_acceleration_wk' is not an unweighted output",
+        ),
+        (
+            {"input_types": (InputType("road", "a road", {"v_in1": 1}),)},
+            r"\['road'\] name both an input type and a delayed input",
+        ),
+        ({"name": "astrom"}, r"name: is a header's name"),
+    ],
+)
+def test_roles_that_name_nothing_of_the_model_are_refused(change: dict, message: str) -> None:
+    base = QUARTER_CAR_1DOF if "input_types" not in change else HALF_CAR_2DOF
+    with pytest.raises(ModelError, match=message):
+        derive_model(replace(base, **change))
+
+
+def test_a_spring_or_tyre_with_no_mass_to_load_it_is_refused() -> None:
+    from derive.statics import statics
+
+    with pytest.raises(ModelError, match="masses: none declared"):
+        statics(derive_model(replace(QUARTER_CAR_1DOF, masses=())))

@@ -62,3 +62,8 @@ def test_ride_reports_the_seats_a_w_and_road_holding_with_the_occupant(capsys) -
         tyre = mean_squares(MODEL, car)[0][QUARTER_CAR_3DOF_OUTPUTS.index("tyre_load")]
         holding = np.sqrt(S0 * tyre) / static
         assert column["road_holding"]["corner"][0] == pytest.approx(holding, rel=1e-9)
+
+
+def test_a_misspelt_parameter_is_refused_not_ignored() -> None:
+    with pytest.raises(TypeError, match="unknown parameters m_S for model 'quarter_car_3dof'"):
+        halfcar.model(MODEL).static_loads(m_S=1000.0)
