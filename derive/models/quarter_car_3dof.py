@@ -26,8 +26,7 @@ SEAT_ACCELERATION = Output(
 MODEL = replace(
     _QUARTER_CAR,
     name="quarter_car_3dof",
-    title="Quarter-car 3-DOF model on a tyre with a seated occupant, linearised semi-active "
-    "suspension",
+    title="Quarter-car 3-DOF model: a seated occupant, semi-active suspension",
     source="a corner of Ihsan et al. (2009)'s half car (Table 2 front axle) on a tyre, "
     "with a seat cushion and its occupant",
     order=6,
