@@ -74,8 +74,9 @@ def _state_row(derived: DerivedModel, what: str, text: str) -> sp.Matrix:
     return sp.Matrix([row])
 
 
-def _check_force_law(derived: DerivedModel, rows: DamperRows) -> None:
-    """Raise unless the equations use the damper as declared.
+def _check_force_law(derived: DerivedModel, rows: DamperRows) -> sp.Matrix:
+    """Raise unless the equations use the damper as declared; the column ``g`` its force
+    enters the state derivatives by.
 
     ``f = A x + B u`` must depend on ``c_on`` as ``g v_1`` and on ``c_off`` as
     ``-g (v_1 - v_12)`` for one column ``g`` free of both, so that setting
@@ -111,6 +112,37 @@ def _check_force_law(derived: DerivedModel, rows: DamperRows) -> None:
             f"the equations do not use it as F = ... + {d.c_on} v_1 - {d.c_off} (v_1 - v_12) "
             f"with v_1 = {d.corner_velocity} and v_12 = dot({d.deflection})",
         )
+    return g
+
+
+def _check_spring_and_travel(derived: DerivedModel, rows: DamperRows, g: sp.Matrix) -> None:
+    """Raise unless the damper's declared spring acts beside it and its travel output is
+    its deflection.
+
+    The spring ``k`` must enter the state derivatives as ``g k s`` (the same
+    column as the damper's force, times its deflection row ``s``), so that the
+    damping ratio taken on it is the one of that suspension; the travel
+    output's row must be ``s`` or ``-s``.
+    """
+    model, ss, d = derived.model, derived.state_space, rows.damper
+    if d.spring is not None:
+        spring = derived.symbols[d.spring]
+        residual = (ss.A.diff(spring) - g * rows.deflection).applyfunc(sp.simplify)
+        if not residual.is_zero_matrix:
+            raise ModelError(
+                model,
+                f"damper {d.name} spring",
+                f"the equations do not use {d.spring} as F = {d.spring} {d.deflection} + ... "
+                "in the damper's force: it is not the spring beside this damper",
+            )
+    if d.travel is not None:
+        row = ss.C[d.travel]
+        if not any((row - sign * rows.deflection).is_zero_matrix for sign in (1, -1)):
+            raise ModelError(
+                model,
+                f"damper {d.name} travel",
+                f"the output {d.travel!r} is not the damper's deflection {d.deflection}",
+            )
 
 
 def damper_rows(derived: DerivedModel) -> list[DamperRows]:
@@ -139,7 +171,7 @@ def damper_rows(derived: DerivedModel) -> list[DamperRows]:
             relative=(deflection * ss.A).applyfunc(sp.cancel),
             relative_input=(deflection * B).applyfunc(sp.cancel),
         )
-        _check_force_law(derived, rows)
+        _check_spring_and_travel(derived, rows, _check_force_law(derived, rows))
         result.append(rows)
     return result
 

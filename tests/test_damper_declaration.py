@@ -66,3 +66,26 @@ def test_the_half_cars_rows_follow_paper_eq_3_4(half_car) -> None:
     assert rows[1].relative == sp.Matrix([[1, l_r, 0, 0]])
     assert rows[0].relative_input == sp.Matrix([[-1, 0]]) and rows[0].feeds_input
     assert rows[1].relative_input == sp.Matrix([[0, -1]]) and rows[1].feeds_input
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        ({"spring": "k_s2"}, "damper front spring: the equations do not use k_s2"),
+        ({"spring": "l_f"}, "damper front spring: the equations do not use l_f"),
+        ({"travel": "rear_deflection"}, "damper front travel: the output 'rear_deflection' is not"),
+        ({"travel": "heave_velocity"}, "damper front travel: the output 'heave_velocity' is not"),
+    ],
+)
+def test_a_spring_or_travel_of_another_suspension_is_refused(half_car, change, match) -> None:
+    front, rear = HALF_CAR_2DOF.dampers
+    with pytest.raises(ModelError, match=match):
+        damper_rows(_with(half_car, replace(front, **change), rear))
+
+
+def test_the_shipped_springs_and_travels_are_their_dampers(half_car) -> None:
+    rows = damper_rows(half_car)
+    assert [(r.damper.spring, r.damper.travel) for r in rows] == [
+        ("k_s1", "front_deflection"),
+        ("k_s2", "rear_deflection"),
+    ]
