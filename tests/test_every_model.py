@@ -11,8 +11,10 @@ Astrom's recursion, the residues, the delayed road's exponential): a scipy
 Lyapunov solve of the model's state space at the point (its compiled
 ``<model>_state_space``, which the per-model tests hold against matrices
 typed in from the equations), with the road's delay by the matrix
-exponential; the static loads by a numeric solve of that state matrix under
-gravity, and their sum against gravity on every declared mass.
+exponential; a weighted output by that state space in series with the
+ISO 2631-1 filter typed in as sections, solved at 30 digits; the static
+loads by a numeric solve of that state matrix under gravity, and their sum
+against gravity on every declared mass.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import math
 
 import numpy as np
 import pytest
+import sympy as sp
 from scipy.linalg import expm, solve_continuous_lyapunov, solve_sylvester
 
 import halfcar
@@ -93,6 +96,60 @@ def lyapunov_mean_squares(name: str, params: dict, input_name: str, S0: float) -
     return 2.0 * np.pi * S0 * np.einsum("ij,jk,ik->i", C, X, C)
 
 
+def _raw_row(name: str, params: dict, expression: str, s: dict) -> tuple[np.ndarray, np.ndarray]:
+    """``(c, d)`` of ``y = c x + d u`` for an output expression of states, definitions,
+    inputs and ``dot(state)``, at ``params``: each ``dot(x_k)`` is row k of the compiled
+    ``A x + B u``."""
+    from halfcar.simulation import _entry
+
+    entry = _entry(halfcar.model(name))
+    names = [p["name"] for p in entry["parameters"]]
+    states = [x["name"] for x in entry["states"]]
+    inputs = [u["name"] for u in entry["inputs"]]
+    scope = {n: sp.Symbol(n) for n in (*names, *states, *inputs)}
+    dots = [sp.Symbol(f"_dot_{x}") for x in states]
+    scope["dot"] = lambda x: dots[states.index(str(x))]
+    for key, text in entry["definitions"].items():
+        scope[key] = sp.sympify(text, locals=scope)
+    expr = sp.sympify(expression, locals=scope)
+    values = {scope[n]: v for n, v in {**halfcar.model(name).defaults, **params}.items()}
+    expr = expr.xreplace(values)
+    c = np.array([float(expr.diff(scope[x])) for x in states])
+    d = np.array([float(expr.diff(scope[u])) for u in inputs])
+    by_dot = np.array([float(expr.diff(v)) for v in dots])
+    return c + by_dot @ s["A"], d + by_dot @ s["B"]
+
+
+def weighted_reference(name: str, params: dict, input_name: str, output: str, S0: float) -> float:
+    """The mean square of a weighted output under an input type: the compiled state space
+    in series with the ISO 2631-1 filter typed in as second-order sections
+    (tests/reference_weighted.py), its Lyapunov equation solved at 30 digits."""
+    import mpmath
+    from reference_weighted import block_lyapunov, filter_sections, series
+
+    m = halfcar.model(name)
+    y = m.outputs[m.output_names.index(output)]
+    s = matrices(name, params)
+    c, d = _raw_row(name, params, y.expression, s)
+    pattern = m.inputs[m.input_names.index(input_name)].pattern
+    weights = np.array([pattern.get(u, 0) for u in physical_inputs(name)], dtype=float)
+    b = s["B"] @ weights
+    with mpmath.workdps(30):
+        A = mpmath.matrix(s["A"].tolist())
+        big, column, row = series(
+            A,
+            mpmath.matrix(b.tolist()),
+            mpmath.matrix([c.tolist()]),
+            mpmath.mpf(float(d @ weights)),
+            filter_sections(y.weighting),
+        )
+        n = A.rows
+        P = block_lyapunov(big, column, n)
+        cz = row[0, n:]
+        total = mpmath.fsum(cz[i] * P[i, j] * cz[j] for i in range(P.rows) for j in range(P.rows))
+        return float(2 * mpmath.pi * S0 * total)
+
+
 def static_reference(name: str, params: dict) -> dict[str, float]:
     """Each tyre's static load [N]: the compiled ``A`` solved at rest with ``-g`` on the
     derivative of each declared mass's velocity state."""
@@ -140,6 +197,19 @@ def test_the_road_input_matches_lyapunov_and_the_exponential(name: str) -> None:
     computed = halfcar.mean_square(name, m.road, outputs, S0=1.3, **own, **params)
     reference = lyapunov_mean_squares(name, params, m.road, 1.3)
     np.testing.assert_allclose(computed, reference, rtol=1e-9)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_every_weighted_output_matches_the_typed_in_filter_in_series(name: str) -> None:
+    m = halfcar.model(name)
+    params = point(name)
+    weighted = [y.name for y in m.outputs if y.weighting is not None]
+    if not weighted:
+        pytest.skip(f"{name} has no weighted outputs")
+    for input_name in m.input_names:
+        computed = halfcar.mean_square(name, input_name, weighted, S0=0.9, **params)
+        reference = [weighted_reference(name, params, input_name, y, 0.9) for y in weighted]
+        np.testing.assert_allclose(computed, reference, rtol=1e-9, err_msg=input_name)
 
 
 @pytest.mark.parametrize("name", MODELS)
@@ -209,9 +279,10 @@ def test_halfcar_ride_reports_the_declared_roles(name: str, capsys) -> None:
                 expected = math.sqrt(reference[damper.travel])
                 got = column["travel"][damper.name]["rms"][0]
                 assert got == pytest.approx(expected, rel=1e-9)
-        if m.comfort is not None:
-            a_w = column["comfort"]["a_w"][0]
-            assert a_w > 0 and column["comfort"]["reaction"][0]
+        if m.comfort is not None and m.delayed(m.road) is None:
+            a_w = math.sqrt(weighted_reference(name, params, m.road, m.comfort, S0))
+            assert column["comfort"]["a_w"][0] == pytest.approx(a_w, rel=1e-9)
+            assert column["comfort"]["reaction"][0] == halfcar.comfort.reaction(a_w)
 
 
 @pytest.mark.parametrize("name", MODELS)
