@@ -174,7 +174,10 @@ int HC_LOOP_NAME(int64_t ndim, const int64_t *shape, const char *const *args,
     const int checked = (flags & HC_ARGUMENTS_ADMISSIBLE) != 0;
     unsigned groups = 0;
 
-    if (ndim < 0 || ndim > HC_MAX_NDIM || n_sel < 0 || n_sel > HC_N_RESULTS)
+    /* A result may be selected more than once (numpy's fancy indexing: a
+     * name given twice is its value twice), so n_sel is not bounded by
+     * HC_N_RESULTS; each selected index is. */
+    if (ndim < 0 || ndim > HC_MAX_NDIM || n_sel < 0)
         return -1;
     for (int64_t s = 0; s < n_sel; s++) {
         if (sel[s] < 0 || sel[s] >= HC_N_RESULTS)

@@ -2770,7 +2770,7 @@ const char *halfcar_manifest_json(void)
         "    \"csrc/result_store.h\": \"c40898e1d026e2facdec3080ffb6db643f71cabc3683229a7444eec0ccde22f3\",\n"
         "    \"csrc/simulate.c\": \"f648121f2aff4ad4af86c4736bebe226a150d5bfac59f3307143309e012395ad\",\n"
         "    \"csrc/stream_bound.c\": \"73b8857da03bbbc381eb1720b33714b34b9230333ce156c28a2d5d837e70c479\",\n"
-        "    \"csrc/strided_loop.inc\": \"51b636ed66308fccc74dd860fc6210d66456bdd73262ad832de7f7651866fa27\",\n"
+        "    \"csrc/strided_loop.inc\": \"c0beba85bea0b0cc4a3bcc900d16ace0f80713fb37ca8ae1c1a943b55d44be2e\",\n"
         "    \"csrc/wheelbase_delay.c\": \"0b69be723bc2158f4b8d3bfa48a071654657b04af3b1f5d255a59019c9375d85\",\n"
         "    \"csrc/wheelbase_delay.h\": \"62feab70370ab57ad90e0485286e409f8d78e696fb948c4668bb7dfa6887317b\"\n"
         "  }\n"

@@ -21,6 +21,13 @@ def as_float64(name: str, value: object) -> np.ndarray:
     """``value`` as a float64 array, rejecting what is not a real number."""
     if isinstance(value, (str, bytes)):
         raise TypeError(f"{name} must be a real number or array of them, got {value!r}")
+    if isinstance(value, np.ma.MaskedArray):
+        # np.asarray would drop the mask and compute the masked points as if
+        # they were data: refuse rather than return a result without it.
+        raise TypeError(
+            f"{name} is a masked array, whose mask the result would not keep; pass the "
+            f"points to compute: np.ma.filled({name}, value) or {name}.compressed()"
+        )
     try:
         array = np.asarray(value)
     except (TypeError, ValueError) as exc:

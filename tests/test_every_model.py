@@ -371,3 +371,36 @@ def test_a_model_without_roles_gets_messages_not_tracebacks() -> None:
     assert report.roles.outputs == list(report.roles.rotational)
     if report.roles.rotational:
         assert comfort_figure(report, report.speeds).axes
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_a_name_selected_twice_gives_its_value_twice(name: str) -> None:
+    # numpy's fancy indexing: the same on every model, raw and weighted outputs alike.
+    m = halfcar.model(name)
+    params = point(name)
+    every = halfcar.mean_square(name, None, None, **params)
+    for j, output in enumerate(m.output_names):
+        twice = halfcar.mean_square(name, m.input_names[0], [output, output], **params)
+        np.testing.assert_array_equal(twice, [every[0, j], every[0, j]])
+    inputs = [m.input_names[-1], m.input_names[0], m.input_names[-1]]
+    rows = halfcar.mean_square(name, inputs, m.output_names[0], **params)
+    expected = every[[len(m.input_names) - 1, 0, len(m.input_names) - 1], 0]
+    np.testing.assert_array_equal(rows, expected)
+    grid = {k: np.full(3, v) for k, v in params.items()}
+    if m.road is not None and (speed := m.speed_parameter(m.road)) is not None:
+        outputs = [m.output_names[-1], m.output_names[-1]]
+        twice = halfcar.mean_square(name, m.road, outputs, **{speed: SPEED}, **grid)
+        np.testing.assert_array_equal(twice[0], twice[1])
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_a_masked_array_is_refused_not_unmasked(name: str) -> None:
+    m = halfcar.model(name)
+    first = m.parameters[0]
+    value = {**m.defaults, **point(name)}[first.name]
+    masked = np.ma.array([value, 2 * value], mask=[False, True])
+    params = {**point(name), first.name: masked}
+    with pytest.raises(TypeError, match=f"{first.name} is a masked array"):
+        halfcar.mean_square(name, **params)
+    with pytest.raises(TypeError, match="S0 is a masked array"):
+        halfcar.rms(name, S0=np.ma.array([1.0], mask=[True]), **point(name))
