@@ -1,7 +1,8 @@
 /* Which points' arguments the kernels can evaluate, block by block.
  *
  * A parameter is admissible when it is finite and, for a positive-domain
- * one (mass, inertia, length), > 0.  Its magnitude must also lie within the
+ * one (mass, inertia, length), > 0; for a nonnegative one (a damper's
+ * coefficient, a dissipation), >= 0.  Its magnitude must also lie within the
  * model's [lo, hi] (or be exactly 0): the generated polynomials have bounded
  * degree D, and lo = 1/hi = 2^(-1000/D) keeps every product of D parameters
  * inside the double range, so no intermediate overflows or underflows.  S0
@@ -19,6 +20,7 @@
 #define HC_REAL 0
 #define HC_POSITIVE 1
 #define HC_SCALE 2
+#define HC_NONNEGATIVE 3
 
 static inline int hc_admissible(double x, int domain, double lo, double hi)
 {
@@ -28,6 +30,8 @@ static inline int hc_admissible(double x, int domain, double lo, double hi)
         return (x > 0.0) & in_range;
     if (domain == HC_SCALE)
         return (x >= 0.0) & (x < INFINITY);
+    if (domain == HC_NONNEGATIVE)
+        return (x == 0.0) | ((x > 0.0) & in_range);
     return (x == 0.0) | in_range;
 }
 
@@ -53,6 +57,9 @@ static void hc_admissible_block(int n_args, const int *domains, double lo, doubl
         } else if (domains[k] == HC_SCALE) {
             for (int64_t i = 0; i < count; i++)
                 mask[i] = ((x[i] >= 0.0) & (x[i] < INFINITY)) ? mask[i] : 0.0;
+        } else if (domains[k] == HC_NONNEGATIVE) {
+            for (int64_t i = 0; i < count; i++)
+                mask[i] = ((x[i] == 0.0) | ((x[i] >= lo) & (x[i] <= hi))) ? mask[i] : 0.0;
         } else {
             for (int64_t i = 0; i < count; i++) {
                 const double a = fabs(x[i]);

@@ -22,7 +22,7 @@ import json
 from dataclasses import asdict, dataclass, field
 from typing import Literal
 
-Domain = Literal["positive", "real"]
+Domain = Literal["positive", "nonnegative", "real"]
 
 
 @dataclass(frozen=True)
@@ -43,6 +43,7 @@ class Parameter:
         Default value in ``unit``, or ``None`` when the user must give it.
     domain
         ``"positive"``: values <= 0 are outside the model (result NaN).
+        ``"nonnegative"``: values < 0 are (a damper's coefficient: a dissipation).
         ``"real"``: any finite value is admitted; stability decides the result.
     """
 

@@ -29,6 +29,9 @@ _IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 # (``d``, ``i``, ``scale``, ``w1``) or a C keyword cannot collide with it.
 C_PARAMETER_PREFIX = "p_"
 
+# Each parameter domain's name in csrc/admissible.h, for the kernels' domain tables.
+C_DOMAINS = {"positive": "HC_POSITIVE", "nonnegative": "HC_NONNEGATIVE", "real": "HC_REAL"}
+
 # Keyword arguments of the runtime API (halfcar.mean_square, rms, sweep,
 # coefficients), which a parameter passed as **params must not shadow.
 API_KEYWORDS = (
@@ -146,6 +149,13 @@ def _check_names(model: Model) -> None:
             raise ModelError(model, f"{group}s", f"duplicated names {duplicated}")
         if not names and group not in ("case",):
             raise ModelError(model, f"{group}s", "none declared")
+    for p in model.parameters:
+        if p.domain not in C_DOMAINS:
+            raise ModelError(
+                model,
+                f"parameter {p.name!r}",
+                f"unknown domain {p.domain!r}; valid: {', '.join(C_DOMAINS)}",
+            )
     for name in groups["parameter"]:
         if name in API_KEYWORDS:
             raise ModelError(
@@ -224,9 +234,18 @@ def _check_roles(model: Model) -> None:
         raise ModelError(model, "masses", f"two masses move with the same state {shared}")
     for tyre in model.tyres:
         need(f"tyre {tyre.name!r} load", tyre.load, raw, "an unweighted output")
+    domains = {p.name: p.domain for p in model.parameters}
     for damper in model.dampers:
         need(f"damper {damper.name!r}", damper.c_on, parameters, "a parameter")
         need(f"damper {damper.name!r}", damper.c_off, parameters, "a parameter")
+        for name in (damper.c_on, damper.c_off):
+            if domains[name] == "real":
+                raise ModelError(
+                    model,
+                    f"damper {damper.name!r}",
+                    f"{name} is declared with domain 'real'; a damper's coefficient is a "
+                    "dissipation: declare it 'nonnegative' (NaN below 0)",
+                )
         need(f"damper {damper.name!r} spring", damper.spring, parameters, "a parameter")
         need(f"damper {damper.name!r} travel", damper.travel, raw, "an unweighted output")
 

@@ -18,7 +18,7 @@ import sympy as sp
 
 from derive import spectral
 from derive.c_code import Assignment, c_expression, cheapest_form, shared_subexpressions
-from derive.derivation import C_PARAMETER_PREFIX, DerivedModel
+from derive.derivation import C_DOMAINS, C_PARAMETER_PREFIX, DerivedModel
 from derive.magnitude import magnitude_range
 from derive.weighting_poles import residue_constants
 
@@ -376,7 +376,7 @@ def model_context(derived: DerivedModel) -> dict:
             "c_name": C_PARAMETER_PREFIX + p.name,
             "unit": p.unit,
             "index": i,
-            "positive": p.domain == "positive",
+            "c_domain": C_DOMAINS[p.domain],
         }
         for i, p in enumerate(model.parameters)
     ]

@@ -108,6 +108,7 @@ def statics_manifest(derived: DerivedModel) -> dict:
         "gravity": GRAVITY,
         "tyre_loads": {name: python_text(e) for name, e in found.tyre_loads.items()},
         "carried_masses": {name: python_text(e) for name, e in found.carried_masses.items()},
+        "determinant": python_text(found.determinant),
     }
 
 

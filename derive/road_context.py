@@ -39,7 +39,7 @@ import sympy as sp
 
 from derive.c_code import cheapest_form, shared_subexpressions
 from derive.declaration import DelayedInput
-from derive.derivation import C_PARAMETER_PREFIX, DerivedModel
+from derive.derivation import C_DOMAINS, C_PARAMETER_PREFIX, DerivedModel
 from derive.kernel_context import magnitude_literals
 from derive.state_space import ModelError, namespace, parse
 from derive.weighting_poles import residue_constants
@@ -190,7 +190,7 @@ def road_context(derived: DerivedModel, road: DelayedInput) -> dict:
         g["code"] = [statement for part in code for statement in part]
     parameters = [
         {"name": p.name, "c_name": C_PARAMETER_PREFIX + p.name, "unit": p.unit, "index": k}
-        | {"positive": p.domain == "positive"}
+        | {"c_domain": C_DOMAINS[p.domain]}
         for k, p in enumerate((*model.parameters, *road.parameters))
     ]
     return {

@@ -44,10 +44,15 @@ class Statics:
     carried_masses
         Damper name -> the mass [kg] its spring's static force holds up
         (the force over ``g``), for the dampers that name a spring.
+    determinant
+        ``D(0) = det(-A)``, zero exactly where the state matrix is singular at
+        a point (a spring or tyre of zero stiffness): there the equilibrium,
+        and so every static quantity, is undetermined.
     """
 
     tyre_loads: dict[str, sp.Expr]
     carried_masses: dict[str, sp.Expr]
+    determinant: sp.Expr = sp.Integer(1)
 
 
 def _gravity_column(derived: DerivedModel) -> sp.Matrix:
@@ -124,7 +129,7 @@ def statics(derived: DerivedModel) -> Statics:
         deflection = parse(model, what, damper.deflection, scope).xreplace(at_rest)
         carried = sp.factor(sp.cancel(ns[damper.spring] * deflection / _G))
         masses[damper.name] = _positive(derived, f"damper {damper.name!r} spring", carried)
-    return Statics(loads, masses)
+    return Statics(loads, masses, sp.factor(derived.transfer.b[-1]))
 
 
 def python_text(expr: sp.Expr) -> str:

@@ -49,7 +49,7 @@
 
 /* Argument domains (admissible.h) and the magnitudes within which no
  * intermediate overflows or underflows: polynomials of degree <= 20. */
-static const int half_car_2dof_domains[11] = { HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_SCALE };
+static const int half_car_2dof_domains[11] = { HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_POSITIVE, HC_POSITIVE, HC_NONNEGATIVE, HC_NONNEGATIVE, HC_NONNEGATIVE, HC_NONNEGATIVE, HC_SCALE };
 #define HALF_CAR_2DOF_MAGNITUDE_LO 0x1.0000000000000p-50
 #define HALF_CAR_2DOF_MAGNITUDE_HI 0x1.0000000000000p+50
 

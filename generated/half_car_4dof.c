@@ -61,7 +61,7 @@
 
 /* Argument domains (admissible.h) and the magnitudes within which no
  * intermediate overflows or underflows: polynomials of degree <= 6. */
-static const int half_car_4dof_domains[15] = { HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_POSITIVE, HC_POSITIVE, HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_SCALE };
+static const int half_car_4dof_domains[15] = { HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_POSITIVE, HC_POSITIVE, HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_NONNEGATIVE, HC_NONNEGATIVE, HC_NONNEGATIVE, HC_NONNEGATIVE, HC_SCALE };
 #define HALF_CAR_4DOF_MAGNITUDE_LO 0x1.0000000000000p-42
 #define HALF_CAR_4DOF_MAGNITUDE_HI 0x1.0000000000000p+42
 

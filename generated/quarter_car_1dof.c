@@ -33,7 +33,7 @@
 
 /* Argument domains (admissible.h) and the magnitudes within which no
  * intermediate overflows or underflows: polynomials of degree <= 1. */
-static const int quarter_car_1dof_domains[5] = { HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_SCALE };
+static const int quarter_car_1dof_domains[5] = { HC_POSITIVE, HC_REAL, HC_NONNEGATIVE, HC_NONNEGATIVE, HC_SCALE };
 #define QUARTER_CAR_1DOF_MAGNITUDE_LO 0x1.0000000000000p-257
 #define QUARTER_CAR_1DOF_MAGNITUDE_HI 0x1.0000000000000p+257
 

@@ -37,7 +37,7 @@
 
 /* Argument domains (admissible.h) and the magnitudes within which no
  * intermediate overflows or underflows: polynomials of degree <= 12. */
-static const int quarter_car_2dof_domains[7] = { HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_SCALE };
+static const int quarter_car_2dof_domains[7] = { HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_NONNEGATIVE, HC_NONNEGATIVE, HC_SCALE };
 #define QUARTER_CAR_2DOF_MAGNITUDE_LO 0x1.0000000000000p-83
 #define QUARTER_CAR_2DOF_MAGNITUDE_HI 0x1.0000000000000p+83
 

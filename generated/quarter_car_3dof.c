@@ -43,7 +43,7 @@
 
 /* Argument domains (admissible.h) and the magnitudes within which no
  * intermediate overflows or underflows: polynomials of degree <= 4. */
-static const int quarter_car_3dof_domains[10] = { HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_REAL, HC_REAL, HC_POSITIVE, HC_REAL, HC_REAL, HC_SCALE };
+static const int quarter_car_3dof_domains[10] = { HC_POSITIVE, HC_POSITIVE, HC_REAL, HC_REAL, HC_NONNEGATIVE, HC_NONNEGATIVE, HC_POSITIVE, HC_REAL, HC_NONNEGATIVE, HC_SCALE };
 #define QUARTER_CAR_3DOF_MAGNITUDE_LO 0x1.0000000000000p-75
 #define QUARTER_CAR_3DOF_MAGNITUDE_HI 0x1.0000000000000p+75
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, make_dataclass
 import numpy as np
 
 from halfcar.compiled import MANIFEST
-from halfcar.expressions import evaluate
+from halfcar.expressions import evaluate, names
 from halfcar.units import S0_UNIT
 
 
@@ -185,7 +185,9 @@ class Model:
 
         Derived from the equations with gravity on every declared mass
         (``derive/statics.py``); ``params`` override the defaults and
-        broadcast as numpy does.  Empty for a model without tyres.
+        broadcast as numpy does.  Empty for a model without tyres.  NaN where
+        a parameter is outside its domain (as for the mean squares) or the
+        state matrix is singular (a zero stiffness: no unique equilibrium).
         """
         return self._static("tyre_loads", params)
 
@@ -212,7 +214,30 @@ class Model:
                 found[name] = evaluate(text, values)
             except KeyError as exc:
                 raise TypeError(f"model {self.name!r}: {exc.args[0]}") from None
-        return found
+        if not found:
+            return found
+        undefined = self._outside_statics(values)
+        return {name: np.where(undefined, np.nan, value) for name, value in found.items()}
+
+    def _outside_statics(self, values: dict) -> np.ndarray:
+        """True where no static equilibrium is defined: a parameter outside its domain
+        (``halfcar.problems``' rules) or a singular state matrix.  A parameter not
+        given (a damper's, which no static load depends on) is not checked."""
+        determinant = self.statics["determinant"]
+        undefined = np.asarray(False)
+        if names(determinant) <= set(values):
+            undefined = np.asarray(evaluate(determinant, values) == 0)
+        for p in self.parameters:
+            if p.name not in values:
+                continue
+            x = np.asarray(values[p.name], dtype=float)
+            bad = ~np.isfinite(x)
+            if p.domain == "positive":
+                bad |= ~(x > 0)
+            elif p.domain == "nonnegative":
+                bad |= ~(x >= 0)
+            undefined = undefined | bad
+        return undefined
 
     def markdown(self) -> str:
         """The derived equations as Markdown with ``$$`` math (generated/<model>.md)."""

@@ -203,9 +203,10 @@ def _comfort_lines(
             for (label, _), v in zip(columns, values, strict=True):
                 a_w = float(np.sqrt(v[i, j]))
                 words = verdict(a_w)
+                where = "  (the model's comfort point)" if y.name == m.comfort else ""
                 lines.append(
                     f"{t:8s} {y.name:{output_width}s} {label:>{case_width}s} "
-                    f"{a_w:11.4g} {y.unit}  {words}"
+                    f"{a_w:11.4g} {y.unit}  {words}{where}"
                 )
     return lines
 
@@ -382,7 +383,24 @@ def _command_models(args: argparse.Namespace) -> int:
             print(f"    {d.name}, with {own}: {d.description}")
         print(f"  outputs: {', '.join(m.output_names)}")
         print(f"  cases:   {', '.join(c.name for c in m.cases)}")
+        for line in _role_lines(m):
+            print(f"  {line}")
     return 0
+
+
+def _role_lines(m: Model) -> list[str]:
+    """What the declaration says each part is: ``halfcar models``' last lines for ``m``."""
+    lines = [f"comfort: {m.comfort or 'none declared'}; road input: {m.road or 'none declared'}"]
+    for d in m.dampers:
+        spring = f", spring {d.spring}" if d.spring else ""
+        travel = f", travel {d.travel}" if d.travel else ""
+        lines.append(f"damper {d.name}: {d.c_on}, {d.c_off}{spring}{travel}")
+    loads = m.static_loads()
+    for t in m.tyres:
+        lines.append(f"tyre {t.name}: load {t.load}, static {float(loads[t.name]):.5g} N")
+    if m.masses:
+        lines.append("masses: " + ", ".join(f"{w.name} {w.parameter}" for w in m.masses))
+    return lines
 
 
 def _ride_columns(m: Model, args: argparse.Namespace) -> list[tuple[str, dict]]:
@@ -411,6 +429,22 @@ def _ride_columns(m: Model, args: argparse.Namespace) -> list[tuple[str, dict]]:
     zeta = RIDE_ZETA if args.zeta is None else args.zeta
     if not (np.isfinite(zeta) and zeta > 0):
         _usage_error("ride", f"--zeta must be a damping ratio > 0, got {zeta:g}")
+    values = {**m.defaults, **overrides}
+    # The parameters --zeta's damping is taken from: each spring and the masses.
+    used = {d.spring for d in m.dampers} | {w.parameter for w in m.masses}
+    rules = {
+        p.name: problems.domain_rule(m, p.name, float(values[p.name]), p.domain)
+        for p in m.parameters
+        if p.name in used and p.name in values
+    }
+    outside = [f"{_quantity(m, k, values[k])}: {rule}" for k, rule in rules.items() if rule]
+    if outside:
+        _usage_error(
+            "ride",
+            "--zeta takes the damping from the springs and the masses they carry, which "
+            f"need a car inside the model: {'; '.join(outside)}; give the dampers with --case "
+            "(and --set to change them)",
+        )
     try:
         corners = ride.corners(m, overrides)
     except ValueError as exc:
@@ -427,7 +461,7 @@ def _ride_columns(m: Model, args: argparse.Namespace) -> list[tuple[str, dict]]:
             "ride",
             "--zeta sets c_s = 2 zeta sqrt(k m) on each damper's spring k and the mass m it "
             f"carries at rest, which needs k m >= 0: not so for {'; '.join(undamped)}; give the "
-            "dampers with --set or --case",
+            "dampers with --case (and --set to change them)",
         )
     return [
         (ride.SYSTEM_LABELS[system], {**ride.damping(m, zeta, system, overrides), **overrides})

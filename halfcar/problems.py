@@ -85,12 +85,15 @@ class Cause:
         return "+inf" if self.kind == "unstable" else "NaN"
 
 
-def _domain_rule(m: Model, name: str, x: float, domain: str) -> str | None:
+def domain_rule(m: Model, name: str, x: float, domain: str) -> str | None:
+    """What is wrong with parameter ``name`` = ``x`` of ``domain``, or None if it is admissible."""
     low, high = m.magnitude_range
     if not np.isfinite(x):
         return "is not finite"
     if domain == "positive" and not x > 0:
         return "must be > 0"
+    if domain == "nonnegative" and not x >= 0:
+        return "must be >= 0 (a damper dissipates)"
     if x != 0 and not low <= abs(x) <= high:
         return f"is outside the admissible magnitudes [{low:.3g}, {high:.3g}]"
     return None
@@ -116,7 +119,7 @@ def causes(m: Model, values: dict[str, float], results: ArrayLike) -> list[Cause
     # A delayed input's own parameters (``speed`` of ``road``) where given.
     own = [p for d in m.delayed_inputs for p in d.parameters if p.name in values]
     for p in (*m.parameters, *own):
-        rule = _domain_rule(m, p.name, values[p.name], p.domain)
+        rule = domain_rule(m, p.name, values[p.name], p.domain)
         if rule is not None:
             found.append(Cause("domain", (p.name,), rule))
     S0 = values.get("S0", 1.0)

@@ -76,7 +76,8 @@ def comfort_figure(report: ride.Report, chosen: np.ndarray) -> Figure:
     r = report.roles
     panels = [(True, r.comfort)] if r.comfort is not None else []
     panels += [(False, name) for name in r.rotational]
-    fig = Figure(figsize=(6.0 * len(panels), 4.6))
+    # Constrained layout keeps every label inside the canvas, one panel or several.
+    fig = Figure(figsize=(6.0 * len(panels), 4.6), layout="constrained")
     axes = fig.subplots(1, len(panels), squeeze=False)[0]
     for ax, (vertical, name) in zip(axes, panels, strict=True):
         top = 0.0
@@ -93,11 +94,10 @@ def comfort_figure(report: ride.Report, chosen: np.ndarray) -> Figure:
         else:
             ax.set_ylabel("We-weighted a_w [rad/s$^2$]")
         ax.set_xlabel("speed [m/s]")
-        ax.set_title(name, fontsize=10)
+        ax.set_title(f"{name} (the comfort point)" if vertical else name, fontsize=10)
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper left", fontsize=9)
     fig.suptitle(_title(report, "ride comfort (ISO 2631-1)"), fontsize=11)
-    fig.subplots_adjust(left=0.08, right=0.97, bottom=0.12, top=0.86, wspace=0.25)
     return fig
 
 
@@ -124,7 +124,7 @@ def _comfort_bands(ax) -> None:
 
 def road_holding_figure(report: ride.Report, chosen: np.ndarray) -> Figure:
     """RMS dynamic over static tyre load per axle against speed."""
-    fig = Figure(figsize=(7.5, 4.8))
+    fig = Figure(figsize=(7.5, 4.8), layout="constrained")
     ax = fig.subplots()
     for column in report.columns:
         style = _column_style(column.label)
@@ -153,7 +153,6 @@ def road_holding_figure(report: ride.Report, chosen: np.ndarray) -> Figure:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
     fig.suptitle(_title(report, "road holding"), fontsize=11)
-    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.11, top=0.9)
     return fig
 
 
@@ -164,7 +163,7 @@ def carpet_figure(m: Model, report: ride.Report, speed: float, overrides: dict) 
     base = {**m.defaults, **overrides}
     scale = np.asarray(CARPET_SPRINGS)[None, :]
     zeta = CARPET_ZETA[:, None]
-    fig = Figure(figsize=(8.0, 6.2))
+    fig = Figure(figsize=(8.0, 6.2), layout="constrained")
     ax = fig.subplots()
     tyres = bool(r.tyre_loads)
     exceeded = None
@@ -180,7 +179,9 @@ def carpet_figure(m: Model, report: ride.Report, speed: float, overrides: dict) 
         colour = COLOURS[system]
         for k, factor in enumerate(CARPET_SPRINGS):  # constant spring rate
             width = 2.0 if factor == 1.0 else 1.0
-            named = f"{label}, springs x {factor:g}" if factor in (0.5, 1.0, 2.0) else None
+            named = None
+            if factor in (0.5, 1.0, 2.0):
+                named = f"{label}, suspension springs x {factor:g}"
             style = {"color": colour, "linewidth": width, "linestyle": STYLES[system]}
             ax.plot(x[:, k], y[:, k], label=named, **style)
         for i in range(0, len(CARPET_ZETA), 4):  # constant damping ratio
@@ -212,7 +213,6 @@ def carpet_figure(m: Model, report: ride.Report, speed: float, overrides: dict) 
         _title(report, f"trade-off at {speed:g} m/s over damping ratio 0.05-1.2{limit}"),
         fontsize=10,
     )
-    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.1, top=0.92)
     return fig
 
 
@@ -233,7 +233,9 @@ def write(
         return written
     if report.roles.comfort is None or not report.roles.deflections:
         return written  # no comfort figure, or no travel to trade it against
-    speed = float(np.median(report.speeds))
+    # One of the speeds asked for: the one nearest their middle (the title names it).
+    middle = np.median(report.speeds)
+    speed = float(report.speeds[np.argmin(np.abs(report.speeds - middle))])
     written += save(
         carpet_figure(report.model, report, speed, overrides), folder / "tradeoff_carpet"
     )

@@ -124,13 +124,13 @@ def test_an_unstable_car_exits_1_and_says_why(capsys) -> None:
         "--speed",
         "20",
         "--set",
-        "c_on1=-5000",
+        "c_on1=0",
         "--set",
-        "c_off1=-5000",
+        "c_off1=0",
         "--set",
-        "c_on2=-5000",
+        "c_on2=0",
         "--set",
-        "c_off2=-5000",
+        "c_off2=0",
     )
     assert code == 1
     assert "not asymptotically stable" in err
@@ -188,7 +188,7 @@ def test_a_refused_plot_folder_is_said_before_any_computing(tmp_path, capsys) ->
 @pytest.mark.parametrize(
     "model, setting, named",
     [
-        ("half_car_4dof", "m_s=-730", "k_s1 = 17500 N/m carrying -467.729 kg"),
+        ("half_car_4dof", "m_s=-730", "m_s = -730 kg: must be > 0"),
         ("half_car_4dof", "k_s1=-20000", "k_s1 = -20000 N/m carrying 467.729 kg"),
         ("quarter_car_2dof", "k_s=-20000", "k_s = -20000 N/m carrying 467.73 kg"),
     ],
@@ -200,8 +200,8 @@ def test_zeta_refuses_a_car_no_damping_ratio_can_damp(capsys, model, setting, na
         main(["ride", model, "--road", "C", "--speed", "20", "--set", setting])
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith("halfcar ride: error: --zeta sets c_s = 2 zeta sqrt(k m)"), err
-    assert named in err and "give the dampers with --set or --case" in err
+    assert err.startswith("halfcar ride: error: --zeta "), err
+    assert named in err and "give the dampers with --case (and --set to change them)" in err
     # The same car with its dampers given is evaluated (and explained) as usual.
     code, _, err = _run(
         capsys,

@@ -97,22 +97,36 @@ MODEL = Model(
             "positive",
         ),
         Parameter(
-            "c_on1", r"c_{\mathrm{on}1}", "N s/m", "front skyhook on-state damping (passive: c_s)"
+            "c_on1",
+            r"c_{\mathrm{on}1}",
+            "N s/m",
+            "front skyhook on-state damping (passive: c_s)",
+            None,
+            "nonnegative",
         ),
         Parameter(
             "c_off1",
             r"c_{\mathrm{off}1}",
             "N s/m",
             "front off-state (relative) damping (passive: c_s)",
+            None,
+            "nonnegative",
         ),
         Parameter(
-            "c_on2", r"c_{\mathrm{on}2}", "N s/m", "rear skyhook on-state damping (passive: c_s)"
+            "c_on2",
+            r"c_{\mathrm{on}2}",
+            "N s/m",
+            "rear skyhook on-state damping (passive: c_s)",
+            None,
+            "nonnegative",
         ),
         Parameter(
             "c_off2",
             r"c_{\mathrm{off}2}",
             "N s/m",
             "rear off-state (relative) damping (passive: c_s)",
+            None,
+            "nonnegative",
         ),
     ),
     states=(

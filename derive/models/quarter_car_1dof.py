@@ -46,9 +46,21 @@ MODEL = Model(
             "positive",
         ),
         Parameter("k_s", "k_s", "N/m", "suspension stiffness", 17500.0),
-        Parameter("c_on", r"c_{\mathrm{on}}", "N s/m", "skyhook on-state damping (passive: c_s)"),
         Parameter(
-            "c_off", r"c_{\mathrm{off}}", "N s/m", "off-state (relative) damping (passive: c_s)"
+            "c_on",
+            r"c_{\mathrm{on}}",
+            "N s/m",
+            "skyhook on-state damping (passive: c_s)",
+            None,
+            "nonnegative",
+        ),
+        Parameter(
+            "c_off",
+            r"c_{\mathrm{off}}",
+            "N s/m",
+            "off-state (relative) damping (passive: c_s)",
+            None,
+            "nonnegative",
         ),
     ),
     states=(

@@ -57,9 +57,21 @@ MODEL = Model(
         Parameter("m_u", "m_u", "kg", "unsprung (wheel) mass", 40.0, "positive"),
         Parameter("k_s", "k_s", "N/m", "suspension stiffness", 17500.0),
         Parameter("k_t", "k_t", "N/m", "tyre stiffness", 175000.0),
-        Parameter("c_on", r"c_{\mathrm{on}}", "N s/m", "skyhook on-state damping (passive: c_s)"),
         Parameter(
-            "c_off", r"c_{\mathrm{off}}", "N s/m", "off-state (relative) damping (passive: c_s)"
+            "c_on",
+            r"c_{\mathrm{on}}",
+            "N s/m",
+            "skyhook on-state damping (passive: c_s)",
+            None,
+            "nonnegative",
+        ),
+        Parameter(
+            "c_off",
+            r"c_{\mathrm{off}}",
+            "N s/m",
+            "off-state (relative) damping (passive: c_s)",
+            None,
+            "nonnegative",
         ),
     ),
     states=(

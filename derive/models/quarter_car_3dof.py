@@ -34,7 +34,7 @@ MODEL = replace(
         *_QUARTER_CAR.parameters,
         Parameter("m_p", "m_p", "kg", "occupant mass on the seat", 75.0, "positive"),
         Parameter("k_p", "k_p", "N/m", "seat cushion stiffness", 50000.0),
-        Parameter("c_p", "c_p", "N s/m", "seat cushion damping", 1000.0),
+        Parameter("c_p", "c_p", "N s/m", "seat cushion damping", 1000.0, "nonnegative"),
     ),
     states=(
         *_QUARTER_CAR.states,
