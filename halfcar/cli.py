@@ -203,10 +203,9 @@ def _comfort_lines(
             for (label, _), v in zip(columns, values, strict=True):
                 a_w = float(np.sqrt(v[i, j]))
                 words = verdict(a_w)
-                where = "  (the model's comfort point)" if y.name == m.comfort else ""
                 lines.append(
                     f"{t:8s} {y.name:{output_width}s} {label:>{case_width}s} "
-                    f"{a_w:11.4g} {y.unit}  {words}{where}"
+                    f"{a_w:11.4g} {y.unit}  {words}"
                 )
     return lines
 
@@ -292,6 +291,8 @@ def _command_rms(args: argparse.Namespace) -> int:
     elif comfort:
         print("\nISO 2631-1 comfort (Annex C) of each Wk-weighted RMS a_w")
         print("\n".join(comfort))
+        if m.comfort is not None:
+            print(f"\nThe model's comfort point, where the occupant sits: {m.comfort}")
     sys.stdout.flush()  # the table before the explanations, when both go to a terminal
     for line in problems_found:
         print(f"halfcar rms: {line}", file=sys.stderr)

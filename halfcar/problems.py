@@ -7,7 +7,8 @@ Per point
 ---------
 NaN, outside the model's domain:
     a parameter that is NaN or +-inf; a mass, inertia or length (a
-    "positive" parameter) <= 0, -0 included; a nonzero parameter whose
+    "positive" parameter) <= 0, -0 included; a damper's coefficient (a
+    "nonnegative" parameter: it dissipates) < 0; a nonzero parameter whose
     magnitude lies outside the model's admissible range
     (``halfcar.model(name).magnitude_range``, about 1e-15 to 1e15 for
     ``half_car_2dof``), where the kernels cannot guarantee that no
@@ -15,8 +16,8 @@ NaN, outside the model's domain:
     A delayed input's own parameter is held to the same rules: the ``road``
     input's ``speed`` <= 0 or not finite gives NaN.
 +inf, not asymptotically stable:
-    the denominator ``D(s)`` is not Hurwitz: zero or negative damping, zero
-    stiffness, or a semi-active law that destabilises the body.
+    the denominator ``D(s)`` is not Hurwitz: zero damping, zero stiffness,
+    or a negative (pushing) spring.
 NaN, not representable:
     a stable point whose mean square overflows the double range (or that
     rounding would make negative); for an ISO 2631-1 weighted output of a

@@ -183,8 +183,9 @@ def test_coefficients_shape_and_denominator_shared() -> None:
     "damping",
     [
         {"c_on1": 0.0, "c_off1": 0.0, "c_on2": 0.0, "c_off2": 0.0},
-        {"c_on1": -1500.0, "c_off1": -1500.0, "c_on2": 980.0, "c_off2": 980.0},
-        {"c_on1": -2000.0, "c_off1": 980.0, "c_on2": -2000.0, "c_off2": 980.0},
+        # Springs that push (a damper below zero is outside the domain: NaN).
+        {"c_on1": 980.0, "c_off1": 980.0, "c_on2": 980.0, "c_off2": 980.0, "k_s1": -20000.0},
+        {"c_on1": 0.0, "c_off1": 0.0, "c_on2": 2156.0, "c_off2": 196.0, "k_s2": -5000.0},
     ],
 )
 def test_unstable_systems_are_infinite(damping: dict) -> None:
@@ -196,8 +197,8 @@ def test_unstable_systems_are_infinite(damping: dict) -> None:
 
 def test_infinite_exactly_where_eigenvalues_say_unstable(rng: np.random.Generator) -> None:
     cars = random_half_cars(rng, 400)
-    for key in ("c_on1", "c_on2"):  # push many skyhook gains negative
-        cars[key] = cars[key] * rng.uniform(-1.0, 1.0, 400)
+    for key in ("k_s1", "k_s2"):  # make many springs push
+        cars[key] = cars[key] * rng.uniform(-0.6, 1.0, 400)
     result = halfcar.mean_square(
         "half_car_2dof", "heave", "heave_velocity", errors="ignore", **cars
     )

@@ -404,3 +404,18 @@ def test_a_masked_array_is_refused_not_unmasked(name: str) -> None:
         halfcar.mean_square(name, **params)
     with pytest.raises(TypeError, match="S0 is a masked array"):
         halfcar.rms(name, S0=np.ma.array([1.0], mask=[True]), **point(name))
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_a_damper_below_zero_is_outside_the_model(name: str) -> None:
+    m = halfcar.model(name)
+    params = point(name)
+    for damper in m.dampers:
+        for coefficient in (damper.c_on, damper.c_off):
+            bad = {**params, coefficient: -100.0}
+            result = halfcar.mean_square(name, errors="ignore", **bad)
+            assert np.all(np.isnan(result)), coefficient
+            with pytest.raises(ValueError, match=f"{coefficient} = -100.0 must be >= 0"):
+                halfcar.mean_square(name, errors="raise", **bad)
+            zero = halfcar.mean_square(name, errors="ignore", **{**params, coefficient: 0.0})
+            assert not np.any(np.isnan(zero)), coefficient  # 0 is inside: a pure skyhook

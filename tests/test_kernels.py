@@ -38,18 +38,18 @@ def _random_points(m: halfcar.Model, rng: np.random.Generator, size: int) -> dic
 
 def _with_problems(m: halfcar.Model, points: dict, rng: np.random.Generator) -> dict:
     """``points`` with some outside the domain (a negative or NaN first parameter)
-    and, on a model with dampers, some not asymptotically stable (every declared
-    damper at -2000 N s/m, which feeds energy in), scattered over blocks."""
+    and some not asymptotically stable (every dissipation, the parameters of
+    domain "nonnegative", at 0: nothing damps the car), scattered over blocks."""
     points = {k: v.copy() for k, v in points.items()}
     size = len(next(iter(points.values())))
     first = m.parameter_names[0]
     for index in rng.choice(size, 6, replace=False)[:3]:
         points[first][index] = -points[first][index]
     points[first][rng.integers(size)] = np.nan
-    dampers = [name for d in m.dampers for name in (d.c_on, d.c_off)]
+    dampers = [p.name for p in m.parameters if p.domain == "nonnegative"]
     for index in rng.choice(size, 4, replace=False):
         for name in dampers:
-            points[name][index] = -2000.0
+            points[name][index] = 0.0
     return points
 
 

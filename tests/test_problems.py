@@ -78,9 +78,11 @@ def test_a_result_beyond_the_double_range_is_nan() -> None:
 
 def test_one_bad_point_poisons_nothing_else() -> None:
     c = np.full(1000, 980.0)
-    c[[3, 500]] = [np.nan, -5000.0]
+    c[3] = np.nan
+    k = np.full(1000, 17500.0)
+    k[500] = -50000.0  # a spring that pushes: unstable
     result = halfcar.mean_square(
-        "half_car_2dof", c_on1=c, c_off1=980.0, c_on2=980.0, c_off2=980.0, errors="ignore"
+        "half_car_2dof", c_on1=c, c_off1=980.0, c_on2=980.0, c_off2=980.0, k_s1=k, errors="ignore"
     )
     good = np.ones(1000, bool)
     good[[3, 500]] = False

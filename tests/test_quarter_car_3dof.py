@@ -39,7 +39,7 @@ def test_the_seats_wk_a_w_matches_the_typed_in_filter() -> None:
 
 
 def test_the_static_tyre_load_carries_the_occupant_too() -> None:
-    m_p = np.array([0.0, 75.0, 110.0])
+    m_p = np.array([30.0, 75.0, 110.0])
     loads = halfcar.model(MODEL).static_loads(m_p=m_p)
     np.testing.assert_allclose(loads["corner"], 9.81 * (467.73 + 40.0 + m_p), rtol=1e-14)
     carried = halfcar.model(MODEL).carried_masses()

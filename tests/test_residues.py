@@ -54,12 +54,15 @@ def test_the_weighted_verdict_is_the_raw_outputs_verdict() -> None:
     # half_car_4dof (order 8) takes D's verdict for its weighted groups from the
     # pivots of the Hurwitz matrix's factors, the raw group from D's Routh
     # table: the same operations on the same numbers.  Over random cars with
-    # dampers of either sign (many unstable, some on the edge), +inf falls on
-    # exactly the same points, and a finite weighted result where D is stable.
+    # springs of either sign and some dampers at zero (many unstable, some on the
+    # edge), +inf falls on exactly the same points, and a finite weighted result
+    # where D is stable.  (A damper below zero is outside the domain: NaN.)
     rng = np.random.default_rng(5)
     cars = random_cars("half_car_4dof", rng, 400)
-    for name in ("c_on1", "c_off1", "c_on2", "c_off2"):
+    for name in ("k_s1", "k_s2"):
         cars[name] = cars[name] * rng.choice([1.0, -0.05, 0.0, -1.0], 400, p=[0.7, 0.1, 0.1, 0.1])
+    for name in ("c_on1", "c_off1", "c_on2", "c_off2"):
+        cars[name] = cars[name] * rng.choice([1.0, 0.0], 400, p=[0.9, 0.1])
     raw = halfcar.mean_square("half_car_4dof", None, "heave_velocity", errors="ignore", **cars)
     weighted = halfcar.mean_square(
         "half_car_4dof", None, list(HALF_CAR_WEIGHTED), errors="ignore", **cars

@@ -185,7 +185,7 @@ def test_a_plain_sequence_becomes_a_dimension_named_after_it() -> None:
     with pytest.raises(ValueError, match="errors must be one of"):
         halfcar.sweep("quarter_car_1dof", c_on=1.0, c_off=1.0, errors="loud")
     with pytest.warns(RuntimeWarning, match="of 8 results, 8 \\+inf"):
-        halfcar.sweep("quarter_car_1dof", c_on=[0.0, -1.0], c_off=0.0)
+        halfcar.sweep("quarter_car_1dof", c_on=[0.0, 500.0], c_off=0.0, k_s=-1000.0)
     with pytest.raises(ValueError, match="disagree on a shared dimension"):
         halfcar.sweep(
             "quarter_car_1dof",

@@ -151,8 +151,10 @@ def test_rms_is_a_w_under_an_iso_8608_road() -> None:
 def test_a_car_without_damping_is_infinite_not_large() -> None:
     # At c = 0 the car is marginally stable: its weighted mean square is
     # infinite, though rounding may leave some of D's Routh pivots not quite 0.
-    for c in (0.0, -1.0):
-        result = halfcar.mean_square("quarter_car_1dof", c_on=c, c_off=0.0, errors="ignore")
+    for c, k_s in ((0.0, 17500.0), (0.0, -0.0), (980.0, -1.0)):  # the last: a pushing spring
+        result = halfcar.mean_square(
+            "quarter_car_1dof", c_on=c, c_off=0.0, k_s=k_s, errors="ignore"
+        )
         assert np.all(np.isposinf(result)), result
     zero = {name: 0.0 for name in ("c_on1", "c_off1", "c_on2", "c_off2")}
     for model in ("half_car_2dof", "half_car_4dof"):  # closed form, and Routh verdict on D

@@ -125,7 +125,9 @@ def test_speeds_outside_the_domain_give_nan_and_name_speed(speed: float) -> None
 
 
 def test_an_unstable_car_is_inf_under_the_road_too() -> None:
-    car = {"c_on1": -500.0, "c_off1": -500.0, "c_on2": -500.0, "c_off2": -500.0}
+    # Springs that push the body away (a damper below zero would be outside the domain).
+    car = {"c_on1": 500.0, "c_off1": 500.0, "c_on2": 500.0, "c_off2": 500.0}
+    car |= {"k_s1": -20000.0, "k_s2": -20000.0}
     for model in HALF_CARS:
         heave = halfcar.mean_square(model, "heave", errors="ignore", **car)
         road = halfcar.mean_square(model, "road", speed=20.0, errors="ignore", **car)
