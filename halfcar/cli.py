@@ -724,7 +724,8 @@ def _terminate_cleanly(signum: int, frame: object) -> None:
     # from this one (the figures) end quietly.
     if os.getpid() != _MAIN_PROCESS:
         raise SystemExit(1)
-    raise SystemExit(f"halfcar: stopped by signal {signum}")
+    print(f"halfcar: stopped by signal {signum}", file=sys.stderr)
+    raise SystemExit(128 + signum)  # as a shell reports a process the signal ended
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -34,8 +34,10 @@ import hashlib
 import json
 import os
 import shutil
+import signal
 import stat
 import tempfile
+import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -274,21 +276,55 @@ def staged_folder(target: Path | str, writer: str, overwrite: bool = False) -> I
     """
     given, real, shown = _resolve(target)
     check_folder_target(given, writer, overwrite)
+    staging = None
     try:
-        staging = Path(tempfile.mkdtemp(prefix=f".{real.name}.", dir=real.parent))
-    except OSError as exc:
-        raise OutputError(f"cannot write into {real.parent}: {exc.strerror or exc}") from None
-    try:
+        # A signal that arrives while the folder is made is held until its
+        # name is known, so the cleanup below always knows what to remove.
+        with signals_held():
+            try:
+                staging = Path(tempfile.mkdtemp(prefix=f".{real.name}.", dir=real.parent))
+            except OSError as exc:
+                raise OutputError(
+                    f"cannot write into {real.parent}: {exc.strerror or exc}"
+                ) from None
         yield staging
-        _write_marker(staging, writer)
-        os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes it private
-        _swap(staging, real, shown, writer, overwrite)
+        with signals_held():  # the record and the rename finish once begun
+            _write_marker(staging, writer)
+            os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes it private
+            _swap(staging, real, shown, writer, overwrite)
     except OSError as exc:
-        shutil.rmtree(staging, ignore_errors=True)
+        _remove(staging)
         raise OutputError(f"cannot write {shown}: {exc.strerror or exc}") from None
     except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
+        _remove(staging)
         raise
+
+
+def _remove(staging: Path | None) -> None:
+    """Delete the staging folder, if one was made, with signals held until it is gone."""
+    if staging is not None:
+        with signals_held():
+            shutil.rmtree(staging, ignore_errors=True)
+
+
+@contextmanager
+def signals_held() -> Iterator[None]:
+    """Hold SIGTERM and SIGINT while the body runs; one that arrives is acted on after.
+
+    Only in the main thread on POSIX (``signal.pthread_sigmask``); elsewhere
+    the body runs as it is.
+    """
+    held = {signal.SIGTERM, signal.SIGINT}
+    if not hasattr(signal, "pthread_sigmask") or (
+        threading.current_thread() is not threading.main_thread()
+    ):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def check_file_target(

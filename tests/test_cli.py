@@ -399,7 +399,7 @@ def test_sigterm_during_paper_leaves_no_partial_output(tmp_path: Path) -> None:
     assert process.poll() is None, "halfcar paper finished before it could be stopped"
     process.send_signal(signal.SIGTERM)
     _, err = process.communicate(timeout=120)
-    assert process.returncode != 0, err
+    assert process.returncode == 128 + signal.SIGTERM, err
     assert "Traceback" not in err and err.count("stopped by signal") <= 1, err
     assert list(tmp_path.iterdir()) == []
 

@@ -408,3 +408,33 @@ def test_a_huge_file_is_refused_without_reading_it(tmp_path: Path) -> None:
         handle.write(b"%PDF-1.5\n")
         handle.truncate(equations_pdf.MAX_BYTES + 1)
     assert not equations_pdf.is_sealed(big)
+
+
+def test_a_signal_while_the_staging_folder_is_made_leaves_nothing(tmp_path, monkeypatch) -> None:
+    # The window the staging folder could outlive a SIGTERM in: made, but its
+    # name not yet known to the cleanup.  The signal is held until it is.
+    import os
+    import signal
+    import tempfile
+
+    made = []
+    real = tempfile.mkdtemp
+
+    def mkdtemp_then_signal(*args, **kwargs):
+        path = real(*args, **kwargs)
+        made.append(path)
+        os.kill(os.getpid(), signal.SIGTERM)
+        return path
+
+    def stop(signum, frame):
+        raise SystemExit(128 + signum)
+
+    monkeypatch.setattr(tempfile, "mkdtemp", mkdtemp_then_signal)
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        with pytest.raises(SystemExit) as stopped, staged_folder(tmp_path / "out", "test"):
+            pytest.fail("the body ran after the signal")
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert stopped.value.code == 143
+    assert made and list(tmp_path.iterdir()) == []
