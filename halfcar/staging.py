@@ -311,20 +311,29 @@ def _remove(staging: Path | None) -> None:
 def signals_held() -> Iterator[None]:
     """Hold SIGTERM and SIGINT while the body runs; one that arrives is acted on after.
 
-    Only in the main thread on POSIX (``signal.pthread_sigmask``); elsewhere
-    the body runs as it is.
+    Python runs signal handlers in the main thread whichever thread the signal
+    reached (the kernels' thread pool may be running), so the handlers are
+    swapped for a recorder rather than the signals masked; on the way out the
+    first signal recorded goes to the handler it was meant for.  Outside the
+    main thread (where no handler can be set) the body runs as it is.
     """
-    held = {signal.SIGTERM, signal.SIGINT}
-    if not hasattr(signal, "pthread_sigmask") or (
-        threading.current_thread() is not threading.main_thread()
-    ):
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    caught: list[int] = []
+    held = (signal.SIGTERM, signal.SIGINT)
+    previous = {s: signal.signal(s, lambda signum, frame: caught.append(signum)) for s in held}
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        if caught:
+            handler = previous[caught[0]]
+            if callable(handler):
+                handler(caught[0], None)
+            elif handler == signal.SIG_DFL:
+                os.kill(os.getpid(), caught[0])
 
 
 def check_file_target(

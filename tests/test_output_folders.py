@@ -416,6 +416,7 @@ def test_a_signal_while_the_staging_folder_is_made_leaves_nothing(tmp_path, monk
     import os
     import signal
     import tempfile
+    import threading
 
     made = []
     real = tempfile.mkdtemp
@@ -423,7 +424,11 @@ def test_a_signal_while_the_staging_folder_is_made_leaves_nothing(tmp_path, monk
     def mkdtemp_then_signal(*args, **kwargs):
         path = real(*args, **kwargs)
         made.append(path)
-        os.kill(os.getpid(), signal.SIGTERM)
+        # From another thread, as where the kernels' thread pool runs: Python
+        # still handles it in the main thread.
+        sender = threading.Thread(target=os.kill, args=(os.getpid(), signal.SIGTERM))
+        sender.start()
+        sender.join()
         return path
 
     def stop(signum, frame):
