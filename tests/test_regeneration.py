@@ -32,9 +32,8 @@ def run_derive(
 
 
 @pytest.fixture
-def tree(tmp_path: Path, warm_objects: Path) -> Path:
-    """A copy of the pipeline's folders, to edit without touching the checkout (its builds
-    take the committed tree's objects from the session's cache)."""
+def tree(tmp_path: Path) -> Path:
+    """A copy of the pipeline's folders, to edit without touching the checkout."""
     for name in TREE:
         shutil.copytree(ROOT / name, tmp_path / name, ignore=shutil.ignore_patterns("__pycache__"))
     (tmp_path / "halfcar").mkdir()
@@ -90,6 +89,8 @@ def test_broken_model_leaves_everything_as_it_was(tree: Path) -> None:
     assert not any((tree / "halfcar").iterdir())
 
 
+# Builds: the committed tree's objects come from the session's cache.
+@pytest.mark.usefixtures("warm_objects")
 def test_template_that_does_not_compile_leaves_everything_as_it_was(tree: Path) -> None:
     template = tree / "templates" / "model_kernel.c.j2"
     text = template.read_text()
@@ -104,6 +105,8 @@ def test_template_that_does_not_compile_leaves_everything_as_it_was(tree: Path) 
     assert not any((tree / "halfcar").iterdir())
 
 
+# Builds: the committed tree's objects come from the session's cache.
+@pytest.mark.usefixtures("warm_objects")
 def test_regeneration_writes_only_what_changed_and_builds(tree: Path) -> None:
     template = tree / "templates" / "kernels.h.j2"
     template.write_text(template.read_text().replace("entry points of", "the entry points of"))
@@ -119,6 +122,8 @@ def test_regeneration_writes_only_what_changed_and_builds(tree: Path) -> None:
     assert run_derive(tree, "--check").returncode == 0
 
 
+# Builds: the committed tree's objects come from the session's cache.
+@pytest.mark.usefixtures("warm_objects")
 def test_a_change_only_to_comments_compiles_only_the_manifest(
     tree: Path, derive_caches: Path, tmp_path_factory, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -142,7 +147,7 @@ def test_a_change_only_to_comments_compiles_only_the_manifest(
 
 
 @pytest.fixture
-def built_tree(tmp_path: Path, warm_objects: Path) -> Path:
+def built_tree(tmp_path: Path) -> Path:
     """A copy with the runtime package and its built extension, importable from there."""
     for name in (*TREE, "halfcar"):
         shutil.copytree(ROOT / name, tmp_path / name, ignore=shutil.ignore_patterns("__pycache__"))
@@ -184,6 +189,8 @@ def test_broken_model_leaves_the_built_extension_alone(built_tree: Path) -> None
     assert import_halfcar(built_tree).returncode == 0
 
 
+# Builds: the committed tree's objects come from the session's cache.
+@pytest.mark.usefixtures("warm_objects")
 def test_generated_newer_than_the_extension_stops_the_import(built_tree: Path) -> None:
     change_header_template(built_tree)
     assert run_derive(built_tree, "--no-build").returncode == 0
@@ -203,6 +210,8 @@ def private_cache(derive_caches: Path, folder: Path, monkeypatch: pytest.MonkeyP
     return folder
 
 
+# Builds: the committed tree's objects come from the session's cache.
+@pytest.mark.usefixtures("warm_objects")
 def test_a_cached_build_is_checked_and_a_damaged_one_rebuilt(
     built_tree: Path, derive_caches: Path, tmp_path_factory, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -272,6 +281,8 @@ sys.exit(regenerate.regenerate())
 """
 
 
+# Builds: the committed tree's objects come from the session's cache.
+@pytest.mark.usefixtures("warm_objects")
 def test_a_regeneration_killed_at_any_rename_leaves_a_consistent_tree(
     built_tree: Path, tmp_path_factory: pytest.TempPathFactory
 ) -> None:
