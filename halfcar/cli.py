@@ -271,6 +271,8 @@ def _command_rms(args: argparse.Namespace) -> int:
         for line in problems_found:
             print(f"halfcar rms: {line}", file=sys.stderr)
         return RESULT_ERROR
+    if args.json or args.csv:
+        return _print_rms_data(m, args, rows, columns, results, S0, speed, problems_found)
     what = "mean square" if args.mean_square else "RMS"
     print(_describe_parameters(m, columns))
     print(f"{_quantity(m, 'S0', S0)} (two-sided white input velocity{source})\n")
@@ -294,6 +296,33 @@ def _command_rms(args: argparse.Namespace) -> int:
         if m.comfort is not None:
             print(f"\nThe model's comfort point, where the occupant sits: {m.comfort}")
     sys.stdout.flush()  # the table before the explanations, when both go to a terminal
+    for line in problems_found:
+        print(f"halfcar rms: {line}", file=sys.stderr)
+    return RESULT_ERROR if problems_found else 0
+
+
+def _print_rms_data(
+    m: Model,
+    args: argparse.Namespace,
+    rows: list[str],
+    columns: list[tuple[str, dict]],
+    results: list[np.ndarray],
+    S0: float,
+    speed: float | None,
+    problems_found: list[str],
+) -> int:
+    """``halfcar rms --json`` or ``--csv``: the table's numbers, then the causes on stderr."""
+    import json
+
+    from halfcar import rms_report
+
+    if args.json:
+        road = None if args.road is None else {"class": args.road.upper(), "speed": speed}
+        data = rms_report.as_json(m, rows, columns, results, S0, road, args.mean_square)
+        print(json.dumps(data, indent=2))
+    else:
+        print(rms_report.as_csv(m, rows, columns, results, args.mean_square), end="")
+    sys.stdout.flush()
     for line in problems_found:
         print(f"halfcar rms: {line}", file=sys.stderr)
     return RESULT_ERROR if problems_found else 0
@@ -515,6 +544,8 @@ def _command_ride(args: argparse.Namespace) -> int:
     found = _ride_problems(m, report)
     if args.json:
         print(json.dumps(ride.to_json(report), indent=2))
+    elif args.csv:
+        print(ride.to_csv(report), end="")
     else:
         print(ride.text(report))
     sys.stdout.flush()
@@ -604,6 +635,13 @@ def parser() -> argparse.ArgumentParser:
         help="driving speed in m/s, with --road (default: 20)",
     )
     rms.add_argument("--mean-square", action="store_true", help="print mean squares instead of RMS")
+    formats = rms.add_mutually_exclusive_group()
+    formats.add_argument(
+        "--json", action="store_true", help="print the numbers as JSON (NaN and inf as null)"
+    )
+    formats.add_argument(
+        "--csv", action="store_true", help="print the table as CSV, one column per case"
+    )
     rms.add_argument(
         "--errors",
         choices=problems.ERRORS,
@@ -694,7 +732,11 @@ def parser() -> argparse.ArgumentParser:
     ride.add_argument(
         "--travel", type=float, metavar="LIMIT", help="suspension travel limit in m (3 sigma)"
     )
-    ride.add_argument("--json", action="store_true", help="print the numbers as JSON")
+    ride_formats = ride.add_mutually_exclusive_group()
+    ride_formats.add_argument("--json", action="store_true", help="print the numbers as JSON")
+    ride_formats.add_argument(
+        "--csv", action="store_true", help="print the numbers as CSV, one row per speed"
+    )
     ride.add_argument(
         "--plot",
         metavar="DIR",

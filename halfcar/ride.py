@@ -35,6 +35,7 @@ from halfcar.catalogue import Damper, Model
 from halfcar.evaluate import rms
 from halfcar.parameterisation import OFF_RATIO, ON_RATIO
 from halfcar.road import iso8608
+from halfcar.units import S0_UNIT
 
 SYSTEMS = ("passive", "semi_active")
 SYSTEM_LABELS = {"passive": "passive", "semi_active": "semi-active"}
@@ -397,3 +398,28 @@ def to_json(report: Report) -> dict:
         },
         "columns": {column.label: _json_column(report, column) for column in report.columns},
     }
+
+
+def to_csv(report: Report) -> str:
+    """The report as CSV: one row per speed, a column per car and quantity, each headed
+    with its unit (``passive: a_w (heave_acceleration_wk) [m/s^2]``); NaN and inf as
+    ``nan`` and ``inf``."""
+    import csv
+    import io
+
+    header = ["speed [m/s]", f"S0 [{S0_UNIT}]"]
+    columns = [report.speeds, report.S0]
+    quantities = _quantities(report)
+    for k, column in enumerate(report.columns):
+        for tyre, load in column.static_loads.items():
+            header.append(f"{column.label}: {tyre} static tyre load [N]")
+            columns.append(np.broadcast_to(load, report.speeds.shape))
+        for _, name, unit, values in quantities:
+            header.append(f"{column.label}: {name} [{unit}]")
+            columns.append(values[k])
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(header)
+    for i in range(len(report.speeds)):
+        writer.writerow([repr(float(np.asarray(c)[i])) for c in columns])
+    return buffer.getvalue()

@@ -419,3 +419,58 @@ def test_a_damper_below_zero_is_outside_the_model(name: str) -> None:
                 halfcar.mean_square(name, errors="raise", **bad)
             zero = halfcar.mean_square(name, errors="ignore", **{**params, coefficient: 0.0})
             assert not np.any(np.isnan(zero)), coefficient  # 0 is inside: a pure skyhook
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_halfcar_rms_json_and_csv_carry_the_tables_numbers(name: str, capsys) -> None:
+    import csv
+    import io
+
+    m = halfcar.model(name)
+    argv = ("rms", name, "--road", ROAD_CLASS, "--speed", str(SPEED))
+    status, out, err = run_cli(capsys, *argv, "--json")
+    assert status == 0, err
+    data = json.loads(out)
+    assert data["outputs"] == list(m.output_names) and data["comfort_point"] == m.comfort
+    assert data["units"] == {y.name: y.unit for y in m.outputs}
+    S0 = halfcar.road.iso8608(ROAD_CLASS, SPEED)
+    assert data["S0"] == pytest.approx(S0, rel=1e-15)
+    first = m.cases[0].name if m.cases else "given"
+    for input_name in data["inputs"]:
+        expected = np.sqrt(lyapunov_mean_squares(name, point(name), input_name, S0))
+        got = [data["cases"][first]["values"][input_name][y] for y in simulated_outputs(m)]
+        np.testing.assert_allclose(got, expected, rtol=1e-9)
+    status, out, err = run_cli(capsys, *argv, "--csv")
+    assert status == 0, err
+    table = list(csv.DictReader(io.StringIO(out)))
+    assert len(table) == len(data["inputs"]) * len(m.outputs)
+    for row in table:
+        value = data["cases"][first]["values"][row["input"]][row["output"]]
+        assert float(row[first]) == value and row["unit"] == data["units"][row["output"]]
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_halfcar_ride_csv_carries_the_json_numbers(name: str, capsys) -> None:
+    import csv
+    import io
+
+    m = halfcar.model(name)
+    if m.road is None or not m.dampers:
+        pytest.skip(f"{name} has no road or no dampers to ride on")
+    argv = ("ride", name, "--road", ROAD_CLASS, "--speed", "10:30:3")
+    status, out, err = run_cli(capsys, *argv, "--json")
+    assert status == 0, err
+    data = json.loads(out)
+    status, out, err = run_cli(capsys, *argv, "--csv")
+    assert status == 0, err
+    table = list(csv.DictReader(io.StringIO(out)))
+    assert [float(row["speed [m/s]"]) for row in table] == data["speeds"]
+    for label, column in data["columns"].items():
+        for tyre, load in column["static_load"].items():
+            assert float(table[0][f"{label}: {tyre} static tyre load [N]"]) == load
+        for tyre, values in column["road_holding"].items():
+            header = f"{label}: {tyre} RMS dynamic / static tyre load [-]"
+            assert [float(row[header]) for row in table] == values
+        if m.comfort is not None:
+            header = f"{label}: a_w ({m.comfort}) [m/s^2]"
+            assert [float(row[header]) for row in table] == column["comfort"]["a_w"]
