@@ -364,10 +364,12 @@ def _import_optional(what: str, module: str, extra: str = "paper"):
 
 def _command_paper(args: argparse.Namespace) -> int:
     from halfcar.staging import OutputError
+    from halfcar.status import Status
 
     reproduce = _import_optional("halfcar paper", "halfcar.paper").reproduce
     try:
-        written = reproduce(args.out, overwrite=args.overwrite)
+        with Status("halfcar paper"):
+            written = reproduce(args.out, overwrite=args.overwrite)
     except OutputError as exc:
         raise SystemExit(f"halfcar paper: {exc}") from None
     print(f"wrote {len(written)} files to {Path(args.out).absolute()}:")
@@ -391,8 +393,13 @@ def _command_equations(args: argparse.Namespace) -> int:
     target = Path(args.out or f"{m.name}.pdf")
     owned, writer = equations_pdf.is_sealed, equations_pdf.WRITER
     try:  # refuse before the (slow) LaTeX run; write_file checks again
+        from halfcar.status import Status, step
+
         check_file_target(target, owned, writer, args.overwrite)
-        written = write_file(target, equations_pdf.build(m), owned, writer, args.overwrite)
+        with Status("halfcar equations"):
+            step("running LaTeX")
+            pdf = equations_pdf.build(m)
+        written = write_file(target, pdf, owned, writer, args.overwrite)
     except (OutputError, equations_pdf.PdfError) as exc:
         raise SystemExit(f"halfcar equations: {exc}") from None
     print(f"wrote {written}")
@@ -574,8 +581,14 @@ def _ride_plots(report, columns: list[tuple[str, dict]], overrides: dict, args) 
 
     ride_figures = _import_optional("halfcar ride --plot", "halfcar.ride_figures")
     target = Path(args.plot)
+    from halfcar.status import Status, step
+
     try:
-        with staged_folder(target, "halfcar ride", args.overwrite) as folder:
+        with (
+            Status("halfcar ride"),
+            staged_folder(target, "halfcar ride", args.overwrite) as folder,
+        ):
+            step("drawing the figures")
             names = [p.name for p in ride_figures.write(report, columns, overrides, folder)]
     except OutputError as exc:
         raise SystemExit(f"halfcar ride: {exc}") from None

@@ -76,6 +76,7 @@ def as_json(
     }
     if road is not None and not square:  # Annex C judges an a_w under a real road
         wk = [y.name for y in m.outputs if y.weighting == "Wk"]
+
         def reaction(a_w: float | None) -> str | None:
             return None if a_w is None else verdict(a_w)
 

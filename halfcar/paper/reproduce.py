@@ -13,6 +13,7 @@ from halfcar.paper import figures, linearisation, report, tables
 from halfcar.paper.findings import Data, Finding, check_all
 from halfcar.parameterisation import OFF_RATIO, ON_RATIO, TYRE_STIFFNESS
 from halfcar.staging import staged_folder
+from halfcar.status import step
 
 WRITER = "halfcar paper"
 """The command named in the output folder's marker and in refusals."""
@@ -102,6 +103,7 @@ def summarise(d: Data, findings: list[Finding]) -> dict[str, object]:
 
 def write(d: Data, findings: list[Finding], folder: Path) -> list[Path]:
     """Write every file into ``folder``; return their paths in writing order."""
+    step("drawing the figures")
     written = figures.draw_all(d, folder)  # PNG and SVG of every figure
     for spec in figures.FREQUENCY_FIGURES:
         csv = folder / f"fig{spec.number}.csv"
@@ -113,6 +115,7 @@ def write(d: Data, findings: list[Finding], folder: Path) -> list[Path]:
         written.append(csv)
     summary = summarise(d, findings)
     # The on-off damper simulated against the linearisation (issue 15).
+    step("simulating the on-off damper")
     summary["linearisation"], simulated = linearisation.write(folder)
     written += simulated
     (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
@@ -140,6 +143,7 @@ def reproduce(out: Path | str = "halfcar-paper", overwrite: bool = False) -> lis
     """
     target = Path(out)
     with staged_folder(target, WRITER, overwrite) as folder:
+        step("computing the sweeps, optima and frequency responses")
         d = compute()
         names = [p.name for p in write(d, check_all(d), folder)]
     return [target / name for name in names]
