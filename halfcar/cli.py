@@ -536,6 +536,11 @@ def _command_ride(args: argparse.Namespace) -> int:
     m = _chosen_model("ride", args)
     if args.overwrite and args.plot is None:
         _usage_error("ride", "--overwrite needs --plot (it replaces the --plot folder)")
+    if args.carpet_speed is not None:
+        if args.plot is None:
+            _usage_error("ride", "--carpet-speed needs --plot (it is the carpet figure's speed)")
+        if not (math.isfinite(args.carpet_speed) and args.carpet_speed > 0):
+            _usage_error("ride", f"--carpet-speed must be > 0 m/s, got {args.carpet_speed:g}")
     try:
         speeds = ride.speeds_from(args.speed)
         class_roughness(args.road)
@@ -589,10 +594,13 @@ def _ride_plots(report, columns: list[tuple[str, dict]], overrides: dict, args) 
             staged_folder(target, "halfcar ride", args.overwrite) as folder,
         ):
             step("drawing the figures")
-            names = [p.name for p in ride_figures.write(report, columns, overrides, folder)]
+            speed = ride_figures.carpet_speed(report, args.carpet_speed)
+            written = ride_figures.write(report, columns, overrides, folder, speed)
+            names = [p.name for p in written]
     except OutputError as exc:
         raise SystemExit(f"halfcar ride: {exc}") from None
-    print(f"wrote {len(names)} files to {target.absolute()}:", file=sys.stderr)
+    carpet = f" (the trade-off carpet at {speed:g} m/s)" if "tradeoff_carpet.png" in names else ""
+    print(f"wrote {len(names)} files to {target.absolute()}{carpet}:", file=sys.stderr)
     for name in names:
         print(f"  {name}", file=sys.stderr)
     return 0
@@ -760,6 +768,13 @@ def parser() -> argparse.ArgumentParser:
         "--overwrite",
         action="store_true",
         help="replace the --plot folder if halfcar ride wrote it (anything else is refused)",
+    )
+    ride.add_argument(
+        "--carpet-speed",
+        type=float,
+        metavar="V",
+        help="the speed in m/s of the --plot trade-off carpet (default: the --speed nearest "
+        "the middle of those given)",
     )
     ride.set_defaults(run=_command_ride)
     listing = sub.add_parser("models", help="list the models, their parameters and cases")

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import matplotlib
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from halfcar import ride
@@ -38,8 +39,11 @@ BAND_COLOURS = ("#e8f5e9", "#f1f8e9", "#fffde7", "#fff3e0", "#fbe9e7", "#fce4ec"
 # The carpet's grid: damping ratios and spring-rate factors on the car's springs.
 CARPET_ZETA = np.geomspace(0.05, 1.2, 24)
 CARPET_SPRINGS = (0.5, 0.71, 1.0, 1.41, 2.0)
+SPRING_ALPHA = (0.35, 0.55, 1.0, 0.75, 0.9)
 # Speeds drawn when the report has one: this range, the chosen speed marked.
-DEFAULT_SPEEDS = np.linspace(5.0, 40.0, 36)
+# Every 0.25 m/s: the wheelbase filter's notches make a half car's comfort
+# oscillate with speed at a few m/s, which coarser sampling would zig-zag.
+DEFAULT_SPEEDS = np.linspace(5.0, 40.0, 141)
 
 
 def save(fig: Figure, path: Path) -> list[Path]:
@@ -102,7 +106,8 @@ def comfort_figure(report: ride.Report, chosen: np.ndarray) -> Figure:
 
 
 def _comfort_bands(ax) -> None:
-    """Annex C's bands as shades, each named at its lower edge (they overlap in the standard)."""
+    """Annex C's bands as shades, each named at its lower edge beside the axes, where no
+    curve can cover it (the bands overlap in the standard)."""
     low_lim, high_lim = ax.get_ylim()
     for (low, high, words), colour in zip(BANDS, BAND_COLOURS, strict=True):
         if low >= high_lim:
@@ -110,11 +115,11 @@ def _comfort_bands(ax) -> None:
         ax.axhspan(low, min(high, high_lim), color=colour, zorder=0, linewidth=0)
         ax.axhline(low, color="grey", linewidth=0.5, zorder=0)
         ax.text(
-            0.99,
+            1.01,
             low,
-            f" {words} (from {low:g})",
+            f"{words}\n(from {low:g})",
             transform=ax.get_yaxis_transform(),
-            ha="right",
+            ha="left",
             va="bottom",
             fontsize=7,
             color="dimgrey",
@@ -163,10 +168,11 @@ def carpet_figure(m: Model, report: ride.Report, speed: float, overrides: dict) 
     base = {**m.defaults, **overrides}
     scale = np.asarray(CARPET_SPRINGS)[None, :]
     zeta = CARPET_ZETA[:, None]
-    fig = Figure(figsize=(8.0, 6.2), layout="constrained")
+    fig = Figure(figsize=(9.5, 6.2), layout="constrained")
     ax = fig.subplots()
     tyres = bool(r.tyre_loads)
     exceeded = None
+    labels = []  # (x, y, text, colour) of each constant-ratio line's end
     for system in ride.SYSTEMS:
         params = {**overrides, **{k: base[k] * scale for k in springs}}
         params |= ride.damping(m, zeta, system, params)
@@ -178,15 +184,18 @@ def carpet_figure(m: Model, report: ride.Report, speed: float, overrides: dict) 
         x = np.max(np.stack(list(column.road_holding.values())), axis=0) if tyres else travel
         colour = COLOURS[system]
         for k, factor in enumerate(CARPET_SPRINGS):  # constant spring rate
-            width = 2.0 if factor == 1.0 else 1.0
-            named = None
-            if factor in (0.5, 1.0, 2.0):
-                named = f"{label}, suspension springs x {factor:g}"
-            style = {"color": colour, "linewidth": width, "linestyle": STYLES[system]}
+            # Softer springs fainter, stiffer ones darker: each line its own style.
+            style = {
+                "color": colour,
+                "linewidth": 2.2 if factor == 1.0 else 1.0,
+                "linestyle": STYLES[system],
+                "alpha": SPRING_ALPHA[k],
+            }
+            named = f"{label}, suspension springs x {factor:g}"
             ax.plot(x[:, k], y[:, k], label=named, **style)
         for i in range(0, len(CARPET_ZETA), 4):  # constant damping ratio
             ax.plot(x[i, :], y[i, :], color=colour, linewidth=0.6, alpha=0.6)
-            ax.annotate(f"ζ={CARPET_ZETA[i]:.2g}", (x[i, -1], y[i, -1]), fontsize=6, color=colour)
+            labels.append((x[i, -1], y[i, -1], f"ζ={CARPET_ZETA[i]:.2g}", colour))
         if report.travel_limit is not None:
             bad = 3.0 * travel > report.travel_limit
             exceeded = ax.scatter(
@@ -200,14 +209,17 @@ def carpet_figure(m: Model, report: ride.Report, speed: float, overrides: dict) 
             )
     if exceeded is not None:
         exceeded.set_label(f"3σ travel > {report.travel_limit:g} m")
+    _label_apart(ax, labels)
+    worst = ", worst tyre" if len(r.tyre_loads) > 1 else ""
+    worst_travel = ", worst suspension" if len(r.deflections) > 1 else ""
     ax.set_xlabel(
-        "RMS dynamic / static tyre load, worst tyre [-]"
+        f"RMS dynamic / static tyre load{worst} [-]"
         if tyres
-        else "RMS suspension deflection, worst suspension [m]"
+        else f"RMS suspension deflection{worst_travel} [m]"
     )
     ax.set_ylabel(f"Wk-weighted a_w, {r.comfort} [m/s$^2$]")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     limit = f", travel limit {report.travel_limit:g} m" if report.travel_limit else ""
     fig.suptitle(
         _title(report, f"trade-off at {speed:g} m/s over damping ratio 0.05-1.2{limit}"),
@@ -216,10 +228,43 @@ def carpet_figure(m: Model, report: ride.Report, speed: float, overrides: dict) 
     return fig
 
 
+def _label_apart(ax, labels: list[tuple[float, float, str, str]]) -> None:
+    """Write each label where it covers no earlier one: where the lines of constant damping
+    ratio bunch up, a knot of overlapping labels says less than the few that can be read.
+    Measured on the laid-out figure, with a margin for the layout's last adjustments."""
+    fig = ax.figure
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw_without_rendering()
+    placed = []
+    for x, y, text, colour in labels:
+        if not (np.isfinite(x) and np.isfinite(y)):
+            continue
+        label = ax.annotate(text, (x, y), fontsize=6, color=colour)
+        box = label.get_window_extent(renderer).expanded(1.3, 1.6)
+        if any(box.overlaps(other) for other in placed):
+            label.remove()
+        else:
+            placed.append(box)
+
+
+def carpet_speed(report: ride.Report, chosen: float | None = None) -> float:
+    """The speed [m/s] the carpet is drawn at: ``chosen``, else the report's speed nearest
+    the middle of its speeds (one the user asked for, never one between them)."""
+    if chosen is not None:
+        return float(chosen)
+    middle = np.median(report.speeds)
+    return float(report.speeds[np.argmin(np.abs(report.speeds - middle))])
+
+
 def write(
-    report: ride.Report, columns: list[tuple[str, dict]], overrides: dict, folder: Path
+    report: ride.Report,
+    columns: list[tuple[str, dict]],
+    overrides: dict,
+    folder: Path,
+    speed: float | None = None,
 ) -> list[Path]:
-    """Every figure of the report into ``folder``; the paths written."""
+    """Every figure of the report into ``folder``, the carpet at ``speed`` [m/s] (default
+    :func:`carpet_speed`'s); the paths written."""
     chosen = report.speeds
     over_speed = _speed_report(report, columns)
     written = []
@@ -233,9 +278,7 @@ def write(
         return written
     if report.roles.comfort is None or not report.roles.deflections:
         return written  # no comfort figure, or no travel to trade it against
-    # One of the speeds asked for: the one nearest their middle (the title names it).
-    middle = np.median(report.speeds)
-    speed = float(report.speeds[np.argmin(np.abs(report.speeds - middle))])
+    speed = carpet_speed(report, speed)
     written += save(
         carpet_figure(report.model, report, speed, overrides), folder / "tradeoff_carpet"
     )

@@ -308,13 +308,18 @@ def figure(sweeps: dict[str, Sweep], path: Path) -> list[Path]:
                 marker="o",
                 markersize=3,
                 capsize=2,
-                label=y,
+                label=m.outputs[m.output_names.index(y)].description,
             )
         ax.set_title(f"{t} input, r_k = {R_K:g}")
-        ax.set_xlabel("zeta_s")
+        ax.set_xlabel("damping ratio ζ_s")
         ax.grid(True, alpha=0.3)
     np.atleast_1d(axes)[0].set_ylabel("RMS on-off (Eq. 5) / RMS linearised (2.2/0.2)")
     np.atleast_1d(axes)[-1].legend(fontsize=8)
+    fig.suptitle(
+        "The on-off damper (paper Eq. 5) simulated against its linearisation: "
+        f"{m.name}, white input velocity S0 = {S0:g} (m/s)$^2$ per rad/s",
+        fontsize=10,
+    )
     return figures.save(fig, path)  # PNG and SVG, as every figure of the reproduction
 
 
