@@ -207,6 +207,11 @@ def simulation_context(derived: DerivedModel) -> dict:
         ("relative_input", "relative_input"),
     ):
         arrays.append((name, [e for r in rows for e in _entries(getattr(r, attribute))]))
+    # Every output's raw response y = C x + D u (a weighted output's before its
+    # weighting, fed through where the raw one is), for halfcar.frequency_response.
+    outputs = [y.name for y in model.outputs]
+    arrays.append(("output_C", _entries(sp.Matrix.vstack(*(ss.C[y] for y in outputs)))))
+    arrays.append(("output_D", _entries(sp.Matrix.vstack(*(ss.D[y] for y in outputs)))))
     prefixed = {s: sp.Symbol(C_PREFIX + str(s)) for s in ss.parameters}
     flat = [
         (name, k, sp.cancel(e).xreplace(prefixed)) for name, es in arrays for k, e in enumerate(es)

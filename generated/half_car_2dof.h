@@ -97,7 +97,8 @@ int64_t half_car_2dof_road_mean_square_point(const double *values, int64_t n_sel
 int half_car_2dof_arguments_admissible(int64_t ndim, const int64_t *shape,
     const char *const *args, const int64_t *arg_strides);
 void half_car_2dof_state_space(const double *params, double *A, double *B, double *C,
-    double *corner, double *deflection, double *relative, double *relative_input);
+    double *corner, double *deflection, double *relative, double *relative_input,
+    double *output_C, double *output_D);
 const char *half_car_2dof_document(int latex);
 
 #endif

@@ -9,12 +9,15 @@
  * per physical input), C is 4 x 4 (one row per output), all row major.
  * Per damper (paper Eq. 5), rows over the states: corner (v_1 = corner x),
  * deflection, relative (v_12 = relative x + relative_input u, the
- * deflection's rate), and relative_input over the physical inputs.
+ * deflection's rate), and relative_input over the physical inputs.  Every
+ * output's raw response (a weighted one's before its weighting) is
+ * y = output_C x + output_D u, one row per output.
  */
 #include "half_car_2dof.h"
 
 void half_car_2dof_state_space(const double *params, double *A, double *B, double *C,
-    double *corner, double *deflection, double *relative, double *relative_input)
+    double *corner, double *deflection, double *relative, double *relative_input,
+    double *output_C, double *output_D)
 {
     const double p_m_s = params[0]; /* m_s */
     const double p_I_yy = params[1]; /* I_yy */
@@ -33,28 +36,42 @@ void half_car_2dof_state_space(const double *params, double *A, double *B, doubl
     for (int k = 0; k < 8; k++) deflection[k] = 0.0;
     for (int k = 0; k < 8; k++) relative[k] = 0.0;
     for (int k = 0; k < 4; k++) relative_input[k] = 0.0;
+    for (int k = 0; k < 28; k++) output_C[k] = 0.0;
+    for (int k = 0; k < 14; k++) output_D[k] = 0.0;
     const double t0 = 1.0/p_m_s;
-    const double t1 = p_c_on1*p_l_f - p_c_on2*p_l_r;
-    const double t2 = 1.0/p_I_yy;
-    const double t3 = p_l_f*t2;
-    const double t4 = p_l_r*t2;
-    const double t5 = -p_l_f;
-    A[0] = t0*(-p_c_on1 - p_c_on2);
-    A[1] = t0*t1;
-    A[2] = -p_k_s1*t0;
-    A[3] = -p_k_s2*t0;
-    A[4] = t1*t2;
-    A[5] = t2*(-p_c_on1*(p_l_f*p_l_f) - p_c_on2*(p_l_r*p_l_r));
-    A[6] = p_k_s1*t3;
-    A[7] = -p_k_s2*t4;
+    const double t1 = t0*(-p_c_on1 - p_c_on2);
+    const double t2 = p_c_on1*p_l_f - p_c_on2*p_l_r;
+    const double t3 = t0*t2;
+    const double t4 = -p_k_s1*t0;
+    const double t5 = -p_k_s2*t0;
+    const double t6 = 1.0/p_I_yy;
+    const double t7 = t2*t6;
+    const double t8 = t6*(-p_c_on1*(p_l_f*p_l_f) - p_c_on2*(p_l_r*p_l_r));
+    const double t9 = p_l_f*t6;
+    const double t10 = p_k_s1*t9;
+    const double t11 = p_l_r*t6;
+    const double t12 = -p_k_s2*t11;
+    const double t13 = -p_l_f;
+    const double t14 = p_c_off1*t0;
+    const double t15 = p_c_off2*t0;
+    const double t16 = -p_c_off1*t9;
+    const double t17 = p_c_off2*t11;
+    A[0] = t1;
+    A[1] = t3;
+    A[2] = t4;
+    A[3] = t5;
+    A[4] = t7;
+    A[5] = t8;
+    A[6] = t10;
+    A[7] = t12;
     A[8] = 1;
-    A[9] = t5;
+    A[9] = t13;
     A[12] = 1;
     A[13] = p_l_r;
-    B[0] = p_c_off1*t0;
-    B[1] = p_c_off2*t0;
-    B[2] = -p_c_off1*t3;
-    B[3] = p_c_off2*t4;
+    B[0] = t14;
+    B[1] = t15;
+    B[2] = t16;
+    B[3] = t17;
     B[4] = -1;
     B[7] = -1;
     C[0] = 1;
@@ -62,15 +79,37 @@ void half_car_2dof_state_space(const double *params, double *A, double *B, doubl
     C[10] = 1;
     C[15] = 1;
     corner[0] = 1;
-    corner[1] = t5;
+    corner[1] = t13;
     corner[4] = 1;
     corner[5] = p_l_r;
     deflection[2] = 1;
     deflection[7] = 1;
     relative[0] = 1;
-    relative[1] = t5;
+    relative[1] = t13;
     relative[4] = 1;
     relative[5] = p_l_r;
     relative_input[0] = -1;
     relative_input[3] = -1;
+    output_C[0] = 1;
+    output_C[5] = 1;
+    output_C[10] = 1;
+    output_C[15] = 1;
+    output_C[16] = t1;
+    output_C[17] = t3;
+    output_C[18] = t4;
+    output_C[19] = t5;
+    output_C[20] = t1;
+    output_C[21] = t3;
+    output_C[22] = t4;
+    output_C[23] = t5;
+    output_C[24] = t7;
+    output_C[25] = t8;
+    output_C[26] = t10;
+    output_C[27] = t12;
+    output_D[8] = t14;
+    output_D[9] = t15;
+    output_D[10] = t14;
+    output_D[11] = t15;
+    output_D[12] = t16;
+    output_D[13] = t17;
 }

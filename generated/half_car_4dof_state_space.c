@@ -9,12 +9,15 @@
  * per physical input), C is 8 x 8 (one row per output), all row major.
  * Per damper (paper Eq. 5), rows over the states: corner (v_1 = corner x),
  * deflection, relative (v_12 = relative x + relative_input u, the
- * deflection's rate), and relative_input over the physical inputs.
+ * deflection's rate), and relative_input over the physical inputs.  Every
+ * output's raw response (a weighted one's before its weighting) is
+ * y = output_C x + output_D u, one row per output.
  */
 #include "half_car_4dof.h"
 
 void half_car_4dof_state_space(const double *params, double *A, double *B, double *C,
-    double *corner, double *deflection, double *relative, double *relative_input)
+    double *corner, double *deflection, double *relative, double *relative_input,
+    double *output_C, double *output_D)
 {
     const double p_m_s = params[0]; /* m_s */
     const double p_I_yy = params[1]; /* I_yy */
@@ -37,6 +40,8 @@ void half_car_4dof_state_space(const double *params, double *A, double *B, doubl
     for (int k = 0; k < 16; k++) deflection[k] = 0.0;
     for (int k = 0; k < 16; k++) relative[k] = 0.0;
     for (int k = 0; k < 4; k++) relative_input[k] = 0.0;
+    for (int k = 0; k < 88; k++) output_C[k] = 0.0;
+    for (int k = 0; k < 22; k++) output_D[k] = 0.0;
     const double t0 = 1.0/p_m_s;
     const double t1 = t0*(-p_c_on1 - p_c_on2);
     const double t2 = p_c_on1*p_l_f;
@@ -121,4 +126,40 @@ void half_car_4dof_state_space(const double *params, double *A, double *B, doubl
     relative[8] = 1;
     relative[9] = p_l_r;
     relative[13] = -1;
+    output_C[0] = 1;
+    output_C[9] = 1;
+    output_C[16] = t1;
+    output_C[17] = t5;
+    output_C[18] = t6;
+    output_C[19] = t7;
+    output_C[20] = t8;
+    output_C[21] = t9;
+    output_C[24] = t11;
+    output_C[25] = t12;
+    output_C[26] = t14;
+    output_C[27] = t16;
+    output_C[28] = t17;
+    output_C[29] = t18;
+    output_C[34] = 1;
+    output_C[43] = 1;
+    output_C[54] = p_k_t1;
+    output_C[63] = p_k_t2;
+    output_C[64] = t1;
+    output_C[65] = t5;
+    output_C[66] = t6;
+    output_C[67] = t7;
+    output_C[68] = t8;
+    output_C[69] = t9;
+    output_C[72] = t1;
+    output_C[73] = t5;
+    output_C[74] = t6;
+    output_C[75] = t7;
+    output_C[76] = t8;
+    output_C[77] = t9;
+    output_C[80] = t11;
+    output_C[81] = t12;
+    output_C[82] = t14;
+    output_C[83] = t16;
+    output_C[84] = t17;
+    output_C[85] = t18;
 }

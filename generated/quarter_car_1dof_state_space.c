@@ -9,12 +9,15 @@
  * per physical input), C is 2 x 2 (one row per output), all row major.
  * Per damper (paper Eq. 5), rows over the states: corner (v_1 = corner x),
  * deflection, relative (v_12 = relative x + relative_input u, the
- * deflection's rate), and relative_input over the physical inputs.
+ * deflection's rate), and relative_input over the physical inputs.  Every
+ * output's raw response (a weighted one's before its weighting) is
+ * y = output_C x + output_D u, one row per output.
  */
 #include "quarter_car_1dof.h"
 
 void quarter_car_1dof_state_space(const double *params, double *A, double *B, double *C,
-    double *corner, double *deflection, double *relative, double *relative_input)
+    double *corner, double *deflection, double *relative, double *relative_input,
+    double *output_C, double *output_D)
 {
     const double p_m_s = params[0]; /* m_s */
     const double p_k_s = params[1]; /* k_s */
@@ -27,11 +30,16 @@ void quarter_car_1dof_state_space(const double *params, double *A, double *B, do
     for (int k = 0; k < 2; k++) deflection[k] = 0.0;
     for (int k = 0; k < 2; k++) relative[k] = 0.0;
     for (int k = 0; k < 1; k++) relative_input[k] = 0.0;
+    for (int k = 0; k < 8; k++) output_C[k] = 0.0;
+    for (int k = 0; k < 4; k++) output_D[k] = 0.0;
     const double t0 = 1.0/p_m_s;
-    A[0] = -p_c_on*t0;
-    A[1] = -p_k_s*t0;
+    const double t1 = -p_c_on*t0;
+    const double t2 = -p_k_s*t0;
+    const double t3 = p_c_off*t0;
+    A[0] = t1;
+    A[1] = t2;
     A[2] = 1;
-    B[0] = p_c_off*t0;
+    B[0] = t3;
     B[1] = -1;
     C[0] = 1;
     C[3] = 1;
@@ -39,4 +47,12 @@ void quarter_car_1dof_state_space(const double *params, double *A, double *B, do
     deflection[1] = 1;
     relative[0] = 1;
     relative_input[0] = -1;
+    output_C[0] = 1;
+    output_C[3] = 1;
+    output_C[4] = t1;
+    output_C[5] = t2;
+    output_C[6] = t1;
+    output_C[7] = t2;
+    output_D[2] = t3;
+    output_D[3] = t3;
 }

@@ -9,12 +9,15 @@
  * per physical input), C is 4 x 4 (one row per output), all row major.
  * Per damper (paper Eq. 5), rows over the states: corner (v_1 = corner x),
  * deflection, relative (v_12 = relative x + relative_input u, the
- * deflection's rate), and relative_input over the physical inputs.
+ * deflection's rate), and relative_input over the physical inputs.  Every
+ * output's raw response (a weighted one's before its weighting) is
+ * y = output_C x + output_D u, one row per output.
  */
 #include "quarter_car_2dof.h"
 
 void quarter_car_2dof_state_space(const double *params, double *A, double *B, double *C,
-    double *corner, double *deflection, double *relative, double *relative_input)
+    double *corner, double *deflection, double *relative, double *relative_input,
+    double *output_C, double *output_D)
 {
     const double p_m_s = params[0]; /* m_s */
     const double p_m_u = params[1]; /* m_u */
@@ -29,6 +32,8 @@ void quarter_car_2dof_state_space(const double *params, double *A, double *B, do
     for (int k = 0; k < 4; k++) deflection[k] = 0.0;
     for (int k = 0; k < 4; k++) relative[k] = 0.0;
     for (int k = 0; k < 1; k++) relative_input[k] = 0.0;
+    for (int k = 0; k < 24; k++) output_C[k] = 0.0;
+    for (int k = 0; k < 6; k++) output_D[k] = 0.0;
     const double t0 = 1.0/p_m_s;
     const double t1 = -p_c_on*t0;
     const double t2 = -p_k_s*t0;
@@ -55,4 +60,16 @@ void quarter_car_2dof_state_space(const double *params, double *A, double *B, do
     deflection[1] = 1;
     relative[0] = 1;
     relative[2] = -1;
+    output_C[0] = 1;
+    output_C[4] = t1;
+    output_C[5] = t2;
+    output_C[6] = t3;
+    output_C[9] = 1;
+    output_C[15] = p_k_t;
+    output_C[16] = t1;
+    output_C[17] = t2;
+    output_C[18] = t3;
+    output_C[20] = t1;
+    output_C[21] = t2;
+    output_C[22] = t3;
 }

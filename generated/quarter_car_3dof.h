@@ -32,7 +32,8 @@ int64_t quarter_car_3dof_coefficients_point(const double *values, int64_t n_sel,
 int quarter_car_3dof_arguments_admissible(int64_t ndim, const int64_t *shape,
     const char *const *args, const int64_t *arg_strides);
 void quarter_car_3dof_state_space(const double *params, double *A, double *B, double *C,
-    double *corner, double *deflection, double *relative, double *relative_input);
+    double *corner, double *deflection, double *relative, double *relative_input,
+    double *output_C, double *output_D);
 const char *quarter_car_3dof_document(int latex);
 
 #endif

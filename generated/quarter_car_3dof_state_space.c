@@ -9,12 +9,15 @@
  * per physical input), C is 6 x 6 (one row per output), all row major.
  * Per damper (paper Eq. 5), rows over the states: corner (v_1 = corner x),
  * deflection, relative (v_12 = relative x + relative_input u, the
- * deflection's rate), and relative_input over the physical inputs.
+ * deflection's rate), and relative_input over the physical inputs.  Every
+ * output's raw response (a weighted one's before its weighting) is
+ * y = output_C x + output_D u, one row per output.
  */
 #include "quarter_car_3dof.h"
 
 void quarter_car_3dof_state_space(const double *params, double *A, double *B, double *C,
-    double *corner, double *deflection, double *relative, double *relative_input)
+    double *corner, double *deflection, double *relative, double *relative_input,
+    double *output_C, double *output_D)
 {
     const double p_m_s = params[0]; /* m_s */
     const double p_m_u = params[1]; /* m_u */
@@ -32,6 +35,8 @@ void quarter_car_3dof_state_space(const double *params, double *A, double *B, do
     for (int k = 0; k < 6; k++) deflection[k] = 0.0;
     for (int k = 0; k < 6; k++) relative[k] = 0.0;
     for (int k = 0; k < 1; k++) relative_input[k] = 0.0;
+    for (int k = 0; k < 54; k++) output_C[k] = 0.0;
+    for (int k = 0; k < 9; k++) output_D[k] = 0.0;
     const double t0 = 1.0/p_m_s;
     const double t1 = t0*(-p_c_on - p_c_p);
     const double t2 = -p_k_s*t0;
@@ -77,4 +82,29 @@ void quarter_car_3dof_state_space(const double *params, double *A, double *B, do
     deflection[1] = 1;
     relative[0] = 1;
     relative[2] = -1;
+    output_C[0] = 1;
+    output_C[6] = t1;
+    output_C[7] = t2;
+    output_C[8] = t3;
+    output_C[10] = t4;
+    output_C[11] = t5;
+    output_C[13] = 1;
+    output_C[21] = p_k_t;
+    output_C[24] = t1;
+    output_C[25] = t2;
+    output_C[26] = t3;
+    output_C[28] = t4;
+    output_C[29] = t5;
+    output_C[30] = t1;
+    output_C[31] = t2;
+    output_C[32] = t3;
+    output_C[34] = t4;
+    output_C[35] = t5;
+    output_C[36] = t8;
+    output_C[40] = t9;
+    output_C[41] = t10;
+    output_C[42] = t8;
+    output_C[46] = t9;
+    output_C[47] = t10;
+    output_C[53] = 1;
 }

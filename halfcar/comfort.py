@@ -123,12 +123,16 @@ class Weighting:
     numerator: tuple[float, ...]
     denominator: tuple[float, ...]
 
-    def magnitude(self, frequency: np.typing.ArrayLike) -> np.ndarray:
-        """``|W(j 2 pi f)|`` (dimensionless) at ``frequency`` [Hz], elementwise."""
+    def response(self, frequency: np.typing.ArrayLike) -> np.ndarray:
+        """``W(j 2 pi f)`` (complex, dimensionless) at ``frequency`` [Hz], elementwise."""
         s = 2j * np.pi * np.asarray(frequency, dtype=np.float64)
         num = np.polynomial.polynomial.polyval(s, self.numerator)
         den = np.polynomial.polynomial.polyval(s, self.denominator)
-        return np.abs(num / den)
+        return num / den
+
+    def magnitude(self, frequency: np.typing.ArrayLike) -> np.ndarray:
+        """``|W(j 2 pi f)|`` (dimensionless) at ``frequency`` [Hz], elementwise."""
+        return np.abs(self.response(frequency))
 
 
 WEIGHTINGS: dict[str, Weighting] = {

@@ -10,6 +10,9 @@ numbers give the same bytes.
 - ``road_holding_vs_speed`` (models with tyres): RMS dynamic over static tyre
   load per tyre, with the 1/3 line (a Gaussian load then leaves the tyre
   unloaded about 0.13 % of the time);
+- ``comfort_psd``: the spectrum behind the comfort figure: the one-sided PSD
+  of the comfort point's weighted acceleration at the carpet's speed, per car,
+  with the ``a_w`` it integrates to;
 - ``tradeoff_carpet``: comfort against road holding (the worse axle) at the
   chosen speed, over the damping ratio and the spring rate, for passive and
   semi-active damping, the points whose 3 sigma travel passes the travel
@@ -28,6 +31,8 @@ from matplotlib.figure import Figure
 from halfcar import ride
 from halfcar.catalogue import Model
 from halfcar.comfort import BANDS
+from halfcar.evaluate import rms
+from halfcar.road import iso8608
 
 FORMATS = ("png", "svg")
 DPI = 110
@@ -228,6 +233,39 @@ def carpet_figure(m: Model, report: ride.Report, speed: float, overrides: dict) 
     return fig
 
 
+PSD_FREQUENCIES = np.geomspace(0.1, 100.0, 400)  # Hz: ISO 2631-1's weightings' band
+
+
+def psd_figure(report: ride.Report, speed: float) -> Figure:
+    """The comfort output's spectrum at ``speed`` [m/s]: one-sided PSD of the weighted
+    acceleration against frequency, each car's, with the ``a_w`` it integrates to."""
+    from halfcar import frequency_response
+
+    m, r = report.model, report.roles
+    road = ride.road_input(m)
+    own = {} if (name := m.speed_parameter(road)) is None else {name: speed}
+    S0 = float(iso8608(report.road_class, speed))
+    fig = Figure(figsize=(7.5, 4.8), layout="constrained")
+    ax = fig.subplots()
+    omega = 2 * np.pi * PSD_FREQUENCIES
+    unit = m.units[r.comfort]
+    for column in report.columns:
+        params = {k: float(np.asarray(v).flat[0]) for k, v in column.parameters.items()}
+        two_sided = frequency_response.psd(m, road, r.comfort, omega, S0=S0, **own, **params)
+        one_sided = 4 * np.pi * two_sided  # per Hz over f > 0: the same area
+        a_w = float(rms(m, road, r.comfort, S0=S0, **own, **params))
+        label = f"{column.label}: a_w = {a_w:.3g} {unit}"
+        ax.loglog(PSD_FREQUENCIES, one_sided, label=label, **_column_style(column.label))
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(f"one-sided PSD of {r.comfort} [({unit})$^2$/Hz]".replace("^2)", "$^2$)"))
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8, loc="lower left")
+    fig.suptitle(
+        _title(report, f"the comfort point's weighted spectrum at {speed:g} m/s"), fontsize=10
+    )
+    return fig
+
+
 def _label_apart(ax, labels: list[tuple[float, float, str, str]]) -> None:
     """Write each label where it covers no earlier one: where the lines of constant damping
     ratio bunch up, a knot of overlapping labels says less than the few that can be read.
@@ -272,13 +310,15 @@ def write(
         written += save(comfort_figure(over_speed, chosen), folder / "comfort_vs_speed")
     if report.roles.tyre_loads:
         written += save(road_holding_figure(over_speed, chosen), folder / "road_holding_vs_speed")
+    speed = carpet_speed(report, speed)
+    if report.roles.comfort is not None:
+        written += save(psd_figure(report, speed), folder / "comfort_psd")
     try:
         ride.corners(report.model, overrides)
     except ValueError:  # no damping ratio defines its dampers: no carpet over it
         return written
     if report.roles.comfort is None or not report.roles.deflections:
         return written  # no comfort figure, or no travel to trade it against
-    speed = carpet_speed(report, speed)
     written += save(
         carpet_figure(report.model, report, speed, overrides), folder / "tradeoff_carpet"
     )

@@ -54,8 +54,9 @@ from halfcar import discretisation as dz
 from halfcar.arguments import resolve_parameters
 from halfcar.catalogue import Model
 from halfcar.catalogue import model as find_model
-from halfcar.compiled import MANIFEST, ffi, lib
+from halfcar.compiled import ffi, lib
 from halfcar.dispatch import _pool, available_cores
+from halfcar.state_space import _entry, simulated_outputs, state_space
 from halfcar.units import output_units
 
 Law = Literal["linear", "on_off"]
@@ -109,47 +110,6 @@ class Realisations:
     mean_square: np.ndarray  # (realisations, outputs): time average of y^2
     on_fraction: np.ndarray  # (realisations, dampers): fraction of steps on
     history: np.ndarray | None  # (realisations, steps, outputs) or None
-
-
-def _entry(m: Model) -> dict:
-    return MANIFEST["models"][m.name]
-
-
-def simulated_outputs(m: Model) -> list[str]:
-    """The outputs the simulation gives: every unweighted one (``C`` rows of the states).
-
-    ISO 2631-1 weighted outputs are not simulated: their filters have states
-    the simulator does not carry; their exact mean squares come from
-    :func:`halfcar.mean_square`.
-    """
-    return list(_entry(m)["simulation"]["outputs"])
-
-
-def state_space(m: Model, values: np.ndarray) -> dict[str, np.ndarray]:
-    """The model's matrices at one parameter point (``values`` in argument order).
-
-    Returns ``A`` (n x n), ``B`` (n x physical inputs), ``C`` (outputs x n)
-    and per damper the rows ``corner``, ``deflection``, ``relative`` (d x n)
-    and ``relative_input`` (d x physical inputs).
-    """
-    entry = _entry(m)
-    sim = entry["simulation"]
-    n, n_in, n_out, d = m.order, sim["n_inputs"], sim["n_outputs"], len(sim["dampers"])
-    shapes = {
-        "A": (n, n),
-        "B": (n, n_in),
-        "C": (n_out, n),
-        "corner": (d, n),
-        "deflection": (d, n),
-        "relative": (d, n),
-        "relative_input": (d, n_in),
-    }
-    arrays = {name: np.zeros(shape) for name, shape in shapes.items()}
-    params = np.ascontiguousarray(values, dtype=np.float64)
-    function = getattr(lib, sim["state_space"])
-    pointers = [ffi.cast("double *", a.ctypes.data) for a in arrays.values()]
-    function(ffi.cast("const double *", params.ctypes.data), *pointers)
-    return arrays
 
 
 def _input_column(m: Model, B: np.ndarray, input: str) -> np.ndarray:

@@ -474,3 +474,97 @@ def test_halfcar_ride_csv_carries_the_json_numbers(name: str, capsys) -> None:
         if m.comfort is not None:
             header = f"{label}: a_w ({m.comfort}) [m/s^2]"
             assert [float(row[header]) for row in table] == column["comfort"]["a_w"]
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_the_complex_response_has_the_coefficients_magnitude(name: str) -> None:
+    # Two routes: the state space at the point, and |N|^2 / |D|^2 from the kernels.
+    m = halfcar.model(name)
+    params = point(name)
+    omega = np.geomspace(0.3, 300.0, 9)
+    for input_name in m.input_names:
+        for output in simulated_outputs(m):
+            H = halfcar.frequency_response.response(name, input_name, output, omega, **params)
+            gain = halfcar.frequency_response.magnitude(name, input_name, output, omega, **params)
+            np.testing.assert_allclose(np.abs(H), gain, rtol=1e-9, err_msg=output)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_the_psd_integrates_to_the_mean_square_of_every_output(name: str) -> None:
+    import warnings
+
+    from scipy.integrate import IntegrationWarning, quad
+
+    m = halfcar.model(name)
+    params = point(name)
+    inputs = [m.input_names[0]]
+    if m.road is not None and m.delayed(m.road) is not None:
+        inputs.append(m.road)
+    for input_name in inputs:
+        own = {} if m.delayed(input_name) is None else {m.speed_parameter(input_name): SPEED}
+        exact = halfcar.mean_square(name, input_name, None, S0=0.6, **own, **params)
+        for j, output in enumerate(m.output_names):
+
+            def density(w, output=output, input_name=input_name, own=own):
+                one = np.array([w])
+                return halfcar.frequency_response.psd(
+                    name, input_name, output, one, S0=0.6, **own, **params
+                )[0]
+
+            # Short pieces where the delayed road's e^(-jw tau) makes it oscillate, to
+            # 1e7 rad/s; beyond, at most a 1/w^2 tail (a deflection's): W psd(W).
+            edges = [0.0, *np.geomspace(1.0, 1e7, 57)]
+            with warnings.catch_warnings():
+                # Far up, the delayed road's ripple is thousands of periods of a
+                # negligible amplitude per piece; the assertion judges the sum.
+                warnings.simplefilter("ignore", IntegrationWarning)
+                total = sum(
+                    quad(density, a, b, limit=200)[0]
+                    for a, b in zip(edges, edges[1:], strict=False)
+                )
+            total = 2.0 * (total + edges[-1] * density(edges[-1]))
+            assert total == pytest.approx(exact[j], rel=1e-6), (input_name, output)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_a_delayed_road_is_the_front_response_plus_the_rear_one_delayed(name: str) -> None:
+    m = halfcar.model(name)
+    road = m.delayed(m.road) if m.road is not None else None
+    patterns = {tuple(t.pattern.get(u, 0) for u in physical_inputs(name)): t.name for t in m.inputs}
+    if road is None or len(physical_inputs(name)) != 2 or set(patterns) != {(1, 1), (1, -1)}:
+        pytest.skip(f"{name} has no delayed road over an in-phase and an anti-phase input")
+    params = point(name)
+    omega = np.geomspace(0.5, 200.0, 11)
+    values = {**m.defaults, **params, m.speed_parameter(m.road): SPEED}
+    (lagging,) = road.delay
+    tau = float(evaluate(road.delay[lagging], values))
+    for output in m.output_names:
+        both, opposed = (
+            halfcar.frequency_response.response(name, patterns[p], output, omega, **params)
+            for p in ((1, 1), (1, -1))
+        )
+        front, rear = (both + opposed) / 2, (both - opposed) / 2
+        if physical_inputs(name).index(lagging) == 0:
+            front, rear = rear, front
+        expected = front + rear * np.exp(-1j * omega * tau)
+        H = halfcar.frequency_response.response(
+            name, m.road, output, omega, **{m.speed_parameter(m.road): SPEED}, **params
+        )
+        np.testing.assert_allclose(H, expected, rtol=1e-10, atol=1e-14 * np.abs(expected).max())
+
+
+def test_a_response_takes_one_point_and_its_roads_speed() -> None:
+    name = next(n for n in MODELS if halfcar.model(n).road and halfcar.model(n).delayed_inputs)
+    m = halfcar.model(name)
+    params = point(name)
+    first = m.parameters[0].name
+    with pytest.raises(ValueError, match="response takes one parameter point"):
+        halfcar.frequency_response.response(
+            name, m.input_names[0], m.output_names[0], 1.0, **{**params, first: [1.0, 2.0]}
+        )
+    with pytest.raises(TypeError, match=f"needs {m.speed_parameter(m.road)}"):
+        halfcar.frequency_response.response(name, m.road, m.output_names[0], 1.0, **params)
+    bad = {**params, first: -1.0}
+    assert np.isnan(
+        halfcar.frequency_response.response(name, m.input_names[0], m.output_names[0], 1.0, **bad)
+    )

@@ -154,7 +154,7 @@ def test_plots_are_written(tmp_path, capsys) -> None:
     )
     assert code == 0, err
     names = sorted(p.name for p in target.iterdir())
-    for stem in ("comfort_vs_speed", "road_holding_vs_speed", "tradeoff_carpet"):
+    for stem in ("comfort_vs_speed", "road_holding_vs_speed", "comfort_psd", "tradeoff_carpet"):
         assert f"{stem}.png" in names and f"{stem}.svg" in names
 
 

@@ -106,3 +106,17 @@ def test_ride_plot_takes_the_carpet_speed_it_is_given(tmp_path, capsys) -> None:
     )
     assert status == 0
     assert "the trade-off carpet at 30 m/s" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", RIDING)
+def test_the_comfort_spectrum_integrates_to_the_a_w_it_is_labelled_with(name) -> None:
+    report, _ = _report(name, np.array([20.0]))
+    fig = ride_figures.psd_figure(report, 20.0)
+    _texts_inside(fig)
+    ax = fig.axes[0]
+    _one_entry_per_line(ax)
+    for line in ax.lines:
+        f, G = line.get_xdata(), line.get_ydata()
+        area = float(np.sum((G[1:] + G[:-1]) / 2 * np.diff(f)))  # over 0.1-100 Hz
+        a_w = float(line.get_label().split("a_w = ")[1].split()[0])
+        assert area == pytest.approx(a_w**2, rel=0.05), line.get_label()
