@@ -1,4 +1,5 @@
-"""Every Python block of the README runs as written, with only the extras its section names.
+"""Every Python block of the README and docs/ runs as written, with only the extras its
+section names.
 
 A newcomer copies a block after the install command its section gives.  Each
 block runs here in a fresh interpreter that sees only the packages of
@@ -24,6 +25,8 @@ from packaging.utils import canonicalize_name
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
+# The documents whose Python blocks a reader runs: the front page and the docs it links.
+DOCUMENTS = (README, *sorted((ROOT / "docs").glob("*.md")))
 BLOCK = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
 # A block's printed output, where the README shows it: "prints", then a text block.
 PRINTS = re.compile(r"\s*prints\s*\n\s*```text\n(.*?)^```", re.S | re.M)
@@ -32,10 +35,17 @@ EXTRA = re.compile(r"pip install '\.\[([a-z_,]+)\]'")
 DISTRIBUTION = "halfcar-rms"
 
 
-def readme_blocks() -> list[tuple[int, str, tuple[str, ...], str | None]]:
-    """(line, code, extras named in its section before it, the output the README shows
-    for it or None) of each Python block."""
-    text = README.read_text()
+def readme_blocks() -> list[tuple[str, str, tuple[str, ...], str | None]]:
+    """(where, code, extras named in its section before it, the output the document shows
+    for it or None) of each Python block of :data:`DOCUMENTS`."""
+    found = []
+    for document in DOCUMENTS:
+        found += _blocks(document)
+    return found
+
+
+def _blocks(document: Path) -> list[tuple[str, str, tuple[str, ...], str | None]]:
+    text = document.read_text()
     found = []
     for match in BLOCK.finditer(text):
         headings = [h.end() for h in HEADING.finditer(text, 0, match.start())]
@@ -44,7 +54,7 @@ def readme_blocks() -> list[tuple[int, str, tuple[str, ...], str | None]]:
         shown = PRINTS.match(text, match.end())
         found.append(
             (
-                text.count("\n", 0, match.start()) + 1,
+                f"{document.relative_to(ROOT)} line {text.count(chr(10), 0, match.start()) + 1}",
                 match.group(1),
                 tuple(extras),
                 shown.group(1) if shown else None,
@@ -157,16 +167,14 @@ def test_the_isolated_interpreter_hides_what_the_extras_do_not_bring(tmp_path: P
         assert "Traceback" in hint.stderr and "'dask[array]>=" in hint.stderr, hint.stderr
 
 
-@pytest.mark.parametrize(
-    "line, code, extras, shown", BLOCKS, ids=[f"README line {line}" for line, *_ in BLOCKS]
-)
+@pytest.mark.parametrize("where, code, extras, shown", BLOCKS, ids=[w for w, *_ in BLOCKS])
 def test_readme_block_runs_as_written(
-    line: int, code: str, extras: tuple[str, ...], shown: str | None, tmp_path: Path
+    where: str, code: str, extras: tuple[str, ...], shown: str | None, tmp_path: Path
 ) -> None:
     site = environment(tmp_path / "site", extras)
     result = run_isolated(code, site, tmp_path)
     assert result.returncode == 0, (
-        f"README.md line {line} (extras: {', '.join(extras) or 'none'}):\n{result.stderr}"
+        f"{where} (extras: {', '.join(extras) or 'none'}):\n{result.stderr}"
     )
-    if shown is not None:  # what the README says it prints, it prints
-        assert result.stdout == shown, f"README.md line {line}"
+    if shown is not None:  # what the document says it prints, it prints
+        assert result.stdout == shown, where
