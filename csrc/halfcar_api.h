@@ -28,6 +28,13 @@ int halfcar_simulate(int64_t n, int64_t n_noise, int64_t n_out, int64_t n_damper
     const int32_t *increment, int64_t burn_in, int64_t steps, uint64_t seed, int64_t first,
     int64_t count, double *sums, double *on_steps, double *history);
 
+/* The same chain under a delayed road, the linear law (csrc/simulate.c): the
+ * lagging inputs' increments wait `delay` steps in `ring` (delay * n doubles). */
+int halfcar_simulate_delayed(int64_t n, int64_t n_noise, int64_t n_out, int64_t delay,
+    const double *phi, const double *noise, const double *out_rows, const double *initial,
+    int64_t burn_in, int64_t steps, uint64_t seed, int64_t first, int64_t count,
+    double *ring, double *sums, double *history);
+
 /* integral |N(jw)/D(jw)|^2 dw by Astrom's recursion (csrc/astrom.h), for
  * D(s) = d[0] s^n + ... + d[n] and N(s) = e[0] + ... + e[n-1] s^(n-1):
  * +inf where D is not Hurwitz, NaN where n is outside 1..32. */

@@ -233,3 +233,62 @@ int halfcar_simulate(int64_t n, int64_t n_noise, int64_t n_out, int64_t n_damper
     }
     return 0;
 }
+
+/* The same chain under a delayed road: the lagging inputs meet the profile
+ * `delay` steps after the leading ones (tau = delay * dt exactly), under the
+ * linear law (one mode).  Each step draws one interval of the road noise and
+ * makes of it two increments, jointly Gaussian (noise, 2n x n_noise: rows
+ * 0..n-1 the leading inputs' increment f, rows n..2n-1 the lagging inputs'
+ * r): f goes into this step, r into the step `delay` later, kept until then
+ * in a ring of `delay` increments.  So x_(k+1) = phi x_k + f_k + r_(k-delay)
+ * is the exact sampling of the continuous system.  The ring starts with
+ * fresh draws of r and x from `initial` (the burn-in forgets both).  `ring`
+ * holds delay * n doubles of the caller's.  0 on success, 1 on bad sizes. */
+int halfcar_simulate_delayed(int64_t n, int64_t n_noise, int64_t n_out, int64_t delay,
+    const double *phi, const double *noise, const double *out_rows, const double *initial,
+    int64_t burn_in, int64_t steps, uint64_t seed, int64_t first, int64_t count,
+    double *ring, double *sums, double *history)
+{
+    if (n < 1 || n > HC_SIM_MAX_ORDER || n_noise < 0 || n_noise > 2 * n || n_out < 0
+        || delay < 1 || burn_in < 0 || steps < 0 || first < 0 || count < 0)
+        return 1;
+    double x[HC_SIM_MAX_ORDER], next[HC_SIM_MAX_ORDER], z[2 * HC_SIM_MAX_ORDER];
+    hc_ziggurat zig;
+    hc_ziggurat_tables(&zig);
+    hc_rng base;
+    hc_seed(&base, seed);
+    for (int64_t r = 0; r < first; r++) hc_jump(&base);
+
+    for (int64_t r = 0; r < count; r++) {
+        hc_rng g = base;
+        hc_jump(&base);
+        double *sum = sums + r * n_out;
+        double *trace = history ? history + r * steps * n_out : NULL;
+        for (int64_t i = 0; i < n_out; i++) sum[i] = 0.0;
+        for (int64_t i = 0; i < n; i++) z[i] = hc_normal(&g, &zig);
+        hc_multiply(n, n, initial, z, x);
+        for (int64_t slot = 0; slot < delay; slot++) {
+            for (int64_t i = 0; i < n_noise; i++) z[i] = hc_normal(&g, &zig);
+            for (int64_t i = 0; i < n; i++)
+                ring[slot * n + i] = hc_dot(n_noise, noise + (n + i) * n_noise, z);
+        }
+        for (int64_t k = 0; k < burn_in + steps; k++) {
+            if (k >= burn_in) {
+                for (int64_t i = 0; i < n_out; i++) {
+                    const double y = hc_dot(n, out_rows + i * n, x);
+                    sum[i] += y * y;
+                    if (trace) trace[(k - burn_in) * n_out + i] = y;
+                }
+            }
+            double *pending = ring + (k % delay) * n; /* r drawn `delay` steps ago */
+            for (int64_t i = 0; i < n_noise; i++) z[i] = hc_normal(&g, &zig);
+            for (int64_t i = 0; i < n; i++)
+                next[i] = hc_dot(n, phi + i * n, x) + hc_dot(n_noise, noise + i * n_noise, z)
+                    + pending[i];
+            for (int64_t i = 0; i < n; i++) /* this interval's lagging increment */
+                pending[i] = hc_dot(n_noise, noise + (n + i) * n_noise, z);
+            memcpy(x, next, (size_t)n * sizeof(double));
+        }
+    }
+    return 0;
+}

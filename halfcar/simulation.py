@@ -45,7 +45,7 @@ xarray: ``pip install 'halfcar-rms[simulate]'``.
 from __future__ import annotations
 
 import numbers
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -55,7 +55,10 @@ from halfcar.arguments import resolve_parameters
 from halfcar.catalogue import Model
 from halfcar.catalogue import model as find_model
 from halfcar.compiled import ffi, lib
+from halfcar.delayed_simulation import DelayedRoad, delayed_road
+from halfcar.delayed_simulation import run as run_delayed
 from halfcar.dispatch import _pool, available_cores
+from halfcar.evaluate import own_parameters
 from halfcar.state_space import _entry, simulated_outputs, state_space
 from halfcar.units import output_units
 
@@ -119,7 +122,7 @@ def _input_column(m: Model, B: np.ndarray, input: str) -> np.ndarray:
     if input not in m.input_names:
         raise ValueError(
             f"unknown input {input!r} for model {m.name!r}; valid inputs: "
-            f"{', '.join(m.input_names)}"
+            f"{', '.join((*m.input_names, *m.delayed_names))}"
         )
     pattern = m.inputs[m.input_names.index(input)].pattern
     physical = [u["name"] for u in _entry(m)["inputs"]]
@@ -138,6 +141,8 @@ def _point(m: Model, params: dict, law: str) -> np.ndarray:
             raise ValueError(f"parameter {p.name} = {value} is not finite")
         if p.domain == "positive" and value <= 0:
             raise ValueError(f"parameter {p.name} = {value} must be > 0 ({p.description})")
+        if p.domain == "nonnegative" and value < 0:
+            raise ValueError(f"parameter {p.name} = {value} must be >= 0 ({p.description})")
     if law == "on_off":
         for damper in _entry(m)["simulation"]["dampers"]:
             for key in ("c_on", "c_off"):
@@ -344,7 +349,8 @@ class Setup:
     steps: int
     burn_in_steps: int
     values: np.ndarray
-    modes: Modes
+    modes: Modes | DelayedRoad
+    own: dict = field(default_factory=dict)  # a delayed input's own parameters (speed)
 
 
 def setup(
@@ -366,20 +372,37 @@ def setup(
         raise ValueError(f"S0 must be a finite number >= 0, got {S0!r}")
     dt = _positive("dt", dt)
     duration = _positive("duration", duration)
+    road = m.delayed(input) if isinstance(input, str) else None
+    params = dict(params)
+    own = {
+        k: _positive(k, v) for k, v in own_parameters(m, [input] if road else [], params).items()
+    }
+    values = _point(m, params, law)
+    if road is not None:
+        if law != "linear":
+            raise ValueError(
+                f"the on-off law is simulated under input types ({', '.join(m.input_names)}); "
+                f"under the delayed {input} input each step's increments would depend on the "
+                "damper modes a wheelbase ahead"
+            )
+        plan, dt = delayed_road(m, input, float(S0), dt, values, own)
+        settle = BURN_IN_TIME_CONSTANTS * plan.time_constant + plan.delay_steps * dt
+    else:
+        plan = modes(m, input, law, float(S0), dt, values)
+        settle = 0.0 if law == "linear" else BURN_IN_TIME_CONSTANTS * plan.time_constant
     steps = int(round(duration / dt))
     if steps < 1:
         raise ValueError(f"duration {duration} s is shorter than one step of dt = {dt} s")
-    values = _point(m, params, law)
-    plan = modes(m, input, law, float(S0), dt, values)
     if burn_in is None:
-        burn_in = 0.0 if law == "linear" else BURN_IN_TIME_CONSTANTS * plan.time_constant
+        burn_in = settle
     elif (
         isinstance(burn_in, bool)
         or not isinstance(burn_in, numbers.Real)
         or not (0 <= burn_in < np.inf)
     ):
         raise ValueError(f"burn_in must be a finite number of seconds >= 0, got {burn_in!r}")
-    return Setup(m, input, law, float(S0), dt, steps, int(np.ceil(burn_in / dt)), values, plan)
+    burn_in_steps = int(np.ceil(burn_in / dt))
+    return Setup(m, input, law, float(S0), dt, steps, burn_in_steps, values, plan, own)
 
 
 def simulate(
@@ -405,7 +428,11 @@ def simulate(
         Model name (see :func:`halfcar.models`).
     input
         One input type name (``"heave"``, ``"pitch"``): the physical inputs
-        follow one white-noise road velocity ``v_in`` by its pattern.
+        follow one white-noise road velocity ``v_in`` by its pattern.  Or a
+        delayed input (``"road"``, with its ``speed`` among ``params``), under
+        the linear law: the lagging inputs meet the profile ``tau`` later,
+        exactly (:mod:`halfcar.delayed_simulation`); ``dt`` is then set to the
+        nearest ``tau / m`` (the ``dt`` attribute says which).
     S0
         Two-sided spectral density of ``v_in`` per rad/s [(m/s)^2 / (rad/s)],
         as for :func:`halfcar.mean_square`.
@@ -484,7 +511,13 @@ def simulate(
             f"{realisations * s.steps * n_out * 8 / 2**30:.1f} GiB (limit 2 GiB): ask for fewer "
             "realisations or a shorter duration"
         )
-    result = run(s.modes, s.burn_in_steps, s.steps, seed, realisations, threads, histories)
+    if isinstance(s.modes, DelayedRoad):
+        sums, history = run_delayed(
+            s.modes, s.burn_in_steps, s.steps, seed, realisations, threads, histories
+        )
+        result = Realisations(sums, np.zeros((realisations, 0)), history)
+    else:
+        result = run(s.modes, s.burn_in_steps, s.steps, seed, realisations, threads, histories)
     return dataset(s, seed, result, xr)
 
 
@@ -554,5 +587,6 @@ def dataset(s: Setup, seed: int, result: Realisations, xr):
         "realisations": int(result.mean_square.shape[0]),
         "seed": seed,
         **dict(zip(m.parameter_names, s.values.tolist(), strict=True)),
+        **s.own,
     }
     return xr.Dataset(variables, coords=coords, attrs=attrs)

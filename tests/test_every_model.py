@@ -568,3 +568,24 @@ def test_a_response_takes_one_point_and_its_roads_speed() -> None:
     assert np.isnan(
         halfcar.frequency_response.response(name, m.input_names[0], m.output_names[0], 1.0, **bad)
     )
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_a_simulation_on_the_delayed_road_agrees_with_its_exact_mean_square(name: str) -> None:
+    m = halfcar.model(name)
+    if m.road is None or m.delayed(m.road) is None:
+        pytest.skip(f"{name} has no delayed road")
+    params = point(name)
+    own = {m.speed_parameter(m.road): SPEED}
+    result = halfcar.simulate(
+        name, m.road, duration=30.0, dt=2e-3, realisations=16, seed=5, **own, **params
+    )
+    tau = float(evaluate(next(iter(m.delayed(m.road).delay.values())), {**m.defaults, **own}))
+    assert tau / result.attrs["dt"] == pytest.approx(round(tau / 2e-3), abs=1e-9)
+    exact = lyapunov_mean_squares(name, params, m.road, 1.0)
+    estimate, se = result.mean_square.values, result.mean_square_se.values
+    assert np.all(np.abs(estimate - exact) <= 5.0 * se), (estimate - exact) / se
+    with pytest.raises(ValueError, match="the on-off law is simulated under input types"):
+        halfcar.simulate(
+            name, m.road, duration=1.0, realisations=2, seed=1, law="on_off", **own, **params
+        )
