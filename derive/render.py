@@ -159,6 +159,13 @@ def weightings_manifest() -> dict:
             "table": {k: v for k, v in asdict(w).items() if k not in ("name", "use")},
             "numerator": [float(sp.N(c, 30)) for c in numerator],
             "denominator": [float(sp.N(c, 30)) for c in denominator],
+            "sections": [
+                {
+                    "numerator": [float(sp.N(c, 30)) for c in num],
+                    "denominator": [float(sp.N(c, 30)) for c in den],
+                }
+                for num, den in w.sections()
+            ],
         }
     return entries
 

@@ -104,6 +104,20 @@ class Weighting:
             tuple(sp.expand(c / lead) for c in reversed(den.all_coeffs())),
         )
 
+    def sections(self) -> list[tuple[tuple[sp.Expr, ...], tuple[sp.Expr, ...]]]:
+        """Each factor's ``(numerator, denominator)`` coefficients of ``s^0, s^1, s^2``, the
+        denominator monic: second-order sections, whose cascade realises ``W(s)`` without
+        the huge coefficients of its product (for the time-domain simulator)."""
+        found = []
+        for factor in self.factors().values():
+            numerator, denominator = sp.fraction(sp.together(factor))
+            num = sp.Poly(sp.expand(numerator), S).all_coeffs()[::-1]
+            den = sp.Poly(sp.expand(denominator), S).all_coeffs()[::-1]
+            lead = den[-1]
+            num = [*num, *[sp.Integer(0)] * (3 - len(num))]
+            found.append((tuple(c / lead for c in num), tuple(c / lead for c in den)))
+        return found
+
     @property
     def order(self) -> int:
         """Degree of the denominator: the order the weighting adds to a model."""

@@ -115,6 +115,10 @@ class Weighting:
     numerator, denominator
         Coefficients of ``s^0, s^1, ...`` of ``W(s)`` [s in rad/s], the
         denominator monic.
+    sections
+        Each factor of ``W(s)`` (band limits, transition, step) as
+        ``(numerator, denominator)`` coefficients of ``s^0, s^1, s^2``, the
+        denominator monic: the cascade the simulator realises ``W`` by.
     """
 
     name: str
@@ -122,6 +126,7 @@ class Weighting:
     table: dict
     numerator: tuple[float, ...]
     denominator: tuple[float, ...]
+    sections: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = ()
 
     def response(self, frequency: np.typing.ArrayLike) -> np.ndarray:
         """``W(j 2 pi f)`` (complex, dimensionless) at ``frequency`` [Hz], elementwise."""
@@ -142,6 +147,7 @@ WEIGHTINGS: dict[str, Weighting] = {
         table=dict(entry["table"]),
         numerator=tuple(entry["numerator"]),
         denominator=tuple(entry["denominator"]),
+        sections=tuple((tuple(q["numerator"]), tuple(q["denominator"])) for q in entry["sections"]),
     )
     for name, entry in MANIFEST["weightings"].items()
 }

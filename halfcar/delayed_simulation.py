@@ -33,6 +33,7 @@ from halfcar.compiled import ffi, lib
 from halfcar.dispatch import _pool, available_cores
 from halfcar.expressions import evaluate
 from halfcar.state_space import physical_inputs, state_space
+from halfcar.weighting_states import augment, weighted_names
 
 
 @dataclass(frozen=True)
@@ -85,7 +86,13 @@ def delay(m: Model, input: str, values: np.ndarray, own: dict[str, float]) -> fl
 
 
 def delayed_road(
-    m: Model, input: str, S0: float, dt: float, values: np.ndarray, own: dict[str, float]
+    m: Model,
+    input: str,
+    S0: float,
+    dt: float,
+    values: np.ndarray,
+    own: dict[str, float],
+    weighted: bool = False,
 ) -> tuple[DelayedRoad, float]:
     """The exact chain of ``input`` at the point, and the step it takes: ``tau / m``, the
     nearest to ``dt`` [s] that makes the delay a whole number ``m >= 1`` of steps."""
@@ -94,17 +101,22 @@ def delayed_road(
     steps = max(1, int(round(tau / dt)))
     dt = tau / steps
     s = state_space(m, values)
-    A, B = s["A"], s["B"]
-    if not dz.is_hurwitz(A):
+    car, B = s["A"], s["B"]
+    if not dz.is_hurwitz(car):
         raise ValueError(
             "the model is not asymptotically stable at these parameters: no stationary "
             "response (the closed form's mean square is +inf)"
         )
-    n = A.shape[0]
     inputs = physical_inputs(m)
-    leading = np.array([0 if u in road.delay else road.pattern.get(u, 0) for u in inputs])
-    lagging = np.array([road.pattern.get(u, 0) if u in road.delay else 0 for u in inputs])
-    b_f, b_r = B @ leading.astype(float), B @ lagging.astype(float)
+    leading = np.array([0 if u in road.delay else road.pattern.get(u, 0) for u in inputs], float)
+    lagging = np.array([road.pattern.get(u, 0) if u in road.delay else 0 for u in inputs], float)
+    # The weighted outputs' filters beside the car, fed by each part of the road.
+    names = weighted_names(m) if weighted else []
+    A, b_f, filtered = augment(m, car, B @ leading, s, leading, names)
+    _, b_r, _ = augment(m, car, B @ lagging, s, lagging, names)
+    n = A.shape[0]
+    raw = np.hstack([s["C"], np.zeros((s["C"].shape[0], n - car.shape[0]))])
+    rows = np.vstack([raw, filtered])
     doubled = np.zeros((2 * n, 2 * n))
     doubled[:n, :n] = doubled[n:, n:] = A
     W = dz.intensity(S0)
@@ -115,7 +127,7 @@ def delayed_road(
     plan = DelayedRoad(
         phi=np.ascontiguousarray(phi[:n, :n]),
         noise=np.ascontiguousarray(dz.covariance_factor(Q)),
-        out_rows=np.ascontiguousarray(s["C"]),
+        out_rows=np.ascontiguousarray(rows),
         initial=initial,
         delay_steps=steps,
         time_constant=dz.slowest_time_constant(A),

@@ -61,6 +61,7 @@ from halfcar.dispatch import _pool, available_cores
 from halfcar.evaluate import own_parameters
 from halfcar.state_space import _entry, simulated_outputs, state_space
 from halfcar.units import output_units
+from halfcar.weighting_states import augment, weighted_names
 
 Law = Literal["linear", "on_off"]
 LAWS = ("linear", "on_off")
@@ -124,9 +125,29 @@ def _input_column(m: Model, B: np.ndarray, input: str) -> np.ndarray:
             f"unknown input {input!r} for model {m.name!r}; valid inputs: "
             f"{', '.join((*m.input_names, *m.delayed_names))}"
         )
+    return B @ _pattern(m, input)
+
+
+def _pattern(m: Model, input: str) -> np.ndarray:
+    """The input type's multiple of the road velocity on each physical input."""
     pattern = m.inputs[m.input_names.index(input)].pattern
     physical = [u["name"] for u in _entry(m)["inputs"]]
-    return B @ np.array([pattern.get(name, 0) for name in physical], dtype=np.float64)
+    return np.array([pattern.get(name, 0) for name in physical], dtype=np.float64)
+
+
+def simulation_outputs(m: Model, weighted: bool = False) -> list[str]:
+    """The outputs a simulation gives, in its order: the raw ones, then with ``weighted``
+    the weighted ones (each through its ISO 2631-1 filter's states,
+    :mod:`halfcar.weighting_states`)."""
+    return [*simulated_outputs(m), *(weighted_names(m) if weighted else [])]
+
+
+def _with_filters(m: Model, mats: dict, input: str, names: list[str]) -> tuple[np.ndarray, ...]:
+    """``(A, b, C)`` of the car at a point with the weighted outputs ``names``' filters."""
+    A, b = mats["A"], _input_column(m, mats["B"], input)
+    big, column, weighted = augment(m, A, b, mats, _pattern(m, input), names)
+    raw = np.hstack([mats["C"], np.zeros((mats["C"].shape[0], big.shape[0] - A.shape[0]))])
+    return big, column, np.vstack([raw, weighted])
 
 
 def _point(m: Model, params: dict, law: str) -> np.ndarray:
@@ -154,8 +175,18 @@ def _point(m: Model, params: dict, law: str) -> np.ndarray:
     return np.array(values)
 
 
-def modes(m: Model, input: str, law: str, S0: float, dt: float, values: np.ndarray) -> Modes:
-    """The exact discretisation of every damper mode at the parameter point ``values``."""
+def modes(
+    m: Model,
+    input: str,
+    law: str,
+    S0: float,
+    dt: float,
+    values: np.ndarray,
+    weighted: bool = False,
+) -> Modes:
+    """The exact discretisation of every damper mode at the parameter point ``values``,
+    with ``weighted`` the weighted outputs' filter states too."""
+    names = weighted_names(m) if weighted else []
     linear = state_space(m, values)
     if law == "linear":
         points, dampers = [values], []
@@ -172,19 +203,22 @@ def modes(m: Model, input: str, law: str, S0: float, dt: float, values: np.ndarr
                 chosen = values[on_index] if mode >> j & 1 else values[off_index]
                 point[on_index] = point[off_index] = chosen
             points.append(point)
-    systems = []
-    for point in points:
-        mats = state_space(m, point)
-        systems.append((mats["A"], _input_column(m, mats["B"], input), mats["C"]))
+    systems = [_with_filters(m, state_space(m, point), input, names) for point in points]
     d = len(dampers)
+    start = _with_filters(m, linear, input, names)
+    extra = start[0].shape[0] - m.order  # the filters' states: no damper reads them
+
+    def padded(rows: np.ndarray) -> np.ndarray:
+        return np.hstack([rows, np.zeros((rows.shape[0], extra))])
+
     return discretise(
         systems,
         dz.intensity(S0),
         dt,
-        start=(linear["A"], _input_column(m, linear["B"], input)),
-        corner=linear["corner"][:d],
-        deflection=linear["deflection"][:d],
-        relative=linear["relative"][:d],
+        start=start[:2],
+        corner=padded(linear["corner"][:d]),
+        deflection=padded(linear["deflection"][:d]),
+        relative=padded(linear["relative"][:d]),
         increment=[bool(damper["relative_velocity_feeds_input"]) for damper in dampers],
     )
 
@@ -351,6 +385,7 @@ class Setup:
     values: np.ndarray
     modes: Modes | DelayedRoad
     own: dict = field(default_factory=dict)  # a delayed input's own parameters (speed)
+    weighted: bool = False  # the weighted outputs simulated too
 
 
 def setup(
@@ -363,9 +398,12 @@ def setup(
     law: str,
     burn_in: float | None,
     params: dict,
+    weighted: bool = False,
 ) -> Setup:
     """Validate the arguments of :func:`simulate` and discretise the model."""
     m = find_model(model)
+    if not isinstance(weighted, bool):
+        raise TypeError(f"weighted must be True or False, got {weighted!r}")
     if law not in LAWS:
         raise ValueError(f"law must be one of {', '.join(LAWS)}, got {law!r}")
     if isinstance(S0, bool) or not isinstance(S0, numbers.Real) or not S0 >= 0 or S0 == np.inf:
@@ -385,10 +423,10 @@ def setup(
                 f"under the delayed {input} input each step's increments would depend on the "
                 "damper modes a wheelbase ahead"
             )
-        plan, dt = delayed_road(m, input, float(S0), dt, values, own)
+        plan, dt = delayed_road(m, input, float(S0), dt, values, own, weighted)
         settle = BURN_IN_TIME_CONSTANTS * plan.time_constant + plan.delay_steps * dt
     else:
-        plan = modes(m, input, law, float(S0), dt, values)
+        plan = modes(m, input, law, float(S0), dt, values, weighted)
         settle = 0.0 if law == "linear" else BURN_IN_TIME_CONSTANTS * plan.time_constant
     steps = int(round(duration / dt))
     if steps < 1:
@@ -402,7 +440,7 @@ def setup(
     ):
         raise ValueError(f"burn_in must be a finite number of seconds >= 0, got {burn_in!r}")
     burn_in_steps = int(np.ceil(burn_in / dt))
-    return Setup(m, input, law, float(S0), dt, steps, burn_in_steps, values, plan, own)
+    return Setup(m, input, law, float(S0), dt, steps, burn_in_steps, values, plan, own, weighted)
 
 
 def simulate(
@@ -418,6 +456,7 @@ def simulate(
     burn_in: float | None = None,
     histories: bool = False,
     threads: int | None = None,
+    weighted: bool = False,
     **params: float,
 ):
     """Simulate ``realisations`` independent time histories and measure their RMS.
@@ -462,6 +501,11 @@ def simulate(
         ``realisations * duration/dt * outputs * 8`` bytes, refused above 2 GiB.
     threads
         Threads to split the realisations between; default every core.
+    weighted
+        Also simulate every ISO 2631-1 weighted output (``a_w`` as a time
+        average), each through its filter's own states, a cascade of the
+        weighting's second-order sections (:mod:`halfcar.weighting_states`);
+        they follow the raw outputs in ``output``.
     **params
         The model's parameters at one point, as for :func:`halfcar.mean_square`.
 
@@ -496,7 +540,15 @@ def simulate(
         ) from None
 
     s = setup(
-        model, input, S0=S0, duration=duration, dt=dt, law=law, burn_in=burn_in, params=params
+        model,
+        input,
+        S0=S0,
+        duration=duration,
+        dt=dt,
+        law=law,
+        burn_in=burn_in,
+        params=params,
+        weighted=weighted,
     )
     realisations = _count("realisations", realisations)
     seed = _count("seed", seed, low=0)
@@ -504,7 +556,7 @@ def simulate(
         _count("threads", threads)
     if seed >= 1 << 64:
         raise ValueError(f"seed must be below 2^64, got {seed}")
-    n_out = len(simulated_outputs(s.model))
+    n_out = len(simulation_outputs(s.model, s.weighted))
     if histories and realisations * s.steps * n_out * 8 > MAX_HISTORY_BYTES:
         raise ValueError(
             f"histories of {realisations} x {s.steps} steps x {n_out} outputs need "
@@ -544,7 +596,7 @@ def summary(mean_square: np.ndarray) -> dict[str, np.ndarray]:
 def dataset(s: Setup, seed: int, result: Realisations, xr):
     """The labelled result of :func:`simulate`."""
     m = s.model
-    outputs = simulated_outputs(m)
+    outputs = simulation_outputs(m, s.weighted)
     unit_of = {y.name: y.unit for y in m.outputs}
     units = [unit_of[name] for name in outputs]
     variables = {}

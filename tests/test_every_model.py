@@ -324,9 +324,24 @@ def test_a_linear_simulation_agrees_with_the_exact_mean_square(name: str) -> Non
     m = halfcar.model(name)
     params = point(name)
     result = halfcar.simulate(
-        name, m.input_names[0], duration=20.0, dt=2e-3, realisations=16, seed=1, **params
+        name,
+        m.input_names[0],
+        duration=20.0,
+        dt=2e-3,
+        realisations=16,
+        seed=1,
+        weighted=True,
+        **params,
     )
-    exact = lyapunov_mean_squares(name, params, m.input_names[0], 1.0)
+    # The raw outputs, then the weighted ones through their filters' states.
+    weighted = [y.name for y in m.outputs if y.weighting is not None]
+    assert list(result.output.values) == [*simulated_outputs(m), *weighted]
+    exact = np.concatenate(
+        [
+            lyapunov_mean_squares(name, params, m.input_names[0], 1.0),
+            [weighted_reference(name, params, m.input_names[0], y, 1.0) for y in weighted],
+        ]
+    )
     estimate, se = result.mean_square.values, result.mean_square_se.values
     assert np.all(np.abs(estimate - exact) <= 5.0 * se + 2e-2 * exact)
 
@@ -578,11 +593,21 @@ def test_a_simulation_on_the_delayed_road_agrees_with_its_exact_mean_square(name
     params = point(name)
     own = {m.speed_parameter(m.road): SPEED}
     result = halfcar.simulate(
-        name, m.road, duration=30.0, dt=2e-3, realisations=16, seed=5, **own, **params
+        name,
+        m.road,
+        duration=30.0,
+        dt=2e-3,
+        realisations=16,
+        seed=5,
+        weighted=True,
+        **own,
+        **params,
     )
     tau = float(evaluate(next(iter(m.delayed(m.road).delay.values())), {**m.defaults, **own}))
     assert tau / result.attrs["dt"] == pytest.approx(round(tau / 2e-3), abs=1e-9)
-    exact = lyapunov_mean_squares(name, params, m.road, 1.0)
+    exact = halfcar.mean_square(name, m.road, list(result.output.values), **own, **params)
+    raw = len(simulated_outputs(m))  # the kernels' raw values are checked by Lyapunov above
+    np.testing.assert_allclose(exact[:raw], lyapunov_mean_squares(name, params, m.road, 1.0))
     estimate, se = result.mean_square.values, result.mean_square_se.values
     assert np.all(np.abs(estimate - exact) <= 5.0 * se), (estimate - exact) / se
     with pytest.raises(ValueError, match="the on-off law is simulated under input types"):
