@@ -668,3 +668,31 @@ def test_readme_counts_of_findings_are_this_runs(summary: dict) -> None:
         verdicts.count("partly confirmed"),
         verdicts.count("contradicted"),
     )
+
+
+def test_the_linearisation_figure_says_what_it_shows(tmp_path: Path, monkeypatch) -> None:
+    # Drawn from made-up sweeps (the simulation is the paper run's): its title names the
+    # comparison and S0, its legend the outputs in words, every text inside the canvas.
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from halfcar.paper import linearisation
+
+    drawn = []
+    monkeypatch.setattr(linearisation.figures, "save", lambda fig, path: drawn.append(fig) or [])
+    k = len(linearisation.ZETA)
+    ones = np.ones((4, k))
+    sweep = linearisation.Sweep(ones, 0.01 * ones, ones, ones, np.ones((2, k)), (1.0,) * k)
+    from halfcar import model as find_model
+
+    model = find_model("half_car_2dof")
+    linearisation.figure({t: sweep for t in model.input_names}, tmp_path / "linearisation")
+    (fig,) = drawn
+    title = fig._suptitle.get_text()
+    assert "on-off damper" in title and "S0 = 1" in title
+    labels = [t.get_text() for t in fig.axes[-1].get_legend().get_texts()]
+    assert "within 10 %" in labels and all("_" not in label for label in labels), labels
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw_without_rendering()
+    for text in [fig._suptitle, *(ax.title for ax in fig.axes)]:
+        box = text.get_window_extent(renderer)
+        assert fig.bbox.x0 <= box.x0 and box.x1 <= fig.bbox.x1, text.get_text()
