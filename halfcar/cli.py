@@ -467,12 +467,12 @@ def _ride_columns(m: Model, args: argparse.Namespace) -> list[tuple[str, dict]]:
     if not (np.isfinite(zeta) and zeta > 0):
         _usage_error("ride", f"--zeta must be a damping ratio > 0, got {zeta:g}")
     values = {**m.defaults, **overrides}
-    # The parameters --zeta's damping is taken from: each spring and the masses.
-    used = {d.spring for d in m.dampers} | {w.parameter for w in m.masses}
+    # Every parameter given or defaulted: the springs and masses --zeta reads, and any
+    # other outside the model (a damper below zero), named rather than blamed on them.
     rules = {
         p.name: problems.domain_rule(m, p.name, float(values[p.name]), p.domain)
         for p in m.parameters
-        if p.name in used and p.name in values
+        if p.name in values
     }
     outside = [f"{_quantity(m, k, values[k])}: {rule}" for k, rule in rules.items() if rule]
     if outside:

@@ -17,6 +17,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from halfcar import problems
@@ -77,7 +79,12 @@ def _takes_the_state_space(m: Model, input: str, output: str) -> bool:
 def _one_point(m: Model, input: str, params: dict) -> tuple[list[float], dict[str, float]]:
     """The point's parameters in argument order and its delayed input's own (speed)."""
     params = dict(params)
-    own = {k: float(as_float64(k, v)) for k, v in own_parameters(m, [input], params).items()}
+    own = {}
+    for k, v in own_parameters(m, [input], params).items():
+        array = as_float64(k, v)
+        if array.ndim != 0:
+            raise ValueError(f"response takes one parameter point: {k} has shape {array.shape}")
+        own[k] = float(array)
     values = []
     for name, array in resolve_parameters(m, params):
         if array.ndim != 0:
@@ -126,9 +133,15 @@ def response(
     values, own = _one_point(m, input, params)
     w = np.asarray(as_float64("omega", omega))
     named = dict(zip(m.parameter_names, values, strict=True))
-    if any(
-        problems.domain_rule(m, p.name, named[p.name], p.domain) is not None for p in m.parameters
-    ):
+    road_parameters = m.delayed(input).parameters if m.delayed(input) is not None else ()
+    point = {**named, **own}
+    causes = [
+        f"{p.name} = {point[p.name]:g} {p.unit}: {rule}"
+        for p in (*m.parameters, *road_parameters)
+        if (rule := problems.domain_rule(m, p.name, point[p.name], p.domain)) is not None
+    ]
+    if causes:  # outside the model, as for mean_square: NaN, and why
+        warnings.warn(f"{'; '.join(causes)}: H(jw) is NaN", RuntimeWarning, stacklevel=2)
         return np.full(w.shape, np.nan + 0j)
     s = state_space(m, np.array(values))
     j = m.output_names.index(output)
@@ -168,4 +181,8 @@ def psd(
     over ``-inf < w < inf`` is :func:`halfcar.mean_square`.  Other arguments
     as for :func:`response`.
     """
-    return float(S0) * np.abs(response(model, input, output, omega, **params)) ** 2
+    S0 = float(as_float64("S0", S0))
+    if not (np.isfinite(S0) and S0 >= 0):
+        warnings.warn(f"S0 = {S0:g}: must be finite and >= 0; the PSD is NaN", RuntimeWarning, 2)
+        S0 = np.nan
+    return S0 * np.abs(response(model, input, output, omega, **params)) ** 2

@@ -161,7 +161,7 @@ def road_holding_figure(report: ride.Report, chosen: np.ndarray) -> Figure:
     ax.set_ylabel("RMS dynamic tyre load / static load [-]")
     ax.set_ylim(bottom=0.0)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside: no note hidden
     fig.suptitle(_title(report, "road holding"), fontsize=11)
     return fig
 

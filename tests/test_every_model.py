@@ -580,9 +580,22 @@ def test_a_response_takes_one_point_and_its_roads_speed() -> None:
     with pytest.raises(TypeError, match=f"needs {m.speed_parameter(m.road)}"):
         halfcar.frequency_response.response(name, m.road, m.output_names[0], 1.0, **params)
     bad = {**params, first: -1.0}
-    assert np.isnan(
-        halfcar.frequency_response.response(name, m.input_names[0], m.output_names[0], 1.0, **bad)
-    )
+    with pytest.warns(RuntimeWarning, match=f"{first} = -1 .*: must be > 0: H\\(jw\\) is NaN"):
+        H = halfcar.frequency_response.response(
+            name, m.input_names[0], m.output_names[0], 1.0, **bad
+        )
+    assert np.isnan(H)
+    speed = {m.speed_parameter(m.road): -20.0}
+    with pytest.warns(RuntimeWarning, match="must be > 0"):
+        H = halfcar.frequency_response.response(
+            name, m.road, m.output_names[0], 1.0, **speed, **params
+        )
+    assert np.isnan(H)
+    with pytest.warns(RuntimeWarning, match="S0 = -1: must be finite and >= 0"):
+        G = halfcar.frequency_response.psd(
+            name, m.input_names[0], m.output_names[0], 1.0, S0=-1.0, **params
+        )
+    assert np.isnan(G)
 
 
 @pytest.mark.parametrize("name", MODELS)

@@ -191,6 +191,7 @@ def test_a_refused_plot_folder_is_said_before_any_computing(tmp_path, capsys) ->
         ("half_car_4dof", "m_s=-730", "m_s = -730 kg: must be > 0"),
         ("half_car_4dof", "k_s1=-20000", "k_s1 = -20000 N/m carrying 467.729 kg"),
         ("quarter_car_2dof", "k_s=-20000", "k_s = -20000 N/m carrying 467.73 kg"),
+        ("half_car_4dof", "c_off1=-100", "c_off1 = -100 N s/m: must be >= 0"),
     ],
 )
 def test_zeta_refuses_a_car_no_damping_ratio_can_damp(capsys, model, setting, named) -> None:
