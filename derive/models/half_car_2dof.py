@@ -70,6 +70,29 @@ ROAD = DelayedInput(
     (Parameter("speed", "V", "m/s", "driving speed (the road input's)", None, "positive"),),
 )
 
+# The switching dampers of paper Eq. 5, front and rear, shared by every half car:
+# v_1 is the body corner's velocity, v_12 the rate of the suspension deflection.
+DAMPERS = (
+    Damper(
+        "front",
+        "c_on1",
+        "c_off1",
+        corner_velocity="x1 - l_f*x2",
+        deflection="x3",
+        spring="k_s1",
+        travel="front_deflection",
+    ),
+    Damper(
+        "rear",
+        "c_on2",
+        "c_off2",
+        corner_velocity="x1 + l_r*x2",
+        deflection="x4",
+        spring="k_s2",
+        travel="rear_deflection",
+    ),
+)
+
 MODEL = Model(
     name="half_car_2dof",
     title="Half-car 2-DOF model, linearised semi-active suspension",
@@ -178,26 +201,7 @@ MODEL = Model(
     cases=_damping_cases(),
     # The switching dampers of paper Eq. 5: v_1 is the body corner's velocity,
     # v_12 the rate of the suspension deflection (paper Eq. 3-4).
-    dampers=(
-        Damper(
-            "front",
-            "c_on1",
-            "c_off1",
-            corner_velocity="x1 - l_f*x2",
-            deflection="x3",
-            spring="k_s1",
-            travel="front_deflection",
-        ),
-        Damper(
-            "rear",
-            "c_on2",
-            "c_off2",
-            corner_velocity="x1 + l_r*x2",
-            deflection="x4",
-            spring="k_s2",
-            travel="rear_deflection",
-        ),
-    ),
+    dampers=DAMPERS,
     delayed_inputs=(ROAD,),
     masses=(BODY,),
     # No seat: comfort is the body's, at its centre of gravity.

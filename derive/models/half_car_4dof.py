@@ -8,8 +8,14 @@ tyre.  Damper law as in ``MODEL.md`` (linear skyhook; passive is
 ``c_on = c_off``).  With rigid, massless wheels it tends to ``half_car_2dof``.
 """
 
-from derive.declaration import Damper, Mass, Model, Output, Parameter, PhysicalInput, State, Tyre
-from derive.models.half_car_2dof import BODY, HEAVE_ACCELERATION, PITCH_ACCELERATION, ROAD
+from derive.declaration import Mass, Model, Output, Parameter, PhysicalInput, State, Tyre
+from derive.models.half_car_2dof import (
+    BODY,
+    DAMPERS,
+    HEAVE_ACCELERATION,
+    PITCH_ACCELERATION,
+    ROAD,
+)
 from derive.models.half_car_2dof import MODEL as _HALF_CAR
 from derive.weightings import weighted
 
@@ -74,26 +80,7 @@ MODEL = Model(
     cases=_HALF_CAR.cases,
     # The switching dampers of paper Eq. 5, as on the seed's half car; v_12 is
     # each deflection's rate, a difference of states here (the wheels are masses).
-    dampers=(
-        Damper(
-            "front",
-            "c_on1",
-            "c_off1",
-            corner_velocity="x1 - l_f*x2",
-            deflection="x3",
-            spring="k_s1",
-            travel="front_deflection",
-        ),
-        Damper(
-            "rear",
-            "c_on2",
-            "c_off2",
-            corner_velocity="x1 + l_r*x2",
-            deflection="x4",
-            spring="k_s2",
-            travel="rear_deflection",
-        ),
-    ),
+    dampers=DAMPERS,
     # The same road under the tyres (v_in1, v_in2 are the road's velocity there).
     delayed_inputs=(ROAD,),
     masses=(BODY, Mass("front wheel", "m_u1", "x5"), Mass("rear wheel", "m_u2", "x6")),
