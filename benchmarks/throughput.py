@@ -390,7 +390,7 @@ def object_code_summary() -> str:
 
 def ride_lyapunov(p: dict) -> np.ndarray:
     """All 16 mean squares of the half car on tyres at one point, by two scipy Lyapunov
-    solves of the state matrices typed in from MODELS-RIDE.md (tests/reference_ride.py)."""
+    solves of the state matrices typed in from docs/model.md (tests/reference_ride.py)."""
     import scipy.linalg
     from reference_ride import half_car_4dof
 

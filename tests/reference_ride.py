@@ -1,4 +1,4 @@
-"""50-digit references for the ride models on tyres, typed in from MODELS-RIDE.md.
+"""50-digit references for the ride models on tyres, typed in from docs/model.md.
 
 Nothing here uses the derivation: the state matrices of ``quarter_car_2dof``,
 ``quarter_car_3dof`` and ``half_car_4dof`` are written out by hand from the equations of motion,
@@ -15,7 +15,7 @@ import numpy as np
 
 DIGITS = 50
 
-# MODELS-RIDE.md defaults, typed in.
+# docs/model.md defaults, typed in.
 QUARTER_CAR_2DOF = {"m_s": 467.73, "m_u": 40.0, "k_s": 17500.0, "k_t": 175000.0}
 QUARTER_CAR_3DOF = {**QUARTER_CAR_2DOF, "m_p": 75.0, "k_p": 50000.0, "c_p": 1000.0}
 HALF_CAR_4DOF = {
@@ -116,7 +116,7 @@ def half_car_4dof(p: dict, input_type: str, number=mpmath.mpf):
 
 def quarter_car_3dof(p: dict, input_type: str = "road", number=mpmath.mpf):
     """A (rows), B and the output rows C of the quarter car with a seated occupant
-    (states x1..x6, MODELS-RIDE.md), in ``number``."""
+    (states x1..x6, docs/model.md), in ``number``."""
     q = {k: number(v) for k, v in p.items()}
     ms, mu, mp, kt = q["m_s"], q["m_u"], q["m_p"], q["k_t"]
     dF = [q["c_on"], q["k_s"], -q["c_off"], 0, 0, 0]  # F = k_s x2 + c_on x1 - c_off x3

@@ -1,4 +1,4 @@
-"""References for the road input (the wheelbase delay), written from MODELS-RIDE.md.
+"""References for the road input (the wheelbase delay), written from docs/model.md.
 
 Nothing here uses the derivation or the kernels.  The state matrices are typed
 in from the equations of motion (``half_car_2dof`` here, ``half_car_4dof``

@@ -33,7 +33,7 @@ def test_every_declared_model_is_compiled_in_order() -> None:
 
 
 def test_ride_models_metadata() -> None:
-    # MODELS-RIDE.md, typed in: orders, inputs, outputs and defaults.
+    # docs/model.md, typed in: orders, inputs, outputs and defaults.
     quarter = halfcar.model("quarter_car_2dof")
     assert quarter.order == 4 and quarter.input_names == ("road",)
     assert quarter.output_names == QUARTER_CAR_2DOF_OUTPUTS + QUARTER_CAR_2DOF_WEIGHTED

@@ -43,7 +43,7 @@ def test_output_with_feedthrough_is_not_strictly_proper() -> None:
 
 
 def test_acceleration_with_feedthrough_is_refused() -> None:
-    # The seed's dampers feed v_in straight into the body force (MODEL.md):
+    # The seed's dampers feed v_in straight into the body force (docs/model.md):
     # its body acceleration under white velocity input has no finite mean square.
     outputs = HALF_CAR_2DOF.outputs + (
         Output("heave_acceleration", "dot(x1)", r"\dot{x}_1", "m/s^2", "acceleration"),

@@ -1,6 +1,6 @@
 """quarter_car_3dof (a seated occupant on the quarter car) against references typed in.
 
-The state matrices are typed in from MODELS-RIDE.md (tests/reference_ride.py)
+The state matrices are typed in from docs/model.md (tests/reference_ride.py)
 and solved at 50 digits; the seat's Wk-weighted mean square is that state
 space in series with the filter typed in from ISO 2631-1
 (tests/reference_weighted.py); the static tyre load is g (m_s + m_u + m_p).

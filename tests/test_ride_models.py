@@ -1,8 +1,8 @@
-"""The ride models on tyres (MODELS-RIDE.md) against independent references.
+"""The ride models on tyres (docs/model.md) against independent references.
 
 quarter_car_2dof (order 4, paper Eq. 16) and half_car_4dof (order 8,
 Astrom's recursion): random cars over the issue's wide domain against a
-50-digit Lyapunov solve of state matrices typed in from MODELS-RIDE.md, the
+50-digit Lyapunov solve of state matrices typed in from docs/model.md, the
 textbook passive-deflection result, the rigid-wheel limit, a truck and a
 1:10 scale model, and the general routine against Eq. 16 on the same points.
 """
@@ -54,7 +54,7 @@ def test_random_cars_over_the_wide_domain_match_50_digits(model: str, size: int)
 
 
 def test_passive_quarter_car_deflection_is_the_textbook_result() -> None:
-    # pi S0 (m_s + m_u) / c whatever the springs (MODELS-RIDE.md).
+    # pi S0 (m_s + m_u) / c whatever the springs (docs/model.md).
     rng = np.random.default_rng(3)
     m_s, m_u = rng.uniform(100, 2000, 50), rng.uniform(10, 200, 50)
     k_s, k_t, c = rng.uniform(5e3, 1e5, 50), rng.uniform(5e4, 1e6, 50), rng.uniform(100, 1e4, 50)

@@ -282,7 +282,7 @@ def test_on_off_switches_by_eq5_on_the_deflection_increment() -> None:
 
 
 def test_on_off_uses_the_plain_rule_where_the_damper_sits_on_a_wheel() -> None:
-    # The quarter car on a tyre of MODELS-RIDE.md, built here by hand: v_12 =
+    # The quarter car on a tyre of docs/model.md, built here by hand: v_12 =
     # x1 - x3 is a difference of states, so the sign is the one at t_k.
     m_s, m_u, k_s, k_t, c_on, c_off = 470.0, 40.0, 17500.0, 175000.0, 2000.0, 200.0
 

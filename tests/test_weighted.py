@@ -29,7 +29,7 @@ from derive.state_space import ModelError
 from derive.weightings import WEIGHTINGS, weighted
 from halfcar.comfort import BANDS, reaction, weighting
 
-# ISO 2631-1 Table 3, as MODELS-RIDE.md prints it: |Wk| at f [Hz], 3 digits.
+# ISO 2631-1 Table 3, as docs/model.md prints it: |Wk| at f [Hz], 3 digits.
 WK_CHECK_VALUES = {0.5: 0.418, 1.0: 0.482, 4.0: 0.967, 6.3: 1.054, 16.0: 0.769, 63.0: 0.186}
 TOLERANCE = 1e-10
 
@@ -240,7 +240,7 @@ def test_comfort_reaction_refuses_what_no_band_holds(bad) -> None:
 
 
 def test_comfort_bands_are_the_standards() -> None:
-    # ISO 2631-1 Annex C as MODELS-RIDE.md prints it, typed in.
+    # ISO 2631-1 Annex C as docs/model.md prints it, typed in.
     assert [(lo, hi) for lo, hi, _ in BANDS] == [
         (0.0, 0.315),
         (0.315, 0.63),

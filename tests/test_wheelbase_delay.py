@@ -1,4 +1,4 @@
-"""The road input: one road under both axles, the rear a wheelbase behind (MODELS-RIDE.md).
+"""The road input: one road under both axles, the rear a wheelbase behind (docs/model.md).
 
 The kernels against an independent route (:mod:`reference_road`: mpmath
 Lyapunov/Sylvester solves and ``expm``, itself checked against quadrature of

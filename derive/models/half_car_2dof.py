@@ -60,7 +60,7 @@ def _damping_cases() -> tuple[Case, ...]:
     return tuple(cases)
 
 
-# A real road (MODELS-RIDE.md, "The wheelbase delay"): the rear axle meets the
+# A real road (docs/model.md, "The wheelbase delay"): the rear axle meets the
 # profile the front met a wheelbase earlier.
 ROAD = DelayedInput(
     "road",

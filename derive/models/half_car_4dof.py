@@ -1,10 +1,10 @@
 """Half-car 4-DOF model: the seed's half car on wheels and tyres.
 
-The seed's future work (Ihsan et al. 2009), as ``MODELS-RIDE.md`` fixes it:
+The seed's future work (Ihsan et al. 2009), as ``docs/model.md`` fixes it:
 the body of ``half_car_2dof`` (heave, pitch, Table 2), a wheel of mass
 ``m_u1``/``m_u2`` under each suspension and a tyre of stiffness
 ``k_t1``/``k_t2`` under each wheel, driven by the road velocity under each
-tyre.  Damper law as in ``MODEL.md`` (linear skyhook; passive is
+tyre.  Damper law as in ``docs/model.md`` (linear skyhook; passive is
 ``c_on = c_off``).  With rigid, massless wheels it tends to ``half_car_2dof``.
 """
 
@@ -63,7 +63,7 @@ MODEL = Model(
         weighted(PITCH_ACCELERATION, "We"),
     ),
     definitions={
-        # Suspension forces on the body, positive down (MODELS-RIDE.md).
+        # Suspension forces on the body, positive down (docs/model.md).
         "F1": "k_s1*x3 + c_on1*(x1 - l_f*x2) - c_off1*x5",
         "F2": "k_s2*x4 + c_on2*(x1 + l_r*x2) - c_off2*x6",
     },

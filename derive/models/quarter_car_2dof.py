@@ -1,8 +1,8 @@
 """Quarter-car 2-DOF model: body and wheel on a suspension and a tyre, linear skyhook damper.
 
-As ``MODELS-RIDE.md`` fixes it: states body velocity, suspension deflection,
+As ``docs/model.md`` fixes it: states body velocity, suspension deflection,
 wheel velocity and tyre deflection, driven by the road's vertical velocity
-under the tyre.  The damper law is the half car's (``MODEL.md``): ``c_off``
+under the tyre.  The damper law is the half car's (``docs/model.md``): ``c_off``
 on the relative velocity plus ``c_on - c_off`` on the body's absolute
 velocity; passive is ``c_on = c_off``.  The default body mass is the front
 axle's share of Table 2's sprung mass, ``730 kg * l_r / (l_f + l_r)``; the
@@ -93,7 +93,7 @@ MODEL = Model(
         weighted(BODY_ACCELERATION, "Wf"),
     ),
     definitions={
-        # Suspension force on the body, positive down (MODELS-RIDE.md).
+        # Suspension force on the body, positive down (docs/model.md).
         "F": "k_s*x2 + c_on*x1 - c_off*x3",
     },
     equations=(

@@ -3,7 +3,7 @@
 ISO 2631-1 measures seated comfort at the seat pan, not at the body.  This
 adds to the quarter car on a tyre an occupant of mass ``m_p`` on a cushion
 (spring ``k_p``, damper ``c_p``; near 4 Hz, damping ratio about 0.26), as
-``MODELS-RIDE.md`` fixes it: states ``x1``..``x4`` as the quarter car's,
+``docs/model.md`` fixes it: states ``x1``..``x4`` as the quarter car's,
 ``x5`` the occupant's vertical velocity and ``x6`` the seat deflection
 (occupant minus body position).  The comfort figure is the seat's Wk ``a_w``.
 """
@@ -49,7 +49,7 @@ MODEL = replace(
     ),
     definitions={
         # Suspension force on the body and seat force on the occupant, both
-        # positive down (MODELS-RIDE.md).
+        # positive down (docs/model.md).
         "F": "k_s*x2 + c_on*x1 - c_off*x3",
         "Fp": "k_p*x6 + c_p*(x5 - x1)",
     },
