@@ -168,6 +168,17 @@ static inline void hc_multiply(int64_t rows, int64_t cols, const double *M, cons
     for (int64_t i = 0; i < rows; i++) x_out[i] = hc_dot(cols, M + i * cols, x);
 }
 
+/* Each output's y = rows x added squared to sum, and stored in trace where given. */
+static inline void hc_record(int64_t n, int64_t n_out, const double *rows, const double *x,
+    double *sum, double *trace)
+{
+    for (int64_t i = 0; i < n_out; i++) {
+        const double y = hc_dot(n, rows + i * n, x);
+        sum[i] += y * y;
+        if (trace) trace[i] = y;
+    }
+}
+
 int halfcar_simulate(int64_t n, int64_t n_noise, int64_t n_out, int64_t n_dampers,
     const double *phi, const double *noise, const double *out_rows, const double *initial,
     const double *corner, const double *deflection, const double *relative,
@@ -215,12 +226,8 @@ int halfcar_simulate(int64_t n, int64_t n_noise, int64_t n_out, int64_t n_damper
                 if (v1 * v12 >= 0.0) mode |= (int64_t)1 << j;
             }
             if (k >= burn_in) {
-                const double *C = out_rows + mode * n_out * n;
-                for (int64_t i = 0; i < n_out; i++) {
-                    const double y = hc_dot(n, C + i * n, x);
-                    sum[i] += y * y;
-                    if (trace) trace[(k - burn_in) * n_out + i] = y;
-                }
+                hc_record(n, n_out, out_rows + mode * n_out * n, x, sum,
+                    trace ? trace + (k - burn_in) * n_out : NULL);
                 for (int64_t j = 0; j < n_dampers; j++) on[j] += (double)((mode >> j) & 1);
             }
             for (int64_t i = 0; i < n_noise; i++) z[i] = hc_normal(&g, &zig);
@@ -273,13 +280,8 @@ int halfcar_simulate_delayed(int64_t n, int64_t n_noise, int64_t n_out, int64_t 
                 ring[slot * n + i] = hc_dot(n_noise, noise + (n + i) * n_noise, z);
         }
         for (int64_t k = 0; k < burn_in + steps; k++) {
-            if (k >= burn_in) {
-                for (int64_t i = 0; i < n_out; i++) {
-                    const double y = hc_dot(n, out_rows + i * n, x);
-                    sum[i] += y * y;
-                    if (trace) trace[(k - burn_in) * n_out + i] = y;
-                }
-            }
+            if (k >= burn_in)
+                hc_record(n, n_out, out_rows, x, sum, trace ? trace + (k - burn_in) * n_out : NULL);
             double *pending = ring + (k % delay) * n; /* r drawn `delay` steps ago */
             for (int64_t i = 0; i < n_noise; i++) z[i] = hc_normal(&g, &zig);
             for (int64_t i = 0; i < n; i++)

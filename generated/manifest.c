@@ -2949,7 +2949,7 @@ const char *halfcar_manifest_json(void)
         "    \"csrc/hurwitz.h\": \"368aff4fb0661fb24d5f31c8e23e3fea7f5c186e7b7580a39c543e140361f77f\",\n"
         "    \"csrc/residues.h\": \"172ab307d8f12535467e49fcda1b253b5ce72f30f42ef0c58bc038fd2972dd3b\",\n"
         "    \"csrc/result_store.h\": \"c40898e1d026e2facdec3080ffb6db643f71cabc3683229a7444eec0ccde22f3\",\n"
-        "    \"csrc/simulate.c\": \"8cdf757137075cc44f99d6f4a816d21e6dabe80acdb31e6fb8e168975f04f673\",\n"
+        "    \"csrc/simulate.c\": \"dabef541d707948a1a82ffde052d4e43f01813cf98440a735a36c11ac4e41faf\",\n"
         "    \"csrc/stream_bound.c\": \"73b8857da03bbbc381eb1720b33714b34b9230333ce156c28a2d5d837e70c479\",\n"
         "    \"csrc/strided_loop.inc\": \"c0beba85bea0b0cc4a3bcc900d16ace0f80713fb37ca8ae1c1a943b55d44be2e\",\n"
         "    \"csrc/wheelbase_delay.c\": \"0b69be723bc2158f4b8d3bfa48a071654657b04af3b1f5d255a59019c9375d85\",\n"

@@ -112,16 +112,17 @@ def _delayed_rows(m: Model, rows: list[str], speed: float | None) -> dict[str, d
 
 
 def _evaluate(
-    m: Model, rows: list[str], columns: list[tuple[str, dict]], S0: float, speed: float | None
+    m: Model, columns: list[tuple[str, dict]], S0: float, delayed: dict[str, dict]
 ) -> list[np.ndarray]:
-    """Mean squares (input row, output) of each column, ``rows`` from :func:`_input_rows`
-    (the road's at ``speed``); NaN and +inf are explained separately."""
+    """Mean squares (input row, output) of each column: the input types' rows, then each
+    ``delayed`` input's at its own parameters (:func:`_delayed_rows`); NaN and +inf are
+    explained separately."""
     results = []
     for _, params in columns:
         values = mean_square(m, S0=S0, errors="ignore", **params)
-        for name, own in _delayed_rows(m, rows, speed).items():
-            delayed = mean_square(m, name, S0=S0, errors="ignore", **own, **params)
-            values = np.vstack([values, delayed])
+        for name, own in delayed.items():
+            row = mean_square(m, name, S0=S0, errors="ignore", **own, **params)
+            values = np.vstack([values, row])
         results.append(values)
     return results
 
@@ -264,8 +265,9 @@ def _command_rms(args: argparse.Namespace) -> int:
     columns = _columns(m, args.case, overrides)
     S0, source, speed = _input_density(args)
     rows = _input_rows(m, speed)
-    results = _evaluate(m, rows, columns, S0, speed)
-    own = {k: v for d in _delayed_rows(m, rows, speed).values() for k, v in d.items()}
+    delayed = _delayed_rows(m, rows, speed)
+    results = _evaluate(m, columns, S0, delayed)
+    own = {k: v for d in delayed.values() for k, v in d.items()}
     problems_found = [] if args.errors == "ignore" else explain(m, columns, S0, results, own)
     if problems_found and args.errors == "raise":
         for line in problems_found:
@@ -469,12 +471,12 @@ def _ride_columns(m: Model, args: argparse.Namespace) -> list[tuple[str, dict]]:
     values = {**m.defaults, **overrides}
     # Every parameter given or defaulted: the springs and masses --zeta reads, and any
     # other outside the model (a damper below zero), named rather than blamed on them.
-    rules = {
-        p.name: problems.domain_rule(m, p.name, float(values[p.name]), p.domain)
+    outside = [
+        f"{_quantity(m, p.name, values[p.name])}: {rule}"
         for p in m.parameters
         if p.name in values
-    }
-    outside = [f"{_quantity(m, k, values[k])}: {rule}" for k, rule in rules.items() if rule]
+        and (rule := problems.domain_rule(m, p.name, float(values[p.name]), p.domain))
+    ]
     if outside:
         _usage_error(
             "ride",

@@ -30,7 +30,7 @@ import numpy as np
 from halfcar import discretisation as dz
 from halfcar.catalogue import Model
 from halfcar.compiled import ffi, lib
-from halfcar.dispatch import _pool, available_cores
+from halfcar.dispatch import available_cores, in_parts
 from halfcar.expressions import evaluate
 from halfcar.state_space import physical_inputs, state_space
 from halfcar.weighting_states import augment, weighted_names
@@ -177,12 +177,7 @@ def run(
             pointer(history[first:stop]) if history is not None else ffi.NULL,
         )
 
-    count = min(threads or available_cores(), realisations)
-    bounds = np.linspace(0, realisations, count + 1).astype(np.int64).tolist()
-    if count == 1:
-        statuses = [piece(0, realisations)]
-    else:
-        statuses = list(_pool(count).map(piece, bounds[:-1], bounds[1:]))
+    statuses = in_parts(piece, realisations, threads or available_cores())
     if any(statuses):  # pragma: no cover - sizes are validated by the caller
         raise RuntimeError(f"the compiled simulator rejected its arguments ({statuses})")
     return sums / steps, history

@@ -41,6 +41,16 @@ def _pool(workers: int):
     return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="halfcar")
 
 
+def in_parts(piece, total: int, threads: int) -> list:
+    """``piece(first, stop)`` over ``[0, total)`` in contiguous parts, one per thread (at
+    most ``threads`` and ``total``), run side by side; each part's return value, in order."""
+    count = max(1, min(threads, total))
+    bounds = np.linspace(0, total, count + 1).astype(np.int64).tolist()
+    if count == 1:
+        return [piece(0, total)]
+    return list(_pool(count).map(piece, bounds[:-1], bounds[1:]))
+
+
 def thread_count(threads: int | None, points: int) -> int:
     """Threads to use for ``points`` points: ``threads`` (default all cores), fewer if small."""
     if threads is None:

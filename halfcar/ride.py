@@ -86,12 +86,6 @@ def road_input(m: Model) -> str:
     return m.road
 
 
-def static_loads(m: Model, params: dict) -> dict[str, np.ndarray]:
-    """Static load per tyre [N] (derived from the equations with gravity on every declared
-    mass), from ``params`` over the model's defaults."""
-    return m.static_loads(**params)
-
-
 @dataclass(frozen=True)
 class Corner:
     """One damper of a model and what the seed's damping ratio is taken on."""
@@ -211,7 +205,7 @@ def evaluate(
         column = Column(label, dict(params), raw=raw)
         column.comfort_a_w = value.get(r.comfort)
         column.rotational_a_w = {y: value[y] for y in r.rotational}
-        column.static_loads = static_loads(m, params)
+        column.static_loads = m.static_loads(**params)
         with np.errstate(divide="ignore", invalid="ignore"):
             column.road_holding = {
                 t: value[y] / column.static_loads[t] for t, y in r.tyre_loads.items()

@@ -57,7 +57,7 @@ from halfcar.catalogue import model as find_model
 from halfcar.compiled import ffi, lib
 from halfcar.delayed_simulation import DelayedRoad, delayed_road
 from halfcar.delayed_simulation import run as run_delayed
-from halfcar.dispatch import _pool, available_cores
+from halfcar.dispatch import available_cores, in_parts
 from halfcar.evaluate import own_parameters
 from halfcar.state_space import _entry, simulated_outputs, state_space
 from halfcar.units import output_units
@@ -344,13 +344,7 @@ def run(
 
     if threads is None:
         threads = available_cores()
-    threads = _count("threads", threads)
-    count = min(threads, realisations)
-    bounds = np.linspace(0, realisations, count + 1).astype(np.int64).tolist()
-    if count == 1:
-        statuses = [piece(0, realisations)]
-    else:
-        statuses = list(_pool(count).map(piece, bounds[:-1], bounds[1:]))
+    statuses = in_parts(piece, realisations, _count("threads", threads))
     if any(statuses):  # pragma: no cover - sizes are validated above
         raise RuntimeError(f"the compiled simulator rejected its arguments ({statuses})")
     return Realisations(sums / steps, on / steps, history)

@@ -32,6 +32,7 @@ from halfcar import cli, ride
 from halfcar.arguments import resolve_parameters
 from halfcar.expressions import evaluate
 from halfcar.simulation import simulated_outputs, state_space
+from halfcar.state_space import physical_inputs as state_inputs
 
 MODELS = halfcar.models()
 GRAVITY = 9.81  # m/s^2, as the ride references take it
@@ -58,9 +59,7 @@ def matrices(name: str, params: dict) -> dict[str, np.ndarray]:
 
 
 def physical_inputs(name: str) -> list[str]:
-    from halfcar.simulation import _entry
-
-    return [u["name"] for u in _entry(halfcar.model(name))["inputs"]]
+    return state_inputs(halfcar.model(name))
 
 
 def lyapunov_mean_squares(name: str, params: dict, input_name: str, S0: float) -> np.ndarray:
