@@ -236,6 +236,41 @@ def simulation_context(derived: DerivedModel) -> dict:
         "sizes": {name: len(es) for name, es in arrays},
         "temporaries": assignments,
         "stores": stores,
+        "derivatives": _derivatives(ss.parameters, prefixed, dict(arrays)),
+    }
+
+
+# The arrays whose derivatives halfcar.gradient needs: the state equation and
+# every output's raw response.
+DIFFERENTIATED = ("A", "B", "output_C", "output_D")
+
+
+def _derivatives(parameters, prefixed: dict, arrays: dict[str, list[sp.Expr]]) -> dict:
+    """``<model>_state_space_derivatives``: d(array)/d(parameter k) at entry ``k * size + i``.
+
+    Exact (SymPy differentiates each entry), for :mod:`halfcar.gradient`.
+    """
+    live = []
+    for name in DIFFERENTIATED:
+        size = len(arrays[name])
+        for k, symbol in enumerate(parameters):
+            for i, e in enumerate(arrays[name]):
+                derivative = sp.cancel(sp.diff(e, symbol))
+                if derivative != 0:
+                    live.append((f"d{name}[{k * size + i}]", derivative.xreplace(prefixed)))
+    temporaries, reduced = sp.cse(
+        [e for _, e in live], symbols=sp.numbered_symbols("t"), order="canonical"
+    )
+    return {
+        "arrays": [
+            {"name": f"d{name}", "size": len(arrays[name]) * len(parameters)}
+            for name in DIFFERENTIATED
+        ],
+        "temporaries": [{"target": str(t), "value": c_expression(v)} for t, v in temporaries],
+        "stores": [
+            {"target": target, "value": c_expression(e)}
+            for (target, _), e in zip(live, reduced, strict=True)
+        ],
     }
 
 

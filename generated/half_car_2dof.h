@@ -99,6 +99,8 @@ int half_car_2dof_arguments_admissible(int64_t ndim, const int64_t *shape,
 void half_car_2dof_state_space(const double *params, double *A, double *B, double *C,
     double *corner, double *deflection, double *relative, double *relative_input,
     double *output_C, double *output_D);
+void half_car_2dof_state_space_derivatives(const double *params, double *dA, double *dB,
+    double *doutput_C, double *doutput_D);
 const char *half_car_2dof_document(int latex);
 
 #endif

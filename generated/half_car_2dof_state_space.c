@@ -13,6 +13,8 @@
  * output's raw response (a weighted one's before its weighting) is
  * y = output_C x + output_D u, one row per output.
  */
+#include <math.h>
+
 #include "half_car_2dof.h"
 
 void half_car_2dof_state_space(const double *params, double *A, double *B, double *C,
@@ -112,4 +114,171 @@ void half_car_2dof_state_space(const double *params, double *A, double *B, doubl
     output_D[11] = t15;
     output_D[12] = t16;
     output_D[13] = t17;
+}
+
+/* The derivatives of A, B, output_C and output_D with respect to each
+ * parameter, exact (SymPy's): d<array>[k * size + i] is d<array>[i] / d(params[k]),
+ * size the array's own (halfcar.gradient). */
+void half_car_2dof_state_space_derivatives(const double *params, double *dA, double *dB, double *doutput_C, double *doutput_D)
+{
+    const double p_m_s = params[0]; /* m_s */
+    (void)p_m_s; /* a parameter no derivative depends on */
+    const double p_I_yy = params[1]; /* I_yy */
+    (void)p_I_yy; /* a parameter no derivative depends on */
+    const double p_k_s1 = params[2]; /* k_s1 */
+    (void)p_k_s1; /* a parameter no derivative depends on */
+    const double p_k_s2 = params[3]; /* k_s2 */
+    (void)p_k_s2; /* a parameter no derivative depends on */
+    const double p_l_f = params[4]; /* l_f */
+    (void)p_l_f; /* a parameter no derivative depends on */
+    const double p_l_r = params[5]; /* l_r */
+    (void)p_l_r; /* a parameter no derivative depends on */
+    const double p_c_on1 = params[6]; /* c_on1 */
+    (void)p_c_on1; /* a parameter no derivative depends on */
+    const double p_c_off1 = params[7]; /* c_off1 */
+    (void)p_c_off1; /* a parameter no derivative depends on */
+    const double p_c_on2 = params[8]; /* c_on2 */
+    (void)p_c_on2; /* a parameter no derivative depends on */
+    const double p_c_off2 = params[9]; /* c_off2 */
+    (void)p_c_off2; /* a parameter no derivative depends on */
+    for (int k = 0; k < 160; k++) dA[k] = 0.0;
+    for (int k = 0; k < 80; k++) dB[k] = 0.0;
+    for (int k = 0; k < 280; k++) doutput_C[k] = 0.0;
+    for (int k = 0; k < 140; k++) doutput_D[k] = 0.0;
+    const double t0 = pow(p_m_s, -2);
+    const double t1 = t0*(p_c_on1 + p_c_on2);
+    const double t2 = p_c_on1*p_l_f;
+    const double t3 = p_c_on2*p_l_r - t2;
+    const double t4 = t0*t3;
+    const double t5 = p_k_s1*t0;
+    const double t6 = p_k_s2*t0;
+    const double t7 = pow(p_I_yy, -2);
+    const double t8 = t3*t7;
+    const double t9 = (p_l_f*p_l_f);
+    const double t10 = (p_l_r*p_l_r);
+    const double t11 = t7*(p_c_on1*t9 + p_c_on2*t10);
+    const double t12 = p_l_f*t7;
+    const double t13 = -p_k_s1*t12;
+    const double t14 = p_l_r*t7;
+    const double t15 = p_k_s2*t14;
+    const double t16 = 1.0/p_m_s;
+    const double t17 = -t16;
+    const double t18 = 1.0/p_I_yy;
+    const double t19 = p_l_f*t18;
+    const double t20 = p_l_r*t18;
+    const double t21 = -t20;
+    const double t22 = p_c_on1*t16;
+    const double t23 = p_c_on1*t18;
+    const double t24 = 2*t18;
+    const double t25 = -t2*t24;
+    const double t26 = p_k_s1*t18;
+    const double t27 = -p_c_on2*t16;
+    const double t28 = -p_c_on2*t18;
+    const double t29 = -p_c_on2*p_l_r*t24;
+    const double t30 = -p_k_s2*t18;
+    const double t31 = p_l_f*t16;
+    const double t32 = -t18*t9;
+    const double t33 = -p_l_r*t16;
+    const double t34 = -t10*t18;
+    const double t35 = -p_c_off1*t0;
+    const double t36 = -p_c_off2*t0;
+    const double t37 = p_c_off1*t12;
+    const double t38 = -p_c_off2*t14;
+    const double t39 = -p_c_off1*t18;
+    const double t40 = p_c_off2*t18;
+    const double t41 = -t19;
+    dA[0] = t1;
+    dA[1] = t4;
+    dA[2] = t5;
+    dA[3] = t6;
+    dA[20] = t8;
+    dA[21] = t11;
+    dA[22] = t13;
+    dA[23] = t15;
+    dA[34] = t17;
+    dA[38] = t19;
+    dA[51] = t17;
+    dA[55] = t21;
+    dA[65] = t22;
+    dA[68] = t23;
+    dA[69] = t25;
+    dA[70] = t26;
+    dA[73] = -1;
+    dA[81] = t27;
+    dA[84] = t28;
+    dA[85] = t29;
+    dA[87] = t30;
+    dA[93] = 1;
+    dA[96] = t17;
+    dA[97] = t31;
+    dA[100] = t19;
+    dA[101] = t32;
+    dA[128] = t17;
+    dA[129] = t33;
+    dA[132] = t21;
+    dA[133] = t34;
+    dB[0] = t35;
+    dB[1] = t36;
+    dB[10] = t37;
+    dB[11] = t38;
+    dB[34] = t39;
+    dB[43] = t40;
+    dB[56] = t16;
+    dB[58] = t41;
+    dB[73] = t16;
+    dB[75] = t20;
+    doutput_C[16] = t1;
+    doutput_C[17] = t4;
+    doutput_C[18] = t5;
+    doutput_C[19] = t6;
+    doutput_C[20] = t1;
+    doutput_C[21] = t4;
+    doutput_C[22] = t5;
+    doutput_C[23] = t6;
+    doutput_C[52] = t8;
+    doutput_C[53] = t11;
+    doutput_C[54] = t13;
+    doutput_C[55] = t15;
+    doutput_C[74] = t17;
+    doutput_C[78] = t17;
+    doutput_C[82] = t19;
+    doutput_C[103] = t17;
+    doutput_C[107] = t17;
+    doutput_C[111] = t21;
+    doutput_C[129] = t22;
+    doutput_C[133] = t22;
+    doutput_C[136] = t23;
+    doutput_C[137] = t25;
+    doutput_C[138] = t26;
+    doutput_C[157] = t27;
+    doutput_C[161] = t27;
+    doutput_C[164] = t28;
+    doutput_C[165] = t29;
+    doutput_C[167] = t30;
+    doutput_C[184] = t17;
+    doutput_C[185] = t31;
+    doutput_C[188] = t17;
+    doutput_C[189] = t31;
+    doutput_C[192] = t19;
+    doutput_C[193] = t32;
+    doutput_C[240] = t17;
+    doutput_C[241] = t33;
+    doutput_C[244] = t17;
+    doutput_C[245] = t33;
+    doutput_C[248] = t21;
+    doutput_C[249] = t34;
+    doutput_D[8] = t35;
+    doutput_D[9] = t36;
+    doutput_D[10] = t35;
+    doutput_D[11] = t36;
+    doutput_D[26] = t37;
+    doutput_D[27] = t38;
+    doutput_D[68] = t39;
+    doutput_D[83] = t40;
+    doutput_D[106] = t16;
+    doutput_D[108] = t16;
+    doutput_D[110] = t41;
+    doutput_D[135] = t16;
+    doutput_D[137] = t16;
+    doutput_D[139] = t20;
 }

@@ -13,6 +13,8 @@
  * output's raw response (a weighted one's before its weighting) is
  * y = output_C x + output_D u, one row per output.
  */
+#include <math.h>
+
 #include "half_car_4dof.h"
 
 void half_car_4dof_state_space(const double *params, double *A, double *B, double *C,
@@ -162,4 +164,248 @@ void half_car_4dof_state_space(const double *params, double *A, double *B, doubl
     output_C[83] = t16;
     output_C[84] = t17;
     output_C[85] = t18;
+}
+
+/* The derivatives of A, B, output_C and output_D with respect to each
+ * parameter, exact (SymPy's): d<array>[k * size + i] is d<array>[i] / d(params[k]),
+ * size the array's own (halfcar.gradient). */
+void half_car_4dof_state_space_derivatives(const double *params, double *dA, double *dB, double *doutput_C, double *doutput_D)
+{
+    const double p_m_s = params[0]; /* m_s */
+    (void)p_m_s; /* a parameter no derivative depends on */
+    const double p_I_yy = params[1]; /* I_yy */
+    (void)p_I_yy; /* a parameter no derivative depends on */
+    const double p_k_s1 = params[2]; /* k_s1 */
+    (void)p_k_s1; /* a parameter no derivative depends on */
+    const double p_k_s2 = params[3]; /* k_s2 */
+    (void)p_k_s2; /* a parameter no derivative depends on */
+    const double p_l_f = params[4]; /* l_f */
+    (void)p_l_f; /* a parameter no derivative depends on */
+    const double p_l_r = params[5]; /* l_r */
+    (void)p_l_r; /* a parameter no derivative depends on */
+    const double p_m_u1 = params[6]; /* m_u1 */
+    (void)p_m_u1; /* a parameter no derivative depends on */
+    const double p_m_u2 = params[7]; /* m_u2 */
+    (void)p_m_u2; /* a parameter no derivative depends on */
+    const double p_k_t1 = params[8]; /* k_t1 */
+    (void)p_k_t1; /* a parameter no derivative depends on */
+    const double p_k_t2 = params[9]; /* k_t2 */
+    (void)p_k_t2; /* a parameter no derivative depends on */
+    const double p_c_on1 = params[10]; /* c_on1 */
+    (void)p_c_on1; /* a parameter no derivative depends on */
+    const double p_c_off1 = params[11]; /* c_off1 */
+    (void)p_c_off1; /* a parameter no derivative depends on */
+    const double p_c_on2 = params[12]; /* c_on2 */
+    (void)p_c_on2; /* a parameter no derivative depends on */
+    const double p_c_off2 = params[13]; /* c_off2 */
+    (void)p_c_off2; /* a parameter no derivative depends on */
+    for (int k = 0; k < 896; k++) dA[k] = 0.0;
+    for (int k = 0; k < 224; k++) dB[k] = 0.0;
+    for (int k = 0; k < 1232; k++) doutput_C[k] = 0.0;
+    for (int k = 0; k < 308; k++) doutput_D[k] = 0.0;
+    const double t0 = pow(p_m_s, -2);
+    const double t1 = t0*(p_c_on1 + p_c_on2);
+    const double t2 = p_c_on1*p_l_f;
+    const double t3 = p_c_on2*p_l_r - t2;
+    const double t4 = t0*t3;
+    const double t5 = p_k_s1*t0;
+    const double t6 = p_k_s2*t0;
+    const double t7 = -p_c_off1*t0;
+    const double t8 = -p_c_off2*t0;
+    const double t9 = pow(p_I_yy, -2);
+    const double t10 = t3*t9;
+    const double t11 = (p_l_f*p_l_f);
+    const double t12 = (p_l_r*p_l_r);
+    const double t13 = t9*(p_c_on1*t11 + p_c_on2*t12);
+    const double t14 = p_l_f*t9;
+    const double t15 = -p_k_s1*t14;
+    const double t16 = p_l_r*t9;
+    const double t17 = p_k_s2*t16;
+    const double t18 = p_c_off1*t14;
+    const double t19 = -p_c_off2*t16;
+    const double t20 = 1.0/p_m_s;
+    const double t21 = -t20;
+    const double t22 = 1.0/p_I_yy;
+    const double t23 = p_l_f*t22;
+    const double t24 = 1.0/p_m_u1;
+    const double t25 = p_l_r*t22;
+    const double t26 = -t25;
+    const double t27 = 1.0/p_m_u2;
+    const double t28 = p_c_on1*t20;
+    const double t29 = p_c_on1*t22;
+    const double t30 = 2*t22;
+    const double t31 = -t2*t30;
+    const double t32 = p_k_s1*t22;
+    const double t33 = -p_c_off1*t22;
+    const double t34 = -p_c_on2*t20;
+    const double t35 = -p_c_on2*t22;
+    const double t36 = p_c_on2*p_l_r;
+    const double t37 = -t30*t36;
+    const double t38 = -p_k_s2*t22;
+    const double t39 = p_c_off2*t22;
+    const double t40 = pow(p_m_u1, -2);
+    const double t41 = pow(p_m_u2, -2);
+    const double t42 = -t24;
+    const double t43 = -t27;
+    const double t44 = p_l_f*t20;
+    const double t45 = -t11*t22;
+    const double t46 = -t23;
+    const double t47 = -p_l_r*t20;
+    const double t48 = -t12*t22;
+    dA[0] = t1;
+    dA[1] = t4;
+    dA[2] = t5;
+    dA[3] = t6;
+    dA[4] = t7;
+    dA[5] = t8;
+    dA[72] = t10;
+    dA[73] = t13;
+    dA[74] = t15;
+    dA[75] = t17;
+    dA[76] = t18;
+    dA[77] = t19;
+    dA[130] = t21;
+    dA[138] = t23;
+    dA[162] = t24;
+    dA[195] = t21;
+    dA[203] = t26;
+    dA[235] = t27;
+    dA[257] = t28;
+    dA[264] = t29;
+    dA[265] = t31;
+    dA[266] = t32;
+    dA[268] = t33;
+    dA[273] = -1;
+    dA[289] = -p_c_on1*t24;
+    dA[321] = t34;
+    dA[328] = t35;
+    dA[329] = t37;
+    dA[331] = t38;
+    dA[333] = t39;
+    dA[345] = 1;
+    dA[361] = p_c_on2*t27;
+    dA[416] = -p_c_on1*t40;
+    dA[417] = t2*t40;
+    dA[418] = -p_k_s1*t40;
+    dA[420] = p_c_off1*t40;
+    dA[422] = p_k_t1*t40;
+    dA[488] = -p_c_on2*t41;
+    dA[489] = -t36*t41;
+    dA[491] = -p_k_s2*t41;
+    dA[493] = p_c_off2*t41;
+    dA[495] = p_k_t2*t41;
+    dA[550] = t42;
+    dA[623] = t43;
+    dA[640] = t21;
+    dA[641] = t44;
+    dA[648] = t23;
+    dA[649] = t45;
+    dA[672] = t24;
+    dA[673] = -p_l_f*t24;
+    dA[708] = t20;
+    dA[716] = t46;
+    dA[740] = t42;
+    dA[768] = t21;
+    dA[769] = t47;
+    dA[776] = t26;
+    dA[777] = t48;
+    dA[808] = t27;
+    dA[809] = p_l_r*t27;
+    dA[837] = t20;
+    dA[845] = t25;
+    dA[877] = t43;
+    doutput_C[16] = t1;
+    doutput_C[17] = t4;
+    doutput_C[18] = t5;
+    doutput_C[19] = t6;
+    doutput_C[20] = t7;
+    doutput_C[21] = t8;
+    doutput_C[64] = t1;
+    doutput_C[65] = t4;
+    doutput_C[66] = t5;
+    doutput_C[67] = t6;
+    doutput_C[68] = t7;
+    doutput_C[69] = t8;
+    doutput_C[72] = t1;
+    doutput_C[73] = t4;
+    doutput_C[74] = t5;
+    doutput_C[75] = t6;
+    doutput_C[76] = t7;
+    doutput_C[77] = t8;
+    doutput_C[112] = t10;
+    doutput_C[113] = t13;
+    doutput_C[114] = t15;
+    doutput_C[115] = t17;
+    doutput_C[116] = t18;
+    doutput_C[117] = t19;
+    doutput_C[168] = t10;
+    doutput_C[169] = t13;
+    doutput_C[170] = t15;
+    doutput_C[171] = t17;
+    doutput_C[172] = t18;
+    doutput_C[173] = t19;
+    doutput_C[194] = t21;
+    doutput_C[202] = t23;
+    doutput_C[242] = t21;
+    doutput_C[250] = t21;
+    doutput_C[258] = t23;
+    doutput_C[283] = t21;
+    doutput_C[291] = t26;
+    doutput_C[331] = t21;
+    doutput_C[339] = t21;
+    doutput_C[347] = t26;
+    doutput_C[369] = t28;
+    doutput_C[376] = t29;
+    doutput_C[377] = t31;
+    doutput_C[378] = t32;
+    doutput_C[380] = t33;
+    doutput_C[417] = t28;
+    doutput_C[425] = t28;
+    doutput_C[432] = t29;
+    doutput_C[433] = t31;
+    doutput_C[434] = t32;
+    doutput_C[436] = t33;
+    doutput_C[457] = t34;
+    doutput_C[464] = t35;
+    doutput_C[465] = t37;
+    doutput_C[467] = t38;
+    doutput_C[469] = t39;
+    doutput_C[505] = t34;
+    doutput_C[513] = t34;
+    doutput_C[520] = t35;
+    doutput_C[521] = t37;
+    doutput_C[523] = t38;
+    doutput_C[525] = t39;
+    doutput_C[758] = 1;
+    doutput_C[855] = 1;
+    doutput_C[896] = t21;
+    doutput_C[897] = t44;
+    doutput_C[904] = t23;
+    doutput_C[905] = t45;
+    doutput_C[944] = t21;
+    doutput_C[945] = t44;
+    doutput_C[952] = t21;
+    doutput_C[953] = t44;
+    doutput_C[960] = t23;
+    doutput_C[961] = t45;
+    doutput_C[988] = t20;
+    doutput_C[996] = t46;
+    doutput_C[1036] = t20;
+    doutput_C[1044] = t20;
+    doutput_C[1052] = t46;
+    doutput_C[1072] = t21;
+    doutput_C[1073] = t47;
+    doutput_C[1080] = t26;
+    doutput_C[1081] = t48;
+    doutput_C[1120] = t21;
+    doutput_C[1121] = t47;
+    doutput_C[1128] = t21;
+    doutput_C[1129] = t47;
+    doutput_C[1136] = t26;
+    doutput_C[1137] = t48;
+    doutput_C[1165] = t20;
+    doutput_C[1173] = t25;
+    doutput_C[1213] = t20;
+    doutput_C[1221] = t20;
+    doutput_C[1229] = t25;
 }

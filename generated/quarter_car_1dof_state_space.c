@@ -13,6 +13,8 @@
  * output's raw response (a weighted one's before its weighting) is
  * y = output_C x + output_D u, one row per output.
  */
+#include <math.h>
+
 #include "quarter_car_1dof.h"
 
 void quarter_car_1dof_state_space(const double *params, double *A, double *B, double *C,
@@ -55,4 +57,47 @@ void quarter_car_1dof_state_space(const double *params, double *A, double *B, do
     output_C[7] = t2;
     output_D[2] = t3;
     output_D[3] = t3;
+}
+
+/* The derivatives of A, B, output_C and output_D with respect to each
+ * parameter, exact (SymPy's): d<array>[k * size + i] is d<array>[i] / d(params[k]),
+ * size the array's own (halfcar.gradient). */
+void quarter_car_1dof_state_space_derivatives(const double *params, double *dA, double *dB, double *doutput_C, double *doutput_D)
+{
+    const double p_m_s = params[0]; /* m_s */
+    (void)p_m_s; /* a parameter no derivative depends on */
+    const double p_k_s = params[1]; /* k_s */
+    (void)p_k_s; /* a parameter no derivative depends on */
+    const double p_c_on = params[2]; /* c_on */
+    (void)p_c_on; /* a parameter no derivative depends on */
+    const double p_c_off = params[3]; /* c_off */
+    (void)p_c_off; /* a parameter no derivative depends on */
+    for (int k = 0; k < 16; k++) dA[k] = 0.0;
+    for (int k = 0; k < 8; k++) dB[k] = 0.0;
+    for (int k = 0; k < 32; k++) doutput_C[k] = 0.0;
+    for (int k = 0; k < 16; k++) doutput_D[k] = 0.0;
+    const double t0 = pow(p_m_s, -2);
+    const double t1 = p_c_on*t0;
+    const double t2 = p_k_s*t0;
+    const double t3 = 1.0/p_m_s;
+    const double t4 = -t3;
+    const double t5 = -p_c_off*t0;
+    dA[0] = t1;
+    dA[1] = t2;
+    dA[5] = t4;
+    dA[8] = t4;
+    dB[0] = t5;
+    dB[6] = t3;
+    doutput_C[4] = t1;
+    doutput_C[5] = t2;
+    doutput_C[6] = t1;
+    doutput_C[7] = t2;
+    doutput_C[13] = t4;
+    doutput_C[15] = t4;
+    doutput_C[20] = t4;
+    doutput_C[22] = t4;
+    doutput_D[2] = t5;
+    doutput_D[3] = t5;
+    doutput_D[14] = t3;
+    doutput_D[15] = t3;
 }

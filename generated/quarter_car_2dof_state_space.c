@@ -13,6 +13,8 @@
  * output's raw response (a weighted one's before its weighting) is
  * y = output_C x + output_D u, one row per output.
  */
+#include <math.h>
+
 #include "quarter_car_2dof.h"
 
 void quarter_car_2dof_state_space(const double *params, double *A, double *B, double *C,
@@ -72,4 +74,69 @@ void quarter_car_2dof_state_space(const double *params, double *A, double *B, do
     output_C[20] = t1;
     output_C[21] = t2;
     output_C[22] = t3;
+}
+
+/* The derivatives of A, B, output_C and output_D with respect to each
+ * parameter, exact (SymPy's): d<array>[k * size + i] is d<array>[i] / d(params[k]),
+ * size the array's own (halfcar.gradient). */
+void quarter_car_2dof_state_space_derivatives(const double *params, double *dA, double *dB, double *doutput_C, double *doutput_D)
+{
+    const double p_m_s = params[0]; /* m_s */
+    (void)p_m_s; /* a parameter no derivative depends on */
+    const double p_m_u = params[1]; /* m_u */
+    (void)p_m_u; /* a parameter no derivative depends on */
+    const double p_k_s = params[2]; /* k_s */
+    (void)p_k_s; /* a parameter no derivative depends on */
+    const double p_k_t = params[3]; /* k_t */
+    (void)p_k_t; /* a parameter no derivative depends on */
+    const double p_c_on = params[4]; /* c_on */
+    (void)p_c_on; /* a parameter no derivative depends on */
+    const double p_c_off = params[5]; /* c_off */
+    (void)p_c_off; /* a parameter no derivative depends on */
+    for (int k = 0; k < 96; k++) dA[k] = 0.0;
+    for (int k = 0; k < 24; k++) dB[k] = 0.0;
+    for (int k = 0; k < 144; k++) doutput_C[k] = 0.0;
+    for (int k = 0; k < 36; k++) doutput_D[k] = 0.0;
+    const double t0 = pow(p_m_s, -2);
+    const double t1 = p_c_on*t0;
+    const double t2 = p_k_s*t0;
+    const double t3 = -p_c_off*t0;
+    const double t4 = pow(p_m_u, -2);
+    const double t5 = 1.0/p_m_s;
+    const double t6 = -t5;
+    const double t7 = 1.0/p_m_u;
+    const double t8 = -t7;
+    dA[0] = t1;
+    dA[1] = t2;
+    dA[2] = t3;
+    dA[24] = -p_c_on*t4;
+    dA[25] = -p_k_s*t4;
+    dA[26] = p_c_off*t4;
+    dA[27] = p_k_t*t4;
+    dA[33] = t6;
+    dA[41] = t7;
+    dA[59] = t8;
+    dA[64] = t6;
+    dA[72] = t7;
+    dA[82] = t5;
+    dA[90] = t8;
+    doutput_C[4] = t1;
+    doutput_C[5] = t2;
+    doutput_C[6] = t3;
+    doutput_C[16] = t1;
+    doutput_C[17] = t2;
+    doutput_C[18] = t3;
+    doutput_C[20] = t1;
+    doutput_C[21] = t2;
+    doutput_C[22] = t3;
+    doutput_C[53] = t6;
+    doutput_C[65] = t6;
+    doutput_C[69] = t6;
+    doutput_C[87] = 1;
+    doutput_C[100] = t6;
+    doutput_C[112] = t6;
+    doutput_C[116] = t6;
+    doutput_C[126] = t5;
+    doutput_C[138] = t5;
+    doutput_C[142] = t5;
 }

@@ -34,6 +34,8 @@ int quarter_car_3dof_arguments_admissible(int64_t ndim, const int64_t *shape,
 void quarter_car_3dof_state_space(const double *params, double *A, double *B, double *C,
     double *corner, double *deflection, double *relative, double *relative_input,
     double *output_C, double *output_D);
+void quarter_car_3dof_state_space_derivatives(const double *params, double *dA, double *dB,
+    double *doutput_C, double *doutput_D);
 const char *quarter_car_3dof_document(int latex);
 
 #endif

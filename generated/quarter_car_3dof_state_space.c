@@ -13,6 +13,8 @@
  * output's raw response (a weighted one's before its weighting) is
  * y = output_C x + output_D u, one row per output.
  */
+#include <math.h>
+
 #include "quarter_car_3dof.h"
 
 void quarter_car_3dof_state_space(const double *params, double *A, double *B, double *C,
@@ -107,4 +109,121 @@ void quarter_car_3dof_state_space(const double *params, double *A, double *B, do
     output_C[46] = t9;
     output_C[47] = t10;
     output_C[53] = 1;
+}
+
+/* The derivatives of A, B, output_C and output_D with respect to each
+ * parameter, exact (SymPy's): d<array>[k * size + i] is d<array>[i] / d(params[k]),
+ * size the array's own (halfcar.gradient). */
+void quarter_car_3dof_state_space_derivatives(const double *params, double *dA, double *dB, double *doutput_C, double *doutput_D)
+{
+    const double p_m_s = params[0]; /* m_s */
+    (void)p_m_s; /* a parameter no derivative depends on */
+    const double p_m_u = params[1]; /* m_u */
+    (void)p_m_u; /* a parameter no derivative depends on */
+    const double p_k_s = params[2]; /* k_s */
+    (void)p_k_s; /* a parameter no derivative depends on */
+    const double p_k_t = params[3]; /* k_t */
+    (void)p_k_t; /* a parameter no derivative depends on */
+    const double p_c_on = params[4]; /* c_on */
+    (void)p_c_on; /* a parameter no derivative depends on */
+    const double p_c_off = params[5]; /* c_off */
+    (void)p_c_off; /* a parameter no derivative depends on */
+    const double p_m_p = params[6]; /* m_p */
+    (void)p_m_p; /* a parameter no derivative depends on */
+    const double p_k_p = params[7]; /* k_p */
+    (void)p_k_p; /* a parameter no derivative depends on */
+    const double p_c_p = params[8]; /* c_p */
+    (void)p_c_p; /* a parameter no derivative depends on */
+    for (int k = 0; k < 324; k++) dA[k] = 0.0;
+    for (int k = 0; k < 54; k++) dB[k] = 0.0;
+    for (int k = 0; k < 486; k++) doutput_C[k] = 0.0;
+    for (int k = 0; k < 81; k++) doutput_D[k] = 0.0;
+    const double t0 = pow(p_m_s, -2);
+    const double t1 = t0*(p_c_on + p_c_p);
+    const double t2 = p_k_s*t0;
+    const double t3 = -p_c_off*t0;
+    const double t4 = -p_c_p*t0;
+    const double t5 = -p_k_p*t0;
+    const double t6 = pow(p_m_u, -2);
+    const double t7 = 1.0/p_m_s;
+    const double t8 = -t7;
+    const double t9 = 1.0/p_m_u;
+    const double t10 = -t9;
+    const double t11 = pow(p_m_p, -2);
+    const double t12 = p_c_p*t11;
+    const double t13 = -t12;
+    const double t14 = p_k_p*t11;
+    const double t15 = 1.0/p_m_p;
+    const double t16 = -t15;
+    dA[0] = t1;
+    dA[1] = t2;
+    dA[2] = t3;
+    dA[4] = t4;
+    dA[5] = t5;
+    dA[48] = -p_c_on*t6;
+    dA[49] = -p_k_s*t6;
+    dA[50] = p_c_off*t6;
+    dA[51] = p_k_t*t6;
+    dA[73] = t8;
+    dA[85] = t9;
+    dA[123] = t10;
+    dA[144] = t8;
+    dA[156] = t9;
+    dA[182] = t7;
+    dA[194] = t10;
+    dA[240] = t13;
+    dA[244] = t12;
+    dA[245] = t14;
+    dA[257] = t7;
+    dA[281] = t16;
+    dA[288] = t8;
+    dA[292] = t7;
+    dA[312] = t15;
+    dA[316] = t16;
+    doutput_C[6] = t1;
+    doutput_C[7] = t2;
+    doutput_C[8] = t3;
+    doutput_C[10] = t4;
+    doutput_C[11] = t5;
+    doutput_C[24] = t1;
+    doutput_C[25] = t2;
+    doutput_C[26] = t3;
+    doutput_C[28] = t4;
+    doutput_C[29] = t5;
+    doutput_C[30] = t1;
+    doutput_C[31] = t2;
+    doutput_C[32] = t3;
+    doutput_C[34] = t4;
+    doutput_C[35] = t5;
+    doutput_C[115] = t8;
+    doutput_C[133] = t8;
+    doutput_C[139] = t8;
+    doutput_C[183] = 1;
+    doutput_C[222] = t8;
+    doutput_C[240] = t8;
+    doutput_C[246] = t8;
+    doutput_C[278] = t7;
+    doutput_C[296] = t7;
+    doutput_C[302] = t7;
+    doutput_C[360] = t13;
+    doutput_C[364] = t12;
+    doutput_C[365] = t14;
+    doutput_C[366] = t13;
+    doutput_C[370] = t12;
+    doutput_C[371] = t14;
+    doutput_C[389] = t7;
+    doutput_C[407] = t7;
+    doutput_C[413] = t7;
+    doutput_C[419] = t16;
+    doutput_C[425] = t16;
+    doutput_C[438] = t8;
+    doutput_C[442] = t7;
+    doutput_C[456] = t8;
+    doutput_C[460] = t7;
+    doutput_C[462] = t8;
+    doutput_C[466] = t7;
+    doutput_C[468] = t15;
+    doutput_C[472] = t16;
+    doutput_C[474] = t15;
+    doutput_C[478] = t16;
 }

@@ -49,8 +49,11 @@ def names(text: str) -> set[str]:
     return {node.id for node in ast.walk(_parsed(text)) if isinstance(node, ast.Name)}
 
 
-def evaluate(text: str, values: Mapping[str, object]) -> np.ndarray:
+def evaluate(text: str, values: Mapping[str, object], dtype: type = float) -> np.ndarray:
     """``text`` at ``values`` (name -> number or array), broadcast as numpy does.
+
+    ``dtype=complex`` evaluates it at complex values (a complex step gives
+    its exact derivative, :mod:`halfcar.gradient`).
 
     Raises
     ------
@@ -62,7 +65,7 @@ def evaluate(text: str, values: Mapping[str, object]) -> np.ndarray:
         if isinstance(node, ast.Constant):
             return np.float64(node.value)
         if isinstance(node, ast.Name):
-            return np.asarray(values[node.id], dtype=float)
+            return np.asarray(values[node.id], dtype=dtype)
         if isinstance(node, ast.UnaryOp):
             return _UNARY[type(node.op)](walk(node.operand))
         return _BINARY[type(node.op)](walk(node.left), walk(node.right))
@@ -71,4 +74,4 @@ def evaluate(text: str, values: Mapping[str, object]) -> np.ndarray:
     if missing:
         raise KeyError(f"no value for {', '.join(missing)} in {text!r}")
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return np.asarray(walk(_parsed(text)), dtype=float)
+        return np.asarray(walk(_parsed(text)), dtype=dtype)

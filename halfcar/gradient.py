@@ -1,0 +1,306 @@
+"""Exact partial derivatives of the mean squares with respect to the parameters.
+
+The mean square of an output under white noise is ``2 pi S0 c P c^T``, with
+``A P + P A^T + b b^T = 0`` (docs/numerics.md, "Gradients").  Differentiating
+the Lyapunov equation and taking its adjoint ``A^T Q + Q A + c^T c = 0``,
+
+    d(c P c^T) = 2 dc P c^T + 2 tr(Q dA P) + 2 b^T Q db,
+
+so one more Lyapunov solve gives the derivatives with respect to every
+parameter at once.  ``dA``, ``db`` and ``dc`` are exact: SymPy differentiates
+the state space and ``<model>_state_space_derivatives`` evaluates them in C.
+A weighted output carries its ISO 2631-1 filter's states beside the car's
+(the cascade of :mod:`halfcar.weighting_states`, which has no parameters).
+
+Under a delayed input (a road under both axles, the rear one ``tau`` behind)
+the mean square gains the cross term ``2 c expm(A tau) X c^T``,
+``A X + X A^T + b_f b_r^T = 0``.  Its derivative takes the Frechet derivative
+of the exponential by its adjoint, ``<L(A tau, E), K> = <E, L(A^T tau, K)>``,
+and the adjoint of the Sylvester equation, again once for every parameter;
+``tau``'s own derivatives come from the manifest's delay by a complex step
+(exact: no difference is taken).
+
+The matrices are balanced first (a diagonal similarity of powers of two,
+exact), which keeps the solves accurate for stiff tyres under a soft body.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import scipy.linalg
+
+from halfcar import expressions, problems
+from halfcar.arguments import ArrayLike, as_float64, broadcast_shape, resolve_parameters, select
+from halfcar.catalogue import Model
+from halfcar.catalogue import model as find_model
+from halfcar.compiled import ffi, lib
+from halfcar.evaluate import mean_square, own_parameters
+from halfcar.state_space import _entry, physical_inputs, state_space
+from halfcar.weighting_states import cascade
+
+# A complex step's size relative to the value stepped: its error is of order
+# step^2, far below one rounding.
+_COMPLEX_STEP = 1e-100
+
+
+def state_space_derivatives(m: Model, values: np.ndarray) -> dict[str, np.ndarray]:
+    """d/d(parameter) of ``A``, ``B``, ``output_C`` and ``output_D`` at one point.
+
+    Returns each as an array with a leading axis over the model's parameters
+    (in argument order): ``A`` is (p, n, n), ``B`` (p, n, inputs), ``output_C``
+    (p, outputs, n), ``output_D`` (p, outputs, inputs).
+    """
+    n, p = m.order, len(m.parameters)
+    n_in, n_out = len(physical_inputs(m)), len(m.outputs)
+    shapes = {
+        "A": (p, n, n),
+        "B": (p, n, n_in),
+        "output_C": (p, n_out, n),
+        "output_D": (p, n_out, n_in),
+    }
+    arrays = {name: np.zeros(shape) for name, shape in shapes.items()}
+    params = np.ascontiguousarray(values, dtype=np.float64)
+    function = getattr(lib, _entry(m)["simulation"]["state_space"] + "_derivatives")
+    pointers = [ffi.cast("double *", a.ctypes.data) for a in arrays.values()]
+    function(ffi.cast("const double *", params.ctypes.data), *pointers)
+    return arrays
+
+
+def _lyapunov(a: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """X with ``a X + X a^T + q = 0``."""
+    return scipy.linalg.solve_continuous_lyapunov(a, -q)
+
+
+class _Input:
+    """An input at one point: the undelayed column pattern and, for a delayed input,
+    the delayed one with its delay and the delay's derivatives."""
+
+    def __init__(self, m: Model, name: str, own: dict[str, float], params: dict[str, float]):
+        inputs = physical_inputs(m)
+        road = m.delayed(name)
+        if road is None:
+            pattern = next(t for t in m.inputs if t.name == name).pattern
+            self.front = np.array([float(pattern.get(u, 0)) for u in inputs])
+            self.rear = None
+            return
+        delayed = set(road.delay)
+        self.front = np.array(
+            [float(road.pattern.get(u, 0)) if u not in delayed else 0.0 for u in inputs]
+        )
+        self.rear = np.array(
+            [float(road.pattern.get(u, 0)) if u in delayed else 0.0 for u in inputs]
+        )
+        (text,) = road.delay.values()  # derive/road_context.py: one delayed physical input
+        values = {**params, **own}
+        self.tau = float(expressions.evaluate(text, values))
+        self.tau_derivative = {}
+        for q in expressions.names(text):
+            step = _COMPLEX_STEP * max(abs(values[q]), 1.0)
+            stepped = {**values, q: values[q] + 1j * step}
+            self.tau_derivative[q] = float(
+                expressions.evaluate(text, stepped, dtype=complex).imag / step
+            )
+
+
+class _System:
+    """One output's state space at a point (the car, with its weighting's states
+    for a weighted output) and its derivatives over the wanted parameters."""
+
+    def __init__(self, m: Model, j: int, ss: dict, dss: dict, columns: list[np.ndarray], wanted):
+        A, c, d = ss["A"], ss["output_C"][j], ss["output_D"][j]
+        dA, dc, dd = dss["A"][wanted], dss["output_C"][wanted, j], dss["output_D"][wanted, j]
+        self.columns = [ss["B"] @ w for w in columns]
+        self.d_columns = [dss["B"][wanted] @ w for w in columns]
+        weighting = m.outputs[j].weighting
+        if weighting is None:
+            self.Z, self.dZ, self.c, self.dc = A, dA, c, dc
+        else:
+            F, G, H, _ = cascade(weighting)
+            n, k = A.shape[0], F.shape[0]
+            self.Z = np.block([[A, np.zeros((n, k))], [G @ c[None, :], F]])
+            self.dZ = np.zeros((len(wanted), n + k, n + k))
+            self.dZ[:, :n, :n] = dA
+            self.dZ[:, n:, :n] = G[None, :, 0, None] * dc[:, None, :]
+            self.columns = [
+                np.concatenate([b, G[:, 0] * (d @ w)])
+                for b, w in zip(self.columns, columns, strict=True)
+            ]
+            self.d_columns = [
+                np.concatenate([db, G[None, :, 0] * (dd @ w)[:, None]], axis=1)
+                for db, w in zip(self.d_columns, columns, strict=True)
+            ]
+            self.c = np.concatenate([np.zeros(n), H[0]])
+            self.dc = np.zeros((len(wanted), n + k))
+        self._balance()
+
+    def _balance(self) -> None:
+        """A diagonal similarity of powers of two (exact) that balances Z."""
+        _, (scale, _) = scipy.linalg.matrix_balance(self.Z, permute=False, separate=True)
+        inverse = 1.0 / scale
+        self.Z = self.Z * inverse[:, None] * scale[None, :]
+        self.dZ = self.dZ * inverse[None, :, None] * scale[None, None, :]
+        self.columns = [b * inverse for b in self.columns]
+        self.d_columns = [db * inverse[None, :] for db in self.d_columns]
+        self.c, self.dc = self.c * scale, self.dc * scale[None, :]
+
+
+def _independent(s: _System) -> np.ndarray:
+    """d(c P c^T) over the wanted parameters, one input column."""
+    (b,), (db,) = s.columns, s.d_columns
+    P = _lyapunov(s.Z, np.outer(b, b))
+    Q = _lyapunov(s.Z.T, np.outer(s.c, s.c))
+    return 2.0 * s.dc @ (P @ s.c) + 2.0 * np.einsum("kij,ji->k", s.dZ, P @ Q) + 2.0 * db @ (Q @ b)
+
+
+def _delayed(s: _System, tau: float, d_tau: np.ndarray) -> np.ndarray:
+    """d(c (P_ff + P_rr) c^T + 2 c expm(Z tau) X c^T) over the wanted parameters."""
+    (bf, br), (dbf, dbr) = s.columns, s.d_columns
+    Z, c = s.Z, s.c
+    P = _lyapunov(Z, np.outer(bf, bf) + np.outer(br, br))
+    Q = _lyapunov(Z.T, np.outer(c, c))
+    direct = (
+        2.0 * s.dc @ (P @ c)
+        + 2.0 * np.einsum("kij,ji->k", s.dZ, P @ Q)
+        + 2.0 * dbf @ (Q @ bf)
+        + 2.0 * dbr @ (Q @ br)
+    )
+    X = _lyapunov(Z, np.outer(bf, br))  # Z X + X Z^T + b_f b_r^T = 0 (not symmetric)
+    E = scipy.linalg.expm(Z * tau)
+    cE = c @ E
+    # the rows: dc E X c^T + c E X dc^T
+    rows = s.dc @ (E @ (X @ c)) + s.dc @ (X.T @ cE)
+    # the exponential: <L(Z tau, dZ tau + Z dtau), W>, W = c^T c X^T, by L's adjoint
+    W = np.outer(c, c) @ X.T
+    K = scipy.linalg.expm_frechet(Z.T * tau, W, compute_expm=False)
+    exponential = tau * np.einsum("kij,ij->k", s.dZ, K) + d_tau * np.sum(Z * K)
+    # the Sylvester solution: c E dX c^T = tr(G R), Z^T G + G Z + c^T (c E) = 0
+    G = _lyapunov(Z.T, np.outer(c, cE))
+    sylvester = (
+        np.einsum("kij,ji->k", s.dZ, X @ G)
+        + np.einsum("kij,ij->k", s.dZ, G @ X)
+        + dbf @ (G.T @ br)
+        + dbr @ (G @ bf)
+    )
+    return direct + 2.0 * (rows + exponential + sylvester)
+
+
+def _point(m, input_name, outputs, wanted, values, own, names) -> np.ndarray:
+    """(outputs, wanted) derivatives of ``integral |H|^2 dw / (2 pi)`` at one point."""
+    params = dict(zip(m.parameter_names, values, strict=True))
+    source = _Input(m, input_name, own, params)
+    ss = state_space(m, values)
+    # The input's own parameters (speed) come after the model's: the state
+    # space does not depend on them.
+    extra = len(names) - len(m.parameters)
+    dss = {
+        k: np.concatenate([v, np.zeros((extra, *v.shape[1:]))])
+        for k, v in state_space_derivatives(m, values).items()
+    }
+    columns = [source.front] if source.rear is None else [source.front, source.rear]
+    result = np.zeros((len(outputs), len(wanted)))
+    for row, j in enumerate(outputs):
+        system = _System(m, j, ss, dss, columns, wanted)
+        if source.rear is None:
+            result[row] = _independent(system)
+        else:
+            d_tau = np.array([source.tau_derivative.get(names[k], 0.0) for k in wanted])
+            result[row] = _delayed(system, source.tau, d_tau)
+    return result
+
+
+def _wrt(m: Model, input_name: str, wrt) -> tuple[list[int], bool, list[str]]:
+    """Indices of the ``wrt`` names among the model's parameters and the input's own."""
+    road = m.delayed(input_name)
+    own = [p.name for p in road.parameters] if road is not None else []
+    names = list(m.parameter_names) + own
+    if wrt is None:
+        raise TypeError("gradient needs wrt: a parameter name or a sequence of them")
+    indices, axis = select("parameter", tuple(names), wrt, m.name)
+    return indices, axis, names
+
+
+def gradient(
+    model: str | Model,
+    input: str,
+    output: str | Sequence[str] | None = None,
+    S0: ArrayLike = 1.0,
+    *,
+    wrt: str | Sequence[str],
+    errors: problems.Errors = "warn",
+    **params: ArrayLike,
+) -> np.ndarray:
+    """Exact partial derivatives of :func:`halfcar.mean_square` with respect to ``wrt``.
+
+    Parameters
+    ----------
+    model
+        Model name (see :func:`halfcar.models`).
+    input
+        One input type or delayed input (``"road"``) by name.
+    output
+        An output name (its axis dropped), a sequence of names (an axis, in
+        that order) or None (every output).
+    S0
+        Two-sided spectral density of the input velocity per rad/s, as for
+        :func:`halfcar.mean_square`; broadcasts like a parameter.
+    wrt
+        A parameter name (its axis dropped) or a sequence of them (a last
+        axis, in that order).  Under a delayed input its own parameters
+        (``speed``) are valid too.
+    errors
+        What to do about NaN and +inf mean squares, as for
+        :func:`halfcar.mean_square`.
+    **params
+        The model's parameters, as for :func:`halfcar.mean_square`.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``d(mean square) / d(parameter)`` in the output's unit squared per
+        the parameter's unit, of shape ``(outputs, *broadcast shape, wrt)``
+        with the axes of single names dropped.  Where the mean square is NaN
+        (outside the model) every derivative is NaN; where it is +inf (not
+        asymptotically stable, or a white input fed through) every
+        derivative is +inf: there is no finite mean square to differentiate.
+
+    Raises
+    ------
+    ValueError, TypeError
+        As :func:`halfcar.mean_square`; also an unknown name in ``wrt`` or an
+        input that is not one name.
+    """
+    m = find_model(model)
+    if not isinstance(input, str):
+        raise TypeError(f"gradient takes one input by name, got {input!r}")
+    wanted, wrt_axis, names = _wrt(m, input, wrt)
+    output_indices, output_axis = select("output", m.output_names, output, m.name)
+    output_names = [m.output_names[j] for j in output_indices]
+    values = mean_square(m, input, output_names, S0, errors=errors, **params)
+    rest = dict(params)
+    own = {k: as_float64(k, v) for k, v in own_parameters(m, [input], rest).items()}
+    arguments = resolve_parameters(m, rest)
+    S0_array = as_float64("S0", S0)
+    shape = broadcast_shape([*arguments, *own.items(), ("S0", S0_array)])
+    points = int(np.prod(shape, dtype=np.int64))
+    flat = [np.broadcast_to(a, shape).reshape(points) for _, a in arguments]
+    own_flat = {k: np.broadcast_to(v, shape).reshape(points) for k, v in own.items()}
+    scale = 2.0 * np.pi * np.broadcast_to(S0_array, shape).reshape(points)
+    ms = np.asarray(values).reshape(len(output_names), points)
+    result = np.empty((len(output_names), points, len(wanted)))
+    for i in range(points):
+        finite = np.isfinite(ms[:, i])
+        result[~finite, i, :] = ms[~finite, i, None]
+        if not finite.any():
+            continue
+        point = np.array([a[i] for a in flat])
+        mine = {k: float(v[i]) for k, v in own_flat.items()}
+        chosen = [j for j, ok in zip(output_indices, finite, strict=True) if ok]
+        result[finite, i, :] = scale[i] * _point(m, input, chosen, wanted, point, mine, names)
+    result = result.reshape(len(output_names), *shape, len(wanted))
+    if not wrt_axis:
+        result = result[..., 0]
+    if not output_axis:
+        result = result[0]
+    return result[()] if result.ndim == 0 else result
