@@ -248,7 +248,7 @@ DIFFERENTIATED = ("A", "B", "output_C", "output_D")
 def _derivatives(parameters, prefixed: dict, arrays: dict[str, list[sp.Expr]]) -> dict:
     """``<model>_state_space_derivatives``: d(array)/d(parameter k) at entry ``k * size + i``.
 
-    Exact (SymPy differentiates each entry), for :mod:`halfcar.gradient`.
+    Exact (SymPy differentiates each entry), for :func:`halfcar.gradient`.
     """
     live = []
     for name in DIFFERENTIATED:

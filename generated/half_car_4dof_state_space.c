@@ -168,7 +168,7 @@ void half_car_4dof_state_space(const double *params, double *A, double *B, doubl
 
 /* The derivatives of A, B, output_C and output_D with respect to each
  * parameter, exact (SymPy's): d<array>[k * size + i] is d<array>[i] / d(params[k]),
- * size the array's own (halfcar.gradient). */
+ * size the array's own (halfcar.mean_square_gradient). */
 void half_car_4dof_state_space_derivatives(const double *params, double *dA, double *dB, double *doutput_C, double *doutput_D)
 {
     const double p_m_s = params[0]; /* m_s */

@@ -17,10 +17,23 @@ from halfcar.catalogue import Model, Parameter, model, models
 from halfcar.evaluate import coefficients, mean_square, rms
 from halfcar.parameterisation import paper_parameters
 
-# Sweeps need xarray (and dask), simulation scipy and xarray: imported on first
+# Sweeps need xarray (and dask), simulation and design scipy and xarray: imported on first
 # use, so that `import halfcar` stays fast and works without them.
-_LAZY = {"sweep": "halfcar.sweeps", "axis": "halfcar.sweeps", "simulate": "halfcar.simulation"}
-_EXTRA = {"halfcar.sweeps": "sweep", "halfcar.simulation": "simulate"}
+_LAZY = {
+    "sweep": "halfcar.sweeps",
+    "axis": "halfcar.sweeps",
+    "simulate": "halfcar.simulation",
+    "gradient": "halfcar.mean_square_gradient",
+    "optimize": "halfcar.design",
+    "pareto": "halfcar.pareto_front",
+}
+_EXTRA = {
+    "halfcar.sweeps": "sweep",
+    "halfcar.simulation": "simulate",
+    "halfcar.mean_square_gradient": "design",
+    "halfcar.design": "design",
+    "halfcar.pareto_front": "design",
+}
 
 
 def __getattr__(name: str):
@@ -32,7 +45,7 @@ def __getattr__(name: str):
         except ModuleNotFoundError as exc:
             from halfcar.extras import install_hint, needs
 
-            if not needs("sweep", exc.name):
+            if not needs(_EXTRA[_LAZY[name]], exc.name):
                 raise
             raise ImportError(
                 f"halfcar.{name} needs {exc.name}, which is not installed: "
@@ -49,10 +62,13 @@ __all__ = [
     "coefficients",
     "comfort",
     "frequency_response",
+    "gradient",
     "mean_square",
     "model",
     "models",
+    "optimize",
     "paper_parameters",
+    "pareto",
     "rms",
     "road",
     "simulate",

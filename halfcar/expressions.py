@@ -53,7 +53,7 @@ def evaluate(text: str, values: Mapping[str, object], dtype: type = float) -> np
     """``text`` at ``values`` (name -> number or array), broadcast as numpy does.
 
     ``dtype=complex`` evaluates it at complex values (a complex step gives
-    its exact derivative, :mod:`halfcar.gradient`).
+    its exact derivative, :mod:`halfcar.mean_square_gradient`).
 
     Raises
     ------
@@ -75,3 +75,26 @@ def evaluate(text: str, values: Mapping[str, object], dtype: type = float) -> np
         raise KeyError(f"no value for {', '.join(missing)} in {text!r}")
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         return np.asarray(walk(_parsed(text)), dtype=dtype)
+
+
+# A complex step's size relative to the value stepped: its error is of order
+# step^2 of the derivative, far below one rounding, and no difference is taken.
+_COMPLEX_STEP = 1e-100
+
+
+def derivatives(text: str, values: Mapping[str, float], wrt) -> dict[str, float]:
+    """d(text)/d(name) at one point for each name of ``wrt`` (0 for names ``text`` lacks).
+
+    Exact to rounding: ``Im f(x + i h) / h`` with ``h`` = 1e-100 ``|x|``, a
+    complex step, which subtracts nothing.
+    """
+    used = names(text)
+    result = {}
+    for name in wrt:
+        if name not in used:
+            result[name] = 0.0
+            continue
+        step = _COMPLEX_STEP * max(abs(float(values[name])), 1.0)
+        stepped = {**values, name: values[name] + 1j * step}
+        result[name] = float(evaluate(text, stepped, dtype=complex).imag / step)
+    return result

@@ -40,10 +40,6 @@ from halfcar.evaluate import mean_square, own_parameters
 from halfcar.state_space import _entry, physical_inputs, state_space
 from halfcar.weighting_states import cascade
 
-# A complex step's size relative to the value stepped: its error is of order
-# step^2, far below one rounding.
-_COMPLEX_STEP = 1e-100
-
 
 def state_space_derivatives(m: Model, values: np.ndarray) -> dict[str, np.ndarray]:
     """d/d(parameter) of ``A``, ``B``, ``output_C`` and ``output_D`` at one point.
@@ -95,13 +91,7 @@ class _Input:
         (text,) = road.delay.values()  # derive/road_context.py: one delayed physical input
         values = {**params, **own}
         self.tau = float(expressions.evaluate(text, values))
-        self.tau_derivative = {}
-        for q in expressions.names(text):
-            step = _COMPLEX_STEP * max(abs(values[q]), 1.0)
-            stepped = {**values, q: values[q] + 1j * step}
-            self.tau_derivative[q] = float(
-                expressions.evaluate(text, stepped, dtype=complex).imag / step
-            )
+        self.tau_derivative = expressions.derivatives(text, values, expressions.names(text))
 
 
 class _System:
