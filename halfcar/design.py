@@ -247,17 +247,24 @@ def _load_case(m: Model, input, road, speed, S0) -> tuple[str, float, dict[str, 
     return input, S0, own
 
 
-class _Problem:
+class DesignProblem:
     """The scaled problem: u in [0, 1]^k -> objective / f0 and 1 - rms / bound >= 0."""
 
     def __init__(self, m, variables, weights, limits, input_name, S0, own, fixed):
         self.m, self.variables, self.weights, self.limits = m, variables, weights, limits
         self.input, self.S0, self.own = input_name, S0, own
+        self.given = dict(fixed)
         self.fixed = {**m.defaults, **fixed}
         self.outputs = list(dict.fromkeys([*weights, *(c.output for c in limits)]))
         self.names = [n for v in variables for n in v.names]
         self.scale = 1.0
         self._cache: dict[bytes, tuple] = {}
+
+    def variant(self, weights: dict[str, float], limits: list[Limit]) -> DesignProblem:
+        """The same car, box and load case with another objective and limits."""
+        return DesignProblem(
+            self.m, self.variables, weights, limits, self.input, self.S0, self.own, self.given
+        )
 
     def params(self, u: np.ndarray) -> dict[str, float]:
         values = dict(self.fixed)
@@ -336,7 +343,7 @@ class _Problem:
         return np.array(rows).reshape(len(self.limits), len(self.variables))
 
 
-def _starts(problem: _Problem, start, count: int) -> list[np.ndarray]:
+def _starts(problem: DesignProblem, start, count: int) -> list[np.ndarray]:
     """The given start (or the fixed values, where inside the box), then a Halton sequence."""
     k = len(problem.variables)
     first = []
@@ -351,7 +358,7 @@ def _starts(problem: _Problem, start, count: int) -> list[np.ndarray]:
     return starts
 
 
-def _solve(problem: _Problem, u0: np.ndarray, maxiter: int = 200):
+def _solve(problem: DesignProblem, u0: np.ndarray, maxiter: int = 200):
     constraints = []
     if problem.limits:
         constraints = [{"type": "ineq", "fun": problem.margins, "jac": problem.margin_gradients}]
@@ -362,11 +369,11 @@ def _solve(problem: _Problem, u0: np.ndarray, maxiter: int = 200):
         bounds=[(0.0, 1.0)] * len(u0),
         constraints=constraints,
         method="SLSQP",
-        options={"maxiter": maxiter, "ftol": 1e-15},
+        options={"maxiter": maxiter, "ftol": 1e-12},
     )
 
 
-def _polish(problem: _Problem, run):
+def _polish(problem: DesignProblem, run):
     """Where no limit binds, L-BFGS-B from SLSQP's point to a projected gradient of
     1e-13: SLSQP stops on the objective's change, which leaves a flat optimum
     (the comfort-optimal damper) uncertain in its fifth digit."""
@@ -387,11 +394,11 @@ def _polish(problem: _Problem, run):
     return run
 
 
-def _violation(problem: _Problem, u) -> float:
+def _violation(problem: DesignProblem, u) -> float:
     return float(max(0.0, -np.min(problem.margins(u)))) if problem.limits else 0.0
 
 
-def _best(problem: _Problem, starts: list[np.ndarray]):
+def _best(problem: DesignProblem, starts: list[np.ndarray]):
     """The best run over the starts: feasible first, then the lowest objective."""
     best = None
     for u0 in starts:
@@ -407,35 +414,47 @@ def _best(problem: _Problem, starts: list[np.ndarray]):
     return best[1]
 
 
-def _multipliers(problem: _Problem, u: np.ndarray, active: list[int]) -> np.ndarray:
-    """Each active limit's KKT multiplier in objective units per unit of the bound.
+# A design is stationary where the Lagrangian's gradient over the scaled
+# variables is below this fraction of the objective (a unit of u is the box).
+STATIONARY = 1e-6
 
-    On the coordinates not at a bound, grad F = sum mu_j grad(bound_j - rms_j)
-    ... solved for mu >= 0 by non-negative least squares; F rises by mu_j per
-    unit the bound j falls.
+
+def _kkt(problem: DesignProblem, u: np.ndarray, active: list[int]) -> tuple[np.ndarray, float]:
+    """The active limits' prices and the KKT residual at ``u``.
+
+    With ``h_j = rms_j - bound_j <= 0``, ``grad F + sum mu_j grad h_j = 0`` on the
+    coordinates not at a bound is solved for ``mu >= 0`` by non-negative least
+    squares; ``F`` falls by ``mu_j`` per unit bound ``j`` is raised.  The
+    residual is what is left of the Lagrangian's gradient (on a coordinate at
+    a bound, only the part pointing into the box), over ``F``.
     """
-    if not active:
-        return np.zeros(0)
-    free = (u > 1e-9) & (u < 1 - 1e-9)
-    if not free.any():
-        return np.full(len(active), np.nan)
     params = problem.params(u)
-    grad_f = problem.objective_gradient(u)[free]
-    rms, d = problem.evaluate(u)
+    _, d = problem.evaluate(u)
+    grad_f = problem.objective_gradient(u)
     columns = []
     for i in active:
         c = problem.limits[i]
         j = problem.outputs.index(c.output)
-        d_bound = problem.named_gradient(u, c.bound_gradient(params, problem.names))
-        columns.append((d[j] - d_bound)[free])
-    mu, _ = scipy.optimize.nnls(np.stack(columns, axis=1), -grad_f)
+        columns.append(d[j] - problem.named_gradient(u, c.bound_gradient(params, problem.names)))
+    free = (u > 1e-9) & (u < 1 - 1e-9)
+    mu = np.zeros(len(active))
+    if active and free.any():
+        mu, _ = scipy.optimize.nnls(np.stack(columns, axis=1)[free], -grad_f[free])
+    lagrangian = grad_f + (np.stack(columns, axis=1) @ mu if active else 0.0)
+    # at u = 0 the box allows only increases: a positive slope there is stationary
+    into_box = np.where(u <= 1e-9, np.minimum(lagrangian, 0.0), lagrangian)
+    into_box = np.where(u >= 1 - 1e-9, np.maximum(into_box, 0.0), into_box)
+    residual = float(np.max(np.abs(into_box)) / abs(problem.objective(u)))
     # per unit of the bound (for a ratio: of the ratio, the bound being ratio x load)
-    return np.array(
+    prices = np.array(
         [
-            mu[k] * (problem.limits[i].bound(params) / problem.limits[i].value)
+            mu[k] * problem.limits[i].bound(params) / problem.limits[i].value
             for k, i in enumerate(active)
         ]
     )
+    if active and not free.any():
+        prices = np.full(len(active), np.nan)
+    return prices, residual
 
 
 def optimize(
@@ -497,35 +516,77 @@ def optimize(
         weights, a static-load ratio on an output that is not a tyre load, a
         designed parameter also given as fixed.
     """
-    m = find_model(model)
-    variables = _variables(m, over)
-    weights = _objective(m, minimize)
-    limits = _limits(m, subject_to)
-    clash = sorted(set(fixed) & {n for v in variables for n in v.names})
-    if clash:
-        raise TypeError(f"{', '.join(clash)} is designed (in over); do not also give it a value")
-    input_name, S0_value, own = _load_case(m, input, road, speed, S0)
-    problem = _Problem(m, variables, weights, limits, input_name, S0_value, own, fixed)
-    missing = [
-        p.name for p in m.parameters if p.name not in problem.fixed and p.name not in problem.names
-    ]
-    if missing:
-        raise TypeError(
-            f"model {m.name!r} needs {', '.join(missing)}: give a value or design it (over)"
-        )
+    problem = build_problem(model, minimize, over, subject_to, input, road, speed, S0, fixed)
     if int(starts) < 1:
         raise ValueError(f"starts must be at least 1, got {starts!r}")
     return _run(problem, _starts(problem, start, int(starts)))
 
 
-def _run(problem: _Problem, starts: list[np.ndarray]) -> DesignResult:
+def build_problem(
+    model, minimize, over, subject_to, input, road, speed, S0, fixed
+) -> DesignProblem:
+    """The checked, scaled problem of an :func:`optimize` call (its arguments' meaning)."""
+    m = find_model(model)
+    variables = _variables(m, over)
+    weights = _objective(m, minimize)
+    limits = _limits(m, subject_to)
+    designed = {n for v in variables for n in v.names}
+    clash = sorted(set(fixed) & designed)
+    if clash:
+        raise TypeError(f"{', '.join(clash)} is designed (in over); do not also give it a value")
+    unknown = sorted(set(fixed) - set(m.parameter_names))
+    if unknown:
+        raise TypeError(
+            f"unknown parameter {', '.join(unknown)} for model {m.name!r}; "
+            f"valid parameters: {', '.join(m.parameter_names)}"
+        )
+    input_name, S0_value, own = _load_case(m, input, road, speed, S0)
+    problem = DesignProblem(m, variables, weights, limits, input_name, S0_value, own, fixed)
+    missing = [
+        p.name for p in m.parameters if p.name not in problem.fixed and p.name not in designed
+    ]
+    if missing:
+        raise TypeError(
+            f"model {m.name!r} needs {', '.join(missing)}: give a value or design it (over)"
+        )
+    return problem
+
+
+def _run(problem: DesignProblem, starts: list[np.ndarray]) -> DesignResult:
     first = problem.objective(starts[0])
     problem.scale = first if np.isfinite(first) and first > 0 else 1.0
     run = _best(problem, starts)
     return _result(problem, run, starts)
 
 
-def _result(problem: _Problem, run, starts) -> DesignResult:
+@dataclass(frozen=True)
+class Assessment:
+    """What a search's end point is: its binding limits, their prices, and whether it
+    is an optimum (feasible, and SLSQP's verdict or the KKT conditions say so)."""
+
+    active: list[int]
+    prices: np.ndarray
+    residual: float
+    violation: float
+    success: bool
+
+
+def assess(problem: DesignProblem, run) -> Assessment:
+    """The :class:`Assessment` of ``run`` (a scipy OptimizeResult) on ``problem``."""
+    u = run.x
+    margins = problem.margins(u) if problem.limits else np.zeros(0)
+    active = [i for i, g in enumerate(margins) if g <= ACTIVE]
+    prices, residual = _kkt(problem, u, active)
+    violation = _violation(problem, u)
+    # SLSQP's verdict, or where it stopped short of its own ("Positive directional
+    # derivative for linesearch" at a converged point) the KKT conditions'
+    stationary = residual <= STATIONARY
+    finite = bool(np.isfinite(problem.objective(u)))
+    success = bool((run.success or stationary) and violation <= FEASIBLE and finite)
+    return Assessment(active, prices, residual, violation, success)
+
+
+def _result(problem: DesignProblem, run, starts) -> DesignResult:
     u = run.x
     params = problem.params(u)
     m = problem.m
@@ -537,19 +598,19 @@ def _result(problem: _Problem, run, starts) -> DesignResult:
         )
     )
     rms = dict(zip(m.output_names, map(float, everything), strict=True))
-    margins = problem.margins(u) if problem.limits else np.zeros(0)
-    active_limits = [i for i, g in enumerate(margins) if g <= ACTIVE]
-    prices = _multipliers(problem, u, active_limits)
+    verdict = assess(problem, run)
+    active_limits, prices = verdict.active, verdict.prices
     active = [problem.limits[i].output for i in active_limits]
     for v, x in zip(problem.variables, u, strict=True):
         if x <= 1e-9 or x >= 1 - 1e-9:
             active.append(f"{v.label} at its {'lower' if x <= 0.5 else 'upper'} bound")
     objective = problem.objective(u)
-    violation = _violation(problem, u)
-    success = bool(run.success and violation <= FEASIBLE and np.isfinite(objective))
+    violation, success = verdict.violation, verdict.success
     message = str(run.message)
+    if success and not run.success:
+        message = f"KKT conditions met (residual {verdict.residual:.1e}); SLSQP: {run.message}"
     if violation > FEASIBLE:
-        message = _unreachable(problem, margins, starts)
+        message = _unreachable(problem, problem.margins(u), starts)
     elif not np.isfinite(objective):
         message = (
             "the objective is not finite anywhere the search went: is the car stable in the box?"
@@ -575,20 +636,11 @@ def _result(problem: _Problem, run, starts) -> DesignResult:
     )
 
 
-def _unreachable(problem: _Problem, margins: np.ndarray, starts) -> str:
+def _unreachable(problem: DesignProblem, margins: np.ndarray, starts) -> str:
     """Which limit the box cannot meet, and the lowest RMS of it the box reaches."""
     worst = int(np.argmin(margins))
     limit = problem.limits[worst]
-    alone = _Problem(
-        problem.m,
-        problem.variables,
-        {limit.output: 1.0},
-        [],
-        problem.input,
-        problem.S0,
-        problem.own,
-        {k: v for k, v in problem.fixed.items() if k not in problem.names},
-    )
+    alone = problem.variant({limit.output: 1.0}, [])
     first = alone.objective(starts[0])
     alone.scale = first if np.isfinite(first) and first > 0 else 1.0
     run = _best(alone, starts)

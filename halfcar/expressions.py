@@ -44,9 +44,10 @@ def _parsed(text: str) -> ast.expr:
     return tree
 
 
-def names(text: str) -> set[str]:
+@cache
+def names(text: str) -> frozenset[str]:
     """The names ``text`` uses."""
-    return {node.id for node in ast.walk(_parsed(text)) if isinstance(node, ast.Name)}
+    return frozenset(node.id for node in ast.walk(_parsed(text)) if isinstance(node, ast.Name))
 
 
 def evaluate(text: str, values: Mapping[str, object], dtype: type = float) -> np.ndarray:

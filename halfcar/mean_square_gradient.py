@@ -64,11 +64,6 @@ def state_space_derivatives(m: Model, values: np.ndarray) -> dict[str, np.ndarra
     return arrays
 
 
-def _lyapunov(a: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """X with ``a X + X a^T + q = 0``."""
-    return scipy.linalg.solve_continuous_lyapunov(a, -q)
-
-
 class _Input:
     """An input at one point: the undelayed column pattern and, for a delayed input,
     the delayed one with its delay and the delay's derivatives."""
@@ -94,79 +89,80 @@ class _Input:
         self.tau_derivative = expressions.derivatives(text, values, expressions.names(text))
 
 
-class _System:
-    """One output's state space at a point (the car, with its weighting's states
-    for a weighted output) and its derivatives over the wanted parameters."""
+class _Dynamics:
+    """``dx/dt = Z x + sum_i b_i u_i`` at a point and its derivatives over the wanted
+    parameters: the car, or the car with one weighted output's filter states.
 
-    def __init__(self, m: Model, j: int, ss: dict, dss: dict, columns: list[np.ndarray], wanted):
-        A, c, d = ss["A"], ss["output_C"][j], ss["output_D"][j]
-        dA, dc, dd = dss["A"][wanted], dss["output_C"][wanted, j], dss["output_D"][wanted, j]
-        self.columns = [ss["B"] @ w for w in columns]
-        self.d_columns = [dss["B"][wanted] @ w for w in columns]
-        weighting = m.outputs[j].weighting
-        if weighting is None:
-            self.Z, self.dZ, self.c, self.dc = A, dA, c, dc
-        else:
-            F, G, H, _ = cascade(weighting)
-            n, k = A.shape[0], F.shape[0]
-            self.Z = np.block([[A, np.zeros((n, k))], [G @ c[None, :], F]])
-            self.dZ = np.zeros((len(wanted), n + k, n + k))
-            self.dZ[:, :n, :n] = dA
-            self.dZ[:, n:, :n] = G[None, :, 0, None] * dc[:, None, :]
-            self.columns = [
-                np.concatenate([b, G[:, 0] * (d @ w)])
-                for b, w in zip(self.columns, columns, strict=True)
-            ]
-            self.d_columns = [
-                np.concatenate([db, G[None, :, 0] * (dd @ w)[:, None]], axis=1)
-                for db, w in zip(self.d_columns, columns, strict=True)
-            ]
-            self.c = np.concatenate([np.zeros(n), H[0]])
-            self.dc = np.zeros((len(wanted), n + k))
-        self._balance()
+    Balanced (a diagonal similarity of powers of two, exact) and Schur-factored
+    once; every Lyapunov and Sylvester equation on ``Z`` then costs two
+    triangular solves (LAPACK's trsyl).  The solutions every output shares
+    (``P``, and under a delayed input ``X`` and ``expm(Z tau)``) are kept.
+    """
 
-    def _balance(self) -> None:
-        """A diagonal similarity of powers of two (exact) that balances Z."""
-        _, (scale, _) = scipy.linalg.matrix_balance(self.Z, permute=False, separate=True)
-        inverse = 1.0 / scale
-        self.Z = self.Z * inverse[:, None] * scale[None, :]
-        self.dZ = self.dZ * inverse[None, :, None] * scale[None, None, :]
-        self.columns = [b * inverse for b in self.columns]
-        self.d_columns = [db * inverse[None, :] for db in self.d_columns]
-        self.c, self.dc = self.c * scale, self.dc * scale[None, :]
+    def __init__(self, Z, dZ, columns, d_columns, tau=None):
+        _, (scale, _) = scipy.linalg.matrix_balance(Z, permute=False, separate=True)
+        self.scale, inverse = scale, 1.0 / scale
+        self.Z = Z * inverse[:, None] * scale[None, :]
+        self.dZ = dZ * inverse[None, :, None] * scale[None, None, :]
+        self.columns = [b * inverse for b in columns]
+        self.d_columns = [db * inverse[None, :] for db in d_columns]
+        self.T, self.U = scipy.linalg.schur(self.Z, output="real", check_finite=False)
+        b = self.columns
+        self.P = self.solve(sum(np.outer(v, v) for v in b))
+        if tau is not None:
+            self.tau = tau
+            self.X = self.solve(np.outer(b[0], b[1]))  # Z X + X Z^T + b_f b_r^T = 0
+            self.E = scipy.linalg.expm(self.Z * tau)
+
+    def _trsyl(self, C: np.ndarray, transposed: bool) -> np.ndarray:
+        F = self.U.T @ C @ self.U
+        trana, tranb = ("T", "N") if transposed else ("N", "T")
+        Y, scale, _ = _TRSYL(self.T, self.T, -F, trana=trana, tranb=tranb)
+        return self.U @ (Y / scale) @ self.U.T
+
+    def solve(self, C: np.ndarray) -> np.ndarray:
+        """X with ``Z X + X Z^T + C = 0``."""
+        return self._trsyl(C, transposed=False)
+
+    def solve_adjoint(self, C: np.ndarray) -> np.ndarray:
+        """X with ``Z^T X + X Z + C = 0``."""
+        return self._trsyl(C, transposed=True)
+
+    def row(self, c: np.ndarray, dc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """An output row over the original states, over the balanced ones."""
+        return c * self.scale, dc * self.scale[None, :]
 
 
-def _independent(s: _System) -> np.ndarray:
+_TRSYL = scipy.linalg.lapack.get_lapack_funcs("trsyl", dtype=np.float64)
+
+
+def _independent(s: _Dynamics, c: np.ndarray, dc: np.ndarray) -> np.ndarray:
     """d(c P c^T) over the wanted parameters, one input column."""
     (b,), (db,) = s.columns, s.d_columns
-    P = _lyapunov(s.Z, np.outer(b, b))
-    Q = _lyapunov(s.Z.T, np.outer(s.c, s.c))
-    return 2.0 * s.dc @ (P @ s.c) + 2.0 * np.einsum("kij,ji->k", s.dZ, P @ Q) + 2.0 * db @ (Q @ b)
+    Q = s.solve_adjoint(np.outer(c, c))
+    return 2.0 * dc @ (s.P @ c) + 2.0 * np.einsum("kij,ji->k", s.dZ, s.P @ Q) + 2.0 * db @ (Q @ b)
 
 
-def _delayed(s: _System, tau: float, d_tau: np.ndarray) -> np.ndarray:
+def _delayed(s: _Dynamics, c: np.ndarray, dc: np.ndarray, d_tau: np.ndarray) -> np.ndarray:
     """d(c (P_ff + P_rr) c^T + 2 c expm(Z tau) X c^T) over the wanted parameters."""
     (bf, br), (dbf, dbr) = s.columns, s.d_columns
-    Z, c = s.Z, s.c
-    P = _lyapunov(Z, np.outer(bf, bf) + np.outer(br, br))
-    Q = _lyapunov(Z.T, np.outer(c, c))
+    Z, X, E, tau = s.Z, s.X, s.E, s.tau
+    Q = s.solve_adjoint(np.outer(c, c))
     direct = (
-        2.0 * s.dc @ (P @ c)
-        + 2.0 * np.einsum("kij,ji->k", s.dZ, P @ Q)
+        2.0 * dc @ (s.P @ c)
+        + 2.0 * np.einsum("kij,ji->k", s.dZ, s.P @ Q)
         + 2.0 * dbf @ (Q @ bf)
         + 2.0 * dbr @ (Q @ br)
     )
-    X = _lyapunov(Z, np.outer(bf, br))  # Z X + X Z^T + b_f b_r^T = 0 (not symmetric)
-    E = scipy.linalg.expm(Z * tau)
     cE = c @ E
     # the rows: dc E X c^T + c E X dc^T
-    rows = s.dc @ (E @ (X @ c)) + s.dc @ (X.T @ cE)
+    rows = dc @ (E @ (X @ c)) + dc @ (X.T @ cE)
     # the exponential: <L(Z tau, dZ tau + Z dtau), W>, W = c^T c X^T, by L's adjoint
     W = np.outer(c, c) @ X.T
-    K = scipy.linalg.expm_frechet(Z.T * tau, W, compute_expm=False)
+    K = scipy.linalg.expm_frechet(Z.T * tau, W, compute_expm=False, check_finite=False)
     exponential = tau * np.einsum("kij,ij->k", s.dZ, K) + d_tau * np.sum(Z * K)
     # the Sylvester solution: c E dX c^T = tr(G R), Z^T G + G Z + c^T (c E) = 0
-    G = _lyapunov(Z.T, np.outer(c, cE))
+    G = s.solve_adjoint(np.outer(c, cE))
     sylvester = (
         np.einsum("kij,ji->k", s.dZ, X @ G)
         + np.einsum("kij,ij->k", s.dZ, G @ X)
@@ -174,6 +170,27 @@ def _delayed(s: _System, tau: float, d_tau: np.ndarray) -> np.ndarray:
         + dbr @ (G @ bf)
     )
     return direct + 2.0 * (rows + exponential + sylvester)
+
+
+def _weighted(m: Model, j: int, ss: dict, dss: dict, columns, wanted, tau) -> tuple:
+    """The car with output j's filter states: its dynamics and output row."""
+    A, c, d = ss["A"], ss["output_C"][j], ss["output_D"][j]
+    dA, dc, dd = dss["A"][wanted], dss["output_C"][wanted, j], dss["output_D"][wanted, j]
+    F, G, H, _ = cascade(m.outputs[j].weighting)
+    n, k, g = A.shape[0], F.shape[0], G[:, 0]
+    Z = np.block([[A, np.zeros((n, k))], [g[:, None] * c[None, :], F]])
+    dZ = np.zeros((len(wanted), n + k, n + k))
+    dZ[:, :n, :n] = dA
+    dZ[:, n:, :n] = g[None, :, None] * dc[:, None, :]
+    # the raw response's feed-through d u drives the filter too
+    b = [np.concatenate([ss["B"] @ w, g * (d @ w)]) for w in columns]
+    db = [
+        np.concatenate([dss["B"][wanted] @ w, g[None, :] * (dd @ w)[:, None]], axis=1)
+        for w in columns
+    ]
+    dynamics = _Dynamics(Z, dZ, b, db, tau)
+    row = dynamics.row(np.concatenate([np.zeros(n), H[0]]), np.zeros((len(wanted), n + k)))
+    return dynamics, row
 
 
 def _point(m, input_name, outputs, wanted, values, own, names) -> np.ndarray:
@@ -189,14 +206,32 @@ def _point(m, input_name, outputs, wanted, values, own, names) -> np.ndarray:
         for k, v in state_space_derivatives(m, values).items()
     }
     columns = [source.front] if source.rear is None else [source.front, source.rear]
+    tau = None if source.rear is None else source.tau
+    d_tau = (
+        np.array([source.tau_derivative.get(names[k], 0.0) for k in wanted])
+        if tau is not None
+        else None
+    )
+    car = None
     result = np.zeros((len(outputs), len(wanted)))
     for row, j in enumerate(outputs):
-        system = _System(m, j, ss, dss, columns, wanted)
-        if source.rear is None:
-            result[row] = _independent(system)
+        if m.outputs[j].weighting is None:
+            if car is None:  # every raw output shares the car's solves
+                car = _Dynamics(
+                    ss["A"],
+                    dss["A"][wanted],
+                    [ss["B"] @ w for w in columns],
+                    [dss["B"][wanted] @ w for w in columns],
+                    tau,
+                )
+            dynamics = car
+            c, dc = car.row(ss["output_C"][j], dss["output_C"][wanted, j])
         else:
-            d_tau = np.array([source.tau_derivative.get(names[k], 0.0) for k in wanted])
-            result[row] = _delayed(system, source.tau, d_tau)
+            dynamics, (c, dc) = _weighted(m, j, ss, dss, columns, wanted, tau)
+        if tau is None:
+            result[row] = _independent(dynamics, c, dc)
+        else:
+            result[row] = _delayed(dynamics, c, dc, d_tau)
     return result
 
 
