@@ -1,9 +1,12 @@
-"""Command line: ``halfcar paper``, ``rms``, ``ride``, ``equations``, ``models``.
+"""Command line: ``halfcar paper``, ``rms``, ``ride``, ``design``, ``equations``, ``models``.
 
 ``halfcar paper`` reproduces the seed paper's results into a folder.
 
 ``halfcar ride MODEL --road C --speed 20`` reports comfort, road holding and
 suspension travel on an ISO 8608 road under the road input (:mod:`halfcar.ride`).
+
+``halfcar design MODEL --minimize OUTPUT --over NAME=LOW:HIGH`` finds the
+best suspension within RMS limits (:mod:`halfcar.design_command`).
 
 ``halfcar rms`` with no arguments evaluates Table 2's car (the model's
 defaults) under each of the paper's damping cases and prints the RMS of
@@ -32,7 +35,7 @@ from typing import NoReturn
 
 import numpy as np
 
-from halfcar import problems
+from halfcar import design_command, problems
 from halfcar.catalogue import Model, model, models
 from halfcar.comfort import verdict
 from halfcar.evaluate import mean_square
@@ -779,6 +782,7 @@ def parser() -> argparse.ArgumentParser:
         "the middle of those given)",
     )
     ride.set_defaults(run=_command_ride)
+    design_command.add_parser(sub, _assignment)
     listing = sub.add_parser("models", help="list the models, their parameters and cases")
     listing.set_defaults(run=_command_models)
     return top

@@ -1,0 +1,295 @@
+"""``halfcar design MODEL --minimize OUTPUT --over NAME=LOW:HIGH ...``: the best suspension.
+
+Prints the optimum of :func:`halfcar.optimize` in an engineer's terms
+(:mod:`halfcar.design_report`); with ``--pareto OUTPUT`` the front of the
+two objectives (:func:`halfcar.pareto`) as a table, and with ``--plot DIR``
+drawn (:mod:`halfcar.design_figures`).  Exit status as for the other
+commands: 1 when the optimum is not confirmed or a limit cannot be met (the
+reason on stderr), 2 for a usage error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from halfcar.catalogue import Model
+from halfcar.road import CLASSES, iso8608
+
+COMMAND = "halfcar design"
+
+
+def _box(text: str) -> tuple[tuple[str, ...], tuple[float, float]]:
+    names, sep, box = text.partition("=")
+    low, colon, high = box.partition(":")
+    if not sep or not colon or not names:
+        raise argparse.ArgumentTypeError(f"expected NAME=LOW:HIGH (NAME,NAME to tie), got {text!r}")
+    try:
+        bounds = (float(low), float(high))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{names}: {box!r} is not LOW:HIGH in numbers") from None
+    return tuple(n.strip() for n in names.split(",")), bounds
+
+
+def _limit(text: str) -> tuple[str, float | tuple[str, float]]:
+    output, sep, bound = text.partition("<=")
+    if not sep or not output:
+        raise argparse.ArgumentTypeError(
+            f"expected OUTPUT<=VALUE or OUTPUT<=RATIO*static, got {text!r}"
+        )
+    bound = bound.strip()
+    static = bound.endswith("*static")
+    number = bound[: -len("*static")] if static else bound
+    try:
+        value = float(number)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{output}: {bound!r} is not a number") from None
+    return output.strip(), (("static", value) if static else value)
+
+
+def _weighted(text: str) -> tuple[str, float]:
+    name, sep, weight = text.partition("=")
+    if not sep:
+        return text.strip(), 1.0
+    try:
+        return name.strip(), float(weight)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{name}: weight {weight!r} is not a number") from None
+
+
+def add_parser(sub, assignment) -> None:
+    """The ``design`` subcommand on the ``halfcar`` parser's subparsers."""
+    design = sub.add_parser(
+        "design",
+        help="the damping and springs that minimise an RMS response within limits; "
+        "the Pareto front of two",
+        description="Minimise the RMS of an output (ISO 2631-1 comfort, say) over a box of "
+        "parameters, within RMS limits on other outputs (travel, road holding as a "
+        "fraction of the derived static tyre load), with exact gradients. Prints the "
+        "optimum with comfort, road holding and travel, and each active limit's price.",
+    )
+    design.add_argument("model", help="the model (see `halfcar models`)")
+    design.add_argument(
+        "--minimize",
+        action="append",
+        required=True,
+        type=_weighted,
+        metavar="OUTPUT[=WEIGHT]",
+        help="the output whose RMS to minimise (repeat with weights for a weighted sum)",
+    )
+    design.add_argument(
+        "--over",
+        action="append",
+        required=True,
+        type=_box,
+        metavar="NAME=LOW:HIGH",
+        help="a design variable and its box in SI units; NAME1,NAME2=LOW:HIGH ties them "
+        "(a passive damper: c_on1,c_off1=100:8000) (repeatable)",
+    )
+    design.add_argument(
+        "--limit",
+        action="append",
+        default=[],
+        type=_limit,
+        metavar="OUTPUT<=VALUE",
+        help="an RMS upper bound in the output's unit, or OUTPUT<=RATIO*static for a tyre "
+        "load against its static load (repeatable)",
+    )
+    design.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        type=assignment,
+        metavar="NAME=VALUE",
+        help="fix a parameter, in its SI unit (repeatable; default: the model's defaults)",
+    )
+    design.add_argument(
+        "--start",
+        action="append",
+        default=[],
+        type=assignment,
+        metavar="NAME=VALUE",
+        help="start a design variable here (default: its --set or default value, else the "
+        "box's centre)",
+    )
+    design.add_argument("--input", help="the input (default: the model's road)")
+    design.add_argument(
+        "--road", metavar="CLASS", help=f"ISO 8608 road class ({', '.join(CLASSES)}), with --speed"
+    )
+    design.add_argument("--speed", type=float, help="driving speed in m/s")
+    design.add_argument(
+        "--S0", type=float, help="input velocity density, (m/s)^2 per rad/s, instead of --road"
+    )
+    design.add_argument(
+        "--starts", type=int, default=4, help="starts of the search (default: %(default)s)"
+    )
+    design.add_argument(
+        "--pareto",
+        metavar="OUTPUT",
+        help="also trace the Pareto front of the (single) --minimize output against this one",
+    )
+    design.add_argument(
+        "--points", type=int, default=30, help="points on the front (default: %(default)s)"
+    )
+    design.add_argument("--json", action="store_true", help="print the numbers as JSON")
+    design.add_argument(
+        "--plot",
+        metavar="DIR",
+        help="with --pareto, draw the front (PNG and SVG) into a new folder",
+    )
+    design.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the --plot folder if halfcar design wrote it (anything else is refused)",
+    )
+    design.set_defaults(run=run)
+
+
+def _usage(message: str):
+    print(f"{COMMAND}: error: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
+def _check(args: argparse.Namespace) -> None:
+    if args.pareto is not None and len(args.minimize) != 1:
+        _usage("--pareto traces the front of one --minimize output against another")
+    if args.plot is not None and args.pareto is None:
+        _usage("--plot draws the Pareto front: give --pareto OUTPUT")
+    if args.overwrite and args.plot is None:
+        _usage("--overwrite needs --plot (it replaces the --plot folder)")
+    if args.points < 2:
+        _usage(f"--points must be at least 2, got {args.points}")
+    if args.starts < 1:
+        _usage(f"--starts must be at least 1, got {args.starts}")
+    if args.speed is not None and not (math.isfinite(args.speed) and args.speed > 0):
+        _usage(f"--speed must be a finite speed > 0 in m/s, got {args.speed:g}")
+    if args.road is not None and args.speed is None:
+        _usage("--road needs --speed (the driving speed in m/s)")
+
+
+def _keywords(args: argparse.Namespace) -> dict:
+    over = {(names[0] if len(names) == 1 else names): box for names, box in args.over}
+    return {
+        "over": over,
+        "subject_to": dict(args.limit) or None,
+        "input": args.input,
+        "road": args.road,
+        "speed": args.speed,
+        "S0": args.S0,
+        "start": dict(args.start) or None,
+        **dict(args.set),
+    }
+
+
+def _marks(m: Model, result, objectives, fixed: dict) -> list[tuple[str, float, float]]:
+    """The start, the optimum and every named case, at (second, first) objective RMS."""
+    from halfcar.evaluate import rms
+
+    first, second = objectives
+    own = {}
+    delayed = m.delayed(result.input)
+    if delayed is not None:
+        own = {p.name: result.speed for p in delayed.parameters}
+    marks = []
+    start = {n: v for label, v in result.starts[0].items() for n in label.split(" = ")}
+    designs = [("start", {**m.defaults, **fixed, **start})]
+    designs.append(("optimum of --minimize within the limits", result.params))
+    designs += [(f"case {c.name}", {**m.defaults, **fixed, **c.values}) for c in m.cases]
+    for label, params in designs:
+        if any(p.name not in params for p in m.parameters):
+            continue
+        values = rms(m, result.input, [first, second], result.S0, errors="ignore", **params, **own)
+        marks.append((label, float(values[1]), float(values[0])))
+    return marks
+
+
+def run(args: argparse.Namespace) -> int:
+    """``halfcar design``."""
+    from halfcar.catalogue import model as find_model
+
+    _check(args)
+    try:
+        m = find_model(args.model)
+    except ValueError as exc:
+        _usage(str(exc))
+    if args.road is not None:
+        try:
+            iso8608(args.road, args.speed)
+        except ValueError as exc:
+            _usage(str(exc))
+    if args.plot is not None:
+        _check_plot(args)
+    from halfcar import design, design_report
+
+    minimize = dict(args.minimize)
+    keywords = _keywords(args)
+    try:
+        result = design.optimize(m, minimize, starts=args.starts, **keywords)
+    except (TypeError, ValueError) as exc:
+        _usage(str(exc))
+    ratios = {k: v[1] for k, v in (keywords["subject_to"] or {}).items() if isinstance(v, tuple)}
+    boxes = {" = ".join(names): box for names, box in args.over}
+    front = objectives = None
+    if args.pareto is not None:
+        objectives = (next(iter(minimize)), args.pareto)
+        front = _front(m, objectives, args, keywords)
+    if args.json:
+        print(json.dumps(design_report.to_json(m, result, args.road, front, objectives), indent=2))
+    else:
+        print(design_report.text(m, result, minimize, boxes, ratios, args.road))
+        if front is not None:
+            names = [n for names, _ in args.over for n in names]
+            print()
+            print(design_report.front_text(m, front, objectives, names))
+    sys.stdout.flush()
+    status = 0
+    if not result.success:
+        print(f"{COMMAND}: {result.message}", file=sys.stderr)
+        status = 1
+    if front is not None and args.plot is not None:
+        title = f"{m.name} on {design_report.load_case(m, result, args.road)}"
+        marks = _marks(m, result, objectives, dict(args.set))
+        _plot(m, front, objectives, marks, title, args)
+    return status
+
+
+def _front(m: Model, objectives, args, keywords):
+    from halfcar.pareto_front import pareto
+    from halfcar.status import Status, step
+
+    try:
+        with Status(COMMAND):
+            step(f"tracing the Pareto front ({args.points} points)")
+            return pareto(m, objectives, points=args.points, **keywords)
+    except (TypeError, ValueError) as exc:
+        _usage(str(exc))
+
+
+def _check_plot(args) -> None:
+    from halfcar.cli import _import_optional
+    from halfcar.staging import OutputError, check_folder_target
+
+    _import_optional(f"{COMMAND} --plot", "halfcar.design_figures")
+    try:
+        check_folder_target(args.plot, COMMAND, args.overwrite)
+    except OutputError as exc:
+        raise SystemExit(f"{COMMAND}: {exc}") from None
+
+
+def _plot(m, front, objectives, marks, title, args) -> None:
+    from halfcar import design_figures
+    from halfcar.staging import OutputError, staged_folder
+
+    target = Path(args.plot)
+    try:
+        with staged_folder(target, COMMAND, args.overwrite) as folder:
+            fig = design_figures.front_figure(m, front, objectives, marks, title)
+            written = [p.name for p in design_figures.write(fig, folder)]
+    except OutputError as exc:
+        raise SystemExit(f"{COMMAND}: {exc}") from None
+    print(f"wrote {len(written)} files to {target.absolute()}:", file=sys.stderr)
+    for name in written:
+        print(f"  {name}", file=sys.stderr)
