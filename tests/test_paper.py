@@ -71,6 +71,7 @@ def test_every_file_is_written_and_non_trivial(run: Path) -> None:
         [f"fig{n}.{suffix}" for n in FIGURES for suffix in ("png", "svg", "csv")]
         + ["summary.json", "report.md", MARKER]
         + [f"linearisation.{suffix}" for suffix in ("png", "svg", "csv")]
+        + [f"pareto_fronts.{suffix}" for suffix in ("png", "svg", "csv")]
     )
     assert names == expected
     for n in FIGURES:
@@ -87,6 +88,24 @@ def test_every_file_is_written_and_non_trivial(run: Path) -> None:
     for n in FIGURES:
         assert f"![Fig. {n}](fig{n}.png)" in report
     assert "limiting damping" in report.lower()
+
+
+def test_no_seed_case_beats_the_fronts(summary: dict) -> None:
+    """Every front point is an optimum: no case of the seed does better at its own travel
+    than the front of a damper family that contains it (a passive case: both fronts; the
+    2.2/0.2 rule's cases: the linear skyhook's)."""
+    fronts = summary["pareto_fronts"]
+    assert fronts["all_confirmed"]
+    compared = 0
+    for name, case in fronts["cases"].items():
+        families = ["linear_skyhook"] + (["passive"] if name.startswith("passive") else [])
+        for y in ("heave_velocity", "heave_acceleration_wk"):
+            for family in families:
+                best = case[f"best_{y}_{family}"]
+                if best is not None:
+                    compared += 1
+                    assert best <= case[y] * (1 + 1e-6), (name, y, family)
+    assert compared >= 6
 
 
 def _is_number(text: str) -> bool:

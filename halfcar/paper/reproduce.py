@@ -9,7 +9,7 @@ import numpy as np
 
 from halfcar.catalogue import model
 from halfcar.paper import analysis as an
-from halfcar.paper import figures, linearisation, report, tables
+from halfcar.paper import design_fronts, figures, linearisation, report, tables
 from halfcar.paper.findings import Data, Finding, check_all
 from halfcar.parameterisation import OFF_RATIO, ON_RATIO, TYRE_STIFFNESS
 from halfcar.staging import staged_folder
@@ -118,9 +118,17 @@ def write(d: Data, findings: list[Finding], folder: Path) -> list[Path]:
     step("simulating the on-off damper")
     summary["linearisation"], simulated = linearisation.write(folder)
     written += simulated
+    # The seed's question answered: the best trades (issue 22).
+    step("tracing the Pareto fronts")
+    summary["pareto_fronts"], traced = design_fronts.write(folder)
+    written += traced
     (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    text = (
-        report.render(summary, findings) + "\n\n" + linearisation.section(summary["linearisation"])
+    text = "\n\n".join(
+        [
+            report.render(summary, findings),
+            linearisation.section(summary["linearisation"]),
+            design_fronts.section(summary["pareto_fronts"]),
+        ]
     )
     (folder / "report.md").write_text(text + "\n")
     return written + [folder / "summary.json", folder / "report.md"]
