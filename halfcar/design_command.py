@@ -184,8 +184,9 @@ def _keywords(args: argparse.Namespace) -> dict:
     }
 
 
-def _marks(m: Model, result, objectives, fixed: dict) -> list[tuple[str, float, float]]:
-    """The start, the optimum and every named case, at (second, first) objective RMS."""
+def _marks(m: Model, result, objectives, fixed: dict) -> list[tuple[str, float, float, bool]]:
+    """The start, the optimum and every named case: (label, second, first objective RMS,
+    whether it keeps every limit)."""
     from halfcar.evaluate import rms
 
     first, second = objectives
@@ -193,16 +194,28 @@ def _marks(m: Model, result, objectives, fixed: dict) -> list[tuple[str, float, 
     delayed = m.delayed(result.input)
     if delayed is not None:
         own = {p.name: result.speed for p in delayed.parameters}
+    limited = list(result.limits)
+    outputs = list(dict.fromkeys([first, second, *limited]))
     marks = []
     start = {n: v for label, v in result.starts[0].items() for n in label.split(" = ")}
     designs = [("start", {**m.defaults, **fixed, **start})]
-    designs.append(("optimum of --minimize within the limits", result.params))
+    designs.append(("optimum of --minimize", result.params))
     designs += [(f"case {c.name}", {**m.defaults, **fixed, **c.values}) for c in m.cases]
     for label, params in designs:
         if any(p.name not in params for p in m.parameters):
             continue
-        values = rms(m, result.input, [first, second], result.S0, errors="ignore", **params, **own)
-        marks.append((label, float(values[1]), float(values[0])))
+        values = dict(
+            zip(
+                outputs,
+                map(
+                    float,
+                    rms(m, result.input, outputs, result.S0, errors="ignore", **params, **own),
+                ),
+                strict=True,
+            )
+        )
+        within = all(values[y] <= result.limits[y] * (1 + 1e-9) for y in limited)
+        marks.append((label, values[second], values[first], within))
     return marks
 
 

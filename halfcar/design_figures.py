@@ -24,27 +24,38 @@ def front_figure(
     m: Model,
     front,
     objectives: tuple[str, str],
-    marks: list[tuple[str, float, float]],
+    marks: list[tuple[str, float, float, bool]],
     title: str,
 ) -> Figure:
-    """The front (first objective up, second across) with ``marks``: (label, x, y)."""
+    """The front (first objective up, second across) with ``marks``: (label, x, y, whether
+    the design keeps every limit); one that breaks a limit is drawn hollow: the front
+    is the best within the limits, so such a design may lie beyond it."""
     first, second = objectives
     fig = Figure(figsize=(7.2, 5.0), layout="constrained")
     ax = fig.subplots()
     x, y = front[second].values, front[first].values
-    ax.plot(x, y, "-o", color="tab:blue", markersize=3.5, label="Pareto front (optima)")
+    limits = front.attrs.get("limits", [])
+    label = "Pareto front within the limits" if limits else "Pareto front"
+    ax.plot(x, y, "-o", color="tab:blue", markersize=3.5, label=label)
     unconfirmed = ~front["success"].values.astype(bool)
     if unconfirmed.any():
         ax.plot(x[unconfirmed], y[unconfirmed], "x", color="tab:red", label="not confirmed")
-    for (label, mx, my), marker in zip(marks, MARKERS * 4, strict=False):
+    for (label, mx, my, within), marker in zip(marks, MARKERS * 4, strict=False):
         if np.isfinite(mx) and np.isfinite(my):
-            ax.plot(mx, my, marker, markersize=7, linestyle="none", label=label)
-    ax.set_xlabel(f"RMS {second} [{m.units[second]}]")
-    ax.set_ylabel(f"RMS {first} [{m.units[first]}]")
+            style = {} if within else {"markerfacecolor": "none"}
+            text = label if within or not limits else f"{label} (breaks a limit)"
+            ax.plot(mx, my, marker, markersize=7, linestyle="none", label=text, **style)
+    ax.set_xlabel(f"RMS {second} [{_unit(m, second)}]")
+    ax.set_ylabel(f"RMS {first} [{_unit(m, first)}]")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))
     fig.suptitle(title, fontsize=10)
     return fig
+
+
+def _unit(m: Model, name: str) -> str:
+    """The unit with its powers as mathtext (m/s$^2$)."""
+    return m.units[name].replace("^2", "$^2$")
 
 
 def write(fig: Figure, folder: Path) -> list[Path]:
