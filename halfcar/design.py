@@ -69,6 +69,7 @@ class Variable:
 
     @property
     def label(self) -> str:
+        """Its names, tied ones joined: ``"c_on1 = c_off1"``."""
         return " = ".join(self.names)
 
 
@@ -94,6 +95,7 @@ class Limit:
         return self.value * np.array([found[n] for n in names])
 
     def describe(self, unit: str) -> str:
+        """The limit in words, ``unit`` being its output's."""
         if self.static is None:
             return f"RMS {self.output} <= {self.value:.6g} {unit}"
         return f"RMS {self.output} <= {self.value:.6g} x its static load"
@@ -165,8 +167,33 @@ def _variables(m: Model, over: Mapping) -> list[Variable]:
             raise ValueError(f"over[{key!r}] must be (low, high), got {box!r}") from None
         if not (np.isfinite(low) and np.isfinite(high) and low < high):
             raise ValueError(f"over[{key!r}] = {box!r}: need finite low < high")
+        for name in names:
+            _check_domain(m, name, low, "the box's low end")
         result.append(Variable(names, low, high))
     return result
+
+
+# What each declared domain admits (halfcar.problems: NaN outside it).
+_DOMAINS = {"positive": (lambda x: x > 0, "> 0"), "nonnegative": (lambda x: x >= 0, ">= 0")}
+
+
+def _check_domain(m: Model, name: str, value: float, what: str) -> None:
+    """ValueError where ``value`` of parameter ``name`` is outside the model."""
+    p = next(q for q in m.parameters if q.name == name)
+    inside, words = _DOMAINS.get(p.domain, (lambda x: True, ""))
+    if not np.isfinite(value) or not inside(value):
+        rule = f"must be {words} {p.unit}" if words else "must be finite"
+        raise ValueError(f"{name} ({p.description}) {rule}; {what} is {value:g}")
+
+
+def _check_fixed(m: Model, fixed: Mapping[str, float]) -> None:
+    """ValueError for a fixed value that is not a real number inside the model."""
+    for name, value in fixed.items():
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise TypeError(f"{name} must be a real number, got {value!r}") from None
+        _check_domain(m, name, number, "its value")
 
 
 def _objective(m: Model, minimize) -> dict[str, float]:
@@ -231,10 +258,17 @@ def _load_case(m: Model, input, road, speed, S0) -> tuple[str, float, dict[str, 
         )
     delayed = m.delayed(input)
     own = {}
+    if speed is not None and not (np.isfinite(float(speed)) and float(speed) > 0):
+        raise ValueError(f"speed must be a finite speed > 0 in m/s, got {speed!r}")
     if delayed is not None:
         if speed is None:
             raise TypeError(f"the {input} input of model {m.name!r} needs speed [m/s]")
         own = {p.name: float(speed) for p in delayed.parameters}
+    elif speed is not None and road is None:
+        raise TypeError(
+            f"speed is the delayed road input's (or, with road, sets S0); input {input!r} "
+            "takes none"
+        )
     if road is not None:
         if S0 is not None:
             raise TypeError("give road (an ISO 8608 class) or S0, not both")
@@ -250,7 +284,17 @@ def _load_case(m: Model, input, road, speed, S0) -> tuple[str, float, dict[str, 
 class DesignProblem:
     """The scaled problem: u in [0, 1]^k -> objective / f0 and 1 - rms / bound >= 0."""
 
-    def __init__(self, m, variables, weights, limits, input_name, S0, own, fixed):
+    def __init__(
+        self,
+        m: Model,
+        variables: list[Variable],
+        weights: dict[str, float],
+        limits: list[Limit],
+        input_name: str,
+        S0: float,
+        own: dict[str, float],
+        fixed: Mapping[str, float],
+    ):
         self.m, self.variables, self.weights, self.limits = m, variables, weights, limits
         self.input, self.S0, self.own = input_name, S0, own
         self.given = dict(fixed)
@@ -328,27 +372,38 @@ class DesignProblem:
         """1 - rms / bound per limit: >= 0 where it is met."""
         rms, _ = self.evaluate(u)
         params = self.params(np.clip(u, 0, 1))
-        return np.array(
-            [1.0 - rms[self.outputs.index(c.output)] / c.bound(params) for c in self.limits]
-        )
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.array(
+                [1.0 - rms[self.outputs.index(c.output)] / c.bound(params) for c in self.limits]
+            )
 
     def margin_gradients(self, u) -> np.ndarray:
+        """d(margin)/du per limit: (limits, variables)."""
         rms, d = self.evaluate(u)
         params = self.params(np.clip(u, 0, 1))
         rows = []
-        for c in self.limits:
-            j, bound = self.outputs.index(c.output), c.bound(params)
-            d_bound = self.named_gradient(u, c.bound_gradient(params, self.names))
-            rows.append(-(d[j] * bound - rms[j] * d_bound) / bound**2)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            for c in self.limits:
+                j, bound = self.outputs.index(c.output), c.bound(params)
+                d_bound = self.named_gradient(u, c.bound_gradient(params, self.names))
+                rows.append(-(d[j] * bound - rms[j] * d_bound) / bound**2)
         return np.array(rows).reshape(len(self.limits), len(self.variables))
 
 
 def _starts(problem: DesignProblem, start, count: int) -> list[np.ndarray]:
-    """The given start (or the fixed values, where inside the box), then a Halton sequence."""
+    """The given start (else the fixed or default values inside the box, else the box's
+    centre), then a Halton sequence over the box.
+
+    Raises
+    ------
+    ValueError, TypeError
+        A start naming no design variable, or outside its box.
+    """
+    start = _checked_start(problem, start)
     k = len(problem.variables)
     first = []
     for v in problem.variables:
-        given = (start or {}).get(v.names[0], problem.fixed.get(v.names[0]))
+        given = start.get(v.names[0], problem.fixed.get(v.names[0]))
         inside = given is not None and v.low <= given <= v.high
         first.append(v.coordinate(given) if inside else 0.5)
     starts = [np.array(first)]
@@ -356,6 +411,28 @@ def _starts(problem: DesignProblem, start, count: int) -> list[np.ndarray]:
         halton = scipy.stats.qmc.Halton(k, scramble=False).random(count)
         starts += [row for row in halton[1:count]]  # the first Halton point is the origin
     return starts
+
+
+def _checked_start(problem: DesignProblem, start) -> dict[str, float]:
+    """``start`` by each variable's first name, checked against the boxes."""
+    if start is None:
+        return {}
+    if not isinstance(start, Mapping):
+        raise TypeError(f"start must be {{name: value}}, got {start!r}")
+    by_name = {name: v for v in problem.variables for name in v.names}
+    result = {}
+    for name, value in start.items():
+        if name not in by_name:
+            raise ValueError(
+                f"start names {name!r}, which is not designed; design variables: "
+                f"{', '.join(v.label for v in problem.variables)}"
+            )
+        v = by_name[name]
+        value = float(value)
+        if not v.low <= value <= v.high:
+            raise ValueError(f"start {name} = {value:g} is outside its box {v.low:g}..{v.high:g}")
+        result[v.names[0]] = value
+    return result
 
 
 def _solve(problem: DesignProblem, u0: np.ndarray, maxiter: int = 200):
@@ -395,7 +472,14 @@ def _polish(problem: DesignProblem, run):
 
 
 def _violation(problem: DesignProblem, u) -> float:
-    return float(max(0.0, -np.min(problem.margins(u)))) if problem.limits else 0.0
+    """How far the worst limit is exceeded, as a fraction of it; inf where a limited
+    output is NaN or +inf (no verdict is possible there)."""
+    if not problem.limits:
+        return 0.0
+    margins = problem.margins(u)
+    if not np.all(np.isfinite(margins)):
+        return float("inf")
+    return float(max(0.0, -np.min(margins)))
 
 
 def _best(problem: DesignProblem, starts: list[np.ndarray]):
@@ -523,7 +607,15 @@ def optimize(
 
 
 def build_problem(
-    model, minimize, over, subject_to, input, road, speed, S0, fixed
+    model: str | Model,
+    minimize: str | Mapping[str, float],
+    over: Mapping,
+    subject_to: Mapping | None,
+    input: str | None,
+    road: str | None,
+    speed: float | None,
+    S0: float | None,
+    fixed: Mapping[str, float],
 ) -> DesignProblem:
     """The checked, scaled problem of an :func:`optimize` call (its arguments' meaning)."""
     m = find_model(model)
@@ -540,6 +632,7 @@ def build_problem(
             f"unknown parameter {', '.join(unknown)} for model {m.name!r}; "
             f"valid parameters: {', '.join(m.parameter_names)}"
         )
+    _check_fixed(m, fixed)
     input_name, S0_value, own = _load_case(m, input, road, speed, S0)
     problem = DesignProblem(m, variables, weights, limits, input_name, S0_value, own, fixed)
     missing = [
@@ -571,13 +664,14 @@ class Assessment:
     success: bool
 
 
-def assess(problem: DesignProblem, run) -> Assessment:
+def assess(problem: DesignProblem, run: scipy.optimize.OptimizeResult) -> Assessment:
     """The :class:`Assessment` of ``run`` (a scipy OptimizeResult) on ``problem``."""
     u = run.x
     margins = problem.margins(u) if problem.limits else np.zeros(0)
-    active = [i for i, g in enumerate(margins) if g <= ACTIVE]
-    prices, residual = _kkt(problem, u, active)
     violation = _violation(problem, u)
+    # a limit exceeded is not "active", and an infeasible point has no prices
+    active = [i for i, g in enumerate(margins) if abs(g) <= ACTIVE] if violation <= FEASIBLE else []
+    prices, residual = _kkt(problem, u, active)
     # SLSQP's verdict, or where it stopped short of its own ("Positive directional
     # derivative for linesearch" at a converged point) the KKT conditions'
     stationary = residual <= STATIONARY
@@ -612,8 +706,10 @@ def _result(problem: DesignProblem, run, starts) -> DesignResult:
     if violation > FEASIBLE:
         message = _unreachable(problem, problem.margins(u), starts)
     elif not np.isfinite(objective):
+        why = "NaN: outside the model" if np.isnan(objective) else "+inf: not asymptotically stable"
         message = (
-            "the objective is not finite anywhere the search went: is the car stable in the box?"
+            f"the objective is {why} where the search ended ({_where(problem, u)}); "
+            "see halfcar.problems for the rules"
         )
     return DesignResult(
         params={k: float(v) for k, v in params.items()},
@@ -633,6 +729,12 @@ def _result(problem: DesignProblem, run, starts) -> DesignResult:
         starts=tuple(
             {v.label: v.value(x) for v, x in zip(problem.variables, s, strict=True)} for s in starts
         ),
+    )
+
+
+def _where(problem: DesignProblem, u: np.ndarray) -> str:
+    return ", ".join(
+        f"{v.label} = {v.value(float(x)):.4g}" for v, x in zip(problem.variables, u, strict=True)
     )
 
 

@@ -20,6 +20,9 @@ from halfcar.catalogue import Model
 from halfcar.road import CLASSES, iso8608
 
 COMMAND = "halfcar design"
+# Beyond these a run takes hours, not seconds: refused rather than left to run.
+MAX_POINTS = 500
+MAX_STARTS = 64
 
 
 def _box(text: str) -> tuple[tuple[str, ...], tuple[float, float]]:
@@ -40,7 +43,7 @@ def _limit(text: str) -> tuple[str, float | tuple[str, float]]:
         raise argparse.ArgumentTypeError(
             f"expected OUTPUT<=VALUE or OUTPUT<=RATIO*static, got {text!r}"
         )
-    bound = bound.strip()
+    bound = "".join(bound.split())  # "0.3 * static" as "0.3*static"
     static = bound.endswith("*static")
     number = bound[: -len("*static")] if static else bound
     try:
@@ -115,7 +118,11 @@ def add_parser(sub, assignment) -> None:
         help="start a design variable here (default: its --set or default value, else the "
         "box's centre)",
     )
-    design.add_argument("--input", help="the input (default: the model's road)")
+    design.add_argument(
+        "--input",
+        help="the input (default: the model's road with --road or --speed, else its first "
+        "input type)",
+    )
     design.add_argument(
         "--road", metavar="CLASS", help=f"ISO 8608 road class ({', '.join(CLASSES)}), with --speed"
     )
@@ -160,27 +167,48 @@ def _check(args: argparse.Namespace) -> None:
         _usage("--plot draws the Pareto front: give --pareto OUTPUT")
     if args.overwrite and args.plot is None:
         _usage("--overwrite needs --plot (it replaces the --plot folder)")
-    if args.points < 2:
-        _usage(f"--points must be at least 2, got {args.points}")
-    if args.starts < 1:
-        _usage(f"--starts must be at least 1, got {args.starts}")
+    if not 2 <= args.points <= MAX_POINTS:
+        _usage(f"--points must be 2 to {MAX_POINTS}, got {args.points}")
+    if not 1 <= args.starts <= MAX_STARTS:
+        _usage(f"--starts must be 1 to {MAX_STARTS}, got {args.starts}")
     if args.speed is not None and not (math.isfinite(args.speed) and args.speed > 0):
         _usage(f"--speed must be a finite speed > 0 in m/s, got {args.speed:g}")
     if args.road is not None and args.speed is None:
         _usage("--road needs --speed (the driving speed in m/s)")
 
 
-def _keywords(args: argparse.Namespace) -> dict:
-    over = {(names[0] if len(names) == 1 else names): box for names, box in args.over}
+def _unique(pairs: list[tuple], option: str) -> dict:
+    """``pairs`` as a dict, or a usage error naming a key given twice (a repeated
+    option would otherwise keep only its last value, silently)."""
+    found: dict = {}
+    for key, value in pairs:
+        if key in found:
+            shown = ",".join(key) if isinstance(key, tuple) else key
+            _usage(f"{option} {shown} is given twice")
+        found[key] = value
+    return found
+
+
+def _keywords(m: Model, args: argparse.Namespace) -> dict:
+    over = _unique(
+        [((names[0] if len(names) == 1 else names), box) for names, box in args.over], "--over"
+    )
+    fixed = _unique(args.set, "--set")
+    unknown = [name for name in fixed if name not in m.parameter_names]
+    if unknown:
+        _usage(
+            f"--set {unknown[0]}: not a parameter of {m.name}; valid parameters: "
+            f"{', '.join(m.parameter_names)}"
+        )
     return {
         "over": over,
-        "subject_to": dict(args.limit) or None,
+        "subject_to": _unique(args.limit, "--limit") or None,
         "input": args.input,
         "road": args.road,
         "speed": args.speed,
         "S0": args.S0,
-        "start": dict(args.start) or None,
-        **dict(args.set),
+        "start": _unique(args.start, "--start") or None,
+        **fixed,
     }
 
 
@@ -235,10 +263,11 @@ def run(args: argparse.Namespace) -> int:
             _usage(str(exc))
     if args.plot is not None:
         _check_plot(args)
-    from halfcar import design, design_report
+    design = _import_optional(f"{COMMAND}", "halfcar.design", "design")
+    from halfcar import design_report
 
-    minimize = dict(args.minimize)
-    keywords = _keywords(args)
+    minimize = _unique(args.minimize, "--minimize")
+    keywords = _keywords(m, args)
     try:
         result = design.optimize(m, minimize, starts=args.starts, **keywords)
     except (TypeError, ValueError) as exc:
@@ -262,6 +291,14 @@ def run(args: argparse.Namespace) -> int:
     if not result.success:
         print(f"{COMMAND}: {result.message}", file=sys.stderr)
         status = 1
+    if front is not None and not bool(front["success"].all()):
+        bad = int((~front["success"].values.astype(bool)).sum())
+        print(
+            f"{COMMAND}: {bad} of {front.sizes['point']} points of the front are not confirmed "
+            "optima (marked *): the front may be wrong there",
+            file=sys.stderr,
+        )
+        status = 1
     if front is not None and args.plot is not None:
         title = f"{m.name} on {design_report.load_case(m, result, args.road)}"
         marks = _marks(m, result, objectives, dict(args.set))
@@ -270,7 +307,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _front(m: Model, objectives, args, keywords):
-    from halfcar.pareto_front import pareto
+    pareto = _import_optional(f"{COMMAND} --pareto", "halfcar.pareto_front", "design").pareto
     from halfcar.status import Status, step
 
     try:
@@ -281,8 +318,13 @@ def _front(m: Model, objectives, args, keywords):
         _usage(str(exc))
 
 
+def _import_optional(what: str, module: str, extra: str = "paper"):
+    from halfcar.cli import _import_optional as imported
+
+    return imported(what, module, extra)
+
+
 def _check_plot(args) -> None:
-    from halfcar.cli import _import_optional
     from halfcar.staging import OutputError, check_folder_target
 
     _import_optional(f"{COMMAND} --plot", "halfcar.design_figures")

@@ -83,7 +83,7 @@ def text(
 ) -> str:
     """The report of one optimum."""
     objective_unit = m.units[next(iter(minimize))]
-    if len(minimize) == 1:
+    if len(minimize) == 1 and next(iter(minimize.values())) == 1.0:
         what = f"RMS {next(iter(minimize))}"
     else:
         what = " + ".join(f"{w:g} x RMS {y}" for y, w in minimize.items())
@@ -146,21 +146,24 @@ def to_json(m: Model, result: DesignResult, road: str | None, front=None, object
     def clean(value):
         return value if math.isfinite(value) else None
 
+    def cleaned(values: dict) -> dict:
+        return {k: clean(v) for k, v in values.items()}
+
     data = {
         "model": m.name,
         "input": result.input,
         "road": road.upper() if road else None,
         "speed": result.speed,
-        "S0": result.S0,
         "objective": clean(result.objective),
         "success": result.success,
         "message": result.message,
         "nit": result.nit,
-        "params": result.params,
-        "rms": {k: clean(v) for k, v in result.rms.items()},
-        "limits": result.limits,
+        "S0": clean(result.S0),
+        "params": cleaned(result.params),
+        "rms": cleaned(result.rms),
+        "limits": cleaned(result.limits),
         "active": list(result.active),
-        "multipliers": {k: clean(v) for k, v in result.multipliers.items()},
+        "multipliers": cleaned(result.multipliers),
         "units": {k: m.units[k] for k in [*result.params, *result.rms]},
     }
     if front is not None:

@@ -176,7 +176,9 @@ def _weighted(m: Model, j: int, ss: dict, dss: dict, columns, wanted, tau) -> tu
     """The car with output j's filter states: its dynamics and output row."""
     A, c, d = ss["A"], ss["output_C"][j], ss["output_D"][j]
     dA, dc, dd = dss["A"][wanted], dss["output_C"][wanted, j], dss["output_D"][wanted, j]
-    F, G, H, _ = cascade(m.outputs[j].weighting)
+    F, G, H, J = cascade(m.outputs[j].weighting)
+    if J[0, 0] != 0:  # pragma: no cover - every ISO 2631-1 weighting is strictly proper
+        raise ValueError(f"the weighting of {m.outputs[j].name} has feed-through")
     n, k, g = A.shape[0], F.shape[0], G[:, 0]
     Z = np.block([[A, np.zeros((n, k))], [g[:, None] * c[None, :], F]])
     dZ = np.zeros((len(wanted), n + k, n + k))

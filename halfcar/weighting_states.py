@@ -11,6 +11,8 @@ the switching dampers' rows just gain zeros.
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 from halfcar.catalogue import Model
@@ -27,8 +29,12 @@ def _section(numerator, denominator) -> tuple[np.ndarray, ...]:
     return F, G, H, np.array([[n2]])
 
 
+@cache
 def cascade(name: str) -> tuple[np.ndarray, ...]:
-    """``(F, G, H, J)`` of the weighting ``name``: its sections in series."""
+    """``(F, G, H, J)`` of the weighting ``name``: its sections in series.
+
+    Kept once per weighting (the gradient's every evaluation takes it), so read-only.
+    """
     F, G, H, J = np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.ones((1, 1))
     for numerator, denominator in weighting(name).sections:
         F2, G2, H2, J2 = _section(numerator, denominator)
@@ -37,6 +43,8 @@ def cascade(name: str) -> tuple[np.ndarray, ...]:
         bottom = np.hstack([G2 @ H, F2])
         F, G = np.vstack([top, bottom]), np.vstack([G, G2 @ J])
         H, J = np.hstack([J2 @ H, H2]), J2 @ J
+    for array in (F, G, H, J):
+        array.flags.writeable = False
     return F, G, H, J
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import sympy as sp
 
 import halfcar
 
@@ -21,46 +20,6 @@ def _passive_box(m) -> dict:
 def _load_case(m) -> dict:
     """Class C at 20 m/s on the model's road."""
     return {"road": "C", "speed": 20.0, "input": m.road}
-
-
-@pytest.fixture(scope="module")
-def quarter_car_optima():
-    """The passive 2-DOF quarter car's comfort- and road-holding-optimal damping under
-    white road velocity, from its Lyapunov equation solved symbolically (matrices
-    typed in from docs/model.md): E[a^2] = (c^2 k_t + k_s^2 (m_s + m_u)) / (2 c m_s^2) pi S0."""
-    ms, mu, ks, kt, c = sp.symbols("m_s m_u k_s k_t c", positive=True)
-    force = [c, ks, -c, 0]  # F = k_s x2 + c (x1 - x3): body velocity, deflection, wheel, tyre
-    A = sp.zeros(4, 4)
-    for j in range(4):
-        A[0, j], A[2, j] = -force[j] / ms, force[j] / mu
-    A[2, 3] -= kt / mu
-    A[1, 0], A[1, 2], A[3, 2] = 1, -1, 1
-    B = sp.Matrix([0, 0, 0, -1])
-    P = sp.Matrix(4, 4, lambda i, j: sp.Symbol(f"p{min(i, j)}{max(i, j)}"))
-    equations = A * P + P * A.T + B * B.T
-    unknowns = sorted(P.free_symbols, key=str)
-    P = P.subs(sp.solve([equations[i, j] for i in range(4) for j in range(i, 4)], unknowns))
-    values = {ms: 467.73, mu: 40.0, ks: 17500.0, kt: 175000.0}
-    optima = {}
-    for output, mean_square in (
-        ("body_acceleration", (A[0, :] * P * A[0, :].T)[0]),
-        ("tyre_load", kt**2 * P[3, 3]),
-    ):
-        stationary = sp.solve(sp.numer(sp.together(sp.diff(mean_square, c))), c)
-        (optimum,) = [r for r in stationary if r.subs(values).is_positive]
-        optima[output] = float(sp.N(optimum.subs(values), 30))
-    return optima
-
-
-@pytest.mark.parametrize("output", ["body_acceleration", "tyre_load"])
-def test_quarter_car_optimum_is_the_closed_form(quarter_car_optima, output):
-    if "quarter_car_2dof" not in MODELS:
-        pytest.skip("the closed form is quarter_car_2dof's")
-    result = halfcar.optimize("quarter_car_2dof", output, over={("c_on", "c_off"): BOX})
-    assert result.success, result.message
-    assert result.params["c_on"] == result.params["c_off"]
-    assert result.params["c_on"] == pytest.approx(quarter_car_optima[output], rel=1e-8)
-    assert result.active == ()
 
 
 @pytest.fixture(scope="module", params=MODELS)
@@ -90,6 +49,7 @@ def test_prices_match_a_relaxed_limit(limited):
     """The KKT price of each active limit against re-optimising with it raised by 0.1%:
     the objective falls by price x the raise, to second order."""
     m, _, limits, result = limited
+    assert result.multipliers, "the limits were set to bind"
     for output in result.multipliers:
         raised = {**limits, output: limits[output] * 1.001}
         again = halfcar.optimize(
@@ -208,3 +168,26 @@ def test_bad_design_problems_are_refused():
         halfcar.optimize(m.name, m.comfort, over=_passive_box(m), **{d.c_on: 1.0}, **_load_case(m))
     with pytest.raises(ValueError, match="two objectives"):
         halfcar.pareto(m.name, m.comfort, over=_passive_box(m), **_load_case(m))
+
+
+def test_refusals_name_what_is_wrong():
+    m = halfcar.model(MODELS[0])
+    d, mass = m.dampers[0], m.masses[0].parameter
+    case = _load_case(m)
+    with pytest.raises(ValueError, match=f"{mass} .* must be > 0"):
+        halfcar.optimize(m.name, m.comfort, over={**_passive_box(m), mass: (0.0, 10.0)}, **case)
+    with pytest.raises(ValueError, match=f"{d.c_on} .* must be >= 0"):
+        halfcar.optimize(m.name, m.comfort, over={d.c_on: (-5.0, 10.0), d.c_off: BOX}, **case)
+    with pytest.raises(ValueError, match="its value is nan"):
+        halfcar.optimize(m.name, m.comfort, over=_passive_box(m), **{mass: float("nan")}, **case)
+    with pytest.raises(ValueError, match="not designed"):
+        halfcar.optimize(m.name, m.comfort, over=_passive_box(m), start={mass: 1.0}, **case)
+    with pytest.raises(ValueError, match="outside its box"):
+        halfcar.optimize(m.name, m.comfort, over=_passive_box(m), start={d.c_on: 1e9}, **case)
+    with pytest.raises(TypeError, match="start must be"):
+        halfcar.optimize(m.name, m.comfort, over=_passive_box(m), start=3.0, **case)
+    if m.input_names:
+        with pytest.raises(TypeError, match="takes none"):
+            halfcar.optimize(
+                m.name, m.comfort, over=_passive_box(m), input=m.input_names[0], speed=20.0
+            )

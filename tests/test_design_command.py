@@ -13,6 +13,12 @@ from halfcar.cli import main
 MODELS = halfcar.models()
 
 
+def _own(m) -> dict:
+    """The road input's own parameters (speed) at 20 m/s, where it has them."""
+    delayed = m.delayed(m.road)
+    return {p.name: 20.0 for p in delayed.parameters} if delayed else {}
+
+
 def _arguments(m) -> list[str]:
     """Comfort over passive dampers within a travel limit, class C at 20 m/s."""
     args = ["design", m.name, "--minimize", m.comfort, "--road", "C", "--speed", "20"]
@@ -47,9 +53,15 @@ def test_json_agrees_with_optimize(name, capsys):
         speed=20.0,
         starts=2,
     )
-    assert data["params"] == direct.params
-    assert data["rms"][m.comfort] == direct.rms[m.comfort]
+    assert data["params"] == direct.params  # the command poses optimize's problem
     assert data["success"] is True and data["units"][m.comfort] == m.units[m.comfort]
+    # and reports the kernels' numbers at the optimum it prints
+    again = halfcar.rms(
+        m.name, m.road, None, halfcar.road.iso8608("C", 20.0), **data["params"], **_own(m)
+    )
+    assert [data["rms"][y] for y in m.output_names] == pytest.approx(list(again), rel=1e-14)
+    for d in m.dampers:
+        assert data["rms"][d.travel] <= 0.02 * (1 + 1e-8)
 
 
 def test_pareto_table_and_figure(tmp_path, capsys):
@@ -76,7 +88,9 @@ def test_pareto_table_and_figure(tmp_path, capsys):
 def test_an_unreachable_limit_exits_1(capsys):
     m = halfcar.model(MODELS[0])
     d = m.dampers[0]
-    args = [*_arguments(m), "--limit", f"{d.travel}<=1e-7"]
+    args = ["design", m.name, "--minimize", m.comfort, "--road", "C", "--speed", "20"]
+    args += [f"--over={e.c_on},{e.c_off}=50:20000" for e in m.dampers]
+    args += ["--limit", f"{d.travel} <= 1e-7"]  # spaces are allowed
     assert main([*args, "--starts", "1"]) == 1
     err = capsys.readouterr().err
     assert "cannot be met" in err and d.travel in err
@@ -86,17 +100,23 @@ def test_an_unreachable_limit_exits_1(capsys):
     ("extra", "words"),
     [
         (["--over", "nope=1:2"], "unknown parameter 'nope'"),
+        (["--over", "{damper}=1:2", "--over", "{damper}=3:4"], "given twice"),
         (["--over", "c=1"], "NAME=LOW:HIGH"),
         (["--limit", "x<3"], "OUTPUT<=VALUE"),
         (["--road", "C"], "--road needs --speed"),
         (["--plot", "somewhere"], "--pareto"),
         (["--points", "1", "--pareto", "x"], "--points"),
+        (["--starts", "100000"], "--starts"),
+        (["--set", "nope=3"], "not a parameter"),
+        (["--set", "over=3"], "not a parameter"),
+        (["--limit", "x<=1", "--limit", "x<=2"], "given twice"),
     ],
 )
 def test_usage_errors_exit_2(extra, words, capsys):
     m = halfcar.model(MODELS[0])
     base = ["design", m.name, "--minimize", m.comfort]
     base += [f"--over={d.c_on},{d.c_off}=50:20000" for d in m.dampers]
+    extra = [e.format(damper=m.dampers[0].c_on) for e in extra]
     with pytest.raises(SystemExit) as stop:
         main([*base, *extra])
     assert stop.value.code == 2

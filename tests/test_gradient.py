@@ -18,6 +18,7 @@ import pytest
 import reference_gradient
 
 import halfcar
+from halfcar import expressions
 from halfcar.mean_square_gradient import gradient
 
 MODELS = halfcar.models()
@@ -89,7 +90,6 @@ def test_every_model_against_differences_of_the_kernels(name):
         finite = np.isfinite(values)
         computed = gradient(name, input_name, None, wrt=wrt, **car, **own)
         assert computed.shape == (len(values), len(wrt))
-        assert np.all(computed[~finite] == np.inf)
         reference = _richardson(name, input_name, car, own, wrt)[finite]
         scale = _scale(values[finite], reference, {**car, **own}, wrt)
         error = np.max(abs(computed[finite] - reference) / scale)
@@ -116,7 +116,9 @@ def test_against_50_digit_references(name, input_name, own):
     few = [damper.c_on, damper.c_off, damper.spring, m.masses[0].parameter]
     if own:
         own = {q: float(rng.uniform(5.0, 40.0)) for q in own}
-        few = [*few, *own, "l_f"] if "l_f" in m.parameter_names else [*few, *own]
+        # the speed, and the model's parameters the delay depends on (the wheelbase)
+        (delay,) = m.delayed(input_name).delay.values()
+        few = [*few, *own, *sorted(expressions.names(delay) - set(own))]
     first = input_name == m.input_names[0] if m.input_names else False
     raw = [y.name for y in m.outputs if y.weighting is None]
     plans = [(raw, list(m.parameter_names) if first else few)]

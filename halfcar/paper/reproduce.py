@@ -118,7 +118,7 @@ def write(d: Data, findings: list[Finding], folder: Path) -> list[Path]:
     step("simulating the on-off damper")
     summary["linearisation"], simulated = linearisation.write(folder)
     written += simulated
-    # The seed's question answered: the best trades (issue 22).
+    # The seed's question answered: the best trade of comfort for travel.
     step("tracing the Pareto fronts")
     summary["pareto_fronts"], traced = design_fronts.write(folder)
     written += traced
