@@ -24,7 +24,7 @@ from halfcar import road as roads
 from halfcar.catalogue import Model
 from halfcar.catalogue import model as find_model
 from halfcar.evaluate import mean_square
-from halfcar.mean_square_gradient import gradient
+from halfcar.mean_square_gradient import point_gradient
 
 # A constraint is active where it is within this fraction of its limit.
 ACTIVE = 1e-6
@@ -169,6 +169,12 @@ def _variables(m: Model, over: Mapping) -> list[Variable]:
             raise ValueError(f"over[{key!r}] = {box!r}: need finite low < high")
         for name in names:
             _check_domain(m, name, low, "the box's low end")
+        units = {m.units[name] for name in names}
+        if len(units) > 1:
+            raise ValueError(
+                f"over ties {', '.join(names)}, which have different units "
+                f"({', '.join(sorted(units))})"
+            )
         result.append(Variable(names, low, high))
     return result
 
@@ -189,6 +195,8 @@ def _check_domain(m: Model, name: str, value: float, what: str) -> None:
 def _check_fixed(m: Model, fixed: Mapping[str, float]) -> None:
     """ValueError for a fixed value that is not a real number inside the model."""
     for name, value in fixed.items():
+        if np.ndim(value) != 0:
+            raise TypeError(f"{name} must be one number (a design is one car), got {value!r}")
         try:
             number = float(value)
         except (TypeError, ValueError):
@@ -301,6 +309,9 @@ class DesignProblem:
         self.fixed = {**m.defaults, **fixed}
         self.outputs = list(dict.fromkeys([*weights, *(c.output for c in limits)]))
         self.names = [n for v in variables for n in v.names]
+        everything = [*m.parameter_names, *own]
+        self._wanted = [everything.index(n) for n in self.names]
+        self._output_indices = [m.output_names.index(y) for y in self.outputs]
         self.scale = 1.0
         self._cache: dict[bytes, tuple] = {}
 
@@ -328,18 +339,17 @@ class DesignProblem:
                     self.m, self.input, self.outputs, self.S0, errors="ignore", **params, **self.own
                 )
             )
-            d_ms = np.asarray(
-                gradient(
-                    self.m,
-                    self.input,
-                    self.outputs,
-                    self.S0,
-                    wrt=self.names,
-                    errors="ignore",
-                    **params,
-                    **self.own,
-                )
-            ).reshape(len(self.outputs), len(self.names))
+            values = np.array([params[name] for name in self.m.parameter_names])
+            d_ms = point_gradient(
+                self.m,
+                self.input,
+                self._output_indices,
+                self._wanted,
+                values,
+                self.own,
+                2.0 * np.pi * self.S0,
+                ms,
+            )
             rms = np.sqrt(ms)
             with np.errstate(divide="ignore", invalid="ignore"):
                 d_rms = d_ms / (2.0 * rms[:, None])
@@ -515,6 +525,9 @@ def _kkt(problem: DesignProblem, u: np.ndarray, active: list[int]) -> tuple[np.n
     params = problem.params(u)
     _, d = problem.evaluate(u)
     grad_f = problem.objective_gradient(u)
+    if not (np.all(np.isfinite(grad_f)) and np.all(np.isfinite(d))):
+        # NaN or +inf responses there: no derivatives, so no KKT verdict and no prices
+        return np.full(len(active), np.nan), float("inf")
     columns = []
     for i in active:
         c = problem.limits[i]
@@ -703,14 +716,16 @@ def _result(problem: DesignProblem, run, starts) -> DesignResult:
     message = str(run.message)
     if success and not run.success:
         message = f"KKT conditions met (residual {verdict.residual:.1e}); SLSQP: {run.message}"
-    if violation > FEASIBLE:
-        message = _unreachable(problem, problem.margins(u), starts)
-    elif not np.isfinite(objective):
-        why = "NaN: outside the model" if np.isnan(objective) else "+inf: not asymptotically stable"
+    rms_here, _ = problem.evaluate(u)
+    if not (np.isfinite(objective) and np.all(np.isfinite(rms_here))):
+        worst = float(np.nanmax(rms_here)) if not np.all(np.isnan(rms_here)) else np.nan
+        why = "NaN: outside the model" if np.isnan(worst) else "+inf: not asymptotically stable"
         message = (
-            f"the objective is {why} where the search ended ({_where(problem, u)}); "
-            "see halfcar.problems for the rules"
+            f"the search ended where a response is {why} ({_where(problem, u)}); start "
+            "elsewhere (start=, more starts) or narrow the box; see halfcar.problems"
         )
+    elif violation > FEASIBLE:
+        message = _unreachable(problem, problem.margins(u), starts)
     return DesignResult(
         params={k: float(v) for k, v in params.items()},
         rms=rms,

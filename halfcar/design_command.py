@@ -138,9 +138,7 @@ def add_parser(sub, assignment) -> None:
         metavar="OUTPUT",
         help="also trace the Pareto front of the (single) --minimize output against this one",
     )
-    design.add_argument(
-        "--points", type=int, default=30, help="points on the front (default: %(default)s)"
-    )
+    design.add_argument("--points", type=int, help="points on the --pareto front (default: 30)")
     design.add_argument("--json", action="store_true", help="print the numbers as JSON")
     design.add_argument(
         "--plot",
@@ -167,6 +165,9 @@ def _check(args: argparse.Namespace) -> None:
         _usage("--plot draws the Pareto front: give --pareto OUTPUT")
     if args.overwrite and args.plot is None:
         _usage("--overwrite needs --plot (it replaces the --plot folder)")
+    if args.points is not None and args.pareto is None:
+        _usage("--points is the --pareto front's: give --pareto OUTPUT")
+    args.points = 30 if args.points is None else args.points
     if not 2 <= args.points <= MAX_POINTS:
         _usage(f"--points must be 2 to {MAX_POINTS}, got {args.points}")
     if not 1 <= args.starts <= MAX_STARTS:
@@ -268,6 +269,12 @@ def run(args: argparse.Namespace) -> int:
 
     minimize = _unique(args.minimize, "--minimize")
     keywords = _keywords(m, args)
+    if args.road is None and args.S0 is None:
+        _usage(
+            "give the input's size: --road CLASS --speed V (an ISO 8608 road) or --S0 "
+            "(its velocity density); comfort bands and static-load ratios mean nothing "
+            "without it"
+        )
     try:
         result = design.optimize(m, minimize, starts=args.starts, **keywords)
     except (TypeError, ValueError) as exc:
@@ -275,11 +282,13 @@ def run(args: argparse.Namespace) -> int:
     ratios = {k: v[1] for k, v in (keywords["subject_to"] or {}).items() if isinstance(v, tuple)}
     boxes = {" = ".join(names): box for names, box in args.over}
     front = objectives = None
-    if args.pareto is not None:
+    if args.pareto is not None and result.success:
         objectives = (next(iter(minimize)), args.pareto)
         front = _front(m, objectives, args, keywords)
     if args.json:
-        print(json.dumps(design_report.to_json(m, result, args.road, front, objectives), indent=2))
+        data = design_report.to_json(m, result, args.road, front, objectives)
+        data["speed"] = args.speed  # with a road class it sets S0 for any input
+        print(json.dumps(data, indent=2))
     else:
         print(design_report.text(m, result, minimize, boxes, ratios, args.road))
         if front is not None:
@@ -290,6 +299,10 @@ def run(args: argparse.Namespace) -> int:
     status = 0
     if not result.success:
         print(f"{COMMAND}: {result.message}", file=sys.stderr)
+        if args.pareto is not None:
+            print(
+                f"{COMMAND}: no Pareto front traced: the optimum is not confirmed", file=sys.stderr
+            )
         status = 1
     if front is not None and not bool(front["success"].all()):
         bad = int((~front["success"].values.astype(bool)).sum())

@@ -64,6 +64,11 @@ def outcome_lines(m: Model, result: DesignResult, ratios: dict[str, float]) -> l
         if output in result.limits:
             line += f" ({_limit_words(m, output, result, ratios.get(output))})"
         lines.append(line)
+    shown = {r.comfort, *r.rotational, *r.tyre_loads.values(), *r.deflections.values()}
+    for output in result.limits:
+        if output not in shown:
+            value = _number(result.rms[output], m.units[output])
+            lines.append(f"limited: {output} {value} RMS ({_limit_words(m, output, result, None)})")
     return lines
 
 

@@ -15,8 +15,9 @@ A weighted output carries its ISO 2631-1 filter's states beside the car's
 Under a delayed input (a road under both axles, the rear one ``tau`` behind)
 the mean square gains the cross term ``2 c expm(A tau) X c^T``,
 ``A X + X A^T + b_f b_r^T = 0``.  Its derivative takes the Frechet derivative
-of the exponential by its adjoint, ``<L(A tau, E), K> = <E, L(A^T tau, K)>``,
-and the adjoint of the Sylvester equation, again once for every parameter;
+of the exponential by its adjoint, ``<L(A tau, E), K> = <E, L(A^T tau, K)>``
+(one block exponential of order 2n, Van Loan's, which gives ``expm(A tau)``
+too), and the adjoint of the Sylvester equation, again once for every parameter;
 ``tau``'s own derivatives come from the manifest's delay by a complex step
 (exact: no difference is taken).
 
@@ -109,10 +110,30 @@ class _Dynamics:
         self.T, self.U = scipy.linalg.schur(self.Z, output="real", check_finite=False)
         b = self.columns
         self.P = self.solve(sum(np.outer(v, v) for v in b))
+        self.E = None  # expm(Z tau), from the first output's exponential (frechet_adjoint)
         if tau is not None:
             self.tau = tau
             self.X = self.solve(np.outer(b[0], b[1]))  # Z X + X Z^T + b_f b_r^T = 0
-            self.E = scipy.linalg.expm(self.Z * tau)
+
+    def frechet_adjoint(self, W: np.ndarray) -> np.ndarray:
+        """``L(Z^T tau, W)``, the adjoint of expm's Frechet derivative at ``Z tau``.
+
+        The top-right block of ``expm([[Z^T tau, W], [0, Z^T tau]])`` (Van Loan),
+        whose diagonal block is ``expm(Z tau)^T``: kept as ``E`` on first use.
+        """
+        n = self.Z.shape[0]
+        M = self.Z.T * self.tau
+        # L is linear in W: scaled to M's size, W cannot change how expm scales
+        # and squares the block, so the diagonal blocks keep expm(M)'s accuracy
+        size = np.max(np.abs(W))
+        scale = np.max(np.abs(M)) / size if size > 0 else 1.0
+        block = np.zeros((2 * n, 2 * n))
+        block[:n, :n] = block[n:, n:] = M
+        block[:n, n:] = W * scale
+        exponential = scipy.linalg.expm(block)
+        if self.E is None:
+            self.E = exponential[:n, :n].T.copy()
+        return exponential[:n, n:] / scale
 
     def _trsyl(self, C: np.ndarray, transposed: bool) -> np.ndarray:
         F = self.U.T @ C @ self.U
@@ -146,7 +167,11 @@ def _independent(s: _Dynamics, c: np.ndarray, dc: np.ndarray) -> np.ndarray:
 def _delayed(s: _Dynamics, c: np.ndarray, dc: np.ndarray, d_tau: np.ndarray) -> np.ndarray:
     """d(c (P_ff + P_rr) c^T + 2 c expm(Z tau) X c^T) over the wanted parameters."""
     (bf, br), (dbf, dbr) = s.columns, s.d_columns
-    Z, X, E, tau = s.Z, s.X, s.E, s.tau
+    Z, X, tau = s.Z, s.X, s.tau
+    # the exponential: <L(Z tau, dZ tau + Z dtau), W>, W = c^T c X^T, by L's adjoint
+    K = s.frechet_adjoint(np.outer(c, c) @ X.T)
+    E = s.E
+    exponential = tau * np.einsum("kij,ij->k", s.dZ, K) + d_tau * np.sum(Z * K)
     Q = s.solve_adjoint(np.outer(c, c))
     direct = (
         2.0 * dc @ (s.P @ c)
@@ -157,10 +182,6 @@ def _delayed(s: _Dynamics, c: np.ndarray, dc: np.ndarray, d_tau: np.ndarray) -> 
     cE = c @ E
     # the rows: dc E X c^T + c E X dc^T
     rows = dc @ (E @ (X @ c)) + dc @ (X.T @ cE)
-    # the exponential: <L(Z tau, dZ tau + Z dtau), W>, W = c^T c X^T, by L's adjoint
-    W = np.outer(c, c) @ X.T
-    K = scipy.linalg.expm_frechet(Z.T * tau, W, compute_expm=False, check_finite=False)
-    exponential = tau * np.einsum("kij,ij->k", s.dZ, K) + d_tau * np.sum(Z * K)
     # the Sylvester solution: c E dX c^T = tr(G R), Z^T G + G Z + c^T (c E) = 0
     G = s.solve_adjoint(np.outer(c, cE))
     sylvester = (
@@ -234,6 +255,34 @@ def _point(m, input_name, outputs, wanted, values, own, names) -> np.ndarray:
             result[row] = _independent(dynamics, c, dc)
         else:
             result[row] = _delayed(dynamics, c, dc, d_tau)
+    return result
+
+
+def point_gradient(
+    m: Model,
+    input_name: str,
+    outputs: list[int],
+    wanted: list[int],
+    values: np.ndarray,
+    own: dict[str, float],
+    scale: float,
+    mean_squares: np.ndarray,
+) -> np.ndarray:
+    """``scale`` x the derivatives of ``integral |H|^2 dw / (2 pi)`` at one point, with
+    the rules of :func:`gradient` from the point's ``mean_squares`` (the kernels').
+
+    ``outputs`` are output indices, ``wanted`` indices into the model's parameter
+    names followed by the input's own (``speed``); ``values`` the model's
+    parameters in argument order; ``scale`` is ``2 pi S0``.  For callers that
+    evaluate one point many times (:mod:`halfcar.design`): no argument checks.
+    """
+    result = np.empty((len(outputs), len(wanted)))
+    finite = np.isfinite(mean_squares)
+    result[~finite] = np.asarray(mean_squares)[~finite, None]
+    if finite.any():
+        names = [*m.parameter_names, *own]
+        chosen = [j for j, ok in zip(outputs, finite, strict=True) if ok]
+        result[finite] = scale * _point(m, input_name, chosen, wanted, values, own, names)
     return result
 
 
@@ -317,14 +366,11 @@ def gradient(
     ms = np.asarray(values).reshape(len(output_names), points)
     result = np.empty((len(output_names), points, len(wanted)))
     for i in range(points):
-        finite = np.isfinite(ms[:, i])
-        result[~finite, i, :] = ms[~finite, i, None]
-        if not finite.any():
-            continue
         point = np.array([a[i] for a in flat])
         mine = {k: float(v[i]) for k, v in own_flat.items()}
-        chosen = [j for j, ok in zip(output_indices, finite, strict=True) if ok]
-        result[finite, i, :] = scale[i] * _point(m, input, chosen, wanted, point, mine, names)
+        result[:, i, :] = point_gradient(
+            m, input, output_indices, wanted, point, mine, scale[i], ms[:, i]
+        )
     result = result.reshape(len(output_names), *shape, len(wanted))
     if not wrt_axis:
         result = result[..., 0]

@@ -15,7 +15,18 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import xarray as xr
 
-from halfcar.design import STARTS, DesignProblem, Limit, _best, _starts, assess, build_problem
+from halfcar.design import (
+    FEASIBLE,
+    STARTS,
+    DesignProblem,
+    Limit,
+    _best,
+    _starts,
+    _unreachable,
+    _violation,
+    assess,
+    build_problem,
+)
 
 
 def _alone(problem: DesignProblem, objective: str, starts):
@@ -40,6 +51,8 @@ def _front(problem: DesignProblem, objectives: Sequence[str], points: int, start
     first, second = objectives
     starts = _starts(problem, start, STARTS)
     one, run_first = _alone(problem, first, starts)
+    if _violation(one, run_first.x) > FEASIBLE:
+        raise ValueError(_unreachable(one, one.margins(run_first.x), starts))
     two, run_second = _alone(problem, second, starts)
     high, low = two.objective(run_first.x), two.objective(run_second.x)
     epsilons = np.linspace(high, low, points) if high > low else np.full(points, low)
@@ -133,6 +146,12 @@ def pareto(
     points
         Points on the front (>= 2), from the first objective's optimum to the
         second's.
+
+    Raises
+    ------
+    ValueError
+        As :func:`halfcar.optimize`, and where the box cannot meet the limits
+        (naming the limit and the lowest RMS of it the box reaches).
 
     Returns
     -------

@@ -191,3 +191,23 @@ def test_refusals_name_what_is_wrong():
             halfcar.optimize(
                 m.name, m.comfort, over=_passive_box(m), input=m.input_names[0], speed=20.0
             )
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_an_unstable_start_is_reported_not_raised(name):
+    """A start whose spring pushes (+inf mean squares): the search cannot move, and says so."""
+    m = halfcar.model(name)
+    d = m.dampers[0]
+    spring = m.defaults[d.spring]
+    over = {**_passive_box(m), d.spring: (-2.0 * spring, 2.0 * spring)}
+    result = halfcar.optimize(
+        m.name,
+        m.comfort,
+        over=over,
+        subject_to={d.travel: 0.05},
+        start={d.spring: -1.5 * spring},
+        starts=1,
+        **_load_case(m),
+    )
+    assert not result.success
+    assert "not asymptotically stable" in result.message and result.multipliers == {}

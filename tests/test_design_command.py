@@ -104,6 +104,7 @@ def test_an_unreachable_limit_exits_1(capsys):
         (["--over", "c=1"], "NAME=LOW:HIGH"),
         (["--limit", "x<3"], "OUTPUT<=VALUE"),
         (["--road", "C"], "--road needs --speed"),
+        (["--points", "5"], "--pareto"),
         (["--plot", "somewhere"], "--pareto"),
         (["--points", "1", "--pareto", "x"], "--points"),
         (["--starts", "100000"], "--starts"),
@@ -114,10 +115,19 @@ def test_an_unreachable_limit_exits_1(capsys):
 )
 def test_usage_errors_exit_2(extra, words, capsys):
     m = halfcar.model(MODELS[0])
-    base = ["design", m.name, "--minimize", m.comfort]
+    base = ["design", m.name, "--minimize", m.comfort, "--S0", "1e-4"]
     base += [f"--over={d.c_on},{d.c_off}=50:20000" for d in m.dampers]
     extra = [e.format(damper=m.dampers[0].c_on) for e in extra]
     with pytest.raises(SystemExit) as stop:
         main([*base, *extra])
     assert stop.value.code == 2
     assert words in capsys.readouterr().err
+
+
+def test_the_input_size_is_required(capsys):
+    m = halfcar.model(MODELS[0])
+    args = ["design", m.name, "--minimize", m.comfort]
+    args += [f"--over={d.c_on},{d.c_off}=50:20000" for d in m.dampers]
+    with pytest.raises(SystemExit) as stop:
+        main(args)
+    assert stop.value.code == 2 and "--road CLASS --speed V" in capsys.readouterr().err
