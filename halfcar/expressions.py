@@ -62,20 +62,22 @@ def evaluate(text: str, values: Mapping[str, object], dtype: type = float) -> np
         Naming a name ``text`` uses that ``values`` lacks.
     """
 
-    def walk(node: ast.expr) -> np.ndarray:
-        if isinstance(node, ast.Constant):
-            return np.float64(node.value)
-        if isinstance(node, ast.Name):
-            return np.asarray(values[node.id], dtype=dtype)
-        if isinstance(node, ast.UnaryOp):
-            return _UNARY[type(node.op)](walk(node.operand))
-        return _BINARY[type(node.op)](walk(node.left), walk(node.right))
-
     missing = sorted(names(text) - set(values))
     if missing:
         raise KeyError(f"no value for {', '.join(missing)} in {text!r}")
+    namespace = {name: np.asarray(values[name], dtype=dtype) for name in names(text)}
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return np.asarray(walk(_parsed(text)), dtype=dtype)
+        # The tree holds numbers, names and arithmetic only (_parsed checked it), so
+        # its compiled form can do nothing else; compiled once, it runs at numpy's pace.
+        found = eval(_compiled(text), {"__builtins__": {}}, namespace)  # noqa: S307
+    return np.asarray(found, dtype=dtype)
+
+
+@cache
+def _compiled(text: str):
+    """``text``'s checked tree as a code object."""
+    tree = ast.fix_missing_locations(ast.Expression(_parsed(text)))
+    return compile(tree, "<manifest expression>", "eval")
 
 
 # A complex step's size relative to the value stepped: its error is of order

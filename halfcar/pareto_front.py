@@ -15,25 +15,16 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import xarray as xr
 
-from halfcar.design import (
-    FEASIBLE,
-    STARTS,
-    DesignProblem,
-    Limit,
-    _best,
-    _starts,
-    _unreachable,
-    _violation,
-    assess,
-    build_problem,
-)
+from halfcar.design import STARTS, best_run, starting_points, unreachable
+from halfcar.design_problem import DesignProblem, Limit, build_problem
+from halfcar.optimality import FEASIBLE, assess, violation
 
 
 def _alone(problem: DesignProblem, objective: str, starts):
     """The optimum of one objective within the limits: its problem and run."""
     alone = problem.variant({objective: 1.0}, problem.limits)
     _scale(alone, starts[0])
-    return alone, _best(alone, starts)
+    return alone, best_run(alone, starts)
 
 
 def _scale(problem: DesignProblem, u: np.ndarray) -> None:
@@ -49,10 +40,10 @@ def _front(problem: DesignProblem, objectives: Sequence[str], points: int, start
     vanishes and no multiplier exists (the KKT conditions fail by construction).
     """
     first, second = objectives
-    starts = _starts(problem, start, STARTS)
+    starts = starting_points(problem, start, STARTS)
     one, run_first = _alone(problem, first, starts)
-    if _violation(one, run_first.x) > FEASIBLE:
-        raise ValueError(_unreachable(one, one.margins(run_first.x), starts))
+    if violation(one, run_first.x) > FEASIBLE:
+        raise ValueError(unreachable(one, one.margins(run_first.x), starts))
     two, run_second = _alone(problem, second, starts)
     high, low = two.objective(run_first.x), two.objective(run_second.x)
     epsilons = np.linspace(high, low, points) if high > low else np.full(points, low)
@@ -68,9 +59,9 @@ def _front(problem: DesignProblem, objectives: Sequence[str], points: int, start
     for epsilon in epsilons[1:-1]:
         bounded = problem.variant({first: 1.0}, [*problem.limits, Limit(second, float(epsilon))])
         _scale(bounded, u)
-        run = _best(bounded, [u])
+        run = best_run(bounded, [u])
         if np.min(bounded.margins(run.x)) < -1e-8:  # the warm start lost its way
-            run = _best(bounded, [run.x, run_second.x])
+            run = best_run(bounded, [run.x, run_second.x])
         u = run.x
         rows.append(row(u, epsilon, assess(bounded, run).success))
     rows.append(row(run_second.x, epsilons[-1], assess(two, run_second).success))
