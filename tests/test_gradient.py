@@ -101,14 +101,15 @@ def _reference_cases():
         if name not in MODELS:
             continue
         for input_name, own in _inputs(name):
-            yield pytest.param(name, input_name, own, id=f"{name}-{input_name}")
+            for plan in ("raw", "comfort"):
+                yield pytest.param(name, input_name, own, plan, id=f"{name}-{input_name}-{plan}")
 
 
-@pytest.mark.parametrize(("name", "input_name", "own"), list(_reference_cases()))
-def test_against_50_digit_references(name, input_name, own):
+@pytest.mark.parametrize(("name", "input_name", "own", "plan"), list(_reference_cases()))
+def test_against_50_digit_references(name, input_name, own, plan):
     """Raw outputs with respect to every parameter on the first input type, and
-    to a damper, its spring and a mass (and speed and a length under the road)
-    otherwise; the comfort output with respect to a damper and its spring."""
+    to a damper, its spring and a mass (and speed and the delay's lengths under
+    the road) otherwise; the comfort output with respect to a damper and its spring."""
     m = halfcar.model(name)
     rng = np.random.default_rng(7 + sum(map(ord, name + input_name)))
     car = random_car(name, rng)
@@ -119,20 +120,22 @@ def test_against_50_digit_references(name, input_name, own):
         # the speed, and the model's parameters the delay depends on (the wheelbase)
         (delay,) = m.delayed(input_name).delay.values()
         few = [*few, *own, *sorted(expressions.names(delay) - set(own))]
-    first = input_name == m.input_names[0] if m.input_names else False
-    raw = [y.name for y in m.outputs if y.weighting is None]
-    plans = [(raw, list(m.parameter_names) if first else few)]
-    plans.append(([m.comfort], [damper.c_on, damper.spring]))
+    if plan == "raw":
+        first = input_name == m.input_names[0] if m.input_names else False
+        outputs = [y.name for y in m.outputs if y.weighting is None]
+        wrt = list(m.parameter_names) if first else few
+    else:
+        outputs, wrt = [m.comfort], [damper.c_on, damper.spring]
     speed = next(iter(own.values()), None)
-    for outputs, wrt in plans:
-        values = np.asarray(halfcar.mean_square(name, input_name, outputs, **car, **own))
-        finite = np.isfinite(values)
-        outputs = [y for y, ok in zip(outputs, finite, strict=True) if ok]
-        exact = np.array(reference_gradient.gradients(name, input_name, outputs, car, wrt, speed))
-        computed = gradient(name, input_name, outputs, wrt=wrt, **car, **own)
-        scale = _scale(values[finite], exact, {**car, **own}, wrt)
-        error = np.max(abs(computed - exact) / scale)
-        assert error < 1e-9, (outputs, wrt, error)
+    values = np.asarray(halfcar.mean_square(name, input_name, outputs, **car, **own))
+    finite = np.isfinite(values)
+    assert finite.any()
+    outputs = [y for y, ok in zip(outputs, finite, strict=True) if ok]
+    exact = np.array(reference_gradient.gradients(name, input_name, outputs, car, wrt, speed))
+    computed = gradient(name, input_name, outputs, wrt=wrt, **car, **own)
+    scale = _scale(values[finite], exact, {**car, **own}, wrt)
+    error = np.max(abs(computed - exact) / scale)
+    assert error < 1e-9, (outputs, wrt, error)
 
 
 @pytest.fixture(scope="module")
