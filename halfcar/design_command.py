@@ -326,7 +326,7 @@ def _front(m: Model, objectives, args, keywords):
     try:
         with Status(COMMAND):
             step(f"tracing the Pareto front ({args.points} points)")
-            return pareto(m, objectives, points=args.points, **keywords)
+            return pareto(m, objectives, points=args.points, starts=args.starts, **keywords)
     except (TypeError, ValueError) as exc:
         _usage(str(exc))
 

@@ -32,7 +32,9 @@ def _scale(problem: DesignProblem, u: np.ndarray) -> None:
     problem.scale = value if np.isfinite(value) and value > 0 else 1.0
 
 
-def _front(problem: DesignProblem, objectives: Sequence[str], points: int, start) -> dict:
+def _front(
+    problem: DesignProblem, objectives: Sequence[str], points: int, start, starts: int
+) -> dict:
     """The ends (each objective's optimum), then the epsilon-constrained optima between.
 
     The second objective's end is its own optimum, not the first's minimum
@@ -40,7 +42,7 @@ def _front(problem: DesignProblem, objectives: Sequence[str], points: int, start
     vanishes and no multiplier exists (the KKT conditions fail by construction).
     """
     first, second = objectives
-    starts = starting_points(problem, start, STARTS)
+    starts = starting_points(problem, start, starts)
     one, run_first = _alone(problem, first, starts)
     if violation(one, run_first.x) > FEASIBLE:
         raise ValueError(unreachable(one, one.margins(run_first.x), starts))
@@ -117,6 +119,7 @@ def pareto(
     speed: float | None = None,
     S0: float | None = None,
     start: Mapping[str, float] | None = None,
+    starts: int = STARTS,
     **fixed: float,
 ) -> xr.Dataset:
     """The Pareto front of two RMS responses within the limits, by the epsilon-constraint method.
@@ -132,8 +135,9 @@ def pareto(
         The design box, as for :func:`halfcar.optimize`.  A mapping of names
         to such boxes (``{"passive": {...}, "semi-active": {...}}``) gives one
         front each, side by side along a dimension ``front``.
-    subject_to, input, road, speed, S0, start, **fixed
-        As for :func:`halfcar.optimize`.
+    subject_to, input, road, speed, S0, start, starts, **fixed
+        As for :func:`halfcar.optimize`; ``starts`` are the ends' (each point
+        between starts from its neighbour).
     points
         Points on the front (>= 2), from the first objective's optimum to the
         second's.
@@ -156,6 +160,8 @@ def pareto(
         raise ValueError(f"pareto needs two objectives (output names), got {objectives!r}")
     if int(points) < 2:
         raise ValueError(f"points must be at least 2, got {points!r}")
+    if int(starts) < 1:
+        raise ValueError(f"starts must be at least 1, got {starts!r}")
     first, second = objectives
     if first == second:
         raise ValueError(f"the two objectives are the same output, {first!r}")
@@ -163,12 +169,14 @@ def pareto(
     if boxes is None:
         problem = build_problem(model, first, over, subject_to, input, road, speed, S0, fixed)
         _check_objective(problem, second)
-        return _dataset(_front(problem, objectives, int(points), start), objectives)
+        return _dataset(_front(problem, objectives, int(points), start, int(starts)), objectives)
     fronts = []
     for box in boxes.values():
         problem = build_problem(model, first, box, subject_to, input, road, speed, S0, fixed)
         _check_objective(problem, second)
-        fronts.append(_dataset(_front(problem, objectives, int(points), start), objectives))
+        fronts.append(
+            _dataset(_front(problem, objectives, int(points), start, int(starts)), objectives)
+        )
     combined = xr.concat(fronts, dim="front", join="outer", combine_attrs="override")
     return combined.assign_coords(front=list(boxes))
 

@@ -18,8 +18,9 @@ def _passive_box(m) -> dict:
 
 
 def _load_case(m) -> dict:
-    """Class C at 20 m/s on the model's road."""
-    return {"road": "C", "speed": 20.0, "input": m.road}
+    """Class C at 20 m/s on the model's road; two starts (the default's robustness is
+    not what these tests check, and each start is a search)."""
+    return {"road": "C", "speed": 20.0, "input": m.road, "starts": 2}
 
 
 @pytest.fixture(scope="module", params=MODELS)
@@ -206,8 +207,7 @@ def test_an_unstable_start_is_reported_not_raised(name):
         over=over,
         subject_to={d.travel: 0.05},
         start={d.spring: -1.5 * spring},
-        starts=1,
-        **_load_case(m),
+        **{**_load_case(m), "starts": 1},
     )
     assert not result.success
     assert "not asymptotically stable" in result.message and result.multipliers == {}
