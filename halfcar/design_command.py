@@ -90,7 +90,7 @@ def add_parser(sub, assignment) -> None:
         type=_box,
         metavar="NAME=LOW:HIGH",
         help="a design variable and its box in SI units; NAME1,NAME2=LOW:HIGH ties them "
-        "(a passive damper: c_on1,c_off1=100:8000) (repeatable)",
+        "(a passive damper: its c_on and c_off names, see `halfcar models`) (repeatable)",
     )
     design.add_argument(
         "--limit",
