@@ -20,7 +20,7 @@ import scipy.optimize
 import scipy.stats
 
 from halfcar.catalogue import Model
-from halfcar.design_problem import DesignProblem, build_problem
+from halfcar.design_problem import DesignProblem, build_problem, number
 from halfcar.evaluate import mean_square
 from halfcar.optimality import ACTIVE, FEASIBLE, assess, violation
 
@@ -111,9 +111,13 @@ def _checked_start(problem: DesignProblem, start) -> dict[str, float]:
                 f"{', '.join(v.label for v in problem.variables)}"
             )
         v = by_name[name]
-        value = float(value)
+        value = number(f"start {name}", value)
         if not v.low <= value <= v.high:
             raise ValueError(f"start {name} = {value:g} is outside its box {v.low:g}..{v.high:g}")
+        if result.get(v.names[0], value) != value:
+            raise ValueError(
+                f"start gives the tied {v.label} two values, {result[v.names[0]]:g} and {value:g}"
+            )
         result[v.names[0]] = value
     return result
 
@@ -230,7 +234,7 @@ def optimize(
         designed parameter also given as fixed.
     """
     problem = build_problem(model, minimize, over, subject_to, input, road, speed, S0, fixed)
-    if int(starts) < 1:
+    if isinstance(starts, bool) or not isinstance(starts, int | np.integer) or starts < 1:
         raise ValueError(f"starts must be at least 1, got {starts!r}")
     return _run(problem, starting_points(problem, start, int(starts)))
 
@@ -269,9 +273,16 @@ def _result(problem: DesignProblem, run, starts) -> DesignResult:
     if not (np.isfinite(objective) and np.all(np.isfinite(rms_here))):
         worst = float(np.nanmax(rms_here)) if not np.all(np.isnan(rms_here)) else np.nan
         why = "NaN: outside the model" if np.isnan(worst) else "+inf: not asymptotically stable"
+        finite = [s for s in starts if np.all(np.isfinite(problem.evaluate(s)[0]))]
+        advice = (
+            "start elsewhere (start=, more starts) or narrow the box"
+            if finite
+            else f"none of the {len(starts)} starts is a finite design either: is every car "
+            "in the box unstable?"
+        )
         message = (
-            f"the search ended where a response is {why} ({_where(problem, u)}); start "
-            "elsewhere (start=, more starts) or narrow the box; see halfcar.problems"
+            f"the search ended where a response is {why} ({_where(problem, u)}); {advice}; "
+            "see halfcar.problems"
         )
     elif exceeded > FEASIBLE:
         message = unreachable(problem, problem.margins(u), starts)

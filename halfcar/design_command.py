@@ -213,9 +213,9 @@ def _keywords(m: Model, args: argparse.Namespace) -> dict:
     }
 
 
-def _marks(m: Model, result, objectives, fixed: dict) -> list[tuple[str, float, float, bool]]:
+def _marks(m: Model, result, objectives, fixed: dict) -> list[tuple[str, float, float, tuple]]:
     """The start, the optimum and every named case: (label, second, first objective RMS,
-    whether it keeps every limit)."""
+    the limited outputs it exceeds)."""
     from halfcar.evaluate import rms
 
     first, second = objectives
@@ -243,8 +243,8 @@ def _marks(m: Model, result, objectives, fixed: dict) -> list[tuple[str, float, 
                 strict=True,
             )
         )
-        within = all(values[y] <= result.limits[y] * (1 + 1e-9) for y in limited)
-        marks.append((label, values[second], values[first], within))
+        exceeded = tuple(y for y in limited if values[y] > result.limits[y] * (1 + 1e-9))
+        marks.append((label, values[second], values[first], exceeded))
     return marks
 
 
@@ -286,11 +286,16 @@ def run(args: argparse.Namespace) -> int:
         objectives = (next(iter(minimize)), args.pareto)
         front = _front(m, objectives, args, keywords)
     if args.json:
-        data = design_report.to_json(m, result, args.road, front, objectives)
+        problem = {
+            "minimize": minimize,
+            "boxes": {label: list(box) for label, box in boxes.items()},
+            "ratios": ratios,
+        }
+        data = design_report.to_json(m, result, args.road, front, objectives, problem)
         data["speed"] = args.speed  # with a road class it sets S0 for any input
         print(json.dumps(data, indent=2))
     else:
-        print(design_report.text(m, result, minimize, boxes, ratios, args.road))
+        print(design_report.text(m, result, minimize, boxes, ratios, args.road, args.speed))
         if front is not None:
             names = [n for names, _ in args.over for n in names]
             print()
@@ -313,7 +318,7 @@ def run(args: argparse.Namespace) -> int:
         )
         status = 1
     if front is not None and args.plot is not None:
-        title = f"{m.name} on {design_report.load_case(m, result, args.road)}"
+        title = f"{m.name} on {design_report.load_case(m, result, args.road, args.speed)}"
         marks = _marks(m, result, objectives, dict(args.set))
         _plot(m, front, objectives, marks, title, args)
     return status

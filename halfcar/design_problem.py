@@ -108,16 +108,25 @@ def _check_fixed(m: Model, fixed: Mapping[str, float]) -> None:
     for name, value in fixed.items():
         if np.ndim(value) != 0:
             raise TypeError(f"{name} must be one number (a design is one car), got {value!r}")
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            raise TypeError(f"{name} must be a real number, got {value!r}") from None
-        _check_domain(m, name, number, "its value")
+        _check_domain(m, name, number(name, value), "its value")
+
+
+def number(what: str, value: object) -> float:
+    """``value`` as a float, or a TypeError naming ``what``: a real number, not a
+    string, a boolean or None (which float() would take or garble)."""
+    if isinstance(value, str | bytes | bool) or value is None or np.ndim(value) != 0:
+        raise TypeError(f"{what} must be a real number, got {value!r}")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{what} must be a real number, got {value!r}") from None
 
 
 def _variables(m: Model, over: Mapping) -> list[Variable]:
     if not over:
-        raise ValueError("optimize needs over: {parameter name (or a tuple tied): (low, high)}")
+        raise ValueError("the design needs over: {parameter name (or a tuple tied): (low, high)}")
+    if not isinstance(over, Mapping):
+        raise TypeError(f"over must be {{name: (low, high)}}, got {over!r}")
     result, seen = [], set()
     for key, box in over.items():
         names = (key,) if isinstance(key, str) else tuple(key)
@@ -130,10 +139,9 @@ def _variables(m: Model, over: Mapping) -> list[Variable]:
             if name in seen:
                 raise ValueError(f"{name} appears twice in over")
             seen.add(name)
-        try:
-            low, high = (float(b) for b in box)
-        except (TypeError, ValueError):
-            raise ValueError(f"over[{key!r}] must be (low, high), got {box!r}") from None
+        if not isinstance(box, tuple | list) or len(box) != 2:
+            raise ValueError(f"over[{key!r}] must be (low, high), got {box!r}")
+        low, high = (number(f"over[{key!r}]'s bounds", b) for b in box)
         if not (np.isfinite(low) and np.isfinite(high) and low < high):
             raise ValueError(f"over[{key!r}] = {box!r}: need finite low < high")
         for name in names:
@@ -149,10 +157,13 @@ def _variables(m: Model, over: Mapping) -> list[Variable]:
 
 
 def _objective(m: Model, minimize) -> dict[str, float]:
+    if not isinstance(minimize, str | Mapping):
+        raise TypeError(f"minimize must be an output name or {{output: weight}}, got {minimize!r}")
     weights = {minimize: 1.0} if isinstance(minimize, str) else dict(minimize)
     if not weights:
         raise ValueError("minimize needs an output name or {output: weight}")
     for name, w in weights.items():
+        w = number(f"the weight of {name}", w)
         if name not in m.output_names:
             raise ValueError(
                 f"unknown output {name!r} for model {m.name!r}; "
@@ -166,6 +177,8 @@ def _objective(m: Model, minimize) -> dict[str, float]:
 def _limits(m: Model, subject_to) -> list[Limit]:
     result = []
     loads = {t.load: t.name for t in m.tyres}
+    if subject_to is not None and not isinstance(subject_to, Mapping):
+        raise TypeError(f"subject_to must be {{output: bound}}, got {subject_to!r}")
     for output, bound in (subject_to or {}).items():
         if output not in m.output_names:
             raise ValueError(
@@ -182,14 +195,14 @@ def _limits(m: Model, subject_to) -> list[Limit]:
                     f"('static', ratio) bounds a tyre load; {output!r} is not one "
                     f"(model {m.name!r} has {', '.join(loads) or 'no tyres'})"
                 )
-            ratio = float(bound[1])
+            ratio = number(f"the static-load ratio of {output}", bound[1])
             if not (np.isfinite(ratio) and ratio > 0):
                 raise ValueError(
                     f"the static-load ratio of {output} must be positive, got {bound[1]!r}"
                 )
             result.append(Limit(output, ratio, m.statics["tyre_loads"][loads[output]]))
             continue
-        value = float(bound)
+        value = number(f"the RMS bound of {output}", bound)
         if not (np.isfinite(value) and value > 0):
             raise ValueError(
                 f"the RMS bound of {output} must be positive and finite, got {bound!r}"
@@ -210,7 +223,9 @@ def _load_case(m: Model, input, road, speed, S0) -> tuple[str, float, dict[str, 
         )
     delayed = m.delayed(input)
     own = {}
-    if speed is not None and not (np.isfinite(float(speed)) and float(speed) > 0):
+    if speed is not None:
+        speed = number("speed", speed)
+    if speed is not None and not (np.isfinite(speed) and speed > 0):
         raise ValueError(f"speed must be a finite speed > 0 in m/s, got {speed!r}")
     if delayed is not None:
         if speed is None:
@@ -227,7 +242,13 @@ def _load_case(m: Model, input, road, speed, S0) -> tuple[str, float, dict[str, 
         if speed is None:
             raise TypeError(f"road class {road!r} needs the driving speed [m/s]")
         S0 = roads.iso8608(road, float(speed))
-    S0 = 1.0 if S0 is None else float(S0)
+    if S0 is None:
+        raise TypeError(
+            "give the input's size: road (an ISO 8608 class) and speed, or S0 (its velocity "
+            "density, (m/s)^2 per rad/s); comfort bands and static-load ratios mean nothing "
+            "without it"
+        )
+    S0 = number("S0", S0)
     if not (np.isfinite(S0) and S0 > 0):
         raise ValueError(f"S0 must be positive and finite, got {S0!r}")
     return input, S0, own

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from halfcar.catalogue import Model
 from halfcar.comfort import verdict
 from halfcar.design import DesignResult
@@ -15,16 +17,26 @@ from halfcar.ride import roles
 
 
 def _number(value: float, unit: str = "") -> str:
-    return f"{value:.4g} {unit}".rstrip()
+    """Four significant digits, positional (10000, not 1e+04) where that is short."""
+    if math.isfinite(value) and value != 0 and 1e-4 <= abs(value) < 1e7:
+        text = np.format_float_positional(
+            value, precision=4, unique=False, fractional=False, trim="-"
+        )
+    else:
+        text = f"{value:.4g}"
+    return f"{text} {unit}".rstrip()
 
 
-def load_case(m: Model, result: DesignResult, road: str | None) -> str:
+def load_case(m: Model, result: DesignResult, road: str | None, speed: float | None) -> str:
     """The input and its density, in words."""
     where = f"an ISO 8608 class {road.upper()} road" if road else "white input velocity"
-    speed = f" at {result.speed:g} m/s" if result.speed is not None else ""
-    if road and result.speed is None:
-        speed = ""
-    return f"{where}{speed} (input {result.input}, S0 = {result.S0:.4g} {m.units['S0']})"
+    at = f" at {speed:g} m/s" if speed is not None else ""
+    return f"{where}{at} (input {result.input}, S0 = {result.S0:.4g} {m.units['S0']})"
+
+
+def broken(result: DesignResult, output: str) -> bool:
+    """Whether the design exceeds the limit on ``output``."""
+    return result.rms[output] > result.limits[output] * (1 + 1e-8)
 
 
 def _limit_words(m: Model, output: str, result: DesignResult, ratio: float | None) -> str:
@@ -33,7 +45,9 @@ def _limit_words(m: Model, output: str, result: DesignResult, ratio: float | Non
         bound = f"limit {ratio:g} x static"
     else:
         bound = f"limit {_number(result.limits[output], unit)}"
-    if output in result.multipliers:
+    if broken(result, output):
+        bound += ", BROKEN"
+    elif output in result.multipliers:
         bound += ", active"
     return bound
 
@@ -85,15 +99,18 @@ def text(
     boxes: dict[str, tuple[float, float]],
     ratios: dict[str, float],
     road: str | None,
+    speed: float | None = None,
 ) -> str:
     """The report of one optimum."""
-    objective_unit = m.units[next(iter(minimize))]
+    units = {m.units[y] for y in minimize}
+    # a weighted sum of outputs in different units is in the weights' units
+    objective_unit = units.pop() if len(units) == 1 else "(weighted units)"
     if len(minimize) == 1 and next(iter(minimize.values())) == 1.0:
         what = f"RMS {next(iter(minimize))}"
     else:
         what = " + ".join(f"{w:g} x RMS {y}" for y, w in minimize.items())
     lines = [
-        f"halfcar design {m.name} on {load_case(m, result, road)}",
+        f"halfcar design {m.name} on {load_case(m, result, road, speed)}",
         f"minimise {what}: {_number(result.objective, objective_unit)}",
         f"{'optimum' if result.success else 'NOT an optimum'}: {result.message} "
         f"({result.nit} SLSQP iterations)",
@@ -105,7 +122,7 @@ def text(
         unit = m.units[first]
         lines.append(
             f"  {label:<{width}}  {_number(result.params[first], unit):>16}   "
-            f"(box {low:g} .. {high:g})"
+            f"(box {_number(low)} .. {_number(high)})"
         )
     lines += ["", *outcome_lines(m, result, ratios)]
     if result.multipliers:
@@ -145,8 +162,18 @@ def front_text(m: Model, front, objectives: tuple[str, str], names: list[str]) -
     return "\n".join([f"Pareto front: {objectives[0]} against {objectives[1]}", *table, *note])
 
 
-def to_json(m: Model, result: DesignResult, road: str | None, front=None, objectives=None) -> dict:
-    """The optimum (and the front) as JSON-ready data; NaN and inf as None."""
+def to_json(
+    m: Model,
+    result: DesignResult,
+    road: str | None,
+    front=None,
+    objectives=None,
+    problem: dict | None = None,
+) -> dict:
+    """The optimum (and the front) as JSON-ready data; NaN and inf as None.
+
+    ``problem`` (the objective's weights, the boxes, the static-load ratios) is
+    recorded beside it."""
 
     def clean(value):
         return value if math.isfinite(value) else None
@@ -170,6 +197,14 @@ def to_json(m: Model, result: DesignResult, road: str | None, front=None, object
         "active": list(result.active),
         "multipliers": cleaned(result.multipliers),
         "units": {k: m.units[k] for k in [*result.params, *result.rms]},
+        # a static-load limit's bound is in N, its multiplier per unit of the ratio
+        "multiplier_units": {
+            y: "objective unit per unit of the static-load ratio"
+            if y in (problem or {}).get("ratios", {})
+            else f"objective unit per {m.units[y]}"
+            for y in result.multipliers
+        },
+        **(problem or {}),
     }
     if front is not None:
         names = [n for n in front.data_vars if n not in ("success",)]

@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 import numpy as np
+import scipy.optimize
 import xarray as xr
 
 from halfcar.design import STARTS, best_run, starting_points, unreachable
@@ -32,6 +33,24 @@ def _scale(problem: DesignProblem, u: np.ndarray) -> None:
     problem.scale = value if np.isfinite(value) and value > 0 else 1.0
 
 
+def _lexicographic(
+    problem: DesignProblem, first: str, second: str, two: DesignProblem, run
+) -> scipy.optimize.OptimizeResult:
+    """The second objective's end, then the first minimised with the second held
+    within 1e-6 of that optimum: the second's optimum need not be unique in the
+    first (a damper it barely feels), and the front's end is the best such design.
+    The end keeps the second optimum's verdict: held at its minimum, the bound's
+    gradient vanishes and the KKT conditions cannot confirm it."""
+    low = two.objective(run.x)
+    held = problem.variant({first: 1.0}, [*problem.limits, Limit(second, low * (1 + 1e-6))])
+    _scale(held, run.x)
+    polished = best_run(held, [run.x])
+    better = held.objective(polished.x) < held.objective(run.x)
+    if better and violation(held, polished.x) <= FEASIBLE:
+        run.x = polished.x  # the second optimum's SLSQP verdict kept
+    return run
+
+
 def _front(
     problem: DesignProblem, objectives: Sequence[str], points: int, start, starts: int
 ) -> dict:
@@ -44,9 +63,16 @@ def _front(
     first, second = objectives
     starts = starting_points(problem, start, starts)
     one, run_first = _alone(problem, first, starts)
+    if not np.isfinite(one.objective(run_first.x)):
+        raise ValueError(
+            f"no design the search found in the box gives a finite RMS {first} "
+            f"(every one of {len(starts)} starts and where they led): is every car in the "
+            "box unstable or outside the model?"
+        )
     if violation(one, run_first.x) > FEASIBLE:
         raise ValueError(unreachable(one, one.margins(run_first.x), starts))
     two, run_second = _alone(problem, second, starts)
+    run_second = _lexicographic(problem, first, second, two, run_second)
     high, low = two.objective(run_first.x), two.objective(run_second.x)
     epsilons = np.linspace(high, low, points) if high > low else np.full(points, low)
     tracked = problem.variant({first: 1.0, second: 1.0}, problem.limits)
@@ -156,12 +182,16 @@ def pareto(
         bound at the point) and ``success``; units in each variable's
         ``attrs``; the model, input, S0, speed and limits in the Dataset's.
     """
-    if isinstance(objectives, str) or len(objectives) != 2:
+    if (
+        isinstance(objectives, str)
+        or not isinstance(objectives, Sequence)
+        or len(objectives) != 2
+        or not all(isinstance(y, str) for y in objectives)
+    ):
         raise ValueError(f"pareto needs two objectives (output names), got {objectives!r}")
-    if int(points) < 2:
-        raise ValueError(f"points must be at least 2, got {points!r}")
-    if int(starts) < 1:
-        raise ValueError(f"starts must be at least 1, got {starts!r}")
+    for what, value, least in (("points", points, 2), ("starts", starts, 1)):
+        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < least:
+            raise ValueError(f"{what} must be an integer >= {least}, got {value!r}")
     first, second = objectives
     if first == second:
         raise ValueError(f"the two objectives are the same output, {first!r}")

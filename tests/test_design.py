@@ -211,3 +211,35 @@ def test_an_unstable_start_is_reported_not_raised(name):
     )
     assert not result.success
     assert "not asymptotically stable" in result.message and result.multipliers == {}
+
+
+def test_careless_values_are_refused_not_garbled():
+    m = halfcar.model(MODELS[0])
+    d = m.dampers[0]
+    case = _load_case(m)
+    own = {m.speed_parameter(m.road): 20.0} if m.delayed(m.road) else {}
+    with pytest.raises(TypeError, match="input's size"):
+        halfcar.optimize(m.name, m.comfort, over=_passive_box(m), input=m.road, **own)
+    with pytest.raises(TypeError, match="must be a real number, got '100'"):
+        halfcar.optimize(
+            m.name, m.comfort, over={**_passive_box(m), d.spring: ("100", 9e4)}, **case
+        )
+    with pytest.raises(TypeError, match="over must be"):
+        halfcar.optimize(m.name, m.comfort, over=[(d.c_on, 1.0, 2.0)], **case)
+    with pytest.raises(TypeError, match="minimize must be"):
+        halfcar.optimize(m.name, [m.comfort, d.travel], over=_passive_box(m), **case)
+    with pytest.raises(ValueError, match="two values"):
+        halfcar.optimize(
+            m.name, m.comfort, over=_passive_box(m), start={d.c_on: 500.0, d.c_off: 900.0}, **case
+        )
+    with pytest.raises(ValueError, match="integer"):
+        halfcar.pareto(m.name, (m.comfort, d.travel), over=_passive_box(m), points=2.5, **case)
+
+
+def test_a_box_of_unstable_cars_has_no_front():
+    m = halfcar.model(MODELS[0])
+    d = m.dampers[0]
+    spring = m.defaults[d.spring]
+    over = {**_passive_box(m), d.spring: (-3.0 * spring, -2.0 * spring)}
+    with pytest.raises(ValueError, match="no design"):
+        halfcar.pareto(m.name, (m.comfort, d.travel), over=over, points=3, **_load_case(m))

@@ -47,7 +47,8 @@ def quarter_car_optima():
 
 @pytest.mark.parametrize("output", ["body_acceleration", "tyre_load"])
 def test_quarter_car_optimum_is_the_closed_form(quarter_car_optima, output):
-    result = halfcar.optimize("quarter_car_2dof", output, over={("c_on", "c_off"): BOX})
+    # the optimum does not depend on the input's density: the paper's unit one
+    result = halfcar.optimize("quarter_car_2dof", output, over={("c_on", "c_off"): BOX}, S0=1.0)
     assert result.success, result.message
     assert result.params["c_on"] == result.params["c_off"]
     assert result.params["c_on"] == pytest.approx(quarter_car_optima[output], rel=1e-8)
