@@ -211,7 +211,9 @@ def optimize(
     road, speed, S0
         An ISO 8608 class and driving speed [m/s] give ``S0``
         (:func:`halfcar.road.iso8608`); a delayed input (the road under both
-        axles) takes ``speed`` too.  Else ``S0`` [(m/s)^2 per rad/s], default 1.
+        axles) takes ``speed`` too.  Else ``S0`` [(m/s)^2 per rad/s]; one of
+        the two is required (a comfort band or a static-load ratio means
+        nothing at an arbitrary input size).
     start
         Values of the design variables to start from (by the first name of
         each); default the fixed or default values inside the box, else its
