@@ -242,8 +242,7 @@ def optimize(
 
 
 def _run(problem: DesignProblem, starts: list[np.ndarray]) -> DesignResult:
-    first = problem.objective(starts[0])
-    problem.scale = first if np.isfinite(first) and first > 0 else 1.0
+    problem.scale_at(starts[0])
     run = best_run(problem, starts)
     return _result(problem, run, starts)
 
@@ -320,8 +319,7 @@ def unreachable(problem: DesignProblem, margins: np.ndarray, starts) -> str:
     worst = int(np.argmin(margins))
     limit = problem.limits[worst]
     alone = problem.variant({limit.output: 1.0}, [])
-    first = alone.objective(starts[0])
-    alone.scale = first if np.isfinite(first) and first > 0 else 1.0
+    alone.scale_at(starts[0])
     run = best_run(alone, starts)
     params = alone.params(run.x)
     unit = problem.m.units[limit.output]

@@ -21,6 +21,7 @@ from halfcar.catalogue import Model
 from halfcar.catalogue import model as find_model
 from halfcar.evaluate import mean_square
 from halfcar.mean_square_gradient import point_gradient
+from halfcar.problems import domain_rule
 
 
 @dataclass(frozen=True)
@@ -90,17 +91,13 @@ class Limit:
         return f"RMS {self.output} <= {self.value:.6g} x its static load"
 
 
-# What each declared domain admits (halfcar.problems: NaN outside it).
-_DOMAINS = {"positive": (lambda x: x > 0, "> 0"), "nonnegative": (lambda x: x >= 0, ">= 0")}
-
-
 def _check_domain(m: Model, name: str, value: float, what: str) -> None:
-    """ValueError where ``value`` of parameter ``name`` is outside the model."""
+    """ValueError where ``value`` of parameter ``name`` is outside the model, by the
+    rules the kernels give NaN by (:func:`halfcar.problems.domain_rule`)."""
     p = next(q for q in m.parameters if q.name == name)
-    inside, words = _DOMAINS.get(p.domain, (lambda x: True, ""))
-    if not np.isfinite(value) or not inside(value):
-        rule = f"must be {words} {p.unit}" if words else "must be finite"
-        raise ValueError(f"{name} ({p.description}) {rule}; {what} is {value:g}")
+    rule = domain_rule(m, name, value, p.domain)
+    if rule is not None:
+        raise ValueError(f"{name} ({p.description}, {p.unit}) {rule}; {what} is {value:g}")
 
 
 def _check_fixed(m: Model, fixed: Mapping[str, float]) -> None:
@@ -285,6 +282,12 @@ class DesignProblem:
         return DesignProblem(
             self.m, self.variables, weights, limits, self.input, self.S0, self.own, self.given
         )
+
+    def scale_at(self, u: np.ndarray) -> None:
+        """Scale the objective by its value at ``u`` (1 where that is not a positive
+        number), so the search sees an objective near 1."""
+        value = self.objective(u)
+        self.scale = value if np.isfinite(value) and value > 0 else 1.0
 
     def params(self, u: np.ndarray) -> dict[str, float]:
         values = dict(self.fixed)

@@ -24,13 +24,8 @@ from halfcar.optimality import FEASIBLE, assess, violation
 def _alone(problem: DesignProblem, objective: str, starts):
     """The optimum of one objective within the limits: its problem and run."""
     alone = problem.variant({objective: 1.0}, problem.limits)
-    _scale(alone, starts[0])
+    alone.scale_at(starts[0])
     return alone, best_run(alone, starts)
-
-
-def _scale(problem: DesignProblem, u: np.ndarray) -> None:
-    value = problem.objective(u)
-    problem.scale = value if np.isfinite(value) and value > 0 else 1.0
 
 
 def _lexicographic(
@@ -43,7 +38,7 @@ def _lexicographic(
     gradient vanishes and the KKT conditions cannot confirm it."""
     low = two.objective(run.x)
     held = problem.variant({first: 1.0}, [*problem.limits, Limit(second, low * (1 + 1e-6))])
-    _scale(held, run.x)
+    held.scale_at(run.x)
     polished = best_run(held, [run.x])
     better = held.objective(polished.x) < held.objective(run.x)
     if better and violation(held, polished.x) <= FEASIBLE:
@@ -86,7 +81,7 @@ def _front(
     u = run_first.x
     for epsilon in epsilons[1:-1]:
         bounded = problem.variant({first: 1.0}, [*problem.limits, Limit(second, float(epsilon))])
-        _scale(bounded, u)
+        bounded.scale_at(u)
         run = best_run(bounded, [u])
         if np.min(bounded.margins(run.x)) < -1e-8:  # the warm start lost its way
             run = best_run(bounded, [run.x, run_second.x])
