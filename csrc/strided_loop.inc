@@ -1,6 +1,9 @@
 #ifndef HC_RESULT_GROUP
 #define HC_RESULT_GROUP(r) 1u
 #endif
+#ifndef HC_LOOP_BLOCK
+#define HC_LOOP_BLOCK HC_BLOCK
+#endif
 
 /* The loop that walks broadcast arguments by their strides, block by block.
  *
@@ -16,6 +19,9 @@
  *                      result it wrote may be NaN or +inf
  *   HC_RESULT_GROUP(r) optional: the mask bit of result r's group (default 1u,
  *                      one group); a call computes the groups it selects
+ *   HC_LOOP_BLOCK      optional: the most points of one block (default
+ *                      HC_BLOCK); a kernel with many results per point takes
+ *                      fewer, so that its buffers stay small
  *   HC_ARG_DOMAINS     int[HC_N_ARGS]: HC_REAL, HC_POSITIVE or HC_SCALE per argument
  *   HC_MAGNITUDE_LO, HC_MAGNITUDE_HI  the model's admissible magnitudes
  *   HC_N_ARGS          number of scalar arguments of one point
@@ -42,7 +48,7 @@
  * of every argument (<model>_arguments_admissible), so the per-block
  * admissibility pass is skipped and every point is inside the model.
  *
- * Along the last dimension, runs of up to HC_BLOCK points go to the block
+ * Along the last dimension, runs of up to HC_LOOP_BLOCK points go to the block
  * function: a contiguous argument is passed in place, any other is first
  * gathered (or, if broadcast, filled) into a small buffer.  Results go to a
  * buffer in L1 and are then copied out: with full-width streaming stores
@@ -66,9 +72,9 @@ static void HC_RANGE_FUNCTION(int64_t ndim, const int64_t *shape, const char *co
 {
     int64_t index[HC_MAX_NDIM] = {0};
     int64_t inner = 1;
-    double arg_buffer[HC_N_ARGS][HC_BLOCK];
-    double result_buffer[HC_N_RESULTS][HC_BLOCK];
-    double admissible[HC_BLOCK];
+    double arg_buffer[HC_N_ARGS][HC_LOOP_BLOCK];
+    double result_buffer[HC_N_RESULTS][HC_LOOP_BLOCK];
+    double admissible[HC_LOOP_BLOCK];
     double filled_with[HC_N_ARGS];
     int filled[HC_N_ARGS] = {0};
     int64_t width;
@@ -76,7 +82,7 @@ static void HC_RANGE_FUNCTION(int64_t ndim, const int64_t *shape, const char *co
     if (ndim > 0)
         inner = shape[ndim - 1];
     /* No block is longer than this: buffers are filled only that far. */
-    width = inner < HC_BLOCK ? inner : HC_BLOCK;
+    width = inner < HC_LOOP_BLOCK ? inner : HC_LOOP_BLOCK;
     /* Multi-index of the first point's row (all but the last dimension). */
     for (int64_t d = ndim - 2, row = start / inner; d >= 0; d--) {
         index[d] = row % shape[d];
@@ -101,7 +107,7 @@ static void HC_RANGE_FUNCTION(int64_t ndim, const int64_t *shape, const char *co
             step[k] = ndim > 0 ? arg_strides[k * ndim + ndim - 1] : 0;
         }
         for (int64_t j = j0; flat < row_end; ) {
-            const int64_t count = row_end - flat < HC_BLOCK ? row_end - flat : HC_BLOCK;
+            const int64_t count = row_end - flat < HC_LOOP_BLOCK ? row_end - flat : HC_LOOP_BLOCK;
             const double *in[HC_N_ARGS];
             double *res[HC_N_RESULTS];
             int problems;
@@ -237,6 +243,7 @@ int64_t HC_CAT(HC_LOOP_NAME, _point)(const double *values, int64_t n_sel, const 
 
 #undef HC_RANGE_FUNCTION
 #undef HC_RESULT_GROUP
+#undef HC_LOOP_BLOCK
 #undef HC_LOOP_NAME
 #undef HC_BLOCK_FUNCTION
 #undef HC_N_ARGS

@@ -18,6 +18,7 @@ import sympy as sp
 
 from derive import declaration
 from derive.derivation import DerivedModel
+from derive.gradient_context import gradient_context, gradient_manifest
 from derive.kernel_context import model_context, result_layout, selections
 from derive.latex import document
 from derive.magnitude import magnitude_range
@@ -91,6 +92,7 @@ def manifest_models(derived: list[DerivedModel]) -> dict:
             {"kernel": f"{d.model.name}_mean_square{suffix}", "pairs": chosen}
             for suffix, chosen in selections(d)
         ]
+        entry["gradient"] = gradient_manifest(d)
         entry["simulation"] = simulation_manifest(d)
         entry["route"] = "closed form (paper Eq. 16)" if d.closed_form else "Astrom's recursion"
         entry["delayed"] = {road.name: road_manifest(d, road) for road in d.model.delayed_inputs}
@@ -142,9 +144,10 @@ def header_model(derived: DerivedModel) -> dict:
     name = derived.model.name
     loops = [f"{name}_mean_square{suffix}" for suffix, _ in selections(derived)]
     delayed = [f"{name}_{road.name}_mean_square" for road in derived.model.delayed_inputs]
+    gradients = list(gradient_manifest(derived).values())
     return {
         "name": name,
-        "loops": [*loops, f"{name}_coefficients", *delayed],
+        "loops": [*loops, f"{name}_coefficients", *delayed, *gradients],
         "delayed": bool(delayed),
     }
 
@@ -200,6 +203,9 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
         # What the templates are given is SymPy work on the model alone: cached.
         context = cached("kernel context", d.model, lambda d=d: model_context(d))
         files[f"{d.model.name}.c"] = kernel.render(**context)
+        files[f"{d.model.name}_gradient.c"] = env.get_template("gradient_kernel.c.j2").render(
+            **cached("gradient context", d.model, lambda d=d: gradient_context(d))
+        )
         files[f"{d.model.name}_state_space.c"] = env.get_template("state_space.c.j2").render(
             **cached("simulation context", d.model, lambda d=d: simulation_context(d))
         )

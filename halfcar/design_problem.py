@@ -315,7 +315,7 @@ class DesignProblem:
                 self._wanted,
                 values,
                 self.own,
-                2.0 * np.pi * self.S0,
+                self.S0,
                 ms,
             )
             rms = np.sqrt(ms)

@@ -32,7 +32,7 @@ from collections.abc import Sequence
 import numpy as np
 import scipy.linalg
 
-from halfcar import expressions, problems
+from halfcar import dispatch, expressions, problems
 from halfcar.arguments import ArrayLike, as_float64, broadcast_shape, resolve_parameters, select
 from halfcar.catalogue import Model
 from halfcar.catalogue import model as find_model
@@ -258,6 +258,20 @@ def _point(m, input_name, outputs, wanted, values, own, names) -> np.ndarray:
     return result
 
 
+def compiled_kernel(m: Model, input_name: str):
+    """The compiled gradient loop of an undelayed input (``<model>_<input>_gradient``),
+    or None where there is none (a delayed input)."""
+    name = _entry(m).get("gradient", {}).get(input_name)
+    return None if name is None else getattr(lib, name)
+
+
+def _selection(m: Model, outputs: list[int], wanted: list[int]) -> list[int]:
+    """The compiled loop's results for ``outputs`` x ``wanted``: per output, the mean
+    square then a derivative per parameter (templates/gradient_kernel.c.j2)."""
+    stride = len(m.parameters) + 1
+    return [j * stride + 1 + k for j in outputs for k in wanted]
+
+
 def point_gradient(
     m: Model,
     input_name: str,
@@ -265,24 +279,77 @@ def point_gradient(
     wanted: list[int],
     values: np.ndarray,
     own: dict[str, float],
-    scale: float,
+    S0: float,
     mean_squares: np.ndarray,
 ) -> np.ndarray:
-    """``scale`` x the derivatives of ``integral |H|^2 dw / (2 pi)`` at one point, with
-    the rules of :func:`gradient` from the point's ``mean_squares`` (the kernels').
+    """The derivatives of the mean squares at one point, with the rules of
+    :func:`gradient` from the point's ``mean_squares`` (the kernels').
 
     ``outputs`` are output indices, ``wanted`` indices into the model's parameter
     names followed by the input's own (``speed``); ``values`` the model's
-    parameters in argument order; ``scale`` is ``2 pi S0``.  For callers that
-    evaluate one point many times (:mod:`halfcar.design`): no argument checks.
+    parameters in argument order.  For callers that evaluate one point many
+    times (:mod:`halfcar.design`): no argument checks.
     """
     result = np.empty((len(outputs), len(wanted)))
     finite = np.isfinite(mean_squares)
     result[~finite] = np.asarray(mean_squares)[~finite, None]
-    if finite.any():
-        names = [*m.parameter_names, *own]
-        chosen = [j for j, ok in zip(outputs, finite, strict=True) if ok]
-        result[finite] = scale * _point(m, input_name, chosen, wanted, values, own, names)
+    if not finite.any():
+        return result
+    chosen = [j for j, ok in zip(outputs, finite, strict=True) if ok]
+    kernel = compiled_kernel(m, input_name)
+    if kernel is not None:
+        point = np.append(np.asarray(values, dtype=np.float64), S0)
+        sel = _selection(m, chosen, wanted)
+        found = np.empty(len(sel))
+        kernel_point = getattr(lib, _entry(m)["gradient"][input_name] + "_point")
+        kernel_point(
+            ffi.cast("const double *", point.ctypes.data),
+            len(sel),
+            ffi.new("int64_t[]", sel),
+            ffi.cast("double *", found.ctypes.data),
+        )
+        found = found.reshape(len(chosen), len(wanted))
+        if np.isfinite(found).all():
+            result[finite] = found
+            return result
+    result[finite] = _lyapunov(m, input_name, chosen, wanted, values, own, S0)
+    return result
+
+
+def _lyapunov(m: Model, input_name: str, outputs, wanted, values, own, S0: float) -> np.ndarray:
+    """The derivatives at one point by the state-space route (Lyapunov, Sylvester and
+    the exponential's adjoints): (outputs, wanted)."""
+    names = [*m.parameter_names, *own]
+    return 2.0 * np.pi * S0 * _point(m, input_name, outputs, wanted, values, own, names)
+
+
+def _compiled_gradient(
+    m: Model, input_name: str, outputs: list[int], wanted: list[int], arguments, S0, shape,
+    values: np.ndarray,
+) -> np.ndarray:
+    """(outputs, points, wanted) derivatives by the compiled loop over the broadcast
+    ``shape``: the mean squares ``values`` (outputs, points) where they are not
+    finite, and the state-space route at a point the loop could not take (a car so
+    near the edge of stability that its own Routh table, rounded, says it is not
+    Hurwitz)."""
+    points = int(np.prod(shape, dtype=np.int64))
+    sel = _selection(m, outputs, wanted)
+    out = np.empty((len(sel), *shape))
+    kernel = compiled_kernel(m, input_name)
+    dispatch.run(kernel, [*arguments, S0], shape, sel, out, points, 1, threads=None)
+    result = out.reshape(len(outputs), len(wanted), points).transpose(0, 2, 1).copy()
+    finite = np.isfinite(values)
+    result[~finite] = values[~finite][:, None]
+    missing = finite & ~np.isfinite(result).all(axis=-1)
+    if missing.any():
+        flat = [np.broadcast_to(a, shape).reshape(points) for a in arguments]
+        densities = np.broadcast_to(S0, shape).reshape(points)
+        for i in np.flatnonzero(missing.any(axis=0)):
+            rows = np.flatnonzero(missing[:, i])
+            point = np.array([a[i] for a in flat])
+            chosen = [outputs[r] for r in rows]
+            found = _lyapunov(m, input_name, chosen, wanted, point, {}, float(densities[i]))
+            result[rows, i, :] = found
     return result
 
 
@@ -360,17 +427,22 @@ def gradient(
     S0_array = as_float64("S0", S0)
     shape = broadcast_shape([*arguments, *own.items(), ("S0", S0_array)])
     points = int(np.prod(shape, dtype=np.int64))
-    flat = [np.broadcast_to(a, shape).reshape(points) for _, a in arguments]
-    own_flat = {k: np.broadcast_to(v, shape).reshape(points) for k, v in own.items()}
-    scale = 2.0 * np.pi * np.broadcast_to(S0_array, shape).reshape(points)
     ms = np.asarray(values).reshape(len(output_names), points)
-    result = np.empty((len(output_names), points, len(wanted)))
-    for i in range(points):
-        point = np.array([a[i] for a in flat])
-        mine = {k: float(v[i]) for k, v in own_flat.items()}
-        result[:, i, :] = point_gradient(
-            m, input, output_indices, wanted, point, mine, scale[i], ms[:, i]
+    if compiled_kernel(m, input) is not None:
+        result = _compiled_gradient(
+            m, input, output_indices, wanted, [a for _, a in arguments], S0_array, shape, ms
         )
+    else:
+        flat = [np.broadcast_to(a, shape).reshape(points) for _, a in arguments]
+        own_flat = {k: np.broadcast_to(v, shape).reshape(points) for k, v in own.items()}
+        densities = np.broadcast_to(S0_array, shape).reshape(points)
+        result = np.empty((len(output_names), points, len(wanted)))
+        for i in range(points):
+            point = np.array([a[i] for a in flat])
+            mine = {k: float(v[i]) for k, v in own_flat.items()}
+            result[:, i, :] = point_gradient(
+                m, input, output_indices, wanted, point, mine, float(densities[i]), ms[:, i]
+            )
     result = result.reshape(len(output_names), *shape, len(wanted))
     if not wrt_axis:
         result = result[..., 0]
