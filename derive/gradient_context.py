@@ -5,13 +5,14 @@ derivative with respect to a parameter ``p`` is, by the chain rule,
 
     S0 (sum_k dI/dd_k dd_k/dp + sum_j dI/de_j de_j/dp).
 
-The integral's partials come from the recursion's adjoint in C
-(``csrc/routh_gradient.h``); ``dd_k/dp`` and ``de_j/dp`` are SymPy's
-derivatives of the coefficient polynomials, one CSE pass per pair with the
-coefficients themselves.  A weighted output's integral is of
-``W_num (N + f D) / (W_den D)``: the products with the weighting's fixed
-polynomials are formed per point, and their adjoints are correlations with
-the same constants.
+The integral's partials come from the recursion's adjoint, compiled once for
+every model of an order (``csrc/gradient_lanes.h``); ``dd_k/dp`` and ``de_j/dp`` are
+SymPy's derivatives of the coefficient polynomials, derived here with the
+coefficients, one CSE pass for ``D`` (shared by every output) and one per
+pair.  A weighted output's integral is of ``W_num (N + f D) / (W_den D)``
+(the products with the weighting's fixed polynomials are formed per point).
+Straight-line code only is generated, so each model's gradient file
+compiles about as fast as its mean-square kernels.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from derive.c_code import cheapest_form, shared_subexpressions
 from derive.derivation import C_DOMAINS, C_PARAMETER_PREFIX, DerivedModel
 from derive.kernel_context import magnitude_literals
 from derive.state_space import ModelError
-from derive.weighting_poles import hex_literal
+from derive.weighting_poles import hex_literal, residue_constants
 
 # The strided loop's group mask has one bit per output (csrc/strided_loop.inc).
 MAX_OUTPUTS = 32
@@ -30,66 +31,106 @@ MAX_OUTPUTS = 32
 MAX_ORDER = 32
 
 
-def _weighting_constants(derived: DerivedModel, name: str) -> dict:
-    """The weighting's numerator (ascending, as long as its denominator's degree) and
-    denominator (descending, monic) as C literals."""
+def weighting_table(derived: DerivedModel, name: str) -> dict:
+    """What ``hc_weighting`` (csrc/gradient_lanes.h) holds of one weighting, as C
+    literals: its numerator (ascending, as long as its denominator's degree), its
+    denominator (descending, monic) and its poles of the upper half plane with the
+    residues of ``W(s) W(-s)`` there and their powers up to the model's order."""
     weighting = next(w for w in derived.weightings if w.name == name)
     numerator, denominator = weighting.polynomials()
     m = len(denominator) - 1
+    if derived.order + m > MAX_ORDER:
+        raise ModelError(
+            derived.model,
+            f"weighting {name}",
+            f"order {derived.order} with it is {derived.order + m} > {MAX_ORDER} (csrc/astrom.h)",
+        )
     ascending = [*numerator, *[sp.Integer(0)] * (m - len(numerator))]
+    poles = residue_constants(weighting, derived.order)["poles"]
     return {
         "name": name,
+        "tag": name.lower(),
         "order": m,
         "numerator": [hex_literal(c) for c in ascending],
         "denominator": [hex_literal(c) for c in reversed(denominator)],
+        "poles": poles,
     }
 
 
-def _jacobian(prefix: str, coefficients, symbols) -> list[tuple[str, sp.Expr]]:
-    """``(name, expression)`` of every coefficient not identically 0, then of each
-    nonzero ``d coefficient / d parameter`` as ``<prefix>d<j>_<parameter index>``."""
-    values = [(f"{prefix}{j}", cheapest_form(c)) for j, c in enumerate(coefficients) if c != 0]
-    slopes = []
-    for j, c in enumerate(coefficients):
+def slopes(values: list[tuple[str, sp.Expr]], symbols) -> list[tuple[str, sp.Expr]]:
+    """``(d<name>_<i>, d value / d symbol i)`` for each nonzero slope of each named value."""
+    found = []
+    for name, value in values:
         for i, s in enumerate(symbols):
-            slope = sp.diff(c, s)
+            slope = sp.diff(value, s)
             if slope != 0:
-                slopes.append((f"{prefix}d{j}_{i}", cheapest_form(sp.expand(slope))))
-    return values + slopes
+                found.append((f"d{name}_{i}", sp.expand(slope)))
+    return found
 
 
-def _terms(prefix: str, size: int, present: set[str], parameters: int) -> list[list[tuple]]:
-    """Per parameter, the ``(j, slope name)`` of the coefficients that depend on it."""
-    return [
-        [(j, f"{prefix}d{j}_{i}") for j in range(size) if f"{prefix}d{j}_{i}" in present]
-        for i in range(parameters)
-    ]
-
-
-def _pair(derived: DerivedModel, kind: str, y: int, symbols, renames, rows: list[str]) -> dict:
-    """One (input type, output) pair's code and chain rule; ``rows`` are the names of
-    ``D``'s coefficients and slopes, which every pair shares (one pass per block)."""
+def _pair(derived: DerivedModel, kind: str, y: int, symbols, renames, base: dict) -> dict:
+    """One (input type, output) pair's code (its numerator and slopes, stored for the
+    integral's step) and its chain rule per parameter (C text)."""
     n, out = derived.order, derived.model.outputs[y]
     numerator = derived.transfer.e[(kind, out.name)]
-    weighted = out.weighting is not None
-    size = n + 1 if weighted else n
-    assignments = _jacobian("e", numerator[:size], symbols)
-    (code,) = shared_subexpressions([assignments], prefix="cse", renames=renames)
-    present = set(rows) | {name for name, _ in assignments}
-    p = len(symbols)
-    d_terms = _terms("d", n + 1, present, p)
-    used = {f"d{k}" for k in range(n + 1)} | {slope for terms in d_terms for _, slope in terms}
+    size = n + 1 if out.weighting is not None else n
+    values = [(f"e{j}", cheapest_form(numerator[j])) for j in range(size) if numerator[j] != 0]
+    own_values = slopes(values, symbols)
+    (code,) = shared_subexpressions([values + own_values], prefix="cse", renames=renames)
+    own = {name: k for k, (name, _) in enumerate(own_values)}
+    present = {name for name, _ in values}
+    stores = [(f"s->e[{j}][l]", f"e{j}" if f"e{j}" in present else "0.0") for j in range(size)]
+    stores += [(f"s->own[{k}][l]", name) for name, k in own.items()]
+    chain = []
+    for i in range(len(symbols)):
+        terms = [
+            f"s->d_bar[{k}][l] * s->base[{base[f'dd{k}_{i}']}][l]"
+            for k in range(n + 1)
+            if f"dd{k}_{i}" in base
+        ]
+        terms += [
+            f"s->e_bar[{j}][l] * s->own[{own[f'de{j}_{i}']}][l]"
+            for j in range(size)
+            if f"de{j}_{i}" in own
+        ]
+        chain.append(" + ".join(terms) if terms else "0.0")
     return {
         "output": out.name,
         "index": y,
-        "rows": [(r, name) for r, name in enumerate(rows) if name in used],
         "code": code,
-        "d": [f"d{k}" if f"d{k}" in present else "0.0" for k in range(n + 1)],
-        "e": [f"e{j}" if f"e{j}" in present else "0.0" for j in range(size)],
-        "d_terms": d_terms,
-        "e_terms": _terms("e", size, present, p),
-        "weighting": _weighting_constants(derived, out.weighting) if weighted else None,
+        "stores": stores,
+        "own": len(own),
+        "chain": chain,
+        "weighting": out.weighting.lower() if out.weighting else None,
+        "m": weighting_order(derived, out.weighting),
     }
+
+
+def weighting_order(derived: DerivedModel, name: str | None) -> int:
+    """The order of the weighting ``name`` (its denominator's degree), 0 for None."""
+    if name is None:
+        return 0
+    weighting = next(w for w in derived.weightings if w.name == name)
+    return len(weighting.polynomials()[1]) - 1
+
+
+def denominator_code(derived: DerivedModel, symbols, renames) -> tuple[list, dict[str, int]]:
+    """``D``'s coefficients and their slopes: the CSE'd code and each name's slot."""
+    values = [(f"d{k}", cheapest_form(c)) for k, c in enumerate(derived.transfer.d) if c != 0]
+    found = values + slopes(values, symbols)
+    (code,) = shared_subexpressions([found], prefix="cse", renames=renames)
+    return code, {name: k for k, (name, _) in enumerate(found)}
+
+
+def check_outputs(derived: DerivedModel) -> None:
+    """ModelError where the model has more outputs than the group mask has bits."""
+    count = len(derived.model.outputs)
+    if count > MAX_OUTPUTS:
+        raise ModelError(
+            derived.model,
+            "outputs",
+            f"{count} outputs; the gradient kernels take at most {MAX_OUTPUTS}",
+        )
 
 
 def gradient_context(derived: DerivedModel) -> dict:
@@ -97,34 +138,22 @@ def gradient_context(derived: DerivedModel) -> dict:
     kernel whose results are, per output, the mean square then its derivative with
     respect to each parameter in argument order."""
     model, n = derived.model, derived.order
-    if len(model.outputs) > MAX_OUTPUTS:
-        raise ModelError(
-            model,
-            "outputs",
-            f"{len(model.outputs)} outputs; the gradient kernels take at most {MAX_OUTPUTS}",
-        )
+    check_outputs(derived)
     symbols = list(derived.state_space.parameters)
-    renames = {str(s): C_PARAMETER_PREFIX + str(s) for s in symbols}
     if [str(s) for s in symbols] != [p.name for p in model.parameters]:
         raise ModelError(model, "parameters", "the state space's symbols are not in argument order")
-    denominator = _jacobian("d", derived.transfer.d, symbols)
-    (denominator_code,) = shared_subexpressions([denominator], prefix="cse", renames=renames)
-    rows = [name for name, _ in denominator]
-    kernels = []
-    for kind in model.input_types:
-        pairs = [
-            _pair(derived, kind.name, y, symbols, renames, rows)
-            for y in range(len(model.outputs))
-        ]
-        for pair in pairs:
-            order = n + (pair["weighting"]["order"] if pair["weighting"] else 0)
-            if order > MAX_ORDER:
-                raise ModelError(
-                    model,
-                    f"output {pair['output']}",
-                    f"order {order} with its weighting exceeds {MAX_ORDER} (csrc/astrom.h)",
-                )
-        kernels.append({"input": kind.name, "pairs": pairs})
+    renames = {str(s): C_PARAMETER_PREFIX + str(s) for s in symbols}
+    base_code, base = denominator_code(derived, symbols, renames)
+    kernels = [
+        {
+            "input": kind.name,
+            "pairs": [
+                _pair(derived, kind.name, y, symbols, renames, base)
+                for y in range(len(model.outputs))
+            ],
+        }
+        for kind in model.input_types
+    ]
     parameters = [
         {
             "name": p.name,
@@ -141,13 +170,19 @@ def gradient_context(derived: DerivedModel) -> dict:
         "parameters": parameters,
         "n_args": len(parameters) + 1,
         "kernels": kernels,
-        "denominator_code": denominator_code,
-        "rows": rows,
+        "base_code": base_code,
+        "base": list(base),
+        "d": [f"s->base[{base[f'd{k}']}][l]" if f"d{k}" in base else "0.0" for k in range(n + 1)],
+        "own": max([p["own"] for k in kernels for p in k["pairs"]] + [1]),
+        "weightings": [weighting_table(derived, w.name) for w in derived.weightings],
+        "orders": sorted({p["m"] for k in kernels for p in k["pairs"]}),
         "magnitude": magnitude_literals(derived),
     }
 
 
 def gradient_manifest(derived: DerivedModel) -> dict:
-    """The manifest's entry: each undelayed input type's gradient kernel."""
+    """The manifest's entry: each input's gradient kernel (the delayed ones' from
+    templates/road_gradient_kernel.c.j2)."""
     name = derived.model.name
-    return {kind.name: f"{name}_{kind.name}_gradient" for kind in derived.model.input_types}
+    inputs = [*derived.model.input_types, *derived.model.delayed_inputs]
+    return {kind.name: f"{name}_{kind.name}_gradient" for kind in inputs}

@@ -24,6 +24,7 @@ from derive.latex import document
 from derive.magnitude import magnitude_range
 from derive.prose import markdown_prose, tex_code, tex_prose
 from derive.road_context import road_context, road_manifest
+from derive.road_gradient_context import road_gradient_context
 from derive.simulation_context import simulation_context, simulation_manifest
 from derive.statics import GRAVITY, python_text, statics
 from derive.step_cache import cached
@@ -182,6 +183,19 @@ def api_declarations(path: Path = CSRC / "halfcar_api.h") -> str:
     return text.split(begin)[1].split(end)[0].rstrip("\n")
 
 
+def gradient_orders(derived: list[DerivedModel]) -> dict[int, dict[str, list[int]]]:
+    """Per model order, the weighting orders (0: none) whose gradient algorithms its
+    models need, undelayed and under a road (templates/gradient_instances.c.j2)."""
+    found: dict[int, dict[str, set[int]]] = {}
+    for d in derived:
+        orders = {0} | {len(w.polynomials()[1]) - 1 for w in d.weightings}
+        entry = found.setdefault(d.order, {"integral": set(), "road": set()})
+        entry["integral"] |= orders
+        if d.model.delayed_inputs:
+            entry["road"] |= orders
+    return {n: {k: sorted(v) for k, v in e.items()} for n, e in found.items()}
+
+
 def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict[str, str]:
     """Every file of ``generated/`` by its name there, rendered from ``derived``.
 
@@ -213,6 +227,15 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
             files[f"{d.model.name}_{road.name}.c"] = env.get_template("road_kernel.c.j2").render(
                 **cached(f"{road.name} context", d.model, lambda d=d, r=road: road_context(d, r))
             )
+            files[f"{d.model.name}_{road.name}_gradient.c"] = env.get_template(
+                "road_gradient_kernel.c.j2"
+            ).render(
+                **cached(
+                    f"{road.name} gradient context",
+                    d.model,
+                    lambda d=d, r=road: road_gradient_context(d, r),
+                )
+            )
         doc = cached("document", d.model, lambda d=d: document(d))
         tex = env.get_template("document.tex.j2").render(doc=doc)
         markdown = env.get_template("document.md.j2").render(doc=doc)
@@ -232,6 +255,11 @@ def render_all(derived: list[DerivedModel], templates: Path = TEMPLATES) -> dict
         files[f"wheelbase_delay_order{n}.c"] = env.get_template(
             "wheelbase_delay_instances.c.j2"
         ).render(order=n)
+
+    for n, orders in sorted(gradient_orders(derived).items()):
+        files[f"gradient_order{n}.c"] = env.get_template("gradient_instances.c.j2").render(
+            order=n, integral=orders["integral"], road=orders["road"]
+        )
 
     sources = {name: _sha256(text) for name, text in sorted(files.items())}
     # The hand-written C is compiled in too, with the build script's flags: a

@@ -52,6 +52,13 @@ int half_car_4dof_pitch_gradient(int64_t ndim, const int64_t *shape, const char 
     int64_t *counts, int64_t *next, int64_t flags);
 int64_t half_car_4dof_pitch_gradient_point(const double *values, int64_t n_sel, const int64_t *sel,
     double *out);
+
+int half_car_4dof_road_gradient(int64_t ndim, const int64_t *shape, const char *const *args,
+    const int64_t *arg_strides, int64_t start, int64_t stop, int64_t n_sel,
+    const int64_t *sel, double *out, int64_t out_stride_sel, int64_t out_stride_point,
+    int64_t *counts, int64_t *next, int64_t flags);
+int64_t half_car_4dof_road_gradient_point(const double *values, int64_t n_sel, const int64_t *sel,
+    double *out);
 int half_car_4dof_arguments_admissible(int64_t ndim, const int64_t *shape,
     const char *const *args, const int64_t *arg_strides);
 void half_car_4dof_state_space(const double *params, double *A, double *B, double *C,

@@ -258,17 +258,17 @@ def _point(m, input_name, outputs, wanted, values, own, names) -> np.ndarray:
     return result
 
 
-def compiled_kernel(m: Model, input_name: str):
-    """The compiled gradient loop of an undelayed input (``<model>_<input>_gradient``),
-    or None where there is none (a delayed input)."""
-    name = _entry(m).get("gradient", {}).get(input_name)
-    return None if name is None else getattr(lib, name)
+def _kernel_name(m: Model, input_name: str) -> str:
+    """The compiled gradient loop of an input: ``<model>_<input>_gradient``
+    (templates/gradient_kernel.c.j2, and road_gradient_kernel.c.j2 for a delayed one)."""
+    return _entry(m)["gradient"][input_name]
 
 
-def _selection(m: Model, outputs: list[int], wanted: list[int]) -> list[int]:
+def _selection(m: Model, input_name: str, outputs: list[int], wanted: list[int]) -> list[int]:
     """The compiled loop's results for ``outputs`` x ``wanted``: per output, the mean
-    square then a derivative per parameter (templates/gradient_kernel.c.j2)."""
-    stride = len(m.parameters) + 1
+    square then a derivative per argument (the model's parameters, then the input's)."""
+    road = m.delayed(input_name)
+    stride = len(m.parameters) + (len(road.parameters) if road is not None else 0) + 1
     return [j * stride + 1 + k for j in outputs for k in wanted]
 
 
@@ -296,23 +296,21 @@ def point_gradient(
     if not finite.any():
         return result
     chosen = [j for j, ok in zip(outputs, finite, strict=True) if ok]
-    kernel = compiled_kernel(m, input_name)
-    if kernel is not None:
-        point = np.append(np.asarray(values, dtype=np.float64), S0)
-        sel = _selection(m, chosen, wanted)
-        found = np.empty(len(sel))
-        kernel_point = getattr(lib, _entry(m)["gradient"][input_name] + "_point")
-        kernel_point(
-            ffi.cast("const double *", point.ctypes.data),
-            len(sel),
-            ffi.new("int64_t[]", sel),
-            ffi.cast("double *", found.ctypes.data),
-        )
-        found = found.reshape(len(chosen), len(wanted))
-        if np.isfinite(found).all():
-            result[finite] = found
-            return result
-    result[finite] = _lyapunov(m, input_name, chosen, wanted, values, own, S0)
+    point = np.concatenate([np.asarray(values, dtype=np.float64), list(own.values()), [S0]])
+    sel = _selection(m, input_name, chosen, wanted)
+    found = np.empty(len(sel))
+    kernel_point = getattr(lib, _kernel_name(m, input_name) + "_point")
+    kernel_point(
+        ffi.cast("const double *", point.ctypes.data),
+        len(sel),
+        ffi.new("int64_t[]", sel),
+        ffi.cast("double *", found.ctypes.data),
+    )
+    found = found.reshape(len(chosen), len(wanted))
+    if np.isfinite(found).all():
+        result[finite] = found
+    else:  # where the compiled route does not apply (see _compiled_gradient)
+        result[finite] = _lyapunov(m, input_name, chosen, wanted, values, own, S0)
     return result
 
 
@@ -324,31 +322,40 @@ def _lyapunov(m: Model, input_name: str, outputs, wanted, values, own, S0: float
 
 
 def _compiled_gradient(
-    m: Model, input_name: str, outputs: list[int], wanted: list[int], arguments, S0, shape,
+    m: Model,
+    input_name: str,
+    outputs: list[int],
+    wanted: list[int],
+    arguments: list[np.ndarray],
+    own: dict[str, np.ndarray],
+    S0: np.ndarray,
+    shape: tuple[int, ...],
     values: np.ndarray,
 ) -> np.ndarray:
     """(outputs, points, wanted) derivatives by the compiled loop over the broadcast
     ``shape``: the mean squares ``values`` (outputs, points) where they are not
-    finite, and the state-space route at a point the loop could not take (a car so
+    finite, and the state-space route at a point the loop does not take (a car so
     near the edge of stability that its own Routh table, rounded, says it is not
-    Hurwitz)."""
+    Hurwitz; a weighted output's pole terms that cancel under the road)."""
     points = int(np.prod(shape, dtype=np.int64))
-    sel = _selection(m, outputs, wanted)
+    sel = _selection(m, input_name, outputs, wanted)
     out = np.empty((len(sel), *shape))
-    kernel = compiled_kernel(m, input_name)
-    dispatch.run(kernel, [*arguments, S0], shape, sel, out, points, 1, threads=None)
+    kernel = getattr(lib, _kernel_name(m, input_name))
+    dispatch.run(kernel, [*arguments, *own.values(), S0], shape, sel, out, points, 1, threads=None)
     result = out.reshape(len(outputs), len(wanted), points).transpose(0, 2, 1).copy()
     finite = np.isfinite(values)
     result[~finite] = values[~finite][:, None]
     missing = finite & ~np.isfinite(result).all(axis=-1)
     if missing.any():
         flat = [np.broadcast_to(a, shape).reshape(points) for a in arguments]
+        own_flat = {k: np.broadcast_to(v, shape).reshape(points) for k, v in own.items()}
         densities = np.broadcast_to(S0, shape).reshape(points)
         for i in np.flatnonzero(missing.any(axis=0)):
             rows = np.flatnonzero(missing[:, i])
             point = np.array([a[i] for a in flat])
+            mine = {k: float(v[i]) for k, v in own_flat.items()}
             chosen = [outputs[r] for r in rows]
-            found = _lyapunov(m, input_name, chosen, wanted, point, {}, float(densities[i]))
+            found = _lyapunov(m, input_name, chosen, wanted, point, mine, float(densities[i]))
             result[rows, i, :] = found
     return result
 
@@ -428,21 +435,9 @@ def gradient(
     shape = broadcast_shape([*arguments, *own.items(), ("S0", S0_array)])
     points = int(np.prod(shape, dtype=np.int64))
     ms = np.asarray(values).reshape(len(output_names), points)
-    if compiled_kernel(m, input) is not None:
-        result = _compiled_gradient(
-            m, input, output_indices, wanted, [a for _, a in arguments], S0_array, shape, ms
-        )
-    else:
-        flat = [np.broadcast_to(a, shape).reshape(points) for _, a in arguments]
-        own_flat = {k: np.broadcast_to(v, shape).reshape(points) for k, v in own.items()}
-        densities = np.broadcast_to(S0_array, shape).reshape(points)
-        result = np.empty((len(output_names), points, len(wanted)))
-        for i in range(points):
-            point = np.array([a[i] for a in flat])
-            mine = {k: float(v[i]) for k, v in own_flat.items()}
-            result[:, i, :] = point_gradient(
-                m, input, output_indices, wanted, point, mine, float(densities[i]), ms[:, i]
-            )
+    result = _compiled_gradient(
+        m, input, output_indices, wanted, [a for _, a in arguments], own, S0_array, shape, ms
+    )
     result = result.reshape(len(output_names), *shape, len(wanted))
     if not wrt_axis:
         result = result[..., 0]
