@@ -6,10 +6,12 @@ Run from the repository root after ``pip install -e '.[test,bench]'``::
 
 In one run, on the machine's current load (printed):
 
-- per point, :func:`halfcar.gradient` with respect to every damping and
-  spring parameter (dampers, suspension springs, tyres) against the mean
-  square alone, for ``half_car_2dof`` and ``half_car_4dof``, on the ``heave``
-  input (the comfort output and every output) and the delayed ``road``;
+- per point over a grid of cars on one thread, :func:`halfcar.gradient` with
+  respect to every damping and spring parameter (dampers, suspension springs,
+  tyres) against the mean square alone, for ``half_car_2dof`` and
+  ``half_car_4dof``, on the ``heave`` input and the delayed ``road`` (the
+  comfort output, a tyre load, every output), and the same at one point as
+  the optimiser calls it;
 - :func:`halfcar.optimize` of ``half_car_4dof``'s four dampers for Wk comfort
   on a class C road at 20 m/s within two travel and two road-holding limits,
   beside the same problem solved as a user would without halfcar: SLSQP with
@@ -67,25 +69,49 @@ def springs_and_dampers(m) -> list[str]:
     return [p.name for p in m.parameters if p.unit in ("N s/m", "N/m")]
 
 
+POINTS = 20000
+
+
 def gradient_rows() -> None:
-    print("gradient per point against the mean square alone (one point, best of 50):")
+    """Per point, on one thread, over a grid of cars: the gradient against the value."""
+    print(
+        f"gradient per point against the mean square alone ({POINTS} cars, one thread, "
+        "best of 5; the gradient's call gives the mean squares too):"
+    )
+    rng = np.random.default_rng(0)
+    for name in ("half_car_2dof", "half_car_4dof"):
+        m = halfcar.model(name)
+        car = {**m.defaults, **{d: 1500.0 if "on" in d else 700.0 for d in DAMPERS}}
+        grid = {k: v * np.exp(rng.uniform(-0.3, 0.3, POINTS)) for k, v in car.items()}
+        wrt = springs_and_dampers(m)
+        raw = m.dampers[0].travel  # a raw output, by its role
+        for input_name, own in (("heave", {}), ("road", {"speed": 20.0})):
+            for outputs in (m.comfort, raw, None):
+                args = (name, input_name, outputs)
+                keywords = {**grid, **own, "threads": 1}
+                value = best_time(5, lambda a=args, k=keywords: halfcar.mean_square(*a, **k))
+                grad = best_time(
+                    5, lambda a=args, k=keywords, w=wrt: halfcar.gradient(*a, wrt=w, **k)
+                )
+                what = outputs or f"all {len(m.outputs)} outputs"
+                print(
+                    f"  {name:14s} {input_name:6s} {what:26s} {len(wrt)} parameters: value "
+                    f"{value / POINTS * 1e9:7.0f} ns, gradient {grad / POINTS * 1e9:7.0f} ns"
+                    f" = {grad / value:5.1f} x"
+                )
+    print("one point (a call from Python, as the optimiser makes it):")
     for name in ("half_car_2dof", "half_car_4dof"):
         m = halfcar.model(name)
         car = {**m.defaults, **{d: 1500.0 if "on" in d else 700.0 for d in DAMPERS}}
         wrt = springs_and_dampers(m)
-        for input_name, own, outputs in (
-            ("heave", {}, m.comfort),
-            ("heave", {}, None),
-            ("road", {"speed": 20.0}, None),
-        ):
-            args = (name, input_name, outputs)
+        for input_name, own in (("heave", {}), ("road", {"speed": 20.0})):
+            args = (name, input_name, m.comfort)
             keywords = {**car, **own}
             value = best_time(50, lambda a=args, k=keywords: halfcar.mean_square(*a, **k))
             grad = best_time(50, lambda a=args, k=keywords, w=wrt: halfcar.gradient(*a, wrt=w, **k))
-            what = outputs or f"all {len(m.outputs)} outputs"
             print(
-                f"  {name:14s} {input_name:6s} {what:26s} {len(wrt)} parameters: value "
-                f"{value * 1e6:8.1f} us, gradient {grad * 1e6:8.1f} us = {grad / value:6.0f} x"
+                f"  {name:14s} {input_name:6s} {m.comfort:26s} value {value * 1e6:6.1f} us, "
+                f"gradient {grad * 1e6:6.1f} us = {grad / value:5.1f} x"
             )
 
 

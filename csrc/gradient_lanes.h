@@ -28,6 +28,16 @@
 #include "expm_gradient.h"
 #include "wheelbase_delay.h" /* HC_NOINLINE, HC_DELAY_CANCELLATION */
 
+/* For the generated chain rules, sums of hundreds of products over the
+ * lanes: GCC's -O3 loop passes (induction variables above all) take tens of
+ * seconds on each for no speed that matters (they are a few per cent of a
+ * gradient), so they are compiled at -O1. */
+#if defined(__GNUC__) && !defined(__clang__)
+#define HC_LONG_SUMS __attribute__((optimize("O1")))
+#else
+#define HC_LONG_SUMS
+#endif
+
 /* D's Routh table with what its adjoint needs.  Workspace: HC_TAPE_SIZE(n)
  * lanes, the table at level n - k holding A_k (n + 1 entries a row). */
 typedef struct {

@@ -90,7 +90,7 @@ typedef struct {
 
 typedef void (*half_car_2dof_gradient_step)(half_car_2dof_gradient_lanes *restrict);
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_gradient_base(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -219,7 +219,7 @@ static void half_car_2dof_gradient_finish(half_car_2dof_gradient_lanes *restrict
 }
 
 /* heave -> heave_velocity: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_heave_gradient_load_0(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -326,7 +326,7 @@ static void half_car_2dof_heave_gradient_load_0(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_heave_gradient_chain_0(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -345,7 +345,7 @@ static void half_car_2dof_heave_gradient_chain_0(half_car_2dof_gradient_lanes *r
 }
 
 /* heave -> pitch_velocity: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_heave_gradient_load_1(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -429,7 +429,7 @@ static void half_car_2dof_heave_gradient_load_1(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_heave_gradient_chain_1(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -448,7 +448,7 @@ static void half_car_2dof_heave_gradient_chain_1(half_car_2dof_gradient_lanes *r
 }
 
 /* heave -> front_deflection: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_heave_gradient_load_2(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -547,7 +547,7 @@ static void half_car_2dof_heave_gradient_load_2(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_heave_gradient_chain_2(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -566,7 +566,7 @@ static void half_car_2dof_heave_gradient_chain_2(half_car_2dof_gradient_lanes *r
 }
 
 /* heave -> rear_deflection: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_heave_gradient_load_3(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -665,7 +665,7 @@ static void half_car_2dof_heave_gradient_load_3(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_heave_gradient_chain_3(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -684,7 +684,7 @@ static void half_car_2dof_heave_gradient_chain_3(half_car_2dof_gradient_lanes *r
 }
 
 /* heave -> heave_acceleration_wk: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_heave_gradient_load_4(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -792,7 +792,7 @@ static void half_car_2dof_heave_gradient_load_4(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_heave_gradient_chain_4(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -811,7 +811,7 @@ static void half_car_2dof_heave_gradient_chain_4(half_car_2dof_gradient_lanes *r
 }
 
 /* heave -> heave_acceleration_wf: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_heave_gradient_load_5(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -919,7 +919,7 @@ static void half_car_2dof_heave_gradient_load_5(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_heave_gradient_chain_5(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -938,7 +938,7 @@ static void half_car_2dof_heave_gradient_chain_5(half_car_2dof_gradient_lanes *r
 }
 
 /* heave -> pitch_acceleration_we: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_heave_gradient_load_6(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1023,7 +1023,7 @@ static void half_car_2dof_heave_gradient_load_6(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_heave_gradient_chain_6(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1095,7 +1095,7 @@ static int half_car_2dof_heave_gradient_block(int64_t count, const double *const
 #include "strided_loop.inc"
 
 /* pitch -> heave_velocity: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_pitch_gradient_load_0(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1199,7 +1199,7 @@ static void half_car_2dof_pitch_gradient_load_0(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_pitch_gradient_chain_0(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1218,7 +1218,7 @@ static void half_car_2dof_pitch_gradient_chain_0(half_car_2dof_gradient_lanes *r
 }
 
 /* pitch -> pitch_velocity: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_pitch_gradient_load_1(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1319,7 +1319,7 @@ static void half_car_2dof_pitch_gradient_load_1(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_pitch_gradient_chain_1(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1338,7 +1338,7 @@ static void half_car_2dof_pitch_gradient_chain_1(half_car_2dof_gradient_lanes *r
 }
 
 /* pitch -> front_deflection: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_pitch_gradient_load_2(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1439,7 +1439,7 @@ static void half_car_2dof_pitch_gradient_load_2(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_pitch_gradient_chain_2(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1458,7 +1458,7 @@ static void half_car_2dof_pitch_gradient_chain_2(half_car_2dof_gradient_lanes *r
 }
 
 /* pitch -> rear_deflection: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_pitch_gradient_load_3(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1554,7 +1554,7 @@ static void half_car_2dof_pitch_gradient_load_3(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_pitch_gradient_chain_3(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1573,7 +1573,7 @@ static void half_car_2dof_pitch_gradient_chain_3(half_car_2dof_gradient_lanes *r
 }
 
 /* pitch -> heave_acceleration_wk: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_pitch_gradient_load_4(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1678,7 +1678,7 @@ static void half_car_2dof_pitch_gradient_load_4(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_pitch_gradient_chain_4(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1697,7 +1697,7 @@ static void half_car_2dof_pitch_gradient_chain_4(half_car_2dof_gradient_lanes *r
 }
 
 /* pitch -> heave_acceleration_wf: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_pitch_gradient_load_5(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1802,7 +1802,7 @@ static void half_car_2dof_pitch_gradient_load_5(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_pitch_gradient_chain_5(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1821,7 +1821,7 @@ static void half_car_2dof_pitch_gradient_chain_5(half_car_2dof_gradient_lanes *r
 }
 
 /* pitch -> pitch_acceleration_we: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_pitch_gradient_load_6(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1923,7 +1923,7 @@ static void half_car_2dof_pitch_gradient_load_6(half_car_2dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_pitch_gradient_chain_6(half_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS

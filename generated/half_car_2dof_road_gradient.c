@@ -100,7 +100,7 @@ typedef struct {
 typedef void (*half_car_2dof_road_gradient_step)(half_car_2dof_road_gradient_lanes *restrict);
 
 /* D, tau, A and the front state numerators with their slopes; D's verdict. */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_road_gradient_base(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -594,7 +594,7 @@ static void half_car_2dof_road_gradient_base(half_car_2dof_road_gradient_lanes *
 
 /* heave_velocity: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_road_gradient_load_0(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -737,7 +737,7 @@ static void half_car_2dof_road_gradient_load_0(half_car_2dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_road_gradient_chain_0(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -758,7 +758,7 @@ static void half_car_2dof_road_gradient_chain_0(half_car_2dof_road_gradient_lane
 
 /* pitch_velocity: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_road_gradient_load_1(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -897,7 +897,7 @@ static void half_car_2dof_road_gradient_load_1(half_car_2dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_road_gradient_chain_1(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -918,7 +918,7 @@ static void half_car_2dof_road_gradient_chain_1(half_car_2dof_road_gradient_lane
 
 /* front_deflection: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_road_gradient_load_2(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1049,7 +1049,7 @@ static void half_car_2dof_road_gradient_load_2(half_car_2dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_road_gradient_chain_2(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1070,7 +1070,7 @@ static void half_car_2dof_road_gradient_chain_2(half_car_2dof_road_gradient_lane
 
 /* rear_deflection: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_road_gradient_load_3(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1202,7 +1202,7 @@ static void half_car_2dof_road_gradient_load_3(half_car_2dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_road_gradient_chain_3(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1223,7 +1223,7 @@ static void half_car_2dof_road_gradient_chain_3(half_car_2dof_road_gradient_lane
 
 /* heave_acceleration_wk: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_road_gradient_load_4(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1398,7 +1398,7 @@ static void half_car_2dof_road_gradient_load_4(half_car_2dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_road_gradient_chain_4(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1419,7 +1419,7 @@ static void half_car_2dof_road_gradient_chain_4(half_car_2dof_road_gradient_lane
 
 /* heave_acceleration_wf: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_road_gradient_load_5(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1594,7 +1594,7 @@ static void half_car_2dof_road_gradient_load_5(half_car_2dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_road_gradient_chain_5(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1615,7 +1615,7 @@ static void half_car_2dof_road_gradient_chain_5(half_car_2dof_road_gradient_lane
 
 /* pitch_acceleration_we: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_2dof_road_gradient_load_6(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1802,7 +1802,7 @@ static void half_car_2dof_road_gradient_load_6(half_car_2dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_road_gradient_chain_6(half_car_2dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1839,7 +1839,7 @@ hc_road_output_gradient_4_0, hc_road_output_gradient_4_0, hc_road_output_gradien
 
 /* The chain rule's part through expm(A tau) and the delay, and output y's
  * results for the group's first `lanes` points. */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_2dof_road_gradient_finish(half_car_2dof_road_gradient_lanes *restrict s,
     int64_t first, int64_t lanes, int y, double *const *results)
 {

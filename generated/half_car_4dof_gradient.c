@@ -94,7 +94,7 @@ typedef struct {
 
 typedef void (*half_car_4dof_gradient_step)(half_car_4dof_gradient_lanes *restrict);
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_gradient_base(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -575,7 +575,7 @@ static void half_car_4dof_gradient_finish(half_car_4dof_gradient_lanes *restrict
 }
 
 /* heave -> heave_velocity: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_heave_gradient_load_0(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -861,7 +861,7 @@ static void half_car_4dof_heave_gradient_load_0(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_heave_gradient_chain_0(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -884,7 +884,7 @@ static void half_car_4dof_heave_gradient_chain_0(half_car_4dof_gradient_lanes *r
 }
 
 /* heave -> pitch_velocity: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_heave_gradient_load_1(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1132,7 +1132,7 @@ static void half_car_4dof_heave_gradient_load_1(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_heave_gradient_chain_1(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1155,7 +1155,7 @@ static void half_car_4dof_heave_gradient_chain_1(half_car_4dof_gradient_lanes *r
 }
 
 /* heave -> heave_acceleration: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_heave_gradient_load_2(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1441,7 +1441,7 @@ static void half_car_4dof_heave_gradient_load_2(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_heave_gradient_chain_2(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1464,7 +1464,7 @@ static void half_car_4dof_heave_gradient_chain_2(half_car_4dof_gradient_lanes *r
 }
 
 /* heave -> pitch_acceleration: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_heave_gradient_load_3(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1712,7 +1712,7 @@ static void half_car_4dof_heave_gradient_load_3(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_heave_gradient_chain_3(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1735,7 +1735,7 @@ static void half_car_4dof_heave_gradient_chain_3(half_car_4dof_gradient_lanes *r
 }
 
 /* heave -> front_deflection: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_heave_gradient_load_4(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -2013,7 +2013,7 @@ static void half_car_4dof_heave_gradient_load_4(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_heave_gradient_chain_4(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -2036,7 +2036,7 @@ static void half_car_4dof_heave_gradient_chain_4(half_car_4dof_gradient_lanes *r
 }
 
 /* heave -> rear_deflection: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_heave_gradient_load_5(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -2314,7 +2314,7 @@ static void half_car_4dof_heave_gradient_load_5(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_heave_gradient_chain_5(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -2337,7 +2337,7 @@ static void half_car_4dof_heave_gradient_chain_5(half_car_4dof_gradient_lanes *r
 }
 
 /* heave -> front_tyre_load: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_heave_gradient_load_6(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -2732,7 +2732,7 @@ static void half_car_4dof_heave_gradient_load_6(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_heave_gradient_chain_6(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -2755,7 +2755,7 @@ static void half_car_4dof_heave_gradient_chain_6(half_car_4dof_gradient_lanes *r
 }
 
 /* heave -> rear_tyre_load: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_heave_gradient_load_7(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -3148,7 +3148,7 @@ static void half_car_4dof_heave_gradient_load_7(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_heave_gradient_chain_7(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -3171,7 +3171,7 @@ static void half_car_4dof_heave_gradient_chain_7(half_car_4dof_gradient_lanes *r
 }
 
 /* heave -> heave_acceleration_wk: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_heave_gradient_load_8(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -3458,7 +3458,7 @@ static void half_car_4dof_heave_gradient_load_8(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_heave_gradient_chain_8(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -3481,7 +3481,7 @@ static void half_car_4dof_heave_gradient_chain_8(half_car_4dof_gradient_lanes *r
 }
 
 /* heave -> heave_acceleration_wf: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_heave_gradient_load_9(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -3768,7 +3768,7 @@ static void half_car_4dof_heave_gradient_load_9(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_heave_gradient_chain_9(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -3791,7 +3791,7 @@ static void half_car_4dof_heave_gradient_chain_9(half_car_4dof_gradient_lanes *r
 }
 
 /* heave -> pitch_acceleration_we: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_heave_gradient_load_10(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -4040,7 +4040,7 @@ static void half_car_4dof_heave_gradient_load_10(half_car_4dof_gradient_lanes *r
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_heave_gradient_chain_10(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -4120,7 +4120,7 @@ static int half_car_4dof_heave_gradient_block(int64_t count, const double *const
 #include "strided_loop.inc"
 
 /* pitch -> heave_velocity: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_pitch_gradient_load_0(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -4400,7 +4400,7 @@ static void half_car_4dof_pitch_gradient_load_0(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_pitch_gradient_chain_0(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -4423,7 +4423,7 @@ static void half_car_4dof_pitch_gradient_chain_0(half_car_4dof_gradient_lanes *r
 }
 
 /* pitch -> pitch_velocity: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_pitch_gradient_load_1(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -4697,7 +4697,7 @@ static void half_car_4dof_pitch_gradient_load_1(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_pitch_gradient_chain_1(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -4720,7 +4720,7 @@ static void half_car_4dof_pitch_gradient_chain_1(half_car_4dof_gradient_lanes *r
 }
 
 /* pitch -> heave_acceleration: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_pitch_gradient_load_2(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -5000,7 +5000,7 @@ static void half_car_4dof_pitch_gradient_load_2(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_pitch_gradient_chain_2(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -5023,7 +5023,7 @@ static void half_car_4dof_pitch_gradient_chain_2(half_car_4dof_gradient_lanes *r
 }
 
 /* pitch -> pitch_acceleration: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_pitch_gradient_load_3(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -5297,7 +5297,7 @@ static void half_car_4dof_pitch_gradient_load_3(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_pitch_gradient_chain_3(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -5320,7 +5320,7 @@ static void half_car_4dof_pitch_gradient_chain_3(half_car_4dof_gradient_lanes *r
 }
 
 /* pitch -> front_deflection: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_pitch_gradient_load_4(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -5599,7 +5599,7 @@ static void half_car_4dof_pitch_gradient_load_4(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_pitch_gradient_chain_4(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -5622,7 +5622,7 @@ static void half_car_4dof_pitch_gradient_chain_4(half_car_4dof_gradient_lanes *r
 }
 
 /* pitch -> rear_deflection: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_pitch_gradient_load_5(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -5913,7 +5913,7 @@ static void half_car_4dof_pitch_gradient_load_5(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_pitch_gradient_chain_5(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -5936,7 +5936,7 @@ static void half_car_4dof_pitch_gradient_chain_5(half_car_4dof_gradient_lanes *r
 }
 
 /* pitch -> front_tyre_load: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_pitch_gradient_load_6(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -6331,7 +6331,7 @@ static void half_car_4dof_pitch_gradient_load_6(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_pitch_gradient_chain_6(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -6354,7 +6354,7 @@ static void half_car_4dof_pitch_gradient_chain_6(half_car_4dof_gradient_lanes *r
 }
 
 /* pitch -> rear_tyre_load: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_pitch_gradient_load_7(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -6741,7 +6741,7 @@ static void half_car_4dof_pitch_gradient_load_7(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_pitch_gradient_chain_7(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -6764,7 +6764,7 @@ static void half_car_4dof_pitch_gradient_chain_7(half_car_4dof_gradient_lanes *r
 }
 
 /* pitch -> heave_acceleration_wk: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_pitch_gradient_load_8(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -7045,7 +7045,7 @@ static void half_car_4dof_pitch_gradient_load_8(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_pitch_gradient_chain_8(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -7068,7 +7068,7 @@ static void half_car_4dof_pitch_gradient_chain_8(half_car_4dof_gradient_lanes *r
 }
 
 /* pitch -> heave_acceleration_wf: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_pitch_gradient_load_9(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -7349,7 +7349,7 @@ static void half_car_4dof_pitch_gradient_load_9(half_car_4dof_gradient_lanes *re
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_pitch_gradient_chain_9(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -7372,7 +7372,7 @@ static void half_car_4dof_pitch_gradient_chain_9(half_car_4dof_gradient_lanes *r
 }
 
 /* pitch -> pitch_acceleration_we: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_pitch_gradient_load_10(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -7647,7 +7647,7 @@ static void half_car_4dof_pitch_gradient_load_10(half_car_4dof_gradient_lanes *r
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_pitch_gradient_chain_10(half_car_4dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS

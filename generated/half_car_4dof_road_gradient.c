@@ -104,7 +104,7 @@ typedef struct {
 typedef void (*half_car_4dof_road_gradient_step)(half_car_4dof_road_gradient_lanes *restrict);
 
 /* D, tau, A and the front state numerators with their slopes; D's verdict. */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_road_gradient_base(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -2106,7 +2106,7 @@ static void half_car_4dof_road_gradient_base(half_car_4dof_road_gradient_lanes *
 
 /* heave_velocity: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_road_gradient_load_0(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -2495,7 +2495,7 @@ static void half_car_4dof_road_gradient_load_0(half_car_4dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_road_gradient_chain_0(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -2520,7 +2520,7 @@ static void half_car_4dof_road_gradient_chain_0(half_car_4dof_road_gradient_lane
 
 /* pitch_velocity: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_road_gradient_load_1(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -2898,7 +2898,7 @@ static void half_car_4dof_road_gradient_load_1(half_car_4dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_road_gradient_chain_1(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -2923,7 +2923,7 @@ static void half_car_4dof_road_gradient_chain_1(half_car_4dof_road_gradient_lane
 
 /* heave_acceleration: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_road_gradient_load_2(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -3352,7 +3352,7 @@ static void half_car_4dof_road_gradient_load_2(half_car_4dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_road_gradient_chain_2(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -3377,7 +3377,7 @@ static void half_car_4dof_road_gradient_chain_2(half_car_4dof_road_gradient_lane
 
 /* pitch_acceleration: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_road_gradient_load_3(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -3815,7 +3815,7 @@ static void half_car_4dof_road_gradient_load_3(half_car_4dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_road_gradient_chain_3(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -3840,7 +3840,7 @@ static void half_car_4dof_road_gradient_chain_3(half_car_4dof_road_gradient_lane
 
 /* front_deflection: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_road_gradient_load_4(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -4207,7 +4207,7 @@ static void half_car_4dof_road_gradient_load_4(half_car_4dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_road_gradient_chain_4(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -4232,7 +4232,7 @@ static void half_car_4dof_road_gradient_chain_4(half_car_4dof_road_gradient_lane
 
 /* rear_deflection: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_road_gradient_load_5(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -4592,7 +4592,7 @@ static void half_car_4dof_road_gradient_load_5(half_car_4dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_road_gradient_chain_5(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -4617,7 +4617,7 @@ static void half_car_4dof_road_gradient_chain_5(half_car_4dof_road_gradient_lane
 
 /* front_tyre_load: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_road_gradient_load_6(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -5101,7 +5101,7 @@ static void half_car_4dof_road_gradient_load_6(half_car_4dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_road_gradient_chain_6(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -5126,7 +5126,7 @@ static void half_car_4dof_road_gradient_chain_6(half_car_4dof_road_gradient_lane
 
 /* rear_tyre_load: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_road_gradient_load_7(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -5612,7 +5612,7 @@ static void half_car_4dof_road_gradient_load_7(half_car_4dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_road_gradient_chain_7(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -5637,7 +5637,7 @@ static void half_car_4dof_road_gradient_chain_7(half_car_4dof_road_gradient_lane
 
 /* heave_acceleration_wk: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_road_gradient_load_8(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -6068,7 +6068,7 @@ static void half_car_4dof_road_gradient_load_8(half_car_4dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_road_gradient_chain_8(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -6093,7 +6093,7 @@ static void half_car_4dof_road_gradient_chain_8(half_car_4dof_road_gradient_lane
 
 /* heave_acceleration_wf: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_road_gradient_load_9(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -6524,7 +6524,7 @@ static void half_car_4dof_road_gradient_load_9(half_car_4dof_road_gradient_lanes
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_road_gradient_chain_9(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -6549,7 +6549,7 @@ static void half_car_4dof_road_gradient_chain_9(half_car_4dof_road_gradient_lane
 
 /* pitch_acceleration_we: its front and rear numerators and row with their slopes (load),
  * the chain rule's terms that need no exponential (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void half_car_4dof_road_gradient_load_10(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -6989,7 +6989,7 @@ static void half_car_4dof_road_gradient_load_10(half_car_4dof_road_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_road_gradient_chain_10(half_car_4dof_road_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -7034,7 +7034,7 @@ hc_road_output_gradient_8_0, hc_road_output_gradient_8_0, hc_road_output_gradien
 
 /* The chain rule's part through expm(A tau) and the delay, and output y's
  * results for the group's first `lanes` points. */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void half_car_4dof_road_gradient_finish(half_car_4dof_road_gradient_lanes *restrict s,
     int64_t first, int64_t lanes, int y, double *const *results)
 {

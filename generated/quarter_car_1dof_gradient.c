@@ -71,7 +71,7 @@ typedef struct {
 
 typedef void (*quarter_car_1dof_gradient_step)(quarter_car_1dof_gradient_lanes *restrict);
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_1dof_gradient_base(quarter_car_1dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -113,7 +113,7 @@ static void quarter_car_1dof_gradient_finish(quarter_car_1dof_gradient_lanes *re
 }
 
 /* road -> heave_velocity: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_1dof_road_gradient_load_0(quarter_car_1dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -133,7 +133,7 @@ static void quarter_car_1dof_road_gradient_load_0(quarter_car_1dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_1dof_road_gradient_chain_0(quarter_car_1dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -146,7 +146,7 @@ static void quarter_car_1dof_road_gradient_chain_0(quarter_car_1dof_gradient_lan
 }
 
 /* road -> deflection: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_1dof_road_gradient_load_1(quarter_car_1dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -168,7 +168,7 @@ static void quarter_car_1dof_road_gradient_load_1(quarter_car_1dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_1dof_road_gradient_chain_1(quarter_car_1dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -181,7 +181,7 @@ static void quarter_car_1dof_road_gradient_chain_1(quarter_car_1dof_gradient_lan
 }
 
 /* road -> heave_acceleration_wk: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_1dof_road_gradient_load_2(quarter_car_1dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -202,7 +202,7 @@ static void quarter_car_1dof_road_gradient_load_2(quarter_car_1dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_1dof_road_gradient_chain_2(quarter_car_1dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -215,7 +215,7 @@ static void quarter_car_1dof_road_gradient_chain_2(quarter_car_1dof_gradient_lan
 }
 
 /* road -> heave_acceleration_wf: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_1dof_road_gradient_load_3(quarter_car_1dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -236,7 +236,7 @@ static void quarter_car_1dof_road_gradient_load_3(quarter_car_1dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_1dof_road_gradient_chain_3(quarter_car_1dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS

@@ -73,7 +73,7 @@ typedef struct {
 
 typedef void (*quarter_car_2dof_gradient_step)(quarter_car_2dof_gradient_lanes *restrict);
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_2dof_gradient_base(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -146,7 +146,7 @@ static void quarter_car_2dof_gradient_finish(quarter_car_2dof_gradient_lanes *re
 }
 
 /* road -> body_velocity: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_2dof_road_gradient_load_0(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -174,7 +174,7 @@ static void quarter_car_2dof_road_gradient_load_0(quarter_car_2dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_2dof_road_gradient_chain_0(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -189,7 +189,7 @@ static void quarter_car_2dof_road_gradient_chain_0(quarter_car_2dof_gradient_lan
 }
 
 /* road -> body_acceleration: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_2dof_road_gradient_load_1(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -217,7 +217,7 @@ static void quarter_car_2dof_road_gradient_load_1(quarter_car_2dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_2dof_road_gradient_chain_1(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -232,7 +232,7 @@ static void quarter_car_2dof_road_gradient_chain_1(quarter_car_2dof_gradient_lan
 }
 
 /* road -> suspension_deflection: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_2dof_road_gradient_load_2(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -264,7 +264,7 @@ static void quarter_car_2dof_road_gradient_load_2(quarter_car_2dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_2dof_road_gradient_chain_2(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -279,7 +279,7 @@ static void quarter_car_2dof_road_gradient_chain_2(quarter_car_2dof_gradient_lan
 }
 
 /* road -> tyre_load: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_2dof_road_gradient_load_3(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -331,7 +331,7 @@ static void quarter_car_2dof_road_gradient_load_3(quarter_car_2dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_2dof_road_gradient_chain_3(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -346,7 +346,7 @@ static void quarter_car_2dof_road_gradient_chain_3(quarter_car_2dof_gradient_lan
 }
 
 /* road -> body_acceleration_wk: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_2dof_road_gradient_load_4(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -375,7 +375,7 @@ static void quarter_car_2dof_road_gradient_load_4(quarter_car_2dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_2dof_road_gradient_chain_4(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -390,7 +390,7 @@ static void quarter_car_2dof_road_gradient_chain_4(quarter_car_2dof_gradient_lan
 }
 
 /* road -> body_acceleration_wf: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_2dof_road_gradient_load_5(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -419,7 +419,7 @@ static void quarter_car_2dof_road_gradient_load_5(quarter_car_2dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_2dof_road_gradient_chain_5(quarter_car_2dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS

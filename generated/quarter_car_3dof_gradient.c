@@ -76,7 +76,7 @@ typedef struct {
 
 typedef void (*quarter_car_3dof_gradient_step)(quarter_car_3dof_gradient_lanes *restrict);
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_3dof_gradient_base(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -247,7 +247,7 @@ static void quarter_car_3dof_gradient_finish(quarter_car_3dof_gradient_lanes *re
 }
 
 /* road -> body_velocity: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_3dof_road_gradient_load_0(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -313,7 +313,7 @@ static void quarter_car_3dof_road_gradient_load_0(quarter_car_3dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_3dof_road_gradient_chain_0(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -331,7 +331,7 @@ static void quarter_car_3dof_road_gradient_chain_0(quarter_car_3dof_gradient_lan
 }
 
 /* road -> body_acceleration: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_3dof_road_gradient_load_1(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -397,7 +397,7 @@ static void quarter_car_3dof_road_gradient_load_1(quarter_car_3dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_3dof_road_gradient_chain_1(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -415,7 +415,7 @@ static void quarter_car_3dof_road_gradient_chain_1(quarter_car_3dof_gradient_lan
 }
 
 /* road -> suspension_deflection: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_3dof_road_gradient_load_2(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -495,7 +495,7 @@ static void quarter_car_3dof_road_gradient_load_2(quarter_car_3dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_3dof_road_gradient_chain_2(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -513,7 +513,7 @@ static void quarter_car_3dof_road_gradient_chain_2(quarter_car_3dof_gradient_lan
 }
 
 /* road -> tyre_load: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_3dof_road_gradient_load_3(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -651,7 +651,7 @@ static void quarter_car_3dof_road_gradient_load_3(quarter_car_3dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_3dof_road_gradient_chain_3(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -669,7 +669,7 @@ static void quarter_car_3dof_road_gradient_chain_3(quarter_car_3dof_gradient_lan
 }
 
 /* road -> body_acceleration_wk: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_3dof_road_gradient_load_4(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -736,7 +736,7 @@ static void quarter_car_3dof_road_gradient_load_4(quarter_car_3dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_3dof_road_gradient_chain_4(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -754,7 +754,7 @@ static void quarter_car_3dof_road_gradient_chain_4(quarter_car_3dof_gradient_lan
 }
 
 /* road -> body_acceleration_wf: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_3dof_road_gradient_load_5(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -821,7 +821,7 @@ static void quarter_car_3dof_road_gradient_load_5(quarter_car_3dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_3dof_road_gradient_chain_5(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -839,7 +839,7 @@ static void quarter_car_3dof_road_gradient_chain_5(quarter_car_3dof_gradient_lan
 }
 
 /* road -> seat_acceleration: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_3dof_road_gradient_load_6(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -892,7 +892,7 @@ static void quarter_car_3dof_road_gradient_load_6(quarter_car_3dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_3dof_road_gradient_chain_6(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -910,7 +910,7 @@ static void quarter_car_3dof_road_gradient_chain_6(quarter_car_3dof_gradient_lan
 }
 
 /* road -> seat_acceleration_wk: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_3dof_road_gradient_load_7(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -964,7 +964,7 @@ static void quarter_car_3dof_road_gradient_load_7(quarter_car_3dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_3dof_road_gradient_chain_7(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -982,7 +982,7 @@ static void quarter_car_3dof_road_gradient_chain_7(quarter_car_3dof_gradient_lan
 }
 
 /* road -> seat_deflection: its numerator and slopes (load), the chain rule (chain). */
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE
 static void quarter_car_3dof_road_gradient_load_8(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS
@@ -1021,7 +1021,7 @@ static void quarter_car_3dof_road_gradient_load_8(quarter_car_3dof_gradient_lane
     }
 }
 
-HC_NOINLINE HC_SIMD_CLONES
+HC_NOINLINE HC_LONG_SUMS
 static void quarter_car_3dof_road_gradient_chain_8(quarter_car_3dof_gradient_lanes *restrict s)
 {
     HC_INDEPENDENT_ITERATIONS

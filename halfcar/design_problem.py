@@ -19,7 +19,6 @@ from halfcar import expressions
 from halfcar import road as roads
 from halfcar.catalogue import Model
 from halfcar.catalogue import model as find_model
-from halfcar.evaluate import mean_square
 from halfcar.mean_square_gradient import point_gradient
 from halfcar.problems import domain_rule
 
@@ -302,21 +301,9 @@ class DesignProblem:
         key = u.tobytes()
         if key not in self._cache:
             params = self.params(u)
-            ms = np.asarray(
-                mean_square(
-                    self.m, self.input, self.outputs, self.S0, errors="ignore", **params, **self.own
-                )
-            )
             values = np.array([params[name] for name in self.m.parameter_names])
-            d_ms = point_gradient(
-                self.m,
-                self.input,
-                self._output_indices,
-                self._wanted,
-                values,
-                self.own,
-                self.S0,
-                ms,
+            ms, d_ms = point_gradient(
+                self.m, self.input, self._output_indices, self._wanted, values, self.own, self.S0
             )
             rms = np.sqrt(ms)
             with np.errstate(divide="ignore", invalid="ignore"):

@@ -264,12 +264,16 @@ def _kernel_name(m: Model, input_name: str) -> str:
     return _entry(m)["gradient"][input_name]
 
 
-def _selection(m: Model, input_name: str, outputs: list[int], wanted: list[int]) -> list[int]:
+def _selection(
+    m: Model, input_name: str, outputs: list[int], wanted: list[int], values: bool = False
+) -> list[int]:
     """The compiled loop's results for ``outputs`` x ``wanted``: per output, the mean
-    square then a derivative per argument (the model's parameters, then the input's)."""
+    square (where ``values``) then a derivative per argument (the model's parameters,
+    then the input's)."""
     road = m.delayed(input_name)
     stride = len(m.parameters) + (len(road.parameters) if road is not None else 0) + 1
-    return [j * stride + 1 + k for j in outputs for k in wanted]
+    first = [0] if values else []
+    return [j * stride + r for j in outputs for r in [*first, *(1 + k for k in wanted)]]
 
 
 def point_gradient(
@@ -280,24 +284,18 @@ def point_gradient(
     values: np.ndarray,
     own: dict[str, float],
     S0: float,
-    mean_squares: np.ndarray,
-) -> np.ndarray:
-    """The derivatives of the mean squares at one point, with the rules of
-    :func:`gradient` from the point's ``mean_squares`` (the kernels').
+) -> tuple[np.ndarray, np.ndarray]:
+    """The mean squares (outputs,) at one point and their derivatives (outputs,
+    wanted), with the rules of :func:`gradient`, by one call of the compiled loop's
+    one-point form.
 
     ``outputs`` are output indices, ``wanted`` indices into the model's parameter
     names followed by the input's own (``speed``); ``values`` the model's
     parameters in argument order.  For callers that evaluate one point many
     times (:mod:`halfcar.design`): no argument checks.
     """
-    result = np.empty((len(outputs), len(wanted)))
-    finite = np.isfinite(mean_squares)
-    result[~finite] = np.asarray(mean_squares)[~finite, None]
-    if not finite.any():
-        return result
-    chosen = [j for j, ok in zip(outputs, finite, strict=True) if ok]
     point = np.concatenate([np.asarray(values, dtype=np.float64), list(own.values()), [S0]])
-    sel = _selection(m, input_name, chosen, wanted)
+    sel = _selection(m, input_name, outputs, wanted, values=True)
     found = np.empty(len(sel))
     kernel_point = getattr(lib, _kernel_name(m, input_name) + "_point")
     kernel_point(
@@ -306,12 +304,23 @@ def point_gradient(
         ffi.new("int64_t[]", sel),
         ffi.cast("double *", found.ctypes.data),
     )
-    found = found.reshape(len(chosen), len(wanted))
+    found = found.reshape(len(outputs), len(wanted) + 1)
+    mean_squares, result = found[:, 0].copy(), found[:, 1:].copy()
     if np.isfinite(found).all():
-        result[finite] = found
-    else:  # where the compiled route does not apply (see _compiled_gradient)
-        result[finite] = _lyapunov(m, input_name, chosen, wanted, values, own, S0)
-    return result
+        return mean_squares, result
+    # where the compiled route does not apply (see _compiled_gradient)
+    params = dict(zip(m.parameter_names, values, strict=True))
+    names = [m.output_names[j] for j in outputs]
+    mean_squares = np.atleast_1d(
+        mean_square(m, input_name, names, S0, errors="ignore", **params, **own)
+    ).astype(float)
+    finite = np.isfinite(mean_squares)
+    result[~finite] = mean_squares[~finite, None]
+    redo = finite & ~np.isfinite(result).all(axis=-1)
+    if redo.any():
+        chosen = [j for j, r in zip(outputs, redo, strict=True) if r]
+        result[redo] = _lyapunov(m, input_name, chosen, wanted, values, own, S0)
+    return mean_squares, result
 
 
 def _lyapunov(m: Model, input_name: str, outputs, wanted, values, own, S0: float) -> np.ndarray:
@@ -330,34 +339,62 @@ def _compiled_gradient(
     own: dict[str, np.ndarray],
     S0: np.ndarray,
     shape: tuple[int, ...],
-    values: np.ndarray,
-) -> np.ndarray:
-    """(outputs, points, wanted) derivatives by the compiled loop over the broadcast
-    ``shape``: the mean squares ``values`` (outputs, points) where they are not
-    finite, and the state-space route at a point the loop does not take (a car so
-    near the edge of stability that its own Routh table, rounded, says it is not
-    Hurwitz; a weighted output's pole terms that cancel under the road)."""
+    threads: int | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The mean squares (outputs, points) and their derivatives (outputs, points,
+    wanted) by the compiled loop over the broadcast ``shape``, as NaN at the points it
+    does not take (outside the model, D not Hurwitz by its own pivots, a weighted
+    output's pole terms that cancel under the road)."""
     points = int(np.prod(shape, dtype=np.int64))
-    sel = _selection(m, input_name, outputs, wanted)
+    stride = len(wanted) + 1
+    sel = _selection(m, input_name, outputs, wanted, values=True)
     out = np.empty((len(sel), *shape))
     kernel = getattr(lib, _kernel_name(m, input_name))
-    dispatch.run(kernel, [*arguments, *own.values(), S0], shape, sel, out, points, 1, threads=None)
-    result = out.reshape(len(outputs), len(wanted), points).transpose(0, 2, 1).copy()
-    finite = np.isfinite(values)
-    result[~finite] = values[~finite][:, None]
-    missing = finite & ~np.isfinite(result).all(axis=-1)
-    if missing.any():
-        flat = [np.broadcast_to(a, shape).reshape(points) for a in arguments]
-        own_flat = {k: np.broadcast_to(v, shape).reshape(points) for k, v in own.items()}
-        densities = np.broadcast_to(S0, shape).reshape(points)
-        for i in np.flatnonzero(missing.any(axis=0)):
-            rows = np.flatnonzero(missing[:, i])
-            point = np.array([a[i] for a in flat])
-            mine = {k: float(v[i]) for k, v in own_flat.items()}
+    dispatch.run(kernel, [*arguments, *own.values(), S0], shape, sel, out, points, 1, threads)
+    found = out.reshape(len(outputs), stride, points)
+    return found[:, 0, :], found[:, 1:, :].transpose(0, 2, 1).copy()
+
+
+def _completed(
+    m: Model,
+    input_name: str,
+    outputs: list[int],
+    wanted: list[int],
+    arguments: list[np.ndarray],
+    own: dict[str, np.ndarray],
+    S0: np.ndarray,
+    shape: tuple[int, ...],
+    values: np.ndarray,
+    result: np.ndarray,
+) -> None:
+    """At the points the compiled loop did not take, the mean squares from the kernels
+    and, where they are finite, the derivatives by the state-space route; where they
+    are not, the derivatives are the mean squares (NaN or +inf).  In place."""
+    missing = ~np.isfinite(values) | ~np.isfinite(result).all(axis=-1)
+    columns = np.flatnonzero(missing.any(axis=0))
+    if columns.size == 0:
+        return
+    points = int(np.prod(shape, dtype=np.int64))
+    flat = [np.broadcast_to(a, shape).reshape(points)[columns] for a in arguments]
+    own_flat = {k: np.broadcast_to(v, shape).reshape(points)[columns] for k, v in own.items()}
+    densities = np.broadcast_to(S0, shape).reshape(points)[columns]
+    names = [m.output_names[j] for j in outputs]
+    params = dict(zip(m.parameter_names, flat, strict=True))
+    exact = np.asarray(
+        mean_square(m, input_name, names, densities, errors="ignore", **params, **own_flat)
+    ).reshape(len(outputs), columns.size)
+    values[:, columns] = exact
+    for c, i in enumerate(columns):
+        finite = np.isfinite(exact[:, c])
+        result[~finite, i, :] = exact[~finite, c][:, None]
+        rows = np.flatnonzero(finite & missing[:, i])
+        if rows.size:
+            point = np.array([a[c] for a in flat])
+            mine = {k: float(v[c]) for k, v in own_flat.items()}
             chosen = [outputs[r] for r in rows]
-            found = _lyapunov(m, input_name, chosen, wanted, point, mine, float(densities[i]))
-            result[rows, i, :] = found
-    return result
+            result[rows, i, :] = _lyapunov(
+                m, input_name, chosen, wanted, point, mine, float(densities[c])
+            )
 
 
 def _wrt(m: Model, input_name: str, wrt) -> tuple[list[int], bool, list[str]]:
@@ -378,6 +415,7 @@ def gradient(
     S0: ArrayLike = 1.0,
     *,
     wrt: str | Sequence[str],
+    threads: int | None = None,
     errors: problems.Errors = "warn",
     **params: ArrayLike,
 ) -> np.ndarray:
@@ -399,6 +437,9 @@ def gradient(
         A parameter name (its axis dropped) or a sequence of them (a last
         axis, in that order).  Under a delayed input its own parameters
         (``speed``) are valid too.
+    threads
+        Threads to use, as for :func:`halfcar.mean_square` (default: every core,
+        for grids large enough to share).
     errors
         What to do about NaN and +inf mean squares, as for
         :func:`halfcar.mean_square`.
@@ -422,22 +463,25 @@ def gradient(
         input that is not one name.
     """
     m = find_model(model)
+    problems.check_errors(errors)
     if not isinstance(input, str):
         raise TypeError(f"gradient takes one input by name, got {input!r}")
     wanted, wrt_axis, names = _wrt(m, input, wrt)
     output_indices, output_axis = select("output", m.output_names, output, m.name)
     output_names = [m.output_names[j] for j in output_indices]
-    values = mean_square(m, input, output_names, S0, errors=errors, **params)
     rest = dict(params)
     own = {k: as_float64(k, v) for k, v in own_parameters(m, [input], rest).items()}
-    arguments = resolve_parameters(m, rest)
-    S0_array = as_float64("S0", S0)
-    shape = broadcast_shape([*arguments, *own.items(), ("S0", S0_array)])
-    points = int(np.prod(shape, dtype=np.int64))
-    ms = np.asarray(values).reshape(len(output_names), points)
-    result = _compiled_gradient(
-        m, input, output_indices, wanted, [a for _, a in arguments], own, S0_array, shape, ms
+    named = resolve_parameters(m, rest)
+    arguments = [a for _, a in named]
+    S0_array = as_float64("S0", S0) + 0.0
+    shape = broadcast_shape([*named, *own.items(), ("S0", S0_array)])
+    values, result = _compiled_gradient(
+        m, input, output_indices, wanted, arguments, own, S0_array, shape, threads
     )
+    _completed(m, input, output_indices, wanted, arguments, own, S0_array, shape, values, result)
+    if not np.isfinite(values).all():
+        # the kernels' own warning or error for the NaN and +inf mean squares
+        mean_square(m, input, output_names, S0, errors=errors, **params)
     result = result.reshape(len(output_names), *shape, len(wanted))
     if not wrt_axis:
         result = result[..., 0]

@@ -151,9 +151,11 @@ def test_a_new_model_works_everywhere_with_one_file_and_the_models_list(scratch:
     result = run(scratch, "-m", "derive")
     assert result.returncode == 0, result.stdout + result.stderr
     compiled, total = compiled_objects(result.stdout)
-    # Its kernel, state space and document; documents.c and manifest.c, which
-    # list every model; the cffi module, which wraps every entry point.
-    assert compiled == 6, result.stdout
+    # Its kernel, gradient kernel, state space and document (its order's
+    # gradient algorithms are the shipped models' already); documents.c and
+    # manifest.c, which list every model; the cffi module, which wraps every
+    # entry point.
+    assert compiled == 7, result.stdout
 
     code = (
         "import json, halfcar; print(json.dumps(halfcar.mean_square('tractor_cab_3dof', "
@@ -164,6 +166,22 @@ def test_a_new_model_works_everywhere_with_one_file_and_the_models_list(scratch:
     assert computed.returncode == 0, computed.stderr
     reference = typed_in_mean_squares(CAR, 0.4)
     np.testing.assert_allclose(json.loads(computed.stdout), list(reference.values()), rtol=1e-10)
+
+    # Its exact gradient, against central differences of the typed-in mean squares.
+    wrt = ["c_on", "k_c", "m_p"]
+    code = (
+        "import json, halfcar; print(json.dumps(halfcar.gradient('tractor_cab_3dof', "
+        f"'road', ['cab_deflection', 'tyre_load'], 0.4, wrt={wrt!r}, **{CAR!r}).tolist()))"
+    )
+    computed = run(scratch, "-c", code)
+    assert computed.returncode == 0, computed.stderr
+    for k, name in enumerate(wrt):
+        step = 1e-6 * CAR[name]
+        up = typed_in_mean_squares({**CAR, name: CAR[name] + step}, 0.4)
+        down = typed_in_mean_squares({**CAR, name: CAR[name] - step}, 0.4)
+        slopes = [(up[y] - down[y]) / (2 * step) for y in up]
+        found = [row[k] for row in json.loads(computed.stdout)]
+        np.testing.assert_allclose(found, slopes, rtol=1e-6)
 
     rms = run(scratch, "-m", "halfcar", "rms", "tractor_cab_3dof", "--road", "C")
     assert rms.returncode == 0, rms.stderr

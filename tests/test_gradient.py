@@ -19,7 +19,8 @@ import reference_gradient
 
 import halfcar
 from halfcar import expressions
-from halfcar.mean_square_gradient import gradient
+from halfcar.arguments import resolve_parameters
+from halfcar.mean_square_gradient import _compiled_gradient, _completed, gradient
 
 MODELS = halfcar.models()
 
@@ -213,3 +214,72 @@ def test_refuses_names_it_cannot_differentiate(seed_car):
         own = m.delayed_inputs[0].parameters[0].name
         with pytest.raises(ValueError, match=f"unknown parameter '{own}'"):
             gradient(m.name, m.input_names[0], wrt=own, **car)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_compiled_values_agree_with_the_mean_square_kernels(name):
+    """The gradient kernels' own mean squares (Routh on W_den D for a weighted output,
+    bilinear forms of the mixed numerator under the road) against the mean-square
+    kernels' (residues, Sylvester columns): two routes, over wide-domain cars."""
+    m = halfcar.model(name)
+    rng = np.random.default_rng(11)
+    cars = [random_car(name, rng) for _ in range(24)]
+    grid = {k: np.array([c[k] for c in cars]) for k in cars[0]}
+    outputs = list(range(len(m.outputs)))
+    for input_name, own in _inputs(name):
+        own_grid = {k: np.full(len(cars), v) for k, v in own.items()}
+        named = resolve_parameters(m, dict(grid))
+        values, _ = _compiled_gradient(
+            m,
+            input_name,
+            outputs,
+            [0],
+            [a for _, a in named],
+            own_grid,
+            np.ones(1),
+            (len(cars),),
+            1,
+        )
+        expected = halfcar.mean_square(name, input_name, None, errors="ignore", **grid, **own)
+        finite = np.isfinite(expected)
+        taken = np.isfinite(values)
+        assert taken[finite].mean() > 0.9, (input_name, taken.mean())
+        both = finite & taken
+        assert np.all(abs(values[both] / expected[both] - 1) < 1e-10), input_name
+
+
+def test_the_state_space_route_where_the_compiled_one_declines(seed_car):
+    """The points the compiled route declines are filled by the state-space route:
+    forced here at every point, it must agree with the compiled derivatives."""
+    m, car = seed_car
+    rng = np.random.default_rng(5)
+    cars = [random_car(m.name, rng) for _ in range(4)]
+    grid = {k: np.array([c[k] for c in cars]) for k in cars[0]}
+    wanted = list(range(len(m.parameters)))
+    outputs = list(range(len(m.outputs)))
+    for input_name, own in _inputs(m.name):
+        own_grid = {k: np.full(len(cars), v) for k, v in own.items()}
+        arguments = [a for _, a in resolve_parameters(m, dict(grid))]
+        case = (m, input_name, outputs, wanted, arguments, own_grid, np.ones(1), (len(cars),))
+        values, compiled = _compiled_gradient(*case, 1)
+        declined = np.full_like(compiled, np.nan)
+        _completed(*case, values.copy(), declined)
+        finite = np.isfinite(compiled).all(axis=-1)
+        assert finite.mean() > 0.9
+        per = np.array([[car[q] for q in m.parameter_names] for car in cars])
+        scale = np.maximum(abs(compiled), abs(values)[:, :, None] / per[None])
+        assert np.max((abs(declined - compiled) / scale)[finite]) < 1e-9, input_name
+
+
+def test_a_grid_across_the_edge_of_stability(seed_car):
+    """One call over cars on both sides of the edge: finite derivatives where the car
+    is stable, +inf where it is not, each point as it would be alone."""
+    m, car = seed_car
+    spring = m.dampers[0].spring
+    springs = np.array([car[spring], -5e4, car[spring] * 2])
+    wrt = m.dampers[0].c_on
+    with pytest.warns(RuntimeWarning):
+        grid = gradient(m.name, m.input_names[0], m.comfort, wrt=wrt, **{**car, spring: springs})
+    assert np.isposinf(grid[1]) and np.isfinite(grid[[0, 2]]).all()
+    alone = gradient(m.name, m.input_names[0], m.comfort, wrt=wrt, **{**car, spring: springs[2]})
+    assert grid[2] == pytest.approx(alone, rel=1e-13)
