@@ -64,22 +64,45 @@ def slopes(values: list[tuple[str, sp.Expr]], symbols) -> list[tuple[str, sp.Exp
         for i, s in enumerate(symbols):
             slope = sp.diff(value, s)
             if slope != 0:
-                found.append((f"d{name}_{i}", sp.expand(slope)))
+                found.append((f"d{name}_{i}", slope))
     return found
 
 
 def _pair(derived: DerivedModel, kind: str, y: int, symbols, renames, base: dict) -> dict:
     """One (input type, output) pair's code (its numerator and slopes, stored for the
-    integral's step) and its chain rule per parameter (C text)."""
-    n, out = derived.order, derived.model.outputs[y]
-    numerator = derived.transfer.e[(kind, out.name)]
+    integral's step) and its chain rule per parameter (C text).
+
+    The numerator is the input type's combination of the physical inputs'
+    numerators (each in its cheapest form, as the mean-square kernels take
+    them), and so are its slopes."""
+    model = derived.model
+    n, out = derived.order, model.outputs[y]
     size = n + 1 if out.weighting is not None else n
-    values = [(f"e{j}", cheapest_form(numerator[j])) for j in range(size) if numerator[j] != 0]
-    own_values = slopes(values, symbols)
-    (code,) = shared_subexpressions([values + own_values], prefix="cse", renames=renames)
-    own = {name: k for k, (name, _) in enumerate(own_values)}
-    present = {name for name, _ in values}
-    stores = [(f"s->e[{j}][l]", f"e{j}" if f"e{j}" in present else "0.0") for j in range(size)]
+    pattern = next(t for t in model.input_types if t.name == kind).pattern
+    values, combined = [], {j: [] for j in range(size)}
+    for u, physical in enumerate(model.inputs):
+        weight = pattern.get(physical.name, 0)
+        coefficients = derived.transfer.e_physical[(physical.name, out.name)]
+        for j in range(size):
+            coefficient = coefficients[j] if j < len(coefficients) else 0
+            if weight and coefficient != 0:
+                values.append((f"u{u}_{j}", cheapest_form(coefficient)))
+                combined[j].append((weight, f"u{u}_{j}"))
+    physical_slopes = slopes(values, symbols)
+    present = {name for name, _ in physical_slopes}
+    sums = []
+    for j, terms in combined.items():
+        if terms:
+            sums.append((f"e{j}", sp.Add(*(w * sp.Symbol(t) for w, t in terms))))
+        for i in range(len(symbols)):
+            parts = [(w, f"d{t}_{i}") for w, t in terms if f"d{t}_{i}" in present]
+            if parts:
+                sums.append((f"de{j}_{i}", sp.Add(*(w * sp.Symbol(t) for w, t in parts))))
+    found = values + physical_slopes + sums
+    (code,) = shared_subexpressions([found], prefix="cse", renames=renames)
+    own = {name: k for k, (name, _) in enumerate(t for t in sums if t[0].startswith("de"))}
+    numerators = {name for name, _ in sums}
+    stores = [(f"s->e[{j}][l]", f"e{j}" if f"e{j}" in numerators else "0.0") for j in range(size)]
     stores += [(f"s->own[{k}][l]", name) for name, k in own.items()]
     chain = []
     for i in range(len(symbols)):

@@ -37,7 +37,7 @@ from halfcar.arguments import ArrayLike, as_float64, broadcast_shape, resolve_pa
 from halfcar.catalogue import Model
 from halfcar.catalogue import model as find_model
 from halfcar.compiled import ffi, lib
-from halfcar.evaluate import mean_square, own_parameters
+from halfcar.evaluate import _point_values, mean_square, own_parameters
 from halfcar.state_space import _entry, physical_inputs, state_space
 from halfcar.weighting_states import cascade
 
@@ -470,7 +470,23 @@ def gradient(
     output_indices, output_axis = select("output", m.output_names, output, m.name)
     output_names = [m.output_names[j] for j in output_indices]
     rest = dict(params)
-    own = {k: as_float64(k, v) for k, v in own_parameters(m, [input], rest).items()}
+    given = own_parameters(m, [input], rest)
+    point = _point_values(m, rest, S0)
+    if point is not None and all(type(v) in (float, int, np.float64) for v in given.values()):
+        # one point of plain numbers: the compiled loop's one-point form, no arrays
+        values, found = point_gradient(
+            m,
+            input,
+            output_indices,
+            wanted,
+            np.array(point[:-1]),
+            {k: float(v) for k, v in given.items()},
+            point[-1],
+        )
+        if not np.isfinite(values).all():
+            mean_square(m, input, output_names, S0, errors=errors, **params)
+        return _shaped(found, output_axis, wrt_axis)
+    own = {k: as_float64(k, v) for k, v in given.items()}
     named = resolve_parameters(m, rest)
     arguments = [a for _, a in named]
     S0_array = as_float64("S0", S0) + 0.0
@@ -482,7 +498,11 @@ def gradient(
     if not np.isfinite(values).all():
         # the kernels' own warning or error for the NaN and +inf mean squares
         mean_square(m, input, output_names, S0, errors=errors, **params)
-    result = result.reshape(len(output_names), *shape, len(wanted))
+    return _shaped(result.reshape(len(output_names), *shape, len(wanted)), output_axis, wrt_axis)
+
+
+def _shaped(result: np.ndarray, output_axis: bool, wrt_axis: bool) -> np.ndarray:
+    """(outputs, *shape, wrt) with the axes of single names dropped."""
     if not wrt_axis:
         result = result[..., 0]
     if not output_axis:

@@ -63,6 +63,32 @@ def half_car(case: str, **overrides: float) -> dict[str, float]:
     return params
 
 
+def _seed(folder: Path) -> None:
+    """Copy the user's derivation steps and compiled objects into the session's cache,
+    once per run (the first worker, under a lock; a lock file marks it done).
+
+    Both caches are keyed by the SHA-256 of everything their entries depend on
+    (derive/step_cache.py, derive/build_cache.py), so a copied entry is used
+    only where it is exactly what would be computed: a seed changes no result,
+    only how much of a run's deriving and compiling is repeated.  Without a
+    user's cache (a new machine) the session computes everything itself."""
+    import fcntl
+    import shutil
+
+    from derive import step_cache
+
+    with open(folder / ".seed.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        marker = folder / ".seeded"
+        if marker.exists():
+            return
+        for kind in ("derive", "objects"):
+            mine = step_cache.folder(kind)
+            if mine is not None and mine.is_dir() and mine.resolve() != (folder / kind).resolve():
+                shutil.copytree(mine, folder / kind, dirs_exist_ok=True)
+        marker.touch()
+
+
 @pytest.fixture(scope="session", autouse=True)
 def derive_caches(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """One cache folder for the session (derive.step_cache, derive.build_cache), never the
@@ -80,6 +106,7 @@ def derive_caches(tmp_path_factory: pytest.TempPathFactory) -> Path:
         base = base.parent  # the run's folder, above each worker's own
     folder = base / "halfcar-cache"
     folder.mkdir(exist_ok=True)
+    _seed(folder)
     previous = os.environ.get("HALFCAR_CACHE")
     os.environ["HALFCAR_CACHE"] = str(folder)
     yield folder
