@@ -133,8 +133,7 @@ def weighting_order(derived: DerivedModel, name: str | None) -> int:
     """The order of the weighting ``name`` (its denominator's degree), 0 for None."""
     if name is None:
         return 0
-    weighting = next(w for w in derived.weightings if w.name == name)
-    return len(weighting.polynomials()[1]) - 1
+    return next(w for w in derived.weightings if w.name == name).order
 
 
 def denominator_code(derived: DerivedModel, symbols, renames) -> tuple[list, dict[str, int]]:

@@ -188,7 +188,7 @@ def gradient_orders(derived: list[DerivedModel]) -> dict[int, dict[str, list[int
     models need, undelayed and under a road (templates/gradient_instances.c.j2)."""
     found: dict[int, dict[str, set[int]]] = {}
     for d in derived:
-        orders = {0} | {len(w.polynomials()[1]) - 1 for w in d.weightings}
+        orders = {0} | {w.order for w in d.weightings}
         entry = found.setdefault(d.order, {"integral": set(), "road": set()})
         entry["integral"] |= orders
         if d.model.delayed_inputs:

@@ -8,8 +8,8 @@ form of ``M`` and the rear numerator over ``D``; a weighted output's is the
 same form over ``W_den D`` with both numerators times ``W_num``, plus its
 weighting's pole terms ``2 Re(q_k (e^(p_k tau) H_f(p_k) - M(p_k) / D(p_k)))``,
 ``q_k = 2 pi rho_k H_r(-p_k)``.  Every part is differentiated backwards
-(``csrc/routh_gradient.h`` for the forms, ``csrc/expm_adjoint.h`` for
-``expm(A tau)``, the pole terms in the template); the chain rule to the
+(``csrc/gradient_lanes.h`` for the forms and the pole terms,
+``csrc/expm_gradient.h`` for ``expm(A tau)``); the chain rule to the
 parameters takes SymPy's slopes of every coefficient derived here: ``D``,
 ``tau``, ``A``, the front state numerators (shared by the outputs) and each
 output's numerators and row.

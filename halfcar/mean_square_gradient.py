@@ -1,8 +1,16 @@
 """Exact partial derivatives of the mean squares with respect to the parameters.
 
-The mean square of an output under white noise is ``2 pi S0 c P c^T``, with
-``A P + P A^T + b b^T = 0`` (docs/numerics.md, "Gradients").  Differentiating
-the Lyapunov equation and taking its adjoint ``A^T Q + Q A + c^T c = 0``,
+The compiled gradient loops (``<model>_<input>_gradient``, templates/
+gradient_kernel.c.j2 and road_gradient_kernel.c.j2) differentiate the mean
+square's own computation backwards and give the mean squares with every
+derivative in one call (docs/numerics.md, "Gradients").  Where they decline
+a point (NaN: a car on the edge of stability by its own rounded Routh
+table, a weighted output's pole terms that cancel under the road, an
+exponential beyond its tape) the state-space route below fills it in.
+
+That route: the mean square of an output under white noise is
+``2 pi S0 c P c^T``, with ``A P + P A^T + b b^T = 0``.  Differentiating the
+Lyapunov equation and taking its adjoint ``A^T Q + Q A + c^T c = 0``,
 
     d(c P c^T) = 2 dc P c^T + 2 tr(Q dA P) + 2 b^T Q db,
 
@@ -306,20 +314,11 @@ def point_gradient(
     )
     found = found.reshape(len(outputs), len(wanted) + 1)
     mean_squares, result = found[:, 0].copy(), found[:, 1:].copy()
-    if np.isfinite(found).all():
-        return mean_squares, result
-    # where the compiled route does not apply (see _compiled_gradient)
-    params = dict(zip(m.parameter_names, values, strict=True))
-    names = [m.output_names[j] for j in outputs]
-    mean_squares = np.atleast_1d(
-        mean_square(m, input_name, names, S0, errors="ignore", **params, **own)
-    ).astype(float)
-    finite = np.isfinite(mean_squares)
-    result[~finite] = mean_squares[~finite, None]
-    redo = finite & ~np.isfinite(result).all(axis=-1)
-    if redo.any():
-        chosen = [j for j, r in zip(outputs, redo, strict=True) if r]
-        result[redo] = _lyapunov(m, input_name, chosen, wanted, values, own, S0)
+    if not np.isfinite(found).all():  # where the compiled route does not apply
+        arguments = [np.array([v]) for v in values]
+        mine = {k: np.array([v]) for k, v in own.items()}
+        view = (mean_squares[:, None], result[:, None, :])
+        _completed(m, input_name, outputs, wanted, arguments, mine, np.array([S0]), (1,), *view)
     return mean_squares, result
 
 
@@ -474,27 +473,20 @@ def gradient(
     point = _point_values(m, rest, S0)
     if point is not None and all(type(v) in (float, int, np.float64) for v in given.values()):
         # one point of plain numbers: the compiled loop's one-point form, no arrays
-        values, found = point_gradient(
-            m,
-            input,
-            output_indices,
-            wanted,
-            np.array(point[:-1]),
-            {k: float(v) for k, v in given.items()},
-            point[-1],
+        own_point = {k: float(v) for k, v in given.items()}
+        values, result = point_gradient(
+            m, input, output_indices, wanted, np.array(point[:-1]), own_point, point[-1]
         )
-        if not np.isfinite(values).all():
-            mean_square(m, input, output_names, S0, errors=errors, **params)
-        return _shaped(found, output_axis, wrt_axis)
-    own = {k: as_float64(k, v) for k, v in given.items()}
-    named = resolve_parameters(m, rest)
-    arguments = [a for _, a in named]
-    S0_array = as_float64("S0", S0) + 0.0
-    shape = broadcast_shape([*named, *own.items(), ("S0", S0_array)])
-    values, result = _compiled_gradient(
-        m, input, output_indices, wanted, arguments, own, S0_array, shape, threads
-    )
-    _completed(m, input, output_indices, wanted, arguments, own, S0_array, shape, values, result)
+        shape: tuple[int, ...] = ()
+    else:
+        own = {k: as_float64(k, v) for k, v in given.items()}
+        named = resolve_parameters(m, rest)
+        arguments = [a for _, a in named]
+        S0_array = as_float64("S0", S0) + 0.0
+        shape = broadcast_shape([*named, *own.items(), ("S0", S0_array)])
+        case = (m, input, output_indices, wanted, arguments, own, S0_array, shape)
+        values, result = _compiled_gradient(*case, threads)
+        _completed(*case, values, result)
     if not np.isfinite(values).all():
         # the kernels' own warning or error for the NaN and +inf mean squares
         mean_square(m, input, output_names, S0, errors=errors, **params)
